@@ -1,0 +1,135 @@
+//! A style: the weights and constants of the score, as one plain value.
+//!
+//! The four built-in styles come from the table in `composition.md`; files under
+//! `profiles/styles/` restate them with comments, and `config::styles` loads and
+//! overrides them.
+
+use serde::Serialize;
+
+/// The four power points (u, v) of the rule of thirds, normalised.
+pub const POWER_POINTS: [(f64, f64); 4] = [
+    (1.0 / 3.0, 1.0 / 3.0),
+    (2.0 / 3.0, 1.0 / 3.0),
+    (1.0 / 3.0, 2.0 / 3.0),
+    (2.0 / 3.0, 2.0 / 3.0),
+];
+
+/// How much each term counts in E.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StyleWeights {
+    /// w_RT: rule of thirds.
+    pub rt: f64,
+    /// w_VB: visual balance.
+    pub vb: f64,
+    /// w_RS: region size.
+    pub rs: f64,
+}
+
+/// How much points and lines count inside E_RT.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RtWeights {
+    /// lambda_point.
+    pub point: f64,
+    /// lambda_line.
+    pub line: f64,
+}
+
+/// Every number the score depends on.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Style {
+    /// The style's name, as the CLI and UI show it.
+    pub name: String,
+    /// One line saying what the style is for.
+    pub description: String,
+    /// Weights of the three terms in E.
+    pub weights: StyleWeights,
+    /// Weights of points and lines in E_RT.
+    pub thirds: RtWeights,
+    /// Spread of the point term's Gaussian, normalised units.
+    pub sigma_point: f64,
+    /// Spread of the line term's Gaussian, normalised units.
+    pub sigma_line: f64,
+    /// Spread of the balance term's Gaussian, normalised units.
+    pub sigma_balance: f64,
+    /// Spread of the region-size term's Gaussian, as an area fraction.
+    pub sigma_size: f64,
+    /// Ideal area fractions of the subject region.
+    pub size_peaks: Vec<f64>,
+    /// Segments at most this many degrees from horizontal count as horizontal lines.
+    pub horizontal_max_deg: f64,
+    /// Segments at least this many degrees from horizontal count as vertical lines.
+    pub vertical_min_deg: f64,
+}
+
+impl Style {
+    /// Names of the built-in styles, in the order the UI cycles them (keys 1 to 4).
+    pub const BUILTIN: [&'static str; 4] =
+        ["single-thirds", "single-center", "group", "validation"];
+
+    /// A built-in style by name, with the constants of `composition.md`.
+    pub fn builtin(name: &str) -> Option<Style> {
+        let (description, weights, thirds) = match name {
+            "single-thirds" => (
+                "one subject near a third point",
+                (1.0, 0.0, 0.5),
+                (0.7, 0.3),
+            ),
+            "single-center" => ("one subject at the centre", (1.0, 1.0, 0.5), (0.0, 1.0)),
+            "group" => (
+                "several subjects, balance first",
+                (0.5, 1.0, 0.5),
+                (0.0, 1.0),
+            ),
+            "validation" => (
+                "the paper's check: concentric circles brought to the centre",
+                (0.0, 1.0, 0.0),
+                (0.0, 0.0),
+            ),
+            _ => return None,
+        };
+        Some(Style {
+            name: name.to_string(),
+            description: description.to_string(),
+            weights: StyleWeights {
+                rt: weights.0,
+                vb: weights.1,
+                rs: weights.2,
+            },
+            thirds: RtWeights {
+                point: thirds.0,
+                line: thirds.1,
+            },
+            ..Style::constants()
+        })
+    }
+
+    /// The default constants with every weight at zero: the base a new style builds on.
+    pub fn constants() -> Style {
+        Style {
+            name: String::new(),
+            description: String::new(),
+            weights: StyleWeights {
+                rt: 0.0,
+                vb: 0.0,
+                rs: 0.0,
+            },
+            thirds: RtWeights {
+                point: 0.0,
+                line: 0.0,
+            },
+            sigma_point: 0.17,
+            sigma_line: 0.17,
+            sigma_balance: 0.20,
+            sigma_size: 0.10,
+            size_peaks: vec![0.10, 0.56, 0.82],
+            horizontal_max_deg: 15.0,
+            vertical_min_deg: 75.0,
+        }
+    }
+}
+
+impl Default for Style {
+    fn default() -> Self {
+        Style::builtin("single-thirds").expect("single-thirds is built in")
+    }
+}

@@ -1,0 +1,12 @@
+//! Configuration files: where they live, how they are read, and how they are checked.
+//!
+//! Every file a user can hand us is TOML read with `deny_unknown_fields`, layered over
+//! built-in defaults and the files shipped in `profiles/`; every error names the file,
+//! the key and what is allowed. This room may use `compose` for the types it fills in.
+
+mod error;
+pub mod paths;
+pub mod styles;
+mod toml_file;
+
+pub use error::ConfigError;

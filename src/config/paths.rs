@@ -1,0 +1,23 @@
+//! Where the user's own files live, per platform (the `directories` crate).
+
+use directories::ProjectDirs;
+use std::path::PathBuf;
+
+fn project() -> Option<ProjectDirs> {
+    ProjectDirs::from("", "", "skyframe")
+}
+
+/// The user's configuration folder (`~/.config/skyframe` on Linux), if the platform has one.
+pub fn user_config_dir() -> Option<PathBuf> {
+    project().map(|p| p.config_dir().to_path_buf())
+}
+
+/// The user's folder of style files: `<config>/styles`.
+pub fn user_styles_dir() -> Option<PathBuf> {
+    user_config_dir().map(|d| d.join("styles"))
+}
+
+/// Whether a `--style`/`--scene`/... argument names a file rather than a built-in.
+pub fn looks_like_path(arg: &str) -> bool {
+    arg.contains('/') || arg.contains('\\') || arg.ends_with(".toml")
+}

@@ -1,0 +1,10 @@
+//! skyframe: a terminal ground station that flies a camera drone to the best-composed
+//! view and takes the photo there (Xiong et al. 2017, and beyond).
+//!
+//! The rooms follow `DESIGN.md`: `compose` scores a frame, `config` reads the files a
+//! user hands us, `commands` carries out what `cli` parsed.
+
+pub mod cli;
+pub mod commands;
+pub mod compose;
+pub mod config;
