@@ -15,7 +15,7 @@ pub struct Cli {
 /// The sub-commands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Score the composition of a layout file (subjects and lines given as JSON).
+    /// Score the composition of photos (faces and lines detected) or of a layout file.
     Score(ScoreArgs),
     /// List what can be named on the command line.
     List(ListArgs),
@@ -23,17 +23,39 @@ pub enum Command {
 
 /// `skyframe score`.
 #[derive(Debug, Args)]
+#[command(group = clap::ArgGroup::new("input").required(true).args(["images", "layout"]))]
 pub struct ScoreArgs {
-    /// A layout file: {"width", "height", "subjects": [{"x","y","w","h","anchor"?,"weight"?}],
-    /// "lines": [{"x1","y1","x2","y2"}]}.
-    #[arg(long, value_name = "FILE.json")]
-    pub layout: PathBuf,
+    /// Photos to score (PNG, JPEG): faces, bodies and lines are detected with OpenCV.
+    #[arg(value_name = "IMAGE")]
+    pub images: Vec<PathBuf>,
+    /// Score a layout file instead: {"width", "height", "subjects":
+    /// [{"x","y","w","h","anchor"?,"weight"?}], "lines": [{"x1","y1","x2","y2"}]}.
+    #[arg(long, value_name = "FILE.json", conflicts_with_all = ["images", "annotate"])]
+    pub layout: Option<PathBuf>,
     /// The style: a name (see `skyframe list styles`) or the path of a style file.
     #[arg(long, value_name = "NAME|FILE", default_value = "single-thirds")]
     pub style: String,
-    /// Print one JSON object instead of a table.
+    /// Print JSON instead of a table: one object, or an array for several images.
     #[arg(long)]
     pub json: bool,
+    /// Write a copy of the image with the thirds grid, boxes, anchors, lines, the mass
+    /// centroid and the score drawn on it (one image only).
+    #[arg(long, value_name = "OUT.png")]
+    pub annotate: Option<PathBuf>,
+    #[command(flatten)]
+    pub vision: VisionArgs,
+}
+
+/// Options of the vision pipeline.
+#[derive(Debug, Args, Clone)]
+pub struct VisionArgs {
+    /// The Haar frontal-face cascade [default: haarcascade_frontalface_default.xml from
+    /// Debian's opencv-data, /usr/share/opencv4/haarcascades/].
+    #[arg(long, value_name = "FILE.xml")]
+    pub cascade: Option<PathBuf>,
+    /// Detect faces on the frame scaled by this factor (the paper: 0.5).
+    #[arg(long, value_name = "FACTOR", default_value_t = 2.0 / 3.0)]
+    pub detect_scale: f64,
 }
 
 /// `skyframe list`.

@@ -8,3 +8,4 @@ pub mod cli;
 pub mod commands;
 pub mod compose;
 pub mod config;
+pub mod vision;

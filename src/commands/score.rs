@@ -1,15 +1,50 @@
-//! `skyframe score --layout`: the score of a layout file, as a table or JSON.
+//! `skyframe score`: the score of photos (detected with OpenCV) or of a layout file.
 
 use super::{term, Failure};
-use crate::cli::ScoreArgs;
+use crate::cli::{ScoreArgs, VisionArgs};
 use crate::compose::{score, Layout, ScoreReport, Style};
 use crate::config::styles;
+use crate::vision::{annotate, image_file, Pipeline, PipelineConfig, VisionError};
+use opencv::imgcodecs;
+use std::path::Path;
+
+impl From<VisionError> for Failure {
+    fn from(e: VisionError) -> Self {
+        match e {
+            VisionError::OpenCv(e) => Failure::Runtime(format!("OpenCV failed: {e}")),
+            other => Failure::Input(other.to_string()),
+        }
+    }
+}
+
+/// The vision configuration the command line asks for.
+pub fn pipeline_config(v: &VisionArgs) -> Result<PipelineConfig, Failure> {
+    let mut cfg = PipelineConfig::default();
+    if let Some(c) = &v.cascade {
+        cfg.cascade = c.clone();
+    }
+    if !(v.detect_scale.is_finite() && v.detect_scale > 0.0 && v.detect_scale <= 1.0) {
+        return Err(Failure::Input(format!(
+            "--detect-scale {} is out of range; use a factor greater than 0 and at most 1",
+            v.detect_scale
+        )));
+    }
+    cfg.faces.detect_scale = v.detect_scale;
+    Ok(cfg)
+}
 
 /// Runs `score` and returns what to print on stdout.
 pub fn run(args: &ScoreArgs) -> Result<String, Failure> {
     let style = styles::load(&args.style)?;
-    let shown = args.layout.display();
-    let text = std::fs::read_to_string(&args.layout)
+    match &args.layout {
+        Some(path) => score_layout(path, &style, args.json),
+        None => score_images(args, &style),
+    }
+}
+
+fn score_layout(path: &Path, style: &Style, json: bool) -> Result<String, Failure> {
+    let shown = path.display();
+    let text = std::fs::read_to_string(path)
         .map_err(|e| Failure::Input(format!("{shown}: cannot read the layout file: {e}")))?;
     let layout = Layout::from_json(&text).map_err(|e| {
         Failure::Input(format!(
@@ -17,12 +52,67 @@ pub fn run(args: &ScoreArgs) -> Result<String, Failure> {
              (see `skyframe score --help`)"
         ))
     })?;
-    let report = ScoreReport::new(&layout, &style.name, score(&layout, &style));
-    if args.json {
-        serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+    let report = ScoreReport::new(&layout, &style.name, score(&layout, style));
+    if json {
+        to_json(&report)
     } else {
-        Ok(table(&shown.to_string(), &report, &style))
+        Ok(table(&shown.to_string(), &report, style))
     }
+}
+
+fn score_images(args: &ScoreArgs, style: &Style) -> Result<String, Failure> {
+    if args.annotate.is_some() && args.images.len() != 1 {
+        return Err(Failure::Input(
+            "--annotate writes one picture: give exactly one IMAGE with it".into(),
+        ));
+    }
+    let mut cfg = pipeline_config(&args.vision)?;
+    cfg.background = false;
+    cfg.circles = (style.name == "validation").then(Default::default);
+    let mut pipeline = Pipeline::new(cfg)?;
+    let mut reports = Vec::with_capacity(args.images.len());
+    for path in &args.images {
+        let frame = image_file::load(path)?;
+        let seen = pipeline.still(&frame)?;
+        let layout = seen.layout();
+        let s = score(&layout, style);
+        if let Some(out) = &args.annotate {
+            let drawn = annotate::annotate(&frame, &layout.subjects, &layout.lines, &s, &style.name)?;
+            let written = imgcodecs::imwrite_def(out.as_os_str(), &drawn).unwrap_or(false);
+            if !written {
+                return Err(Failure::Input(format!(
+                    "{}: cannot write the annotated copy; give a writable path ending in .png or .jpg",
+                    out.display()
+                )));
+            }
+        }
+        let mut report = ScoreReport::new(&layout, &style.name, s);
+        report.image = Some(path.display().to_string());
+        reports.push(report);
+    }
+    match (args.json, reports.as_slice()) {
+        (true, [one]) => to_json(one),
+        (true, _) => to_json(&reports),
+        (false, _) => Ok(reports
+            .iter()
+            .map(|r| {
+                let mut t = table(r.image.as_deref().unwrap_or("image"), r, style);
+                for (i, s) in r.subjects.iter().enumerate() {
+                    let [x, y, w, h] = s.bbox;
+                    t.push_str(&format!("\n  subject {}: body ({x:.0}, {y:.0}, {w:.0}, {h:.0})", i + 1));
+                    if let Some([x, y, w, h]) = s.face {
+                        t.push_str(&format!(", face ({x:.0}, {y:.0}, {w:.0}, {h:.0})"));
+                    }
+                }
+                t
+            })
+            .collect::<Vec<_>>()
+            .join("\n\n")),
+    }
+}
+
+fn to_json(v: &impl serde::Serialize) -> Result<String, Failure> {
+    serde_json::to_string(v).map_err(|e| Failure::Runtime(e.to_string()))
 }
 
 /// The readable breakdown: one term a line, with the weight it carries in this style.
@@ -40,30 +130,10 @@ pub fn table(what: &str, r: &ScoreReport, style: &Style) -> String {
         r.style
     ));
     out.push_str(&format!("  E        {}\n", term(Some(s.e))));
-    out.push_str(&format!(
-        "  E_RT     {:<7}  weight {:.2}\n",
-        term(s.e_rt),
-        w.rt
-    ));
-    out.push_str(&format!(
-        "    E_point  {:<7}  lambda {:.2}\n",
-        term(s.e_point),
-        t.point
-    ));
-    out.push_str(&format!(
-        "    E_line   {:<7}  lambda {:.2}\n",
-        term(s.e_line),
-        t.line
-    ));
-    out.push_str(&format!(
-        "  E_VB     {:<7}  weight {:.2}\n",
-        term(s.e_vb),
-        w.vb
-    ));
-    out.push_str(&format!(
-        "  E_RS     {:<7}  weight {:.2}",
-        term(s.e_rs),
-        w.rs
-    ));
+    out.push_str(&format!("  E_RT     {:<7}  weight {:.2}\n", term(s.e_rt), w.rt));
+    out.push_str(&format!("    E_point  {:<7}  lambda {:.2}\n", term(s.e_point), t.point));
+    out.push_str(&format!("    E_line   {:<7}  lambda {:.2}\n", term(s.e_line), t.line));
+    out.push_str(&format!("  E_VB     {:<7}  weight {:.2}\n", term(s.e_vb), w.vb));
+    out.push_str(&format!("  E_RS     {:<7}  weight {:.2}", term(s.e_rs), w.rs));
     out
 }

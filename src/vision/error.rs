@@ -1,0 +1,35 @@
+//! Errors of the vision room.
+
+use std::path::PathBuf;
+
+/// What went wrong while setting up or running the vision pipeline.
+#[derive(Debug, thiserror::Error)]
+pub enum VisionError {
+    /// The Haar cascade file is not where it was looked for.
+    #[error(
+        "the face cascade {} does not exist; install Debian's `opencv-data` package \
+         (apt-get install opencv-data), or give the file's path with --cascade",
+        path.display()
+    )]
+    CascadeMissing {
+        /// The path looked at.
+        path: PathBuf,
+    },
+    /// The file exists but OpenCV could not load it as a cascade.
+    #[error("{}: not a Haar cascade OpenCV can load; give haarcascade_frontalface_default.xml from `opencv-data`", path.display())]
+    CascadeInvalid {
+        /// The file.
+        path: PathBuf,
+    },
+    /// An image file that cannot be scored.
+    #[error("{}: {why}", path.display())]
+    Image {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it, and what to do.
+        why: String,
+    },
+    /// OpenCV itself failed.
+    #[error("OpenCV: {0}")]
+    OpenCv(#[from] opencv::Error),
+}

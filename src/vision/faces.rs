@@ -1,0 +1,219 @@
+//! Faces with the Haar frontal-face cascade (the paper's detector).
+//!
+//! Full-frame detection runs on a copy scaled by `detect_scale` (the paper halves the
+//! frame; our default keeps 2/3 so that a 38 px face, 4 m away at 1280x720 and 80
+//! degrees, is still above the cascade's 24 px window). Re-detection around a tracked
+//! face runs on a small window around it, over a narrow band of sizes, so it costs a
+//! fraction of a full pass.
+
+use super::cascade;
+use super::VisionError;
+use crate::compose::Rect;
+use opencv::core::{Mat, Rect as CvRect, Size, Vector};
+use opencv::imgproc;
+use opencv::objdetect::CascadeClassifier;
+use opencv::prelude::*;
+use std::path::Path;
+
+/// How the cascade is run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaceParams {
+    /// Full-frame detection runs on the frame scaled by this factor, in (0, 1].
+    pub detect_scale: f64,
+    /// The cascade's pyramid step.
+    pub scale_factor: f64,
+    /// Neighbouring detections needed to keep one.
+    pub min_neighbors: i32,
+    /// Faces shorter than this at full resolution are not looked for.
+    pub min_face_px: f64,
+}
+
+impl Default for FaceParams {
+    fn default() -> Self {
+        FaceParams {
+            detect_scale: 2.0 / 3.0,
+            scale_factor: 1.1,
+            min_neighbors: 3,
+            min_face_px: 36.0,
+        }
+    }
+}
+
+/// The Haar cascade with its parameters, and a count of how often it ran.
+pub struct FaceDetector {
+    classifier: CascadeClassifier,
+    params: FaceParams,
+    /// Full-frame passes so far.
+    pub full_calls: u64,
+    /// Windowed re-detections so far.
+    pub local_calls: u64,
+}
+
+/// The cascade's own window: no face smaller than this is found in the image it sees.
+const WINDOW: f64 = 24.0;
+
+fn to_rect(r: CvRect, scale: f64, dx: f64, dy: f64) -> Rect {
+    Rect::new(
+        r.x as f64 / scale + dx,
+        r.y as f64 / scale + dy,
+        r.width as f64 / scale,
+        r.height as f64 / scale,
+    )
+}
+
+impl FaceDetector {
+    /// Loads the cascade at `path`.
+    pub fn new(path: &Path, params: FaceParams) -> Result<Self, VisionError> {
+        Ok(FaceDetector {
+            classifier: cascade::load(path)?,
+            params,
+            full_calls: 0,
+            local_calls: 0,
+        })
+    }
+
+    /// The parameters in use.
+    pub fn params(&self) -> &FaceParams {
+        &self.params
+    }
+
+    fn run(&mut self, img: &Mat, min: f64, max: f64) -> Result<Vec<CvRect>, VisionError> {
+        let mut found = Vector::<CvRect>::new();
+        let min = min.max(WINDOW).round() as i32;
+        let max = max.max(min as f64).round() as i32;
+        self.classifier.detect_multi_scale(
+            img,
+            &mut found,
+            self.params.scale_factor,
+            self.params.min_neighbors,
+            0,
+            Size::new(min, min),
+            Size::new(max, max),
+        )?;
+        Ok(found.to_vec())
+    }
+
+    /// Every face in a full-resolution grey frame, in full-resolution pixels.
+    pub fn detect(&mut self, gray: &Mat) -> Result<Vec<Rect>, VisionError> {
+        let s = self.params.detect_scale.clamp(0.05, 1.0);
+        let small = if s < 1.0 {
+            let mut small = Mat::default();
+            imgproc::resize(gray, &mut small, Size::default(), s, s, imgproc::INTER_AREA)?;
+            small
+        } else {
+            gray.clone()
+        };
+        self.detect_scaled(&small, s)
+    }
+
+    /// Every face in a grey frame already scaled by `scale`, in full-resolution pixels.
+    pub fn detect_scaled(&mut self, small: &Mat, scale: f64) -> Result<Vec<Rect>, VisionError> {
+        self.full_calls += 1;
+        let max = small.rows().min(small.cols()) as f64;
+        let found = self.run(small, self.params.min_face_px * scale, max)?;
+        Ok(merge_overlapping(
+            found.into_iter().map(|r| to_rect(r, scale, 0.0, 0.0)).collect(),
+        ))
+    }
+
+    /// Looks again for one face near `face` (full-resolution pixels), in a window twice
+    /// its size, for sizes from 0.7x to 1.45x. Returns the best match, if any.
+    pub fn detect_around(&mut self, gray: &Mat, face: Rect) -> Result<Option<Rect>, VisionError> {
+        self.local_calls += 1;
+        let (fw, fh) = (gray.cols() as f64, gray.rows() as f64);
+        let Some(win) = Rect::new(
+            face.x - face.w,
+            face.y - face.h,
+            face.w * 3.0,
+            face.h * 3.0,
+        )
+        .clip(fw, fh) else {
+            return Ok(None);
+        };
+        let roi = CvRect::new(
+            win.x as i32,
+            win.y as i32,
+            (win.w as i32).max(1),
+            (win.h as i32).max(1),
+        );
+        let view = Mat::roi(gray, roi)?;
+        // Work at a scale where the face is about 40 px: enough for the cascade, cheap.
+        let s = (40.0 / face.h).min(1.0);
+        let img = if s < 1.0 {
+            let mut small = Mat::default();
+            imgproc::resize(&view, &mut small, Size::default(), s, s, imgproc::INTER_AREA)?;
+            small
+        } else {
+            view.try_clone()?
+        };
+        let found = self.run(&img, face.h * s * 0.7, face.h * s * 1.45)?;
+        let c = face.center();
+        Ok(found
+            .into_iter()
+            .map(|r| to_rect(r, s, roi.x as f64, roi.y as f64))
+            .min_by(|a, b| {
+                a.center()
+                    .distance(c)
+                    .total_cmp(&b.center().distance(c))
+            }))
+    }
+}
+
+/// Merges detections that overlap (IoU above 0.3, or one mostly inside the other) into
+/// their mean box, so that one face is one subject.
+pub fn merge_overlapping(mut faces: Vec<Rect>) -> Vec<Rect> {
+    faces.sort_by(|a, b| b.area().total_cmp(&a.area()));
+    let mut groups: Vec<Vec<Rect>> = Vec::new();
+    for f in faces {
+        let home = groups.iter_mut().find(|g| {
+            let lead = g[0];
+            lead.iou(&f) > 0.3 || overlap_of_smaller(&lead, &f) > 0.6
+        });
+        match home {
+            Some(g) => g.push(f),
+            None => groups.push(vec![f]),
+        }
+    }
+    groups
+        .into_iter()
+        .map(|g| {
+            let n = g.len() as f64;
+            let sum = g.iter().fold([0.0; 4], |acc, r| {
+                [acc[0] + r.x, acc[1] + r.y, acc[2] + r.w, acc[3] + r.h]
+            });
+            Rect::new(sum[0] / n, sum[1] / n, sum[2] / n, sum[3] / n)
+        })
+        .collect()
+}
+
+/// The share of the smaller box that lies inside the larger.
+fn overlap_of_smaller(a: &Rect, b: &Rect) -> f64 {
+    let x0 = a.x.max(b.x);
+    let y0 = a.y.max(b.y);
+    let x1 = (a.x + a.w).min(b.x + b.w);
+    let y1 = (a.y + a.h).min(b.y + b.h);
+    let inter = (x1 - x0).max(0.0) * (y1 - y0).max(0.0);
+    let small = a.area().min(b.area());
+    if small > 0.0 {
+        inter / small
+    } else {
+        0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overlapping_detections_become_one() {
+        let merged = merge_overlapping(vec![
+            Rect::new(100.0, 100.0, 50.0, 50.0),
+            Rect::new(104.0, 102.0, 48.0, 48.0),
+            Rect::new(110.0, 110.0, 20.0, 20.0),
+            Rect::new(400.0, 100.0, 50.0, 50.0),
+        ]);
+        assert_eq!(merged.len(), 2);
+        assert!(merged.iter().any(|r| (r.x - 400.0).abs() < 1e-9));
+    }
+}
