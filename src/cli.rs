@@ -19,6 +19,8 @@ pub enum Command {
     Score(ScoreArgs),
     /// List what can be named on the command line.
     List(ListArgs),
+    /// Measure performance (vision).
+    Bench(BenchArgs),
 }
 
 /// `skyframe score`.
@@ -70,4 +72,28 @@ pub struct ListArgs {
 pub enum ListWhat {
     /// Composition styles: shipped, and the user's in ~/.config/skyframe/styles.
     Styles,
+}
+
+/// `skyframe bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// What to measure.
+    #[command(subcommand)]
+    pub what: BenchWhat,
+}
+
+/// The benchmarks.
+#[derive(Debug, Subcommand)]
+pub enum BenchWhat {
+    /// The per-frame vision pipeline against the naive baseline, on synthetic footage.
+    Vision {
+        /// Frames to run (each contender runs them all).
+        #[arg(long, default_value_t = 600)]
+        frames: usize,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        vision: VisionArgs,
+    },
 }

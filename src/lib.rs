@@ -4,8 +4,11 @@
 //! The rooms follow `DESIGN.md`: `compose` scores a frame, `config` reads the files a
 //! user hands us, `commands` carries out what `cli` parsed.
 
+pub mod assets;
+pub mod bench;
 pub mod cli;
 pub mod commands;
 pub mod compose;
 pub mod config;
+pub mod sim;
 pub mod vision;

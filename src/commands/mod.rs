@@ -1,5 +1,6 @@
 //! What each sub-command does, called by `main.rs` once clap has parsed the line.
 
+pub mod bench;
 pub mod list;
 pub mod score;
 

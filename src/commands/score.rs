@@ -77,7 +77,8 @@ fn score_images(args: &ScoreArgs, style: &Style) -> Result<String, Failure> {
         let layout = seen.layout();
         let s = score(&layout, style);
         if let Some(out) = &args.annotate {
-            let drawn = annotate::annotate(&frame, &layout.subjects, &layout.lines, &s, &style.name)?;
+            let drawn =
+                annotate::annotate(&frame, &layout.subjects, &layout.lines, &s, &style.name)?;
             let written = imgcodecs::imwrite_def(out.as_os_str(), &drawn).unwrap_or(false);
             if !written {
                 return Err(Failure::Input(format!(
@@ -99,7 +100,10 @@ fn score_images(args: &ScoreArgs, style: &Style) -> Result<String, Failure> {
                 let mut t = table(r.image.as_deref().unwrap_or("image"), r, style);
                 for (i, s) in r.subjects.iter().enumerate() {
                     let [x, y, w, h] = s.bbox;
-                    t.push_str(&format!("\n  subject {}: body ({x:.0}, {y:.0}, {w:.0}, {h:.0})", i + 1));
+                    t.push_str(&format!(
+                        "\n  subject {}: body ({x:.0}, {y:.0}, {w:.0}, {h:.0})",
+                        i + 1
+                    ));
                     if let Some([x, y, w, h]) = s.face {
                         t.push_str(&format!(", face ({x:.0}, {y:.0}, {w:.0}, {h:.0})"));
                     }
@@ -130,10 +134,30 @@ pub fn table(what: &str, r: &ScoreReport, style: &Style) -> String {
         r.style
     ));
     out.push_str(&format!("  E        {}\n", term(Some(s.e))));
-    out.push_str(&format!("  E_RT     {:<7}  weight {:.2}\n", term(s.e_rt), w.rt));
-    out.push_str(&format!("    E_point  {:<7}  lambda {:.2}\n", term(s.e_point), t.point));
-    out.push_str(&format!("    E_line   {:<7}  lambda {:.2}\n", term(s.e_line), t.line));
-    out.push_str(&format!("  E_VB     {:<7}  weight {:.2}\n", term(s.e_vb), w.vb));
-    out.push_str(&format!("  E_RS     {:<7}  weight {:.2}", term(s.e_rs), w.rs));
+    out.push_str(&format!(
+        "  E_RT     {:<7}  weight {:.2}\n",
+        term(s.e_rt),
+        w.rt
+    ));
+    out.push_str(&format!(
+        "    E_point  {:<7}  lambda {:.2}\n",
+        term(s.e_point),
+        t.point
+    ));
+    out.push_str(&format!(
+        "    E_line   {:<7}  lambda {:.2}\n",
+        term(s.e_line),
+        t.line
+    ));
+    out.push_str(&format!(
+        "  E_VB     {:<7}  weight {:.2}\n",
+        term(s.e_vb),
+        w.vb
+    ));
+    out.push_str(&format!(
+        "  E_RS     {:<7}  weight {:.2}",
+        term(s.e_rs),
+        w.rs
+    ));
     out
 }

@@ -1,7 +1,7 @@
 //! Drawing what the scorer saw over a copy of the frame (`score --annotate`).
 
 use super::VisionError;
-use crate::compose::{Score, Subject, Segment};
+use crate::compose::{Score, Segment, Subject};
 use opencv::core::{Mat, Point, Rect as CvRect, Scalar};
 use opencv::imgproc;
 use opencv::prelude::*;
@@ -44,20 +44,66 @@ pub fn annotate(
     let thick = ((w.max(h) / 640.0).round() as i32).max(1);
     let grid = bgr(255.0, 255.0, 255.0);
     for k in [1.0, 2.0] {
-        imgproc::line(&mut out, pt(w * k / 3.0, 0.0), pt(w * k / 3.0, h), grid, 1, imgproc::LINE_AA, 0)?;
-        imgproc::line(&mut out, pt(0.0, h * k / 3.0), pt(w, h * k / 3.0), grid, 1, imgproc::LINE_AA, 0)?;
+        imgproc::line(
+            &mut out,
+            pt(w * k / 3.0, 0.0),
+            pt(w * k / 3.0, h),
+            grid,
+            1,
+            imgproc::LINE_AA,
+            0,
+        )?;
+        imgproc::line(
+            &mut out,
+            pt(0.0, h * k / 3.0),
+            pt(w, h * k / 3.0),
+            grid,
+            1,
+            imgproc::LINE_AA,
+            0,
+        )?;
     }
     for l in lines {
-        imgproc::line(&mut out, pt(l.x1, l.y1), pt(l.x2, l.y2), bgr(255.0, 255.0, 0.0), thick, imgproc::LINE_AA, 0)?;
+        imgproc::line(
+            &mut out,
+            pt(l.x1, l.y1),
+            pt(l.x2, l.y2),
+            bgr(255.0, 255.0, 0.0),
+            thick,
+            imgproc::LINE_AA,
+            0,
+        )?;
     }
     let (mut mx, mut my, mut mm) = (0.0, 0.0, 0.0);
     for s in subjects {
-        imgproc::rectangle(&mut out, rect(&s.bbox), bgr(0.0, 200.0, 0.0), thick, imgproc::LINE_8, 0)?;
+        imgproc::rectangle(
+            &mut out,
+            rect(&s.bbox),
+            bgr(0.0, 200.0, 0.0),
+            thick,
+            imgproc::LINE_8,
+            0,
+        )?;
         if let Some(f) = &s.face {
-            imgproc::rectangle(&mut out, rect(f), bgr(0.0, 220.0, 255.0), thick, imgproc::LINE_8, 0)?;
+            imgproc::rectangle(
+                &mut out,
+                rect(f),
+                bgr(0.0, 220.0, 255.0),
+                thick,
+                imgproc::LINE_8,
+                0,
+            )?;
         }
         let a = s.anchor_or_center();
-        imgproc::circle(&mut out, pt(a.x, a.y), 3 * thick + 2, bgr(0.0, 0.0, 255.0), -1, imgproc::LINE_AA, 0)?;
+        imgproc::circle(
+            &mut out,
+            pt(a.x, a.y),
+            3 * thick + 2,
+            bgr(0.0, 0.0, 255.0),
+            -1,
+            imgproc::LINE_AA,
+            0,
+        )?;
         if let Some(c) = s.bbox.clip(w, h) {
             let m = c.area() * s.weight;
             mx += m * c.center().x;
@@ -69,13 +115,33 @@ pub fn annotate(
         let (cx, cy) = (mx / mm, my / mm);
         let arm = 8.0 * thick as f64;
         let magenta = bgr(255.0, 0.0, 255.0);
-        imgproc::line(&mut out, pt(cx - arm, cy), pt(cx + arm, cy), magenta, thick, imgproc::LINE_AA, 0)?;
-        imgproc::line(&mut out, pt(cx, cy - arm), pt(cx, cy + arm), magenta, thick, imgproc::LINE_AA, 0)?;
+        imgproc::line(
+            &mut out,
+            pt(cx - arm, cy),
+            pt(cx + arm, cy),
+            magenta,
+            thick,
+            imgproc::LINE_AA,
+            0,
+        )?;
+        imgproc::line(
+            &mut out,
+            pt(cx, cy - arm),
+            pt(cx, cy + arm),
+            magenta,
+            thick,
+            imgproc::LINE_AA,
+            0,
+        )?;
     }
     let text = [
         format!("E {:.3}  ({style})", score.e),
         term("E_RT", score.e_rt),
-        format!("  {}  {}", term("point", score.e_point), term("line", score.e_line)),
+        format!(
+            "  {}  {}",
+            term("point", score.e_point),
+            term("line", score.e_line)
+        ),
         term("E_VB", score.e_vb),
         term("E_RS", score.e_rs),
     ];

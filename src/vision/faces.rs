@@ -112,7 +112,10 @@ impl FaceDetector {
         let max = small.rows().min(small.cols()) as f64;
         let found = self.run(small, self.params.min_face_px * scale, max)?;
         Ok(merge_overlapping(
-            found.into_iter().map(|r| to_rect(r, scale, 0.0, 0.0)).collect(),
+            found
+                .into_iter()
+                .map(|r| to_rect(r, scale, 0.0, 0.0))
+                .collect(),
         ))
     }
 
@@ -121,13 +124,9 @@ impl FaceDetector {
     pub fn detect_around(&mut self, gray: &Mat, face: Rect) -> Result<Option<Rect>, VisionError> {
         self.local_calls += 1;
         let (fw, fh) = (gray.cols() as f64, gray.rows() as f64);
-        let Some(win) = Rect::new(
-            face.x - face.w,
-            face.y - face.h,
-            face.w * 3.0,
-            face.h * 3.0,
-        )
-        .clip(fw, fh) else {
+        let Some(win) =
+            Rect::new(face.x - face.w, face.y - face.h, face.w * 3.0, face.h * 3.0).clip(fw, fh)
+        else {
             return Ok(None);
         };
         let roi = CvRect::new(
@@ -141,7 +140,14 @@ impl FaceDetector {
         let s = (40.0 / face.h).min(1.0);
         let img = if s < 1.0 {
             let mut small = Mat::default();
-            imgproc::resize(&view, &mut small, Size::default(), s, s, imgproc::INTER_AREA)?;
+            imgproc::resize(
+                &view,
+                &mut small,
+                Size::default(),
+                s,
+                s,
+                imgproc::INTER_AREA,
+            )?;
             small
         } else {
             view.try_clone()?
@@ -151,11 +157,7 @@ impl FaceDetector {
         Ok(found
             .into_iter()
             .map(|r| to_rect(r, s, roi.x as f64, roi.y as f64))
-            .min_by(|a, b| {
-                a.center()
-                    .distance(c)
-                    .total_cmp(&b.center().distance(c))
-            }))
+            .min_by(|a, b| a.center().distance(c).total_cmp(&b.center().distance(c))))
     }
 }
 

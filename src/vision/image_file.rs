@@ -52,7 +52,10 @@ fn bad(path: &Path, why: impl Into<String>) -> VisionError {
 
 fn check_size(path: &Path, w: u32, h: u32) -> Result<(), VisionError> {
     if w == 0 || h == 0 {
-        return Err(bad(path, format!("the image is {w} x {h} pixels: it has no pixels to score")));
+        return Err(bad(
+            path,
+            format!("the image is {w} x {h} pixels: it has no pixels to score"),
+        ));
     }
     if w > MAX_SIDE || h > MAX_SIDE || w as u64 * h as u64 > MAX_PIXELS {
         return Err(bad(
@@ -79,7 +82,10 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Mat, VisionError> {
     let img = imgcodecs::imdecode(&buf, imgcodecs::IMREAD_COLOR)
         .map_err(|e| bad(path, format!("OpenCV cannot decode it ({})", e.message)))?;
     if img.empty() {
-        return Err(bad(path, "not an image OpenCV can read; give a PNG or JPEG photo"));
+        return Err(bad(
+            path,
+            "not an image OpenCV can read; give a PNG or JPEG photo",
+        ));
     }
     check_size(path, img.cols() as u32, img.rows() as u32)?;
     Ok(img)

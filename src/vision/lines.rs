@@ -5,7 +5,7 @@
 //! line, by these tolerances (at full resolution):
 //! - directions within `angle_tol_deg` (3 degrees);
 //! - each end of one within `offset_tol_px` (8 px) of the other's line;
-//! - along the line, overlapping or apart by at most `gap_frac` (5 %) of the image
+//! - along the line, overlapping or apart by at most `gap_frac` (10 %) of the image
 //!   diagonal.
 //!
 //! Merging repeats until nothing more joins, so a chain of pieces becomes one segment
@@ -47,7 +47,7 @@ impl Default for LineParams {
             votes: 50,
             angle_tol_deg: 3.0,
             offset_tol_px: 8.0,
-            gap_frac: 0.05,
+            gap_frac: 0.10,
             min_len_frac: 0.08,
             max_lines: 12,
         }
@@ -160,7 +160,9 @@ impl Cluster {
             .endpoints()
             .iter()
             .all(|p| (p.0 * n.0 + p.1 * n.1 - self.offset).abs() <= offset_tol);
-        let on = other.endpoints().map(|p| p.0 * self.dir.0 + p.1 * self.dir.1);
+        let on = other
+            .endpoints()
+            .map(|p| p.0 * self.dir.0 + p.1 * self.dir.1);
         let (o0, o1) = (on[0].min(on[1]), on[0].max(on[1]));
         near && o0 <= self.t1 + gap && o1 >= self.t0 - gap
     }

@@ -22,3 +22,18 @@ pub mod tracker;
 pub use error::VisionError;
 pub use observation::{Observation, StageTimings};
 pub use pipeline::{Pipeline, PipelineConfig};
+
+/// Turns off OpenCV's own thread pool for the rest of the process, so that the per-frame
+/// work and the background face detector each keep one core instead of contending for
+/// both (on the 2-core machines we measure on, this cuts the p99 frame latency). Call it
+/// once, before any OpenCV work runs on another thread: changing the pool while a
+/// parallel OpenCV call runs can crash.
+pub fn use_single_threaded_opencv() -> Result<(), VisionError> {
+    opencv::core::set_num_threads(1)?;
+    Ok(())
+}
+
+/// OpenCV's current worker-thread count.
+pub fn opencv_threads() -> i32 {
+    opencv::core::get_num_threads().unwrap_or(1)
+}

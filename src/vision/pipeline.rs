@@ -6,12 +6,15 @@
 //!   (tracks are staggered so they do not all pay on the same frame); a track whose
 //!   re-detections fail `lost_after` times in a row is dropped, so a subject that left
 //!   is gone within a fraction of a second and not kept forever;
-//! - every `full_every` frames, and on every frame while nothing is tracked, a full
-//!   down-scaled cascade pass looks for new faces. With `background` on it runs on its
-//!   own thread on a copy of the newest frame and its result joins when it is ready, so
-//!   no frame waits for it; with it off (for repeatable simulated flights) it runs in
-//!   line;
-//! - lines every frame; the circle target only when asked for (the validation style).
+//! - on every frame while nothing is tracked, a full down-scaled cascade pass runs in
+//!   line (there is nothing else to do until a face is found);
+//! - while tracking, a full pass every `full_every` frames looks for new faces. With
+//!   `background` on it runs on its own thread on a copy of the newest frame and joins
+//!   when ready, so no frame waits for it; with it off (for repeatable simulated
+//!   flights) it runs in line. A new face must be found again around where it was seen,
+//!   on the current frame, before it becomes a track;
+//! - lines every frame; the circle target only when asked for (the validation style),
+//!   and then a face found inside the target is taken for part of it and dropped.
 
 use super::body::person_from_face;
 use super::circles::{self, CircleParams};
@@ -58,7 +61,7 @@ impl Default for PipelineConfig {
             faces: FaceParams::default(),
             lines: LineParams::default(),
             circles: None,
-            full_every: 15,
+            full_every: 30,
             local_every: 3,
             lost_after: 3,
             track_scale: 0.5,
@@ -74,6 +77,8 @@ struct Background {
     requests: Option<Sender<Mat>>,
     results: Receiver<Found>,
     busy: bool,
+    /// The pending pass ran on footage from before a `reset`: throw its result away.
+    stale: bool,
     worker: Option<JoinHandle<()>>,
 }
 
@@ -100,6 +105,7 @@ impl Background {
             requests: Some(req_tx),
             results: res_rx,
             busy: false,
+            stale: false,
             worker: Some(worker),
         })
     }
@@ -171,6 +177,9 @@ impl Pipeline {
     /// Forgets every track (the camera jumped, or a new sequence starts).
     pub fn reset(&mut self) {
         self.tracks.clear();
+        if let Some(bg) = &mut self.background {
+            bg.stale = bg.busy;
+        }
     }
 
     /// Scores nothing, remembers nothing: faces, lines and circles of one still image.
@@ -194,7 +203,14 @@ impl Pipeline {
         let gray = to_gray(bgr)?;
         let ts = self.cfg.track_scale.clamp(0.1, 1.0);
         let mut small = Mat::default();
-        imgproc::resize(bgr, &mut small, Size::default(), ts, ts, imgproc::INTER_AREA)?;
+        imgproc::resize(
+            bgr,
+            &mut small,
+            Size::default(),
+            ts,
+            ts,
+            imgproc::INTER_AREA,
+        )?;
         let mut hsv = Mat::default();
         imgproc::cvt_color_def(&small, &mut hsv, imgproc::COLOR_BGR2HSV)?;
         let mut t = StageTimings {
@@ -214,7 +230,7 @@ impl Pipeline {
         let lost_after = self.cfg.lost_after;
         let mut kept = Vec::with_capacity(self.tracks.len());
         for mut track in std::mem::take(&mut self.tracks) {
-            if (frame + track.id) % every == 0 {
+            if (frame + track.id).is_multiple_of(every) {
                 match self.detector.detect_around(&gray, track.face)? {
                     Some(face) => track.confirm(face, &hsv, ts)?,
                     None => track.missed += 1,
@@ -226,18 +242,24 @@ impl Pipeline {
         }
         self.tracks = kept;
 
-        let due = self.tracks.is_empty() || frame % self.cfg.full_every.max(1) == 1;
+        // With nothing tracked there is nothing else to do: look for faces in line. While
+        // tracking, look for new faces every `full_every` frames, on the worker if any.
+        let searching = self.tracks.is_empty();
+        let due = frame % self.cfg.full_every.max(1) == 1;
         let mut full = None;
         match &mut self.background {
-            Some(bg) => {
+            Some(bg) if !searching => {
                 if bg.busy {
                     if let Ok(found) = bg.results.try_recv() {
                         bg.busy = false;
                         self.background_calls += 1;
-                        full = Some(found.map_err(|why| VisionError::Image {
+                        let found = found.map_err(|why| VisionError::Image {
                             path: PathBuf::from("<vision worker>"),
                             why,
-                        })?);
+                        })?;
+                        if !std::mem::take(&mut bg.stale) {
+                            full = Some(found);
+                        }
                     }
                 }
                 if due && !bg.busy {
@@ -246,21 +268,27 @@ impl Pipeline {
                     }
                 }
             }
-            None if due => full = Some(self.detector.detect(&gray)?),
-            None => {}
+            _ if searching || due => full = Some(self.detector.detect(&gray)?),
+            _ => {}
         }
         let full_detection = full.is_some();
         if let Some(found) = full {
-            self.adopt(found, &hsv, ts)?;
+            self.adopt(found, &gray, &hsv, ts)?;
         }
         t.faces_ms = ms(s);
         let faces: Vec<Rect> = self.tracks.iter().map(|k| k.face).collect();
         self.finish(bgr, &gray, faces, full_detection, t, start)
     }
 
-    /// Matches full-frame detections to tracks: a match refreshes the track, the rest
-    /// start new ones.
-    fn adopt(&mut self, found: Vec<Rect>, hsv: &Mat, ts: f64) -> Result<(), VisionError> {
+    /// Matches full-frame detections to tracks: a face already tracked is left alone,
+    /// the rest start new tracks once found again on the current frame.
+    fn adopt(
+        &mut self,
+        found: Vec<Rect>,
+        gray: &Mat,
+        hsv: &Mat,
+        ts: f64,
+    ) -> Result<(), VisionError> {
         for face in found {
             let c = face.center();
             let hit = self.tracks.iter_mut().find(|k| {
@@ -271,10 +299,19 @@ impl Pipeline {
                         && c.y < k.face.y + k.face.h)
             });
             match hit {
-                Some(track) => track.confirm(face, hsv, ts)?,
+                // Already followed (and re-detected on fresh frames): a full pass, which
+                // may have run on an older frame, does not move it.
+                Some(_) => {}
                 None => {
-                    self.tracks.push(Track::new(self.next_id, face, hsv, ts)?);
-                    self.next_id += 1;
+                    // A new face must be seen again, here and now, before it counts: this
+                    // drops one-off false detections and corrects a detection that ran on
+                    // an older frame.
+                    if let Some(now) = self.detector.detect_around(gray, face)? {
+                        let mut track = Track::new(self.next_id, now, hsv, ts)?;
+                        track.confirmations += 1;
+                        self.tracks.push(track);
+                        self.next_id += 1;
+                    }
                 }
             }
         }
@@ -309,6 +346,11 @@ impl Pipeline {
         if let Some(p) = &self.cfg.circles {
             let s = Instant::now();
             if let Some(target) = circles::detect(gray, p)? {
+                // The cascade sees a face in a bullseye: a "face" on the board is the board.
+                subjects.retain(|s| {
+                    s.face
+                        .is_none_or(|f| f.center().distance(target.center) > target.radius)
+                });
                 subjects.push(target.subject());
             }
             t.circles_ms = ms(s);

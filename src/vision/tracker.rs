@@ -3,7 +3,8 @@
 //! A track keeps the hue histogram of its face (saturated, not too dark pixels only) and
 //! each frame runs CamShift on the histogram's back-projection in a window around the
 //! last position, on the down-scaled HSV frame. CamShift moves the box's centre; the
-//! size stays the detector's, since CamShift's own size wanders onto neck and hands.
+//! size stays the detector's, since CamShift's own size wanders onto neck and hands,
+//! and the blob's offset from the face (measured at each detection) is kept.
 
 use super::VisionError;
 use crate::compose::Rect;
@@ -22,6 +23,10 @@ pub struct Track {
     pub missed: u32,
     /// Frames since a detector last confirmed the face.
     pub since_confirmed: u32,
+    /// How many detections have confirmed the face (the first included).
+    pub confirmations: u32,
+    /// Blob centre minus face centre at the last confirmation, full-resolution pixels.
+    offset: (f64, f64),
     hist: Mat,
 }
 
@@ -88,21 +93,33 @@ fn hue_histogram(hsv_small: &Mat, face: Rect, scale: f64) -> Result<Mat, VisionE
 impl Track {
     /// Starts a track on a detected face; `hsv_small` is the frame in HSV scaled by `scale`.
     pub fn new(id: u64, face: Rect, hsv_small: &Mat, scale: f64) -> Result<Track, VisionError> {
-        Ok(Track {
+        let mut t = Track {
             id,
             face,
             missed: 0,
             since_confirmed: 0,
-            hist: hue_histogram(hsv_small, face, scale)?,
-        })
+            confirmations: 0,
+            offset: (0.0, 0.0),
+            hist: Mat::default(),
+        };
+        t.confirm(face, hsv_small, scale)?;
+        Ok(t)
     }
 
-    /// A detector saw the face at `face`: take its box and refresh the colours.
+    /// A detector saw the face at `face`: take its box, refresh the colours, and measure
+    /// where the colour blob's centre sits relative to the face (hair and neck pull it
+    /// off the face; following keeps that offset, so the box does not creep).
     pub fn confirm(&mut self, face: Rect, hsv_small: &Mat, scale: f64) -> Result<(), VisionError> {
         self.face = face;
         self.missed = 0;
         self.since_confirmed = 0;
+        self.confirmations += 1;
         self.hist = hue_histogram(hsv_small, face, scale)?;
+        let c = face.center();
+        self.offset = match self.blob_center(hsv_small, scale)? {
+            Some((bx, by)) => (bx - c.x, by - c.y),
+            None => (0.0, 0.0),
+        };
         Ok(())
     }
 
@@ -110,11 +127,28 @@ impl Track {
     /// colours is left near it (the caller should re-detect).
     pub fn follow(&mut self, hsv_small: &Mat, scale: f64) -> Result<bool, VisionError> {
         self.since_confirmed += 1;
+        let Some((bx, by)) = self.blob_center(hsv_small, scale)? else {
+            return Ok(false);
+        };
+        let (cx, cy) = (bx - self.offset.0, by - self.offset.1);
+        self.face = Rect::new(
+            cx - self.face.w / 2.0,
+            cy - self.face.h / 2.0,
+            self.face.w,
+            self.face.h,
+        );
+        Ok(true)
+    }
+
+    /// CamShift from the current face window on the histogram's back-projection; the
+    /// centre of the blob it settles on, full-resolution pixels.
+    fn blob_center(&self, hsv_small: &Mat, scale: f64) -> Result<Option<(f64, f64)>, VisionError> {
         if self.hist.empty() {
-            return Ok(false);
+            return Ok(None);
         }
-        let Some(roi) = window(self.face, scale, 0.75, hsv_small.cols(), hsv_small.rows()) else {
-            return Ok(false);
+        let (w, h) = (hsv_small.cols(), hsv_small.rows());
+        let Some(roi) = window(self.face, scale, 0.75, w, h) else {
+            return Ok(None);
         };
         let patch = Mat::roi(hsv_small, roi)?.try_clone()?;
         let mut back = Mat::default();
@@ -130,9 +164,8 @@ impl Track {
         let mask = skin_mask(&patch)?;
         let mut prob = Mat::default();
         core::bitwise_and(&back, &back, &mut prob, &mask)?;
-        let Some(mut win) = window(self.face, scale, 0.0, hsv_small.cols(), hsv_small.rows())
-        else {
-            return Ok(false);
+        let Some(mut win) = window(self.face, scale, 0.0, w, h) else {
+            return Ok(None);
         };
         win.x -= roi.x;
         win.y -= roi.y;
@@ -140,21 +173,18 @@ impl Track {
         win.height = win.height.min(roi.height - win.y).max(1);
         let mass = core::sum_elems(&Mat::roi(&prob, win)?)?[0];
         if mass < 255.0 * (win.width * win.height) as f64 * 0.05 {
-            return Ok(false);
+            return Ok(None);
         }
-        let criteria = TermCriteria::new(
-            core::TermCriteria_COUNT + core::TermCriteria_EPS,
-            10,
-            1.0,
-        )?;
+        let criteria =
+            TermCriteria::new(core::TermCriteria_COUNT + core::TermCriteria_EPS, 10, 1.0)?;
         let turned = video::cam_shift(&prob, &mut win, criteria)?;
-        let c = turned.center;
         if turned.size.width <= 0.0 || turned.size.height <= 0.0 {
-            return Ok(false);
+            return Ok(None);
         }
-        let cx = (c.x as f64 + roi.x as f64) / scale;
-        let cy = (c.y as f64 + roi.y as f64) / scale;
-        self.face = Rect::new(cx - self.face.w / 2.0, cy - self.face.h / 2.0, self.face.w, self.face.h);
-        Ok(true)
+        let c = turned.center;
+        Ok(Some((
+            (c.x as f64 + roi.x as f64) / scale,
+            (c.y as f64 + roi.y as f64) / scale,
+        )))
     }
 }

@@ -1,0 +1,4 @@
+//! Benchmarks a user can run (`skyframe bench`), and the synthetic footage they run on.
+
+pub mod sequence;
+pub mod vision;

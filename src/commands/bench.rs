@@ -1,0 +1,29 @@
+//! `skyframe bench`: performance figures a user can reproduce.
+
+use super::score::pipeline_config;
+use super::Failure;
+use crate::bench::vision;
+use crate::cli::BenchWhat;
+
+/// Runs a benchmark and returns its report.
+pub fn run(what: &BenchWhat) -> Result<String, Failure> {
+    match what {
+        BenchWhat::Vision {
+            frames,
+            json,
+            vision: v,
+        } => {
+            if *frames == 0 || *frames > 10_000 {
+                return Err(Failure::Input(format!(
+                    "--frames {frames} is out of range; use 1 to 10000"
+                )));
+            }
+            let report = vision::run(*frames, pipeline_config(v)?)?;
+            if *json {
+                serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+            } else {
+                Ok(vision::table(&report))
+            }
+        }
+    }
+}

@@ -1,0 +1,190 @@
+//! The vision pipeline on real OpenCV with the real Haar cascade from `opencv-data`.
+
+use opencv::core::{Mat, Point, Rect as CvRect, Scalar, CV_8UC3};
+use opencv::imgproc;
+use skyframe::assets::PORTRAITS;
+use skyframe::bench::sequence::{Footage, SEQUENCE_LEN};
+use skyframe::compose::{Point as P, Rect};
+use skyframe::vision::circles::{self, CircleParams};
+use skyframe::vision::lines::{self, LineParams};
+use skyframe::vision::pipeline::to_gray;
+use skyframe::vision::{image_file, Pipeline, PipelineConfig, VisionError};
+use std::path::Path;
+
+fn canvas(v: f64) -> Mat {
+    Mat::new_rows_cols_with_default(720, 1280, CV_8UC3, Scalar::all(v)).unwrap()
+}
+
+fn fill(m: &mut Mat, r: CvRect, v: f64) {
+    imgproc::rectangle(m, r, Scalar::all(v), -1, imgproc::LINE_8, 0).unwrap();
+}
+
+fn still_pipeline() -> Pipeline {
+    Pipeline::new(PipelineConfig {
+        background: false,
+        ..PipelineConfig::default()
+    })
+    .expect("the cascade from opencv-data loads")
+}
+
+#[test]
+fn each_portrait_has_exactly_one_face_where_provenance_says() {
+    let mut p = still_pipeline();
+    for portrait in PORTRAITS {
+        let img = image_file::decode(Path::new(portrait.name), portrait.bytes).unwrap();
+        let seen = p.still(&img).unwrap();
+        let faces: Vec<_> = seen.subjects.iter().filter_map(|s| s.face).collect();
+        assert_eq!(faces.len(), 1, "{}: {faces:?}", portrait.name);
+        let [x, y, w, h] = portrait.face;
+        let iou = faces[0].iou(&Rect::new(x, y, w, h));
+        assert!(iou >= 0.7, "{}: IoU {iou}", portrait.name);
+        let s = &seen.subjects[0];
+        assert_eq!(
+            s.anchor,
+            Some(faces[0].center()),
+            "the anchor is the face centre"
+        );
+        let f = faces[0];
+        assert!(
+            s.bbox.y < f.y && s.bbox.y + s.bbox.h > f.y + f.h * 2.0,
+            "the body hangs below the face"
+        );
+        assert!(
+            s.bbox.x < f.x && s.bbox.x + s.bbox.w > f.x + f.w,
+            "the body is wider than the face"
+        );
+    }
+}
+
+#[test]
+fn a_horizontal_and_a_vertical_edge_come_back_as_lines() {
+    let mut img = canvas(50.0);
+    fill(&mut img, CvRect::new(0, 480, 1280, 240), 200.0);
+    fill(&mut img, CvRect::new(800, 0, 480, 480), 120.0);
+    let found = lines::detect(&to_gray(&img).unwrap(), &LineParams::default()).unwrap();
+    let horizontal = found.iter().find(|l| {
+        l.angle_deg() <= 2.0 && (l.y1 - 480.0).abs() <= 5.0 && (l.y2 - 480.0).abs() <= 5.0
+    });
+    let vertical = found.iter().find(|l| {
+        l.angle_deg() >= 88.0 && (l.x1 - 800.0).abs() <= 5.0 && (l.x2 - 800.0).abs() <= 5.0
+    });
+    assert!(horizontal.is_some_and(|l| l.length() > 1000.0), "{found:?}");
+    assert!(vertical.is_some_and(|l| l.length() > 400.0), "{found:?}");
+}
+
+#[test]
+fn a_line_drawn_in_pieces_comes_back_as_one() {
+    let mut img = canvas(40.0);
+    for (x0, x1) in [(20, 300), (345, 700), (745, 1260)] {
+        imgproc::line(
+            &mut img,
+            Point::new(x0, 240),
+            Point::new(x1, 242),
+            Scalar::all(230.0),
+            3,
+            imgproc::LINE_AA,
+            0,
+        )
+        .unwrap();
+    }
+    let found = lines::detect(&to_gray(&img).unwrap(), &LineParams::default()).unwrap();
+    let near: Vec<_> = found
+        .iter()
+        .filter(|l| (l.y1 - 241.0).abs() < 8.0 && l.angle_deg() < 2.0)
+        .collect();
+    assert_eq!(near.len(), 1, "{found:?}");
+    assert!(near[0].length() > 1150.0, "{:?}", near[0]);
+}
+
+#[test]
+fn concentric_circles_off_centre_are_found_within_3_px() {
+    let mut img = canvas(200.0);
+    let centre = Point::new(410, 290);
+    for (r, v) in [(150, 20.0), (110, 220.0), (70, 20.0), (30, 220.0)] {
+        imgproc::circle(&mut img, centre, r, Scalar::all(v), -1, imgproc::LINE_AA, 0).unwrap();
+    }
+    let target = circles::detect(&to_gray(&img).unwrap(), &CircleParams::default())
+        .unwrap()
+        .expect("the target is found");
+    assert!(target.rings >= 2, "{target:?}");
+    let d = target.center.distance(P::new(410.0, 290.0));
+    assert!(d <= 3.0, "centre off by {d} px: {target:?}");
+    let s = target.subject();
+    assert!((s.bbox.center().x - 410.0).abs() <= 3.0 && (s.bbox.center().y - 290.0).abs() <= 3.0);
+
+    let mut p = Pipeline::new(PipelineConfig {
+        background: false,
+        circles: Some(CircleParams::default()),
+        ..PipelineConfig::default()
+    })
+    .unwrap();
+    let seen = p.still(&img).unwrap();
+    assert_eq!(
+        seen.subjects.len(),
+        1,
+        "the circle set is one subject: {:?}",
+        seen.subjects
+    );
+}
+
+#[test]
+fn a_moving_face_is_tracked_without_detecting_every_frame() {
+    let mut footage = Footage::new(1).unwrap();
+    let mut p = still_pipeline();
+    let mut followed = 0;
+    for _ in 0..SEQUENCE_LEN {
+        let f = footage.next_frame().unwrap();
+        let seen = p.process(&f.image).unwrap();
+        let faces: Vec<_> = seen.subjects.iter().filter_map(|s| s.face).collect();
+        if f.faces
+            .iter()
+            .all(|t| faces.iter().any(|s| s.iou(t) >= 0.5))
+        {
+            followed += 1;
+        }
+    }
+    let (full, local) = p.detector_calls();
+    assert!(
+        followed >= 95,
+        "followed on {followed} of {SEQUENCE_LEN} frames"
+    );
+    assert!(full <= 10, "{full} full passes in {SEQUENCE_LEN} frames");
+    assert!(local <= SEQUENCE_LEN as u64 / 2, "{local} windowed passes");
+}
+
+#[test]
+fn a_face_that_leaves_is_dropped_soon() {
+    let mut footage = Footage::new(1).unwrap();
+    let mut p = still_pipeline();
+    for _ in 0..10 {
+        let f = footage.next_frame().unwrap();
+        p.process(&f.image).unwrap();
+    }
+    let empty = canvas(90.0);
+    let mut gone_after = None;
+    for i in 1..=30 {
+        if p.process(&empty).unwrap().subjects.is_empty() {
+            gone_after = Some(i);
+            break;
+        }
+    }
+    let n = gone_after.expect("the face is dropped within 30 frames");
+    assert!(n <= 12, "dropped after {n} frames");
+}
+
+#[test]
+fn a_missing_cascade_names_the_file_and_the_package() {
+    let err = Pipeline::new(PipelineConfig {
+        cascade: "/nowhere/haarcascade_frontalface_default.xml".into(),
+        ..PipelineConfig::default()
+    })
+    .err()
+    .expect("no cascade, no pipeline");
+    let msg = err.to_string();
+    assert!(matches!(err, VisionError::CascadeMissing { .. }));
+    assert!(
+        msg.contains("/nowhere/haarcascade_frontalface_default.xml"),
+        "{msg}"
+    );
+    assert!(msg.contains("opencv-data"), "{msg}");
+}
