@@ -19,6 +19,8 @@ pub enum Command {
     Score(ScoreArgs),
     /// List what can be named on the command line.
     List(ListArgs),
+    /// The best E reachable anywhere in a scene's flight volume, from its geometry.
+    Oracle(OracleArgs),
     /// Measure performance (vision).
     Bench(BenchArgs),
 }
@@ -72,6 +74,22 @@ pub struct ListArgs {
 pub enum ListWhat {
     /// Composition styles: shipped, and the user's in ~/.config/skyframe/styles.
     Styles,
+    /// Built-in simulator scenes (`--scene` also takes a file).
+    Scenes,
+}
+
+/// `skyframe oracle`.
+#[derive(Debug, Args)]
+pub struct OracleArgs {
+    /// The scene: a built-in name (see `skyframe list scenes`) or a scene file.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub scene: String,
+    /// The style: a name (see `skyframe list styles`) or the path of a style file.
+    #[arg(long, value_name = "NAME|FILE", default_value = "single-thirds")]
+    pub style: String,
+    /// Print one JSON object instead of a sentence.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `skyframe bench`.

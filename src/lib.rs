@@ -10,5 +10,6 @@ pub mod cli;
 pub mod commands;
 pub mod compose;
 pub mod config;
+pub mod link;
 pub mod sim;
 pub mod vision;

@@ -11,6 +11,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Score(args) => commands::score::run(args),
         Command::List(args) => commands::list::run(args.what),
+        Command::Oracle(args) => commands::oracle::run(args),
         Command::Bench(args) => commands::bench::run(&args.what),
     };
     match result {

@@ -3,12 +3,33 @@
 use super::Failure;
 use crate::cli::ListWhat;
 use crate::config::styles::{self, StyleSource};
+use crate::sim::scene::{Scene, BUILTIN};
 
 /// Runs `list` and returns what to print; a broken user file is listed with its error.
 pub fn run(what: ListWhat) -> Result<String, Failure> {
     match what {
         ListWhat::Styles => Ok(list_styles()),
+        ListWhat::Scenes => list_scenes(),
     }
+}
+
+fn list_scenes() -> Result<String, Failure> {
+    let mut out = format!(
+        "{:<12} {:>8} {:>10}  description
+",
+        "scene", "subjects", "structures"
+    );
+    for (name, _) in BUILTIN {
+        let scene = Scene::builtin(name).expect("listed")?;
+        out.push_str(&format!(
+            "{:<12} {:>8} {:>10}  {}\n",
+            scene.name,
+            scene.subjects.len(),
+            scene.structures.len(),
+            scene.description
+        ));
+    }
+    Ok(out.trim_end().to_string())
 }
 
 fn list_styles() -> String {

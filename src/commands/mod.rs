@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod list;
+pub mod oracle;
 pub mod score;
 
 use std::fmt;

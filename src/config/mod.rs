@@ -10,3 +10,4 @@ pub mod styles;
 mod toml_file;
 
 pub use error::ConfigError;
+pub use toml_file::parse as parse_toml;

@@ -1,0 +1,159 @@
+//! One trait for a drone: take off, land, cut motors, send a Stick, read telemetry and
+//! the newest frame, and let time pass on the link's own clock. `sim` is the built-in
+//! simulator; the protocol links implement the same trait. This room may use `sim` and
+//! `vision` types, never `flight` or `ui`.
+
+pub mod sim;
+
+use crate::compose::Subject;
+use crate::sim::render::Image;
+use serde::{Deserialize, Serialize};
+
+/// One control command: each axis a fraction of the drone's largest rate, in [-1, 1].
+/// throttle + climbs, roll + moves right, yaw + turns clockwise, pitch + moves forward.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Stick {
+    /// Climb (+) or descend.
+    pub throttle: f64,
+    /// Right (+) or left.
+    pub roll: f64,
+    /// Clockwise (+) or anticlockwise, seen from above.
+    pub yaw: f64,
+    /// Forward (+) or back.
+    pub pitch: f64,
+}
+
+impl Stick {
+    /// All zeros: hover.
+    pub const HOVER: Stick = Stick {
+        throttle: 0.0,
+        roll: 0.0,
+        yaw: 0.0,
+        pitch: 0.0,
+    };
+
+    /// Each axis clamped to [-limit, limit]; NaN becomes 0.
+    pub fn clamped(self, limit: f64) -> Stick {
+        let c = |v: f64| {
+            if v.is_nan() {
+                0.0
+            } else {
+                v.clamp(-limit, limit)
+            }
+        };
+        Stick {
+            throttle: c(self.throttle),
+            roll: c(self.roll),
+            yaw: c(self.yaw),
+            pitch: c(self.pitch),
+        }
+    }
+
+    /// Whether every axis is zero.
+    pub fn is_hover(&self) -> bool {
+        *self == Stick::HOVER
+    }
+}
+
+/// What the drone is doing, as it reports it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FlightState {
+    /// On the ground, motors idle.
+    Landed,
+    /// Climbing to hover height.
+    TakingOff,
+    /// In the air, taking sticks.
+    Flying,
+    /// Descending to the ground.
+    Landing,
+    /// Motors cut.
+    Emergency,
+}
+
+/// How healthy the link is.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct LinkHealth {
+    /// Command round trip or acknowledgement latency, ms (None if the link has none).
+    pub rtt_ms: Option<f64>,
+    /// Share of packets lost or dropped as malformed, 0..1.
+    pub loss: f64,
+    /// Video frames per second arriving.
+    pub fps: f64,
+    /// Seconds since the last telemetry sample.
+    pub since_telemetry_s: f64,
+}
+
+/// One telemetry sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Telemetry {
+    /// Link clock, s.
+    pub t: f64,
+    /// Flight state.
+    pub state: FlightState,
+    /// Height above the take-off point, m.
+    pub altitude: f64,
+    /// Roll, degrees.
+    pub roll_deg: f64,
+    /// Pitch, degrees.
+    pub pitch_deg: f64,
+    /// Heading, degrees clockwise from north.
+    pub yaw_deg: f64,
+    /// Velocity (east, north, up), m/s.
+    pub velocity: [f64; 3],
+    /// Battery, percent.
+    pub battery: f64,
+    /// Position (east, north, up) from take-off, m, where the link knows it.
+    pub position: Option<[f64; 3]>,
+    /// Link health.
+    pub health: LinkHealth,
+}
+
+/// One camera frame.
+#[derive(Debug, Clone)]
+pub struct Frame {
+    /// Running number, from 1.
+    pub index: u64,
+    /// Link clock when it was taken, s.
+    pub t: f64,
+    /// The pixels.
+    pub image: Image,
+    /// The subjects as the scene's geometry places them (simulator only).
+    pub truth: Option<Vec<Subject>>,
+}
+
+/// A link failure.
+#[derive(Debug, thiserror::Error)]
+pub enum LinkError {
+    /// The link cannot do this now.
+    #[error("{0}")]
+    Refused(String),
+    /// Sockets or files failed.
+    #[error("link I/O: {0}")]
+    Io(#[from] std::io::Error),
+    /// Setting up the link failed.
+    #[error("{0}")]
+    Setup(String),
+}
+
+/// A drone, real or simulated.
+pub trait Link: Send {
+    /// A short name and address for the status bar.
+    fn describe(&self) -> String;
+    /// Starts a take-off.
+    fn takeoff(&mut self) -> Result<(), LinkError>;
+    /// Starts a landing.
+    fn land(&mut self) -> Result<(), LinkError>;
+    /// Cuts the motors.
+    fn emergency(&mut self) -> Result<(), LinkError>;
+    /// Sends a stick command, held until the next.
+    fn send(&mut self, stick: Stick) -> Result<(), LinkError>;
+    /// The newest telemetry sample.
+    fn telemetry(&mut self) -> Option<Telemetry>;
+    /// The newest frame not yet taken (older ones are dropped).
+    fn frame(&mut self) -> Option<Frame>;
+    /// Lets `dt` seconds pass on the link's clock (the simulator steps; real links wait).
+    fn advance(&mut self, dt: f64) -> Result<(), LinkError>;
+    /// The link's clock, s.
+    fn now(&self) -> f64;
+}

@@ -1,0 +1,199 @@
+//! The built-in simulator as a link: dynamics stepped on a simulated clock, the camera
+//! rendered at a fixed frame rate, noisy telemetry. Real time for the ground station, as
+//! fast as the computer allows for headless runs; the same seed gives the same flight.
+
+use super::{FlightState, Frame, Link, LinkError, LinkHealth, Stick, Telemetry};
+use crate::sim::camera::Camera;
+use crate::sim::dynamics::{Airframe, Dynamics};
+use crate::sim::render::{Image, Renderer};
+use crate::sim::rng::Rng;
+use crate::sim::scene::{Pose, Scene};
+use crate::sim::truth;
+use crate::sim::world::World;
+use std::time::{Duration, Instant};
+
+/// Physics step, s.
+pub const PHYSICS_DT: f64 = 0.005;
+
+/// How the simulator runs.
+#[derive(Debug, Clone)]
+pub struct SimOptions {
+    /// Seed of wind gusts and telemetry noise.
+    pub seed: u64,
+    /// Camera frames per simulated second.
+    pub fps: f64,
+    /// Keep pace with the wall clock (the ground station) or run flat out (headless).
+    pub realtime: bool,
+    /// Take-off point and hover height, if not the scene's.
+    pub start: Option<Pose>,
+    /// The airframe.
+    pub airframe: Airframe,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions {
+            seed: 1,
+            fps: 30.0,
+            realtime: false,
+            start: None,
+            airframe: Airframe::default(),
+        }
+    }
+}
+
+/// The simulator behind the `Link` trait.
+pub struct SimLink {
+    scene: Scene,
+    dynamics: Dynamics,
+    renderer: Renderer,
+    opts: SimOptions,
+    t: f64,
+    goal: f64,
+    next_frame: f64,
+    frames: u64,
+    pending: Option<Frame>,
+    noise: Rng,
+    wall_start: Instant,
+    image: Image,
+}
+
+impl SimLink {
+    /// A landed drone at the scene's start (or `opts.start`).
+    pub fn new(scene: Scene, opts: SimOptions) -> Result<SimLink, LinkError> {
+        let start = opts.start.unwrap_or(scene.start);
+        let dynamics = Dynamics::new(start, scene.wind, opts.airframe, opts.seed);
+        let renderer = Renderer::new().map_err(|e| LinkError::Setup(e.to_string()))?;
+        let image = Image::new(scene.camera.width, scene.camera.height);
+        Ok(SimLink {
+            noise: Rng::new(opts.seed.wrapping_mul(0x2545_f491_4f6c_dd1d)),
+            scene,
+            dynamics,
+            renderer,
+            t: 0.0,
+            goal: 0.0,
+            next_frame: 0.0,
+            frames: 0,
+            pending: None,
+            wall_start: Instant::now(),
+            image,
+            opts,
+        })
+    }
+
+    /// The scene being flown.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The true dynamics (for tests, the oracle and the headless report).
+    pub fn dynamics(&self) -> &Dynamics {
+        &self.dynamics
+    }
+
+    /// Drains the battery to `percent` (for failsafe tests and demos).
+    pub fn set_battery(&mut self, percent: f64) {
+        self.dynamics.state.battery = percent.clamp(0.0, 100.0);
+    }
+
+    fn take_picture(&mut self) {
+        let cam = Camera::new(&self.scene.camera, self.dynamics.pose());
+        let world = World::at(&self.scene, self.t);
+        self.renderer.render(&cam, &world, &mut self.image);
+        self.frames += 1;
+        self.pending = Some(Frame {
+            index: self.frames,
+            t: self.t,
+            image: self.image.clone(),
+            truth: Some(truth::subjects(&cam, &world)),
+        });
+    }
+}
+
+impl Link for SimLink {
+    fn describe(&self) -> String {
+        format!("sim:{}", self.scene.name)
+    }
+
+    fn takeoff(&mut self) -> Result<(), LinkError> {
+        match self.dynamics.state.flight {
+            FlightState::Landed => {
+                self.dynamics.takeoff();
+                Ok(())
+            }
+            other => Err(LinkError::Refused(format!(
+                "cannot take off while {other:?}"
+            ))),
+        }
+    }
+
+    fn land(&mut self) -> Result<(), LinkError> {
+        self.dynamics.land();
+        Ok(())
+    }
+
+    fn emergency(&mut self) -> Result<(), LinkError> {
+        self.dynamics.emergency();
+        Ok(())
+    }
+
+    fn send(&mut self, stick: Stick) -> Result<(), LinkError> {
+        self.dynamics.command(stick);
+        Ok(())
+    }
+
+    fn telemetry(&mut self) -> Option<Telemetry> {
+        let s = self.dynamics.state;
+        let n = &mut self.noise;
+        let pos = [
+            s.pos[0] + 0.02 * n.normal(),
+            s.pos[1] + 0.02 * n.normal(),
+            s.pos[2] + 0.01 * n.normal(),
+        ];
+        Some(Telemetry {
+            t: self.t,
+            state: s.flight,
+            altitude: pos[2].max(0.0),
+            roll_deg: s.roll_deg + 0.2 * n.normal(),
+            pitch_deg: s.pitch_deg + 0.2 * n.normal(),
+            yaw_deg: (s.yaw_deg + 0.2 * n.normal()).rem_euclid(360.0),
+            velocity: [0, 1, 2].map(|i| s.vel[i] + 0.02 * n.normal()),
+            battery: s.battery,
+            position: Some(pos),
+            health: LinkHealth {
+                rtt_ms: None,
+                loss: 0.0,
+                fps: self.opts.fps,
+                since_telemetry_s: 0.0,
+            },
+        })
+    }
+
+    fn frame(&mut self) -> Option<Frame> {
+        self.pending.take()
+    }
+
+    fn advance(&mut self, dt: f64) -> Result<(), LinkError> {
+        self.goal += dt.max(0.0);
+        while self.t + PHYSICS_DT <= self.goal + 1e-12 {
+            self.dynamics.step(PHYSICS_DT);
+            self.t += PHYSICS_DT;
+            if self.t + 1e-12 >= self.next_frame {
+                self.take_picture();
+                self.next_frame += 1.0 / self.opts.fps;
+            }
+        }
+        if self.opts.realtime {
+            let due = self.wall_start + Duration::from_secs_f64(self.t);
+            let now = Instant::now();
+            if due > now {
+                std::thread::sleep(due - now);
+            }
+        }
+        Ok(())
+    }
+
+    fn now(&self) -> f64 {
+        self.t
+    }
+}

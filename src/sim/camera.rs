@@ -1,0 +1,166 @@
+//! The pinhole camera at the drone's pose: level, turned by yaw, tilted down by a fixed
+//! angle (a stabilised camera: body roll and pitch do not move the image).
+
+use super::scene::{CameraSpec, Pose};
+
+/// A 3-vector.
+pub type V3 = [f64; 3];
+
+/// Dot product.
+pub fn dot(a: V3, b: V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// a - b.
+pub fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// a + k b.
+pub fn add_scaled(a: V3, b: V3, k: f64) -> V3 {
+    [a[0] + k * b[0], a[1] + k * b[1], a[2] + k * b[2]]
+}
+
+/// Nothing nearer than this (m) in front of the lens is drawn.
+pub const NEAR: f64 = 0.05;
+
+/// A camera in the world.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+    /// Focal length, pixels.
+    pub focal: f64,
+    /// Principal point, pixels.
+    pub cx: f64,
+    /// Principal point, pixels.
+    pub cy: f64,
+    /// The lens position.
+    pub pos: V3,
+    /// Unit vector to the image's right.
+    pub right: V3,
+    /// Unit vector to the image's top.
+    pub up: V3,
+    /// Unit vector out of the lens.
+    pub forward: V3,
+}
+
+impl Camera {
+    /// The camera of `spec` at `pose`.
+    pub fn new(spec: &CameraSpec, pose: Pose) -> Camera {
+        let focal = (spec.width as f64 / 2.0) / (spec.hfov_deg.to_radians() / 2.0).tan();
+        let yaw = pose.yaw_deg.to_radians();
+        let tilt = spec.tilt_deg.to_radians();
+        let level = [yaw.sin(), yaw.cos(), 0.0];
+        let right = [yaw.cos(), -yaw.sin(), 0.0];
+        let forward = [level[0] * tilt.cos(), level[1] * tilt.cos(), -tilt.sin()];
+        let up = [level[0] * tilt.sin(), level[1] * tilt.sin(), tilt.cos()];
+        Camera {
+            width: spec.width,
+            height: spec.height,
+            focal,
+            cx: spec.width as f64 / 2.0,
+            cy: spec.height as f64 / 2.0,
+            pos: [pose.x, pose.y, pose.z],
+            right,
+            up,
+            forward,
+        }
+    }
+
+    /// A world point in camera coordinates: (right, up, forward), metres.
+    pub fn to_camera(&self, p: V3) -> V3 {
+        let d = sub(p, self.pos);
+        [dot(d, self.right), dot(d, self.up), dot(d, self.forward)]
+    }
+
+    /// Camera coordinates to pixels (the point must be in front: z > 0).
+    pub fn pixel(&self, c: V3) -> (f64, f64) {
+        (
+            self.cx + self.focal * c[0] / c[2],
+            self.cy - self.focal * c[1] / c[2],
+        )
+    }
+
+    /// Where a world point lands in the image, and its depth; `None` behind the lens.
+    pub fn project(&self, p: V3) -> Option<(f64, f64, f64)> {
+        let c = self.to_camera(p);
+        (c[2] > NEAR).then(|| {
+            let (u, v) = self.pixel(c);
+            (u, v, c[2])
+        })
+    }
+
+    /// The world direction (not normalised) through pixel (u, v).
+    pub fn ray(&self, u: f64, v: f64) -> V3 {
+        let xn = (u - self.cx) / self.focal;
+        let yn = -(v - self.cy) / self.focal;
+        [
+            self.forward[0] + xn * self.right[0] + yn * self.up[0],
+            self.forward[1] + xn * self.right[1] + yn * self.up[1],
+            self.forward[2] + xn * self.right[2] + yn * self.up[2],
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cam(yaw: f64, tilt: f64) -> Camera {
+        let spec = CameraSpec {
+            tilt_deg: tilt,
+            ..CameraSpec::default()
+        };
+        Camera::new(
+            &spec,
+            Pose {
+                x: 0.0,
+                y: 0.0,
+                z: 1.5,
+                yaw_deg: yaw,
+            },
+        )
+    }
+
+    #[test]
+    fn a_point_straight_ahead_is_centred() {
+        let c = cam(0.0, 0.0);
+        let (u, v, d) = c.project([0.0, 4.0, 1.5]).unwrap();
+        assert!((u - 640.0).abs() < 1e-9 && (v - 360.0).abs() < 1e-9 && (d - 4.0).abs() < 1e-9);
+        // Turned 90 degrees clockwise, the camera looks east.
+        let c = cam(90.0, 0.0);
+        let (u, v, _) = c.project([4.0, 0.0, 1.5]).unwrap();
+        assert!((u - 640.0).abs() < 1e-9 && (v - 360.0).abs() < 1e-9);
+        assert!(c.project([-4.0, 0.0, 1.5]).is_none(), "behind the lens");
+    }
+
+    #[test]
+    fn a_known_point_lands_on_the_expected_pixel() {
+        // 1 m right and 0.5 m up at 4 m: u = 640 + f/4, v = 360 - f/8, f = 640 / tan 40.
+        let c = cam(0.0, 0.0);
+        let f = 640.0 / 40f64.to_radians().tan();
+        let (u, v, _) = c.project([1.0, 4.0, 2.0]).unwrap();
+        assert!((u - (640.0 + f / 4.0)).abs() < 1.0 && (v - (360.0 - f / 8.0)).abs() < 1.0);
+        // Tilted down 10 degrees, the horizon rises to f tan 10 above the centre.
+        let c = cam(0.0, 10.0);
+        let (_, v, _) = c.project([0.0, 1e6, 1.5]).unwrap();
+        assert!(
+            (v - (360.0 - f * 10f64.to_radians().tan())).abs() < 1.0,
+            "{v}"
+        );
+    }
+
+    #[test]
+    fn the_ray_through_a_pixel_hits_the_point_that_projects_there() {
+        let c = cam(33.0, 8.0);
+        let p = [2.0, 5.0, 0.7];
+        let (u, v, _) = c.project(p).unwrap();
+        let r = c.ray(u, v);
+        let d = sub(p, c.pos);
+        let k = d[0] / r[0];
+        assert!((d[1] - k * r[1]).abs() < 1e-9 && (d[2] - k * r[2]).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,259 @@
+//! Quadrotor dynamics with AR.Drone-like limits: the stick sets a tilt (and so an
+//! acceleration), a climb rate and a yaw rate, each reached through a first-order lag;
+//! air drag relative to the wind caps the horizontal speed. Take-off, hover, landing,
+//! ground contact, motor cut, battery drain. Fixed step, deterministic per seed.
+
+use super::rng::Rng;
+use super::scene::{Pose, Wind};
+use crate::link::{FlightState, Stick};
+
+/// Gravity, m/s^2.
+pub const G: f64 = 9.81;
+
+/// The airframe's limits and lags.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Airframe {
+    /// Largest tilt the stick commands, degrees (AR.Drone default: 12).
+    pub max_tilt_deg: f64,
+    /// Time constant of the tilt, s.
+    pub tilt_tau: f64,
+    /// Horizontal drag per unit speed, 1/s: top speed = g tan(max tilt) / drag.
+    pub drag: f64,
+    /// Largest climb or descent rate, m/s (AR.Drone: 0.7).
+    pub max_climb: f64,
+    /// Time constant of the climb rate, s.
+    pub climb_tau: f64,
+    /// Largest yaw rate, degrees/s.
+    pub max_yaw_rate_deg: f64,
+    /// Time constant of the yaw rate, s.
+    pub yaw_tau: f64,
+    /// Climb rate during take-off, m/s.
+    pub takeoff_climb: f64,
+    /// Descent rate while landing, m/s.
+    pub landing_descent: f64,
+    /// Battery used per second in the air, percent.
+    pub drain_flying: f64,
+    /// Battery used per second on the ground, percent.
+    pub drain_idle: f64,
+}
+
+impl Default for Airframe {
+    fn default() -> Self {
+        Airframe {
+            max_tilt_deg: 12.0,
+            tilt_tau: 0.15,
+            drag: 1.0,
+            max_climb: 0.7,
+            climb_tau: 0.25,
+            max_yaw_rate_deg: 90.0,
+            yaw_tau: 0.15,
+            takeoff_climb: 0.7,
+            landing_descent: 0.4,
+            drain_flying: 0.12,
+            drain_idle: 0.005,
+        }
+    }
+}
+
+impl Airframe {
+    /// Top horizontal speed in still air, m/s.
+    pub fn top_speed(&self) -> f64 {
+        G * self.max_tilt_deg.to_radians().tan() / self.drag
+    }
+}
+
+/// The true state of the simulated drone.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DroneState {
+    /// Position (east, north, up), m.
+    pub pos: [f64; 3],
+    /// Velocity (east, north, up), m/s.
+    pub vel: [f64; 3],
+    /// Heading, degrees clockwise from north, in [0, 360).
+    pub yaw_deg: f64,
+    /// Yaw rate, degrees/s.
+    pub yaw_rate_deg: f64,
+    /// Pitch (nose down positive: accelerating forward), degrees.
+    pub pitch_deg: f64,
+    /// Roll (right side down positive: accelerating right), degrees.
+    pub roll_deg: f64,
+    /// What the drone is doing.
+    pub flight: FlightState,
+    /// Battery, percent.
+    pub battery: f64,
+}
+
+/// The drone, its wind and its clock.
+#[derive(Debug, Clone)]
+pub struct Dynamics {
+    /// The airframe.
+    pub airframe: Airframe,
+    /// The state.
+    pub state: DroneState,
+    wind: Wind,
+    gust: [f64; 2],
+    rng: Rng,
+    hover_height: f64,
+    stick: Stick,
+}
+
+/// Correlation time of the gusts, s.
+const GUST_TAU: f64 = 2.0;
+
+impl Dynamics {
+    /// A landed drone at `start` (its z is the height take-off climbs to).
+    pub fn new(start: Pose, wind: Wind, airframe: Airframe, seed: u64) -> Dynamics {
+        Dynamics {
+            airframe,
+            state: DroneState {
+                pos: [start.x, start.y, 0.0],
+                vel: [0.0; 3],
+                yaw_deg: start.yaw_deg.rem_euclid(360.0),
+                yaw_rate_deg: 0.0,
+                pitch_deg: 0.0,
+                roll_deg: 0.0,
+                flight: FlightState::Landed,
+                battery: 100.0,
+            },
+            wind,
+            gust: [0.0; 2],
+            rng: Rng::new(seed ^ 0x9d1c_7e11),
+            hover_height: start.z,
+            stick: Stick::HOVER,
+        }
+    }
+
+    /// Sets the command held until the next one.
+    pub fn command(&mut self, stick: Stick) {
+        self.stick = stick.clamped(1.0);
+    }
+
+    /// Starts a take-off (from the ground only).
+    pub fn takeoff(&mut self) {
+        if self.state.flight == FlightState::Landed && self.state.battery > 0.0 {
+            self.state.flight = FlightState::TakingOff;
+        }
+    }
+
+    /// Starts a landing (from the air only).
+    pub fn land(&mut self) {
+        if matches!(
+            self.state.flight,
+            FlightState::Flying | FlightState::TakingOff
+        ) {
+            self.state.flight = FlightState::Landing;
+        }
+    }
+
+    /// Cuts the motors.
+    pub fn emergency(&mut self) {
+        if self.state.flight != FlightState::Landed {
+            self.state.flight = FlightState::Emergency;
+        }
+    }
+
+    /// The wind now (mean plus gust), m/s.
+    pub fn wind_now(&self) -> [f64; 2] {
+        [
+            self.wind.mean[0] + self.gust[0],
+            self.wind.mean[1] + self.gust[1],
+        ]
+    }
+
+    /// Advances by `dt` seconds.
+    pub fn step(&mut self, dt: f64) {
+        let a = self.airframe;
+        let s = &mut self.state;
+        let airborne = !matches!(s.flight, FlightState::Landed);
+        s.battery = (s.battery
+            - dt * if airborne {
+                a.drain_flying
+            } else {
+                a.drain_idle
+            })
+        .max(0.0);
+        if s.battery <= 0.0 && matches!(s.flight, FlightState::Flying | FlightState::TakingOff) {
+            s.flight = FlightState::Landing;
+        }
+        if self.wind.gust > 0.0 {
+            let k = (2.0 / GUST_TAU).sqrt() * self.wind.gust * dt.sqrt();
+            for g in &mut self.gust {
+                *g += -*g / GUST_TAU * dt + k * self.rng.normal();
+            }
+        }
+        let wind = [
+            self.wind.mean[0] + self.gust[0],
+            self.wind.mean[1] + self.gust[1],
+        ];
+        let stick = match s.flight {
+            FlightState::Flying => self.stick,
+            _ => Stick::HOVER,
+        };
+        let lag = |v: &mut f64, target: f64, tau: f64| *v += (target - *v) * (dt / tau).min(1.0);
+        match s.flight {
+            FlightState::Landed => {
+                s.vel = [0.0; 3];
+                s.pitch_deg = 0.0;
+                s.roll_deg = 0.0;
+                s.yaw_rate_deg = 0.0;
+                return;
+            }
+            FlightState::Emergency => {
+                s.vel[2] -= G * dt;
+                s.vel[0] *= 1.0 - (0.5 * dt).min(1.0);
+                s.vel[1] *= 1.0 - (0.5 * dt).min(1.0);
+            }
+            _ => {
+                lag(&mut s.pitch_deg, stick.pitch * a.max_tilt_deg, a.tilt_tau);
+                lag(&mut s.roll_deg, stick.roll * a.max_tilt_deg, a.tilt_tau);
+                lag(
+                    &mut s.yaw_rate_deg,
+                    stick.yaw * a.max_yaw_rate_deg,
+                    a.yaw_tau,
+                );
+                let climb = match s.flight {
+                    FlightState::TakingOff => a.takeoff_climb,
+                    FlightState::Landing => -a.landing_descent,
+                    _ => stick.throttle * a.max_climb,
+                };
+                lag(&mut s.vel[2], climb, a.climb_tau);
+                let yaw = s.yaw_deg.to_radians();
+                let (fwd, right) = ([yaw.sin(), yaw.cos()], [yaw.cos(), -yaw.sin()]);
+                let af = G * s.pitch_deg.to_radians().tan();
+                let ar = G * s.roll_deg.to_radians().tan();
+                for i in 0..2 {
+                    let acc = af * fwd[i] + ar * right[i] - a.drag * (s.vel[i] - wind[i]);
+                    s.vel[i] += acc * dt;
+                }
+                s.yaw_deg = (s.yaw_deg + s.yaw_rate_deg * dt).rem_euclid(360.0);
+            }
+        }
+        for i in 0..3 {
+            s.pos[i] += s.vel[i] * dt;
+        }
+        if s.flight == FlightState::TakingOff && s.pos[2] >= self.hover_height - 0.02 {
+            s.flight = FlightState::Flying;
+            s.vel[2] = 0.0;
+        }
+        if s.pos[2] <= 0.0 {
+            // The ground holds: a drone descending (landing, motors cut, or flown into
+            // it) touches down and stops.
+            s.pos[2] = 0.0;
+            s.vel[2] = s.vel[2].max(0.0);
+            if s.flight != FlightState::TakingOff {
+                s.flight = FlightState::Landed;
+                s.vel = [0.0; 3];
+            }
+        }
+    }
+
+    /// The drone's pose (for the camera).
+    pub fn pose(&self) -> Pose {
+        Pose {
+            x: self.state.pos[0],
+            y: self.state.pos[1],
+            z: self.state.pos[2],
+            yaw_deg: self.state.yaw_deg,
+        }
+    }
+}

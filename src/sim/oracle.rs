@@ -1,0 +1,125 @@
+//! The oracle: the highest E reachable from any pose in the scene's flight volume,
+//! found from the geometry alone (no rendering): a coarse grid over position and a fan
+//! of headings toward the subjects, then a pattern search that halves its steps around
+//! the best few grid points.
+
+use super::camera::Camera;
+use super::scene::{Pose, Scene};
+use super::truth;
+use super::world::World;
+use crate::compose::{score, Layout, Score, Style};
+use serde::Serialize;
+
+/// The oracle's answer.
+#[derive(Debug, Clone, Serialize)]
+pub struct OracleResult {
+    /// The highest E found.
+    #[serde(rename = "E_best")]
+    pub e_best: f64,
+    /// Where it was found.
+    pub pose: Pose,
+    /// Its breakdown.
+    pub score: Score,
+    /// Poses evaluated.
+    pub evaluations: usize,
+}
+
+/// Scores the view from `pose` on geometry: truth subjects and lines.
+pub fn evaluate(scene: &Scene, world: &World, style: &Style, pose: Pose) -> Score {
+    let cam = Camera::new(&scene.camera, pose);
+    let layout = Layout {
+        width: cam.width as f64,
+        height: cam.height as f64,
+        subjects: truth::subjects(&cam, world),
+        lines: truth::lines(&cam, world),
+    };
+    score(&layout, style)
+}
+
+fn steps(lo: f64, hi: f64, step: f64) -> Vec<f64> {
+    let n = ((hi - lo) / step).floor() as usize;
+    (0..=n).map(|i| lo + i as f64 * step).collect()
+}
+
+/// Searches the scene's volume for the best-scoring pose under `style`.
+pub fn search(scene: &Scene, style: &Style) -> OracleResult {
+    let world = World::at(scene, 0.0);
+    let v = scene.volume;
+    let targets: Vec<[f64; 2]> = scene.subjects.iter().map(|s| [s.x, s.y]).collect();
+    let centroid = if targets.is_empty() {
+        [scene.start.x, scene.start.y + 1.0]
+    } else {
+        let n = targets.len() as f64;
+        [
+            targets.iter().map(|t| t[0]).sum::<f64>() / n,
+            targets.iter().map(|t| t[1]).sum::<f64>() / n,
+        ]
+    };
+    let mut evaluations = 0;
+    let mut eval = |p: Pose| {
+        evaluations += 1;
+        evaluate(scene, &world, style, p).e
+    };
+    let mut grid: Vec<(f64, Pose)> = Vec::new();
+    for x in steps(v.min[0], v.max[0], 0.5) {
+        for y in steps(v.min[1], v.max[1], 0.5) {
+            let bearing = (centroid[0] - x).atan2(centroid[1] - y).to_degrees();
+            for z in steps(v.min[2], v.max[2], 0.25) {
+                for k in -9..=9 {
+                    let p = Pose {
+                        x,
+                        y,
+                        z,
+                        yaw_deg: bearing + 4.0 * k as f64,
+                    };
+                    let e = eval(p);
+                    if e > 0.0 {
+                        grid.push((e, p));
+                    }
+                }
+            }
+        }
+    }
+    grid.sort_by(|a, b| b.0.total_cmp(&a.0));
+    grid.truncate(6);
+    let mut best = grid.first().copied().unwrap_or((0.0, scene.start));
+    for (mut e, mut p) in grid {
+        let mut step = [0.25, 0.25, 0.125, 2.0];
+        while step[0] > 0.005 {
+            let mut improved = false;
+            for axis in 0..4 {
+                for sign in [-1.0, 1.0] {
+                    let mut q = p;
+                    match axis {
+                        0 => q.x += sign * step[0],
+                        1 => q.y += sign * step[1],
+                        2 => q.z += sign * step[2],
+                        _ => q.yaw_deg += sign * step[3],
+                    }
+                    if !v.contains([q.x, q.y, q.z]) {
+                        continue;
+                    }
+                    let eq = eval(q);
+                    if eq > e {
+                        (e, p) = (eq, q);
+                        improved = true;
+                    }
+                }
+            }
+            if !improved {
+                step = step.map(|s| s / 2.0);
+            }
+        }
+        if e > best.0 {
+            best = (e, p);
+        }
+    }
+    let mut pose = best.1;
+    pose.yaw_deg = pose.yaw_deg.rem_euclid(360.0);
+    OracleResult {
+        e_best: best.0,
+        pose,
+        score: evaluate(scene, &world, style, pose),
+        evaluations,
+    }
+}

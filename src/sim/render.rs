@@ -1,0 +1,359 @@
+//! A small software renderer: sky, textured ground with a horizon, flat-shaded boxes,
+//! textured faces and ring boards, drawn far to near (painter's order) into a BGR frame.
+//!
+//! The camera is level in roll, so every image row of ground lies at one distance: the
+//! ground is drawn row by row with a texture mip level and a haze factor per row, and
+//! the texture coordinate advancing by a constant step per pixel.
+
+use super::camera::{dot, sub, Camera, NEAR, V3};
+use super::rng::Rng;
+use super::world::{face_crop, Material, Quad, World};
+use crate::assets::PORTRAITS;
+use crate::vision::{image_file, VisionError};
+use opencv::core::{Mat, Rect as CvRect};
+use opencv::prelude::*;
+use std::path::Path;
+
+/// A BGR image, 8 bits a channel, rows top to bottom.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Image {
+    /// Width, pixels.
+    pub width: u32,
+    /// Height, pixels.
+    pub height: u32,
+    /// `width * height * 3` bytes.
+    pub bgr: Vec<u8>,
+}
+
+impl Image {
+    /// A black image.
+    pub fn new(width: u32, height: u32) -> Image {
+        Image {
+            width,
+            height,
+            bgr: vec![0; width as usize * height as usize * 3],
+        }
+    }
+
+    /// An OpenCV matrix over a copy of the pixels.
+    pub fn to_mat(&self) -> Result<Mat, VisionError> {
+        let flat = Mat::from_slice(&self.bgr)?;
+        let shaped = flat.reshape(3, self.height as i32)?;
+        Ok(shaped.try_clone()?)
+    }
+}
+
+struct Texture {
+    size: usize,
+    texels: Vec<[u8; 3]>,
+}
+
+struct FaceTexture {
+    width: usize,
+    height: usize,
+    bgr: Vec<u8>,
+}
+
+/// Ground texel size at mip level 0, m.
+const TEXEL_M: f64 = 0.04;
+const GROUND_LEVELS: usize = 9;
+const SKY_HORIZON: [f64; 3] = [235.0, 215.0, 195.0];
+const SKY_ZENITH: [f64; 3] = [205.0, 140.0, 80.0];
+const HAZE: [f64; 3] = [150.0, 165.0, 150.0];
+const SUN: V3 = [0.35, -0.55, 0.76];
+
+/// Holds the textures; draws worlds through cameras.
+pub struct Renderer {
+    ground: Vec<Texture>,
+    faces: Vec<FaceTexture>,
+}
+
+fn ground_texture(seed: u64) -> Vec<Texture> {
+    let n = 256usize;
+    let mut rng = Rng::new(seed);
+    // Two octaves of value noise on grids of 32 and 8 texels, plus fine grain.
+    let lattice = |step: usize, rng: &mut Rng| -> Vec<f64> {
+        let m = n / step;
+        (0..m * m).map(|_| rng.unit()).collect()
+    };
+    let coarse = lattice(32, &mut rng);
+    let mid = lattice(8, &mut rng);
+    let sample = |grid: &[f64], step: usize, x: usize, y: usize| -> f64 {
+        let m = n / step;
+        let (gx, gy) = (x / step, y / step);
+        let (fx, fy) = (
+            (x % step) as f64 / step as f64,
+            (y % step) as f64 / step as f64,
+        );
+        let at = |i: usize, j: usize| grid[(j % m) * m + (i % m)];
+        let top = at(gx, gy) * (1.0 - fx) + at(gx + 1, gy) * fx;
+        let bottom = at(gx, gy + 1) * (1.0 - fx) + at(gx + 1, gy + 1) * fx;
+        top * (1.0 - fy) + bottom * fy
+    };
+    let mut base = Vec::with_capacity(n * n);
+    for y in 0..n {
+        for x in 0..n {
+            let k =
+                0.55 * sample(&coarse, 32, x, y) + 0.3 * sample(&mid, 8, x, y) + 0.15 * rng.unit();
+            let g = [50.0 + 30.0 * k, 105.0 + 60.0 * k, 80.0 + 45.0 * k];
+            base.push(g.map(|c: f64| c.clamp(0.0, 255.0) as u8));
+        }
+    }
+    let mut levels = vec![Texture {
+        size: n,
+        texels: base,
+    }];
+    while levels.len() < GROUND_LEVELS {
+        let prev = levels.last().expect("level 0 exists");
+        let s = prev.size / 2;
+        let mut texels = Vec::with_capacity(s * s);
+        for y in 0..s {
+            for x in 0..s {
+                let mut acc = [0u32; 3];
+                for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                    let t = prev.texels[(2 * y + dy) * prev.size + 2 * x + dx];
+                    for c in 0..3 {
+                        acc[c] += t[c] as u32;
+                    }
+                }
+                texels.push(acc.map(|a| (a / 4) as u8));
+            }
+        }
+        levels.push(Texture { size: s, texels });
+    }
+    levels
+}
+
+fn face_textures() -> Result<Vec<FaceTexture>, VisionError> {
+    PORTRAITS
+        .iter()
+        .map(|p| {
+            let img = image_file::decode(Path::new(p.name), p.bytes)?;
+            let c = face_crop(p.face)
+                .clip(img.cols() as f64, img.rows() as f64)
+                .expect("the face crop overlaps its portrait");
+            let roi = CvRect::new(c.x as i32, c.y as i32, c.w as i32, c.h as i32);
+            let crop = Mat::roi(&img, roi)?.try_clone()?;
+            Ok(FaceTexture {
+                width: crop.cols() as usize,
+                height: crop.rows() as usize,
+                bgr: crop.data_bytes()?.to_vec(),
+            })
+        })
+        .collect()
+}
+
+fn lerp3(a: [f64; 3], b: [f64; 3], k: f64) -> [f64; 3] {
+    [0, 1, 2].map(|i| a[i] + (b[i] - a[i]) * k)
+}
+
+/// Keeps the part of a polygon (camera coordinates) in front of the near plane.
+fn clip_near(poly: &[V3]) -> Vec<V3> {
+    let mut out = Vec::with_capacity(poly.len() + 2);
+    for i in 0..poly.len() {
+        let a = poly[i];
+        let b = poly[(i + 1) % poly.len()];
+        let (ina, inb) = (a[2] > NEAR, b[2] > NEAR);
+        if ina {
+            out.push(a);
+        }
+        if ina != inb {
+            let k = (NEAR - a[2]) / (b[2] - a[2]);
+            out.push([a[0] + k * (b[0] - a[0]), a[1] + k * (b[1] - a[1]), NEAR]);
+        }
+    }
+    out
+}
+
+/// Calls `span(y, x0, x1)` for each pixel row the convex polygon covers (pixel centres).
+fn scan(poly: &[(f64, f64)], w: u32, h: u32, mut span: impl FnMut(usize, usize, usize)) {
+    if poly.len() < 3 {
+        return;
+    }
+    let ymin = poly.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let ymax = poly.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    let y0 = (ymin - 0.5).ceil().max(0.0) as i64;
+    let y1 = ((ymax - 0.5).floor() as i64).min(h as i64 - 1);
+    for y in y0..=y1 {
+        let yc = y as f64 + 0.5;
+        let (mut xl, mut xr) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..poly.len() {
+            let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+            if (a.1 <= yc && b.1 > yc) || (b.1 <= yc && a.1 > yc) {
+                let x = a.0 + (yc - a.1) / (b.1 - a.1) * (b.0 - a.0);
+                xl = xl.min(x);
+                xr = xr.max(x);
+            }
+        }
+        if xl > xr {
+            continue;
+        }
+        let x0 = (xl - 0.5).ceil().max(0.0) as i64;
+        let x1 = ((xr - 0.5).floor() as i64).min(w as i64 - 1);
+        if x0 <= x1 {
+            span(y as usize, x0 as usize, x1 as usize);
+        }
+    }
+}
+
+impl Renderer {
+    /// Builds the textures (the ground from a fixed seed: every run sees the same field).
+    pub fn new() -> Result<Renderer, VisionError> {
+        Ok(Renderer {
+            ground: ground_texture(0x5eed),
+            faces: face_textures()?,
+        })
+    }
+
+    /// Draws `world` as `cam` sees it into `img` (which must be the camera's size).
+    pub fn render(&self, cam: &Camera, world: &World, img: &mut Image) {
+        debug_assert_eq!((img.width, img.height), (cam.width, cam.height));
+        self.sky_and_ground(cam, img);
+        let mut order: Vec<(f64, &Quad)> = world
+            .quads
+            .iter()
+            .filter(|q| q.two_sided || dot(q.normal(), sub(cam.pos, q.center())) > 0.0)
+            .map(|q| {
+                let d = sub(q.center(), cam.pos);
+                (dot(d, d), q)
+            })
+            .collect();
+        order.sort_by(|a, b| b.0.total_cmp(&a.0));
+        for (_, q) in order {
+            self.quad(cam, q, img);
+        }
+    }
+
+    fn sky_and_ground(&self, cam: &Camera, img: &mut Image) {
+        let w = img.width as usize;
+        let row_bytes = w * 3;
+        for y in 0..img.height as usize {
+            let yc = y as f64 + 0.5;
+            let left = cam.ray(0.5, yc);
+            let row = &mut img.bgr[y * row_bytes..(y + 1) * row_bytes];
+            if left[2] >= -1e-6 {
+                let mid = cam.ray(cam.cx, yc);
+                let elev = (mid[2] / mid[0].hypot(mid[1])).atan().max(0.0);
+                let k = (elev / 0.9).min(1.0).sqrt();
+                let c = lerp3(SKY_HORIZON, SKY_ZENITH, k).map(|v| v as u8);
+                for px in row.chunks_exact_mut(3) {
+                    px.copy_from_slice(&c);
+                }
+                continue;
+            }
+            // The ground: ray parameter to the plane z = 0 is the same along the row.
+            let t = -cam.pos[2] / left[2];
+            let dist = t * (left[0] * left[0] + left[1] * left[1] + left[2] * left[2]).sqrt();
+            let footprint = dist / cam.focal / TEXEL_M;
+            let level = (footprint.max(1.0).log2().floor() as usize).min(GROUND_LEVELS - 1);
+            let tex = &self.ground[level];
+            let scale = 1.0 / (TEXEL_M * (1u32 << level) as f64);
+            let mask = tex.size as i64 - 1;
+            let haze = 1.0 - (-dist / 90.0).exp();
+            let keep = ((1.0 - haze) * 256.0) as u32;
+            let add = HAZE.map(|c| (c * haze * 256.0) as u32);
+            let step = t / cam.focal;
+            let (mut gx, mut gy) = (
+                (cam.pos[0] + t * left[0]) * scale,
+                (cam.pos[1] + t * left[1]) * scale,
+            );
+            let (dx, dy) = (step * cam.right[0] * scale, step * cam.right[1] * scale);
+            for px in row.chunks_exact_mut(3) {
+                let ix = (gx.floor() as i64) & mask;
+                let iy = (gy.floor() as i64) & mask;
+                let texel = tex.texels[(iy * (mask + 1) + ix) as usize];
+                for c in 0..3 {
+                    px[c] = ((texel[c] as u32 * keep + add[c]) >> 8) as u8;
+                }
+                gx += dx;
+                gy += dy;
+            }
+        }
+    }
+
+    fn quad(&self, cam: &Camera, q: &Quad, img: &mut Image) {
+        let corners = q.corners().map(|p| cam.to_camera(p));
+        let clipped = clip_near(&corners);
+        if clipped.len() < 3 {
+            return;
+        }
+        let poly: Vec<(f64, f64)> = clipped.iter().map(|c| cam.pixel(*c)).collect();
+        let (w, h) = (img.width, img.height);
+        let row_bytes = w as usize * 3;
+        match q.material {
+            Material::Flat(color) => {
+                let n = q.normal();
+                let nl = dot(n, n).sqrt().max(1e-12);
+                let light = 0.55 + 0.45 * (dot(n, SUN) / nl).max(0.0);
+                let c = color.map(|v| (v as f64 * light).min(255.0) as u8);
+                scan(&poly, w, h, |y, x0, x1| {
+                    let row = &mut img.bgr[y * row_bytes..(y + 1) * row_bytes];
+                    for px in row[x0 * 3..(x1 + 1) * 3].chunks_exact_mut(3) {
+                        px.copy_from_slice(&c);
+                    }
+                });
+            }
+            Material::Face(_) | Material::Rings(_) => {
+                let n = q.normal();
+                let origin_rel = sub(q.origin, cam.pos);
+                let num = dot(origin_rel, n);
+                let (eu, ev) = (q.edge_u, q.edge_v);
+                let (uu, vv) = (dot(eu, eu), dot(ev, ev));
+                scan(&poly, w, h, |y, x0, x1| {
+                    let row = &mut img.bgr[y * row_bytes..(y + 1) * row_bytes];
+                    for x in x0..=x1 {
+                        let r = cam.ray(x as f64 + 0.5, y as f64 + 0.5);
+                        let den = dot(r, n);
+                        if den.abs() < 1e-12 {
+                            continue;
+                        }
+                        let k = num / den;
+                        let rel = [
+                            k * r[0] - origin_rel[0],
+                            k * r[1] - origin_rel[1],
+                            k * r[2] - origin_rel[2],
+                        ];
+                        let s = dot(rel, eu) / uu;
+                        let t = dot(rel, ev) / vv;
+                        if let Some(c) = self.texel(q.material, s, t) {
+                            row[x * 3..x * 3 + 3].copy_from_slice(&c);
+                        }
+                    }
+                });
+            }
+        }
+    }
+
+    fn texel(&self, m: Material, s: f64, t: f64) -> Option<[u8; 3]> {
+        if !(0.0..=1.0).contains(&s) || !(0.0..=1.0).contains(&t) {
+            return None;
+        }
+        match m {
+            Material::Face(i) => {
+                let (ds, dt) = (s - 0.5, t - 0.5);
+                if ds * ds + dt * dt > 0.25 {
+                    return None;
+                }
+                let f = &self.faces[i.min(self.faces.len() - 1)];
+                let x = ((s * f.width as f64) as usize).min(f.width - 1);
+                let y = ((t * f.height as f64) as usize).min(f.height - 1);
+                let o = (y * f.width + x) * 3;
+                Some([f.bgr[o], f.bgr[o + 1], f.bgr[o + 2]])
+            }
+            Material::Rings(n) => {
+                // Board side = 2.3 radii: the rings fill radius 1/2.3 of the board.
+                let r = ((s - 0.5).hypot(t - 0.5)) * 2.3;
+                if r > 1.0 {
+                    return Some([235, 235, 235]);
+                }
+                let ring = (r * n as f64 * 2.0).floor() as u32;
+                Some(if ring.is_multiple_of(2) {
+                    [25, 25, 25]
+                } else {
+                    [235, 235, 235]
+                })
+            }
+            Material::Flat(c) => Some(c),
+        }
+    }
+}

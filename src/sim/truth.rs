@@ -1,0 +1,188 @@
+//! Ground truth from the scene's geometry: where each subject's face and body land in
+//! the image, and the prominent lines (the horizon, the upright edges of structures).
+//! Used by `--detector truth`, the oracle and the tests.
+
+use super::camera::{add_scaled, Camera, V3};
+use super::world::{World, FACE_BOX, PERSON_HALF_DEPTH, PERSON_HALF_WIDTH};
+use crate::compose::{Point, Rect, Segment, Subject};
+
+/// A face is visible when the person faces within this angle of the camera, degrees.
+pub const MAX_FACE_ANGLE_DEG: f64 = 60.0;
+
+fn bbox(points: &[(f64, f64)]) -> Rect {
+    let (mut x0, mut y0, mut x1, mut y1) = (
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for &(x, y) in points {
+        x0 = x0.min(x);
+        y0 = y0.min(y);
+        x1 = x1.max(x);
+        y1 = y1.max(y);
+    }
+    Rect::new(x0, y0, x1 - x0, y1 - y0)
+}
+
+fn project_all(cam: &Camera, pts: &[V3]) -> Option<Vec<(f64, f64)>> {
+    pts.iter()
+        .map(|p| cam.project(*p).map(|(u, v, _)| (u, v)))
+        .collect()
+}
+
+fn facing_camera(cam: &Camera, at: [f64; 2], facing: [f64; 2], max_deg: f64) -> bool {
+    let to = [cam.pos[0] - at[0], cam.pos[1] - at[1]];
+    let len = to[0].hypot(to[1]);
+    len > 1e-9 && (facing[0] * to[0] + facing[1] * to[1]) / len >= max_deg.to_radians().cos()
+}
+
+/// The subjects a perfect detector would report: people whose face is turned toward the
+/// camera and lies in the frame, and circle boards in view.
+pub fn subjects(cam: &Camera, world: &World) -> Vec<Subject> {
+    let (w, h) = (cam.width as f64, cam.height as f64);
+    let mut out = Vec::new();
+    for p in &world.people {
+        if !facing_camera(cam, p.at, p.facing, MAX_FACE_ANGLE_DEG) {
+            continue;
+        }
+        let q = p.face_quad;
+        let (s0, t0, s1, t1) = FACE_BOX;
+        let at = |s: f64, t: f64| add_scaled(add_scaled(q.origin, q.edge_u, s), q.edge_v, t);
+        let Some(face_px) = project_all(cam, &[at(s0, t0), at(s1, t0), at(s1, t1), at(s0, t1)])
+        else {
+            continue;
+        };
+        let face = bbox(&face_px);
+        let c = face.center();
+        if c.x < 0.0 || c.y < 0.0 || c.x >= w || c.y >= h {
+            continue;
+        }
+        let right = [p.facing[1], -p.facing[0]];
+        let mut corners = Vec::with_capacity(8);
+        for (sr, sf) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            for z in [0.0, p.height] {
+                corners.push([
+                    p.at[0]
+                        + sr * PERSON_HALF_WIDTH * right[0]
+                        + sf * PERSON_HALF_DEPTH * p.facing[0],
+                    p.at[1]
+                        + sr * PERSON_HALF_WIDTH * right[1]
+                        + sf * PERSON_HALF_DEPTH * p.facing[1],
+                    z,
+                ]);
+            }
+        }
+        let Some(body_px) = project_all(cam, &corners) else {
+            continue;
+        };
+        let Some(body) = bbox(&body_px).clip(w, h) else {
+            continue;
+        };
+        out.push(Subject {
+            bbox: body,
+            face: Some(face),
+            anchor: Some(Point::new(c.x, c.y)),
+            weight: 1.0,
+        });
+    }
+    for b in &world.boards {
+        if !facing_camera(cam, [b.center[0], b.center[1]], b.facing, 80.0)
+            && !facing_camera(
+                cam,
+                [b.center[0], b.center[1]],
+                [-b.facing[0], -b.facing[1]],
+                80.0,
+            )
+        {
+            continue;
+        }
+        let right = [b.facing[1], -b.facing[0], 0.0];
+        let pts = [
+            add_scaled(b.center, right, -b.radius),
+            add_scaled(b.center, right, b.radius),
+            add_scaled(b.center, [0.0, 0.0, 1.0], b.radius),
+            add_scaled(b.center, [0.0, 0.0, 1.0], -b.radius),
+        ];
+        let (Some(px), Some(c)) = (project_all(cam, &pts), cam.project(b.center)) else {
+            continue;
+        };
+        if c.0 < 0.0 || c.1 < 0.0 || c.0 >= w || c.1 >= h {
+            continue;
+        }
+        let Some(bbox) = bbox(&px).clip(w, h) else {
+            continue;
+        };
+        out.push(Subject {
+            bbox,
+            face: None,
+            anchor: Some(Point::new(c.0, c.1)),
+            weight: 1.0,
+        });
+    }
+    out
+}
+
+/// Clips a segment to the image (Liang-Barsky); `None` if nothing is inside.
+pub fn clip_segment(a: (f64, f64), b: (f64, f64), w: f64, h: f64) -> Option<Segment> {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [(-dx, a.0), (dx, w - a.0), (-dy, a.1), (dy, h - a.1)] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    (t0 < t1).then(|| Segment::new(a.0 + t0 * dx, a.1 + t0 * dy, a.0 + t1 * dx, a.1 + t1 * dy))
+}
+
+/// The prominent lines as geometry places them: the horizon (where the ground meets the
+/// sky, far away) and the outermost upright edges of each structure.
+pub fn lines(cam: &Camera, world: &World) -> Vec<Segment> {
+    let (w, h) = (cam.width as f64, cam.height as f64);
+    let mut out = Vec::new();
+    let far = [
+        cam.pos[0] + 1e5 * cam.forward[0],
+        cam.pos[1] + 1e5 * cam.forward[1],
+        0.0,
+    ];
+    if let Some((_, v, _)) = cam.project(far) {
+        if (0.0..h).contains(&v) {
+            out.push(Segment::new(0.0, v, w, v));
+        }
+    }
+    for edges in world.vertical_edges.chunks(4) {
+        let mut seen: Vec<Segment> = edges
+            .iter()
+            .filter_map(|(lo, hi)| {
+                let (a, b) = (cam.to_camera(*lo), cam.to_camera(*hi));
+                (a[2] > 0.1 && b[2] > 0.1).then(|| (cam.pixel(a), cam.pixel(b)))
+            })
+            .filter_map(|(a, b)| clip_segment(a, b, w, h))
+            .collect();
+        seen.sort_by(|a, b| (a.x1 + a.x2).total_cmp(&(b.x1 + b.x2)));
+        match seen.as_slice() {
+            [] => {}
+            [one] => out.push(*one),
+            [first, .., last] => {
+                if ((last.x1 + last.x2) - (first.x1 + first.x2)).abs() / 2.0 < 12.0 {
+                    out.push(*first);
+                } else {
+                    out.push(*first);
+                    out.push(*last);
+                }
+            }
+        }
+    }
+    let diag = w.hypot(h);
+    out.retain(|s| s.length() >= 0.08 * diag);
+    out
+}

@@ -1,0 +1,311 @@
+//! The scene at one instant as things to draw: flat-shaded boxes, textured face quads,
+//! the ring board. People are built from boxes (legs, torso, arms, neck, head) with the
+//! portrait's face on a quad in front of the head, turned the way the scene says.
+
+use super::camera::{add_scaled, V3};
+use super::scene::{Scene, StructureKind, SubjectKind};
+use crate::compose::Rect;
+
+/// What a quad shows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Material {
+    /// One colour (BGR), shaded by the quad's normal.
+    Flat([u8; 3]),
+    /// A face texture (index into the portraits), transparent outside its ellipse.
+    Face(usize),
+    /// Concentric black and white rings, `n` of them, on a white board.
+    Rings(u32),
+}
+
+/// A flat four-cornered surface: `origin + s * edge_u + t * edge_v`, s and t in [0, 1].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quad {
+    /// The corner at s = t = 0 (for textures: the image's top-left).
+    pub origin: V3,
+    /// Along the texture's width.
+    pub edge_u: V3,
+    /// Along the texture's height (downward on faces and boards).
+    pub edge_v: V3,
+    /// What it shows.
+    pub material: Material,
+    /// Drawn from both sides (boards), or only from the side its normal faces.
+    pub two_sided: bool,
+}
+
+impl Quad {
+    /// The outward normal, edge_v x edge_u (right-handed, facing the viewer who sees
+    /// edge_u to the right and edge_v downward).
+    pub fn normal(&self) -> V3 {
+        let (a, b) = (self.edge_v, self.edge_u);
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    }
+
+    /// The four corners, in drawing order.
+    pub fn corners(&self) -> [V3; 4] {
+        let o = self.origin;
+        let a = add_scaled(o, self.edge_u, 1.0);
+        let b = add_scaled(a, self.edge_v, 1.0);
+        let c = add_scaled(o, self.edge_v, 1.0);
+        [o, a, b, c]
+    }
+
+    /// The centre.
+    pub fn center(&self) -> V3 {
+        add_scaled(add_scaled(self.origin, self.edge_u, 0.5), self.edge_v, 0.5)
+    }
+}
+
+/// Where a person is and where their face sits, for truth and tests.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PersonPose {
+    /// Feet position (x, y), m.
+    pub at: [f64; 2],
+    /// Standing height, m.
+    pub height: f64,
+    /// Unit vector the person faces.
+    pub facing: [f64; 2],
+    /// The face quad (the face box is `FACE_BOX` of it).
+    pub face_quad: Quad,
+}
+
+/// A circle board, for truth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoardPose {
+    /// Centre of the rings.
+    pub center: V3,
+    /// Outer ring radius, m.
+    pub radius: f64,
+    /// Unit normal, the way the board faces.
+    pub facing: [f64; 2],
+}
+
+/// Everything drawable at one instant.
+#[derive(Debug, Clone, Default)]
+pub struct World {
+    /// Every surface.
+    pub quads: Vec<Quad>,
+    /// The people, in scene order.
+    pub people: Vec<PersonPose>,
+    /// The circle boards.
+    pub boards: Vec<BoardPose>,
+    /// Vertical edges of structures (bottom, top), for the oracle's lines.
+    pub vertical_edges: Vec<(V3, V3)>,
+}
+
+/// Half the width of a person across the arms, m (2.6 face boxes across, as
+/// `vision::body` estimates).
+pub const PERSON_HALF_WIDTH: f64 = 0.26;
+/// Half a person's depth, m.
+pub const PERSON_HALF_DEPTH: f64 = 0.13;
+
+/// Height of the face box the cascade finds, m (so a face 4 m away at 1280x720 and 80
+/// degrees is about 38 px).
+pub const FACE_BOX_M: f64 = 0.20;
+/// The face quad, in face boxes: 1.4 wide, 1.7 tall, the face box 0.2 from the left and
+/// 0.45 from the top.
+pub const FACE_QUAD: (f64, f64, f64, f64) = (1.4, 1.7, 0.2, 0.45);
+/// The face box within the face quad, as fractions (s0, t0, s1, t1).
+pub const FACE_BOX: (f64, f64, f64, f64) = (
+    FACE_QUAD.2 / FACE_QUAD.0,
+    FACE_QUAD.3 / FACE_QUAD.1,
+    (FACE_QUAD.2 + 1.0) / FACE_QUAD.0,
+    (FACE_QUAD.3 + 1.0) / FACE_QUAD.1,
+);
+
+/// The face box of a portrait's crop for the face quad, in source-image pixels.
+pub fn face_crop(face: [f64; 4]) -> Rect {
+    let [x, y, w, h] = face;
+    Rect::new(
+        x - FACE_QUAD.2 * w,
+        y - FACE_QUAD.3 * h,
+        FACE_QUAD.0 * w,
+        FACE_QUAD.1 * h,
+    )
+}
+
+const SHIRTS: [[u8; 3]; 4] = [[150, 60, 40], [40, 120, 170], [90, 90, 90], [60, 140, 60]];
+const TROUSERS: [[u8; 3]; 3] = [[70, 40, 30], [50, 50, 50], [110, 90, 60]];
+const SKIN: [u8; 3] = [120, 150, 200];
+const HAIR: [[u8; 3]; 2] = [[30, 45, 70], [150, 150, 160]];
+
+/// An upright box in a local frame (right, forward) around (cx, cy): x across, y along
+/// `fwd`, z from z0 to z1, as six quads.
+#[allow(clippy::too_many_arguments)]
+fn oriented_box(
+    out: &mut Vec<Quad>,
+    c: [f64; 2],
+    right: [f64; 2],
+    fwd: [f64; 2],
+    half_w: f64,
+    half_d: f64,
+    z0: f64,
+    z1: f64,
+    color: [u8; 3],
+) {
+    let p = |s: f64, t: f64, z: f64| -> V3 {
+        [
+            c[0] + s * right[0] + t * fwd[0],
+            c[1] + s * right[1] + t * fwd[1],
+            z,
+        ]
+    };
+    let r3 = [right[0], right[1], 0.0];
+    let f3 = [fwd[0], fwd[1], 0.0];
+    let down = [0.0, 0.0, -(z1 - z0)];
+    let flat = Material::Flat(color);
+    let w = 2.0 * half_w;
+    let d = 2.0 * half_d;
+    let scaled = |v: V3, k: f64| [v[0] * k, v[1] * k, v[2] * k];
+    // Each face's edge_u runs to the right of a viewer outside it, edge_v downward, so
+    // that edge_v x edge_u points out. Front (+fwd), back, right, left, top; the bottom
+    // is never seen from above the ground.
+    let quads = [
+        (p(half_w, half_d, z1), scaled(r3, -w), down),
+        (p(-half_w, -half_d, z1), scaled(r3, w), down),
+        (p(half_w, -half_d, z1), scaled(f3, d), down),
+        (p(-half_w, half_d, z1), scaled(f3, -d), down),
+        (p(-half_w, half_d, z1), scaled(r3, w), scaled(f3, -d)),
+    ];
+    for (origin, edge_u, edge_v) in quads {
+        out.push(Quad {
+            origin,
+            edge_u,
+            edge_v,
+            material: flat,
+            two_sided: false,
+        });
+    }
+}
+
+/// A unit vector pointing the way of a heading (degrees clockwise from north).
+pub fn heading(deg: f64) -> [f64; 2] {
+    let r = deg.to_radians();
+    [r.sin(), r.cos()]
+}
+
+impl World {
+    /// The scene at time `t` seconds (walkers have moved `walk * t`).
+    pub fn at(scene: &Scene, t: f64) -> World {
+        let mut w = World::default();
+        let mut person_index = 0;
+        for s in &scene.subjects {
+            let at = [s.x + s.walk[0] * t, s.y + s.walk[1] * t];
+            let fwd = heading(s.facing_deg);
+            let right = [fwd[1], -fwd[0]];
+            match s.kind {
+                SubjectKind::Person => {
+                    let i = person_index;
+                    person_index += 1;
+                    let h = s.height;
+                    let shirt = SHIRTS[i % SHIRTS.len()];
+                    let q = &mut w.quads;
+                    oriented_box(
+                        q,
+                        at,
+                        right,
+                        fwd,
+                        0.17,
+                        0.11,
+                        0.0,
+                        0.47 * h,
+                        TROUSERS[i % TROUSERS.len()],
+                    );
+                    oriented_box(q, at, right, fwd, 0.17, 0.13, 0.47 * h, h - 0.40, shirt);
+                    for side in [-1.0, 1.0] {
+                        let c = [
+                            at[0] + side * 0.215 * right[0],
+                            at[1] + side * 0.215 * right[1],
+                        ];
+                        oriented_box(q, c, right, fwd, 0.045, 0.06, 0.46 * h, h - 0.42, shirt);
+                    }
+                    oriented_box(q, at, right, fwd, 0.06, 0.06, h - 0.41, h - 0.33, SKIN);
+                    let face_idx = usize::from(s.face.as_deref() == Some("hopper"));
+                    oriented_box(q, at, right, fwd, 0.13, 0.12, h - 0.34, h, HAIR[face_idx]);
+                    let (qw, qh) = (FACE_QUAD.0 * FACE_BOX_M, FACE_QUAD.1 * FACE_BOX_M);
+                    let front = 0.121;
+                    let face_quad = Quad {
+                        origin: [
+                            at[0] + qw / 2.0 * right[0] + front * fwd[0],
+                            at[1] + qw / 2.0 * right[1] + front * fwd[1],
+                            h,
+                        ],
+                        edge_u: [-qw * right[0], -qw * right[1], 0.0],
+                        edge_v: [0.0, 0.0, -qh],
+                        material: Material::Face(face_idx),
+                        two_sided: false,
+                    };
+                    w.quads.push(face_quad);
+                    w.people.push(PersonPose {
+                        at,
+                        height: h,
+                        facing: fwd,
+                        face_quad,
+                    });
+                }
+                SubjectKind::Circles => {
+                    let r = s.radius.unwrap_or(0.5);
+                    let side = 2.3 * r;
+                    let center = [at[0], at[1], s.height];
+                    w.quads.push(Quad {
+                        origin: [
+                            center[0] + side / 2.0 * right[0],
+                            center[1] + side / 2.0 * right[1],
+                            center[2] + side / 2.0,
+                        ],
+                        edge_u: [-side * right[0], -side * right[1], 0.0],
+                        edge_v: [0.0, 0.0, -side],
+                        material: Material::Rings(4),
+                        two_sided: true,
+                    });
+                    oriented_box(
+                        &mut w.quads,
+                        [at[0] - 0.02 * fwd[0], at[1] - 0.02 * fwd[1]],
+                        right,
+                        fwd,
+                        0.03,
+                        0.02,
+                        0.0,
+                        s.height - side / 2.0,
+                        [60, 60, 60],
+                    );
+                    w.boards.push(BoardPose {
+                        center,
+                        radius: r,
+                        facing: fwd,
+                    });
+                }
+            }
+        }
+        for st in &scene.structures {
+            let [cx, cy, cz] = st.center;
+            let [sx, sy, sz] = st.size;
+            let color = match st.kind {
+                StructureKind::Box => [150, 160, 175],
+                StructureKind::Pole => [55, 55, 60],
+            };
+            let z0 = (cz - sz / 2.0).max(0.0);
+            let z1 = cz + sz / 2.0;
+            oriented_box(
+                &mut w.quads,
+                [cx, cy],
+                [1.0, 0.0],
+                [0.0, 1.0],
+                sx / 2.0,
+                sy / 2.0,
+                z0,
+                z1,
+                color,
+            );
+            for (dx, dy) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                let x = cx + dx * sx / 2.0;
+                let y = cy + dy * sy / 2.0;
+                w.vertical_edges.push(([x, y, z0], [x, y, z1]));
+            }
+        }
+        w
+    }
+}

@@ -1,0 +1,363 @@
+//! The simulator: camera, dynamics, determinism, the cascade on rendered people, scene
+//! files and the oracle.
+
+use skyframe::compose::Style;
+use skyframe::link::sim::{SimLink, SimOptions};
+use skyframe::link::{FlightState, Link, Stick};
+use skyframe::sim::camera::Camera;
+use skyframe::sim::dynamics::{Airframe, Dynamics};
+use skyframe::sim::oracle;
+use skyframe::sim::render::{Image, Renderer};
+use skyframe::sim::scene::{Pose, Scene, Wind};
+use skyframe::sim::truth;
+use skyframe::sim::world::World;
+use skyframe::vision::{Pipeline, PipelineConfig};
+use std::process::Command;
+
+fn portrait() -> Scene {
+    Scene::builtin("portrait").unwrap().unwrap()
+}
+
+fn flying(start: Pose) -> Dynamics {
+    let mut d = Dynamics::new(start, Wind::default(), Airframe::default(), 3);
+    d.takeoff();
+    for _ in 0..2000 {
+        d.step(0.005);
+        if d.state.flight == FlightState::Flying {
+            break;
+        }
+    }
+    assert_eq!(d.state.flight, FlightState::Flying);
+    d
+}
+
+#[test]
+fn a_person_straight_ahead_is_centred() {
+    let scene = portrait();
+    let world = World::at(&scene, 0.0);
+    let face_z = 1.70 - 0.09 - 0.10;
+    let cam = Camera::new(
+        &scene.camera,
+        Pose {
+            x: 0.0,
+            y: -3.0,
+            z: 1.5,
+            yaw_deg: 0.0,
+        },
+    );
+    let subjects = truth::subjects(&cam, &world);
+    assert_eq!(subjects.len(), 1);
+    let a = subjects[0].anchor.unwrap();
+    assert!((a.x - 640.0).abs() <= 1.0, "{a:?}");
+    let (_, v, _) = cam.project([0.0, -0.121 + 0.0, face_z]).unwrap();
+    assert!((a.y - v).abs() <= 1.5, "{a:?} vs {v}");
+}
+
+#[test]
+fn full_stick_never_exceeds_the_limits() {
+    let a = Airframe::default();
+    for stick in [
+        Stick {
+            throttle: 1.0,
+            roll: 1.0,
+            yaw: 1.0,
+            pitch: 1.0,
+        },
+        Stick {
+            throttle: -1.0,
+            roll: -1.0,
+            yaw: -1.0,
+            pitch: 1.0,
+        },
+        Stick {
+            throttle: 5.0,
+            roll: -9.0,
+            yaw: 3.0,
+            pitch: -7.0,
+        },
+    ] {
+        let mut d = flying(Pose {
+            x: 0.0,
+            y: 0.0,
+            z: 2.0,
+            yaw_deg: 30.0,
+        });
+        d.command(stick);
+        for _ in 0..400 {
+            d.step(0.005);
+            let v = d.state.vel;
+            assert!(v[0].hypot(v[1]) <= a.top_speed() * 1.001, "{v:?}");
+            assert!(v[2].abs() <= a.max_climb * 1.001, "{v:?}");
+            assert!(d.state.yaw_rate_deg.abs() <= a.max_yaw_rate_deg * 1.001);
+            assert!(d.state.pitch_deg.abs() <= a.max_tilt_deg * 1.001);
+        }
+    }
+}
+
+#[test]
+fn zero_stick_settles_to_hover_and_the_ground_holds() {
+    let mut d = flying(Pose {
+        x: 0.0,
+        y: 0.0,
+        z: 1.0,
+        yaw_deg: 0.0,
+    });
+    d.command(Stick {
+        throttle: 0.0,
+        roll: 1.0,
+        yaw: 1.0,
+        pitch: 1.0,
+    });
+    for _ in 0..400 {
+        d.step(0.005);
+    }
+    d.command(Stick::HOVER);
+    for _ in 0..1200 {
+        d.step(0.005);
+    }
+    let v = d.state.vel;
+    assert!(v[0].hypot(v[1]) < 0.02 && v[2].abs() < 0.01, "{v:?}");
+    assert!(d.state.yaw_rate_deg.abs() < 0.1);
+    d.command(Stick {
+        throttle: -1.0,
+        ..Stick::HOVER
+    });
+    for _ in 0..2000 {
+        d.step(0.005);
+        assert!(d.state.pos[2] >= 0.0);
+    }
+    assert_eq!(
+        d.state.flight,
+        FlightState::Landed,
+        "descending into the ground lands"
+    );
+}
+
+fn fly_pattern(seed: u64) -> (Vec<String>, Vec<Vec<u8>>) {
+    let mut scene = portrait();
+    scene.wind = Wind {
+        mean: [0.3, 0.0],
+        gust: 0.5,
+    };
+    let mut link = SimLink::new(
+        scene,
+        SimOptions {
+            seed,
+            ..SimOptions::default()
+        },
+    )
+    .unwrap();
+    link.takeoff().unwrap();
+    let mut telemetry = Vec::new();
+    let mut frames = Vec::new();
+    for i in 0..120 {
+        let k = i as f64 / 20.0;
+        link.send(Stick {
+            throttle: 0.2 * k.sin(),
+            roll: 0.3,
+            yaw: -0.2,
+            pitch: 0.4 * k.cos(),
+        })
+        .unwrap();
+        link.advance(1.0 / 30.0).unwrap();
+        telemetry.push(serde_json::to_string(&link.telemetry().unwrap()).unwrap());
+        if let Some(f) = link.frame() {
+            if i % 10 == 0 {
+                frames.push(f.image.bgr);
+            }
+        }
+    }
+    (telemetry, frames)
+}
+
+#[test]
+fn same_seed_same_flight_to_the_bit() {
+    let (t1, f1) = fly_pattern(11);
+    let (t2, f2) = fly_pattern(11);
+    assert_eq!(t1, t2);
+    assert!(f1 == f2 && !f1.is_empty());
+    let (t3, _) = fly_pattern(12);
+    assert_ne!(t1, t3, "another seed gives other gusts and noise");
+}
+
+fn render(scene: &Scene, pose: Pose) -> (Image, Vec<skyframe::compose::Subject>) {
+    let r = Renderer::new().unwrap();
+    let cam = Camera::new(&scene.camera, pose);
+    let world = World::at(scene, 0.0);
+    let mut img = Image::new(cam.width, cam.height);
+    r.render(&cam, &world, &mut img);
+    (img, truth::subjects(&cam, &world))
+}
+
+#[test]
+fn the_cascade_finds_the_rendered_face_at_2_3_and_4_m_and_not_from_behind() {
+    let mut pipeline = Pipeline::new(PipelineConfig {
+        background: false,
+        ..PipelineConfig::default()
+    })
+    .unwrap();
+    let mut scene = portrait();
+    for face in ["astronaut", "hopper"] {
+        scene.subjects[0].face = Some(face.into());
+        for dist in [2.0, 3.0, 4.0] {
+            let (img, truth) = render(
+                &scene,
+                Pose {
+                    x: 0.3,
+                    y: -dist,
+                    z: 1.5,
+                    yaw_deg: 3.0,
+                },
+            );
+            let seen = pipeline.still(&img.to_mat().unwrap()).unwrap();
+            let faces: Vec<_> = seen.subjects.iter().filter_map(|s| s.face).collect();
+            assert_eq!(faces.len(), 1, "{face} at {dist} m: {faces:?}");
+            let t = truth[0].face.unwrap();
+            let c = faces[0].center();
+            assert!(
+                c.x > t.x && c.x < t.x + t.w && c.y > t.y && c.y < t.y + t.h,
+                "{face} at {dist} m: {:?} vs {t:?}",
+                faces[0]
+            );
+            assert!(
+                faces[0].iou(&t) > 0.4,
+                "{face} at {dist} m: {:?} vs {t:?}",
+                faces[0]
+            );
+        }
+    }
+    scene.subjects[0].facing_deg = 0.0;
+    for dist in [2.0, 3.0] {
+        let (img, truth) = render(
+            &scene,
+            Pose {
+                x: 0.0,
+                y: -dist,
+                z: 1.5,
+                yaw_deg: 0.0,
+            },
+        );
+        assert!(truth.is_empty(), "turned away, no truth face");
+        let seen = pipeline.still(&img.to_mat().unwrap()).unwrap();
+        assert!(
+            seen.subjects.iter().all(|s| s.face.is_none()),
+            "turned away at {dist} m"
+        );
+    }
+}
+
+#[test]
+fn the_oracle_beats_the_start_and_stays_in_the_volume() {
+    for (name, style) in [
+        ("portrait", "single-thirds"),
+        ("two-friends", "group"),
+        ("circles", "validation"),
+    ] {
+        let scene = Scene::builtin(name).unwrap().unwrap();
+        let style = Style::builtin(style).unwrap();
+        let best = oracle::search(&scene, &style);
+        let world = World::at(&scene, 0.0);
+        let start = oracle::evaluate(&scene, &world, &style, scene.start).e;
+        assert!(best.e_best >= start, "{name}: {} < {start}", best.e_best);
+        assert!(best.e_best > 0.95, "{name}: {}", best.e_best);
+        let p = best.pose;
+        assert!(scene.volume.contains([p.x, p.y, p.z]), "{name}: {p:?}");
+        let again = oracle::evaluate(&scene, &world, &style, p).e;
+        assert!((again - best.e_best).abs() < 1e-12);
+    }
+}
+
+fn skyframe(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn oracle_and_list_scenes_on_the_command_line() {
+    let out = skyframe(&["oracle", "--scene", "portrait", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["scene"], "portrait");
+    assert_eq!(v["style"], "single-thirds");
+    assert!(v["E_best"].as_f64().unwrap() > 0.95);
+    assert_eq!(v["pose"].as_array().unwrap().len(), 4);
+    let out = skyframe(&["list", "scenes"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    for name in [
+        "portrait",
+        "two-friends",
+        "group",
+        "walker",
+        "circles",
+        "landscape",
+    ] {
+        assert!(text.lines().any(|l| l.starts_with(name)), "{name}: {text}");
+    }
+    let out = skyframe(&["oracle", "--scene", "beach"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("no scene named `beach`; known: portrait")
+    );
+}
+
+#[test]
+fn bad_scene_files_name_the_file_the_key_and_the_fix() {
+    let cases = [
+        (
+            "unknown-key.toml",
+            ":16:1: unknown field `hat`, expected one of `kind`",
+        ),
+        (
+            "unknown-face.toml",
+            "`subject[0].face` = \"einstein\" is not allowed; use \"astronaut\" or \"hopper\"",
+        ),
+        (
+            "unknown-kind.toml",
+            "unknown variant `dog`, expected `person` or `circles`",
+        ),
+        (
+            "wide-fov.toml",
+            "`camera.hfov_deg` = 200 is not allowed; use a number from 20 to 150 degrees",
+        ),
+        (
+            "circles-without-radius.toml",
+            "`subject[0].radius` = missing",
+        ),
+        (
+            "start-outside.toml",
+            "`start` = (9, -3, 1.5) is not allowed; use a point inside [volume]",
+        ),
+        ("empty-volume.toml", "`volume.max[0]` = -5 is not allowed"),
+        (
+            "negative-gust.toml",
+            "`wind.gust` = -1 is not allowed; use a number from 0 to 10 m/s",
+        ),
+        ("missing-keys.toml", "missing field `y`"),
+        (
+            "flat-structure.toml",
+            "`structure[0].size[1]` = 0 is not allowed",
+        ),
+    ];
+    let dir = format!(
+        "{}/tests/fixtures/invalid/scenes",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        cases.len(),
+        "every fixture has a case"
+    );
+    for (file, want) in cases {
+        let path = format!("{dir}/{file}");
+        let out = skyframe(&["oracle", "--scene", &path]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{file}: {err}");
+        assert!(err.contains(want) && err.contains(&path), "{file}: {err}");
+    }
+}
