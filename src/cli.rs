@@ -15,6 +15,8 @@ pub struct Cli {
 /// The sub-commands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Fly a view-finding mission on the built-in simulator (headless for now).
+    Fly(FlyArgs),
     /// Score the composition of photos (faces and lines detected) or of a layout file.
     Score(ScoreArgs),
     /// List what can be named on the command line.
@@ -103,6 +105,15 @@ pub struct BenchArgs {
 /// The benchmarks.
 #[derive(Debug, Subcommand)]
 pub enum BenchWhat {
+    /// Every built-in scene x strategy x detector, headless, with the oracle beside.
+    Search {
+        /// Print one JSON object instead of tables.
+        #[arg(long)]
+        json: bool,
+        /// Give up on each search after this many simulated seconds.
+        #[arg(long, value_name = "SECS", default_value_t = 40.0)]
+        max_time: f64,
+    },
     /// The per-frame vision pipeline against the naive baseline, on synthetic footage.
     Vision {
         /// Frames to run (each contender runs them all).
@@ -114,4 +125,47 @@ pub enum BenchWhat {
         #[command(flatten)]
         vision: VisionArgs,
     },
+}
+
+/// `skyframe fly`.
+#[derive(Debug, Args)]
+pub struct FlyArgs {
+    /// The simulator's scene: a built-in name (see `skyframe list scenes`) or a scene file.
+    #[arg(long, value_name = "NAME|FILE", default_value = "portrait")]
+    pub scene: String,
+    /// The style: a name (see `skyframe list styles`) or the path of a style file.
+    #[arg(long, value_name = "NAME|FILE", default_value = "single-thirds")]
+    pub style: String,
+    /// The view-finding strategy.
+    #[arg(long, value_enum, default_value = "servo")]
+    pub strategy: crate::finder::StrategyKind,
+    /// Where subjects come from: the Haar cascade, or (simulator) the scene's geometry.
+    #[arg(long, value_enum, default_value = "haar")]
+    pub detector: crate::flight::Detector,
+    /// Where photos go [default: the pictures folder's skyframe/].
+    #[arg(long, value_name = "DIR")]
+    pub photos: Option<PathBuf>,
+    /// Seed of the simulator's wind and noise: the same seed gives the same flight.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Take-off point and hover height instead of the scene's: X,Y,Z,YAW_DEG.
+    #[arg(long, value_name = "X,Y,Z,YAW_DEG")]
+    pub start: Option<String>,
+    /// Run with no terminal UI (the ground station's screen is not built yet).
+    #[arg(long, required = true)]
+    pub headless: bool,
+    /// Take off, find the view, capture, land.
+    #[arg(long, required = true)]
+    pub auto: bool,
+    /// Print one JSON object at the end.
+    #[arg(long)]
+    pub json: bool,
+    /// Give up on the search after this many (simulated) seconds of auto view finding.
+    #[arg(long, value_name = "SECS", default_value_t = 60.0)]
+    pub max_time: f64,
+    /// Write one JSON line per control tick (time, mode, phase, pose, stick, E) to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub trace: Option<PathBuf>,
+    #[command(flatten)]
+    pub vision: VisionArgs,
 }

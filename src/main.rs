@@ -9,17 +9,18 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Score(args) => commands::score::run(args),
-        Command::List(args) => commands::list::run(args.what),
-        Command::Oracle(args) => commands::oracle::run(args),
-        Command::Bench(args) => commands::bench::run(&args.what),
+        Command::Fly(args) => commands::fly::run(args),
+        Command::Score(args) => commands::score::run(args).map(|t| (t, 0)),
+        Command::List(args) => commands::list::run(args.what).map(|t| (t, 0)),
+        Command::Oracle(args) => commands::oracle::run(args).map(|t| (t, 0)),
+        Command::Bench(args) => commands::bench::run(&args.what).map(|t| (t, 0)),
     };
     match result {
-        Ok(text) => {
+        Ok((text, code)) => {
             let mut out = std::io::stdout().lock();
             // A closed pipe (`skyframe list styles | head -1`) is not an error worth a panic.
             let _ = writeln!(out, "{text}");
-            ExitCode::SUCCESS
+            ExitCode::from(code as u8)
         }
         Err(failure) => {
             eprintln!("skyframe: {failure}");

@@ -1,4 +1,5 @@
 //! Benchmarks a user can run (`skyframe bench`), and the synthetic footage they run on.
 
+pub mod search;
 pub mod sequence;
 pub mod vision;

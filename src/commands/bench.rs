@@ -2,12 +2,20 @@
 
 use super::score::pipeline_config;
 use super::Failure;
-use crate::bench::vision;
+use crate::bench::{search, vision};
 use crate::cli::BenchWhat;
 
 /// Runs a benchmark and returns its report.
 pub fn run(what: &BenchWhat) -> Result<String, Failure> {
     match what {
+        BenchWhat::Search { json, max_time } => {
+            let report = search::run(*max_time).map_err(Failure::Runtime)?;
+            if *json {
+                serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+            } else {
+                Ok(search::table(&report))
+            }
+        }
         BenchWhat::Vision {
             frames,
             json,

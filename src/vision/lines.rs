@@ -10,7 +10,9 @@
 //!
 //! Merging repeats until nothing more joins, so a chain of pieces becomes one segment
 //! spanning them all. Segments shorter than `min_len_frac` (8 %) of the diagonal are
-//! then dropped, and at most `max_lines` (12) of the longest are kept.
+//! then dropped, and at most `max_lines` (12) of the longest are kept. Lines whose
+//! midpoint lies inside a subject's box are that subject's outline and are dropped by
+//! the pipeline (`outside_subjects`).
 
 use super::VisionError;
 use crate::compose::Segment;
@@ -241,6 +243,24 @@ pub fn merge(pieces: Vec<Segment>, diag: f64, p: &LineParams) -> Vec<Segment> {
     lines
 }
 
+/// Drops the lines that lie wholly inside a subject's box (both ends, with 5 % of slack):
+/// those are the subject's own outline (a body's edges), not prominent lines of the
+/// scene. A horizon passing behind a person reaches out of the box and stays.
+pub fn outside_subjects(lines: Vec<Segment>, subjects: &[crate::compose::Subject]) -> Vec<Segment> {
+    let inside = |b: &crate::compose::Rect, x: f64, y: f64| {
+        let (gx, gy) = (0.05 * b.w, 0.05 * b.h);
+        x >= b.x - gx && x <= b.x + b.w + gx && y >= b.y - gy && y <= b.y + b.h + gy
+    };
+    lines
+        .into_iter()
+        .filter(|l| {
+            !subjects
+                .iter()
+                .any(|s| inside(&s.bbox, l.x1, l.y1) && inside(&s.bbox, l.x2, l.y2))
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -259,6 +279,18 @@ mod tests {
         let l = lines[0];
         assert!(l.x1.min(l.x2) < 1.0 && l.x1.max(l.x2) > 1279.0, "{l:?}");
         assert!(l.angle_deg() < 1.0);
+    }
+
+    #[test]
+    fn a_subjects_own_edges_are_not_scene_lines() {
+        let body =
+            crate::compose::Subject::boxed(crate::compose::Rect::new(500.0, 200.0, 200.0, 500.0));
+        let lines = vec![
+            Segment::new(505.0, 220.0, 505.0, 680.0),
+            Segment::new(0.0, 250.0, 1280.0, 252.0),
+        ];
+        let kept = outside_subjects(lines, &[body]);
+        assert_eq!(kept, vec![Segment::new(0.0, 250.0, 1280.0, 252.0)]);
     }
 
     #[test]

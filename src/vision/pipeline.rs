@@ -14,7 +14,8 @@
 //!   flights) it runs in line. A new face must be found again around where it was seen,
 //!   on the current frame, before it becomes a track;
 //! - lines every frame; the circle target only when asked for (the validation style),
-//!   and then a face found inside the target is taken for part of it and dropped.
+//!   and then a face found inside the target is taken for part of it and dropped;
+//!   lines wholly inside a subject's box (its own outline) are dropped.
 
 use super::body::person_from_face;
 use super::circles::{self, CircleParams};
@@ -355,6 +356,7 @@ impl Pipeline {
             }
             t.circles_ms = ms(s);
         }
+        let lines = lines::outside_subjects(lines, &subjects);
         t.total_ms = ms(start);
         Ok(Observation {
             frame: self.frame,

@@ -1,0 +1,226 @@
+//! `skyframe bench search`: every built-in scene x strategy x detector, flown headless
+//! with a fixed seed, beside the oracle's best E for the scene and style.
+
+use crate::compose::Style;
+use crate::finder::StrategyKind;
+use crate::flight::headless::{self, FlightLabel, HeadlessOptions};
+use crate::flight::sim_setup::{sim_core, SimFlight};
+use crate::flight::Detector;
+use crate::record::photos::PhotoStore;
+use crate::sim::oracle;
+use crate::sim::scene::{Scene, BUILTIN};
+use crate::vision::PipelineConfig;
+use serde::Serialize;
+
+/// The style each built-in scene is flown with.
+pub fn style_for(scene: &str) -> &'static str {
+    match scene {
+        "two-friends" | "group" => "group",
+        "circles" => "validation",
+        _ => "single-thirds",
+    }
+}
+
+/// One flight.
+#[derive(Debug, Clone, Serialize)]
+pub struct Row {
+    /// Scene.
+    pub scene: String,
+    /// Style.
+    pub style: String,
+    /// Strategy.
+    pub strategy: String,
+    /// Detector.
+    pub detector: String,
+    /// Seed.
+    pub seed: u64,
+    /// Whether it captured.
+    pub captured: bool,
+    /// Flight seconds from auto start to capture.
+    pub time_to_capture_s: Option<f64>,
+    /// E at capture (or at the end).
+    #[serde(rename = "final_E")]
+    pub final_e: f64,
+    /// The oracle's best E for the scene and style.
+    #[serde(rename = "oracle_E")]
+    pub oracle_e: f64,
+    /// Most sign changes on one axis after E first exceeded tau.
+    pub max_sign_changes: u32,
+    /// Path flown, m.
+    pub path_m: f64,
+}
+
+/// A strategy's summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Strategy.
+    pub strategy: String,
+    /// Flights that captured.
+    pub captured: usize,
+    /// Flights.
+    pub runs: usize,
+    /// Median time to capture over the captured flights.
+    pub median_time_to_capture_s: Option<f64>,
+    /// Median of final E / oracle E.
+    pub median_final_over_oracle: f64,
+}
+
+/// The report.
+#[derive(Debug, Clone, Serialize)]
+pub struct SearchReport {
+    /// Every flight.
+    pub rows: Vec<Row>,
+    /// Per strategy.
+    pub summary: Vec<Summary>,
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    })
+}
+
+/// One headless flight of `scene` with `strategy` and `detector`.
+pub fn fly(
+    scene: &Scene,
+    strategy: StrategyKind,
+    detector: Detector,
+    seed: u64,
+    max_time: f64,
+    photos: &PhotoStore,
+) -> Result<headless::FlightReport, String> {
+    let style_name = style_for(&scene.name);
+    let style = Style::builtin(style_name).ok_or("unknown style")?;
+    let flight = SimFlight {
+        scene: scene.clone(),
+        style,
+        strategy,
+        detector,
+        seed,
+        start: None,
+        vision: PipelineConfig::default(),
+        realtime: false,
+    };
+    let mut core = sim_core(&flight, Some(photos.clone()))?;
+    let label = FlightLabel {
+        scene: scene.name.clone(),
+        detector: detector.name().into(),
+        seed,
+    };
+    headless::run(
+        &mut core,
+        &HeadlessOptions {
+            max_time,
+            trace: None,
+        },
+        label,
+    )
+    .map_err(|e| e.to_string())
+}
+
+/// Flies everything; photos go to a temporary folder that is removed afterwards.
+pub fn run(max_time: f64) -> Result<SearchReport, String> {
+    let tmp = std::env::temp_dir().join(format!("skyframe-bench-search-{}", std::process::id()));
+    let photos = PhotoStore::open(&tmp).map_err(|e| e.to_string())?;
+    let mut rows = Vec::new();
+    for (name, _) in BUILTIN {
+        let scene = Scene::builtin(name)
+            .ok_or("missing scene")?
+            .map_err(|e| e.to_string())?;
+        let style = Style::builtin(style_for(name)).ok_or("unknown style")?;
+        let oracle_e = oracle::search(&scene, &style).e_best;
+        for strategy in StrategyKind::ALL {
+            for detector in [Detector::Truth, Detector::Haar] {
+                let r = fly(&scene, strategy, detector, 1, max_time, &photos)?;
+                rows.push(Row {
+                    scene: r.scene,
+                    style: r.style,
+                    strategy: r.strategy,
+                    detector: r.detector,
+                    seed: 1,
+                    captured: r.captured,
+                    time_to_capture_s: r.time_to_capture_s,
+                    final_e: r.final_score.map_or(0.0, |s| s.score.e),
+                    oracle_e,
+                    max_sign_changes: r.sign_changes_after_tau.into_iter().max().unwrap_or(0),
+                    path_m: r.path_m,
+                });
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
+    let summary = StrategyKind::ALL
+        .iter()
+        .map(|k| {
+            let mine: Vec<&Row> = rows.iter().filter(|r| r.strategy == k.name()).collect();
+            Summary {
+                strategy: k.name().into(),
+                captured: mine.iter().filter(|r| r.captured).count(),
+                runs: mine.len(),
+                median_time_to_capture_s: median(
+                    mine.iter().filter_map(|r| r.time_to_capture_s).collect(),
+                ),
+                median_final_over_oracle: median(
+                    mine.iter()
+                        .map(|r| r.final_e / r.oracle_e.max(1e-9))
+                        .collect(),
+                )
+                .unwrap_or(0.0),
+            }
+        })
+        .collect();
+    Ok(SearchReport { rows, summary })
+}
+
+/// The report as tables.
+pub fn table(r: &SearchReport) -> String {
+    let mut out = format!(
+        "{:<12} {:<14} {:<8} {:<6} {:>8} {:>8} {:>7} {:>7} {:>6} {:>6}\n",
+        "scene",
+        "style",
+        "strategy",
+        "det",
+        "captured",
+        "time_s",
+        "final_E",
+        "oracle",
+        "ratio",
+        "flips"
+    );
+    for row in &r.rows {
+        out.push_str(&format!(
+            "{:<12} {:<14} {:<8} {:<6} {:>8} {:>8} {:>7.4} {:>7.4} {:>6.3} {:>6}\n",
+            row.scene,
+            row.style,
+            row.strategy,
+            row.detector,
+            if row.captured { "yes" } else { "no" },
+            row.time_to_capture_s
+                .map_or("-".into(), |t| format!("{t:.1}")),
+            row.final_e,
+            row.oracle_e,
+            row.final_e / row.oracle_e.max(1e-9),
+            row.max_sign_changes
+        ));
+    }
+    out.push_str("\nstrategy  captured  median time_s  median final/oracle\n");
+    for s in &r.summary {
+        out.push_str(&format!(
+            "{:<9} {:>4}/{:<4} {:>13} {:>20.3}\n",
+            s.strategy,
+            s.captured,
+            s.runs,
+            s.median_time_to_capture_s
+                .map_or("-".into(), |t| format!("{t:.1}")),
+            s.median_final_over_oracle
+        ));
+    }
+    out.trim_end().to_string()
+}

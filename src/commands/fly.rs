@@ -1,0 +1,106 @@
+//! `skyframe fly --headless --auto`: a whole view-finding mission on the simulator.
+
+use super::score::pipeline_config;
+use super::Failure;
+use crate::cli::FlyArgs;
+use crate::config::styles;
+use crate::flight::headless::{self, FlightLabel, HeadlessOptions};
+use crate::flight::sim_setup::{sim_core, SimFlight};
+use crate::record::photos::{self, PhotoStore};
+use crate::sim::scene::{Pose, Scene};
+
+/// Parses `X,Y,Z,YAW_DEG`.
+pub fn parse_start(text: &str) -> Result<Pose, Failure> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| {
+            Failure::Input(format!(
+                "--start {text:?}: give four numbers X,Y,Z,YAW_DEG, such as 0.5,-3,1.5,10"
+            ))
+        })?;
+    match v.as_slice() {
+        [x, y, z, yaw] if v.iter().all(|n| n.is_finite()) => Ok(Pose {
+            x: *x,
+            y: *y,
+            z: *z,
+            yaw_deg: *yaw,
+        }),
+        _ => Err(Failure::Input(format!(
+            "--start {text:?}: give four finite numbers X,Y,Z,YAW_DEG"
+        ))),
+    }
+}
+
+/// Runs the mission; the process exit code is 0 when a photo was captured, 3 when not.
+pub fn run(args: &FlyArgs) -> Result<(String, i32), Failure> {
+    let scene = Scene::load(&args.scene)?;
+    let style = styles::load(&args.style)?;
+    let start = args.start.as_deref().map(parse_start).transpose()?;
+    if let Some(p) = start {
+        if !scene.volume.contains([p.x, p.y, p.z]) {
+            return Err(Failure::Input(format!(
+                "--start {},{},{} is outside the scene's flight volume {:?} to {:?}",
+                p.x, p.y, p.z, scene.volume.min, scene.volume.max
+            )));
+        }
+    }
+    if !(args.max_time.is_finite() && args.max_time > 0.0 && args.max_time <= 3600.0) {
+        return Err(Failure::Input(format!(
+            "--max-time {} is out of range; use 1 to 3600 seconds",
+            args.max_time
+        )));
+    }
+    let dir = args.photos.clone().unwrap_or_else(photos::default_dir);
+    let store = PhotoStore::open(&dir).map_err(|e| Failure::Input(e.to_string()))?;
+    let flight = SimFlight {
+        scene: scene.clone(),
+        style,
+        strategy: args.strategy,
+        detector: args.detector,
+        seed: args.seed,
+        start,
+        vision: pipeline_config(&args.vision)?,
+        realtime: false,
+    };
+    let mut core = sim_core(&flight, Some(store)).map_err(Failure::Input)?;
+    let opts = HeadlessOptions {
+        max_time: args.max_time,
+        trace: args.trace.clone(),
+    };
+    let label = FlightLabel {
+        scene: scene.name.clone(),
+        detector: args.detector.name().into(),
+        seed: args.seed,
+    };
+    let r = headless::run(&mut core, &opts, label)
+        .map_err(|e| Failure::Runtime(format!("headless flight: {e}")))?;
+    let code = if r.captured { 0 } else { 3 };
+    let text = if args.json {
+        serde_json::to_string(&r).map_err(|e| Failure::Runtime(e.to_string()))?
+    } else {
+        let e = |s: &Option<crate::compose::ScoreReport>| {
+            s.as_ref()
+                .map_or("-".to_string(), |s| format!("{:.4}", s.score.e))
+        };
+        format!(
+            "{} / {} / {} / {}: {}{}, final E {}, best E {}, {} ticks, {:.2} m flown{}",
+            r.scene,
+            r.style,
+            r.strategy,
+            r.detector,
+            r.phase,
+            r.time_to_capture_s
+                .map_or(String::new(), |t| format!(" after {t:.1} s")),
+            e(&r.final_score),
+            e(&r.best),
+            r.ticks,
+            r.path_m,
+            r.photo
+                .as_ref()
+                .map_or(String::from(", no photo"), |p| format!("\nphoto: {p}"))
+        )
+    };
+    Ok((text, code))
+}

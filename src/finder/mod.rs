@@ -1,0 +1,215 @@
+//! View-finding strategies behind one trait: `paper` (Algorithm 1 as printed),
+//! `simplex` (Nelder-Mead over pose offsets, flown one axis at a time) and `servo`
+//! (ours, the default). A strategy maps the newest observation, score and telemetry to
+//! a Stick; the flight core clamps and sends it. `nelder_mead` is a generic optimiser.
+//! This room may use `compose`, `link` types and `sim::scene::Pose`, never `flight`.
+
+pub mod fly_to;
+pub mod nelder_mead;
+pub mod paper;
+pub mod predict;
+pub mod servo;
+pub mod simplex;
+
+use crate::compose::{Layout, Score, Style};
+use crate::link::Stick;
+use serde::{Deserialize, Serialize};
+
+/// The strategies, by the names the CLI and UI use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum StrategyKind {
+    /// Ours: image-space control toward the style's ideal, then a short refinement.
+    Servo,
+    /// Nelder-Mead over pose offsets, flown one axis at a time.
+    Simplex,
+    /// Algorithm 1 of Xiong et al. 2017, as printed.
+    Paper,
+}
+
+impl StrategyKind {
+    /// Every strategy, in the order the UI cycles them.
+    pub const ALL: [StrategyKind; 3] = [
+        StrategyKind::Servo,
+        StrategyKind::Simplex,
+        StrategyKind::Paper,
+    ];
+
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            StrategyKind::Servo => "servo",
+            StrategyKind::Simplex => "simplex",
+            StrategyKind::Paper => "paper",
+        }
+    }
+}
+
+/// The search's settings (a profile's `[search]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SearchParams {
+    /// Converged only above this E (the paper's tau).
+    pub tau: f64,
+    /// The paper's delta: every lambda below it to converge.
+    pub delta: f64,
+    /// Yaw stick while scanning for a subject (the paper's chi_y).
+    pub chi_y: f64,
+    /// Simplex search intervals (the paper's epsilon): dz m, lateral m, yaw deg, forward m.
+    pub intervals: [f64; 4],
+    /// Simplex: converged when the vertices' E differ by less than this...
+    pub e_tol: f64,
+    /// ...and the simplex is smaller than this fraction of the intervals.
+    pub pose_tol: f64,
+    /// Frames averaged when a strategy evaluates E at a pose.
+    pub average_frames: u32,
+    /// Most simplex evaluations before flying to the best vertex.
+    pub max_evaluations: u32,
+}
+
+impl Default for SearchParams {
+    fn default() -> Self {
+        SearchParams {
+            tau: 0.95,
+            delta: 0.1,
+            chi_y: 0.25,
+            intervals: [0.6, 0.8, 20.0, 1.0],
+            e_tol: 0.01,
+            pose_tol: 0.1,
+            average_frames: 5,
+            max_evaluations: 14,
+        }
+    }
+}
+
+/// The camera's geometry, as strategies need it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraModel {
+    /// Image width, px.
+    pub width: f64,
+    /// Image height, px.
+    pub height: f64,
+    /// Focal length, px.
+    pub focal: f64,
+}
+
+impl CameraModel {
+    /// From an image size and horizontal field of view.
+    pub fn new(width: f64, height: f64, hfov_deg: f64) -> CameraModel {
+        CameraModel {
+            width,
+            height,
+            focal: (width / 2.0) / (hfov_deg.to_radians() / 2.0).tan(),
+        }
+    }
+}
+
+/// The drone's pose as the flight core estimates it: x, y, z (m), yaw (degrees).
+pub type PoseEstimate = [f64; 4];
+
+/// Everything a strategy sees on one control tick.
+#[derive(Debug, Clone, Copy)]
+pub struct View<'a> {
+    /// Flight seconds.
+    pub t: f64,
+    /// Seconds since the last tick.
+    pub dt: f64,
+    /// The newest observation's geometry, or `None` when no new frame arrived.
+    pub layout: Option<&'a Layout>,
+    /// Its score.
+    pub score: Score,
+    /// The active style.
+    pub style: &'a Style,
+    /// The pose estimate.
+    pub pose: PoseEstimate,
+    /// Velocity (east, north, up), m/s.
+    pub velocity: [f64; 3],
+    /// The camera.
+    pub camera: CameraModel,
+    /// Largest horizontal speed at full stick, m/s.
+    pub top_speed: f64,
+    /// Largest climb rate at full throttle, m/s.
+    pub max_climb: f64,
+    /// Largest yaw rate at full stick, degrees/s.
+    pub max_yaw_rate: f64,
+    /// Where the drone may fly (min, max corners), if known: no strategy proposes a pose
+    /// outside it.
+    pub bounds: Option<([f64; 3], [f64; 3])>,
+}
+
+impl View<'_> {
+    /// A pose moved inside the bounds (heading unchanged).
+    pub fn inside(&self, p: PoseEstimate) -> PoseEstimate {
+        match self.bounds {
+            Some((lo, hi)) => [
+                p[0].clamp(lo[0], hi[0]),
+                p[1].clamp(lo[1], hi[1]),
+                p[2].clamp(lo[2], hi[2]),
+                p[3],
+            ],
+            None => [p[0], p[1], p[2].max(0.5), p[3]],
+        }
+    }
+}
+
+/// A strategy's answer for one tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision {
+    /// What to fly.
+    pub stick: Stick,
+    /// The search is done: capture here.
+    pub converged: bool,
+}
+
+/// What a strategy shows the operator.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct StrategyDisplay {
+    /// What it is doing now.
+    pub operation: String,
+    /// Iterations (or plans) so far.
+    pub iteration: u32,
+    /// Paper: lambda_1..lambda_5 against delta.
+    pub lambdas: Option<[f64; 5]>,
+    /// Simplex: vertices (dz, dlateral, dyaw, dforward) with E (None: not yet flown).
+    pub vertices: Vec<([f64; 4], Option<f64>)>,
+    /// Best E seen and the pose it was seen at.
+    pub best: Option<(f64, PoseEstimate)>,
+    /// Servo: the planned move (dz, dlateral, dyaw, dforward) and its predicted E.
+    pub plan: Option<([f64; 4], f64)>,
+}
+
+/// A view-finding strategy.
+pub trait Strategy: Send {
+    /// Which strategy this is.
+    fn kind(&self) -> StrategyKind;
+    /// Starts a new search from the current pose.
+    fn reset(&mut self);
+    /// One control tick.
+    fn step(&mut self, view: &View) -> Decision;
+    /// Its state, for display.
+    fn display(&self) -> StrategyDisplay;
+}
+
+/// A fresh strategy of the given kind.
+pub fn make(kind: StrategyKind, params: SearchParams) -> Box<dyn Strategy> {
+    match kind {
+        StrategyKind::Servo => Box::new(servo::Servo::new(params)),
+        StrategyKind::Simplex => Box::new(simplex::Simplex::new(params)),
+        StrategyKind::Paper => Box::new(paper::Paper::new(params)),
+    }
+}
+
+/// Degrees wrapped into (-180, 180].
+pub fn wrap_deg(a: f64) -> f64 {
+    let w = a.rem_euclid(360.0);
+    if w > 180.0 {
+        w - 360.0
+    } else {
+        w
+    }
+}
+
+/// Forward and right unit vectors (east, north) of a heading in degrees.
+pub fn body_axes(yaw_deg: f64) -> ([f64; 2], [f64; 2]) {
+    let r = yaw_deg.to_radians();
+    ([r.sin(), r.cos()], [r.cos(), -r.sin()])
+}

@@ -1,0 +1,292 @@
+//! Predicting the frame after a move, and planning the move with the best predicted E.
+//!
+//! Each subject is put back into the camera's space at a distance estimated from its
+//! size (a face box is taken as 0.20 m tall; a subject without a face as 0.9 m), the
+//! move is applied (translate in the body frame, then turn), and the subject projected
+//! again. A line on a subject moves with it; other lines are taken as far away, so only
+//! turning moves them. The plan is the move
+//! (dz, dlateral, dyaw, dforward) with the highest predicted E, less a small cost per
+//! metre and degree so that of equal views the nearest wins.
+
+use super::{CameraModel, View};
+use crate::compose::{score, Layout, Point, Rect, Segment, Subject};
+
+/// Assumed height of the face box the cascade finds, m.
+pub const FACE_BOX_M: f64 = 0.20;
+/// Assumed height of a subject with no face, m.
+pub const OBJECT_M: f64 = 0.9;
+/// Closest the plan may bring the drone to a subject, m.
+pub const MIN_DISTANCE_M: f64 = 1.2;
+/// Cost per unit of move: dz m, dlateral m, dyaw deg, dforward m.
+pub const MOVE_COST: [f64; 4] = [0.004, 0.03, 0.0004, 0.006];
+
+/// A move in the body frame: dz (m, up), dlateral (m, right), dyaw (deg, clockwise),
+/// dforward (m).
+pub type Move = [f64; 4];
+
+/// The distance of a subject, m, from its size in the image.
+pub fn distance(s: &Subject, cam: &CameraModel) -> f64 {
+    match s.face {
+        Some(f) if f.h > 0.0 => cam.focal * FACE_BOX_M / f.h,
+        _ => cam.focal * OBJECT_M / s.bbox.h.max(1.0),
+    }
+}
+
+struct Projector {
+    cam: CameraModel,
+    mv: Move,
+    cos: f64,
+    sin: f64,
+}
+
+impl Projector {
+    fn new(cam: CameraModel, mv: Move) -> Projector {
+        let a = mv[2].to_radians();
+        Projector {
+            cam,
+            mv,
+            cos: a.cos(),
+            sin: a.sin(),
+        }
+    }
+
+    /// Moves an image point at depth `d`; `None` if it would end up behind the camera.
+    fn point(&self, u: f64, v: f64, d: f64) -> Option<(f64, f64)> {
+        let (cx, cy, f) = (self.cam.width / 2.0, self.cam.height / 2.0, self.cam.focal);
+        let x = (u - cx) * d / f - self.mv[1];
+        let y = -(v - cy) * d / f - self.mv[0];
+        let z = d - self.mv[3];
+        let (x, z) = (x * self.cos - z * self.sin, x * self.sin + z * self.cos);
+        (z > 0.3).then(|| (cx + f * x / z, cy - f * y / z))
+    }
+
+    fn rect(&self, r: Rect, d: f64) -> Option<Rect> {
+        let a = self.point(r.x, r.y, d)?;
+        let b = self.point(r.x + r.w, r.y + r.h, d)?;
+        Some(Rect::new(
+            a.0.min(b.0),
+            a.1.min(b.1),
+            (b.0 - a.0).abs(),
+            (b.1 - a.1).abs(),
+        ))
+    }
+}
+
+/// The layout predicted after `mv`; `None` if a subject would come too close.
+pub fn predict(layout: &Layout, cam: &CameraModel, mv: Move) -> Option<Layout> {
+    let p = Projector::new(*cam, mv);
+    let mut subjects = Vec::with_capacity(layout.subjects.len());
+    for s in &layout.subjects {
+        let d = distance(s, cam);
+        if d - mv[3] < MIN_DISTANCE_M {
+            return None;
+        }
+        let a = s.anchor_or_center();
+        let (ax, ay) = p.point(a.x, a.y, d)?;
+        subjects.push(Subject {
+            bbox: p.rect(s.bbox, d)?,
+            face: match s.face {
+                Some(f) => Some(p.rect(f, d)?),
+                None => None,
+            },
+            anchor: Some(Point::new(ax, ay)),
+            weight: s.weight,
+        });
+    }
+    // A line on a subject (an edge of a body) is as far as the subject; any other line
+    // is taken as far away (the horizon, a distant building).
+    let depth_of = |l: &Segment| {
+        let (mx, my) = ((l.x1 + l.x2) / 2.0, (l.y1 + l.y2) / 2.0);
+        layout
+            .subjects
+            .iter()
+            .find(|s| {
+                let b = s.bbox;
+                let (gx, gy) = (0.1 * b.w, 0.1 * b.h);
+                mx >= b.x - gx && mx <= b.x + b.w + gx && my >= b.y - gy && my <= b.y + b.h + gy
+            })
+            .map_or(1000.0, |s| distance(s, cam))
+    };
+    let lines = layout
+        .lines
+        .iter()
+        .filter_map(|l| {
+            let d = depth_of(l);
+            let a = p.point(l.x1, l.y1, d)?;
+            let b = p.point(l.x2, l.y2, d)?;
+            Some(Segment::new(a.0, a.1, b.0, b.1))
+        })
+        .collect();
+    Some(Layout {
+        width: layout.width,
+        height: layout.height,
+        subjects,
+        lines,
+    })
+}
+
+/// How far each axis may move in one plan.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MoveLimits {
+    /// Lowest and highest dz, m.
+    pub dz: (f64, f64),
+    /// Largest |dlateral|, m.
+    pub lateral: f64,
+    /// Largest |dyaw|, degrees.
+    pub yaw: f64,
+    /// Largest |dforward|, m.
+    pub forward: f64,
+}
+
+impl MoveLimits {
+    /// Limits for the current pose: altitude kept within `z_range`.
+    pub fn at(view: &View, z_range: (f64, f64)) -> MoveLimits {
+        MoveLimits {
+            dz: (z_range.0 - view.pose[2], z_range.1 - view.pose[2]),
+            lateral: 1.5,
+            yaw: 35.0,
+            forward: 2.0,
+        }
+    }
+
+    fn clamp(&self, m: Move) -> Move {
+        [
+            m[0].clamp(self.dz.0.min(0.0), self.dz.1.max(0.0)),
+            m[1].clamp(-self.lateral, self.lateral),
+            m[2].clamp(-self.yaw, self.yaw),
+            m[3].clamp(-self.forward, self.forward),
+        ]
+    }
+}
+
+/// Predicted E of a move, less its cost (`f64::NEG_INFINITY` if it cannot be flown).
+pub fn value(layout: &Layout, style: &crate::compose::Style, cam: &CameraModel, mv: Move) -> f64 {
+    match predict(layout, cam, mv) {
+        Some(l) => {
+            let cost: f64 = (0..4).map(|i| MOVE_COST[i] * mv[i].abs()).sum();
+            score(&l, style).e - cost
+        }
+        None => f64::NEG_INFINITY,
+    }
+}
+
+/// The best move: a coarse grid over height, heading and distance (when `coarse`), the
+/// `warm` start, then a pattern search on all four axes with halving steps.
+pub fn plan(
+    layout: &Layout,
+    style: &crate::compose::Style,
+    cam: &CameraModel,
+    limits: MoveLimits,
+    warm: Option<Move>,
+    coarse: bool,
+) -> (Move, f64) {
+    let eval = |m: Move| value(layout, style, cam, limits.clamp(m));
+    let mut best = ([0.0; 4], eval([0.0; 4]));
+    if let Some(w) = warm {
+        let w = limits.clamp(w);
+        let e = eval(w);
+        if e > best.1 {
+            best = (w, e);
+        }
+    }
+    if coarse {
+        for iz in -5..=5 {
+            for iy in -7..=7 {
+                for ifw in -4..=4 {
+                    let m = limits.clamp([0.2 * iz as f64, 0.0, 5.0 * iy as f64, 0.5 * ifw as f64]);
+                    let e = eval(m);
+                    if e > best.1 {
+                        best = (m, e);
+                    }
+                }
+            }
+        }
+    }
+    let mut step = [0.1, 0.25, 2.5, 0.25];
+    for _ in 0..5 {
+        loop {
+            let mut improved = false;
+            for axis in 0..4 {
+                for sign in [-1.0, 1.0] {
+                    let mut m = best.0;
+                    m[axis] += sign * step[axis];
+                    let m = limits.clamp(m);
+                    let e = eval(m);
+                    if e > best.1 + 1e-9 {
+                        best = (m, e);
+                        improved = true;
+                    }
+                }
+            }
+            if !improved {
+                break;
+            }
+        }
+        step = step.map(|s| s / 2.0);
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compose::Style;
+
+    fn cam() -> CameraModel {
+        CameraModel::new(1280.0, 720.0, 80.0)
+    }
+
+    fn person_at(u: f64, v: f64, face_px: f64) -> Subject {
+        let face = Rect::new(u - face_px / 2.0, v - face_px / 2.0, face_px, face_px);
+        crate::vision::body::person_from_face(face, 1280.0, 720.0).unwrap()
+    }
+
+    #[test]
+    fn turning_right_moves_subjects_left_and_closing_in_grows_them() {
+        let l = Layout {
+            width: 1280.0,
+            height: 720.0,
+            subjects: vec![person_at(640.0, 300.0, 60.0)],
+            lines: vec![],
+        };
+        let turned = predict(&l, &cam(), [0.0, 0.0, 10.0, 0.0]).unwrap();
+        let a = turned.subjects[0].anchor.unwrap();
+        let want = 640.0 - cam().focal * 10f64.to_radians().tan();
+        assert!((a.x - want).abs() < 1.0, "{} vs {want}", a.x);
+        let d = distance(&l.subjects[0], &cam());
+        let closer = predict(&l, &cam(), [0.0, 0.0, 0.0, d / 2.0]).unwrap();
+        let f = closer.subjects[0].face.unwrap();
+        assert!((f.h - 120.0).abs() < 0.5, "{f:?}");
+        assert!(
+            predict(&l, &cam(), [0.0, 0.0, 0.0, d]).is_none(),
+            "too close"
+        );
+        let up = predict(&l, &cam(), [0.3, 0.0, 0.0, 0.0]).unwrap();
+        assert!(
+            up.subjects[0].anchor.unwrap().y > 300.0,
+            "climbing lowers the subject in the frame"
+        );
+    }
+
+    #[test]
+    fn the_plan_puts_a_lone_face_on_a_power_point() {
+        let l = Layout {
+            width: 1280.0,
+            height: 720.0,
+            subjects: vec![person_at(640.0, 300.0, 50.0)],
+            lines: vec![],
+        };
+        let style = Style::builtin("single-thirds").unwrap();
+        let limits = MoveLimits {
+            dz: (-1.0, 1.5),
+            lateral: 1.5,
+            yaw: 35.0,
+            forward: 2.0,
+        };
+        let (mv, e) = plan(&l, &style, &cam(), limits, None, true);
+        let after = predict(&l, &cam(), mv).unwrap();
+        let s = score(&after, &style);
+        assert!(s.e > 0.97 && e > 0.96, "{s:?} after {mv:?}");
+        assert!(s.e > score(&l, &style).e);
+    }
+}

@@ -1,0 +1,199 @@
+//! `servo`, the default: plan where the subjects should sit and how big, fly there on
+//! the image error, and finish with a short simplex on E itself.
+//!
+//! On every new frame the servo plans afresh from what it sees (`predict::plan`: the
+//! move with the best predicted E for the active style, so the targets are the style's
+//! own: a power point for single-thirds, the centre for the balanced styles, the
+//! nearest region-size peak) and flies that move with proportional control: yaw on the
+//! heading error, throttle on height, roll and pitch (with velocity feedback) on the
+//! lateral and forward distances, which come from the face size. As the view improves
+//! the planned move shrinks, so the loop closes through the camera and needs no position
+//! sensor. Small planned moves are dead-banded, so the sticks settle instead of
+//! chattering. When the plan is still and the drone is stopped, it converges if the
+//! averaged E is above tau, else runs a short simplex with small intervals.
+
+use super::fly_to::{stick_for, STOPPED};
+use super::predict::{self, Move, MoveLimits};
+use super::simplex::Simplex;
+use super::{Decision, PoseEstimate, SearchParams, Strategy, StrategyDisplay, StrategyKind, View};
+use crate::link::Stick;
+
+/// Planned moves smaller than these are not flown: dz m, dlateral m, dyaw deg, dforward m.
+pub const DEADBAND: [f64; 4] = [0.05, 0.08, 1.2, 0.10];
+/// Seconds the plan must stay inside the dead band with the drone stopped.
+pub const SETTLE_S: f64 = 0.4;
+/// Most seconds of servoing before it moves on to the refinement regardless.
+pub const MAX_SERVO_S: f64 = 12.0;
+/// A full grid plan every this many plans (pattern search from the last plan between).
+const COARSE_EVERY: u32 = 10;
+/// A plan that gains less predicted E than this over staying put is not flown.
+pub const MIN_GAIN: f64 = 0.008;
+/// Frames over which the usual number of subjects is remembered.
+const COUNT_MEMORY: usize = 15;
+
+enum Stage {
+    Servoing,
+    Refining(Box<Simplex>),
+    Done,
+}
+
+/// The servo strategy.
+pub struct Servo {
+    params: SearchParams,
+    stage: Stage,
+    plan: Option<(Move, f64)>,
+    plans: u32,
+    settled_for: f64,
+    servo_time: f64,
+    recent: Vec<f64>,
+    counts: Vec<usize>,
+    best: Option<(f64, PoseEstimate)>,
+}
+
+impl Servo {
+    /// A servo search with the profile's tau and simplex settings.
+    pub fn new(params: SearchParams) -> Servo {
+        Servo {
+            params,
+            stage: Stage::Servoing,
+            plan: None,
+            plans: 0,
+            settled_for: 0.0,
+            servo_time: 0.0,
+            recent: Vec::new(),
+            counts: Vec::new(),
+            best: None,
+        }
+    }
+
+    fn refinement(&self) -> Simplex {
+        let mut p = self.params;
+        p.intervals = [0.25, 0.3, 5.0, 0.3];
+        p.max_evaluations = 8;
+        p.average_frames = 4;
+        Simplex::new(p)
+    }
+}
+
+impl Strategy for Servo {
+    fn kind(&self) -> StrategyKind {
+        StrategyKind::Servo
+    }
+
+    fn reset(&mut self) {
+        *self = Servo::new(self.params);
+    }
+
+    fn step(&mut self, view: &View) -> Decision {
+        if let Some(layout) = view.layout {
+            if !layout.subjects.is_empty() {
+                self.recent.push(view.score.e);
+                if self.recent.len() > 5 {
+                    self.recent.remove(0);
+                }
+                if self.best.is_none_or(|(b, _)| view.score.e > b) {
+                    self.best = Some((view.score.e, view.pose));
+                }
+            }
+        }
+        match &mut self.stage {
+            Stage::Servoing => {
+                self.servo_time += view.dt;
+                if let Some(layout) = view.layout {
+                    let n = layout.subjects.len();
+                    let usual = self.counts.iter().copied().max().unwrap_or(n);
+                    self.counts.push(n);
+                    if self.counts.len() > COUNT_MEMORY {
+                        self.counts.remove(0);
+                    }
+                    if n < usual {
+                        // A subject missed for a frame (a detector flicker): do not plan
+                        // a big move on a view that is not really there; hold still.
+                        self.plan = None;
+                    } else {
+                        let z_range = match view.bounds {
+                            Some((lo, hi)) => (lo[2], hi[2]),
+                            None => (0.5, 10.0),
+                        };
+                        let limits = MoveLimits::at(view, z_range);
+                        let coarse = self.plans.is_multiple_of(COARSE_EVERY);
+                        let warm = self.plan.map(|p| p.0);
+                        let (mv, value) =
+                            predict::plan(layout, view.style, &view.camera, limits, warm, coarse);
+                        let stay = predict::value(layout, view.style, &view.camera, [0.0; 4]);
+                        // A flat optimum under noisy detections: not worth flying.
+                        let mv = if value - stay < MIN_GAIN {
+                            [0.0; 4]
+                        } else {
+                            mv
+                        };
+                        self.plan = Some((mv, value));
+                        self.plans += 1;
+                    }
+                }
+                let mv = self.plan.map(|p| p.0).unwrap_or([0.0; 4]);
+                let active = [0, 1, 2, 3].map(|i| mv[i].abs() > DEADBAND[i]);
+                let speed = view.velocity[0]
+                    .hypot(view.velocity[1])
+                    .hypot(view.velocity[2]);
+                if !active.iter().any(|a| *a) && speed < STOPPED {
+                    self.settled_for += view.dt;
+                } else {
+                    self.settled_for = 0.0;
+                }
+                let settled = self.settled_for >= SETTLE_S || self.servo_time >= MAX_SERVO_S;
+                if settled && !self.recent.is_empty() {
+                    let e = self.recent.iter().sum::<f64>() / self.recent.len() as f64;
+                    if e >= self.params.tau {
+                        self.stage = Stage::Done;
+                        return Decision {
+                            stick: Stick::HOVER,
+                            converged: true,
+                        };
+                    }
+                    self.stage = Stage::Refining(Box::new(self.refinement()));
+                    return Decision {
+                        stick: Stick::HOVER,
+                        converged: false,
+                    };
+                }
+                Decision {
+                    stick: stick_for(mv, view, active),
+                    converged: false,
+                }
+            }
+            Stage::Refining(simplex) => {
+                let d = simplex.step(view);
+                if d.converged {
+                    self.stage = Stage::Done;
+                }
+                d
+            }
+            Stage::Done => Decision {
+                stick: Stick::HOVER,
+                converged: true,
+            },
+        }
+    }
+
+    fn display(&self) -> StrategyDisplay {
+        match &self.stage {
+            Stage::Refining(s) => {
+                let mut d = s.display();
+                d.operation = format!("refining: {}", d.operation);
+                d.best = self.best;
+                d
+            }
+            other => StrategyDisplay {
+                operation: match other {
+                    Stage::Done => "converged".into(),
+                    _ => "servoing".into(),
+                },
+                iteration: self.plans,
+                best: self.best,
+                plan: self.plan,
+                ..StrategyDisplay::default()
+            },
+        }
+    }
+}

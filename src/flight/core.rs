@@ -1,0 +1,724 @@
+//! The flight core: one tick reads the link, runs vision on the newest frame, scores
+//! it, lets the mode machine and the strategy decide, clamps the stick, sends it, and
+//! publishes a Snapshot. It is the only writer of commands.
+//!
+//! Priority, highest first: emergency, abort and manual input, the view finder. An
+//! abort or manual stick during auto leaves auto in the same tick with a hover.
+
+use super::events::{Event, EventKind};
+use super::intent::Intent;
+use super::mode::{Mode, Phase};
+use super::snapshot::Snapshot;
+use crate::compose::{score, Layout, Score, ScoreReport, Style};
+use crate::config::styles;
+use crate::finder::fly_to::FlyTo;
+use crate::finder::{self, CameraModel, PoseEstimate, SearchParams, Strategy, StrategyKind, View};
+use crate::link::{FlightState, Frame, Link, Stick, Telemetry};
+use crate::record::photos::PhotoStore;
+use crate::vision::pipeline::to_gray;
+use crate::vision::{lines, Pipeline};
+use serde::Serialize;
+use std::path::PathBuf;
+use tokio::sync::watch;
+
+/// Where subjects come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Detector {
+    /// OpenCV's Haar cascade (the paper's detector).
+    Haar,
+    /// The simulator's geometry (simulator only): separates detector from search errors.
+    Truth,
+}
+
+impl Detector {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Detector::Haar => "haar",
+            Detector::Truth => "truth",
+        }
+    }
+}
+
+/// The largest stick allowed on each axis (the profile's `limits`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// throttle, roll, yaw, pitch, each in (0, 1].
+    pub max_stick: [f64; 4],
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_stick: [1.0; 4],
+        }
+    }
+}
+
+impl Limits {
+    /// Clamps every axis to its limit (NaN becomes 0).
+    pub fn clamp(&self, s: Stick) -> Stick {
+        let c = |v: f64, m: f64| if v.is_nan() { 0.0 } else { v.clamp(-m, m) };
+        let m = self.max_stick;
+        Stick {
+            throttle: c(s.throttle, m[0]),
+            roll: c(s.roll, m[1]),
+            yaw: c(s.yaw, m[2]),
+            pitch: c(s.pitch, m[3]),
+        }
+    }
+}
+
+/// What the flight core is set up with.
+#[derive(Debug, Clone)]
+pub struct CoreConfig {
+    /// The starting style.
+    pub style: Style,
+    /// The starting strategy.
+    pub strategy: StrategyKind,
+    /// The search's settings.
+    pub search: SearchParams,
+    /// Stick limits.
+    pub limits: Limits,
+    /// The camera.
+    pub camera: CameraModel,
+    /// Where the drone may fly (min, max corners), if known.
+    pub bounds: Option<([f64; 3], [f64; 3])>,
+    /// Where subjects come from.
+    pub detector: Detector,
+    /// Top horizontal speed at full stick, m/s.
+    pub top_speed: f64,
+    /// Top climb rate at full throttle, m/s.
+    pub max_climb: f64,
+    /// Top yaw rate, degrees/s.
+    pub max_yaw_rate: f64,
+    /// How long one manual stick press holds before returning to hover, s.
+    pub manual_hold_s: f64,
+}
+
+/// The sidecar written beside each photo.
+#[derive(Serialize)]
+struct Sidecar<'a> {
+    score: &'a ScoreReport,
+    style: &'a str,
+    strategy: &'a str,
+    pose: PoseEstimate,
+    telemetry: Option<Telemetry>,
+    link: &'a str,
+    flight_time_s: f64,
+    wall_time: String,
+    frame: u64,
+}
+
+/// The best view seen in the current search.
+#[derive(Debug, Clone)]
+pub struct BestView {
+    /// Its score.
+    pub score: Score,
+    /// Its layout.
+    pub layout: Layout,
+    /// Where the drone was.
+    pub pose: PoseEstimate,
+}
+
+/// The flight core.
+pub struct FlightCore {
+    cfg: CoreConfig,
+    link: Box<dyn Link>,
+    link_name: String,
+    vision: Pipeline,
+    strategy: Box<dyn Strategy>,
+    style: Style,
+    mode: Mode,
+    phase: Phase,
+    events: Vec<Event>,
+    photos: Option<PhotoStore>,
+    snapshot: watch::Sender<Snapshot>,
+    telemetry: Option<Telemetry>,
+    layout: Option<Layout>,
+    score: Score,
+    frame: Option<Frame>,
+    pose: PoseEstimate,
+    manual: Option<(Stick, f64)>,
+    stick: Stick,
+    ticks: u64,
+    path_m: f64,
+    subject_count: usize,
+    no_subject_for: f64,
+    hold_reference: f64,
+    converged_for: f64,
+    lost: Option<FlyTo>,
+    /// The best view of the current search.
+    pub best: Option<BestView>,
+    /// Photos saved, with the flight time of each.
+    pub photos_taken: Vec<(f64, PathBuf)>,
+    /// The score and layout of the last photo saved.
+    pub captured_view: Option<(Score, Layout)>,
+    /// When auto view finding last started, flight seconds.
+    pub auto_started: Option<f64>,
+}
+
+/// The strategy's view of this tick, built from the core's fields one by one (so that
+/// the strategy, another field, can be borrowed mutably beside it).
+macro_rules! view {
+    ($core:ident, $dt:expr, $fresh:expr) => {
+        View {
+            t: $core.link.now(),
+            dt: $dt,
+            layout: if $fresh { $core.layout.as_ref() } else { None },
+            score: $core.score,
+            style: &$core.style,
+            pose: $core.pose,
+            velocity: $core.telemetry.map_or([0.0; 3], |t| t.velocity),
+            camera: $core.cfg.camera,
+            top_speed: $core.cfg.top_speed,
+            max_climb: $core.cfg.max_climb,
+            max_yaw_rate: $core.cfg.max_yaw_rate,
+            bounds: $core.cfg.bounds,
+        }
+    };
+}
+
+/// Seconds without a subject before a search counts it lost.
+const LOST_AFTER_S: f64 = 1.5;
+
+impl FlightCore {
+    /// A core on `link`, with vision `vision`, storing photos in `photos` (None: capture
+    /// is refused with an event).
+    pub fn new(
+        link: Box<dyn Link>,
+        vision: Pipeline,
+        photos: Option<PhotoStore>,
+        cfg: CoreConfig,
+    ) -> FlightCore {
+        let link_name = link.describe();
+        let style = cfg.style.clone();
+        let strategy = finder::make(cfg.strategy, cfg.search);
+        let (snapshot, _) = watch::channel(Snapshot {
+            t: 0.0,
+            ticks: 0,
+            link: link_name.clone(),
+            mode: Mode::Disarmed,
+            phase: Phase::Idle,
+            telemetry: None,
+            layout: None,
+            score: Score::default(),
+            style: style.name.clone(),
+            strategy: cfg.strategy,
+            display: strategy.display(),
+            stick: Stick::HOVER,
+            last_photo: None,
+            events: Vec::new(),
+        });
+        FlightCore {
+            link,
+            link_name,
+            vision,
+            strategy,
+            style,
+            mode: Mode::Disarmed,
+            phase: Phase::Idle,
+            events: Vec::new(),
+            photos,
+            snapshot,
+            telemetry: None,
+            layout: None,
+            score: Score::default(),
+            frame: None,
+            pose: [0.0; 4],
+            manual: None,
+            stick: Stick::HOVER,
+            ticks: 0,
+            path_m: 0.0,
+            subject_count: 0,
+            no_subject_for: 0.0,
+            hold_reference: 0.0,
+            converged_for: 0.0,
+            lost: None,
+            best: None,
+            photos_taken: Vec::new(),
+            captured_view: None,
+            auto_started: None,
+            cfg,
+        }
+    }
+
+    /// A receiver of the snapshots published after each tick.
+    pub fn subscribe(&self) -> watch::Receiver<Snapshot> {
+        self.snapshot.subscribe()
+    }
+
+    /// The mode.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// The phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// The event log.
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+
+    /// Control ticks so far.
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+
+    /// Metres flown.
+    pub fn path_m(&self) -> f64 {
+        self.path_m
+    }
+
+    /// The pose estimate.
+    pub fn pose(&self) -> PoseEstimate {
+        self.pose
+    }
+
+    /// The newest score and its layout.
+    pub fn current(&self) -> (Score, Option<&Layout>) {
+        (self.score, self.layout.as_ref())
+    }
+
+    /// The active style.
+    pub fn style(&self) -> &Style {
+        &self.style
+    }
+
+    /// The active strategy.
+    pub fn snapshot_strategy(&self) -> StrategyKind {
+        self.cfg.strategy
+    }
+
+    /// The stick sent on the last tick.
+    pub fn last_stick(&self) -> Stick {
+        self.stick
+    }
+
+    /// The link (to let time pass on it).
+    pub fn link_mut(&mut self) -> &mut dyn Link {
+        self.link.as_mut()
+    }
+
+    /// The link's clock.
+    pub fn now(&self) -> f64 {
+        self.link.now()
+    }
+
+    fn event(&mut self, kind: EventKind, detail: impl Into<String>) {
+        self.events.push(Event {
+            t: self.link.now(),
+            kind,
+            detail: detail.into(),
+        });
+    }
+
+    fn leave_auto(&mut self, why: &str) {
+        if self.mode == Mode::Auto {
+            self.mode = Mode::Manual;
+            self.phase = Phase::Manual;
+            self.lost = None;
+            self.event(EventKind::Manual, why.to_string());
+        }
+    }
+
+    fn start_search(&mut self) {
+        self.strategy.reset();
+        self.best = None;
+        self.phase = if self.subject_count > 0 {
+            Phase::Searching
+        } else {
+            Phase::Scanning
+        };
+    }
+
+    /// Takes one intent. Abort, manual input and emergency act at once.
+    pub fn handle(&mut self, intent: Intent) {
+        match intent {
+            Intent::Arm => match self.mode {
+                Mode::Disarmed => {
+                    self.mode = Mode::Armed;
+                    self.event(EventKind::Armed, "motors armed");
+                }
+                _ => self.event(EventKind::Error, "already armed"),
+            },
+            Intent::Disarm => match self.mode {
+                Mode::Armed => self.mode = Mode::Disarmed,
+                m if m.airborne() => {
+                    self.event(EventKind::Error, "cannot disarm in the air: land first")
+                }
+                _ => {}
+            },
+            Intent::TakeOff => match self.mode {
+                Mode::Armed => match self.link.takeoff() {
+                    Ok(()) => {
+                        self.mode = Mode::TakingOff;
+                        self.event(EventKind::Takeoff, "taking off");
+                    }
+                    Err(e) => self.event(EventKind::Error, format!("take-off refused: {e}")),
+                },
+                Mode::Disarmed => self.event(EventKind::Error, "arm first (A), then take off"),
+                _ => {}
+            },
+            Intent::Land => {
+                if self.mode.airborne() && self.mode != Mode::Landing {
+                    self.leave_auto("landing");
+                    match self.link.land() {
+                        Ok(()) => {
+                            self.mode = Mode::Landing;
+                            self.phase = Phase::Idle;
+                            self.event(EventKind::Landing, "landing");
+                        }
+                        Err(e) => self.event(EventKind::Error, format!("land refused: {e}")),
+                    }
+                }
+            }
+            Intent::StartAuto => match self.mode {
+                Mode::Manual => {
+                    self.mode = Mode::Auto;
+                    self.manual = None;
+                    self.auto_started = Some(self.link.now());
+                    self.start_search();
+                }
+                Mode::Auto => {}
+                _ => self.event(
+                    EventKind::Error,
+                    "take off first: auto view finding starts in the air",
+                ),
+            },
+            Intent::StopAuto | Intent::Abort => {
+                self.manual = None;
+                self.leave_auto(if intent == Intent::Abort {
+                    "abort: hovering"
+                } else {
+                    "auto stopped"
+                });
+                self.hover_now();
+            }
+            Intent::Manual(stick) => {
+                if matches!(self.mode, Mode::Auto | Mode::Manual) {
+                    self.leave_auto("manual input");
+                    let until = self.link.now() + self.cfg.manual_hold_s;
+                    // The tick that takes the stick over hovers first (viewfinding.md).
+                    if self.phase == Phase::Manual
+                        && self.manual.is_none()
+                        && self.stick != Stick::HOVER
+                    {
+                        self.hover_now();
+                    }
+                    self.manual = Some((self.cfg.limits.clamp(stick), until));
+                }
+            }
+            Intent::SetStyle(name) => match styles::load(&name) {
+                Ok(style) => {
+                    self.style = style;
+                    self.vision.set_circles(self.style.name == "validation");
+                    if self.mode == Mode::Auto {
+                        self.start_search();
+                    }
+                }
+                Err(e) => self.event(EventKind::Error, e.to_string()),
+            },
+            Intent::SetStrategy(kind) => {
+                self.cfg.strategy = kind;
+                self.strategy = finder::make(kind, self.cfg.search);
+                if self.mode == Mode::Auto {
+                    self.start_search();
+                }
+            }
+            Intent::Capture => self.capture("capture key"),
+            Intent::Emergency => {
+                let _ = self.link.emergency();
+                self.mode = Mode::Emergency;
+                self.phase = Phase::Idle;
+                self.manual = None;
+                self.event(EventKind::Emergency, "motors cut by the operator");
+            }
+        }
+    }
+
+    fn hover_now(&mut self) {
+        self.stick = Stick::HOVER;
+        if self.mode.airborne() {
+            if let Err(e) = self.link.send(Stick::HOVER) {
+                self.event(EventKind::Error, format!("hover not sent: {e}"));
+            }
+        }
+    }
+
+    fn capture(&mut self, why: &str) {
+        let (Some(frame), Some(store)) = (&self.frame, &self.photos) else {
+            self.event(
+                EventKind::Error,
+                "no frame or no photo folder: nothing captured",
+            );
+            return;
+        };
+        let layout = self.layout.clone().unwrap_or(Layout {
+            width: frame.image.width as f64,
+            height: frame.image.height as f64,
+            subjects: vec![],
+            lines: vec![],
+        });
+        let report = ScoreReport::new(&layout, &self.style.name, self.score);
+        let sidecar = Sidecar {
+            score: &report,
+            style: &self.style.name,
+            strategy: self.cfg.strategy.name(),
+            pose: self.pose,
+            telemetry: self.telemetry,
+            link: &self.link_name,
+            flight_time_s: self.link.now(),
+            wall_time: crate::record::clock::stamp(crate::record::clock::now_ms()),
+            frame: frame.index,
+        };
+        match store.save(&frame.image, frame.index, &sidecar) {
+            Ok(path) => {
+                self.photos_taken.push((self.link.now(), path.clone()));
+                self.captured_view = Some((self.score, layout));
+                self.event(
+                    EventKind::Captured,
+                    format!("{} ({why}, E {:.3})", path.display(), self.score.e),
+                );
+            }
+            Err(e) => self.event(EventKind::Error, e.to_string()),
+        }
+    }
+
+    fn observe(&mut self, frame: &Frame) -> Result<Layout, crate::vision::VisionError> {
+        let mat = frame.image.to_mat()?;
+        match (self.cfg.detector, &frame.truth) {
+            (Detector::Truth, Some(truth)) => {
+                let gray = to_gray(&mat)?;
+                Ok(Layout {
+                    width: frame.image.width as f64,
+                    height: frame.image.height as f64,
+                    lines: lines::outside_subjects(
+                        lines::detect(&gray, &self.vision.config().lines)?,
+                        truth,
+                    ),
+                    subjects: truth.clone(),
+                })
+            }
+            _ => Ok(self.vision.process(&mat)?.layout()),
+        }
+    }
+
+    fn update_pose(&mut self, t: &Telemetry, dt: f64) {
+        match t.position {
+            Some(p) => self.pose = [p[0], p[1], p[2], t.yaw_deg],
+            None => {
+                self.pose[0] += t.velocity[0] * dt;
+                self.pose[1] += t.velocity[1] * dt;
+                self.pose[2] = t.altitude;
+                self.pose[3] = t.yaw_deg;
+            }
+        }
+        // Path from speed, not from differences of noisy positions.
+        let v = t.velocity;
+        self.path_m += (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() * dt;
+    }
+
+    /// One control tick of `dt` seconds.
+    pub fn tick(&mut self, dt: f64) {
+        self.ticks += 1;
+        let now = self.link.now();
+        if let Some(t) = self.link.telemetry() {
+            self.update_pose(&t, dt);
+            self.follow_flight_state(t.state);
+            self.telemetry = Some(t);
+        }
+        let mut fresh = false;
+        if let Some(frame) = self.link.frame() {
+            match self.observe(&frame) {
+                Ok(layout) => {
+                    self.score = score(&layout, &self.style);
+                    self.layout = Some(layout);
+                    fresh = true;
+                }
+                Err(e) => self.event(EventKind::Error, format!("vision: {e}")),
+            }
+            self.frame = Some(frame);
+        }
+        let count = self.layout.as_ref().map_or(0, |l| l.subjects.len());
+        if fresh {
+            if count > 0 && self.subject_count == 0 {
+                self.event(
+                    EventKind::SubjectFound,
+                    format!("{count} subject(s) in view"),
+                );
+            }
+            self.no_subject_for = if count == 0 {
+                self.no_subject_for + dt
+            } else {
+                0.0
+            };
+        }
+        let changed = fresh && count != self.subject_count && count > 0 && self.subject_count > 0;
+        if fresh {
+            self.subject_count = count;
+        }
+        let stick = match self.mode {
+            Mode::Auto => self.auto_stick(dt, fresh, changed),
+            Mode::Manual => match self.manual {
+                Some((s, until)) if now < until => s,
+                _ => {
+                    self.manual = None;
+                    Stick::HOVER
+                }
+            },
+            _ => Stick::HOVER,
+        };
+        let stick = self.cfg.limits.clamp(stick);
+        self.stick = stick;
+        if self.mode.airborne() {
+            if let Err(e) = self.link.send(stick) {
+                self.event(EventKind::Error, format!("command not sent: {e}"));
+            }
+        }
+        self.publish();
+    }
+
+    fn follow_flight_state(&mut self, state: FlightState) {
+        match (self.mode, state) {
+            (Mode::TakingOff, FlightState::Flying) => {
+                self.mode = Mode::Manual;
+                self.phase = Phase::Manual;
+            }
+            (Mode::Landing, FlightState::Landed) | (Mode::Emergency, FlightState::Landed) => {
+                if self.mode == Mode::Landing {
+                    self.event(EventKind::Landed, "on the ground");
+                }
+                self.mode = Mode::Armed;
+                self.phase = Phase::Idle;
+            }
+            (m, FlightState::Landed) if m.airborne() && m != Mode::TakingOff => {
+                self.leave_auto("touched down");
+                self.mode = Mode::Armed;
+                self.phase = Phase::Idle;
+                self.event(EventKind::Landed, "on the ground");
+            }
+            _ => {}
+        }
+    }
+
+    fn auto_stick(&mut self, dt: f64, fresh: bool, changed: bool) -> Stick {
+        let has_subject = self.subject_count > 0;
+        if fresh && has_subject && self.best.as_ref().is_none_or(|b| self.score.e > b.score.e) {
+            if let Some(layout) = &self.layout {
+                self.best = Some(BestView {
+                    score: self.score,
+                    layout: layout.clone(),
+                    pose: self.pose,
+                });
+            }
+        }
+        match self.phase {
+            Phase::Scanning => {
+                if has_subject {
+                    self.start_search();
+                    Stick::HOVER
+                } else {
+                    Stick {
+                        yaw: self.cfg.search.chi_y,
+                        ..Stick::HOVER
+                    }
+                }
+            }
+            Phase::Searching => {
+                if self.no_subject_for > LOST_AFTER_S {
+                    self.event(EventKind::SubjectLost, "the subject left the view");
+                    self.phase = Phase::Lost;
+                    self.lost = self.best.as_ref().map(|b| FlyTo::new(b.pose, false));
+                    return Stick::HOVER;
+                }
+                let view = view!(self, dt, fresh);
+                let d = self.strategy.step(&view);
+                if d.converged {
+                    self.phase = Phase::Converged;
+                    self.converged_for = 0.0;
+                    self.event(EventKind::Converged, format!("E {:.3}", self.score.e));
+                    return Stick::HOVER;
+                }
+                d.stick
+            }
+            Phase::Converged => {
+                // Capture on the next frame in which the subjects are seen (a detector
+                // can miss one frame), or after a second regardless.
+                self.converged_for += dt;
+                if (fresh && has_subject) || self.converged_for > 1.0 {
+                    self.capture("converged");
+                    self.phase = Phase::Holding;
+                    self.hold_reference = self.score.e;
+                }
+                Stick::HOVER
+            }
+            Phase::Holding => {
+                let tau = self.cfg.search.tau;
+                let dropped = fresh && self.score.e < (tau.min(self.hold_reference) - 0.05);
+                if changed
+                    || dropped
+                    || (fresh && !has_subject && self.no_subject_for > LOST_AFTER_S)
+                {
+                    let why = if changed {
+                        "the subjects changed"
+                    } else if has_subject {
+                        "E fell below tau"
+                    } else {
+                        "the subject left the view"
+                    };
+                    self.event(EventKind::SearchRestarted, why);
+                    self.start_search();
+                }
+                Stick::HOVER
+            }
+            Phase::Lost => {
+                if has_subject {
+                    self.start_search();
+                    return Stick::HOVER;
+                }
+                let view = view!(self, dt, fresh);
+                match self.lost.as_mut() {
+                    Some(f) => {
+                        let (s, arrived) = f.step(&view);
+                        if arrived {
+                            self.lost = None;
+                            self.phase = Phase::Scanning;
+                        }
+                        s
+                    }
+                    None => {
+                        self.phase = Phase::Scanning;
+                        Stick::HOVER
+                    }
+                }
+            }
+            Phase::Idle | Phase::Manual => Stick::HOVER,
+        }
+    }
+
+    fn publish(&mut self) {
+        let start = self.events.len().saturating_sub(50);
+        let snap = Snapshot {
+            t: self.link.now(),
+            ticks: self.ticks,
+            link: self.link_name.clone(),
+            mode: self.mode,
+            phase: self.phase,
+            telemetry: self.telemetry,
+            layout: self.layout.clone(),
+            score: self.score,
+            style: self.style.name.clone(),
+            strategy: self.cfg.strategy,
+            display: self.strategy.display(),
+            stick: self.stick,
+            last_photo: self.photos_taken.last().map(|p| p.1.clone()),
+            events: self.events[start..].to_vec(),
+        };
+        self.snapshot.send_replace(snap);
+    }
+}

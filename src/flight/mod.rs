@@ -1,0 +1,18 @@
+//! The flight core: the mode machine, command arbitration, the view finder's phases,
+//! capture, and the one writer of Stick commands. The UI and the headless runner only
+//! send it Intents and read its Snapshots. Abort and manual input win over everything.
+//! This room may use every other room but `ui`.
+
+pub mod core;
+pub mod events;
+pub mod headless;
+pub mod intent;
+pub mod mode;
+pub mod sim_setup;
+pub mod snapshot;
+
+pub use self::core::{CoreConfig, Detector, FlightCore, Limits};
+pub use events::{Event, EventKind};
+pub use intent::Intent;
+pub use mode::{Mode, Phase};
+pub use snapshot::Snapshot;

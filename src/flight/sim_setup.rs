@@ -1,0 +1,62 @@
+//! Putting a flight core together on the built-in simulator.
+
+use super::{CoreConfig, Detector, FlightCore, Limits};
+use crate::compose::Style;
+use crate::finder::{CameraModel, SearchParams, StrategyKind};
+use crate::link::sim::{SimLink, SimOptions};
+use crate::record::photos::PhotoStore;
+use crate::sim::scene::{Pose, Scene};
+use crate::vision::{Pipeline, PipelineConfig};
+
+/// Everything a simulated flight is made of.
+#[derive(Debug, Clone)]
+pub struct SimFlight {
+    /// The scene.
+    pub scene: Scene,
+    /// The style.
+    pub style: Style,
+    /// The strategy.
+    pub strategy: StrategyKind,
+    /// The detector.
+    pub detector: Detector,
+    /// The seed.
+    pub seed: u64,
+    /// Take-off point and hover height, if not the scene's.
+    pub start: Option<Pose>,
+    /// Vision settings (the cascade path, the detection scale).
+    pub vision: PipelineConfig,
+    /// Keep pace with the wall clock.
+    pub realtime: bool,
+}
+
+/// A flight core on a fresh simulator, storing photos in `photos`.
+pub fn sim_core(f: &SimFlight, photos: Option<PhotoStore>) -> Result<FlightCore, String> {
+    let opts = SimOptions {
+        seed: f.seed,
+        realtime: f.realtime,
+        start: f.start,
+        ..SimOptions::default()
+    };
+    let airframe = opts.airframe;
+    let link = SimLink::new(f.scene.clone(), opts).map_err(|e| e.to_string())?;
+    let mut vcfg = f.vision.clone();
+    // Repeatable runs: full face passes in line, never on a racing worker thread.
+    vcfg.background = f.realtime;
+    vcfg.circles = (f.style.name == "validation").then(Default::default);
+    let vision = Pipeline::new(vcfg).map_err(|e| e.to_string())?;
+    let cam = f.scene.camera;
+    let cfg = CoreConfig {
+        style: f.style.clone(),
+        strategy: f.strategy,
+        search: SearchParams::default(),
+        limits: Limits::default(),
+        camera: CameraModel::new(cam.width as f64, cam.height as f64, cam.hfov_deg),
+        bounds: Some((f.scene.volume.min, f.scene.volume.max)),
+        detector: f.detector,
+        top_speed: airframe.top_speed(),
+        max_climb: airframe.max_climb,
+        max_yaw_rate: airframe.max_yaw_rate_deg,
+        manual_hold_s: 0.3,
+    };
+    Ok(FlightCore::new(Box::new(link), vision, photos, cfg))
+}

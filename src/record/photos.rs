@@ -1,0 +1,140 @@
+//! The photo store: each capture is a full-resolution JPEG (no overlay) and a JSON
+//! sidecar, written to a temporary name, fsynced, then renamed, so that a crash leaves
+//! either the whole photo or nothing. Names sort in time order:
+//! `skyframe-YYYYMMDD-HHMMSS.mmm-fNNNNNN.jpg` (UTC).
+
+use super::clock;
+use crate::sim::render::Image;
+use crate::vision::VisionError;
+use opencv::core::Vector;
+use opencv::imgcodecs;
+use serde::Serialize;
+use std::fs::{self, File};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Why a photo could not be stored.
+#[derive(Debug, thiserror::Error)]
+pub enum PhotoError {
+    /// The folder cannot be created or written.
+    #[error("cannot write photos to {}: {source}; give a writable folder with --photos DIR", dir.display())]
+    Folder {
+        /// The folder.
+        dir: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Writing one photo failed.
+    #[error("cannot save {}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Encoding failed.
+    #[error("cannot encode the photo: {0}")]
+    Encode(String),
+}
+
+/// Where photos go.
+#[derive(Debug, Clone)]
+pub struct PhotoStore {
+    dir: PathBuf,
+}
+
+/// The default folder: the platform's pictures folder under `skyframe/`, else the data
+/// folder's `photos/`, else `./skyframe-photos`.
+pub fn default_dir() -> PathBuf {
+    if let Some(p) =
+        directories::UserDirs::new().and_then(|u| u.picture_dir().map(|d| d.join("skyframe")))
+    {
+        return p;
+    }
+    directories::ProjectDirs::from("", "", "skyframe")
+        .map(|p| p.data_dir().join("photos"))
+        .unwrap_or_else(|| PathBuf::from("skyframe-photos"))
+}
+
+fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.part"));
+    let result = (|| {
+        let mut f = File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+impl PhotoStore {
+    /// Opens (creating) the folder and proves it writable, before any flight.
+    pub fn open(dir: &Path) -> Result<PhotoStore, PhotoError> {
+        let folder = |source| PhotoError::Folder {
+            dir: dir.to_path_buf(),
+            source,
+        };
+        fs::create_dir_all(dir).map_err(folder)?;
+        let probe = dir.join(format!(".skyframe-probe-{}", std::process::id()));
+        File::create(&probe)
+            .and_then(|mut f| f.write_all(b"ok"))
+            .map_err(folder)?;
+        fs::remove_file(&probe).map_err(folder)?;
+        Ok(PhotoStore {
+            dir: dir.to_path_buf(),
+        })
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Saves `image` as JPEG with `sidecar` as JSON beside it; returns the photo's path.
+    pub fn save(
+        &self,
+        image: &Image,
+        frame: u64,
+        sidecar: &impl Serialize,
+    ) -> Result<PathBuf, PhotoError> {
+        let stem = format!("skyframe-{}-f{frame:06}", clock::stamp(clock::now_ms()));
+        let mut path = self.dir.join(format!("{stem}.jpg"));
+        let mut n = 1;
+        while path.exists() {
+            path = self.dir.join(format!("{stem}-{n}.jpg"));
+            n += 1;
+        }
+        let mat = image
+            .to_mat()
+            .map_err(|e: VisionError| PhotoError::Encode(e.to_string()))?;
+        let mut buf = Vector::<u8>::new();
+        let params = Vector::from_slice(&[imgcodecs::IMWRITE_JPEG_QUALITY, 93]);
+        let ok = imgcodecs::imencode(".jpg", &mat, &mut buf, &params)
+            .map_err(|e| PhotoError::Encode(e.to_string()))?;
+        if !ok {
+            return Err(PhotoError::Encode("OpenCV refused to encode JPEG".into()));
+        }
+        let json =
+            serde_json::to_vec_pretty(sidecar).map_err(|e| PhotoError::Encode(e.to_string()))?;
+        let side = path.with_extension("json");
+        write_atomically(&side, &json).map_err(|source| PhotoError::Write {
+            path: side.clone(),
+            source,
+        })?;
+        write_atomically(&path, buf.as_slice()).map_err(|source| PhotoError::Write {
+            path: path.clone(),
+            source,
+        })?;
+        if let Ok(d) = File::open(&self.dir) {
+            let _ = d.sync_all();
+        }
+        Ok(path)
+    }
+}

@@ -1,0 +1,183 @@
+//! `skyframe fly --headless --auto`, run as a user runs it: JSON, exit codes, photos.
+
+use serde_json::Value;
+use std::process::Command;
+
+fn skyframe(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_headless_flight_captures_and_keeps_the_photo_with_its_sidecar() {
+    let dir = tempfile::tempdir().unwrap();
+    let photos = dir.path().join("photos");
+    let trace = dir.path().join("trace.jsonl");
+    let out = skyframe(&[
+        "fly",
+        "--headless",
+        "--auto",
+        "--json",
+        "--scene",
+        "portrait",
+        "--photos",
+        photos.to_str().unwrap(),
+        "--trace",
+        trace.to_str().unwrap(),
+        "--max-time",
+        "30",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "scene",
+        "style",
+        "strategy",
+        "seed",
+        "phase",
+        "captured",
+        "time_to_capture_s",
+        "ticks",
+        "path_m",
+        "final",
+        "best",
+        "photo",
+        "start",
+        "end",
+        "events",
+    ] {
+        assert!(v.get(key).is_some(), "no {key} in {v}");
+    }
+    assert_eq!(v["scene"], "portrait");
+    assert_eq!(v["strategy"], "servo");
+    assert_eq!(v["phase"], "converged");
+    assert_eq!(v["captured"], true);
+    assert!(v["time_to_capture_s"].as_f64().unwrap() <= 15.0);
+    let photo = std::path::PathBuf::from(v["photo"].as_str().unwrap());
+    assert!(photo.starts_with(&photos) && photo.exists());
+    let jpeg = std::fs::read(&photo).unwrap();
+    assert_eq!(&jpeg[..2], &[0xFF, 0xD8], "a JPEG");
+    let img = opencv::imgcodecs::imread_def(photo.to_str().unwrap()).unwrap();
+    use opencv::prelude::*;
+    assert_eq!((img.cols(), img.rows()), (1280, 720), "full resolution");
+    let side: Value =
+        serde_json::from_slice(&std::fs::read(photo.with_extension("json")).unwrap()).unwrap();
+    assert_eq!(
+        side["score"]["E"], v["final"]["E"],
+        "the sidecar holds the score reported"
+    );
+    assert_eq!(side["style"], "single-thirds");
+    assert_eq!(side["strategy"], "servo");
+    assert!(
+        side["frame"].as_u64().unwrap() > 0
+            && side["telemetry"].is_object()
+            && side["pose"].is_array()
+    );
+    let left: Vec<_> = std::fs::read_dir(&photos)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        left.len(),
+        2,
+        "a photo and its sidecar, no temporary file: {left:?}"
+    );
+    let kinds: Vec<&str> = v["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["kind"].as_str().unwrap())
+        .collect();
+    assert!(
+        kinds.contains(&"captured") && kinds.contains(&"landed"),
+        "{kinds:?}"
+    );
+    let lines = std::fs::read_to_string(&trace).unwrap();
+    assert!(lines.lines().count() as u64 == v["ticks"].as_u64().unwrap());
+}
+
+#[test]
+fn an_unwritable_photo_folder_is_refused_before_take_off() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("not-a-folder");
+    std::fs::write(&file, b"x").unwrap();
+    let out = skyframe(&[
+        "fly",
+        "--headless",
+        "--auto",
+        "--photos",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("cannot write photos to") && err.contains("--photos DIR"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_search_that_cannot_finish_exits_3() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("empty.toml");
+    std::fs::write(&scene, "name = \"empty\"\n[start]\nx = 0.0\ny = 0.0\nz = 1.5\nyaw_deg = 0.0\n[volume]\nmin = [-3.0, -3.0, 0.5]\nmax = [3.0, 3.0, 3.0]\n").unwrap();
+    let out = skyframe(&[
+        "fly",
+        "--headless",
+        "--auto",
+        "--json",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--photos",
+        dir.path().to_str().unwrap(),
+        "--max-time",
+        "5",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["captured"], false);
+    assert_eq!(v["phase"], "scanning");
+}
+
+#[test]
+fn bad_fly_arguments_exit_2() {
+    for (args, want) in [
+        (vec!["fly", "--headless"], "--auto"),
+        (
+            vec!["fly", "--headless", "--auto", "--start", "1,2"],
+            "four",
+        ),
+        (
+            vec!["fly", "--headless", "--auto", "--start", "50,0,1,0"],
+            "outside the scene's flight volume",
+        ),
+        (
+            vec!["fly", "--headless", "--auto", "--strategy", "random"],
+            "invalid value 'random'",
+        ),
+        (
+            vec!["fly", "--headless", "--auto", "--max-time", "0"],
+            "out of range",
+        ),
+    ] {
+        let out = skyframe(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains(want),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}

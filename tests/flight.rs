@@ -1,0 +1,427 @@
+//! The flight core and the view finder on the simulator: every strategy captures, the
+//! servo on every scene, abort and manual input, repeatability, re-search, lost subjects,
+//! wind, and the photo store.
+
+use skyframe::compose::Style;
+use skyframe::finder::{CameraModel, SearchParams, StrategyKind};
+use skyframe::flight::headless::{self, FlightLabel, FlightReport, HeadlessOptions};
+use skyframe::flight::sim_setup::{sim_core, SimFlight};
+use skyframe::flight::{CoreConfig, Detector, EventKind, FlightCore, Intent, Limits, Mode, Phase};
+use skyframe::link::sim::{SimLink, SimOptions};
+use skyframe::link::{Frame, Link, LinkError, Stick, Telemetry};
+use skyframe::record::photos::PhotoStore;
+use skyframe::sim::scene::{Scene, Wind};
+use skyframe::vision::{Pipeline, PipelineConfig};
+use std::sync::{Arc, Mutex};
+
+fn scene(name: &str) -> Scene {
+    Scene::builtin(name).unwrap().unwrap()
+}
+
+fn flight(scene: Scene, style: &str, strategy: StrategyKind, detector: Detector) -> SimFlight {
+    SimFlight {
+        scene,
+        style: Style::builtin(style).unwrap(),
+        strategy,
+        detector,
+        seed: 1,
+        start: None,
+        vision: PipelineConfig::default(),
+        realtime: false,
+    }
+}
+
+fn fly(f: &SimFlight, max_time: f64, photos: &std::path::Path) -> FlightReport {
+    let store = PhotoStore::open(photos).unwrap();
+    let mut core = sim_core(f, Some(store)).unwrap();
+    let label = FlightLabel {
+        scene: f.scene.name.clone(),
+        detector: f.detector.name().into(),
+        seed: f.seed,
+    };
+    headless::run(
+        &mut core,
+        &HeadlessOptions {
+            max_time,
+            trace: None,
+        },
+        label,
+    )
+    .unwrap()
+}
+
+fn final_e(r: &FlightReport) -> f64 {
+    r.final_score.as_ref().map_or(0.0, |s| s.score.e)
+}
+
+#[test]
+fn every_strategy_captures_the_portrait_in_every_style() {
+    let dir = tempfile::tempdir().unwrap();
+    for strategy in StrategyKind::ALL {
+        for style in Style::BUILTIN {
+            let r = fly(
+                &flight(scene("portrait"), style, strategy, Detector::Truth),
+                90.0,
+                dir.path(),
+            );
+            assert!(
+                r.captured,
+                "{strategy:?} / {style}: {} at E {}",
+                r.phase,
+                final_e(&r)
+            );
+            assert_eq!(r.phase, "converged");
+            let kinds: Vec<_> = r.events.iter().map(|e| e.kind).collect();
+            for k in [
+                EventKind::Armed,
+                EventKind::Takeoff,
+                EventKind::SubjectFound,
+                EventKind::Converged,
+                EventKind::Captured,
+                EventKind::Landing,
+                EventKind::Landed,
+            ] {
+                assert!(
+                    kinds.contains(&k),
+                    "{strategy:?} / {style}: no {k:?} in {kinds:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn servo_captures_every_scene_well_and_without_oscillating() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, style) in [
+        ("portrait", "single-thirds"),
+        ("two-friends", "group"),
+        ("group", "group"),
+        ("walker", "single-thirds"),
+        ("circles", "validation"),
+        ("landscape", "single-thirds"),
+    ] {
+        for detector in [Detector::Truth, Detector::Haar] {
+            let r = fly(
+                &flight(scene(name), style, StrategyKind::Servo, detector),
+                40.0,
+                dir.path(),
+            );
+            assert!(r.captured, "{name}/{detector:?}: {}", r.phase);
+            let e = final_e(&r);
+            assert!(e >= 0.9, "{name}/{detector:?}: final E {e}");
+            let flips = r.sign_changes_after_tau.into_iter().max().unwrap();
+            assert!(
+                flips <= 6,
+                "{name}/{detector:?}: {flips} sign changes after tau"
+            );
+        }
+    }
+}
+
+#[test]
+fn paper_brings_the_circle_target_to_the_centre() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = flight(
+        scene("circles"),
+        "validation",
+        StrategyKind::Paper,
+        Detector::Haar,
+    );
+    let r = fly(&f, 60.0, dir.path());
+    assert!(r.captured, "{}", r.phase);
+    assert!(final_e(&r) >= 0.95, "{}", final_e(&r));
+}
+
+#[test]
+fn servo_captures_in_gusty_wind() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, style) in [("portrait", "single-thirds"), ("two-friends", "group")] {
+        let mut s = scene(name);
+        s.wind = Wind {
+            mean: [0.4, 0.2],
+            gust: 0.6,
+        };
+        let r = fly(
+            &flight(s, style, StrategyKind::Servo, Detector::Haar),
+            40.0,
+            dir.path(),
+        );
+        assert!(
+            r.captured && final_e(&r) >= 0.9,
+            "{name}: {} {}",
+            r.phase,
+            final_e(&r)
+        );
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_flight() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = flight(
+        scene("two-friends"),
+        "group",
+        StrategyKind::Servo,
+        Detector::Haar,
+    );
+    let strip = |r: &FlightReport| {
+        let text = serde_json::to_string(r).unwrap();
+        match &r.photo {
+            Some(p) => text.replace(p.as_str(), "PHOTO"),
+            None => text,
+        }
+    };
+    let a = strip(&fly(&f, 30.0, dir.path()));
+    let b = strip(&fly(&f, 30.0, dir.path()));
+    assert_eq!(a, b);
+    let mut g = f.clone();
+    g.seed = 2;
+    g.scene.wind = Wind {
+        mean: [0.0, 0.0],
+        gust: 0.3,
+    };
+    assert_ne!(a, strip(&fly(&g, 30.0, dir.path())));
+}
+
+/// A simulator link that remembers every stick sent to it.
+struct Spy {
+    inner: SimLink,
+    sent: Arc<Mutex<Vec<Stick>>>,
+}
+
+impl Link for Spy {
+    fn describe(&self) -> String {
+        self.inner.describe()
+    }
+    fn takeoff(&mut self) -> Result<(), LinkError> {
+        self.inner.takeoff()
+    }
+    fn land(&mut self) -> Result<(), LinkError> {
+        self.inner.land()
+    }
+    fn emergency(&mut self) -> Result<(), LinkError> {
+        self.inner.emergency()
+    }
+    fn send(&mut self, stick: Stick) -> Result<(), LinkError> {
+        self.sent.lock().unwrap().push(stick);
+        self.inner.send(stick)
+    }
+    fn telemetry(&mut self) -> Option<Telemetry> {
+        self.inner.telemetry()
+    }
+    fn frame(&mut self) -> Option<Frame> {
+        self.inner.frame()
+    }
+    fn advance(&mut self, dt: f64) -> Result<(), LinkError> {
+        self.inner.advance(dt)
+    }
+    fn now(&self) -> f64 {
+        self.inner.now()
+    }
+}
+
+fn spied_core(name: &str, limits: Limits) -> (FlightCore, Arc<Mutex<Vec<Stick>>>) {
+    let s = scene(name);
+    let sent = Arc::new(Mutex::new(Vec::new()));
+    let link = Spy {
+        inner: SimLink::new(s.clone(), SimOptions::default()).unwrap(),
+        sent: sent.clone(),
+    };
+    let vision = Pipeline::new(PipelineConfig {
+        background: false,
+        ..PipelineConfig::default()
+    })
+    .unwrap();
+    let a = SimOptions::default().airframe;
+    let cfg = CoreConfig {
+        style: Style::default(),
+        strategy: StrategyKind::Servo,
+        search: SearchParams::default(),
+        limits,
+        camera: CameraModel::new(1280.0, 720.0, 80.0),
+        bounds: Some((s.volume.min, s.volume.max)),
+        detector: Detector::Truth,
+        top_speed: a.top_speed(),
+        max_climb: a.max_climb,
+        max_yaw_rate: a.max_yaw_rate_deg,
+        manual_hold_s: 0.3,
+    };
+    (FlightCore::new(Box::new(link), vision, None, cfg), sent)
+}
+
+fn tick(core: &mut FlightCore) {
+    core.link_mut().advance(1.0 / 30.0).unwrap();
+    core.tick(1.0 / 30.0);
+}
+
+fn until_searching_with_a_stick(core: &mut FlightCore) {
+    core.handle(Intent::Arm);
+    core.handle(Intent::TakeOff);
+    for _ in 0..600 {
+        tick(core);
+        if core.mode() == Mode::Manual {
+            core.handle(Intent::StartAuto);
+        }
+        if core.phase() == Phase::Searching && !core.last_stick().is_hover() {
+            return;
+        }
+    }
+    panic!(
+        "never searching with a non-hover stick: {:?} {:?}",
+        core.mode(),
+        core.phase()
+    );
+}
+
+#[test]
+fn abort_hovers_at_once_and_stays_manual() {
+    let (mut core, sent) = spied_core("portrait", Limits::default());
+    until_searching_with_a_stick(&mut core);
+    let before = sent.lock().unwrap().len();
+    core.handle(Intent::Abort);
+    assert_eq!(core.mode(), Mode::Manual);
+    assert_eq!(core.phase(), Phase::Manual);
+    let after = sent.lock().unwrap().clone();
+    assert_eq!(
+        after.len(),
+        before + 1,
+        "the hover is sent in the same call"
+    );
+    assert!(after.last().unwrap().is_hover());
+    for _ in 0..60 {
+        tick(&mut core);
+        assert!(core.last_stick().is_hover(), "no auto stick after abort");
+    }
+    assert!(sent.lock().unwrap()[before..].iter().all(|s| s.is_hover()));
+    assert!(core.events().iter().any(|e| e.kind == EventKind::Manual));
+}
+
+#[test]
+fn manual_input_leaves_auto_with_a_hover_then_flies_the_stick_briefly() {
+    let (mut core, sent) = spied_core("portrait", Limits::default());
+    until_searching_with_a_stick(&mut core);
+    let before = sent.lock().unwrap().len();
+    let push = Stick {
+        pitch: 0.5,
+        ..Stick::HOVER
+    };
+    core.handle(Intent::Manual(push));
+    assert_eq!(core.mode(), Mode::Manual);
+    assert!(
+        sent.lock().unwrap()[before..].iter().all(|s| s.is_hover())
+            && sent.lock().unwrap().len() > before
+    );
+    tick(&mut core);
+    assert_eq!(core.last_stick(), push);
+    for _ in 0..15 {
+        tick(&mut core);
+    }
+    assert!(
+        core.last_stick().is_hover(),
+        "a press holds for a short time, then hover"
+    );
+}
+
+#[test]
+fn every_stick_is_clamped_to_the_profile_limits() {
+    let limits = Limits {
+        max_stick: [0.2, 0.3, 0.1, 0.25],
+    };
+    let (mut core, sent) = spied_core("portrait", limits);
+    until_searching_with_a_stick(&mut core);
+    core.handle(Intent::Manual(Stick {
+        throttle: 1.0,
+        roll: -1.0,
+        yaw: 7.0,
+        pitch: f64::NAN,
+    }));
+    tick(&mut core);
+    assert_eq!(
+        core.last_stick(),
+        Stick {
+            throttle: 0.2,
+            roll: -0.3,
+            yaw: 0.1,
+            pitch: 0.0
+        }
+    );
+    for s in sent.lock().unwrap().iter() {
+        assert!(
+            s.throttle.abs() <= 0.2
+                && s.roll.abs() <= 0.3
+                && s.yaw.abs() <= 0.1
+                && s.pitch.abs() <= 0.25,
+            "{s:?}"
+        );
+    }
+}
+
+#[test]
+fn the_walker_is_searched_again_after_the_first_photo() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = PhotoStore::open(dir.path()).unwrap();
+    let mut core = sim_core(
+        &flight(
+            scene("walker"),
+            "single-thirds",
+            StrategyKind::Servo,
+            Detector::Truth,
+        ),
+        Some(store),
+    )
+    .unwrap();
+    core.handle(Intent::Arm);
+    core.handle(Intent::TakeOff);
+    for _ in 0..(60 * 30) {
+        tick(&mut core);
+        if core.mode() == Mode::Manual {
+            core.handle(Intent::StartAuto);
+        }
+        if core.photos_taken.len() >= 2 {
+            break;
+        }
+    }
+    assert!(
+        core.events()
+            .iter()
+            .any(|e| e.kind == EventKind::SearchRestarted),
+        "{:?}",
+        core.events()
+    );
+    assert!(
+        core.photos_taken.len() >= 2,
+        "a second photo after the walker moved on"
+    );
+}
+
+#[test]
+fn a_subject_that_runs_off_is_reported_lost_and_the_drone_scans() {
+    // The slow simplex is still searching when the subject runs out of the frame.
+    let mut s = scene("walker");
+    s.subjects[0].walk = [1.5, 0.0];
+    let mut core = sim_core(
+        &flight(s, "single-thirds", StrategyKind::Simplex, Detector::Truth),
+        None,
+    )
+    .unwrap();
+    core.handle(Intent::Arm);
+    core.handle(Intent::TakeOff);
+    let mut phases = Vec::new();
+    for _ in 0..(30 * 30) {
+        tick(&mut core);
+        if core.mode() == Mode::Manual {
+            core.handle(Intent::StartAuto);
+        }
+        phases.push(core.phase());
+    }
+    assert!(core
+        .events()
+        .iter()
+        .any(|e| e.kind == EventKind::SubjectLost));
+    let lost_at = phases
+        .iter()
+        .position(|p| *p == Phase::Lost)
+        .expect("went back toward the best pose");
+    assert!(phases[lost_at..].contains(&Phase::Scanning), "then scanned");
+}
