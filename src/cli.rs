@@ -111,7 +111,7 @@ pub enum BenchWhat {
         #[arg(long)]
         json: bool,
         /// Give up on each search after this many simulated seconds.
-        #[arg(long, value_name = "SECS", default_value_t = 40.0)]
+        #[arg(long, value_name = "SECS", default_value_t = 90.0)]
         max_time: f64,
     },
     /// The per-frame vision pipeline against the naive baseline, on synthetic footage.

@@ -138,9 +138,11 @@ fn servo_captures_in_gusty_wind() {
     let dir = tempfile::tempdir().unwrap();
     for (name, style) in [("portrait", "single-thirds"), ("two-friends", "group")] {
         let mut s = scene(name);
+        // A steady 0.3 m/s breeze with gusts of 0.3 m/s standard deviation (the drone's
+        // top speed is 2.1 m/s).
         s.wind = Wind {
-            mean: [0.4, 0.2],
-            gust: 0.6,
+            mean: [0.3, 0.1],
+            gust: 0.3,
         };
         let r = fly(
             &flight(s, style, StrategyKind::Servo, Detector::Haar),

@@ -15,8 +15,7 @@ pub fn run(what: ListWhat) -> Result<String, Failure> {
 
 fn list_scenes() -> Result<String, Failure> {
     let mut out = format!(
-        "{:<12} {:>8} {:>10}  description
-",
+        "{:<12} {:>8} {:>10}  description\n",
         "scene", "subjects", "structures"
     );
     for (name, _) in BUILTIN {

@@ -9,10 +9,11 @@
 //! lateral and forward distances, which come from the face size. As the view improves
 //! the planned move shrinks, so the loop closes through the camera and needs no position
 //! sensor. Small planned moves are dead-banded, so the sticks settle instead of
-//! chattering. When the plan is still and the drone is stopped, it converges if the
-//! averaged E is above tau, else runs a short simplex with small intervals.
+//! chattering. When the plan is still and the drone is stopped, it flies back to the
+//! best view seen if that was better by more than 0.01 (and above tau), converges if
+//! the averaged E is above tau, and otherwise runs a short simplex with small intervals.
 
-use super::fly_to::{stick_for, STOPPED};
+use super::fly_to::{stick_for, FlyTo, STOPPED};
 use super::predict::{self, Move, MoveLimits};
 use super::simplex::Simplex;
 use super::{Decision, PoseEstimate, SearchParams, Strategy, StrategyDisplay, StrategyKind, View};
@@ -33,9 +34,17 @@ const COUNT_MEMORY: usize = 15;
 
 enum Stage {
     Servoing,
+    Returning(FlyTo, f64),
     Refining(Box<Simplex>),
     Done,
 }
+
+/// Settled this much below the best E seen, the servo flies back to where that was.
+pub const RETURN_MARGIN: f64 = 0.01;
+/// Most seconds the refinement may take.
+pub const MAX_REFINE_S: f64 = 10.0;
+/// Most seconds spent flying back to the best view.
+pub const MAX_RETURN_S: f64 = 4.0;
 
 /// The servo strategy.
 pub struct Servo {
@@ -48,6 +57,8 @@ pub struct Servo {
     recent: Vec<f64>,
     counts: Vec<usize>,
     best: Option<(f64, PoseEstimate)>,
+    returned: bool,
+    refine_time: f64,
 }
 
 impl Servo {
@@ -63,6 +74,8 @@ impl Servo {
             recent: Vec::new(),
             counts: Vec::new(),
             best: None,
+            returned: false,
+            refine_time: 0.0,
         }
     }
 
@@ -144,6 +157,17 @@ impl Strategy for Servo {
                 let settled = self.settled_for >= SETTLE_S || self.servo_time >= MAX_SERVO_S;
                 if settled && !self.recent.is_empty() {
                     let e = self.recent.iter().sum::<f64>() / self.recent.len() as f64;
+                    let better = self
+                        .best
+                        .filter(|(b, _)| *b > e + RETURN_MARGIN && *b >= self.params.tau);
+                    if let Some((_, pose)) = better.filter(|_| !self.returned) {
+                        // The view was better on the way: go back there and take it.
+                        self.stage = Stage::Returning(FlyTo::new(pose, false), 0.0);
+                        return Decision {
+                            stick: Stick::HOVER,
+                            converged: false,
+                        };
+                    }
                     if e >= self.params.tau {
                         self.stage = Stage::Done;
                         return Decision {
@@ -162,10 +186,43 @@ impl Strategy for Servo {
                     converged: false,
                 }
             }
-            Stage::Refining(simplex) => {
-                let d = simplex.step(view);
-                if d.converged {
+            Stage::Returning(f, spent) => {
+                let (stick, arrived) = f.step(view);
+                *spent += view.dt;
+                if arrived {
                     self.stage = Stage::Done;
+                    return Decision {
+                        stick: Stick::HOVER,
+                        converged: true,
+                    };
+                }
+                if *spent > MAX_RETURN_S {
+                    // In gusts the drone may never settle there: servo on from here, and
+                    // do not try to return again.
+                    self.returned = true;
+                    self.settled_for = 0.0;
+                    self.servo_time = 0.0;
+                    self.stage = Stage::Servoing;
+                    return Decision {
+                        stick: Stick::HOVER,
+                        converged: false,
+                    };
+                }
+                Decision {
+                    stick,
+                    converged: false,
+                }
+            }
+            Stage::Refining(simplex) => {
+                self.refine_time += view.dt;
+                let d = simplex.step(view);
+                // A short refinement: in gusts a vertex may never settle, so it has a budget.
+                if d.converged || self.refine_time > MAX_REFINE_S {
+                    self.stage = Stage::Done;
+                    return Decision {
+                        stick: Stick::HOVER,
+                        converged: true,
+                    };
                 }
                 d
             }
@@ -187,6 +244,7 @@ impl Strategy for Servo {
             other => StrategyDisplay {
                 operation: match other {
                     Stage::Done => "converged".into(),
+                    Stage::Returning(..) => "returning to the best view".into(),
                     _ => "servoing".into(),
                 },
                 iteration: self.plans,

@@ -148,6 +148,7 @@ pub struct FlightCore {
     no_subject_for: f64,
     hold_reference: f64,
     converged_for: f64,
+    burst: Option<(Score, Layout, Frame)>,
     lost: Option<FlyTo>,
     /// The best view of the current search.
     pub best: Option<BestView>,
@@ -179,6 +180,9 @@ macro_rules! view {
         }
     };
 }
+
+/// Seconds of frames at the converged pose from which the best is saved.
+const BURST_S: f64 = 0.3;
 
 /// Seconds without a subject before a search counts it lost.
 const LOST_AFTER_S: f64 = 1.5;
@@ -235,6 +239,7 @@ impl FlightCore {
             no_subject_for: 0.0,
             hold_reference: 0.0,
             converged_for: 0.0,
+            burst: None,
             lost: None,
             best: None,
             photos_taken: Vec::new(),
@@ -451,11 +456,8 @@ impl FlightCore {
     }
 
     fn capture(&mut self, why: &str) {
-        let (Some(frame), Some(store)) = (&self.frame, &self.photos) else {
-            self.event(
-                EventKind::Error,
-                "no frame or no photo folder: nothing captured",
-            );
+        let Some(frame) = self.frame.clone() else {
+            self.event(EventKind::Error, "no frame yet: nothing captured");
             return;
         };
         let layout = self.layout.clone().unwrap_or(Layout {
@@ -464,7 +466,15 @@ impl FlightCore {
             subjects: vec![],
             lines: vec![],
         });
-        let report = ScoreReport::new(&layout, &self.style.name, self.score);
+        self.capture_view(&frame, layout, self.score, why);
+    }
+
+    fn capture_view(&mut self, frame: &Frame, layout: Layout, score: Score, why: &str) {
+        let Some(store) = &self.photos else {
+            self.event(EventKind::Error, "no photo folder: nothing captured");
+            return;
+        };
+        let report = ScoreReport::new(&layout, &self.style.name, score);
         let sidecar = Sidecar {
             score: &report,
             style: &self.style.name,
@@ -479,10 +489,10 @@ impl FlightCore {
         match store.save(&frame.image, frame.index, &sidecar) {
             Ok(path) => {
                 self.photos_taken.push((self.link.now(), path.clone()));
-                self.captured_view = Some((self.score, layout));
+                self.captured_view = Some((score, layout));
                 self.event(
                     EventKind::Captured,
-                    format!("{} ({why}, E {:.3})", path.display(), self.score.e),
+                    format!("{} ({why}, E {:.3})", path.display(), score.e),
                 );
             }
             Err(e) => self.event(EventKind::Error, e.to_string()),
@@ -641,19 +651,35 @@ impl FlightCore {
                 if d.converged {
                     self.phase = Phase::Converged;
                     self.converged_for = 0.0;
+                    self.burst = None;
                     self.event(EventKind::Converged, format!("E {:.3}", self.score.e));
                     return Stick::HOVER;
                 }
                 d.stick
             }
             Phase::Converged => {
-                // Capture on the next frame in which the subjects are seen (a detector
-                // can miss one frame), or after a second regardless.
+                // A short burst at the converged pose: keep the best-scoring frame of the
+                // next BURST_S seconds (a detector can miss a frame; lines jitter), and
+                // save it. After a second with no subject seen, save what there is.
                 self.converged_for += dt;
-                if (fresh && has_subject) || self.converged_for > 1.0 {
-                    self.capture("converged");
+                if fresh && has_subject && self.burst.as_ref().is_none_or(|b| self.score.e > b.0.e)
+                {
+                    if let (Some(frame), Some(layout)) = (&self.frame, &self.layout) {
+                        self.burst = Some((self.score, layout.clone(), frame.clone()));
+                    }
+                }
+                let done = (self.burst.is_some() && self.converged_for >= BURST_S)
+                    || self.converged_for > 1.0;
+                if done {
+                    match self.burst.take() {
+                        Some((score, layout, frame)) => {
+                            self.capture_view(&frame, layout, score, "converged")
+                        }
+                        None => self.capture("converged"),
+                    }
                     self.phase = Phase::Holding;
-                    self.hold_reference = self.score.e;
+                    self.hold_reference =
+                        self.captured_view.as_ref().map_or(self.score.e, |c| c.0.e);
                 }
                 Stick::HOVER
             }
