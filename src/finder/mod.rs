@@ -160,6 +160,27 @@ pub struct Decision {
     pub converged: bool,
 }
 
+impl Decision {
+    /// Hover, still searching.
+    pub const HOVER: Decision = Decision {
+        stick: Stick::HOVER,
+        converged: false,
+    };
+    /// Hover here: converged.
+    pub const DONE: Decision = Decision {
+        stick: Stick::HOVER,
+        converged: true,
+    };
+
+    /// Fly `stick`, still searching.
+    pub fn fly(stick: Stick) -> Decision {
+        Decision {
+            stick,
+            converged: false,
+        }
+    }
+}
+
 /// What a strategy shows the operator.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct StrategyDisplay {

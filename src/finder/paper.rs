@@ -80,10 +80,7 @@ impl Strategy for Paper {
             }
         }
         if mass <= 0.0 {
-            return Decision {
-                stick: Stick::HOVER,
-                converged: false,
-            };
+            return Decision::HOVER;
         }
         let (cx, cy) = (mx / mass, my / mass);
         let third = [

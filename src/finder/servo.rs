@@ -17,7 +17,6 @@ use super::fly_to::{stick_for, FlyTo, STOPPED};
 use super::predict::{self, Move, MoveLimits};
 use super::simplex::Simplex;
 use super::{Decision, PoseEstimate, SearchParams, Strategy, StrategyDisplay, StrategyKind, View};
-use crate::link::Stick;
 
 /// Planned moves smaller than these are not flown: dz m, dlateral m, dyaw deg, dforward m.
 pub const DEADBAND: [f64; 4] = [0.05, 0.08, 1.2, 0.10];
@@ -163,23 +162,14 @@ impl Strategy for Servo {
                     if let Some((_, pose)) = better.filter(|_| !self.returned) {
                         // The view was better on the way: go back there and take it.
                         self.stage = Stage::Returning(FlyTo::new(pose, false), 0.0);
-                        return Decision {
-                            stick: Stick::HOVER,
-                            converged: false,
-                        };
+                        return Decision::HOVER;
                     }
                     if e >= self.params.tau {
                         self.stage = Stage::Done;
-                        return Decision {
-                            stick: Stick::HOVER,
-                            converged: true,
-                        };
+                        return Decision::DONE;
                     }
                     self.stage = Stage::Refining(Box::new(self.refinement()));
-                    return Decision {
-                        stick: Stick::HOVER,
-                        converged: false,
-                    };
+                    return Decision::HOVER;
                 }
                 Decision {
                     stick: stick_for(mv, view, active),
@@ -191,10 +181,7 @@ impl Strategy for Servo {
                 *spent += view.dt;
                 if arrived {
                     self.stage = Stage::Done;
-                    return Decision {
-                        stick: Stick::HOVER,
-                        converged: true,
-                    };
+                    return Decision::DONE;
                 }
                 if *spent > MAX_RETURN_S {
                     // In gusts the drone may never settle there: servo on from here, and
@@ -203,15 +190,9 @@ impl Strategy for Servo {
                     self.settled_for = 0.0;
                     self.servo_time = 0.0;
                     self.stage = Stage::Servoing;
-                    return Decision {
-                        stick: Stick::HOVER,
-                        converged: false,
-                    };
+                    return Decision::HOVER;
                 }
-                Decision {
-                    stick,
-                    converged: false,
-                }
+                Decision::fly(stick)
             }
             Stage::Refining(simplex) => {
                 self.refine_time += view.dt;
@@ -219,17 +200,11 @@ impl Strategy for Servo {
                 // A short refinement: in gusts a vertex may never settle, so it has a budget.
                 if d.converged || self.refine_time > MAX_REFINE_S {
                     self.stage = Stage::Done;
-                    return Decision {
-                        stick: Stick::HOVER,
-                        converged: true,
-                    };
+                    return Decision::DONE;
                 }
                 d
             }
-            Stage::Done => Decision {
-                stick: Stick::HOVER,
-                converged: true,
-            },
+            Stage::Done => Decision::DONE,
         }
     }
 

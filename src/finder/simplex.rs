@@ -12,7 +12,6 @@ use super::nelder_mead::NelderMead;
 use super::{
     body_axes, Decision, PoseEstimate, SearchParams, Strategy, StrategyDisplay, StrategyKind, View,
 };
-use crate::link::Stick;
 
 #[derive(Debug, Clone)]
 enum Stage {
@@ -92,10 +91,6 @@ impl Strategy for Simplex {
     }
 
     fn step(&mut self, view: &View) -> Decision {
-        let hover = Decision {
-            stick: Stick::HOVER,
-            converged: false,
-        };
         match &mut self.stage {
             Stage::Start => {
                 self.start = view.pose;
@@ -104,18 +99,15 @@ impl Strategy for Simplex {
                     [0.0; 4], [0.5; 4], [-1.0; 4], [1.0; 4], p.e_tol, p.pose_tol,
                 ));
                 self.stage = self.next_vertex();
-                hover
+                Decision::HOVER
             }
             Stage::Flying(f) => {
                 let (stick, arrived) = f.step(view);
                 if arrived {
                     self.stage = Stage::Averaging { sum: 0.0, n: 0 };
-                    return hover;
+                    return Decision::HOVER;
                 }
-                Decision {
-                    stick,
-                    converged: false,
-                }
+                Decision::fly(stick)
             }
             Stage::Averaging { sum, n } => {
                 if view.layout.is_some() {
@@ -132,26 +124,17 @@ impl Strategy for Simplex {
                     }
                     self.stage = self.next_vertex();
                 }
-                hover
+                Decision::HOVER
             }
             Stage::Finishing(f) => {
                 let (stick, arrived) = f.step(view);
                 if arrived {
                     self.stage = Stage::Done;
-                    return Decision {
-                        stick: Stick::HOVER,
-                        converged: true,
-                    };
+                    return Decision::DONE;
                 }
-                Decision {
-                    stick,
-                    converged: false,
-                }
+                Decision::fly(stick)
             }
-            Stage::Done => Decision {
-                stick: Stick::HOVER,
-                converged: true,
-            },
+            Stage::Done => Decision::DONE,
         }
     }
 
