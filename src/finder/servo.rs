@@ -26,8 +26,9 @@ pub const SETTLE_S: f64 = 0.4;
 pub const MAX_SERVO_S: f64 = 12.0;
 /// A full grid plan every this many plans (pattern search from the last plan between).
 const COARSE_EVERY: u32 = 10;
-/// A plan that gains less predicted E than this over staying put is not flown.
-pub const MIN_GAIN: f64 = 0.008;
+/// A plan that gains less predicted E than this over staying put is not flown (0.008
+/// chattered on landscape with the cascade: 6 sign changes; 0.012 cost E elsewhere).
+pub const MIN_GAIN: f64 = 0.010;
 /// Frames over which the usual number of subjects is remembered.
 const COUNT_MEMORY: usize = 15;
 
