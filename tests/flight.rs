@@ -427,3 +427,24 @@ fn a_subject_that_runs_off_is_reported_lost_and_the_drone_scans() {
         .expect("went back toward the best pose");
     assert!(phases[lost_at..].contains(&Phase::Scanning), "then scanned");
 }
+
+#[test]
+fn every_tick_publishes_a_snapshot_of_what_the_core_did() {
+    let (mut core, _) = spied_core("portrait", Limits::default());
+    let rx = core.subscribe();
+    until_searching_with_a_stick(&mut core);
+    let snap = rx.borrow().clone();
+    assert_eq!(snap.mode, Mode::Auto);
+    assert_eq!(snap.phase, Phase::Searching);
+    assert_eq!(snap.ticks, core.ticks());
+    assert_eq!(snap.stick, core.last_stick());
+    assert_eq!(snap.score, core.current().0);
+    assert_eq!(snap.strategy, StrategyKind::Servo);
+    assert_eq!(snap.style, "single-thirds");
+    assert!(snap.telemetry.is_some() && snap.layout.is_some());
+    assert!(snap.events.iter().any(|e| e.kind == EventKind::Takeoff));
+    core.handle(Intent::Abort);
+    tick(&mut core);
+    assert_eq!(rx.borrow().phase, Phase::Manual);
+    assert!(rx.borrow().stick.is_hover());
+}
