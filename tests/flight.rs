@@ -4,8 +4,8 @@
 
 use skyframe::compose::Style;
 use skyframe::finder::{CameraModel, SearchParams, StrategyKind};
-use skyframe::flight::headless::{self, FlightLabel, FlightReport, HeadlessOptions};
-use skyframe::flight::sim_setup::{sim_core, SimFlight};
+use skyframe::flight::headless::{FlightReport, HeadlessOptions};
+use skyframe::flight::sim_setup::{self, sim_core, SimFlight};
 use skyframe::flight::{CoreConfig, Detector, EventKind, FlightCore, Intent, Limits, Mode, Phase};
 use skyframe::link::sim::{SimLink, SimOptions};
 use skyframe::link::{Frame, Link, LinkError, Stick, Telemetry};
@@ -33,19 +33,13 @@ fn flight(scene: Scene, style: &str, strategy: StrategyKind, detector: Detector)
 
 fn fly(f: &SimFlight, max_time: f64, photos: &std::path::Path) -> FlightReport {
     let store = PhotoStore::open(photos).unwrap();
-    let mut core = sim_core(f, Some(store)).unwrap();
-    let label = FlightLabel {
-        scene: f.scene.name.clone(),
-        detector: f.detector.name().into(),
-        seed: f.seed,
-    };
-    headless::run(
-        &mut core,
+    sim_setup::fly(
+        f,
+        Some(store),
         &HeadlessOptions {
             max_time,
             trace: None,
         },
-        label,
     )
     .unwrap()
 }

@@ -3,8 +3,8 @@
 
 use crate::compose::Style;
 use crate::finder::StrategyKind;
-use crate::flight::headless::{self, FlightLabel, HeadlessOptions};
-use crate::flight::sim_setup::{sim_core, SimFlight};
+use crate::flight::headless::{self, HeadlessOptions};
+use crate::flight::sim_setup::{self, SimFlight};
 use crate::flight::Detector;
 use crate::record::photos::PhotoStore;
 use crate::sim::oracle;
@@ -108,21 +108,14 @@ pub fn fly(
         vision: PipelineConfig::default(),
         realtime: false,
     };
-    let mut core = sim_core(&flight, Some(photos.clone()))?;
-    let label = FlightLabel {
-        scene: scene.name.clone(),
-        detector: detector.name().into(),
-        seed,
-    };
-    headless::run(
-        &mut core,
+    sim_setup::fly(
+        &flight,
+        Some(photos.clone()),
         &HeadlessOptions {
             max_time,
             trace: None,
         },
-        label,
     )
-    .map_err(|e| e.to_string())
 }
 
 /// Flies everything; photos go to a temporary folder that is removed afterwards.

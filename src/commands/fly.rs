@@ -4,7 +4,7 @@ use super::score::pipeline_config;
 use super::Failure;
 use crate::cli::FlyArgs;
 use crate::config::styles;
-use crate::flight::headless::{self, FlightLabel, HeadlessOptions};
+use crate::flight::headless::{self, HeadlessOptions};
 use crate::flight::sim_setup::{sim_core, SimFlight};
 use crate::record::photos::{self, PhotoStore};
 use crate::sim::scene::{Pose, Scene};
@@ -69,12 +69,7 @@ pub fn run(args: &FlyArgs) -> Result<(String, i32), Failure> {
         max_time: args.max_time,
         trace: args.trace.clone(),
     };
-    let label = FlightLabel {
-        scene: scene.name.clone(),
-        detector: args.detector.name().into(),
-        seed: args.seed,
-    };
-    let r = headless::run(&mut core, &opts, label)
+    let r = headless::run(&mut core, &opts, flight.label())
         .map_err(|e| Failure::Runtime(format!("headless flight: {e}")))?;
     let code = if r.captured { 0 } else { 3 };
     let text = if args.json {

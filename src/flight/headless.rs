@@ -182,11 +182,7 @@ pub fn run(
                     landing_deadline = Some(now + GROUND_S);
                 }
             }
-            Mode::Armed | Mode::Disarmed | Mode::Emergency
-                if core.auto_started.is_some() || now > deadline_takeoff =>
-            {
-                break
-            }
+            Mode::Armed | Mode::Disarmed | Mode::Emergency if core.auto_started.is_some() => break,
             _ => {}
         }
         if landing_deadline.is_some_and(|d| now > d)

@@ -1,5 +1,6 @@
 //! Putting a flight core together on the built-in simulator.
 
+use super::headless::{self, FlightLabel, FlightReport, HeadlessOptions};
 use super::{CoreConfig, Detector, FlightCore, Limits};
 use crate::compose::Style;
 use crate::finder::{CameraModel, SearchParams, StrategyKind};
@@ -59,4 +60,25 @@ pub fn sim_core(f: &SimFlight, photos: Option<PhotoStore>) -> Result<FlightCore,
         manual_hold_s: 0.3,
     };
     Ok(FlightCore::new(Box::new(link), vision, photos, cfg))
+}
+
+impl SimFlight {
+    /// What the headless report calls this flight.
+    pub fn label(&self) -> FlightLabel {
+        FlightLabel {
+            scene: self.scene.name.clone(),
+            detector: self.detector.name().into(),
+            seed: self.seed,
+        }
+    }
+}
+
+/// Flies `f` headless on a fresh simulator: take off, view finding, capture, land.
+pub fn fly(
+    f: &SimFlight,
+    photos: Option<PhotoStore>,
+    opts: &HeadlessOptions,
+) -> Result<FlightReport, String> {
+    let mut core = sim_core(f, photos)?;
+    headless::run(&mut core, opts, f.label()).map_err(|e| e.to_string())
 }

@@ -55,7 +55,6 @@ pub struct SimLink {
     pending: Option<Frame>,
     noise: Rng,
     wall_start: Instant,
-    image: Image,
 }
 
 impl SimLink {
@@ -64,7 +63,6 @@ impl SimLink {
         let start = opts.start.unwrap_or(scene.start);
         let dynamics = Dynamics::new(start, scene.wind, opts.airframe, opts.seed);
         let renderer = Renderer::new().map_err(|e| LinkError::Setup(e.to_string()))?;
-        let image = Image::new(scene.camera.width, scene.camera.height);
         Ok(SimLink {
             noise: Rng::new(opts.seed.wrapping_mul(0x2545_f491_4f6c_dd1d)),
             scene,
@@ -76,35 +74,21 @@ impl SimLink {
             frames: 0,
             pending: None,
             wall_start: Instant::now(),
-            image,
             opts,
         })
-    }
-
-    /// The scene being flown.
-    pub fn scene(&self) -> &Scene {
-        &self.scene
-    }
-
-    /// The true dynamics (for tests, the oracle and the headless report).
-    pub fn dynamics(&self) -> &Dynamics {
-        &self.dynamics
-    }
-
-    /// Drains the battery to `percent` (for failsafe tests and demos).
-    pub fn set_battery(&mut self, percent: f64) {
-        self.dynamics.state.battery = percent.clamp(0.0, 100.0);
     }
 
     fn take_picture(&mut self) {
         let cam = Camera::new(&self.scene.camera, self.dynamics.pose());
         let world = World::at(&self.scene, self.t);
-        self.renderer.render(&cam, &world, &mut self.image);
+        // The renderer paints every pixel: a fresh buffer handed to the frame, not a copy.
+        let mut image = Image::new(self.scene.camera.width, self.scene.camera.height);
+        self.renderer.render(&cam, &world, &mut image);
         self.frames += 1;
         self.pending = Some(Frame {
             index: self.frames,
             t: self.t,
-            image: self.image.clone(),
+            image,
             truth: Some(truth::subjects(&cam, &world)),
         });
     }

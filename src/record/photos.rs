@@ -92,11 +92,6 @@ impl PhotoStore {
         })
     }
 
-    /// The folder.
-    pub fn dir(&self) -> &Path {
-        &self.dir
-    }
-
     /// Saves `image` as JPEG with `sidecar` as JSON beside it; returns the photo's path.
     pub fn save(
         &self,

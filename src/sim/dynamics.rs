@@ -152,14 +152,6 @@ impl Dynamics {
         }
     }
 
-    /// The wind now (mean plus gust), m/s.
-    pub fn wind_now(&self) -> [f64; 2] {
-        [
-            self.wind.mean[0] + self.gust[0],
-            self.wind.mean[1] + self.gust[1],
-        ]
-    }
-
     /// Advances by `dt` seconds.
     pub fn step(&mut self, dt: f64) {
         let a = self.airframe;

@@ -111,11 +111,6 @@ impl Volume {
     pub fn contains(&self, p: [f64; 3]) -> bool {
         (0..3).all(|i| p[i] >= self.min[i] - 1e-9 && p[i] <= self.max[i] + 1e-9)
     }
-
-    /// The point moved to the nearest place inside.
-    pub fn clamp(&self, p: [f64; 3]) -> [f64; 3] {
-        [0, 1, 2].map(|i| p[i].clamp(self.min[i], self.max[i]))
-    }
 }
 
 /// What a subject is.

@@ -72,11 +72,6 @@ impl FaceDetector {
         })
     }
 
-    /// The parameters in use.
-    pub fn params(&self) -> &FaceParams {
-        &self.params
-    }
-
     fn run(&mut self, img: &Mat, min: f64, max: f64) -> Result<Vec<CvRect>, VisionError> {
         let mut found = Vector::<CvRect>::new();
         let min = min.max(WINDOW).round() as i32;

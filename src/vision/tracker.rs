@@ -21,8 +21,6 @@ pub struct Track {
     pub face: Rect,
     /// Consecutive re-detections around the track that found nothing.
     pub missed: u32,
-    /// Frames since a detector last confirmed the face.
-    pub since_confirmed: u32,
     /// How many detections have confirmed the face (the first included).
     pub confirmations: u32,
     /// Blob centre minus face centre at the last confirmation, full-resolution pixels.
@@ -97,7 +95,6 @@ impl Track {
             id,
             face,
             missed: 0,
-            since_confirmed: 0,
             confirmations: 0,
             offset: (0.0, 0.0),
             hist: Mat::default(),
@@ -112,7 +109,6 @@ impl Track {
     pub fn confirm(&mut self, face: Rect, hsv_small: &Mat, scale: f64) -> Result<(), VisionError> {
         self.face = face;
         self.missed = 0;
-        self.since_confirmed = 0;
         self.confirmations += 1;
         self.hist = hue_histogram(hsv_small, face, scale)?;
         let c = face.center();
@@ -126,7 +122,6 @@ impl Track {
     /// One CamShift step on the new frame. Returns false when nothing of the face's
     /// colours is left near it (the caller should re-detect).
     pub fn follow(&mut self, hsv_small: &Mat, scale: f64) -> Result<bool, VisionError> {
-        self.since_confirmed += 1;
         let Some((bx, by)) = self.blob_center(hsv_small, scale)? else {
             return Ok(false);
         };
