@@ -4,18 +4,29 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
 /// A terminal ground station that flies a camera drone to the best-composed view.
+///
+/// With no sub-command it is `skyframe fly`: the ground station on the built-in
+/// simulator, ready to fly.
 #[derive(Debug, Parser)]
-#[command(name = "skyframe", version, about, arg_required_else_help = true)]
+#[command(
+    name = "skyframe",
+    version,
+    about,
+    args_conflicts_with_subcommands = true
+)]
 pub struct Cli {
-    /// What to do.
+    /// What to do (default: fly).
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
+    /// `fly`'s options, when no sub-command is given.
+    #[command(flatten)]
+    pub fly: FlyArgs,
 }
 
 /// The sub-commands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Fly a view-finding mission on the built-in simulator (headless for now).
+    /// The ground station on the built-in simulator, or a headless mission (--headless).
     Fly(FlyArgs),
     /// Score the composition of photos (faces and lines detected) or of a layout file.
     Score(ScoreArgs),
@@ -78,6 +89,10 @@ pub enum ListWhat {
     Styles,
     /// Built-in simulator scenes (`--scene` also takes a file).
     Scenes,
+    /// Colour themes: shipped, and the user's in ~/.config/skyframe/themes.
+    Themes,
+    /// Drone profiles: shipped, and the user's in ~/.config/skyframe/profiles.
+    Profiles,
 }
 
 /// `skyframe oracle`.
@@ -133,12 +148,16 @@ pub struct FlyArgs {
     /// The simulator's scene: a built-in name (see `skyframe list scenes`) or a scene file.
     #[arg(long, value_name = "NAME|FILE", default_value = "portrait")]
     pub scene: String,
-    /// The style: a name (see `skyframe list styles`) or the path of a style file.
-    #[arg(long, value_name = "NAME|FILE", default_value = "single-thirds")]
-    pub style: String,
-    /// The view-finding strategy.
-    #[arg(long, value_enum, default_value = "servo")]
-    pub strategy: crate::finder::StrategyKind,
+    /// The drone profile: limits, search settings, keys, preview (see `skyframe list
+    /// profiles`), or a profile file.
+    #[arg(long, value_name = "NAME|FILE", default_value = "sim")]
+    pub profile: String,
+    /// The style [default: the profile's]: a name (see `skyframe list styles`) or a file.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub style: Option<String>,
+    /// The view-finding strategy [default: the profile's].
+    #[arg(long, value_enum)]
+    pub strategy: Option<crate::finder::StrategyKind>,
     /// Where subjects come from: the Haar cascade, or (simulator) the scene's geometry.
     #[arg(long, value_enum, default_value = "haar")]
     pub detector: crate::flight::Detector,
@@ -151,20 +170,33 @@ pub struct FlyArgs {
     /// Take-off point and hover height instead of the scene's: X,Y,Z,YAW_DEG.
     #[arg(long, value_name = "X,Y,Z,YAW_DEG")]
     pub start: Option<String>,
-    /// Run with no terminal UI (the ground station's screen is not built yet).
-    #[arg(long, required = true)]
+    /// The colour theme (see `skyframe list themes`) or a theme file. NO_COLOR is honoured.
+    #[arg(long, value_name = "NAME|FILE", default_value = "dark")]
+    pub theme: String,
+    /// The preview [default: the profile's, auto]: auto asks the terminal for sixel,
+    /// kitty or iTerm2 graphics and falls back to halfblocks.
+    #[arg(long, value_name = "MODE", value_parser = ["auto", "sixel", "kitty", "iterm2", "halfblocks", "ascii", "off"])]
+    pub preview: Option<String>,
+    /// Run with no terminal UI: the same flight core, driven by a script (needs --auto).
+    #[arg(long, requires = "auto")]
     pub headless: bool,
-    /// Take off, find the view, capture, land.
-    #[arg(long, required = true)]
+    /// Headless: take off, find the view, capture, land.
+    #[arg(long, requires = "headless")]
     pub auto: bool,
-    /// Print one JSON object at the end.
-    #[arg(long)]
+    /// Headless: print one JSON object at the end.
+    #[arg(long, requires = "headless")]
     pub json: bool,
-    /// Give up on the search after this many (simulated) seconds of auto view finding.
-    #[arg(long, value_name = "SECS", default_value_t = 60.0)]
+    /// Headless: give up on the search after this many (simulated) seconds of auto view
+    /// finding.
+    #[arg(
+        long,
+        value_name = "SECS",
+        default_value_t = 60.0,
+        requires = "headless"
+    )]
     pub max_time: f64,
-    /// Write one JSON line per control tick (time, mode, phase, pose, stick, E) to FILE.
-    #[arg(long, value_name = "FILE")]
+    /// Headless: write one JSON line per control tick (time, mode, phase, pose, stick, E).
+    #[arg(long, value_name = "FILE", requires = "headless")]
     pub trace: Option<PathBuf>,
     #[command(flatten)]
     pub vision: VisionArgs,

@@ -15,4 +15,5 @@ pub mod flight;
 pub mod link;
 pub mod record;
 pub mod sim;
+pub mod ui;
 pub mod vision;

@@ -9,11 +9,12 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Fly(args) => commands::fly::run(args),
-        Command::Score(args) => commands::score::run(args).map(|t| (t, 0)),
-        Command::List(args) => commands::list::run(args.what).map(|t| (t, 0)),
-        Command::Oracle(args) => commands::oracle::run(args).map(|t| (t, 0)),
-        Command::Bench(args) => commands::bench::run(&args.what).map(|t| (t, 0)),
+        None => commands::fly::run(&cli.fly),
+        Some(Command::Fly(args)) => commands::fly::run(args),
+        Some(Command::Score(args)) => commands::score::run(args).map(|t| (t, 0)),
+        Some(Command::List(args)) => commands::list::run(args.what).map(|t| (t, 0)),
+        Some(Command::Oracle(args)) => commands::oracle::run(args).map(|t| (t, 0)),
+        Some(Command::Bench(args)) => commands::bench::run(&args.what).map(|t| (t, 0)),
     };
     match result {
         Ok((text, code)) => {

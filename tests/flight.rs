@@ -28,6 +28,7 @@ fn flight(scene: Scene, style: &str, strategy: StrategyKind, detector: Detector)
         start: None,
         vision: PipelineConfig::default(),
         realtime: false,
+        tuning: Default::default(),
     }
 }
 
@@ -242,6 +243,7 @@ fn spied_core(name: &str, limits: Limits) -> (FlightCore, Arc<Mutex<Vec<Stick>>>
         max_climb: a.max_climb,
         max_yaw_rate: a.max_yaw_rate_deg,
         manual_hold_s: 0.3,
+        operator_grace_s: 10.0,
     };
     (FlightCore::new(Box::new(link), vision, None, cfg), sent)
 }

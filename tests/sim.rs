@@ -163,7 +163,7 @@ fn fly_pattern(seed: u64) -> (Vec<String>, Vec<Vec<u8>>) {
         telemetry.push(serde_json::to_string(&link.telemetry().unwrap()).unwrap());
         if let Some(f) = link.frame() {
             if i % 10 == 0 {
-                frames.push(f.image.bgr);
+                frames.push(f.image.bgr.clone());
             }
         }
     }

@@ -107,6 +107,7 @@ pub fn fly(
         start: None,
         vision: PipelineConfig::default(),
         realtime: false,
+        tuning: Default::default(),
     };
     sim_setup::fly(
         &flight,

@@ -1,11 +1,13 @@
-//! `skyframe fly --headless --auto`: a whole view-finding mission on the simulator.
+//! `skyframe fly`: the ground station on the simulator, or (`--headless --auto`) a whole
+//! view-finding mission with no terminal.
 
 use super::score::pipeline_config;
 use super::Failure;
 use crate::cli::FlyArgs;
+use crate::config::profiles::{self, Profile};
 use crate::config::styles;
 use crate::flight::headless::{self, HeadlessOptions};
-use crate::flight::sim_setup::{sim_core, SimFlight};
+use crate::flight::sim_setup::{sim_core, SimFlight, Tuning};
 use crate::record::photos::{self, PhotoStore};
 use crate::sim::scene::{Pose, Scene};
 
@@ -33,10 +35,17 @@ pub fn parse_start(text: &str) -> Result<Pose, Failure> {
     }
 }
 
-/// Runs the mission; the process exit code is 0 when a photo was captured, 3 when not.
-pub fn run(args: &FlyArgs) -> Result<(String, i32), Failure> {
+/// A flight as the command line and the profile describe it.
+struct Setup {
+    flight: SimFlight,
+    store: PhotoStore,
+    profile: Profile,
+}
+
+fn setup(args: &FlyArgs, realtime: bool) -> Result<Setup, Failure> {
+    let profile = profiles::load(&args.profile)?;
     let scene = Scene::load(&args.scene)?;
-    let style = styles::load(&args.style)?;
+    let style = styles::load(args.style.as_deref().unwrap_or(&profile.style))?;
     let start = args.start.as_deref().map(parse_start).transpose()?;
     if let Some(p) = start {
         if !scene.volume.contains([p.x, p.y, p.z]) {
@@ -46,24 +55,46 @@ pub fn run(args: &FlyArgs) -> Result<(String, i32), Failure> {
             )));
         }
     }
+    let dir = args.photos.clone().unwrap_or_else(photos::default_dir);
+    let store = PhotoStore::open(&dir).map_err(|e| Failure::Input(e.to_string()))?;
+    let flight = SimFlight {
+        scene,
+        style,
+        strategy: args.strategy.unwrap_or(profile.strategy),
+        detector: args.detector,
+        seed: args.seed,
+        start,
+        vision: pipeline_config(&args.vision)?,
+        realtime,
+        tuning: Tuning::of(&profile),
+    };
+    Ok(Setup {
+        flight,
+        store,
+        profile,
+    })
+}
+
+/// Runs `fly`: the ground station, or with `--headless` the mission (exit code 0 when a
+/// photo was captured, 3 when not).
+pub fn run(args: &FlyArgs) -> Result<(String, i32), Failure> {
+    if args.headless {
+        headless_run(args)
+    } else {
+        let s = setup(args, true)?;
+        let core = sim_core(&s.flight, Some(s.store)).map_err(Failure::Input)?;
+        super::station::run(args, core, &s.profile)
+    }
+}
+
+fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
     if !(args.max_time.is_finite() && args.max_time > 0.0 && args.max_time <= 3600.0) {
         return Err(Failure::Input(format!(
             "--max-time {} is out of range; use 1 to 3600 seconds",
             args.max_time
         )));
     }
-    let dir = args.photos.clone().unwrap_or_else(photos::default_dir);
-    let store = PhotoStore::open(&dir).map_err(|e| Failure::Input(e.to_string()))?;
-    let flight = SimFlight {
-        scene: scene.clone(),
-        style,
-        strategy: args.strategy,
-        detector: args.detector,
-        seed: args.seed,
-        start,
-        vision: pipeline_config(&args.vision)?,
-        realtime: false,
-    };
+    let Setup { flight, store, .. } = setup(args, false)?;
     let mut core = sim_core(&flight, Some(store)).map_err(Failure::Input)?;
     let opts = HeadlessOptions {
         max_time: args.max_time,

@@ -10,7 +10,31 @@ pub fn run(what: ListWhat) -> Result<String, Failure> {
     match what {
         ListWhat::Styles => Ok(list_styles()),
         ListWhat::Scenes => list_scenes(),
+        ListWhat::Themes => Ok(list_named("theme", crate::config::themes::names(), |n| {
+            crate::config::themes::load(n, false).map(|t| t.description)
+        })),
+        ListWhat::Profiles => Ok(list_named(
+            "profile",
+            crate::config::profiles::names(),
+            |n| crate::config::profiles::load(n).map(|p| p.description),
+        )),
     }
+}
+
+/// A table of names and descriptions; a broken file is listed with its error.
+fn list_named(
+    noun: &str,
+    names: Vec<String>,
+    describe: impl Fn(&str) -> Result<String, crate::config::ConfigError>,
+) -> String {
+    let mut out = format!("{noun:<12} description\n");
+    for name in names {
+        match describe(&name) {
+            Ok(d) => out.push_str(&format!("{name:<12} {d}\n")),
+            Err(e) => out.push_str(&format!("{name:<12} (broken) {e}\n")),
+        }
+    }
+    out.trim_end().to_string()
 }
 
 fn list_scenes() -> Result<String, Failure> {

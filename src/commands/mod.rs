@@ -5,6 +5,7 @@ pub mod fly;
 pub mod list;
 pub mod oracle;
 pub mod score;
+pub mod station;
 
 use std::fmt;
 

@@ -5,8 +5,11 @@
 //! the key and what is allowed. This room may use `compose` for the types it fills in.
 
 mod error;
+pub mod layers;
 pub mod paths;
+pub mod profiles;
 pub mod styles;
+pub mod themes;
 mod toml_file;
 
 pub use error::ConfigError;

@@ -43,6 +43,17 @@ impl StrategyKind {
             StrategyKind::Paper => "paper",
         }
     }
+
+    /// The strategy of a CLI name.
+    pub fn from_name(name: &str) -> Option<StrategyKind> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// The next strategy in the UI's cycle.
+    pub fn next(self) -> StrategyKind {
+        let i = Self::ALL.iter().position(|k| *k == self).unwrap_or(0);
+        Self::ALL[(i + 1) % Self::ALL.len()]
+    }
 }
 
 /// The search's settings (a profile's `[search]`).

@@ -95,6 +95,8 @@ pub struct CoreConfig {
     pub max_yaw_rate: f64,
     /// How long one manual stick press holds before returning to hover, s.
     pub manual_hold_s: f64,
+    /// After the operator is lost, seconds of hover before landing.
+    pub operator_grace_s: f64,
 }
 
 /// The sidecar written beside each photo.
@@ -158,6 +160,9 @@ pub struct FlightCore {
     pub captured_view: Option<(Score, Layout)>,
     /// When auto view finding last started, flight seconds.
     pub auto_started: Option<f64>,
+    home: Option<[f64; 3]>,
+    took_off_at: Option<f64>,
+    operator_lost_at: Option<f64>,
 }
 
 /// The strategy's view of this tick, built from the core's fields one by one (so that
@@ -213,7 +218,14 @@ impl FlightCore {
             display: strategy.display(),
             stick: Stick::HOVER,
             last_photo: None,
+            photos: 0,
             events: Vec::new(),
+            frame: None,
+            pose: [0.0; 4],
+            home: None,
+            tau: cfg.search.tau,
+            flight_time_s: 0.0,
+            operator_lost_landing_in: None,
         });
         FlightCore {
             link,
@@ -245,6 +257,9 @@ impl FlightCore {
             photos_taken: Vec::new(),
             captured_view: None,
             auto_started: None,
+            home: None,
+            took_off_at: None,
+            operator_lost_at: None,
             cfg,
         }
     }
@@ -314,6 +329,11 @@ impl FlightCore {
         self.link.now()
     }
 
+    /// Logs an error event (for the code that drives the core).
+    pub fn report_error(&mut self, message: &str) {
+        self.event(EventKind::Error, message);
+    }
+
     fn event(&mut self, kind: EventKind, detail: impl Into<String>) {
         self.events.push(Event {
             t: self.link.now(),
@@ -343,7 +363,28 @@ impl FlightCore {
 
     /// Takes one intent. Abort, manual input and emergency act at once.
     pub fn handle(&mut self, intent: Intent) {
+        if !matches!(intent, Intent::OperatorLost) {
+            // Any word from the operator: they are back, the landing countdown stops.
+            self.operator_lost_at = None;
+        }
         match intent {
+            Intent::OperatorLost => {
+                if self.mode.airborne() && self.mode != Mode::Landing {
+                    self.manual = None;
+                    self.leave_auto("operator lost");
+                    self.hover_now();
+                    self.operator_lost_at = Some(self.link.now());
+                    self.event(
+                        EventKind::OperatorLost,
+                        format!(
+                            "operator lost: hovering, landing in {:.0} s",
+                            self.cfg.operator_grace_s
+                        ),
+                    );
+                } else {
+                    self.event(EventKind::OperatorLost, "operator lost on the ground");
+                }
+            }
             Intent::Arm => match self.mode {
                 Mode::Disarmed => {
                     self.mode = Mode::Armed;
@@ -362,6 +403,8 @@ impl FlightCore {
                 Mode::Armed => match self.link.takeoff() {
                     Ok(()) => {
                         self.mode = Mode::TakingOff;
+                        self.home = Some([self.pose[0], self.pose[1], self.pose[2]]);
+                        self.took_off_at = Some(self.link.now());
                         self.event(EventKind::Takeoff, "taking off");
                     }
                     Err(e) => self.event(EventKind::Error, format!("take-off refused: {e}")),
@@ -537,6 +580,12 @@ impl FlightCore {
     pub fn tick(&mut self, dt: f64) {
         self.ticks += 1;
         let now = self.link.now();
+        if let Some(at) = self.operator_lost_at {
+            if now - at >= self.cfg.operator_grace_s {
+                self.operator_lost_at = None;
+                self.handle(Intent::Land);
+            }
+        }
         if let Some(t) = self.link.telemetry() {
             self.update_pose(&t, dt);
             self.follow_flight_state(t.state);
@@ -727,10 +776,13 @@ impl FlightCore {
         }
     }
 
-    fn publish(&mut self) {
+    /// Publishes a snapshot now (the tick does this; call it after intents so that the
+    /// screen shows their effect without waiting for the next tick).
+    pub fn publish(&mut self) {
         let start = self.events.len().saturating_sub(50);
+        let now = self.link.now();
         let snap = Snapshot {
-            t: self.link.now(),
+            t: now,
             ticks: self.ticks,
             link: self.link_name.clone(),
             mode: self.mode,
@@ -743,7 +795,19 @@ impl FlightCore {
             display: self.strategy.display(),
             stick: self.stick,
             last_photo: self.photos_taken.last().map(|p| p.1.clone()),
+            photos: self.photos_taken.len(),
             events: self.events[start..].to_vec(),
+            frame: self.frame.as_ref().map(|f| (f.index, f.image.clone())),
+            pose: self.pose,
+            home: self.home,
+            tau: self.cfg.search.tau,
+            flight_time_s: match (self.mode.airborne(), self.took_off_at) {
+                (true, Some(at)) => now - at,
+                _ => 0.0,
+            },
+            operator_lost_landing_in: self
+                .operator_lost_at
+                .map(|at| (at + self.cfg.operator_grace_s - now).max(0.0)),
         };
         self.snapshot.send_replace(snap);
     }

@@ -30,4 +30,7 @@ pub enum Intent {
     Capture,
     /// Cut the motors (the UI has already asked the operator to confirm).
     Emergency,
+    /// The operator's terminal went away (SIGHUP, SSH dropped): hover, then land after
+    /// the grace period unless another intent comes first.
+    OperatorLost,
 }

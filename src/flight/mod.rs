@@ -7,6 +7,7 @@ pub mod core;
 pub mod events;
 pub mod headless;
 pub mod intent;
+pub mod live;
 pub mod mode;
 pub mod sim_setup;
 pub mod snapshot;

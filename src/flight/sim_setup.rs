@@ -28,6 +28,44 @@ pub struct SimFlight {
     pub vision: PipelineConfig,
     /// Keep pace with the wall clock.
     pub realtime: bool,
+    /// The profile's settings for the core.
+    pub tuning: Tuning,
+}
+
+/// What a profile sets in the flight core.
+#[derive(Debug, Clone)]
+pub struct Tuning {
+    /// The search's settings.
+    pub search: SearchParams,
+    /// Stick limits.
+    pub limits: Limits,
+    /// How long one manual press holds, s.
+    pub manual_hold_s: f64,
+    /// After the operator is lost: seconds of hover before landing.
+    pub operator_grace_s: f64,
+}
+
+impl Default for Tuning {
+    fn default() -> Self {
+        Tuning {
+            search: SearchParams::default(),
+            limits: Limits::default(),
+            manual_hold_s: 0.3,
+            operator_grace_s: 10.0,
+        }
+    }
+}
+
+impl Tuning {
+    /// The settings of a profile.
+    pub fn of(p: &crate::config::profiles::Profile) -> Tuning {
+        Tuning {
+            search: p.search,
+            limits: p.limits,
+            manual_hold_s: p.keys.press_hold_s,
+            operator_grace_s: p.operator_lost_grace_s,
+        }
+    }
 }
 
 /// A flight core on a fresh simulator, storing photos in `photos`.
@@ -49,15 +87,16 @@ pub fn sim_core(f: &SimFlight, photos: Option<PhotoStore>) -> Result<FlightCore,
     let cfg = CoreConfig {
         style: f.style.clone(),
         strategy: f.strategy,
-        search: SearchParams::default(),
-        limits: Limits::default(),
+        search: f.tuning.search,
+        limits: f.tuning.limits,
         camera: CameraModel::new(cam.width as f64, cam.height as f64, cam.hfov_deg),
         bounds: Some((f.scene.volume.min, f.scene.volume.max)),
         detector: f.detector,
         top_speed: airframe.top_speed(),
         max_climb: airframe.max_climb,
         max_yaw_rate: airframe.max_yaw_rate_deg,
-        manual_hold_s: 0.3,
+        manual_hold_s: f.tuning.manual_hold_s,
+        operator_grace_s: f.tuning.operator_grace_s,
     };
     Ok(FlightCore::new(Box::new(link), vision, photos, cfg))
 }

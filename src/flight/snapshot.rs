@@ -2,9 +2,12 @@
 
 use super::{Event, Mode, Phase};
 use crate::compose::{Layout, Score};
+use crate::finder::PoseEstimate;
 use crate::finder::{StrategyDisplay, StrategyKind};
 use crate::link::{Stick, Telemetry};
+use crate::sim::render::Image;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// The flight core's state after one tick.
 #[derive(Debug, Clone)]
@@ -35,6 +38,28 @@ pub struct Snapshot {
     pub stick: Stick,
     /// The last photo saved.
     pub last_photo: Option<PathBuf>,
+    /// Photos saved this flight.
+    pub photos: usize,
     /// The newest events (at most 50).
     pub events: Vec<Event>,
+    /// The newest frame: its number and pixels.
+    pub frame: Option<(u64, Arc<Image>)>,
+    /// The pose estimate: x, y, z, yaw_deg.
+    pub pose: PoseEstimate,
+    /// Where the drone took off, if it has.
+    pub home: Option<[f64; 3]>,
+    /// The search's convergence threshold on E.
+    pub tau: f64,
+    /// Seconds since take-off while in the air, else 0.
+    pub flight_time_s: f64,
+    /// After the operator was lost: seconds until the drone lands by itself.
+    pub operator_lost_landing_in: Option<f64>,
+}
+
+impl Snapshot {
+    /// Horizontal distance from the take-off point, m.
+    pub fn distance_from_home(&self) -> Option<f64> {
+        self.home
+            .map(|h| ((self.pose[0] - h[0]).powi(2) + (self.pose[1] - h[1]).powi(2)).sqrt())
+    }
 }

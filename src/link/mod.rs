@@ -116,8 +116,8 @@ pub struct Frame {
     pub index: u64,
     /// Link clock when it was taken, s.
     pub t: f64,
-    /// The pixels.
-    pub image: Image,
+    /// The pixels (shared: the preview and the photo store read the same buffer).
+    pub image: std::sync::Arc<Image>,
     /// The subjects as the scene's geometry places them (simulator only).
     pub truth: Option<Vec<Subject>>,
 }

@@ -88,7 +88,7 @@ impl SimLink {
         self.pending = Some(Frame {
             index: self.frames,
             t: self.t,
-            image,
+            image: std::sync::Arc::new(image),
             truth: Some(truth::subjects(&cam, &world)),
         });
     }

@@ -1,0 +1,87 @@
+//! `skyframe` / `skyframe fly`: the terminal ground station. Loads the theme, the key
+//! table and the preview settings, asks the terminal what graphics it can show, starts
+//! the flight core on its own thread and hands over to the UI.
+
+use super::Failure;
+use crate::cli::FlyArgs;
+use crate::config::profiles::Profile;
+use crate::config::themes;
+use crate::flight::live::LiveFlight;
+use crate::flight::FlightCore;
+use crate::ui::keymap::KeyMap;
+use crate::ui::preview::{Painter, PreviewMode};
+use crate::ui::styles::Palette;
+use crate::ui::{self, Ending, UiSetup};
+use ratatui_image::picker::{cap_parser::QueryStdioOptions, Picker, ProtocolType};
+use std::io::IsTerminal;
+
+/// How long the terminal may take to answer the graphics query, ms.
+const QUERY_TIMEOUT_MS: i32 = 500;
+
+/// Starts the ground station on `core` (built from `profile`, pacing itself in real time).
+/// Every file is checked before the terminal is.
+pub fn run(args: &FlyArgs, core: FlightCore, profile: &Profile) -> Result<(String, i32), Failure> {
+    let theme = themes::load(&args.theme, themes::no_color_env())?;
+    let keys = KeyMap::from_settings(&profile.keys)?;
+    if !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal() {
+        return Err(Failure::Input(
+            "the ground station needs a terminal on stdin and stdout; for scripts use \
+             `skyframe fly --headless --auto`"
+                .into(),
+        ));
+    }
+    let mode_name = args.preview.clone().unwrap_or(profile.preview.mode.clone());
+    let (picker, modes) = preview_modes(&mode_name, theme.monochrome);
+    crate::vision::use_single_threaded_opencv().map_err(|e| Failure::Runtime(e.to_string()))?;
+    let painter = Painter {
+        picker,
+        colors: theme.overlay,
+    };
+    let live = LiveFlight::spawn(core);
+    let setup = UiSetup {
+        live,
+        keys,
+        palette: Palette::new(theme),
+        painter,
+        preview_modes: modes,
+        preview_rate_hz: profile.preview.rate_hz,
+        press_stick: profile.keys.press_stick,
+    };
+    match ui::run(setup).map_err(Failure::Runtime)? {
+        Ending::Quit => Ok(("skyframe: landed, bye".into(), 0)),
+        Ending::Terminated => Ok(("skyframe: terminated; the drone was landed first".into(), 0)),
+        Ending::OperatorLost => Ok((
+            "skyframe: the terminal went away; the drone hovered, then landed".into(),
+            1,
+        )),
+    }
+}
+
+/// The picker, and the preview modes to cycle through with the chosen one first.
+/// Graphics modes are offered only when the terminal answered for them (or were forced).
+fn preview_modes(name: &str, monochrome: bool) -> (Picker, Vec<PreviewMode>) {
+    let wants_query = name == "auto" || PreviewMode::from_name(name).is_some_and(|m| m.graphics());
+    let picker = if wants_query {
+        Picker::from_query_stdio_with_options(QueryStdioOptions {
+            timeout_ms: QUERY_TIMEOUT_MS,
+            ..QueryStdioOptions::default()
+        })
+        .unwrap_or_else(|_| Picker::halfblocks())
+    } else {
+        Picker::halfblocks()
+    };
+    let mut modes = Vec::new();
+    if picker.protocol_type() != ProtocolType::Halfblocks {
+        modes.push(PreviewMode::of_protocol(picker.protocol_type()));
+    }
+    if !monochrome {
+        modes.push(PreviewMode::Halfblocks);
+    }
+    modes.push(PreviewMode::Ascii);
+    modes.push(PreviewMode::Off);
+    if let Some(forced) = PreviewMode::from_name(name) {
+        modes.retain(|m| *m != forced);
+        modes.insert(0, forced);
+    }
+    (picker, modes)
+}

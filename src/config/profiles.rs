@@ -1,0 +1,384 @@
+//! Profiles: what an operator picks per drone. Shipped in `profiles/*.toml` (compiled
+//! in), the user's `<config>/profiles/`, or a path; a file only needs the keys it
+//! changes over its `base` (`sim` when it names none). Every value is range-checked in
+//! the layer that set it, so the error names that file.
+
+use super::error::ConfigError;
+use super::layers::{Kind, Layer};
+use super::paths::user_config_dir;
+use super::toml_file;
+use crate::finder::{SearchParams, StrategyKind};
+use crate::flight::Limits;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// The profiles shipped in `profiles/`, compiled in.
+pub const SHIPPED: [(&str, &str); 1] = [("sim", include_str!("../../profiles/sim.toml"))];
+
+/// The profile used when none is named.
+pub const DEFAULT: &str = "sim";
+
+/// How the preview starts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PreviewSettings {
+    /// auto, sixel, kitty, iterm2, halfblocks, ascii or off.
+    pub mode: String,
+    /// Preview frames per second.
+    pub rate_hz: f64,
+}
+
+/// Keyboard settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeySettings {
+    /// How far one press moves its axis.
+    pub press_stick: f64,
+    /// How long one press holds, s.
+    pub press_hold_s: f64,
+    /// Remapped bindings: action name, its keys, and the file that set them.
+    pub bindings: BTreeMap<String, (Vec<String>, String)>,
+}
+
+/// A resolved profile.
+#[derive(Debug, Clone)]
+pub struct Profile {
+    /// Its name.
+    pub name: String,
+    /// One line about it.
+    pub description: String,
+    /// Stick limits.
+    pub limits: Limits,
+    /// The starting style (a name or a path).
+    pub style: String,
+    /// The starting strategy.
+    pub strategy: StrategyKind,
+    /// The search's settings.
+    pub search: SearchParams,
+    /// After the operator is lost: seconds of hover before landing.
+    pub operator_lost_grace_s: f64,
+    /// Keyboard settings.
+    pub keys: KeySettings,
+    /// Preview settings.
+    pub preview: PreviewSettings,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ProfileFile {
+    base: Option<String>,
+    name: Option<String>,
+    description: Option<String>,
+    #[serde(default)]
+    limits: LimitsFile,
+    #[serde(default)]
+    search: SearchFile,
+    #[serde(default)]
+    failsafe: FailsafeFile,
+    #[serde(default)]
+    keys: KeysFile,
+    #[serde(default)]
+    preview: PreviewFile,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LimitsFile {
+    #[serde(default)]
+    stick: StickFile,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StickFile {
+    throttle: Option<f64>,
+    roll: Option<f64>,
+    yaw: Option<f64>,
+    pitch: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SearchFile {
+    style: Option<String>,
+    strategy: Option<String>,
+    tau: Option<f64>,
+    delta: Option<f64>,
+    chi_y: Option<f64>,
+    intervals: Option<Vec<f64>>,
+    e_tolerance: Option<f64>,
+    pose_tolerance: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FailsafeFile {
+    operator_lost_grace_s: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct KeysFile {
+    press_stick: Option<f64>,
+    press_hold_s: Option<f64>,
+    #[serde(default)]
+    bindings: BTreeMap<String, Vec<String>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PreviewFile {
+    mode: Option<String>,
+    rate_hz: Option<f64>,
+}
+
+/// The preview modes a profile or `--preview` may name.
+pub const PREVIEW_MODES: [&str; 7] = [
+    "auto",
+    "sixel",
+    "kitty",
+    "iterm2",
+    "halfblocks",
+    "ascii",
+    "off",
+];
+
+fn kind() -> Kind<'static> {
+    Kind {
+        noun: "profile",
+        shipped_dir: "profiles",
+        shipped: &SHIPPED,
+        user_dir: user_config_dir().map(|d| d.join("profiles")),
+    }
+}
+
+/// The names of every profile: shipped, then the user's.
+pub fn names() -> Vec<String> {
+    kind().names()
+}
+
+/// Loads a profile by name or path.
+pub fn load(arg: &str) -> Result<Profile, ConfigError> {
+    resolve(&kind(), arg, 0)
+}
+
+fn resolve(kind: &Kind, arg: &str, depth: usize) -> Result<Profile, ConfigError> {
+    let layers = kind.resolve(arg)?;
+    let files: Vec<(Layer, ProfileFile)> = layers
+        .into_iter()
+        .map(|l| {
+            let f = toml_file::parse::<ProfileFile>(&l.shown, &l.text)?;
+            Ok((l, f))
+        })
+        .collect::<Result<_, ConfigError>>()?;
+    let base_name = files.iter().find_map(|(_, f)| f.base.clone());
+    let bad_base = |allowed: &str, b: &str| ConfigError::Value {
+        file: files[0].0.shown.clone(),
+        key: "base".into(),
+        value: format!("{b:?}"),
+        allowed: allowed.into(),
+    };
+    let mut profile = match base_name {
+        Some(b) if b == arg => return Err(bad_base("the name of another profile", &b)),
+        Some(b) if depth < 4 => resolve(kind, &b, depth + 1)?,
+        Some(b) => return Err(bad_base("a chain of at most 4 bases", &b)),
+        None if arg == DEFAULT && files.len() == 1 => defaults(),
+        None => resolve(kind, DEFAULT, depth + 1)?,
+    };
+    for (layer, file) in &files {
+        file.apply(&layer.shown, &mut profile)?;
+    }
+    if profile.name.is_empty() {
+        profile.name = arg.to_string();
+    }
+    Ok(profile)
+}
+
+fn defaults() -> Profile {
+    Profile {
+        name: String::new(),
+        description: String::new(),
+        limits: Limits::default(),
+        style: "single-thirds".into(),
+        strategy: StrategyKind::Servo,
+        search: SearchParams::default(),
+        operator_lost_grace_s: 10.0,
+        keys: KeySettings {
+            press_stick: 0.5,
+            press_hold_s: 0.3,
+            bindings: BTreeMap::new(),
+        },
+        preview: PreviewSettings {
+            mode: "auto".into(),
+            rate_hz: 5.0,
+        },
+    }
+}
+
+struct Check<'a>(&'a str);
+
+impl Check<'_> {
+    fn err(&self, key: &str, value: impl std::fmt::Display, allowed: &str) -> ConfigError {
+        ConfigError::Value {
+            file: self.0.to_string(),
+            key: key.to_string(),
+            value: value.to_string(),
+            allowed: allowed.to_string(),
+        }
+    }
+
+    fn num(
+        &self,
+        key: &str,
+        v: Option<f64>,
+        lo: f64,
+        hi: f64,
+        open_low: bool,
+        into: &mut f64,
+    ) -> Result<(), ConfigError> {
+        if let Some(v) = v {
+            let ok = v.is_finite() && v <= hi && if open_low { v > lo } else { v >= lo };
+            if !ok {
+                let allowed = if open_low {
+                    format!("a number greater than {lo} and at most {hi}")
+                } else {
+                    format!("a number from {lo} to {hi}")
+                };
+                return Err(self.err(key, v, &allowed));
+            }
+            *into = v;
+        }
+        Ok(())
+    }
+}
+
+impl ProfileFile {
+    fn apply(&self, file: &str, p: &mut Profile) -> Result<(), ConfigError> {
+        let c = Check(file);
+        if let Some(n) = &self.name {
+            p.name = n.clone();
+        }
+        if let Some(d) = &self.description {
+            p.description = d.clone();
+        }
+        let s = &self.limits.stick;
+        let m = &mut p.limits.max_stick;
+        c.num(
+            "limits.stick.throttle",
+            s.throttle,
+            0.0,
+            1.0,
+            true,
+            &mut m[0],
+        )?;
+        c.num("limits.stick.roll", s.roll, 0.0, 1.0, true, &mut m[1])?;
+        c.num("limits.stick.yaw", s.yaw, 0.0, 1.0, true, &mut m[2])?;
+        c.num("limits.stick.pitch", s.pitch, 0.0, 1.0, true, &mut m[3])?;
+        let f = &self.search;
+        if let Some(style) = &f.style {
+            p.style = style.clone();
+        }
+        if let Some(name) = &f.strategy {
+            p.strategy = StrategyKind::from_name(name).ok_or_else(|| {
+                c.err(
+                    "search.strategy",
+                    format!("{name:?}"),
+                    "servo, simplex or paper",
+                )
+            })?;
+        }
+        let q = &mut p.search;
+        c.num("search.tau", f.tau, 0.0, 1.0, true, &mut q.tau)?;
+        c.num("search.delta", f.delta, 0.0, 10.0, true, &mut q.delta)?;
+        c.num("search.chi_y", f.chi_y, 0.0, 1.0, true, &mut q.chi_y)?;
+        c.num(
+            "search.e_tolerance",
+            f.e_tolerance,
+            0.0,
+            1.0,
+            true,
+            &mut q.e_tol,
+        )?;
+        c.num(
+            "search.pose_tolerance",
+            f.pose_tolerance,
+            0.0,
+            1.0,
+            true,
+            &mut q.pose_tol,
+        )?;
+        if let Some(iv) = &f.intervals {
+            let ok = iv.len() == 4 && iv.iter().all(|v| v.is_finite() && *v > 0.0 && *v <= 90.0);
+            if !ok {
+                return Err(c.err(
+                    "search.intervals",
+                    format!("{iv:?}"),
+                    "four positive steps [dz m, lateral m, yaw deg, forward m], each at most 90",
+                ));
+            }
+            q.intervals = [iv[0], iv[1], iv[2], iv[3]];
+        }
+        c.num(
+            "failsafe.operator_lost_grace_s",
+            self.failsafe.operator_lost_grace_s,
+            0.0,
+            600.0,
+            false,
+            &mut p.operator_lost_grace_s,
+        )?;
+        let k = &self.keys;
+        c.num(
+            "keys.press_stick",
+            k.press_stick,
+            0.0,
+            1.0,
+            true,
+            &mut p.keys.press_stick,
+        )?;
+        c.num(
+            "keys.press_hold_s",
+            k.press_hold_s,
+            0.05,
+            2.0,
+            false,
+            &mut p.keys.press_hold_s,
+        )?;
+        for (action, keys) in &k.bindings {
+            p.keys
+                .bindings
+                .insert(action.clone(), (keys.clone(), file.to_string()));
+        }
+        if let Some(mode) = &self.preview.mode {
+            if !PREVIEW_MODES.contains(&mode.as_str()) {
+                return Err(c.err(
+                    "preview.mode",
+                    format!("{mode:?}"),
+                    &PREVIEW_MODES.join(", "),
+                ));
+            }
+            p.preview.mode = mode.clone();
+        }
+        c.num(
+            "preview.rate_hz",
+            self.preview.rate_hz,
+            0.5,
+            30.0,
+            false,
+            &mut p.preview.rate_hz,
+        )?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_profile_is_the_defaults() {
+        let p = load("sim").unwrap();
+        assert_eq!(p.name, "sim");
+        assert_eq!(p.search, SearchParams::default());
+        assert_eq!(p.limits, Limits::default());
+        assert_eq!(p.preview.mode, "auto");
+        assert_eq!(p.keys.press_hold_s, 0.3);
+    }
+}

@@ -1,0 +1,296 @@
+//! Themes: the colours of the ground station, from `themes/*.toml` (compiled in), the
+//! user's `<config>/themes/`, or a path. A theme file only needs the keys it changes
+//! over its `base` (the default theme, `dark`, when it names none). `NO_COLOR` in the
+//! environment turns every colour off whatever the theme says.
+
+use super::error::ConfigError;
+use super::layers::{Kind, Layer};
+use super::paths::user_config_dir;
+use super::toml_file;
+use ratatui::style::Color;
+use serde::Deserialize;
+use std::str::FromStr;
+
+/// The themes shipped in `themes/`, compiled in.
+pub const SHIPPED: [(&str, &str); 4] = [
+    ("dark", include_str!("../../themes/dark.toml")),
+    ("light", include_str!("../../themes/light.toml")),
+    ("sunlight", include_str!("../../themes/sunlight.toml")),
+    ("mono", include_str!("../../themes/mono.toml")),
+];
+
+/// The theme used when none is named.
+pub const DEFAULT: &str = "dark";
+
+/// The colours of the panels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Colors {
+    /// Panel background.
+    pub background: Color,
+    /// Ordinary text.
+    pub text: Color,
+    /// Labels and hints.
+    pub dim: Color,
+    /// Panel borders.
+    pub border: Color,
+    /// Titles, focused values, the E chart.
+    pub accent: Color,
+    /// Healthy, above tau, captured.
+    pub good: Color,
+    /// Warnings.
+    pub warn: Color,
+    /// Errors and danger.
+    pub bad: Color,
+    /// Status and footer bars' background.
+    pub bar: Color,
+}
+
+/// The colours drawn on the preview frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct OverlayColors {
+    /// Rule-of-thirds grid.
+    pub grid: Color,
+    /// Body boxes.
+    pub body: Color,
+    /// Face boxes.
+    pub face: Color,
+    /// Subject anchors.
+    pub anchor: Color,
+    /// Merged prominent lines.
+    pub line: Color,
+    /// The style's target point.
+    pub target: Color,
+}
+
+/// A resolved theme.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Theme {
+    /// Its name.
+    pub name: String,
+    /// One line about it.
+    pub description: String,
+    /// Panel colours.
+    pub colors: Colors,
+    /// Overlay colours.
+    pub overlay: OverlayColors,
+    /// No colour at all (the mono theme, or NO_COLOR): emphasis by bold and reverse only.
+    pub monochrome: bool,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ThemeFile {
+    base: Option<String>,
+    name: Option<String>,
+    description: Option<String>,
+    #[serde(default)]
+    colors: ColorsFile,
+    #[serde(default)]
+    overlay: OverlayFile,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ColorsFile {
+    background: Option<String>,
+    text: Option<String>,
+    dim: Option<String>,
+    border: Option<String>,
+    accent: Option<String>,
+    good: Option<String>,
+    warn: Option<String>,
+    bad: Option<String>,
+    bar: Option<String>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OverlayFile {
+    grid: Option<String>,
+    body: Option<String>,
+    face: Option<String>,
+    anchor: Option<String>,
+    line: Option<String>,
+    target: Option<String>,
+}
+
+fn kind() -> Kind<'static> {
+    Kind {
+        noun: "theme",
+        shipped_dir: "themes",
+        shipped: &SHIPPED,
+        user_dir: user_config_dir().map(|d| d.join("themes")),
+    }
+}
+
+/// The names of every theme: shipped, then the user's.
+pub fn names() -> Vec<String> {
+    kind().names()
+}
+
+/// Loads a theme by name or path; `no_color` (the NO_COLOR variable) turns colour off.
+pub fn load(arg: &str, no_color: bool) -> Result<Theme, ConfigError> {
+    let mut theme = resolve(&kind(), arg, 0)?;
+    if no_color {
+        theme.monochrome = true;
+    }
+    if theme.monochrome {
+        theme.colors = Colors {
+            background: Color::Reset,
+            text: Color::Reset,
+            dim: Color::Reset,
+            border: Color::Reset,
+            accent: Color::Reset,
+            good: Color::Reset,
+            warn: Color::Reset,
+            bad: Color::Reset,
+            bar: Color::Reset,
+        };
+    }
+    Ok(theme)
+}
+
+/// Whether the environment asks for no colour (<https://no-color.org>: set and not empty).
+pub fn no_color_env() -> bool {
+    std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty())
+}
+
+fn resolve(kind: &Kind, arg: &str, depth: usize) -> Result<Theme, ConfigError> {
+    let layers = kind.resolve(arg)?;
+    let files: Vec<(Layer, ThemeFile)> = layers
+        .into_iter()
+        .map(|l| {
+            let f = toml_file::parse::<ThemeFile>(&l.shown, &l.text)?;
+            Ok((l, f))
+        })
+        .collect::<Result<_, ConfigError>>()?;
+    let base_name = files.iter().find_map(|(_, f)| f.base.clone());
+    let mut theme = match base_name {
+        Some(b) if b == arg => {
+            return Err(ConfigError::Value {
+                file: files[0].0.shown.clone(),
+                key: "base".into(),
+                value: format!("{b:?}"),
+                allowed: "the name of another theme".into(),
+            })
+        }
+        Some(b) if depth < 4 => resolve(kind, &b, depth + 1)?,
+        Some(b) => {
+            return Err(ConfigError::Value {
+                file: files[0].0.shown.clone(),
+                key: "base".into(),
+                value: format!("{b:?}"),
+                allowed: "a chain of at most 4 bases".into(),
+            })
+        }
+        None if arg == DEFAULT && files.len() == 1 => blank(),
+        None => resolve(kind, DEFAULT, depth + 1)?,
+    };
+    for (layer, file) in &files {
+        file.apply(&layer.shown, &mut theme)?;
+    }
+    if theme.name.is_empty() {
+        theme.name = arg.to_string();
+    }
+    theme.monochrome = theme.name == "mono";
+    Ok(theme)
+}
+
+fn blank() -> Theme {
+    let c = Color::Reset;
+    Theme {
+        name: String::new(),
+        description: String::new(),
+        colors: Colors {
+            background: c,
+            text: c,
+            dim: c,
+            border: c,
+            accent: c,
+            good: c,
+            warn: c,
+            bad: c,
+            bar: c,
+        },
+        overlay: OverlayColors {
+            grid: Color::White,
+            body: Color::White,
+            face: Color::White,
+            anchor: Color::White,
+            line: Color::White,
+            target: Color::White,
+        },
+        monochrome: false,
+    }
+}
+
+fn color(file: &str, key: &str, v: &Option<String>, into: &mut Color) -> Result<(), ConfigError> {
+    if let Some(text) = v {
+        *into = Color::from_str(text.trim()).map_err(|_| ConfigError::Value {
+            file: file.to_string(),
+            key: key.to_string(),
+            value: format!("{text:?}"),
+            allowed: "a colour: \"#rrggbb\", a name such as \"lightblue\" or \"darkgray\", \
+                      an index from 0 to 255, or \"reset\""
+                .into(),
+        })?;
+    }
+    Ok(())
+}
+
+impl ThemeFile {
+    fn apply(&self, file: &str, t: &mut Theme) -> Result<(), ConfigError> {
+        if let Some(n) = &self.name {
+            t.name = n.clone();
+        }
+        if let Some(d) = &self.description {
+            t.description = d.clone();
+        }
+        let (c, k) = (&self.colors, &mut t.colors);
+        color(file, "colors.background", &c.background, &mut k.background)?;
+        color(file, "colors.text", &c.text, &mut k.text)?;
+        color(file, "colors.dim", &c.dim, &mut k.dim)?;
+        color(file, "colors.border", &c.border, &mut k.border)?;
+        color(file, "colors.accent", &c.accent, &mut k.accent)?;
+        color(file, "colors.good", &c.good, &mut k.good)?;
+        color(file, "colors.warn", &c.warn, &mut k.warn)?;
+        color(file, "colors.bad", &c.bad, &mut k.bad)?;
+        color(file, "colors.bar", &c.bar, &mut k.bar)?;
+        let (o, k) = (&self.overlay, &mut t.overlay);
+        color(file, "overlay.grid", &o.grid, &mut k.grid)?;
+        color(file, "overlay.body", &o.body, &mut k.body)?;
+        color(file, "overlay.face", &o.face, &mut k.face)?;
+        color(file, "overlay.anchor", &o.anchor, &mut k.anchor)?;
+        color(file, "overlay.line", &o.line, &mut k.line)?;
+        color(file, "overlay.target", &o.target, &mut k.target)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_shipped_theme_loads_and_differs() {
+        let dark = load("dark", false).unwrap();
+        assert_eq!(dark.colors.text, Color::Rgb(0xd8, 0xde, 0xe9));
+        assert!(!dark.monochrome);
+        let light = load("light", false).unwrap();
+        assert_eq!(light.name, "light");
+        assert_ne!(light.colors.text, dark.colors.text);
+        // light only sets some keys: the rest come from its base.
+        assert_eq!(light.colors.background, dark.colors.background);
+        let sun = load("sunlight", false).unwrap();
+        assert_eq!(sun.colors.background, Color::Rgb(255, 255, 255));
+        assert!(load("mono", false).unwrap().monochrome);
+    }
+
+    #[test]
+    fn no_color_turns_every_colour_off() {
+        let t = load("sunlight", true).unwrap();
+        assert!(t.monochrome);
+        assert_eq!(t.colors.bad, Color::Reset);
+        assert_eq!(t.colors.background, Color::Reset);
+    }
+}

@@ -1,0 +1,203 @@
+//! The ground station's state between frames: the newest snapshot, the E history for the
+//! chart, the open dialog, and what a key press turns into. Keys become Intents here and
+//! nowhere else; nothing here flies.
+
+use super::keymap::{Action, KeyMap, STYLES};
+use super::preview::PreviewMode;
+use crate::flight::{Intent, Mode, Snapshot};
+use crate::link::Stick;
+use crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
+use std::collections::VecDeque;
+
+/// Seconds of E the chart keeps.
+pub const HISTORY_S: f64 = 60.0;
+
+/// A question the operator must answer with `y`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dialog {
+    /// Cut the motors?
+    Emergency,
+    /// Land and quit?
+    Quit,
+}
+
+/// The UI's state.
+pub struct App {
+    /// The key table.
+    pub keys: KeyMap,
+    /// The newest snapshot.
+    pub snap: Snapshot,
+    /// (flight seconds, E) for the chart.
+    pub history: VecDeque<(f64, f64)>,
+    /// The open dialog.
+    pub dialog: Option<Dialog>,
+    /// The help overlay is up.
+    pub help: bool,
+    /// The preview mode.
+    pub preview: PreviewMode,
+    /// The modes `p` cycles through (what this terminal can show).
+    pub preview_modes: Vec<PreviewMode>,
+    /// How far one key press moves its axis.
+    pub press_stick: f64,
+    /// Quit now.
+    pub quit: bool,
+    /// Quit once the drone is on the ground.
+    pub quit_after_landing: bool,
+    /// A line for the status bar from the UI itself (a cancelled dialog, a mode change).
+    pub notice: Option<String>,
+    /// The theme's name, for the status bar.
+    pub theme: String,
+}
+
+impl App {
+    /// A fresh UI state.
+    pub fn new(keys: KeyMap, snap: Snapshot, preview_modes: Vec<PreviewMode>) -> App {
+        App {
+            keys,
+            snap,
+            history: VecDeque::new(),
+            dialog: None,
+            help: false,
+            preview: preview_modes.first().copied().unwrap_or(PreviewMode::Off),
+            preview_modes,
+            press_stick: 0.5,
+            quit: false,
+            quit_after_landing: false,
+            notice: None,
+            theme: String::new(),
+        }
+    }
+
+    /// Takes a new snapshot; returns whether anything on screen changed.
+    pub fn on_snapshot(&mut self, snap: Snapshot) -> bool {
+        let changed = snap.ticks != self.snap.ticks
+            || snap.mode != self.snap.mode
+            || snap.events.len() != self.snap.events.len()
+            || snap.frame.as_ref().map(|f| f.0) != self.snap.frame.as_ref().map(|f| f.0);
+        if snap.layout.is_some()
+            && snap.frame.as_ref().map(|f| f.0) != self.snap.frame.as_ref().map(|f| f.0)
+        {
+            self.history.push_back((snap.t, snap.score.e));
+            while self
+                .history
+                .front()
+                .is_some_and(|(t, _)| *t < snap.t - HISTORY_S)
+            {
+                self.history.pop_front();
+            }
+        }
+        self.snap = snap;
+        if self.quit_after_landing && !self.snap.mode.airborne() {
+            self.quit = true;
+        }
+        changed
+    }
+
+    /// A key press: the intents to send (in order) and the UI's own changes.
+    pub fn on_key(&mut self, ev: &KeyEvent) -> Vec<Intent> {
+        if ev.kind == KeyEventKind::Release {
+            return Vec::new();
+        }
+        let action = self.keys.action(ev);
+        // Abort outranks everything on screen: dialogs and help close, the drone hovers.
+        if action == Some(Action::Abort) {
+            self.dialog = None;
+            self.help = false;
+            return vec![Intent::Abort];
+        }
+        if let Some(d) = self.dialog.take() {
+            let yes = matches!(ev.code, KeyCode::Char('y') | KeyCode::Char('Y'));
+            return match (d, yes) {
+                (Dialog::Emergency, true) => vec![Intent::Emergency],
+                (Dialog::Quit, true) => {
+                    self.quit_after_landing = true;
+                    self.notice = Some("landing, then quitting".into());
+                    vec![Intent::Land]
+                }
+                (d, false) => {
+                    self.notice = Some(match d {
+                        Dialog::Emergency => "emergency stop cancelled".into(),
+                        Dialog::Quit => "quit cancelled".into(),
+                    });
+                    Vec::new()
+                }
+            };
+        }
+        if self.help {
+            self.help = false;
+            if action == Some(Action::Help) {
+                return Vec::new();
+            }
+        }
+        let Some(action) = action else {
+            return Vec::new();
+        };
+        let mode = self.snap.mode;
+        match action {
+            Action::Help => {
+                self.help = true;
+                Vec::new()
+            }
+            Action::Arm => match mode {
+                Mode::Disarmed => vec![Intent::Arm],
+                Mode::Armed => vec![Intent::Disarm],
+                _ => vec![Intent::Disarm],
+            },
+            Action::TakeOff => vec![Intent::TakeOff],
+            Action::Land => vec![Intent::Land],
+            Action::Auto => {
+                if mode == Mode::Auto {
+                    vec![Intent::StopAuto]
+                } else {
+                    vec![Intent::StartAuto]
+                }
+            }
+            Action::Style(i) => vec![Intent::SetStyle(STYLES[i.min(3)].to_string())],
+            Action::Strategy => vec![Intent::SetStrategy(self.snap.strategy.next())],
+            Action::Abort => vec![Intent::Abort],
+            Action::Stick(axis, sign) => {
+                let v = self.press_stick * f64::from(sign);
+                let mut s = Stick::HOVER;
+                match axis {
+                    0 => s.throttle = v,
+                    1 => s.roll = v,
+                    2 => s.yaw = v,
+                    _ => s.pitch = v,
+                }
+                vec![Intent::Manual(s)]
+            }
+            Action::Capture => vec![Intent::Capture],
+            Action::Preview => {
+                self.cycle_preview();
+                Vec::new()
+            }
+            Action::Emergency => {
+                if mode.airborne() {
+                    self.dialog = Some(Dialog::Emergency);
+                }
+                Vec::new()
+            }
+            Action::Quit => {
+                if mode.airborne() {
+                    self.dialog = Some(Dialog::Quit);
+                } else {
+                    self.quit = true;
+                }
+                Vec::new()
+            }
+        }
+    }
+
+    fn cycle_preview(&mut self) {
+        if self.preview_modes.is_empty() {
+            return;
+        }
+        let i = self
+            .preview_modes
+            .iter()
+            .position(|m| *m == self.preview)
+            .map_or(0, |i| (i + 1) % self.preview_modes.len());
+        self.preview = self.preview_modes[i];
+        self.notice = Some(format!("preview: {}", self.preview.name()));
+    }
+}

@@ -1,0 +1,323 @@
+//! The frame preview: sixel, kitty or iTerm2 through ratatui-image when the terminal
+//! answers the query for them, halfblocks otherwise, plain ASCII for terminals with
+//! neither, or off. The frame is scaled and the overlay drawn on its own thread, so a
+//! slow encoder never holds up the keys.
+
+mod ascii;
+pub mod raster;
+
+use crate::compose::Layout;
+use crate::config::themes::OverlayColors;
+use crate::sim::render::Image;
+use image::{DynamicImage, RgbImage};
+use raster::Mark;
+use ratatui::layout::Size;
+use ratatui::style::Color;
+use ratatui::text::Line;
+use ratatui_image::picker::{Picker, ProtocolType};
+use ratatui_image::protocol::halfblocks::Halfblocks;
+use ratatui_image::protocol::Protocol;
+use ratatui_image::Resize;
+use std::sync::mpsc;
+use std::sync::{Arc, Condvar, Mutex};
+
+/// How the preview is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PreviewMode {
+    /// Sixel graphics.
+    Sixel,
+    /// The kitty graphics protocol.
+    Kitty,
+    /// iTerm2 inline images.
+    Iterm2,
+    /// Unicode half blocks in colour.
+    Halfblocks,
+    /// Characters only.
+    Ascii,
+    /// No preview.
+    Off,
+}
+
+impl PreviewMode {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            PreviewMode::Sixel => "sixel",
+            PreviewMode::Kitty => "kitty",
+            PreviewMode::Iterm2 => "iterm2",
+            PreviewMode::Halfblocks => "halfblocks",
+            PreviewMode::Ascii => "ascii",
+            PreviewMode::Off => "off",
+        }
+    }
+
+    /// The mode of a CLI name (`auto` is not a mode: it is resolved by querying).
+    pub fn from_name(name: &str) -> Option<PreviewMode> {
+        [
+            PreviewMode::Sixel,
+            PreviewMode::Kitty,
+            PreviewMode::Iterm2,
+            PreviewMode::Halfblocks,
+            PreviewMode::Ascii,
+            PreviewMode::Off,
+        ]
+        .into_iter()
+        .find(|m| m.name() == name)
+    }
+
+    /// Whether this mode draws terminal graphics (pixels, not cells).
+    pub fn graphics(self) -> bool {
+        matches!(
+            self,
+            PreviewMode::Sixel | PreviewMode::Kitty | PreviewMode::Iterm2
+        )
+    }
+
+    fn protocol(self) -> Option<ProtocolType> {
+        match self {
+            PreviewMode::Sixel => Some(ProtocolType::Sixel),
+            PreviewMode::Kitty => Some(ProtocolType::Kitty),
+            PreviewMode::Iterm2 => Some(ProtocolType::Iterm2),
+            _ => None,
+        }
+    }
+
+    /// The graphics mode of a protocol ratatui-image picked.
+    pub fn of_protocol(p: ProtocolType) -> PreviewMode {
+        match p {
+            ProtocolType::Sixel => PreviewMode::Sixel,
+            ProtocolType::Kitty => PreviewMode::Kitty,
+            ProtocolType::Iterm2 => PreviewMode::Iterm2,
+            ProtocolType::Halfblocks => PreviewMode::Halfblocks,
+        }
+    }
+}
+
+/// What the preview needs to draw one frame.
+#[derive(Clone)]
+pub struct Request {
+    /// Frame number and pixels.
+    pub frame: (u64, Arc<Image>),
+    /// The overlay's geometry, in frame pixels.
+    pub layout: Option<Layout>,
+    /// The style centres its subject.
+    pub centred: bool,
+    /// The mode.
+    pub mode: PreviewMode,
+    /// The area, in cells.
+    pub cols: u16,
+    /// The area, in cells.
+    pub rows: u16,
+}
+
+/// A drawn preview.
+pub enum Content {
+    /// Lines of text (ASCII).
+    Text(Vec<Line<'static>>),
+    /// An image protocol (halfblocks or graphics).
+    Image(Protocol),
+}
+
+/// A finished preview and what it was made from.
+pub struct Rendered {
+    /// The frame number.
+    pub frame: u64,
+    /// The mode.
+    pub mode: PreviewMode,
+    /// The area it was made for, in cells.
+    pub cols: u16,
+    /// The area it was made for, in cells.
+    pub rows: u16,
+    /// The drawing.
+    pub content: Content,
+}
+
+/// How the preview draws: the terminal's graphics picker and the overlay colours.
+#[derive(Clone)]
+pub struct Painter {
+    /// ratatui-image's picker (font size and protocol from the terminal's answer).
+    pub picker: Picker,
+    /// Overlay colours.
+    pub colors: OverlayColors,
+}
+
+fn rgb_of(c: Color) -> [u8; 3] {
+    match c {
+        Color::Rgb(r, g, b) => [r, g, b],
+        Color::Black => [0, 0, 0],
+        Color::Red | Color::LightRed => [255, 64, 64],
+        Color::Green | Color::LightGreen => [64, 220, 64],
+        Color::Yellow | Color::LightYellow => [255, 220, 0],
+        Color::Blue | Color::LightBlue => [80, 140, 255],
+        Color::Magenta | Color::LightMagenta => [255, 64, 255],
+        Color::Cyan | Color::LightCyan => [0, 230, 230],
+        Color::Gray | Color::DarkGray => [160, 160, 160],
+        _ => [255, 255, 255],
+    }
+}
+
+impl Painter {
+    fn color(&self, m: Mark) -> [u8; 3] {
+        let o = &self.colors;
+        rgb_of(match m {
+            Mark::Grid => o.grid,
+            Mark::Body => o.body,
+            Mark::Face => o.face,
+            Mark::Line => o.line,
+            Mark::Anchor => o.anchor,
+            Mark::Target => o.target,
+        })
+    }
+
+    /// Draws one preview (the encoder thread calls this; tests and benches too).
+    pub fn render(&self, req: &Request) -> Option<Rendered> {
+        let (index, img) = (&req.frame.0, &req.frame.1);
+        if req.cols == 0 || req.rows == 0 || req.mode == PreviewMode::Off {
+            return None;
+        }
+        let layout = req.layout.as_ref();
+        let content = match req.mode {
+            PreviewMode::Off => return None,
+            PreviewMode::Ascii => {
+                Content::Text(ascii::lines(img, layout, req.cols, req.rows, req.centred))
+            }
+            PreviewMode::Halfblocks => {
+                let (w, h) = raster::fit(
+                    img.width,
+                    img.height,
+                    req.cols as u32,
+                    req.rows as u32 * 2,
+                    1.0,
+                );
+                let rows = h.div_ceil(2);
+                let mut rgb = raster::downscale(img, w, h);
+                raster::marks(layout, img.width, img.height, w, h, req.centred)
+                    .paint(&mut rgb, |m| self.color(m));
+                rgb.data.resize((w * rows * 2 * 3) as usize, 0);
+                let image = RgbImage::from_raw(w, rows * 2, rgb.data)?;
+                let size = Size::new(w as u16, rows as u16);
+                Content::Image(Protocol::Halfblocks(
+                    Halfblocks::new(DynamicImage::ImageRgb8(image), size).ok()?,
+                ))
+            }
+            graphics => {
+                let mut picker = self.picker.clone();
+                picker.set_protocol_type(graphics.protocol()?);
+                let font = picker.font_size();
+                let (fw, fh) = (font.width.max(1) as u32, font.height.max(1) as u32);
+                let (w, h) = raster::fit(
+                    img.width,
+                    img.height,
+                    req.cols as u32 * fw,
+                    req.rows as u32 * fh,
+                    1.0,
+                );
+                let mut rgb = raster::downscale(img, w, h);
+                // Lines two pixels thick: the grid on a 1280-px frame shrunk to 600 px
+                // would otherwise flicker in and out.
+                let thin = raster::marks(layout, img.width, img.height, w, h, req.centred);
+                let mut thick = thin.clone();
+                for (i, m) in thin.marks.iter().enumerate() {
+                    if let Some(m) = m {
+                        if !(i as u32 + 1).is_multiple_of(w) {
+                            thick.marks[i + 1] = Some(*m);
+                        }
+                        if let Some(below) = thick.marks.get_mut(i + w as usize) {
+                            *below = Some(*m);
+                        }
+                    }
+                }
+                thick.paint(&mut rgb, |m| self.color(m));
+                let image = RgbImage::from_raw(w, h, rgb.data)?;
+                let size = Size::new(req.cols, req.rows);
+                Content::Image(
+                    picker
+                        .new_protocol(DynamicImage::ImageRgb8(image), size, Resize::Fit(None))
+                        .ok()?,
+                )
+            }
+        };
+        Some(Rendered {
+            frame: *index,
+            mode: req.mode,
+            cols: req.cols,
+            rows: req.rows,
+            content,
+        })
+    }
+}
+
+type Slot = Arc<(Mutex<Option<Option<Request>>>, Condvar)>;
+
+/// The preview's own thread: takes the newest request, drops older ones.
+pub struct Encoder {
+    slot: Slot,
+    results: mpsc::Receiver<Rendered>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Encoder {
+    /// Starts the thread.
+    pub fn spawn(painter: Painter) -> Encoder {
+        let slot: Slot = Arc::new((Mutex::new(None), Condvar::new()));
+        let (tx, results) = mpsc::channel();
+        let worker = slot.clone();
+        let thread = std::thread::Builder::new()
+            .name("preview".into())
+            .spawn(move || loop {
+                let req = {
+                    let (lock, cv) = &*worker;
+                    let Ok(mut guard) = lock.lock() else { return };
+                    loop {
+                        match guard.take() {
+                            // Some(None): the UI is going away.
+                            Some(None) => return,
+                            Some(Some(r)) => break r,
+                            None => match cv.wait(guard) {
+                                Ok(g) => guard = g,
+                                Err(_) => return,
+                            },
+                        }
+                    }
+                };
+                if let Some(done) = painter.render(&req) {
+                    if tx.send(done).is_err() {
+                        return;
+                    }
+                }
+            })
+            .ok();
+        Encoder {
+            slot,
+            results,
+            thread,
+        }
+    }
+
+    /// Asks for a preview; replaces a request not yet started.
+    pub fn request(&self, req: Request) {
+        let (lock, cv) = &*self.slot;
+        if let Ok(mut g) = lock.lock() {
+            *g = Some(Some(req));
+            cv.notify_one();
+        }
+    }
+
+    /// The newest finished preview, if one came since the last call.
+    pub fn take(&self) -> Option<Rendered> {
+        self.results.try_iter().last()
+    }
+}
+
+impl Drop for Encoder {
+    fn drop(&mut self) {
+        let (lock, cv) = &*self.slot;
+        if let Ok(mut g) = lock.lock() {
+            *g = Some(None);
+            cv.notify_one();
+        }
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}

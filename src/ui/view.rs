@@ -1,0 +1,149 @@
+//! The main screen's layout. Wide terminals get every panel; at 80x24 the panels
+//! collapse (the chart goes first, then the search's detail and the long telemetry);
+//! below the minimum a message says how big the terminal must be, and the keys keep
+//! working.
+
+use super::app::App;
+use super::preview::Rendered;
+use super::styles::Palette;
+use super::widgets;
+use ratatui::layout::{Alignment, Constraint, Direction, Layout, Rect};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Paragraph, Wrap};
+use ratatui::Frame;
+
+/// The smallest terminal the screen is laid out for.
+pub const MIN_WIDTH: u16 = 80;
+/// The smallest terminal the screen is laid out for.
+pub const MIN_HEIGHT: u16 = 24;
+/// From this size on, every panel is shown in full.
+const FULL: (u16, u16) = (120, 36);
+
+/// Draws everything; returns the preview's inner area (None when not shown).
+pub fn draw(f: &mut Frame, app: &App, rendered: Option<&Rendered>, p: &Palette) -> Option<Rect> {
+    let area = f.area();
+    f.render_widget(Paragraph::new("").style(p.base()), area);
+    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
+        too_small(f, area, p);
+        return None;
+    }
+    let rows = Layout::default()
+        .direction(Direction::Vertical)
+        .constraints([
+            Constraint::Length(1),
+            Constraint::Min(10),
+            Constraint::Length(1),
+        ])
+        .split(area);
+    widgets::status::draw(f, rows[0], app, p);
+    widgets::footer::draw(f, rows[2], app, p);
+    let full = area.width >= FULL.0 && area.height >= FULL.1;
+    let preview = if full {
+        draw_full(f, rows[1], app, rendered, p)
+    } else {
+        draw_compact(f, rows[1], app, rendered, p)
+    };
+    if app.help {
+        widgets::help::draw(f, area, app, p);
+    }
+    if let Some(d) = app.dialog {
+        widgets::dialog::draw(f, area, d, p);
+    }
+    Some(preview)
+}
+
+fn draw_full(
+    f: &mut Frame,
+    area: Rect,
+    app: &App,
+    rendered: Option<&Rendered>,
+    p: &Palette,
+) -> Rect {
+    let v = Layout::default()
+        .direction(Direction::Vertical)
+        .constraints([Constraint::Min(16), Constraint::Length(9)])
+        .split(area);
+    let top = Layout::default()
+        .direction(Direction::Horizontal)
+        .constraints([Constraint::Percentage(58), Constraint::Percentage(42)])
+        .split(v[0]);
+    let right = Layout::default()
+        .direction(Direction::Vertical)
+        .constraints([
+            Constraint::Length(8),
+            Constraint::Min(6),
+            Constraint::Length(10),
+        ])
+        .split(top[1]);
+    let bottom = Layout::default()
+        .direction(Direction::Horizontal)
+        .constraints([Constraint::Percentage(42), Constraint::Percentage(58)])
+        .split(v[1]);
+    let inner = widgets::preview::draw(f, top[0], app, rendered, p);
+    widgets::scores::gauges(f, right[0], app, p, false);
+    widgets::scores::chart(f, right[1], app, p);
+    widgets::search::draw(f, right[2], app, p, false);
+    widgets::telemetry::draw(f, bottom[0], app, p, false);
+    widgets::log::draw(f, bottom[1], app, p);
+    inner
+}
+
+fn draw_compact(
+    f: &mut Frame,
+    area: Rect,
+    app: &App,
+    rendered: Option<&Rendered>,
+    p: &Palette,
+) -> Rect {
+    let v = Layout::default()
+        .direction(Direction::Vertical)
+        .constraints([Constraint::Min(12), Constraint::Length(5)])
+        .split(area);
+    let top = Layout::default()
+        .direction(Direction::Horizontal)
+        .constraints([Constraint::Percentage(50), Constraint::Percentage(50)])
+        .split(v[0]);
+    let right = Layout::default()
+        .direction(Direction::Vertical)
+        .constraints([
+            Constraint::Length(6),
+            Constraint::Min(5),
+            Constraint::Length(5),
+        ])
+        .split(top[1]);
+    let inner = widgets::preview::draw(f, top[0], app, rendered, p);
+    widgets::scores::gauges(f, right[0], app, p, true);
+    widgets::search::draw(f, right[1], app, p, true);
+    widgets::telemetry::draw(f, right[2], app, p, true);
+    widgets::log::draw(f, v[1], app, p);
+    inner
+}
+
+fn too_small(f: &mut Frame, area: Rect, p: &Palette) {
+    let lines = vec![
+        Line::from(Span::styled("Terminal too small", p.bad())),
+        Line::from(Span::styled(
+            format!(
+                "{}x{} here; skyframe needs at least {MIN_WIDTH}x{MIN_HEIGHT}. Enlarge the window.",
+                area.width, area.height
+            ),
+            p.text(),
+        )),
+        Line::from(Span::styled(
+            "The flight goes on: Space/Esc aborts to hover, L lands, Q quits.",
+            p.warn(),
+        )),
+    ];
+    let y = area.height.saturating_sub(lines.len() as u16) / 2;
+    let at = Rect {
+        y: area.y + y,
+        height: area.height - y,
+        ..area
+    };
+    f.render_widget(
+        Paragraph::new(lines)
+            .alignment(Alignment::Center)
+            .wrap(Wrap { trim: true }),
+        at,
+    );
+}

@@ -1,0 +1,84 @@
+//! The status bar: link and health, mode and phase, style, strategy, battery, time.
+
+use super::super::app::App;
+use super::super::styles::Palette;
+use crate::flight::Mode;
+use ratatui::layout::Rect;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::Paragraph;
+use ratatui::Frame;
+
+/// Whether telemetry counts as fresh, s.
+const STALE_S: f64 = 1.0;
+
+/// Draws the status bar into `area` (one row).
+pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
+    let s = &app.snap;
+    let sep = || Span::styled(" │ ", p.bar());
+    let (link_style, link_word) = match &s.telemetry {
+        Some(t) if t.health.since_telemetry_s <= STALE_S => (p.good(), "ok"),
+        Some(_) => (p.bad(), "LOST"),
+        None => (p.warn(), "waiting"),
+    };
+    let mode_style = match s.mode {
+        Mode::Emergency => p.bad(),
+        Mode::Auto => p.accent(),
+        Mode::Disarmed | Mode::Armed => p.bar(),
+        _ => p.good(),
+    };
+    let mut spans = vec![
+        Span::styled(" skyframe ", p.accent()),
+        sep(),
+        Span::styled(s.link.clone(), p.bar()),
+        Span::raw(" "),
+        Span::styled(link_word, link_style),
+        sep(),
+        Span::styled(mode_name(s.mode), mode_style),
+        Span::styled(format!(" · {}", s.phase.name()), p.bar()),
+        sep(),
+        Span::styled(format!("{} · {}", s.style, s.strategy.name()), p.bar()),
+    ];
+    if let Some(t) = &s.telemetry {
+        let style = if t.battery <= 15.0 {
+            p.bad()
+        } else if t.battery <= 30.0 {
+            p.warn()
+        } else {
+            p.bar()
+        };
+        spans.push(sep());
+        spans.push(Span::styled(format!("bat {:.0}%", t.battery), style));
+    }
+    let secs = s.flight_time_s.max(0.0) as u64;
+    spans.push(sep());
+    spans.push(Span::styled(
+        format!("T+{:02}:{:02}", secs / 60, secs % 60),
+        p.bar(),
+    ));
+    spans.push(sep());
+    spans.push(Span::styled(format!("photos {}", s.photos), p.bar()));
+    if let Some(left) = s.operator_lost_landing_in {
+        spans.push(sep());
+        spans.push(Span::styled(
+            format!("OPERATOR LOST: landing in {left:.0} s"),
+            p.bad(),
+        ));
+    } else if let Some(n) = &app.notice {
+        spans.push(sep());
+        spans.push(Span::styled(n.clone(), p.warn()));
+    }
+    f.render_widget(Paragraph::new(Line::from(spans)).style(p.bar()), area);
+}
+
+/// The mode as the status bar shows it.
+pub fn mode_name(m: Mode) -> &'static str {
+    match m {
+        Mode::Disarmed => "DISARMED",
+        Mode::Armed => "ARMED",
+        Mode::TakingOff => "TAKING OFF",
+        Mode::Manual => "MANUAL",
+        Mode::Auto => "AUTO",
+        Mode::Landing => "LANDING",
+        Mode::Emergency => "EMERGENCY",
+    }
+}

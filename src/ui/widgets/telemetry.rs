@@ -1,0 +1,88 @@
+//! Telemetry: altitude, attitude, velocities, battery, distance from home, link health.
+
+use super::super::app::App;
+use super::super::styles::Palette;
+use super::panel;
+use ratatui::layout::Rect;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::Paragraph;
+use ratatui::Frame;
+
+/// Draws the telemetry panel; `compact` packs it into fewer lines.
+pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) {
+    let s = &app.snap;
+    let label = |t: &'static str| Span::styled(t, p.dim());
+    let val = |t: String| Span::styled(t, p.text());
+    let lines: Vec<Line> = match &s.telemetry {
+        None => vec![Line::from(Span::styled("no telemetry yet", p.warn()))],
+        Some(t) => {
+            let v = t.velocity;
+            let h = &t.health;
+            let home = s
+                .distance_from_home()
+                .map_or("-".into(), |d| format!("{d:.1} m"));
+            let rtt = h.rtt_ms.map_or("-".into(), |r| format!("{r:.0} ms"));
+            let link_style = if h.since_telemetry_s > 1.0 {
+                p.bad()
+            } else {
+                p.text()
+            };
+            let link = Span::styled(
+                format!(
+                    "rtt {rtt}  loss {:.1}%  {:.0} fps  age {:.1} s",
+                    h.loss * 100.0,
+                    h.fps,
+                    h.since_telemetry_s
+                ),
+                link_style,
+            );
+            if compact {
+                vec![
+                    Line::from(vec![
+                        label("alt "),
+                        val(format!("{:.2} m  ", t.altitude)),
+                        label("hdg "),
+                        val(format!("{:.0}°  ", t.yaw_deg)),
+                        label("home "),
+                        val(home),
+                    ]),
+                    Line::from(vec![
+                        label("v "),
+                        val(format!("{:+.1} {:+.1} {:+.1} m/s  ", v[0], v[1], v[2])),
+                        label("bat "),
+                        val(format!("{:.0}%", t.battery)),
+                    ]),
+                    Line::from(link),
+                ]
+            } else {
+                vec![
+                    Line::from(vec![
+                        label("altitude  "),
+                        val(format!("{:.2} m", t.altitude)),
+                    ]),
+                    Line::from(vec![
+                        label("attitude  "),
+                        val(format!(
+                            "roll {:+.1}°  pitch {:+.1}°  yaw {:.1}°",
+                            t.roll_deg, t.pitch_deg, t.yaw_deg
+                        )),
+                    ]),
+                    Line::from(vec![
+                        label("velocity  "),
+                        val(format!(
+                            "E {:+.2}  N {:+.2}  U {:+.2} m/s",
+                            v[0], v[1], v[2]
+                        )),
+                    ]),
+                    Line::from(vec![
+                        label("battery   "),
+                        val(format!("{:.0} %", t.battery)),
+                    ]),
+                    Line::from(vec![label("from home "), val(home)]),
+                    Line::from(vec![label("link      "), link]),
+                ]
+            }
+        }
+    };
+    f.render_widget(Paragraph::new(lines).block(panel("Telemetry", p)), area);
+}
