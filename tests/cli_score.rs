@@ -289,10 +289,7 @@ fn list_styles_shows_the_four_shipped_styles() {
 }
 
 #[test]
-fn no_arguments_prints_help_and_bad_usage_exits_2() {
-    let out = run(&[]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("Usage: skyframe"));
+fn bad_usage_exits_2() {
     let out = run(&["score"]);
     assert_eq!(out.status.code(), Some(2));
 }

@@ -201,3 +201,219 @@ impl App {
         self.notice = Some(format!("preview: {}", self.preview.name()));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flight::Phase;
+    use crossterm::event::KeyModifiers;
+
+    fn app(mode: Mode) -> App {
+        let (tx, _) = tokio::sync::watch::channel(blank());
+        let mut snap = tx.borrow().clone();
+        snap.mode = mode;
+        App::new(
+            KeyMap::default(),
+            snap,
+            vec![
+                PreviewMode::Halfblocks,
+                PreviewMode::Ascii,
+                PreviewMode::Off,
+            ],
+        )
+    }
+
+    fn blank() -> Snapshot {
+        Snapshot {
+            t: 0.0,
+            ticks: 0,
+            link: "sim".into(),
+            mode: Mode::Disarmed,
+            phase: Phase::Idle,
+            telemetry: None,
+            layout: None,
+            score: Default::default(),
+            style: "single-thirds".into(),
+            strategy: crate::finder::StrategyKind::Servo,
+            display: Default::default(),
+            stick: Stick::HOVER,
+            last_photo: None,
+            photos: 0,
+            events: vec![],
+            frame: None,
+            pose: [0.0; 4],
+            home: None,
+            tau: 0.95,
+            flight_time_s: 0.0,
+            operator_lost_landing_in: None,
+        }
+    }
+
+    fn key(c: char) -> KeyEvent {
+        let m = if c.is_ascii_uppercase() {
+            KeyModifiers::SHIFT
+        } else {
+            KeyModifiers::NONE
+        };
+        KeyEvent::new(KeyCode::Char(c), m)
+    }
+
+    fn code(c: KeyCode) -> KeyEvent {
+        KeyEvent::new(c, KeyModifiers::NONE)
+    }
+
+    #[test]
+    fn every_default_key_gives_its_intent() {
+        let air = Mode::Manual;
+        let cases: Vec<(Mode, KeyEvent, Vec<Intent>)> = vec![
+            (Mode::Disarmed, key('A'), vec![Intent::Arm]),
+            (Mode::Armed, key('A'), vec![Intent::Disarm]),
+            (Mode::Armed, key('T'), vec![Intent::TakeOff]),
+            (air, key('L'), vec![Intent::Land]),
+            (air, key('f'), vec![Intent::StartAuto]),
+            (Mode::Auto, key('f'), vec![Intent::StopAuto]),
+            (
+                air,
+                key('1'),
+                vec![Intent::SetStyle("single-thirds".into())],
+            ),
+            (
+                air,
+                key('2'),
+                vec![Intent::SetStyle("single-center".into())],
+            ),
+            (air, key('3'), vec![Intent::SetStyle("group".into())]),
+            (air, key('4'), vec![Intent::SetStyle("validation".into())]),
+            (
+                air,
+                key('g'),
+                vec![Intent::SetStrategy(crate::finder::StrategyKind::Simplex)],
+            ),
+            (Mode::Auto, key(' '), vec![Intent::Abort]),
+            (Mode::Auto, code(KeyCode::Esc), vec![Intent::Abort]),
+            (air, key('c'), vec![Intent::Capture]),
+        ];
+        for (mode, ev, want) in cases {
+            assert_eq!(app(mode).on_key(&ev), want, "{mode:?} {ev:?}");
+        }
+        let sticks = [
+            (
+                key('w'),
+                Stick {
+                    pitch: 0.5,
+                    ..Stick::HOVER
+                },
+            ),
+            (
+                key('s'),
+                Stick {
+                    pitch: -0.5,
+                    ..Stick::HOVER
+                },
+            ),
+            (
+                key('a'),
+                Stick {
+                    roll: -0.5,
+                    ..Stick::HOVER
+                },
+            ),
+            (
+                key('d'),
+                Stick {
+                    roll: 0.5,
+                    ..Stick::HOVER
+                },
+            ),
+            (
+                code(KeyCode::Up),
+                Stick {
+                    throttle: 0.5,
+                    ..Stick::HOVER
+                },
+            ),
+            (
+                code(KeyCode::Down),
+                Stick {
+                    throttle: -0.5,
+                    ..Stick::HOVER
+                },
+            ),
+            (
+                code(KeyCode::Left),
+                Stick {
+                    yaw: -0.5,
+                    ..Stick::HOVER
+                },
+            ),
+            (
+                code(KeyCode::Right),
+                Stick {
+                    yaw: 0.5,
+                    ..Stick::HOVER
+                },
+            ),
+        ];
+        for (ev, stick) in sticks {
+            assert_eq!(
+                app(Mode::Auto).on_key(&ev),
+                vec![Intent::Manual(stick)],
+                "{ev:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn emergency_and_quit_ask_first_and_abort_beats_the_dialog() {
+        let mut a = app(Mode::Auto);
+        assert!(a.on_key(&key('!')).is_empty());
+        assert_eq!(a.dialog, Some(Dialog::Emergency));
+        assert_eq!(a.on_key(&key('y')), vec![Intent::Emergency]);
+        assert_eq!(a.dialog, None);
+
+        assert!(a.on_key(&key('!')).is_empty());
+        assert!(a.on_key(&key('n')).is_empty(), "any other key cancels");
+        assert_eq!(a.dialog, None);
+
+        assert!(a.on_key(&key('Q')).is_empty());
+        assert_eq!(a.dialog, Some(Dialog::Quit));
+        assert_eq!(a.on_key(&key(' ')), vec![Intent::Abort]);
+        assert_eq!(a.dialog, None, "abort closes the dialog");
+
+        assert!(a.on_key(&key('Q')).is_empty());
+        assert_eq!(a.on_key(&key('y')), vec![Intent::Land]);
+        assert!(a.quit_after_landing && !a.quit);
+        let mut s = a.snap.clone();
+        s.mode = Mode::Armed;
+        a.on_snapshot(s);
+        assert!(a.quit, "quits once on the ground");
+
+        let mut ground = app(Mode::Armed);
+        ground.on_key(&key('Q'));
+        assert!(
+            ground.quit && ground.dialog.is_none(),
+            "no question on the ground"
+        );
+    }
+
+    #[test]
+    fn help_toggles_and_preview_cycles() {
+        let mut a = app(Mode::Manual);
+        a.on_key(&key('?'));
+        assert!(a.help);
+        assert_eq!(
+            a.on_key(&key('w')),
+            vec![Intent::Manual(Stick {
+                pitch: 0.5,
+                ..Stick::HOVER
+            })]
+        );
+        assert!(!a.help, "any key closes help and still acts");
+        assert_eq!(a.preview, PreviewMode::Halfblocks);
+        a.on_key(&key('p'));
+        assert_eq!(a.preview, PreviewMode::Ascii);
+        a.on_key(&key('p'));
+        a.on_key(&key('p'));
+        assert_eq!(a.preview, PreviewMode::Halfblocks);
+    }
+}

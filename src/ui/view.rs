@@ -59,14 +59,27 @@ fn draw_full(
     rendered: Option<&Rendered>,
     p: &Palette,
 ) -> Rect {
-    let v = Layout::default()
-        .direction(Direction::Vertical)
-        .constraints([Constraint::Min(16), Constraint::Length(9)])
-        .split(area);
-    let top = Layout::default()
+    let cols = Layout::default()
         .direction(Direction::Horizontal)
         .constraints([Constraint::Percentage(58), Constraint::Percentage(42)])
-        .split(v[0]);
+        .split(area);
+    // The preview panel is as tall as the frame drawn at its width (cells are about twice
+    // as tall as wide); telemetry and the log share what is left.
+    let aspect = app
+        .snap
+        .frame
+        .as_ref()
+        .map_or(16.0 / 9.0, |f| f.1.width as f64 / f.1.height.max(1) as f64);
+    let want = (cols[0].width.saturating_sub(2) as f64 / aspect / 2.0).ceil() as u16 + 2;
+    let preview_h = want.clamp(10, area.height.saturating_sub(14));
+    let left = Layout::default()
+        .direction(Direction::Vertical)
+        .constraints([
+            Constraint::Length(preview_h),
+            Constraint::Length(8),
+            Constraint::Min(4),
+        ])
+        .split(cols[0]);
     let right = Layout::default()
         .direction(Direction::Vertical)
         .constraints([
@@ -74,17 +87,13 @@ fn draw_full(
             Constraint::Min(6),
             Constraint::Length(10),
         ])
-        .split(top[1]);
-    let bottom = Layout::default()
-        .direction(Direction::Horizontal)
-        .constraints([Constraint::Percentage(42), Constraint::Percentage(58)])
-        .split(v[1]);
-    let inner = widgets::preview::draw(f, top[0], app, rendered, p);
+        .split(cols[1]);
+    let inner = widgets::preview::draw(f, left[0], app, rendered, p);
+    widgets::telemetry::draw(f, left[1], app, p, false);
+    widgets::log::draw(f, left[2], app, p);
     widgets::scores::gauges(f, right[0], app, p, false);
     widgets::scores::chart(f, right[1], app, p);
     widgets::search::draw(f, right[2], app, p, false);
-    widgets::telemetry::draw(f, bottom[0], app, p, false);
-    widgets::log::draw(f, bottom[1], app, p);
     inner
 }
 

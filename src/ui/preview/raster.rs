@@ -277,7 +277,7 @@ mod tests {
         assert_eq!(target(&layout, true), Some((450.0, 300.0)));
         let m = marks(Some(&layout), 900, 600, 90, 60, false);
         // The grid at a third, the body box's top edge, the target cross.
-        assert_eq!(m.marks[30 * 90], Some(Mark::Grid));
+        assert_eq!(m.marks[20 * 90 + 5], Some(Mark::Grid));
         assert_eq!(m.marks[10 * 90 + 70], Some(Mark::Body));
         assert_eq!(m.marks[20 * 90 + 60], Some(Mark::Target));
     }

@@ -24,10 +24,23 @@ fn short(name: &str) -> &str {
     }
 }
 
-/// Draws the footer into `area` (one row).
+/// Which footer items stay when the row is short: lower first.
+fn priority(name: &str) -> u8 {
+    match name {
+        "abort" => 0,
+        "quit" | "land" => 1,
+        "auto" | "takeoff" | "arm" => 2,
+        "help" => 3,
+        "fly" => 4,
+        "capture" => 5,
+        _ => 6,
+    }
+}
+
+/// Draws the footer into `area` (one row): the keys for this mode, the least needed
+/// dropped first when the row is too short.
 pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
     let mode = app.snap.mode;
-    let mut spans = Vec::new();
     let is_stick = |a: Action| matches!(a, Action::Stick(..));
     let stick_keys: String = app
         .keys
@@ -36,25 +49,35 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
         .filter(|b| is_stick(b.action) && relevant(b.action, mode))
         .filter_map(|b| b.keys.first().map(|k| key_name(*k)))
         .collect();
-    for b in &app.keys.bindings {
+    // (table order, priority, keys, word)
+    let mut items: Vec<(usize, u8, String, &str)> = Vec::new();
+    for (i, b) in app.keys.bindings.iter().enumerate() {
         if !relevant(b.action, mode) {
             continue;
         }
         if is_stick(b.action) {
             if !stick_keys.is_empty() && b.action == Action::Stick(3, 1) {
-                spans.push(Span::styled(stick_keys.clone(), p.accent()));
-                spans.push(Span::styled(" fly  ", p.bar()));
+                items.push((i, priority("fly"), stick_keys.clone(), "fly"));
             }
             continue;
         }
         let keys: Vec<String> = b.keys.iter().take(2).map(|k| key_name(*k)).collect();
-        let style = if b.name == "abort" {
-            p.bad()
-        } else {
-            p.accent()
-        };
-        spans.push(Span::styled(keys.join("/"), style));
-        spans.push(Span::styled(format!(" {}  ", short(b.name)), p.bar()));
+        items.push((i, priority(b.name), keys.join("/"), short(b.name)));
+    }
+    let width = |it: &(usize, u8, String, &str)| it.2.chars().count() + it.3.chars().count() + 3;
+    let mut kept = items.clone();
+    kept.sort_by_key(|it| it.1);
+    let mut used = 0;
+    kept.retain(|it| {
+        used += width(it);
+        used <= area.width as usize
+    });
+    items.retain(|it| kept.iter().any(|k| k.0 == it.0));
+    let mut spans = Vec::new();
+    for (_, _, keys, word) in items {
+        let style = if word == "ABORT" { p.bad() } else { p.accent() };
+        spans.push(Span::styled(keys, style));
+        spans.push(Span::styled(format!(" {word}  "), p.bar()));
     }
     f.render_widget(Paragraph::new(Line::from(spans)).style(p.bar()), area);
 }

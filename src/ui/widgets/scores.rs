@@ -68,7 +68,8 @@ pub fn chart(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
             .data(&points),
     ];
     let chart = Chart::new(data)
-        .block(panel("E over time", p))
+        .legend_position(None)
+        .block(panel("E over time · tau line", p))
         .style(p.base())
         .x_axis(
             Axis::default()

@@ -27,7 +27,7 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) {
         ),
         Span::styled(format!("  it {}", d.iteration), p.dim()),
     ])];
-    let bar_w = if compact { 9 } else { 15 };
+    let bar_w = if compact { 7 } else { 15 };
     let stick = [
         ("x_t", s.stick.throttle),
         ("x_r", s.stick.roll),

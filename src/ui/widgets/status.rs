@@ -11,10 +11,10 @@ use ratatui::Frame;
 /// Whether telemetry counts as fresh, s.
 const STALE_S: f64 = 1.0;
 
-/// Draws the status bar into `area` (one row).
+/// Draws the status bar into `area` (one row). When the row is short the least needed
+/// parts go first: photos, time, style and strategy; link, mode and warnings stay.
 pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
     let s = &app.snap;
-    let sep = || Span::styled(" │ ", p.bar());
     let (link_style, link_word) = match &s.telemetry {
         Some(t) if t.health.since_telemetry_s <= STALE_S => (p.good(), "ok"),
         Some(_) => (p.bad(), "LOST"),
@@ -26,17 +26,31 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
         Mode::Disarmed | Mode::Armed => p.bar(),
         _ => p.good(),
     };
-    let mut spans = vec![
-        Span::styled(" skyframe ", p.accent()),
-        sep(),
-        Span::styled(s.link.clone(), p.bar()),
-        Span::raw(" "),
-        Span::styled(link_word, link_style),
-        sep(),
-        Span::styled(mode_name(s.mode), mode_style),
-        Span::styled(format!(" · {}", s.phase.name()), p.bar()),
-        sep(),
-        Span::styled(format!("{} · {}", s.style, s.strategy.name()), p.bar()),
+    // (priority: lower stays longer, spans)
+    let mut parts: Vec<(u8, Vec<Span>)> = vec![
+        (0, vec![Span::styled(" skyframe ", p.accent())]),
+        (
+            0,
+            vec![
+                Span::styled(s.link.clone(), p.bar()),
+                Span::raw(" "),
+                Span::styled(link_word, link_style),
+            ],
+        ),
+        (
+            0,
+            vec![
+                Span::styled(mode_name(s.mode), mode_style),
+                Span::styled(format!(" · {}", s.phase.name()), p.bar()),
+            ],
+        ),
+        (
+            3,
+            vec![Span::styled(
+                format!("{} · {}", s.style, s.strategy.name()),
+                p.bar(),
+            )],
+        ),
     ];
     if let Some(t) = &s.telemetry {
         let style = if t.battery <= 15.0 {
@@ -46,26 +60,60 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
         } else {
             p.bar()
         };
-        spans.push(sep());
-        spans.push(Span::styled(format!("bat {:.0}%", t.battery), style));
+        parts.push((
+            1,
+            vec![Span::styled(format!("bat {:.0}%", t.battery), style)],
+        ));
     }
     let secs = s.flight_time_s.max(0.0) as u64;
-    spans.push(sep());
-    spans.push(Span::styled(
-        format!("T+{:02}:{:02}", secs / 60, secs % 60),
-        p.bar(),
+    parts.push((
+        4,
+        vec![Span::styled(
+            format!("T+{:02}:{:02}", secs / 60, secs % 60),
+            p.bar(),
+        )],
     ));
-    spans.push(sep());
-    spans.push(Span::styled(format!("photos {}", s.photos), p.bar()));
+    parts.push((
+        5,
+        vec![Span::styled(format!("photos {}", s.photos), p.bar())],
+    ));
     if let Some(left) = s.operator_lost_landing_in {
-        spans.push(sep());
-        spans.push(Span::styled(
-            format!("OPERATOR LOST: landing in {left:.0} s"),
-            p.bad(),
+        parts.push((
+            0,
+            vec![Span::styled(
+                format!("OPERATOR LOST: landing in {left:.0} s"),
+                p.bad(),
+            )],
         ));
     } else if let Some(n) = &app.notice {
-        spans.push(sep());
-        spans.push(Span::styled(n.clone(), p.warn()));
+        parts.push((2, vec![Span::styled(n.clone(), p.warn())]));
+    }
+    let width = |spans: &[Span]| {
+        spans
+            .iter()
+            .map(|s| s.content.chars().count())
+            .sum::<usize>()
+            + 3
+    };
+    let mut budget = area.width as usize;
+    let mut order: Vec<usize> = (0..parts.len()).collect();
+    order.sort_by_key(|i| parts[*i].0);
+    let mut keep = vec![false; parts.len()];
+    for i in order {
+        let w = width(&parts[i].1);
+        if w <= budget {
+            budget -= w;
+            keep[i] = true;
+        }
+    }
+    let mut spans = Vec::new();
+    for (i, (_, part)) in parts.into_iter().enumerate() {
+        if keep[i] {
+            if !spans.is_empty() {
+                spans.push(Span::styled(" │ ", p.bar()));
+            }
+            spans.extend(part);
+        }
     }
     f.render_widget(Paragraph::new(Line::from(spans)).style(p.bar()), area);
 }

@@ -1,0 +1,124 @@
+//! Themes and profiles as a user hands them to the binary: every shipped one loads, and
+//! every broken fixture exits 2 with a message naming the file, the key and the fix
+//! (before any terminal is needed).
+
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    let home = tempfile::tempdir().unwrap();
+    Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .args(args)
+        .env("XDG_CONFIG_HOME", home.path().join(".config"))
+        .env("HOME", home.path())
+        .env_remove("NO_COLOR")
+        .stdin(std::process::Stdio::null())
+        .output()
+        .expect("the binary runs")
+}
+
+fn fixture_dir(kind: &str) -> String {
+    format!(
+        "{}/tests/fixtures/invalid/{kind}",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+fn check(kind: &str, flag: &str, cases: &[(&str, &str)]) {
+    let dir = fixture_dir(kind);
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        cases.len(),
+        "every {kind} fixture has a case"
+    );
+    for (file, want) in cases {
+        let path = format!("{dir}/{file}");
+        let out = run(&[flag, &path]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{file}: {err}");
+        assert!(err.contains(want), "{file}: {err}");
+        if !file.starts_with("unknown-base") {
+            assert!(err.contains(&path), "{file} names the file: {err}");
+        }
+        assert!(!err.contains("panicked"), "{file}: {err}");
+    }
+}
+
+#[test]
+fn bad_theme_files_name_the_file_the_key_and_the_fix() {
+    check(
+        "themes",
+        "--theme",
+        &[
+            (
+                "bad-hex.toml",
+                "`colors.text` = \"#12345\" is not allowed; use a colour: \"#rrggbb\"",
+            ),
+            ("unknown-key.toml", ":2:1: unknown field `glow`"),
+            (
+                "wrong-type.toml",
+                ":2:8: invalid type: integer `7`, expected a string",
+            ),
+            (
+                "unknown-base.toml",
+                "no theme named `neon`; known: dark, light, sunlight, mono",
+            ),
+            ("not-toml.toml", ":"),
+        ],
+    );
+}
+
+#[test]
+fn bad_profiles_name_the_file_the_key_and_the_fix() {
+    check(
+        "profiles",
+        "--profile",
+        &[
+            (
+                "stick-over-one.toml",
+                "`limits.stick.pitch` = 1.5 is not allowed; use a number greater than 0 and at most 1",
+            ),
+            (
+                "unknown-strategy.toml",
+                "`search.strategy` = \"random\" is not allowed; use servo, simplex or paper",
+            ),
+            ("three-intervals.toml", "`search.intervals` = [0.6, 0.8, 20.0] is not allowed"),
+            ("unknown-action.toml", "`keys.bindings.fly_away`"),
+            (
+                "key-taken.toml",
+                "`keys.bindings.capture` = \"w\" is not allowed; use a key that `pitch_forward` does not already use",
+            ),
+            ("bad-preview.toml", "`preview.mode` = \"vga\" is not allowed; use auto, sixel"),
+            ("unknown-section.toml", ":1:2: unknown field `link`"),
+            (
+                "negative-grace.toml",
+                "`failsafe.operator_lost_grace_s` = -1 is not allowed; use a number from 0 to 600",
+            ),
+        ],
+    );
+}
+
+#[test]
+fn shipped_themes_and_profiles_are_listed_and_load() {
+    let out = run(&["list", "themes"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    for t in ["dark", "light", "sunlight", "mono"] {
+        assert!(text.contains(t), "{text}");
+    }
+    assert!(!text.contains("broken"), "{text}");
+    let out = run(&["list", "profiles"]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("sim"));
+    // Each shipped theme gets as far as asking for a terminal: the file itself is fine.
+    for t in ["dark", "light", "sunlight", "mono"] {
+        let out = run(&["--theme", t]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("needs a terminal"), "{t}: {err}");
+    }
+}
+
+#[test]
+fn no_arguments_is_the_ground_station_which_needs_a_terminal() {
+    let out = run(&[]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("skyframe fly --headless --auto"), "{err}");
+}

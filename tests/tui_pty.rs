@@ -1,0 +1,113 @@
+//! The real ground station in a real pseudo-terminal: fly a whole sortie by keys, and
+//! check the terminal is restored however the program ends (quit, SIGTERM, SIGHUP).
+
+mod support;
+
+use support::pty::Station;
+
+fn station(home: &std::path::Path, extra: &[&str]) -> Station {
+    let photos = home.join("photos");
+    let mut args = vec!["--preview", "ascii", "--photos", photos.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    Station::start(&args, home, 100, 30)
+}
+
+#[test]
+fn take_off_auto_abort_land_quit_and_the_terminal_is_restored() {
+    let home = tempfile::tempdir().unwrap();
+    let mut s = station(home.path(), &[]);
+    s.wait_for("DISARMED", 20);
+    s.keys("A");
+    s.wait_for("ARMED", 5);
+    s.keys("T");
+    s.wait_for("MANUAL", 20);
+    s.keys("f");
+    s.wait_for("AUTO", 5);
+    // Let the search fly for a moment, then abort.
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    s.keys(" ");
+    s.wait_for("MANUAL · manual", 5);
+    s.wait_for("abort: hovering", 5);
+    s.keys("L");
+    s.wait_for("on the ground", 30);
+    s.keys("Q");
+    assert_eq!(s.wait_exit(10), Some(0), "{}", s.screen());
+    s.assert_restored();
+}
+
+#[test]
+fn quit_while_flying_asks_then_lands_first() {
+    let home = tempfile::tempdir().unwrap();
+    let mut s = station(home.path(), &[]);
+    s.wait_for("DISARMED", 20);
+    s.keys("A");
+    s.wait_for("ARMED", 5);
+    s.keys("T");
+    s.wait_for("MANUAL", 20);
+    s.keys("Q");
+    s.wait_for("Land it, then quit?", 5);
+    s.keys("y");
+    s.wait_for("LANDING", 5);
+    assert_eq!(s.wait_exit(30), Some(0), "{}", s.screen());
+    s.assert_restored();
+}
+
+#[test]
+fn sigterm_lands_then_restores_the_terminal() {
+    let home = tempfile::tempdir().unwrap();
+    let mut s = station(home.path(), &[]);
+    s.wait_for("DISARMED", 20);
+    s.keys("A");
+    s.wait_for("ARMED", 5);
+    s.keys("T");
+    s.wait_for("MANUAL", 20);
+    s.signal("TERM");
+    s.wait_for("SIGTERM: landing, then quitting", 5);
+    assert_eq!(s.wait_exit(30), Some(0), "{}", s.screen());
+    s.assert_restored();
+}
+
+#[test]
+fn sighup_means_operator_lost_hover_then_land_after_the_grace() {
+    let home = tempfile::tempdir().unwrap();
+    let profile = home.path().join("quick.toml");
+    std::fs::write(
+        &profile,
+        "base = \"sim\"\n[failsafe]\noperator_lost_grace_s = 2.0\n",
+    )
+    .unwrap();
+    let mut s = station(home.path(), &["--profile", profile.to_str().unwrap()]);
+    s.wait_for("DISARMED", 20);
+    s.keys("A");
+    s.wait_for("ARMED", 5);
+    s.keys("T");
+    s.wait_for("MANUAL", 20);
+    s.keys("f");
+    s.wait_for("AUTO", 5);
+    let t0 = std::time::Instant::now();
+    s.signal("HUP");
+    // The process keeps flying the drone down: it ends only once landed, with exit 1.
+    assert_eq!(s.wait_exit(40), Some(1));
+    assert!(
+        t0.elapsed().as_secs_f64() >= 2.0,
+        "landed before the grace period was over"
+    );
+    s.assert_restored();
+}
+
+#[test]
+fn a_terminal_too_small_gets_a_message_and_keys_still_work() {
+    let home = tempfile::tempdir().unwrap();
+    let photos = home.path().join("photos");
+    let mut s = Station::start(
+        &["--preview", "ascii", "--photos", photos.to_str().unwrap()],
+        home.path(),
+        60,
+        20,
+    );
+    s.wait_for("Terminal too small", 20);
+    s.wait_for("60x20", 1);
+    s.keys("Q");
+    assert_eq!(s.wait_exit(10), Some(0));
+    s.assert_restored();
+}

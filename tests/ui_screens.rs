@@ -1,0 +1,145 @@
+//! The ground station's screens on ratatui's TestBackend, as snapshots: the main screen
+//! at 80x24 and 160x48 in each phase, the help overlay, the dialogs and the too-small
+//! message. Review changes with `cargo insta review` (or INSTA_UPDATE=always).
+
+mod support;
+
+use ratatui::backend::TestBackend;
+use ratatui::Terminal;
+use ratatui_image::picker::Picker;
+use skyframe::config::themes;
+use skyframe::flight::{Phase, Snapshot};
+use skyframe::ui::app::{App, Dialog};
+use skyframe::ui::keymap::KeyMap;
+use skyframe::ui::preview::{Painter, PreviewMode, Rendered, Request};
+use skyframe::ui::styles::Palette;
+use skyframe::ui::view;
+use support::screens::snapshot;
+
+fn app_with(snap: Snapshot) -> App {
+    let mut app = App::new(
+        KeyMap::default(),
+        snap.clone(),
+        vec![
+            PreviewMode::Ascii,
+            PreviewMode::Halfblocks,
+            PreviewMode::Off,
+        ],
+    );
+    // A little history for the chart.
+    for i in 0..40 {
+        let mut s = snap.clone();
+        s.t = 20.0 + i as f64 * 0.5;
+        s.ticks = i;
+        s.frame = Some((i, snap.frame.as_ref().unwrap().1.clone()));
+        s.score.e = (i as f64 / 40.0).min(0.96);
+        app.on_snapshot(s);
+    }
+    app.on_snapshot(snap);
+    app
+}
+
+fn painter() -> Painter {
+    Painter {
+        picker: Picker::halfblocks(),
+        colors: themes::load("dark", false).unwrap().overlay,
+    }
+}
+
+/// Draws twice: once to learn the preview's area, then with the preview made for it.
+fn screen(app: &App, w: u16, h: u16) -> String {
+    let palette = Palette::new(themes::load("dark", false).unwrap());
+    let mut term = Terminal::new(TestBackend::new(w, h)).unwrap();
+    let mut area = None;
+    term.draw(|f| area = view::draw(f, app, None, &palette))
+        .unwrap();
+    let rendered: Option<Rendered> = area.and_then(|a| {
+        painter().render(&Request {
+            frame: app.snap.frame.clone()?,
+            layout: app.snap.layout.clone(),
+            centred: false,
+            mode: app.preview,
+            cols: a.width,
+            rows: a.height,
+        })
+    });
+    term.draw(|f| {
+        view::draw(f, app, rendered.as_ref(), &palette);
+    })
+    .unwrap();
+    format!("{}", term.backend())
+}
+
+const PHASES: [Phase; 7] = [
+    Phase::Idle,
+    Phase::Scanning,
+    Phase::Searching,
+    Phase::Converged,
+    Phase::Holding,
+    Phase::Lost,
+    Phase::Manual,
+];
+
+#[test]
+fn main_screen_in_each_phase_at_80x24_and_160x48() {
+    for phase in PHASES {
+        let app = app_with(snapshot(phase));
+        for (w, h) in [(80, 24), (160, 48)] {
+            let text = screen(&app, w, h);
+            assert!(text.contains(phase.name()), "{phase:?} {w}x{h}");
+            insta::assert_snapshot!(format!("main_{}_{w}x{h}", phase.name()), text);
+        }
+    }
+}
+
+#[test]
+fn help_overlay_lists_every_binding_at_both_sizes() {
+    let mut app = app_with(snapshot(Phase::Searching));
+    app.help = true;
+    for (w, h) in [(80, 24), (160, 48)] {
+        let text = screen(&app, w, h);
+        for b in &app.keys.bindings {
+            assert!(text.contains(b.help), "{w}x{h}: {} missing", b.help);
+        }
+        insta::assert_snapshot!(format!("help_{w}x{h}"), text);
+    }
+}
+
+#[test]
+fn confirmation_dialogs() {
+    for (d, name, says) in [
+        (Dialog::Emergency, "emergency", "Cut the motors now?"),
+        (Dialog::Quit, "quit", "Land it, then quit?"),
+    ] {
+        let mut app = app_with(snapshot(Phase::Searching));
+        app.dialog = Some(d);
+        let text = screen(&app, 80, 24);
+        assert!(text.contains(says), "{text}");
+        insta::assert_snapshot!(format!("dialog_{name}_80x24"), text);
+    }
+}
+
+#[test]
+fn too_small_terminal_says_so_instead_of_a_broken_layout() {
+    let app = app_with(snapshot(Phase::Searching));
+    let text = screen(&app, 60, 16);
+    assert!(text.contains("Terminal too small"));
+    assert!(text.contains("60x16"));
+    assert!(!text.contains("Telemetry"));
+    insta::assert_snapshot!("too_small_60x16", text);
+}
+
+#[test]
+fn preview_modes_draw_the_overlay_or_say_why_not() {
+    let mut app = app_with(snapshot(Phase::Searching));
+    let ascii = screen(&app, 160, 48);
+    // The ASCII preview draws the face box as O, the grid as +, the target as X.
+    assert!(ascii.contains("OOO"), "{ascii}");
+    assert!(ascii.contains('X'));
+    app.preview = PreviewMode::Off;
+    let off = screen(&app, 160, 48);
+    assert!(off.contains("preview off (p cycles the modes)"));
+    app.preview = PreviewMode::Halfblocks;
+    let hb = screen(&app, 160, 48);
+    assert!(hb.contains('▀') || hb.contains('▄'), "{hb}");
+}
