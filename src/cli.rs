@@ -34,7 +34,7 @@ pub enum Command {
     List(ListArgs),
     /// The best E reachable anywhere in a scene's flight volume, from its geometry.
     Oracle(OracleArgs),
-    /// Measure performance (vision).
+    /// Measure performance (search, vision, the ground station).
     Bench(BenchArgs),
 }
 
@@ -128,6 +128,15 @@ pub enum BenchWhat {
         /// Give up on each search after this many simulated seconds.
         #[arg(long, value_name = "SECS", default_value_t = 90.0)]
         max_time: f64,
+    },
+    /// The ground station: draw time, bytes to the terminal, abort latency.
+    Ui {
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Simulated seconds of flight to draw.
+        #[arg(long, value_name = "SECS", default_value_t = 20.0)]
+        seconds: f64,
     },
     /// The per-frame vision pipeline against the naive baseline, on synthetic footage.
     Vision {

@@ -444,3 +444,59 @@ fn every_tick_publishes_a_snapshot_of_what_the_core_did() {
     assert_eq!(rx.borrow().phase, Phase::Manual);
     assert!(rx.borrow().stick.is_hover());
 }
+
+#[test]
+fn operator_lost_hovers_at_once_then_lands_after_the_grace() {
+    let (mut core, sent) = spied_core("portrait", Limits::default());
+    until_searching_with_a_stick(&mut core);
+    let before = sent.lock().unwrap().len();
+    core.handle(Intent::OperatorLost);
+    assert_eq!(core.mode(), Mode::Manual, "auto is left");
+    assert!(sent.lock().unwrap()[before..].last().unwrap().is_hover());
+    assert!(core
+        .events()
+        .iter()
+        .any(|e| e.kind == EventKind::OperatorLost));
+    let lost_at = core.now();
+    // The grace is 10 s in this core: hover all through it, then land.
+    while core.now() - lost_at < 9.5 {
+        tick(&mut core);
+        assert_eq!(core.mode(), Mode::Manual);
+        assert!(core.last_stick().is_hover());
+    }
+    while core.now() - lost_at < 10.5 {
+        tick(&mut core);
+    }
+    assert_eq!(core.mode(), Mode::Landing, "landed after the grace");
+    let landing = core
+        .events()
+        .iter()
+        .find(|e| e.kind == EventKind::Landing)
+        .unwrap();
+    assert!(
+        landing.t - lost_at >= 10.0 - 1e-6,
+        "{} {lost_at}",
+        landing.t
+    );
+}
+
+#[test]
+fn a_word_from_the_operator_stops_the_landing_countdown() {
+    let (mut core, _) = spied_core("portrait", Limits::default());
+    until_searching_with_a_stick(&mut core);
+    core.handle(Intent::OperatorLost);
+    for _ in 0..30 {
+        tick(&mut core);
+    }
+    core.handle(Intent::Abort);
+    let back = core.now();
+    while core.now() - back < 12.0 {
+        tick(&mut core);
+    }
+    assert_eq!(
+        core.mode(),
+        Mode::Manual,
+        "still hovering under the operator"
+    );
+    assert!(!core.events().iter().any(|e| e.kind == EventKind::Landing));
+}

@@ -2,4 +2,5 @@
 
 pub mod search;
 pub mod sequence;
+pub mod ui;
 pub mod vision;

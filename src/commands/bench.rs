@@ -2,7 +2,7 @@
 
 use super::score::pipeline_config;
 use super::Failure;
-use crate::bench::{search, vision};
+use crate::bench::{search, ui, vision};
 use crate::cli::BenchWhat;
 
 /// Runs a benchmark and returns its report.
@@ -14,6 +14,19 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
                 serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
             } else {
                 Ok(search::table(&report))
+            }
+        }
+        BenchWhat::Ui { json, seconds } => {
+            if !(seconds.is_finite() && (2.0..=600.0).contains(seconds)) {
+                return Err(Failure::Input(format!(
+                    "--seconds {seconds} is out of range; use 2 to 600"
+                )));
+            }
+            let report = ui::run(*seconds).map_err(Failure::Runtime)?;
+            if *json {
+                serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+            } else {
+                Ok(ui::table(&report))
             }
         }
         BenchWhat::Vision {

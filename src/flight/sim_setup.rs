@@ -68,16 +68,29 @@ impl Tuning {
     }
 }
 
-/// A flight core on a fresh simulator, storing photos in `photos`.
-pub fn sim_core(f: &SimFlight, photos: Option<PhotoStore>) -> Result<FlightCore, String> {
-    let opts = SimOptions {
+/// The simulator options of a flight.
+pub fn sim_options(f: &SimFlight) -> SimOptions {
+    SimOptions {
         seed: f.seed,
         realtime: f.realtime,
         start: f.start,
         ..SimOptions::default()
-    };
-    let airframe = opts.airframe;
-    let link = SimLink::new(f.scene.clone(), opts).map_err(|e| e.to_string())?;
+    }
+}
+
+/// A flight core on a fresh simulator, storing photos in `photos`.
+pub fn sim_core(f: &SimFlight, photos: Option<PhotoStore>) -> Result<FlightCore, String> {
+    let link = SimLink::new(f.scene.clone(), sim_options(f)).map_err(|e| e.to_string())?;
+    core_on(f, Box::new(link), photos)
+}
+
+/// A flight core for `f` on a given link (the simulator, or one wrapped around it).
+pub fn core_on(
+    f: &SimFlight,
+    link: Box<dyn crate::link::Link>,
+    photos: Option<PhotoStore>,
+) -> Result<FlightCore, String> {
+    let airframe = sim_options(f).airframe;
     let mut vcfg = f.vision.clone();
     // Repeatable runs: full face passes in line, never on a racing worker thread.
     vcfg.background = f.realtime;
@@ -98,7 +111,7 @@ pub fn sim_core(f: &SimFlight, photos: Option<PhotoStore>) -> Result<FlightCore,
         manual_hold_s: f.tuning.manual_hold_s,
         operator_grace_s: f.tuning.operator_grace_s,
     };
-    Ok(FlightCore::new(Box::new(link), vision, photos, cfg))
+    Ok(FlightCore::new(link, vision, photos, cfg))
 }
 
 impl SimFlight {
