@@ -111,3 +111,18 @@ fn a_terminal_too_small_gets_a_message_and_keys_still_work() {
     assert_eq!(s.wait_exit(10), Some(0));
     s.assert_restored();
 }
+
+#[test]
+fn resizing_below_the_minimum_and_back_redraws_the_layout() {
+    let home = tempfile::tempdir().unwrap();
+    let mut s = station(home.path(), &[]);
+    s.wait_for("Telemetry", 20);
+    s.resize(70, 20);
+    s.wait_for("Terminal too small", 5);
+    s.wait_for("70x20", 1);
+    s.resize(160, 48);
+    s.wait_for("E over time", 5);
+    s.keys("Q");
+    assert_eq!(s.wait_exit(10), Some(0));
+    s.assert_restored();
+}

@@ -3,7 +3,9 @@
 //! simulator; the protocol links implement the same trait. This room may use `sim` and
 //! `vision` types, never `flight` or `ui`.
 
+pub mod ardrone;
 pub mod sim;
+pub mod video;
 
 use crate::compose::Subject;
 use crate::sim::render::Image;

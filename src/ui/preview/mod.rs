@@ -321,3 +321,79 @@ impl Drop for Encoder {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn request(mode: PreviewMode) -> Request {
+        let mut img = Image::new(320, 180);
+        img.bgr
+            .iter_mut()
+            .enumerate()
+            .for_each(|(i, b)| *b = (i % 251) as u8);
+        Request {
+            frame: (7, Arc::new(img)),
+            layout: None,
+            centred: false,
+            mode,
+            cols: 40,
+            rows: 12,
+        }
+    }
+
+    #[test]
+    fn every_mode_renders_or_is_off() {
+        let painter = Painter {
+            picker: Picker::halfblocks(),
+            colors: crate::config::themes::load("dark", false).unwrap().overlay,
+        };
+        for mode in [
+            PreviewMode::Sixel,
+            PreviewMode::Kitty,
+            PreviewMode::Iterm2,
+            PreviewMode::Halfblocks,
+            PreviewMode::Ascii,
+        ] {
+            let r = painter
+                .render(&request(mode))
+                .unwrap_or_else(|| panic!("{mode:?}"));
+            assert_eq!((r.frame, r.mode, r.cols, r.rows), (7, mode, 40, 12));
+            match (mode, &r.content) {
+                (PreviewMode::Ascii, Content::Text(lines)) => assert!(lines.len() <= 12),
+                (PreviewMode::Ascii, _) => panic!("ascii is text"),
+                (_, Content::Image(_)) => {}
+                (m, _) => panic!("{m:?} is an image"),
+            }
+        }
+        assert!(painter.render(&request(PreviewMode::Off)).is_none());
+        let mut empty = request(PreviewMode::Halfblocks);
+        empty.cols = 0;
+        assert!(painter.render(&empty).is_none());
+    }
+
+    #[test]
+    fn the_encoder_thread_returns_the_newest_request() {
+        let enc = Encoder::spawn(Painter {
+            picker: Picker::halfblocks(),
+            colors: crate::config::themes::load("dark", false).unwrap().overlay,
+        });
+        for i in 0..5 {
+            let mut r = request(PreviewMode::Ascii);
+            r.frame.0 = i;
+            enc.request(r);
+        }
+        let until = std::time::Instant::now() + std::time::Duration::from_secs(5);
+        let mut last = None;
+        while std::time::Instant::now() < until {
+            if let Some(r) = enc.take() {
+                last = Some(r.frame);
+                if r.frame == 4 {
+                    break;
+                }
+            }
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        assert_eq!(last, Some(4));
+    }
+}
