@@ -34,6 +34,8 @@ pub enum Command {
     List(ListArgs),
     /// The best E reachable anywhere in a scene's flight volume, from its geometry.
     Oracle(OracleArgs),
+    /// Serve the simulator over a drone's own protocol on real sockets.
+    Emulate(EmulateArgs),
     /// Measure performance (search, vision, the ground station).
     Bench(BenchArgs),
 }
@@ -151,9 +153,33 @@ pub enum BenchWhat {
     },
 }
 
+/// `skyframe emulate`.
+#[derive(Debug, Args)]
+pub struct EmulateArgs {
+    /// The drone to pretend to be.
+    #[arg(long, value_enum)]
+    pub protocol: crate::sim::emulate::Protocol,
+    /// The address to serve on (another than loopback prints a warning).
+    #[arg(long, default_value = "127.0.0.1")]
+    pub bind: std::net::IpAddr,
+    /// The scene: a built-in name (see `skyframe list scenes`) or a scene file.
+    #[arg(long, value_name = "NAME|FILE", default_value = "portrait")]
+    pub scene: String,
+    /// Seed of the simulator's wind and noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
 /// `skyframe fly`.
 #[derive(Debug, Args)]
 pub struct FlyArgs {
+    /// The drone [default: the profile's link, sim for the default profile].
+    #[arg(long, value_enum)]
+    pub link: Option<crate::link::LinkKind>,
+    /// The drone's address: host or host:port [default: the profile's, else the drone's
+    /// usual address]. `127.0.0.1` reaches `skyframe emulate` on this machine.
+    #[arg(long, value_name = "ADDR")]
+    pub addr: Option<String>,
     /// The simulator's scene: a built-in name (see `skyframe list scenes`) or a scene file.
     #[arg(long, value_name = "NAME|FILE", default_value = "portrait")]
     pub scene: String,

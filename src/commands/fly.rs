@@ -6,8 +6,11 @@ use super::Failure;
 use crate::cli::FlyArgs;
 use crate::config::profiles::{self, Profile};
 use crate::config::styles;
+use crate::flight::headless::FlightLabel;
 use crate::flight::headless::{self, HeadlessOptions};
-use crate::flight::sim_setup::{sim_core, SimFlight, Tuning};
+use crate::flight::sim_setup::{core_with, sim_core, SimFlight, Tuning};
+use crate::flight::{Detector, FlightCore};
+use crate::link::LinkKind;
 use crate::record::photos::{self, PhotoStore};
 use crate::sim::scene::{Pose, Scene};
 
@@ -75,6 +78,65 @@ fn setup(args: &FlyArgs, realtime: bool) -> Result<Setup, Failure> {
     })
 }
 
+/// The link a flight uses: the command line's, else the profile's.
+fn link_kind(args: &FlyArgs, profile: &Profile) -> Result<LinkKind, Failure> {
+    match args.link {
+        Some(k) => Ok(k),
+        None => LinkKind::from_name(&profile.link.protocol).ok_or_else(|| {
+            Failure::Input(format!(
+                "profile {}: link.protocol {:?} is not a link this build has",
+                profile.name, profile.link.protocol
+            ))
+        }),
+    }
+}
+
+/// The flight core for `s`: on the simulator, or on the network link the command line
+/// or the profile names (connecting to it).
+fn build_core(args: &FlyArgs, s: Setup) -> Result<(FlightCore, Profile, FlightLabel), Failure> {
+    let kind = link_kind(args, &s.profile)?;
+    if kind == LinkKind::Sim {
+        if args.addr.is_some() {
+            return Err(Failure::Input(
+                "--addr is for a drone's link (--link ardrone); the simulator has none".into(),
+            ));
+        }
+        let label = s.flight.label();
+        let core = sim_core(&s.flight, Some(s.store)).map_err(Failure::Input)?;
+        return Ok((core, s.profile, label));
+    }
+    if args.detector == Detector::Truth {
+        return Err(Failure::Input(
+            "--detector truth needs the simulator's geometry; a drone's link has only video".into(),
+        ));
+    }
+    let addr = args
+        .addr
+        .clone()
+        .or_else(|| s.profile.link.address.clone())
+        .unwrap_or_else(|| kind.default_addr().to_string());
+    let link = kind
+        .connect(&addr)
+        .map_err(|e| Failure::Runtime(format!("--link {} --addr {addr}: {e}", kind.name())))?;
+    let label = FlightLabel {
+        scene: link.describe(),
+        detector: args.detector.name().into(),
+        seed: args.seed,
+    };
+    let mut parts = s.flight.parts();
+    parts.realtime = true;
+    let core = core_with(
+        &parts,
+        link,
+        Some(s.store),
+        s.profile.camera,
+        s.profile.rates,
+        None,
+    )
+    .map_err(Failure::Input)?;
+    Ok((core, s.profile, label))
+}
+
 /// Runs `fly`: the ground station, or with `--headless` the mission (exit code 0 when a
 /// photo was captured, 3 when not).
 pub fn run(args: &FlyArgs) -> Result<(String, i32), Failure> {
@@ -82,8 +144,8 @@ pub fn run(args: &FlyArgs) -> Result<(String, i32), Failure> {
         headless_run(args)
     } else {
         let s = setup(args, true)?;
-        let core = sim_core(&s.flight, Some(s.store)).map_err(Failure::Input)?;
-        super::station::run(args, core, &s.profile)
+        let (core, profile, _) = build_core(args, s)?;
+        super::station::run(args, core, &profile)
     }
 }
 
@@ -94,13 +156,12 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
             args.max_time
         )));
     }
-    let Setup { flight, store, .. } = setup(args, false)?;
-    let mut core = sim_core(&flight, Some(store)).map_err(Failure::Input)?;
+    let (mut core, _, label) = build_core(args, setup(args, false)?)?;
     let opts = HeadlessOptions {
         max_time: args.max_time,
         trace: args.trace.clone(),
     };
-    let r = headless::run(&mut core, &opts, flight.label())
+    let r = headless::run(&mut core, &opts, label)
         .map_err(|e| Failure::Runtime(format!("headless flight: {e}")))?;
     let code = if r.captured { 0 } else { 3 };
     let text = if args.json {

@@ -1,6 +1,7 @@
 //! What each sub-command does, called by `main.rs` once clap has parsed the line.
 
 pub mod bench;
+pub mod emulate;
 pub mod fly;
 pub mod list;
 pub mod oracle;

@@ -13,7 +13,10 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 
 /// The profiles shipped in `profiles/`, compiled in.
-pub const SHIPPED: [(&str, &str); 1] = [("sim", include_str!("../../profiles/sim.toml"))];
+pub const SHIPPED: [(&str, &str); 2] = [
+    ("sim", include_str!("../../profiles/sim.toml")),
+    ("ardrone", include_str!("../../profiles/ardrone.toml")),
+];
 
 /// The profile used when none is named.
 pub const DEFAULT: &str = "sim";
@@ -38,6 +41,29 @@ pub struct KeySettings {
     pub bindings: BTreeMap<String, (Vec<String>, String)>,
 }
 
+/// The protocols a profile's `link.protocol` may name.
+pub const PROTOCOLS: [&str; 2] = ["sim", "ardrone"];
+
+/// The drone link.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkSettings {
+    /// sim, ardrone, ...
+    pub protocol: String,
+    /// The drone's address (None: the protocol's usual one).
+    pub address: Option<String>,
+}
+
+/// The airframe as the search needs to know it: how fast a full stick moves it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rates {
+    /// Top horizontal speed at full stick, m/s.
+    pub speed_m_s: f64,
+    /// Top climb rate at full throttle, m/s.
+    pub climb_m_s: f64,
+    /// Top yaw rate at full stick, degrees/s.
+    pub yaw_rate_deg_s: f64,
+}
+
 /// A resolved profile.
 #[derive(Debug, Clone)]
 pub struct Profile {
@@ -45,8 +71,14 @@ pub struct Profile {
     pub name: String,
     /// One line about it.
     pub description: String,
+    /// The link.
+    pub link: LinkSettings,
+    /// The camera, where the link does not report it.
+    pub camera: crate::sim::scene::CameraSpec,
     /// Stick limits.
     pub limits: Limits,
+    /// Full-stick rates.
+    pub rates: Rates,
     /// The starting style (a name or a path).
     pub style: String,
     /// The starting strategy.
@@ -68,6 +100,10 @@ struct ProfileFile {
     name: Option<String>,
     description: Option<String>,
     #[serde(default)]
+    link: LinkFile,
+    #[serde(default)]
+    camera: CameraFile,
+    #[serde(default)]
     limits: LimitsFile,
     #[serde(default)]
     search: SearchFile,
@@ -81,9 +117,28 @@ struct ProfileFile {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
+struct LinkFile {
+    protocol: Option<String>,
+    address: Option<String>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraFile {
+    width: Option<u32>,
+    height: Option<u32>,
+    hfov_deg: Option<f64>,
+    tilt_deg: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct LimitsFile {
     #[serde(default)]
     stick: StickFile,
+    speed_m_s: Option<f64>,
+    climb_m_s: Option<f64>,
+    yaw_rate_deg_s: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -193,10 +248,26 @@ fn resolve(kind: &Kind, arg: &str, depth: usize) -> Result<Profile, ConfigError>
 }
 
 fn defaults() -> Profile {
+    let air = crate::sim::dynamics::Airframe::default();
     Profile {
         name: String::new(),
         description: String::new(),
+        link: LinkSettings {
+            protocol: "sim".into(),
+            address: None,
+        },
+        camera: crate::sim::scene::CameraSpec {
+            width: 1280,
+            height: 720,
+            hfov_deg: 80.0,
+            tilt_deg: 8.0,
+        },
         limits: Limits::default(),
+        rates: Rates {
+            speed_m_s: air.top_speed(),
+            climb_m_s: air.max_climb,
+            yaw_rate_deg_s: air.max_yaw_rate_deg,
+        },
         style: "single-thirds".into(),
         strategy: StrategyKind::Servo,
         search: SearchParams::default(),
@@ -259,6 +330,73 @@ impl ProfileFile {
         if let Some(d) = &self.description {
             p.description = d.clone();
         }
+        if let Some(proto) = &self.link.protocol {
+            if !PROTOCOLS.contains(&proto.as_str()) {
+                return Err(c.err("link.protocol", format!("{proto:?}"), &PROTOCOLS.join(", ")));
+            }
+            p.link.protocol = proto.clone();
+        }
+        if let Some(a) = &self.link.address {
+            if a.trim().is_empty() {
+                return Err(c.err(
+                    "link.address",
+                    "\"\"",
+                    "a host, host:port or connection string",
+                ));
+            }
+            p.link.address = Some(a.clone());
+        }
+        let cam = &self.camera;
+        for (key, v) in [("camera.width", cam.width), ("camera.height", cam.height)] {
+            if let Some(v) = v {
+                if !(16..=8192).contains(&v) {
+                    return Err(c.err(key, v, "a whole number of pixels from 16 to 8192"));
+                }
+            }
+        }
+        p.camera.width = cam.width.unwrap_or(p.camera.width);
+        p.camera.height = cam.height.unwrap_or(p.camera.height);
+        c.num(
+            "camera.hfov_deg",
+            cam.hfov_deg,
+            10.0,
+            170.0,
+            false,
+            &mut p.camera.hfov_deg,
+        )?;
+        c.num(
+            "camera.tilt_deg",
+            cam.tilt_deg,
+            -45.0,
+            45.0,
+            false,
+            &mut p.camera.tilt_deg,
+        )?;
+        let l = &self.limits;
+        c.num(
+            "limits.speed_m_s",
+            l.speed_m_s,
+            0.0,
+            30.0,
+            true,
+            &mut p.rates.speed_m_s,
+        )?;
+        c.num(
+            "limits.climb_m_s",
+            l.climb_m_s,
+            0.0,
+            10.0,
+            true,
+            &mut p.rates.climb_m_s,
+        )?;
+        c.num(
+            "limits.yaw_rate_deg_s",
+            l.yaw_rate_deg_s,
+            0.0,
+            720.0,
+            true,
+            &mut p.rates.yaw_rate_deg_s,
+        )?;
         let s = &self.limits.stick;
         let m = &mut p.limits.max_stick;
         c.num(

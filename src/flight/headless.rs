@@ -12,6 +12,8 @@ use std::path::PathBuf;
 pub const TICK_HZ: f64 = 30.0;
 /// Most seconds allowed for take-off and for landing.
 const GROUND_S: f64 = 15.0;
+/// Most seconds to wait for a real drone's first telemetry.
+const HELLO_S: f64 = 10.0;
 
 /// How a headless flight runs.
 #[derive(Debug, Clone)]
@@ -104,6 +106,18 @@ pub fn run(
         Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p)?)),
         None => None,
     };
+    let hello_by = core.now() + HELLO_S;
+    while !core.link_mut().ready() {
+        if core.now() > hello_by {
+            return Err(std::io::Error::other(format!(
+                "no telemetry from {} within {HELLO_S:.0} s: is the drone (or `skyframe emulate`) there?",
+                core.link_mut().describe()
+            )));
+        }
+        core.link_mut()
+            .advance(dt)
+            .map_err(|e| std::io::Error::other(e.to_string()))?;
+    }
     core.handle(Intent::Arm);
     core.handle(Intent::TakeOff);
     let mut start = [0.0; 4];

@@ -91,23 +91,79 @@ pub fn core_on(
     photos: Option<PhotoStore>,
 ) -> Result<FlightCore, String> {
     let airframe = sim_options(f).airframe;
+    let cam = f.scene.camera;
+    let rates = crate::config::profiles::Rates {
+        speed_m_s: airframe.top_speed(),
+        climb_m_s: airframe.max_climb,
+        yaw_rate_deg_s: airframe.max_yaw_rate_deg,
+    };
+    core_with(
+        &f.parts(),
+        link,
+        photos,
+        cam,
+        rates,
+        Some((f.scene.volume.min, f.scene.volume.max)),
+    )
+}
+
+/// What every flight core is made of, whatever the link.
+#[derive(Debug, Clone)]
+pub struct CoreParts {
+    /// The style.
+    pub style: Style,
+    /// The strategy.
+    pub strategy: StrategyKind,
+    /// The detector.
+    pub detector: Detector,
+    /// Vision settings.
+    pub vision: PipelineConfig,
+    /// The profile's settings for the core.
+    pub tuning: Tuning,
+    /// Real time (full face passes on a worker thread) or repeatable (in line).
+    pub realtime: bool,
+}
+
+impl SimFlight {
+    /// The parts of its core.
+    pub fn parts(&self) -> CoreParts {
+        CoreParts {
+            style: self.style.clone(),
+            strategy: self.strategy,
+            detector: self.detector,
+            vision: self.vision.clone(),
+            tuning: self.tuning.clone(),
+            realtime: self.realtime,
+        }
+    }
+}
+
+/// A flight core for `f` on `link`, with the camera and full-stick rates given (a real
+/// link's come from its profile) and the flight volume, if known.
+pub fn core_with(
+    f: &CoreParts,
+    link: Box<dyn crate::link::Link>,
+    photos: Option<PhotoStore>,
+    cam: crate::sim::scene::CameraSpec,
+    rates: crate::config::profiles::Rates,
+    bounds: Option<([f64; 3], [f64; 3])>,
+) -> Result<FlightCore, String> {
     let mut vcfg = f.vision.clone();
     // Repeatable runs: full face passes in line, never on a racing worker thread.
     vcfg.background = f.realtime;
     vcfg.circles = (f.style.name == "validation").then(Default::default);
     let vision = Pipeline::new(vcfg).map_err(|e| e.to_string())?;
-    let cam = f.scene.camera;
     let cfg = CoreConfig {
         style: f.style.clone(),
         strategy: f.strategy,
         search: f.tuning.search,
         limits: f.tuning.limits,
         camera: CameraModel::new(cam.width as f64, cam.height as f64, cam.hfov_deg),
-        bounds: Some((f.scene.volume.min, f.scene.volume.max)),
+        bounds,
         detector: f.detector,
-        top_speed: airframe.top_speed(),
-        max_climb: airframe.max_climb,
-        max_yaw_rate: airframe.max_yaw_rate_deg,
+        top_speed: rates.speed_m_s,
+        max_climb: rates.climb_m_s,
+        max_yaw_rate: rates.yaw_rate_deg_s,
         manual_hold_s: f.tuning.manual_hold_s,
         operator_grace_s: f.tuning.operator_grace_s,
     };

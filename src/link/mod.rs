@@ -4,12 +4,58 @@
 //! `vision` types, never `flight` or `ui`.
 
 pub mod ardrone;
+pub mod net;
 pub mod sim;
 pub mod video;
 
 use crate::compose::Subject;
 use crate::sim::render::Image;
 use serde::{Deserialize, Serialize};
+
+/// Which kind of drone a link talks to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum LinkKind {
+    /// The built-in simulator.
+    Sim,
+    /// Parrot AR.Drone 2.0.
+    Ardrone,
+}
+
+impl LinkKind {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            LinkKind::Sim => "sim",
+            LinkKind::Ardrone => "ardrone",
+        }
+    }
+
+    /// The kind of a CLI or profile name.
+    pub fn from_name(name: &str) -> Option<LinkKind> {
+        [LinkKind::Sim, LinkKind::Ardrone]
+            .into_iter()
+            .find(|k| k.name() == name)
+    }
+
+    /// The drone's usual address.
+    pub fn default_addr(self) -> &'static str {
+        match self {
+            LinkKind::Sim => "",
+            LinkKind::Ardrone => ardrone::link::DEFAULT_HOST,
+        }
+    }
+
+    /// Opens a link of this kind to `addr` (not the simulator, which needs a scene).
+    pub fn connect(self, addr: &str) -> Result<Box<dyn Link>, LinkError> {
+        match self {
+            LinkKind::Sim => Err(LinkError::Setup(
+                "the simulator is not a network link".into(),
+            )),
+            LinkKind::Ardrone => Ok(Box::new(ardrone::link::ArdroneLink::connect(addr)?)),
+        }
+    }
+}
 
 /// One control command: each axis a fraction of the drone's largest rate, in [-1, 1].
 /// throttle + climbs, roll + moves right, yaw + turns clockwise, pitch + moves forward.
@@ -158,4 +204,9 @@ pub trait Link: Send {
     fn advance(&mut self, dt: f64) -> Result<(), LinkError>;
     /// The link's clock, s.
     fn now(&self) -> f64;
+    /// Whether the drone has been heard from (a real link waits for its first telemetry;
+    /// the simulator is there at once).
+    fn ready(&mut self) -> bool {
+        true
+    }
 }

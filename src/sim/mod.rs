@@ -4,6 +4,7 @@
 
 pub mod camera;
 pub mod dynamics;
+pub mod emulate;
 pub mod oracle;
 pub mod render;
 pub mod rng;

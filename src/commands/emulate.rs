@@ -1,0 +1,39 @@
+//! `skyframe emulate`: the simulator served over a drone's protocol until Ctrl-C.
+
+use super::Failure;
+use crate::cli::EmulateArgs;
+use crate::sim::emulate::{stop_on_signals, EmulatorOptions};
+use crate::sim::scene::Scene;
+
+/// Serves until SIGINT or SIGTERM.
+pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
+    let scene = Scene::load(&args.scene)?;
+    if !args.bind.is_loopback() {
+        eprintln!(
+            "skyframe: warning: serving on {}, not loopback: anyone on that network can fly this emulator",
+            args.bind
+        );
+    }
+    let stop = stop_on_signals().map_err(Failure::Runtime)?;
+    let opts = EmulatorOptions {
+        bind: args.bind,
+        scene,
+        seed: args.seed,
+    };
+    let (tx, rx) = std::sync::mpsc::channel();
+    let protocol = args.protocol;
+    let worker = std::thread::spawn(move || protocol.serve(&opts, stop, Some(tx)));
+    if rx.recv().is_ok() {
+        eprintln!(
+            "skyframe: emulating {:?} on {} ({}); Ctrl-C stops",
+            protocol,
+            args.bind,
+            protocol.ports()
+        );
+    }
+    match worker.join() {
+        Ok(Ok(())) => Ok("skyframe: emulator stopped".into()),
+        Ok(Err(e)) => Err(Failure::Runtime(e)),
+        Err(_) => Err(Failure::Runtime("the emulator thread panicked".into())),
+    }
+}

@@ -1,0 +1,224 @@
+//! What every network link shares: a wall clock that `advance` waits on, link health
+//! counters, and address rules (loopback targets are served from loopback sockets, so
+//! a test never binds or sends beyond 127.0.0.1).
+
+use super::LinkHealth;
+use std::net::{IpAddr, Ipv4Addr, SocketAddr, ToSocketAddrs};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// Telemetry older than this is "lost" (`spec`: reported within 1 s).
+pub const SILENT_AFTER_S: f64 = 1.0;
+
+/// The wall clock of a real link: `advance(dt)` waits until `dt` more has passed since
+/// the last goal, so the flight core's ticks keep pace with real time.
+#[derive(Debug, Clone)]
+pub struct WallClock {
+    start: Instant,
+    goal: f64,
+}
+
+impl Default for WallClock {
+    fn default() -> Self {
+        WallClock {
+            start: Instant::now(),
+            goal: 0.0,
+        }
+    }
+}
+
+impl WallClock {
+    /// Seconds since the link opened.
+    pub fn now(&self) -> f64 {
+        self.start.elapsed().as_secs_f64()
+    }
+
+    /// Waits until the clock reaches the next goal (never more than `dt`; a late caller
+    /// does not wait at all and does not build up debt beyond a second).
+    pub fn advance(&mut self, dt: f64) {
+        let now = self.now();
+        self.goal = (self.goal + dt.max(0.0)).max(now - 1.0);
+        if self.goal > now {
+            std::thread::sleep(Duration::from_secs_f64((self.goal - now).min(dt.max(0.0))));
+        }
+    }
+}
+
+/// Counters behind `LinkHealth`, shared by a link's threads.
+#[derive(Debug)]
+pub struct Health {
+    opened: Instant,
+    /// Packets that parsed.
+    pub good: u64,
+    /// Packets dropped as malformed, truncated, out of order or from a stranger.
+    pub bad: u64,
+    /// When telemetry last arrived.
+    pub last_telemetry: Option<Instant>,
+    /// When the last video frame was decoded.
+    pub last_frame: Option<Instant>,
+    frames: std::collections::VecDeque<Instant>,
+    /// Smoothed round trip or acknowledgement latency, ms.
+    pub rtt_ms: Option<f64>,
+}
+
+impl Default for Health {
+    fn default() -> Self {
+        Health {
+            opened: Instant::now(),
+            good: 0,
+            bad: 0,
+            last_telemetry: None,
+            last_frame: None,
+            frames: Default::default(),
+            rtt_ms: None,
+        }
+    }
+}
+
+/// A handle on shared health counters.
+pub type SharedHealth = Arc<Mutex<Health>>;
+
+impl Health {
+    /// A packet parsed.
+    pub fn good(&mut self) {
+        self.good += 1;
+    }
+
+    /// A packet was dropped.
+    pub fn bad(&mut self) {
+        self.bad += 1;
+    }
+
+    /// Telemetry arrived.
+    pub fn telemetry(&mut self) {
+        self.good += 1;
+        self.last_telemetry = Some(Instant::now());
+    }
+
+    /// A frame was decoded.
+    pub fn frame(&mut self) {
+        let now = Instant::now();
+        self.last_frame = Some(now);
+        self.frames.push_back(now);
+        while self
+            .frames
+            .front()
+            .is_some_and(|t| now.duration_since(*t) > Duration::from_secs(1))
+        {
+            self.frames.pop_front();
+        }
+    }
+
+    /// A round trip (or command acknowledgement) took `ms`.
+    pub fn rtt(&mut self, ms: f64) {
+        self.rtt_ms = Some(match self.rtt_ms {
+            Some(r) => 0.8 * r + 0.2 * ms,
+            None => ms,
+        });
+    }
+
+    /// Seconds since telemetry (or since the link opened, if none came yet).
+    pub fn silent_s(&self) -> f64 {
+        self.last_telemetry
+            .unwrap_or(self.opened)
+            .elapsed()
+            .as_secs_f64()
+    }
+
+    /// Seconds since the last video frame (or since the link opened).
+    pub fn video_silent_s(&self) -> f64 {
+        self.last_frame
+            .unwrap_or(self.opened)
+            .elapsed()
+            .as_secs_f64()
+    }
+
+    /// The health as telemetry reports it.
+    pub fn snapshot(&self) -> LinkHealth {
+        let total = self.good + self.bad;
+        let now = Instant::now();
+        let fps = self
+            .frames
+            .iter()
+            .filter(|t| now.duration_since(**t) <= Duration::from_secs(1))
+            .count() as f64;
+        LinkHealth {
+            rtt_ms: self.rtt_ms,
+            loss: if total == 0 {
+                0.0
+            } else {
+                self.bad as f64 / total as f64
+            },
+            fps,
+            since_telemetry_s: self.silent_s().max(0.0),
+        }
+    }
+}
+
+/// Resolves `host` or `host:port` (port `default_port` when absent).
+pub fn resolve(addr: &str, default_port: u16) -> Result<SocketAddr, String> {
+    let with_port = if addr.parse::<SocketAddr>().is_ok()
+        || addr
+            .rsplit_once(':')
+            .is_some_and(|(_, p)| p.parse::<u16>().is_ok())
+            && !addr.contains("::")
+    {
+        addr.to_string()
+    } else {
+        format!("{addr}:{default_port}")
+    };
+    with_port
+        .to_socket_addrs()
+        .map_err(|e| format!("--addr {addr:?}: {e}"))?
+        .find(|a| a.is_ipv4())
+        .ok_or_else(|| format!("--addr {addr:?}: no IPv4 address"))
+}
+
+/// The local address to bind when talking to `peer`: loopback for a loopback peer (a
+/// test, an emulator on this machine), any interface otherwise.
+pub fn local_for(peer: &SocketAddr, port: u16) -> SocketAddr {
+    let ip = if peer.ip().is_loopback() {
+        IpAddr::V4(Ipv4Addr::LOCALHOST)
+    } else {
+        IpAddr::V4(Ipv4Addr::UNSPECIFIED)
+    };
+    SocketAddr::new(ip, port)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn addresses_take_a_default_port_and_loopback_stays_loopback() {
+        assert_eq!(
+            resolve("127.0.0.1", 8889).unwrap().to_string(),
+            "127.0.0.1:8889"
+        );
+        assert_eq!(resolve("127.0.0.1:9000", 8889).unwrap().port(), 9000);
+        assert_eq!(
+            resolve("localhost", 5556).unwrap().to_string(),
+            "127.0.0.1:5556"
+        );
+        assert!(resolve("no such host name.invalid", 1).is_err());
+        let peer = resolve("127.0.0.1", 1).unwrap();
+        assert!(local_for(&peer, 0).ip().is_loopback());
+        let far: SocketAddr = "192.168.10.1:8889".parse().unwrap();
+        assert!(local_for(&far, 8890).ip().is_unspecified());
+    }
+
+    #[test]
+    fn health_counts_loss_and_silence() {
+        let mut h = Health::default();
+        for _ in 0..9 {
+            h.telemetry();
+        }
+        h.bad();
+        let s = h.snapshot();
+        assert!((s.loss - 0.1).abs() < 1e-9);
+        assert!(s.since_telemetry_s < 0.5);
+        h.rtt(10.0);
+        h.rtt(20.0);
+        assert!((h.rtt_ms.unwrap() - 12.0).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,150 @@
+//! The simulated drone behind every emulator: the simulator stepped on the wall clock,
+//! its newest frame H.264-encoded, and a watchdog that hovers it when commands stop.
+
+use crate::link::sim::{SimLink, SimOptions};
+use crate::link::video::H264Encoder;
+use crate::link::{FlightState, Link, Stick, Telemetry};
+use crate::sim::scene::{CameraSpec, Scene};
+use std::time::Instant;
+
+/// Frames a second every emulator sends.
+pub const FPS: f64 = 30.0;
+/// A key frame (with SPS and PPS) this often, frames: a receiver that joins late or lost
+/// packets is never more than a second from a picture.
+pub const KEY_EVERY: u64 = 30;
+
+/// One encoded frame.
+pub struct EncodedFrame {
+    /// Running number from 1.
+    pub index: u64,
+    /// Milliseconds since the emulator started (the frame's time).
+    pub t_ms: u32,
+    /// When it was encoded (for latency figures).
+    pub at: Instant,
+    /// Annex-B H.264.
+    pub h264: Vec<u8>,
+    /// Width, px.
+    pub width: u32,
+    /// Height, px.
+    pub height: u32,
+    /// A key frame.
+    pub key: bool,
+}
+
+/// The simulator as a drone on the other end of a socket.
+pub struct Drone {
+    sim: SimLink,
+    encoder: H264Encoder,
+    started: Instant,
+    frames: u64,
+    last_command: Instant,
+    /// Seconds without a command after which the drone hovers on its own.
+    pub watchdog_s: f64,
+    /// Whether the watchdog is holding the drone in a hover now.
+    pub watchdog_tripped: bool,
+}
+
+impl Drone {
+    /// A landed drone in `scene` with the camera `camera` (the real drone's).
+    pub fn new(
+        mut scene: Scene,
+        camera: Option<CameraSpec>,
+        seed: u64,
+        watchdog_s: f64,
+    ) -> Result<Drone, String> {
+        if let Some(c) = camera {
+            scene.camera = c;
+        }
+        let sim = SimLink::new(
+            scene,
+            SimOptions {
+                seed,
+                fps: FPS,
+                realtime: false,
+                ..SimOptions::default()
+            },
+        )
+        .map_err(|e| e.to_string())?;
+        Ok(Drone {
+            sim,
+            encoder: H264Encoder::new(FPS as f32, 4_000_000).map_err(|e| e.to_string())?,
+            started: Instant::now(),
+            frames: 0,
+            last_command: Instant::now(),
+            watchdog_s,
+            watchdog_tripped: false,
+        })
+    }
+
+    /// Milliseconds since start.
+    pub fn ms(&self) -> u32 {
+        self.started.elapsed().as_millis() as u32
+    }
+
+    /// A command came (any kind): the watchdog is fed.
+    pub fn fed(&mut self) {
+        self.last_command = Instant::now();
+        self.watchdog_tripped = false;
+    }
+
+    /// Flies this stick (clamped to [-1, 1]).
+    pub fn stick(&mut self, s: Stick) {
+        self.fed();
+        let _ = self.sim.send(s.clamped(1.0));
+    }
+
+    /// Starts a take-off (from the ground).
+    pub fn takeoff(&mut self) -> bool {
+        self.fed();
+        self.sim.takeoff().is_ok()
+    }
+
+    /// Starts a landing.
+    pub fn land(&mut self) {
+        self.fed();
+        let _ = self.sim.land();
+    }
+
+    /// Cuts the motors.
+    pub fn emergency(&mut self) {
+        self.fed();
+        let _ = self.sim.emergency();
+    }
+
+    /// The flight state.
+    pub fn state(&mut self) -> FlightState {
+        self.telemetry().state
+    }
+
+    /// Noisy telemetry, as the real drone's sensors would give it.
+    pub fn telemetry(&mut self) -> Telemetry {
+        self.sim.telemetry().expect("the simulator always reports")
+    }
+
+    /// Lets `dt` pass; returns the newest frame, encoded, if one was taken.
+    pub fn step(&mut self, dt: f64) -> Result<Option<EncodedFrame>, String> {
+        if self.last_command.elapsed().as_secs_f64() > self.watchdog_s && !self.watchdog_tripped {
+            self.watchdog_tripped = true;
+            let _ = self.sim.send(Stick::HOVER);
+        }
+        self.sim.advance(dt).map_err(|e| e.to_string())?;
+        let Some(frame) = self.sim.frame() else {
+            return Ok(None);
+        };
+        let key = self.frames.is_multiple_of(KEY_EVERY);
+        let h264 = self
+            .encoder
+            .encode(&frame.image, key)
+            .map_err(|e| e.to_string())?;
+        self.frames += 1;
+        Ok(Some(EncodedFrame {
+            index: self.frames,
+            t_ms: self.ms(),
+            at: Instant::now(),
+            h264,
+            width: frame.image.width,
+            height: frame.image.height,
+            key,
+        }))
+    }
+}

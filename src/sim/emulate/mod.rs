@@ -1,0 +1,142 @@
+//! Protocol emulators: the simulator served over real sockets the way each drone speaks,
+//! video H.264-encoded and sent the way that drone sends it (`skyframe emulate`).
+//! They bind loopback unless told otherwise.
+
+pub mod ardrone;
+pub mod drone;
+
+use crate::sim::scene::Scene;
+use drone::{Drone, EncodedFrame, FPS};
+use std::net::IpAddr;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// The protocols an emulator speaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Protocol {
+    /// Parrot AR.Drone 2.0: UDP 5556 and 5554, TCP 5555.
+    Ardrone,
+}
+
+impl Protocol {
+    /// Serves `opts` until `stop`; `ready` is told once the sockets are bound.
+    pub fn serve(
+        self,
+        opts: &EmulatorOptions,
+        stop: Arc<AtomicBool>,
+        ready: Option<mpsc::Sender<()>>,
+    ) -> Result<(), String> {
+        match self {
+            Protocol::Ardrone => ardrone::serve(opts, stop, ready),
+        }
+    }
+
+    /// What the emulator listens on, for the operator.
+    pub fn ports(self) -> &'static str {
+        match self {
+            Protocol::Ardrone => "AT commands UDP 5556, navdata UDP 5554, video TCP 5555",
+        }
+    }
+}
+
+/// What to serve.
+#[derive(Debug, Clone)]
+pub struct EmulatorOptions {
+    /// The address to bind (and, for MAVLink, to send to).
+    pub bind: IpAddr,
+    /// The scene.
+    pub scene: Scene,
+    /// The simulator's seed.
+    pub seed: u64,
+}
+
+/// A command from the ground station, as an emulator's socket thread read it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Command {
+    /// Fly this stick.
+    Stick(crate::link::Stick),
+    /// Take off.
+    TakeOff,
+    /// Land.
+    Land,
+    /// Cut the motors.
+    Emergency,
+    /// Anything else that shows the ground station is there.
+    KeepAlive,
+}
+
+/// Runs the drone at `FPS` on the wall clock until `stop`: applies the commands that
+/// came, steps, and hands each encoded frame (and every tick) to `tick`.
+pub fn run_loop(
+    drone: &mut Drone,
+    commands: &mpsc::Receiver<Command>,
+    stop: &AtomicBool,
+    mut tick: impl FnMut(&mut Drone, Option<EncodedFrame>) -> Result<(), String>,
+) -> Result<(), String> {
+    let dt = 1.0 / FPS;
+    let period = Duration::from_secs_f64(dt);
+    let mut next = Instant::now();
+    while !stop.load(Ordering::SeqCst) {
+        for c in commands.try_iter() {
+            match c {
+                Command::Stick(s) => drone.stick(s),
+                Command::TakeOff => {
+                    drone.takeoff();
+                }
+                Command::Land => drone.land(),
+                Command::Emergency => drone.emergency(),
+                Command::KeepAlive => drone.fed(),
+            }
+        }
+        let frame = drone.step(dt)?;
+        tick(drone, frame)?;
+        next += period;
+        let now = Instant::now();
+        if next > now {
+            std::thread::sleep(next - now);
+        } else if now - next > Duration::from_secs(1) {
+            next = now;
+        }
+    }
+    Ok(())
+}
+
+/// A stop flag that SIGINT and SIGTERM raise (for `skyframe emulate`).
+pub fn stop_on_signals() -> Result<Arc<AtomicBool>, String> {
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, stop.clone()).map_err(|e| e.to_string())?;
+    }
+    Ok(stop)
+}
+
+/// Heading-relative velocity: (forward, right) of an east/north velocity at `yaw_deg`.
+pub fn body_velocity(v: [f64; 3], yaw_deg: f64) -> (f64, f64) {
+    let (s, c) = yaw_deg.to_radians().sin_cos();
+    (v[0] * s + v[1] * c, v[0] * c - v[1] * s)
+}
+
+/// East/north velocity of a (forward, right) one at `yaw_deg`.
+pub fn world_velocity(forward: f64, right: f64, yaw_deg: f64) -> (f64, f64) {
+    let (s, c) = yaw_deg.to_radians().sin_cos();
+    (forward * s + right * c, forward * c - right * s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn body_and_world_velocity_round_trip() {
+        for yaw in [0.0, 33.0, 90.0, 200.0] {
+            let (f, r) = body_velocity([0.3, -1.2, 0.0], yaw);
+            let (e, n) = world_velocity(f, r, yaw);
+            assert!((e - 0.3).abs() < 1e-9 && (n + 1.2).abs() < 1e-9);
+        }
+        // Facing east, moving east is forward.
+        let (f, r) = body_velocity([1.0, 0.0, 0.0], 90.0);
+        assert!((f - 1.0).abs() < 1e-9 && r.abs() < 1e-9);
+    }
+}
