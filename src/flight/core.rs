@@ -163,6 +163,7 @@ pub struct FlightCore {
     home: Option<[f64; 3]>,
     took_off_at: Option<f64>,
     operator_lost_at: Option<f64>,
+    link_lost: bool,
 }
 
 /// The strategy's view of this tick, built from the core's fields one by one (so that
@@ -191,6 +192,9 @@ const BURST_S: f64 = 0.3;
 
 /// Seconds without a subject before a search counts it lost.
 const LOST_AFTER_S: f64 = 1.5;
+
+/// Seconds of silent telemetry or video after which the link counts as lost.
+pub const LINK_SILENT_S: f64 = 1.0;
 
 impl FlightCore {
     /// A core on `link`, with vision `vision`, storing photos in `photos` (None: capture
@@ -260,6 +264,7 @@ impl FlightCore {
             home: None,
             took_off_at: None,
             operator_lost_at: None,
+            link_lost: false,
             cfg,
         }
     }
@@ -425,6 +430,10 @@ impl FlightCore {
                     }
                 }
             }
+            Intent::StartAuto if self.link_lost => self.event(
+                EventKind::Error,
+                "the link is lost: auto view finding waits for it to come back",
+            ),
             Intent::StartAuto => match self.mode {
                 Mode::Manual => {
                     self.mode = Mode::Auto;
@@ -587,8 +596,11 @@ impl FlightCore {
             }
         }
         if let Some(t) = self.link.telemetry() {
-            self.update_pose(&t, dt);
-            self.follow_flight_state(t.state);
+            self.watch_link(&t);
+            if t.health.since_telemetry_s <= LINK_SILENT_S {
+                self.update_pose(&t, dt);
+                self.follow_flight_state(t.state);
+            }
             self.telemetry = Some(t);
         }
         let mut fresh = false;
@@ -640,6 +652,33 @@ impl FlightCore {
             }
         }
         self.publish();
+    }
+
+    /// Reports the link going silent (and leaves auto with a hover), and coming back
+    /// (staying manual until the operator resumes).
+    fn watch_link(&mut self, t: &Telemetry) {
+        let h = t.health;
+        let video = h.since_frame_s.filter(|s| *s > LINK_SILENT_S);
+        let silent = h.since_telemetry_s > LINK_SILENT_S;
+        if (silent || video.is_some()) && !self.link_lost {
+            self.link_lost = true;
+            let what = if silent {
+                format!("no telemetry for {:.1} s", h.since_telemetry_s)
+            } else {
+                format!("no video for {:.1} s", video.unwrap_or_default())
+            };
+            self.event(EventKind::LinkLost, format!("link lost: {what}"));
+            if self.mode == Mode::Auto {
+                self.leave_auto("link lost: hovering");
+                self.hover_now();
+            }
+        } else if !silent && video.is_none() && self.link_lost {
+            self.link_lost = false;
+            self.event(
+                EventKind::LinkRestored,
+                "telemetry and video are back; still manual (f resumes)",
+            );
+        }
     }
 
     fn follow_flight_state(&mut self, state: FlightState) {

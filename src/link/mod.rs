@@ -130,6 +130,9 @@ pub struct LinkHealth {
     pub fps: f64,
     /// Seconds since the last telemetry sample.
     pub since_telemetry_s: f64,
+    /// Seconds since the last video frame (None before the first).
+    #[serde(default)]
+    pub since_frame_s: Option<f64>,
 }
 
 /// One telemetry sample.

@@ -151,6 +151,7 @@ impl Health {
             },
             fps,
             since_telemetry_s: self.silent_s().max(0.0),
+            since_frame_s: self.last_frame.map(|t| t.elapsed().as_secs_f64()),
         }
     }
 }

@@ -149,6 +149,7 @@ impl Link for SimLink {
                 loss: 0.0,
                 fps: self.opts.fps,
                 since_telemetry_s: 0.0,
+                since_frame_s: Some(0.0),
             },
         })
     }

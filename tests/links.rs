@@ -1,0 +1,281 @@
+//! Drone links over real loopback sockets, against the emulators and against hand-made
+//! packets: a whole headless mission through `skyframe emulate`, link loss noticed
+//! within a second, and malformed input counted and dropped. Every test here uses the
+//! drones' fixed ports, so they take turns.
+
+use skyframe::compose::Style;
+use skyframe::config::profiles;
+use skyframe::finder::StrategyKind;
+use skyframe::flight::sim_setup::{core_with, CoreParts, Tuning};
+use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
+use skyframe::link::ardrone::link::ArdroneLink;
+use skyframe::link::ardrone::navdata::{self, CtrlState, Demo, Navdata};
+use skyframe::link::ardrone::pave;
+use skyframe::link::Link;
+use skyframe::sim::emulate::{EmulatorOptions, Protocol};
+use skyframe::sim::scene::Scene;
+use skyframe::vision::PipelineConfig;
+use std::io::{BufRead, BufReader, Write};
+use std::net::{TcpListener, UdpSocket};
+use std::process::{Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+static PORTS: Mutex<()> = Mutex::new(());
+
+fn ports() -> std::sync::MutexGuard<'static, ()> {
+    PORTS.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// `skyframe emulate` as a child process, stopped (SIGINT) when dropped.
+struct Emulator(std::process::Child);
+
+impl Emulator {
+    fn start(protocol: &str) -> Emulator {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_skyframe"))
+            .args(["emulate", "--protocol", protocol, "--scene", "portrait"])
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        BufReader::new(child.stderr.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        assert!(line.contains("emulating"), "emulator said: {line}");
+        Emulator(child)
+    }
+
+    fn stop(mut self) -> Option<i32> {
+        let pid = self.0.id().to_string();
+        Command::new("kill").args(["-INT", &pid]).status().unwrap();
+        let until = Instant::now() + Duration::from_secs(5);
+        while Instant::now() < until {
+            if let Ok(Some(s)) = self.0.try_wait() {
+                return s.code();
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        None
+    }
+}
+
+impl Drop for Emulator {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn headless_over(link: &str) -> serde_json::Value {
+    let photos = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .args([
+            "fly",
+            "--headless",
+            "--auto",
+            "--json",
+            "--link",
+            link,
+            "--addr",
+            "127.0.0.1",
+            "--max-time",
+            "40",
+            "--photos",
+        ])
+        .arg(photos.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{err}\n{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let photo = r["photo"].as_str().unwrap();
+    assert!(std::path::Path::new(photo).is_file(), "{photo}");
+    r
+}
+
+fn kinds(r: &serde_json::Value) -> Vec<String> {
+    r["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["kind"].as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn ardrone_mission_over_loopback_takes_off_finds_captures_and_lands() {
+    let _p = ports();
+    let emu = Emulator::start("ardrone");
+    let r = headless_over("ardrone");
+    assert_eq!(r["scene"], "ardrone:127.0.0.1");
+    assert_eq!(r["captured"], true);
+    assert!(r["final"]["E"].as_f64().unwrap() >= 0.9, "{}", r["final"]);
+    let k = kinds(&r);
+    for want in [
+        "armed",
+        "takeoff",
+        "subject_found",
+        "converged",
+        "captured",
+        "landing",
+        "landed",
+    ] {
+        assert!(k.iter().any(|x| x == want), "{want} missing from {k:?}");
+    }
+    assert!(!k.iter().any(|x| x == "link_lost"), "{k:?}");
+    assert_eq!(emu.stop(), Some(0), "the emulator stops cleanly on SIGINT");
+}
+
+fn core_on(link: Box<dyn Link>) -> FlightCore {
+    let p = profiles::load("ardrone").unwrap();
+    let parts = CoreParts {
+        style: Style::builtin("single-thirds").unwrap(),
+        strategy: StrategyKind::Servo,
+        detector: Detector::Haar,
+        vision: PipelineConfig::default(),
+        tuning: Tuning::of(&p),
+        realtime: true,
+    };
+    core_with(&parts, link, None, p.camera, p.rates, None).unwrap()
+}
+
+fn tick_until(core: &mut FlightCore, secs: f64, done: impl Fn(&FlightCore) -> bool) -> bool {
+    let until = core.now() + secs;
+    while core.now() < until {
+        core.link_mut().advance(1.0 / 30.0).unwrap();
+        core.tick(1.0 / 30.0);
+        if done(core) {
+            return true;
+        }
+    }
+    false
+}
+
+#[test]
+fn stopping_the_emulator_mid_flight_is_reported_within_a_second() {
+    let _p = ports();
+    let stop = Arc::new(AtomicBool::new(false));
+    let opts = EmulatorOptions {
+        bind: "127.0.0.1".parse().unwrap(),
+        scene: Scene::builtin("portrait").unwrap().unwrap(),
+        seed: 3,
+    };
+    let (tx, rx) = std::sync::mpsc::channel();
+    let s = stop.clone();
+    let emu = std::thread::spawn(move || Protocol::Ardrone.serve(&opts, s, Some(tx)));
+    rx.recv().unwrap();
+    let mut core = core_on(Box::new(ArdroneLink::connect("127.0.0.1").unwrap()));
+    let until = Instant::now() + Duration::from_secs(10);
+    while !core.link_mut().ready() {
+        assert!(Instant::now() < until, "no navdata from the emulator");
+        core.link_mut().advance(0.05).unwrap();
+    }
+    core.handle(Intent::Arm);
+    core.handle(Intent::TakeOff);
+    assert!(
+        tick_until(&mut core, 15.0, |c| c.mode() == Mode::Manual),
+        "took off"
+    );
+    core.handle(Intent::StartAuto);
+    tick_until(&mut core, 1.0, |_| false);
+    assert_eq!(core.mode(), Mode::Auto);
+    let t0 = core.now();
+    stop.store(true, Ordering::SeqCst);
+    emu.join().unwrap().unwrap();
+    assert!(
+        tick_until(&mut core, 3.0, |c| c
+            .events()
+            .iter()
+            .any(|e| e.kind == EventKind::LinkLost)),
+        "link loss reported: {:?}",
+        core.events()
+    );
+    let lost = core
+        .events()
+        .iter()
+        .find(|e| e.kind == EventKind::LinkLost)
+        .unwrap();
+    assert!(
+        lost.t - t0 <= 1.2,
+        "reported {:.2} s after the emulator stopped",
+        lost.t - t0
+    );
+    assert_eq!(core.mode(), Mode::Manual, "auto is left when the link goes");
+    assert!(core.last_stick().is_hover());
+}
+
+/// A stand-in drone on the AR.Drone's ports, sending what the test says.
+#[test]
+fn malformed_navdata_and_video_are_counted_and_dropped_never_a_crash() {
+    let _p = ports();
+    let nav = UdpSocket::bind("127.0.0.1:5554").unwrap();
+    let _at = UdpSocket::bind("127.0.0.1:5556").unwrap();
+    let video = TcpListener::bind("127.0.0.1:5555").unwrap();
+    nav.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+    let mut link = ArdroneLink::connect("127.0.0.1").unwrap();
+    let mut buf = [0u8; 64];
+    let (_, gs) = nav
+        .recv_from(&mut buf)
+        .expect("the link says hello to navdata");
+    let good = |seq: u32, battery: u32| {
+        navdata::build(&Navdata {
+            state: navdata::STATE_NAVDATA_DEMO,
+            sequence: seq,
+            demo: Some(Demo {
+                ctrl_state: CtrlState::Landed,
+                battery,
+                theta: 0.0,
+                phi: 0.0,
+                psi: 45_000.0,
+                altitude_mm: 0,
+                v_mm_s: [0.0; 3],
+            }),
+        })
+    };
+    let mut bad_sum = good(5, 10);
+    bad_sum[30] ^= 0xff;
+    let packets: Vec<Vec<u8>> = vec![
+        b"hello".to_vec(),
+        good(10, 80)[..50].to_vec(),
+        bad_sum,
+        vec![0; 200],
+        good(10, 80),
+        good(9, 11),  // out of order: dropped
+        good(10, 12), // repeated: dropped
+    ];
+    for p in &packets {
+        nav.send_to(p, gs).unwrap();
+    }
+    // Video: junk, then a PaVE frame whose H.264 is junk.
+    let (mut tcp, _) = video.accept().unwrap();
+    tcp.write_all(b"not a video stream at all").unwrap();
+    let h = pave::Header {
+        version: 3,
+        codec: pave::CODEC_H264,
+        header_size: 68,
+        payload_size: 16,
+        width: 1280,
+        height: 720,
+        frame_number: 1,
+        timestamp_ms: 0,
+        frame_type: 1,
+    };
+    tcp.write_all(&h.encode()).unwrap();
+    tcp.write_all(&[0, 0, 0, 1, 0x65, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11])
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    let t = link.telemetry().expect("the good packet parsed");
+    assert_eq!(t.battery, 80.0, "only the valid, in-order packet counts");
+    assert!((t.yaw_deg - 45.0).abs() < 1e-6);
+    assert!(t.health.loss > 0.5, "loss {}", t.health.loss);
+    assert!(link.frame().is_none());
+    // Silence is reported: no more packets, and within a second it shows.
+    std::thread::sleep(Duration::from_millis(1100));
+    assert!(link.telemetry().unwrap().health.since_telemetry_s > 1.0);
+}
