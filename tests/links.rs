@@ -11,6 +11,7 @@ use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
 use skyframe::link::ardrone::link::ArdroneLink;
 use skyframe::link::ardrone::navdata::{self, CtrlState, Demo, Navdata};
 use skyframe::link::ardrone::pave;
+use skyframe::link::tello::link::TelloLink;
 use skyframe::link::Link;
 use skyframe::sim::emulate::{EmulatorOptions, Protocol};
 use skyframe::sim::scene::Scene;
@@ -36,6 +37,7 @@ impl Emulator {
         let mut child = Command::new(env!("CARGO_BIN_EXE_skyframe"))
             .args(["emulate", "--protocol", protocol, "--scene", "portrait"])
             .stderr(Stdio::piped())
+            .stdout(Stdio::null())
             .spawn()
             .unwrap();
         let mut line = String::new();
@@ -157,9 +159,9 @@ fn tick_until(core: &mut FlightCore, secs: f64, done: impl Fn(&FlightCore) -> bo
     false
 }
 
-#[test]
-fn stopping_the_emulator_mid_flight_is_reported_within_a_second() {
-    let _p = ports();
+/// Flies on `protocol`'s emulator in-process, stops the emulator during auto, and checks
+/// the core reports the link lost within a second and leaves auto with a hover.
+fn loss_is_reported_within_a_second(protocol: Protocol, connect: fn() -> Box<dyn Link>) {
     let stop = Arc::new(AtomicBool::new(false));
     let opts = EmulatorOptions {
         bind: "127.0.0.1".parse().unwrap(),
@@ -168,12 +170,12 @@ fn stopping_the_emulator_mid_flight_is_reported_within_a_second() {
     };
     let (tx, rx) = std::sync::mpsc::channel();
     let s = stop.clone();
-    let emu = std::thread::spawn(move || Protocol::Ardrone.serve(&opts, s, Some(tx)));
+    let emu = std::thread::spawn(move || protocol.serve(&opts, s, Some(tx)));
     rx.recv().unwrap();
-    let mut core = core_on(Box::new(ArdroneLink::connect("127.0.0.1").unwrap()));
+    let mut core = core_on(connect());
     let until = Instant::now() + Duration::from_secs(10);
     while !core.link_mut().ready() {
-        assert!(Instant::now() < until, "no navdata from the emulator");
+        assert!(Instant::now() < until, "no telemetry from the emulator");
         core.link_mut().advance(0.05).unwrap();
     }
     core.handle(Intent::Arm);
@@ -208,6 +210,65 @@ fn stopping_the_emulator_mid_flight_is_reported_within_a_second() {
     );
     assert_eq!(core.mode(), Mode::Manual, "auto is left when the link goes");
     assert!(core.last_stick().is_hover());
+}
+
+#[test]
+fn stopping_an_emulator_mid_flight_is_reported_within_a_second() {
+    let _p = ports();
+    loss_is_reported_within_a_second(Protocol::Ardrone, || {
+        Box::new(ArdroneLink::connect("127.0.0.1").unwrap())
+    });
+    loss_is_reported_within_a_second(Protocol::Tello, || {
+        Box::new(TelloLink::connect("127.0.0.1").unwrap())
+    });
+}
+
+#[test]
+fn tello_mission_over_loopback_takes_off_finds_captures_and_lands() {
+    let _p = ports();
+    let emu = Emulator::start("tello");
+    let r = headless_over("tello");
+    assert_eq!(r["scene"], "tello:127.0.0.1");
+    assert_eq!(r["captured"], true);
+    let k = kinds(&r);
+    for want in ["takeoff", "subject_found", "captured", "landed"] {
+        assert!(k.iter().any(|x| x == want), "{want} missing from {k:?}");
+    }
+    assert_eq!(emu.stop(), Some(0));
+}
+
+#[test]
+fn malformed_tello_state_and_video_are_counted_and_dropped() {
+    let _p = ports();
+    let drone = UdpSocket::bind("127.0.0.1:8889").unwrap();
+    drone
+        .set_read_timeout(Some(Duration::from_secs(5)))
+        .unwrap();
+    let mut link = TelloLink::connect("127.0.0.1").unwrap();
+    let mut buf = [0u8; 256];
+    let (n, gs) = drone.recv_from(&mut buf).unwrap();
+    assert_eq!(&buf[..n], b"command", "SDK mode first");
+    drone.send_to(b"ok", gs).unwrap();
+    let out = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let good = "pitch:0;roll:0;yaw:90;vgx:0;vgy:0;vgz:0;templ:60;temph:63;tof:10;h:0;bat:64;baro:1.00;time:0;agx:0.00;agy:0.00;agz:-1000.00;\r\n";
+    for junk in [
+        &b"\xff\xfe"[..],
+        b"pitch:1;",
+        b"pitch:x;roll:0;yaw:0;vgx:0;vgy:0;vgz:0;h:0;bat:1;",
+        good.as_bytes(),
+    ] {
+        out.send_to(junk, "127.0.0.1:8890").unwrap();
+    }
+    // Video: a datagram longer than the Tello ever sends, then junk H.264.
+    out.send_to(&[0u8; 1500], "127.0.0.1:11111").unwrap();
+    out.send_to(&[0, 0, 0, 1, 0x65, 9, 9, 9], "127.0.0.1:11111")
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(400));
+    let t = link.telemetry().expect("the good state parsed");
+    assert_eq!(t.battery, 64.0);
+    assert!((t.yaw_deg - 90.0).abs() < 1e-9);
+    assert!(t.health.loss > 0.3, "loss {}", t.health.loss);
+    assert!(link.frame().is_none());
 }
 
 /// A stand-in drone on the AR.Drone's ports, sending what the test says.

@@ -13,9 +13,10 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 
 /// The profiles shipped in `profiles/`, compiled in.
-pub const SHIPPED: [(&str, &str); 2] = [
+pub const SHIPPED: [(&str, &str); 3] = [
     ("sim", include_str!("../../profiles/sim.toml")),
     ("ardrone", include_str!("../../profiles/ardrone.toml")),
+    ("tello", include_str!("../../profiles/tello.toml")),
 ];
 
 /// The profile used when none is named.
@@ -42,7 +43,7 @@ pub struct KeySettings {
 }
 
 /// The protocols a profile's `link.protocol` may name.
-pub const PROTOCOLS: [&str; 2] = ["sim", "ardrone"];
+pub const PROTOCOLS: [&str; 3] = ["sim", "ardrone", "tello"];
 
 /// The drone link.
 #[derive(Debug, Clone, PartialEq)]

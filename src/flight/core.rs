@@ -595,6 +595,9 @@ impl FlightCore {
                 self.handle(Intent::Land);
             }
         }
+        if let Some(e) = self.link.take_error() {
+            self.event(EventKind::Error, format!("link: {e}"));
+        }
         if let Some(t) = self.link.telemetry() {
             self.watch_link(&t);
             if t.health.since_telemetry_s <= LINK_SILENT_S {

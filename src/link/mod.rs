@@ -6,6 +6,7 @@
 pub mod ardrone;
 pub mod net;
 pub mod sim;
+pub mod tello;
 pub mod video;
 
 use crate::compose::Subject;
@@ -20,6 +21,8 @@ pub enum LinkKind {
     Sim,
     /// Parrot AR.Drone 2.0.
     Ardrone,
+    /// DJI/Ryze Tello (SDK 2.0).
+    Tello,
 }
 
 impl LinkKind {
@@ -28,12 +31,13 @@ impl LinkKind {
         match self {
             LinkKind::Sim => "sim",
             LinkKind::Ardrone => "ardrone",
+            LinkKind::Tello => "tello",
         }
     }
 
     /// The kind of a CLI or profile name.
     pub fn from_name(name: &str) -> Option<LinkKind> {
-        [LinkKind::Sim, LinkKind::Ardrone]
+        [LinkKind::Sim, LinkKind::Ardrone, LinkKind::Tello]
             .into_iter()
             .find(|k| k.name() == name)
     }
@@ -43,6 +47,7 @@ impl LinkKind {
         match self {
             LinkKind::Sim => "",
             LinkKind::Ardrone => ardrone::link::DEFAULT_HOST,
+            LinkKind::Tello => tello::link::DEFAULT_HOST,
         }
     }
 
@@ -53,6 +58,7 @@ impl LinkKind {
                 "the simulator is not a network link".into(),
             )),
             LinkKind::Ardrone => Ok(Box::new(ardrone::link::ArdroneLink::connect(addr)?)),
+            LinkKind::Tello => Ok(Box::new(tello::link::TelloLink::connect(addr)?)),
         }
     }
 }
@@ -211,5 +217,10 @@ pub trait Link: Send {
     /// the simulator is there at once).
     fn ready(&mut self) -> bool {
         true
+    }
+    /// A failure the link noticed on its own threads since the last call (a refused
+    /// command, a reply that never came), for the event log.
+    fn take_error(&mut self) -> Option<String> {
+        None
     }
 }

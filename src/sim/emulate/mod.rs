@@ -4,6 +4,7 @@
 
 pub mod ardrone;
 pub mod drone;
+pub mod tello;
 
 use crate::sim::scene::Scene;
 use drone::{Drone, EncodedFrame, FPS};
@@ -18,6 +19,8 @@ use std::time::{Duration, Instant};
 pub enum Protocol {
     /// Parrot AR.Drone 2.0: UDP 5556 and 5554, TCP 5555.
     Ardrone,
+    /// DJI/Ryze Tello: UDP 8889 (state to 8890, video to 11111 of the client).
+    Tello,
 }
 
 impl Protocol {
@@ -30,6 +33,7 @@ impl Protocol {
     ) -> Result<(), String> {
         match self {
             Protocol::Ardrone => ardrone::serve(opts, stop, ready),
+            Protocol::Tello => tello::serve(opts, stop, ready),
         }
     }
 
@@ -37,6 +41,9 @@ impl Protocol {
     pub fn ports(self) -> &'static str {
         match self {
             Protocol::Ardrone => "AT commands UDP 5556, navdata UDP 5554, video TCP 5555",
+            Protocol::Tello => {
+                "commands UDP 8889; state to the client's UDP 8890, video to its 11111"
+            }
         }
     }
 }
