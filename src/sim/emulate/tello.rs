@@ -165,7 +165,7 @@ pub fn serve(
                 h: t.altitude * 100.0,
                 bat: t.battery,
             };
-            let text = state::format(&st, t.altitude * 100.0 + 10.0, (ticks / 30) as u64);
+            let text = state::format(&st, t.altitude * 100.0 + 10.0, ticks / 30);
             let _ = out.send_to(text.as_bytes(), SocketAddr::new(client.ip(), STATE_PORT));
         }
         if let (Some(f), true) = (frame, s.streaming) {
