@@ -131,6 +131,15 @@ pub enum BenchWhat {
         #[arg(long, value_name = "SECS", default_value_t = 90.0)]
         max_time: f64,
     },
+    /// Each emulator's video over loopback into its link: latency, frame rate, loss.
+    Video {
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Seconds to measure each protocol.
+        #[arg(long, value_name = "SECS", default_value_t = 60.0)]
+        seconds: f64,
+    },
     /// The ground station: draw time, bytes to the terminal, abort latency.
     Ui {
         /// Print one JSON object instead of a table.

@@ -88,7 +88,11 @@ fn bad_profiles_name_the_file_the_key_and_the_fix() {
                 "`keys.bindings.capture` = \"w\" is not allowed; use a key that `pitch_forward` does not already use",
             ),
             ("bad-preview.toml", "`preview.mode` = \"vga\" is not allowed; use auto, sixel"),
-            ("unknown-section.toml", ":1:2: unknown field `link`"),
+            ("unknown-section.toml", ":1:2: unknown field `gimbal`"),
+            (
+                "unknown-protocol.toml",
+                "`link.protocol` = \"pigeon\" is not allowed; use sim, ardrone, tello, mavlink",
+            ),
             (
                 "negative-grace.toml",
                 "`failsafe.operator_lost_grace_s` = -1 is not allowed; use a number from 0 to 600",

@@ -11,6 +11,7 @@ use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
 use skyframe::link::ardrone::link::ArdroneLink;
 use skyframe::link::ardrone::navdata::{self, CtrlState, Demo, Navdata};
 use skyframe::link::ardrone::pave;
+use skyframe::link::mavlink::link::MavlinkLink;
 use skyframe::link::tello::link::TelloLink;
 use skyframe::link::Link;
 use skyframe::sim::emulate::{EmulatorOptions, Protocol};
@@ -167,6 +168,7 @@ fn loss_is_reported_within_a_second(protocol: Protocol, connect: fn() -> Box<dyn
         bind: "127.0.0.1".parse().unwrap(),
         scene: Scene::builtin("portrait").unwrap().unwrap(),
         seed: 3,
+        frame_log: None,
     };
     let (tx, rx) = std::sync::mpsc::channel();
     let s = stop.clone();
@@ -221,6 +223,10 @@ fn stopping_an_emulator_mid_flight_is_reported_within_a_second() {
     loss_is_reported_within_a_second(Protocol::Tello, || {
         Box::new(TelloLink::connect("127.0.0.1").unwrap())
     });
+    loss_is_reported_within_a_second(Protocol::Mavlink, || {
+        let rates = profiles::load("mavlink-ardupilot").unwrap().rates;
+        Box::new(MavlinkLink::connect("127.0.0.1", rates).unwrap())
+    });
 }
 
 #[test]
@@ -235,6 +241,75 @@ fn tello_mission_over_loopback_takes_off_finds_captures_and_lands() {
         assert!(k.iter().any(|x| x == want), "{want} missing from {k:?}");
     }
     assert_eq!(emu.stop(), Some(0));
+}
+
+#[test]
+fn mavlink_missions_over_loopback_with_ardupilot_and_px4_modes() {
+    let _p = ports();
+    for protocol in ["mavlink", "mavlink-px4"] {
+        let emu = Emulator::start(protocol);
+        let r = headless_over("mavlink");
+        assert_eq!(r["scene"], "mavlink:udpin:127.0.0.1:14550", "{protocol}");
+        assert_eq!(r["captured"], true, "{protocol}");
+        let k = kinds(&r);
+        for want in ["takeoff", "subject_found", "captured", "landed"] {
+            assert!(
+                k.iter().any(|x| x == want),
+                "{protocol}: {want} missing from {k:?}"
+            );
+        }
+        assert!(!k.iter().any(|x| x == "error"), "{protocol}: {k:?}");
+        assert_eq!(emu.stop(), Some(0));
+    }
+}
+
+#[test]
+fn malformed_mavlink_and_rtp_input_is_counted_and_dropped() {
+    let _p = ports();
+    let mut link =
+        MavlinkLink::connect("127.0.0.1", profiles::load("mavlink-px4").unwrap().rates).unwrap();
+    let out = UdpSocket::bind("127.0.0.1:0").unwrap();
+    // Not MAVLink at all, a MAVLink 2 start byte with a truncated frame, a bad CRC.
+    out.send_to(b"hello there", "127.0.0.1:14550").unwrap();
+    out.send_to(&[0xfd, 9, 0, 0, 0, 1, 1, 0, 0, 0], "127.0.0.1:14550")
+        .unwrap();
+    out.send_to(
+        &[0xfe, 9, 0, 1, 1, 0, 0, 0, 0, 0, 2, 3, 81, 4, 3, 0xde, 0xad],
+        "127.0.0.1:14550",
+    )
+    .unwrap();
+    // RTP junk on the video port.
+    out.send_to(
+        &[0x80, 96, 0, 1, 0, 0, 0, 0, 0, 0, 0, 1, 31, 0],
+        "127.0.0.1:5600",
+    )
+    .unwrap();
+    out.send_to(b"xx", "127.0.0.1:5600").unwrap();
+    std::thread::sleep(Duration::from_millis(600));
+    assert!(!link.ready(), "no vehicle heartbeat came, so no telemetry");
+    assert!(link.telemetry().is_none());
+    assert!(link.frame().is_none());
+    // A real heartbeat makes it ready; the junk did not break the stream.
+    let emu_stop = Arc::new(AtomicBool::new(false));
+    let opts = EmulatorOptions {
+        bind: "127.0.0.1".parse().unwrap(),
+        scene: Scene::builtin("portrait").unwrap().unwrap(),
+        seed: 1,
+        frame_log: None,
+    };
+    let (tx, rx) = std::sync::mpsc::channel();
+    let s = emu_stop.clone();
+    let emu = std::thread::spawn(move || Protocol::MavlinkPx4.serve(&opts, s, Some(tx)));
+    rx.recv().unwrap();
+    let until = Instant::now() + Duration::from_secs(5);
+    while !link.ready() {
+        assert!(Instant::now() < until, "no heartbeat after the junk");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let t = link.telemetry().unwrap();
+    assert!(t.health.loss > 0.0, "the junk was counted: {:?}", t.health);
+    emu_stop.store(true, Ordering::SeqCst);
+    emu.join().unwrap().unwrap();
 }
 
 #[test]

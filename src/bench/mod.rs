@@ -3,4 +3,5 @@
 pub mod search;
 pub mod sequence;
 pub mod ui;
+pub mod video;
 pub mod vision;

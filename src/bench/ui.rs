@@ -33,7 +33,8 @@ pub struct Spread {
     pub max: f64,
 }
 
-fn spread(mut v: Vec<f64>) -> Spread {
+/// The spread of a list of milliseconds.
+pub fn spread(mut v: Vec<f64>) -> Spread {
     v.sort_by(f64::total_cmp);
     let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
     Spread {

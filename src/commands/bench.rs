@@ -2,7 +2,7 @@
 
 use super::score::pipeline_config;
 use super::Failure;
-use crate::bench::{search, ui, vision};
+use crate::bench::{search, ui, video, vision};
 use crate::cli::BenchWhat;
 
 /// Runs a benchmark and returns its report.
@@ -14,6 +14,21 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
                 serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
             } else {
                 Ok(search::table(&report))
+            }
+        }
+        BenchWhat::Video { json, seconds } => {
+            if !(seconds.is_finite() && (2.0..=600.0).contains(seconds)) {
+                return Err(Failure::Input(format!(
+                    "--seconds {seconds} is out of range; use 2 to 600"
+                )));
+            }
+            crate::vision::use_single_threaded_opencv()
+                .map_err(|e| Failure::Runtime(e.to_string()))?;
+            let report = video::run(*seconds).map_err(Failure::Runtime)?;
+            if *json {
+                serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+            } else {
+                Ok(video::table(&report))
             }
         }
         BenchWhat::Ui { json, seconds } => {

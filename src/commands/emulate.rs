@@ -19,6 +19,7 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
         bind: args.bind,
         scene,
         seed: args.seed,
+        frame_log: None,
     };
     let (tx, rx) = std::sync::mpsc::channel();
     let protocol = args.protocol;

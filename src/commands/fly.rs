@@ -116,7 +116,7 @@ fn build_core(args: &FlyArgs, s: Setup) -> Result<(FlightCore, Profile, FlightLa
         .or_else(|| s.profile.link.address.clone())
         .unwrap_or_else(|| kind.default_addr().to_string());
     let link = kind
-        .connect(&addr)
+        .connect(&addr, s.profile.rates)
         .map_err(|e| Failure::Runtime(format!("--link {} --addr {addr}: {e}", kind.name())))?;
     let label = FlightLabel {
         scene: link.describe(),

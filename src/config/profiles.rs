@@ -13,10 +13,18 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 
 /// The profiles shipped in `profiles/`, compiled in.
-pub const SHIPPED: [(&str, &str); 3] = [
+pub const SHIPPED: [(&str, &str); 5] = [
     ("sim", include_str!("../../profiles/sim.toml")),
     ("ardrone", include_str!("../../profiles/ardrone.toml")),
     ("tello", include_str!("../../profiles/tello.toml")),
+    (
+        "mavlink-px4",
+        include_str!("../../profiles/mavlink-px4.toml"),
+    ),
+    (
+        "mavlink-ardupilot",
+        include_str!("../../profiles/mavlink-ardupilot.toml"),
+    ),
 ];
 
 /// The profile used when none is named.
@@ -43,7 +51,7 @@ pub struct KeySettings {
 }
 
 /// The protocols a profile's `link.protocol` may name.
-pub const PROTOCOLS: [&str; 3] = ["sim", "ardrone", "tello"];
+pub const PROTOCOLS: [&str; 4] = ["sim", "ardrone", "tello", "mavlink"];
 
 /// The drone link.
 #[derive(Debug, Clone, PartialEq)]

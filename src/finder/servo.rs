@@ -31,6 +31,10 @@ const COARSE_EVERY: u32 = 10;
 pub const MIN_GAIN: f64 = 0.010;
 /// Frames over which the usual number of subjects is remembered.
 const COUNT_MEMORY: usize = 15;
+/// Frames of E kept to judge the view by.
+const RECENT: usize = 5;
+/// Servoing this long without settling: take a run of frames above tau as converged.
+pub const BUFFETED_AFTER_S: f64 = 5.0;
 
 enum Stage {
     Servoing,
@@ -101,7 +105,7 @@ impl Strategy for Servo {
         if let Some(layout) = view.layout {
             if !layout.subjects.is_empty() {
                 self.recent.push(view.score.e);
-                if self.recent.len() > 5 {
+                if self.recent.len() > RECENT {
                     self.recent.remove(0);
                 }
                 if self.best.is_none_or(|(b, _)| view.score.e > b) {
@@ -153,6 +157,15 @@ impl Strategy for Servo {
                     self.settled_for += view.dt;
                 } else {
                     self.settled_for = 0.0;
+                }
+                // Buffeted by wind the drone may never hold still, yet pass through views
+                // above tau again and again: a run of such frames is good enough.
+                let steady_above = self.recent.len() == RECENT
+                    && self.servo_time >= BUFFETED_AFTER_S
+                    && self.recent.iter().all(|e| *e >= self.params.tau);
+                if steady_above {
+                    self.stage = Stage::Done;
+                    return Decision::DONE;
                 }
                 let settled = self.settled_for >= SETTLE_S || self.servo_time >= MAX_SERVO_S;
                 if settled && !self.recent.is_empty() {

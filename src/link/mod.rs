@@ -4,7 +4,9 @@
 //! `vision` types, never `flight` or `ui`.
 
 pub mod ardrone;
+pub mod mavlink;
 pub mod net;
+pub mod rtp;
 pub mod sim;
 pub mod tello;
 pub mod video;
@@ -23,6 +25,8 @@ pub enum LinkKind {
     Ardrone,
     /// DJI/Ryze Tello (SDK 2.0).
     Tello,
+    /// A MAVLink vehicle (PX4 or ArduPilot).
+    Mavlink,
 }
 
 impl LinkKind {
@@ -32,14 +36,20 @@ impl LinkKind {
             LinkKind::Sim => "sim",
             LinkKind::Ardrone => "ardrone",
             LinkKind::Tello => "tello",
+            LinkKind::Mavlink => "mavlink",
         }
     }
 
     /// The kind of a CLI or profile name.
     pub fn from_name(name: &str) -> Option<LinkKind> {
-        [LinkKind::Sim, LinkKind::Ardrone, LinkKind::Tello]
-            .into_iter()
-            .find(|k| k.name() == name)
+        [
+            LinkKind::Sim,
+            LinkKind::Ardrone,
+            LinkKind::Tello,
+            LinkKind::Mavlink,
+        ]
+        .into_iter()
+        .find(|k| k.name() == name)
     }
 
     /// The drone's usual address.
@@ -48,17 +58,24 @@ impl LinkKind {
             LinkKind::Sim => "",
             LinkKind::Ardrone => ardrone::link::DEFAULT_HOST,
             LinkKind::Tello => tello::link::DEFAULT_HOST,
+            LinkKind::Mavlink => mavlink::link::DEFAULT_ADDR,
         }
     }
 
-    /// Opens a link of this kind to `addr` (not the simulator, which needs a scene).
-    pub fn connect(self, addr: &str) -> Result<Box<dyn Link>, LinkError> {
+    /// Opens a link of this kind to `addr` (not the simulator, which needs a scene);
+    /// `rates` say what a full stick does, for links that fly velocities.
+    pub fn connect(
+        self,
+        addr: &str,
+        rates: crate::config::profiles::Rates,
+    ) -> Result<Box<dyn Link>, LinkError> {
         match self {
             LinkKind::Sim => Err(LinkError::Setup(
                 "the simulator is not a network link".into(),
             )),
             LinkKind::Ardrone => Ok(Box::new(ardrone::link::ArdroneLink::connect(addr)?)),
             LinkKind::Tello => Ok(Box::new(tello::link::TelloLink::connect(addr)?)),
+            LinkKind::Mavlink => Ok(Box::new(mavlink::link::MavlinkLink::connect(addr, rates)?)),
         }
     }
 }

@@ -156,6 +156,20 @@ impl Health {
     }
 }
 
+/// Binds a UDP socket, trying for a second while the port is still held (a link just
+/// closed keeps its socket until its reader thread notices).
+pub fn bind_udp(at: SocketAddr) -> std::io::Result<std::net::UdpSocket> {
+    let until = Instant::now() + Duration::from_secs(1);
+    loop {
+        match std::net::UdpSocket::bind(at) {
+            Err(e) if e.kind() == std::io::ErrorKind::AddrInUse && Instant::now() < until => {
+                std::thread::sleep(Duration::from_millis(50));
+            }
+            r => return r,
+        }
+    }
+}
+
 /// Resolves `host` or `host:port` (port `default_port` when absent).
 pub fn resolve(addr: &str, default_port: u16) -> Result<SocketAddr, String> {
     let with_port = if addr.parse::<SocketAddr>().is_ok()

@@ -12,7 +12,10 @@ use crate::sim::truth;
 use crate::sim::world::World;
 use std::time::{Duration, Instant};
 
-/// Physics step, s.
+/// The longest physics step, s. The step used divides the frame interval exactly (at 30
+/// frames a second, 7 steps of 1/210 s), so every frame interval holds one frame: a step
+/// that does not divide it would take two frames in some intervals and none in others,
+/// and the one dropped would make 30 fps effectively 20.
 pub const PHYSICS_DT: f64 = 0.005;
 
 /// How the simulator runs.
@@ -50,7 +53,9 @@ pub struct SimLink {
     opts: SimOptions,
     t: f64,
     goal: f64,
-    next_frame: f64,
+    dt: f64,
+    steps: u64,
+    steps_per_frame: u64,
     frames: u64,
     pending: Option<Frame>,
     noise: Rng,
@@ -70,7 +75,9 @@ impl SimLink {
             renderer,
             t: 0.0,
             goal: 0.0,
-            next_frame: 0.0,
+            dt: 1.0 / opts.fps / (1.0 / opts.fps / PHYSICS_DT).ceil(),
+            steps: 0,
+            steps_per_frame: (1.0 / opts.fps / PHYSICS_DT).ceil() as u64,
             frames: 0,
             pending: None,
             wall_start: Instant::now(),
@@ -160,13 +167,14 @@ impl Link for SimLink {
 
     fn advance(&mut self, dt: f64) -> Result<(), LinkError> {
         self.goal += dt.max(0.0);
-        while self.t + PHYSICS_DT <= self.goal + 1e-12 {
-            self.dynamics.step(PHYSICS_DT);
-            self.t += PHYSICS_DT;
-            if self.t + 1e-12 >= self.next_frame {
+        let goal_steps = (self.goal / self.dt + 1e-6).floor() as u64;
+        while self.steps < goal_steps {
+            if self.steps.is_multiple_of(self.steps_per_frame) {
                 self.take_picture();
-                self.next_frame += 1.0 / self.opts.fps;
             }
+            self.dynamics.step(self.dt);
+            self.steps += 1;
+            self.t = self.steps as f64 * self.dt;
         }
         if self.opts.realtime {
             let due = self.wall_start + Duration::from_secs_f64(self.t);

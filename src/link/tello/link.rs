@@ -5,7 +5,7 @@
 
 use super::state;
 use super::{rc, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
-use crate::link::net::{local_for, resolve, Health, SharedHealth, WallClock};
+use crate::link::net::{bind_udp, local_for, resolve, Health, SharedHealth, WallClock};
 use crate::link::video::H264Decoder;
 use crate::link::{FlightState, Frame, Link, LinkError, Stick, Telemetry};
 use std::net::{SocketAddr, UdpSocket};
@@ -53,7 +53,7 @@ impl TelloLink {
     pub fn connect(addr: &str) -> Result<TelloLink, LinkError> {
         let peer = resolve(addr, COMMAND_PORT).map_err(LinkError::Setup)?;
         let bind = |port: u16, what: &str| {
-            UdpSocket::bind(local_for(&peer, port)).map_err(|e| {
+            bind_udp(local_for(&peer, port)).map_err(|e| {
                 LinkError::Setup(format!(
                     "cannot bind the Tello's {what} port {}: {e}",
                     local_for(&peer, port)

@@ -137,38 +137,44 @@ pub fn serve(
     }
     let mut viewer: Option<TcpStream> = None;
     let mut sequence = 0u32;
-    run_loop(&mut drone, &rx, &stop, |drone, frame| {
-        if let Ok((s, _)) = video.accept() {
-            let _ = s.set_nodelay(true);
-            let _ = s.set_nonblocking(false);
-            let _ = s.set_write_timeout(Some(Duration::from_millis(500)));
-            viewer = Some(s);
-        }
-        if let (Some(f), Some(s)) = (frame, viewer.as_mut()) {
-            let h = pave::Header {
-                version: 3,
-                codec: pave::CODEC_H264,
-                header_size: 64,
-                payload_size: f.h264.len() as u32,
-                width: f.width as u16,
-                height: f.height as u16,
-                frame_number: f.index as u32,
-                timestamp_ms: f.t_ms,
-                frame_type: if f.key { 1 } else { 3 },
-            };
-            let mut bytes = h.encode();
-            bytes.extend_from_slice(&f.h264);
-            if s.write_all(&bytes).is_err() {
-                viewer = None;
+    run_loop(
+        &mut drone,
+        &rx,
+        &stop,
+        opts.frame_log.as_ref(),
+        |drone, frame| {
+            if let Ok((s, _)) = video.accept() {
+                let _ = s.set_nodelay(true);
+                let _ = s.set_nonblocking(false);
+                let _ = s.set_write_timeout(Some(Duration::from_millis(500)));
+                viewer = Some(s);
             }
-        }
-        if let Some(to) = *nav_client.lock().unwrap() {
-            sequence += 1;
-            let packet = navdata::build(&packet_of(drone, &flags, sequence));
-            let _ = nav_sock.send_to(&packet, to);
-        }
-        Ok(())
-    })
+            if let (Some(f), Some(s)) = (frame, viewer.as_mut()) {
+                let h = pave::Header {
+                    version: 3,
+                    codec: pave::CODEC_H264,
+                    header_size: 64,
+                    payload_size: f.h264.len() as u32,
+                    width: f.width as u16,
+                    height: f.height as u16,
+                    frame_number: f.index as u32,
+                    timestamp_ms: f.t_ms,
+                    frame_type: if f.key { 1 } else { 3 },
+                };
+                let mut bytes = h.encode();
+                bytes.extend_from_slice(&f.h264);
+                if s.write_all(&bytes).is_err() {
+                    viewer = None;
+                }
+            }
+            if let Some(to) = *nav_client.lock().unwrap() {
+                sequence += 1;
+                let packet = navdata::build(&packet_of(drone, &flags, sequence));
+                let _ = nav_sock.send_to(&packet, to);
+            }
+            Ok(())
+        },
+    )
 }
 
 fn packet_of(drone: &mut Drone, flags: &Flags, sequence: u32) -> Navdata {

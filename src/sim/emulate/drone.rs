@@ -19,8 +19,8 @@ pub struct EncodedFrame {
     pub index: u64,
     /// Milliseconds since the emulator started (the frame's time).
     pub t_ms: u32,
-    /// When it was encoded (for latency figures).
-    pub at: Instant,
+    /// When the simulator rendered it.
+    pub taken: Instant,
     /// Annex-B H.264.
     pub h264: Vec<u8>,
     /// Width, px.
@@ -131,6 +131,7 @@ impl Drone {
         let Some(frame) = self.sim.frame() else {
             return Ok(None);
         };
+        let taken = Instant::now();
         let key = self.frames.is_multiple_of(KEY_EVERY);
         let h264 = self
             .encoder
@@ -140,7 +141,7 @@ impl Drone {
         Ok(Some(EncodedFrame {
             index: self.frames,
             t_ms: self.ms(),
-            at: Instant::now(),
+            taken,
             h264,
             width: frame.image.width,
             height: frame.image.height,

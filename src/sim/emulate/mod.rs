@@ -4,8 +4,10 @@
 
 pub mod ardrone;
 pub mod drone;
+pub mod mavlink;
 pub mod tello;
 
+use crate::link::mavlink::Autopilot;
 use crate::sim::scene::Scene;
 use drone::{Drone, EncodedFrame, FPS};
 use std::net::IpAddr;
@@ -21,6 +23,10 @@ pub enum Protocol {
     Ardrone,
     /// DJI/Ryze Tello: UDP 8889 (state to 8890, video to 11111 of the client).
     Tello,
+    /// A MAVLink vehicle with ArduPilot's modes (SITL-like: sends to UDP 14550).
+    Mavlink,
+    /// A MAVLink vehicle with PX4's modes.
+    MavlinkPx4,
 }
 
 impl Protocol {
@@ -34,6 +40,8 @@ impl Protocol {
         match self {
             Protocol::Ardrone => ardrone::serve(opts, stop, ready),
             Protocol::Tello => tello::serve(opts, stop, ready),
+            Protocol::Mavlink => mavlink::serve(opts, Autopilot::ArduPilot, stop, ready),
+            Protocol::MavlinkPx4 => mavlink::serve(opts, Autopilot::Px4, stop, ready),
         }
     }
 
@@ -43,6 +51,9 @@ impl Protocol {
             Protocol::Ardrone => "AT commands UDP 5556, navdata UDP 5554, video TCP 5555",
             Protocol::Tello => {
                 "commands UDP 8889; state to the client's UDP 8890, video to its 11111"
+            }
+            Protocol::Mavlink | Protocol::MavlinkPx4 => {
+                "MAVLink to UDP 14550 of the bind address, H.264 over RTP to its UDP 5600"
             }
         }
     }
@@ -57,7 +68,25 @@ pub struct EmulatorOptions {
     pub scene: Scene,
     /// The simulator's seed.
     pub seed: u64,
+    /// Where to note every frame sent (for latency figures), if anywhere.
+    pub frame_log: Option<FrameLog>,
 }
+
+/// When one frame was taken and sent.
+#[derive(Debug, Clone, Copy)]
+pub struct FrameStamp {
+    /// Running number from 1.
+    pub index: u64,
+    /// When the simulator rendered it.
+    pub taken: Instant,
+    /// When it had gone to the socket.
+    pub sent: Instant,
+    /// A key frame.
+    pub key: bool,
+}
+
+/// A shared list of frame stamps.
+pub type FrameLog = Arc<std::sync::Mutex<Vec<FrameStamp>>>;
 
 /// A command from the ground station, as an emulator's socket thread read it.
 #[derive(Debug, Clone, PartialEq)]
@@ -80,6 +109,7 @@ pub fn run_loop(
     drone: &mut Drone,
     commands: &mpsc::Receiver<Command>,
     stop: &AtomicBool,
+    log: Option<&FrameLog>,
     mut tick: impl FnMut(&mut Drone, Option<EncodedFrame>) -> Result<(), String>,
 ) -> Result<(), String> {
     let dt = 1.0 / FPS;
@@ -98,7 +128,18 @@ pub fn run_loop(
             }
         }
         let frame = drone.step(dt)?;
+        let stamp = frame.as_ref().map(|f| (f.index, f.taken, f.key));
         tick(drone, frame)?;
+        if let (Some(log), Some((index, taken, key))) = (log, stamp) {
+            if let Ok(mut l) = log.lock() {
+                l.push(FrameStamp {
+                    index,
+                    taken,
+                    sent: Instant::now(),
+                    key,
+                });
+            }
+        }
         next += period;
         let now = Instant::now();
         if next > now {

@@ -126,60 +126,66 @@ pub fn serve(
         let _ = r.send(());
     }
     let mut ticks = 0u64;
-    run_loop(&mut drone, &rx, &stop, |drone, frame| {
-        ticks += 1;
-        let t = drone.telemetry();
-        *battery.lock().unwrap() = t.battery;
-        if drone.watchdog_tripped && matches!(t.state, FlightState::Flying) {
-            drone.land();
-        }
-        let mut s = session.lock().unwrap();
-        s.owed.retain(|o| match o {
-            Owed::TookOff(to) if t.state == FlightState::Flying => {
-                let _ = cmd.send_to(b"ok", *to);
-                false
+    run_loop(
+        &mut drone,
+        &rx,
+        &stop,
+        opts.frame_log.as_ref(),
+        |drone, frame| {
+            ticks += 1;
+            let t = drone.telemetry();
+            *battery.lock().unwrap() = t.battery;
+            if drone.watchdog_tripped && matches!(t.state, FlightState::Flying) {
+                drone.land();
             }
-            Owed::Landed(to) if t.state == FlightState::Landed => {
-                let _ = cmd.send_to(b"ok", *to);
-                false
-            }
-            _ => true,
-        });
-        let Some(client) = s.client else {
-            return Ok(());
-        };
-        if ticks.is_multiple_of(3) {
-            let (forward, right) = super::body_velocity(t.velocity, t.yaw_deg);
-            let yaw = if t.yaw_deg > 180.0 {
-                t.yaw_deg - 360.0
-            } else {
-                t.yaw_deg
+            let mut s = session.lock().unwrap();
+            s.owed.retain(|o| match o {
+                Owed::TookOff(to) if t.state == FlightState::Flying => {
+                    let _ = cmd.send_to(b"ok", *to);
+                    false
+                }
+                Owed::Landed(to) if t.state == FlightState::Landed => {
+                    let _ = cmd.send_to(b"ok", *to);
+                    false
+                }
+                _ => true,
+            });
+            let Some(client) = s.client else {
+                return Ok(());
             };
-            let st = TelloState {
-                pitch: t.pitch_deg,
-                roll: t.roll_deg,
-                yaw,
-                vgx: forward * 100.0,
-                vgy: right * 100.0,
-                vgz: t.velocity[2] * 100.0,
-                h: t.altitude * 100.0,
-                bat: t.battery,
-            };
-            let text = state::format(&st, t.altitude * 100.0 + 10.0, ticks / 30);
-            let _ = out.send_to(text.as_bytes(), SocketAddr::new(client.ip(), STATE_PORT));
-        }
-        if let (Some(f), true) = (frame, s.streaming) {
-            let to = SocketAddr::new(client.ip(), VIDEO_PORT);
-            let mut bytes = f.h264;
-            if bytes.len().is_multiple_of(VIDEO_CHUNK) {
-                // A trailing zero byte is allowed after a NAL unit; it keeps the last
-                // datagram short, which is how the receiver knows the frame ended.
-                bytes.push(0);
+            if ticks.is_multiple_of(3) {
+                let (forward, right) = super::body_velocity(t.velocity, t.yaw_deg);
+                let yaw = if t.yaw_deg > 180.0 {
+                    t.yaw_deg - 360.0
+                } else {
+                    t.yaw_deg
+                };
+                let st = TelloState {
+                    pitch: t.pitch_deg,
+                    roll: t.roll_deg,
+                    yaw,
+                    vgx: forward * 100.0,
+                    vgy: right * 100.0,
+                    vgz: t.velocity[2] * 100.0,
+                    h: t.altitude * 100.0,
+                    bat: t.battery,
+                };
+                let text = state::format(&st, t.altitude * 100.0 + 10.0, ticks / 30);
+                let _ = out.send_to(text.as_bytes(), SocketAddr::new(client.ip(), STATE_PORT));
             }
-            for chunk in bytes.chunks(VIDEO_CHUNK) {
-                let _ = out.send_to(chunk, to);
+            if let (Some(f), true) = (frame, s.streaming) {
+                let to = SocketAddr::new(client.ip(), VIDEO_PORT);
+                let mut bytes = f.h264;
+                if bytes.len().is_multiple_of(VIDEO_CHUNK) {
+                    // A trailing zero byte is allowed after a NAL unit; it keeps the last
+                    // datagram short, which is how the receiver knows the frame ended.
+                    bytes.push(0);
+                }
+                for chunk in bytes.chunks(VIDEO_CHUNK) {
+                    let _ = out.send_to(chunk, to);
+                }
             }
-        }
-        Ok(())
-    })
+            Ok(())
+        },
+    )
 }
