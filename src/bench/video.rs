@@ -9,7 +9,7 @@ use crate::sim::emulate::{EmulatorOptions, FrameLog, Protocol};
 use crate::sim::scene::Scene;
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// One protocol's figures.
@@ -61,16 +61,13 @@ fn measure(protocol: Protocol, kind: LinkKind, rates: Rates, seconds: f64) -> Re
     let mut link = kind
         .connect("127.0.0.1", rates)
         .map_err(|e| e.to_string())?;
-    // (decoded frame number, when the link had it)
-    let decoded: Arc<Mutex<Vec<(u64, Instant, u32, u32)>>> = Arc::default();
+    // (decoded frame number, when the link had it, width, height)
+    let mut got: Vec<(u64, Instant, u32, u32)> = Vec::new();
     let warm = Instant::now() + Duration::from_secs(2);
     let end = warm + Duration::from_secs_f64(seconds);
     while Instant::now() < end {
         if let Some(f) = link.frame() {
-            decoded
-                .lock()
-                .unwrap()
-                .push((f.index, Instant::now(), f.image.width, f.image.height));
+            got.push((f.index, Instant::now(), f.image.width, f.image.height));
         }
         // Telemetry keeps the links' keep-alives honest; not measured.
         let _ = link.telemetry();
@@ -79,7 +76,6 @@ fn measure(protocol: Protocol, kind: LinkKind, rates: Rates, seconds: f64) -> Re
     stop.store(true, Ordering::SeqCst);
     let _ = emu.join();
     let sent = log.lock().unwrap().clone();
-    let got = decoded.lock().unwrap().clone();
     let (first_index, first_at, w, h) = *got.first().ok_or("no frame was decoded")?;
     // The first decoded frame is the newest key frame sent before it arrived.
     let start = sent
