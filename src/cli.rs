@@ -34,6 +34,8 @@ pub enum Command {
     List(ListArgs),
     /// The best E reachable anywhere in a scene's flight volume, from its geometry.
     Oracle(OracleArgs),
+    /// Replay a recording through today's vision and scorer.
+    Replay(ReplayArgs),
     /// Serve the simulator over a drone's own protocol on real sockets.
     Emulate(EmulateArgs),
     /// Measure performance (search, vision, the ground station).
@@ -162,6 +164,22 @@ pub enum BenchWhat {
     },
 }
 
+/// `skyframe replay`.
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// The recording: a folder made by `fly --record`.
+    #[arg(value_name = "RECORDING")]
+    pub recording: PathBuf,
+    /// Replay with no terminal UI (the replay screen is not built yet).
+    #[arg(long, required = true)]
+    pub headless: bool,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub vision: VisionArgs,
+}
+
 /// `skyframe emulate`.
 #[derive(Debug, Args)]
 pub struct EmulateArgs {
@@ -239,6 +257,16 @@ pub struct FlyArgs {
         requires = "headless"
     )]
     pub max_time: f64,
+    /// Record the flight (frames and everything the core did) as NAME [default: the
+    /// time] in the recordings folder. Headless only for now.
+    #[arg(long, value_name = "NAME", num_args = 0..=1, default_missing_value = "", requires = "headless")]
+    pub record: Option<String>,
+    /// Where recordings go [default: the data folder's recordings/].
+    #[arg(long, value_name = "DIR", requires = "record")]
+    pub record_dir: Option<PathBuf>,
+    /// Keep a frame at most this often, seconds (0.1: 10 frames a second).
+    #[arg(long, value_name = "SECS", default_value_t = 0.1)]
+    pub record_every: f64,
     /// Headless: write one JSON line per control tick (time, mode, phase, pose, stick, E).
     #[arg(long, value_name = "FILE", requires = "headless")]
     pub trace: Option<PathBuf>,

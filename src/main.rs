@@ -14,6 +14,7 @@ fn main() -> ExitCode {
         Some(Command::Score(args)) => commands::score::run(args).map(|t| (t, 0)),
         Some(Command::List(args)) => commands::list::run(args.what).map(|t| (t, 0)),
         Some(Command::Oracle(args)) => commands::oracle::run(args).map(|t| (t, 0)),
+        Some(Command::Replay(args)) => commands::replay::run(args).map(|t| (t, 0)),
         Some(Command::Emulate(args)) => commands::emulate::run(args).map(|t| (t, 0)),
         Some(Command::Bench(args)) => commands::bench::run(&args.what).map(|t| (t, 0)),
     };

@@ -11,7 +11,9 @@ use crate::flight::headless::{self, HeadlessOptions};
 use crate::flight::sim_setup::{core_with, sim_core, SimFlight, Tuning};
 use crate::flight::{Detector, FlightCore};
 use crate::link::LinkKind;
+use crate::record::format::Header;
 use crate::record::photos::{self, PhotoStore};
+use crate::record::writer::{self, Recorder};
 use crate::sim::scene::{Pose, Scene};
 
 /// Parses `X,Y,Z,YAW_DEG`.
@@ -149,6 +151,49 @@ pub fn run(args: &FlyArgs) -> Result<(String, i32), Failure> {
     }
 }
 
+/// Opens the recording `--record NAME` asks for.
+fn start_recording(
+    args: &FlyArgs,
+    name: &str,
+    core: &FlightCore,
+    label: &FlightLabel,
+) -> Result<Recorder, Failure> {
+    if !(args.record_every.is_finite() && (0.0..=60.0).contains(&args.record_every)) {
+        return Err(Failure::Input(format!(
+            "--record-every {} is out of range; use 0 (every frame) to 60 seconds",
+            args.record_every
+        )));
+    }
+    let name = if name.is_empty() {
+        format!(
+            "flight-{}",
+            crate::record::clock::stamp(crate::record::clock::now_ms())
+        )
+    } else {
+        name.to_string()
+    };
+    if name.contains(['/', '\\']) || name.starts_with('.') {
+        return Err(Failure::Input(format!(
+            "--record {name:?}: give a plain name; --record-dir says where recordings go"
+        )));
+    }
+    let dir = args
+        .record_dir
+        .clone()
+        .unwrap_or_else(writer::default_dir)
+        .join(&name);
+    let header = Header {
+        format: String::new(),
+        version: 0,
+        started: crate::record::clock::stamp(crate::record::clock::now_ms()),
+        link: label.scene.clone(),
+        style: core.style().name.clone(),
+        strategy: core.snapshot_strategy().name().into(),
+        frame_every_s: args.record_every,
+    };
+    Recorder::create(&dir, header).map_err(|e| Failure::Input(e.to_string()))
+}
+
 fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
     if !(args.max_time.is_finite() && args.max_time > 0.0 && args.max_time <= 3600.0) {
         return Err(Failure::Input(format!(
@@ -161,9 +206,27 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
         max_time: args.max_time,
         trace: args.trace.clone(),
     };
-    let r = headless::run(&mut core, &opts, label)
+    let mut recorder = match &args.record {
+        Some(name) => Some(start_recording(args, name, &core, &label)?),
+        None => None,
+    };
+    let r = headless::run_recorded(&mut core, &opts, label, recorder.as_mut())
         .map_err(|e| Failure::Runtime(format!("headless flight: {e}")))?;
+    let recorded = match recorder {
+        Some(rec) => {
+            if let Some(why) = &rec.stopped {
+                eprintln!("skyframe: warning: {why}");
+            }
+            Some(
+                rec.finish()
+                    .map_err(|e| Failure::Runtime(format!("recording: {e}")))?,
+            )
+        }
+        None => None,
+    };
     let code = if r.captured { 0 } else { 3 };
+    let mut r = r;
+    r.recording = recorded.map(|d| d.display().to_string());
     let text = if args.json {
         serde_json::to_string(&r).map_err(|e| Failure::Runtime(e.to_string()))?
     } else {
@@ -187,7 +250,10 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
             r.photo
                 .as_ref()
                 .map_or(String::from(", no photo"), |p| format!("\nphoto: {p}"))
-        )
+        ) + &r
+            .recording
+            .as_ref()
+            .map_or(String::new(), |d| format!("\nrecording: {d}"))
     };
     Ok((text, code))
 }

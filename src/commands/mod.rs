@@ -5,6 +5,7 @@ pub mod emulate;
 pub mod fly;
 pub mod list;
 pub mod oracle;
+pub mod replay;
 pub mod score;
 pub mod station;
 

@@ -4,10 +4,10 @@
 //! number, so that the scorer itself never sees a NaN, an infinity or a negative size.
 
 use super::geometry::{Point, Rect, Segment};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// One subject: a box, where its eye-catching point is, and how much it counts.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Subject {
     /// The subject's box (for a person, the estimated body).
     pub bbox: Rect,
@@ -36,8 +36,9 @@ impl Subject {
     }
 }
 
-/// A frame's geometry as the scorer sees it.
-#[derive(Debug, Clone, PartialEq)]
+/// A frame's geometry as the scorer sees it (serialized as recordings keep it; user
+/// files go through `from_json`, which checks every number).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Layout {
     /// Image width in pixels.
     pub width: f64,

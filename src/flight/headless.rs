@@ -4,6 +4,7 @@
 
 use super::{FlightCore, Intent, Mode, Phase};
 use crate::compose::{Layout, ScoreReport};
+use crate::record::writer::Recorder;
 use serde::Serialize;
 use std::io::Write;
 use std::path::PathBuf;
@@ -62,6 +63,9 @@ pub struct FlightReport {
     pub sign_changes_after_tau: [u32; 4],
     /// Everything the event log showed.
     pub events: Vec<super::Event>,
+    /// The recording's folder, when the flight was recorded.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recording: Option<String>,
 }
 
 /// What the report should call the flight.
@@ -101,6 +105,25 @@ pub fn run(
     opts: &HeadlessOptions,
     label: FlightLabel,
 ) -> std::io::Result<FlightReport> {
+    run_recorded(core, opts, label, None)
+}
+
+/// Gives an intent to the core, and notes it in the recording.
+fn give(core: &mut FlightCore, rec: &mut Option<&mut Recorder>, intent: Intent) {
+    if let Some(r) = rec.as_deref_mut() {
+        r.intent(core.now(), &intent);
+    }
+    core.handle(intent);
+}
+
+/// `run`, with every tick, intent, frame and event kept in `rec`.
+pub fn run_recorded(
+    core: &mut FlightCore,
+    opts: &HeadlessOptions,
+    label: FlightLabel,
+    mut rec: Option<&mut Recorder>,
+) -> std::io::Result<FlightReport> {
+    let snapshots = core.subscribe();
     let dt = 1.0 / TICK_HZ;
     let mut trace = match &opts.trace {
         Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p)?)),
@@ -118,8 +141,8 @@ pub fn run(
             .advance(dt)
             .map_err(|e| std::io::Error::other(e.to_string()))?;
     }
-    core.handle(Intent::Arm);
-    core.handle(Intent::TakeOff);
+    give(core, &mut rec, Intent::Arm);
+    give(core, &mut rec, Intent::TakeOff);
     let mut start = [0.0; 4];
     let mut end = None;
     let mut final_score = None;
@@ -135,6 +158,9 @@ pub fn run(
             return Err(std::io::Error::other(e.to_string()));
         }
         core.tick(dt);
+        if let Some(r) = rec.as_deref_mut() {
+            r.snapshot(&snapshots.borrow());
+        }
         let now = core.now();
         if let Some(w) = trace.as_mut() {
             let line = TraceLine {
@@ -152,7 +178,7 @@ pub fn run(
         match core.mode() {
             Mode::Manual if core.auto_started.is_none() => {
                 start = core.pose();
-                core.handle(Intent::StartAuto);
+                give(core, &mut rec, Intent::StartAuto);
             }
             Mode::Auto => {
                 let (score, _) = core.current();
@@ -192,7 +218,7 @@ pub fn run(
                             report(layout, &style, score)
                         }
                     };
-                    core.handle(Intent::Land);
+                    give(core, &mut rec, Intent::Land);
                     landing_deadline = Some(now + GROUND_S);
                 }
             }
@@ -236,5 +262,6 @@ pub fn run(
         end: end.unwrap_or(core.pose()),
         sign_changes_after_tau: sign_changes,
         events,
+        recording: None,
     })
 }

@@ -42,6 +42,8 @@ pub struct Snapshot {
     pub photos: usize,
     /// The newest events (at most 50).
     pub events: Vec<Event>,
+    /// Events logged since the core started (the newest of them are in `events`).
+    pub events_total: usize,
     /// The newest frame: its number and pixels.
     pub frame: Option<(u64, Arc<Image>)>,
     /// The pose estimate: x, y, z, yaw_deg.

@@ -240,6 +240,7 @@ mod tests {
             last_photo: None,
             photos: 0,
             events: vec![],
+            events_total: 0,
             frame: None,
             pose: [0.0; 4],
             home: None,

@@ -181,6 +181,7 @@ pub fn snapshot(phase: Phase) -> Snapshot {
         stick,
         last_photo: None,
         photos: usize::from(phase == Phase::Holding),
+        events_total: events.len(),
         events,
         frame: Some((1203, image())),
         pose: [0.5, -2.5, 1.5, 12.0],

@@ -1,0 +1,37 @@
+//! `skyframe replay RECORDING --headless`: the recording through today's vision and
+//! scorer, beside what the flight recorded.
+
+use super::score::pipeline_config;
+use super::Failure;
+use crate::cli::ReplayArgs;
+use crate::record::{reader, replay};
+
+/// Replays; prints JSON or a summary. What was skipped is one warning on stderr.
+pub fn run(args: &ReplayArgs) -> Result<String, Failure> {
+    let rec = reader::open(&args.recording).map_err(|e| Failure::Input(e.to_string()))?;
+    if let Some(w) = &rec.warning {
+        eprintln!("skyframe: warning: {w}");
+    }
+    crate::vision::use_single_threaded_opencv().map_err(|e| Failure::Runtime(e.to_string()))?;
+    let r = replay::run(&rec, pipeline_config(&args.vision)?).map_err(Failure::Runtime)?;
+    if args.json {
+        return serde_json::to_string(&r).map_err(|e| Failure::Runtime(e.to_string()));
+    }
+    let e = r.e.map_or("no frames".to_string(), |s| {
+        format!("E {:.3} to {:.3}, mean {:.3}", s.min, s.max, s.mean)
+    });
+    Ok(format!(
+        "{}: {} frames over {:.1} s, {e}\nbest: {}\nrescored observations: {} (largest |dE| {:.2e}); recomputed from frames: {} (mean |dE| {:.3}, largest {:.3})",
+        r.recording,
+        r.frames,
+        r.duration_s,
+        r.best
+            .as_ref()
+            .map_or("-".into(), |b| format!("frame {} at {:.1} s, E {:.3}: {}", b.frame, b.t, b.score.e, b.file)),
+        r.rescored.compared,
+        r.rescored.max_abs_d_e,
+        r.recomputed.compared,
+        r.recomputed.mean_abs_d_e,
+        r.recomputed.max_abs_d_e,
+    ))
+}

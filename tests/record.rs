@@ -1,0 +1,223 @@
+//! Recordings: a recorded headless flight replays to the same frames and scores, a
+//! recorder killed with SIGKILL at random moments always leaves a recording that
+//! replays whole lines and whole frames, and broken recordings say what was skipped.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::Duration;
+
+fn skyframe(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn replay_json(dir: &Path) -> (serde_json::Value, String) {
+    let out = skyframe(&["replay", dir.to_str().unwrap(), "--headless", "--json"]);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(0), "{}: {err}", dir.display());
+    (serde_json::from_slice(&out.stdout).unwrap(), err)
+}
+
+fn lines(dir: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(dir.join("events.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+#[test]
+fn a_recorded_flight_replays_to_the_same_frames_and_scores() {
+    let tmp = tempfile::tempdir().unwrap();
+    let rec = tmp.path().join("recs");
+    let out = skyframe(&[
+        "fly",
+        "--headless",
+        "--auto",
+        "--json",
+        "--record",
+        "one",
+        "--record-dir",
+        rec.to_str().unwrap(),
+        "--record-every",
+        "0",
+        "--photos",
+        tmp.path().join("photos").to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let flight: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let dir = rec.join("one");
+    assert_eq!(flight["recording"], dir.to_str().unwrap());
+    let l = lines(&dir);
+    let count = |t: &str| l.iter().filter(|x| x["type"] == t).count();
+    let frames_on_disk = std::fs::read_dir(dir.join("frames")).unwrap().count();
+    assert!(
+        frames_on_disk > 100,
+        "every processed frame kept: {frames_on_disk}"
+    );
+    assert_eq!(count("frame"), frames_on_disk);
+    assert_eq!(count("tick") as u64, flight["ticks"].as_u64().unwrap());
+    assert!(count("intent") >= 4, "arm, take-off, auto, land");
+    assert!(l
+        .iter()
+        .any(|x| x["type"] == "event" && x["event"]["kind"] == "captured"));
+    let (r, err) = replay_json(&dir);
+    assert!(err.is_empty(), "no warning for a whole recording: {err}");
+    assert_eq!(r["warning"], serde_json::Value::Null);
+    assert_eq!(
+        r["frames"].as_u64().unwrap() as usize,
+        frames_on_disk,
+        "the same number of frames"
+    );
+    assert_eq!(
+        r["observations"].as_u64().unwrap() as usize,
+        count("observation")
+    );
+    // The same scorer on the same observations: no difference at all.
+    assert_eq!(
+        r["rescored"]["compared"].as_u64().unwrap() as usize,
+        count("observation")
+    );
+    assert_eq!(r["rescored"]["max_abs_dE"], 0.0);
+    // Vision on the JPEG frames is close to what the flight saw on the raw ones.
+    assert!(
+        r["recomputed"]["mean_abs_dE"].as_f64().unwrap() < 0.05,
+        "{}",
+        r["recomputed"]
+    );
+    assert!(r["best"]["score"]["E"].as_f64().unwrap() > 0.95);
+}
+
+#[test]
+fn sigkill_at_random_moments_never_leaves_half_a_line_or_frame() {
+    let tmp = tempfile::tempdir().unwrap();
+    let rec = tmp.path().join("recs");
+    let mut rng = 0x9e37_79b9_7f4a_7c15u64;
+    for i in 0..20 {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        let wait_ms = 400 + rng % 2600;
+        let name = format!("k{i}");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_skyframe"))
+            .args([
+                "fly",
+                "--headless",
+                "--auto",
+                "--record",
+                &name,
+                "--record-dir",
+                rec.to_str().unwrap(),
+                "--record-every",
+                "0",
+                "--photos",
+                tmp.path().join("photos").to_str().unwrap(),
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(wait_ms));
+        let _ = child.kill(); // SIGKILL
+        let _ = child.wait();
+        let dir = rec.join(&name);
+        if !dir.join("recording.json").exists() {
+            // Killed before the recording began: nothing to replay, nothing half-made.
+            assert!(
+                !dir.join("events.jsonl").exists()
+                    || std::fs::read(dir.join("events.jsonl")).unwrap().is_empty()
+            );
+            continue;
+        }
+        let (r, _) = replay_json(&dir);
+        // Every frame the replay names is a whole JPEG (it decoded, or it would not count).
+        let listed = std::fs::read_to_string(dir.join("events.jsonl")).unwrap();
+        let whole: Vec<&str> = listed
+            .split_inclusive('\n')
+            .filter(|l| l.ends_with('\n'))
+            .collect();
+        let frame_lines = whole
+            .iter()
+            .filter(|l| l.contains("\"type\":\"frame\""))
+            .count();
+        assert_eq!(
+            r["frames"].as_u64().unwrap() as usize,
+            frame_lines,
+            "run {i} after {wait_ms} ms"
+        );
+        for l in &whole {
+            serde_json::from_str::<serde_json::Value>(l)
+                .unwrap_or_else(|e| panic!("run {i}: half a line {l:?}: {e}"));
+        }
+        for f in std::fs::read_dir(dir.join("frames")).unwrap() {
+            let name = f.unwrap().file_name().to_string_lossy().into_owned();
+            if name.ends_with(".jpg") {
+                let bytes = std::fs::read(dir.join("frames").join(&name)).unwrap();
+                assert!(bytes.ends_with(&[0xff, 0xd9]), "run {i}: {name} is cut off");
+            }
+        }
+    }
+}
+
+fn fixture(name: &str) -> String {
+    format!(
+        "{}/tests/fixtures/recordings/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+#[test]
+fn broken_recordings_replay_what_is_readable_with_one_warning() {
+    let cases = [
+        ("truncated", "skipped: its last line was cut off (the recording ended mid-write)"),
+        (
+            "corrupt",
+            "skipped: 2 line(s) that are not recording lines; 1 frame(s) whose file is missing",
+        ),
+        (
+            "future-version",
+            "it is format version 99, newer than this skyframe reads (1): lines it does not know were skipped",
+        ),
+        ("no-header", "skipped: its recording.json is missing"),
+    ];
+    for (name, want) in cases {
+        let (r, err) = replay_json(Path::new(&fixture(name)));
+        assert_eq!(err.lines().count(), 1, "{name}: one warning: {err}");
+        assert!(err.contains(want), "{name}: {err}");
+        assert!(r["warning"].as_str().unwrap().contains(want));
+        assert_eq!(r["frames"], 1, "{name}: the readable frame is replayed");
+    }
+    let out = skyframe(&["replay", &fixture("not-a-recording"), "--headless"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("not a skyframe recording"), "{err}");
+    let out = skyframe(&["replay", "/no/such/recording", "--headless"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no such recording"));
+}
+
+#[test]
+fn the_sample_recordings_replay_and_each_ends_in_a_capture() {
+    for name in ["portrait-single-thirds", "group-search"] {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("recordings")
+            .join(name);
+        let (r, err) = replay_json(&dir);
+        assert!(err.is_empty(), "{name}: {err}");
+        assert!(r["frames"].as_u64().unwrap() >= 20, "{name}");
+        assert_eq!(r["rescored"]["max_abs_dE"], 0.0, "{name}");
+        assert!(
+            lines(&dir)
+                .iter()
+                .any(|x| x["type"] == "event" && x["event"]["kind"] == "captured"),
+            "{name} ends in a capture"
+        );
+    }
+}
