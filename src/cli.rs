@@ -258,11 +258,12 @@ pub struct FlyArgs {
     )]
     pub max_time: f64,
     /// Record the flight (frames and everything the core did) as NAME [default: the
-    /// time] in the recordings folder. Headless only for now.
-    #[arg(long, value_name = "NAME", num_args = 0..=1, default_missing_value = "", requires = "headless")]
+    /// time] in the recordings folder, from the start (the ground station's `r` key
+    /// starts and stops it too).
+    #[arg(long, value_name = "NAME", num_args = 0..=1, default_missing_value = "")]
     pub record: Option<String>,
     /// Where recordings go [default: the data folder's recordings/].
-    #[arg(long, value_name = "DIR", requires = "record")]
+    #[arg(long, value_name = "DIR")]
     pub record_dir: Option<PathBuf>,
     /// Keep a frame at most this often, seconds (0.1: 10 frames a second).
     #[arg(long, value_name = "SECS", default_value_t = 0.1)]

@@ -126,3 +126,50 @@ fn resizing_below_the_minimum_and_back_redraws_the_layout() {
     assert_eq!(s.wait_exit(10), Some(0));
     s.assert_restored();
 }
+
+#[test]
+fn r_records_from_the_ground_station_and_the_recording_replays() {
+    let home = tempfile::tempdir().unwrap();
+    let recs = home.path().join("recs");
+    let mut s = station(home.path(), &["--record-dir", recs.to_str().unwrap()]);
+    s.wait_for("DISARMED", 20);
+    s.keys("A");
+    s.wait_for("ARMED", 5);
+    s.keys("T");
+    s.wait_for("MANUAL", 20);
+    s.keys("r");
+    s.wait_for("● REC", 5);
+    std::thread::sleep(std::time::Duration::from_millis(2500));
+    s.keys("r");
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(5);
+    while s.screen().contains("● REC") {
+        assert!(std::time::Instant::now() < until, "recording did not stop");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    s.keys("L");
+    s.wait_for("on the ground", 30);
+    s.keys("Q");
+    assert_eq!(s.wait_exit(10), Some(0));
+    s.assert_restored();
+    let dirs: Vec<_> = std::fs::read_dir(&recs)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(dirs.len(), 1, "{dirs:?}");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .args(["replay", dirs[0].to_str().unwrap(), "--headless", "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(
+        r["frames"].as_u64().unwrap() >= 15,
+        "about 2.5 s at 10 frames a second: {r}"
+    );
+    assert_eq!(r["warning"], serde_json::Value::Null);
+}

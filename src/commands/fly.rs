@@ -8,6 +8,7 @@ use crate::config::profiles::{self, Profile};
 use crate::config::styles;
 use crate::flight::headless::FlightLabel;
 use crate::flight::headless::{self, HeadlessOptions};
+use crate::flight::live::RecordPlan;
 use crate::flight::sim_setup::{core_with, sim_core, SimFlight, Tuning};
 use crate::flight::{Detector, FlightCore};
 use crate::link::LinkKind;
@@ -146,52 +147,64 @@ pub fn run(args: &FlyArgs) -> Result<(String, i32), Failure> {
         headless_run(args)
     } else {
         let s = setup(args, true)?;
-        let (core, profile, _) = build_core(args, s)?;
-        super::station::run(args, core, &profile)
+        let (core, profile, label) = build_core(args, s)?;
+        let plan = record_plan(args, &core, &label)?;
+        super::station::run(args, core, &profile, plan)
     }
 }
 
-/// Opens the recording `--record NAME` asks for.
-fn start_recording(
+/// Where recordings go, and what they start with.
+fn record_plan(
     args: &FlyArgs,
-    name: &str,
     core: &FlightCore,
     label: &FlightLabel,
-) -> Result<Recorder, Failure> {
+) -> Result<RecordPlan, Failure> {
     if !(args.record_every.is_finite() && (0.0..=60.0).contains(&args.record_every)) {
         return Err(Failure::Input(format!(
             "--record-every {} is out of range; use 0 (every frame) to 60 seconds",
             args.record_every
         )));
     }
-    let name = if name.is_empty() {
-        format!(
-            "flight-{}",
-            crate::record::clock::stamp(crate::record::clock::now_ms())
-        )
-    } else {
-        name.to_string()
-    };
-    if name.contains(['/', '\\']) || name.starts_with('.') {
-        return Err(Failure::Input(format!(
-            "--record {name:?}: give a plain name; --record-dir says where recordings go"
-        )));
+    if let Some(name) = &args.record {
+        if name.contains(['/', '\\']) || name.starts_with('.') {
+            return Err(Failure::Input(format!(
+                "--record {name:?}: give a plain name; --record-dir says where recordings go"
+            )));
+        }
     }
-    let dir = args
-        .record_dir
-        .clone()
-        .unwrap_or_else(writer::default_dir)
-        .join(&name);
     let header = Header {
         format: String::new(),
         version: 0,
-        started: crate::record::clock::stamp(crate::record::clock::now_ms()),
+        started: String::new(),
         link: label.scene.clone(),
         style: core.style().name.clone(),
         strategy: core.snapshot_strategy().name().into(),
         frame_every_s: args.record_every,
     };
-    Recorder::create(&dir, header).map_err(|e| Failure::Input(e.to_string()))
+    Ok(RecordPlan {
+        dir: args.record_dir.clone().unwrap_or_else(writer::default_dir),
+        header,
+        start: args.record.clone(),
+    })
+}
+
+/// Opens the recording `--record [NAME]` asks for (headless).
+fn start_recording(
+    args: &FlyArgs,
+    core: &FlightCore,
+    label: &FlightLabel,
+) -> Result<Recorder, Failure> {
+    let plan = record_plan(args, core, label)?;
+    let now = crate::record::clock::stamp(crate::record::clock::now_ms());
+    let name = match plan.start.as_deref() {
+        Some(n) if !n.is_empty() => n.to_string(),
+        _ => format!("flight-{now}"),
+    };
+    let header = Header {
+        started: now,
+        ..plan.header
+    };
+    Recorder::create(&plan.dir.join(name), header).map_err(|e| Failure::Input(e.to_string()))
 }
 
 fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
@@ -207,7 +220,7 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
         trace: args.trace.clone(),
     };
     let mut recorder = match &args.record {
-        Some(name) => Some(start_recording(args, name, &core, &label)?),
+        Some(_) => Some(start_recording(args, &core, &label)?),
         None => None,
     };
     let r = headless::run_recorded(&mut core, &opts, label, recorder.as_mut())

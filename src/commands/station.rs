@@ -6,7 +6,7 @@ use super::Failure;
 use crate::cli::FlyArgs;
 use crate::config::profiles::Profile;
 use crate::config::themes;
-use crate::flight::live::LiveFlight;
+use crate::flight::live::{LiveFlight, RecordPlan};
 use crate::flight::FlightCore;
 use crate::ui::keymap::KeyMap;
 use crate::ui::preview::{Painter, PreviewMode};
@@ -20,7 +20,12 @@ const QUERY_TIMEOUT_MS: i32 = 500;
 
 /// Starts the ground station on `core` (built from `profile`, pacing itself in real time).
 /// Every file is checked before the terminal is.
-pub fn run(args: &FlyArgs, core: FlightCore, profile: &Profile) -> Result<(String, i32), Failure> {
+pub fn run(
+    args: &FlyArgs,
+    core: FlightCore,
+    profile: &Profile,
+    plan: RecordPlan,
+) -> Result<(String, i32), Failure> {
     let theme = themes::load(&args.theme, themes::no_color_env())?;
     let keys = KeyMap::from_settings(&profile.keys)?;
     if !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal() {
@@ -37,7 +42,7 @@ pub fn run(args: &FlyArgs, core: FlightCore, profile: &Profile) -> Result<(Strin
         picker,
         colors: theme.overlay,
     };
-    let live = LiveFlight::spawn(core);
+    let live = LiveFlight::spawn_recording(core, Some(plan));
     let setup = UiSetup {
         live,
         keys,

@@ -164,6 +164,7 @@ pub struct FlightCore {
     took_off_at: Option<f64>,
     operator_lost_at: Option<f64>,
     link_lost: bool,
+    recording: Option<String>,
 }
 
 /// The strategy's view of this tick, built from the core's fields one by one (so that
@@ -225,6 +226,7 @@ impl FlightCore {
             photos: 0,
             events: Vec::new(),
             events_total: 0,
+            recording: None,
             frame: None,
             pose: [0.0; 4],
             home: None,
@@ -266,6 +268,7 @@ impl FlightCore {
             took_off_at: None,
             operator_lost_at: None,
             link_lost: false,
+            recording: None,
             cfg,
         }
     }
@@ -335,6 +338,11 @@ impl FlightCore {
         self.link.now()
     }
 
+    /// Says where the flight is being recorded (None: not recorded), for the screen.
+    pub fn set_recording(&mut self, to: Option<String>) {
+        self.recording = to;
+    }
+
     /// Logs an error event (for the code that drives the core).
     pub fn report_error(&mut self, message: &str) {
         self.event(EventKind::Error, message);
@@ -374,6 +382,7 @@ impl FlightCore {
             self.operator_lost_at = None;
         }
         match intent {
+            Intent::StartRecording | Intent::StopRecording => {}
             Intent::OperatorLost => {
                 if self.mode.airborne() && self.mode != Mode::Landing {
                     self.manual = None;
@@ -841,6 +850,7 @@ impl FlightCore {
             photos: self.photos_taken.len(),
             events: self.events[start..].to_vec(),
             events_total: self.events.len(),
+            recording: self.recording.clone(),
             frame: self.frame.as_ref().map(|f| (f.index, f.image.clone())),
             pose: self.pose,
             home: self.home,

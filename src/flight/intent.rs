@@ -30,6 +30,10 @@ pub enum Intent {
     Capture,
     /// Cut the motors (the UI has already asked the operator to confirm).
     Emergency,
+    /// Start recording (the live flight's recorder takes it; the core ignores it).
+    StartRecording,
+    /// Stop recording.
+    StopRecording,
     /// The operator's terminal went away (SIGHUP, SSH dropped): hover, then land after
     /// the grace period unless another intent comes first.
     OperatorLost,

@@ -10,6 +10,10 @@
 
 use super::headless::TICK_HZ;
 use super::{FlightCore, Intent, Snapshot};
+use crate::record::clock;
+use crate::record::format::Header;
+use crate::record::writer::Recorder;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError};
 use std::sync::Arc;
@@ -27,14 +31,19 @@ pub struct LiveFlight {
 
 impl LiveFlight {
     /// Starts `core` ticking at `TICK_HZ` on a thread of its own.
-    pub fn spawn(mut core: FlightCore) -> LiveFlight {
+    pub fn spawn(core: FlightCore) -> LiveFlight {
+        Self::spawn_recording(core, None)
+    }
+
+    /// `spawn`, with recordings made as `plan` says when asked (or at once).
+    pub fn spawn_recording(mut core: FlightCore, plan: Option<RecordPlan>) -> LiveFlight {
         let (tx, rx) = mpsc::channel();
         let snapshots = core.subscribe();
         let stop = Arc::new(AtomicBool::new(false));
         let stop_flag = stop.clone();
         let thread = std::thread::Builder::new()
             .name("flight-core".into())
-            .spawn(move || run(&mut core, &rx, &stop_flag))
+            .spawn(move || run(&mut core, &rx, &stop_flag, plan))
             .expect("the OS refused to start the flight thread");
         LiveFlight {
             intents: tx,
@@ -73,7 +82,92 @@ impl LiveFlight {
     }
 }
 
-fn run(core: &mut FlightCore, rx: &mpsc::Receiver<Intent>, stop: &AtomicBool) {
+/// Where and how the live flight records.
+#[derive(Debug, Clone)]
+pub struct RecordPlan {
+    /// The folder of recordings.
+    pub dir: PathBuf,
+    /// The header every recording starts with.
+    pub header: Header,
+    /// Start at once under this name.
+    pub start: Option<String>,
+}
+
+struct Recording {
+    plan: Option<RecordPlan>,
+    rec: Option<Recorder>,
+    snapshots: watch::Receiver<Snapshot>,
+}
+
+impl Recording {
+    fn start(&mut self, core: &mut FlightCore, name: Option<String>) {
+        let Some(plan) = &self.plan else {
+            core.report_error("recording: this flight has no recordings folder");
+            return;
+        };
+        if self.rec.is_some() {
+            return;
+        }
+        let name = name
+            .filter(|n| !n.is_empty())
+            .unwrap_or_else(|| format!("flight-{}", clock::stamp(clock::now_ms())));
+        let mut header = plan.header.clone();
+        header.started = clock::stamp(clock::now_ms());
+        match Recorder::create(&plan.dir.join(&name), header) {
+            Ok(r) => {
+                core.set_recording(Some(r.dir().display().to_string()));
+                self.rec = Some(r);
+            }
+            Err(e) => core.report_error(&format!("recording not started: {e}")),
+        }
+    }
+
+    fn stop(&mut self, core: &mut FlightCore) {
+        if let Some(r) = self.rec.take() {
+            if let Err(e) = r.finish() {
+                core.report_error(&format!("recording: {e}"));
+            }
+            core.set_recording(None);
+        }
+    }
+
+    fn intent(&mut self, core: &mut FlightCore, intent: &Intent) {
+        match intent {
+            Intent::StartRecording => self.start(core, None),
+            Intent::StopRecording => self.stop(core),
+            other => {
+                if let Some(r) = self.rec.as_mut() {
+                    r.intent(core.now(), other);
+                }
+            }
+        }
+    }
+
+    fn tick(&mut self, core: &mut FlightCore) {
+        let Some(r) = self.rec.as_mut() else { return };
+        r.snapshot(&self.snapshots.borrow());
+        if let Some(why) = r.stopped.clone() {
+            core.report_error(&why);
+            self.stop(core);
+        }
+    }
+}
+
+fn run(
+    core: &mut FlightCore,
+    rx: &mpsc::Receiver<Intent>,
+    stop: &AtomicBool,
+    plan: Option<RecordPlan>,
+) {
+    let first = plan.as_ref().and_then(|p| p.start.clone());
+    let mut recording = Recording {
+        plan,
+        rec: None,
+        snapshots: core.subscribe(),
+    };
+    if let Some(name) = first {
+        recording.start(core, Some(name));
+    }
     let dt = 1.0 / TICK_HZ;
     let period = Duration::from_secs_f64(dt);
     let mut next = Instant::now() + period;
@@ -87,6 +181,7 @@ fn run(core: &mut FlightCore, rx: &mpsc::Receiver<Intent>, stop: &AtomicBool) {
             }
             match rx.recv_timeout(next - now) {
                 Ok(intent) => {
+                    recording.intent(core, &intent);
                     core.handle(intent);
                     core.publish();
                 }
@@ -104,6 +199,7 @@ fn run(core: &mut FlightCore, rx: &mpsc::Receiver<Intent>, stop: &AtomicBool) {
             core.report_error(&format!("link: {e}"));
         }
         core.tick(dt);
+        recording.tick(core);
         next += period;
         let now = Instant::now();
         if next + period * 15 < now {
@@ -112,6 +208,7 @@ fn run(core: &mut FlightCore, rx: &mpsc::Receiver<Intent>, stop: &AtomicBool) {
         }
         let grounded = !core.mode().airborne();
         if grounded && (stop.load(Ordering::SeqCst) || senders_gone) {
+            recording.stop(core);
             return;
         }
     }

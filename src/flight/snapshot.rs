@@ -44,6 +44,8 @@ pub struct Snapshot {
     pub events: Vec<Event>,
     /// Events logged since the core started (the newest of them are in `events`).
     pub events_total: usize,
+    /// The recording's folder, while the flight is recorded.
+    pub recording: Option<String>,
     /// The newest frame: its number and pixels.
     pub frame: Option<(u64, Arc<Image>)>,
     /// The pose estimate: x, y, z, yaw_deg.

@@ -167,6 +167,13 @@ impl App {
                 vec![Intent::Manual(s)]
             }
             Action::Capture => vec![Intent::Capture],
+            Action::Record => {
+                if self.snap.recording.is_some() {
+                    vec![Intent::StopRecording]
+                } else {
+                    vec![Intent::StartRecording]
+                }
+            }
             Action::Preview => {
                 self.cycle_preview();
                 Vec::new()
@@ -241,6 +248,7 @@ mod tests {
             photos: 0,
             events: vec![],
             events_total: 0,
+            recording: None,
             frame: None,
             pose: [0.0; 4],
             home: None,
@@ -293,6 +301,7 @@ mod tests {
             (Mode::Auto, key(' '), vec![Intent::Abort]),
             (Mode::Auto, code(KeyCode::Esc), vec![Intent::Abort]),
             (air, key('c'), vec![Intent::Capture]),
+            (air, key('r'), vec![Intent::StartRecording]),
         ];
         for (mode, ev, want) in cases {
             assert_eq!(app(mode).on_key(&ev), want, "{mode:?} {ev:?}");

@@ -29,6 +29,8 @@ pub enum Action {
     Stick(usize, i8),
     /// Save a photo now.
     Capture,
+    /// Start or stop recording.
+    Record,
     /// The next preview mode.
     Preview,
     /// Cut the motors (asks first).
@@ -109,6 +111,7 @@ const DEFAULTS: &[(&str, &str, Action, &[&str])] = &[
     ("yaw_left", "yaw left", Action::Stick(2, -1), &["Left"]),
     ("yaw_right", "yaw right", Action::Stick(2, 1), &["Right"]),
     ("capture", "capture a photo now", Action::Capture, &["c"]),
+    ("record", "start / stop recording", Action::Record, &["r"]),
     ("preview", "next preview mode", Action::Preview, &["p"]),
     (
         "emergency",
@@ -297,7 +300,7 @@ impl KeyMap {
 /// Whether an action matters in a mode (the footer shows only those).
 pub fn relevant(action: Action, mode: Mode) -> bool {
     match action {
-        Action::Help | Action::Quit => true,
+        Action::Help | Action::Quit | Action::Record => true,
         Action::Arm => matches!(mode, Mode::Disarmed | Mode::Armed),
         Action::TakeOff => mode == Mode::Armed,
         Action::Land | Action::Emergency => mode.airborne(),

@@ -182,6 +182,7 @@ pub fn snapshot(phase: Phase) -> Snapshot {
         last_photo: None,
         photos: usize::from(phase == Phase::Holding),
         events_total: events.len(),
+        recording: None,
         events,
         frame: Some((1203, image())),
         pose: [0.5, -2.5, 1.5, 12.0],

@@ -18,6 +18,7 @@ fn short(name: &str) -> &str {
         "auto" => "auto",
         "abort" => "ABORT",
         "capture" => "photo",
+        "record" => "rec",
         "emergency" => "emergency",
         "quit" => "quit",
         other => other,

@@ -77,6 +77,9 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
         5,
         vec![Span::styled(format!("photos {}", s.photos), p.bar())],
     ));
+    if s.recording.is_some() {
+        parts.push((0, vec![Span::styled("● REC", p.bad())]));
+    }
     if let Some(left) = s.operator_lost_landing_in {
         parts.push((
             0,
