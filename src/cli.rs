@@ -170,12 +170,31 @@ pub struct ReplayArgs {
     /// The recording: a folder made by `fly --record`.
     #[arg(value_name = "RECORDING")]
     pub recording: PathBuf,
-    /// Replay with no terminal UI (the replay screen is not built yet).
-    #[arg(long, required = true)]
-    pub headless: bool,
-    /// Print one JSON object.
+    /// Replay with no terminal UI: print what today's vision and scorer make of it.
     #[arg(long)]
+    pub headless: bool,
+    /// Headless: print one JSON object.
+    #[arg(long, requires = "headless")]
     pub json: bool,
+    /// The replay screen: play at this many times the recorded speed (1/16 to 16).
+    #[arg(
+        long,
+        value_name = "X",
+        default_value_t = 1.0,
+        conflicts_with = "headless"
+    )]
+    pub speed: f64,
+    /// The replay screen's colour theme, a name or a file. NO_COLOR is honoured.
+    #[arg(
+        long,
+        value_name = "NAME|FILE",
+        default_value = "dark",
+        conflicts_with = "headless"
+    )]
+    pub theme: String,
+    /// The replay screen's preview.
+    #[arg(long, value_name = "MODE", default_value = "auto", conflicts_with = "headless", value_parser = ["auto", "sixel", "kitty", "iterm2", "halfblocks", "ascii", "off"])]
+    pub preview: String,
     #[command(flatten)]
     pub vision: VisionArgs,
 }

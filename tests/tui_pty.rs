@@ -173,3 +173,58 @@ fn r_records_from_the_ground_station_and_the_recording_replays() {
     );
     assert_eq!(r["warning"], serde_json::Value::Null);
 }
+
+#[test]
+fn the_replay_screen_plays_pauses_steps_seeks_and_quits() {
+    let home = tempfile::tempdir().unwrap();
+    let sample = format!(
+        "{}/recordings/portrait-single-thirds",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut s = Station::start(
+        &["replay", &sample, "--preview", "ascii", "--speed", "0.5"],
+        home.path(),
+        160,
+        48,
+    );
+    s.wait_for("replay:portrait", 20);
+    s.wait_for("▶ 0.50x", 5);
+    s.wait_for("E rec", 5);
+    s.keys(" ");
+    s.wait_for("⏸ 0.50x", 5);
+    let frame = |screen: &str| -> u64 {
+        let at = screen.find('#').expect("a frame number");
+        screen[at + 1..]
+            .chars()
+            .take_while(|c| c.is_ascii_digit())
+            .collect::<String>()
+            .parse()
+            .unwrap()
+    };
+    let before = frame(&s.screen());
+    s.keys("\u{1b}[C"); // Right: one frame on
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(5);
+    while frame(&s.screen()) == before {
+        assert!(
+            std::time::Instant::now() < until,
+            "no step from frame {before}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let stepped = frame(&s.screen());
+    s.keys("]");
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(5);
+    while frame(&s.screen()) <= stepped + 60 {
+        assert!(
+            std::time::Instant::now() < until,
+            "no seek past frame {stepped}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    s.keys("+");
+    s.wait_for("⏸ 1.00x", 5);
+    s.wait_for("E rec", 1);
+    s.keys("q");
+    assert_eq!(s.wait_exit(10), Some(0));
+    s.assert_restored();
+}

@@ -5,12 +5,53 @@ use super::score::pipeline_config;
 use super::Failure;
 use crate::cli::ReplayArgs;
 use crate::record::{reader, replay};
+use std::io::IsTerminal;
 
-/// Replays; prints JSON or a summary. What was skipped is one warning on stderr.
+fn screen(args: &ReplayArgs, rec: &reader::Recording) -> Result<String, Failure> {
+    if !(args.speed.is_finite() && (0.0625..=16.0).contains(&args.speed)) {
+        return Err(Failure::Input(format!(
+            "--speed {} is out of range; use 0.0625 to 16",
+            args.speed
+        )));
+    }
+    let theme = crate::config::themes::load(&args.theme, crate::config::themes::no_color_env())?;
+    let vision = pipeline_config(&args.vision)?;
+    if !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal() {
+        return Err(Failure::Input(
+            "the replay screen needs a terminal; for scripts use `skyframe replay RECORDING --headless --json`".into(),
+        ));
+    }
+    crate::vision::use_single_threaded_opencv().map_err(|e| Failure::Runtime(e.to_string()))?;
+    let (picker, modes) = super::station::preview_modes(&args.preview, theme.monochrome);
+    let painter = crate::ui::preview::Painter {
+        picker,
+        colors: theme.overlay,
+    };
+    let first = modes
+        .first()
+        .copied()
+        .unwrap_or(crate::ui::preview::PreviewMode::Off);
+    crate::ui::replay::run(
+        rec,
+        args.speed,
+        vision,
+        crate::ui::styles::Palette::new(theme),
+        painter,
+        first,
+    )
+    .map_err(Failure::Runtime)?;
+    Ok("skyframe: replay ended".into())
+}
+
+/// Replays: on the replay screen, or headless (JSON or a summary). What was skipped
+/// is one warning on stderr.
 pub fn run(args: &ReplayArgs) -> Result<String, Failure> {
     let rec = reader::open(&args.recording).map_err(|e| Failure::Input(e.to_string()))?;
     if let Some(w) = &rec.warning {
         eprintln!("skyframe: warning: {w}");
+    }
+    if !args.headless {
+        return screen(args, &rec);
     }
     crate::vision::use_single_threaded_opencv().map_err(|e| Failure::Runtime(e.to_string()))?;
     let r = replay::run(&rec, pipeline_config(&args.vision)?).map_err(Failure::Runtime)?;

@@ -64,7 +64,7 @@ pub fn run(
 
 /// The picker, and the preview modes to cycle through with the chosen one first.
 /// Graphics modes are offered only when the terminal answered for them (or were forced).
-fn preview_modes(name: &str, monochrome: bool) -> (Picker, Vec<PreviewMode>) {
+pub fn preview_modes(name: &str, monochrome: bool) -> (Picker, Vec<PreviewMode>) {
     let wants_query = name == "auto" || PreviewMode::from_name(name).is_some_and(|m| m.graphics());
     let picker = if wants_query {
         Picker::from_query_stdio_with_options(QueryStdioOptions {

@@ -41,6 +41,33 @@ impl Image {
         let shaped = flat.reshape(3, self.height as i32)?;
         Ok(shaped.try_clone()?)
     }
+
+    /// The pixels of an 8-bit, 3-channel BGR Mat (a decoded photo or recorded frame).
+    pub fn from_mat(mat: &Mat) -> Result<Image, VisionError> {
+        if mat.typ() != opencv::core::CV_8UC3 || mat.cols() <= 0 || mat.rows() <= 0 {
+            return Err(VisionError::Image {
+                path: "frame".into(),
+                why: format!(
+                    "expected an 8-bit colour image, got type {} of {}x{}",
+                    mat.typ(),
+                    mat.cols(),
+                    mat.rows()
+                ),
+            });
+        }
+        let owned;
+        let m = if mat.is_continuous() {
+            mat
+        } else {
+            owned = mat.try_clone()?;
+            &owned
+        };
+        Ok(Image {
+            width: m.cols() as u32,
+            height: m.rows() as u32,
+            bgr: m.data_bytes()?.to_vec(),
+        })
+    }
 }
 
 struct Texture {

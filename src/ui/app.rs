@@ -47,6 +47,8 @@ pub struct App {
     pub notice: Option<String>,
     /// The theme's name, for the status bar.
     pub theme: String,
+    /// Replaying a recording: the footer's keys (the flight keys do not apply).
+    pub replay_footer: Option<String>,
 }
 
 impl App {
@@ -65,6 +67,7 @@ impl App {
             quit_after_landing: false,
             notice: None,
             theme: String::new(),
+            replay_footer: None,
         }
     }
 

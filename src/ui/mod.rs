@@ -9,6 +9,7 @@
 pub mod app;
 pub mod keymap;
 pub mod preview;
+pub mod replay;
 pub mod styles;
 pub mod terminal;
 pub mod view;

@@ -41,6 +41,13 @@ fn priority(name: &str) -> u8 {
 /// Draws the footer into `area` (one row): the keys for this mode, the least needed
 /// dropped first when the row is too short.
 pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
+    if let Some(text) = &app.replay_footer {
+        f.render_widget(
+            Paragraph::new(Line::from(Span::styled(text.clone(), p.bar()))).style(p.bar()),
+            area,
+        );
+        return;
+    }
     let mode = app.snap.mode;
     let is_stick = |a: Action| matches!(a, Action::Stick(..));
     let stick_keys: String = app

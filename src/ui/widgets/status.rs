@@ -89,7 +89,9 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
             )],
         ));
     } else if let Some(n) = &app.notice {
-        parts.push((2, vec![Span::styled(n.clone(), p.warn())]));
+        // Replaying, the notice is the player's line: it stays.
+        let priority = if app.replay_footer.is_some() { 0 } else { 2 };
+        parts.push((priority, vec![Span::styled(n.clone(), p.warn())]));
     }
     let width = |spans: &[Span]| {
         spans

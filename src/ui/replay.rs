@@ -1,0 +1,325 @@
+//! The replay screen: a recording played back on the main screen's panels. Each kept
+//! frame is decoded and run through today's vision and scorer on a worker thread; the
+//! scores panel shows today's score, the status line sets the recorded score beside it,
+//! and the recorded mode, phase, sticks, telemetry and events are shown as they were.
+//! Space plays and pauses, ← → step a frame, [ ] seek 5 s, - + halve and double the
+//! speed, Q quits.
+
+use super::app::App;
+use super::keymap::KeyMap;
+use super::preview::{Encoder, Painter, PreviewMode, Request};
+use super::styles::Palette;
+use super::{terminal, view, FRAME_INTERVAL};
+use crate::compose::{score, Layout, Score, Style};
+use crate::flight::{Event, Mode, Phase, Snapshot};
+use crate::link::{Stick, Telemetry};
+use crate::record::format::Line;
+use crate::record::reader::Recording;
+use crate::sim::render::Image;
+use crate::vision::{image_file, Pipeline, PipelineConfig};
+use crossterm::event::{self, Event as TermEvent, KeyCode, KeyEventKind};
+use ratatui::backend::CrosstermBackend;
+use ratatui::Terminal;
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::{mpsc, Arc};
+use std::time::{Duration, Instant};
+
+/// The footer of the replay screen.
+pub const KEYS: &str = "Space play/pause  ←→ step  [ ] seek 5 s  - + speed  Q quit";
+
+struct Tick {
+    t: f64,
+    mode: Mode,
+    phase: Phase,
+    stick: Stick,
+    telemetry: Option<Telemetry>,
+}
+
+/// A recording laid out for playing.
+pub struct Timeline {
+    frames: Vec<(f64, u64, PathBuf)>,
+    recorded: HashMap<u64, Score>,
+    ticks: Vec<Tick>,
+    events: Vec<Event>,
+    style: Style,
+    link: String,
+}
+
+impl Timeline {
+    /// The timeline of a recording.
+    pub fn of(rec: &Recording) -> Timeline {
+        let mut t = Timeline {
+            frames: rec.frames(),
+            recorded: HashMap::new(),
+            ticks: Vec::new(),
+            events: Vec::new(),
+            style: rec
+                .header
+                .as_ref()
+                .and_then(|h| crate::config::styles::load(&h.style).ok())
+                .unwrap_or_else(|| Style::builtin("single-thirds").expect("built in")),
+            link: rec
+                .header
+                .as_ref()
+                .map_or("recording".into(), |h| h.link.clone()),
+        };
+        for l in &rec.lines {
+            match l {
+                Line::Observation { frame, score, .. } => {
+                    t.recorded.insert(*frame, *score);
+                }
+                Line::Tick {
+                    t: at,
+                    mode,
+                    phase,
+                    stick,
+                    telemetry,
+                } => t.ticks.push(Tick {
+                    t: *at,
+                    mode: *mode,
+                    phase: *phase,
+                    stick: *stick,
+                    telemetry: *telemetry,
+                }),
+                Line::Event { event } => t.events.push(event.clone()),
+                _ => {}
+            }
+        }
+        t
+    }
+
+    fn tick_at(&self, at: f64) -> Option<&Tick> {
+        let i = self.ticks.partition_point(|k| k.t <= at);
+        self.ticks.get(i.saturating_sub(1))
+    }
+
+    /// The snapshot the screen shows at frame `i`, with today's view of it.
+    fn snapshot(&self, i: usize, seen: Option<&Seen>) -> Snapshot {
+        let (t, frame, _) = &self.frames[i];
+        let tick = self.tick_at(*t);
+        let events: Vec<Event> = self.events.iter().filter(|e| e.t <= *t).cloned().collect();
+        let start = events.len().saturating_sub(50);
+        Snapshot {
+            t: *t,
+            ticks: i as u64,
+            link: format!("replay:{}", self.link),
+            mode: tick.map_or(Mode::Disarmed, |k| k.mode),
+            phase: tick.map_or(Phase::Idle, |k| k.phase),
+            telemetry: tick.and_then(|k| k.telemetry),
+            layout: seen.map(|s| s.layout.clone()),
+            score: seen.map_or(Score::default(), |s| s.score),
+            style: self.style.name.clone(),
+            strategy: crate::finder::StrategyKind::Servo,
+            display: Default::default(),
+            stick: tick.map_or(Stick::HOVER, |k| k.stick),
+            last_photo: None,
+            photos: events
+                .iter()
+                .filter(|e| e.kind == crate::flight::EventKind::Captured)
+                .count(),
+            events_total: events.len(),
+            events: events[start..].to_vec(),
+            frame: seen.map(|s| (*frame, s.image.clone())),
+            pose: [0.0; 4],
+            home: None,
+            tau: 0.95,
+            flight_time_s: *t,
+            operator_lost_landing_in: None,
+            recording: None,
+        }
+    }
+}
+
+/// Today's view of one frame.
+struct Seen {
+    index: usize,
+    image: Arc<Image>,
+    layout: Layout,
+    score: Score,
+}
+
+/// Decodes and scores frames on its own thread, in the order asked.
+fn worker(
+    frames: Vec<PathBuf>,
+    style: Style,
+    mut cfg: PipelineConfig,
+) -> (mpsc::Sender<usize>, mpsc::Receiver<Seen>) {
+    let (ask, asked) = mpsc::channel::<usize>();
+    let (tell, told) = mpsc::channel();
+    std::thread::spawn(move || {
+        cfg.background = false;
+        let Ok(mut pipeline) = Pipeline::new(cfg) else {
+            return;
+        };
+        let mut last: Option<usize> = None;
+        while let Ok(mut i) = asked.recv() {
+            // Only the newest request matters.
+            while let Ok(j) = asked.try_recv() {
+                i = j;
+            }
+            if last.is_none_or(|l| i != l + 1) {
+                pipeline.reset();
+            }
+            last = Some(i);
+            let Some(path) = frames.get(i) else { continue };
+            let Ok(bytes) = std::fs::read(path) else {
+                continue;
+            };
+            let Ok(mat) = image_file::decode(path, &bytes) else {
+                continue;
+            };
+            let Ok(obs) = pipeline.process(&mat) else {
+                continue;
+            };
+            let layout = obs.layout();
+            let Ok(image) = Image::from_mat(&mat) else {
+                continue;
+            };
+            let s = score(&layout, &style);
+            if tell
+                .send(Seen {
+                    index: i,
+                    image: Arc::new(image),
+                    layout,
+                    score: s,
+                })
+                .is_err()
+            {
+                return;
+            }
+        }
+    });
+    (ask, told)
+}
+
+fn status(tl: &Timeline, i: usize, playing: bool, speed: f64, seen: Option<&Seen>) -> String {
+    let (t, frame, _) = &tl.frames[i];
+    let end = tl.frames.last().map_or(0.0, |f| f.0);
+    let rec = tl.recorded.get(frame);
+    let e = |s: Option<&Score>| s.map_or("-".to_string(), |s| format!("{:.3}", s.e));
+    let term = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
+    format!(
+        "{} {speed:.2}x {t:.1}/{end:.1}s #{frame} · E rec {} now {} · RT {}/{} VB {}/{} RS {}/{}",
+        if playing { "▶" } else { "⏸" },
+        e(rec),
+        e(seen.map(|s| &s.score)),
+        term(rec.and_then(|s| s.e_rt)),
+        term(seen.and_then(|s| s.score.e_rt)),
+        term(rec.and_then(|s| s.e_vb)),
+        term(seen.and_then(|s| s.score.e_vb)),
+        term(rec.and_then(|s| s.e_rs)),
+        term(seen.and_then(|s| s.score.e_rs)),
+    )
+}
+
+/// Plays `rec` on the terminal until Q.
+pub fn run(
+    rec: &Recording,
+    speed: f64,
+    vision: PipelineConfig,
+    palette: Palette,
+    painter: Painter,
+    preview: PreviewMode,
+) -> Result<(), String> {
+    let tl = Timeline::of(rec);
+    if tl.frames.is_empty() {
+        return Err(format!(
+            "{}: the recording keeps no frames to replay",
+            rec.dir.display()
+        ));
+    }
+    let (ask, told) = worker(
+        tl.frames.iter().map(|f| f.2.clone()).collect(),
+        tl.style.clone(),
+        vision,
+    );
+    let encoder = Encoder::spawn(painter);
+    let mut app = App::new(KeyMap::default(), tl.snapshot(0, None), vec![preview]);
+    app.replay_footer = Some(KEYS.into());
+    let guard = terminal::TerminalGuard::enter().map_err(|e| format!("terminal: {e}"))?;
+    let mut term = Terminal::new(CrosstermBackend::new(std::io::stdout()))
+        .map_err(|e| format!("terminal: {e}"))?;
+    let (mut i, mut playing, mut speed) = (0usize, true, speed.clamp(0.0625, 16.0));
+    let mut seen: Option<Seen> = None;
+    let mut asked_for = None;
+    let mut clock = Instant::now();
+    let mut rendered = None;
+    let mut area = None;
+    let mut last_req = None;
+    loop {
+        if asked_for != Some(i) {
+            let _ = ask.send(i);
+            asked_for = Some(i);
+        }
+        if let Some(s) = told.try_iter().last() {
+            seen = Some(s);
+        }
+        let current = seen.as_ref().filter(|s| s.index == i);
+        app.snap = tl.snapshot(i, current);
+        app.notice = Some(status(&tl, i, playing, speed, current));
+        if let (Some(a), Some(s)) = (area, current) {
+            let a: ratatui::layout::Rect = a;
+            let key = (s.index, a.width, a.height);
+            if last_req != Some(key) {
+                encoder.request(Request {
+                    frame: (tl.frames[i].1, s.image.clone()),
+                    layout: Some(s.layout.clone()),
+                    centred: super::centred_style(&tl.style.name),
+                    mode: app.preview,
+                    cols: a.width,
+                    rows: a.height,
+                });
+                last_req = Some(key);
+            }
+        }
+        if let Some(r) = encoder.take() {
+            rendered = Some(r);
+        }
+        term.draw(|f| area = view::draw(f, &app, rendered.as_ref(), &palette))
+            .map_err(|e| format!("terminal: {e}"))?;
+        if event::poll(FRAME_INTERVAL).map_err(|e| e.to_string())? {
+            if let TermEvent::Key(k) = event::read().map_err(|e| e.to_string())? {
+                if k.kind == KeyEventKind::Release {
+                    continue;
+                }
+                let seek = |i: usize, dt: f64| {
+                    let target = tl.frames[i].0 + dt;
+                    tl.frames
+                        .partition_point(|f| f.0 < target)
+                        .min(tl.frames.len() - 1)
+                };
+                match k.code {
+                    KeyCode::Char('q') | KeyCode::Char('Q') | KeyCode::Esc => break,
+                    KeyCode::Char(' ') => playing = !playing,
+                    KeyCode::Right => {
+                        playing = false;
+                        i = (i + 1).min(tl.frames.len() - 1);
+                    }
+                    KeyCode::Left => {
+                        playing = false;
+                        i = i.saturating_sub(1);
+                    }
+                    KeyCode::Char(']') => i = seek(i, 5.0),
+                    KeyCode::Char('[') => i = seek(i, -5.0),
+                    KeyCode::Char('+') | KeyCode::Char('=') => speed = (speed * 2.0).min(16.0),
+                    KeyCode::Char('-') => speed = (speed / 2.0).max(0.0625),
+                    _ => {}
+                }
+                clock = Instant::now();
+            }
+        }
+        if playing && i + 1 < tl.frames.len() {
+            let due = (tl.frames[i + 1].0 - tl.frames[i].0) / speed;
+            if clock.elapsed() >= Duration::from_secs_f64(due.max(0.0)) && current.is_some() {
+                i += 1;
+                clock = Instant::now();
+            }
+        } else if i + 1 >= tl.frames.len() {
+            playing = false;
+        }
+    }
+    drop(term);
+    drop(guard);
+    Ok(())
+}
