@@ -12,15 +12,20 @@ fn station(home: &std::path::Path, extra: &[&str]) -> Station {
     Station::start(&args, home, 100, 30)
 }
 
-#[test]
-fn take_off_auto_abort_land_quit_and_the_terminal_is_restored() {
-    let home = tempfile::tempdir().unwrap();
-    let mut s = station(home.path(), &[]);
+/// Arms and takes off by keys; returns once the drone hovers under manual control.
+fn take_off(s: &mut Station) {
     s.wait_for("DISARMED", 20);
     s.keys("A");
     s.wait_for("ARMED", 5);
     s.keys("T");
     s.wait_for("MANUAL", 20);
+}
+
+#[test]
+fn take_off_auto_abort_land_quit_and_the_terminal_is_restored() {
+    let home = tempfile::tempdir().unwrap();
+    let mut s = station(home.path(), &[]);
+    take_off(&mut s);
     s.keys("f");
     s.wait_for("AUTO", 5);
     // Let the search fly for a moment, then abort.
@@ -39,11 +44,7 @@ fn take_off_auto_abort_land_quit_and_the_terminal_is_restored() {
 fn quit_while_flying_asks_then_lands_first() {
     let home = tempfile::tempdir().unwrap();
     let mut s = station(home.path(), &[]);
-    s.wait_for("DISARMED", 20);
-    s.keys("A");
-    s.wait_for("ARMED", 5);
-    s.keys("T");
-    s.wait_for("MANUAL", 20);
+    take_off(&mut s);
     s.keys("Q");
     s.wait_for("Land it, then quit?", 5);
     s.keys("y");
@@ -56,11 +57,7 @@ fn quit_while_flying_asks_then_lands_first() {
 fn sigterm_lands_then_restores_the_terminal() {
     let home = tempfile::tempdir().unwrap();
     let mut s = station(home.path(), &[]);
-    s.wait_for("DISARMED", 20);
-    s.keys("A");
-    s.wait_for("ARMED", 5);
-    s.keys("T");
-    s.wait_for("MANUAL", 20);
+    take_off(&mut s);
     s.signal("TERM");
     s.wait_for("SIGTERM: landing, then quitting", 5);
     assert_eq!(s.wait_exit(30), Some(0), "{}", s.screen());
@@ -77,11 +74,7 @@ fn sighup_means_operator_lost_hover_then_land_after_the_grace() {
     )
     .unwrap();
     let mut s = station(home.path(), &["--profile", profile.to_str().unwrap()]);
-    s.wait_for("DISARMED", 20);
-    s.keys("A");
-    s.wait_for("ARMED", 5);
-    s.keys("T");
-    s.wait_for("MANUAL", 20);
+    take_off(&mut s);
     s.keys("f");
     s.wait_for("AUTO", 5);
     let t0 = std::time::Instant::now();
@@ -132,11 +125,7 @@ fn r_records_from_the_ground_station_and_the_recording_replays() {
     let home = tempfile::tempdir().unwrap();
     let recs = home.path().join("recs");
     let mut s = station(home.path(), &["--record-dir", recs.to_str().unwrap()]);
-    s.wait_for("DISARMED", 20);
-    s.keys("A");
-    s.wait_for("ARMED", 5);
-    s.keys("T");
-    s.wait_for("MANUAL", 20);
+    take_off(&mut s);
     s.keys("r");
     s.wait_for("● REC", 5);
     std::thread::sleep(std::time::Duration::from_millis(2500));

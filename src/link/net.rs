@@ -170,14 +170,12 @@ pub fn bind_udp(at: SocketAddr) -> std::io::Result<std::net::UdpSocket> {
     }
 }
 
-/// Resolves `host` or `host:port` (port `default_port` when absent).
+/// Resolves `host` or `host:port` (port `default_port` when absent) to an IPv4 address.
 pub fn resolve(addr: &str, default_port: u16) -> Result<SocketAddr, String> {
-    let with_port = if addr.parse::<SocketAddr>().is_ok()
-        || addr
-            .rsplit_once(':')
-            .is_some_and(|(_, p)| p.parse::<u16>().is_ok())
-            && !addr.contains("::")
-    {
+    let has_port = addr
+        .rsplit_once(':')
+        .is_some_and(|(host, port)| !host.is_empty() && port.parse::<u16>().is_ok());
+    let with_port = if has_port {
         addr.to_string()
     } else {
         format!("{addr}:{default_port}")

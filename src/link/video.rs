@@ -57,6 +57,57 @@ impl H264Decoder {
     }
 }
 
+impl H264Decoder {
+    /// Decodes one access unit and hands a finished picture to `put`; counts a decoded
+    /// frame, or a unit that would not decode, in `health`.
+    pub fn decode_into(
+        &mut self,
+        annexb: &[u8],
+        health: &std::sync::Mutex<crate::link::net::Health>,
+        put: impl FnOnce(Image),
+    ) {
+        match self.decode(annexb) {
+            Ok(Some(img)) => {
+                if let Ok(mut h) = health.lock() {
+                    h.frame();
+                }
+                put(img);
+            }
+            Ok(None) => {}
+            Err(_) => {
+                if let Ok(mut h) = health.lock() {
+                    h.bad();
+                }
+            }
+        }
+    }
+}
+
+/// The newest decoded frame of a link, numbered from 1 as they come.
+#[derive(Debug, Default)]
+pub struct FrameSlot {
+    frame: Option<crate::link::Frame>,
+    count: u64,
+}
+
+impl FrameSlot {
+    /// Keeps `image`, taken at link time `t`, as the newest frame.
+    pub fn put(&mut self, image: Image, t: f64) {
+        self.count += 1;
+        self.frame = Some(crate::link::Frame {
+            index: self.count,
+            t,
+            image: std::sync::Arc::new(image),
+            truth: None,
+        });
+    }
+
+    /// The newest frame not yet taken.
+    pub fn take(&mut self) -> Option<crate::link::Frame> {
+        self.frame.take()
+    }
+}
+
 /// BGR images in, Annex-B H.264 out (the emulators' cameras).
 pub struct H264Encoder {
     enc: Encoder,

@@ -56,24 +56,6 @@ pub fn default_dir() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("skyframe-photos"))
 }
 
-fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.part"));
-    let result = (|| {
-        let mut f = File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
-}
-
 impl PhotoStore {
     /// Opens (creating) the folder and proves it writable, before any flight.
     pub fn open(dir: &Path) -> Result<PhotoStore, PhotoError> {
@@ -119,13 +101,15 @@ impl PhotoStore {
         let json =
             serde_json::to_vec_pretty(sidecar).map_err(|e| PhotoError::Encode(e.to_string()))?;
         let side = path.with_extension("json");
-        write_atomically(&side, &json).map_err(|source| PhotoError::Write {
+        super::writer::write_durably(&side, &json).map_err(|source| PhotoError::Write {
             path: side.clone(),
             source,
         })?;
-        write_atomically(&path, buf.as_slice()).map_err(|source| PhotoError::Write {
-            path: path.clone(),
-            source,
+        super::writer::write_durably(&path, buf.as_slice()).map_err(|source| {
+            PhotoError::Write {
+                path: path.clone(),
+                source,
+            }
         })?;
         if let Ok(d) = File::open(&self.dir) {
             let _ = d.sync_all();

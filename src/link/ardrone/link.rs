@@ -6,7 +6,7 @@ use super::at::{At, Sequencer};
 use super::navdata::{self, CtrlState};
 use super::{pave, AT_PORT, NAVDATA_PORT, VIDEO_PORT};
 use crate::link::net::{local_for, resolve, Health, SharedHealth, WallClock};
-use crate::link::video::H264Decoder;
+use crate::link::video::{FrameSlot, H264Decoder};
 use crate::link::{FlightState, Frame, Link, LinkError, Stick, Telemetry};
 use std::io::Read;
 use std::net::{SocketAddr, TcpStream, UdpSocket};
@@ -30,8 +30,7 @@ struct Shared {
     want: Want,
     stick: Stick,
     telemetry: Option<Telemetry>,
-    frame: Option<Frame>,
-    frames: u64,
+    video: FrameSlot,
     last_sequence: Option<u32>,
     watchdog: bool,
 }
@@ -62,8 +61,7 @@ impl ArdroneLink {
             want: Want::Landed,
             stick: Stick::HOVER,
             telemetry: None,
-            frame: None,
-            frames: 0,
+            video: FrameSlot::default(),
             last_sequence: None,
             watchdog: false,
         }));
@@ -287,22 +285,13 @@ fn video_loop(
                     health.lock().unwrap().bad();
                     continue;
                 }
-                match decoder.decode(&payload) {
-                    Ok(Some(img)) => {
-                        health.lock().unwrap().frame();
-                        let mut s = shared.lock().unwrap();
-                        s.frames += 1;
-                        let index = s.frames;
-                        s.frame = Some(Frame {
-                            index,
-                            t: started.elapsed().as_secs_f64(),
-                            image: Arc::new(img),
-                            truth: None,
-                        });
-                    }
-                    Ok(None) => {}
-                    Err(_) => health.lock().unwrap().bad(),
-                }
+                decoder.decode_into(&payload, health, |img| {
+                    shared
+                        .lock()
+                        .unwrap()
+                        .video
+                        .put(img, started.elapsed().as_secs_f64())
+                });
             }
             let now_skipped = reader.skipped + reader.bad_headers;
             if now_skipped > skipped {
@@ -360,7 +349,7 @@ impl Link for ArdroneLink {
     }
 
     fn frame(&mut self) -> Option<Frame> {
-        self.shared.lock().unwrap().frame.take()
+        self.shared.lock().unwrap().video.take()
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), LinkError> {

@@ -8,7 +8,7 @@ use super::{velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
 use crate::config::profiles::Rates;
 use crate::link::net::{bind_udp, local_for, resolve, Health, SharedHealth, WallClock};
 use crate::link::rtp::Depacketizer;
-use crate::link::video::H264Decoder;
+use crate::link::video::{FrameSlot, H264Decoder};
 use crate::link::{FlightState, Frame, Link, LinkError, Stick, Telemetry};
 use mavlink::{Connectable, MavConnection, MavHeader, UdpConfig, UdpMode};
 use std::net::{IpAddr, SocketAddr, UdpSocket};
@@ -48,8 +48,7 @@ struct Shared {
     vehicle: Vehicle,
     want: FlightState,
     stick: Stick,
-    frame: Option<Frame>,
-    frames: u64,
+    video: FrameSlot,
     last_error: Option<String>,
 }
 
@@ -141,8 +140,7 @@ impl MavlinkLink {
             vehicle: Vehicle::default(),
             want: FlightState::Landed,
             stick: Stick::HOVER,
-            frame: None,
-            frames: 0,
+            video: FrameSlot::default(),
             last_error: None,
         }));
         let health: SharedHealth = Arc::new(Mutex::new(Health::default()));
@@ -474,22 +472,13 @@ fn video_loop(
             health.lock().unwrap().bad();
         }
         let Some(unit) = unit else { continue };
-        match decoder.decode(&unit) {
-            Ok(Some(img)) => {
-                health.lock().unwrap().frame();
-                let mut s = shared.lock().unwrap();
-                s.frames += 1;
-                let index = s.frames;
-                s.frame = Some(Frame {
-                    index,
-                    t: started.elapsed().as_secs_f64(),
-                    image: Arc::new(img),
-                    truth: None,
-                });
-            }
-            Ok(None) => {}
-            Err(_) => health.lock().unwrap().bad(),
-        }
+        decoder.decode_into(&unit, health, |img| {
+            shared
+                .lock()
+                .unwrap()
+                .video
+                .put(img, started.elapsed().as_secs_f64())
+        });
     }
 }
 
@@ -595,7 +584,7 @@ impl Link for MavlinkLink {
     }
 
     fn frame(&mut self) -> Option<Frame> {
-        self.shared.lock().unwrap().frame.take()
+        self.shared.lock().unwrap().video.take()
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), LinkError> {

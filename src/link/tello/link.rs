@@ -6,7 +6,7 @@
 use super::state;
 use super::{rc, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
 use crate::link::net::{bind_udp, local_for, resolve, Health, SharedHealth, WallClock};
-use crate::link::video::H264Decoder;
+use crate::link::video::{FrameSlot, H264Decoder};
 use crate::link::{FlightState, Frame, Link, LinkError, Stick, Telemetry};
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -24,8 +24,7 @@ struct Shared {
     state: FlightState,
     stick: Stick,
     telemetry: Option<Telemetry>,
-    frame: Option<Frame>,
-    frames: u64,
+    video: FrameSlot,
     last_error: Option<String>,
     last_sent: Instant,
 }
@@ -71,8 +70,7 @@ impl TelloLink {
             state: FlightState::Landed,
             stick: Stick::HOVER,
             telemetry: None,
-            frame: None,
-            frames: 0,
+            video: FrameSlot::default(),
             last_error: None,
             last_sent: Instant::now(),
         }));
@@ -303,22 +301,13 @@ fn video_loop(
         if n == VIDEO_CHUNK {
             continue;
         }
-        match decoder.decode(&unit) {
-            Ok(Some(img)) => {
-                health.lock().unwrap().frame();
-                let mut s = shared.lock().unwrap();
-                s.frames += 1;
-                let index = s.frames;
-                s.frame = Some(Frame {
-                    index,
-                    t: started.elapsed().as_secs_f64(),
-                    image: Arc::new(img),
-                    truth: None,
-                });
-            }
-            Ok(None) => {}
-            Err(_) => health.lock().unwrap().bad(),
-        }
+        decoder.decode_into(&unit, health, |img| {
+            shared
+                .lock()
+                .unwrap()
+                .video
+                .put(img, started.elapsed().as_secs_f64())
+        });
         unit.clear();
     }
 }
@@ -381,7 +370,7 @@ impl Link for TelloLink {
     }
 
     fn frame(&mut self) -> Option<Frame> {
-        self.shared.lock().unwrap().frame.take()
+        self.shared.lock().unwrap().video.take()
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), LinkError> {
