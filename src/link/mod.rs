@@ -1,7 +1,9 @@
 //! One trait for a drone: take off, land, cut motors, send a Stick, read telemetry and
 //! the newest frame, and let time pass on the link's own clock. `sim` is the built-in
-//! simulator; the protocol links implement the same trait. This room may use `sim` and
-//! `vision` types, never `flight` or `ui`.
+//! simulator; `ardrone`, `tello` and `mavlink` speak real drones' protocols (`net` holds
+//! what they share: the wall clock, health counters, address rules; `video` and `rtp`
+//! the H.264 path). This room may use `sim`, `vision` and `config` types, never `flight`
+//! or `ui`.
 
 pub mod ardrone;
 pub mod mavlink;

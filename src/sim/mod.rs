@@ -1,6 +1,8 @@
 //! The simulator: scene files, the world at an instant, a pinhole camera and a software
-//! renderer, quadrotor dynamics, ground truth, and the oracle. Deterministic per seed.
-//! This room may use `compose`, `config` and `vision` (for image types), never `flight`.
+//! renderer, quadrotor dynamics, ground truth, the oracle, and the protocol emulators
+//! that serve the simulator over real sockets. Deterministic per seed (the emulators run
+//! on the wall clock). This room may use `compose`, `config`, `vision` (for image types)
+//! and `link` (the emulators speak its protocols), never `flight`.
 
 pub mod camera;
 pub mod dynamics;
