@@ -173,8 +173,7 @@ impl Recorder {
     /// Records one tick's snapshot: the tick, a new observation, a frame at the
     /// recording's rate, and the events that came since the last call.
     pub fn snapshot(&mut self, s: &Snapshot) {
-        let snap = s.clone();
-        self.guard(move |r| r.write_snapshot(&snap));
+        self.guard(|r| r.write_snapshot(s));
     }
 
     fn write_snapshot(&mut self, s: &Snapshot) -> std::io::Result<()> {

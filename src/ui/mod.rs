@@ -106,7 +106,7 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
         .map_err(|e| format!("terminal: {e}"))?;
     let preview_period = Duration::from_secs_f64(1.0 / preview_rate_hz.clamp(0.5, 30.0));
     let mut rendered = None;
-    let mut preview_area = None;
+    let mut preview_area: Option<ratatui::layout::Rect> = None;
     let mut last_requested: Option<(u64, preview::PreviewMode, u16, u16)> = None;
     let mut next_preview = Instant::now();
     let mut last_draw = Instant::now() - FRAME_INTERVAL;
@@ -157,7 +157,6 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
         }
         let now = Instant::now();
         if let (Some(area), Some(frame)) = (preview_area, app.snap.frame.as_ref()) {
-            let area: ratatui::layout::Rect = area;
             let key = (frame.0, app.preview, area.width, area.height);
             let resized = last_requested.is_some_and(|k| (k.1, k.2, k.3) != (key.1, key.2, key.3));
             if (now >= next_preview || resized) && last_requested != Some(key) {

@@ -245,8 +245,10 @@ pub fn run(
     let mut asked_for = None;
     let mut clock = Instant::now();
     let mut rendered = None;
-    let mut area = None;
+    let mut area: Option<ratatui::layout::Rect> = None;
     let mut last_req = None;
+    // What the screen last showed: redraw only when it would change.
+    let mut drawn: Option<(usize, bool, u64, bool, Option<u64>)> = None;
     loop {
         if asked_for != Some(i) {
             let _ = ask.send(i);
@@ -256,10 +258,7 @@ pub fn run(
             seen = Some(s);
         }
         let current = seen.as_ref().filter(|s| s.index == i);
-        app.snap = tl.snapshot(i, current);
-        app.notice = Some(status(&tl, i, playing, speed, current));
         if let (Some(a), Some(s)) = (area, current) {
-            let a: ratatui::layout::Rect = a;
             let key = (s.index, a.width, a.height);
             if last_req != Some(key) {
                 encoder.request(Request {
@@ -276,10 +275,27 @@ pub fn run(
         if let Some(r) = encoder.take() {
             rendered = Some(r);
         }
-        term.draw(|f| area = view::draw(f, &app, rendered.as_ref(), &palette))
-            .map_err(|e| format!("terminal: {e}"))?;
+        let shown = (
+            i,
+            playing,
+            speed.to_bits(),
+            current.is_some(),
+            rendered.as_ref().map(|r| r.frame),
+        );
+        if drawn != Some(shown) {
+            app.snap = tl.snapshot(i, current);
+            app.notice = Some(status(&tl, i, playing, speed, current));
+            term.draw(|f| area = view::draw(f, &app, rendered.as_ref(), &palette))
+                .map_err(|e| format!("terminal: {e}"))?;
+            drawn = Some(shown);
+        }
         if event::poll(FRAME_INTERVAL).map_err(|e| e.to_string())? {
-            if let TermEvent::Key(k) = event::read().map_err(|e| e.to_string())? {
+            let ev = event::read().map_err(|e| e.to_string())?;
+            if let TermEvent::Resize(..) = ev {
+                let _ = term.autoresize();
+                drawn = None;
+            }
+            if let TermEvent::Key(k) = ev {
                 if k.kind == KeyEventKind::Release {
                     continue;
                 }
