@@ -27,7 +27,7 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// The ground station on the built-in simulator, or a headless mission (--headless).
-    Fly(FlyArgs),
+    Fly(Box<FlyArgs>),
     /// Score the composition of photos (faces and lines detected) or of a layout file.
     Score(ScoreArgs),
     /// List what can be named on the command line.
@@ -214,6 +214,11 @@ pub struct EmulateArgs {
     /// Seed of the simulator's wind and noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Inject a fault to drill the ground station's failsafes: link-silence@SECS[+DUR]
+    /// (telemetry and video stop) or battery-drain@SECS[+DUR] (10 % a second), seconds after
+    /// take-off. Repeatable.
+    #[arg(long, value_name = "FAULT")]
+    pub inject: Vec<crate::sim::faults::Fault>,
 }
 
 /// `skyframe fly`.
@@ -290,6 +295,11 @@ pub struct FlyArgs {
     /// Headless: write one JSON line per control tick (time, mode, phase, pose, stick, E).
     #[arg(long, value_name = "FILE", requires = "headless")]
     pub trace: Option<PathBuf>,
+    /// Inject a fault to drill the failsafes, seconds after take-off: vision-stall@SECS[+DUR]
+    /// or vision-panic@SECS on any link; link-silence@SECS[+DUR] or battery-drain@SECS on
+    /// the simulator (for a drone emulator, give them to `skyframe emulate`). Repeatable.
+    #[arg(long, value_name = "FAULT")]
+    pub inject: Vec<crate::sim::faults::Fault>,
     #[command(flatten)]
     pub vision: VisionArgs,
 }

@@ -2,17 +2,19 @@
 //! servo on every scene, abort and manual input, repeatability, re-search, lost subjects,
 //! wind, and the photo store.
 
+mod support;
+
 use skyframe::compose::Style;
-use skyframe::finder::{CameraModel, SearchParams, StrategyKind};
+use skyframe::finder::StrategyKind;
 use skyframe::flight::headless::{FlightReport, HeadlessOptions};
 use skyframe::flight::sim_setup::{self, sim_core, SimFlight};
-use skyframe::flight::{CoreConfig, Detector, EventKind, FlightCore, Intent, Limits, Mode, Phase};
-use skyframe::link::sim::{SimLink, SimOptions};
-use skyframe::link::{Frame, Link, LinkError, Stick, Telemetry};
+use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Limits, Mode, Phase};
+use skyframe::link::sim::SimLink;
+use skyframe::link::Stick;
 use skyframe::record::photos::PhotoStore;
 use skyframe::sim::scene::{Scene, Wind};
-use skyframe::vision::{Pipeline, PipelineConfig};
-use std::sync::{Arc, Mutex};
+use skyframe::vision::PipelineConfig;
+use support::spy::{Sent, Spy};
 
 fn scene(name: &str) -> Scene {
     Scene::builtin(name).unwrap().unwrap()
@@ -29,6 +31,7 @@ fn flight(scene: Scene, style: &str, strategy: StrategyKind, detector: Detector)
         vision: PipelineConfig::default(),
         realtime: false,
         tuning: Default::default(),
+        faults: Default::default(),
     }
 }
 
@@ -181,71 +184,17 @@ fn the_same_seed_gives_the_same_flight() {
     assert_ne!(a, strip(&fly(&g, 30.0, dir.path())));
 }
 
-/// A simulator link that remembers every stick sent to it.
-struct Spy {
-    inner: SimLink,
-    sent: Arc<Mutex<Vec<Stick>>>,
-}
-
-impl Link for Spy {
-    fn describe(&self) -> String {
-        self.inner.describe()
-    }
-    fn takeoff(&mut self) -> Result<(), LinkError> {
-        self.inner.takeoff()
-    }
-    fn land(&mut self) -> Result<(), LinkError> {
-        self.inner.land()
-    }
-    fn emergency(&mut self) -> Result<(), LinkError> {
-        self.inner.emergency()
-    }
-    fn send(&mut self, stick: Stick) -> Result<(), LinkError> {
-        self.sent.lock().unwrap().push(stick);
-        self.inner.send(stick)
-    }
-    fn telemetry(&mut self) -> Option<Telemetry> {
-        self.inner.telemetry()
-    }
-    fn frame(&mut self) -> Option<Frame> {
-        self.inner.frame()
-    }
-    fn advance(&mut self, dt: f64) -> Result<(), LinkError> {
-        self.inner.advance(dt)
-    }
-    fn now(&self) -> f64 {
-        self.inner.now()
-    }
-}
-
-fn spied_core(name: &str, limits: Limits) -> (FlightCore, Arc<Mutex<Vec<Stick>>>) {
-    let s = scene(name);
-    let sent = Arc::new(Mutex::new(Vec::new()));
-    let link = Spy {
-        inner: SimLink::new(s.clone(), SimOptions::default()).unwrap(),
-        sent: sent.clone(),
-    };
-    let vision = Pipeline::new(PipelineConfig {
-        background: false,
-        ..PipelineConfig::default()
-    })
-    .unwrap();
-    let a = SimOptions::default().airframe;
-    let cfg = CoreConfig {
-        style: Style::default(),
-        strategy: StrategyKind::Servo,
-        search: SearchParams::default(),
-        limits,
-        camera: CameraModel::new(1280.0, 720.0, 80.0),
-        bounds: Some((s.volume.min, s.volume.max)),
-        detector: Detector::Truth,
-        top_speed: a.top_speed(),
-        max_climb: a.max_climb,
-        max_yaw_rate: a.max_yaw_rate_deg,
-        manual_hold_s: 0.3,
-        operator_grace_s: 10.0,
-    };
-    (FlightCore::new(Box::new(link), vision, None, cfg), sent)
+fn spied_core(name: &str, limits: Limits) -> (FlightCore, Sent) {
+    let mut f = flight(
+        scene(name),
+        "single-thirds",
+        StrategyKind::Servo,
+        Detector::Truth,
+    );
+    f.tuning.limits = limits;
+    let sim = SimLink::new(f.scene.clone(), sim_setup::sim_options(&f)).unwrap();
+    let (spy, sent) = Spy::on(Box::new(sim));
+    (sim_setup::core_on(&f, Box::new(spy), None).unwrap(), sent)
 }
 
 fn tick(core: &mut FlightCore) {

@@ -144,6 +144,7 @@ fn core_on(link: Box<dyn Link>) -> FlightCore {
         vision: PipelineConfig::default(),
         tuning: Tuning::of(&p),
         realtime: true,
+        faults: Default::default(),
     };
     core_with(&parts, link, None, p.camera, p.rates, None).unwrap()
 }
@@ -164,12 +165,7 @@ fn tick_until(core: &mut FlightCore, secs: f64, done: impl Fn(&FlightCore) -> bo
 /// the core reports the link lost within a second and leaves auto with a hover.
 fn loss_is_reported_within_a_second(protocol: Protocol, connect: fn() -> Box<dyn Link>) {
     let stop = Arc::new(AtomicBool::new(false));
-    let opts = EmulatorOptions {
-        bind: "127.0.0.1".parse().unwrap(),
-        scene: Scene::builtin("portrait").unwrap().unwrap(),
-        seed: 3,
-        frame_log: None,
-    };
+    let opts = EmulatorOptions::loopback(Scene::builtin("portrait").unwrap().unwrap(), 3);
     let (tx, rx) = std::sync::mpsc::channel();
     let s = stop.clone();
     let emu = std::thread::spawn(move || protocol.serve(&opts, s, Some(tx)));
@@ -291,12 +287,7 @@ fn malformed_mavlink_and_rtp_input_is_counted_and_dropped() {
     assert!(link.frame().is_none());
     // A real heartbeat makes it ready; the junk did not break the stream.
     let emu_stop = Arc::new(AtomicBool::new(false));
-    let opts = EmulatorOptions {
-        bind: "127.0.0.1".parse().unwrap(),
-        scene: Scene::builtin("portrait").unwrap().unwrap(),
-        seed: 1,
-        frame_log: None,
-    };
+    let opts = EmulatorOptions::loopback(Scene::builtin("portrait").unwrap().unwrap(), 1);
     let (tx, rx) = std::sync::mpsc::channel();
     let s = emu_stop.clone();
     let emu = std::thread::spawn(move || Protocol::MavlinkPx4.serve(&opts, s, Some(tx)));

@@ -108,6 +108,7 @@ pub fn fly(
         vision: PipelineConfig::default(),
         realtime: false,
         tuning: Default::default(),
+        faults: Default::default(),
     };
     sim_setup::fly(
         &flight,

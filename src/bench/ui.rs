@@ -92,6 +92,7 @@ fn flight() -> Result<SimFlight, String> {
         vision: crate::vision::PipelineConfig::default(),
         realtime: false,
         tuning: Tuning::default(),
+        faults: Default::default(),
     })
 }
 

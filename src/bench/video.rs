@@ -45,12 +45,13 @@ pub struct Report {
 fn measure(protocol: Protocol, kind: LinkKind, rates: Rates, seconds: f64) -> Result<Row, String> {
     let log: FrameLog = Arc::default();
     let opts = EmulatorOptions {
-        bind: "127.0.0.1".parse().expect("an address"),
-        scene: Scene::builtin("portrait")
-            .expect("built in")
-            .map_err(|e| e.to_string())?,
-        seed: 1,
         frame_log: Some(log.clone()),
+        ..EmulatorOptions::loopback(
+            Scene::builtin("portrait")
+                .expect("built in")
+                .map_err(|e| e.to_string())?,
+            1,
+        )
     };
     let stop = Arc::new(AtomicBool::new(false));
     let (tx, rx) = std::sync::mpsc::channel();

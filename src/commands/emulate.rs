@@ -3,6 +3,7 @@
 use super::Failure;
 use crate::cli::EmulateArgs;
 use crate::sim::emulate::{stop_on_signals, EmulatorOptions};
+use crate::sim::faults::FaultPlan;
 use crate::sim::scene::Scene;
 
 /// Serves until SIGINT or SIGTERM.
@@ -15,11 +16,15 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
         );
     }
     let stop = stop_on_signals().map_err(Failure::Runtime)?;
+    if let Some(f) = args.inject.iter().find(|f| !f.kind.on_drone()) {
+        return Err(Failure::Input(format!(
+            "--inject {f}: that fault happens in the ground station; give it to `skyframe fly --inject`"
+        )));
+    }
     let opts = EmulatorOptions {
         bind: args.bind,
-        scene,
-        seed: args.seed,
-        frame_log: None,
+        faults: FaultPlan(args.inject.clone()),
+        ..EmulatorOptions::loopback(scene, args.seed)
     };
     let (tx, rx) = std::sync::mpsc::channel();
     let protocol = args.protocol;

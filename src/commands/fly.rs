@@ -15,6 +15,7 @@ use crate::link::LinkKind;
 use crate::record::format::Header;
 use crate::record::photos::{self, PhotoStore};
 use crate::record::writer::{self, Recorder};
+use crate::sim::faults::FaultPlan;
 use crate::sim::scene::{Pose, Scene};
 
 /// Parses `X,Y,Z,YAW_DEG`.
@@ -73,6 +74,7 @@ fn setup(args: &FlyArgs, realtime: bool) -> Result<Setup, Failure> {
         vision: pipeline_config(&args.vision)?,
         realtime,
         tuning: Tuning::of(&profile),
+        faults: FaultPlan(args.inject.clone()),
     };
     Ok(Setup {
         flight,
@@ -112,6 +114,11 @@ fn build_core(args: &FlyArgs, s: Setup) -> Result<(FlightCore, Profile, FlightLa
         return Err(Failure::Input(
             "--detector truth needs the simulator's geometry; a drone's link has only video".into(),
         ));
+    }
+    if let Some(f) = args.inject.iter().find(|f| f.kind.on_drone()) {
+        return Err(Failure::Input(format!(
+            "--inject {f} happens on the drone's side: give it to `skyframe emulate --inject`, or fly the simulator"
+        )));
     }
     let addr = args
         .addr

@@ -8,6 +8,8 @@ use super::layers::{Kind, Layer};
 use super::paths::user_config_dir;
 use super::toml_file;
 use crate::finder::{SearchParams, StrategyKind};
+use crate::flight::failsafe::FailsafeSettings;
+use crate::flight::fence::FenceLimits;
 use crate::flight::Limits;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -94,8 +96,10 @@ pub struct Profile {
     pub strategy: StrategyKind,
     /// The search's settings.
     pub search: SearchParams,
-    /// After the operator is lost: seconds of hover before landing.
-    pub operator_lost_grace_s: f64,
+    /// Failsafe thresholds.
+    pub failsafe: FailsafeSettings,
+    /// The geofence: maximum altitude and distance from take-off.
+    pub fence: FenceLimits,
     /// Keyboard settings.
     pub keys: KeySettings,
     /// Preview settings.
@@ -148,6 +152,8 @@ struct LimitsFile {
     speed_m_s: Option<f64>,
     climb_m_s: Option<f64>,
     yaw_rate_deg_s: Option<f64>,
+    max_altitude_m: Option<f64>,
+    max_distance_m: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -175,6 +181,10 @@ struct SearchFile {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FailsafeFile {
+    link_lost_s: Option<f64>,
+    battery_warn_pct: Option<f64>,
+    battery_land_pct: Option<f64>,
+    vision_stall_s: Option<f64>,
     operator_lost_grace_s: Option<f64>,
 }
 
@@ -280,7 +290,8 @@ fn defaults() -> Profile {
         style: "single-thirds".into(),
         strategy: StrategyKind::Servo,
         search: SearchParams::default(),
-        operator_lost_grace_s: 10.0,
+        failsafe: FailsafeSettings::default(),
+        fence: FenceLimits::default(),
         keys: KeySettings {
             press_stick: 0.5,
             press_hold_s: 0.3,
@@ -331,6 +342,67 @@ impl Check<'_> {
 }
 
 impl ProfileFile {
+    fn apply_failsafe(&self, c: &Check, s: &mut FailsafeSettings) -> Result<(), ConfigError> {
+        let f = &self.failsafe;
+        c.num(
+            "failsafe.link_lost_s",
+            f.link_lost_s,
+            0.2,
+            10.0,
+            false,
+            &mut s.link_lost_s,
+        )?;
+        c.num(
+            "failsafe.battery_warn_pct",
+            f.battery_warn_pct,
+            0.0,
+            90.0,
+            false,
+            &mut s.battery_warn_pct,
+        )?;
+        c.num(
+            "failsafe.battery_land_pct",
+            f.battery_land_pct,
+            0.0,
+            80.0,
+            false,
+            &mut s.battery_land_pct,
+        )?;
+        if s.battery_land_pct >= s.battery_warn_pct {
+            let key = if f.battery_land_pct.is_some() {
+                "failsafe.battery_land_pct"
+            } else {
+                "failsafe.battery_warn_pct"
+            };
+            let v = if f.battery_land_pct.is_some() {
+                s.battery_land_pct
+            } else {
+                s.battery_warn_pct
+            };
+            return Err(c.err(
+                key,
+                v,
+                "a landing threshold below the warning (battery_land_pct < battery_warn_pct)",
+            ));
+        }
+        c.num(
+            "failsafe.vision_stall_s",
+            f.vision_stall_s,
+            0.2,
+            10.0,
+            false,
+            &mut s.vision_stall_s,
+        )?;
+        c.num(
+            "failsafe.operator_lost_grace_s",
+            f.operator_lost_grace_s,
+            0.0,
+            600.0,
+            false,
+            &mut s.operator_lost_grace_s,
+        )
+    }
+
     fn apply(&self, file: &str, p: &mut Profile) -> Result<(), ConfigError> {
         let c = Check(file);
         if let Some(n) = &self.name {
@@ -464,13 +536,22 @@ impl ProfileFile {
             q.intervals = [iv[0], iv[1], iv[2], iv[3]];
         }
         c.num(
-            "failsafe.operator_lost_grace_s",
-            self.failsafe.operator_lost_grace_s,
-            0.0,
-            600.0,
+            "limits.max_altitude_m",
+            l.max_altitude_m,
+            0.5,
+            500.0,
             false,
-            &mut p.operator_lost_grace_s,
+            &mut p.fence.max_altitude_m,
         )?;
+        c.num(
+            "limits.max_distance_m",
+            l.max_distance_m,
+            0.0,
+            5000.0,
+            true,
+            &mut p.fence.max_distance_m,
+        )?;
+        self.apply_failsafe(&c, &mut p.failsafe)?;
         let k = &self.keys;
         c.num(
             "keys.press_stick",

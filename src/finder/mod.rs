@@ -142,23 +142,33 @@ pub struct View<'a> {
     pub max_climb: f64,
     /// Largest yaw rate at full stick, degrees/s.
     pub max_yaw_rate: f64,
-    /// Where the drone may fly (min, max corners), if known: no strategy proposes a pose
-    /// outside it.
-    pub bounds: Option<([f64; 3], [f64; 3])>,
+    /// Where the drone may fly: no strategy proposes a pose outside it.
+    pub fence: crate::flight::fence::Fence,
 }
 
 impl View<'_> {
-    /// A pose moved inside the bounds (heading unchanged).
+    /// A pose moved inside the geofence, with a margin (heading unchanged).
     pub fn inside(&self, p: PoseEstimate) -> PoseEstimate {
-        match self.bounds {
-            Some((lo, hi)) => [
-                p[0].clamp(lo[0], hi[0]),
-                p[1].clamp(lo[1], hi[1]),
-                p[2].clamp(lo[2], hi[2]),
-                p[3],
-            ],
-            None => [p[0], p[1], p[2].max(0.5), p[3]],
+        self.fence.inside(p)
+    }
+
+    /// A body-frame move (dz, dlateral, dyaw, dforward) shortened so that it ends inside
+    /// the geofence.
+    pub fn move_inside(&self, mv: [f64; 4]) -> [f64; 4] {
+        let (fwd, right) = body_axes(self.pose[3]);
+        let p = self.pose;
+        let target = [
+            p[0] + mv[1] * right[0] + mv[3] * fwd[0],
+            p[1] + mv[1] * right[1] + mv[3] * fwd[1],
+            p[2] + mv[0],
+            p[3] + mv[2],
+        ];
+        let inside = self.inside(target);
+        if inside == target {
+            return mv;
         }
+        let e = fly_to::errors(inside, p);
+        [e[0], e[1], mv[2], e[3]]
     }
 }
 

@@ -128,10 +128,8 @@ impl Strategy for Servo {
                         // a big move on a view that is not really there; hold still.
                         self.plan = None;
                     } else {
-                        let z_range = match view.bounds {
-                            Some((lo, hi)) => (lo[2], hi[2]),
-                            None => (0.5, 10.0),
-                        };
+                        let m = crate::flight::fence::TARGET_MARGIN_M;
+                        let z_range = (view.fence.lo[2] + m, view.fence.hi[2] - m);
                         let limits = MoveLimits::at(view, z_range);
                         let coarse = self.plans.is_multiple_of(COARSE_EVERY);
                         let warm = self.plan.map(|p| p.0);
@@ -142,7 +140,7 @@ impl Strategy for Servo {
                         let mv = if value - stay < MIN_GAIN {
                             [0.0; 4]
                         } else {
-                            mv
+                            view.move_inside(mv)
                         };
                         self.plan = Some((mv, value));
                         self.plans += 1;

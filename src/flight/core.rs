@@ -6,17 +6,18 @@
 //! abort or manual stick during auto leaves auto in the same tick with a hover.
 
 use super::events::{Event, EventKind};
+use super::failsafe::{BatteryChange, BatteryLevel, BatteryWatch, FailsafeSettings};
+use super::fence::{Fence, FenceLimits, StickRates};
 use super::intent::Intent;
 use super::mode::{Mode, Phase};
 use super::snapshot::Snapshot;
+use super::vision_worker::{Outcome, VisionWorker};
 use crate::compose::{score, Layout, Score, ScoreReport, Style};
 use crate::config::styles;
 use crate::finder::fly_to::FlyTo;
 use crate::finder::{self, CameraModel, PoseEstimate, SearchParams, Strategy, StrategyKind, View};
 use crate::link::{FlightState, Frame, Link, Stick, Telemetry};
 use crate::record::photos::PhotoStore;
-use crate::vision::pipeline::to_gray;
-use crate::vision::{lines, Pipeline};
 use serde::Serialize;
 use std::path::PathBuf;
 use tokio::sync::watch;
@@ -83,8 +84,12 @@ pub struct CoreConfig {
     pub limits: Limits,
     /// The camera.
     pub camera: CameraModel,
-    /// Where the drone may fly (min, max corners), if known.
-    pub bounds: Option<([f64; 3], [f64; 3])>,
+    /// The flight volume (min, max corners), if known: the scene's.
+    pub volume: Option<([f64; 3], [f64; 3])>,
+    /// The profile's geofence: maximum altitude and distance from take-off.
+    pub fence: FenceLimits,
+    /// The profile's failsafe thresholds.
+    pub failsafe: FailsafeSettings,
     /// Where subjects come from.
     pub detector: Detector,
     /// Top horizontal speed at full stick, m/s.
@@ -95,8 +100,6 @@ pub struct CoreConfig {
     pub max_yaw_rate: f64,
     /// How long one manual stick press holds before returning to hover, s.
     pub manual_hold_s: f64,
-    /// After the operator is lost, seconds of hover before landing.
-    pub operator_grace_s: f64,
 }
 
 /// The sidecar written beside each photo.
@@ -129,7 +132,7 @@ pub struct FlightCore {
     cfg: CoreConfig,
     link: Box<dyn Link>,
     link_name: String,
-    vision: Pipeline,
+    vision: VisionWorker,
     strategy: Box<dyn Strategy>,
     style: Style,
     mode: Mode,
@@ -141,6 +144,7 @@ pub struct FlightCore {
     layout: Option<Layout>,
     score: Score,
     frame: Option<Frame>,
+    latest_frame: Option<Frame>,
     pose: PoseEstimate,
     manual: Option<(Stick, f64)>,
     stick: Stick,
@@ -165,6 +169,10 @@ pub struct FlightCore {
     operator_lost_at: Option<f64>,
     link_lost: bool,
     recording: Option<String>,
+    fence: Fence,
+    fence_reported_at: Option<f64>,
+    battery: BatteryWatch,
+    unanswered_since: Option<f64>,
 }
 
 /// The strategy's view of this tick, built from the core's fields one by one (so that
@@ -183,7 +191,7 @@ macro_rules! view {
             top_speed: $core.cfg.top_speed,
             max_climb: $core.cfg.max_climb,
             max_yaw_rate: $core.cfg.max_yaw_rate,
-            bounds: $core.cfg.bounds,
+            fence: $core.fence,
         }
     };
 }
@@ -194,15 +202,15 @@ const BURST_S: f64 = 0.3;
 /// Seconds without a subject before a search counts it lost.
 const LOST_AFTER_S: f64 = 1.5;
 
-/// Seconds of silent telemetry or video after which the link counts as lost.
-pub const LINK_SILENT_S: f64 = 1.0;
+/// Seconds between two geofence events while the fence keeps cutting.
+const FENCE_REPORT_EVERY_S: f64 = 3.0;
 
 impl FlightCore {
     /// A core on `link`, with vision `vision`, storing photos in `photos` (None: capture
     /// is refused with an event).
     pub fn new(
         link: Box<dyn Link>,
-        vision: Pipeline,
+        vision: VisionWorker,
         photos: Option<PhotoStore>,
         cfg: CoreConfig,
     ) -> FlightCore {
@@ -249,6 +257,7 @@ impl FlightCore {
             layout: None,
             score: Score::default(),
             frame: None,
+            latest_frame: None,
             pose: [0.0; 4],
             manual: None,
             stick: Stick::HOVER,
@@ -269,6 +278,10 @@ impl FlightCore {
             operator_lost_at: None,
             link_lost: false,
             recording: None,
+            fence: Fence::new(cfg.volume, cfg.fence),
+            fence_reported_at: None,
+            battery: BatteryWatch::default(),
+            unanswered_since: None,
             cfg,
         }
     }
@@ -393,7 +406,7 @@ impl FlightCore {
                         EventKind::OperatorLost,
                         format!(
                             "operator lost: hovering, landing in {:.0} s",
-                            self.cfg.operator_grace_s
+                            self.cfg.failsafe.operator_lost_grace_s
                         ),
                     );
                 } else {
@@ -414,11 +427,20 @@ impl FlightCore {
                 }
                 _ => {}
             },
+            Intent::TakeOff if self.battery.level() == BatteryLevel::Critical => self.event(
+                EventKind::Error,
+                format!(
+                    "take-off refused: the battery is at or below {:.0} % (failsafe.battery_land_pct); charge or swap it",
+                    self.cfg.failsafe.battery_land_pct
+                ),
+            ),
             Intent::TakeOff => match self.mode {
                 Mode::Armed => match self.link.takeoff() {
                     Ok(()) => {
                         self.mode = Mode::TakingOff;
-                        self.home = Some([self.pose[0], self.pose[1], self.pose[2]]);
+                        // Home (and the fence's centre) is set from the next fresh
+                        // telemetry: the pose may not have been read yet.
+                        self.home = None;
                         self.took_off_at = Some(self.link.now());
                         self.event(EventKind::Takeoff, "taking off");
                     }
@@ -443,6 +465,10 @@ impl FlightCore {
             Intent::StartAuto if self.link_lost => self.event(
                 EventKind::Error,
                 "the link is lost: auto view finding waits for it to come back",
+            ),
+            Intent::StartAuto if self.battery.level() == BatteryLevel::Critical => self.event(
+                EventKind::Error,
+                "the battery is critical: auto view finding is off until it is swapped",
             ),
             Intent::StartAuto => match self.mode {
                 Mode::Manual => {
@@ -561,25 +587,6 @@ impl FlightCore {
         }
     }
 
-    fn observe(&mut self, frame: &Frame) -> Result<Layout, crate::vision::VisionError> {
-        let mat = frame.image.to_mat()?;
-        match (self.cfg.detector, &frame.truth) {
-            (Detector::Truth, Some(truth)) => {
-                let gray = to_gray(&mat)?;
-                Ok(Layout {
-                    width: frame.image.width as f64,
-                    height: frame.image.height as f64,
-                    lines: lines::outside_subjects(
-                        lines::detect(&gray, &self.vision.config().lines)?,
-                        truth,
-                    ),
-                    subjects: truth.clone(),
-                })
-            }
-            _ => Ok(self.vision.process(&mat)?.layout()),
-        }
-    }
-
     fn update_pose(&mut self, t: &Telemetry, dt: f64) {
         match t.position {
             Some(p) => self.pose = [p[0], p[1], p[2], t.yaw_deg],
@@ -600,7 +607,7 @@ impl FlightCore {
         self.ticks += 1;
         let now = self.link.now();
         if let Some(at) = self.operator_lost_at {
-            if now - at >= self.cfg.operator_grace_s {
+            if now - at >= self.cfg.failsafe.operator_lost_grace_s {
                 self.operator_lost_at = None;
                 self.handle(Intent::Land);
             }
@@ -610,24 +617,20 @@ impl FlightCore {
         }
         if let Some(t) = self.link.telemetry() {
             self.watch_link(&t);
-            if t.health.since_telemetry_s <= LINK_SILENT_S {
+            if t.health.since_telemetry_s <= self.cfg.failsafe.link_lost_s {
                 self.update_pose(&t, dt);
+                if self.took_off_at.is_some() && self.home.is_none() {
+                    let p = self.pose;
+                    self.home = Some([p[0], p[1], p[2]]);
+                    self.fence = Fence::new(self.cfg.volume, self.cfg.fence).homed([p[0], p[1]]);
+                }
                 self.follow_flight_state(t.state);
+                self.watch_battery(t.battery);
             }
             self.telemetry = Some(t);
         }
-        let mut fresh = false;
-        if let Some(frame) = self.link.frame() {
-            match self.observe(&frame) {
-                Ok(layout) => {
-                    self.score = score(&layout, &self.style);
-                    self.layout = Some(layout);
-                    fresh = true;
-                }
-                Err(e) => self.event(EventKind::Error, format!("vision: {e}")),
-            }
-            self.frame = Some(frame);
-        }
+        let fresh = self.see();
+        self.watch_vision(now);
         let count = self.layout.as_ref().map_or(0, |l| l.subjects.len());
         if fresh {
             if count > 0 && self.subject_count == 0 {
@@ -657,7 +660,7 @@ impl FlightCore {
             },
             _ => Stick::HOVER,
         };
-        let stick = self.cfg.limits.clamp(stick);
+        let stick = self.fenced(self.cfg.limits.clamp(stick));
         self.stick = stick;
         if self.mode.airborne() {
             if let Err(e) = self.link.send(stick) {
@@ -671,8 +674,9 @@ impl FlightCore {
     /// (staying manual until the operator resumes).
     fn watch_link(&mut self, t: &Telemetry) {
         let h = t.health;
-        let video = h.since_frame_s.filter(|s| *s > LINK_SILENT_S);
-        let silent = h.since_telemetry_s > LINK_SILENT_S;
+        let limit = self.cfg.failsafe.link_lost_s;
+        let video = h.since_frame_s.filter(|s| *s > limit);
+        let silent = h.since_telemetry_s > limit;
         if (silent || video.is_some()) && !self.link_lost {
             self.link_lost = true;
             let what = if silent {
@@ -692,6 +696,130 @@ impl FlightCore {
                 "telemetry and video are back; still manual (f resumes)",
             );
         }
+    }
+
+    /// Hands the newest frame to vision and takes what it saw; true when a new
+    /// observation came.
+    fn see(&mut self) -> bool {
+        if let Some(frame) = self.link.frame() {
+            let since = self.took_off_at.map(|at| self.link.now() - at);
+            self.vision.offer(frame.clone(), since);
+            self.latest_frame = Some(frame);
+            self.unanswered_since.get_or_insert(self.link.now());
+        }
+        match self.vision.collect() {
+            Some(Outcome::Seen(frame, Ok(layout))) => {
+                self.score = score(&layout, &self.style);
+                self.layout = Some(layout);
+                self.frame = Some(frame);
+                self.unanswered_since = None;
+                true
+            }
+            Some(Outcome::Seen(frame, Err(e))) => {
+                self.frame = Some(frame);
+                self.unanswered_since = None;
+                self.event(EventKind::Error, format!("vision: {e}"));
+                false
+            }
+            Some(Outcome::Failed(why)) => {
+                self.vision_failed(&why);
+                false
+            }
+            None => false,
+        }
+    }
+
+    /// Vision stalled: frames came but no observation for `vision_stall_s` during auto
+    /// (frames that stop coming are the link's failsafe).
+    fn watch_vision(&mut self, now: f64) {
+        let Some(since) = self.unanswered_since else {
+            return;
+        };
+        let quiet = now - since;
+        if self.mode == Mode::Auto && quiet > self.cfg.failsafe.vision_stall_s {
+            self.vision_failed(&format!("no observation for {quiet:.1} s"));
+        }
+    }
+
+    /// Hover, leave auto, say so, and start a fresh vision worker.
+    fn vision_failed(&mut self, why: &str) {
+        let was_auto = self.mode == Mode::Auto;
+        self.leave_auto("vision stalled: hovering");
+        if was_auto {
+            self.hover_now();
+        }
+        self.event(
+            EventKind::VisionStalled,
+            format!("vision stalled ({why}): hovering; restarting vision, f resumes"),
+        );
+        self.unanswered_since = None;
+        if let Err(e) = self.vision.restart() {
+            self.event(EventKind::Error, format!("vision did not restart: {e}"));
+        }
+    }
+
+    /// Warns at the low threshold; at the critical one stops the search and lands.
+    fn watch_battery(&mut self, pct: f64) {
+        let s = self.cfg.failsafe;
+        match self.battery.read(pct, &s) {
+            Some(BatteryChange::BecameLow) => self.event(
+                EventKind::BatteryLow,
+                format!(
+                    "battery {pct:.0} % (warning at {:.0} %): land soon; it lands itself at {:.0} %",
+                    s.battery_warn_pct, s.battery_land_pct
+                ),
+            ),
+            Some(BatteryChange::BecameCritical) => {
+                self.event(
+                    EventKind::BatteryCritical,
+                    format!(
+                        "battery {pct:.0} % (landing at {:.0} %): search stopped, landing",
+                        s.battery_land_pct
+                    ),
+                );
+                self.manual = None;
+                self.operator_lost_at = None;
+                if self.mode.airborne() && self.mode != Mode::Landing {
+                    self.leave_auto("battery critical: landing");
+                    self.handle(Intent::Land);
+                }
+            }
+            Some(BatteryChange::Recovered) | None => {}
+        }
+    }
+
+    /// The stick with what would carry the drone out of the geofence cut.
+    fn fenced(&mut self, stick: Stick) -> Stick {
+        if !matches!(self.mode, Mode::Manual | Mode::Auto) {
+            return stick;
+        }
+        let rates = StickRates {
+            speed: self.cfg.top_speed,
+            climb: self.cfg.max_climb,
+        };
+        let velocity = self.telemetry.map_or([0.0; 3], |t| t.velocity);
+        let cut = self.fence.cut(stick, self.pose, velocity, rates);
+        if let Some(by) = cut.by {
+            let now = self.link.now();
+            if self
+                .fence_reported_at
+                .is_none_or(|at| now - at >= FENCE_REPORT_EVERY_S)
+            {
+                self.fence_reported_at = Some(now);
+                let p = [self.pose[0], self.pose[1], self.pose[2]];
+                self.event(
+                    EventKind::Geofence,
+                    format!(
+                        "stick cut at {by} (altitude {:.1} m of {:.1}, {:.1} m of {:.1} from take-off)",
+                        p[2],
+                        self.fence.hi[2],
+                        self.fence.distance_from_home(p),
+                        self.fence.max_distance
+                    ),
+                );
+            }
+        }
+        self.cfg.limits.clamp(cut.stick)
     }
 
     fn follow_flight_state(&mut self, state: FlightState) {
@@ -851,7 +979,10 @@ impl FlightCore {
             events: self.events[start..].to_vec(),
             events_total: self.events.len(),
             recording: self.recording.clone(),
-            frame: self.frame.as_ref().map(|f| (f.index, f.image.clone())),
+            frame: self
+                .latest_frame
+                .as_ref()
+                .map(|f| (f.index, f.image.clone())),
             pose: self.pose,
             home: self.home,
             tau: self.cfg.search.tau,
@@ -861,7 +992,7 @@ impl FlightCore {
             },
             operator_lost_landing_in: self
                 .operator_lost_at
-                .map(|at| (at + self.cfg.operator_grace_s - now).max(0.0)),
+                .map(|at| (at + self.cfg.failsafe.operator_lost_grace_s - now).max(0.0)),
         };
         self.snapshot.send_replace(snap);
     }

@@ -99,7 +99,20 @@ fn report(
     layout.map(|l| ScoreReport::new(l, style, score))
 }
 
-/// Flies: arm, take off, auto view finding until capture or `max_time`, land.
+/// The score at capture, else the newest one.
+fn final_report(core: &FlightCore) -> Option<ScoreReport> {
+    let style = core.style().name.clone();
+    match &core.captured_view {
+        Some((score, layout)) => report(Some(layout), &style, *score),
+        None => {
+            let (score, layout) = core.current();
+            report(layout, &style, score)
+        }
+    }
+}
+
+/// Flies: arm, take off, auto view finding until capture or `max_time`, land. When a
+/// failsafe leaves auto, it lands at once.
 pub fn run(
     core: &mut FlightCore,
     opts: &HeadlessOptions,
@@ -210,17 +223,21 @@ pub fn run_recorded(
                         core.phase()
                     };
                     end = Some(core.pose());
-                    let style = core.style().name.clone();
-                    final_score = match &core.captured_view {
-                        Some((score, layout)) => report(Some(layout), &style, *score),
-                        None => {
-                            let (score, layout) = core.current();
-                            report(layout, &style, score)
-                        }
-                    };
+                    final_score = final_report(core);
                     give(core, &mut rec, Intent::Land);
                     landing_deadline = Some(now + GROUND_S);
                 }
+            }
+            // A failsafe took auto away (link, vision, battery, geofence): no operator is
+            // here to take over, so the mission ends with a landing.
+            m if core.auto_started.is_some() && landing_deadline.is_none() && m.airborne() => {
+                phase_reached = core.phase();
+                end = Some(core.pose());
+                final_score = final_report(core);
+                if m != Mode::Landing {
+                    give(core, &mut rec, Intent::Land);
+                }
+                landing_deadline = Some(now + GROUND_S);
             }
             Mode::Armed | Mode::Disarmed | Mode::Emergency if core.auto_started.is_some() => break,
             _ => {}

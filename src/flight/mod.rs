@@ -5,12 +5,15 @@
 
 pub mod core;
 pub mod events;
+pub mod failsafe;
+pub mod fence;
 pub mod headless;
 pub mod intent;
 pub mod live;
 pub mod mode;
 pub mod sim_setup;
 pub mod snapshot;
+pub mod vision_worker;
 
 pub use self::core::{CoreConfig, Detector, FlightCore, Limits};
 pub use events::{Event, EventKind};

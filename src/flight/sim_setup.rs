@@ -1,13 +1,25 @@
 //! Putting a flight core together on the built-in simulator.
 
+use super::failsafe::FailsafeSettings;
+use super::fence::FenceLimits;
 use super::headless::{self, FlightLabel, FlightReport, HeadlessOptions};
+use super::vision_worker::{VisionWorker, WorkerSpec};
 use super::{CoreConfig, Detector, FlightCore, Limits};
 use crate::compose::Style;
 use crate::finder::{CameraModel, SearchParams, StrategyKind};
 use crate::link::sim::{SimLink, SimOptions};
 use crate::record::photos::PhotoStore;
+use crate::sim::faults::FaultPlan;
 use crate::sim::scene::{Pose, Scene};
-use crate::vision::{Pipeline, PipelineConfig};
+use crate::vision::PipelineConfig;
+use std::time::Duration;
+
+/// On the wall clock a tick waits this long for vision, then goes on (the answer is
+/// taken on a later tick): the command stream never waits on OpenCV.
+const REALTIME_VISION_WAIT: Duration = Duration::from_millis(25);
+/// Repeatable runs wait for each frame's answer (a healthy pipeline takes milliseconds),
+/// so a seed gives the same flight every time; a worker later than this is stalled.
+const REPEATABLE_VISION_WAIT: Duration = Duration::from_secs(2);
 
 /// Everything a simulated flight is made of.
 #[derive(Debug, Clone)]
@@ -30,6 +42,8 @@ pub struct SimFlight {
     pub realtime: bool,
     /// The profile's settings for the core.
     pub tuning: Tuning,
+    /// Injected faults: the simulator's (link silence, battery drain) and vision's.
+    pub faults: FaultPlan,
 }
 
 /// What a profile sets in the flight core.
@@ -41,8 +55,10 @@ pub struct Tuning {
     pub limits: Limits,
     /// How long one manual press holds, s.
     pub manual_hold_s: f64,
-    /// After the operator is lost: seconds of hover before landing.
-    pub operator_grace_s: f64,
+    /// Failsafe thresholds.
+    pub failsafe: FailsafeSettings,
+    /// Geofence limits.
+    pub fence: FenceLimits,
 }
 
 impl Default for Tuning {
@@ -51,7 +67,8 @@ impl Default for Tuning {
             search: SearchParams::default(),
             limits: Limits::default(),
             manual_hold_s: 0.3,
-            operator_grace_s: 10.0,
+            failsafe: FailsafeSettings::default(),
+            fence: FenceLimits::default(),
         }
     }
 }
@@ -63,7 +80,8 @@ impl Tuning {
             search: p.search,
             limits: p.limits,
             manual_hold_s: p.keys.press_hold_s,
-            operator_grace_s: p.operator_lost_grace_s,
+            failsafe: p.failsafe,
+            fence: p.fence,
         }
     }
 }
@@ -74,6 +92,7 @@ pub fn sim_options(f: &SimFlight) -> SimOptions {
         seed: f.seed,
         realtime: f.realtime,
         start: f.start,
+        faults: f.faults.split().0,
         ..SimOptions::default()
     }
 }
@@ -122,6 +141,8 @@ pub struct CoreParts {
     pub tuning: Tuning,
     /// Real time (full face passes on a worker thread) or repeatable (in line).
     pub realtime: bool,
+    /// Injected vision faults.
+    pub faults: FaultPlan,
 }
 
 impl SimFlight {
@@ -134,6 +155,7 @@ impl SimFlight {
             vision: self.vision.clone(),
             tuning: self.tuning.clone(),
             realtime: self.realtime,
+            faults: self.faults.split().1,
         }
     }
 }
@@ -146,26 +168,37 @@ pub fn core_with(
     photos: Option<PhotoStore>,
     cam: crate::sim::scene::CameraSpec,
     rates: crate::config::profiles::Rates,
-    bounds: Option<([f64; 3], [f64; 3])>,
+    volume: Option<([f64; 3], [f64; 3])>,
 ) -> Result<FlightCore, String> {
     let mut vcfg = f.vision.clone();
     // Repeatable runs: full face passes in line, never on a racing worker thread.
     vcfg.background = f.realtime;
     vcfg.circles = (f.style.name == "validation").then(Default::default);
-    let vision = Pipeline::new(vcfg).map_err(|e| e.to_string())?;
+    let vision = VisionWorker::start(WorkerSpec {
+        pipeline: vcfg,
+        detector: f.detector,
+        faults: f.faults.clone(),
+        wait: if f.realtime {
+            REALTIME_VISION_WAIT
+        } else {
+            REPEATABLE_VISION_WAIT
+        },
+    })
+    .map_err(|e| e.to_string())?;
     let cfg = CoreConfig {
         style: f.style.clone(),
         strategy: f.strategy,
         search: f.tuning.search,
         limits: f.tuning.limits,
         camera: CameraModel::new(cam.width as f64, cam.height as f64, cam.hfov_deg),
-        bounds,
+        volume,
+        fence: f.tuning.fence,
+        failsafe: f.tuning.failsafe,
         detector: f.detector,
         top_speed: rates.speed_m_s,
         max_climb: rates.climb_m_s,
         max_yaw_rate: rates.yaw_rate_deg_s,
         manual_hold_s: f.tuning.manual_hold_s,
-        operator_grace_s: f.tuning.operator_grace_s,
     };
     Ok(FlightCore::new(link, vision, photos, cfg))
 }

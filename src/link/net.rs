@@ -235,3 +235,41 @@ mod tests {
         assert!((h.rtt_ms.unwrap() - 12.0).abs() < 1e-9);
     }
 }
+
+/// Cuts short a link's sender-thread wait, so that a hover goes out the moment the
+/// flight core sends it rather than at the next resend.
+#[derive(Debug, Clone)]
+pub struct Wake(std::sync::mpsc::SyncSender<()>);
+
+/// The sender thread's side of a `Wake`.
+#[derive(Debug)]
+pub struct WakeWait(std::sync::mpsc::Receiver<()>);
+
+/// A connected pair.
+pub fn wake_pair() -> (Wake, WakeWait) {
+    let (tx, rx) = std::sync::mpsc::sync_channel(1);
+    (Wake(tx), WakeWait(rx))
+}
+
+impl Wake {
+    /// Wakes the sender now (a wake already pending is enough).
+    pub fn now(&self) {
+        let _ = self.0.try_send(());
+    }
+}
+
+impl WakeWait {
+    /// Sleeps for `period`, or until woken.
+    pub fn sleep(&self, period: std::time::Duration) {
+        let _ = self.0.recv_timeout(period);
+    }
+}
+
+/// Stores `stick` as the one to send, and wakes the sender when it becomes a hover.
+pub fn set_stick(slot: &mut crate::link::Stick, stick: crate::link::Stick, wake: &Wake) {
+    let was = *slot;
+    *slot = stick.clamped(1.0);
+    if slot.is_hover() && !was.is_hover() {
+        wake.now();
+    }
+}

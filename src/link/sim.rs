@@ -5,6 +5,7 @@
 use super::{FlightState, Frame, Link, LinkError, LinkHealth, Stick, Telemetry};
 use crate::sim::camera::Camera;
 use crate::sim::dynamics::{Airframe, Dynamics};
+use crate::sim::faults::{FaultKind, FaultPlan, BATTERY_DRAIN_PCT_S};
 use crate::sim::render::{Image, Renderer};
 use crate::sim::rng::Rng;
 use crate::sim::scene::{Pose, Scene};
@@ -31,6 +32,8 @@ pub struct SimOptions {
     pub start: Option<Pose>,
     /// The airframe.
     pub airframe: Airframe,
+    /// Injected faults (link silence, battery drain).
+    pub faults: FaultPlan,
 }
 
 impl Default for SimOptions {
@@ -41,6 +44,7 @@ impl Default for SimOptions {
             realtime: false,
             start: None,
             airframe: Airframe::default(),
+            faults: FaultPlan::default(),
         }
     }
 }
@@ -60,6 +64,9 @@ pub struct SimLink {
     pending: Option<Frame>,
     noise: Rng,
     wall_start: Instant,
+    took_off_at: Option<f64>,
+    last_telemetry: Option<Telemetry>,
+    silent_since: Option<f64>,
 }
 
 impl SimLink {
@@ -81,8 +88,23 @@ impl SimLink {
             frames: 0,
             pending: None,
             wall_start: Instant::now(),
+            took_off_at: None,
+            last_telemetry: None,
+            silent_since: None,
             opts,
         })
+    }
+
+    /// Seconds since the last take-off command, if there was one.
+    pub fn since_takeoff(&self) -> Option<f64> {
+        self.took_off_at.map(|at| self.t - at)
+    }
+
+    /// Whether an injected `link-silence` keeps telemetry and video from the station now.
+    pub fn downlink_silent(&self) -> bool {
+        self.opts
+            .faults
+            .active(FaultKind::LinkSilence, self.since_takeoff())
     }
 
     fn take_picture(&mut self) {
@@ -110,6 +132,7 @@ impl Link for SimLink {
         match self.dynamics.state.flight {
             FlightState::Landed => {
                 self.dynamics.takeoff();
+                self.took_off_at = Some(self.t);
                 Ok(())
             }
             other => Err(LinkError::Refused(format!(
@@ -134,6 +157,16 @@ impl Link for SimLink {
     }
 
     fn telemetry(&mut self) -> Option<Telemetry> {
+        if self.downlink_silent() {
+            // What the station last heard, growing older.
+            let since = *self.silent_since.get_or_insert(self.t);
+            let mut t = self.last_telemetry?;
+            t.health.since_telemetry_s = self.t - since;
+            t.health.since_frame_s = Some(self.t - since);
+            t.health.fps = 0.0;
+            return Some(t);
+        }
+        self.silent_since = None;
         let s = self.dynamics.state;
         let n = &mut self.noise;
         let pos = [
@@ -141,7 +174,7 @@ impl Link for SimLink {
             s.pos[1] + 0.02 * n.normal(),
             s.pos[2] + 0.01 * n.normal(),
         ];
-        Some(Telemetry {
+        let t = Some(Telemetry {
             t: self.t,
             state: s.flight,
             altitude: pos[2].max(0.0),
@@ -158,11 +191,14 @@ impl Link for SimLink {
                 since_telemetry_s: 0.0,
                 since_frame_s: Some(0.0),
             },
-        })
+        });
+        self.last_telemetry = t;
+        t
     }
 
     fn frame(&mut self) -> Option<Frame> {
-        self.pending.take()
+        let frame = self.pending.take();
+        frame.filter(|_| !self.downlink_silent())
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), LinkError> {
@@ -171,6 +207,13 @@ impl Link for SimLink {
         while self.steps < goal_steps {
             if self.steps.is_multiple_of(self.steps_per_frame) {
                 self.take_picture();
+            }
+            if self
+                .opts
+                .faults
+                .active(FaultKind::BatteryDrain, self.since_takeoff())
+            {
+                self.dynamics.drain(BATTERY_DRAIN_PCT_S * self.dt);
             }
             self.dynamics.step(self.dt);
             self.steps += 1;

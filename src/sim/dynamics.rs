@@ -152,6 +152,11 @@ impl Dynamics {
         }
     }
 
+    /// Takes `pct` percent from the battery at once (an injected fault).
+    pub fn drain(&mut self, pct: f64) {
+        self.state.battery = (self.state.battery - pct.max(0.0)).max(0.0);
+    }
+
     /// Advances by `dt` seconds.
     pub fn step(&mut self, dt: f64) {
         let a = self.airframe;

@@ -7,6 +7,7 @@
 pub mod camera;
 pub mod dynamics;
 pub mod emulate;
+pub mod faults;
 pub mod oracle;
 pub mod render;
 pub mod rng;

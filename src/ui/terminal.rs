@@ -50,6 +50,11 @@ fn install_panic_hook() {
     ONCE.call_once(|| {
         let previous = std::panic::take_hook();
         std::panic::set_hook(Box::new(move |info| {
+            // A vision worker's panic is caught and reported by the flight core: the
+            // screen stays up.
+            if crate::flight::vision_worker::in_worker() {
+                return;
+            }
             // Restore first, so the message lands on a sane terminal.
             restore();
             previous(info);

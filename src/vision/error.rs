@@ -32,4 +32,7 @@ pub enum VisionError {
     /// OpenCV itself failed.
     #[error("OpenCV: {0}")]
     OpenCv(#[from] opencv::Error),
+    /// The thread vision runs on could not be started.
+    #[error("vision worker: {0}")]
+    Worker(String),
 }

@@ -3,3 +3,4 @@
 
 pub mod pty;
 pub mod screens;
+pub mod spy;

@@ -5,7 +5,9 @@
 use super::at::{At, Sequencer};
 use super::navdata::{self, CtrlState};
 use super::{pave, AT_PORT, NAVDATA_PORT, VIDEO_PORT};
-use crate::link::net::{local_for, resolve, Health, SharedHealth, WallClock};
+use crate::link::net::{
+    local_for, resolve, set_stick, wake_pair, Health, SharedHealth, Wake, WakeWait, WallClock,
+};
 use crate::link::video::{FrameSlot, H264Decoder};
 use crate::link::{FlightState, Frame, Link, LinkError, Stick, Telemetry};
 use std::io::Read;
@@ -38,6 +40,7 @@ struct Shared {
 /// An AR.Drone 2.0 over Wi-Fi.
 pub struct ArdroneLink {
     peer: SocketAddr,
+    wake: Wake,
     shared: Arc<Mutex<Shared>>,
     health: SharedHealth,
     stop: Arc<AtomicBool>,
@@ -68,11 +71,12 @@ impl ArdroneLink {
         let health: SharedHealth = Arc::new(Mutex::new(Health::default()));
         let stop = Arc::new(AtomicBool::new(false));
         let started = Instant::now();
+        let (wake, wait) = wake_pair();
         {
             let (sh, st) = (shared.clone(), stop.clone());
             std::thread::Builder::new()
                 .name("ardrone-at".into())
-                .spawn(move || at_loop(at_sock, &sh, &st))?;
+                .spawn(move || at_loop(at_sock, &sh, &st, &wait))?;
         }
         {
             let (sh, he, st) = (shared.clone(), health.clone(), stop.clone());
@@ -88,6 +92,7 @@ impl ArdroneLink {
         }
         Ok(ArdroneLink {
             peer: at_peer,
+            wake,
             shared,
             health,
             stop,
@@ -103,7 +108,7 @@ impl Drop for ArdroneLink {
     }
 }
 
-fn at_loop(sock: UdpSocket, shared: &Mutex<Shared>, stop: &AtomicBool) {
+fn at_loop(sock: UdpSocket, shared: &Mutex<Shared>, stop: &AtomicBool, wait: &WakeWait) {
     let mut seq = Sequencer::new();
     // Start-up: ask for the demo navdata, acknowledge, flat trim on the ground.
     let setup = [
@@ -157,7 +162,7 @@ fn at_loop(sock: UdpSocket, shared: &Mutex<Shared>, stop: &AtomicBool) {
         for g in seq.pack(&cmds) {
             let _ = sock.send(&g);
         }
-        std::thread::sleep(RESEND);
+        wait.sleep(RESEND);
     }
 }
 
@@ -337,7 +342,7 @@ impl Link for ArdroneLink {
     }
 
     fn send(&mut self, stick: Stick) -> Result<(), LinkError> {
-        self.shared.lock().unwrap().stick = stick.clamped(1.0);
+        set_stick(&mut self.shared.lock().unwrap().stick, stick, &self.wake);
         Ok(())
     }
 

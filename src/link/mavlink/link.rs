@@ -6,7 +6,10 @@
 use super::common::*;
 use super::{velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
 use crate::config::profiles::Rates;
-use crate::link::net::{bind_udp, local_for, resolve, Health, SharedHealth, WallClock};
+use crate::link::net::{
+    bind_udp, local_for, resolve, set_stick, wake_pair, Health, SharedHealth, Wake, WakeWait,
+    WallClock,
+};
 use crate::link::rtp::Depacketizer;
 use crate::link::video::{FrameSlot, H264Decoder};
 use crate::link::{FlightState, Frame, Link, LinkError, Stick, Telemetry};
@@ -55,6 +58,7 @@ struct Shared {
 /// A PX4 or ArduPilot vehicle.
 pub struct MavlinkLink {
     name: String,
+    wake: Wake,
     conn: Conn,
     shared: Arc<Mutex<Shared>>,
     health: SharedHealth,
@@ -160,11 +164,12 @@ impl MavlinkLink {
                 Box::new(move || recv_loop(&c, &sh, &he, &st)),
             )?;
         }
+        let (wake, wait) = wake_pair();
         {
             let (c, sh, st) = (conn.clone(), shared.clone(), stop.clone());
             spawn(
                 "mavlink-send",
-                Box::new(move || send_loop(&c, &sh, &st, rates)),
+                Box::new(move || send_loop(&c, &sh, &st, rates, &wait)),
             )?;
         }
         {
@@ -183,6 +188,7 @@ impl MavlinkLink {
         }
         Ok(MavlinkLink {
             name,
+            wake,
             conn,
             shared,
             health,
@@ -281,7 +287,13 @@ fn recv_loop(conn: &Conn, shared: &Mutex<Shared>, health: &Mutex<Health>, stop: 
     }
 }
 
-fn send_loop(conn: &Conn, shared: &Mutex<Shared>, stop: &AtomicBool, rates: Rates) {
+fn send_loop(
+    conn: &Conn,
+    shared: &Mutex<Shared>,
+    stop: &AtomicBool,
+    rates: Rates,
+    wait: &WakeWait,
+) {
     let mut last_heartbeat = Instant::now() - Duration::from_secs(2);
     while !stop.load(Ordering::SeqCst) {
         if last_heartbeat.elapsed() >= Duration::from_secs(1) {
@@ -319,7 +331,7 @@ fn send_loop(conn: &Conn, shared: &Mutex<Shared>, stop: &AtomicBool, rates: Rate
                 });
             let _ = conn.send(&header(), &sp);
         }
-        std::thread::sleep(SETPOINT_EVERY);
+        wait.sleep(SETPOINT_EVERY);
     }
 }
 
@@ -547,7 +559,7 @@ impl Link for MavlinkLink {
     }
 
     fn send(&mut self, stick: Stick) -> Result<(), LinkError> {
-        self.shared.lock().unwrap().stick = stick.clamped(1.0);
+        set_stick(&mut self.shared.lock().unwrap().stick, stick, &self.wake);
         Ok(())
     }
 

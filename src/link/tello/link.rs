@@ -5,7 +5,10 @@
 
 use super::state;
 use super::{rc, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
-use crate::link::net::{bind_udp, local_for, resolve, Health, SharedHealth, WallClock};
+use crate::link::net::{
+    bind_udp, local_for, resolve, set_stick, wake_pair, Health, SharedHealth, Wake, WakeWait,
+    WallClock,
+};
 use crate::link::video::{FrameSlot, H264Decoder};
 use crate::link::{FlightState, Frame, Link, LinkError, Stick, Telemetry};
 use std::net::{SocketAddr, UdpSocket};
@@ -39,6 +42,7 @@ struct Job {
 /// A Tello over Wi-Fi.
 pub struct TelloLink {
     peer: SocketAddr,
+    wake: Wake,
     shared: Arc<Mutex<Shared>>,
     health: SharedHealth,
     jobs: mpsc::Sender<Job>,
@@ -96,9 +100,13 @@ impl TelloLink {
                 Box::new(move || command_loop(sock, rx, &sh, &he, &st)),
             )?;
         }
+        let (wake, wait) = wake_pair();
         {
             let (sock, sh, st, tx) = (cmd, shared.clone(), stop.clone(), jobs.clone());
-            spawn("tello-rc", Box::new(move || rc_loop(sock, &sh, &st, tx)))?;
+            spawn(
+                "tello-rc",
+                Box::new(move || rc_loop(sock, &sh, &st, tx, &wait)),
+            )?;
         }
         {
             let (sh, he, st) = (shared.clone(), health.clone(), stop.clone());
@@ -116,6 +124,7 @@ impl TelloLink {
         }
         let link = TelloLink {
             peer,
+            wake,
             shared,
             health,
             jobs,
@@ -201,7 +210,13 @@ fn command_loop(
     }
 }
 
-fn rc_loop(sock: UdpSocket, shared: &Mutex<Shared>, stop: &AtomicBool, jobs: mpsc::Sender<Job>) {
+fn rc_loop(
+    sock: UdpSocket,
+    shared: &Mutex<Shared>,
+    stop: &AtomicBool,
+    jobs: mpsc::Sender<Job>,
+    wait: &WakeWait,
+) {
     while !stop.load(Ordering::SeqCst) {
         let (flying, stick, idle) = {
             let s = shared.lock().unwrap();
@@ -222,7 +237,7 @@ fn rc_loop(sock: UdpSocket, shared: &Mutex<Shared>, stop: &AtomicBool, jobs: mps
                 tries: 1,
             });
         }
-        std::thread::sleep(RC_EVERY);
+        wait.sleep(RC_EVERY);
     }
 }
 
@@ -356,7 +371,7 @@ impl Link for TelloLink {
     }
 
     fn send(&mut self, stick: Stick) -> Result<(), LinkError> {
-        self.shared.lock().unwrap().stick = stick.clamped(1.0);
+        set_stick(&mut self.shared.lock().unwrap().stick, stick, &self.wake);
         Ok(())
     }
 

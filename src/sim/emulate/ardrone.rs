@@ -4,7 +4,7 @@
 //! without a command and it hovers with the watchdog bit set.
 
 use super::drone::Drone;
-use super::{run_loop, Command, EmulatorOptions};
+use super::{run_loop, Command, CommandSink, EmulatorOptions};
 use crate::link::ardrone::at::{self, At, REF_EMERGENCY_BIT, REF_TAKEOFF_BIT};
 use crate::link::ardrone::navdata::{self, CtrlState, Demo, Navdata};
 use crate::link::ardrone::{pave, AT_PORT, CAMERA, NAVDATA_PORT, VIDEO_PORT};
@@ -23,7 +23,7 @@ struct Flags {
     refs: AtomicU32,
 }
 
-fn at_thread(sock: UdpSocket, tx: mpsc::Sender<Command>, flags: Arc<Flags>, stop: Arc<AtomicBool>) {
+fn at_thread(sock: UdpSocket, tx: CommandSink, flags: Arc<Flags>, stop: Arc<AtomicBool>) {
     let mut buf = [0u8; 2048];
     let mut last_seq = 0u32;
     while !stop.load(Ordering::SeqCst) {
@@ -78,7 +78,7 @@ fn at_thread(sock: UdpSocket, tx: mpsc::Sender<Command>, flags: Arc<Flags>, stop
                 }
                 _ => Command::KeepAlive,
             };
-            if tx.send(c).is_err() {
+            if !tx.send(c) {
                 return;
             }
         }
@@ -111,6 +111,7 @@ pub fn serve(
         refs: AtomicU32::new(0),
     });
     let (tx, rx) = mpsc::channel();
+    let tx = CommandSink::new(tx, opts.command_log.clone());
     {
         let (f, s) = (flags.clone(), stop.clone());
         std::thread::spawn(move || at_thread(at_sock, tx, f, s));
@@ -131,7 +132,13 @@ pub fn serve(
             }
         });
     }
-    let mut drone = Drone::new(opts.scene.clone(), Some(CAMERA), opts.seed, 2.0)?;
+    let mut drone = Drone::new(
+        opts.scene.clone(),
+        Some(CAMERA),
+        opts.seed,
+        2.0,
+        opts.faults.clone(),
+    )?;
     if let Some(r) = ready {
         let _ = r.send(());
     }
@@ -148,6 +155,9 @@ pub fn serve(
                 let _ = s.set_nonblocking(false);
                 let _ = s.set_write_timeout(Some(Duration::from_millis(500)));
                 viewer = Some(s);
+            }
+            if drone.silent() {
+                return Ok(());
             }
             if let (Some(f), Some(s)) = (frame, viewer.as_mut()) {
                 let h = pave::Header {

@@ -4,6 +4,7 @@
 use crate::link::sim::{SimLink, SimOptions};
 use crate::link::video::H264Encoder;
 use crate::link::{FlightState, Link, Stick, Telemetry};
+use crate::sim::faults::FaultPlan;
 use crate::sim::scene::{CameraSpec, Scene};
 use std::time::Instant;
 
@@ -51,6 +52,7 @@ impl Drone {
         camera: Option<CameraSpec>,
         seed: u64,
         watchdog_s: f64,
+        faults: FaultPlan,
     ) -> Result<Drone, String> {
         if let Some(c) = camera {
             scene.camera = c;
@@ -61,6 +63,7 @@ impl Drone {
                 seed,
                 fps: FPS,
                 realtime: false,
+                faults,
                 ..SimOptions::default()
             },
         )
@@ -114,6 +117,12 @@ impl Drone {
     /// The flight state.
     pub fn state(&mut self) -> FlightState {
         self.telemetry().state
+    }
+
+    /// Whether an injected `link-silence` keeps this drone from sending telemetry and
+    /// video now (commands still reach it).
+    pub fn silent(&self) -> bool {
+        self.sim.downlink_silent()
     }
 
     /// Noisy telemetry, as the real drone's sensors would give it.

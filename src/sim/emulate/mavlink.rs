@@ -5,7 +5,7 @@
 //! H.264 over RTP to UDP 5600.
 
 use super::drone::Drone;
-use super::{run_loop, Command, EmulatorOptions};
+use super::{run_loop, Command, CommandSink, EmulatorOptions};
 use crate::config::profiles::Rates;
 use crate::link::mavlink::common::*;
 use crate::link::mavlink::{Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
@@ -47,7 +47,7 @@ fn ack(conn: &Conn, command: MavCmd, ok: bool) {
 
 fn recv_thread(
     conn: Conn,
-    tx: mpsc::Sender<Command>,
+    tx: CommandSink,
     state: Arc<Mutex<State>>,
     flight: Arc<Mutex<FlightState>>,
     rates: Rates,
@@ -134,7 +134,7 @@ fn recv_thread(
             }
             _ => continue,
         };
-        if tx.send(c).is_err() {
+        if !tx.send(c) {
             return;
         }
     }
@@ -173,11 +173,18 @@ pub fn serve(
     }));
     let flight = Arc::new(Mutex::new(FlightState::Landed));
     let (tx, rx) = mpsc::channel();
+    let tx = CommandSink::new(tx, opts.command_log.clone());
     {
         let (c, s, f, st) = (conn.clone(), state.clone(), flight.clone(), stop.clone());
         std::thread::spawn(move || recv_thread(c, tx, s, f, rates, st));
     }
-    let mut drone = Drone::new(opts.scene.clone(), None, opts.seed, 3.0)?;
+    let mut drone = Drone::new(
+        opts.scene.clone(),
+        None,
+        opts.seed,
+        3.0,
+        opts.faults.clone(),
+    )?;
     if let Some(r) = ready {
         let _ = r.send(());
     }
@@ -199,8 +206,11 @@ pub fn serve(
                 st.armed = false;
             }
             was = t.state;
+            let silent = drone.silent();
             let send = |m: MavMessage| {
-                let _ = conn.send(&header(), &m);
+                if !silent {
+                    let _ = conn.send(&header(), &m);
+                }
             };
             if ticks.is_multiple_of(30) {
                 let mut base = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
@@ -277,7 +287,7 @@ pub fn serve(
                 }
             }
             drop(st);
-            if let Some(f) = frame {
+            if let Some(f) = frame.filter(|_| !silent) {
                 let ts = (f.t_ms as u64 * 90) as u32;
                 for p in rtp.packetize(&f.h264, ts) {
                     let _ = video.send_to(&p, video_to);

@@ -8,6 +8,7 @@ pub mod mavlink;
 pub mod tello;
 
 use crate::link::mavlink::Autopilot;
+use crate::sim::faults::FaultPlan;
 use crate::sim::scene::Scene;
 use drone::{Drone, EncodedFrame, FPS};
 use std::net::IpAddr;
@@ -70,6 +71,51 @@ pub struct EmulatorOptions {
     pub seed: u64,
     /// Where to note every frame sent (for latency figures), if anywhere.
     pub frame_log: Option<FrameLog>,
+    /// Where to note every command as its socket thread reads it, if anywhere.
+    pub command_log: Option<CommandLog>,
+    /// Injected faults (`link-silence`, `battery-drain`).
+    pub faults: FaultPlan,
+}
+
+impl EmulatorOptions {
+    /// Loopback, `scene`, `seed`, no logs and no faults.
+    pub fn loopback(scene: Scene, seed: u64) -> EmulatorOptions {
+        EmulatorOptions {
+            bind: IpAddr::V4(std::net::Ipv4Addr::LOCALHOST),
+            scene,
+            seed,
+            frame_log: None,
+            command_log: None,
+            faults: FaultPlan::default(),
+        }
+    }
+}
+
+/// A shared list of commands with the moment each was read off the socket.
+pub type CommandLog = Arc<std::sync::Mutex<Vec<(Instant, Command)>>>;
+
+/// Where a socket thread hands the commands it read: to the drone, and to the log.
+#[derive(Clone)]
+pub struct CommandSink {
+    tx: mpsc::Sender<Command>,
+    log: Option<CommandLog>,
+}
+
+impl CommandSink {
+    /// A sink into `tx`, noting each command in `log` if given.
+    pub fn new(tx: mpsc::Sender<Command>, log: Option<CommandLog>) -> CommandSink {
+        CommandSink { tx, log }
+    }
+
+    /// Hands one command on; false once the drone has stopped listening.
+    pub fn send(&self, c: Command) -> bool {
+        if let Some(log) = &self.log {
+            if let Ok(mut l) = log.lock() {
+                l.push((Instant::now(), c.clone()));
+            }
+        }
+        self.tx.send(c).is_ok()
+    }
 }
 
 /// When one frame was taken and sent.

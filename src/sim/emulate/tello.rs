@@ -5,7 +5,7 @@
 //! seconds without a command and it lands.
 
 use super::drone::Drone;
-use super::{run_loop, Command, EmulatorOptions};
+use super::{run_loop, Command, CommandSink, EmulatorOptions};
 use crate::link::tello::state::{self, TelloState};
 use crate::link::tello::{parse_rc, CAMERA, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
 use crate::link::FlightState;
@@ -31,7 +31,7 @@ struct Session {
 
 fn command_thread(
     sock: UdpSocket,
-    tx: mpsc::Sender<Command>,
+    tx: CommandSink,
     session: Arc<Mutex<Session>>,
     battery: Arc<Mutex<f64>>,
     stop: Arc<AtomicBool>,
@@ -50,14 +50,14 @@ fn command_thread(
         if text == "command" {
             s.sdk = true;
             reply("ok");
-            let _ = tx.send(Command::KeepAlive);
+            tx.send(Command::KeepAlive);
             continue;
         }
         if !s.sdk {
             continue;
         }
         if let Some(stick) = parse_rc(&text) {
-            let _ = tx.send(Command::Stick(stick));
+            tx.send(Command::Stick(stick));
             continue;
         }
         let c = match text.as_str() {
@@ -92,7 +92,7 @@ fn command_thread(
                 continue;
             }
         };
-        if tx.send(c).is_err() {
+        if !tx.send(c) {
             return;
         }
     }
@@ -112,6 +112,7 @@ pub fn serve(
     let session: Arc<Mutex<Session>> = Arc::default();
     let battery = Arc::new(Mutex::new(100.0));
     let (tx, rx) = mpsc::channel();
+    let tx = CommandSink::new(tx, opts.command_log.clone());
     {
         let (sock, s, b, st) = (
             cmd.try_clone().map_err(|e| e.to_string())?,
@@ -121,7 +122,13 @@ pub fn serve(
         );
         std::thread::spawn(move || command_thread(sock, tx, s, b, st));
     }
-    let mut drone = Drone::new(opts.scene.clone(), Some(CAMERA), opts.seed, 15.0)?;
+    let mut drone = Drone::new(
+        opts.scene.clone(),
+        Some(CAMERA),
+        opts.seed,
+        15.0,
+        opts.faults.clone(),
+    )?;
     if let Some(r) = ready {
         let _ = r.send(());
     }
@@ -150,7 +157,7 @@ pub fn serve(
                 }
                 _ => true,
             });
-            let Some(client) = s.client else {
+            let Some(client) = s.client.filter(|_| !drone.silent()) else {
                 return Ok(());
             };
             if ticks.is_multiple_of(3) {

@@ -1,0 +1,272 @@
+//! The vision worker: OpenCV on its own thread, so that a slow, hung or panicking
+//! pipeline never stops the flight core's command stream. It takes the newest frame
+//! (older ones waiting are dropped) and hands back the layout it saw.
+
+use super::core::Detector;
+use crate::compose::Layout;
+use crate::link::Frame;
+use crate::sim::faults::{FaultKind, FaultPlan};
+use crate::vision::pipeline::to_gray;
+use crate::vision::{lines, Pipeline, PipelineConfig, VisionError};
+use std::cell::Cell;
+use std::panic::{self, AssertUnwindSafe};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::time::Duration;
+
+/// How a worker is made (kept, to make another when one fails).
+#[derive(Debug, Clone)]
+pub struct WorkerSpec {
+    /// The pipeline's settings.
+    pub pipeline: PipelineConfig,
+    /// Where subjects come from.
+    pub detector: Detector,
+    /// Injected vision faults.
+    pub faults: FaultPlan,
+    /// How long a tick waits for the frame it submitted (the worker then runs on while
+    /// the core ticks, and its answer is taken on a later tick).
+    pub wait: Duration,
+}
+
+enum Job {
+    See(Frame, Option<f64>),
+    Circles(bool),
+}
+
+/// What came back from the worker.
+pub enum Outcome {
+    /// The frame and what vision made of it.
+    Seen(Frame, Result<Layout, String>),
+    /// The worker is gone (it panicked or stopped); the message says why.
+    Failed(String),
+}
+
+thread_local! {
+    static IN_WORKER: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Whether this thread is a vision worker: its panics are caught and reported by the
+/// flight core, so panic hooks leave the terminal alone.
+pub fn in_worker() -> bool {
+    IN_WORKER.with(Cell::get)
+}
+
+fn install_quiet_hook() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let previous = panic::take_hook();
+        panic::set_hook(Box::new(move |info| {
+            // A worker's panic comes back to the core as an event with its message;
+            // printed here it would land in the middle of the ground station's screen.
+            if !in_worker() {
+                previous(info);
+            }
+        }));
+    });
+}
+
+fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without a message".into())
+}
+
+/// A handle on the worker thread.
+pub struct VisionWorker {
+    spec: WorkerSpec,
+    jobs: Sender<Job>,
+    results: Receiver<Outcome>,
+    busy: bool,
+    late: bool,
+    dead: bool,
+    circles: bool,
+    pending: Option<(Frame, Option<f64>)>,
+    /// Frames dropped because a newer one came before the worker was free.
+    pub dropped: u64,
+}
+
+impl VisionWorker {
+    /// Starts a worker (loading the cascade on its thread) and waits until it is ready.
+    pub fn start(spec: WorkerSpec) -> Result<VisionWorker, VisionError> {
+        let circles = spec.pipeline.circles.is_some();
+        let (jobs, results) = spawn(&spec)?;
+        Ok(VisionWorker {
+            spec,
+            jobs,
+            results,
+            busy: false,
+            late: false,
+            dead: false,
+            circles,
+            pending: None,
+            dropped: 0,
+        })
+    }
+
+    /// Replaces the worker with a fresh one (the old one, if hung, is abandoned).
+    pub fn restart(&mut self) -> Result<(), VisionError> {
+        let mut spec = self.spec.clone();
+        spec.pipeline.circles = self
+            .circles
+            .then(|| spec.pipeline.circles.unwrap_or_default());
+        let (jobs, results) = spawn(&spec)?;
+        self.jobs = jobs;
+        self.results = results;
+        self.busy = false;
+        self.late = false;
+        self.dead = false;
+        self.pending = None;
+        Ok(())
+    }
+
+    /// Turns the circle target search on or off.
+    pub fn set_circles(&mut self, on: bool) {
+        self.circles = on;
+        let _ = self.jobs.send(Job::Circles(on));
+    }
+
+    /// Hands over the newest frame (`since_takeoff` lets injected faults fire).
+    pub fn offer(&mut self, frame: Frame, since_takeoff: Option<f64>) {
+        if self.pending.replace((frame, since_takeoff)).is_some() {
+            self.dropped += 1;
+        }
+    }
+
+    fn submit(&mut self) {
+        if !self.busy && !self.dead {
+            if let Some((frame, since)) = self.pending.take() {
+                self.busy = self.jobs.send(Job::See(frame, since)).is_ok();
+                self.dead = !self.busy;
+            }
+        }
+    }
+
+    /// Submits the waiting frame if the worker is free, and takes its answer: waiting up
+    /// to the spec's `wait` for it, or not at all once the worker has been late.
+    pub fn collect(&mut self) -> Option<Outcome> {
+        if self.dead {
+            return None;
+        }
+        self.submit();
+        if self.dead {
+            self.busy = false;
+            return Some(Outcome::Failed("the vision worker stopped".into()));
+        }
+        if !self.busy {
+            return None;
+        }
+        let wait = if self.late {
+            Duration::ZERO
+        } else {
+            self.spec.wait
+        };
+        match self.results.recv_timeout(wait) {
+            Ok(Outcome::Failed(why)) => {
+                self.busy = false;
+                self.dead = true;
+                Some(Outcome::Failed(why))
+            }
+            Ok(seen) => {
+                self.busy = false;
+                self.late = false;
+                self.submit();
+                Some(seen)
+            }
+            Err(RecvTimeoutError::Timeout) => {
+                self.late = true;
+                None
+            }
+            Err(RecvTimeoutError::Disconnected) => {
+                self.busy = false;
+                self.dead = true;
+                Some(Outcome::Failed("the vision worker stopped".into()))
+            }
+        }
+    }
+}
+
+fn spawn(spec: &WorkerSpec) -> Result<(Sender<Job>, Receiver<Outcome>), VisionError> {
+    install_quiet_hook();
+    let (jobs_tx, jobs_rx) = mpsc::channel::<Job>();
+    let (out_tx, out_rx) = mpsc::channel::<Outcome>();
+    let (ready_tx, ready_rx) = mpsc::channel::<Result<(), VisionError>>();
+    let spec = spec.clone();
+    std::thread::Builder::new()
+        .name("vision".into())
+        .spawn(move || {
+            IN_WORKER.with(|w| w.set(true));
+            let mut pipeline = match Pipeline::new(spec.pipeline.clone()) {
+                Ok(p) => {
+                    let _ = ready_tx.send(Ok(()));
+                    p
+                }
+                Err(e) => {
+                    let _ = ready_tx.send(Err(e));
+                    return;
+                }
+            };
+            for job in jobs_rx {
+                match job {
+                    Job::Circles(on) => pipeline.set_circles(on),
+                    Job::See(frame, since) => {
+                        let run = panic::catch_unwind(AssertUnwindSafe(|| {
+                            inject(&spec.faults, since);
+                            observe(&mut pipeline, spec.detector, &frame)
+                        }));
+                        let outcome = match run {
+                            Ok(result) => Outcome::Seen(frame, result.map_err(|e| e.to_string())),
+                            Err(p) => {
+                                let _ = out_tx.send(Outcome::Failed(format!(
+                                    "the vision worker panicked: {}",
+                                    panic_text(p.as_ref())
+                                )));
+                                return;
+                            }
+                        };
+                        if out_tx.send(outcome).is_err() {
+                            return;
+                        }
+                    }
+                }
+            }
+        })
+        .map_err(|e| VisionError::Worker(e.to_string()))?;
+    match ready_rx.recv() {
+        Ok(Ok(())) => Ok((jobs_tx, out_rx)),
+        Ok(Err(e)) => Err(e),
+        Err(_) => Err(VisionError::Worker(
+            "the vision worker did not start".into(),
+        )),
+    }
+}
+
+/// Fires the injected vision faults that are due.
+fn inject(faults: &FaultPlan, since_takeoff: Option<f64>) {
+    let Some(t) = since_takeoff else { return };
+    for f in faults.of(FaultKind::VisionStall) {
+        if f.fire(t) {
+            std::thread::sleep(Duration::from_secs_f64(f.for_s.min(3600.0)));
+        }
+    }
+    for f in faults.of(FaultKind::VisionPanic) {
+        if f.fire(t) {
+            panic!("injected fault {f}");
+        }
+    }
+}
+
+fn observe(p: &mut Pipeline, detector: Detector, frame: &Frame) -> Result<Layout, VisionError> {
+    let mat = frame.image.to_mat()?;
+    match (detector, &frame.truth) {
+        (Detector::Truth, Some(truth)) => {
+            let gray = to_gray(&mat)?;
+            Ok(Layout {
+                width: frame.image.width as f64,
+                height: frame.image.height as f64,
+                lines: lines::outside_subjects(lines::detect(&gray, &p.config().lines)?, truth),
+                subjects: truth.clone(),
+            })
+        }
+        _ => Ok(p.process(&mat)?.layout()),
+    }
+}

@@ -1,0 +1,64 @@
+//! A link that remembers every stick the flight core sent through it.
+
+use skyframe::link::{Frame, Link, LinkError, Stick, Telemetry};
+use std::sync::{Arc, Mutex};
+
+/// Every stick sent, in order.
+pub type Sent = Arc<Mutex<Vec<Stick>>>;
+
+/// Wraps a link and notes each `send`.
+pub struct Spy {
+    inner: Box<dyn Link>,
+    sent: Sent,
+}
+
+impl Spy {
+    /// A spy on `inner`, and the list it fills.
+    pub fn on(inner: Box<dyn Link>) -> (Spy, Sent) {
+        let sent = Sent::default();
+        (
+            Spy {
+                inner,
+                sent: sent.clone(),
+            },
+            sent,
+        )
+    }
+}
+
+impl Link for Spy {
+    fn describe(&self) -> String {
+        self.inner.describe()
+    }
+    fn takeoff(&mut self) -> Result<(), LinkError> {
+        self.inner.takeoff()
+    }
+    fn land(&mut self) -> Result<(), LinkError> {
+        self.inner.land()
+    }
+    fn emergency(&mut self) -> Result<(), LinkError> {
+        self.inner.emergency()
+    }
+    fn send(&mut self, stick: Stick) -> Result<(), LinkError> {
+        self.sent.lock().unwrap().push(stick);
+        self.inner.send(stick)
+    }
+    fn telemetry(&mut self) -> Option<Telemetry> {
+        self.inner.telemetry()
+    }
+    fn frame(&mut self) -> Option<Frame> {
+        self.inner.frame()
+    }
+    fn advance(&mut self, dt: f64) -> Result<(), LinkError> {
+        self.inner.advance(dt)
+    }
+    fn now(&self) -> f64 {
+        self.inner.now()
+    }
+    fn ready(&mut self) -> bool {
+        self.inner.ready()
+    }
+    fn take_error(&mut self) -> Option<String> {
+        self.inner.take_error()
+    }
+}
