@@ -4,6 +4,7 @@
 //! `serial:PORT:BAUD`) is used as given. Video is H.264 over RTP on UDP 5600.
 
 use super::common::*;
+use super::vehicle::{Heard, Vehicle};
 use super::{velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
 use crate::config::profiles::Rates;
 use crate::link::net::{
@@ -30,22 +31,6 @@ const ACK_TRIES: u32 = 3;
 const TAKEOFF_ALT: f32 = 1.5;
 
 type Conn = Arc<mavlink::Connection<MavMessage>>;
-
-#[derive(Default)]
-struct Vehicle {
-    target: Option<(u8, u8)>,
-    autopilot: Option<Autopilot>,
-    armed: bool,
-    custom_mode: u32,
-    landed: Option<MavLandedState>,
-    battery: Option<f64>,
-    attitude: Option<[f64; 3]>,
-    relative_alt: Option<f64>,
-    velocity: Option<[f64; 3]>,
-    heading: Option<f64>,
-    position: Option<[f64; 3]>,
-    acks: Vec<(MavCmd, MavResult)>,
-}
 
 struct Shared {
     vehicle: Vehicle,
@@ -223,61 +208,17 @@ fn recv_loop(conn: &Conn, shared: &Mutex<Shared>, health: &Mutex<Health>, stop: 
                 continue;
             }
         };
-        let mut s = shared.lock().unwrap();
-        let v = &mut s.vehicle;
         let from = (h.system_id as u8, h.component_id);
-        if let Some(t) = v.target {
-            if t.0 != from.0 {
+        let heard = shared.lock().unwrap().vehicle.hear(from, msg);
+        let telemetry = match heard {
+            Heard::Foreign => {
                 // Another system on the link: not ours.
                 health.lock().unwrap().bad();
                 continue;
             }
-        }
-        let mut telemetry = true;
-        match msg {
-            MavMessage::HEARTBEAT(hb) => {
-                if hb.mavtype == MavType::MAV_TYPE_GCS {
-                    telemetry = false;
-                } else {
-                    v.target = Some(from);
-                    v.autopilot = Some(Autopilot::of(hb.autopilot));
-                    v.armed = hb
-                        .base_mode
-                        .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED);
-                    v.custom_mode = hb.custom_mode;
-                }
-            }
-            MavMessage::SYS_STATUS(st) => {
-                if st.battery_remaining >= 0 {
-                    v.battery = Some(st.battery_remaining as f64);
-                }
-            }
-            MavMessage::ATTITUDE(a) => {
-                v.attitude =
-                    Some([a.roll as f64, a.pitch as f64, a.yaw as f64].map(f64::to_degrees));
-            }
-            MavMessage::GLOBAL_POSITION_INT(g) => {
-                v.relative_alt = Some(g.relative_alt as f64 / 1000.0);
-                // NED cm/s to east, north, up m/s.
-                v.velocity = Some([
-                    g.vy as f64 / 100.0,
-                    g.vx as f64 / 100.0,
-                    -g.vz as f64 / 100.0,
-                ]);
-                if g.hdg != u16::MAX {
-                    v.heading = Some(g.hdg as f64 / 100.0);
-                }
-            }
-            MavMessage::LOCAL_POSITION_NED(l) => {
-                v.position = Some([l.y as f64, l.x as f64, -l.z as f64]);
-            }
-            MavMessage::EXTENDED_SYS_STATE(e) => v.landed = Some(e.landed_state),
-            MavMessage::COMMAND_ACK(a) => {
-                v.acks.push((a.command, a.result));
-                telemetry = false;
-            }
-            _ => telemetry = false,
-        }
+            Heard::Telemetry => true,
+            Heard::Other => false,
+        };
         let mut he = health.lock().unwrap();
         if telemetry {
             he.telemetry();
@@ -574,25 +515,8 @@ impl Link for MavlinkLink {
         ) {
             s.want = state;
         }
-        let v = &s.vehicle;
-        v.target?;
-        let att = v.attitude.unwrap_or([0.0; 3]);
-        Some(Telemetry {
-            t: self.started.elapsed().as_secs_f64(),
-            state,
-            altitude: v
-                .relative_alt
-                .or(v.position.map(|p| p[2]))
-                .unwrap_or(0.0)
-                .max(0.0),
-            roll_deg: att[0],
-            pitch_deg: att[1],
-            yaw_deg: v.heading.unwrap_or(att[2]).rem_euclid(360.0),
-            velocity: v.velocity.unwrap_or([0.0; 3]),
-            battery: v.battery.unwrap_or(100.0),
-            position: v.position,
-            health,
-        })
+        s.vehicle
+            .telemetry(self.started.elapsed().as_secs_f64(), state, health)
     }
 
     fn frame(&mut self) -> Option<Frame> {

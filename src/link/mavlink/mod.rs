@@ -4,6 +4,7 @@
 //! LOCAL_POSITION_NED and EXTENDED_SYS_STATE; video as H.264 over RTP.
 
 pub mod link;
+pub mod vehicle;
 
 pub use mavlink::dialects::common;
 use mavlink::dialects::common::{MavAutopilot, MavMessage, PositionTargetTypemask};
