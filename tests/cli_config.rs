@@ -97,6 +97,18 @@ fn bad_profiles_name_the_file_the_key_and_the_fix() {
                 "negative-grace.toml",
                 "`failsafe.operator_lost_grace_s` = -1 is not allowed; use a number from 0 to 600",
             ),
+            (
+                "land-above-warning.toml",
+                "`failsafe.battery_land_pct` = 25 is not allowed; use a landing threshold below the warning",
+            ),
+            (
+                "zero-distance.toml",
+                "`limits.max_distance_m` = 0 is not allowed; use a number greater than 0 and at most 5000",
+            ),
+            (
+                "instant-link-loss.toml",
+                "`failsafe.link_lost_s` = 0.05 is not allowed; use a number from 0.2 to 10",
+            ),
         ],
     );
 }

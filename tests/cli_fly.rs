@@ -171,6 +171,42 @@ fn bad_fly_arguments_exit_2() {
             vec!["fly", "--headless", "--auto", "--max-time", "0"],
             "out of range",
         ),
+        (
+            vec!["fly", "--headless", "--auto", "--inject", "smoke@3"],
+            "\"smoke\" is not a fault: write NAME@SECONDS[+DURATION]",
+        ),
+        (
+            vec![
+                "fly",
+                "--headless",
+                "--auto",
+                "--inject",
+                "vision-stall@soon",
+            ],
+            "the time \"soon\"",
+        ),
+        (
+            vec![
+                "fly",
+                "--headless",
+                "--auto",
+                "--link",
+                "tello",
+                "--inject",
+                "link-silence@3",
+            ],
+            "happens on the drone's side: give it to `skyframe emulate --inject`",
+        ),
+        (
+            vec![
+                "emulate",
+                "--protocol",
+                "tello",
+                "--inject",
+                "vision-panic@2",
+            ],
+            "happens in the ground station; give it to `skyframe fly --inject`",
+        ),
     ] {
         let out = skyframe(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");

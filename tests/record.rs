@@ -104,7 +104,7 @@ fn sigkill_at_random_moments_never_leaves_half_a_line_or_frame() {
         rng ^= rng << 13;
         rng ^= rng >> 7;
         rng ^= rng << 17;
-        let wait_ms = 400 + rng % 2600;
+        let wait_ms = 400 + rng % 5000;
         let name = format!("k{i}");
         let mut child = Command::new(env!("CARGO_BIN_EXE_skyframe"))
             .args([
@@ -163,7 +163,96 @@ fn sigkill_at_random_moments_never_leaves_half_a_line_or_frame() {
                 assert!(bytes.ends_with(&[0xff, 0xd9]), "run {i}: {name} is cut off");
             }
         }
+        photos_are_whole(&tmp.path().join("photos"), i);
     }
+    // Some runs lived long enough to capture: the check above was about real photos.
+    let photos = files(&tmp.path().join("photos"), ".jpg");
+    assert!(!photos.is_empty(), "no run captured a photo");
+    // A crash's temporary files are swept when the store next opens.
+    let out = Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .args(["fly", "--headless", "--auto", "--photos"])
+        .arg(tmp.path().join("photos"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(
+        files(&tmp.path().join("photos"), ".part"),
+        Vec::<String>::new()
+    );
+}
+
+/// The names in `dir` ending with `suffix`.
+fn files(dir: &std::path::Path, suffix: &str) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .map(|d| {
+            d.flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.ends_with(suffix))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Every photo is a whole JPEG, and every sidecar has its photo.
+fn photos_are_whole(dir: &std::path::Path, run: usize) {
+    for name in files(dir, ".jpg") {
+        let bytes = std::fs::read(dir.join(&name)).unwrap();
+        assert!(
+            bytes.starts_with(&[0xff, 0xd8]) && bytes.ends_with(&[0xff, 0xd9]),
+            "run {run}: photo {name} is cut off"
+        );
+    }
+    for name in files(dir, ".json") {
+        let photo = name.trim_end_matches(".json").to_string() + ".jpg";
+        assert!(
+            dir.join(&photo).is_file(),
+            "run {run}: {name} without {photo}"
+        );
+        let text = std::fs::read_to_string(dir.join(&name)).unwrap();
+        serde_json::from_str::<serde_json::Value>(&text)
+            .unwrap_or_else(|e| panic!("run {run}: sidecar {name} is cut off: {e}"));
+    }
+}
+
+#[test]
+fn a_clean_flight_leaves_no_temporary_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (rec, photos) = (tmp.path().join("recs"), tmp.path().join("photos"));
+    let out = Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .args([
+            "fly",
+            "--headless",
+            "--auto",
+            "--record",
+            "clean",
+            "--record-dir",
+        ])
+        .arg(&rec)
+        .arg("--photos")
+        .arg(&photos)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(files(&photos, ".jpg").len(), 1);
+    let mut left = Vec::new();
+    for dir in [
+        photos.clone(),
+        rec.join("clean"),
+        rec.join("clean").join("frames"),
+    ] {
+        for name in files(&dir, "") {
+            if name.starts_with('.') || name.ends_with(".part") || name.ends_with(".tmp") {
+                left.push(dir.join(name));
+            }
+        }
+    }
+    assert!(left.is_empty(), "temporary files left: {left:?}");
+    assert!(files(&rec.join("clean").join("frames"), ".jpg").len() > 10);
 }
 
 fn fixture(name: &str) -> String {

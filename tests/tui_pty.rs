@@ -3,6 +3,9 @@
 
 mod support;
 
+use skyframe::sim::emulate::{Command, CommandLog, EmulatorOptions, Protocol};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use support::pty::Station;
 
 fn station(home: &std::path::Path, extra: &[&str]) -> Station {
@@ -15,6 +18,8 @@ fn station(home: &std::path::Path, extra: &[&str]) -> Station {
 /// Arms and takes off by keys; returns once the drone hovers under manual control.
 fn take_off(s: &mut Station) {
     s.wait_for("DISARMED", 20);
+    // The battery shows once the drone's telemetry has come (a real link takes a moment).
+    s.wait_for("bat ", 20);
     s.keys("A");
     s.wait_for("ARMED", 5);
     s.keys("T");
@@ -86,6 +91,167 @@ fn sighup_means_operator_lost_hover_then_land_after_the_grace() {
         "landed before the grace period was over"
     );
     s.assert_restored();
+}
+
+/// The Tello emulator in this process, noting every command it reads.
+struct TelloEmulator {
+    log: CommandLog,
+    stop: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<Result<(), String>>>,
+}
+
+impl TelloEmulator {
+    fn start() -> TelloEmulator {
+        let log: CommandLog = Arc::default();
+        let scene = skyframe::sim::scene::Scene::builtin("portrait")
+            .unwrap()
+            .unwrap();
+        let mut opts = EmulatorOptions::loopback(scene, 1);
+        opts.command_log = Some(log.clone());
+        // The last test's sockets may take a moment to close.
+        let until = std::time::Instant::now() + std::time::Duration::from_secs(5);
+        loop {
+            let stop = Arc::new(AtomicBool::new(false));
+            let (tx, rx) = std::sync::mpsc::channel();
+            let (st, o) = (stop.clone(), opts.clone());
+            let thread = std::thread::spawn(move || Protocol::Tello.serve(&o, st, Some(tx)));
+            if rx.recv().is_ok() {
+                return TelloEmulator {
+                    log,
+                    stop,
+                    thread: Some(thread),
+                };
+            }
+            let why = thread.join().unwrap();
+            assert!(
+                std::time::Instant::now() < until,
+                "the Tello emulator did not start: {why:?}"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+    }
+
+    fn stop(&mut self) {
+        self.stop.store(true, Ordering::SeqCst);
+        if let Some(t) = self.thread.take() {
+            t.join().unwrap().unwrap();
+        }
+    }
+}
+
+impl Drop for TelloEmulator {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::SeqCst);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// The two tests on the Tello's fixed ports take turns.
+static TELLO_PORTS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn quick_tello_profile(home: &std::path::Path) -> std::path::PathBuf {
+    let profile = home.join("quick.toml");
+    std::fs::write(
+        &profile,
+        "base = \"tello\"\n[failsafe]\noperator_lost_grace_s = 2.0\nlanding_give_up_s = 5.0\n",
+    )
+    .unwrap();
+    profile
+}
+
+#[test]
+fn sigterm_with_the_link_gone_stops_waiting_for_the_landing_after_the_profile_s_time() {
+    let _p = TELLO_PORTS.lock().unwrap_or_else(|e| e.into_inner());
+    let mut emu = TelloEmulator::start();
+    let home = tempfile::tempdir().unwrap();
+    let profile = quick_tello_profile(home.path());
+    let mut s = station(
+        home.path(),
+        &[
+            "--link",
+            "tello",
+            "--addr",
+            "127.0.0.1",
+            "--profile",
+            profile.to_str().unwrap(),
+        ],
+    );
+    take_off(&mut s);
+    emu.stop();
+    s.wait_for("link_lost", 5);
+    let t0 = std::time::Instant::now();
+    s.signal("TERM");
+    assert_eq!(s.wait_exit(30), Some(1), "{}", s.screen());
+    assert!(t0.elapsed().as_secs_f64() >= 3.0, "gave up too soon");
+    s.assert_restored();
+    assert!(
+        s.screen().contains("never confirmed its landing"),
+        "{}",
+        s.screen()
+    );
+}
+
+#[test]
+fn sighup_over_the_tello_emulator_hovers_at_once_then_lands_after_the_grace() {
+    let _p = TELLO_PORTS.lock().unwrap_or_else(|e| e.into_inner());
+    let mut emu = TelloEmulator::start();
+    let log = emu.log.clone();
+    let home = tempfile::tempdir().unwrap();
+    let profile = quick_tello_profile(home.path());
+    let mut s = station(
+        home.path(),
+        &[
+            "--link",
+            "tello",
+            "--addr",
+            "127.0.0.1",
+            "--profile",
+            profile.to_str().unwrap(),
+        ],
+    );
+    take_off(&mut s);
+    s.keys("w");
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    let t0 = std::time::Instant::now();
+    s.signal("HUP");
+    assert_eq!(s.wait_exit(40), Some(1), "ends once landed");
+    s.assert_restored();
+    emu.stop();
+    let after: Vec<(f64, Command)> = log
+        .lock()
+        .unwrap()
+        .iter()
+        .filter(|(at, _)| *at >= t0)
+        .map(|(at, c)| ((*at - t0).as_secs_f64(), c.clone()))
+        .collect();
+    let land = after
+        .iter()
+        .find(|(_, c)| *c == Command::Land)
+        .map(|(t, _)| *t)
+        .expect("the drone was told to land");
+    assert!(
+        land >= 2.0,
+        "landed {land:.2} s after SIGHUP, before the grace"
+    );
+    let sticks: Vec<&(f64, Command)> = after
+        .iter()
+        .filter(|(t, c)| *t < land && matches!(c, Command::Stick(_)))
+        .collect();
+    assert!(
+        !sticks.is_empty(),
+        "the command stream went on during the grace"
+    );
+    // The manual push may still be in flight for a moment; from the first hover on,
+    // nothing but hover until the landing.
+    let first_hover = sticks
+        .iter()
+        .position(|(_, c)| matches!(c, Command::Stick(s) if s.is_hover()))
+        .expect("a hover after SIGHUP");
+    assert!(sticks[first_hover..]
+        .iter()
+        .all(|(_, c)| matches!(c, Command::Stick(s) if s.is_hover())));
 }
 
 #[test]

@@ -59,6 +59,12 @@ pub fn run(
             "skyframe: the terminal went away; the drone hovered, then landed".into(),
             1,
         )),
+        Ending::GaveUp => Ok((
+            "skyframe: the drone never confirmed its landing and its link went silent \
+             (failsafe.landing_give_up_s); it is on its own failsafe now"
+                .into(),
+            1,
+        )),
     }
 }
 

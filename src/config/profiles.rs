@@ -186,6 +186,7 @@ struct FailsafeFile {
     battery_land_pct: Option<f64>,
     vision_stall_s: Option<f64>,
     operator_lost_grace_s: Option<f64>,
+    landing_give_up_s: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -400,6 +401,14 @@ impl ProfileFile {
             600.0,
             false,
             &mut s.operator_lost_grace_s,
+        )?;
+        c.num(
+            "failsafe.landing_give_up_s",
+            f.landing_give_up_s,
+            5.0,
+            600.0,
+            false,
+            &mut s.landing_give_up_s,
         )
     }
 

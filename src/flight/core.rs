@@ -241,6 +241,7 @@ impl FlightCore {
             tau: cfg.search.tau,
             flight_time_s: 0.0,
             operator_lost_landing_in: None,
+            battery_thresholds: [cfg.failsafe.battery_warn_pct, cfg.failsafe.battery_land_pct],
         });
         FlightCore {
             link,
@@ -344,6 +345,17 @@ impl FlightCore {
     /// The link (to let time pass on it).
     pub fn link_mut(&mut self) -> &mut dyn Link {
         self.link.as_mut()
+    }
+
+    /// The failsafe thresholds.
+    pub fn failsafe(&self) -> FailsafeSettings {
+        self.cfg.failsafe
+    }
+
+    /// Seconds since the link last delivered telemetry (infinite before any).
+    pub fn link_silent_s(&self) -> f64 {
+        self.telemetry
+            .map_or(f64::INFINITY, |t| t.health.since_telemetry_s)
     }
 
     /// The link's clock.
@@ -993,6 +1005,10 @@ impl FlightCore {
             operator_lost_landing_in: self
                 .operator_lost_at
                 .map(|at| (at + self.cfg.failsafe.operator_lost_grace_s - now).max(0.0)),
+            battery_thresholds: [
+                self.cfg.failsafe.battery_warn_pct,
+                self.cfg.failsafe.battery_land_pct,
+            ],
         };
         self.snapshot.send_replace(snap);
     }

@@ -14,6 +14,9 @@ pub struct FailsafeSettings {
     pub vision_stall_s: f64,
     /// After the operator is lost: seconds of hover before landing.
     pub operator_lost_grace_s: f64,
+    /// Ending (quit, SIGTERM, operator lost) with the drone in the air: how long a silent
+    /// link is waited for before skyframe stops waiting for the landing, s.
+    pub landing_give_up_s: f64,
 }
 
 impl Default for FailsafeSettings {
@@ -24,6 +27,7 @@ impl Default for FailsafeSettings {
             battery_land_pct: 15.0,
             vision_stall_s: 1.0,
             operator_lost_grace_s: 10.0,
+            landing_give_up_s: 30.0,
         }
     }
 }

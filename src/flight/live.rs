@@ -6,7 +6,9 @@
 //! If every intent sender is dropped while the drone is in the air (the UI died), the
 //! core is told the operator is lost: it hovers, then lands after its grace period. The
 //! thread ends only once the drone is on the ground and stop was asked for, or the
-//! senders are gone.
+//! senders are gone. It gives up waiting for a landing only when the link has been
+//! silent for the profile's `failsafe.landing_give_up_s`: the drone is then on its own
+//! failsafe.
 
 use super::headless::TICK_HZ;
 use super::{FlightCore, Intent, Snapshot};
@@ -26,7 +28,7 @@ pub struct LiveFlight {
     intents: mpsc::Sender<Intent>,
     snapshots: watch::Receiver<Snapshot>,
     stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<()>>,
+    thread: Option<JoinHandle<bool>>,
 }
 
 impl LiveFlight {
@@ -73,12 +75,16 @@ impl LiveFlight {
         self.thread.as_ref().is_some_and(|t| !t.is_finished())
     }
 
-    /// Asks the thread to end once the drone is on the ground, and waits for it.
-    pub fn finish(mut self) {
+    /// Asks the thread to end once the drone is on the ground, without waiting.
+    pub fn request_stop(&self) {
         self.stop.store(true, Ordering::SeqCst);
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
+    }
+
+    /// Asks the thread to end once the drone is on the ground, and waits for it; false
+    /// when it gave up waiting (the link silent for `failsafe.landing_give_up_s`).
+    pub fn finish(mut self) -> bool {
+        self.stop.store(true, Ordering::SeqCst);
+        self.thread.take().is_none_or(|t| t.join().unwrap_or(false))
     }
 }
 
@@ -158,7 +164,7 @@ fn run(
     rx: &mpsc::Receiver<Intent>,
     stop: &AtomicBool,
     plan: Option<RecordPlan>,
-) {
+) -> bool {
     let first = plan.as_ref().and_then(|p| p.start.clone());
     let mut recording = Recording {
         plan,
@@ -207,9 +213,18 @@ fn run(
             next = now + period;
         }
         let grounded = !core.mode().airborne();
-        if grounded && (stop.load(Ordering::SeqCst) || senders_gone) {
+        let ending = stop.load(Ordering::SeqCst) || senders_gone;
+        if ending && grounded {
             recording.stop(core);
-            return;
+            return true;
+        }
+        let give_up = core.failsafe().landing_give_up_s;
+        if ending && core.link_silent_s() > give_up {
+            core.report_error(&format!(
+                "the link has been silent for {give_up:.0} s: no landing confirmed; the drone is on its own failsafe"
+            ));
+            recording.stop(core);
+            return false;
         }
     }
 }

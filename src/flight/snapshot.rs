@@ -58,6 +58,8 @@ pub struct Snapshot {
     pub flight_time_s: f64,
     /// After the operator was lost: seconds until the drone lands by itself.
     pub operator_lost_landing_in: Option<f64>,
+    /// The battery's warning and landing thresholds, percent (the profile's).
+    pub battery_thresholds: [f64; 2],
 }
 
 impl Snapshot {

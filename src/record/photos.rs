@@ -1,6 +1,8 @@
 //! The photo store: each capture is a full-resolution JPEG (no overlay) and a JSON
-//! sidecar, written to a temporary name, fsynced, then renamed, so that a crash leaves
-//! either the whole photo or nothing. Names sort in time order:
+//! sidecar, each written to a temporary name, fsynced, then renamed, the photo first, so
+//! that a crash leaves the whole photo or nothing (and at worst a photo without its
+//! sidecar). Temporary files a crash left are swept when the store next opens. Names
+//! sort in time order:
 //! `skyframe-YYYYMMDD-HHMMSS.mmm-fNNNNNN.jpg` (UTC).
 
 use super::clock;
@@ -69,6 +71,7 @@ impl PhotoStore {
             .and_then(|mut f| f.write_all(b"ok"))
             .map_err(folder)?;
         fs::remove_file(&probe).map_err(folder)?;
+        sweep_partial(dir);
         Ok(PhotoStore {
             dir: dir.to_path_buf(),
         })
@@ -101,19 +104,33 @@ impl PhotoStore {
         let json =
             serde_json::to_vec_pretty(sidecar).map_err(|e| PhotoError::Encode(e.to_string()))?;
         let side = path.with_extension("json");
-        super::writer::write_durably(&side, &json).map_err(|source| PhotoError::Write {
-            path: side.clone(),
-            source,
-        })?;
         super::writer::write_durably(&path, buf.as_slice()).map_err(|source| {
             PhotoError::Write {
                 path: path.clone(),
                 source,
             }
         })?;
+        super::writer::write_durably(&side, &json).map_err(|source| PhotoError::Write {
+            path: side.clone(),
+            source,
+        })?;
         if let Ok(d) = File::open(&self.dir) {
             let _ = d.sync_all();
         }
         Ok(path)
+    }
+}
+
+/// Removes the temporary files of photos a crash (or kill -9) cut off mid-write: only
+/// ours, `.skyframe-*.part`.
+fn sweep_partial(dir: &Path) {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.starts_with(".skyframe-") && name.ends_with(".part") {
+            let _ = fs::remove_file(e.path());
+        }
     }
 }

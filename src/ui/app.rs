@@ -258,6 +258,7 @@ mod tests {
             tau: 0.95,
             flight_time_s: 0.0,
             operator_lost_landing_in: None,
+            battery_thresholds: [30.0, 15.0],
         }
     }
 

@@ -58,6 +58,8 @@ pub enum Ending {
     Terminated,
     /// The terminal went away (SIGHUP, or input failed): the drone hovered, then landed.
     OperatorLost,
+    /// Ending, the drone never confirmed its landing and its link stayed silent.
+    GaveUp,
 }
 
 /// Whether a style centres its subject (the preview's target is the centre).
@@ -123,6 +125,7 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
                 app.quit_after_landing = true;
                 app.notice = Some("SIGTERM: landing, then quitting".into());
                 live.send(Intent::Land);
+                live.request_stop();
             } else {
                 app.quit = true;
             }
@@ -191,7 +194,18 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
                 Ending::Quit
             };
         }
+        if app.quit_after_landing {
+            // The flight thread ends once landed, or gives up on a silent link.
+            live.request_stop();
+        }
         if !live.running() {
+            if app.quit_after_landing {
+                break if terminated {
+                    Ending::Terminated
+                } else {
+                    Ending::Quit
+                };
+            }
             drop(guard);
             return Err("the flight core stopped".into());
         }
@@ -202,6 +216,8 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
     }
     drop(term);
     drop(guard);
-    live.finish();
+    if !live.finish() {
+        return Ok(Ending::GaveUp);
+    }
     Ok(ending)
 }

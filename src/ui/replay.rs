@@ -126,6 +126,7 @@ impl Timeline {
             tau: 0.95,
             flight_time_s: *t,
             operator_lost_landing_in: None,
+            battery_thresholds: [30.0, 15.0],
             recording: None,
         }
     }

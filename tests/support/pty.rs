@@ -164,3 +164,14 @@ impl Station {
         assert!(words.contains(&"echo"), "echo still off: {flags}");
     }
 }
+
+impl Drop for Station {
+    /// A test that fails midway must not leave the ground station running (holding the
+    /// drone's ports, flying the simulator).
+    fn drop(&mut self) {
+        if let Ok(None) = self.child.try_wait() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
+}

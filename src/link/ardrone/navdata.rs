@@ -120,6 +120,9 @@ pub enum NavdataError {
     /// No checksum option.
     #[error("navdata packet without a checksum")]
     NoChecksum,
+    /// The demo option holds an angle or a speed that is not a finite number.
+    #[error("navdata demo option with a value that is not a finite number")]
+    NotFinite,
     /// An option whose size is impossible.
     #[error("navdata option {tag} has size {size}")]
     OptionSize {
@@ -193,6 +196,10 @@ pub fn parse(b: &[u8]) -> Result<Navdata, NavdataError> {
                 return Err(NavdataError::OptionSize { tag, size });
             }
             let d = i + 4;
+            let floats = [8, 12, 16, 24, 28, 32].map(|o| f32_at(b, d + o));
+            if floats.iter().any(|f| !f.is_finite()) {
+                return Err(NavdataError::NotFinite);
+            }
             nav.demo = Some(Demo {
                 ctrl_state: CtrlState::from_major((u32_at(b, d) >> 16) as u16),
                 battery: u32_at(b, d + 4),

@@ -1,9 +1,9 @@
 //! What the ground station knows of a MAVLink vehicle, from the messages it sends.
 //! Values that are not finite are dropped: a vehicle's NaN never becomes a pose.
 
+use super::common::{MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult, MavType};
 use super::Autopilot;
 use crate::link::{FlightState, LinkHealth, Telemetry};
-use super::common::{MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult, MavType};
 
 /// The vehicle as last heard.
 #[derive(Debug, Default)]

@@ -53,9 +53,10 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
         ),
     ];
     if let Some(t) = &s.telemetry {
-        let style = if t.battery <= 15.0 {
+        let [warn, land] = s.battery_thresholds;
+        let style = if t.battery <= land {
             p.bad()
-        } else if t.battery <= 30.0 {
+        } else if t.battery <= warn {
             p.warn()
         } else {
             p.bar()
