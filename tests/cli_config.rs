@@ -36,9 +36,7 @@ fn check(kind: &str, flag: &str, cases: &[(&str, &str)]) {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{file}: {err}");
         assert!(err.contains(want), "{file}: {err}");
-        if !file.starts_with("unknown-base") {
-            assert!(err.contains(&path), "{file} names the file: {err}");
-        }
+        assert!(err.contains(&path), "{file} names the file: {err}");
         assert!(!err.contains("panicked"), "{file}: {err}");
     }
 }
@@ -63,6 +61,10 @@ fn bad_theme_files_name_the_file_the_key_and_the_fix() {
                 "no theme named `neon`; known: dark, light, sunlight, mono",
             ),
             ("not-toml.toml", ":"),
+            (
+                "unreadable-base.toml",
+                "`base` = \"no/such/theme.toml\" is not allowed; use a base that can be read (No such file",
+            ),
         ],
     );
 }

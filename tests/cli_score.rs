@@ -234,9 +234,7 @@ fn bad_style_files_name_the_file_the_key_and_the_fix() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{file}: {err}");
         assert!(err.contains(want), "{file}: {err}");
-        if file != "unknown-base.toml" {
-            assert!(err.contains(&path), "{file}: names the file: {err}");
-        }
+        assert!(err.contains(&path), "{file}: names the file: {err}");
     }
 }
 

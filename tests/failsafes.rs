@@ -15,14 +15,14 @@ use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
 use skyframe::link::sim::SimLink;
 use skyframe::link::tello::link::TelloLink;
 use skyframe::link::Stick;
-use skyframe::sim::emulate::{EmulatorOptions, Protocol};
+use skyframe::sim::emulate::Protocol;
 use skyframe::sim::faults::FaultPlan;
 use skyframe::sim::scene::Scene;
 use skyframe::vision::PipelineConfig;
 use std::process::Command;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
+use support::emulator::{plan, tick_until, InProcess};
 use support::spy::{Sent, Spy};
 
 /// A headless flight on the simulator: its JSON report and its per-tick trace.
@@ -212,57 +212,10 @@ fn the_search_never_leaves_a_tight_geofence_on_the_simulator() {
     assert!(top(&fenced) <= 1.9 + 0.1, "{:.2} m high", top(&fenced));
 }
 
-/// The Tello emulator on loopback, in this process, with `faults` on the drone's side.
-struct Emulator {
-    stop: Arc<AtomicBool>,
-    thread: Option<std::thread::JoinHandle<Result<(), String>>>,
-}
-
 static PORTS: Mutex<()> = Mutex::new(());
 
-impl Emulator {
-    fn tello(faults: &str) -> Emulator {
-        let mut opts = EmulatorOptions::loopback(Scene::builtin("portrait").unwrap().unwrap(), 2);
-        opts.faults = plan(faults);
-        // The last test's sockets may take a moment to close.
-        let until = Instant::now() + Duration::from_secs(5);
-        loop {
-            let stop = Arc::new(AtomicBool::new(false));
-            let (tx, rx) = std::sync::mpsc::channel();
-            let (s, o) = (stop.clone(), opts.clone());
-            let thread = std::thread::spawn(move || Protocol::Tello.serve(&o, s, Some(tx)));
-            if rx.recv().is_ok() {
-                return Emulator {
-                    stop,
-                    thread: Some(thread),
-                };
-            }
-            let why = thread.join().unwrap();
-            assert!(
-                Instant::now() < until,
-                "the emulator did not start: {why:?}"
-            );
-            std::thread::sleep(Duration::from_millis(100));
-        }
-    }
-}
-
-impl Drop for Emulator {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::SeqCst);
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
-    }
-}
-
-fn plan(faults: &str) -> FaultPlan {
-    FaultPlan(
-        faults
-            .split_whitespace()
-            .map(|f| f.parse().unwrap())
-            .collect(),
-    )
+fn tello(faults: &str) -> InProcess {
+    InProcess::start(Protocol::Tello, faults)
 }
 
 /// A flight core on the Tello link, with station-side `faults` and the fence `fence`.
@@ -282,18 +235,6 @@ fn tello_core(faults: &str, fence: FenceLimits) -> (FlightCore, Sent) {
     let (spy, sent) = Spy::on(Box::new(TelloLink::connect("127.0.0.1").unwrap()));
     let core = core_with(&parts, Box::new(spy), None, p.camera, p.rates, None).unwrap();
     (core, sent)
-}
-
-fn tick_until(core: &mut FlightCore, secs: f64, done: impl Fn(&FlightCore) -> bool) -> bool {
-    let until = core.now() + secs;
-    while core.now() < until {
-        core.link_mut().advance(1.0 / 30.0).unwrap();
-        core.tick(1.0 / 30.0);
-        if done(core) {
-            return true;
-        }
-    }
-    false
 }
 
 fn has(core: &FlightCore, kind: EventKind) -> bool {
@@ -329,7 +270,7 @@ fn no_fence() -> FenceLimits {
 #[test]
 fn tello_link_silence_hovers_and_after_it_the_operator_resumes() {
     let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
-    let _emu = Emulator::tello("link-silence@6+2");
+    let _emu = tello("link-silence@6+2");
     let (mut core, sent) = tello_core("", no_fence());
     take_off(&mut core);
     core.handle(Intent::StartAuto);
@@ -364,7 +305,7 @@ fn tello_link_silence_hovers_and_after_it_the_operator_resumes() {
 #[test]
 fn tello_battery_drain_warns_lands_and_refuses_another_take_off() {
     let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
-    let _emu = Emulator::tello("battery-drain@1");
+    let _emu = tello("battery-drain@1");
     let (mut core, _) = tello_core("", no_fence());
     take_off(&mut core);
     core.handle(Intent::StartAuto);
@@ -488,7 +429,7 @@ fn sticks_pushed_against_the_fence_are_cut_on_the_simulator() {
 #[test]
 fn tello_sticks_pushed_against_the_fence_are_cut() {
     let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
-    let _emu = Emulator::tello("");
+    let _emu = tello("");
     let fence = FenceLimits {
         max_distance_m: 1.5,
         max_altitude_m: 2.4,
@@ -503,7 +444,7 @@ fn tello_sticks_pushed_against_the_fence_are_cut() {
 #[test]
 fn tello_vision_stall_and_panic_hover_and_leave_auto() {
     let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
-    let _emu = Emulator::tello("");
+    let _emu = tello("");
     let (mut core, sent) = tello_core("vision-stall@4+2 vision-panic@9", no_fence());
     let t0 = take_off(&mut core);
     core.handle(Intent::StartAuto);

@@ -3,6 +3,8 @@
 //! within a second, and malformed input counted and dropped. Every test here uses the
 //! drones' fixed ports, so they take turns.
 
+mod support;
+
 use skyframe::compose::Style;
 use skyframe::config::profiles;
 use skyframe::finder::StrategyKind;
@@ -23,6 +25,7 @@ use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+use support::emulator::tick_until;
 
 static PORTS: Mutex<()> = Mutex::new(());
 
@@ -147,18 +150,6 @@ fn core_on(link: Box<dyn Link>) -> FlightCore {
         faults: Default::default(),
     };
     core_with(&parts, link, None, p.camera, p.rates, None).unwrap()
-}
-
-fn tick_until(core: &mut FlightCore, secs: f64, done: impl Fn(&FlightCore) -> bool) -> bool {
-    let until = core.now() + secs;
-    while core.now() < until {
-        core.link_mut().advance(1.0 / 30.0).unwrap();
-        core.tick(1.0 / 30.0);
-        if done(core) {
-            return true;
-        }
-    }
-    false
 }
 
 /// Flies on `protocol`'s emulator in-process, stops the emulator during auto, and checks

@@ -3,9 +3,8 @@
 
 mod support;
 
-use skyframe::sim::emulate::{Command, CommandLog, EmulatorOptions, Protocol};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use skyframe::sim::emulate::{Command, Protocol};
+use support::emulator::InProcess;
 use support::pty::Station;
 
 fn station(home: &std::path::Path, extra: &[&str]) -> Station {
@@ -93,61 +92,6 @@ fn sighup_means_operator_lost_hover_then_land_after_the_grace() {
     s.assert_restored();
 }
 
-/// The Tello emulator in this process, noting every command it reads.
-struct TelloEmulator {
-    log: CommandLog,
-    stop: Arc<AtomicBool>,
-    thread: Option<std::thread::JoinHandle<Result<(), String>>>,
-}
-
-impl TelloEmulator {
-    fn start() -> TelloEmulator {
-        let log: CommandLog = Arc::default();
-        let scene = skyframe::sim::scene::Scene::builtin("portrait")
-            .unwrap()
-            .unwrap();
-        let mut opts = EmulatorOptions::loopback(scene, 1);
-        opts.command_log = Some(log.clone());
-        // The last test's sockets may take a moment to close.
-        let until = std::time::Instant::now() + std::time::Duration::from_secs(5);
-        loop {
-            let stop = Arc::new(AtomicBool::new(false));
-            let (tx, rx) = std::sync::mpsc::channel();
-            let (st, o) = (stop.clone(), opts.clone());
-            let thread = std::thread::spawn(move || Protocol::Tello.serve(&o, st, Some(tx)));
-            if rx.recv().is_ok() {
-                return TelloEmulator {
-                    log,
-                    stop,
-                    thread: Some(thread),
-                };
-            }
-            let why = thread.join().unwrap();
-            assert!(
-                std::time::Instant::now() < until,
-                "the Tello emulator did not start: {why:?}"
-            );
-            std::thread::sleep(std::time::Duration::from_millis(100));
-        }
-    }
-
-    fn stop(&mut self) {
-        self.stop.store(true, Ordering::SeqCst);
-        if let Some(t) = self.thread.take() {
-            t.join().unwrap().unwrap();
-        }
-    }
-}
-
-impl Drop for TelloEmulator {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::SeqCst);
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
-    }
-}
-
 /// The two tests on the Tello's fixed ports take turns.
 static TELLO_PORTS: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
@@ -164,7 +108,7 @@ fn quick_tello_profile(home: &std::path::Path) -> std::path::PathBuf {
 #[test]
 fn sigterm_with_the_link_gone_stops_waiting_for_the_landing_after_the_profile_s_time() {
     let _p = TELLO_PORTS.lock().unwrap_or_else(|e| e.into_inner());
-    let mut emu = TelloEmulator::start();
+    let mut emu = InProcess::start(Protocol::Tello, "");
     let home = tempfile::tempdir().unwrap();
     let profile = quick_tello_profile(home.path());
     let mut s = station(
@@ -196,7 +140,7 @@ fn sigterm_with_the_link_gone_stops_waiting_for_the_landing_after_the_profile_s_
 #[test]
 fn sighup_over_the_tello_emulator_hovers_at_once_then_lands_after_the_grace() {
     let _p = TELLO_PORTS.lock().unwrap_or_else(|e| e.into_inner());
-    let mut emu = TelloEmulator::start();
+    let mut emu = InProcess::start(Protocol::Tello, "");
     let log = emu.log.clone();
     let home = tempfile::tempdir().unwrap();
     let profile = quick_tello_profile(home.path());

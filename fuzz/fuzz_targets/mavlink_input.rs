@@ -20,8 +20,13 @@ fuzz_target!(|data: &[u8]| {
             Err(_) => continue,
         }
     }
-    // A frame without its checksum, decoded field by field as the crate would.
-    if let Ok(frame) = mavlink::MavFrame::<MavMessage>::deser(mavlink::MavlinkVersion::V2, data) {
+    // A frame without its checksum (incompatibility flags, then the frame from its
+    // sequence number on), decoded field by field as the crate would.
+    let flags = data.first().copied().unwrap_or(0);
+    let rest = data.get(1..).unwrap_or(&[]);
+    if let Ok(frame) =
+        mavlink::MavFrame::<MavMessage>::deser_with_flags(mavlink::MavlinkVersion::V2, flags, rest)
+    {
         vehicle.hear((frame.header.system_id as u8, frame.header.component_id), frame.msg);
     }
     if let Some(t) = vehicle.telemetry(0.0, FlightState::Flying, LinkHealth::default()) {

@@ -2,6 +2,30 @@
 
 use std::path::PathBuf;
 
+impl ConfigError {
+    /// This error, met while resolving the `base` that `file` names: an unknown name or
+    /// an unreadable path becomes an error about that file's `base` key.
+    pub fn in_base_of(self, file: &str) -> ConfigError {
+        match self {
+            ConfigError::Unknown { kind, name, known } => ConfigError::Value {
+                file: file.to_string(),
+                key: "base".into(),
+                value: format!("{name:?}"),
+                allowed: format!(
+                    "the name of a {kind} or the path of a .toml file (no {kind} named `{name}`; known: {known})"
+                ),
+            },
+            ConfigError::Read { file: base, source } => ConfigError::Value {
+                file: file.to_string(),
+                key: "base".into(),
+                value: format!("{:?}", base.display().to_string()),
+                allowed: format!("a base that can be read ({source})"),
+            },
+            other => other,
+        }
+    }
+}
+
 /// What went wrong with a configuration file, said so that the user can fix it.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {

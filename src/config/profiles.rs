@@ -253,7 +253,9 @@ fn resolve(kind: &Kind, arg: &str, depth: usize) -> Result<Profile, ConfigError>
     };
     let mut profile = match base_name {
         Some(b) if b == arg => return Err(bad_base("the name of another profile", &b)),
-        Some(b) if depth < 4 => resolve(kind, &b, depth + 1)?,
+        Some(b) if depth < 4 => {
+            resolve(kind, &b, depth + 1).map_err(|e| e.in_base_of(&files[0].0.shown))?
+        }
         Some(b) => return Err(bad_base("a chain of at most 4 bases", &b)),
         None if arg == DEFAULT && files.len() == 1 => defaults(),
         None => resolve(kind, DEFAULT, depth + 1)?,

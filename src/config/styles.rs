@@ -257,7 +257,11 @@ fn from_path(
     let shown = path.display().to_string();
     let file = StyleFile::parse(&shown, &toml_file::read(path)?)?;
     let base = match (&file.base, over) {
-        (Some(base), _) => resolve_named(base, user_dir)?.style,
+        (Some(base), _) => {
+            resolve_named(base, user_dir)
+                .map_err(|e| e.in_base_of(&shown))?
+                .style
+        }
         (None, Some(over)) => over,
         (None, None) => Style::constants(),
     };

@@ -174,7 +174,9 @@ fn resolve(kind: &Kind, arg: &str, depth: usize) -> Result<Theme, ConfigError> {
                 allowed: "the name of another theme".into(),
             })
         }
-        Some(b) if depth < 4 => resolve(kind, &b, depth + 1)?,
+        Some(b) if depth < 4 => {
+            resolve(kind, &b, depth + 1).map_err(|e| e.in_base_of(&files[0].0.shown))?
+        }
         Some(b) => {
             return Err(ConfigError::Value {
                 file: files[0].0.shown.clone(),

@@ -160,6 +160,16 @@ pub struct LinkHealth {
     pub since_frame_s: Option<f64>,
 }
 
+/// A heading in [0, 360) degrees (`rem_euclid` alone gives 360.0 for a tiny negative).
+pub fn heading_deg(deg: f64) -> f64 {
+    let w = deg.rem_euclid(360.0);
+    if w >= 360.0 {
+        0.0
+    } else {
+        w
+    }
+}
+
 /// One telemetry sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Telemetry {

@@ -180,7 +180,7 @@ impl Link for SimLink {
             altitude: pos[2].max(0.0),
             roll_deg: s.roll_deg + 0.2 * n.normal(),
             pitch_deg: s.pitch_deg + 0.2 * n.normal(),
-            yaw_deg: (s.yaw_deg + 0.2 * n.normal()).rem_euclid(360.0),
+            yaw_deg: super::heading_deg(s.yaw_deg + 0.2 * n.normal()),
             velocity: [0, 1, 2].map(|i| s.vel[i] + 0.02 * n.normal()),
             battery: s.battery,
             position: Some(pos),

@@ -2,5 +2,6 @@
 #![allow(dead_code)]
 
 pub mod pty;
+pub mod emulator;
 pub mod screens;
 pub mod spy;

@@ -211,7 +211,7 @@ fn navdata_loop(
             health.lock().unwrap().good();
             continue;
         };
-        let yaw = (d.psi as f64 / 1000.0).rem_euclid(360.0);
+        let yaw = crate::link::heading_deg(d.psi as f64 / 1000.0);
         let (e, n_) = crate::sim::emulate::world_velocity(
             d.v_mm_s[0] as f64 / 1000.0,
             d.v_mm_s[1] as f64 / 1000.0,

@@ -11,6 +11,9 @@ pub const TAG_DEMO: u16 = 0;
 pub const TAG_CHECKSUM: u16 = 0xFFFF;
 /// The demo option's size, header included.
 pub const DEMO_SIZE: u16 = 148;
+/// The shortest demo option this reads: its tag and size, then the nine fields used
+/// (state, battery, three angles, altitude, three speeds).
+const DEMO_MIN: u16 = 4 + 9 * 4;
 
 /// Drone-state bit 0: flying.
 pub const STATE_FLYING: u32 = 1 << 0;
@@ -192,7 +195,7 @@ pub fn parse(b: &[u8]) -> Result<Navdata, NavdataError> {
             return Ok(nav);
         }
         if tag == TAG_DEMO {
-            if size < DEMO_SIZE.min(36) {
+            if size < DEMO_MIN {
                 return Err(NavdataError::OptionSize { tag, size });
             }
             let d = i + 4;
@@ -290,5 +293,26 @@ mod tests {
         zero[19] = 0;
         assert!(matches!(parse(&zero), Err(NavdataError::OptionSize { .. })));
         assert_eq!(parse(&b[..16 + 148]), Err(NavdataError::NoChecksum));
+    }
+
+    #[test]
+    fn a_demo_option_too_short_for_its_fields_is_rejected_not_read_past() {
+        // Found by `cargo fuzz run navdata`: a 36-byte demo option at the end of the
+        // packet made the speeds be read past the end (a panic on the navdata thread).
+        let crash: [u8; 53] = [
+            136, 119, 102, 85, 64, 4, 0, 0, 1, 0, 0, 0, 0, 64, 0, 0, 0, 0, 37, 0, 0, 0, 2, 0,
+            136, 119, 102, 85, 64, 85, 64, 4, 0, 0, 11, 0, 0, 0, 0, 0, 0, 0, 0, 0, 148, 0, 0,
+            0, 2, 0, 51, 252, 136,
+        ];
+        assert!(matches!(
+            parse(&crash),
+            Err(NavdataError::OptionSize { tag: 0, size: 37 })
+        ));
+        let mut short = build(&sample());
+        short[18] = 39;
+        assert!(matches!(
+            parse(&short),
+            Err(NavdataError::OptionSize { tag: 0, size: 39 })
+        ));
     }
 }

@@ -83,7 +83,7 @@ impl Vehicle {
                 self.velocity = Some([
                     g.vy as f64 / 100.0,
                     g.vx as f64 / 100.0,
-                    -g.vz as f64 / 100.0,
+                    -(g.vz as f64) / 100.0,
                 ]);
                 if g.hdg != u16::MAX {
                     self.heading = Some(g.hdg as f64 / 100.0);
@@ -116,11 +116,90 @@ impl Vehicle {
                 .max(0.0),
             roll_deg: att[0],
             pitch_deg: att[1],
-            yaw_deg: self.heading.unwrap_or(att[2]).rem_euclid(360.0),
+            yaw_deg: crate::link::heading_deg(self.heading.unwrap_or(att[2])),
             velocity: self.velocity.unwrap_or([0.0; 3]),
             battery: self.battery.unwrap_or(100.0),
             position: self.position,
             health,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::link::mavlink::common::{
+        ATTITUDE_DATA, GLOBAL_POSITION_INT_DATA, HEARTBEAT_DATA, SYS_STATUS_DATA,
+    };
+
+    fn heard() -> Vehicle {
+        let mut v = Vehicle::default();
+        let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+            mavtype: MavType::MAV_TYPE_QUADROTOR,
+            ..Default::default()
+        });
+        assert_eq!(v.hear((1, 1), hb), Heard::Telemetry);
+        v
+    }
+
+    #[test]
+    fn the_lowest_climb_rate_on_the_wire_is_read_not_overflowed() {
+        // Found by `cargo fuzz run mavlink_input`: -i16::MIN overflowed.
+        let mut v = heard();
+        let g = MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
+            vz: i16::MIN,
+            ..Default::default()
+        });
+        v.hear((1, 1), g);
+        assert_eq!(v.velocity.unwrap()[2], 327.68);
+    }
+
+    #[test]
+    fn a_heading_a_hair_below_north_reads_as_north() {
+        // Found by `cargo fuzz run mavlink_input`: -1e-20_f64.rem_euclid(360.0) is 360.0.
+        let mut v = heard();
+        v.hear(
+            (1, 1),
+            MavMessage::ATTITUDE(ATTITUDE_DATA {
+                yaw: -1e-30,
+                ..Default::default()
+            }),
+        );
+        let t = v
+            .telemetry(0.0, FlightState::Flying, LinkHealth::default())
+            .unwrap();
+        assert!((0.0..360.0).contains(&t.yaw_deg), "{}", t.yaw_deg);
+    }
+
+    #[test]
+    fn nan_attitude_foreign_systems_and_impossible_batteries_are_dropped() {
+        let mut v = heard();
+        let good = MavMessage::ATTITUDE(ATTITUDE_DATA {
+            roll: 0.1,
+            ..Default::default()
+        });
+        v.hear((1, 1), good);
+        let nan = MavMessage::ATTITUDE(ATTITUDE_DATA {
+            roll: f32::NAN,
+            ..Default::default()
+        });
+        v.hear((1, 1), nan);
+        assert!((v.attitude.unwrap()[0] - 0.1f32.to_degrees() as f64).abs() < 1e-4);
+        let other = MavMessage::SYS_STATUS(SYS_STATUS_DATA {
+            battery_remaining: 50,
+            ..Default::default()
+        });
+        assert_eq!(v.hear((7, 1), other), Heard::Foreign);
+        let wrong = MavMessage::SYS_STATUS(SYS_STATUS_DATA {
+            battery_remaining: 127,
+            ..Default::default()
+        });
+        v.hear((1, 1), wrong);
+        assert_eq!(v.battery, None);
+        let t = v
+            .telemetry(1.0, FlightState::Flying, LinkHealth::default())
+            .unwrap();
+        // A vehicle that never says reads as full: its own battery failsafe is in charge.
+        assert_eq!(t.battery, 100.0);
     }
 }

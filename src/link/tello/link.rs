@@ -265,7 +265,7 @@ fn state_loop(
                 continue;
             }
         };
-        let yaw = st.yaw.rem_euclid(360.0);
+        let yaw = crate::link::heading_deg(st.yaw);
         let (e, north) = crate::sim::emulate::world_velocity(st.vgx / 100.0, st.vgy / 100.0, yaw);
         let mut h = health.lock().unwrap();
         h.telemetry();

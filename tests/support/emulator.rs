@@ -1,0 +1,89 @@
+//! A drone emulator in the test's own process, on loopback, and a way to fly a flight
+//! core on the wall clock until something happens.
+
+use skyframe::flight::FlightCore;
+use skyframe::sim::emulate::{CommandLog, EmulatorOptions, Protocol};
+use skyframe::sim::faults::FaultPlan;
+use skyframe::sim::scene::Scene;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// `protocol`'s emulator of the portrait scene, noting every command it reads; stopped
+/// (and its sockets closed) when dropped.
+pub struct InProcess {
+    /// Every command read, with when.
+    pub log: CommandLog,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<Result<(), String>>>,
+}
+
+/// Faults from their command-line spelling, space-separated.
+pub fn plan(faults: &str) -> FaultPlan {
+    FaultPlan(
+        faults
+            .split_whitespace()
+            .map(|f| f.parse().unwrap())
+            .collect(),
+    )
+}
+
+impl InProcess {
+    /// Starts it with the drone-side `faults` (space-separated, as `--inject` takes them).
+    pub fn start(protocol: Protocol, faults: &str) -> InProcess {
+        let log: CommandLog = Arc::default();
+        let scene = Scene::builtin("portrait").unwrap().unwrap();
+        let mut opts = EmulatorOptions::loopback(scene, 2);
+        opts.faults = plan(faults);
+        opts.command_log = Some(log.clone());
+        // The last test's sockets may take a moment to close.
+        let until = Instant::now() + Duration::from_secs(5);
+        loop {
+            let stop = Arc::new(AtomicBool::new(false));
+            let (tx, rx) = std::sync::mpsc::channel();
+            let (s, o) = (stop.clone(), opts.clone());
+            let thread = std::thread::spawn(move || protocol.serve(&o, s, Some(tx)));
+            if rx.recv().is_ok() {
+                return InProcess {
+                    log,
+                    stop,
+                    thread: Some(thread),
+                };
+            }
+            let why = thread.join().unwrap();
+            assert!(Instant::now() < until, "the emulator did not start: {why:?}");
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+
+    /// Stops it now (the drone goes silent) and waits until it has.
+    pub fn stop(&mut self) {
+        self.stop.store(true, Ordering::SeqCst);
+        if let Some(t) = self.thread.take() {
+            t.join().unwrap().unwrap();
+        }
+    }
+}
+
+impl Drop for InProcess {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::SeqCst);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// Ticks `core` at 30 Hz for up to `secs` of its clock; true once `done`.
+pub fn tick_until(core: &mut FlightCore, secs: f64, done: impl Fn(&FlightCore) -> bool) -> bool {
+    let until = core.now() + secs;
+    while core.now() < until {
+        core.link_mut().advance(1.0 / 30.0).unwrap();
+        core.tick(1.0 / 30.0);
+        if done(core) {
+            return true;
+        }
+    }
+    false
+}
