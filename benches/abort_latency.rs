@@ -67,6 +67,8 @@ fn measure(protocol: Protocol, link: &str) -> Vec<f64> {
         36,
     );
     st.wait_for("DISARMED", 20);
+    // The battery shows once the drone's telemetry has come.
+    st.wait_for("bat ", 20);
     st.keys("A");
     st.wait_for("ARMED", 5);
     st.keys("T");

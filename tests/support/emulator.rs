@@ -52,7 +52,10 @@ impl InProcess {
                 };
             }
             let why = thread.join().unwrap();
-            assert!(Instant::now() < until, "the emulator did not start: {why:?}");
+            assert!(
+                Instant::now() < until,
+                "the emulator did not start: {why:?}"
+            );
             std::thread::sleep(Duration::from_millis(100));
         }
     }

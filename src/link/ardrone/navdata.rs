@@ -300,9 +300,9 @@ mod tests {
         // Found by `cargo fuzz run navdata`: a 36-byte demo option at the end of the
         // packet made the speeds be read past the end (a panic on the navdata thread).
         let crash: [u8; 53] = [
-            136, 119, 102, 85, 64, 4, 0, 0, 1, 0, 0, 0, 0, 64, 0, 0, 0, 0, 37, 0, 0, 0, 2, 0,
-            136, 119, 102, 85, 64, 85, 64, 4, 0, 0, 11, 0, 0, 0, 0, 0, 0, 0, 0, 0, 148, 0, 0,
-            0, 2, 0, 51, 252, 136,
+            136, 119, 102, 85, 64, 4, 0, 0, 1, 0, 0, 0, 0, 64, 0, 0, 0, 0, 37, 0, 0, 0, 2, 0, 136,
+            119, 102, 85, 64, 85, 64, 4, 0, 0, 11, 0, 0, 0, 0, 0, 0, 0, 0, 0, 148, 0, 0, 0, 2, 0,
+            51, 252, 136,
         ];
         assert!(matches!(
             parse(&crash),
