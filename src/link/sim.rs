@@ -107,6 +107,36 @@ impl SimLink {
             .active(FaultKind::LinkSilence, self.since_takeoff())
     }
 
+    /// What the drone's own sensors read now (the emulators send this; the station's
+    /// view, `telemetry`, is silent while a `link-silence` fault lasts).
+    pub fn sensed(&mut self) -> Telemetry {
+        let s = self.dynamics.state;
+        let n = &mut self.noise;
+        let pos = [
+            s.pos[0] + 0.02 * n.normal(),
+            s.pos[1] + 0.02 * n.normal(),
+            s.pos[2] + 0.01 * n.normal(),
+        ];
+        Telemetry {
+            t: self.t,
+            state: s.flight,
+            altitude: pos[2].max(0.0),
+            roll_deg: s.roll_deg + 0.2 * n.normal(),
+            pitch_deg: s.pitch_deg + 0.2 * n.normal(),
+            yaw_deg: super::heading_deg(s.yaw_deg + 0.2 * n.normal()),
+            velocity: [0, 1, 2].map(|i| s.vel[i] + 0.02 * n.normal()),
+            battery: s.battery,
+            position: Some(pos),
+            health: LinkHealth {
+                rtt_ms: None,
+                loss: 0.0,
+                fps: self.opts.fps,
+                since_telemetry_s: 0.0,
+                since_frame_s: Some(0.0),
+            },
+        }
+    }
+
     fn take_picture(&mut self) {
         let cam = Camera::new(&self.scene.camera, self.dynamics.pose());
         let world = World::at(&self.scene, self.t);
@@ -167,33 +197,9 @@ impl Link for SimLink {
             return Some(t);
         }
         self.silent_since = None;
-        let s = self.dynamics.state;
-        let n = &mut self.noise;
-        let pos = [
-            s.pos[0] + 0.02 * n.normal(),
-            s.pos[1] + 0.02 * n.normal(),
-            s.pos[2] + 0.01 * n.normal(),
-        ];
-        let t = Some(Telemetry {
-            t: self.t,
-            state: s.flight,
-            altitude: pos[2].max(0.0),
-            roll_deg: s.roll_deg + 0.2 * n.normal(),
-            pitch_deg: s.pitch_deg + 0.2 * n.normal(),
-            yaw_deg: super::heading_deg(s.yaw_deg + 0.2 * n.normal()),
-            velocity: [0, 1, 2].map(|i| s.vel[i] + 0.02 * n.normal()),
-            battery: s.battery,
-            position: Some(pos),
-            health: LinkHealth {
-                rtt_ms: None,
-                loss: 0.0,
-                fps: self.opts.fps,
-                since_telemetry_s: 0.0,
-                since_frame_s: Some(0.0),
-            },
-        });
-        self.last_telemetry = t;
-        t
+        let t = self.sensed();
+        self.last_telemetry = Some(t);
+        Some(t)
     }
 
     fn frame(&mut self) -> Option<Frame> {

@@ -127,7 +127,7 @@ impl Drone {
 
     /// Noisy telemetry, as the real drone's sensors would give it.
     pub fn telemetry(&mut self) -> Telemetry {
-        self.sim.telemetry().expect("the simulator always reports")
+        self.sim.sensed()
     }
 
     /// Lets `dt` pass; returns the newest frame, encoded, if one was taken.
