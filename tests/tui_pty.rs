@@ -138,6 +138,49 @@ fn sigterm_with_the_link_gone_stops_waiting_for_the_landing_after_the_profile_s_
 }
 
 #[test]
+fn the_motors_are_cut_only_once_the_operator_confirms_on_the_tello_emulator() {
+    let _p = TELLO_PORTS.lock().unwrap_or_else(|e| e.into_inner());
+    let mut emu = InProcess::start(Protocol::Tello, "");
+    let log = emu.log.clone();
+    let home = tempfile::tempdir().unwrap();
+    let mut s = station(home.path(), &["--link", "tello", "--addr", "127.0.0.1"]);
+    take_off(&mut s);
+    let cut = |log: &skyframe::sim::emulate::CommandLog| {
+        log.lock()
+            .unwrap()
+            .iter()
+            .any(|(_, c)| *c == Command::Emergency)
+    };
+    // Asked, then declined: still flying, nothing cut.
+    s.keys("!");
+    s.wait_for("Cut the motors now?", 5);
+    s.keys("n");
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    assert!(s.screen().contains("MANUAL"), "{}", s.screen());
+    assert!(!cut(&log), "the motors were cut without a yes");
+    // Asked, then an abort: the abort wins and closes the dialog.
+    s.keys("!");
+    s.wait_for("Cut the motors now?", 5);
+    s.keys(" ");
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    assert!(!s.screen().contains("Cut the motors now?"));
+    assert!(!cut(&log));
+    // Asked and confirmed: the drone is told.
+    s.keys("!");
+    s.wait_for("Cut the motors now?", 5);
+    s.keys("y");
+    s.wait_for("EMERGENCY", 5);
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(3);
+    while !cut(&log) && std::time::Instant::now() < until {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(cut(&log), "the emulator never read `emergency`");
+    s.keys("Q");
+    let _ = s.wait_exit(20);
+    emu.stop();
+}
+
+#[test]
 fn sighup_over_the_tello_emulator_hovers_at_once_then_lands_after_the_grace() {
     let _p = TELLO_PORTS.lock().unwrap_or_else(|e| e.into_inner());
     let mut emu = InProcess::start(Protocol::Tello, "");
