@@ -21,8 +21,7 @@ use skyframe::sim::scene::Scene;
 use skyframe::vision::PipelineConfig;
 use std::process::Command;
 use std::sync::Mutex;
-use std::time::{Duration, Instant};
-use support::emulator::{plan, tick_until, InProcess};
+use support::emulator::{plan, take_off, tick_until, InProcess};
 use support::spy::{Sent, Spy};
 
 /// A headless flight on the simulator: its JSON report and its per-tick trace.
@@ -243,24 +242,6 @@ fn has(core: &FlightCore, kind: EventKind) -> bool {
 
 fn event_t(core: &FlightCore, kind: EventKind) -> f64 {
     core.events().iter().find(|e| e.kind == kind).unwrap().t
-}
-
-/// Arms and takes off; returns the core's time of take-off, once flying under manual.
-fn take_off(core: &mut FlightCore) -> f64 {
-    let until = Instant::now() + Duration::from_secs(10);
-    while !core.link_mut().ready() {
-        assert!(Instant::now() < until, "no telemetry from the emulator");
-        core.link_mut().advance(0.05).unwrap();
-    }
-    core.handle(Intent::Arm);
-    core.handle(Intent::TakeOff);
-    let t = core.now();
-    assert!(
-        tick_until(core, 15.0, |c| c.mode() == Mode::Manual),
-        "took off: {:?}",
-        core.events()
-    );
-    t
 }
 
 fn no_fence() -> FenceLimits {

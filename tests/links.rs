@@ -25,7 +25,7 @@ use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-use support::emulator::tick_until;
+use support::emulator::{take_off, tick_until};
 
 static PORTS: Mutex<()> = Mutex::new(());
 
@@ -162,17 +162,7 @@ fn loss_is_reported_within_a_second(protocol: Protocol, connect: fn() -> Box<dyn
     let emu = std::thread::spawn(move || protocol.serve(&opts, s, Some(tx)));
     rx.recv().unwrap();
     let mut core = core_on(connect());
-    let until = Instant::now() + Duration::from_secs(10);
-    while !core.link_mut().ready() {
-        assert!(Instant::now() < until, "no telemetry from the emulator");
-        core.link_mut().advance(0.05).unwrap();
-    }
-    core.handle(Intent::Arm);
-    core.handle(Intent::TakeOff);
-    assert!(
-        tick_until(&mut core, 15.0, |c| c.mode() == Mode::Manual),
-        "took off"
-    );
+    take_off(&mut core);
     core.handle(Intent::StartAuto);
     tick_until(&mut core, 1.0, |_| false);
     assert_eq!(core.mode(), Mode::Auto);

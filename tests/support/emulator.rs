@@ -1,7 +1,7 @@
 //! A drone emulator in the test's own process, on loopback, and a way to fly a flight
 //! core on the wall clock until something happens.
 
-use skyframe::flight::FlightCore;
+use skyframe::flight::{FlightCore, Intent, Mode};
 use skyframe::sim::emulate::{CommandLog, EmulatorOptions, Protocol};
 use skyframe::sim::faults::FaultPlan;
 use skyframe::sim::scene::Scene;
@@ -89,4 +89,22 @@ pub fn tick_until(core: &mut FlightCore, secs: f64, done: impl Fn(&FlightCore) -
         }
     }
     false
+}
+
+/// Arms and takes off; returns the core's time of take-off, once flying under manual.
+pub fn take_off(core: &mut FlightCore) -> f64 {
+    let until = Instant::now() + Duration::from_secs(10);
+    while !core.link_mut().ready() {
+        assert!(Instant::now() < until, "no telemetry from the emulator");
+        core.link_mut().advance(0.05).unwrap();
+    }
+    core.handle(Intent::Arm);
+    core.handle(Intent::TakeOff);
+    let t = core.now();
+    assert!(
+        tick_until(core, 15.0, |c| c.mode() == Mode::Manual),
+        "took off: {:?}",
+        core.events()
+    );
+    t
 }
