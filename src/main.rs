@@ -8,6 +8,13 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Every command that flies, scores or serves keeps a log; `list` does not.
+    if !matches!(cli.command, Some(Command::List(_))) {
+        if let Err(failure) = commands::log::init(cli.log_level, None) {
+            commands::log::tell_where(&format!("skyframe: {failure}"));
+            return ExitCode::from(failure.exit_code() as u8);
+        }
+    }
     let result = match &cli.command {
         None => commands::fly::run(&cli.fly),
         Some(Command::Fly(args)) => commands::fly::run(args),
@@ -20,13 +27,27 @@ fn main() -> ExitCode {
     };
     match result {
         Ok((text, code)) => {
+            tracing::info!(code, "skyframe ends: {text}");
             let mut out = std::io::stdout().lock();
             // A closed pipe (`skyframe list styles | head -1`) is not an error worth a panic.
             let _ = writeln!(out, "{text}");
+            if code == 1 {
+                // An abnormal ending (the terminal lost, a landing never confirmed).
+                commands::log::tell_where("");
+            }
             ExitCode::from(code as u8)
         }
         Err(failure) => {
-            eprintln!("skyframe: {failure}");
+            tracing::error!("skyframe fails: {failure}");
+            // stderr may be a terminal that hung up: a failed write must not panic.
+            let message = format!("skyframe: {failure}");
+            match failure {
+                // Bad input is said in full; the log has nothing more to add.
+                commands::Failure::Input(_) => {
+                    let _ = writeln!(std::io::stderr(), "{message}");
+                }
+                commands::Failure::Runtime(_) => commands::log::tell_where(&message),
+            }
             ExitCode::from(failure.exit_code() as u8)
         }
     }

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod emulate;
 pub mod fly;
 pub mod list;
+pub mod log;
 pub mod oracle;
 pub mod replay;
 pub mod score;

@@ -7,6 +7,7 @@ use crate::cli::FlyArgs;
 use crate::config::profiles::Profile;
 use crate::config::themes;
 use crate::flight::live::{LiveFlight, RecordPlan};
+use crate::flight::operator::Heartbeat;
 use crate::flight::FlightCore;
 use crate::ui::keymap::KeyMap;
 use crate::ui::preview::{Painter, PreviewMode};
@@ -17,6 +18,15 @@ use std::io::IsTerminal;
 
 /// How long the terminal may take to answer the graphics query, ms.
 const QUERY_TIMEOUT_MS: i32 = 500;
+
+/// After the flight ends, how long the screen's thread has to end the process itself.
+const EXIT_GRACE: std::time::Duration = std::time::Duration::from_secs(2);
+
+/// What the exit guard leaves behind when it ends a process whose screen hung.
+fn last_words() {
+    ui::terminal::restore();
+    super::log::tell_where("skyframe: the terminal stopped answering; the drone was landed");
+}
 
 /// Starts the ground station on `core` (built from `profile`, pacing itself in real time).
 /// Every file is checked before the terminal is.
@@ -42,7 +52,11 @@ pub fn run(
         picker,
         colors: theme.overlay,
     };
-    let live = LiveFlight::spawn_recording(core, Some(plan));
+    let heartbeat = Heartbeat::new();
+    let live = LiveFlight::spawn_recording(core, Some(plan), Some(heartbeat.clone()));
+    // If the flight ends (landed after the operator was lost) and the screen's thread
+    // never comes back, the process ends anyway.
+    live.exit_when_done(EXIT_GRACE, 1, last_words);
     let setup = UiSetup {
         live,
         keys,
@@ -51,6 +65,7 @@ pub fn run(
         preview_modes: modes,
         preview_rate_hz: profile.preview.rate_hz,
         press_stick: profile.keys.press_stick,
+        heartbeat,
     };
     match ui::run(setup).map_err(Failure::Runtime)? {
         Ending::Quit => Ok(("skyframe: landed, bye".into(), 0)),

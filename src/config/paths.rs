@@ -12,6 +12,16 @@ pub fn user_config_dir() -> Option<PathBuf> {
     project().map(|p| p.config_dir().to_path_buf())
 }
 
+/// The state folder (`$XDG_STATE_HOME/skyframe`, `~/.local/state/skyframe` on Linux;
+/// the platform's local data folder where it has no state folder), for the log.
+pub fn state_dir() -> Option<PathBuf> {
+    project().map(|p| {
+        p.state_dir()
+            .unwrap_or_else(|| p.data_local_dir())
+            .to_path_buf()
+    })
+}
+
 /// The user's folder of style files: `<config>/styles`.
 pub fn user_styles_dir() -> Option<PathBuf> {
     user_config_dir().map(|d| d.join("styles"))

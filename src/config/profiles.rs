@@ -185,6 +185,7 @@ struct FailsafeFile {
     battery_warn_pct: Option<f64>,
     battery_land_pct: Option<f64>,
     vision_stall_s: Option<f64>,
+    operator_heartbeat_s: Option<f64>,
     operator_lost_grace_s: Option<f64>,
     landing_give_up_s: Option<f64>,
 }
@@ -395,6 +396,14 @@ impl ProfileFile {
             10.0,
             false,
             &mut s.vision_stall_s,
+        )?;
+        c.num(
+            "failsafe.operator_heartbeat_s",
+            f.operator_heartbeat_s,
+            0.2,
+            30.0,
+            false,
+            &mut s.operator_heartbeat_s,
         )?;
         c.num(
             "failsafe.operator_lost_grace_s",

@@ -167,6 +167,10 @@ pub struct FlightCore {
     home: Option<[f64; 3]>,
     took_off_at: Option<f64>,
     operator_lost_at: Option<f64>,
+    /// `f` during the take-off climb: auto starts at the first steady hover.
+    auto_queued: bool,
+    /// The link health the log last recorded.
+    logged_health: Option<crate::link::LinkHealth>,
     link_lost: bool,
     recording: Option<String>,
     fence: Fence,
@@ -242,6 +246,7 @@ impl FlightCore {
             flight_time_s: 0.0,
             operator_lost_landing_in: None,
             battery_thresholds: [cfg.failsafe.battery_warn_pct, cfg.failsafe.battery_land_pct],
+            auto_queued: false,
         });
         FlightCore {
             link,
@@ -277,6 +282,8 @@ impl FlightCore {
             home: None,
             took_off_at: None,
             operator_lost_at: None,
+            auto_queued: false,
+            logged_health: None,
             link_lost: false,
             recording: None,
             fence: Fence::new(cfg.volume, cfg.fence),
@@ -374,11 +381,19 @@ impl FlightCore {
     }
 
     fn event(&mut self, kind: EventKind, detail: impl Into<String>) {
-        self.events.push(Event {
-            t: self.link.now(),
-            kind,
-            detail: detail.into(),
-        });
+        let detail = detail.into();
+        let t = self.link.now();
+        match kind {
+            EventKind::Error | EventKind::Emergency => tracing::error!(t, ?kind, "{detail}"),
+            EventKind::LinkLost
+            | EventKind::BatteryLow
+            | EventKind::BatteryCritical
+            | EventKind::Geofence
+            | EventKind::OperatorLost
+            | EventKind::VisionStalled => tracing::warn!(t, ?kind, "{detail}"),
+            _ => tracing::info!(t, ?kind, "{detail}"),
+        }
+        self.events.push(Event { t, kind, detail });
     }
 
     fn leave_auto(&mut self, why: &str) {
@@ -406,8 +421,23 @@ impl FlightCore {
             // Any word from the operator: they are back, the landing countdown stops.
             self.operator_lost_at = None;
         }
+        let cancels_queue = matches!(
+            intent,
+            Intent::Abort
+                | Intent::StopAuto
+                | Intent::Land
+                | Intent::Manual(_)
+                | Intent::Emergency
+                | Intent::OperatorLost
+        );
+        if cancels_queue && self.auto_queued {
+            self.auto_queued = false;
+            self.event(EventKind::Manual, "queued auto view finding cancelled");
+        }
         match intent {
             Intent::StartRecording | Intent::StopRecording => {}
+            // The hangup comes twice (the signal and the screen): the countdown runs on.
+            Intent::OperatorLost if self.operator_lost_at.is_some() => {}
             Intent::OperatorLost => {
                 if self.mode.airborne() && self.mode != Mode::Landing {
                     self.manual = None;
@@ -459,7 +489,15 @@ impl FlightCore {
                     Err(e) => self.event(EventKind::Error, format!("take-off refused: {e}")),
                 },
                 Mode::Disarmed => self.event(EventKind::Error, "arm first (A), then take off"),
-                _ => {}
+                Mode::Landing => self.event(
+                    EventKind::Error,
+                    "landing: take off again once it is on the ground",
+                ),
+                Mode::Emergency => self.event(
+                    EventKind::Error,
+                    "the motors were cut: take off again once it is on the ground",
+                ),
+                _ => self.event(EventKind::Error, "already in the air"),
             },
             Intent::Land => {
                 if self.mode.airborne() && self.mode != Mode::Landing {
@@ -472,6 +510,10 @@ impl FlightCore {
                         }
                         Err(e) => self.event(EventKind::Error, format!("land refused: {e}")),
                     }
+                } else if self.mode == Mode::Landing {
+                    self.event(EventKind::Error, "already landing");
+                } else {
+                    self.event(EventKind::Error, "on the ground already: nothing to land");
                 }
             }
             Intent::StartAuto if self.link_lost => self.event(
@@ -490,6 +532,21 @@ impl FlightCore {
                     self.start_search();
                 }
                 Mode::Auto => {}
+                Mode::TakingOff if self.auto_queued => {
+                    self.auto_queued = false;
+                    self.event(EventKind::Manual, "queued auto view finding cancelled");
+                }
+                Mode::TakingOff => {
+                    self.auto_queued = true;
+                    self.event(
+                        EventKind::Takeoff,
+                        "auto view finding queued: it starts at the first steady hover",
+                    );
+                }
+                Mode::Landing => self.event(
+                    EventKind::Error,
+                    "landing: auto view finding starts in the air",
+                ),
                 _ => self.event(
                     EventKind::Error,
                     "take off first: auto view finding starts in the air",
@@ -516,6 +573,16 @@ impl FlightCore {
                         self.hover_now();
                     }
                     self.manual = Some((self.cfg.limits.clamp(stick), until));
+                } else if self.mode == Mode::TakingOff {
+                    self.event(
+                        EventKind::Error,
+                        "taking off: the sticks work once it hovers",
+                    );
+                } else {
+                    self.event(
+                        EventKind::Error,
+                        "the sticks fly only in the air: arm (A) and take off (T) first",
+                    );
                 }
             }
             Intent::SetStyle(name) => match styles::load(&name) {
@@ -536,6 +603,10 @@ impl FlightCore {
                 }
             }
             Intent::Capture => self.capture("capture key"),
+            Intent::Emergency if self.mode == Mode::Disarmed => self.event(
+                EventKind::Error,
+                "the motors are not running: nothing to cut",
+            ),
             Intent::Emergency => {
                 let _ = self.link.emergency();
                 self.mode = Mode::Emergency;
@@ -839,6 +910,9 @@ impl FlightCore {
             (Mode::TakingOff, FlightState::Flying) => {
                 self.mode = Mode::Manual;
                 self.phase = Phase::Manual;
+                if std::mem::take(&mut self.auto_queued) {
+                    self.handle(Intent::StartAuto);
+                }
             }
             (Mode::Landing, FlightState::Landed) | (Mode::Emergency, FlightState::Landed) => {
                 if self.mode == Mode::Landing {
@@ -973,6 +1047,26 @@ impl FlightCore {
     pub fn publish(&mut self) {
         let start = self.events.len().saturating_sub(50);
         let now = self.link.now();
+        let prev = self.snapshot.borrow();
+        if (prev.mode, prev.phase) != (self.mode, self.phase) {
+            tracing::info!(t = now, mode = ?self.mode, phase = ?self.phase, "mode");
+        }
+        if prev.stick != self.stick {
+            tracing::debug!(t = now, stick = ?self.stick, "stick");
+        }
+        drop(prev);
+        if let Some(h) = self.telemetry.map(|t| t.health) {
+            // Logged when loss moves 5 points or the frame rate halves or doubles since
+            // it was last logged.
+            let moved = self.logged_health.is_none_or(|p| {
+                let fps = (h.fps + 1.0) / (p.fps + 1.0);
+                (h.loss - p.loss).abs() >= 0.05 || !(0.5..=2.0).contains(&fps)
+            });
+            if moved {
+                tracing::info!(t = now, loss = h.loss, fps = h.fps, rtt_ms = ?h.rtt_ms, "link health");
+                self.logged_health = Some(h);
+            }
+        }
         let snap = Snapshot {
             t: now,
             ticks: self.ticks,
@@ -1009,6 +1103,7 @@ impl FlightCore {
                 self.cfg.failsafe.battery_warn_pct,
                 self.cfg.failsafe.battery_land_pct,
             ],
+            auto_queued: self.auto_queued,
         };
         self.snapshot.send_replace(snap);
     }

@@ -12,6 +12,8 @@ pub struct FailsafeSettings {
     pub battery_land_pct: f64,
     /// No observation from vision this long during auto, s: vision counts as stalled.
     pub vision_stall_s: f64,
+    /// No heartbeat from the terminal UI this long, s: the operator counts as lost.
+    pub operator_heartbeat_s: f64,
     /// After the operator is lost: seconds of hover before landing.
     pub operator_lost_grace_s: f64,
     /// Ending (quit, SIGTERM, operator lost) with the drone in the air: how long a silent
@@ -26,6 +28,7 @@ impl Default for FailsafeSettings {
             battery_warn_pct: 30.0,
             battery_land_pct: 15.0,
             vision_stall_s: 1.0,
+            operator_heartbeat_s: 1.0,
             operator_lost_grace_s: 10.0,
             landing_give_up_s: 30.0,
         }

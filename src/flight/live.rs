@@ -3,14 +3,17 @@
 //! terminal UI is one client of it; it holds only the intent sender and a snapshot
 //! receiver.
 //!
-//! If every intent sender is dropped while the drone is in the air (the UI died), the
-//! core is told the operator is lost: it hovers, then lands after its grace period. The
-//! thread ends only once the drone is on the ground and stop was asked for, or the
-//! senders are gone. It gives up waiting for a landing only when the link has been
-//! silent for the profile's `failsafe.landing_give_up_s`: the drone is then on its own
-//! failsafe.
+//! The operator is lost when every intent sender is dropped (the UI died), when an
+//! `OperatorLost` intent comes (a hangup), or when the UI's heartbeat is silent longer
+//! than `failsafe.operator_heartbeat_s` (the UI thread stuck): the core hovers, then
+//! lands after its grace period, and the thread ends once the drone is down. It also
+//! ends once the drone is on the ground and stop was asked for. It gives up waiting for
+//! a landing only when the link has been silent for `failsafe.landing_give_up_s`: the
+//! drone is then on its own failsafe. `exit_when_done` makes sure the process ends
+//! with its flight even when the UI thread never returns.
 
 use super::headless::TICK_HZ;
+use super::operator::{Heartbeat, OperatorChange, OperatorWatch};
 use super::{FlightCore, Intent, Snapshot};
 use crate::record::clock;
 use crate::record::format::Header;
@@ -25,44 +28,102 @@ use tokio::sync::watch;
 
 /// The handle the UI keeps on a live flight.
 pub struct LiveFlight {
-    intents: mpsc::Sender<Intent>,
+    handle: FlightHandle,
     snapshots: watch::Receiver<Snapshot>,
-    stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<bool>>,
+    done: Arc<(std::sync::Mutex<bool>, std::sync::Condvar)>,
 }
 
-impl LiveFlight {
-    /// Starts `core` ticking at `TICK_HZ` on a thread of its own.
-    pub fn spawn(core: FlightCore) -> LiveFlight {
-        Self::spawn_recording(core, None)
-    }
+/// What another thread (the signal watcher) needs to tell a live flight: intents, and
+/// "end once on the ground". Cheap to clone.
+#[derive(Clone)]
+pub struct FlightHandle {
+    intents: mpsc::Sender<Intent>,
+    stop: Arc<AtomicBool>,
+}
 
-    /// `spawn`, with recordings made as `plan` says when asked (or at once).
-    pub fn spawn_recording(mut core: FlightCore, plan: Option<RecordPlan>) -> LiveFlight {
-        let (tx, rx) = mpsc::channel();
-        let snapshots = core.subscribe();
-        let stop = Arc::new(AtomicBool::new(false));
-        let stop_flag = stop.clone();
-        let thread = std::thread::Builder::new()
-            .name("flight-core".into())
-            .spawn(move || run(&mut core, &rx, &stop_flag, plan))
-            .expect("the OS refused to start the flight thread");
-        LiveFlight {
-            intents: tx,
-            snapshots,
-            stop,
-            thread: Some(thread),
-        }
-    }
-
+impl FlightHandle {
     /// Sends an intent; false if the flight thread has ended.
     pub fn send(&self, intent: Intent) -> bool {
         self.intents.send(intent).is_ok()
     }
 
-    /// A sender for intents, for other threads.
-    pub fn sender(&self) -> mpsc::Sender<Intent> {
-        self.intents.clone()
+    /// Asks the flight thread to end once the drone is on the ground.
+    pub fn request_stop(&self) {
+        self.stop.store(true, Ordering::SeqCst);
+    }
+}
+
+impl LiveFlight {
+    /// Starts `core` ticking at `TICK_HZ` on a thread of its own.
+    pub fn spawn(core: FlightCore) -> LiveFlight {
+        Self::spawn_recording(core, None, None)
+    }
+
+    /// `spawn`, with recordings made as `plan` says when asked (or at once), and the
+    /// operator watched through `heartbeat` once it first beats.
+    pub fn spawn_recording(
+        mut core: FlightCore,
+        plan: Option<RecordPlan>,
+        heartbeat: Option<Heartbeat>,
+    ) -> LiveFlight {
+        let (tx, rx) = mpsc::channel();
+        let snapshots = core.subscribe();
+        let stop = Arc::new(AtomicBool::new(false));
+        let stop_flag = stop.clone();
+        let done: Arc<(std::sync::Mutex<bool>, std::sync::Condvar)> = Arc::default();
+        let done_flag = done.clone();
+        let watch = heartbeat.map(|h| OperatorWatch::new(h, core.failsafe().operator_heartbeat_s));
+        let thread = std::thread::Builder::new()
+            .name("flight-core".into())
+            .spawn(move || {
+                let landed = run(&mut core, &rx, &stop_flag, plan, watch);
+                let (lock, cvar) = &*done_flag;
+                *lock.lock().unwrap_or_else(|e| e.into_inner()) = true;
+                cvar.notify_all();
+                landed
+            })
+            .expect("the OS refused to start the flight thread");
+        LiveFlight {
+            handle: FlightHandle { intents: tx, stop },
+            snapshots,
+            thread: Some(thread),
+            done,
+        }
+    }
+
+    /// A handle for other threads.
+    pub fn handle(&self) -> FlightHandle {
+        self.handle.clone()
+    }
+
+    /// Once the flight thread has ended, gives the rest of the process `grace` to end by
+    /// itself; if it has not (the UI thread stuck on a dead terminal), calls `last_words`
+    /// and exits with `code`. A process never outlives its flight.
+    pub fn exit_when_done(&self, grace: Duration, code: i32, last_words: fn()) {
+        let done = self.done.clone();
+        let spawned = std::thread::Builder::new()
+            .name("exit-guard".into())
+            .spawn(move || {
+                let (lock, cvar) = &*done;
+                let mut ended = lock.lock().unwrap_or_else(|e| e.into_inner());
+                while !*ended {
+                    ended = cvar.wait(ended).unwrap_or_else(|e| e.into_inner());
+                }
+                drop(ended);
+                std::thread::sleep(grace);
+                tracing::error!("the flight has ended but the screen did not: exiting");
+                last_words();
+                std::process::exit(code);
+            });
+        if let Err(e) = spawned {
+            tracing::error!("no exit guard: {e}");
+        }
+    }
+
+    /// Sends an intent; false if the flight thread has ended.
+    pub fn send(&self, intent: Intent) -> bool {
+        self.handle.send(intent)
     }
 
     /// The snapshot receiver.
@@ -77,13 +138,13 @@ impl LiveFlight {
 
     /// Asks the thread to end once the drone is on the ground, without waiting.
     pub fn request_stop(&self) {
-        self.stop.store(true, Ordering::SeqCst);
+        self.handle.request_stop();
     }
 
     /// Asks the thread to end once the drone is on the ground, and waits for it; false
     /// when it gave up waiting (the link silent for `failsafe.landing_give_up_s`).
     pub fn finish(mut self) -> bool {
-        self.stop.store(true, Ordering::SeqCst);
+        self.handle.request_stop();
         self.thread.take().is_none_or(|t| t.join().unwrap_or(false))
     }
 }
@@ -164,6 +225,7 @@ fn run(
     rx: &mpsc::Receiver<Intent>,
     stop: &AtomicBool,
     plan: Option<RecordPlan>,
+    mut operator: Option<OperatorWatch>,
 ) -> bool {
     let first = plan.as_ref().and_then(|p| p.start.clone());
     let mut recording = Recording {
@@ -178,6 +240,8 @@ fn run(
     let period = Duration::from_secs_f64(dt);
     let mut next = Instant::now() + period;
     let mut senders_gone = false;
+    // The operator is gone (hung up, or no heartbeat): end once the drone is down.
+    let mut operator_gone = false;
     loop {
         // Take intents as they come until the next tick is due.
         while !senders_gone {
@@ -187,16 +251,34 @@ fn run(
             }
             match rx.recv_timeout(next - now) {
                 Ok(intent) => {
+                    tracing::info!(?intent, "intent");
+                    operator_gone = intent == Intent::OperatorLost;
                     recording.intent(core, &intent);
                     core.handle(intent);
                     core.publish();
                 }
                 Err(RecvTimeoutError::Timeout) => break,
                 Err(RecvTimeoutError::Disconnected) => {
+                    tracing::warn!("every intent sender is gone: operator lost");
                     senders_gone = true;
                     core.handle(Intent::OperatorLost);
                 }
             }
+        }
+        match operator.as_mut().and_then(OperatorWatch::check) {
+            Some(OperatorChange::Lapsed(silent)) if !operator_gone => {
+                tracing::warn!("no heartbeat from the screen for {silent:.2} s: operator lost");
+                operator_gone = true;
+                core.handle(Intent::OperatorLost);
+                core.publish();
+            }
+            Some(OperatorChange::Resumed) => {
+                // The screen is back: the landing countdown runs on until a key stops it,
+                // but the process no longer ends by itself.
+                tracing::info!("the screen's heartbeat is back");
+                operator_gone = false;
+            }
+            _ => {}
         }
         if senders_gone {
             std::thread::sleep(next.saturating_duration_since(Instant::now()));
@@ -213,7 +295,7 @@ fn run(
             next = now + period;
         }
         let grounded = !core.mode().airborne();
-        let ending = stop.load(Ordering::SeqCst) || senders_gone;
+        let ending = stop.load(Ordering::SeqCst) || senders_gone || operator_gone;
         if ending && grounded {
             recording.stop(core);
             return true;

@@ -11,6 +11,7 @@ pub mod headless;
 pub mod intent;
 pub mod live;
 pub mod mode;
+pub mod operator;
 pub mod sim_setup;
 pub mod snapshot;
 pub mod vision_worker;

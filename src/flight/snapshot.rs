@@ -60,6 +60,9 @@ pub struct Snapshot {
     pub operator_lost_landing_in: Option<f64>,
     /// The battery's warning and landing thresholds, percent (the profile's).
     pub battery_thresholds: [f64; 2],
+    /// Auto view finding was asked for during the take-off climb: it starts at the
+    /// first steady hover.
+    pub auto_queued: bool,
 }
 
 impl Snapshot {

@@ -182,10 +182,13 @@ impl App {
                 Vec::new()
             }
             Action::Emergency => {
-                if mode.airborne() {
+                if mode.airborne() || mode == Mode::Armed {
                     self.dialog = Some(Dialog::Emergency);
+                    Vec::new()
+                } else {
+                    // The core says why there is nothing to cut.
+                    vec![Intent::Emergency]
                 }
-                Vec::new()
             }
             Action::Quit => {
                 if mode.airborne() {
@@ -259,6 +262,7 @@ mod tests {
             flight_time_s: 0.0,
             operator_lost_landing_in: None,
             battery_thresholds: [30.0, 15.0],
+            auto_queued: false,
         }
     }
 

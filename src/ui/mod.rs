@@ -1,12 +1,16 @@
 //! The terminal ground station (ratatui + crossterm): a view of the flight core's
 //! Snapshots that sends Intents and nothing else. Nothing that flies lives here.
 //!
-//! One loop takes keys, signals, snapshots and finished previews, and redraws at most
-//! every 33 ms and only when something changed. The preview is scaled and encoded on
-//! its own thread. The terminal is restored on quit, error, panic, SIGTERM and SIGHUP;
-//! on SIGHUP (the SSH link dropped) the flight core is told the operator is lost.
+//! One loop takes one channel of keys and signals (`input.rs`, each read on its own
+//! thread), looks at the snapshots and finished previews, beats the operator heartbeat,
+//! and redraws at most every 33 ms and only when something changed. The preview is
+//! scaled and encoded on its own thread. The terminal is restored on quit, error,
+//! panic, SIGTERM and SIGHUP. A hangup (SIGHUP, or the terminal's input ending) tells
+//! the flight core the operator is lost; so does a heartbeat that stops.
 
 pub mod app;
+pub mod decode;
+pub mod input;
 pub mod keymap;
 pub mod preview;
 pub mod replay;
@@ -16,15 +20,15 @@ pub mod view;
 pub mod widgets;
 
 use crate::flight::live::LiveFlight;
+use crate::flight::operator::Heartbeat;
 use crate::flight::Intent;
 use app::App;
-use crossterm::event::{self, Event};
+use input::UiEvent;
 use keymap::KeyMap;
 use preview::{Encoder, Painter, PreviewMode, Request};
 use ratatui::backend::CrosstermBackend;
 use ratatui::Terminal;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::mpsc::{self, RecvTimeoutError};
 use std::time::{Duration, Instant};
 use styles::Palette;
 
@@ -47,6 +51,8 @@ pub struct UiSetup {
     pub preview_rate_hz: f64,
     /// How far one key press moves its axis.
     pub press_stick: f64,
+    /// Beaten by the UI loop; the flight core takes its silence as the operator lost.
+    pub heartbeat: Heartbeat,
 }
 
 /// How the ground station ended.
@@ -67,27 +73,9 @@ pub fn centred_style(name: &str) -> bool {
     matches!(name, "single-center" | "validation")
 }
 
-struct Signals {
-    hup: Arc<AtomicBool>,
-    term: Arc<AtomicBool>,
-}
-
-impl Signals {
-    fn register() -> std::io::Result<Signals> {
-        let s = Signals {
-            hup: Arc::new(AtomicBool::new(false)),
-            term: Arc::new(AtomicBool::new(false)),
-        };
-        signal_hook::flag::register(signal_hook::consts::SIGHUP, s.hup.clone())?;
-        signal_hook::flag::register(signal_hook::consts::SIGTERM, s.term.clone())?;
-        Ok(s)
-    }
-}
-
 /// Runs the ground station until the operator quits (the drone on the ground), the
 /// terminal goes away, or SIGTERM.
 pub fn run(setup: UiSetup) -> Result<Ending, String> {
-    let signals = Signals::register().map_err(|e| format!("cannot watch signals: {e}"))?;
     let UiSetup {
         live,
         keys,
@@ -96,7 +84,11 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
         preview_modes,
         preview_rate_hz,
         press_stick,
+        heartbeat,
     } = setup;
+    let (tx, events) = mpsc::channel();
+    input::spawn_signals(tx.clone(), Some(live.handle()))
+        .map_err(|e| format!("cannot watch signals: {e}"))?;
     let mut snapshots = live.snapshots();
     let first = snapshots.borrow_and_update().clone();
     let mut app = App::new(keys, first, preview_modes);
@@ -104,6 +96,7 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
     app.theme = palette.theme.name.clone();
     let encoder = Encoder::spawn(painter);
     let guard = terminal::TerminalGuard::enter().map_err(|e| format!("terminal: {e}"))?;
+    input::spawn_keys(tx).map_err(|e| format!("cannot read the terminal: {e}"))?;
     let mut term = Terminal::new(CrosstermBackend::new(std::io::stdout()))
         .map_err(|e| format!("terminal: {e}"))?;
     let preview_period = Duration::from_secs_f64(1.0 / preview_rate_hz.clamp(0.5, 30.0));
@@ -114,41 +107,50 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
     let mut last_draw = Instant::now() - FRAME_INTERVAL;
     let mut dirty = true;
     let mut terminated = false;
-    let ending = loop {
-        if signals.hup.load(Ordering::SeqCst) {
-            break Ending::OperatorLost;
-        }
-        if signals.term.load(Ordering::SeqCst) && !terminated {
-            terminated = true;
-            app.dialog = None;
-            if app.snap.mode.airborne() {
-                app.quit_after_landing = true;
-                app.notice = Some("SIGTERM: landing, then quitting".into());
-                live.send(Intent::Land);
-                live.request_stop();
-            } else {
-                app.quit = true;
-            }
-        }
-        let wait = (last_draw + FRAME_INTERVAL).saturating_duration_since(Instant::now());
-        match event::poll(wait.max(Duration::from_millis(1))) {
-            Ok(true) => match event::read() {
-                Ok(Event::Key(k)) => {
+    let ending = 'ui: loop {
+        heartbeat.beat();
+        // Wake for the next draw when something waits to be drawn, else at the frame
+        // rate anyway to look at the snapshots.
+        let wait = if dirty {
+            (last_draw + FRAME_INTERVAL).saturating_duration_since(Instant::now())
+        } else {
+            FRAME_INTERVAL
+        };
+        let mut next = match events.recv_timeout(wait.max(Duration::from_millis(1))) {
+            Ok(ev) => Some(ev),
+            Err(RecvTimeoutError::Timeout) => None,
+            Err(RecvTimeoutError::Disconnected) => break 'ui Ending::OperatorLost,
+        };
+        while let Some(ev) = next {
+            match ev {
+                UiEvent::Key(k) => {
                     for intent in app.on_key(&k) {
                         live.send(intent);
                     }
                     dirty = true;
                 }
-                Ok(Event::Resize(..)) => {
+                UiEvent::Resize => {
                     dirty = true;
                     rendered = None;
                     let _ = term.autoresize();
                 }
-                Ok(_) => {}
-                Err(_) => break Ending::OperatorLost,
-            },
-            Ok(false) => {}
-            Err(_) => break Ending::OperatorLost,
+                UiEvent::InputEnded(_) | UiEvent::HangUp => break 'ui Ending::OperatorLost,
+                UiEvent::Terminate(name) => {
+                    // The signal watcher has told the core already.
+                    if !terminated {
+                        terminated = true;
+                        app.dialog = None;
+                        if app.snap.mode.airborne() {
+                            app.quit_after_landing = true;
+                            app.notice = Some(format!("{name}: landing, then quitting"));
+                        } else {
+                            app.quit = true;
+                        }
+                        dirty = true;
+                    }
+                }
+            }
+            next = events.try_recv().ok();
         }
         if snapshots.has_changed().unwrap_or(false) {
             let snap = snapshots.borrow_and_update().clone();
@@ -180,7 +182,8 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
             let drawn = term.draw(|f| {
                 area = view::draw(f, &app, rendered.as_ref(), &palette);
             });
-            if drawn.is_err() {
+            if let Err(e) = drawn {
+                tracing::warn!("cannot draw on the terminal: {e}");
                 break Ending::OperatorLost;
             }
             preview_area = area;
@@ -199,7 +202,7 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
             live.request_stop();
         }
         if !live.running() {
-            if app.quit_after_landing {
+            if app.quit_after_landing || terminated {
                 break if terminated {
                     Ending::Terminated
                 } else {
@@ -210,11 +213,16 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
             return Err("the flight core stopped".into());
         }
     };
+    tracing::info!(?ending, "the screen ends");
     if ending == Ending::OperatorLost {
         // The terminal is gone: nothing more to draw. The core hovers, then lands.
         live.send(Intent::OperatorLost);
+        // ratatui's Terminal shows the cursor when dropped and `eprintln!`s if it cannot,
+        // and that panics on a hung-up stderr: never drop it on a dead terminal.
+        std::mem::forget(term);
+    } else {
+        drop(term);
     }
-    drop(term);
     drop(guard);
     if !live.finish() {
         return Ok(Ending::GaveUp);

@@ -6,6 +6,7 @@
 //! speed, Q quits.
 
 use super::app::App;
+use super::input::{self, UiEvent};
 use super::keymap::KeyMap;
 use super::preview::{Encoder, Painter, PreviewMode, Request};
 use super::styles::Palette;
@@ -17,7 +18,7 @@ use crate::record::format::Line;
 use crate::record::reader::Recording;
 use crate::sim::render::Image;
 use crate::vision::{image_file, Pipeline, PipelineConfig};
-use crossterm::event::{self, Event as TermEvent, KeyCode, KeyEventKind};
+use crossterm::event::{KeyCode, KeyEventKind};
 use ratatui::backend::CrosstermBackend;
 use ratatui::Terminal;
 use std::collections::HashMap;
@@ -127,6 +128,7 @@ impl Timeline {
             flight_time_s: *t,
             operator_lost_landing_in: None,
             battery_thresholds: [30.0, 15.0],
+            auto_queued: false,
             recording: None,
         }
     }
@@ -238,9 +240,13 @@ pub fn run(
     let encoder = Encoder::spawn(painter);
     let mut app = App::new(KeyMap::default(), tl.snapshot(0, None), vec![preview]);
     app.replay_footer = Some(KEYS.into());
+    let (tx, events) = std::sync::mpsc::channel();
+    input::spawn_signals(tx.clone(), None).map_err(|e| format!("cannot watch signals: {e}"))?;
     let guard = terminal::TerminalGuard::enter().map_err(|e| format!("terminal: {e}"))?;
+    input::spawn_keys(tx).map_err(|e| format!("cannot read the terminal: {e}"))?;
     let mut term = Terminal::new(CrosstermBackend::new(std::io::stdout()))
         .map_err(|e| format!("terminal: {e}"))?;
+    let mut hung_up = false;
     let (mut i, mut playing, mut speed) = (0usize, true, speed.clamp(0.0625, 16.0));
     let mut seen: Option<Seen> = None;
     let mut asked_for = None;
@@ -286,17 +292,28 @@ pub fn run(
         if drawn != Some(shown) {
             app.snap = tl.snapshot(i, current);
             app.notice = Some(status(&tl, i, playing, speed, current));
-            term.draw(|f| area = view::draw(f, &app, rendered.as_ref(), &palette))
-                .map_err(|e| format!("terminal: {e}"))?;
+            if term
+                .draw(|f| area = view::draw(f, &app, rendered.as_ref(), &palette))
+                .is_err()
+            {
+                hung_up = true;
+                break;
+            }
             drawn = Some(shown);
         }
-        if event::poll(FRAME_INTERVAL).map_err(|e| e.to_string())? {
-            let ev = event::read().map_err(|e| e.to_string())?;
-            if let TermEvent::Resize(..) = ev {
+        match events.recv_timeout(FRAME_INTERVAL) {
+            Ok(UiEvent::Resize) => {
                 let _ = term.autoresize();
                 drawn = None;
             }
-            if let TermEvent::Key(k) = ev {
+            Ok(UiEvent::InputEnded(_) | UiEvent::HangUp)
+            | Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                hung_up = true;
+                break;
+            }
+            Ok(UiEvent::Terminate(_)) => break,
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+            Ok(UiEvent::Key(k)) => {
                 if k.kind == KeyEventKind::Release {
                     continue;
                 }
@@ -336,7 +353,12 @@ pub fn run(
             playing = false;
         }
     }
-    drop(term);
+    if hung_up {
+        // See `ui::run`: ratatui's Terminal panics when dropped on a dead terminal.
+        std::mem::forget(term);
+    } else {
+        drop(term);
+    }
     drop(guard);
     Ok(())
 }

@@ -5,3 +5,4 @@ pub mod emulator;
 pub mod pty;
 pub mod screens;
 pub mod spy;
+pub mod sshd;

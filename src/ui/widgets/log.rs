@@ -39,13 +39,47 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
                     .ok()
                     .and_then(|v| v.as_str().map(str::to_string))
                     .unwrap_or_default();
+                let room = (area.width as usize).saturating_sub(2 + 8 + 16);
                 Line::from(vec![
                     Span::styled(format!("{:7.1} ", e.t), p.dim()),
                     Span::styled(format!("{kind:<16}"), style_of(e.kind, p)),
-                    Span::styled(e.detail.clone(), p.text()),
+                    Span::styled(fit_detail(&e.detail, room), p.text()),
                 ])
             })
             .collect()
     };
     f.render_widget(Paragraph::new(lines).block(panel("Events", p)), area);
+}
+
+/// The detail as it fits in `room` columns: when it is too long, every path in it is
+/// shortened to its file name (the log file keeps the whole line).
+pub fn fit_detail(detail: &str, room: usize) -> String {
+    if detail.chars().count() <= room {
+        return detail.to_string();
+    }
+    detail
+        .split(' ')
+        .map(|word| match word.rsplit_once('/') {
+            Some((_, name)) if !name.is_empty() => name,
+            _ => word,
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fit_detail;
+
+    #[test]
+    fn a_path_too_long_for_the_panel_shows_its_file_name() {
+        let d =
+            "/home/op/Pictures/skyframe/skyframe-20261216-070102-000123.jpg (converged, E 0.991)";
+        assert_eq!(
+            fit_detail(d, 40),
+            "skyframe-20261216-070102-000123.jpg (converged, E 0.991)"
+        );
+        assert_eq!(fit_detail(d, 200), d, "a line that fits is left whole");
+        assert_eq!(fit_detail("no path here at all", 5), "no path here at all");
+    }
 }

@@ -3,6 +3,7 @@
 use super::super::app::App;
 use super::super::styles::Palette;
 use crate::flight::Mode;
+use crate::link::FlightState;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
@@ -12,7 +13,8 @@ use ratatui::Frame;
 const STALE_S: f64 = 1.0;
 
 /// Draws the status bar into `area` (one row). When the row is short the least needed
-/// parts go first: photos, time, style and strategy; link, mode and warnings stay.
+/// parts go first: photos, the name, time, style and strategy; link, mode, the vehicle's
+/// state and warnings stay.
 pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
     let s = &app.snap;
     let (link_style, link_word) = match &s.telemetry {
@@ -28,7 +30,7 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
     };
     // (priority: lower stays longer, spans)
     let mut parts: Vec<(u8, Vec<Span>)> = vec![
-        (0, vec![Span::styled(" skyframe ", p.accent())]),
+        (4, vec![Span::styled(" skyframe ", p.accent())]),
         (
             0,
             vec![
@@ -43,6 +45,13 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
                 Span::styled(mode_name(s.mode), mode_style),
                 Span::styled(format!(" · {}", s.phase.name()), p.bar()),
             ],
+        ),
+        (
+            1,
+            vec![Span::styled(
+                vehicle_state(s.telemetry.as_ref().map(|t| t.state)),
+                p.bar(),
+            )],
         ),
         (
             3,
@@ -89,6 +98,11 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
                 p.bad(),
             )],
         ));
+    } else if s.auto_queued {
+        parts.push((
+            0,
+            vec![Span::styled("auto queued: starts at the hover", p.warn())],
+        ));
     } else if let Some(n) = &app.notice {
         // Replaying, the notice is the player's line: it stays.
         let priority = if app.replay_footer.is_some() { 0 } else { 2 };
@@ -122,6 +136,18 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
         }
     }
     f.render_widget(Paragraph::new(Line::from(spans)).style(p.bar()), area);
+}
+
+/// What the vehicle itself reports it is doing (its telemetry), beside our mode.
+pub fn vehicle_state(state: Option<FlightState>) -> &'static str {
+    match state {
+        None => "no telemetry",
+        Some(FlightState::Landed) => "on the ground",
+        Some(FlightState::TakingOff) => "taking off",
+        Some(FlightState::Flying) => "flying",
+        Some(FlightState::Landing) => "landing",
+        Some(FlightState::Emergency) => "motors cut",
+    }
 }
 
 /// The mode as the status bar shows it.
