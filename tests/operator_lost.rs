@@ -375,3 +375,47 @@ fn tmux_kill_session_is_a_hangup_and_detaching_is_not() {
     assert!(ok, "tmux kill-session");
     assert_operator_lost_then_landed(home.path(), pid, t0);
 }
+
+#[test]
+fn a_stalled_terminal_stops_the_heartbeat_and_the_operator_is_lost_until_back() {
+    let home = tempfile::tempdir().unwrap();
+    // A long grace: this test ends with the operator back, before any landing.
+    let a = args(home.path(), "sim", &[]);
+    let profile = home.path().join("quick.toml");
+    std::fs::write(
+        &profile,
+        "base = \"sim\"\n[failsafe]\noperator_lost_grace_s = 60.0\n",
+    )
+    .unwrap();
+    let mut s = Station::start(&strs(&a), home.path(), 100, 30);
+    fly_auto(&mut s);
+    // Nobody reads the screen: the pty fills and the screen's writes block.
+    let t0 = Instant::now();
+    s.pause_reading(true);
+    let took = pty::wait_for_log(home.path(), "no heartbeat from the screen", 30.0);
+    pty::wait_for_log(home.path(), "kind=OperatorLost", 2.0);
+    eprintln!("a stalled screen was taken as the operator lost after {took:.2?}");
+    let log = pty::log_text(home.path());
+    let after = &log[log.find("kind=OperatorLost").unwrap()..];
+    assert!(
+        after
+            .lines()
+            .find(|l| l.contains(" mode="))
+            .is_some_and(|l| l.contains("mode=Manual")),
+        "auto was not left: {after}"
+    );
+    assert!(t0.elapsed().as_secs_f64() < 30.0);
+    // The link clears: the screen beats again, shows the countdown, and a key stops it.
+    s.pause_reading(false);
+    pty::wait_for_log(home.path(), "heartbeat is back", 10.0);
+    s.wait_for("OPERATOR LOST: landing in", 10);
+    s.keys(" ");
+    s.wait_for("MANUAL", 5);
+    std::thread::sleep(Duration::from_secs(2));
+    assert!(!s.screen().contains("OPERATOR LOST"), "{}", s.screen());
+    assert!(!pty::log_text(home.path()).contains("kind=Landing"));
+    s.keys("Q");
+    s.wait_for("Land it, then quit?", 5);
+    s.keys("y");
+    assert_eq!(s.wait_exit(30), Some(0), "{}", s.screen());
+}

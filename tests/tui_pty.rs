@@ -135,6 +135,11 @@ fn sigterm_with_the_link_gone_stops_waiting_for_the_landing_after_the_profile_s_
         "{}",
         s.screen()
     );
+    assert!(
+        s.screen().contains("skyframe: the log is"),
+        "an abnormal ending names the log: {}",
+        s.screen()
+    );
 }
 
 #[test]
@@ -369,4 +374,64 @@ fn the_replay_screen_plays_pauses_steps_seeks_and_quits() {
     s.keys("q");
     assert_eq!(s.wait_exit(10), Some(0));
     s.assert_restored();
+}
+
+#[test]
+fn f_during_the_climb_is_queued_and_auto_starts_at_the_hover() {
+    let home = tempfile::tempdir().unwrap();
+    let mut s = station(home.path(), &[]);
+    s.wait_for("DISARMED", 20);
+    s.wait_for("bat ", 20);
+    s.keys("A");
+    s.wait_for("ARMED", 5);
+    s.keys("T");
+    s.wait_for("TAKING OFF", 5);
+    s.keys("f");
+    s.wait_for("auto queued", 5);
+    s.wait_for("AUTO", 20);
+    s.wait_for("flying", 1);
+    s.keys(" ");
+    s.wait_for("MANUAL", 5);
+    s.keys("L");
+    s.wait_for("LANDING", 5);
+    s.wait_for("on the ground", 30);
+    s.keys("Q");
+    assert_eq!(s.wait_exit(10), Some(0));
+}
+
+#[test]
+fn the_log_keeps_intents_events_and_modes_at_info_and_only_warnings_at_warn() {
+    let home = tempfile::tempdir().unwrap();
+    let mut s = station(home.path(), &[]);
+    take_off(&mut s);
+    s.keys("L");
+    s.wait_for("on the ground", 30);
+    s.keys("Q");
+    assert_eq!(s.wait_exit(10), Some(0));
+    let log = support::pty::log_text(home.path());
+    for line in [
+        "skyframe starts",
+        "intent=Arm",
+        "intent=TakeOff",
+        "kind=Takeoff",
+        "mode=Manual",
+        "intent=Land",
+        "kind=Landed",
+        "link health",
+        "skyframe ends",
+    ] {
+        assert!(log.contains(line), "no {line:?} in the log:\n{log}");
+    }
+    assert!(!log.contains("\u{1b}["), "colour codes in the log file");
+    // At warn, none of that; the screen showed nothing of the log either way.
+    let quiet = tempfile::tempdir().unwrap();
+    let mut s = station(quiet.path(), &["--log-level", "warn"]);
+    take_off(&mut s);
+    assert!(!s.screen().contains("INFO"), "the log reached the screen");
+    s.keys("L");
+    s.wait_for("on the ground", 30);
+    s.keys("Q");
+    assert_eq!(s.wait_exit(10), Some(0));
+    let log = support::pty::log_text(quiet.path());
+    assert!(!log.contains("intent=") && !log.contains(" INFO "), "{log}");
 }

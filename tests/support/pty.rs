@@ -22,6 +22,7 @@ pub struct Station {
     master: Option<Box<dyn MasterPty + Send>>,
     tty_name: Option<std::path::PathBuf>,
     stop_reading: Arc<AtomicBool>,
+    paused: Arc<AtomicBool>,
     reader: Option<JoinHandle<()>>,
 }
 
@@ -66,9 +67,15 @@ impl Station {
         let (p, r) = (parser.clone(), raw.clone());
         let stop_reading = Arc::new(AtomicBool::new(false));
         let stop = stop_reading.clone();
+        let paused = Arc::new(AtomicBool::new(false));
+        let pause = paused.clone();
         let reader = std::thread::spawn(move || {
             let mut buf = [0u8; 8192];
             while !stop.load(Ordering::SeqCst) {
+                if pause.load(Ordering::SeqCst) {
+                    std::thread::sleep(Duration::from_millis(20));
+                    continue;
+                }
                 let mut pfd = libc::pollfd {
                     fd: dup,
                     events: libc::POLLIN,
@@ -96,8 +103,15 @@ impl Station {
             master: Some(pair.master),
             tty_name,
             stop_reading,
+            paused,
             reader: Some(reader),
         }
+    }
+
+    /// Stops (or resumes) reading what the program writes, as a stalled SSH link does:
+    /// once the pty's buffer is full, the program's writes block.
+    pub fn pause_reading(&self, paused: bool) {
+        self.paused.store(paused, Ordering::SeqCst);
     }
 
     /// The terminal goes away for real, as when an SSH session drops or a window is

@@ -1,0 +1,140 @@
+//! Every key is answered: `f` during the take-off climb is queued and taken at the first
+//! steady hover, and an intent that cannot act now says why in the event log.
+
+mod support;
+
+use skyframe::compose::Style;
+use skyframe::finder::StrategyKind;
+use skyframe::flight::sim_setup::{self, SimFlight};
+use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
+use skyframe::link::sim::SimLink;
+use skyframe::link::Stick;
+use skyframe::sim::scene::Scene;
+use skyframe::vision::PipelineConfig;
+
+fn core() -> FlightCore {
+    let f = SimFlight {
+        scene: Scene::builtin("portrait").unwrap().unwrap(),
+        style: Style::builtin("single-thirds").unwrap(),
+        strategy: StrategyKind::Servo,
+        detector: Detector::Truth,
+        seed: 1,
+        start: None,
+        vision: PipelineConfig::default(),
+        realtime: false,
+        tuning: Default::default(),
+        faults: Default::default(),
+    };
+    let sim = SimLink::new(f.scene.clone(), sim_setup::sim_options(&f)).unwrap();
+    sim_setup::core_on(&f, Box::new(sim), None).unwrap()
+}
+
+fn tick(core: &mut FlightCore) {
+    core.link_mut().advance(1.0 / 30.0).unwrap();
+    core.tick(1.0 / 30.0);
+}
+
+/// The detail of the last event, after `intent`, when it is of `kind`.
+fn answer(core: &mut FlightCore, intent: Intent) -> (EventKind, String) {
+    let before = core.events().len();
+    core.handle(intent.clone());
+    let new = &core.events()[before..];
+    let e = new
+        .last()
+        .unwrap_or_else(|| panic!("{intent:?} in {:?} went unanswered", core.mode()));
+    (e.kind, e.detail.clone())
+}
+
+#[test]
+fn auto_asked_for_during_the_climb_starts_at_the_first_steady_hover() {
+    let mut core = core();
+    core.handle(Intent::Arm);
+    core.handle(Intent::TakeOff);
+    tick(&mut core);
+    assert_eq!(core.mode(), Mode::TakingOff);
+    let (kind, detail) = answer(&mut core, Intent::StartAuto);
+    assert_eq!(kind, EventKind::Takeoff);
+    assert!(detail.contains("queued"), "{detail}");
+    core.publish();
+    assert!(core.subscribe().borrow().auto_queued, "the screen is told");
+    let mut ticks = 0;
+    while core.mode() == Mode::TakingOff {
+        tick(&mut core);
+        ticks += 1;
+        assert!(ticks < 900, "never left the climb");
+    }
+    assert_eq!(core.mode(), Mode::Auto, "auto starts at the hover");
+    core.publish();
+    assert!(!core.subscribe().borrow().auto_queued);
+}
+
+#[test]
+fn a_queued_auto_is_cancelled_by_f_again_or_by_an_abort() {
+    for cancel in [Intent::StartAuto, Intent::Abort, Intent::Land] {
+        let mut core = core();
+        core.handle(Intent::Arm);
+        core.handle(Intent::TakeOff);
+        tick(&mut core);
+        core.handle(Intent::StartAuto);
+        let (_, detail) = answer(&mut core, cancel.clone());
+        assert!(
+            detail.contains("cancelled") || cancel == Intent::Land,
+            "{cancel:?}: {detail}"
+        );
+        let mut ticks = 0;
+        while core.mode() == Mode::TakingOff && ticks < 900 {
+            tick(&mut core);
+            ticks += 1;
+        }
+        assert_ne!(core.mode(), Mode::Auto, "{cancel:?} left auto queued");
+    }
+}
+
+#[test]
+fn intents_that_cannot_act_now_say_why() {
+    let mut core = core();
+    let push = Stick {
+        pitch: 0.5,
+        ..Stick::HOVER
+    };
+    // On the ground, disarmed.
+    assert!(answer(&mut core, Intent::TakeOff).1.contains("arm first"));
+    assert!(answer(&mut core, Intent::Land).1.contains("on the ground"));
+    assert!(answer(&mut core, Intent::StartAuto)
+        .1
+        .contains("take off first"));
+    assert!(answer(&mut core, Intent::Manual(push))
+        .1
+        .contains("only in the air"));
+    assert!(answer(&mut core, Intent::Emergency)
+        .1
+        .contains("not running"));
+    assert_eq!(core.mode(), Mode::Disarmed, "nothing was cut");
+    // Climbing.
+    core.handle(Intent::Arm);
+    assert!(answer(&mut core, Intent::Arm).1.contains("already armed"));
+    core.handle(Intent::TakeOff);
+    tick(&mut core);
+    assert!(answer(&mut core, Intent::Manual(push))
+        .1
+        .contains("once it hovers"));
+    assert!(answer(&mut core, Intent::TakeOff)
+        .1
+        .contains("already in the air"));
+    // Landing.
+    while core.mode() == Mode::TakingOff {
+        tick(&mut core);
+    }
+    core.handle(Intent::Land);
+    assert_eq!(core.mode(), Mode::Landing);
+    assert!(answer(&mut core, Intent::Land)
+        .1
+        .contains("already landing"));
+    assert!(answer(&mut core, Intent::TakeOff)
+        .1
+        .contains("once it is on the ground"));
+    assert!(answer(&mut core, Intent::StartAuto).1.contains("landing"));
+    assert!(answer(&mut core, Intent::Disarm)
+        .1
+        .contains("cannot disarm in the air"));
+}
