@@ -13,11 +13,11 @@ use crate::ui::keymap::KeyMap;
 use crate::ui::preview::{Painter, PreviewMode};
 use crate::ui::styles::Palette;
 use crate::ui::{self, Ending, UiSetup};
-use ratatui_image::picker::{cap_parser::QueryStdioOptions, Picker, ProtocolType};
+use ratatui_image::picker::{Picker, ProtocolType};
 use std::io::IsTerminal;
 
-/// How long the terminal may take to answer the graphics query, ms.
-const QUERY_TIMEOUT_MS: i32 = 500;
+/// How long the terminal may take to answer the graphics query.
+const QUERY_TIMEOUT: std::time::Duration = std::time::Duration::from_millis(500);
 
 /// After the flight ends, how long the screen's thread has to end the process itself.
 const EXIT_GRACE: std::time::Duration = std::time::Duration::from_secs(2);
@@ -88,11 +88,7 @@ pub fn run(
 pub fn preview_modes(name: &str, monochrome: bool) -> (Picker, Vec<PreviewMode>) {
     let wants_query = name == "auto" || PreviewMode::from_name(name).is_some_and(|m| m.graphics());
     let picker = if wants_query {
-        Picker::from_query_stdio_with_options(QueryStdioOptions {
-            timeout_ms: QUERY_TIMEOUT_MS,
-            ..QueryStdioOptions::default()
-        })
-        .unwrap_or_else(|_| Picker::halfblocks())
+        ui::graphics::picker(QUERY_TIMEOUT)
     } else {
         Picker::halfblocks()
     };

@@ -10,6 +10,7 @@
 
 pub mod app;
 pub mod decode;
+pub mod graphics;
 pub mod input;
 pub mod keymap;
 pub mod preview;

@@ -1,0 +1,211 @@
+//! Which graphics the terminal can show, asked of the terminal itself (yazi's habit: a
+//! query, not a guess from environment variables).
+//!
+//! One query goes out with ratatui-image's own `Parser`: the kitty graphics query, DA1
+//! (sixel is attribute 4), the cell size in pixels (CSI 16 t) and a status report that
+//! every terminal answers, so the reading ends as soon as the terminal is done. We decide
+//! from the answers ourselves, because ratatui-image's picker drops a sixel answer when
+//! the cell size is not reported (xterm answers DA1 with sixel but refuses CSI 16 t).
+//! The cell size then comes from the window's size in pixels (TIOCGWINSZ), or a default.
+
+use ratatui_image::picker::cap_parser::{Parser, QueryStdioOptions, Response};
+use ratatui_image::picker::{Picker, ProtocolType};
+use ratatui_image::FontSize;
+use std::io::Write;
+use std::time::{Duration, Instant};
+
+/// The cell size used when the terminal tells neither its cell nor its window size.
+pub const DEFAULT_CELL: (u16, u16) = (10, 20);
+
+/// What the terminal answered.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Answers {
+    /// It answered the kitty graphics query.
+    pub kitty: bool,
+    /// Its DA1 answer lists sixel.
+    pub sixel: bool,
+    /// Its cell size in pixels (width, height), when it reported one.
+    pub cell: Option<(u16, u16)>,
+    /// It answered anything at all before the timeout.
+    pub answered: bool,
+}
+
+/// The environment's hints, for what no query can find out.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Hints {
+    /// WezTerm or Konsole: their kitty and sixel support is incomplete (ratatui-image's
+    /// compatibility table); WezTerm is better served by the iTerm2 protocol.
+    pub avoid_kitty_and_sixel: bool,
+    /// iTerm2 or WezTerm, which speak the iTerm2 image protocol (no query tells).
+    pub iterm2: bool,
+}
+
+impl Hints {
+    /// The hints in this process's environment.
+    pub fn from_env() -> Hints {
+        let var = |k: &str| std::env::var(k).unwrap_or_default();
+        let wezterm = !var("WEZTERM_EXECUTABLE").is_empty() || var("TERM_PROGRAM") == "WezTerm";
+        Hints {
+            avoid_kitty_and_sixel: wezterm || !var("KONSOLE_VERSION").is_empty(),
+            iterm2: wezterm || var("TERM_PROGRAM") == "iTerm.app" || var("LC_TERMINAL") == "iTerm2",
+        }
+    }
+}
+
+/// The window's size: (columns, rows, width px, height px), as TIOCGWINSZ reports it.
+pub type Window = (u16, u16, u16, u16);
+
+/// The protocol and cell size to draw with.
+pub fn decide(a: Answers, hints: Hints, window: Option<Window>) -> (ProtocolType, FontSize) {
+    let protocol = if a.kitty && !hints.avoid_kitty_and_sixel {
+        ProtocolType::Kitty
+    } else if a.sixel && !hints.avoid_kitty_and_sixel {
+        ProtocolType::Sixel
+    } else if hints.iterm2 {
+        ProtocolType::Iterm2
+    } else {
+        ProtocolType::Halfblocks
+    };
+    let from_window = window.and_then(|(cols, rows, w, h)| {
+        (cols > 0 && rows > 0 && w >= cols && h >= rows).then(|| (w / cols, h / rows))
+    });
+    let (w, h) = a.cell.or(from_window).unwrap_or(DEFAULT_CELL);
+    (protocol, FontSize::new(w, h))
+}
+
+/// Reads the answers to the query in `bytes` (what the terminal sent back).
+pub fn parse_answers(bytes: &[u8]) -> (Answers, bool) {
+    let mut parser = Parser::new();
+    let mut a = Answers {
+        answered: !bytes.is_empty(),
+        ..Answers::default()
+    };
+    for &b in bytes {
+        for r in parser.push(char::from(b)) {
+            match r {
+                Response::Kitty => a.kitty = true,
+                Response::Sixel => a.sixel = true,
+                Response::CellSize(Some(c)) => a.cell = Some(c),
+                Response::Status => return (a, true),
+                _ => {}
+            }
+        }
+    }
+    (a, false)
+}
+
+/// Asks the terminal on stdin/stdout, waiting at most `timeout` for its answers. A
+/// terminal that answers nothing (or no terminal) gives `Answers::default()`.
+pub fn query(timeout: Duration) -> Answers {
+    let in_tmux = !std::env::var("TMUX").unwrap_or_default().is_empty();
+    let question = Parser::query(in_tmux, QueryStdioOptions::default());
+    if crossterm::terminal::enable_raw_mode().is_err() {
+        return Answers::default();
+    }
+    let mut got = Vec::new();
+    let mut out = std::io::stdout();
+    if out
+        .write_all(question.as_bytes())
+        .and_then(|_| out.flush())
+        .is_ok()
+    {
+        let until = Instant::now() + timeout;
+        while let Some(left) = until.checked_duration_since(Instant::now()) {
+            match read_some(left) {
+                Some(bytes) if !bytes.is_empty() => {
+                    got.extend_from_slice(&bytes);
+                    if parse_answers(&got).1 {
+                        break;
+                    }
+                }
+                _ => break,
+            }
+        }
+    }
+    let _ = crossterm::terminal::disable_raw_mode();
+    let answers = parse_answers(&got).0;
+    tracing::info!(?answers, "the terminal's graphics");
+    answers
+}
+
+/// One read of stdin, waiting at most `left`: None on timeout or error.
+fn read_some(left: Duration) -> Option<Vec<u8>> {
+    let mut pfd = libc::pollfd {
+        fd: libc::STDIN_FILENO,
+        events: libc::POLLIN,
+        revents: 0,
+    };
+    let ms = left.as_millis().clamp(1, i32::MAX as u128) as i32;
+    // SAFETY: one valid pollfd, for the length given.
+    if unsafe { libc::poll(&mut pfd, 1, ms) } <= 0 || pfd.revents & libc::POLLIN == 0 {
+        return None;
+    }
+    let mut buf = [0u8; 256];
+    // SAFETY: reads at most buf.len() bytes into buf; a plain read(2), unbuffered, so
+    // nothing meant for the key reader later is kept here.
+    let n = unsafe { libc::read(libc::STDIN_FILENO, buf.as_mut_ptr().cast(), buf.len()) };
+    (n > 0).then(|| buf[..n as usize].to_vec())
+}
+
+/// The picker for this terminal: asked, then decided.
+pub fn picker(timeout: Duration) -> Picker {
+    let answers = query(timeout);
+    let window = crossterm::terminal::window_size()
+        .ok()
+        .map(|w| (w.columns, w.rows, w.width, w.height));
+    let (protocol, font) = decide(answers, Hints::from_env(), window);
+    tracing::info!(?protocol, ?font, ?window, "preview protocol");
+    // Deprecated in favour of ratatui-image's own query, whose answer handling is what
+    // this module replaces; it is the one public way to give a picker a cell size.
+    #[allow(deprecated)]
+    let mut picker = Picker::from_fontsize(font);
+    picker.set_protocol_type(protocol);
+    picker
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn xterm_answers_sixel_in_da1_and_refuses_the_cell_size() {
+        let (a, done) = parse_answers(b"\x1b[?63;1;2;4;6;9;15;16;22;28c\x1b[0n");
+        assert!(done && a.sixel && !a.kitty && a.cell.is_none());
+        let (p, f) = decide(a, Hints::default(), Some((80, 24, 800, 480)));
+        assert_eq!(p, ProtocolType::Sixel);
+        assert_eq!((f.width, f.height), (10, 20), "from the window's pixels");
+        let (_, f) = decide(a, Hints::default(), Some((80, 24, 0, 0)));
+        assert_eq!((f.width, f.height), DEFAULT_CELL, "no pixels: the default");
+    }
+
+    #[test]
+    fn kitty_wins_over_sixel_and_its_cell_size_over_the_window() {
+        let (a, _) = parse_answers(b"\x1b_Gi=31;OK\x1b\\\x1b[?62;4c\x1b[6;18;9t\x1b[0n");
+        assert!(a.kitty && a.sixel);
+        assert_eq!(a.cell, Some((9, 18)));
+        let (p, f) = decide(a, Hints::default(), Some((80, 24, 800, 480)));
+        assert_eq!(p, ProtocolType::Kitty);
+        assert_eq!((f.width, f.height), (9, 18));
+    }
+
+    #[test]
+    fn no_answer_is_halfblocks_and_wezterm_gets_iterm2() {
+        let (a, done) = parse_answers(b"");
+        assert!(!done && !a.answered);
+        assert_eq!(
+            decide(a, Hints::default(), None).0,
+            ProtocolType::Halfblocks
+        );
+        let (a, _) = parse_answers(b"\x1b[?62;4c\x1b[0n");
+        let wez = Hints {
+            avoid_kitty_and_sixel: true,
+            iterm2: true,
+        };
+        assert_eq!(decide(a, wez, None).0, ProtocolType::Iterm2);
+        let plain_vt220 = parse_answers(b"\x1b[?62;1;6c\x1b[0n").0;
+        assert_eq!(
+            decide(plain_vt220, Hints::default(), None).0,
+            ProtocolType::Halfblocks
+        );
+    }
+}
