@@ -1,5 +1,7 @@
 //! `skyframe fly --headless --auto`, run as a user runs it: JSON, exit codes, photos.
 
+mod support;
+
 use serde_json::Value;
 use std::process::Command;
 
@@ -69,6 +71,38 @@ fn a_headless_flight_captures_and_keeps_the_photo_with_its_sidecar() {
     assert_eq!((img.cols(), img.rows()), (1280, 720), "full resolution");
     let side: Value =
         serde_json::from_slice(&std::fs::read(photo.with_extension("json")).unwrap()).unwrap();
+    // The photo says what it is to any photo tool.
+    let e = support::exif::read(&photo);
+    use exif::Tag;
+    let t = |tag| support::exif::text(&e, tag).unwrap_or_default();
+    assert_eq!(t(Tag::Make), "skyframe");
+    assert_eq!(t(Tag::Model), "sim:portrait");
+    assert_eq!(
+        t(Tag::Software),
+        format!("skyframe {}", env!("CARGO_PKG_VERSION"))
+    );
+    let desc = t(Tag::ImageDescription);
+    assert!(
+        desc.contains("single-thirds") && desc.contains("servo") && desc.contains("E 0."),
+        "{desc}"
+    );
+    let taken = t(Tag::DateTimeOriginal);
+    assert_eq!(taken.len(), 19, "{taken}");
+    assert_eq!(&taken[4..5], ":", "{taken}");
+    assert_eq!(t(Tag::OffsetTimeOriginal), "+00:00");
+    assert!(
+        e.get_field(Tag::GPSLatitude, exif::In::PRIMARY).is_none(),
+        "the simulator has no position fix"
+    );
+    // Flight time counts from take-off; the link's own clock is beside it.
+    let flight = side["flight_time_s"].as_f64().unwrap();
+    let link = side["link_time_s"].as_f64().unwrap();
+    let to_capture = v["time_to_capture_s"].as_f64().unwrap();
+    assert!(flight > 0.0 && flight <= link, "{flight} {link}");
+    assert!(
+        (flight - to_capture).abs() < 3.0,
+        "flight time {flight} s for a capture {to_capture} s after take-off"
+    );
     assert_eq!(
         side["score"]["E"], v["final"]["E"],
         "the sidecar holds the score reported"

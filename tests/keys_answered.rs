@@ -13,6 +13,10 @@ use skyframe::sim::scene::Scene;
 use skyframe::vision::PipelineConfig;
 
 fn core() -> FlightCore {
+    core_with_photos(None)
+}
+
+fn core_with_photos(photos: Option<skyframe::record::photos::PhotoStore>) -> FlightCore {
     let f = SimFlight {
         scene: Scene::builtin("portrait").unwrap().unwrap(),
         style: Style::builtin("single-thirds").unwrap(),
@@ -26,7 +30,7 @@ fn core() -> FlightCore {
         faults: Default::default(),
     };
     let sim = SimLink::new(f.scene.clone(), sim_setup::sim_options(&f)).unwrap();
-    sim_setup::core_on(&f, Box::new(sim), None).unwrap()
+    sim_setup::core_on(&f, Box::new(sim), photos).unwrap()
 }
 
 fn tick(core: &mut FlightCore) {
@@ -137,4 +141,39 @@ fn intents_that_cannot_act_now_say_why() {
     assert!(answer(&mut core, Intent::Disarm)
         .1
         .contains("cannot disarm in the air"));
+}
+
+#[test]
+fn a_photo_s_flight_time_counts_from_take_off_and_the_link_clock_is_beside_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = skyframe::record::photos::PhotoStore::open(dir.path()).unwrap();
+    let mut core = core_with_photos(Some(store));
+    // Five seconds on the ground first, as an operator takes before arming.
+    for _ in 0..150 {
+        tick(&mut core);
+    }
+    core.handle(Intent::Arm);
+    core.handle(Intent::TakeOff);
+    let took_off = core.now();
+    while core.mode() == Mode::TakingOff {
+        tick(&mut core);
+    }
+    for _ in 0..30 {
+        tick(&mut core);
+    }
+    let (kind, detail) = answer(&mut core, Intent::Capture);
+    assert_eq!(kind, EventKind::Captured, "{detail}");
+    let photo = detail.split(' ').next().unwrap();
+    let side: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(std::path::Path::new(photo).with_extension("json")).unwrap(),
+    )
+    .unwrap();
+    let flight = side["flight_time_s"].as_f64().unwrap();
+    let link = side["link_time_s"].as_f64().unwrap();
+    assert!((flight - (core.now() - took_off)).abs() < 0.05, "{flight}");
+    assert!((link - core.now()).abs() < 0.05, "{link}");
+    assert!(
+        link - flight >= 4.9,
+        "the time on the ground is not flight time: flight {flight} link {link} took off at {took_off}"
+    );
 }

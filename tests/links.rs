@@ -73,7 +73,8 @@ impl Drop for Emulator {
     }
 }
 
-fn headless_over(link: &str) -> serde_json::Value {
+/// A headless mission over `link`; its JSON and the folder its photo is in.
+fn headless_over(link: &str) -> (serde_json::Value, tempfile::TempDir) {
     let photos = tempfile::tempdir().unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_skyframe"))
         .args([
@@ -102,7 +103,7 @@ fn headless_over(link: &str) -> serde_json::Value {
     let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let photo = r["photo"].as_str().unwrap();
     assert!(std::path::Path::new(photo).is_file(), "{photo}");
-    r
+    (r, photos)
 }
 
 fn kinds(r: &serde_json::Value) -> Vec<String> {
@@ -118,7 +119,7 @@ fn kinds(r: &serde_json::Value) -> Vec<String> {
 fn ardrone_mission_over_loopback_takes_off_finds_captures_and_lands() {
     let _p = ports();
     let emu = Emulator::start("ardrone");
-    let r = headless_over("ardrone");
+    let (r, _photos) = headless_over("ardrone");
     assert_eq!(r["scene"], "ardrone:127.0.0.1");
     assert_eq!(r["captured"], true);
     assert!(r["final"]["E"].as_f64().unwrap() >= 0.9, "{}", r["final"]);
@@ -210,7 +211,7 @@ fn stopping_an_emulator_mid_flight_is_reported_within_a_second() {
 fn tello_mission_over_loopback_takes_off_finds_captures_and_lands() {
     let _p = ports();
     let emu = Emulator::start("tello");
-    let r = headless_over("tello");
+    let (r, _photos) = headless_over("tello");
     assert_eq!(r["scene"], "tello:127.0.0.1");
     assert_eq!(r["captured"], true);
     let k = kinds(&r);
@@ -225,7 +226,7 @@ fn mavlink_missions_over_loopback_with_ardupilot_and_px4_modes() {
     let _p = ports();
     for protocol in ["mavlink", "mavlink-px4"] {
         let emu = Emulator::start(protocol);
-        let r = headless_over("mavlink");
+        let (r, _photos) = headless_over("mavlink");
         assert_eq!(r["scene"], "mavlink:udpin:127.0.0.1:14550", "{protocol}");
         assert_eq!(r["captured"], true, "{protocol}");
         let k = kinds(&r);
@@ -236,6 +237,27 @@ fn mavlink_missions_over_loopback_with_ardupilot_and_px4_modes() {
             );
         }
         assert!(!k.iter().any(|x| x == "error"), "{protocol}: {k:?}");
+        // The vehicle's GLOBAL_POSITION_INT fix is in the photo's EXIF, near its home.
+        let photo = std::path::PathBuf::from(r["photo"].as_str().unwrap());
+        let e = support::exif::read(&photo);
+        use exif::Tag;
+        let lat = support::exif::degrees(&e, Tag::GPSLatitude, Tag::GPSLatitudeRef);
+        let lon = support::exif::degrees(&e, Tag::GPSLongitude, Tag::GPSLongitudeRef);
+        let home = skyframe::sim::emulate::mavlink::HOME;
+        let (lat, lon) = (lat.expect("GPS latitude"), lon.expect("GPS longitude"));
+        // Within 50 m of home: the scene's flight volume.
+        assert!(
+            (lat - home.lat_deg).abs() < 50.0 / 111_000.0,
+            "{protocol}: {lat}"
+        );
+        assert!(
+            (lon - home.lon_deg).abs() < 50.0 / 75_000.0,
+            "{protocol}: {lon}"
+        );
+        assert!(e.get_field(Tag::GPSAltitude, exif::In::PRIMARY).is_some());
+        assert!(support::exif::text(&e, Tag::Model)
+            .unwrap()
+            .starts_with("mavlink"));
         assert_eq!(emu.stop(), Some(0));
     }
 }

@@ -17,6 +17,7 @@ use crate::config::styles;
 use crate::finder::fly_to::FlyTo;
 use crate::finder::{self, CameraModel, PoseEstimate, SearchParams, Strategy, StrategyKind, View};
 use crate::link::{FlightState, Frame, Link, Stick, Telemetry};
+use crate::record::exif::PhotoExif;
 use crate::record::photos::PhotoStore;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -111,7 +112,10 @@ struct Sidecar<'a> {
     pose: PoseEstimate,
     telemetry: Option<Telemetry>,
     link: &'a str,
+    /// Seconds since take-off.
     flight_time_s: f64,
+    /// The link's own clock (simulated seconds under the simulator).
+    link_time_s: f64,
     wall_time: String,
     frame: u64,
 }
@@ -646,6 +650,7 @@ impl FlightCore {
             return;
         };
         let report = ScoreReport::new(&layout, &self.style.name, score);
+        let taken_ms = crate::record::clock::now_ms();
         let sidecar = Sidecar {
             score: &report,
             style: &self.style.name,
@@ -653,11 +658,23 @@ impl FlightCore {
             pose: self.pose,
             telemetry: self.telemetry,
             link: &self.link_name,
-            flight_time_s: self.link.now(),
-            wall_time: crate::record::clock::stamp(crate::record::clock::now_ms()),
+            flight_time_s: self.took_off_at.map_or(0.0, |at| self.link.now() - at),
+            link_time_s: self.link.now(),
+            wall_time: crate::record::clock::stamp(taken_ms),
             frame: frame.index,
         };
-        match store.save(&frame.image, frame.index, &sidecar) {
+        let exif = PhotoExif {
+            taken_ms,
+            link: self.link_name.clone(),
+            description: format!(
+                "skyframe: style {}, strategy {}, E {:.3}",
+                self.style.name,
+                self.cfg.strategy.name(),
+                score.e
+            ),
+            gps: self.telemetry.and_then(|t| t.gps),
+        };
+        match store.save(&frame.image, frame.index, &sidecar, &exif) {
             Ok(path) => {
                 self.photos_taken.push((self.link.now(), path.clone()));
                 self.captured_view = Some((score, layout));

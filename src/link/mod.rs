@@ -191,8 +191,22 @@ pub struct Telemetry {
     pub battery: f64,
     /// Position (east, north, up) from take-off, m, where the link knows it.
     pub position: Option<[f64; 3]>,
+    /// A satellite position fix, where the vehicle has one (MAVLink GLOBAL_POSITION_INT).
+    #[serde(default)]
+    pub gps: Option<GeoFix>,
     /// Link health.
     pub health: LinkHealth,
+}
+
+/// A position on the Earth (WGS 84).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GeoFix {
+    /// Latitude, degrees, north positive.
+    pub lat_deg: f64,
+    /// Longitude, degrees, east positive.
+    pub lon_deg: f64,
+    /// Altitude above mean sea level, m.
+    pub alt_m: f64,
 }
 
 /// One camera frame.

@@ -127,6 +127,7 @@ impl SimLink {
             velocity: [0, 1, 2].map(|i| s.vel[i] + 0.02 * n.normal()),
             battery: s.battery,
             position: Some(pos),
+            gps: None,
             health: LinkHealth {
                 rtt_ms: None,
                 loss: 0.0,

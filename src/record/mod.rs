@@ -4,6 +4,7 @@
 //! `vision`, `compose`, `config` and the flight core's types, never `ui`.
 
 pub mod clock;
+pub mod exif;
 pub mod format;
 pub mod photos;
 pub mod reader;

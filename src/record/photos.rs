@@ -6,6 +6,7 @@
 //! `skyframe-YYYYMMDD-HHMMSS.mmm-fNNNNNN.jpg` (UTC).
 
 use super::clock;
+use super::exif::{embed, PhotoExif};
 use crate::sim::render::Image;
 use crate::vision::VisionError;
 use opencv::core::Vector;
@@ -77,12 +78,14 @@ impl PhotoStore {
         })
     }
 
-    /// Saves `image` as JPEG with `sidecar` as JSON beside it; returns the photo's path.
+    /// Saves `image` as JPEG carrying `exif`, with `sidecar` as JSON beside it; returns
+    /// the photo's path.
     pub fn save(
         &self,
         image: &Image,
         frame: u64,
         sidecar: &impl Serialize,
+        exif: &PhotoExif,
     ) -> Result<PathBuf, PhotoError> {
         let stem = format!("skyframe-{}-f{frame:06}", clock::stamp(clock::now_ms()));
         let mut path = self.dir.join(format!("{stem}.jpg"));
@@ -101,14 +104,14 @@ impl PhotoStore {
         if !ok {
             return Err(PhotoError::Encode("OpenCV refused to encode JPEG".into()));
         }
+        let mut jpeg = buf.as_slice().to_vec();
+        embed(&mut jpeg, exif).map_err(|e| PhotoError::Encode(format!("EXIF: {e}")))?;
         let json =
             serde_json::to_vec_pretty(sidecar).map_err(|e| PhotoError::Encode(e.to_string()))?;
         let side = path.with_extension("json");
-        super::writer::write_durably(&path, buf.as_slice()).map_err(|source| {
-            PhotoError::Write {
-                path: path.clone(),
-                source,
-            }
+        super::writer::write_durably(&path, &jpeg).map_err(|source| PhotoError::Write {
+            path: path.clone(),
+            source,
         })?;
         super::writer::write_durably(&side, &json).map_err(|source| PhotoError::Write {
             path: side.clone(),

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod emulator;
+pub mod exif;
 pub mod pty;
 pub mod screens;
 pub mod spy;

@@ -67,6 +67,7 @@ fn telemetry(state: FlightState, altitude: f64) -> Telemetry {
         velocity: [0.1, 0.4, 0.0],
         battery: 76.0,
         position: Some([0.5, -2.5, altitude]),
+        gps: None,
         health: LinkHealth {
             rtt_ms: Some(18.0),
             loss: 0.004,

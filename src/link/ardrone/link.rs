@@ -246,6 +246,7 @@ fn navdata_loop(
             velocity: [e, n_, d.v_mm_s[2] as f64 / 1000.0],
             battery: d.battery as f64,
             position: None,
+            gps: None,
             health: h.snapshot(),
         });
     }

@@ -3,7 +3,7 @@
 
 use super::common::{MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult, MavType};
 use super::Autopilot;
-use crate::link::{FlightState, LinkHealth, Telemetry};
+use crate::link::{FlightState, GeoFix, LinkHealth, Telemetry};
 
 /// The vehicle as last heard.
 #[derive(Debug, Default)]
@@ -30,6 +30,8 @@ pub struct Vehicle {
     pub heading: Option<f64>,
     /// East, north, up from the local origin, m.
     pub position: Option<[f64; 3]>,
+    /// The satellite fix, when the vehicle reports one.
+    pub gps: Option<GeoFix>,
     /// Command acknowledgements not yet taken.
     pub acks: Vec<(MavCmd, MavResult)>,
 }
@@ -88,6 +90,14 @@ impl Vehicle {
                 if g.hdg != u16::MAX {
                     self.heading = Some(g.hdg as f64 / 100.0);
                 }
+                // Degrees E7 and mm; (0, 0) is what a vehicle without a fix sends.
+                let (lat, lon) = (g.lat as f64 / 1e7, g.lon as f64 / 1e7);
+                let valid = (lat, lon) != (0.0, 0.0) && lat.abs() <= 90.0 && lon.abs() <= 180.0;
+                self.gps = valid.then_some(GeoFix {
+                    lat_deg: lat,
+                    lon_deg: lon,
+                    alt_m: g.alt as f64 / 1000.0,
+                });
             }
             MavMessage::LOCAL_POSITION_NED(l) => {
                 self.position = finite([l.y as f64, l.x as f64, -l.z as f64]).or(self.position);
@@ -120,6 +130,7 @@ impl Vehicle {
             velocity: self.velocity.unwrap_or([0.0; 3]),
             battery: self.battery.unwrap_or(100.0),
             position: self.position,
+            gps: self.gps,
             health,
         })
     }

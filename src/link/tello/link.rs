@@ -280,6 +280,7 @@ fn state_loop(
             velocity: [e, north, st.vgz / 100.0],
             battery: st.bat,
             position: None,
+            gps: None,
             health: h.snapshot(),
         });
     }

@@ -265,8 +265,12 @@ pub fn serve(
                     ..Default::default()
                 }));
                 let v = t.velocity;
+                let fix = geo_of(t.position.unwrap_or([0.0, 0.0, t.altitude]));
                 send(MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
                     time_boot_ms: ms,
+                    lat: (fix.lat_deg * 1e7).round() as i32,
+                    lon: (fix.lon_deg * 1e7).round() as i32,
+                    alt: (fix.alt_m * 1000.0).round() as i32,
                     relative_alt: (t.altitude * 1000.0) as i32,
                     vx: (v[1] * 100.0) as i16,
                     vy: (v[0] * 100.0) as i16,
@@ -296,4 +300,24 @@ pub fn serve(
             Ok(())
         },
     )
+}
+
+/// Where the emulated vehicle's take-off point is: PX4 SITL's default home (Zürich).
+pub const HOME: crate::link::GeoFix = crate::link::GeoFix {
+    lat_deg: 47.397_742,
+    lon_deg: 8.545_594,
+    alt_m: 488.0,
+};
+
+/// The fix of a point (east, north, up) m from `HOME`, on a sphere of the WGS 84
+/// equatorial radius (metres of error over a flight volume's few tens of metres).
+pub fn geo_of(p: [f64; 3]) -> crate::link::GeoFix {
+    const R: f64 = 6_378_137.0;
+    let lat = HOME.lat_deg + (p[1] / R).to_degrees();
+    let lon = HOME.lon_deg + (p[0] / (R * HOME.lat_deg.to_radians().cos())).to_degrees();
+    crate::link::GeoFix {
+        lat_deg: lat,
+        lon_deg: lon,
+        alt_m: HOME.alt_m + p[2],
+    }
 }
