@@ -276,7 +276,6 @@ pub fn serve(
                     vy: (v[0] * 100.0) as i16,
                     vz: (-v[2] * 100.0) as i16,
                     hdg: (t.yaw_deg * 100.0) as u16,
-                    ..Default::default()
                 }));
                 if let Some(p) = t.position {
                     send(MavMessage::LOCAL_POSITION_NED(LOCAL_POSITION_NED_DATA {
