@@ -63,3 +63,86 @@ fn a_terminal_that_answers_nothing_gets_halfblocks() {
     s.wait_for("Preview · halfblocks", 20);
     quit(s);
 }
+
+/// A real xterm on a virtual X display (Xvfb), running the station; ended when dropped.
+struct Xterm {
+    xvfb: std::process::Child,
+    xterm: std::process::Child,
+}
+
+impl Xterm {
+    fn start(home: &std::path::Path, xterm_args: &[&str]) -> Xterm {
+        // A display number of our own, free of other tests' and of a desktop's.
+        let display = format!(":{}", 50 + std::process::id() % 400);
+        let xvfb = std::process::Command::new("Xvfb")
+            .args([
+                display.as_str(),
+                "-screen",
+                "0",
+                "1280x800x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("Xvfb (run scripts/setup)");
+        std::thread::sleep(Duration::from_millis(500));
+        let photos = home.join("photos");
+        let mut cmd = std::process::Command::new("xterm");
+        cmd.env("DISPLAY", &display)
+            .args(xterm_args)
+            .args(["-geometry", "130x40", "-e", "env"]);
+        for (k, v) in support::pty::station_env(home) {
+            if k != "TERM" {
+                cmd.arg(format!("{k}={v}"));
+            }
+        }
+        cmd.args([
+            env!("CARGO_BIN_EXE_skyframe"),
+            "--photos",
+            photos.to_str().unwrap(),
+        ]);
+        let xterm = cmd
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("xterm (run scripts/setup)");
+        Xterm { xvfb, xterm }
+    }
+}
+
+impl Drop for Xterm {
+    fn drop(&mut self) {
+        for c in [&mut self.xterm, &mut self.xvfb] {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+#[test]
+fn a_real_xterm_as_vt340_gets_sixel_and_a_plain_xterm_halfblocks() {
+    for (args, answers, protocol) in [
+        (&["-ti", "vt340"][..], "sixel: true", "protocol=Sixel"),
+        (&[][..], "sixel: false", "protocol=Halfblocks"),
+    ] {
+        let home = tempfile::tempdir().unwrap();
+        let _x = Xterm::start(home.path(), args);
+        support::pty::wait_for_log(home.path(), "preview protocol", 30.0);
+        let log = support::pty::log_text(home.path());
+        let line = log
+            .lines()
+            .find(|l| l.contains("the terminal's graphics"))
+            .unwrap();
+        assert!(
+            line.contains(answers) && line.contains("answered: true"),
+            "{args:?}: {line}"
+        );
+        let chosen = log
+            .lines()
+            .find(|l| l.contains("preview protocol"))
+            .unwrap();
+        assert!(chosen.contains(protocol), "{args:?}: {chosen}");
+    }
+}

@@ -41,6 +41,11 @@ impl Decoder {
         self.pending.drain(..at);
         keys
     }
+
+    /// How many bytes of an unfinished sequence wait for the next read.
+    pub fn pending_len(&self) -> usize {
+        self.pending.len()
+    }
 }
 
 enum Parsed {
