@@ -419,3 +419,27 @@ fn a_stalled_terminal_stops_the_heartbeat_and_the_operator_is_lost_until_back() 
     s.keys("y");
     assert_eq!(s.wait_exit(30), Some(0), "{}", s.screen());
 }
+
+#[test]
+fn a_terminal_stalled_for_good_still_ends_in_a_landing_and_the_process_exits() {
+    let home = tempfile::tempdir().unwrap();
+    let a = args(home.path(), "sim", &[]);
+    let mut s = Station::start(&strs(&a), home.path(), 100, 30);
+    let pid = s.child.process_id().unwrap();
+    fly_auto(&mut s);
+    // Nobody reads the screen again: its thread blocks in a write and never returns.
+    s.pause_reading(true);
+    pty::wait_for_log(home.path(), "no heartbeat from the screen", 30.0);
+    let log = pty::log_text(home.path());
+    let lost = logged_t(&log, "OperatorLost");
+    pty::wait_for_log(home.path(), "kind=Landed", GRACE_S + 30.0);
+    // The exit guard ends the process 2 s after the flight, the screen thread still stuck.
+    assert!(pty::wait_gone(pid, 4.0), "the process outlived its flight");
+    let log = pty::log_text(home.path());
+    assert!(
+        log.contains("the flight has ended but the screen did not"),
+        "{log}"
+    );
+    assert!(logged_t(&log, "Landing") - lost >= GRACE_S - 0.05);
+    assert_eq!(s.wait_exit(2), Some(1));
+}

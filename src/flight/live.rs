@@ -113,7 +113,17 @@ impl LiveFlight {
                 drop(ended);
                 std::thread::sleep(grace);
                 tracing::error!("the flight has ended but the screen did not: exiting");
-                last_words();
+                // The last words write to the terminal, which may block for good (a
+                // stalled terminal, or the stuck screen thread holding stdout's lock):
+                // they get half a second on a thread of their own.
+                let (said, told) = mpsc::channel();
+                let _ = std::thread::Builder::new()
+                    .name("last-words".into())
+                    .spawn(move || {
+                        last_words();
+                        let _ = said.send(());
+                    });
+                let _ = told.recv_timeout(Duration::from_millis(500));
                 std::process::exit(code);
             });
         if let Err(e) = spawned {
