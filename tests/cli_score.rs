@@ -212,6 +212,10 @@ fn bad_style_files_name_the_file_the_key_and_the_fix() {
         ),
         ("not-toml.toml", ":1:"),
         (
+            "unknown-target.toml",
+            ":2:10: unknown variant `middle`, expected `thirds` or `centre`",
+        ),
+        (
             "angle-out-of-range.toml",
             "`thirds.horizontal_max_deg` = 50 is not allowed; use degrees from 0 to 45",
         ),

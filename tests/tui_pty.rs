@@ -435,3 +435,18 @@ fn the_log_keeps_intents_events_and_modes_at_info_and_only_warnings_at_warn() {
     let log = support::pty::log_text(quiet.path());
     assert!(!log.contains("intent=") && !log.contains(" INFO "), "{log}");
 }
+
+#[test]
+fn a_bad_user_style_file_is_refused_before_the_flight_not_on_its_key() {
+    let home = tempfile::tempdir().unwrap();
+    let styles = home.path().join(".config/skyframe/styles");
+    std::fs::create_dir_all(&styles).unwrap();
+    std::fs::write(styles.join("group.toml"), "[weights]\nvb = -1\n").unwrap();
+    let mut s = station(home.path(), &[]);
+    assert_eq!(s.wait_exit(20), Some(2), "{}", s.screen());
+    let screen = s.screen();
+    assert!(
+        screen.contains("group.toml") && screen.contains("weights.vb"),
+        "{screen}"
+    );
+}

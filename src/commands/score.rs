@@ -68,7 +68,7 @@ fn score_images(args: &ScoreArgs, style: &Style) -> Result<String, Failure> {
     }
     let mut cfg = pipeline_config(&args.vision)?;
     cfg.background = false;
-    cfg.circles = (style.name == "validation").then(Default::default);
+    cfg.circles = style.circles.then(Default::default);
     let mut pipeline = Pipeline::new(cfg)?;
     let mut reports = Vec::with_capacity(args.images.len());
     for path in &args.images {

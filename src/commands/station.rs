@@ -4,6 +4,7 @@
 
 use super::Failure;
 use crate::cli::FlyArgs;
+use crate::compose::Style;
 use crate::config::profiles::Profile;
 use crate::config::themes;
 use crate::flight::live::{LiveFlight, RecordPlan};
@@ -52,6 +53,12 @@ pub fn run(
         picker,
         colors: theme.overlay,
     };
+    // The styles keys 1 to 4 choose, with the user's files over the shipped ones: read
+    // now, so a bad file is said before take-off and the flight core reads no file.
+    let styles = Style::BUILTIN
+        .iter()
+        .map(|name| crate::config::styles::load(name))
+        .collect::<Result<Vec<_>, _>>()?;
     let heartbeat = Heartbeat::new();
     let live = LiveFlight::spawn_recording(core, Some(plan), Some(heartbeat.clone()));
     // If the flight ends (landed after the operator was lost) and the screen's thread
@@ -66,6 +73,7 @@ pub fn run(
         preview_rate_hz: profile.preview.rate_hz,
         press_stick: profile.keys.press_stick,
         heartbeat,
+        styles,
     };
     match ui::run(setup).map_err(Failure::Runtime)? {
         Ending::Quit => Ok(("skyframe: landed, bye".into(), 0)),

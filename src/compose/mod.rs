@@ -15,4 +15,4 @@ pub use geometry::{Point, Rect, Segment};
 pub use layout::{Layout, LayoutError, Subject};
 pub use report::{ScoreReport, SubjectReport};
 pub use score::{score, Score};
-pub use style::{RtWeights, Style, StyleWeights, POWER_POINTS};
+pub use style::{RtWeights, Style, StyleWeights, Target, POWER_POINTS};

@@ -4,7 +4,17 @@
 //! `profiles/styles/` restate them with comments, and `config::styles` loads and
 //! overrides them.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+
+/// Where a style wants its subjects: what the preview marks and the finders aim at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Target {
+    /// The power point nearest the main subject.
+    Thirds,
+    /// The image centre.
+    Centre,
+}
 
 /// The four power points (u, v) of the rule of thirds, normalised.
 pub const POWER_POINTS: [(f64, f64); 4] = [
@@ -59,6 +69,10 @@ pub struct Style {
     pub horizontal_max_deg: f64,
     /// Segments at least this many degrees from horizontal count as vertical lines.
     pub vertical_min_deg: f64,
+    /// Where the subjects should sit.
+    pub target: Target,
+    /// Whether vision looks for the concentric-circle target (the validation run).
+    pub circles: bool,
 }
 
 impl Style {
@@ -68,22 +82,34 @@ impl Style {
 
     /// A built-in style by name, with the constants of `composition.md`.
     pub fn builtin(name: &str) -> Option<Style> {
-        let (description, weights, thirds) = match name {
+        let (description, weights, thirds, target, circles) = match name {
             "single-thirds" => (
                 "one subject near a third point",
                 (1.0, 0.0, 0.5),
                 (0.7, 0.3),
+                Target::Thirds,
+                false,
             ),
-            "single-center" => ("one subject at the centre", (1.0, 1.0, 0.5), (0.0, 1.0)),
+            "single-center" => (
+                "one subject at the centre",
+                (1.0, 1.0, 0.5),
+                (0.0, 1.0),
+                Target::Centre,
+                false,
+            ),
             "group" => (
                 "several subjects, balance first",
                 (0.5, 1.0, 0.5),
                 (0.0, 1.0),
+                Target::Centre,
+                false,
             ),
             "validation" => (
                 "the paper's check: concentric circles brought to the centre",
                 (0.0, 1.0, 0.0),
                 (0.0, 0.0),
+                Target::Centre,
+                true,
             ),
             _ => return None,
         };
@@ -99,6 +125,8 @@ impl Style {
                 point: thirds.0,
                 line: thirds.1,
             },
+            target,
+            circles,
             ..Style::constants()
         })
     }
@@ -124,6 +152,8 @@ impl Style {
             size_peaks: vec![0.10, 0.56, 0.82],
             horizontal_max_deg: 15.0,
             vertical_min_deg: 75.0,
+            target: Target::Thirds,
+            circles: false,
         }
     }
 }

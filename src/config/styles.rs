@@ -10,7 +10,7 @@
 use super::error::ConfigError;
 use super::paths::{looks_like_path, user_styles_dir};
 use super::toml_file;
-use crate::compose::Style;
+use crate::compose::{Style, Target};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -38,6 +38,8 @@ pub struct StyleFile {
     name: Option<String>,
     description: Option<String>,
     base: Option<String>,
+    target: Option<Target>,
+    circles: Option<bool>,
     #[serde(default)]
     weights: WeightsFile,
     #[serde(default)]
@@ -166,6 +168,12 @@ impl StyleFile {
         }
         if let Some(d) = &self.description {
             base.description = d.clone();
+        }
+        if let Some(t) = self.target {
+            base.target = t;
+        }
+        if let Some(c) = self.circles {
+            base.circles = c;
         }
         c.weight("weights.rt", self.weights.rt, &mut base.weights.rt)?;
         c.weight("weights.vb", self.weights.vb, &mut base.weights.vb)?;

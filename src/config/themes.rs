@@ -83,6 +83,7 @@ struct ThemeFile {
     base: Option<String>,
     name: Option<String>,
     description: Option<String>,
+    monochrome: Option<bool>,
     #[serde(default)]
     colors: ColorsFile,
     #[serde(default)]
@@ -194,7 +195,6 @@ fn resolve(kind: &Kind, arg: &str, depth: usize) -> Result<Theme, ConfigError> {
     if theme.name.is_empty() {
         theme.name = arg.to_string();
     }
-    theme.monochrome = theme.name == "mono";
     Ok(theme)
 }
 
@@ -248,6 +248,9 @@ impl ThemeFile {
         if let Some(d) = &self.description {
             t.description = d.clone();
         }
+        if let Some(m) = self.monochrome {
+            t.monochrome = m;
+        }
         let (c, k) = (&self.colors, &mut t.colors);
         color(file, "colors.background", &c.background, &mut k.background)?;
         color(file, "colors.text", &c.text, &mut k.text)?;
@@ -286,6 +289,22 @@ mod tests {
         let sun = load("sunlight", false).unwrap();
         assert_eq!(sun.colors.background, Color::Rgb(255, 255, 255));
         assert!(load("mono", false).unwrap().monochrome);
+    }
+
+    #[test]
+    fn monochrome_is_a_key_that_a_theme_on_mono_inherits_whatever_its_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("field.toml");
+        std::fs::write(&path, "base = \"mono\"\nname = \"field\"\n").unwrap();
+        let t = load(path.to_str().unwrap(), false).unwrap();
+        assert_eq!(t.name, "field");
+        assert!(t.monochrome, "the name no longer decides");
+        std::fs::write(
+            &path,
+            "base = \"mono\"\nname = \"mono\"\nmonochrome = false\n",
+        )
+        .unwrap();
+        assert!(!load(path.to_str().unwrap(), false).unwrap().monochrome);
     }
 
     #[test]

@@ -13,7 +13,6 @@ use super::mode::{Mode, Phase};
 use super::snapshot::Snapshot;
 use super::vision_worker::{Outcome, VisionWorker};
 use crate::compose::{score, Layout, Score, ScoreReport, Style};
-use crate::config::styles;
 use crate::finder::fly_to::FlyTo;
 use crate::finder::{self, CameraModel, PoseEstimate, SearchParams, Strategy, StrategyKind, View};
 use crate::link::{FlightState, Frame, Link, Stick, Telemetry};
@@ -251,6 +250,7 @@ impl FlightCore {
             operator_lost_landing_in: None,
             battery_thresholds: [cfg.failsafe.battery_warn_pct, cfg.failsafe.battery_land_pct],
             auto_queued: false,
+            target: style.target,
         });
         FlightCore {
             link,
@@ -589,16 +589,13 @@ impl FlightCore {
                     );
                 }
             }
-            Intent::SetStyle(name) => match styles::load(&name) {
-                Ok(style) => {
-                    self.style = style;
-                    self.vision.set_circles(self.style.name == "validation");
-                    if self.mode == Mode::Auto {
-                        self.start_search();
-                    }
+            Intent::SetStyle(style) => {
+                self.vision.set_circles(style.circles);
+                self.style = style;
+                if self.mode == Mode::Auto {
+                    self.start_search();
                 }
-                Err(e) => self.event(EventKind::Error, e.to_string()),
-            },
+            }
             Intent::SetStrategy(kind) => {
                 self.cfg.strategy = kind;
                 self.strategy = finder::make(kind, self.cfg.search);
@@ -1121,6 +1118,7 @@ impl FlightCore {
                 self.cfg.failsafe.battery_land_pct,
             ],
             auto_queued: self.auto_queued,
+            target: self.style.target,
         };
         self.snapshot.send_replace(snap);
     }

@@ -1,10 +1,11 @@
 //! What the operator (or a failsafe, or a script) asks of the flight core.
 
+use crate::compose::Style;
 use crate::finder::StrategyKind;
 use crate::link::Stick;
 
 /// A request to the flight core. Only the flight core turns these into commands.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub enum Intent {
     /// Arm the motors (on the ground).
     Arm,
@@ -18,8 +19,9 @@ pub enum Intent {
     StartAuto,
     /// Stop automatic view finding: hover, manual.
     StopAuto,
-    /// Use this style from now on.
-    SetStyle(String),
+    /// Use this style from now on (resolved from its files before it comes here: the
+    /// core reads no file).
+    SetStyle(Style),
     /// Use this strategy from now on (restarts a running search).
     SetStrategy(StrategyKind),
     /// A manual stick (held for a short while, then hover).
@@ -37,4 +39,39 @@ pub enum Intent {
     /// The operator's terminal went away (SIGHUP, SSH dropped): hover, then land after
     /// the grace period unless another intent comes first.
     OperatorLost,
+}
+
+/// As the log and recordings write intents: a style by its name, not its every number.
+impl std::fmt::Debug for Intent {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Intent::Arm => f.write_str("Arm"),
+            Intent::Disarm => f.write_str("Disarm"),
+            Intent::TakeOff => f.write_str("TakeOff"),
+            Intent::Land => f.write_str("Land"),
+            Intent::StartAuto => f.write_str("StartAuto"),
+            Intent::StopAuto => f.write_str("StopAuto"),
+            Intent::SetStyle(s) => write!(f, "SetStyle({:?})", s.name),
+            Intent::SetStrategy(k) => write!(f, "SetStrategy({k:?})"),
+            Intent::Manual(s) => write!(f, "Manual({s:?})"),
+            Intent::Abort => f.write_str("Abort"),
+            Intent::Capture => f.write_str("Capture"),
+            Intent::Emergency => f.write_str("Emergency"),
+            Intent::StartRecording => f.write_str("StartRecording"),
+            Intent::StopRecording => f.write_str("StopRecording"),
+            Intent::OperatorLost => f.write_str("OperatorLost"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_style_is_written_by_its_name() {
+        let i = Intent::SetStyle(Style::builtin("group").unwrap());
+        assert_eq!(format!("{i:?}"), r#"SetStyle("group")"#);
+        assert_eq!(format!("{:?}", Intent::TakeOff), "TakeOff");
+    }
 }

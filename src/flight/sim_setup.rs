@@ -173,7 +173,7 @@ pub fn core_with(
     let mut vcfg = f.vision.clone();
     // Repeatable runs: full face passes in line, never on a racing worker thread.
     vcfg.background = f.realtime;
-    vcfg.circles = (f.style.name == "validation").then(Default::default);
+    vcfg.circles = f.style.circles.then(Default::default);
     let vision = VisionWorker::start(WorkerSpec {
         pipeline: vcfg,
         detector: f.detector,

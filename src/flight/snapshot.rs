@@ -1,7 +1,7 @@
 //! Everything the screen shows, published by the flight core after every tick.
 
 use super::{Event, Mode, Phase};
-use crate::compose::{Layout, Score};
+use crate::compose::{Layout, Score, Target};
 use crate::finder::PoseEstimate;
 use crate::finder::{StrategyDisplay, StrategyKind};
 use crate::link::{Stick, Telemetry};
@@ -63,6 +63,8 @@ pub struct Snapshot {
     /// Auto view finding was asked for during the take-off climb: it starts at the
     /// first steady hover.
     pub auto_queued: bool,
+    /// Where the active style wants its subjects (the preview's target mark).
+    pub target: Target,
 }
 
 impl Snapshot {

@@ -111,7 +111,7 @@ pub fn run(rec: &Recording, mut vision: PipelineConfig) -> Result<ReplayReport, 
     let style =
         load(&style_name).unwrap_or_else(|| Style::builtin("single-thirds").expect("built in"));
     vision.background = false;
-    vision.circles = (style.name == "validation").then(Default::default);
+    vision.circles = style.circles.then(Default::default);
     let mut pipeline = Pipeline::new(vision).map_err(|e| e.to_string())?;
     let mut recorded = std::collections::HashMap::new();
     let mut rescored = Vec::new();

@@ -2,8 +2,9 @@
 //! chart, the open dialog, and what a key press turns into. Keys become Intents here and
 //! nowhere else; nothing here flies.
 
-use super::keymap::{Action, KeyMap, STYLES};
+use super::keymap::{Action, KeyMap};
 use super::preview::PreviewMode;
+use crate::compose::Style;
 use crate::flight::{Intent, Mode, Snapshot};
 use crate::link::Stick;
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
@@ -49,6 +50,8 @@ pub struct App {
     pub theme: String,
     /// Replaying a recording: the footer's keys (the flight keys do not apply).
     pub replay_footer: Option<String>,
+    /// The styles keys 1 to 4 choose, resolved (user files included) before the flight.
+    pub styles: Vec<Style>,
 }
 
 impl App {
@@ -68,6 +71,10 @@ impl App {
             notice: None,
             theme: String::new(),
             replay_footer: None,
+            styles: Style::BUILTIN
+                .iter()
+                .filter_map(|n| Style::builtin(n))
+                .collect(),
         }
     }
 
@@ -155,7 +162,10 @@ impl App {
                     vec![Intent::StartAuto]
                 }
             }
-            Action::Style(i) => vec![Intent::SetStyle(STYLES[i.min(3)].to_string())],
+            Action::Style(i) => match self.styles.get(i) {
+                Some(style) => vec![Intent::SetStyle(style.clone())],
+                None => Vec::new(),
+            },
             Action::Strategy => vec![Intent::SetStrategy(self.snap.strategy.next())],
             Action::Abort => vec![Intent::Abort],
             Action::Stick(axis, sign) => {
@@ -263,6 +273,7 @@ mod tests {
             operator_lost_landing_in: None,
             battery_thresholds: [30.0, 15.0],
             auto_queued: false,
+            target: crate::compose::Target::Thirds,
         }
     }
 
@@ -292,15 +303,23 @@ mod tests {
             (
                 air,
                 key('1'),
-                vec![Intent::SetStyle("single-thirds".into())],
+                vec![Intent::SetStyle(Style::builtin("single-thirds").unwrap())],
             ),
             (
                 air,
                 key('2'),
-                vec![Intent::SetStyle("single-center".into())],
+                vec![Intent::SetStyle(Style::builtin("single-center").unwrap())],
             ),
-            (air, key('3'), vec![Intent::SetStyle("group".into())]),
-            (air, key('4'), vec![Intent::SetStyle("validation".into())]),
+            (
+                air,
+                key('3'),
+                vec![Intent::SetStyle(Style::builtin("group").unwrap())],
+            ),
+            (
+                air,
+                key('4'),
+                vec![Intent::SetStyle(Style::builtin("validation").unwrap())],
+            ),
             (
                 air,
                 key('g'),

@@ -39,9 +39,6 @@ pub enum Action {
     Quit,
 }
 
-/// The styles keys 1 to 4 select.
-pub const STYLES: [&str; 4] = ["single-thirds", "single-center", "group", "validation"];
-
 /// One key: a code and whether Ctrl is held.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Key {

@@ -20,6 +20,7 @@ pub mod terminal;
 pub mod view;
 pub mod widgets;
 
+use crate::compose::{Style, Target};
 use crate::flight::live::LiveFlight;
 use crate::flight::operator::Heartbeat;
 use crate::flight::Intent;
@@ -54,6 +55,8 @@ pub struct UiSetup {
     pub press_stick: f64,
     /// Beaten by the UI loop; the flight core takes its silence as the operator lost.
     pub heartbeat: Heartbeat,
+    /// The styles keys 1 to 4 choose.
+    pub styles: Vec<Style>,
 }
 
 /// How the ground station ended.
@@ -69,11 +72,6 @@ pub enum Ending {
     GaveUp,
 }
 
-/// Whether a style centres its subject (the preview's target is the centre).
-pub fn centred_style(name: &str) -> bool {
-    matches!(name, "single-center" | "validation")
-}
-
 /// Runs the ground station until the operator quits (the drone on the ground), the
 /// terminal goes away, or SIGTERM.
 pub fn run(setup: UiSetup) -> Result<Ending, String> {
@@ -86,6 +84,7 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
         preview_rate_hz,
         press_stick,
         heartbeat,
+        styles,
     } = setup;
     let (tx, events) = mpsc::channel();
     input::spawn_signals(tx.clone(), Some(live.handle()))
@@ -94,6 +93,7 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
     let first = snapshots.borrow_and_update().clone();
     let mut app = App::new(keys, first, preview_modes);
     app.press_stick = press_stick;
+    app.styles = styles;
     app.theme = palette.theme.name.clone();
     let encoder = Encoder::spawn(painter);
     let guard = terminal::TerminalGuard::enter().map_err(|e| format!("terminal: {e}"))?;
@@ -169,7 +169,7 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
                 encoder.request(Request {
                     frame: frame.clone(),
                     layout: app.snap.layout.clone(),
-                    centred: centred_style(&app.snap.style),
+                    centred: app.snap.target == Target::Centre,
                     mode: app.preview,
                     cols: area.width,
                     rows: area.height,

@@ -129,6 +129,7 @@ impl Timeline {
             operator_lost_landing_in: None,
             battery_thresholds: [30.0, 15.0],
             auto_queued: false,
+            target: self.style.target,
             recording: None,
         }
     }
@@ -271,7 +272,7 @@ pub fn run(
                 encoder.request(Request {
                     frame: (tl.frames[i].1, s.image.clone()),
                     layout: Some(s.layout.clone()),
-                    centred: super::centred_style(&tl.style.name),
+                    centred: tl.style.target == crate::compose::Target::Centre,
                     mode: app.preview,
                     cols: a.width,
                     rows: a.height,

@@ -193,5 +193,6 @@ pub fn snapshot(phase: Phase) -> Snapshot {
         operator_lost_landing_in: None,
         battery_thresholds: [30.0, 15.0],
         auto_queued: false,
+        target: skyframe::compose::Target::Thirds,
     }
 }
