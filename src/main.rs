@@ -10,9 +10,12 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     // Every command that flies, scores or serves keeps a log; `list` does not.
     if !matches!(cli.command, Some(Command::List(_))) {
+        // No log is no reason to keep a drone on the ground: say so, and go on.
         if let Err(failure) = commands::log::init(cli.log_level, None) {
-            commands::log::tell_where(&format!("skyframe: {failure}"));
-            return ExitCode::from(failure.exit_code() as u8);
+            let _ = writeln!(
+                std::io::stderr(),
+                "skyframe: warning: {failure}; going on without a log"
+            );
         }
     }
     let result = match &cli.command {

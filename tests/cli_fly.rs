@@ -12,25 +12,37 @@ fn skyframe(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// `skyframe ARGS` with its state folder (and so its log) in `state`.
+fn skyframe_logging_to(state: &std::path::Path, args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .env("XDG_STATE_HOME", state)
+        .args(args)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn a_headless_flight_captures_and_keeps_the_photo_with_its_sidecar() {
     let dir = tempfile::tempdir().unwrap();
     let photos = dir.path().join("photos");
     let trace = dir.path().join("trace.jsonl");
-    let out = skyframe(&[
-        "fly",
-        "--headless",
-        "--auto",
-        "--json",
-        "--scene",
-        "portrait",
-        "--photos",
-        photos.to_str().unwrap(),
-        "--trace",
-        trace.to_str().unwrap(),
-        "--max-time",
-        "30",
-    ]);
+    let out = skyframe_logging_to(
+        &dir.path().join("state"),
+        &[
+            "fly",
+            "--headless",
+            "--auto",
+            "--json",
+            "--scene",
+            "portrait",
+            "--photos",
+            photos.to_str().unwrap(),
+            "--trace",
+            trace.to_str().unwrap(),
+            "--max-time",
+            "30",
+        ],
+    );
     assert_eq!(
         out.status.code(),
         Some(0),
@@ -71,6 +83,16 @@ fn a_headless_flight_captures_and_keeps_the_photo_with_its_sidecar() {
     assert_eq!((img.cols(), img.rows()), (1280, 720), "full resolution");
     let side: Value =
         serde_json::from_slice(&std::fs::read(photo.with_extension("json")).unwrap()).unwrap();
+    // A headless flight keeps its log too.
+    let log = std::fs::read_to_string(dir.path().join("state/skyframe/skyframe.log")).unwrap();
+    for line in [
+        "intent=TakeOff",
+        "intent=StartAuto",
+        "kind=Captured",
+        "mode=Auto",
+    ] {
+        assert!(log.contains(line), "no {line:?} in the log:\n{log}");
+    }
     // The photo says what it is to any photo tool.
     let e = support::exif::read(&photo);
     use exif::Tag;
@@ -250,4 +272,29 @@ fn bad_fly_arguments_exit_2() {
             String::from_utf8_lossy(&out.stderr)
         );
     }
+}
+
+#[test]
+fn an_unwritable_state_folder_is_a_warning_not_a_grounding() {
+    let dir = tempfile::tempdir().unwrap();
+    // A file where the state folder should be: the log cannot be created.
+    let state = dir.path().join("state");
+    std::fs::write(&state, "not a folder").unwrap();
+    let out = skyframe_logging_to(
+        &state,
+        &[
+            "score",
+            "--layout",
+            &format!(
+                "{}/tests/fixtures/layouts/example-1.json",
+                env!("CARGO_MANIFEST_DIR")
+            ),
+        ],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("skyframe.log") && err.contains("going on without a log"),
+        "{err}"
+    );
 }

@@ -123,6 +123,7 @@ pub fn run(
 
 /// Gives an intent to the core, and notes it in the recording.
 fn give(core: &mut FlightCore, rec: &mut Option<&mut Recorder>, intent: Intent) {
+    tracing::info!(t = core.now(), ?intent, "intent");
     if let Some(r) = rec.as_deref_mut() {
         r.intent(core.now(), &intent);
     }
