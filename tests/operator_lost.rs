@@ -217,13 +217,7 @@ fn an_ssh_session_dropped_mid_auto_hovers_then_lands_over_the_tello_emulator() {
     let t0 = ssh_drop(home.path(), &a);
     emu.stop();
     // What the drone read: after the hangup's hover, hovers only, then `land`.
-    let cmds: Vec<(f64, Command)> = log
-        .lock()
-        .unwrap()
-        .iter()
-        .filter(|(at, _)| *at >= t0)
-        .map(|(at, c)| ((*at - t0).as_secs_f64(), c.clone()))
-        .collect();
+    let cmds = support::emulator::commands_since(&log, t0);
     let land = cmds
         .iter()
         .position(|(_, c)| *c == Command::Land)

@@ -211,13 +211,7 @@ fn sighup_over_the_tello_emulator_hovers_at_once_then_lands_after_the_grace() {
     assert_eq!(s.wait_exit(40), Some(1), "ends once landed");
     s.assert_restored();
     emu.stop();
-    let after: Vec<(f64, Command)> = log
-        .lock()
-        .unwrap()
-        .iter()
-        .filter(|(at, _)| *at >= t0)
-        .map(|(at, c)| ((*at - t0).as_secs_f64(), c.clone()))
-        .collect();
+    let after = support::emulator::commands_since(&log, t0);
     let land = after
         .iter()
         .find(|(_, c)| *c == Command::Land)

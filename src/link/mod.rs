@@ -96,7 +96,50 @@ pub struct Stick {
     pub pitch: f64,
 }
 
+/// One of a stick's four axes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Axis {
+    /// Climb or descend.
+    Throttle,
+    /// Right or left.
+    Roll,
+    /// Clockwise or anticlockwise.
+    Yaw,
+    /// Forward or back.
+    Pitch,
+}
+
+/// Which way along an axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sign {
+    /// Climb, right, clockwise, forward.
+    Plus,
+    /// Descend, left, anticlockwise, back.
+    Minus,
+}
+
+impl Sign {
+    /// +1 or -1.
+    pub fn value(self) -> f64 {
+        match self {
+            Sign::Plus => 1.0,
+            Sign::Minus => -1.0,
+        }
+    }
+}
+
 impl Stick {
+    /// This stick with `axis` set to `value`.
+    pub fn with(mut self, axis: Axis, value: f64) -> Stick {
+        match axis {
+            Axis::Throttle => self.throttle = value,
+            Axis::Roll => self.roll = value,
+            Axis::Yaw => self.yaw = value,
+            Axis::Pitch => self.pitch = value,
+        }
+        self
+    }
+
     /// All zeros: hover.
     pub const HOVER: Stick = Stick {
         throttle: 0.0,

@@ -168,17 +168,9 @@ impl App {
             },
             Action::Strategy => vec![Intent::SetStrategy(self.snap.strategy.next())],
             Action::Abort => vec![Intent::Abort],
-            Action::Stick(axis, sign) => {
-                let v = self.press_stick * f64::from(sign);
-                let mut s = Stick::HOVER;
-                match axis {
-                    0 => s.throttle = v,
-                    1 => s.roll = v,
-                    2 => s.yaw = v,
-                    _ => s.pitch = v,
-                }
-                vec![Intent::Manual(s)]
-            }
+            Action::Stick(axis, sign) => vec![Intent::Manual(
+                Stick::HOVER.with(axis, self.press_stick * sign.value()),
+            )],
             Action::Capture => vec![Intent::Capture],
             Action::Record => {
                 if self.snap.recording.is_some() {

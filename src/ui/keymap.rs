@@ -4,6 +4,7 @@
 use crate::config::profiles::KeySettings;
 use crate::config::ConfigError;
 use crate::flight::Mode;
+use crate::link::{Axis, Sign};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
 /// What a key asks for.
@@ -25,8 +26,8 @@ pub enum Action {
     Strategy,
     /// Abort to manual: hover now.
     Abort,
-    /// A manual press on one axis: (axis 0..4 = throttle, roll, yaw, pitch; sign).
-    Stick(usize, i8),
+    /// A manual press on one axis, one way.
+    Stick(Axis, Sign),
     /// Save a photo now.
     Capture,
     /// Start or stop recording.
@@ -97,16 +98,51 @@ const DEFAULTS: &[(&str, &str, Action, &[&str])] = &[
     (
         "pitch_forward",
         "pitch forward",
-        Action::Stick(3, 1),
+        Action::Stick(Axis::Pitch, Sign::Plus),
         &["w"],
     ),
-    ("pitch_back", "pitch back", Action::Stick(3, -1), &["s"]),
-    ("roll_left", "roll left", Action::Stick(1, -1), &["a"]),
-    ("roll_right", "roll right", Action::Stick(1, 1), &["d"]),
-    ("climb", "climb", Action::Stick(0, 1), &["Up"]),
-    ("descend", "descend", Action::Stick(0, -1), &["Down"]),
-    ("yaw_left", "yaw left", Action::Stick(2, -1), &["Left"]),
-    ("yaw_right", "yaw right", Action::Stick(2, 1), &["Right"]),
+    (
+        "pitch_back",
+        "pitch back",
+        Action::Stick(Axis::Pitch, Sign::Minus),
+        &["s"],
+    ),
+    (
+        "roll_left",
+        "roll left",
+        Action::Stick(Axis::Roll, Sign::Minus),
+        &["a"],
+    ),
+    (
+        "roll_right",
+        "roll right",
+        Action::Stick(Axis::Roll, Sign::Plus),
+        &["d"],
+    ),
+    (
+        "climb",
+        "climb",
+        Action::Stick(Axis::Throttle, Sign::Plus),
+        &["Up"],
+    ),
+    (
+        "descend",
+        "descend",
+        Action::Stick(Axis::Throttle, Sign::Minus),
+        &["Down"],
+    ),
+    (
+        "yaw_left",
+        "yaw left",
+        Action::Stick(Axis::Yaw, Sign::Minus),
+        &["Left"],
+    ),
+    (
+        "yaw_right",
+        "yaw right",
+        Action::Stick(Axis::Yaw, Sign::Plus),
+        &["Right"],
+    ),
     ("capture", "capture a photo now", Action::Capture, &["c"]),
     ("record", "start / stop recording", Action::Record, &["r"]),
     ("preview", "next preview mode", Action::Preview, &["p"]),
@@ -337,7 +373,7 @@ mod tests {
         );
         assert_eq!(
             m.action(&press(KeyCode::Char('a'), KeyModifiers::NONE)),
-            Some(Action::Stick(1, -1))
+            Some(Action::Stick(Axis::Roll, Sign::Minus))
         );
         assert_eq!(
             m.action(&press(KeyCode::Char('c'), KeyModifiers::CONTROL)),

@@ -108,3 +108,16 @@ pub fn take_off(core: &mut FlightCore) -> f64 {
     );
     t
 }
+
+/// The commands `log` read at or after `t0`, each with its seconds since `t0`.
+pub fn commands_since(
+    log: &CommandLog,
+    t0: Instant,
+) -> Vec<(f64, skyframe::sim::emulate::Command)> {
+    log.lock()
+        .unwrap()
+        .iter()
+        .filter(|(at, _)| *at >= t0)
+        .map(|(at, c)| ((*at - t0).as_secs_f64(), c.clone()))
+        .collect()
+}

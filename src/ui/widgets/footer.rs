@@ -3,6 +3,7 @@
 use super::super::app::App;
 use super::super::keymap::{key_name, relevant, Action};
 use super::super::styles::Palette;
+use crate::link::{Axis, Sign};
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
@@ -64,7 +65,7 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
             continue;
         }
         if is_stick(b.action) {
-            if !stick_keys.is_empty() && b.action == Action::Stick(3, 1) {
+            if !stick_keys.is_empty() && b.action == Action::Stick(Axis::Pitch, Sign::Plus) {
                 items.push((i, priority("fly"), stick_keys.clone(), "fly"));
             }
             continue;
