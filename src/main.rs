@@ -36,7 +36,7 @@ fn main() -> ExitCode {
             let _ = writeln!(out, "{text}");
             if code == 1 {
                 // An abnormal ending (the terminal lost, a landing never confirmed).
-                commands::log::tell_where("");
+                commands::log::tell_log_path();
             }
             ExitCode::from(code as u8)
         }

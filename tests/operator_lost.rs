@@ -18,11 +18,11 @@ use support::sshd::{remote_station, Sshd};
 /// Grace before the landing, s: short, but long enough to measure the CPU in between.
 const GRACE_S: f64 = 3.0;
 
-fn quick_profile(home: &Path, base: &str) -> PathBuf {
+fn quick_profile(home: &Path, base: &str, grace_s: f64) -> PathBuf {
     let profile = home.join("quick.toml");
     std::fs::write(
         &profile,
-        format!("base = \"{base}\"\n[failsafe]\noperator_lost_grace_s = {GRACE_S}\n"),
+        format!("base = \"{base}\"\n[failsafe]\noperator_lost_grace_s = {grace_s}\n"),
     )
     .unwrap();
     profile
@@ -30,6 +30,11 @@ fn quick_profile(home: &Path, base: &str) -> PathBuf {
 
 /// The station's arguments: quick profile, ASCII preview, photos and debug log in `home`.
 fn args(home: &Path, base: &str, extra: &[&str]) -> Vec<String> {
+    args_with_grace(home, base, GRACE_S, extra)
+}
+
+/// `args`, with the operator-lost grace `grace_s`.
+fn args_with_grace(home: &Path, base: &str, grace_s: f64, extra: &[&str]) -> Vec<String> {
     let mut a: Vec<String> = [
         "--preview",
         "ascii",
@@ -38,7 +43,7 @@ fn args(home: &Path, base: &str, extra: &[&str]) -> Vec<String> {
         "--photos",
         home.join("photos").to_str().unwrap(),
         "--profile",
-        quick_profile(home, base).to_str().unwrap(),
+        quick_profile(home, base, grace_s).to_str().unwrap(),
     ]
     .iter()
     .map(|s| s.to_string())
@@ -156,7 +161,7 @@ fn assert_operator_lost_then_landed(home: &Path, pid: u32, t0: Instant) {
         .expect("a mode change");
     assert!(mode.contains("mode=Manual"), "{mode}");
     assert!(
-        log.contains("Ended(") || log.contains("terminal input ended") || log.contains("HangUp"),
+        log.contains("terminal input ended") || log.contains("HangUp"),
         "the log says how the terminal went: {log}"
     );
 }
@@ -374,13 +379,7 @@ fn tmux_kill_session_is_a_hangup_and_detaching_is_not() {
 fn a_stalled_terminal_stops_the_heartbeat_and_the_operator_is_lost_until_back() {
     let home = tempfile::tempdir().unwrap();
     // A long grace: this test ends with the operator back, before any landing.
-    let a = args(home.path(), "sim", &[]);
-    let profile = home.path().join("quick.toml");
-    std::fs::write(
-        &profile,
-        "base = \"sim\"\n[failsafe]\noperator_lost_grace_s = 60.0\n",
-    )
-    .unwrap();
+    let a = args_with_grace(home.path(), "sim", 60.0, &[]);
     let mut s = Station::start(&strs(&a), home.path(), 100, 30);
     fly_auto(&mut s);
     // Nobody reads the screen: the pty fills and the screen's writes block.

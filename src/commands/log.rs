@@ -108,15 +108,21 @@ pub fn path() -> Option<&'static Path> {
     PATH.get().map(PathBuf::as_path)
 }
 
-/// Writes `message` and where the log is to stderr. Errors are ignored: after a hangup
-/// stderr is a dead terminal, and a failed write must not panic.
+/// Writes `message`, then where the log is, to stderr. Errors are ignored: after a
+/// hangup stderr is a dead terminal, and a failed write must not panic.
 pub fn tell_where(message: &str) {
-    let mut err = std::io::stderr().lock();
-    if !message.is_empty() {
-        let _ = writeln!(err, "{message}");
-    }
+    let _ = writeln!(std::io::stderr().lock(), "{message}");
+    tell_log_path();
+}
+
+/// Writes where the log is to stderr (once it has been started), ignoring errors.
+pub fn tell_log_path() {
     if let Some(p) = path() {
-        let _ = writeln!(err, "skyframe: the log is {}", p.display());
+        let _ = writeln!(
+            std::io::stderr().lock(),
+            "skyframe: the log is {}",
+            p.display()
+        );
     }
 }
 

@@ -218,12 +218,8 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
     if ending == Ending::OperatorLost {
         // The terminal is gone: nothing more to draw. The core hovers, then lands.
         live.send(Intent::OperatorLost);
-        // ratatui's Terminal shows the cursor when dropped and `eprintln!`s if it cannot,
-        // and that panics on a hung-up stderr: never drop it on a dead terminal.
-        std::mem::forget(term);
-    } else {
-        drop(term);
     }
+    terminal::release(term, ending == Ending::OperatorLost);
     drop(guard);
     if !live.finish() {
         return Ok(Ending::GaveUp);

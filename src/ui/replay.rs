@@ -354,12 +354,7 @@ pub fn run(
             playing = false;
         }
     }
-    if hung_up {
-        // See `ui::run`: ratatui's Terminal panics when dropped on a dead terminal.
-        std::mem::forget(term);
-    } else {
-        drop(term);
-    }
+    terminal::release(term, hung_up);
     drop(guard);
     Ok(())
 }

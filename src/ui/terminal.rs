@@ -34,6 +34,17 @@ impl Drop for TerminalGuard {
     }
 }
 
+/// Lets go of ratatui's `Terminal`. On a terminal that has gone away (`dead`) it is
+/// forgotten, not dropped: its drop `eprintln!`s when it cannot show the cursor, and
+/// that panics on a hung-up stderr.
+pub fn release<B: ratatui::backend::Backend>(term: ratatui::Terminal<B>, dead: bool) {
+    if dead {
+        std::mem::forget(term);
+    } else {
+        drop(term);
+    }
+}
+
 /// Leaves the alternate screen, shows the cursor and ends raw mode. Safe to call twice,
 /// and when the terminal is gone (every error is ignored).
 pub fn restore() {
