@@ -8,7 +8,7 @@
 mod pty;
 
 use pty::Station;
-use skyframe::link::Stick;
+use skyframe::drone::Stick;
 use skyframe::sim::emulate::{Command, CommandLog, EmulatorOptions, Protocol};
 use skyframe::sim::scene::Scene;
 use std::sync::atomic::{AtomicBool, Ordering};

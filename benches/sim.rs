@@ -4,11 +4,13 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use skyframe::compose::Style;
-use skyframe::link::sim::{SimLink, SimOptions};
-use skyframe::link::{Link, Stick};
+use skyframe::drone::Image;
+use skyframe::drone::Stick;
+use skyframe::link::Link;
 use skyframe::sim::camera::Camera;
+use skyframe::sim::link::{SimLink, SimOptions};
 use skyframe::sim::oracle;
-use skyframe::sim::render::{Image, Renderer};
+use skyframe::sim::render::Renderer;
 use skyframe::sim::scene::{Scene, BUILTIN};
 use skyframe::sim::world::World;
 use skyframe::vision::{Pipeline, PipelineConfig};
@@ -57,7 +59,11 @@ fn oracle_and_headless(c: &mut Criterion) {
             for _ in 0..30 {
                 link.advance(1.0 / 30.0).unwrap();
                 if let Some(f) = link.frame() {
-                    black_box(pipeline.process(&f.image.to_mat().unwrap()).unwrap());
+                    black_box(
+                        pipeline
+                            .process(&skyframe::vision::mat::to_mat(&f.image).unwrap())
+                            .unwrap(),
+                    );
                 }
             }
         })

@@ -10,6 +10,7 @@ pub mod cli;
 pub mod commands;
 pub mod compose;
 pub mod config;
+pub mod drone;
 pub mod finder;
 pub mod flight;
 pub mod link;

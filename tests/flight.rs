@@ -5,13 +5,13 @@
 mod support;
 
 use skyframe::compose::Style;
+use skyframe::drone::Stick;
 use skyframe::finder::StrategyKind;
 use skyframe::flight::headless::{FlightReport, HeadlessOptions};
 use skyframe::flight::sim_setup::{self, sim_core, SimFlight};
 use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Limits, Mode, Phase};
-use skyframe::link::sim::SimLink;
-use skyframe::link::Stick;
 use skyframe::record::photos::PhotoStore;
+use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::{Scene, Wind};
 use skyframe::vision::PipelineConfig;
 use support::spy::{Sent, Spy};

@@ -4,11 +4,11 @@
 mod support;
 
 use skyframe::compose::Style;
+use skyframe::drone::Stick;
 use skyframe::finder::StrategyKind;
 use skyframe::flight::sim_setup::{self, SimFlight};
 use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
-use skyframe::link::sim::SimLink;
-use skyframe::link::Stick;
+use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::Scene;
 use skyframe::vision::PipelineConfig;
 

@@ -2,13 +2,16 @@
 //! files and the oracle.
 
 use skyframe::compose::Style;
-use skyframe::link::sim::{SimLink, SimOptions};
-use skyframe::link::{FlightState, Link, Stick};
+use skyframe::drone::Image;
+use skyframe::drone::Pose;
+use skyframe::drone::{FlightState, Stick};
+use skyframe::link::Link;
 use skyframe::sim::camera::Camera;
 use skyframe::sim::dynamics::{Airframe, Dynamics};
+use skyframe::sim::link::{SimLink, SimOptions};
 use skyframe::sim::oracle;
-use skyframe::sim::render::{Image, Renderer};
-use skyframe::sim::scene::{Pose, Scene, Wind};
+use skyframe::sim::render::Renderer;
+use skyframe::sim::scene::{Scene, Wind};
 use skyframe::sim::truth;
 use skyframe::sim::world::World;
 use skyframe::vision::{Pipeline, PipelineConfig};
@@ -49,7 +52,7 @@ fn a_person_straight_ahead_is_centred() {
     assert_eq!(subjects.len(), 1);
     let a = subjects[0].anchor.unwrap();
     assert!((a.x - 640.0).abs() <= 1.0, "{a:?}");
-    let (_, v, _) = cam.project([0.0, -0.121 + 0.0, face_z]).unwrap();
+    let (_, v, _) = cam.project([0.0, -0.121 + 0.0, face_z].into()).unwrap();
     assert!((a.y - v).abs() <= 1.5, "{a:?} vs {v}");
 }
 
@@ -209,7 +212,9 @@ fn the_cascade_finds_the_rendered_face_at_2_3_and_4_m_and_not_from_behind() {
                     yaw_deg: 3.0,
                 },
             );
-            let seen = pipeline.still(&img.to_mat().unwrap()).unwrap();
+            let seen = pipeline
+                .still(&skyframe::vision::mat::to_mat(&img).unwrap())
+                .unwrap();
             let faces: Vec<_> = seen.subjects.iter().filter_map(|s| s.face).collect();
             assert_eq!(faces.len(), 1, "{face} at {dist} m: {faces:?}");
             let t = truth[0].face.unwrap();
@@ -238,7 +243,9 @@ fn the_cascade_finds_the_rendered_face_at_2_3_and_4_m_and_not_from_behind() {
             },
         );
         assert!(truth.is_empty(), "turned away, no truth face");
-        let seen = pipeline.still(&img.to_mat().unwrap()).unwrap();
+        let seen = pipeline
+            .still(&skyframe::vision::mat::to_mat(&img).unwrap())
+            .unwrap();
         assert!(
             seen.subjects.iter().all(|s| s.face.is_none()),
             "turned away at {dist} m"

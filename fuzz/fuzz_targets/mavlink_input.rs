@@ -6,7 +6,7 @@ use libfuzzer_sys::fuzz_target;
 use mavlink::MavlinkReader;
 use skyframe::link::mavlink::common::MavMessage;
 use skyframe::link::mavlink::vehicle::Vehicle;
-use skyframe::link::{FlightState, LinkHealth};
+use skyframe::drone::{FlightState, LinkHealth};
 
 fuzz_target!(|data: &[u8]| {
     let mut vehicle = Vehicle::default();

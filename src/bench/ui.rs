@@ -3,11 +3,12 @@
 //! the halfblocks preview at 160x48 at the default preview rate, and the latency from
 //! the abort key to the hover command leaving the flight core.
 
+use crate::drone::{Frame, Stick, Telemetry};
 use crate::flight::headless::TICK_HZ;
 use crate::flight::live::LiveFlight;
 use crate::flight::sim_setup::{core_on, sim_core, sim_options, SimFlight, Tuning};
 use crate::flight::{Detector, Intent, Mode, Phase, Snapshot};
-use crate::link::{Frame, Link, LinkError, Stick, Telemetry};
+use crate::link::{Link, LinkError};
 use crate::sim::scene::Scene;
 use crate::ui::app::App;
 use crate::ui::keymap::KeyMap;
@@ -260,7 +261,7 @@ impl Link for Probe {
 fn abort_latencies(trials: usize) -> Result<Vec<f64>, String> {
     let mut f = flight()?;
     f.realtime = true;
-    let sim = crate::link::sim::SimLink::new(f.scene.clone(), sim_options(&f))
+    let sim = crate::sim::link::SimLink::new(f.scene.clone(), sim_options(&f))
         .map_err(|e| e.to_string())?;
     let sent = Arc::new(Mutex::new(Vec::new()));
     let probe = Probe {

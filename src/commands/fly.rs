@@ -6,6 +6,7 @@ use super::Failure;
 use crate::cli::FlyArgs;
 use crate::config::profiles::{self, Profile};
 use crate::config::styles;
+use crate::drone::Pose;
 use crate::flight::headless::FlightLabel;
 use crate::flight::headless::{self, HeadlessOptions};
 use crate::flight::live::RecordPlan;
@@ -16,7 +17,7 @@ use crate::record::format::Header;
 use crate::record::photos::{self, PhotoStore};
 use crate::record::writer::{self, Recorder};
 use crate::sim::faults::FaultPlan;
-use crate::sim::scene::{Pose, Scene};
+use crate::sim::scene::Scene;
 
 /// Parses `X,Y,Z,YAW_DEG`.
 pub fn parse_start(text: &str) -> Result<Pose, Failure> {

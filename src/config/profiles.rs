@@ -85,7 +85,7 @@ pub struct Profile {
     /// The link.
     pub link: LinkSettings,
     /// The camera, where the link does not report it.
-    pub camera: crate::sim::scene::CameraSpec,
+    pub camera: crate::drone::CameraSpec,
     /// Stick limits.
     pub limits: Limits,
     /// Full-stick rates.
@@ -279,7 +279,7 @@ fn defaults() -> Profile {
             protocol: "sim".into(),
             address: None,
         },
-        camera: crate::sim::scene::CameraSpec {
+        camera: crate::drone::CameraSpec {
             width: 1280,
             height: 720,
             hfov_deg: 80.0,

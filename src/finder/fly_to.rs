@@ -2,8 +2,9 @@
 //! at a time (the paper: "navigate our drone in one dimension each time"), and a
 //! settle check (errors and speeds small for a while) before the pose counts as reached.
 
-use super::{body_axes, wrap_deg, PoseEstimate, View};
-use crate::link::Stick;
+use super::{wrap_deg, PoseEstimate, View};
+use crate::drone::body_axes;
+use crate::drone::Stick;
 
 /// Within these of the target an axis counts as there: z m, lateral m, yaw deg, forward m.
 pub const TOLERANCE: [f64; 4] = [0.05, 0.08, 1.5, 0.08];

@@ -12,7 +12,7 @@ pub mod servo;
 pub mod simplex;
 
 use crate::compose::{Layout, Score, Style};
-use crate::link::Stick;
+use crate::drone::{body_axes, Stick};
 use serde::{Deserialize, Serialize};
 
 /// The strategies, by the names the CLI and UI use.
@@ -248,10 +248,4 @@ pub fn wrap_deg(a: f64) -> f64 {
     } else {
         w
     }
-}
-
-/// Forward and right unit vectors (east, north) of a heading in degrees.
-pub fn body_axes(yaw_deg: f64) -> ([f64; 2], [f64; 2]) {
-    let r = yaw_deg.to_radians();
-    ([r.sin(), r.cos()], [r.cos(), -r.sin()])
 }

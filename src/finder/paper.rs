@@ -12,7 +12,7 @@
 
 use super::{Decision, SearchParams, Strategy, StrategyDisplay, StrategyKind, View};
 use crate::compose::Score;
-use crate::link::Stick;
+use crate::drone::Stick;
 
 /// A term counts as changed when it moved by more than this since the last frame.
 const CHANGED: f64 = 1e-4;

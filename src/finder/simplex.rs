@@ -9,9 +9,8 @@
 
 use super::fly_to::FlyTo;
 use super::nelder_mead::NelderMead;
-use super::{
-    body_axes, Decision, PoseEstimate, SearchParams, Strategy, StrategyDisplay, StrategyKind, View,
-};
+use super::{Decision, PoseEstimate, SearchParams, Strategy, StrategyDisplay, StrategyKind, View};
+use crate::drone::body_axes;
 
 #[derive(Debug, Clone)]
 enum Stage {

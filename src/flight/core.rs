@@ -13,9 +13,10 @@ use super::mode::{Mode, Phase};
 use super::snapshot::Snapshot;
 use super::vision_worker::{Outcome, VisionWorker};
 use crate::compose::{score, Layout, Score, ScoreReport, Style};
+use crate::drone::{FlightState, Frame, Stick, Telemetry};
 use crate::finder::fly_to::FlyTo;
 use crate::finder::{self, CameraModel, PoseEstimate, SearchParams, Strategy, StrategyKind, View};
-use crate::link::{FlightState, Frame, Link, Stick, Telemetry};
+use crate::link::Link;
 use crate::record::exif::PhotoExif;
 use crate::record::photos::PhotoStore;
 use serde::Serialize;
@@ -173,7 +174,7 @@ pub struct FlightCore {
     /// `f` during the take-off climb: auto starts at the first steady hover.
     auto_queued: bool,
     /// The link health the log last recorded.
-    logged_health: Option<crate::link::LinkHealth>,
+    logged_health: Option<crate::drone::LinkHealth>,
     link_lost: bool,
     recording: Option<String>,
     fence: Fence,
@@ -800,7 +801,8 @@ impl FlightCore {
     fn see(&mut self) -> bool {
         if let Some(frame) = self.link.frame() {
             let since = self.took_off_at.map(|at| self.link.now() - at);
-            self.vision.offer(frame.clone(), since);
+            let truth = self.link.truth(&frame);
+            self.vision.offer(frame.clone(), truth, since);
             self.latest_frame = Some(frame);
             self.unanswered_since.get_or_insert(self.link.now());
         }

@@ -2,8 +2,9 @@
 //! maximum altitude) and a circle around the take-off point (the maximum distance).
 //! Sticks that would carry the drone out are cut; targets are moved inside.
 
-use crate::finder::{body_axes, PoseEstimate};
-use crate::link::Stick;
+use crate::drone::body_axes;
+use crate::drone::Stick;
+use crate::finder::PoseEstimate;
 
 /// The profile's geofence limits.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -85,7 +85,7 @@ struct TraceLine<'a> {
     mode: Mode,
     phase: &'a str,
     pose: [f64; 4],
-    stick: crate::link::Stick,
+    stick: crate::drone::Stick,
     #[serde(rename = "E")]
     e: f64,
     subjects: usize,

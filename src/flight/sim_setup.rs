@@ -6,11 +6,12 @@ use super::headless::{self, FlightLabel, FlightReport, HeadlessOptions};
 use super::vision_worker::{VisionWorker, WorkerSpec};
 use super::{CoreConfig, Detector, FlightCore, Limits};
 use crate::compose::Style;
+use crate::drone::Pose;
 use crate::finder::{CameraModel, SearchParams, StrategyKind};
-use crate::link::sim::{SimLink, SimOptions};
 use crate::record::photos::PhotoStore;
 use crate::sim::faults::FaultPlan;
-use crate::sim::scene::{Pose, Scene};
+use crate::sim::link::{SimLink, SimOptions};
+use crate::sim::scene::Scene;
 use crate::vision::PipelineConfig;
 use std::time::Duration;
 
@@ -166,7 +167,7 @@ pub fn core_with(
     f: &CoreParts,
     link: Box<dyn crate::link::Link>,
     photos: Option<PhotoStore>,
-    cam: crate::sim::scene::CameraSpec,
+    cam: crate::drone::CameraSpec,
     rates: crate::config::profiles::Rates,
     volume: Option<([f64; 3], [f64; 3])>,
 ) -> Result<FlightCore, String> {

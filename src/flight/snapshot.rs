@@ -2,10 +2,10 @@
 
 use super::{Event, Mode, Phase};
 use crate::compose::{Layout, Score, Target};
+use crate::drone::Image;
+use crate::drone::{Stick, Telemetry};
 use crate::finder::PoseEstimate;
 use crate::finder::{StrategyDisplay, StrategyKind};
-use crate::link::{Stick, Telemetry};
-use crate::sim::render::Image;
 use std::path::PathBuf;
 use std::sync::Arc;
 

@@ -3,9 +3,10 @@
 //! (older ones waiting are dropped) and hands back the layout it saw.
 
 use super::core::Detector;
-use crate::compose::Layout;
-use crate::link::Frame;
+use crate::compose::{Layout, Subject};
+use crate::drone::Frame;
 use crate::sim::faults::{FaultKind, FaultPlan};
+use crate::vision::mat::to_mat;
 use crate::vision::pipeline::to_gray;
 use crate::vision::{lines, Pipeline, PipelineConfig, VisionError};
 use std::cell::Cell;
@@ -27,8 +28,15 @@ pub struct WorkerSpec {
     pub wait: Duration,
 }
 
+/// A frame to look at, with the simulator's truth where there is one.
+struct Look {
+    frame: Frame,
+    truth: Option<Vec<Subject>>,
+    since_takeoff: Option<f64>,
+}
+
 enum Job {
-    See(Frame, Option<f64>),
+    See(Look),
     Circles(bool),
 }
 
@@ -80,7 +88,7 @@ pub struct VisionWorker {
     late: bool,
     dead: bool,
     circles: bool,
-    pending: Option<(Frame, Option<f64>)>,
+    pending: Option<Look>,
     /// Frames dropped because a newer one came before the worker was free.
     pub dropped: u64,
 }
@@ -125,17 +133,23 @@ impl VisionWorker {
         let _ = self.jobs.send(Job::Circles(on));
     }
 
-    /// Hands over the newest frame (`since_takeoff` lets injected faults fire).
-    pub fn offer(&mut self, frame: Frame, since_takeoff: Option<f64>) {
-        if self.pending.replace((frame, since_takeoff)).is_some() {
+    /// Hands over the newest frame, with the simulator's truth for the truth detector
+    /// (`since_takeoff` lets injected faults fire).
+    pub fn offer(&mut self, frame: Frame, truth: Option<Vec<Subject>>, since_takeoff: Option<f64>) {
+        let look = Look {
+            frame,
+            truth,
+            since_takeoff,
+        };
+        if self.pending.replace(look).is_some() {
             self.dropped += 1;
         }
     }
 
     fn submit(&mut self) {
         if !self.busy && !self.dead {
-            if let Some((frame, since)) = self.pending.take() {
-                self.busy = self.jobs.send(Job::See(frame, since)).is_ok();
+            if let Some(look) = self.pending.take() {
+                self.busy = self.jobs.send(Job::See(look)).is_ok();
                 self.dead = !self.busy;
             }
         }
@@ -208,13 +222,15 @@ fn spawn(spec: &WorkerSpec) -> Result<(Sender<Job>, Receiver<Outcome>), VisionEr
             for job in jobs_rx {
                 match job {
                     Job::Circles(on) => pipeline.set_circles(on),
-                    Job::See(frame, since) => {
+                    Job::See(look) => {
                         let run = panic::catch_unwind(AssertUnwindSafe(|| {
-                            inject(&spec.faults, since);
-                            observe(&mut pipeline, spec.detector, &frame)
+                            inject(&spec.faults, look.since_takeoff);
+                            observe(&mut pipeline, spec.detector, &look)
                         }));
                         let outcome = match run {
-                            Ok(result) => Outcome::Seen(frame, result.map_err(|e| e.to_string())),
+                            Ok(result) => {
+                                Outcome::Seen(look.frame, result.map_err(|e| e.to_string()))
+                            }
                             Err(p) => {
                                 let _ = out_tx.send(Outcome::Failed(format!(
                                     "the vision worker panicked: {}",
@@ -255,9 +271,10 @@ fn inject(faults: &FaultPlan, since_takeoff: Option<f64>) {
     }
 }
 
-fn observe(p: &mut Pipeline, detector: Detector, frame: &Frame) -> Result<Layout, VisionError> {
-    let mat = frame.image.to_mat()?;
-    match (detector, &frame.truth) {
+fn observe(p: &mut Pipeline, detector: Detector, look: &Look) -> Result<Layout, VisionError> {
+    let frame = &look.frame;
+    let mat = to_mat(&frame.image)?;
+    match (detector, &look.truth) {
         (Detector::Truth, Some(truth)) => {
             let gray = to_gray(&mat)?;
             Ok(Layout {

@@ -9,12 +9,11 @@ pub mod ardrone;
 pub mod mavlink;
 pub mod net;
 pub mod rtp;
-pub mod sim;
 pub mod tello;
 pub mod video;
 
 use crate::compose::Subject;
-use crate::sim::render::Image;
+use crate::drone::{Frame, Stick, Telemetry};
 use serde::{Deserialize, Serialize};
 
 /// Which kind of drone a link talks to.
@@ -82,189 +81,6 @@ impl LinkKind {
     }
 }
 
-/// One control command: each axis a fraction of the drone's largest rate, in [-1, 1].
-/// throttle + climbs, roll + moves right, yaw + turns clockwise, pitch + moves forward.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Stick {
-    /// Climb (+) or descend.
-    pub throttle: f64,
-    /// Right (+) or left.
-    pub roll: f64,
-    /// Clockwise (+) or anticlockwise, seen from above.
-    pub yaw: f64,
-    /// Forward (+) or back.
-    pub pitch: f64,
-}
-
-/// One of a stick's four axes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Axis {
-    /// Climb or descend.
-    Throttle,
-    /// Right or left.
-    Roll,
-    /// Clockwise or anticlockwise.
-    Yaw,
-    /// Forward or back.
-    Pitch,
-}
-
-/// Which way along an axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Sign {
-    /// Climb, right, clockwise, forward.
-    Plus,
-    /// Descend, left, anticlockwise, back.
-    Minus,
-}
-
-impl Sign {
-    /// +1 or -1.
-    pub fn value(self) -> f64 {
-        match self {
-            Sign::Plus => 1.0,
-            Sign::Minus => -1.0,
-        }
-    }
-}
-
-impl Stick {
-    /// This stick with `axis` set to `value`.
-    pub fn with(mut self, axis: Axis, value: f64) -> Stick {
-        match axis {
-            Axis::Throttle => self.throttle = value,
-            Axis::Roll => self.roll = value,
-            Axis::Yaw => self.yaw = value,
-            Axis::Pitch => self.pitch = value,
-        }
-        self
-    }
-
-    /// All zeros: hover.
-    pub const HOVER: Stick = Stick {
-        throttle: 0.0,
-        roll: 0.0,
-        yaw: 0.0,
-        pitch: 0.0,
-    };
-
-    /// Each axis clamped to [-limit, limit]; NaN becomes 0.
-    pub fn clamped(self, limit: f64) -> Stick {
-        let c = |v: f64| {
-            if v.is_nan() {
-                0.0
-            } else {
-                v.clamp(-limit, limit)
-            }
-        };
-        Stick {
-            throttle: c(self.throttle),
-            roll: c(self.roll),
-            yaw: c(self.yaw),
-            pitch: c(self.pitch),
-        }
-    }
-
-    /// Whether every axis is zero.
-    pub fn is_hover(&self) -> bool {
-        *self == Stick::HOVER
-    }
-}
-
-/// What the drone is doing, as it reports it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FlightState {
-    /// On the ground, motors idle.
-    Landed,
-    /// Climbing to hover height.
-    TakingOff,
-    /// In the air, taking sticks.
-    Flying,
-    /// Descending to the ground.
-    Landing,
-    /// Motors cut.
-    Emergency,
-}
-
-/// How healthy the link is.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct LinkHealth {
-    /// Command round trip or acknowledgement latency, ms (None if the link has none).
-    pub rtt_ms: Option<f64>,
-    /// Share of packets lost or dropped as malformed, 0..1.
-    pub loss: f64,
-    /// Video frames per second arriving.
-    pub fps: f64,
-    /// Seconds since the last telemetry sample.
-    pub since_telemetry_s: f64,
-    /// Seconds since the last video frame (None before the first).
-    #[serde(default)]
-    pub since_frame_s: Option<f64>,
-}
-
-/// A heading in [0, 360) degrees (`rem_euclid` alone gives 360.0 for a tiny negative).
-pub fn heading_deg(deg: f64) -> f64 {
-    let w = deg.rem_euclid(360.0);
-    if w >= 360.0 {
-        0.0
-    } else {
-        w
-    }
-}
-
-/// One telemetry sample.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Telemetry {
-    /// Link clock, s.
-    pub t: f64,
-    /// Flight state.
-    pub state: FlightState,
-    /// Height above the take-off point, m.
-    pub altitude: f64,
-    /// Roll, degrees.
-    pub roll_deg: f64,
-    /// Pitch, degrees.
-    pub pitch_deg: f64,
-    /// Heading, degrees clockwise from north.
-    pub yaw_deg: f64,
-    /// Velocity (east, north, up), m/s.
-    pub velocity: [f64; 3],
-    /// Battery, percent.
-    pub battery: f64,
-    /// Position (east, north, up) from take-off, m, where the link knows it.
-    pub position: Option<[f64; 3]>,
-    /// A satellite position fix, where the vehicle has one (MAVLink GLOBAL_POSITION_INT).
-    #[serde(default)]
-    pub gps: Option<GeoFix>,
-    /// Link health.
-    pub health: LinkHealth,
-}
-
-/// A position on the Earth (WGS 84).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct GeoFix {
-    /// Latitude, degrees, north positive.
-    pub lat_deg: f64,
-    /// Longitude, degrees, east positive.
-    pub lon_deg: f64,
-    /// Altitude above mean sea level, m.
-    pub alt_m: f64,
-}
-
-/// One camera frame.
-#[derive(Debug, Clone)]
-pub struct Frame {
-    /// Running number, from 1.
-    pub index: u64,
-    /// Link clock when it was taken, s.
-    pub t: f64,
-    /// The pixels (shared: the preview and the photo store read the same buffer).
-    pub image: std::sync::Arc<Image>,
-    /// The subjects as the scene's geometry places them (simulator only).
-    pub truth: Option<Vec<Subject>>,
-}
-
 /// A link failure.
 #[derive(Debug, thiserror::Error)]
 pub enum LinkError {
@@ -307,6 +123,11 @@ pub trait Link: Send {
     /// A failure the link noticed on its own threads since the last call (a refused
     /// command, a reply that never came), for the event log.
     fn take_error(&mut self) -> Option<String> {
+        None
+    }
+    /// Where the subjects of `frame` really are, as the scene's geometry places them: the
+    /// simulator knows, for the newest frame it handed out; a real drone never does.
+    fn truth(&self, _frame: &Frame) -> Option<Vec<Subject>> {
         None
     }
 }

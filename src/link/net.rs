@@ -2,7 +2,7 @@
 //! counters, and address rules (loopback targets are served from loopback sockets, so
 //! a test never binds or sends beyond 127.0.0.1).
 
-use super::LinkHealth;
+use crate::drone::LinkHealth;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, ToSocketAddrs};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -266,7 +266,7 @@ impl WakeWait {
 }
 
 /// Stores `stick` as the one to send, and wakes the sender when it becomes a hover.
-pub fn set_stick(slot: &mut crate::link::Stick, stick: crate::link::Stick, wake: &Wake) {
+pub fn set_stick(slot: &mut crate::drone::Stick, stick: crate::drone::Stick, wake: &Wake) {
     let was = *slot;
     *slot = stick.clamped(1.0);
     if slot.is_hover() && !was.is_hover() {

@@ -1,7 +1,7 @@
 //! H.264 video, decoded (links) and encoded (emulators) with OpenH264 through the
 //! `openh264` crate, built from its bundled source. No codec is written here.
 
-use crate::sim::render::Image;
+use crate::drone::Image;
 use openh264::decoder::Decoder;
 use openh264::encoder::{Encoder, EncoderConfig};
 use openh264::formats::{RgbSliceU8, YUVBuffer, YUVSource};
@@ -86,7 +86,7 @@ impl H264Decoder {
 /// The newest decoded frame of a link, numbered from 1 as they come.
 #[derive(Debug, Default)]
 pub struct FrameSlot {
-    frame: Option<crate::link::Frame>,
+    frame: Option<crate::drone::Frame>,
     count: u64,
 }
 
@@ -94,16 +94,15 @@ impl FrameSlot {
     /// Keeps `image`, taken at link time `t`, as the newest frame.
     pub fn put(&mut self, image: Image, t: f64) {
         self.count += 1;
-        self.frame = Some(crate::link::Frame {
+        self.frame = Some(crate::drone::Frame {
             index: self.count,
             t,
             image: std::sync::Arc::new(image),
-            truth: None,
         });
     }
 
     /// The newest frame not yet taken.
-    pub fn take(&mut self) -> Option<crate::link::Frame> {
+    pub fn take(&mut self) -> Option<crate::drone::Frame> {
         self.frame.take()
     }
 }

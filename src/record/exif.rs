@@ -4,7 +4,7 @@
 //! strategy and E), and GPS where the link has a position fix. Written with little_exif
 //! into the encoded JPEG, before the photo store's durable write.
 
-use crate::link::GeoFix;
+use crate::drone::GeoFix;
 use little_exif::exif_tag::ExifTag;
 use little_exif::filetype::FileExtension;
 use little_exif::metadata::Metadata;

@@ -3,8 +3,8 @@
 //! line, appended) and `frames/NNNNNN.jpg`.
 
 use crate::compose::{Layout, Score};
+use crate::drone::{Stick, Telemetry};
 use crate::flight::{Event, Mode, Phase};
-use crate::link::{Stick, Telemetry};
 use serde::{Deserialize, Serialize};
 
 /// The `format` value of `recording.json`.

@@ -7,7 +7,7 @@
 
 use super::clock;
 use super::exif::{embed, PhotoExif};
-use crate::sim::render::Image;
+use crate::drone::Image;
 use crate::vision::VisionError;
 use opencv::core::Vector;
 use opencv::imgcodecs;
@@ -94,8 +94,7 @@ impl PhotoStore {
             path = self.dir.join(format!("{stem}-{n}.jpg"));
             n += 1;
         }
-        let mat = image
-            .to_mat()
+        let mat = crate::vision::mat::to_mat(image)
             .map_err(|e: VisionError| PhotoError::Encode(e.to_string()))?;
         let mut buf = Vector::<u8>::new();
         let params = Vector::from_slice(&[imgcodecs::IMWRITE_JPEG_QUALITY, 93]);

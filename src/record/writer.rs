@@ -5,8 +5,8 @@
 //! and during: when it runs low the recording stops with a warning, never the flight.
 
 use super::format::{Header, Line, FORMAT, FRAMES_DIR, HEADER_FILE, LINES_FILE, VERSION};
+use crate::drone::Image;
 use crate::flight::Snapshot;
-use crate::sim::render::Image;
 use opencv::core::Vector;
 use opencv::imgcodecs;
 use std::fs::{self, File, OpenOptions};
@@ -271,7 +271,7 @@ impl Recorder {
 }
 
 fn jpeg(image: &Image) -> std::io::Result<Vec<u8>> {
-    let mat = image.to_mat().map_err(std::io::Error::other)?;
+    let mat = crate::vision::mat::to_mat(image).map_err(std::io::Error::other)?;
     let mut buf = Vector::<u8>::new();
     let params = Vector::from_slice(&[imgcodecs::IMWRITE_JPEG_QUALITY, JPEG_QUALITY]);
     match imgcodecs::imencode(".jpg", &mat, &mut buf, &params) {

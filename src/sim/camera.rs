@@ -1,24 +1,18 @@
 //! The pinhole camera at the drone's pose: level, turned by yaw, tilted down by a fixed
 //! angle (a stabilised camera: body roll and pitch do not move the image).
 
-use super::scene::{CameraSpec, Pose};
+use crate::drone::{body_axes, CameraSpec, Pose};
+use nalgebra::{Vector2, Vector3};
 
-/// A 3-vector.
-pub type V3 = [f64; 3];
+/// A point or direction in the world (east, north, up), m.
+pub type V3 = Vector3<f64>;
 
-/// Dot product.
-pub fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
+/// A point or direction on the ground (east, north), m.
+pub type V2 = Vector2<f64>;
 
-/// a - b.
-pub fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-/// a + k b.
-pub fn add_scaled(a: V3, b: V3, k: f64) -> V3 {
-    [a[0] + k * b[0], a[1] + k * b[1], a[2] + k * b[2]]
+/// A ground vector at height `z`.
+pub fn lift(v: V2, z: f64) -> V3 {
+    V3::new(v.x, v.y, z)
 }
 
 /// Nothing nearer than this (m) in front of the lens is drawn.
@@ -51,19 +45,18 @@ impl Camera {
     /// The camera of `spec` at `pose`.
     pub fn new(spec: &CameraSpec, pose: Pose) -> Camera {
         let focal = (spec.width as f64 / 2.0) / (spec.hfov_deg.to_radians() / 2.0).tan();
-        let yaw = pose.yaw_deg.to_radians();
-        let tilt = spec.tilt_deg.to_radians();
-        let level = [yaw.sin(), yaw.cos(), 0.0];
-        let right = [yaw.cos(), -yaw.sin(), 0.0];
-        let forward = [level[0] * tilt.cos(), level[1] * tilt.cos(), -tilt.sin()];
-        let up = [level[0] * tilt.sin(), level[1] * tilt.sin(), tilt.cos()];
+        let (level, right) = body_axes(pose.yaw_deg);
+        let (sin_tilt, cos_tilt) = spec.tilt_deg.to_radians().sin_cos();
+        let forward = lift(level * cos_tilt, -sin_tilt);
+        let up = lift(level * sin_tilt, cos_tilt);
+        let right = lift(right, 0.0);
         Camera {
             width: spec.width,
             height: spec.height,
             focal,
             cx: spec.width as f64 / 2.0,
             cy: spec.height as f64 / 2.0,
-            pos: [pose.x, pose.y, pose.z],
+            pos: pose.position(),
             right,
             up,
             forward,
@@ -72,8 +65,8 @@ impl Camera {
 
     /// A world point in camera coordinates: (right, up, forward), metres.
     pub fn to_camera(&self, p: V3) -> V3 {
-        let d = sub(p, self.pos);
-        [dot(d, self.right), dot(d, self.up), dot(d, self.forward)]
+        let d = p - self.pos;
+        V3::new(d.dot(&self.right), d.dot(&self.up), d.dot(&self.forward))
     }
 
     /// Camera coordinates to pixels (the point must be in front: z > 0).
@@ -97,11 +90,7 @@ impl Camera {
     pub fn ray(&self, u: f64, v: f64) -> V3 {
         let xn = (u - self.cx) / self.focal;
         let yn = -(v - self.cy) / self.focal;
-        [
-            self.forward[0] + xn * self.right[0] + yn * self.up[0],
-            self.forward[1] + xn * self.right[1] + yn * self.up[1],
-            self.forward[2] + xn * self.right[2] + yn * self.up[2],
-        ]
+        self.forward + self.right * xn + self.up * yn
     }
 }
 
@@ -128,13 +117,16 @@ mod tests {
     #[test]
     fn a_point_straight_ahead_is_centred() {
         let c = cam(0.0, 0.0);
-        let (u, v, d) = c.project([0.0, 4.0, 1.5]).unwrap();
+        let (u, v, d) = c.project(V3::new(0.0, 4.0, 1.5)).unwrap();
         assert!((u - 640.0).abs() < 1e-9 && (v - 360.0).abs() < 1e-9 && (d - 4.0).abs() < 1e-9);
         // Turned 90 degrees clockwise, the camera looks east.
         let c = cam(90.0, 0.0);
-        let (u, v, _) = c.project([4.0, 0.0, 1.5]).unwrap();
+        let (u, v, _) = c.project(V3::new(4.0, 0.0, 1.5)).unwrap();
         assert!((u - 640.0).abs() < 1e-9 && (v - 360.0).abs() < 1e-9);
-        assert!(c.project([-4.0, 0.0, 1.5]).is_none(), "behind the lens");
+        assert!(
+            c.project(V3::new(-4.0, 0.0, 1.5)).is_none(),
+            "behind the lens"
+        );
     }
 
     #[test]
@@ -142,11 +134,11 @@ mod tests {
         // 1 m right and 0.5 m up at 4 m: u = 640 + f/4, v = 360 - f/8, f = 640 / tan 40.
         let c = cam(0.0, 0.0);
         let f = 640.0 / 40f64.to_radians().tan();
-        let (u, v, _) = c.project([1.0, 4.0, 2.0]).unwrap();
+        let (u, v, _) = c.project(V3::new(1.0, 4.0, 2.0)).unwrap();
         assert!((u - (640.0 + f / 4.0)).abs() < 1.0 && (v - (360.0 - f / 8.0)).abs() < 1.0);
         // Tilted down 10 degrees, the horizon rises to f tan 10 above the centre.
         let c = cam(0.0, 10.0);
-        let (_, v, _) = c.project([0.0, 1e6, 1.5]).unwrap();
+        let (_, v, _) = c.project(V3::new(0.0, 1e6, 1.5)).unwrap();
         assert!(
             (v - (360.0 - f * 10f64.to_radians().tan())).abs() < 1.0,
             "{v}"
@@ -156,10 +148,10 @@ mod tests {
     #[test]
     fn the_ray_through_a_pixel_hits_the_point_that_projects_there() {
         let c = cam(33.0, 8.0);
-        let p = [2.0, 5.0, 0.7];
+        let p = V3::new(2.0, 5.0, 0.7);
         let (u, v, _) = c.project(p).unwrap();
         let r = c.ray(u, v);
-        let d = sub(p, c.pos);
+        let d = p - c.pos;
         let k = d[0] / r[0];
         assert!((d[1] - k * r[1]).abs() < 1e-9 && (d[2] - k * r[2]).abs() < 1e-9);
     }

@@ -4,8 +4,9 @@
 //! ground contact, motor cut, battery drain. Fixed step, deterministic per seed.
 
 use super::rng::Rng;
-use super::scene::{Pose, Wind};
-use crate::link::{FlightState, Stick};
+use super::scene::Wind;
+use crate::drone::{body_axes, FlightState, Pose, Stick};
+use nalgebra::{Vector2, Vector3};
 
 /// Gravity, m/s^2.
 pub const G: f64 = 9.81;
@@ -66,9 +67,9 @@ impl Airframe {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DroneState {
     /// Position (east, north, up), m.
-    pub pos: [f64; 3],
+    pub pos: Vector3<f64>,
     /// Velocity (east, north, up), m/s.
-    pub vel: [f64; 3],
+    pub vel: Vector3<f64>,
     /// Heading, degrees clockwise from north, in [0, 360).
     pub yaw_deg: f64,
     /// Yaw rate, degrees/s.
@@ -91,7 +92,7 @@ pub struct Dynamics {
     /// The state.
     pub state: DroneState,
     wind: Wind,
-    gust: [f64; 2],
+    gust: Vector2<f64>,
     rng: Rng,
     hover_height: f64,
     stick: Stick,
@@ -106,8 +107,8 @@ impl Dynamics {
         Dynamics {
             airframe,
             state: DroneState {
-                pos: [start.x, start.y, 0.0],
-                vel: [0.0; 3],
+                pos: Vector3::new(start.x, start.y, 0.0),
+                vel: Vector3::zeros(),
                 yaw_deg: start.yaw_deg.rem_euclid(360.0),
                 yaw_rate_deg: 0.0,
                 pitch_deg: 0.0,
@@ -116,7 +117,7 @@ impl Dynamics {
                 battery: 100.0,
             },
             wind,
-            gust: [0.0; 2],
+            gust: Vector2::zeros(),
             rng: Rng::new(seed ^ 0x9d1c_7e11),
             hover_height: start.z,
             stick: Stick::HOVER,
@@ -174,14 +175,11 @@ impl Dynamics {
         }
         if self.wind.gust > 0.0 {
             let k = (2.0 / GUST_TAU).sqrt() * self.wind.gust * dt.sqrt();
-            for g in &mut self.gust {
+            for g in self.gust.iter_mut() {
                 *g += -*g / GUST_TAU * dt + k * self.rng.normal();
             }
         }
-        let wind = [
-            self.wind.mean[0] + self.gust[0],
-            self.wind.mean[1] + self.gust[1],
-        ];
+        let wind = Vector2::from(self.wind.mean) + self.gust;
         let stick = match s.flight {
             FlightState::Flying => self.stick,
             _ => Stick::HOVER,
@@ -189,7 +187,7 @@ impl Dynamics {
         let lag = |v: &mut f64, target: f64, tau: f64| *v += (target - *v) * (dt / tau).min(1.0);
         match s.flight {
             FlightState::Landed => {
-                s.vel = [0.0; 3];
+                s.vel = Vector3::zeros();
                 s.pitch_deg = 0.0;
                 s.roll_deg = 0.0;
                 s.yaw_rate_deg = 0.0;
@@ -214,20 +212,16 @@ impl Dynamics {
                     _ => stick.throttle * a.max_climb,
                 };
                 lag(&mut s.vel[2], climb, a.climb_tau);
-                let yaw = s.yaw_deg.to_radians();
-                let (fwd, right) = ([yaw.sin(), yaw.cos()], [yaw.cos(), -yaw.sin()]);
+                let (fwd, right) = body_axes(s.yaw_deg);
                 let af = G * s.pitch_deg.to_radians().tan();
                 let ar = G * s.roll_deg.to_radians().tan();
-                for i in 0..2 {
-                    let acc = af * fwd[i] + ar * right[i] - a.drag * (s.vel[i] - wind[i]);
-                    s.vel[i] += acc * dt;
-                }
+                let acc = fwd * af + right * ar - (s.vel.xy() - wind) * a.drag;
+                s.vel.x += acc.x * dt;
+                s.vel.y += acc.y * dt;
                 s.yaw_deg = (s.yaw_deg + s.yaw_rate_deg * dt).rem_euclid(360.0);
             }
         }
-        for i in 0..3 {
-            s.pos[i] += s.vel[i] * dt;
-        }
+        s.pos += s.vel * dt;
         if s.flight == FlightState::TakingOff && s.pos[2] >= self.hover_height - 0.02 {
             s.flight = FlightState::Flying;
             s.vel[2] = 0.0;
@@ -239,7 +233,7 @@ impl Dynamics {
             s.vel[2] = s.vel[2].max(0.0);
             if s.flight != FlightState::TakingOff {
                 s.flight = FlightState::Landed;
-                s.vel = [0.0; 3];
+                s.vel = Vector3::zeros();
             }
         }
     }

@@ -8,6 +8,7 @@ pub mod camera;
 pub mod dynamics;
 pub mod emulate;
 pub mod faults;
+pub mod link;
 pub mod oracle;
 pub mod render;
 pub mod rng;

@@ -4,10 +4,11 @@
 //! the best few grid points.
 
 use super::camera::Camera;
-use super::scene::{Pose, Scene};
+use super::scene::Scene;
 use super::truth;
 use super::world::World;
 use crate::compose::{score, Layout, Score, Style};
+use crate::drone::Pose;
 use serde::Serialize;
 
 /// The oracle's answer.

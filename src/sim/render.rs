@@ -5,70 +5,15 @@
 //! ground is drawn row by row with a texture mip level and a haze factor per row, and
 //! the texture coordinate advancing by a constant step per pixel.
 
-use super::camera::{dot, sub, Camera, NEAR, V3};
+use super::camera::{Camera, NEAR, V3};
 use super::rng::Rng;
 use super::world::{face_crop, Material, Quad, World};
 use crate::assets::PORTRAITS;
+use crate::drone::Image;
 use crate::vision::{image_file, VisionError};
 use opencv::core::{Mat, Rect as CvRect};
 use opencv::prelude::*;
 use std::path::Path;
-
-/// A BGR image, 8 bits a channel, rows top to bottom.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Image {
-    /// Width, pixels.
-    pub width: u32,
-    /// Height, pixels.
-    pub height: u32,
-    /// `width * height * 3` bytes.
-    pub bgr: Vec<u8>,
-}
-
-impl Image {
-    /// A black image.
-    pub fn new(width: u32, height: u32) -> Image {
-        Image {
-            width,
-            height,
-            bgr: vec![0; width as usize * height as usize * 3],
-        }
-    }
-
-    /// An OpenCV matrix over a copy of the pixels.
-    pub fn to_mat(&self) -> Result<Mat, VisionError> {
-        let flat = Mat::from_slice(&self.bgr)?;
-        let shaped = flat.reshape(3, self.height as i32)?;
-        Ok(shaped.try_clone()?)
-    }
-
-    /// The pixels of an 8-bit, 3-channel BGR Mat (a decoded photo or recorded frame).
-    pub fn from_mat(mat: &Mat) -> Result<Image, VisionError> {
-        if mat.typ() != opencv::core::CV_8UC3 || mat.cols() <= 0 || mat.rows() <= 0 {
-            return Err(VisionError::Image {
-                path: "frame".into(),
-                why: format!(
-                    "expected an 8-bit colour image, got type {} of {}x{}",
-                    mat.typ(),
-                    mat.cols(),
-                    mat.rows()
-                ),
-            });
-        }
-        let owned;
-        let m = if mat.is_continuous() {
-            mat
-        } else {
-            owned = mat.try_clone()?;
-            &owned
-        };
-        Ok(Image {
-            width: m.cols() as u32,
-            height: m.rows() as u32,
-            bgr: m.data_bytes()?.to_vec(),
-        })
-    }
-}
 
 struct Texture {
     size: usize,
@@ -87,7 +32,7 @@ const GROUND_LEVELS: usize = 9;
 const SKY_HORIZON: [f64; 3] = [235.0, 215.0, 195.0];
 const SKY_ZENITH: [f64; 3] = [205.0, 140.0, 80.0];
 const HAZE: [f64; 3] = [150.0, 165.0, 150.0];
-const SUN: V3 = [0.35, -0.55, 0.76];
+const SUN: [f64; 3] = [0.35, -0.55, 0.76];
 
 /// Holds the textures; draws worlds through cameras.
 pub struct Renderer {
@@ -186,7 +131,8 @@ fn clip_near(poly: &[V3]) -> Vec<V3> {
         }
         if ina != inb {
             let k = (NEAR - a[2]) / (b[2] - a[2]);
-            out.push([a[0] + k * (b[0] - a[0]), a[1] + k * (b[1] - a[1]), NEAR]);
+            let cut = a + (b - a) * k;
+            out.push(V3::new(cut.x, cut.y, NEAR));
         }
     }
     out
@@ -239,11 +185,8 @@ impl Renderer {
         let mut order: Vec<(f64, &Quad)> = world
             .quads
             .iter()
-            .filter(|q| q.two_sided || dot(q.normal(), sub(cam.pos, q.center())) > 0.0)
-            .map(|q| {
-                let d = sub(q.center(), cam.pos);
-                (dot(d, d), q)
-            })
+            .filter(|q| q.two_sided || q.normal().dot(&(cam.pos - q.center())) > 0.0)
+            .map(|q| ((q.center() - cam.pos).norm_squared(), q))
             .collect();
         order.sort_by(|a, b| b.0.total_cmp(&a.0));
         for (_, q) in order {
@@ -270,7 +213,7 @@ impl Renderer {
             }
             // The ground: ray parameter to the plane z = 0 is the same along the row.
             let t = -cam.pos[2] / left[2];
-            let dist = t * (left[0] * left[0] + left[1] * left[1] + left[2] * left[2]).sqrt();
+            let dist = t * left.norm();
             let footprint = dist / cam.focal / TEXEL_M;
             let level = (footprint.max(1.0).log2().floor() as usize).min(GROUND_LEVELS - 1);
             let tex = &self.ground[level];
@@ -310,8 +253,8 @@ impl Renderer {
         match q.material {
             Material::Flat(color) => {
                 let n = q.normal();
-                let nl = dot(n, n).sqrt().max(1e-12);
-                let light = 0.55 + 0.45 * (dot(n, SUN) / nl).max(0.0);
+                let nl = n.norm().max(1e-12);
+                let light = 0.55 + 0.45 * (n.dot(&V3::from(SUN)) / nl).max(0.0);
                 let c = color.map(|v| (v as f64 * light).min(255.0) as u8);
                 scan(&poly, w, h, |y, x0, x1| {
                     let row = &mut img.bgr[y * row_bytes..(y + 1) * row_bytes];
@@ -322,26 +265,22 @@ impl Renderer {
             }
             Material::Face(_) | Material::Rings(_) => {
                 let n = q.normal();
-                let origin_rel = sub(q.origin, cam.pos);
-                let num = dot(origin_rel, n);
+                let origin_rel = q.origin - cam.pos;
+                let num = origin_rel.dot(&n);
                 let (eu, ev) = (q.edge_u, q.edge_v);
-                let (uu, vv) = (dot(eu, eu), dot(ev, ev));
+                let (uu, vv) = (eu.norm_squared(), ev.norm_squared());
                 scan(&poly, w, h, |y, x0, x1| {
                     let row = &mut img.bgr[y * row_bytes..(y + 1) * row_bytes];
                     for x in x0..=x1 {
                         let r = cam.ray(x as f64 + 0.5, y as f64 + 0.5);
-                        let den = dot(r, n);
+                        let den = r.dot(&n);
                         if den.abs() < 1e-12 {
                             continue;
                         }
                         let k = num / den;
-                        let rel = [
-                            k * r[0] - origin_rel[0],
-                            k * r[1] - origin_rel[1],
-                            k * r[2] - origin_rel[2],
-                        ];
-                        let s = dot(rel, eu) / uu;
-                        let t = dot(rel, ev) / vv;
+                        let rel = r * k - origin_rel;
+                        let s = rel.dot(&eu) / uu;
+                        let t = rel.dot(&ev) / vv;
                         if let Some(c) = self.texel(q.material, s, t) {
                             row[x * 3..x * 3 + 3].copy_from_slice(&c);
                         }

@@ -7,6 +7,7 @@
 
 use crate::config::paths::looks_like_path;
 use crate::config::ConfigError;
+use crate::drone::{CameraSpec, Pose};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -31,70 +32,6 @@ pub const BUILTIN: [(&str, &str); 6] = [
         include_str!("../../profiles/scenes/landscape.toml"),
     ),
 ];
-
-/// The camera: image size, field of view and a fixed downward tilt.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CameraSpec {
-    /// Image width, pixels.
-    #[serde(default = "default_width")]
-    pub width: u32,
-    /// Image height, pixels.
-    #[serde(default = "default_height")]
-    pub height: u32,
-    /// Horizontal field of view, degrees.
-    #[serde(default = "default_hfov")]
-    pub hfov_deg: f64,
-    /// How far the camera looks down from level, degrees (fixed; the camera is
-    /// stabilised, so body tilt does not move the image).
-    #[serde(default = "default_tilt")]
-    pub tilt_deg: f64,
-}
-
-fn default_width() -> u32 {
-    1280
-}
-fn default_height() -> u32 {
-    720
-}
-fn default_hfov() -> f64 {
-    80.0
-}
-fn default_tilt() -> f64 {
-    8.0
-}
-
-impl Default for CameraSpec {
-    fn default() -> Self {
-        CameraSpec {
-            width: default_width(),
-            height: default_height(),
-            hfov_deg: default_hfov(),
-            tilt_deg: default_tilt(),
-        }
-    }
-}
-
-/// A pose: position and heading.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Pose {
-    /// East, m.
-    pub x: f64,
-    /// North, m.
-    pub y: f64,
-    /// Up, m.
-    pub z: f64,
-    /// Heading, degrees clockwise from north.
-    pub yaw_deg: f64,
-}
-
-impl Pose {
-    /// `[x, y, z, yaw_deg]`.
-    pub fn to_array(self) -> [f64; 4] {
-        [self.x, self.y, self.z, self.yaw_deg]
-    }
-}
 
 /// The box the drone may fly in (also the oracle's search space).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -2,7 +2,7 @@
 //! the image, and the prominent lines (the horizon, the upright edges of structures).
 //! Used by `--detector truth`, the oracle and the tests.
 
-use super::camera::{add_scaled, Camera, V3};
+use super::camera::{lift, Camera, V2, V3};
 use super::world::{World, FACE_BOX, PERSON_HALF_DEPTH, PERSON_HALF_WIDTH};
 use crate::compose::{Point, Rect, Segment, Subject};
 
@@ -31,10 +31,10 @@ fn project_all(cam: &Camera, pts: &[V3]) -> Option<Vec<(f64, f64)>> {
         .collect()
 }
 
-fn facing_camera(cam: &Camera, at: [f64; 2], facing: [f64; 2], max_deg: f64) -> bool {
-    let to = [cam.pos[0] - at[0], cam.pos[1] - at[1]];
-    let len = to[0].hypot(to[1]);
-    len > 1e-9 && (facing[0] * to[0] + facing[1] * to[1]) / len >= max_deg.to_radians().cos()
+fn facing_camera(cam: &Camera, at: V2, facing: V2, max_deg: f64) -> bool {
+    let to = cam.pos.xy() - at;
+    let len = to.norm();
+    len > 1e-9 && facing.dot(&to) / len >= max_deg.to_radians().cos()
 }
 
 /// The subjects a perfect detector would report: people whose face is turned toward the
@@ -48,7 +48,7 @@ pub fn subjects(cam: &Camera, world: &World) -> Vec<Subject> {
         }
         let q = p.face_quad;
         let (s0, t0, s1, t1) = FACE_BOX;
-        let at = |s: f64, t: f64| add_scaled(add_scaled(q.origin, q.edge_u, s), q.edge_v, t);
+        let at = |s: f64, t: f64| q.origin + q.edge_u * s + q.edge_v * t;
         let Some(face_px) = project_all(cam, &[at(s0, t0), at(s1, t0), at(s1, t1), at(s0, t1)])
         else {
             continue;
@@ -58,19 +58,13 @@ pub fn subjects(cam: &Camera, world: &World) -> Vec<Subject> {
         if c.x < 0.0 || c.y < 0.0 || c.x >= w || c.y >= h {
             continue;
         }
-        let right = [p.facing[1], -p.facing[0]];
+        let right = V2::new(p.facing.y, -p.facing.x);
         let mut corners = Vec::with_capacity(8);
         for (sr, sf) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
             for z in [0.0, p.height] {
-                corners.push([
-                    p.at[0]
-                        + sr * PERSON_HALF_WIDTH * right[0]
-                        + sf * PERSON_HALF_DEPTH * p.facing[0],
-                    p.at[1]
-                        + sr * PERSON_HALF_WIDTH * right[1]
-                        + sf * PERSON_HALF_DEPTH * p.facing[1],
-                    z,
-                ]);
+                let foot =
+                    p.at + right * (sr * PERSON_HALF_WIDTH) + p.facing * (sf * PERSON_HALF_DEPTH);
+                corners.push(lift(foot, z));
             }
         }
         let Some(body_px) = project_all(cam, &corners) else {
@@ -87,22 +81,18 @@ pub fn subjects(cam: &Camera, world: &World) -> Vec<Subject> {
         });
     }
     for b in &world.boards {
-        if !facing_camera(cam, [b.center[0], b.center[1]], b.facing, 80.0)
-            && !facing_camera(
-                cam,
-                [b.center[0], b.center[1]],
-                [-b.facing[0], -b.facing[1]],
-                80.0,
-            )
+        if !facing_camera(cam, b.center.xy(), b.facing, 80.0)
+            && !facing_camera(cam, b.center.xy(), -b.facing, 80.0)
         {
             continue;
         }
-        let right = [b.facing[1], -b.facing[0], 0.0];
+        let right = V3::new(b.facing.y, -b.facing.x, 0.0) * b.radius;
+        let up = V3::new(0.0, 0.0, b.radius);
         let pts = [
-            add_scaled(b.center, right, -b.radius),
-            add_scaled(b.center, right, b.radius),
-            add_scaled(b.center, [0.0, 0.0, 1.0], b.radius),
-            add_scaled(b.center, [0.0, 0.0, 1.0], -b.radius),
+            b.center - right,
+            b.center + right,
+            b.center + up,
+            b.center - up,
         ];
         let (Some(px), Some(c)) = (project_all(cam, &pts), cam.project(b.center)) else {
             continue;
@@ -149,11 +139,7 @@ pub fn clip_segment(a: (f64, f64), b: (f64, f64), w: f64, h: f64) -> Option<Segm
 pub fn lines(cam: &Camera, world: &World) -> Vec<Segment> {
     let (w, h) = (cam.width as f64, cam.height as f64);
     let mut out = Vec::new();
-    let far = [
-        cam.pos[0] + 1e5 * cam.forward[0],
-        cam.pos[1] + 1e5 * cam.forward[1],
-        0.0,
-    ];
+    let far = lift(cam.pos.xy() + cam.forward.xy() * 1e5, 0.0);
     if let Some((_, v, _)) = cam.project(far) {
         if (0.0..h).contains(&v) {
             out.push(Segment::new(0.0, v, w, v));

@@ -2,9 +2,10 @@
 //! the ring board. People are built from boxes (legs, torso, arms, neck, head) with the
 //! portrait's face on a quad in front of the head, turned the way the scene says.
 
-use super::camera::{add_scaled, V3};
+use super::camera::{lift, V2, V3};
 use super::scene::{Scene, StructureKind, SubjectKind};
 use crate::compose::Rect;
+use crate::drone::body_axes;
 
 /// What a quad shows.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,38 +37,33 @@ impl Quad {
     /// The outward normal, edge_v x edge_u (right-handed, facing the viewer who sees
     /// edge_u to the right and edge_v downward).
     pub fn normal(&self) -> V3 {
-        let (a, b) = (self.edge_v, self.edge_u);
-        [
-            a[1] * b[2] - a[2] * b[1],
-            a[2] * b[0] - a[0] * b[2],
-            a[0] * b[1] - a[1] * b[0],
-        ]
+        self.edge_v.cross(&self.edge_u)
     }
 
     /// The four corners, in drawing order.
     pub fn corners(&self) -> [V3; 4] {
         let o = self.origin;
-        let a = add_scaled(o, self.edge_u, 1.0);
-        let b = add_scaled(a, self.edge_v, 1.0);
-        let c = add_scaled(o, self.edge_v, 1.0);
+        let a = o + self.edge_u;
+        let b = a + self.edge_v;
+        let c = o + self.edge_v;
         [o, a, b, c]
     }
 
     /// The centre.
     pub fn center(&self) -> V3 {
-        add_scaled(add_scaled(self.origin, self.edge_u, 0.5), self.edge_v, 0.5)
+        self.origin + (self.edge_u + self.edge_v) * 0.5
     }
 }
 
 /// Where a person is and where their face sits, for truth and tests.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PersonPose {
-    /// Feet position (x, y), m.
-    pub at: [f64; 2],
+    /// Feet position (east, north), m.
+    pub at: V2,
     /// Standing height, m.
     pub height: f64,
     /// Unit vector the person faces.
-    pub facing: [f64; 2],
+    pub facing: V2,
     /// The face quad (the face box is `FACE_BOX` of it).
     pub face_quad: Quad,
 }
@@ -80,7 +76,7 @@ pub struct BoardPose {
     /// Outer ring radius, m.
     pub radius: f64,
     /// Unit normal, the way the board faces.
-    pub facing: [f64; 2],
+    pub facing: V2,
 }
 
 /// Everything drawable at one instant.
@@ -137,38 +133,31 @@ const HAIR: [[u8; 3]; 2] = [[30, 45, 70], [150, 150, 160]];
 #[allow(clippy::too_many_arguments)]
 fn oriented_box(
     out: &mut Vec<Quad>,
-    c: [f64; 2],
-    right: [f64; 2],
-    fwd: [f64; 2],
+    c: V2,
+    right: V2,
+    fwd: V2,
     half_w: f64,
     half_d: f64,
     z0: f64,
     z1: f64,
     color: [u8; 3],
 ) {
-    let p = |s: f64, t: f64, z: f64| -> V3 {
-        [
-            c[0] + s * right[0] + t * fwd[0],
-            c[1] + s * right[1] + t * fwd[1],
-            z,
-        ]
-    };
-    let r3 = [right[0], right[1], 0.0];
-    let f3 = [fwd[0], fwd[1], 0.0];
-    let down = [0.0, 0.0, -(z1 - z0)];
+    let p = |s: f64, t: f64, z: f64| -> V3 { lift(c + right * s + fwd * t, z) };
+    let r3 = lift(right, 0.0);
+    let f3 = lift(fwd, 0.0);
+    let down = V3::new(0.0, 0.0, -(z1 - z0));
     let flat = Material::Flat(color);
     let w = 2.0 * half_w;
     let d = 2.0 * half_d;
-    let scaled = |v: V3, k: f64| [v[0] * k, v[1] * k, v[2] * k];
     // Each face's edge_u runs to the right of a viewer outside it, edge_v downward, so
     // that edge_v x edge_u points out. Front (+fwd), back, right, left, top; the bottom
     // is never seen from above the ground.
     let quads = [
-        (p(half_w, half_d, z1), scaled(r3, -w), down),
-        (p(-half_w, -half_d, z1), scaled(r3, w), down),
-        (p(half_w, -half_d, z1), scaled(f3, d), down),
-        (p(-half_w, half_d, z1), scaled(f3, -d), down),
-        (p(-half_w, half_d, z1), scaled(r3, w), scaled(f3, -d)),
+        (p(half_w, half_d, z1), r3 * -w, down),
+        (p(-half_w, -half_d, z1), r3 * w, down),
+        (p(half_w, -half_d, z1), f3 * d, down),
+        (p(-half_w, half_d, z1), f3 * -d, down),
+        (p(-half_w, half_d, z1), r3 * w, f3 * -d),
     ];
     for (origin, edge_u, edge_v) in quads {
         out.push(Quad {
@@ -181,21 +170,14 @@ fn oriented_box(
     }
 }
 
-/// A unit vector pointing the way of a heading (degrees clockwise from north).
-pub fn heading(deg: f64) -> [f64; 2] {
-    let r = deg.to_radians();
-    [r.sin(), r.cos()]
-}
-
 impl World {
     /// The scene at time `t` seconds (walkers have moved `walk * t`).
     pub fn at(scene: &Scene, t: f64) -> World {
         let mut w = World::default();
         let mut person_index = 0;
         for s in &scene.subjects {
-            let at = [s.x + s.walk[0] * t, s.y + s.walk[1] * t];
-            let fwd = heading(s.facing_deg);
-            let right = [fwd[1], -fwd[0]];
+            let at = V2::new(s.x, s.y) + V2::new(s.walk[0], s.walk[1]) * t;
+            let (fwd, right) = body_axes(s.facing_deg);
             match s.kind {
                 SubjectKind::Person => {
                     let i = person_index;
@@ -216,10 +198,7 @@ impl World {
                     );
                     oriented_box(q, at, right, fwd, 0.17, 0.13, 0.47 * h, h - 0.40, shirt);
                     for side in [-1.0, 1.0] {
-                        let c = [
-                            at[0] + side * 0.215 * right[0],
-                            at[1] + side * 0.215 * right[1],
-                        ];
+                        let c = at + right * (side * 0.215);
                         oriented_box(q, c, right, fwd, 0.045, 0.06, 0.46 * h, h - 0.42, shirt);
                     }
                     oriented_box(q, at, right, fwd, 0.06, 0.06, h - 0.41, h - 0.33, SKIN);
@@ -228,13 +207,9 @@ impl World {
                     let (qw, qh) = (FACE_QUAD.0 * FACE_BOX_M, FACE_QUAD.1 * FACE_BOX_M);
                     let front = 0.121;
                     let face_quad = Quad {
-                        origin: [
-                            at[0] + qw / 2.0 * right[0] + front * fwd[0],
-                            at[1] + qw / 2.0 * right[1] + front * fwd[1],
-                            h,
-                        ],
-                        edge_u: [-qw * right[0], -qw * right[1], 0.0],
-                        edge_v: [0.0, 0.0, -qh],
+                        origin: lift(at + right * (qw / 2.0) + fwd * front, h),
+                        edge_u: lift(right * -qw, 0.0),
+                        edge_v: V3::new(0.0, 0.0, -qh),
                         material: Material::Face(face_idx),
                         two_sided: false,
                     };
@@ -249,21 +224,17 @@ impl World {
                 SubjectKind::Circles => {
                     let r = s.radius.unwrap_or(0.5);
                     let side = 2.3 * r;
-                    let center = [at[0], at[1], s.height];
+                    let center = lift(at, s.height);
                     w.quads.push(Quad {
-                        origin: [
-                            center[0] + side / 2.0 * right[0],
-                            center[1] + side / 2.0 * right[1],
-                            center[2] + side / 2.0,
-                        ],
-                        edge_u: [-side * right[0], -side * right[1], 0.0],
-                        edge_v: [0.0, 0.0, -side],
+                        origin: center + lift(right * (side / 2.0), side / 2.0),
+                        edge_u: lift(right * -side, 0.0),
+                        edge_v: V3::new(0.0, 0.0, -side),
                         material: Material::Rings(4),
                         two_sided: true,
                     });
                     oriented_box(
                         &mut w.quads,
-                        [at[0] - 0.02 * fwd[0], at[1] - 0.02 * fwd[1]],
+                        at - fwd * 0.02,
                         right,
                         fwd,
                         0.03,
@@ -291,9 +262,9 @@ impl World {
             let z1 = cz + sz / 2.0;
             oriented_box(
                 &mut w.quads,
-                [cx, cy],
-                [1.0, 0.0],
-                [0.0, 1.0],
+                V2::new(cx, cy),
+                V2::new(1.0, 0.0),
+                V2::new(0.0, 1.0),
                 sx / 2.0,
                 sy / 2.0,
                 z0,
@@ -303,7 +274,8 @@ impl World {
             for (dx, dy) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
                 let x = cx + dx * sx / 2.0;
                 let y = cy + dy * sy / 2.0;
-                w.vertical_edges.push(([x, y, z0], [x, y, z1]));
+                w.vertical_edges
+                    .push((V3::new(x, y, z0), V3::new(x, y, z1)));
             }
         }
         w

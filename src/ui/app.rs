@@ -5,8 +5,8 @@
 use super::keymap::{Action, KeyMap};
 use super::preview::PreviewMode;
 use crate::compose::Style;
+use crate::drone::Stick;
 use crate::flight::{Intent, Mode, Snapshot};
-use crate::link::Stick;
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
 use std::collections::VecDeque;
 

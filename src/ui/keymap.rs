@@ -3,8 +3,8 @@
 
 use crate::config::profiles::KeySettings;
 use crate::config::ConfigError;
+use crate::drone::{Axis, Sign};
 use crate::flight::Mode;
-use crate::link::{Axis, Sign};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
 /// What a key asks for.

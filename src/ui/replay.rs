@@ -12,11 +12,11 @@ use super::preview::{Encoder, Painter, PreviewMode, Request};
 use super::styles::Palette;
 use super::{terminal, view, FRAME_INTERVAL};
 use crate::compose::{score, Layout, Score, Style};
+use crate::drone::Image;
+use crate::drone::{Stick, Telemetry};
 use crate::flight::{Event, Mode, Phase, Snapshot};
-use crate::link::{Stick, Telemetry};
 use crate::record::format::Line;
 use crate::record::reader::Recording;
-use crate::sim::render::Image;
 use crate::vision::{image_file, Pipeline, PipelineConfig};
 use crossterm::event::{KeyCode, KeyEventKind};
 use ratatui::backend::CrosstermBackend;
@@ -177,7 +177,7 @@ fn worker(
                 continue;
             };
             let layout = obs.layout();
-            let Ok(image) = Image::from_mat(&mat) else {
+            let Ok(image) = crate::vision::mat::from_mat(&mat) else {
                 continue;
             };
             let s = score(&layout, &style);

@@ -15,6 +15,7 @@ mod error;
 pub mod faces;
 pub mod image_file;
 pub mod lines;
+pub mod mat;
 pub mod observation;
 pub mod pipeline;
 pub mod tracker;

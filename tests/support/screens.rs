@@ -1,10 +1,10 @@
 //! Snapshots of the flight core made by hand, one per phase, for the screen tests.
 
 use skyframe::compose::{score, Layout, Point, Rect, Segment, Style, Subject};
+use skyframe::drone::Image;
+use skyframe::drone::{FlightState, LinkHealth, Stick, Telemetry};
 use skyframe::finder::{StrategyDisplay, StrategyKind};
 use skyframe::flight::{Event, EventKind, Mode, Phase, Snapshot};
-use skyframe::link::{FlightState, LinkHealth, Stick, Telemetry};
-use skyframe::sim::render::Image;
 use std::sync::Arc;
 
 /// A portrait layout: one person right of centre, a horizon line.

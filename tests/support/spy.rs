@@ -1,6 +1,7 @@
 //! A link that remembers every stick the flight core sent through it.
 
-use skyframe::link::{Frame, Link, LinkError, Stick, Telemetry};
+use skyframe::drone::{Frame, Stick, Telemetry};
+use skyframe::link::{Link, LinkError};
 use std::sync::{Arc, Mutex};
 
 /// Every stick sent, in order.

@@ -5,11 +5,13 @@
 use super::at::{At, Sequencer};
 use super::navdata::{self, CtrlState};
 use super::{pave, AT_PORT, NAVDATA_PORT, VIDEO_PORT};
+use crate::drone::{FlightState, Frame, Stick, Telemetry};
 use crate::link::net::{
     local_for, resolve, set_stick, wake_pair, Health, SharedHealth, Wake, WakeWait, WallClock,
 };
 use crate::link::video::{FrameSlot, H264Decoder};
-use crate::link::{FlightState, Frame, Link, LinkError, Stick, Telemetry};
+use crate::link::{Link, LinkError};
+use nalgebra::Vector2;
 use std::io::Read;
 use std::net::{SocketAddr, TcpStream, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -211,12 +213,10 @@ fn navdata_loop(
             health.lock().unwrap().good();
             continue;
         };
-        let yaw = crate::link::heading_deg(d.psi as f64 / 1000.0);
-        let (e, n_) = crate::sim::emulate::world_velocity(
-            d.v_mm_s[0] as f64 / 1000.0,
-            d.v_mm_s[1] as f64 / 1000.0,
-            yaw,
-        );
+        let yaw = crate::drone::heading_deg(d.psi as f64 / 1000.0);
+        let body = Vector2::new(d.v_mm_s[0] as f64, d.v_mm_s[1] as f64) / 1000.0;
+        let world = crate::drone::world_velocity(body, yaw);
+        let (e, n_) = (world.x, world.y);
         let state = if nav.state & navdata::STATE_EMERGENCY != 0 {
             FlightState::Emergency
         } else {

@@ -15,7 +15,7 @@ pub const VIDEO_PORT: u16 = 5555;
 
 /// The AR.Drone 2.0's front camera: 1280x720, about 92 degrees across (the emulator
 /// renders with it; the `ardrone` profile says the same).
-pub const CAMERA: crate::sim::scene::CameraSpec = crate::sim::scene::CameraSpec {
+pub const CAMERA: crate::drone::CameraSpec = crate::drone::CameraSpec {
     width: 1280,
     height: 720,
     hfov_deg: 92.0,

@@ -7,13 +7,14 @@ use super::common::*;
 use super::vehicle::{Heard, Vehicle};
 use super::{velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
 use crate::config::profiles::Rates;
+use crate::drone::{FlightState, Frame, Stick, Telemetry};
 use crate::link::net::{
     bind_udp, local_for, resolve, set_stick, wake_pair, Health, SharedHealth, Wake, WakeWait,
     WallClock,
 };
 use crate::link::rtp::Depacketizer;
 use crate::link::video::{FrameSlot, H264Decoder};
-use crate::link::{FlightState, Frame, Link, LinkError, Stick, Telemetry};
+use crate::link::{Link, LinkError};
 use mavlink::{Connectable, MavConnection, MavHeader, UdpConfig, UdpMode};
 use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};

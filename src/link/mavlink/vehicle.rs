@@ -3,7 +3,7 @@
 
 use super::common::{MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult, MavType};
 use super::Autopilot;
-use crate::link::{FlightState, GeoFix, LinkHealth, Telemetry};
+use crate::drone::{FlightState, GeoFix, LinkHealth, Telemetry};
 
 /// The vehicle as last heard.
 #[derive(Debug, Default)]
@@ -126,7 +126,7 @@ impl Vehicle {
                 .max(0.0),
             roll_deg: att[0],
             pitch_deg: att[1],
-            yaw_deg: crate::link::heading_deg(self.heading.unwrap_or(att[2])),
+            yaw_deg: crate::drone::heading_deg(self.heading.unwrap_or(att[2])),
             velocity: self.velocity.unwrap_or([0.0; 3]),
             battery: self.battery.unwrap_or(100.0),
             position: self.position,

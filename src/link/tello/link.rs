@@ -5,12 +5,14 @@
 
 use super::state;
 use super::{rc, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
+use crate::drone::{FlightState, Frame, Stick, Telemetry};
 use crate::link::net::{
     bind_udp, local_for, resolve, set_stick, wake_pair, Health, SharedHealth, Wake, WakeWait,
     WallClock,
 };
 use crate::link::video::{FrameSlot, H264Decoder};
-use crate::link::{FlightState, Frame, Link, LinkError, Stick, Telemetry};
+use crate::link::{Link, LinkError};
+use nalgebra::Vector2;
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc, Mutex};
@@ -265,8 +267,9 @@ fn state_loop(
                 continue;
             }
         };
-        let yaw = crate::link::heading_deg(st.yaw);
-        let (e, north) = crate::sim::emulate::world_velocity(st.vgx / 100.0, st.vgy / 100.0, yaw);
+        let yaw = crate::drone::heading_deg(st.yaw);
+        let world = crate::drone::world_velocity(Vector2::new(st.vgx, st.vgy) / 100.0, yaw);
+        let (e, north) = (world.x, world.y);
         let mut h = health.lock().unwrap();
         h.telemetry();
         let mut s = shared.lock().unwrap();

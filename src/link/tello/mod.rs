@@ -16,7 +16,7 @@ pub const VIDEO_CHUNK: usize = 1460;
 
 /// The Tello's camera: 960x720 (the emulator renders with it; the `tello` profile says
 /// the same).
-pub const CAMERA: crate::sim::scene::CameraSpec = crate::sim::scene::CameraSpec {
+pub const CAMERA: crate::drone::CameraSpec = crate::drone::CameraSpec {
     width: 960,
     height: 720,
     hfov_deg: 70.0,
@@ -25,7 +25,7 @@ pub const CAMERA: crate::sim::scene::CameraSpec = crate::sim::scene::CameraSpec 
 
 /// The `rc` command for a stick: roll (right), pitch (forward), throttle (up), yaw
 /// (clockwise), each -100..100.
-pub fn rc(s: crate::link::Stick) -> String {
+pub fn rc(s: crate::drone::Stick) -> String {
     let v = |x: f64| (x.clamp(-1.0, 1.0) * 100.0).round() as i32;
     format!(
         "rc {} {} {} {}",
@@ -37,7 +37,7 @@ pub fn rc(s: crate::link::Stick) -> String {
 }
 
 /// The stick of an `rc` command, if it is one and well formed.
-pub fn parse_rc(cmd: &str) -> Option<crate::link::Stick> {
+pub fn parse_rc(cmd: &str) -> Option<crate::drone::Stick> {
     let mut it = cmd.split_whitespace();
     if it.next()? != "rc" {
         return None;
@@ -53,7 +53,7 @@ pub fn parse_rc(cmd: &str) -> Option<crate::link::Stick> {
     if it.next().is_some() {
         return None;
     }
-    Some(crate::link::Stick {
+    Some(crate::drone::Stick {
         roll: v[0],
         pitch: v[1],
         throttle: v[2],
@@ -64,7 +64,7 @@ pub fn parse_rc(cmd: &str) -> Option<crate::link::Stick> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::link::Stick;
+    use crate::drone::Stick;
 
     #[test]
     fn rc_round_trips_and_rejects_junk() {

@@ -5,10 +5,12 @@
 
 use super::drone::Drone;
 use super::{run_loop, Command, CommandSink, EmulatorOptions};
+use crate::drone::body_velocity;
+use crate::drone::{FlightState, Stick};
 use crate::link::ardrone::at::{self, At, REF_EMERGENCY_BIT, REF_TAKEOFF_BIT};
 use crate::link::ardrone::navdata::{self, CtrlState, Demo, Navdata};
 use crate::link::ardrone::{pave, AT_PORT, CAMERA, NAVDATA_PORT, VIDEO_PORT};
-use crate::link::{FlightState, Stick};
+use nalgebra::Vector2;
 use std::io::Write;
 use std::net::{SocketAddr, TcpListener, TcpStream, UdpSocket};
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
@@ -220,7 +222,8 @@ fn packet_of(drone: &mut Drone, flags: &Flags, sequence: u32) -> Navdata {
         FlightState::Flying => CtrlState::Flying,
         FlightState::Landing => CtrlState::Landing,
     };
-    let (forward, right) = super::body_velocity(t.velocity, t.yaw_deg);
+    let body = body_velocity(Vector2::new(t.velocity[0], t.velocity[1]), t.yaw_deg);
+    let (forward, right) = (body.x, body.y);
     let psi = if t.yaw_deg > 180.0 {
         t.yaw_deg - 360.0
     } else {

@@ -1,11 +1,13 @@
 //! The simulated drone behind every emulator: the simulator stepped on the wall clock,
 //! its newest frame H.264-encoded, and a watchdog that hovers it when commands stop.
 
-use crate::link::sim::{SimLink, SimOptions};
+use crate::drone::CameraSpec;
+use crate::drone::{FlightState, Stick, Telemetry};
 use crate::link::video::H264Encoder;
-use crate::link::{FlightState, Link, Stick, Telemetry};
+use crate::link::Link;
 use crate::sim::faults::FaultPlan;
-use crate::sim::scene::{CameraSpec, Scene};
+use crate::sim::link::{SimLink, SimOptions};
+use crate::sim::scene::Scene;
 use std::time::Instant;
 
 /// Frames a second every emulator sends.

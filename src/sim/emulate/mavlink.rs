@@ -7,10 +7,10 @@
 use super::drone::Drone;
 use super::{run_loop, Command, CommandSink, EmulatorOptions};
 use crate::config::profiles::Rates;
+use crate::drone::{FlightState, Stick};
 use crate::link::mavlink::common::*;
 use crate::link::mavlink::{Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
 use crate::link::rtp::Packetizer;
-use crate::link::{FlightState, Stick};
 use mavlink::{Connectable, MavConnection, MavHeader, UdpConfig, UdpMode};
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -302,7 +302,7 @@ pub fn serve(
 }
 
 /// Where the emulated vehicle's take-off point is: PX4 SITL's default home (Zürich).
-pub const HOME: crate::link::GeoFix = crate::link::GeoFix {
+pub const HOME: crate::drone::GeoFix = crate::drone::GeoFix {
     lat_deg: 47.397_742,
     lon_deg: 8.545_594,
     alt_m: 488.0,
@@ -310,11 +310,11 @@ pub const HOME: crate::link::GeoFix = crate::link::GeoFix {
 
 /// The fix of a point (east, north, up) m from `HOME`, on a sphere of the WGS 84
 /// equatorial radius (metres of error over a flight volume's few tens of metres).
-pub fn geo_of(p: [f64; 3]) -> crate::link::GeoFix {
+pub fn geo_of(p: [f64; 3]) -> crate::drone::GeoFix {
     const R: f64 = 6_378_137.0;
     let lat = HOME.lat_deg + (p[1] / R).to_degrees();
     let lon = HOME.lon_deg + (p[0] / (R * HOME.lat_deg.to_radians().cos())).to_degrees();
-    crate::link::GeoFix {
+    crate::drone::GeoFix {
         lat_deg: lat,
         lon_deg: lon,
         alt_m: HOME.alt_m + p[2],

@@ -138,7 +138,7 @@ pub type FrameLog = Arc<std::sync::Mutex<Vec<FrameStamp>>>;
 #[derive(Debug, Clone, PartialEq)]
 pub enum Command {
     /// Fly this stick.
-    Stick(crate::link::Stick),
+    Stick(crate::drone::Stick),
     /// Take off.
     TakeOff,
     /// Land.
@@ -204,33 +204,4 @@ pub fn stop_on_signals() -> Result<Arc<AtomicBool>, String> {
         signal_hook::flag::register(sig, stop.clone()).map_err(|e| e.to_string())?;
     }
     Ok(stop)
-}
-
-/// Heading-relative velocity: (forward, right) of an east/north velocity at `yaw_deg`.
-pub fn body_velocity(v: [f64; 3], yaw_deg: f64) -> (f64, f64) {
-    let (s, c) = yaw_deg.to_radians().sin_cos();
-    (v[0] * s + v[1] * c, v[0] * c - v[1] * s)
-}
-
-/// East/north velocity of a (forward, right) one at `yaw_deg`.
-pub fn world_velocity(forward: f64, right: f64, yaw_deg: f64) -> (f64, f64) {
-    let (s, c) = yaw_deg.to_radians().sin_cos();
-    (forward * s + right * c, forward * c - right * s)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn body_and_world_velocity_round_trip() {
-        for yaw in [0.0, 33.0, 90.0, 200.0] {
-            let (f, r) = body_velocity([0.3, -1.2, 0.0], yaw);
-            let (e, n) = world_velocity(f, r, yaw);
-            assert!((e - 0.3).abs() < 1e-9 && (n + 1.2).abs() < 1e-9);
-        }
-        // Facing east, moving east is forward.
-        let (f, r) = body_velocity([1.0, 0.0, 0.0], 90.0);
-        assert!((f - 1.0).abs() < 1e-9 && r.abs() < 1e-9);
-    }
 }

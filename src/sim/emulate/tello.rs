@@ -6,9 +6,11 @@
 
 use super::drone::Drone;
 use super::{run_loop, Command, CommandSink, EmulatorOptions};
+use crate::drone::body_velocity;
+use crate::drone::FlightState;
 use crate::link::tello::state::{self, TelloState};
 use crate::link::tello::{parse_rc, CAMERA, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
-use crate::link::FlightState;
+use nalgebra::Vector2;
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc, Mutex};
@@ -161,7 +163,8 @@ pub fn serve(
                 return Ok(());
             };
             if ticks.is_multiple_of(3) {
-                let (forward, right) = super::body_velocity(t.velocity, t.yaw_deg);
+                let body = body_velocity(Vector2::new(t.velocity[0], t.velocity[1]), t.yaw_deg);
+                let (forward, right) = (body.x, body.y);
                 let yaw = if t.yaw_deg > 180.0 {
                     t.yaw_deg - 360.0
                 } else {

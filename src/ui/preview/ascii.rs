@@ -3,7 +3,7 @@
 
 use super::raster::{self, Mark};
 use crate::compose::Layout;
-use crate::sim::render::Image;
+use crate::drone::Image;
 use ratatui::text::Line;
 
 /// Dark to bright.

@@ -8,7 +8,7 @@ pub mod raster;
 
 use crate::compose::Layout;
 use crate::config::themes::OverlayColors;
-use crate::sim::render::Image;
+use crate::drone::Image;
 use image::{DynamicImage, RgbImage};
 use raster::Mark;
 use ratatui::layout::Size;

@@ -3,7 +3,7 @@
 //! no terminal.
 
 use crate::compose::{Layout, Rect};
-use crate::sim::render::Image;
+use crate::drone::Image;
 
 /// An RGB picture, row-major.
 #[derive(Debug, Clone, PartialEq)]

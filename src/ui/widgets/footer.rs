@@ -3,7 +3,7 @@
 use super::super::app::App;
 use super::super::keymap::{key_name, relevant, Action};
 use super::super::styles::Palette;
-use crate::link::{Axis, Sign};
+use crate::drone::{Axis, Sign};
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;

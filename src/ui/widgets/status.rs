@@ -2,8 +2,8 @@
 
 use super::super::app::App;
 use super::super::styles::Palette;
+use crate::drone::FlightState;
 use crate::flight::Mode;
-use crate::link::FlightState;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;

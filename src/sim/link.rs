@@ -2,13 +2,17 @@
 //! rendered at a fixed frame rate, noisy telemetry. Real time for the ground station, as
 //! fast as the computer allows for headless runs; the same seed gives the same flight.
 
-use super::{FlightState, Frame, Link, LinkError, LinkHealth, Stick, Telemetry};
+use crate::compose::Subject;
+use crate::drone::Image;
+use crate::drone::Pose;
+use crate::drone::{heading_deg, FlightState, Frame, LinkHealth, Stick, Telemetry};
+use crate::link::{Link, LinkError};
 use crate::sim::camera::Camera;
 use crate::sim::dynamics::{Airframe, Dynamics};
 use crate::sim::faults::{FaultKind, FaultPlan, BATTERY_DRAIN_PCT_S};
-use crate::sim::render::{Image, Renderer};
+use crate::sim::render::Renderer;
 use crate::sim::rng::Rng;
-use crate::sim::scene::{Pose, Scene};
+use crate::sim::scene::Scene;
 use crate::sim::truth;
 use crate::sim::world::World;
 use std::time::{Duration, Instant};
@@ -61,7 +65,9 @@ pub struct SimLink {
     steps: u64,
     steps_per_frame: u64,
     frames: u64,
-    pending: Option<Frame>,
+    pending: Option<(Frame, Vec<Subject>)>,
+    /// The truth of the newest frame handed out, by its index.
+    last_truth: Option<(u64, Vec<Subject>)>,
     noise: Rng,
     wall_start: Instant,
     took_off_at: Option<f64>,
@@ -87,6 +93,7 @@ impl SimLink {
             steps_per_frame: (1.0 / opts.fps / PHYSICS_DT).ceil() as u64,
             frames: 0,
             pending: None,
+            last_truth: None,
             wall_start: Instant::now(),
             took_off_at: None,
             last_telemetry: None,
@@ -123,7 +130,7 @@ impl SimLink {
             altitude: pos[2].max(0.0),
             roll_deg: s.roll_deg + 0.2 * n.normal(),
             pitch_deg: s.pitch_deg + 0.2 * n.normal(),
-            yaw_deg: super::heading_deg(s.yaw_deg + 0.2 * n.normal()),
+            yaw_deg: heading_deg(s.yaw_deg + 0.2 * n.normal()),
             velocity: [0, 1, 2].map(|i| s.vel[i] + 0.02 * n.normal()),
             battery: s.battery,
             position: Some(pos),
@@ -145,12 +152,12 @@ impl SimLink {
         let mut image = Image::new(self.scene.camera.width, self.scene.camera.height);
         self.renderer.render(&cam, &world, &mut image);
         self.frames += 1;
-        self.pending = Some(Frame {
+        let frame = Frame {
             index: self.frames,
             t: self.t,
             image: std::sync::Arc::new(image),
-            truth: Some(truth::subjects(&cam, &world)),
-        });
+        };
+        self.pending = Some((frame, truth::subjects(&cam, &world)));
     }
 }
 
@@ -204,8 +211,17 @@ impl Link for SimLink {
     }
 
     fn frame(&mut self) -> Option<Frame> {
-        let frame = self.pending.take();
-        frame.filter(|_| !self.downlink_silent())
+        let (frame, truth) = self.pending.take()?;
+        if self.downlink_silent() {
+            return None;
+        }
+        self.last_truth = Some((frame.index, truth));
+        Some(frame)
+    }
+
+    fn truth(&self, frame: &Frame) -> Option<Vec<Subject>> {
+        let (index, truth) = self.last_truth.as_ref()?;
+        (*index == frame.index).then(|| truth.clone())
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), LinkError> {

@@ -1,0 +1,19 @@
+//! The words every room shares, and nothing else: a camera frame and its image, the
+//! stick, telemetry and flight state, a pose, the camera, and the frame math between
+//! the world and the body, on nalgebra types.
+//!
+//! Imports no other room (the architecture test in `tests/architecture.rs` holds it).
+
+mod camera;
+mod frame_math;
+mod image;
+mod pose;
+mod stick;
+mod telemetry;
+
+pub use camera::CameraSpec;
+pub use frame_math::{body_axes, body_velocity, heading_deg, world_velocity};
+pub use image::{Frame, Image};
+pub use pose::Pose;
+pub use stick::{Axis, Sign, Stick};
+pub use telemetry::{FlightState, GeoFix, LinkHealth, Telemetry};
