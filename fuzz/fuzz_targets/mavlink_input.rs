@@ -4,7 +4,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use mavlink::MavlinkReader;
-use skyframe::link::mavlink::common::MavMessage;
+use skyframe::proto::mavlink::common::MavMessage;
 use skyframe::link::mavlink::vehicle::Vehicle;
 use skyframe::drone::{FlightState, LinkHealth};
 

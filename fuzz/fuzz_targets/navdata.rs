@@ -2,7 +2,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use skyframe::link::ardrone::navdata;
+use skyframe::proto::ardrone::navdata;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(nav) = navdata::parse(data) {

@@ -3,7 +3,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use skyframe::link::ardrone::pave::Reader;
+use skyframe::proto::ardrone::pave::Reader;
 
 fuzz_target!(|data: &[u8]| {
     let mut r = Reader::new();

@@ -3,7 +3,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use skyframe::link::rtp::Depacketizer;
+use skyframe::proto::rtp::Depacketizer;
 
 fuzz_target!(|data: &[u8]| {
     let mut d = Depacketizer::new();

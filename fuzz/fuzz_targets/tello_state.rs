@@ -2,7 +2,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use skyframe::link::tello::state;
+use skyframe::proto::tello::state;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(s) = state::parse(data) {

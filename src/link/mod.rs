@@ -8,7 +8,6 @@
 pub mod ardrone;
 pub mod mavlink;
 pub mod net;
-pub mod rtp;
 pub mod tello;
 pub mod video;
 

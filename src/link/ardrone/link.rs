@@ -2,15 +2,15 @@
 //! read and checked on another, PaVE video over TCP decoded with OpenH264. Ground-station
 //! sockets never bind the drone's own port numbers, so an emulator on this machine can.
 
-use super::at::{At, Sequencer};
-use super::navdata::{self, CtrlState};
-use super::{pave, AT_PORT, NAVDATA_PORT, VIDEO_PORT};
 use crate::drone::{FlightState, Frame, Stick, Telemetry};
 use crate::link::net::{
     local_for, resolve, set_stick, wake_pair, Health, SharedHealth, Wake, WakeWait, WallClock,
 };
 use crate::link::video::{FrameSlot, H264Decoder};
 use crate::link::{Link, LinkError};
+use crate::proto::ardrone::at::{At, Sequencer};
+use crate::proto::ardrone::navdata::{self, CtrlState};
+use crate::proto::ardrone::{pave, AT_PORT, NAVDATA_PORT, VIDEO_PORT};
 use nalgebra::Vector2;
 use std::io::Read;
 use std::net::{SocketAddr, TcpStream, UdpSocket};

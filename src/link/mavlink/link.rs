@@ -3,18 +3,18 @@
 //! connection string (`udpin:0.0.0.0:14550`, `udpout:HOST:PORT`, `tcpout:HOST:PORT`,
 //! `serial:PORT:BAUD`) is used as given. Video is H.264 over RTP on UDP 5600.
 
-use super::common::*;
 use super::vehicle::{Heard, Vehicle};
-use super::{velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
 use crate::config::profiles::Rates;
 use crate::drone::{FlightState, Frame, Stick, Telemetry};
 use crate::link::net::{
     bind_udp, local_for, resolve, set_stick, wake_pair, Health, SharedHealth, Wake, WakeWait,
     WallClock,
 };
-use crate::link::rtp::Depacketizer;
 use crate::link::video::{FrameSlot, H264Decoder};
 use crate::link::{Link, LinkError};
+use crate::proto::mavlink::common::*;
+use crate::proto::mavlink::{velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
+use crate::proto::rtp::Depacketizer;
 use mavlink::{Connectable, MavConnection, MavHeader, UdpConfig, UdpMode};
 use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};

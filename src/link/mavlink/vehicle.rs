@@ -1,9 +1,11 @@
 //! What the ground station knows of a MAVLink vehicle, from the messages it sends.
 //! Values that are not finite are dropped: a vehicle's NaN never becomes a pose.
 
-use super::common::{MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult, MavType};
-use super::Autopilot;
 use crate::drone::{FlightState, GeoFix, LinkHealth, Telemetry};
+use crate::proto::mavlink::common::{
+    MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult, MavType,
+};
+use crate::proto::mavlink::Autopilot;
 
 /// The vehicle as last heard.
 #[derive(Debug, Default)]
@@ -139,7 +141,7 @@ impl Vehicle {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::link::mavlink::common::{
+    use crate::proto::mavlink::common::{
         ATTITUDE_DATA, GLOBAL_POSITION_INT_DATA, HEARTBEAT_DATA, SYS_STATUS_DATA,
     };
 

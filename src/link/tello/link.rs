@@ -3,8 +3,6 @@
 //! and the video on their own sockets. Binds the Tello's client ports (8890, 11111),
 //! never the drone's 8889, so `skyframe emulate` can run on the same machine.
 
-use super::state;
-use super::{rc, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
 use crate::drone::{FlightState, Frame, Stick, Telemetry};
 use crate::link::net::{
     bind_udp, local_for, resolve, set_stick, wake_pair, Health, SharedHealth, Wake, WakeWait,
@@ -12,6 +10,8 @@ use crate::link::net::{
 };
 use crate::link::video::{FrameSlot, H264Decoder};
 use crate::link::{Link, LinkError};
+use crate::proto::tello::state;
+use crate::proto::tello::{rc, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
 use nalgebra::Vector2;
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -8,9 +8,9 @@ use super::drone::Drone;
 use super::{run_loop, Command, CommandSink, EmulatorOptions};
 use crate::config::profiles::Rates;
 use crate::drone::{FlightState, Stick};
-use crate::link::mavlink::common::*;
-use crate::link::mavlink::{Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
-use crate::link::rtp::Packetizer;
+use crate::proto::mavlink::common::*;
+use crate::proto::mavlink::{Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
+use crate::proto::rtp::Packetizer;
 use mavlink::{Connectable, MavConnection, MavHeader, UdpConfig, UdpMode};
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -120,7 +120,7 @@ fn recv_thread(
             },
             MavMessage::SET_POSITION_TARGET_LOCAL_NED(sp) => {
                 if st.custom_mode != st.autopilot.velocity_mode()
-                    || sp.type_mask.bits() != crate::link::mavlink::VELOCITY_YAW_RATE
+                    || sp.type_mask.bits() != crate::proto::mavlink::VELOCITY_YAW_RATE
                 {
                     continue;
                 }

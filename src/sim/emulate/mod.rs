@@ -7,7 +7,7 @@ pub mod drone;
 pub mod mavlink;
 pub mod tello;
 
-use crate::link::mavlink::Autopilot;
+use crate::proto::mavlink::Autopilot;
 use crate::sim::faults::FaultPlan;
 use crate::sim::scene::Scene;
 use drone::{Drone, EncodedFrame, FPS};

@@ -1,0 +1,110 @@
+//! MAVLink as PX4 and ArduPilot speak it, on the `mavlink` crate's messages: heartbeat at 1 Hz,
+//! COMMAND_LONG with COMMAND_ACK checked, body-frame velocity and yaw-rate setpoints,
+//! telemetry from HEARTBEAT, SYS_STATUS, ATTITUDE, GLOBAL_POSITION_INT,
+//! LOCAL_POSITION_NED and EXTENDED_SYS_STATE; video as H.264 over RTP.
+
+pub use mavlink::dialects::common;
+use mavlink::dialects::common::{MavAutopilot, MavMessage, PositionTargetTypemask};
+
+/// The port a ground station listens on.
+pub const GCS_PORT: u16 = 14550;
+/// The port video arrives on.
+pub const VIDEO_PORT: u16 = 5600;
+/// Velocity and yaw rate only: positions, accelerations and yaw ignored (0x05C7).
+pub const VELOCITY_YAW_RATE: u16 = 0x05C7;
+/// `MAV_CMD_COMPONENT_ARM_DISARM` param2 that disarms even in the air.
+pub const FORCE_DISARM: f32 = 21196.0;
+
+/// Which autopilot, and so which mode numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Autopilot {
+    /// ArduCopter: GUIDED 4, LOITER 5, RTL 6, LAND 9.
+    ArduPilot,
+    /// PX4: main mode in bits 16-23 of custom_mode; OFFBOARD 6, POSCTL 3.
+    Px4,
+}
+
+impl Autopilot {
+    /// The autopilot a heartbeat names (anything but PX4 is treated as ArduPilot).
+    pub fn of(a: MavAutopilot) -> Autopilot {
+        if a == MavAutopilot::MAV_AUTOPILOT_PX4 {
+            Autopilot::Px4
+        } else {
+            Autopilot::ArduPilot
+        }
+    }
+
+    /// Its MAVLink id.
+    pub fn mav(self) -> MavAutopilot {
+        match self {
+            Autopilot::ArduPilot => MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA,
+            Autopilot::Px4 => MavAutopilot::MAV_AUTOPILOT_PX4,
+        }
+    }
+
+    /// The custom mode that takes velocity setpoints: GUIDED, or OFFBOARD.
+    pub fn velocity_mode(self) -> u32 {
+        match self {
+            Autopilot::ArduPilot => 4,
+            Autopilot::Px4 => 6 << 16,
+        }
+    }
+
+    /// The custom mode that lands.
+    pub fn land_mode(self) -> u32 {
+        match self {
+            Autopilot::ArduPilot => 9,
+            // PX4: AUTO (4) main mode, LAND (6) sub mode.
+            Autopilot::Px4 => (4 << 16) | (6 << 24),
+        }
+    }
+
+    /// The mode's name, for the status line.
+    pub fn mode_name(self, custom: u32) -> String {
+        match self {
+            Autopilot::ArduPilot => match custom {
+                0 => "STABILIZE".into(),
+                4 => "GUIDED".into(),
+                5 => "LOITER".into(),
+                6 => "RTL".into(),
+                9 => "LAND".into(),
+                n => format!("mode {n}"),
+            },
+            Autopilot::Px4 => match (custom >> 16) & 0xff {
+                3 => "POSCTL".into(),
+                4 => "AUTO".into(),
+                6 => "OFFBOARD".into(),
+                n => format!("main mode {n}"),
+            },
+        }
+    }
+}
+
+/// The typemask of a velocity and yaw-rate setpoint.
+pub fn velocity_mask() -> PositionTargetTypemask {
+    PositionTargetTypemask::from_bits_truncate(VELOCITY_YAW_RATE)
+}
+
+/// A short name of a message, for the logs.
+pub fn name(m: &MavMessage) -> &'static str {
+    use mavlink::Message;
+    m.message_name()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mode_numbers_of_both_autopilots() {
+        assert_eq!(Autopilot::ArduPilot.velocity_mode(), 4);
+        assert_eq!(Autopilot::Px4.velocity_mode(), 0x0006_0000);
+        assert_eq!(Autopilot::Px4.mode_name(6 << 16), "OFFBOARD");
+        assert_eq!(Autopilot::ArduPilot.mode_name(9), "LAND");
+        assert_eq!(
+            Autopilot::of(MavAutopilot::MAV_AUTOPILOT_PX4),
+            Autopilot::Px4
+        );
+        assert_eq!(velocity_mask().bits(), 0x05C7);
+    }
+}
