@@ -275,7 +275,7 @@ pub struct FlyArgs {
     pub style: Option<String>,
     /// The view-finding strategy [default: the profile's].
     #[arg(long, value_enum)]
-    pub strategy: Option<crate::finder::StrategyKind>,
+    pub strategy: Option<crate::config::settings::StrategyKind>,
     /// Where subjects come from: the Haar cascade, or (simulator) the scene's geometry.
     #[arg(long, value_enum, default_value = "haar")]
     pub detector: crate::flight::Detector,

@@ -5,11 +5,12 @@
 mod support;
 
 use skyframe::compose::Style;
+use skyframe::config::settings::Limits;
+use skyframe::config::settings::StrategyKind;
 use skyframe::drone::Stick;
-use skyframe::finder::StrategyKind;
 use skyframe::flight::headless::{FlightReport, HeadlessOptions};
 use skyframe::flight::sim_setup::{self, sim_core, SimFlight};
-use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Limits, Mode, Phase};
+use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode, Phase};
 use skyframe::record::photos::PhotoStore;
 use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::{Scene, Wind};

@@ -4,8 +4,8 @@
 mod support;
 
 use skyframe::compose::Style;
+use skyframe::config::settings::StrategyKind;
 use skyframe::drone::Stick;
-use skyframe::finder::StrategyKind;
 use skyframe::flight::sim_setup::{self, SimFlight};
 use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
 use skyframe::sim::link::SimLink;

@@ -7,7 +7,7 @@ mod support;
 
 use skyframe::compose::Style;
 use skyframe::config::profiles;
-use skyframe::finder::StrategyKind;
+use skyframe::config::settings::StrategyKind;
 use skyframe::flight::sim_setup::{core_with, CoreParts, Tuning};
 use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
 use skyframe::link::ardrone::link::ArdroneLink;

@@ -2,12 +2,13 @@
 //! files and the oracle.
 
 use skyframe::compose::Style;
+use skyframe::config::settings::Airframe;
 use skyframe::drone::Image;
 use skyframe::drone::Pose;
 use skyframe::drone::{FlightState, Stick};
 use skyframe::link::Link;
 use skyframe::sim::camera::Camera;
-use skyframe::sim::dynamics::{Airframe, Dynamics};
+use skyframe::sim::dynamics::Dynamics;
 use skyframe::sim::link::{SimLink, SimOptions};
 use skyframe::sim::oracle;
 use skyframe::sim::render::Renderer;

@@ -2,7 +2,7 @@
 //! with a fixed seed, beside the oracle's best E for the scene and style.
 
 use crate::compose::Style;
-use crate::finder::StrategyKind;
+use crate::config::settings::StrategyKind;
 use crate::flight::headless::{self, HeadlessOptions};
 use crate::flight::sim_setup::{self, SimFlight};
 use crate::flight::Detector;

@@ -86,7 +86,7 @@ fn flight() -> Result<SimFlight, String> {
             .expect("built in")
             .map_err(|e| e.to_string())?,
         style: crate::compose::Style::builtin("single-thirds").expect("built in"),
-        strategy: crate::finder::StrategyKind::Servo,
+        strategy: crate::config::settings::StrategyKind::Servo,
         detector: Detector::Haar,
         seed: 1,
         start: None,

@@ -8,6 +8,7 @@ mod error;
 pub mod layers;
 pub mod paths;
 pub mod profiles;
+pub mod settings;
 pub mod styles;
 pub mod themes;
 mod toml_file;

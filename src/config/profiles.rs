@@ -7,10 +7,10 @@ use super::error::ConfigError;
 use super::layers::{Kind, Layer};
 use super::paths::user_config_dir;
 use super::toml_file;
-use crate::finder::{SearchParams, StrategyKind};
-use crate::flight::failsafe::FailsafeSettings;
-use crate::flight::fence::FenceLimits;
-use crate::flight::Limits;
+use crate::config::settings::FailsafeSettings;
+use crate::config::settings::FenceLimits;
+use crate::config::settings::Limits;
+use crate::config::settings::{SearchParams, StrategyKind};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
@@ -271,7 +271,7 @@ fn resolve(kind: &Kind, arg: &str, depth: usize) -> Result<Profile, ConfigError>
 }
 
 fn defaults() -> Profile {
-    let air = crate::sim::dynamics::Airframe::default();
+    let air = crate::config::settings::Airframe::default();
     Profile {
         name: String::new(),
         description: String::new(),

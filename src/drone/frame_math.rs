@@ -3,6 +3,9 @@
 
 use nalgebra::Vector2;
 
+/// Standard gravity, m/s².
+pub const G: f64 = 9.81;
+
 /// A heading in [0, 360) degrees (`rem_euclid` alone gives 360.0 for a tiny negative).
 pub fn heading_deg(deg: f64) -> f64 {
     let w = deg.rem_euclid(360.0);

@@ -12,7 +12,7 @@ mod stick;
 mod telemetry;
 
 pub use camera::CameraSpec;
-pub use frame_math::{body_axes, body_velocity, heading_deg, world_velocity};
+pub use frame_math::{body_axes, body_velocity, heading_deg, world_velocity, G};
 pub use image::{Frame, Image};
 pub use pose::Pose;
 pub use stick::{Axis, Sign, Stick};

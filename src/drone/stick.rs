@@ -71,23 +71,63 @@ impl Stick {
 
     /// Each axis clamped to [-limit, limit]; NaN becomes 0.
     pub fn clamped(self, limit: f64) -> Stick {
-        let c = |v: f64| {
+        self.clamped_each([limit; 4])
+    }
+
+    /// Each axis clamped to its own limit (throttle, roll, yaw, pitch), and to [-1, 1]
+    /// whatever the limit says; NaN becomes 0. The one clamp every stick goes through.
+    pub fn clamped_each(self, limits: [f64; 4]) -> Stick {
+        let c = |v: f64, limit: f64| {
+            let m = if limit.is_nan() {
+                0.0
+            } else {
+                limit.clamp(0.0, 1.0)
+            };
             if v.is_nan() {
                 0.0
             } else {
-                v.clamp(-limit, limit)
+                v.clamp(-m, m)
             }
         };
         Stick {
-            throttle: c(self.throttle),
-            roll: c(self.roll),
-            yaw: c(self.yaw),
-            pitch: c(self.pitch),
+            throttle: c(self.throttle, limits[0]),
+            roll: c(self.roll, limits[1]),
+            yaw: c(self.yaw, limits[2]),
+            pitch: c(self.pitch, limits[3]),
         }
     }
 
     /// Whether every axis is zero.
     pub fn is_hover(&self) -> bool {
         *self == Stick::HOVER
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_axis_is_clamped_to_its_limit_and_to_full_stick() {
+        let s = Stick {
+            throttle: 2.0,
+            roll: -0.9,
+            yaw: f64::NAN,
+            pitch: 0.3,
+        };
+        let c = s.clamped_each([0.5, 0.6, 1.0, 5.0]);
+        assert_eq!(
+            c,
+            Stick {
+                throttle: 0.5,
+                roll: -0.6,
+                yaw: 0.0,
+                pitch: 0.3
+            }
+        );
+        assert_eq!(s.clamped(1.0).throttle, 1.0);
+        // A limit past full stick still ends at full stick; a NaN limit holds the axis.
+        assert_eq!(s.clamped_each([9.0, f64::NAN, 1.0, 1.0]).throttle, 1.0);
+        assert_eq!(s.clamped_each([9.0, f64::NAN, 1.0, 1.0]).roll, 0.0);
     }
 }

@@ -12,85 +12,9 @@ pub mod servo;
 pub mod simplex;
 
 use crate::compose::{Layout, Score, Style};
+use crate::config::settings::{SearchParams, StrategyKind};
 use crate::drone::{body_axes, Stick};
-use serde::{Deserialize, Serialize};
-
-/// The strategies, by the names the CLI and UI use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum StrategyKind {
-    /// Ours: image-space control toward the style's ideal, then a short refinement.
-    Servo,
-    /// Nelder-Mead over pose offsets, flown one axis at a time.
-    Simplex,
-    /// Algorithm 1 of Xiong et al. 2017, as printed.
-    Paper,
-}
-
-impl StrategyKind {
-    /// Every strategy, in the order the UI cycles them.
-    pub const ALL: [StrategyKind; 3] = [
-        StrategyKind::Servo,
-        StrategyKind::Simplex,
-        StrategyKind::Paper,
-    ];
-
-    /// The CLI name.
-    pub fn name(self) -> &'static str {
-        match self {
-            StrategyKind::Servo => "servo",
-            StrategyKind::Simplex => "simplex",
-            StrategyKind::Paper => "paper",
-        }
-    }
-
-    /// The strategy of a CLI name.
-    pub fn from_name(name: &str) -> Option<StrategyKind> {
-        Self::ALL.into_iter().find(|k| k.name() == name)
-    }
-
-    /// The next strategy in the UI's cycle.
-    pub fn next(self) -> StrategyKind {
-        let i = Self::ALL.iter().position(|k| *k == self).unwrap_or(0);
-        Self::ALL[(i + 1) % Self::ALL.len()]
-    }
-}
-
-/// The search's settings (a profile's `[search]`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct SearchParams {
-    /// Converged only above this E (the paper's tau).
-    pub tau: f64,
-    /// The paper's delta: every lambda below it to converge.
-    pub delta: f64,
-    /// Yaw stick while scanning for a subject (the paper's chi_y).
-    pub chi_y: f64,
-    /// Simplex search intervals (the paper's epsilon): dz m, lateral m, yaw deg, forward m.
-    pub intervals: [f64; 4],
-    /// Simplex: converged when the vertices' E differ by less than this...
-    pub e_tol: f64,
-    /// ...and the simplex is smaller than this fraction of the intervals.
-    pub pose_tol: f64,
-    /// Frames averaged when a strategy evaluates E at a pose.
-    pub average_frames: u32,
-    /// Most simplex evaluations before flying to the best vertex.
-    pub max_evaluations: u32,
-}
-
-impl Default for SearchParams {
-    fn default() -> Self {
-        SearchParams {
-            tau: 0.95,
-            delta: 0.1,
-            chi_y: 0.25,
-            intervals: [0.6, 0.8, 20.0, 1.0],
-            e_tol: 0.01,
-            pose_tol: 0.1,
-            average_frames: 5,
-            max_evaluations: 14,
-        }
-    }
-}
+use serde::Serialize;
 
 /// The camera's geometry, as strategies need it.
 #[derive(Debug, Clone, Copy, PartialEq)]

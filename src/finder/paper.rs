@@ -10,8 +10,9 @@
 //! (lambda_4) and yaw (lambda_5); E_RS updates x_p = (d / r) x_p. Converged when E > tau
 //! and every lambda of an active term is below delta.
 
-use super::{Decision, SearchParams, Strategy, StrategyDisplay, StrategyKind, View};
+use super::{Decision, Strategy, StrategyDisplay, View};
 use crate::compose::Score;
+use crate::config::settings::{SearchParams, StrategyKind};
 use crate::drone::Stick;
 
 /// A term counts as changed when it moved by more than this since the last frame.

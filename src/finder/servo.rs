@@ -16,7 +16,8 @@
 use super::fly_to::{stick_for, FlyTo, STOPPED};
 use super::predict::{self, Move, MoveLimits};
 use super::simplex::Simplex;
-use super::{Decision, PoseEstimate, SearchParams, Strategy, StrategyDisplay, StrategyKind, View};
+use super::{Decision, PoseEstimate, Strategy, StrategyDisplay, View};
+use crate::config::settings::{SearchParams, StrategyKind};
 
 /// Planned moves smaller than these are not flown: dz m, dlateral m, dyaw deg, dforward m.
 pub const DEADBAND: [f64; 4] = [0.05, 0.08, 1.2, 0.10];

@@ -9,7 +9,8 @@
 
 use super::fly_to::FlyTo;
 use super::nelder_mead::NelderMead;
-use super::{Decision, PoseEstimate, SearchParams, Strategy, StrategyDisplay, StrategyKind, View};
+use super::{Decision, PoseEstimate, Strategy, StrategyDisplay, View};
+use crate::config::settings::{SearchParams, StrategyKind};
 use crate::drone::body_axes;
 
 #[derive(Debug, Clone)]

@@ -6,16 +6,20 @@
 //! abort or manual stick during auto leaves auto in the same tick with a hover.
 
 use super::events::{Event, EventKind};
-use super::failsafe::{BatteryChange, BatteryLevel, BatteryWatch, FailsafeSettings};
-use super::fence::{Fence, FenceLimits, StickRates};
+use super::failsafe::{BatteryChange, BatteryLevel, BatteryWatch};
+use super::fence::{Fence, StickRates};
 use super::intent::Intent;
 use super::mode::{Mode, Phase};
 use super::snapshot::Snapshot;
 use super::vision_worker::{Outcome, VisionWorker};
 use crate::compose::{score, Layout, Score, ScoreReport, Style};
+use crate::config::settings::FailsafeSettings;
+use crate::config::settings::FenceLimits;
+use crate::config::settings::Limits;
+use crate::config::settings::{SearchParams, StrategyKind};
 use crate::drone::{FlightState, Frame, Stick, Telemetry};
 use crate::finder::fly_to::FlyTo;
-use crate::finder::{self, CameraModel, PoseEstimate, SearchParams, Strategy, StrategyKind, View};
+use crate::finder::{self, CameraModel, PoseEstimate, Strategy, View};
 use crate::link::Link;
 use crate::record::exif::PhotoExif;
 use crate::record::photos::PhotoStore;
@@ -39,35 +43,6 @@ impl Detector {
         match self {
             Detector::Haar => "haar",
             Detector::Truth => "truth",
-        }
-    }
-}
-
-/// The largest stick allowed on each axis (the profile's `limits`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Limits {
-    /// throttle, roll, yaw, pitch, each in (0, 1].
-    pub max_stick: [f64; 4],
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Limits {
-            max_stick: [1.0; 4],
-        }
-    }
-}
-
-impl Limits {
-    /// Clamps every axis to its limit (NaN becomes 0).
-    pub fn clamp(&self, s: Stick) -> Stick {
-        let c = |v: f64, m: f64| if v.is_nan() { 0.0 } else { v.clamp(-m, m) };
-        let m = self.max_stick;
-        Stick {
-            throttle: c(s.throttle, m[0]),
-            roll: c(s.roll, m[1]),
-            yaw: c(s.yaw, m[2]),
-            pitch: c(s.pitch, m[3]),
         }
     }
 }

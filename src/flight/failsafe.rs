@@ -1,39 +1,7 @@
 //! Failsafe thresholds (the profile's `[failsafe]`) and the battery watch. The flight
 //! core acts on them; docs/safety.md lists every failsafe and the test that proves it.
 
-/// The profile's failsafe thresholds.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FailsafeSettings {
-    /// Telemetry or video silent this long, s: the link counts as lost.
-    pub link_lost_s: f64,
-    /// At or below this battery percentage: a warning.
-    pub battery_warn_pct: f64,
-    /// At or below this battery percentage: the search stops and the drone lands.
-    pub battery_land_pct: f64,
-    /// No observation from vision this long during auto, s: vision counts as stalled.
-    pub vision_stall_s: f64,
-    /// No heartbeat from the terminal UI this long, s: the operator counts as lost.
-    pub operator_heartbeat_s: f64,
-    /// After the operator is lost: seconds of hover before landing.
-    pub operator_lost_grace_s: f64,
-    /// Ending (quit, SIGTERM, operator lost) with the drone in the air: how long a silent
-    /// link is waited for before skyframe stops waiting for the landing, s.
-    pub landing_give_up_s: f64,
-}
-
-impl Default for FailsafeSettings {
-    fn default() -> Self {
-        FailsafeSettings {
-            link_lost_s: 1.0,
-            battery_warn_pct: 30.0,
-            battery_land_pct: 15.0,
-            vision_stall_s: 1.0,
-            operator_heartbeat_s: 1.0,
-            operator_lost_grace_s: 10.0,
-            landing_give_up_s: 30.0,
-        }
-    }
-}
+use crate::config::settings::FailsafeSettings;
 
 /// How the battery stands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

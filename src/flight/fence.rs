@@ -2,27 +2,10 @@
 //! maximum altitude) and a circle around the take-off point (the maximum distance).
 //! Sticks that would carry the drone out are cut; targets are moved inside.
 
+use crate::config::settings::FenceLimits;
 use crate::drone::body_axes;
 use crate::drone::Stick;
 use crate::finder::PoseEstimate;
-
-/// The profile's geofence limits.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FenceLimits {
-    /// Highest altitude above the take-off ground, m.
-    pub max_altitude_m: f64,
-    /// Largest horizontal distance from the take-off point, m.
-    pub max_distance_m: f64,
-}
-
-impl Default for FenceLimits {
-    fn default() -> Self {
-        FenceLimits {
-            max_altitude_m: 10.0,
-            max_distance_m: 30.0,
-        }
-    }
-}
 
 /// Lowest altitude the fence allows when no volume sets one, m.
 pub const FLOOR_M: f64 = 0.5;

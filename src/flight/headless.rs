@@ -164,7 +164,7 @@ pub fn run_recorded(
     let mut tau_seen = false;
     let mut last_sign = [0i8; 4];
     let mut sign_changes = [0u32; 4];
-    let tau = crate::finder::SearchParams::default().tau;
+    let tau = crate::config::settings::SearchParams::default().tau;
     let deadline_takeoff = core.now() + GROUND_S;
     let mut landing_deadline = None;
     loop {

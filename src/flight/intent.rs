@@ -1,8 +1,8 @@
 //! What the operator (or a failsafe, or a script) asks of the flight core.
 
 use crate::compose::Style;
+use crate::config::settings::StrategyKind;
 use crate::drone::Stick;
-use crate::finder::StrategyKind;
 
 /// A request to the flight core. Only the flight core turns these into commands.
 #[derive(Clone, PartialEq)]

@@ -16,7 +16,8 @@ pub mod sim_setup;
 pub mod snapshot;
 pub mod vision_worker;
 
-pub use self::core::{CoreConfig, Detector, FlightCore, Limits};
+pub use self::core::{CoreConfig, Detector, FlightCore};
+
 pub use events::{Event, EventKind};
 pub use intent::Intent;
 pub use mode::{Mode, Phase};

@@ -1,13 +1,15 @@
 //! Putting a flight core together on the built-in simulator.
 
-use super::failsafe::FailsafeSettings;
-use super::fence::FenceLimits;
 use super::headless::{self, FlightLabel, FlightReport, HeadlessOptions};
 use super::vision_worker::{VisionWorker, WorkerSpec};
-use super::{CoreConfig, Detector, FlightCore, Limits};
+use super::{CoreConfig, Detector, FlightCore};
 use crate::compose::Style;
+use crate::config::settings::FailsafeSettings;
+use crate::config::settings::FenceLimits;
+use crate::config::settings::Limits;
+use crate::config::settings::{SearchParams, StrategyKind};
 use crate::drone::Pose;
-use crate::finder::{CameraModel, SearchParams, StrategyKind};
+use crate::finder::CameraModel;
 use crate::record::photos::PhotoStore;
 use crate::sim::faults::FaultPlan;
 use crate::sim::link::{SimLink, SimOptions};

@@ -5,63 +5,11 @@
 
 use super::rng::Rng;
 use super::scene::Wind;
-use crate::drone::{body_axes, FlightState, Pose, Stick};
+use crate::config::settings::Airframe;
+use crate::drone::{body_axes, FlightState, Pose, Stick, G};
 use nalgebra::{Vector2, Vector3};
 
 /// Gravity, m/s^2.
-pub const G: f64 = 9.81;
-
-/// The airframe's limits and lags.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Airframe {
-    /// Largest tilt the stick commands, degrees (AR.Drone default: 12).
-    pub max_tilt_deg: f64,
-    /// Time constant of the tilt, s.
-    pub tilt_tau: f64,
-    /// Horizontal drag per unit speed, 1/s: top speed = g tan(max tilt) / drag.
-    pub drag: f64,
-    /// Largest climb or descent rate, m/s (AR.Drone: 0.7).
-    pub max_climb: f64,
-    /// Time constant of the climb rate, s.
-    pub climb_tau: f64,
-    /// Largest yaw rate, degrees/s.
-    pub max_yaw_rate_deg: f64,
-    /// Time constant of the yaw rate, s.
-    pub yaw_tau: f64,
-    /// Climb rate during take-off, m/s.
-    pub takeoff_climb: f64,
-    /// Descent rate while landing, m/s.
-    pub landing_descent: f64,
-    /// Battery used per second in the air, percent.
-    pub drain_flying: f64,
-    /// Battery used per second on the ground, percent.
-    pub drain_idle: f64,
-}
-
-impl Default for Airframe {
-    fn default() -> Self {
-        Airframe {
-            max_tilt_deg: 12.0,
-            tilt_tau: 0.15,
-            drag: 1.0,
-            max_climb: 0.7,
-            climb_tau: 0.25,
-            max_yaw_rate_deg: 90.0,
-            yaw_tau: 0.15,
-            takeoff_climb: 0.7,
-            landing_descent: 0.4,
-            drain_flying: 0.12,
-            drain_idle: 0.005,
-        }
-    }
-}
-
-impl Airframe {
-    /// Top horizontal speed in still air, m/s.
-    pub fn top_speed(&self) -> f64 {
-        G * self.max_tilt_deg.to_radians().tan() / self.drag
-    }
-}
 
 /// The true state of the simulated drone.
 #[derive(Debug, Clone, Copy, PartialEq)]

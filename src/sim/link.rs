@@ -3,12 +3,13 @@
 //! fast as the computer allows for headless runs; the same seed gives the same flight.
 
 use crate::compose::Subject;
+use crate::config::settings::Airframe;
 use crate::drone::Image;
 use crate::drone::Pose;
 use crate::drone::{heading_deg, FlightState, Frame, LinkHealth, Stick, Telemetry};
 use crate::link::{Link, LinkError};
 use crate::sim::camera::Camera;
-use crate::sim::dynamics::{Airframe, Dynamics};
+use crate::sim::dynamics::Dynamics;
 use crate::sim::faults::{FaultKind, FaultPlan, BATTERY_DRAIN_PCT_S};
 use crate::sim::render::Renderer;
 use crate::sim::rng::Rng;

@@ -249,7 +249,7 @@ mod tests {
             layout: None,
             score: Default::default(),
             style: "single-thirds".into(),
-            strategy: crate::finder::StrategyKind::Servo,
+            strategy: crate::config::settings::StrategyKind::Servo,
             display: Default::default(),
             stick: Stick::HOVER,
             last_photo: None,
@@ -315,7 +315,9 @@ mod tests {
             (
                 air,
                 key('g'),
-                vec![Intent::SetStrategy(crate::finder::StrategyKind::Simplex)],
+                vec![Intent::SetStrategy(
+                    crate::config::settings::StrategyKind::Simplex,
+                )],
             ),
             (Mode::Auto, key(' '), vec![Intent::Abort]),
             (Mode::Auto, code(KeyCode::Esc), vec![Intent::Abort]),

@@ -111,7 +111,7 @@ impl Timeline {
             layout: seen.map(|s| s.layout.clone()),
             score: seen.map_or(Score::default(), |s| s.score),
             style: self.style.name.clone(),
-            strategy: crate::finder::StrategyKind::Servo,
+            strategy: crate::config::settings::StrategyKind::Servo,
             display: Default::default(),
             stick: tick.map_or(Stick::HOVER, |k| k.stick),
             last_photo: None,

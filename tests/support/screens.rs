@@ -1,9 +1,10 @@
 //! Snapshots of the flight core made by hand, one per phase, for the screen tests.
 
 use skyframe::compose::{score, Layout, Point, Rect, Segment, Style, Subject};
+use skyframe::config::settings::StrategyKind;
 use skyframe::drone::Image;
 use skyframe::drone::{FlightState, LinkHealth, Stick, Telemetry};
-use skyframe::finder::{StrategyDisplay, StrategyKind};
+use skyframe::finder::StrategyDisplay;
 use skyframe::flight::{Event, EventKind, Mode, Phase, Snapshot};
 use std::sync::Arc;
 

@@ -160,7 +160,7 @@ pub fn serve(
     );
     let video = UdpSocket::bind(SocketAddr::new(opts.bind, 0)).map_err(|e| e.to_string())?;
     let video_to = SocketAddr::new(opts.bind, VIDEO_PORT);
-    let air = crate::sim::dynamics::Airframe::default();
+    let air = crate::config::settings::Airframe::default();
     let rates = Rates {
         speed_m_s: air.top_speed(),
         climb_m_s: air.max_climb,
