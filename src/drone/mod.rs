@@ -5,6 +5,7 @@
 //! Imports no other room (the architecture test in `tests/architecture.rs` holds it).
 
 mod camera;
+mod fence;
 mod frame_math;
 mod image;
 mod pose;
@@ -12,6 +13,7 @@ mod stick;
 mod telemetry;
 
 pub use camera::CameraSpec;
+pub use fence::{Cut, Fence, StickRates, FLOOR_M, TARGET_MARGIN_M};
 pub use frame_math::{body_axes, body_velocity, heading_deg, world_velocity, G};
 pub use image::{Frame, Image};
 pub use pose::Pose;

@@ -67,7 +67,7 @@ pub struct View<'a> {
     /// Largest yaw rate at full stick, degrees/s.
     pub max_yaw_rate: f64,
     /// Where the drone may fly: no strategy proposes a pose outside it.
-    pub fence: crate::flight::fence::Fence,
+    pub fence: crate::drone::Fence,
 }
 
 impl View<'_> {

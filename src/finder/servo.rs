@@ -129,7 +129,7 @@ impl Strategy for Servo {
                         // a big move on a view that is not really there; hold still.
                         self.plan = None;
                     } else {
-                        let m = crate::flight::fence::TARGET_MARGIN_M;
+                        let m = crate::drone::TARGET_MARGIN_M;
                         let z_range = (view.fence.lo[2] + m, view.fence.hi[2] - m);
                         let limits = MoveLimits::at(view, z_range);
                         let coarse = self.plans.is_multiple_of(COARSE_EVERY);

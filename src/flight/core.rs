@@ -7,7 +7,7 @@
 
 use super::events::{Event, EventKind};
 use super::failsafe::{BatteryChange, BatteryLevel, BatteryWatch};
-use super::fence::{Fence, StickRates};
+use crate::drone::{Fence, StickRates};
 use super::intent::Intent;
 use super::mode::{Mode, Phase};
 use super::snapshot::Snapshot;
@@ -266,7 +266,7 @@ impl FlightCore {
             logged_health: None,
             link_lost: false,
             recording: None,
-            fence: Fence::new(cfg.volume, cfg.fence),
+            fence: Fence::new(cfg.volume, cfg.fence.max_altitude_m, cfg.fence.max_distance_m),
             fence_reported_at: None,
             battery: BatteryWatch::default(),
             unanswered_since: None,
@@ -695,7 +695,11 @@ impl FlightCore {
                 if self.took_off_at.is_some() && self.home.is_none() {
                     let p = self.pose;
                     self.home = Some([p[0], p[1], p[2]]);
-                    self.fence = Fence::new(self.cfg.volume, self.cfg.fence).homed([p[0], p[1]]);
+                    self.fence = Fence::new(
+                        self.cfg.volume,
+                        self.cfg.fence.max_altitude_m,
+                        self.cfg.fence.max_distance_m,
+                    ).homed([p[0], p[1]]);
                 }
                 self.follow_flight_state(t.state);
                 self.watch_battery(t.battery);

@@ -6,7 +6,6 @@
 pub mod core;
 pub mod events;
 pub mod failsafe;
-pub mod fence;
 pub mod headless;
 pub mod intent;
 pub mod live;

@@ -2,10 +2,10 @@
 //! maximum altitude) and a circle around the take-off point (the maximum distance).
 //! Sticks that would carry the drone out are cut; targets are moved inside.
 
-use crate::config::settings::FenceLimits;
-use crate::drone::body_axes;
-use crate::drone::Stick;
-use crate::finder::PoseEstimate;
+use super::{body_axes, Stick};
+
+/// A pose as the fence reads it: east, north, up (m), heading (degrees).
+type PoseEstimate = [f64; 4];
 
 /// Lowest altitude the fence allows when no volume sets one, m.
 pub const FLOOR_M: f64 = 0.5;
@@ -53,19 +53,24 @@ pub struct Cut {
 }
 
 impl Fence {
-    /// The fence of a flight volume (if known) and the profile's limits.
-    pub fn new(volume: Option<([f64; 3], [f64; 3])>, limits: FenceLimits) -> Fence {
+    /// The fence of a flight volume (if known), a maximum altitude above the take-off
+    /// ground and a maximum distance from the take-off point (m).
+    pub fn new(
+        volume: Option<([f64; 3], [f64; 3])>,
+        max_altitude_m: f64,
+        max_distance_m: f64,
+    ) -> Fence {
         let (mut lo, mut hi) = volume.unwrap_or((
             [f64::NEG_INFINITY, f64::NEG_INFINITY, FLOOR_M],
-            [f64::INFINITY, f64::INFINITY, limits.max_altitude_m],
+            [f64::INFINITY, f64::INFINITY, max_altitude_m],
         ));
-        hi[2] = hi[2].min(limits.max_altitude_m);
+        hi[2] = hi[2].min(max_altitude_m);
         lo[2] = lo[2].min(hi[2]);
         Fence {
             lo,
             hi,
             home: None,
-            max_distance: limits.max_distance_m,
+            max_distance: max_distance_m,
         }
     }
 
@@ -253,10 +258,7 @@ mod tests {
     fn fence() -> Fence {
         Fence::new(
             Some(([-10.0, -10.0, 0.5], [10.0, 10.0, 4.0])),
-            FenceLimits {
-                max_altitude_m: 3.0,
-                max_distance_m: 5.0,
-            },
+            3.0, 5.0,
         )
         .homed([0.0, 0.0])
     }
@@ -264,7 +266,7 @@ mod tests {
     #[test]
     fn the_lower_of_volume_and_maximum_altitude_is_the_ceiling() {
         assert_eq!(fence().hi[2], 3.0);
-        let open = Fence::new(None, FenceLimits::default());
+        let open = Fence::new(None, 10.0, 30.0);
         assert_eq!(open.lo[2], FLOOR_M);
         assert_eq!(open.hi[2], 10.0);
     }
