@@ -6,12 +6,12 @@
 mod support;
 
 use serde_json::Value;
+use skyframe::commands::setup::{self, core_with, CoreParts, SimFlight, Tuning};
 use skyframe::compose::Style;
 use skyframe::config::profiles;
 use skyframe::config::settings::FenceLimits;
 use skyframe::config::settings::StrategyKind;
 use skyframe::drone::Stick;
-use skyframe::flight::sim_setup::{self, core_with, CoreParts, SimFlight, Tuning};
 use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
 use skyframe::link::tello::link::TelloLink;
 use skyframe::sim::emulate::Protocol;
@@ -399,8 +399,8 @@ fn sticks_pushed_against_the_fence_are_cut_on_the_simulator() {
         faults: FaultPlan::default(),
     };
     f.tuning.fence = fence;
-    let sim = SimLink::new(f.scene.clone(), sim_setup::sim_options(&f)).unwrap();
-    let mut core = sim_setup::core_on(&f, Box::new(sim), None).unwrap();
+    let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
+    let mut core = setup::core_on(&f, Box::new(sim), None).unwrap();
     core.handle(Intent::Arm);
     core.handle(Intent::TakeOff);
     assert!(tick_until(&mut core, 15.0, |c| c.mode() == Mode::Manual));

@@ -4,12 +4,12 @@
 
 mod support;
 
+use skyframe::commands::setup::{self, sim_core, SimFlight};
 use skyframe::compose::Style;
 use skyframe::config::settings::Limits;
 use skyframe::config::settings::StrategyKind;
 use skyframe::drone::Stick;
 use skyframe::flight::headless::{FlightReport, HeadlessOptions};
-use skyframe::flight::sim_setup::{self, sim_core, SimFlight};
 use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode, Phase};
 use skyframe::record::photos::PhotoStore;
 use skyframe::sim::link::SimLink;
@@ -38,7 +38,7 @@ fn flight(scene: Scene, style: &str, strategy: StrategyKind, detector: Detector)
 
 fn fly(f: &SimFlight, max_time: f64, photos: &std::path::Path) -> FlightReport {
     let store = PhotoStore::open(photos).unwrap();
-    sim_setup::fly(
+    setup::fly(
         f,
         Some(store),
         &HeadlessOptions {
@@ -193,9 +193,9 @@ fn spied_core(name: &str, limits: Limits) -> (FlightCore, Sent) {
         Detector::Truth,
     );
     f.tuning.limits = limits;
-    let sim = SimLink::new(f.scene.clone(), sim_setup::sim_options(&f)).unwrap();
+    let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
     let (spy, sent) = Spy::on(Box::new(sim));
-    (sim_setup::core_on(&f, Box::new(spy), None).unwrap(), sent)
+    (setup::core_on(&f, Box::new(spy), None).unwrap(), sent)
 }
 
 fn tick(core: &mut FlightCore) {

@@ -3,10 +3,10 @@
 
 mod support;
 
+use skyframe::commands::setup::{self, SimFlight};
 use skyframe::compose::Style;
 use skyframe::config::settings::StrategyKind;
 use skyframe::drone::Stick;
-use skyframe::flight::sim_setup::{self, SimFlight};
 use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
 use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::Scene;
@@ -29,8 +29,8 @@ fn core_with_photos(photos: Option<skyframe::record::photos::PhotoStore>) -> Fli
         tuning: Default::default(),
         faults: Default::default(),
     };
-    let sim = SimLink::new(f.scene.clone(), sim_setup::sim_options(&f)).unwrap();
-    sim_setup::core_on(&f, Box::new(sim), photos).unwrap()
+    let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
+    setup::core_on(&f, Box::new(sim), photos).unwrap()
 }
 
 fn tick(core: &mut FlightCore) {

@@ -5,10 +5,10 @@
 
 mod support;
 
+use skyframe::commands::setup::{core_with, CoreParts, Tuning};
 use skyframe::compose::Style;
 use skyframe::config::profiles;
 use skyframe::config::settings::StrategyKind;
-use skyframe::flight::sim_setup::{core_with, CoreParts, Tuning};
 use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
 use skyframe::link::ardrone::link::ArdroneLink;
 use skyframe::link::mavlink::link::MavlinkLink;

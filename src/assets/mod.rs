@@ -1,4 +1,6 @@
 //! Data files compiled into the binary, so that every command works from any folder.
+//!
+//! Imports: none.
 
 /// A public-domain portrait and the face box OpenCV's frontal cascade finds in it.
 #[derive(Debug, Clone, Copy)]

@@ -1,10 +1,10 @@
 //! `skyframe bench search`: every built-in scene x strategy x detector, flown headless
 //! with a fixed seed, beside the oracle's best E for the scene and style.
 
+use crate::commands::setup::{self, SimFlight};
 use crate::compose::Style;
 use crate::config::settings::StrategyKind;
 use crate::flight::headless::{self, HeadlessOptions};
-use crate::flight::sim_setup::{self, SimFlight};
 use crate::flight::Detector;
 use crate::record::photos::PhotoStore;
 use crate::sim::oracle;
@@ -110,7 +110,7 @@ pub fn fly(
         tuning: Default::default(),
         faults: Default::default(),
     };
-    sim_setup::fly(
+    setup::fly(
         &flight,
         Some(photos.clone()),
         &HeadlessOptions {

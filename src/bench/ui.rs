@@ -3,10 +3,10 @@
 //! the halfblocks preview at 160x48 at the default preview rate, and the latency from
 //! the abort key to the hover command leaving the flight core.
 
+use crate::commands::setup::{core_on, sim_core, sim_options, SimFlight, Tuning};
 use crate::drone::{Frame, Stick, Telemetry};
 use crate::flight::headless::TICK_HZ;
 use crate::flight::live::LiveFlight;
-use crate::flight::sim_setup::{core_on, sim_core, sim_options, SimFlight, Tuning};
 use crate::flight::{Detector, Intent, Mode, Phase, Snapshot};
 use crate::link::{Link, LinkError};
 use crate::sim::scene::Scene;

@@ -4,17 +4,18 @@
 use super::score::pipeline_config;
 use super::Failure;
 use crate::cli::FlyArgs;
+use crate::commands::setup::{core_with, sim_core, SimFlight, Tuning};
 use crate::config::profiles::{self, Profile};
 use crate::config::styles;
 use crate::drone::Pose;
 use crate::flight::headless::FlightLabel;
 use crate::flight::headless::{self, HeadlessOptions};
-use crate::flight::live::RecordPlan;
-use crate::flight::sim_setup::{core_with, sim_core, SimFlight, Tuning};
+use crate::flight::sink::FlightSink;
 use crate::flight::{Detector, FlightCore};
 use crate::link::LinkKind;
 use crate::record::format::Header;
 use crate::record::photos::{self, PhotoStore};
+use crate::record::sinks::RecordPlan;
 use crate::record::writer::{self, Recorder};
 use crate::sim::faults::FaultPlan;
 use crate::sim::scene::Scene;
@@ -203,7 +204,7 @@ fn start_recording(
     label: &FlightLabel,
 ) -> Result<Recorder, Failure> {
     let plan = record_plan(args, core, label)?;
-    let now = crate::record::clock::stamp(crate::record::clock::now_ms());
+    let now = crate::drone::clock::stamp(crate::drone::clock::now_ms());
     let name = match plan.start.as_deref() {
         Some(n) if !n.is_empty() => n.to_string(),
         _ => format!("flight-{now}"),
@@ -231,8 +232,13 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
         Some(_) => Some(start_recording(args, &core, &label)?),
         None => None,
     };
-    let r = headless::run_recorded(&mut core, &opts, label, recorder.as_mut())
-        .map_err(|e| Failure::Runtime(format!("headless flight: {e}")))?;
+    let r = headless::run_recorded(
+        &mut core,
+        &opts,
+        label,
+        recorder.as_mut().map(|r| r as &mut dyn FlightSink),
+    )
+    .map_err(|e| Failure::Runtime(format!("headless flight: {e}")))?;
     let recorded = match recorder {
         Some(rec) => {
             if let Some(why) = &rec.stopped {

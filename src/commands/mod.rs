@@ -8,6 +8,7 @@ pub mod log;
 pub mod oracle;
 pub mod replay;
 pub mod score;
+pub mod setup;
 pub mod station;
 
 use std::fmt;

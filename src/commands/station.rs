@@ -7,9 +7,10 @@ use crate::cli::FlyArgs;
 use crate::compose::Style;
 use crate::config::profiles::Profile;
 use crate::config::themes;
-use crate::flight::live::{LiveFlight, RecordPlan};
+use crate::flight::live::LiveFlight;
 use crate::flight::operator::Heartbeat;
 use crate::flight::FlightCore;
+use crate::record::sinks::{LiveRecording, RecordPlan};
 use crate::ui::keymap::KeyMap;
 use crate::ui::preview::{Painter, PreviewMode};
 use crate::ui::styles::Palette;
@@ -60,7 +61,9 @@ pub fn run(
         .map(|name| crate::config::styles::load(name))
         .collect::<Result<Vec<_>, _>>()?;
     let heartbeat = Heartbeat::new();
-    let live = LiveFlight::spawn_recording(core, Some(plan), Some(heartbeat.clone()));
+    let mut core = core;
+    let recording = LiveRecording::new(Some(plan), &mut core);
+    let live = LiveFlight::spawn_with(core, Some(Box::new(recording)), Some(heartbeat.clone()));
     // If the flight ends (landed after the operator was lost) and the screen's thread
     // never comes back, the process ends anyway.
     live.exit_when_done(EXIT_GRACE, 1, last_words);

@@ -3,6 +3,8 @@
 //! Pure arithmetic on pixel geometry: no OpenCV, no IO, no clocks. Everything that flies
 //! or draws reads its numbers from here. The contract is `../shared/spec/composition.md`;
 //! `docs/scoring.md` explains it in our own words.
+//!
+//! Imports: none.
 
 mod geometry;
 mod layout;

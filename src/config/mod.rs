@@ -2,7 +2,9 @@
 //!
 //! Every file a user can hand us is TOML read with `deny_unknown_fields`, layered over
 //! built-in defaults and the files shipped in `profiles/`; every error names the file,
-//! the key and what is allowed. This room may use `compose` for the types it fills in.
+//! the key and what is allowed.
+//!
+//! Imports: drone, compose.
 
 mod error;
 pub mod layers;

@@ -2,9 +2,10 @@
 //! stick, telemetry and flight state, a pose, the camera, and the frame math between
 //! the world and the body, on nalgebra types.
 //!
-//! Imports no other room (the architecture test in `tests/architecture.rs` holds it).
+//! Imports: none.
 
 mod camera;
+pub mod clock;
 mod fence;
 mod frame_math;
 mod image;

@@ -2,7 +2,9 @@
 //! `simplex` (Nelder-Mead over pose offsets, flown one axis at a time) and `servo`
 //! (ours, the default). A strategy maps the newest observation, score and telemetry to
 //! a Stick; the flight core clamps and sends it. `nelder_mead` is a generic optimiser.
-//! This room may use `compose`, `link` types and `sim::scene::Pose`, never `flight`.
+//!
+//! Imports: drone, compose, config, vision.
+//! Never flight or link: it proposes sticks and targets, the core decides.
 
 pub mod fly_to;
 pub mod nelder_mead;

@@ -5,9 +5,9 @@
 //! Priority, highest first: emergency, abort and manual input, the view finder. An
 //! abort or manual stick during auto leaves auto in the same tick with a hover.
 
+use super::capture::{Capture, PhotoSink};
 use super::events::{Event, EventKind};
 use super::failsafe::{BatteryChange, BatteryLevel, BatteryWatch};
-use crate::drone::{Fence, StickRates};
 use super::intent::Intent;
 use super::mode::{Mode, Phase};
 use super::snapshot::Snapshot;
@@ -17,12 +17,11 @@ use crate::config::settings::FailsafeSettings;
 use crate::config::settings::FenceLimits;
 use crate::config::settings::Limits;
 use crate::config::settings::{SearchParams, StrategyKind};
+use crate::drone::{Fence, StickRates};
 use crate::drone::{FlightState, Frame, Stick, Telemetry};
 use crate::finder::fly_to::FlyTo;
 use crate::finder::{self, CameraModel, PoseEstimate, Strategy, View};
 use crate::link::Link;
-use crate::record::exif::PhotoExif;
-use crate::record::photos::PhotoStore;
 use serde::Serialize;
 use std::path::PathBuf;
 use tokio::sync::watch;
@@ -78,23 +77,6 @@ pub struct CoreConfig {
     pub manual_hold_s: f64,
 }
 
-/// The sidecar written beside each photo.
-#[derive(Serialize)]
-struct Sidecar<'a> {
-    score: &'a ScoreReport,
-    style: &'a str,
-    strategy: &'a str,
-    pose: PoseEstimate,
-    telemetry: Option<Telemetry>,
-    link: &'a str,
-    /// Seconds since take-off.
-    flight_time_s: f64,
-    /// The link's own clock (simulated seconds under the simulator).
-    link_time_s: f64,
-    wall_time: String,
-    frame: u64,
-}
-
 /// The best view seen in the current search.
 #[derive(Debug, Clone)]
 pub struct BestView {
@@ -117,7 +99,7 @@ pub struct FlightCore {
     mode: Mode,
     phase: Phase,
     events: Vec<Event>,
-    photos: Option<PhotoStore>,
+    photos: Option<Box<dyn PhotoSink>>,
     snapshot: watch::Sender<Snapshot>,
     telemetry: Option<Telemetry>,
     layout: Option<Layout>,
@@ -194,7 +176,7 @@ impl FlightCore {
     pub fn new(
         link: Box<dyn Link>,
         vision: VisionWorker,
-        photos: Option<PhotoStore>,
+        photos: Option<Box<dyn PhotoSink>>,
         cfg: CoreConfig,
     ) -> FlightCore {
         let link_name = link.describe();
@@ -266,7 +248,11 @@ impl FlightCore {
             logged_health: None,
             link_lost: false,
             recording: None,
-            fence: Fence::new(cfg.volume, cfg.fence.max_altitude_m, cfg.fence.max_distance_m),
+            fence: Fence::new(
+                cfg.volume,
+                cfg.fence.max_altitude_m,
+                cfg.fence.max_distance_m,
+            ),
             fence_reported_at: None,
             battery: BatteryWatch::default(),
             unanswered_since: None,
@@ -337,6 +323,11 @@ impl FlightCore {
     /// The failsafe thresholds.
     pub fn failsafe(&self) -> FailsafeSettings {
         self.cfg.failsafe
+    }
+
+    /// The search settings this core flies with (the profile's `[search]`).
+    pub fn search(&self) -> SearchParams {
+        self.cfg.search
     }
 
     /// Seconds since the link last delivered telemetry (infinite before any).
@@ -618,36 +609,23 @@ impl FlightCore {
     }
 
     fn capture_view(&mut self, frame: &Frame, layout: Layout, score: Score, why: &str) {
-        let Some(store) = &self.photos else {
+        let Some(sink) = self.photos.as_mut() else {
             self.event(EventKind::Error, "no photo folder: nothing captured");
             return;
         };
-        let report = ScoreReport::new(&layout, &self.style.name, score);
-        let taken_ms = crate::record::clock::now_ms();
-        let sidecar = Sidecar {
-            score: &report,
-            style: &self.style.name,
+        let capture = Capture {
+            frame: frame.clone(),
+            report: ScoreReport::new(&layout, &self.style.name, score),
+            style: self.style.name.clone(),
             strategy: self.cfg.strategy.name(),
             pose: self.pose,
             telemetry: self.telemetry,
-            link: &self.link_name,
+            link: self.link_name.clone(),
             flight_time_s: self.took_off_at.map_or(0.0, |at| self.link.now() - at),
             link_time_s: self.link.now(),
-            wall_time: crate::record::clock::stamp(taken_ms),
-            frame: frame.index,
+            taken_ms: crate::drone::clock::now_ms(),
         };
-        let exif = PhotoExif {
-            taken_ms,
-            link: self.link_name.clone(),
-            description: format!(
-                "skyframe: style {}, strategy {}, E {:.3}",
-                self.style.name,
-                self.cfg.strategy.name(),
-                score.e
-            ),
-            gps: self.telemetry.and_then(|t| t.gps),
-        };
-        match store.save(&frame.image, frame.index, &sidecar, &exif) {
+        match sink.keep(&capture) {
             Ok(path) => {
                 self.photos_taken.push((self.link.now(), path.clone()));
                 self.captured_view = Some((score, layout));
@@ -699,7 +677,8 @@ impl FlightCore {
                         self.cfg.volume,
                         self.cfg.fence.max_altitude_m,
                         self.cfg.fence.max_distance_m,
-                    ).homed([p[0], p[1]]);
+                    )
+                    .homed([p[0], p[1]]);
                 }
                 self.follow_flight_state(t.state);
                 self.watch_battery(t.battery);

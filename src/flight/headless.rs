@@ -2,9 +2,9 @@
 //! intents (arm, take off, auto view finding, land) on the link's clock. Under the
 //! simulator this runs faster than real time and repeats exactly per seed.
 
+use super::sink::FlightSink;
 use super::{FlightCore, Intent, Mode, Phase};
 use crate::compose::{Layout, ScoreReport};
-use crate::record::writer::Recorder;
 use serde::Serialize;
 use std::io::Write;
 use std::path::PathBuf;
@@ -122,10 +122,10 @@ pub fn run(
 }
 
 /// Gives an intent to the core, and notes it in the recording.
-fn give(core: &mut FlightCore, rec: &mut Option<&mut Recorder>, intent: Intent) {
+fn give(core: &mut FlightCore, rec: &mut Option<&mut dyn FlightSink>, intent: Intent) {
     tracing::info!(t = core.now(), ?intent, "intent");
     if let Some(r) = rec.as_deref_mut() {
-        r.intent(core.now(), &intent);
+        r.intent(core, &intent);
     }
     core.handle(intent);
 }
@@ -135,7 +135,7 @@ pub fn run_recorded(
     core: &mut FlightCore,
     opts: &HeadlessOptions,
     label: FlightLabel,
-    mut rec: Option<&mut Recorder>,
+    mut rec: Option<&mut dyn FlightSink>,
 ) -> std::io::Result<FlightReport> {
     let snapshots = core.subscribe();
     let dt = 1.0 / TICK_HZ;
@@ -164,7 +164,7 @@ pub fn run_recorded(
     let mut tau_seen = false;
     let mut last_sign = [0i8; 4];
     let mut sign_changes = [0u32; 4];
-    let tau = crate::config::settings::SearchParams::default().tau;
+    let tau = core.search().tau;
     let deadline_takeoff = core.now() + GROUND_S;
     let mut landing_deadline = None;
     loop {
@@ -173,7 +173,8 @@ pub fn run_recorded(
         }
         core.tick(dt);
         if let Some(r) = rec.as_deref_mut() {
-            r.snapshot(&snapshots.borrow());
+            let snapshot = snapshots.borrow().clone();
+            r.tick(core, &snapshot);
         }
         let now = core.now();
         if let Some(w) = trace.as_mut() {

@@ -14,11 +14,8 @@
 
 use super::headless::TICK_HZ;
 use super::operator::{Heartbeat, OperatorChange, OperatorWatch};
+use super::sink::FlightSink;
 use super::{FlightCore, Intent, Snapshot};
-use crate::record::clock;
-use crate::record::format::Header;
-use crate::record::writer::Recorder;
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError};
 use std::sync::Arc;
@@ -57,14 +54,14 @@ impl FlightHandle {
 impl LiveFlight {
     /// Starts `core` ticking at `TICK_HZ` on a thread of its own.
     pub fn spawn(core: FlightCore) -> LiveFlight {
-        Self::spawn_recording(core, None, None)
+        Self::spawn_with(core, None, None)
     }
 
     /// `spawn`, with recordings made as `plan` says when asked (or at once), and the
     /// operator watched through `heartbeat` once it first beats.
-    pub fn spawn_recording(
+    pub fn spawn_with(
         mut core: FlightCore,
-        plan: Option<RecordPlan>,
+        sink: Option<Box<dyn FlightSink>>,
         heartbeat: Option<Heartbeat>,
     ) -> LiveFlight {
         let (tx, rx) = mpsc::channel();
@@ -77,7 +74,7 @@ impl LiveFlight {
         let thread = std::thread::Builder::new()
             .name("flight-core".into())
             .spawn(move || {
-                let landed = run(&mut core, &rx, &stop_flag, plan, watch);
+                let landed = run(&mut core, &rx, &stop_flag, sink, watch);
                 let (lock, cvar) = &*done_flag;
                 *lock.lock().unwrap_or_else(|e| e.into_inner()) = true;
                 cvar.notify_all();
@@ -159,93 +156,14 @@ impl LiveFlight {
     }
 }
 
-/// Where and how the live flight records.
-#[derive(Debug, Clone)]
-pub struct RecordPlan {
-    /// The folder of recordings.
-    pub dir: PathBuf,
-    /// The header every recording starts with.
-    pub header: Header,
-    /// Start at once under this name.
-    pub start: Option<String>,
-}
-
-struct Recording {
-    plan: Option<RecordPlan>,
-    rec: Option<Recorder>,
-    snapshots: watch::Receiver<Snapshot>,
-}
-
-impl Recording {
-    fn start(&mut self, core: &mut FlightCore, name: Option<String>) {
-        let Some(plan) = &self.plan else {
-            core.report_error("recording: this flight has no recordings folder");
-            return;
-        };
-        if self.rec.is_some() {
-            return;
-        }
-        let name = name
-            .filter(|n| !n.is_empty())
-            .unwrap_or_else(|| format!("flight-{}", clock::stamp(clock::now_ms())));
-        let mut header = plan.header.clone();
-        header.started = clock::stamp(clock::now_ms());
-        match Recorder::create(&plan.dir.join(&name), header) {
-            Ok(r) => {
-                core.set_recording(Some(r.dir().display().to_string()));
-                self.rec = Some(r);
-            }
-            Err(e) => core.report_error(&format!("recording not started: {e}")),
-        }
-    }
-
-    fn stop(&mut self, core: &mut FlightCore) {
-        if let Some(r) = self.rec.take() {
-            if let Err(e) = r.finish() {
-                core.report_error(&format!("recording: {e}"));
-            }
-            core.set_recording(None);
-        }
-    }
-
-    fn intent(&mut self, core: &mut FlightCore, intent: &Intent) {
-        match intent {
-            Intent::StartRecording => self.start(core, None),
-            Intent::StopRecording => self.stop(core),
-            other => {
-                if let Some(r) = self.rec.as_mut() {
-                    r.intent(core.now(), other);
-                }
-            }
-        }
-    }
-
-    fn tick(&mut self, core: &mut FlightCore) {
-        let Some(r) = self.rec.as_mut() else { return };
-        r.snapshot(&self.snapshots.borrow());
-        if let Some(why) = r.stopped.clone() {
-            core.report_error(&why);
-            self.stop(core);
-        }
-    }
-}
-
 fn run(
     core: &mut FlightCore,
     rx: &mpsc::Receiver<Intent>,
     stop: &AtomicBool,
-    plan: Option<RecordPlan>,
+    mut sink: Option<Box<dyn FlightSink>>,
     mut operator: Option<OperatorWatch>,
 ) -> bool {
-    let first = plan.as_ref().and_then(|p| p.start.clone());
-    let mut recording = Recording {
-        plan,
-        rec: None,
-        snapshots: core.subscribe(),
-    };
-    if let Some(name) = first {
-        recording.start(core, Some(name));
-    }
+    let snapshots = core.subscribe();
     let dt = 1.0 / TICK_HZ;
     let period = Duration::from_secs_f64(dt);
     let mut next = Instant::now() + period;
@@ -263,7 +181,9 @@ fn run(
                 Ok(intent) => {
                     tracing::info!(?intent, "intent");
                     operator_gone = intent == Intent::OperatorLost;
-                    recording.intent(core, &intent);
+                    if let Some(sink) = sink.as_mut() {
+                        sink.intent(core, &intent);
+                    }
                     core.handle(intent);
                     core.publish();
                 }
@@ -297,7 +217,10 @@ fn run(
             core.report_error(&format!("link: {e}"));
         }
         core.tick(dt);
-        recording.tick(core);
+        if let Some(sink) = sink.as_mut() {
+            let snapshot = snapshots.borrow().clone();
+            sink.tick(core, &snapshot);
+        }
         next += period;
         let now = Instant::now();
         if next + period * 15 < now {
@@ -307,7 +230,9 @@ fn run(
         let grounded = !core.mode().airborne();
         let ending = stop.load(Ordering::SeqCst) || senders_gone || operator_gone;
         if ending && grounded {
-            recording.stop(core);
+            if let Some(sink) = sink.as_mut() {
+                sink.finish(core);
+            }
             return true;
         }
         let give_up = core.failsafe().landing_give_up_s;
@@ -315,7 +240,9 @@ fn run(
             core.report_error(&format!(
                 "the link has been silent for {give_up:.0} s: no landing confirmed; the drone is on its own failsafe"
             ));
-            recording.stop(core);
+            if let Some(sink) = sink.as_mut() {
+                sink.finish(core);
+            }
             return false;
         }
     }

@@ -1,8 +1,12 @@
 //! The flight core: the mode machine, command arbitration, the view finder's phases,
 //! capture, and the one writer of Stick commands. The UI and the headless runner only
 //! send it Intents and read its Snapshots. Abort and manual input win over everything.
-//! This room may use every other room but `ui`.
+//!
+//! Imports: drone, compose, config, vision, finder, link.
+//! Never record, sim or ui: photos and recordings are sinks, and cores are put together
+//! at the edge (`commands::setup`).
 
+pub mod capture;
 pub mod core;
 pub mod events;
 pub mod failsafe;
@@ -11,7 +15,7 @@ pub mod intent;
 pub mod live;
 pub mod mode;
 pub mod operator;
-pub mod sim_setup;
+pub mod sink;
 pub mod snapshot;
 pub mod vision_worker;
 

@@ -5,24 +5,28 @@
 use super::core::Detector;
 use crate::compose::{Layout, Subject};
 use crate::drone::Frame;
-use crate::sim::faults::{FaultKind, FaultPlan};
 use crate::vision::mat::to_mat;
 use crate::vision::pipeline::to_gray;
 use crate::vision::{lines, Pipeline, PipelineConfig, VisionError};
 use std::cell::Cell;
 use std::panic::{self, AssertUnwindSafe};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::sync::Arc;
 use std::time::Duration;
 
+/// Faults injected into the worker (tests and `--fault`): called on the worker's thread
+/// before each frame with the seconds since take-off; it may stall or panic.
+pub type FaultHook = Arc<dyn Fn(f64) + Send + Sync>;
+
 /// How a worker is made (kept, to make another when one fails).
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct WorkerSpec {
     /// The pipeline's settings.
     pub pipeline: PipelineConfig,
     /// Where subjects come from.
     pub detector: Detector,
-    /// Injected vision faults.
-    pub faults: FaultPlan,
+    /// Injected vision faults, if any.
+    pub faults: Option<FaultHook>,
     /// How long a tick waits for the frame it submitted (the worker then runs on while
     /// the core ticks, and its answer is taken on a later tick).
     pub wait: Duration,
@@ -257,17 +261,9 @@ fn spawn(spec: &WorkerSpec) -> Result<(Sender<Job>, Receiver<Outcome>), VisionEr
 }
 
 /// Fires the injected vision faults that are due.
-fn inject(faults: &FaultPlan, since_takeoff: Option<f64>) {
-    let Some(t) = since_takeoff else { return };
-    for f in faults.of(FaultKind::VisionStall) {
-        if f.fire(t) {
-            std::thread::sleep(Duration::from_secs_f64(f.for_s.min(3600.0)));
-        }
-    }
-    for f in faults.of(FaultKind::VisionPanic) {
-        if f.fire(t) {
-            panic!("injected fault {f}");
-        }
+fn inject(faults: &Option<FaultHook>, since_takeoff: Option<f64>) {
+    if let (Some(hook), Some(t)) = (faults, since_takeoff) {
+        hook(t);
     }
 }
 

@@ -1,9 +1,10 @@
 //! One trait for a drone: take off, land, cut motors, send a Stick, read telemetry and
-//! the newest frame, and let time pass on the link's own clock. `sim` is the built-in
-//! simulator; `ardrone`, `tello` and `mavlink` speak real drones' protocols (`net` holds
-//! what they share: the wall clock, health counters, address rules; `video` and `rtp`
-//! the H.264 path). This room may use `sim`, `vision` and `config` types, never `flight`
-//! or `ui`.
+//! the newest frame, and let time pass on the link's own clock. `ardrone`, `tello`
+//! and `mavlink` speak real drones' protocols (`net` holds what they share: the wall
+//! clock, health counters, address rules; `video` the H.264 decoder).
+//!
+//! Imports: drone, compose, config, proto.
+//! Never sim: the simulator is a link of its own, in `sim/`.
 
 pub mod ardrone;
 pub mod mavlink;

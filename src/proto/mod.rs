@@ -3,7 +3,7 @@
 //! H.264 over RTP. No sockets, no clocks: `link/` and the emulators in `sim/emulate`
 //! both speak through here.
 //!
-//! Imports only `drone/`.
+//! Imports: drone.
 
 pub mod ardrone;
 pub mod mavlink;

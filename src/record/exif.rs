@@ -26,7 +26,7 @@ pub struct PhotoExif {
 /// `YYYY:MM:DD HH:MM:SS`, EXIF's own date format, in UTC.
 pub fn exif_date(ms: i64) -> String {
     let (days, ms) = (ms.div_euclid(86_400_000), ms.rem_euclid(86_400_000));
-    let (y, m, d) = super::clock::civil(days);
+    let (y, m, d) = crate::drone::clock::civil(days);
     let s = ms / 1000;
     format!(
         "{y:04}:{m:02}:{d:02} {:02}:{:02}:{:02}",

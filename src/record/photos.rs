@@ -5,9 +5,10 @@
 //! sort in time order:
 //! `skyframe-YYYYMMDD-HHMMSS.mmm-fNNNNNN.jpg` (UTC).
 
-use super::clock;
 use super::exif::{embed, PhotoExif};
-use crate::drone::Image;
+use crate::compose::ScoreReport;
+use crate::drone::{clock, Image, Telemetry};
+use crate::flight::capture::{Capture, PhotoSink, SinkError};
 use crate::vision::VisionError;
 use opencv::core::Vector;
 use opencv::imgcodecs;
@@ -134,5 +135,49 @@ fn sweep_partial(dir: &Path) {
         if name.starts_with(".skyframe-") && name.ends_with(".part") {
             let _ = fs::remove_file(e.path());
         }
+    }
+}
+
+/// The sidecar written beside each photo.
+#[derive(Serialize)]
+struct Sidecar<'a> {
+    score: &'a ScoreReport,
+    style: &'a str,
+    strategy: &'a str,
+    pose: [f64; 4],
+    telemetry: Option<Telemetry>,
+    link: &'a str,
+    /// Seconds since take-off.
+    flight_time_s: f64,
+    /// The link's own clock (simulated seconds under the simulator).
+    link_time_s: f64,
+    wall_time: String,
+    frame: u64,
+}
+
+impl PhotoSink for PhotoStore {
+    fn keep(&mut self, c: &Capture) -> Result<PathBuf, SinkError> {
+        let sidecar = Sidecar {
+            score: &c.report,
+            style: &c.style,
+            strategy: c.strategy,
+            pose: c.pose,
+            telemetry: c.telemetry,
+            link: &c.link,
+            flight_time_s: c.flight_time_s,
+            link_time_s: c.link_time_s,
+            wall_time: clock::stamp(c.taken_ms),
+            frame: c.frame.index,
+        };
+        let exif = PhotoExif {
+            taken_ms: c.taken_ms,
+            link: c.link.clone(),
+            description: format!(
+                "skyframe: style {}, strategy {}, E {:.3}",
+                c.style, c.strategy, c.report.score.e
+            ),
+            gps: c.telemetry.and_then(|t| t.gps),
+        };
+        Ok(self.save(&c.frame.image, c.frame.index, &sidecar, &exif)?)
     }
 }

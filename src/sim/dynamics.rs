@@ -9,8 +9,6 @@ use crate::config::settings::Airframe;
 use crate::drone::{body_axes, FlightState, Pose, Stick, G};
 use nalgebra::{Vector2, Vector3};
 
-/// Gravity, m/s^2.
-
 /// The true state of the simulated drone.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DroneState {

@@ -6,6 +6,7 @@ use std::fmt;
 use std::str::FromStr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+use std::time::Duration;
 
 /// What goes wrong.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -140,6 +141,33 @@ impl FaultPlan {
     pub fn split(&self) -> (FaultPlan, FaultPlan) {
         let (drone, station) = self.0.iter().cloned().partition(|f| f.kind.on_drone());
         (FaultPlan(drone), FaultPlan(station))
+    }
+
+    /// The vision faults (stalls and panics) as a hook for the vision worker, which calls
+    /// it before each frame with the seconds since take-off; `None` when there are none.
+    pub fn vision_hook(&self) -> Option<Arc<dyn Fn(f64) + Send + Sync>> {
+        let plan = FaultPlan(
+            self.0
+                .iter()
+                .filter(|f| matches!(f.kind, FaultKind::VisionStall | FaultKind::VisionPanic))
+                .cloned()
+                .collect(),
+        );
+        if plan.is_empty() {
+            return None;
+        }
+        Some(Arc::new(move |t: f64| {
+            for f in plan.of(FaultKind::VisionStall) {
+                if f.fire(t) {
+                    std::thread::sleep(Duration::from_secs_f64(f.for_s.min(3600.0)));
+                }
+            }
+            for f in plan.of(FaultKind::VisionPanic) {
+                if f.fire(t) {
+                    panic!("injected fault {f}");
+                }
+            }
+        }))
     }
 
     /// Whether there are none.

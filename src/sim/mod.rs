@@ -1,8 +1,10 @@
 //! The simulator: scene files, the world at an instant, a pinhole camera and a software
 //! renderer, quadrotor dynamics, ground truth, the oracle, and the protocol emulators
 //! that serve the simulator over real sockets. Deterministic per seed (the emulators run
-//! on the wall clock). This room may use `compose`, `config`, `vision` (for image types)
-//! and `link` (the emulators speak its protocols), never `flight`.
+//! on the wall clock). The sim link is here too:
+//! `link/` never imports the simulator.
+//!
+//! Imports: drone, compose, config, vision, proto, link, assets.
 
 pub mod camera;
 pub mod dynamics;

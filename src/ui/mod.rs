@@ -7,6 +7,8 @@
 //! scaled and encoded on its own thread. The terminal is restored on quit, error,
 //! panic, SIGTERM and SIGHUP. A hangup (SIGHUP, or the terminal's input ending) tells
 //! the flight core the operator is lost; so does a heartbeat that stops.
+//!
+//! Imports: drone, compose, config, vision, flight, record.
 
 pub mod app;
 pub mod decode;

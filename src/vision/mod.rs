@@ -5,7 +5,9 @@
 //! come from Canny and probabilistic Hough, merged (`lines.rs`); the paper's concentric
 //! circle target from HoughCircles (`circles.rs`). Between detections subjects are
 //! followed with CamShift (`tracker.rs`), and `pipeline.rs` decides per frame what to
-//! detect and what to track. This room may use `compose` and `config`, never `flight`.
+//! detect and what to track.
+//!
+//! Imports: drone, compose.
 
 pub mod annotate;
 pub mod body;

@@ -1,8 +1,6 @@
-//! Putting a flight core together on the built-in simulator.
+//! Putting a flight core together: from a profile's settings and a link, and on the
+//! built-in simulator from a scene (the only place a scene is loaded for a flight).
 
-use super::headless::{self, FlightLabel, FlightReport, HeadlessOptions};
-use super::vision_worker::{VisionWorker, WorkerSpec};
-use super::{CoreConfig, Detector, FlightCore};
 use crate::compose::Style;
 use crate::config::settings::FailsafeSettings;
 use crate::config::settings::FenceLimits;
@@ -10,6 +8,10 @@ use crate::config::settings::Limits;
 use crate::config::settings::{SearchParams, StrategyKind};
 use crate::drone::Pose;
 use crate::finder::CameraModel;
+use crate::flight::capture::PhotoSink;
+use crate::flight::headless::{self, FlightLabel, FlightReport, HeadlessOptions};
+use crate::flight::vision_worker::{VisionWorker, WorkerSpec};
+use crate::flight::{CoreConfig, Detector, FlightCore};
 use crate::record::photos::PhotoStore;
 use crate::sim::faults::FaultPlan;
 use crate::sim::link::{SimLink, SimOptions};
@@ -180,7 +182,7 @@ pub fn core_with(
     let vision = VisionWorker::start(WorkerSpec {
         pipeline: vcfg,
         detector: f.detector,
-        faults: f.faults.clone(),
+        faults: f.faults.vision_hook(),
         wait: if f.realtime {
             REALTIME_VISION_WAIT
         } else {
@@ -203,6 +205,7 @@ pub fn core_with(
         max_yaw_rate: rates.yaw_rate_deg_s,
         manual_hold_s: f.tuning.manual_hold_s,
     };
+    let photos = photos.map(|p| Box::new(p) as Box<dyn PhotoSink>);
     Ok(FlightCore::new(link, vision, photos, cfg))
 }
 

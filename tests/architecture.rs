@@ -1,0 +1,186 @@
+//! The house keeps its shape: each room's `mod.rs` says which rooms it may import
+//! (`//! Imports: a, b.` or `//! Imports: none.`), and this test reads every `crate::`
+//! path in the room's sources and fails on one its `mod.rs` does not allow, and on any
+//! cycle between rooms. The edge (`cli`, `commands`, `bench`, `main.rs`) may import
+//! anything; no room imports the edge.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fs;
+use std::path::{Path, PathBuf};
+
+const ROOMS: [&str; 12] = [
+    "assets", "compose", "config", "drone", "finder", "flight", "link", "proto", "record", "sim",
+    "ui", "vision",
+];
+const EDGE: [&str; 3] = ["cli", "commands", "bench"];
+
+fn src() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
+}
+
+fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            sources(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// The rooms a `mod.rs` allows, from its `//! Imports:` line.
+fn allowed(room: &str) -> BTreeSet<String> {
+    let path = src().join(room).join("mod.rs");
+    let text = fs::read_to_string(&path).unwrap();
+    let line = text
+        .lines()
+        .take_while(|l| l.starts_with("//!"))
+        .find_map(|l| l.strip_prefix("//! Imports:"))
+        .unwrap_or_else(|| panic!("{} has no `//! Imports:` line", path.display()));
+    let list = line.split('.').next().unwrap().trim();
+    if list == "none" {
+        return BTreeSet::new();
+    }
+    list.split(',').map(|r| r.trim().to_string()).collect()
+}
+
+/// Every room a source file names as `crate::room`, with the line it is on.
+fn imports(text: &str) -> Vec<(String, usize)> {
+    let mut out = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let code = line.split("//").next().unwrap();
+        let mut rest = code;
+        while let Some(i) = rest.find("crate::") {
+            let after = &rest[i + "crate::".len()..];
+            let name: String = after
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect();
+            out.push((name, n + 1));
+            rest = after;
+        }
+    }
+    out
+}
+
+/// The import graph between rooms, and every import its room's `mod.rs` forbids.
+fn graph() -> (BTreeMap<String, BTreeSet<String>>, Vec<String>) {
+    let mut edges: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    let mut forbidden = Vec::new();
+    for room in ROOMS {
+        let ok = allowed(room);
+        for r in &ok {
+            assert!(
+                ROOMS.contains(&r.as_str()),
+                "src/{room}/mod.rs allows `{r}`, which is not a room"
+            );
+        }
+        let mut files = Vec::new();
+        sources(&src().join(room), &mut files);
+        for f in files {
+            let text = fs::read_to_string(&f).unwrap();
+            for (to, line) in imports(&text) {
+                if to == room || to.is_empty() {
+                    continue;
+                }
+                edges
+                    .entry(room.to_string())
+                    .or_default()
+                    .insert(to.clone());
+                if !ok.contains(&to) {
+                    forbidden.push(format!(
+                        "{}:{line} imports `{to}`, which src/{room}/mod.rs does not allow",
+                        f.strip_prefix(src()).unwrap().display()
+                    ));
+                }
+            }
+        }
+    }
+    (edges, forbidden)
+}
+
+/// A cycle in the graph, if there is one, as the rooms along it.
+fn cycle(edges: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
+    fn visit(
+        at: &str,
+        edges: &BTreeMap<String, BTreeSet<String>>,
+        path: &mut Vec<String>,
+        done: &mut BTreeSet<String>,
+    ) -> Option<Vec<String>> {
+        if let Some(i) = path.iter().position(|p| p == at) {
+            let mut c = path[i..].to_vec();
+            c.push(at.to_string());
+            return Some(c);
+        }
+        if done.contains(at) {
+            return None;
+        }
+        path.push(at.to_string());
+        for next in edges.get(at).into_iter().flatten() {
+            if let Some(c) = visit(next, edges, path, done) {
+                return Some(c);
+            }
+        }
+        path.pop();
+        done.insert(at.to_string());
+        None
+    }
+    let mut done = BTreeSet::new();
+    for room in edges.keys() {
+        if let Some(c) = visit(room, edges, &mut Vec::new(), &mut done) {
+            return Some(c);
+        }
+    }
+    None
+}
+
+#[test]
+fn every_room_imports_only_what_its_mod_rs_allows() {
+    let (_, forbidden) = graph();
+    assert!(forbidden.is_empty(), "\n{}", forbidden.join("\n"));
+}
+
+#[test]
+fn no_room_imports_the_edge() {
+    let (edges, _) = graph();
+    for (room, to) in &edges {
+        for e in EDGE {
+            assert!(!to.contains(e), "src/{room} imports the edge `{e}`");
+        }
+    }
+}
+
+#[test]
+fn the_rooms_import_each_other_without_cycles() {
+    let (edges, _) = graph();
+    assert_eq!(cycle(&edges), None, "a cycle between rooms");
+}
+
+#[test]
+fn the_checks_catch_a_forbidden_import_and_a_cycle() {
+    // The reader sees paths in `use` lines and inline, and skips comments.
+    let found = imports("use crate::sim::x;\nlet a = crate::link::Stick; // crate::ui\n");
+    assert_eq!(found, vec![("sim".into(), 1), ("link".into(), 2)]);
+    let mut edges = BTreeMap::new();
+    edges.insert("a".to_string(), BTreeSet::from(["b".to_string()]));
+    edges.insert("b".to_string(), BTreeSet::from(["c".to_string()]));
+    assert_eq!(cycle(&edges), None);
+    edges.insert("c".to_string(), BTreeSet::from(["a".to_string()]));
+    assert_eq!(
+        cycle(&edges),
+        Some(vec!["a".into(), "b".into(), "c".into(), "a".into()])
+    );
+}
+
+#[test]
+fn every_room_in_lib_rs_is_checked_or_is_the_edge() {
+    let lib = fs::read_to_string(src().join("lib.rs")).unwrap();
+    for m in lib.lines().filter_map(|l| l.strip_prefix("pub mod ")) {
+        let m = m.trim_end_matches(';');
+        assert!(
+            ROOMS.contains(&m) || EDGE.contains(&m),
+            "`{m}` in lib.rs is neither a checked room nor the edge"
+        );
+    }
+}
