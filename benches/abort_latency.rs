@@ -19,7 +19,6 @@ const TRIALS: usize = 20;
 
 fn sticks_after(log: &CommandLog, t: Instant) -> Vec<(Instant, Stick)> {
     log.lock()
-        .unwrap()
         .iter()
         .filter(|(at, _)| *at >= t)
         .filter_map(|(at, c)| match c {

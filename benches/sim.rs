@@ -4,8 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use skyframe::compose::Style;
-use skyframe::drone::Image;
-use skyframe::drone::Stick;
+use skyframe::drone::{Image, Stick};
 use skyframe::link::Link;
 use skyframe::sim::camera::Camera;
 use skyframe::sim::link::{SimLink, SimOptions};

@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    skyframe::ui::terminal::install_panic_hook();
     // Every command that flies, scores or serves keeps a log; `list` does not.
     if !matches!(cli.command, Some(Command::List(_))) {
         // No log is no reason to keep a drone on the ground: say so, and go on.

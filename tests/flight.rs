@@ -6,8 +6,7 @@ mod support;
 
 use skyframe::commands::setup::{self, sim_core, SimFlight};
 use skyframe::compose::Style;
-use skyframe::config::settings::Limits;
-use skyframe::config::settings::StrategyKind;
+use skyframe::config::settings::{Limits, StrategyKind};
 use skyframe::drone::Stick;
 use skyframe::flight::headless::{FlightReport, HeadlessOptions};
 use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode, Phase};

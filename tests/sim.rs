@@ -3,18 +3,15 @@
 
 use skyframe::compose::Style;
 use skyframe::config::settings::Airframe;
-use skyframe::drone::Image;
-use skyframe::drone::Pose;
-use skyframe::drone::{FlightState, Stick};
+use skyframe::drone::{FlightState, Image, Pose, Stick};
 use skyframe::link::Link;
 use skyframe::sim::camera::Camera;
 use skyframe::sim::dynamics::Dynamics;
 use skyframe::sim::link::{SimLink, SimOptions};
-use skyframe::sim::oracle;
 use skyframe::sim::render::Renderer;
 use skyframe::sim::scene::{Scene, Wind};
-use skyframe::sim::truth;
 use skyframe::sim::world::World;
+use skyframe::sim::{oracle, truth};
 use skyframe::vision::{Pipeline, PipelineConfig};
 use std::process::Command;
 

@@ -151,10 +151,7 @@ fn the_motors_are_cut_only_once_the_operator_confirms_on_the_tello_emulator() {
     let mut s = station(home.path(), &["--link", "tello", "--addr", "127.0.0.1"]);
     take_off(&mut s);
     let cut = |log: &skyframe::sim::emulate::CommandLog| {
-        log.lock()
-            .unwrap()
-            .iter()
-            .any(|(_, c)| *c == Command::Emergency)
+        log.lock().iter().any(|(_, c)| *c == Command::Emergency)
     };
     // Asked, then declined: still flying, nothing cut.
     s.keys("!");

@@ -16,11 +16,12 @@ use crate::ui::preview::{Painter, PreviewMode, Rendered, Request};
 use crate::ui::styles::Palette;
 use crate::ui::view;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use parking_lot::Mutex;
 use ratatui::backend::CrosstermBackend;
 use ratatui::Terminal;
 use serde::Serialize;
 use std::io::Write;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Milliseconds: median, 95th percentile, largest.
@@ -72,7 +73,7 @@ struct Counter(Arc<Mutex<u64>>);
 
 impl Write for Counter {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        *self.0.lock().unwrap() += buf.len() as u64;
+        *self.0.lock() += buf.len() as u64;
         Ok(buf.len())
     }
     fn flush(&mut self) -> std::io::Result<()> {
@@ -216,7 +217,7 @@ fn bytes_per_second(snaps: &[Snapshot], mode: PreviewMode, rate_hz: f64) -> Resu
         }
     }
     let secs = snaps.last().map_or(1.0, |s| s.t) - snaps[0].t;
-    let bytes = *counter.0.lock().unwrap() as f64;
+    let bytes = *counter.0.lock() as f64;
     Ok(bytes / secs.max(1e-9))
 }
 
@@ -240,7 +241,7 @@ impl Link for Probe {
         self.inner.emergency()
     }
     fn send(&mut self, stick: Stick) -> Result<(), LinkError> {
-        self.sent.lock().unwrap().push((Instant::now(), stick));
+        self.sent.lock().push((Instant::now(), stick));
         self.inner.send(stick)
     }
     fn telemetry(&mut self) -> Option<Telemetry> {
@@ -309,7 +310,6 @@ fn abort_latencies(trials: usize) -> Result<Vec<f64>, String> {
         while Instant::now() < until && seen.is_none() {
             seen = sent
                 .lock()
-                .unwrap()
                 .iter()
                 .find(|(t, s)| *t >= t0 && s.is_hover())
                 .map(|(t, _)| *t);

@@ -76,7 +76,7 @@ fn measure(protocol: Protocol, kind: LinkKind, rates: Rates, seconds: f64) -> Re
     }
     stop.store(true, Ordering::SeqCst);
     let _ = emu.join();
-    let sent = log.lock().unwrap().clone();
+    let sent = log.lock().clone();
     let (first_index, first_at, w, h) = *got.first().ok_or("no frame was decoded")?;
     // The first decoded frame is the newest key frame sent before it arrived.
     let start = sent

@@ -2,10 +2,7 @@
 //! built-in simulator from a scene (the only place a scene is loaded for a flight).
 
 use crate::compose::Style;
-use crate::config::settings::FailsafeSettings;
-use crate::config::settings::FenceLimits;
-use crate::config::settings::Limits;
-use crate::config::settings::{SearchParams, StrategyKind};
+use crate::config::settings::{FailsafeSettings, FenceLimits, Limits, SearchParams, StrategyKind};
 use crate::drone::Pose;
 use crate::finder::CameraModel;
 use crate::flight::capture::PhotoSink;

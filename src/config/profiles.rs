@@ -7,10 +7,7 @@ use super::error::ConfigError;
 use super::layers::{Kind, Layer};
 use super::paths::user_config_dir;
 use super::toml_file;
-use crate::config::settings::FailsafeSettings;
-use crate::config::settings::FenceLimits;
-use crate::config::settings::Limits;
-use crate::config::settings::{SearchParams, StrategyKind};
+use crate::config::settings::{FailsafeSettings, FenceLimits, Limits, SearchParams, StrategyKind};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 

@@ -3,8 +3,7 @@
 //! settle check (errors and speeds small for a while) before the pose counts as reached.
 
 use super::{wrap_deg, PoseEstimate, View};
-use crate::drone::body_axes;
-use crate::drone::Stick;
+use crate::drone::{body_axes, Stick};
 
 /// Within these of the target an axis counts as there: z m, lateral m, yaw deg, forward m.
 pub const TOLERANCE: [f64; 4] = [0.05, 0.08, 1.5, 0.08];

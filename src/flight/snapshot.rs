@@ -3,10 +3,8 @@
 use super::{Event, Mode, Phase};
 use crate::compose::{Layout, Score, Target};
 use crate::config::settings::StrategyKind;
-use crate::drone::Image;
-use crate::drone::{Stick, Telemetry};
-use crate::finder::PoseEstimate;
-use crate::finder::StrategyDisplay;
+use crate::drone::{Image, Stick, Telemetry};
+use crate::finder::{PoseEstimate, StrategyDisplay};
 use std::path::PathBuf;
 use std::sync::Arc;
 

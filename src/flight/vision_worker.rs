@@ -57,23 +57,10 @@ thread_local! {
 }
 
 /// Whether this thread is a vision worker: its panics are caught and reported by the
-/// flight core, so panic hooks leave the terminal alone.
+/// flight core, so the process's panic hook (`ui::terminal::install_panic_hook`) stays
+/// quiet for them.
 pub fn in_worker() -> bool {
     IN_WORKER.with(Cell::get)
-}
-
-fn install_quiet_hook() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        let previous = panic::take_hook();
-        panic::set_hook(Box::new(move |info| {
-            // A worker's panic comes back to the core as an event with its message;
-            // printed here it would land in the middle of the ground station's screen.
-            if !in_worker() {
-                previous(info);
-            }
-        }));
-    });
 }
 
 fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
@@ -204,7 +191,6 @@ impl VisionWorker {
 }
 
 fn spawn(spec: &WorkerSpec) -> Result<(Sender<Job>, Receiver<Outcome>), VisionError> {
-    install_quiet_hook();
     let (jobs_tx, jobs_rx) = mpsc::channel::<Job>();
     let (out_tx, out_rx) = mpsc::channel::<Outcome>();
     let (ready_tx, ready_rx) = mpsc::channel::<Result<(), VisionError>>();

@@ -3,8 +3,9 @@
 //! a test never binds or sends beyond 127.0.0.1).
 
 use crate::drone::LinkHealth;
+use parking_lot::Mutex;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, ToSocketAddrs};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Telemetry older than this is "lost" (`spec`: reported within 1 s).

@@ -63,21 +63,17 @@ impl H264Decoder {
     pub fn decode_into(
         &mut self,
         annexb: &[u8],
-        health: &std::sync::Mutex<crate::link::net::Health>,
+        health: &parking_lot::Mutex<crate::link::net::Health>,
         put: impl FnOnce(Image),
     ) {
         match self.decode(annexb) {
             Ok(Some(img)) => {
-                if let Ok(mut h) = health.lock() {
-                    h.frame();
-                }
+                health.lock().frame();
                 put(img);
             }
             Ok(None) => {}
             Err(_) => {
-                if let Ok(mut h) = health.lock() {
-                    h.bad();
-                }
+                health.lock().bad();
             }
         }
     }

@@ -4,9 +4,7 @@
 
 use crate::compose::Subject;
 use crate::config::settings::Airframe;
-use crate::drone::Image;
-use crate::drone::Pose;
-use crate::drone::{heading_deg, FlightState, Frame, LinkHealth, Stick, Telemetry};
+use crate::drone::{heading_deg, FlightState, Frame, Image, LinkHealth, Pose, Stick, Telemetry};
 use crate::link::{Link, LinkError};
 use crate::sim::camera::Camera;
 use crate::sim::dynamics::Dynamics;

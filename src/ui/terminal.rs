@@ -56,7 +56,10 @@ pub fn restore() {
     }
 }
 
-fn install_panic_hook() {
+/// The process's one panic hook, installed by `main` before anything runs (and again,
+/// harmlessly, when the screen is entered): a vision worker's panic is left to the flight
+/// core, which reports it as an event; any other restores the terminal, then prints.
+pub fn install_panic_hook() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         let previous = std::panic::take_hook();

@@ -115,7 +115,6 @@ pub fn commands_since(
     t0: Instant,
 ) -> Vec<(f64, skyframe::sim::emulate::Command)> {
     log.lock()
-        .unwrap()
         .iter()
         .filter(|(at, _)| *at >= t0)
         .map(|(at, c)| ((*at - t0).as_secs_f64(), c.clone()))

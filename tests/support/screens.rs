@@ -2,8 +2,7 @@
 
 use skyframe::compose::{score, Layout, Point, Rect, Segment, Style, Subject};
 use skyframe::config::settings::StrategyKind;
-use skyframe::drone::Image;
-use skyframe::drone::{FlightState, LinkHealth, Stick, Telemetry};
+use skyframe::drone::{FlightState, Image, LinkHealth, Stick, Telemetry};
 use skyframe::finder::StrategyDisplay;
 use skyframe::flight::{Event, EventKind, Mode, Phase, Snapshot};
 use std::sync::Arc;

@@ -12,10 +12,11 @@ use crate::proto::ardrone::at::{At, Sequencer};
 use crate::proto::ardrone::navdata::{self, CtrlState};
 use crate::proto::ardrone::{pave, AT_PORT, NAVDATA_PORT, VIDEO_PORT};
 use nalgebra::Vector2;
+use parking_lot::Mutex;
 use std::io::Read;
 use std::net::{SocketAddr, TcpStream, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// The drone's usual address.
@@ -123,7 +124,7 @@ fn at_loop(sock: UdpSocket, shared: &Mutex<Shared>, stop: &AtomicBool, wait: &Wa
     }
     while !stop.load(Ordering::SeqCst) {
         let cmds = {
-            let mut s = shared.lock().unwrap();
+            let mut s = shared.lock();
             let reference = match s.want {
                 Want::Landed => At::land(),
                 Want::Flying => At::takeoff(),
@@ -180,9 +181,7 @@ fn navdata_loop(
     let mut last_hello = Instant::now() - Duration::from_secs(10);
     while !stop.load(Ordering::SeqCst) {
         // Wake the navdata stream (and keep asking while it is silent).
-        if health.lock().unwrap().silent_s() > 0.5
-            && last_hello.elapsed() > Duration::from_millis(500)
-        {
+        if health.lock().silent_s() > 0.5 && last_hello.elapsed() > Duration::from_millis(500) {
             let _ = sock.send_to(&[1, 0, 0, 0], peer);
             last_hello = Instant::now();
         }
@@ -190,27 +189,27 @@ fn navdata_loop(
             continue;
         };
         if from.ip() != peer.ip() {
-            health.lock().unwrap().bad();
+            health.lock().bad();
             continue;
         }
         let nav = match navdata::parse(&buf[..n]) {
             Ok(nav) => nav,
             Err(_) => {
-                health.lock().unwrap().bad();
+                health.lock().bad();
                 continue;
             }
         };
-        let mut s = shared.lock().unwrap();
+        let mut s = shared.lock();
         if s.last_sequence.is_some_and(|last| nav.sequence <= last) && nav.sequence > 1 {
             // Out of order or repeated.
-            health.lock().unwrap().bad();
+            health.lock().bad();
             continue;
         }
         s.last_sequence = Some(nav.sequence);
         s.watchdog = nav.state & navdata::STATE_WATCHDOG != 0;
         let Some(d) = nav.demo else {
             // Bootstrap: no demo option yet (the AT thread asks for it).
-            health.lock().unwrap().good();
+            health.lock().good();
             continue;
         };
         let yaw = crate::drone::heading_deg(d.psi as f64 / 1000.0);
@@ -234,7 +233,7 @@ fn navdata_loop(
                 }
             }
         };
-        let mut h = health.lock().unwrap();
+        let mut h = health.lock();
         h.telemetry();
         s.telemetry = Some(Telemetry {
             t: started.elapsed().as_secs_f64(),
@@ -288,20 +287,19 @@ fn video_loop(
             }
             while let Some((h, payload)) = reader.next_frame() {
                 if h.codec != pave::CODEC_H264 {
-                    health.lock().unwrap().bad();
+                    health.lock().bad();
                     continue;
                 }
                 decoder.decode_into(&payload, health, |img| {
                     shared
                         .lock()
-                        .unwrap()
                         .video
                         .put(img, started.elapsed().as_secs_f64())
                 });
             }
             let now_skipped = reader.skipped + reader.bad_headers;
             if now_skipped > skipped {
-                health.lock().unwrap().bad();
+                health.lock().bad();
                 skipped = now_skipped;
             }
         }
@@ -314,7 +312,7 @@ impl Link for ArdroneLink {
     }
 
     fn takeoff(&mut self) -> Result<(), LinkError> {
-        let mut s = self.shared.lock().unwrap();
+        let mut s = self.shared.lock();
         match s.telemetry.map(|t| t.state) {
             None => Err(LinkError::Refused("no navdata from the drone yet".into())),
             Some(FlightState::Landed) => {
@@ -329,33 +327,33 @@ impl Link for ArdroneLink {
     }
 
     fn land(&mut self) -> Result<(), LinkError> {
-        let mut s = self.shared.lock().unwrap();
+        let mut s = self.shared.lock();
         s.want = Want::Landed;
         s.stick = Stick::HOVER;
         Ok(())
     }
 
     fn emergency(&mut self) -> Result<(), LinkError> {
-        let mut s = self.shared.lock().unwrap();
+        let mut s = self.shared.lock();
         s.want = Want::Emergency(3);
         s.stick = Stick::HOVER;
         Ok(())
     }
 
     fn send(&mut self, stick: Stick) -> Result<(), LinkError> {
-        set_stick(&mut self.shared.lock().unwrap().stick, stick, &self.wake);
+        set_stick(&mut self.shared.lock().stick, stick, &self.wake);
         Ok(())
     }
 
     fn telemetry(&mut self) -> Option<Telemetry> {
-        let health = self.health.lock().unwrap().snapshot();
-        let mut t = self.shared.lock().unwrap().telemetry?;
+        let health = self.health.lock().snapshot();
+        let mut t = self.shared.lock().telemetry?;
         t.health = health;
         Some(t)
     }
 
     fn frame(&mut self) -> Option<Frame> {
-        self.shared.lock().unwrap().video.take()
+        self.shared.lock().video.take()
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), LinkError> {
@@ -368,6 +366,6 @@ impl Link for ArdroneLink {
     }
 
     fn ready(&mut self) -> bool {
-        self.shared.lock().unwrap().telemetry.is_some()
+        self.shared.lock().telemetry.is_some()
     }
 }

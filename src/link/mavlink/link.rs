@@ -16,9 +16,10 @@ use crate::proto::mavlink::common::*;
 use crate::proto::mavlink::{velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
 use crate::proto::rtp::Depacketizer;
 use mavlink::{Connectable, MavConnection, MavHeader, UdpConfig, UdpMode};
+use parking_lot::Mutex;
 use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc, Mutex};
+use std::sync::{mpsc, Arc};
 use std::time::{Duration, Instant};
 
 /// The usual connection: listen on UDP 14550 on every interface.
@@ -205,22 +206,22 @@ fn recv_loop(conn: &Conn, shared: &Mutex<Shared>, health: &Mutex<Health>, stop: 
                 continue
             }
             Err(_) => {
-                health.lock().unwrap().bad();
+                health.lock().bad();
                 continue;
             }
         };
         let from = (h.system_id as u8, h.component_id);
-        let heard = shared.lock().unwrap().vehicle.hear(from, msg);
+        let heard = shared.lock().vehicle.hear(from, msg);
         let telemetry = match heard {
             Heard::Foreign => {
                 // Another system on the link: not ours.
-                health.lock().unwrap().bad();
+                health.lock().bad();
                 continue;
             }
             Heard::Telemetry => true,
             Heard::Other => false,
         };
-        let mut he = health.lock().unwrap();
+        let mut he = health.lock();
         if telemetry {
             he.telemetry();
         } else {
@@ -251,7 +252,7 @@ fn send_loop(
             let _ = conn.send(&header(), &hb);
         }
         let (target, stick, armed) = {
-            let s = shared.lock().unwrap();
+            let s = shared.lock();
             (s.vehicle.target, s.stick, s.vehicle.armed)
         };
         if let (Some((sys, comp)), true) = (target, armed) {
@@ -285,16 +286,11 @@ fn command(
     cmd: MavCmd,
     p: [f32; 7],
 ) -> Result<(), String> {
-    let Some((sys, comp)) = shared.lock().unwrap().vehicle.target else {
+    let Some((sys, comp)) = shared.lock().vehicle.target else {
         return Err("no heartbeat from the vehicle yet".into());
     };
     for attempt in 0..ACK_TRIES {
-        shared
-            .lock()
-            .unwrap()
-            .vehicle
-            .acks
-            .retain(|(c, _)| *c != cmd);
+        shared.lock().vehicle.acks.retain(|(c, _)| *c != cmd);
         let msg = MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
             param1: p[0],
             param2: p[1],
@@ -314,14 +310,11 @@ fn command(
         }
         while sent.elapsed() < ACK_WAIT {
             let ack = {
-                let s = shared.lock().unwrap();
+                let s = shared.lock();
                 s.vehicle.acks.iter().find(|(c, _)| *c == cmd).map(|a| a.1)
             };
             if let Some(result) = ack {
-                health
-                    .lock()
-                    .unwrap()
-                    .rtt(sent.elapsed().as_secs_f64() * 1e3);
+                health.lock().rtt(sent.elapsed().as_secs_f64() * 1e3);
                 return if result == MavResult::MAV_RESULT_ACCEPTED {
                     Ok(())
                 } else {
@@ -347,7 +340,6 @@ fn command_loop(
         };
         let ap = shared
             .lock()
-            .unwrap()
             .vehicle
             .autopilot
             .unwrap_or(Autopilot::ArduPilot);
@@ -394,7 +386,7 @@ fn command_loop(
             ),
         };
         if let Err(e) = result {
-            let mut s = shared.lock().unwrap();
+            let mut s = shared.lock();
             if matches!(job, Job::TakeOff) {
                 s.want = FlightState::Landed;
             }
@@ -423,13 +415,12 @@ fn video_loop(
         let unit = rtp.push(&buf[..n]);
         if rtp.dropped > dropped {
             dropped = rtp.dropped;
-            health.lock().unwrap().bad();
+            health.lock().bad();
         }
         let Some(unit) = unit else { continue };
         decoder.decode_into(&unit, health, |img| {
             shared
                 .lock()
-                .unwrap()
                 .video
                 .put(img, started.elapsed().as_secs_f64())
         });
@@ -463,7 +454,7 @@ impl Link for MavlinkLink {
     }
 
     fn takeoff(&mut self) -> Result<(), LinkError> {
-        let mut s = self.shared.lock().unwrap();
+        let mut s = self.shared.lock();
         if s.vehicle.target.is_none() {
             return Err(LinkError::Refused(
                 "no heartbeat from the vehicle yet".into(),
@@ -482,7 +473,7 @@ impl Link for MavlinkLink {
 
     fn land(&mut self) -> Result<(), LinkError> {
         {
-            let mut s = self.shared.lock().unwrap();
+            let mut s = self.shared.lock();
             s.want = FlightState::Landing;
             s.stick = Stick::HOVER;
         }
@@ -492,7 +483,7 @@ impl Link for MavlinkLink {
 
     fn emergency(&mut self) -> Result<(), LinkError> {
         {
-            let mut s = self.shared.lock().unwrap();
+            let mut s = self.shared.lock();
             s.want = FlightState::Emergency;
             s.stick = Stick::HOVER;
         }
@@ -501,13 +492,13 @@ impl Link for MavlinkLink {
     }
 
     fn send(&mut self, stick: Stick) -> Result<(), LinkError> {
-        set_stick(&mut self.shared.lock().unwrap().stick, stick, &self.wake);
+        set_stick(&mut self.shared.lock().stick, stick, &self.wake);
         Ok(())
     }
 
     fn telemetry(&mut self) -> Option<Telemetry> {
-        let health = self.health.lock().unwrap().snapshot();
-        let mut s = self.shared.lock().unwrap();
+        let health = self.health.lock().snapshot();
+        let mut s = self.shared.lock();
         let state = flight_state(&s);
         if matches!(
             (s.want, state),
@@ -521,7 +512,7 @@ impl Link for MavlinkLink {
     }
 
     fn frame(&mut self) -> Option<Frame> {
-        self.shared.lock().unwrap().video.take()
+        self.shared.lock().video.take()
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), LinkError> {
@@ -534,11 +525,11 @@ impl Link for MavlinkLink {
     }
 
     fn ready(&mut self) -> bool {
-        self.shared.lock().unwrap().vehicle.target.is_some()
+        self.shared.lock().vehicle.target.is_some()
     }
 
     fn take_error(&mut self) -> Option<String> {
-        self.shared.lock().unwrap().last_error.take()
+        self.shared.lock().last_error.take()
     }
 }
 

@@ -10,12 +10,12 @@ use crate::link::net::{
 };
 use crate::link::video::{FrameSlot, H264Decoder};
 use crate::link::{Link, LinkError};
-use crate::proto::tello::state;
-use crate::proto::tello::{rc, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
+use crate::proto::tello::{rc, state, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
 use nalgebra::Vector2;
+use parking_lot::Mutex;
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc, Mutex};
+use std::sync::{mpsc, Arc};
 use std::time::{Duration, Instant};
 
 /// The drone's usual address.
@@ -170,7 +170,7 @@ fn command_loop(
         for _ in 0..job.tries.max(1) {
             // Drop stale replies first.
             while sock.recv(&mut buf).is_ok_and(|n| n > 0) {}
-            shared.lock().unwrap().last_sent = Instant::now();
+            shared.lock().last_sent = Instant::now();
             let sent = Instant::now();
             if sock.send(job.cmd.as_bytes()).is_err() {
                 continue;
@@ -178,7 +178,7 @@ fn command_loop(
             while sent.elapsed() < job.timeout && !stop.load(Ordering::SeqCst) {
                 if let Ok(n) = sock.recv(&mut buf) {
                     let text = String::from_utf8_lossy(&buf[..n]).trim().to_string();
-                    let mut h = health.lock().unwrap();
+                    let mut h = health.lock();
                     h.good();
                     if job.timeout <= Duration::from_secs(2) {
                         h.rtt(sent.elapsed().as_secs_f64() * 1e3);
@@ -190,9 +190,9 @@ fn command_loop(
             if reply.is_some() {
                 break;
             }
-            health.lock().unwrap().bad();
+            health.lock().bad();
         }
-        let mut s = shared.lock().unwrap();
+        let mut s = shared.lock();
         let ok = reply
             .as_deref()
             .is_some_and(|r| r == "ok" || r.chars().all(|c| c.is_ascii_digit()));
@@ -221,7 +221,7 @@ fn rc_loop(
 ) {
     while !stop.load(Ordering::SeqCst) {
         let (flying, stick, idle) = {
-            let s = shared.lock().unwrap();
+            let s = shared.lock();
             (
                 s.state == FlightState::Flying,
                 s.stick,
@@ -230,9 +230,9 @@ fn rc_loop(
         };
         if flying {
             let _ = sock.send(rc(stick).as_bytes());
-            shared.lock().unwrap().last_sent = Instant::now();
+            shared.lock().last_sent = Instant::now();
         } else if idle > KEEPALIVE {
-            shared.lock().unwrap().last_sent = Instant::now();
+            shared.lock().last_sent = Instant::now();
             let _ = jobs.send(Job {
                 cmd: "battery?".into(),
                 timeout: Duration::from_secs(1),
@@ -257,22 +257,22 @@ fn state_loop(
             continue;
         };
         if from.ip() != peer.ip() {
-            health.lock().unwrap().bad();
+            health.lock().bad();
             continue;
         }
         let st = match state::parse(&buf[..n]) {
             Ok(st) => st,
             Err(_) => {
-                health.lock().unwrap().bad();
+                health.lock().bad();
                 continue;
             }
         };
         let yaw = crate::drone::heading_deg(st.yaw);
         let world = crate::drone::world_velocity(Vector2::new(st.vgx, st.vgy) / 100.0, yaw);
         let (e, north) = (world.x, world.y);
-        let mut h = health.lock().unwrap();
+        let mut h = health.lock();
         h.telemetry();
-        let mut s = shared.lock().unwrap();
+        let mut s = shared.lock();
         s.telemetry = Some(Telemetry {
             t: started.elapsed().as_secs_f64(),
             state: s.state,
@@ -307,14 +307,14 @@ fn video_loop(
             continue;
         };
         if from.ip() != peer.ip() || n > VIDEO_CHUNK {
-            health.lock().unwrap().bad();
+            health.lock().bad();
             continue;
         }
         unit.extend_from_slice(&buf[..n]);
         if unit.len() > 4 << 20 {
             // A frame that never ends: drop it.
             unit.clear();
-            health.lock().unwrap().bad();
+            health.lock().bad();
             continue;
         }
         if n == VIDEO_CHUNK {
@@ -323,7 +323,6 @@ fn video_loop(
         decoder.decode_into(&unit, health, |img| {
             shared
                 .lock()
-                .unwrap()
                 .video
                 .put(img, started.elapsed().as_secs_f64())
         });
@@ -337,7 +336,7 @@ impl Link for TelloLink {
     }
 
     fn takeoff(&mut self) -> Result<(), LinkError> {
-        let mut s = self.shared.lock().unwrap();
+        let mut s = self.shared.lock();
         if s.telemetry.is_none() {
             return Err(LinkError::Refused("no state from the Tello yet".into()));
         }
@@ -356,7 +355,7 @@ impl Link for TelloLink {
 
     fn land(&mut self) -> Result<(), LinkError> {
         {
-            let mut s = self.shared.lock().unwrap();
+            let mut s = self.shared.lock();
             s.state = FlightState::Landing;
             s.stick = Stick::HOVER;
         }
@@ -366,7 +365,7 @@ impl Link for TelloLink {
 
     fn emergency(&mut self) -> Result<(), LinkError> {
         {
-            let mut s = self.shared.lock().unwrap();
+            let mut s = self.shared.lock();
             s.state = FlightState::Emergency;
             s.stick = Stick::HOVER;
         }
@@ -375,13 +374,13 @@ impl Link for TelloLink {
     }
 
     fn send(&mut self, stick: Stick) -> Result<(), LinkError> {
-        set_stick(&mut self.shared.lock().unwrap().stick, stick, &self.wake);
+        set_stick(&mut self.shared.lock().stick, stick, &self.wake);
         Ok(())
     }
 
     fn telemetry(&mut self) -> Option<Telemetry> {
-        let health = self.health.lock().unwrap().snapshot();
-        let s = self.shared.lock().unwrap();
+        let health = self.health.lock().snapshot();
+        let s = self.shared.lock();
         let mut t = s.telemetry?;
         t.state = s.state;
         t.health = health;
@@ -389,7 +388,7 @@ impl Link for TelloLink {
     }
 
     fn frame(&mut self) -> Option<Frame> {
-        self.shared.lock().unwrap().video.take()
+        self.shared.lock().video.take()
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), LinkError> {
@@ -402,10 +401,10 @@ impl Link for TelloLink {
     }
 
     fn ready(&mut self) -> bool {
-        self.shared.lock().unwrap().telemetry.is_some()
+        self.shared.lock().telemetry.is_some()
     }
 
     fn take_error(&mut self) -> Option<String> {
-        self.shared.lock().unwrap().last_error.take()
+        self.shared.lock().last_error.take()
     }
 }

@@ -5,16 +5,16 @@
 
 use super::drone::Drone;
 use super::{run_loop, Command, CommandSink, EmulatorOptions};
-use crate::drone::body_velocity;
-use crate::drone::{FlightState, Stick};
+use crate::drone::{body_velocity, FlightState, Stick};
 use crate::proto::ardrone::at::{self, At, REF_EMERGENCY_BIT, REF_TAKEOFF_BIT};
 use crate::proto::ardrone::navdata::{self, CtrlState, Demo, Navdata};
 use crate::proto::ardrone::{pave, AT_PORT, CAMERA, NAVDATA_PORT, VIDEO_PORT};
 use nalgebra::Vector2;
+use parking_lot::Mutex;
 use std::io::Write;
 use std::net::{SocketAddr, TcpListener, TcpStream, UdpSocket};
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
-use std::sync::{mpsc, Arc, Mutex};
+use std::sync::{mpsc, Arc};
 use std::time::Duration;
 
 struct Flags {
@@ -129,7 +129,7 @@ pub fn serve(
             let mut buf = [0u8; 64];
             while !s.load(Ordering::SeqCst) {
                 if let Ok((_, from)) = sock.recv_from(&mut buf) {
-                    *client.lock().unwrap() = Some(from);
+                    *client.lock() = Some(from);
                 }
             }
         });
@@ -179,7 +179,7 @@ pub fn serve(
                     viewer = None;
                 }
             }
-            if let Some(to) = *nav_client.lock().unwrap() {
+            if let Some(to) = *nav_client.lock() {
                 sequence += 1;
                 let packet = navdata::build(&packet_of(drone, &flags, sequence));
                 let _ = nav_sock.send_to(&packet, to);

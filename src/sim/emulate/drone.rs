@@ -1,8 +1,7 @@
 //! The simulated drone behind every emulator: the simulator stepped on the wall clock,
 //! its newest frame H.264-encoded, and a watchdog that hovers it when commands stop.
 
-use crate::drone::CameraSpec;
-use crate::drone::{FlightState, Stick, Telemetry};
+use crate::drone::{CameraSpec, FlightState, Stick, Telemetry};
 use crate::link::video::H264Encoder;
 use crate::link::Link;
 use crate::sim::faults::FaultPlan;

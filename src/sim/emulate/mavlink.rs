@@ -12,9 +12,10 @@ use crate::proto::mavlink::common::*;
 use crate::proto::mavlink::{Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
 use crate::proto::rtp::Packetizer;
 use mavlink::{Connectable, MavConnection, MavHeader, UdpConfig, UdpMode};
+use parking_lot::Mutex;
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc, Mutex};
+use std::sync::{mpsc, Arc};
 use std::time::Duration;
 
 type Conn = Arc<mavlink::Connection<MavMessage>>;
@@ -57,8 +58,8 @@ fn recv_thread(
         let Ok((_, msg)) = conn.recv() else {
             continue;
         };
-        let mut st = state.lock().unwrap();
-        let fs = *flight.lock().unwrap();
+        let mut st = state.lock();
+        let fs = *flight.lock();
         let c = match msg {
             MavMessage::HEARTBEAT(_) => Command::KeepAlive,
             MavMessage::COMMAND_LONG(c) => match c.command {
@@ -199,8 +200,8 @@ pub fn serve(
         |drone: &mut Drone, frame| {
             ticks += 1;
             let t = drone.telemetry();
-            *flight.lock().unwrap() = t.state;
-            let mut st = state.lock().unwrap();
+            *flight.lock() = t.state;
+            let mut st = state.lock();
             if t.state == FlightState::Landed && was != FlightState::Landed {
                 // Landed (or cut): the autopilot disarms itself.
                 st.armed = false;

@@ -92,7 +92,7 @@ impl EmulatorOptions {
 }
 
 /// A shared list of commands with the moment each was read off the socket.
-pub type CommandLog = Arc<std::sync::Mutex<Vec<(Instant, Command)>>>;
+pub type CommandLog = Arc<parking_lot::Mutex<Vec<(Instant, Command)>>>;
 
 /// Where a socket thread hands the commands it read: to the drone, and to the log.
 #[derive(Clone)]
@@ -110,9 +110,7 @@ impl CommandSink {
     /// Hands one command on; false once the drone has stopped listening.
     pub fn send(&self, c: Command) -> bool {
         if let Some(log) = &self.log {
-            if let Ok(mut l) = log.lock() {
-                l.push((Instant::now(), c.clone()));
-            }
+            log.lock().push((Instant::now(), c.clone()));
         }
         self.tx.send(c).is_ok()
     }
@@ -132,7 +130,7 @@ pub struct FrameStamp {
 }
 
 /// A shared list of frame stamps.
-pub type FrameLog = Arc<std::sync::Mutex<Vec<FrameStamp>>>;
+pub type FrameLog = Arc<parking_lot::Mutex<Vec<FrameStamp>>>;
 
 /// A command from the ground station, as an emulator's socket thread read it.
 #[derive(Debug, Clone, PartialEq)]
@@ -177,14 +175,12 @@ pub fn run_loop(
         let stamp = frame.as_ref().map(|f| (f.index, f.taken, f.key));
         tick(drone, frame)?;
         if let (Some(log), Some((index, taken, key))) = (log, stamp) {
-            if let Ok(mut l) = log.lock() {
-                l.push(FrameStamp {
-                    index,
-                    taken,
-                    sent: Instant::now(),
-                    key,
-                });
-            }
+            log.lock().push(FrameStamp {
+                index,
+                taken,
+                sent: Instant::now(),
+                key,
+            });
         }
         next += period;
         let now = Instant::now();

@@ -6,14 +6,14 @@
 
 use super::drone::Drone;
 use super::{run_loop, Command, CommandSink, EmulatorOptions};
-use crate::drone::body_velocity;
-use crate::drone::FlightState;
+use crate::drone::{body_velocity, FlightState};
 use crate::proto::tello::state::{self, TelloState};
 use crate::proto::tello::{parse_rc, CAMERA, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
 use nalgebra::Vector2;
+use parking_lot::Mutex;
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc, Mutex};
+use std::sync::{mpsc, Arc};
 use std::time::Duration;
 
 /// A reply the main loop owes once the drone gets there.
@@ -44,7 +44,7 @@ fn command_thread(
             continue;
         };
         let text = String::from_utf8_lossy(&buf[..n]).trim().to_string();
-        let mut s = session.lock().unwrap();
+        let mut s = session.lock();
         s.client = Some(from);
         let reply = |r: &str| {
             let _ = sock.send_to(r.as_bytes(), from);
@@ -86,7 +86,7 @@ fn command_thread(
                 Command::KeepAlive
             }
             "battery?" => {
-                reply(&format!("{:.0}", *battery.lock().unwrap()));
+                reply(&format!("{:.0}", *battery.lock()));
                 Command::KeepAlive
             }
             _ => {
@@ -143,11 +143,11 @@ pub fn serve(
         |drone, frame| {
             ticks += 1;
             let t = drone.telemetry();
-            *battery.lock().unwrap() = t.battery;
+            *battery.lock() = t.battery;
             if drone.watchdog_tripped && matches!(t.state, FlightState::Flying) {
                 drone.land();
             }
-            let mut s = session.lock().unwrap();
+            let mut s = session.lock();
             s.owed.retain(|o| match o {
                 Owed::TookOff(to) if t.state == FlightState::Flying => {
                     let _ = cmd.send_to(b"ok", *to);
