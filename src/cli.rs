@@ -1,5 +1,6 @@
 //! The command line, as clap parses it. Only commands that work are offered here.
 
+use crate::config::settings::PreviewChoice;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
@@ -225,8 +226,14 @@ pub struct ReplayArgs {
     )]
     pub theme: String,
     /// The replay screen's preview.
-    #[arg(long, value_name = "MODE", default_value = "auto", conflicts_with = "headless", value_parser = ["auto", "sixel", "kitty", "iterm2", "halfblocks", "ascii", "off"])]
-    pub preview: String,
+    #[arg(
+        long,
+        value_name = "MODE",
+        value_enum,
+        default_value = "auto",
+        conflicts_with = "headless"
+    )]
+    pub preview: PreviewChoice,
     #[command(flatten)]
     pub vision: VisionArgs,
 }
@@ -258,7 +265,7 @@ pub struct EmulateArgs {
 pub struct FlyArgs {
     /// The drone [default: the profile's link, sim for the default profile].
     #[arg(long, value_enum)]
-    pub link: Option<crate::link::LinkKind>,
+    pub link: Option<crate::drone::LinkKind>,
     /// The drone's address: host or host:port [default: the profile's, else the drone's
     /// usual address]. `127.0.0.1` reaches `skyframe emulate` on this machine.
     #[arg(long, value_name = "ADDR")]
@@ -293,8 +300,8 @@ pub struct FlyArgs {
     pub theme: String,
     /// The preview [default: the profile's, auto]: auto asks the terminal for sixel,
     /// kitty or iTerm2 graphics and falls back to halfblocks.
-    #[arg(long, value_name = "MODE", value_parser = ["auto", "sixel", "kitty", "iterm2", "halfblocks", "ascii", "off"])]
-    pub preview: Option<String>,
+    #[arg(long, value_name = "MODE", value_enum)]
+    pub preview: Option<PreviewChoice>,
     /// Run with no terminal UI: the same flight core, driven by a script (needs --auto).
     #[arg(long, requires = "auto")]
     pub headless: bool,

@@ -4,7 +4,7 @@
 //! first key frame the link decoded, and any frame sent but not decoded counts as lost.
 
 use crate::config::profiles::{self, Rates};
-use crate::link::LinkKind;
+use crate::drone::LinkKind;
 use crate::sim::emulate::{EmulatorOptions, FrameLog, Protocol};
 use crate::sim::scene::Scene;
 use serde::Serialize;
@@ -59,9 +59,7 @@ fn measure(protocol: Protocol, kind: LinkKind, rates: Rates, seconds: f64) -> Re
     let emu = std::thread::spawn(move || protocol.serve(&opts, s, Some(tx)));
     rx.recv()
         .map_err(|_| "the emulator did not start (its ports busy?)".to_string())?;
-    let mut link = kind
-        .connect("127.0.0.1", rates)
-        .map_err(|e| e.to_string())?;
+    let mut link = crate::link::connect(kind, "127.0.0.1", rates).map_err(|e| e.to_string())?;
     // (decoded frame number, when the link had it, width, height)
     let mut got: Vec<(u64, Instant, u32, u32)> = Vec::new();
     let warm = Instant::now() + Duration::from_secs(2);

@@ -7,11 +7,11 @@ use crate::cli::FlyArgs;
 use crate::commands::setup::{core_with, sim_core, SimFlight, Tuning};
 use crate::config::profiles::{self, Profile};
 use crate::config::styles;
+use crate::drone::LinkKind;
 use crate::drone::Pose;
 use crate::flight::headless::{self, FlightLabel, HeadlessOptions};
 use crate::flight::sink::FlightSink;
 use crate::flight::{Detector, FlightCore};
-use crate::link::LinkKind;
 use crate::record::format::Header;
 use crate::record::photos::{self, PhotoStore};
 use crate::record::sinks::RecordPlan;
@@ -88,12 +88,7 @@ fn setup(args: &FlyArgs, realtime: bool) -> Result<Setup, Failure> {
 fn link_kind(args: &FlyArgs, profile: &Profile) -> Result<LinkKind, Failure> {
     match args.link {
         Some(k) => Ok(k),
-        None => LinkKind::from_name(&profile.link.protocol).ok_or_else(|| {
-            Failure::Input(format!(
-                "profile {}: link.protocol {:?} is not a link this build has",
-                profile.name, profile.link.protocol
-            ))
-        }),
+        None => Ok(profile.link.protocol),
     }
 }
 
@@ -125,9 +120,8 @@ fn build_core(args: &FlyArgs, s: Setup) -> Result<(FlightCore, Profile, FlightLa
         .addr
         .clone()
         .or_else(|| s.profile.link.address.clone())
-        .unwrap_or_else(|| kind.default_addr().to_string());
-    let link = kind
-        .connect(&addr, s.profile.rates)
+        .unwrap_or_else(|| crate::link::default_addr(kind).to_string());
+    let link = crate::link::connect(kind, &addr, s.profile.rates)
         .map_err(|e| Failure::Runtime(format!("--link {} --addr {addr}: {e}", kind.name())))?;
     let label = FlightLabel {
         scene: link.describe(),

@@ -6,13 +6,14 @@ use super::Failure;
 use crate::cli::FlyArgs;
 use crate::compose::Style;
 use crate::config::profiles::Profile;
+use crate::config::settings::PreviewChoice;
 use crate::config::themes;
 use crate::flight::live::LiveFlight;
 use crate::flight::operator::Heartbeat;
 use crate::flight::FlightCore;
 use crate::record::sinks::{LiveRecording, RecordPlan};
 use crate::ui::keymap::KeyMap;
-use crate::ui::preview::{Painter, PreviewMode};
+use crate::ui::preview::{self, Painter, PreviewMode};
 use crate::ui::styles::Palette;
 use crate::ui::{self, Ending, UiSetup};
 use ratatui_image::picker::{Picker, ProtocolType};
@@ -47,8 +48,8 @@ pub fn run(
                 .into(),
         ));
     }
-    let mode_name = args.preview.clone().unwrap_or(profile.preview.mode.clone());
-    let (picker, modes) = preview_modes(&mode_name, theme.monochrome);
+    let choice = args.preview.unwrap_or(profile.preview.mode);
+    let (picker, modes) = preview_modes(choice, theme.monochrome);
     crate::vision::use_single_threaded_opencv().map_err(|e| Failure::Runtime(e.to_string()))?;
     let painter = Painter {
         picker,
@@ -96,8 +97,12 @@ pub fn run(
 
 /// The picker, and the preview modes to cycle through with the chosen one first.
 /// Graphics modes are offered only when the terminal answered for them (or were forced).
-pub fn preview_modes(name: &str, monochrome: bool) -> (Picker, Vec<PreviewMode>) {
-    let wants_query = name == "auto" || PreviewMode::from_name(name).is_some_and(|m| m.graphics());
+pub fn preview_modes(choice: PreviewChoice, monochrome: bool) -> (Picker, Vec<PreviewMode>) {
+    let forced = match choice {
+        PreviewChoice::Auto => None,
+        PreviewChoice::Mode(m) => Some(m),
+    };
+    let wants_query = forced.is_none_or(|m| m.graphics());
     let picker = if wants_query {
         ui::graphics::picker(QUERY_TIMEOUT)
     } else {
@@ -105,14 +110,14 @@ pub fn preview_modes(name: &str, monochrome: bool) -> (Picker, Vec<PreviewMode>)
     };
     let mut modes = Vec::new();
     if picker.protocol_type() != ProtocolType::Halfblocks {
-        modes.push(PreviewMode::of_protocol(picker.protocol_type()));
+        modes.push(preview::mode_of(picker.protocol_type()));
     }
     if !monochrome {
         modes.push(PreviewMode::Halfblocks);
     }
     modes.push(PreviewMode::Ascii);
     modes.push(PreviewMode::Off);
-    if let Some(forced) = PreviewMode::from_name(name) {
+    if let Some(forced) = forced {
         modes.retain(|m| *m != forced);
         modes.insert(0, forced);
     }

@@ -7,7 +7,10 @@ use super::error::ConfigError;
 use super::layers::{Kind, Layer};
 use super::paths::user_config_dir;
 use super::toml_file;
-use crate::config::settings::{FailsafeSettings, FenceLimits, Limits, SearchParams, StrategyKind};
+use crate::config::settings::{
+    FailsafeSettings, FenceLimits, Limits, PreviewChoice, SearchParams, StrategyKind,
+};
+use crate::drone::LinkKind;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
@@ -32,8 +35,8 @@ pub const DEFAULT: &str = "sim";
 /// How the preview starts.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PreviewSettings {
-    /// auto, sixel, kitty, iterm2, halfblocks, ascii or off.
-    pub mode: String,
+    /// The mode asked for (`auto`: ask the terminal).
+    pub mode: PreviewChoice,
     /// Preview frames per second.
     pub rate_hz: f64,
 }
@@ -49,14 +52,11 @@ pub struct KeySettings {
     pub bindings: BTreeMap<String, (Vec<String>, String)>,
 }
 
-/// The protocols a profile's `link.protocol` may name.
-pub const PROTOCOLS: [&str; 4] = ["sim", "ardrone", "tello", "mavlink"];
-
 /// The drone link.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinkSettings {
-    /// sim, ardrone, ...
-    pub protocol: String,
+    /// Which kind of drone.
+    pub protocol: LinkKind,
     /// The drone's address (None: the protocol's usual one).
     pub address: Option<String>,
 }
@@ -203,17 +203,6 @@ struct PreviewFile {
     rate_hz: Option<f64>,
 }
 
-/// The preview modes a profile or `--preview` may name.
-pub const PREVIEW_MODES: [&str; 7] = [
-    "auto",
-    "sixel",
-    "kitty",
-    "iterm2",
-    "halfblocks",
-    "ascii",
-    "off",
-];
-
 fn kind() -> Kind<'static> {
     Kind {
         noun: "profile",
@@ -273,7 +262,7 @@ fn defaults() -> Profile {
         name: String::new(),
         description: String::new(),
         link: LinkSettings {
-            protocol: "sim".into(),
+            protocol: LinkKind::Sim,
             address: None,
         },
         camera: crate::drone::CameraSpec {
@@ -299,7 +288,7 @@ fn defaults() -> Profile {
             bindings: BTreeMap::new(),
         },
         preview: PreviewSettings {
-            mode: "auto".into(),
+            mode: PreviewChoice::Auto,
             rate_hz: 5.0,
         },
     }
@@ -429,10 +418,10 @@ impl ProfileFile {
             p.description = d.clone();
         }
         if let Some(proto) = &self.link.protocol {
-            if !PROTOCOLS.contains(&proto.as_str()) {
-                return Err(c.err("link.protocol", format!("{proto:?}"), &PROTOCOLS.join(", ")));
-            }
-            p.link.protocol = proto.clone();
+            p.link.protocol = LinkKind::from_name(proto).ok_or_else(|| {
+                let names: Vec<&str> = LinkKind::ALL.iter().map(|k| k.name()).collect();
+                c.err("link.protocol", format!("{proto:?}"), &names.join(", "))
+            })?;
         }
         if let Some(a) = &self.link.address {
             if a.trim().is_empty() {
@@ -592,14 +581,13 @@ impl ProfileFile {
                 .insert(action.clone(), (keys.clone(), file.to_string()));
         }
         if let Some(mode) = &self.preview.mode {
-            if !PREVIEW_MODES.contains(&mode.as_str()) {
-                return Err(c.err(
+            p.preview.mode = PreviewChoice::from_name(mode).ok_or_else(|| {
+                c.err(
                     "preview.mode",
                     format!("{mode:?}"),
-                    &PREVIEW_MODES.join(", "),
-                ));
-            }
-            p.preview.mode = mode.clone();
+                    &PreviewChoice::names().join(", "),
+                )
+            })?;
         }
         c.num(
             "preview.rate_hz",
@@ -623,7 +611,7 @@ mod tests {
         assert_eq!(p.name, "sim");
         assert_eq!(p.search, SearchParams::default());
         assert_eq!(p.limits, Limits::default());
-        assert_eq!(p.preview.mode, "auto");
+        assert_eq!(p.preview.mode, PreviewChoice::Auto);
         assert_eq!(p.keys.press_hold_s, 0.3);
     }
 }

@@ -3,6 +3,7 @@
 //! simulated airframe.
 
 use crate::drone::{Stick, G};
+use clap::builder::PossibleValue;
 use serde::{Deserialize, Serialize};
 
 /// The strategies, by the names the CLI and UI use.
@@ -205,5 +206,133 @@ impl Airframe {
     /// Top horizontal speed in still air, m/s.
     pub fn top_speed(&self) -> f64 {
         G * self.max_tilt_deg.to_radians().tan() / self.drag
+    }
+}
+
+/// How the preview is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PreviewMode {
+    /// Sixel graphics.
+    Sixel,
+    /// The kitty graphics protocol.
+    Kitty,
+    /// iTerm2 inline images.
+    Iterm2,
+    /// Unicode half blocks in colour.
+    Halfblocks,
+    /// Characters only.
+    Ascii,
+    /// No preview.
+    Off,
+}
+
+impl PreviewMode {
+    /// Every mode.
+    pub const ALL: [PreviewMode; 6] = [
+        PreviewMode::Sixel,
+        PreviewMode::Kitty,
+        PreviewMode::Iterm2,
+        PreviewMode::Halfblocks,
+        PreviewMode::Ascii,
+        PreviewMode::Off,
+    ];
+
+    /// The CLI and profile name.
+    pub fn name(self) -> &'static str {
+        match self {
+            PreviewMode::Sixel => "sixel",
+            PreviewMode::Kitty => "kitty",
+            PreviewMode::Iterm2 => "iterm2",
+            PreviewMode::Halfblocks => "halfblocks",
+            PreviewMode::Ascii => "ascii",
+            PreviewMode::Off => "off",
+        }
+    }
+
+    /// Whether this mode draws terminal graphics (pixels, not cells).
+    pub fn graphics(self) -> bool {
+        matches!(
+            self,
+            PreviewMode::Sixel | PreviewMode::Kitty | PreviewMode::Iterm2
+        )
+    }
+}
+
+/// What the operator asks the preview to be: `auto` (ask the terminal what it can show)
+/// or one mode. `--preview` (through clap) and a profile's `preview.mode` both read it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PreviewChoice {
+    /// The best the terminal answers for.
+    Auto,
+    /// This mode, whatever the terminal says.
+    Mode(PreviewMode),
+}
+
+impl PreviewChoice {
+    /// Every choice, `auto` first.
+    pub const ALL: [PreviewChoice; 7] = [
+        PreviewChoice::Auto,
+        PreviewChoice::Mode(PreviewMode::Sixel),
+        PreviewChoice::Mode(PreviewMode::Kitty),
+        PreviewChoice::Mode(PreviewMode::Iterm2),
+        PreviewChoice::Mode(PreviewMode::Halfblocks),
+        PreviewChoice::Mode(PreviewMode::Ascii),
+        PreviewChoice::Mode(PreviewMode::Off),
+    ];
+
+    /// The CLI and profile name.
+    pub fn name(self) -> &'static str {
+        match self {
+            PreviewChoice::Auto => "auto",
+            PreviewChoice::Mode(m) => m.name(),
+        }
+    }
+
+    /// The choice of a name.
+    pub fn from_name(name: &str) -> Option<PreviewChoice> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+
+    /// Every name, for help and errors.
+    pub fn names() -> Vec<&'static str> {
+        Self::ALL.iter().map(|c| c.name()).collect()
+    }
+}
+
+impl clap::ValueEnum for PreviewChoice {
+    fn value_variants<'a>() -> &'a [Self] {
+        &Self::ALL
+    }
+
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(self.name()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::ValueEnum;
+
+    #[test]
+    fn every_preview_choice_round_trips_by_name_and_clap_knows_them_all() {
+        for c in PreviewChoice::ALL {
+            assert_eq!(PreviewChoice::from_name(c.name()), Some(c));
+            assert_eq!(PreviewChoice::from_str(c.name(), false), Ok(c));
+        }
+        assert_eq!(PreviewChoice::from_name("png"), None);
+        assert_eq!(
+            PreviewChoice::names(),
+            [
+                "auto",
+                "sixel",
+                "kitty",
+                "iterm2",
+                "halfblocks",
+                "ascii",
+                "off"
+            ]
+        );
     }
 }

@@ -13,71 +13,32 @@ pub mod tello;
 pub mod video;
 
 use crate::compose::Subject;
-use crate::drone::{Frame, Stick, Telemetry};
-use serde::{Deserialize, Serialize};
+use crate::drone::{Frame, LinkKind, Stick, Telemetry};
 
-/// Which kind of drone a link talks to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum LinkKind {
-    /// The built-in simulator.
-    Sim,
-    /// Parrot AR.Drone 2.0.
-    Ardrone,
-    /// DJI/Ryze Tello (SDK 2.0).
-    Tello,
-    /// A MAVLink vehicle (PX4 or ArduPilot).
-    Mavlink,
+/// The drone's usual address for a kind of link.
+pub fn default_addr(kind: LinkKind) -> &'static str {
+    match kind {
+        LinkKind::Sim => "",
+        LinkKind::Ardrone => ardrone::link::DEFAULT_HOST,
+        LinkKind::Tello => tello::link::DEFAULT_HOST,
+        LinkKind::Mavlink => mavlink::link::DEFAULT_ADDR,
+    }
 }
 
-impl LinkKind {
-    /// The CLI name.
-    pub fn name(self) -> &'static str {
-        match self {
-            LinkKind::Sim => "sim",
-            LinkKind::Ardrone => "ardrone",
-            LinkKind::Tello => "tello",
-            LinkKind::Mavlink => "mavlink",
-        }
-    }
-
-    /// The kind of a CLI or profile name.
-    pub fn from_name(name: &str) -> Option<LinkKind> {
-        [
-            LinkKind::Sim,
-            LinkKind::Ardrone,
-            LinkKind::Tello,
-            LinkKind::Mavlink,
-        ]
-        .into_iter()
-        .find(|k| k.name() == name)
-    }
-
-    /// The drone's usual address.
-    pub fn default_addr(self) -> &'static str {
-        match self {
-            LinkKind::Sim => "",
-            LinkKind::Ardrone => ardrone::link::DEFAULT_HOST,
-            LinkKind::Tello => tello::link::DEFAULT_HOST,
-            LinkKind::Mavlink => mavlink::link::DEFAULT_ADDR,
-        }
-    }
-
-    /// Opens a link of this kind to `addr` (not the simulator, which needs a scene);
-    /// `rates` say what a full stick does, for links that fly velocities.
-    pub fn connect(
-        self,
-        addr: &str,
-        rates: crate::config::profiles::Rates,
-    ) -> Result<Box<dyn Link>, LinkError> {
-        match self {
-            LinkKind::Sim => Err(LinkError::Setup(
-                "the simulator is not a network link".into(),
-            )),
-            LinkKind::Ardrone => Ok(Box::new(ardrone::link::ArdroneLink::connect(addr)?)),
-            LinkKind::Tello => Ok(Box::new(tello::link::TelloLink::connect(addr)?)),
-            LinkKind::Mavlink => Ok(Box::new(mavlink::link::MavlinkLink::connect(addr, rates)?)),
-        }
+/// Opens a link of `kind` to `addr` (not the simulator, which needs a scene: `sim::link`);
+/// `rates` say what a full stick does, for links that fly velocities.
+pub fn connect(
+    kind: LinkKind,
+    addr: &str,
+    rates: crate::config::profiles::Rates,
+) -> Result<Box<dyn Link>, LinkError> {
+    match kind {
+        LinkKind::Sim => Err(LinkError::Setup(
+            "the simulator is not a network link".into(),
+        )),
+        LinkKind::Ardrone => Ok(Box::new(ardrone::link::ArdroneLink::connect(addr)?)),
+        LinkKind::Tello => Ok(Box::new(tello::link::TelloLink::connect(addr)?)),
+        LinkKind::Mavlink => Ok(Box::new(mavlink::link::MavlinkLink::connect(addr, rates)?)),
     }
 }
 

@@ -7,6 +7,7 @@ mod ascii;
 pub mod raster;
 
 use crate::compose::Layout;
+pub use crate::config::settings::PreviewMode;
 use crate::config::themes::OverlayColors;
 use crate::drone::Image;
 use image::{DynamicImage, RgbImage};
@@ -21,75 +22,23 @@ use ratatui_image::Resize;
 use std::sync::mpsc;
 use std::sync::{Arc, Condvar, Mutex};
 
-/// How the preview is drawn.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PreviewMode {
-    /// Sixel graphics.
-    Sixel,
-    /// The kitty graphics protocol.
-    Kitty,
-    /// iTerm2 inline images.
-    Iterm2,
-    /// Unicode half blocks in colour.
-    Halfblocks,
-    /// Characters only.
-    Ascii,
-    /// No preview.
-    Off,
+/// The ratatui-image protocol of a graphics mode.
+fn protocol_of(mode: PreviewMode) -> Option<ProtocolType> {
+    match mode {
+        PreviewMode::Sixel => Some(ProtocolType::Sixel),
+        PreviewMode::Kitty => Some(ProtocolType::Kitty),
+        PreviewMode::Iterm2 => Some(ProtocolType::Iterm2),
+        _ => None,
+    }
 }
 
-impl PreviewMode {
-    /// The CLI name.
-    pub fn name(self) -> &'static str {
-        match self {
-            PreviewMode::Sixel => "sixel",
-            PreviewMode::Kitty => "kitty",
-            PreviewMode::Iterm2 => "iterm2",
-            PreviewMode::Halfblocks => "halfblocks",
-            PreviewMode::Ascii => "ascii",
-            PreviewMode::Off => "off",
-        }
-    }
-
-    /// The mode of a CLI name (`auto` is not a mode: it is resolved by querying).
-    pub fn from_name(name: &str) -> Option<PreviewMode> {
-        [
-            PreviewMode::Sixel,
-            PreviewMode::Kitty,
-            PreviewMode::Iterm2,
-            PreviewMode::Halfblocks,
-            PreviewMode::Ascii,
-            PreviewMode::Off,
-        ]
-        .into_iter()
-        .find(|m| m.name() == name)
-    }
-
-    /// Whether this mode draws terminal graphics (pixels, not cells).
-    pub fn graphics(self) -> bool {
-        matches!(
-            self,
-            PreviewMode::Sixel | PreviewMode::Kitty | PreviewMode::Iterm2
-        )
-    }
-
-    fn protocol(self) -> Option<ProtocolType> {
-        match self {
-            PreviewMode::Sixel => Some(ProtocolType::Sixel),
-            PreviewMode::Kitty => Some(ProtocolType::Kitty),
-            PreviewMode::Iterm2 => Some(ProtocolType::Iterm2),
-            _ => None,
-        }
-    }
-
-    /// The graphics mode of a protocol ratatui-image picked.
-    pub fn of_protocol(p: ProtocolType) -> PreviewMode {
-        match p {
-            ProtocolType::Sixel => PreviewMode::Sixel,
-            ProtocolType::Kitty => PreviewMode::Kitty,
-            ProtocolType::Iterm2 => PreviewMode::Iterm2,
-            ProtocolType::Halfblocks => PreviewMode::Halfblocks,
-        }
+/// The graphics mode of a protocol ratatui-image picked.
+pub fn mode_of(p: ProtocolType) -> PreviewMode {
+    match p {
+        ProtocolType::Sixel => PreviewMode::Sixel,
+        ProtocolType::Kitty => PreviewMode::Kitty,
+        ProtocolType::Iterm2 => PreviewMode::Iterm2,
+        ProtocolType::Halfblocks => PreviewMode::Halfblocks,
     }
 }
 
@@ -202,7 +151,7 @@ impl Painter {
             }
             graphics => {
                 let mut picker = self.picker.clone();
-                picker.set_protocol_type(graphics.protocol()?);
+                picker.set_protocol_type(protocol_of(graphics)?);
                 let font = picker.font_size();
                 let (fw, fh) = (font.width.max(1) as u32, font.height.max(1) as u32);
                 let (w, h) = raster::fit(
