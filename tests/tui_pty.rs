@@ -368,6 +368,55 @@ fn the_replay_screen_plays_pauses_steps_seeks_and_quits() {
 }
 
 #[test]
+fn the_replay_screen_says_which_frame_vision_could_not_see() {
+    let home = tempfile::tempdir().unwrap();
+    let copy = tempfile::tempdir().unwrap();
+    let sample =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings/portrait-single-thirds");
+    let rec = copy.path().join("rec");
+    std::fs::create_dir_all(rec.join("frames")).unwrap();
+    for name in ["recording.json", "events.jsonl"] {
+        std::fs::copy(sample.join(name), rec.join(name)).unwrap();
+    }
+    for e in std::fs::read_dir(sample.join("frames")).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), rec.join("frames").join(e.file_name())).unwrap();
+    }
+    // The first kept frame is not a JPEG at all: the rest of the recording is whole.
+    std::fs::write(rec.join("frames/000001.jpg"), b"not a jpeg").unwrap();
+    let mut s = Station::start(
+        &[
+            "replay",
+            rec.to_str().unwrap(),
+            "--preview",
+            "ascii",
+            "--speed",
+            "0.5",
+        ],
+        home.path(),
+        160,
+        48,
+    );
+    s.wait_for("replay:portrait", 20);
+    // The log keeps which frame could not be seen, and why.
+    s.wait_for("000001.jpg", 10);
+    s.keys(" ");
+    s.wait_for("⏸ 0.50x", 5);
+    s.keys("[");
+    s.wait_for("#1 ", 5);
+    s.wait_for("vision cannot see this frame", 5);
+    // Stepping on, the next frame is seen and scored again.
+    s.keys("\u{1b}[C");
+    s.wait_for("#9 ", 5);
+    s.wait_for("E rec", 5);
+    let screen = s.screen();
+    assert!(!screen.contains("vision cannot see this frame"), "{screen}");
+    s.keys("q");
+    assert_eq!(s.wait_exit(10), Some(0));
+    s.assert_restored();
+}
+
+#[test]
 fn f_during_the_climb_is_queued_and_auto_starts_at_the_hover() {
     let home = tempfile::tempdir().unwrap();
     let mut s = station(home.path(), &[]);

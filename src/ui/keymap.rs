@@ -40,6 +40,39 @@ pub enum Action {
     Quit,
 }
 
+/// What a key asks of the replay screen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReplayAction {
+    /// Play or pause.
+    PlayPause,
+    /// One frame on (pauses).
+    StepForward,
+    /// One frame back (pauses).
+    StepBack,
+    /// Five seconds on.
+    SeekForward,
+    /// Five seconds back.
+    SeekBack,
+    /// Twice the speed.
+    Faster,
+    /// Half the speed.
+    Slower,
+    /// Leave the replay.
+    Quit,
+}
+
+/// The replay screen's table: name, help, action, keys.
+const REPLAY_DEFAULTS: &[(&str, &str, ReplayAction, &[&str])] = &[
+    ("play", "play/pause", ReplayAction::PlayPause, &["Space"]),
+    ("step_back", "step back", ReplayAction::StepBack, &["Left"]),
+    ("step", "step", ReplayAction::StepForward, &["Right"]),
+    ("seek_back", "seek -5 s", ReplayAction::SeekBack, &["["]),
+    ("seek", "seek +5 s", ReplayAction::SeekForward, &["]"]),
+    ("slower", "slower", ReplayAction::Slower, &["-"]),
+    ("faster", "faster", ReplayAction::Faster, &["+", "="]),
+    ("quit", "quit", ReplayAction::Quit, &["Q", "q", "Esc"]),
+];
+
 /// One key: a code and whether Ctrl is held.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Key {
@@ -51,13 +84,13 @@ pub struct Key {
 
 /// One line of the table.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Binding {
+pub struct Binding<A = Action> {
     /// The action's name in a profile.
     pub name: &'static str,
     /// What it does, for the help overlay.
     pub help: &'static str,
     /// The action.
-    pub action: Action,
+    pub action: A,
     /// Its keys.
     pub keys: Vec<Key>,
 }
@@ -220,17 +253,18 @@ pub fn key_name(k: Key) -> String {
     }
 }
 
-/// The key table in force.
+/// The key table in force: the ground station's (`KeyMap`), or the replay screen's
+/// (`KeyMap<ReplayAction>`).
 #[derive(Debug, Clone, PartialEq)]
-pub struct KeyMap {
+pub struct KeyMap<A = Action> {
     /// Every binding, in the order of the help overlay.
-    pub bindings: Vec<Binding>,
+    pub bindings: Vec<Binding<A>>,
 }
 
-impl Default for KeyMap {
-    fn default() -> Self {
+impl<A: Copy> KeyMap<A> {
+    fn of(table: &[(&'static str, &'static str, A, &[&str])]) -> KeyMap<A> {
         KeyMap {
-            bindings: DEFAULTS
+            bindings: table
                 .iter()
                 .map(|(name, help, action, keys)| Binding {
                     name,
@@ -240,6 +274,28 @@ impl Default for KeyMap {
                 })
                 .collect(),
         }
+    }
+}
+
+impl Default for KeyMap {
+    fn default() -> Self {
+        KeyMap::of(DEFAULTS)
+    }
+}
+
+impl KeyMap<ReplayAction> {
+    /// The replay screen's keys.
+    pub fn replay() -> KeyMap<ReplayAction> {
+        KeyMap::of(REPLAY_DEFAULTS)
+    }
+
+    /// The footer line: each action's keys and what it does.
+    pub fn footer(&self) -> String {
+        self.bindings
+            .iter()
+            .map(|b| format!("{} {}", self.keys_of(b.action), b.help))
+            .collect::<Vec<_>>()
+            .join("  ")
     }
 }
 
@@ -297,9 +353,11 @@ impl KeyMap {
         }
         Ok(map)
     }
+}
 
+impl<A: Copy + PartialEq> KeyMap<A> {
     /// The action of a key event (presses and repeats; releases are ignored).
-    pub fn action(&self, ev: &KeyEvent) -> Option<Action> {
+    pub fn action(&self, ev: &KeyEvent) -> Option<A> {
         if ev.kind == KeyEventKind::Release {
             return None;
         }
@@ -315,7 +373,7 @@ impl KeyMap {
     }
 
     /// The keys of an action, joined for display.
-    pub fn keys_of(&self, action: Action) -> String {
+    pub fn keys_of(&self, action: A) -> String {
         self.bindings
             .iter()
             .find(|b| b.action == action)
@@ -351,6 +409,39 @@ mod tests {
 
     fn press(code: KeyCode, m: KeyModifiers) -> KeyEvent {
         KeyEvent::new(code, m)
+    }
+
+    #[test]
+    fn the_replay_keys_come_from_their_own_table_and_make_the_footer() {
+        let keys = KeyMap::replay();
+        let ev = |c| press(c, KeyModifiers::NONE);
+        assert_eq!(
+            keys.action(&ev(KeyCode::Char(' '))),
+            Some(ReplayAction::PlayPause)
+        );
+        assert_eq!(
+            keys.action(&ev(KeyCode::Left)),
+            Some(ReplayAction::StepBack)
+        );
+        assert_eq!(
+            keys.action(&ev(KeyCode::Char('='))),
+            Some(ReplayAction::Faster)
+        );
+        assert_eq!(keys.action(&ev(KeyCode::Esc)), Some(ReplayAction::Quit));
+        assert_eq!(keys.action(&ev(KeyCode::Char('x'))), None);
+        let footer = keys.footer();
+        assert!(
+            footer.starts_with("Space play/pause  ← step back  → step"),
+            "{footer}"
+        );
+        assert!(
+            footer.contains("+/= faster") && footer.ends_with("Q/q/Esc quit"),
+            "{footer}"
+        );
+        // Every replay action has a key.
+        for b in &keys.bindings {
+            assert!(!b.keys.is_empty(), "{}", b.name);
+        }
     }
 
     #[test]

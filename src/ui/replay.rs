@@ -2,12 +2,13 @@
 //! frame is decoded and run through today's vision and scorer on a worker thread; the
 //! scores panel shows today's score, the status line sets the recorded score beside it,
 //! and the recorded mode, phase, sticks, telemetry and events are shown as they were.
-//! Space plays and pauses, ← → step a frame, [ ] seek 5 s, - + halve and double the
-//! speed, Q quits.
+//! The keys are `KeyMap::replay()`'s (Space plays and pauses, ← → step a frame, [ ] seek
+//! 5 s, - + halve and double the speed, Q quits), and the footer is made from them. A frame
+//! that cannot be read or seen says why on the status line, and playing goes on past it.
 
 use super::app::App;
 use super::input::{self, UiEvent};
-use super::keymap::KeyMap;
+use super::keymap::{KeyMap, ReplayAction};
 use super::preview::{Encoder, Painter, PreviewMode, Request};
 use super::styles::Palette;
 use super::{terminal, view, FRAME_INTERVAL};
@@ -17,16 +18,12 @@ use crate::flight::{Event, Mode, Phase, Snapshot};
 use crate::record::format::Line;
 use crate::record::reader::Recording;
 use crate::vision::{image_file, Pipeline, PipelineConfig};
-use crossterm::event::{KeyCode, KeyEventKind};
 use ratatui::backend::CrosstermBackend;
 use ratatui::Terminal;
 use std::collections::HashMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{mpsc, Arc};
 use std::time::{Duration, Instant};
-
-/// The footer of the replay screen.
-pub const KEYS: &str = "Space play/pause  ←→ step  [ ] seek 5 s  - + speed  Q quit";
 
 struct Tick {
     t: f64,
@@ -94,11 +91,13 @@ impl Timeline {
         self.ticks.get(i.saturating_sub(1))
     }
 
-    /// The snapshot the screen shows at frame `i`, with today's view of it.
-    fn snapshot(&self, i: usize, seen: Option<&Seen>) -> Snapshot {
+    /// The snapshot the screen shows at frame `i`, with today's view of it and what
+    /// today's vision could not see so far (`failures`, in the event log).
+    fn snapshot(&self, i: usize, seen: Option<&Seen>, failures: &[Event]) -> Snapshot {
         let (t, frame, _) = &self.frames[i];
         let tick = self.tick_at(*t);
-        let events: Vec<Event> = self.events.iter().filter(|e| e.t <= *t).cloned().collect();
+        let mut events: Vec<Event> = self.events.iter().filter(|e| e.t <= *t).cloned().collect();
+        events.extend(failures.iter().cloned());
         let start = events.len().saturating_sub(50);
         Snapshot {
             t: *t,
@@ -142,18 +141,25 @@ struct Seen {
     score: Score,
 }
 
+/// What the worker made of one frame: today's view, or why there is none.
+type Looked = (usize, Result<Seen, String>);
+
 /// Decodes and scores frames on its own thread, in the order asked.
 fn worker(
     frames: Vec<PathBuf>,
     style: Style,
     mut cfg: PipelineConfig,
-) -> (mpsc::Sender<usize>, mpsc::Receiver<Seen>) {
+) -> (mpsc::Sender<usize>, mpsc::Receiver<Looked>) {
     let (ask, asked) = mpsc::channel::<usize>();
     let (tell, told) = mpsc::channel();
     std::thread::spawn(move || {
         cfg.background = false;
-        let Ok(mut pipeline) = Pipeline::new(cfg) else {
-            return;
+        let mut pipeline = match Pipeline::new(cfg) {
+            Ok(p) => p,
+            Err(e) => {
+                let _ = tell.send((0, Err(format!("vision cannot start: {e}"))));
+                return;
+            }
         };
         let mut last: Option<usize> = None;
         while let Ok(mut i) = asked.recv() {
@@ -166,27 +172,8 @@ fn worker(
             }
             last = Some(i);
             let Some(path) = frames.get(i) else { continue };
-            let Ok(bytes) = std::fs::read(path) else {
-                continue;
-            };
-            let Ok(mat) = image_file::decode(path, &bytes) else {
-                continue;
-            };
-            let Ok(obs) = pipeline.process(&mat) else {
-                continue;
-            };
-            let layout = obs.layout();
-            let Ok(image) = crate::vision::mat::from_mat(&mat) else {
-                continue;
-            };
-            let s = score(&layout, &style);
             if tell
-                .send(Seen {
-                    index: i,
-                    image: Arc::new(image),
-                    layout,
-                    score: s,
-                })
+                .send((i, look(&mut pipeline, path, i, &style)))
                 .is_err()
             {
                 return;
@@ -194,6 +181,24 @@ fn worker(
         }
     });
     (ask, told)
+}
+
+/// Reads, decodes, sees and scores one kept frame.
+fn look(pipeline: &mut Pipeline, path: &Path, index: usize, style: &Style) -> Result<Seen, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mat = image_file::decode(path, &bytes).map_err(|e| e.to_string())?;
+    let layout = pipeline
+        .process(&mat)
+        .map_err(|e| format!("vision on {}: {e}", path.display()))?
+        .layout();
+    let image = crate::vision::mat::from_mat(&mat).map_err(|e| e.to_string())?;
+    let score = score(&layout, style);
+    Ok(Seen {
+        index,
+        image: Arc::new(image),
+        layout,
+        score,
+    })
 }
 
 fn status(tl: &Timeline, i: usize, playing: bool, speed: f64, seen: Option<&Seen>) -> String {
@@ -238,8 +243,9 @@ pub fn run(
         vision,
     );
     let encoder = Encoder::spawn(painter);
-    let mut app = App::new(KeyMap::default(), tl.snapshot(0, None), vec![preview]);
-    app.replay_footer = Some(KEYS.into());
+    let keys = KeyMap::replay();
+    let mut app = App::new(KeyMap::default(), tl.snapshot(0, None, &[]), vec![preview]);
+    app.replay_footer = Some(keys.footer());
     let (tx, events) = std::sync::mpsc::channel();
     input::spawn_signals(tx.clone(), None).map_err(|e| format!("cannot watch signals: {e}"))?;
     let guard = terminal::TerminalGuard::enter().map_err(|e| format!("terminal: {e}"))?;
@@ -249,22 +255,39 @@ pub fn run(
     let mut hung_up = false;
     let (mut i, mut playing, mut speed) = (0usize, true, speed.clamp(0.0625, 16.0));
     let mut seen: Option<Seen> = None;
+    // The newest frame vision could not see, and why; every such frame, for the log.
+    let mut failed: Option<(usize, String)> = None;
+    let mut failures: Vec<Event> = Vec::new();
     let mut asked_for = None;
     let mut clock = Instant::now();
     let mut rendered = None;
     let mut area: Option<ratatui::layout::Rect> = None;
     let mut last_req = None;
     // What the screen last showed: redraw only when it would change.
-    let mut drawn: Option<(usize, bool, u64, bool, Option<u64>)> = None;
+    let mut drawn: Option<(usize, bool, u64, bool, Option<u64>, usize)> = None;
     loop {
         if asked_for != Some(i) {
             let _ = ask.send(i);
             asked_for = Some(i);
         }
-        if let Some(s) = told.try_iter().last() {
-            seen = Some(s);
+        for (index, looked) in told.try_iter() {
+            match looked {
+                Ok(s) => seen = Some(s),
+                Err(why) => {
+                    tracing::warn!(frame = index, "replay: {why}");
+                    if failed.as_ref().is_none_or(|f| f.0 != index) {
+                        failures.push(Event {
+                            t: tl.frames.get(index).map_or(0.0, |f| f.0),
+                            kind: crate::flight::EventKind::Error,
+                            detail: why.clone(),
+                        });
+                    }
+                    failed = Some((index, why));
+                }
+            }
         }
         let current = seen.as_ref().filter(|s| s.index == i);
+        let failure = failed.as_ref().filter(|f| f.0 == i).map(|f| f.1.as_str());
         if let (Some(a), Some(s)) = (area, current) {
             let key = (s.index, a.width, a.height);
             if last_req != Some(key) {
@@ -286,12 +309,17 @@ pub fn run(
             i,
             playing,
             speed.to_bits(),
-            current.is_some(),
+            current.is_some() || failure.is_some(),
             rendered.as_ref().map(|r| r.frame),
+            failures.len(),
         );
         if drawn != Some(shown) {
-            app.snap = tl.snapshot(i, current);
-            app.notice = Some(status(&tl, i, playing, speed, current));
+            app.snap = tl.snapshot(i, current, &failures);
+            let mut line = status(&tl, i, playing, speed, current);
+            if failure.is_some() {
+                line.push_str(" · vision cannot see this frame (see the log)");
+            }
+            app.notice = Some(line);
             if term
                 .draw(|f| area = view::draw(f, &app, rendered.as_ref(), &palette))
                 .is_err()
@@ -314,38 +342,38 @@ pub fn run(
             Ok(UiEvent::Terminate(_)) => break,
             Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
             Ok(UiEvent::Key(k)) => {
-                if k.kind == KeyEventKind::Release {
+                let Some(action) = keys.action(&k) else {
                     continue;
-                }
+                };
                 let seek = |i: usize, dt: f64| {
                     let target = tl.frames[i].0 + dt;
                     tl.frames
                         .partition_point(|f| f.0 < target)
                         .min(tl.frames.len() - 1)
                 };
-                match k.code {
-                    KeyCode::Char('q') | KeyCode::Char('Q') | KeyCode::Esc => break,
-                    KeyCode::Char(' ') => playing = !playing,
-                    KeyCode::Right => {
+                match action {
+                    ReplayAction::Quit => break,
+                    ReplayAction::PlayPause => playing = !playing,
+                    ReplayAction::StepForward => {
                         playing = false;
                         i = (i + 1).min(tl.frames.len() - 1);
                     }
-                    KeyCode::Left => {
+                    ReplayAction::StepBack => {
                         playing = false;
                         i = i.saturating_sub(1);
                     }
-                    KeyCode::Char(']') => i = seek(i, 5.0),
-                    KeyCode::Char('[') => i = seek(i, -5.0),
-                    KeyCode::Char('+') | KeyCode::Char('=') => speed = (speed * 2.0).min(16.0),
-                    KeyCode::Char('-') => speed = (speed / 2.0).max(0.0625),
-                    _ => {}
+                    ReplayAction::SeekForward => i = seek(i, 5.0),
+                    ReplayAction::SeekBack => i = seek(i, -5.0),
+                    ReplayAction::Faster => speed = (speed * 2.0).min(16.0),
+                    ReplayAction::Slower => speed = (speed / 2.0).max(0.0625),
                 }
                 clock = Instant::now();
             }
         }
         if playing && i + 1 < tl.frames.len() {
             let due = (tl.frames[i + 1].0 - tl.frames[i].0) / speed;
-            if clock.elapsed() >= Duration::from_secs_f64(due.max(0.0)) && current.is_some() {
+            let answered = current.is_some() || failure.is_some();
+            if clock.elapsed() >= Duration::from_secs_f64(due.max(0.0)) && answered {
                 i += 1;
                 clock = Instant::now();
             }
