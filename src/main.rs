@@ -42,7 +42,18 @@ fn main() -> ExitCode {
             ExitCode::from(code as u8)
         }
         Err(failure) => {
-            tracing::error!("skyframe fails: {failure}");
+            // The log keeps the whole chain of causes.
+            let mut chain = failure.to_string();
+            let mut source = std::error::Error::source(&failure);
+            while let Some(s) = source {
+                // Most messages already say their cause; add only what they do not.
+                let said = s.to_string();
+                if !chain.contains(&said) {
+                    chain.push_str(&format!(": {said}"));
+                }
+                source = s.source();
+            }
+            tracing::error!("skyframe fails: {chain}");
             // stderr may be a terminal that hung up: a failed write must not panic.
             let message = format!("skyframe: {failure}");
             match failure {
@@ -50,7 +61,9 @@ fn main() -> ExitCode {
                 commands::Failure::Input(_) => {
                     let _ = writeln!(std::io::stderr(), "{message}");
                 }
-                commands::Failure::Runtime(_) => commands::log::tell_where(&message),
+                commands::Failure::Runtime(_) | commands::Failure::Cause(_) => {
+                    commands::log::tell_where(&message)
+                }
             }
             ExitCode::from(failure.exit_code() as u8)
         }

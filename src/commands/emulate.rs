@@ -15,7 +15,8 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
             args.bind
         );
     }
-    let stop = stop_on_signals().map_err(Failure::Runtime)?;
+    let stop =
+        stop_on_signals().map_err(|e| Failure::Runtime(format!("cannot watch signals: {e}")))?;
     if let Some(f) = args.inject.iter().find(|f| !f.kind.on_drone()) {
         return Err(Failure::Input(format!(
             "--inject {f}: that fault happens in the ground station; give it to `skyframe fly --inject`"
@@ -39,7 +40,7 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
     }
     match worker.join() {
         Ok(Ok(())) => Ok("skyframe: emulator stopped".into()),
-        Ok(Err(e)) => Err(Failure::Runtime(e)),
+        Ok(Err(e)) => Err(Failure::Runtime(e.to_string())),
         Err(_) => Err(Failure::Runtime("the emulator thread panicked".into())),
     }
 }

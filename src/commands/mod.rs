@@ -11,15 +11,18 @@ pub mod score;
 pub mod setup;
 pub mod station;
 
-use std::fmt;
-
 /// Why a command failed, and so which exit code it ends with.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum Failure {
     /// Bad input from the user (a file, a value): exit code 2.
+    #[error("{0}")]
     Input(String),
     /// Something failed while running: exit code 1.
+    #[error("{0}")]
     Runtime(String),
+    /// Something failed while running, the room's error kept as the source: exit code 1.
+    #[error(transparent)]
+    Cause(Box<dyn std::error::Error + Send + Sync>),
 }
 
 impl Failure {
@@ -27,16 +30,13 @@ impl Failure {
     pub fn exit_code(&self) -> i32 {
         match self {
             Failure::Input(_) => 2,
-            Failure::Runtime(_) => 1,
+            Failure::Runtime(_) | Failure::Cause(_) => 1,
         }
     }
-}
 
-impl fmt::Display for Failure {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Failure::Input(m) | Failure::Runtime(m) => f.write_str(m),
-        }
+    /// A runtime failure that keeps its cause.
+    pub fn cause(e: impl std::error::Error + Send + Sync + 'static) -> Failure {
+        Failure::Cause(Box::new(e))
     }
 }
 

@@ -39,7 +39,7 @@ fn screen(args: &ReplayArgs, rec: &reader::Recording) -> Result<String, Failure>
         painter,
         first,
     )
-    .map_err(Failure::Runtime)?;
+    .map_err(Failure::cause)?;
     Ok("skyframe: replay ended".into())
 }
 
@@ -54,7 +54,8 @@ pub fn run(args: &ReplayArgs) -> Result<String, Failure> {
         return screen(args, &rec);
     }
     crate::vision::use_single_threaded_opencv().map_err(|e| Failure::Runtime(e.to_string()))?;
-    let r = replay::run(&rec, pipeline_config(&args.vision)?).map_err(Failure::Runtime)?;
+    let r = replay::run(&rec, pipeline_config(&args.vision)?)
+        .map_err(|e| Failure::Runtime(e.to_string()))?;
     if args.json {
         return serde_json::to_string(&r).map_err(|e| Failure::Runtime(e.to_string()));
     }

@@ -79,7 +79,7 @@ pub fn run(
         heartbeat,
         styles,
     };
-    match ui::run(setup).map_err(Failure::Runtime)? {
+    match ui::run(setup).map_err(Failure::cause)? {
         Ending::Quit => Ok(("skyframe: landed, bye".into(), 0)),
         Ending::Terminated => Ok(("skyframe: terminated; the drone was landed first".into(), 0)),
         Ending::OperatorLost => Ok((

@@ -47,7 +47,7 @@ enum Job {
 /// What came back from the worker.
 pub enum Outcome {
     /// The frame and what vision made of it.
-    Seen(Frame, Result<Layout, String>),
+    Seen(Frame, Result<Layout, VisionError>),
     /// The worker is gone (it panicked or stopped); the message says why.
     Failed(String),
 }
@@ -218,9 +218,7 @@ fn spawn(spec: &WorkerSpec) -> Result<(Sender<Job>, Receiver<Outcome>), VisionEr
                             observe(&mut pipeline, spec.detector, &look)
                         }));
                         let outcome = match run {
-                            Ok(result) => {
-                                Outcome::Seen(look.frame, result.map_err(|e| e.to_string()))
-                            }
+                            Ok(result) => Outcome::Seen(look.frame, result),
                             Err(p) => {
                                 let _ = out_tx.send(Outcome::Failed(format!(
                                     "the vision worker panicked: {}",

@@ -54,6 +54,9 @@ pub enum LinkError {
     /// Setting up the link failed.
     #[error("{0}")]
     Setup(String),
+    /// The drone's address names no IPv4 host.
+    #[error("{0}")]
+    Address(#[from] net::AddressError),
 }
 
 /// A drone, real or simulated.

@@ -171,8 +171,24 @@ pub fn bind_udp(at: SocketAddr) -> std::io::Result<std::net::UdpSocket> {
     }
 }
 
+/// An address that names no IPv4 host.
+#[derive(Debug, thiserror::Error)]
+pub enum AddressError {
+    /// The name does not resolve.
+    #[error("--addr {addr:?}: {source}")]
+    Unresolved {
+        /// The address given.
+        addr: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// It resolves, but to no IPv4 address.
+    #[error("--addr {0:?}: no IPv4 address")]
+    NoIpv4(String),
+}
+
 /// Resolves `host` or `host:port` (port `default_port` when absent) to an IPv4 address.
-pub fn resolve(addr: &str, default_port: u16) -> Result<SocketAddr, String> {
+pub fn resolve(addr: &str, default_port: u16) -> Result<SocketAddr, AddressError> {
     let has_port = addr
         .rsplit_once(':')
         .is_some_and(|(host, port)| !host.is_empty() && port.parse::<u16>().is_ok());
@@ -183,9 +199,12 @@ pub fn resolve(addr: &str, default_port: u16) -> Result<SocketAddr, String> {
     };
     with_port
         .to_socket_addrs()
-        .map_err(|e| format!("--addr {addr:?}: {e}"))?
+        .map_err(|source| AddressError::Unresolved {
+            addr: addr.to_string(),
+            source,
+        })?
         .find(|a| a.is_ipv4())
-        .ok_or_else(|| format!("--addr {addr:?}: no IPv4 address"))
+        .ok_or_else(|| AddressError::NoIpv4(addr.to_string()))
 }
 
 /// The local address to bind when talking to `peer`: loopback for a loopback peer (a

@@ -5,7 +5,7 @@
 use super::format::Line;
 use super::reader::Recording;
 use crate::compose::{score, Style};
-use crate::vision::{image_file, Pipeline, PipelineConfig};
+use crate::vision::{image_file, Pipeline, PipelineConfig, VisionError};
 use serde::Serialize;
 
 /// min, mean, max.
@@ -97,8 +97,24 @@ pub struct ReplayReport {
     pub warning: Option<String>,
 }
 
+/// Why a replay stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    /// A kept frame could not be read.
+    #[error("{}: {source}", path.display())]
+    Frame {
+        /// The frame's file.
+        path: std::path::PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Vision could not start, or failed on a frame.
+    #[error("{0}")]
+    Vision(#[from] VisionError),
+}
+
 /// Replays `rec` with today's vision (`vision`) and scorer.
-pub fn run(rec: &Recording, mut vision: PipelineConfig) -> Result<ReplayReport, String> {
+pub fn run(rec: &Recording, mut vision: PipelineConfig) -> Result<ReplayReport, ReplayError> {
     let style_name = rec
         .header
         .as_ref()
@@ -112,7 +128,7 @@ pub fn run(rec: &Recording, mut vision: PipelineConfig) -> Result<ReplayReport, 
         load(&style_name).unwrap_or_else(|| Style::builtin("single-thirds").expect("built in"));
     vision.background = false;
     vision.circles = style.circles.then(Default::default);
-    let mut pipeline = Pipeline::new(vision).map_err(|e| e.to_string())?;
+    let mut pipeline = Pipeline::new(vision)?;
     let mut recorded = std::collections::HashMap::new();
     let mut rescored = Vec::new();
     for l in &rec.lines {
@@ -134,12 +150,15 @@ pub fn run(rec: &Recording, mut vision: PipelineConfig) -> Result<ReplayReport, 
     let mut best: Option<Best> = None;
     let frames = rec.frames();
     for (t, frame, path) in &frames {
-        let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let bytes = std::fs::read(path).map_err(|source| ReplayError::Frame {
+            path: path.clone(),
+            source,
+        })?;
         let mat = match image_file::decode(path, &bytes) {
             Ok(m) => m,
             Err(_) => continue,
         };
-        let layout = pipeline.process(&mat).map_err(|e| e.to_string())?.layout();
+        let layout = pipeline.process(&mat)?.layout();
         let s = score(&layout, &style);
         es.push(s.e);
         if let Some(r) = recorded.get(frame) {

@@ -83,10 +83,21 @@ impl fmt::Display for Fault {
     }
 }
 
-impl FromStr for Fault {
-    type Err = String;
+/// A `--inject` value that is not a fault, with how to write one.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct BadFault(String);
 
-    fn from_str(s: &str) -> Result<Fault, String> {
+impl FromStr for Fault {
+    type Err = BadFault;
+
+    fn from_str(s: &str) -> Result<Fault, BadFault> {
+        Self::parse(s)
+    }
+}
+
+impl Fault {
+    fn parse(s: &str) -> Result<Fault, BadFault> {
         let names: Vec<&str> = FaultKind::ALL.iter().map(|(_, n, _)| *n).collect();
         let usage = format!(
             "write NAME@SECONDS[+DURATION], seconds after take-off, e.g. vision-stall@8+3; NAME is one of {}",
@@ -94,21 +105,25 @@ impl FromStr for Fault {
         );
         let (name, when) = s
             .split_once('@')
-            .ok_or_else(|| format!("{s:?} has no @: {usage}"))?;
+            .ok_or_else(|| BadFault(format!("{s:?} has no @: {usage}")))?;
         let &(kind, _, default_for) = FaultKind::ALL
             .iter()
             .find(|(_, n, _)| *n == name)
-            .ok_or_else(|| format!("{name:?} is not a fault: {usage}"))?;
+            .ok_or_else(|| BadFault(format!("{name:?} is not a fault: {usage}")))?;
         let (at, dur) = match when.split_once('+') {
             Some((a, d)) => (a, Some(d)),
             None => (when, None),
         };
-        let secs = |v: &str, what: &str| -> Result<f64, String> {
+        let secs = |v: &str, what: &str| -> Result<f64, BadFault> {
             v.trim()
                 .parse::<f64>()
                 .ok()
                 .filter(|x| x.is_finite() && (0.0..=3600.0).contains(x))
-                .ok_or_else(|| format!("{what} {v:?} in {s:?} is not 0 to 3600 seconds: {usage}"))
+                .ok_or_else(|| {
+                    BadFault(format!(
+                        "{what} {v:?} in {s:?} is not 0 to 3600 seconds: {usage}"
+                    ))
+                })
         };
         Ok(Fault {
             kind,
@@ -203,7 +218,7 @@ mod tests {
             ("link-silence@soon", "the time \"soon\""),
             ("link-silence@3+-1", "the duration \"-1\""),
         ] {
-            let e = bad.parse::<Fault>().unwrap_err();
+            let e = bad.parse::<Fault>().unwrap_err().to_string();
             assert!(e.contains(says) && e.contains("NAME@SECONDS"), "{bad}: {e}");
         }
     }

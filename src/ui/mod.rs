@@ -74,9 +74,29 @@ pub enum Ending {
     GaveUp,
 }
 
+/// Why a screen could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum UiError {
+    /// SIGHUP, SIGTERM and the rest cannot be watched.
+    #[error("cannot watch signals: {0}")]
+    Signals(std::io::Error),
+    /// The terminal cannot be set up or drawn on.
+    #[error("terminal: {0}")]
+    Terminal(std::io::Error),
+    /// The terminal's keys cannot be read.
+    #[error("cannot read the terminal: {0}")]
+    Keys(std::io::Error),
+    /// The flight core's thread is gone.
+    #[error("the flight core stopped")]
+    CoreStopped,
+    /// A recording with nothing to show.
+    #[error("{}: the recording keeps no frames to replay", .0.display())]
+    NoFrames(std::path::PathBuf),
+}
+
 /// Runs the ground station until the operator quits (the drone on the ground), the
 /// terminal goes away, or SIGTERM.
-pub fn run(setup: UiSetup) -> Result<Ending, String> {
+pub fn run(setup: UiSetup) -> Result<Ending, UiError> {
     let UiSetup {
         live,
         keys,
@@ -89,8 +109,7 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
         styles,
     } = setup;
     let (tx, events) = mpsc::channel();
-    input::spawn_signals(tx.clone(), Some(live.handle()))
-        .map_err(|e| format!("cannot watch signals: {e}"))?;
+    input::spawn_signals(tx.clone(), Some(live.handle())).map_err(UiError::Signals)?;
     let mut snapshots = live.snapshots();
     let first = snapshots.borrow_and_update().clone();
     let mut app = App::new(keys, first, preview_modes);
@@ -98,10 +117,10 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
     app.styles = styles;
     app.theme = palette.theme.name.clone();
     let encoder = Encoder::spawn(painter);
-    let guard = terminal::TerminalGuard::enter().map_err(|e| format!("terminal: {e}"))?;
-    input::spawn_keys(tx).map_err(|e| format!("cannot read the terminal: {e}"))?;
-    let mut term = Terminal::new(CrosstermBackend::new(std::io::stdout()))
-        .map_err(|e| format!("terminal: {e}"))?;
+    let guard = terminal::TerminalGuard::enter().map_err(UiError::Terminal)?;
+    input::spawn_keys(tx).map_err(UiError::Keys)?;
+    let mut term =
+        Terminal::new(CrosstermBackend::new(std::io::stdout())).map_err(UiError::Terminal)?;
     let preview_period = Duration::from_secs_f64(1.0 / preview_rate_hz.clamp(0.5, 30.0));
     let mut rendered = None;
     let mut preview_area: Option<ratatui::layout::Rect> = None;
@@ -213,7 +232,7 @@ pub fn run(setup: UiSetup) -> Result<Ending, String> {
                 };
             }
             drop(guard);
-            return Err("the flight core stopped".into());
+            return Err(UiError::CoreStopped);
         }
     };
     tracing::info!(?ending, "the screen ends");

@@ -11,13 +11,13 @@ use super::input::{self, UiEvent};
 use super::keymap::{KeyMap, ReplayAction};
 use super::preview::{Encoder, Painter, PreviewMode, Request};
 use super::styles::Palette;
-use super::{terminal, view, FRAME_INTERVAL};
+use super::{terminal, view, UiError, FRAME_INTERVAL};
 use crate::compose::{score, Layout, Score, Style};
 use crate::drone::{Image, Stick, Telemetry};
 use crate::flight::{Event, Mode, Phase, Snapshot};
 use crate::record::format::Line;
 use crate::record::reader::Recording;
-use crate::vision::{image_file, Pipeline, PipelineConfig};
+use crate::vision::{image_file, Pipeline, PipelineConfig, VisionError};
 use ratatui::backend::CrosstermBackend;
 use ratatui::Terminal;
 use std::collections::HashMap;
@@ -141,8 +141,24 @@ struct Seen {
     score: Score,
 }
 
+/// Why today's vision has no view of a kept frame.
+#[derive(Debug, thiserror::Error)]
+enum LookError {
+    /// The frame's file cannot be read.
+    #[error("{}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Vision could not start, decode the frame, or see it.
+    #[error("{0}")]
+    Vision(#[from] VisionError),
+}
+
 /// What the worker made of one frame: today's view, or why there is none.
-type Looked = (usize, Result<Seen, String>);
+type Looked = (usize, Result<Seen, LookError>);
 
 /// Decodes and scores frames on its own thread, in the order asked.
 fn worker(
@@ -157,7 +173,7 @@ fn worker(
         let mut pipeline = match Pipeline::new(cfg) {
             Ok(p) => p,
             Err(e) => {
-                let _ = tell.send((0, Err(format!("vision cannot start: {e}"))));
+                let _ = tell.send((0, Err(LookError::Vision(e))));
                 return;
             }
         };
@@ -184,14 +200,19 @@ fn worker(
 }
 
 /// Reads, decodes, sees and scores one kept frame.
-fn look(pipeline: &mut Pipeline, path: &Path, index: usize, style: &Style) -> Result<Seen, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mat = image_file::decode(path, &bytes).map_err(|e| e.to_string())?;
-    let layout = pipeline
-        .process(&mat)
-        .map_err(|e| format!("vision on {}: {e}", path.display()))?
-        .layout();
-    let image = crate::vision::mat::from_mat(&mat).map_err(|e| e.to_string())?;
+fn look(
+    pipeline: &mut Pipeline,
+    path: &Path,
+    index: usize,
+    style: &Style,
+) -> Result<Seen, LookError> {
+    let bytes = std::fs::read(path).map_err(|source| LookError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mat = image_file::decode(path, &bytes)?;
+    let layout = pipeline.process(&mat)?.layout();
+    let image = crate::vision::mat::from_mat(&mat)?;
     let score = score(&layout, style);
     Ok(Seen {
         index,
@@ -229,13 +250,10 @@ pub fn run(
     palette: Palette,
     painter: Painter,
     preview: PreviewMode,
-) -> Result<(), String> {
+) -> Result<(), UiError> {
     let tl = Timeline::of(rec);
     if tl.frames.is_empty() {
-        return Err(format!(
-            "{}: the recording keeps no frames to replay",
-            rec.dir.display()
-        ));
+        return Err(UiError::NoFrames(rec.dir.clone()));
     }
     let (ask, told) = worker(
         tl.frames.iter().map(|f| f.2.clone()).collect(),
@@ -247,11 +265,11 @@ pub fn run(
     let mut app = App::new(KeyMap::default(), tl.snapshot(0, None, &[]), vec![preview]);
     app.replay_footer = Some(keys.footer());
     let (tx, events) = std::sync::mpsc::channel();
-    input::spawn_signals(tx.clone(), None).map_err(|e| format!("cannot watch signals: {e}"))?;
-    let guard = terminal::TerminalGuard::enter().map_err(|e| format!("terminal: {e}"))?;
-    input::spawn_keys(tx).map_err(|e| format!("cannot read the terminal: {e}"))?;
-    let mut term = Terminal::new(CrosstermBackend::new(std::io::stdout()))
-        .map_err(|e| format!("terminal: {e}"))?;
+    input::spawn_signals(tx.clone(), None).map_err(UiError::Signals)?;
+    let guard = terminal::TerminalGuard::enter().map_err(UiError::Terminal)?;
+    input::spawn_keys(tx).map_err(UiError::Keys)?;
+    let mut term =
+        Terminal::new(CrosstermBackend::new(std::io::stdout())).map_err(UiError::Terminal)?;
     let mut hung_up = false;
     let (mut i, mut playing, mut speed) = (0usize, true, speed.clamp(0.0625, 16.0));
     let mut seen: Option<Seen> = None;
@@ -279,10 +297,10 @@ pub fn run(
                         failures.push(Event {
                             t: tl.frames.get(index).map_or(0.0, |f| f.0),
                             kind: crate::flight::EventKind::Error,
-                            detail: why.clone(),
+                            detail: why.to_string(),
                         });
                     }
-                    failed = Some((index, why));
+                    failed = Some((index, why.to_string()));
                 }
             }
         }

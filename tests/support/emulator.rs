@@ -2,7 +2,7 @@
 //! core on the wall clock until something happens.
 
 use skyframe::flight::{FlightCore, Intent, Mode};
-use skyframe::sim::emulate::{CommandLog, EmulatorOptions, Protocol};
+use skyframe::sim::emulate::{CommandLog, EmulatorError, EmulatorOptions, Protocol};
 use skyframe::sim::faults::FaultPlan;
 use skyframe::sim::scene::Scene;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -16,7 +16,7 @@ pub struct InProcess {
     /// Every command read, with when.
     pub log: CommandLog,
     stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<Result<(), String>>>,
+    thread: Option<JoinHandle<Result<(), EmulatorError>>>,
 }
 
 /// Faults from their command-line spelling, space-separated.

@@ -55,7 +55,7 @@ impl ArdroneLink {
     /// Connects to `addr` (host or host:port of the AT port; navdata and video on the
     /// drone's usual ports of that host).
     pub fn connect(addr: &str) -> Result<ArdroneLink, LinkError> {
-        let at_peer = resolve(addr, AT_PORT).map_err(LinkError::Setup)?;
+        let at_peer = resolve(addr, AT_PORT)?;
         let host = at_peer.ip();
         let nav_peer = SocketAddr::new(host, NAVDATA_PORT);
         let video_peer = SocketAddr::new(host, VIDEO_PORT);

@@ -83,12 +83,12 @@ fn open(addr: &str) -> Result<(Conn, IpAddr, String), LinkError> {
         }
         // A host or host:port: listen for it on the ground station port.
         _ => {
-            let peer = resolve(addr, GCS_PORT).map_err(LinkError::Setup)?;
+            let peer = resolve(addr, GCS_PORT)?;
             let local = local_for(&peer, peer.port());
             (Some(UdpMode::Udpin), local.to_string())
         }
     };
-    let at: SocketAddr = resolve(&rest, GCS_PORT).map_err(LinkError::Setup)?;
+    let at: SocketAddr = resolve(&rest, GCS_PORT)?;
     let sock = match mode {
         Some(UdpMode::Udpout) => {
             let s = UdpSocket::bind(local_for(&at, 0)).map_err(setup)?;
@@ -278,6 +278,25 @@ fn send_loop(
     }
 }
 
+/// Why a command did not go through.
+#[derive(Debug, thiserror::Error)]
+enum CommandError {
+    /// No heartbeat has named the vehicle yet.
+    #[error("no heartbeat from the vehicle yet")]
+    NoVehicle,
+    /// The vehicle answered no.
+    #[error("{cmd:?} refused: {result:?}")]
+    Refused {
+        /// The command.
+        cmd: MavCmd,
+        /// Its answer.
+        result: MavResult,
+    },
+    /// No answer came.
+    #[error("{0:?}: no COMMAND_ACK after {ACK_TRIES} tries")]
+    NoAck(MavCmd),
+}
+
 /// Sends a command and waits for its acknowledgement; the result, or why none came.
 fn command(
     conn: &Conn,
@@ -285,9 +304,9 @@ fn command(
     health: &Mutex<Health>,
     cmd: MavCmd,
     p: [f32; 7],
-) -> Result<(), String> {
+) -> Result<(), CommandError> {
     let Some((sys, comp)) = shared.lock().vehicle.target else {
-        return Err("no heartbeat from the vehicle yet".into());
+        return Err(CommandError::NoVehicle);
     };
     for attempt in 0..ACK_TRIES {
         shared.lock().vehicle.acks.retain(|(c, _)| *c != cmd);
@@ -318,13 +337,13 @@ fn command(
                 return if result == MavResult::MAV_RESULT_ACCEPTED {
                     Ok(())
                 } else {
-                    Err(format!("{cmd:?} refused: {result:?}"))
+                    Err(CommandError::Refused { cmd, result })
                 };
             }
             std::thread::sleep(Duration::from_millis(5));
         }
     }
-    Err(format!("{cmd:?}: no COMMAND_ACK after {ACK_TRIES} tries"))
+    Err(CommandError::NoAck(cmd))
 }
 
 fn command_loop(
@@ -390,7 +409,7 @@ fn command_loop(
             if matches!(job, Job::TakeOff) {
                 s.want = FlightState::Landed;
             }
-            s.last_error = Some(e);
+            s.last_error = Some(e.to_string());
         }
     }
 }

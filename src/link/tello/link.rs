@@ -56,7 +56,7 @@ pub struct TelloLink {
 impl TelloLink {
     /// Connects to `addr` (host or host:port of the command port): SDK mode, then video.
     pub fn connect(addr: &str) -> Result<TelloLink, LinkError> {
-        let peer = resolve(addr, COMMAND_PORT).map_err(LinkError::Setup)?;
+        let peer = resolve(addr, COMMAND_PORT)?;
         let bind = |port: u16, what: &str| {
             bind_udp(local_for(&peer, port)).map_err(|e| {
                 LinkError::Setup(format!(

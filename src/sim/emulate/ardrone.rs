@@ -4,6 +4,7 @@
 //! without a command and it hovers with the watchdog bit set.
 
 use super::drone::Drone;
+use super::EmulatorError;
 use super::{run_loop, Command, CommandSink, EmulatorOptions};
 use crate::drone::{body_velocity, FlightState, Stick};
 use crate::proto::ardrone::at::{self, At, REF_EMERGENCY_BIT, REF_TAKEOFF_BIT};
@@ -92,20 +93,21 @@ pub fn serve(
     opts: &EmulatorOptions,
     stop: Arc<AtomicBool>,
     ready: Option<mpsc::Sender<()>>,
-) -> Result<(), String> {
+) -> Result<(), EmulatorError> {
     let bind = |port| SocketAddr::new(opts.bind, port);
-    let err = |what: &str, port: u16, e: std::io::Error| {
-        format!("cannot bind {what} {}: {e}", bind(port))
+    let err = |what: &'static str, port: u16, source: std::io::Error| EmulatorError::Bind {
+        what,
+        addr: bind(port),
+        source,
     };
     let at_sock = UdpSocket::bind(bind(AT_PORT)).map_err(|e| err("AT commands on", AT_PORT, e))?;
     let nav_sock =
         UdpSocket::bind(bind(NAVDATA_PORT)).map_err(|e| err("navdata on", NAVDATA_PORT, e))?;
     let video = TcpListener::bind(bind(VIDEO_PORT)).map_err(|e| err("video on", VIDEO_PORT, e))?;
     for s in [&at_sock, &nav_sock] {
-        s.set_read_timeout(Some(Duration::from_millis(100)))
-            .map_err(|e| e.to_string())?;
+        s.set_read_timeout(Some(Duration::from_millis(100)))?;
     }
-    video.set_nonblocking(true).map_err(|e| e.to_string())?;
+    video.set_nonblocking(true)?;
     let flags = Arc::new(Flags {
         demo: AtomicBool::new(false),
         ack: AtomicBool::new(false),
@@ -120,11 +122,7 @@ pub fn serve(
     }
     let nav_client: Arc<Mutex<Option<SocketAddr>>> = Arc::default();
     {
-        let (sock, client, s) = (
-            nav_sock.try_clone().map_err(|e| e.to_string())?,
-            nav_client.clone(),
-            stop.clone(),
-        );
+        let (sock, client, s) = (nav_sock.try_clone()?, nav_client.clone(), stop.clone());
         std::thread::spawn(move || {
             let mut buf = [0u8; 64];
             while !s.load(Ordering::SeqCst) {

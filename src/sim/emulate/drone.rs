@@ -1,6 +1,7 @@
 //! The simulated drone behind every emulator: the simulator stepped on the wall clock,
 //! its newest frame H.264-encoded, and a watchdog that hovers it when commands stop.
 
+use super::EmulatorError;
 use crate::drone::{CameraSpec, FlightState, Stick, Telemetry};
 use crate::link::video::H264Encoder;
 use crate::link::Link;
@@ -54,7 +55,7 @@ impl Drone {
         seed: u64,
         watchdog_s: f64,
         faults: FaultPlan,
-    ) -> Result<Drone, String> {
+    ) -> Result<Drone, EmulatorError> {
         if let Some(c) = camera {
             scene.camera = c;
         }
@@ -67,11 +68,10 @@ impl Drone {
                 faults,
                 ..SimOptions::default()
             },
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
         Ok(Drone {
             sim,
-            encoder: H264Encoder::new(FPS as f32, 4_000_000).map_err(|e| e.to_string())?,
+            encoder: H264Encoder::new(FPS as f32, 4_000_000)?,
             started: Instant::now(),
             frames: 0,
             last_command: Instant::now(),
@@ -132,21 +132,18 @@ impl Drone {
     }
 
     /// Lets `dt` pass; returns the newest frame, encoded, if one was taken.
-    pub fn step(&mut self, dt: f64) -> Result<Option<EncodedFrame>, String> {
+    pub fn step(&mut self, dt: f64) -> Result<Option<EncodedFrame>, EmulatorError> {
         if self.last_command.elapsed().as_secs_f64() > self.watchdog_s && !self.watchdog_tripped {
             self.watchdog_tripped = true;
             let _ = self.sim.send(Stick::HOVER);
         }
-        self.sim.advance(dt).map_err(|e| e.to_string())?;
+        self.sim.advance(dt)?;
         let Some(frame) = self.sim.frame() else {
             return Ok(None);
         };
         let taken = Instant::now();
         let key = self.frames.is_multiple_of(KEY_EVERY);
-        let h264 = self
-            .encoder
-            .encode(&frame.image, key)
-            .map_err(|e| e.to_string())?;
+        let h264 = self.encoder.encode(&frame.image, key)?;
         self.frames += 1;
         Ok(Some(EncodedFrame {
             index: self.frames,

@@ -5,6 +5,7 @@
 //! H.264 over RTP to UDP 5600.
 
 use super::drone::Drone;
+use super::EmulatorError;
 use super::{run_loop, Command, CommandSink, EmulatorOptions};
 use crate::config::profiles::Rates;
 use crate::drone::{FlightState, Stick};
@@ -147,19 +148,23 @@ pub fn serve(
     autopilot: Autopilot,
     stop: Arc<AtomicBool>,
     ready: Option<mpsc::Sender<()>>,
-) -> Result<(), String> {
+) -> Result<(), EmulatorError> {
     let gcs = SocketAddr::new(opts.bind, GCS_PORT);
-    let sock = UdpSocket::bind(SocketAddr::new(opts.bind, 0))
-        .map_err(|e| format!("cannot bind {}: {e}", opts.bind))?;
-    sock.connect(gcs).map_err(|e| e.to_string())?;
+    let addr = SocketAddr::new(opts.bind, 0);
+    let sock = UdpSocket::bind(addr).map_err(|source| EmulatorError::Bind {
+        what: "MAVLink on",
+        addr,
+        source,
+    })?;
+    sock.connect(gcs)?;
     let conn: Conn = Arc::new(
         UdpConfig::from_socket(sock, UdpMode::Udpout)
-            .map_err(|e| e.to_string())?
+            .map_err(|e| EmulatorError::Mavlink(e.to_string()))?
             .read_timeout(Duration::from_millis(100))
             .connect::<MavMessage>()
-            .map_err(|e| e.to_string())?,
+            .map_err(|e| EmulatorError::Mavlink(e.to_string()))?,
     );
-    let video = UdpSocket::bind(SocketAddr::new(opts.bind, 0)).map_err(|e| e.to_string())?;
+    let video = UdpSocket::bind(SocketAddr::new(opts.bind, 0))?;
     let video_to = SocketAddr::new(opts.bind, VIDEO_PORT);
     let air = crate::config::settings::Airframe::default();
     let rates = Rates {

@@ -7,11 +7,13 @@ pub mod drone;
 pub mod mavlink;
 pub mod tello;
 
+use crate::link::video::VideoError;
+use crate::link::LinkError;
 use crate::proto::mavlink::Autopilot;
 use crate::sim::faults::FaultPlan;
 use crate::sim::scene::Scene;
 use drone::{Drone, EncodedFrame, FPS};
-use std::net::IpAddr;
+use std::net::{IpAddr, SocketAddr};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::sync::Arc;
@@ -30,6 +32,33 @@ pub enum Protocol {
     MavlinkPx4,
 }
 
+/// Why an emulator could not start, or stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum EmulatorError {
+    /// A port could not be bound.
+    #[error("cannot bind {what} {addr}: {source}")]
+    Bind {
+        /// What the port is for.
+        what: &'static str,
+        /// The address asked for.
+        addr: SocketAddr,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A socket failed while serving, or signals could not be watched.
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+    /// The simulated drone could not be built or stepped.
+    #[error("the simulated drone: {0}")]
+    Drone(#[from] LinkError),
+    /// The video encoder failed.
+    #[error("{0}")]
+    Video(#[from] VideoError),
+    /// The MAVLink connection could not be made.
+    #[error("MAVLink: {0}")]
+    Mavlink(String),
+}
+
 impl Protocol {
     /// Serves `opts` until `stop`; `ready` is told once the sockets are bound.
     pub fn serve(
@@ -37,7 +66,7 @@ impl Protocol {
         opts: &EmulatorOptions,
         stop: Arc<AtomicBool>,
         ready: Option<mpsc::Sender<()>>,
-    ) -> Result<(), String> {
+    ) -> Result<(), EmulatorError> {
         match self {
             Protocol::Ardrone => ardrone::serve(opts, stop, ready),
             Protocol::Tello => tello::serve(opts, stop, ready),
@@ -154,8 +183,8 @@ pub fn run_loop(
     commands: &mpsc::Receiver<Command>,
     stop: &AtomicBool,
     log: Option<&FrameLog>,
-    mut tick: impl FnMut(&mut Drone, Option<EncodedFrame>) -> Result<(), String>,
-) -> Result<(), String> {
+    mut tick: impl FnMut(&mut Drone, Option<EncodedFrame>) -> Result<(), EmulatorError>,
+) -> Result<(), EmulatorError> {
     let dt = 1.0 / FPS;
     let period = Duration::from_secs_f64(dt);
     let mut next = Instant::now();
@@ -194,10 +223,10 @@ pub fn run_loop(
 }
 
 /// A stop flag that SIGINT and SIGTERM raise (for `skyframe emulate`).
-pub fn stop_on_signals() -> Result<Arc<AtomicBool>, String> {
+pub fn stop_on_signals() -> Result<Arc<AtomicBool>, EmulatorError> {
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(sig, stop.clone()).map_err(|e| e.to_string())?;
+        signal_hook::flag::register(sig, stop.clone())?;
     }
     Ok(stop)
 }

@@ -5,6 +5,7 @@
 //! seconds without a command and it lands.
 
 use super::drone::Drone;
+use super::EmulatorError;
 use super::{run_loop, Command, CommandSink, EmulatorOptions};
 use crate::drone::{body_velocity, FlightState};
 use crate::proto::tello::state::{self, TelloState};
@@ -105,19 +106,22 @@ pub fn serve(
     opts: &EmulatorOptions,
     stop: Arc<AtomicBool>,
     ready: Option<mpsc::Sender<()>>,
-) -> Result<(), String> {
+) -> Result<(), EmulatorError> {
     let at = SocketAddr::new(opts.bind, COMMAND_PORT);
-    let cmd = UdpSocket::bind(at).map_err(|e| format!("cannot bind commands on {at}: {e}"))?;
-    cmd.set_read_timeout(Some(Duration::from_millis(100)))
-        .map_err(|e| e.to_string())?;
-    let out = UdpSocket::bind(SocketAddr::new(opts.bind, 0)).map_err(|e| e.to_string())?;
+    let cmd = UdpSocket::bind(at).map_err(|source| EmulatorError::Bind {
+        what: "commands on",
+        addr: at,
+        source,
+    })?;
+    cmd.set_read_timeout(Some(Duration::from_millis(100)))?;
+    let out = UdpSocket::bind(SocketAddr::new(opts.bind, 0))?;
     let session: Arc<Mutex<Session>> = Arc::default();
     let battery = Arc::new(Mutex::new(100.0));
     let (tx, rx) = mpsc::channel();
     let tx = CommandSink::new(tx, opts.command_log.clone());
     {
         let (sock, s, b, st) = (
-            cmd.try_clone().map_err(|e| e.to_string())?,
+            cmd.try_clone()?,
             session.clone(),
             battery.clone(),
             stop.clone(),
