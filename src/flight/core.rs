@@ -7,7 +7,8 @@
 
 use super::capture::{Capture, PhotoSink};
 use super::events::{Event, EventKind};
-use super::failsafe::{BatteryChange, BatteryLevel, BatteryWatch};
+use super::failsafe::BatteryLevel;
+use super::failsafes::{FailsafeAction, Failsafes};
 use super::intent::Intent;
 use super::mode::{Mode, Phase};
 use super::snapshot::Snapshot;
@@ -123,17 +124,14 @@ pub struct FlightCore {
     pub auto_started: Option<f64>,
     home: Option<[f64; 3]>,
     took_off_at: Option<f64>,
-    operator_lost_at: Option<f64>,
     /// `f` during the take-off climb: auto starts at the first steady hover.
     auto_queued: bool,
     /// The link health the log last recorded.
     logged_health: Option<crate::drone::LinkHealth>,
-    link_lost: bool,
     recording: Option<String>,
     fence: Fence,
     fence_reported_at: Option<f64>,
-    battery: BatteryWatch,
-    unanswered_since: Option<f64>,
+    failsafes: Failsafes,
 }
 
 /// The strategy's view of this tick, built from the core's fields one by one (so that
@@ -239,10 +237,8 @@ impl FlightCore {
             auto_started: None,
             home: None,
             took_off_at: None,
-            operator_lost_at: None,
             auto_queued: false,
             logged_health: None,
-            link_lost: false,
             recording: None,
             fence: Fence::new(
                 cfg.volume,
@@ -250,8 +246,7 @@ impl FlightCore {
                 cfg.fence.max_distance_m,
             ),
             fence_reported_at: None,
-            battery: BatteryWatch::default(),
-            unanswered_since: None,
+            failsafes: Failsafes::new(cfg.failsafe),
             cfg,
         }
     }
@@ -386,7 +381,7 @@ impl FlightCore {
     pub fn handle(&mut self, intent: Intent) {
         if !matches!(intent, Intent::OperatorLost) {
             // Any word from the operator: they are back, the landing countdown stops.
-            self.operator_lost_at = None;
+            self.failsafes.operator_back();
         }
         let cancels_queue = matches!(
             intent,
@@ -404,13 +399,14 @@ impl FlightCore {
         match intent {
             Intent::StartRecording | Intent::StopRecording => {}
             // The hangup comes twice (the signal and the screen): the countdown runs on.
-            Intent::OperatorLost if self.operator_lost_at.is_some() => {}
+            Intent::OperatorLost if self.failsafes.operator_countdown() => {}
             Intent::OperatorLost => {
                 if self.mode.airborne() && self.mode != Mode::Landing {
                     self.manual = None;
                     self.leave_auto("operator lost");
                     self.hover_now();
-                    self.operator_lost_at = Some(self.link.now());
+                    let now = self.link.now();
+                    self.failsafes.operator_lost(now);
                     self.event(
                         EventKind::OperatorLost,
                         format!(
@@ -436,7 +432,7 @@ impl FlightCore {
                 }
                 _ => {}
             },
-            Intent::TakeOff if self.battery.level() == BatteryLevel::Critical => self.event(
+            Intent::TakeOff if self.failsafes.battery_level() == BatteryLevel::Critical => self.event(
                 EventKind::Error,
                 format!(
                     "take-off refused: the battery is at or below {:.0} % (failsafe.battery_land_pct); charge or swap it",
@@ -483,11 +479,11 @@ impl FlightCore {
                     self.event(EventKind::Error, "on the ground already: nothing to land");
                 }
             }
-            Intent::StartAuto if self.link_lost => self.event(
+            Intent::StartAuto if self.failsafes.link_lost() => self.event(
                 EventKind::Error,
                 "the link is lost: auto view finding waits for it to come back",
             ),
-            Intent::StartAuto if self.battery.level() == BatteryLevel::Critical => self.event(
+            Intent::StartAuto if self.failsafes.battery_level() == BatteryLevel::Critical => self.event(
                 EventKind::Error,
                 "the battery is critical: auto view finding is off until it is swapped",
             ),
@@ -653,17 +649,14 @@ impl FlightCore {
     pub fn tick(&mut self, dt: f64) {
         self.ticks += 1;
         let now = self.link.now();
-        if let Some(at) = self.operator_lost_at {
-            if now - at >= self.cfg.failsafe.operator_lost_grace_s {
-                self.operator_lost_at = None;
-                self.handle(Intent::Land);
-            }
-        }
+        let actions = self.failsafes.operator(now);
+        self.apply(actions);
         if let Some(e) = self.link.take_error() {
             self.event(EventKind::Error, format!("link: {e}"));
         }
         if let Some(t) = self.link.telemetry() {
-            self.watch_link(&t);
+            let actions = self.failsafes.link(&t.health);
+            self.apply(actions);
             if t.health.since_telemetry_s <= self.cfg.failsafe.link_lost_s {
                 self.update_pose(&t, dt);
                 if self.took_off_at.is_some() && self.home.is_none() {
@@ -677,12 +670,14 @@ impl FlightCore {
                     .homed([p[0], p[1]]);
                 }
                 self.follow_flight_state(t.state);
-                self.watch_battery(t.battery);
+                let actions = self.failsafes.battery(t.battery);
+                self.apply(actions);
             }
             self.telemetry = Some(t);
         }
         let fresh = self.see();
-        self.watch_vision(now);
+        let actions = self.failsafes.vision(now, self.mode == Mode::Auto);
+        self.apply(actions);
         let count = self.layout.as_ref().map_or(0, |l| l.subjects.len());
         if fresh {
             if count > 0 && self.subject_count == 0 {
@@ -724,32 +719,6 @@ impl FlightCore {
 
     /// Reports the link going silent (and leaves auto with a hover), and coming back
     /// (staying manual until the operator resumes).
-    fn watch_link(&mut self, t: &Telemetry) {
-        let h = t.health;
-        let limit = self.cfg.failsafe.link_lost_s;
-        let video = h.since_frame_s.filter(|s| *s > limit);
-        let silent = h.since_telemetry_s > limit;
-        if (silent || video.is_some()) && !self.link_lost {
-            self.link_lost = true;
-            let what = if silent {
-                format!("no telemetry for {:.1} s", h.since_telemetry_s)
-            } else {
-                format!("no video for {:.1} s", video.unwrap_or_default())
-            };
-            self.event(EventKind::LinkLost, format!("link lost: {what}"));
-            if self.mode == Mode::Auto {
-                self.leave_auto("link lost: hovering");
-                self.hover_now();
-            }
-        } else if !silent && video.is_none() && self.link_lost {
-            self.link_lost = false;
-            self.event(
-                EventKind::LinkRestored,
-                "telemetry and video are back; still manual (f resumes)",
-            );
-        }
-    }
-
     /// Hands the newest frame to vision and takes what it saw; true when a new
     /// observation came.
     fn see(&mut self) -> bool {
@@ -758,86 +727,66 @@ impl FlightCore {
             let truth = self.link.truth(&frame);
             self.vision.offer(frame.clone(), truth, since);
             self.latest_frame = Some(frame);
-            self.unanswered_since.get_or_insert(self.link.now());
+            self.failsafes.vision_asked(self.link.now());
         }
         match self.vision.collect() {
             Some(Outcome::Seen(frame, Ok(layout))) => {
                 self.score = score(&layout, &self.style);
                 self.layout = Some(layout);
                 self.frame = Some(frame);
-                self.unanswered_since = None;
+                self.failsafes.vision_answered();
                 true
             }
             Some(Outcome::Seen(frame, Err(e))) => {
                 self.frame = Some(frame);
-                self.unanswered_since = None;
+                self.failsafes.vision_answered();
                 self.event(EventKind::Error, format!("vision: {e}"));
                 false
             }
             Some(Outcome::Failed(why)) => {
-                self.vision_failed(&why);
+                let actions = self.failsafes.vision_failed(why);
+                self.apply(actions);
                 false
             }
             None => false,
         }
     }
 
-    /// Vision stalled: frames came but no observation for `vision_stall_s` during auto
-    /// (frames that stop coming are the link's failsafe).
-    fn watch_vision(&mut self, now: f64) {
-        let Some(since) = self.unanswered_since else {
-            return;
-        };
-        let quiet = now - since;
-        if self.mode == Mode::Auto && quiet > self.cfg.failsafe.vision_stall_s {
-            self.vision_failed(&format!("no observation for {quiet:.1} s"));
-        }
-    }
-
-    /// Hover, leave auto, say so, and start a fresh vision worker.
-    fn vision_failed(&mut self, why: &str) {
-        let was_auto = self.mode == Mode::Auto;
-        self.leave_auto("vision stalled: hovering");
-        if was_auto {
-            self.hover_now();
-        }
-        self.event(
-            EventKind::VisionStalled,
-            format!("vision stalled ({why}): hovering; restarting vision, f resumes"),
-        );
-        self.unanswered_since = None;
-        if let Err(e) = self.vision.restart() {
-            self.event(EventKind::Error, format!("vision did not restart: {e}"));
-        }
-    }
-
-    /// Warns at the low threshold; at the critical one stops the search and lands.
-    fn watch_battery(&mut self, pct: f64) {
-        let s = self.cfg.failsafe;
-        match self.battery.read(pct, &s) {
-            Some(BatteryChange::BecameLow) => self.event(
-                EventKind::BatteryLow,
-                format!(
-                    "battery {pct:.0} % (warning at {:.0} %): land soon; it lands itself at {:.0} %",
-                    s.battery_warn_pct, s.battery_land_pct
-                ),
-            ),
-            Some(BatteryChange::BecameCritical) => {
-                self.event(
-                    EventKind::BatteryCritical,
-                    format!(
-                        "battery {pct:.0} % (landing at {:.0} %): search stopped, landing",
-                        s.battery_land_pct
-                    ),
-                );
-                self.manual = None;
-                self.operator_lost_at = None;
-                if self.mode.airborne() && self.mode != Mode::Landing {
-                    self.leave_auto("battery critical: landing");
-                    self.handle(Intent::Land);
+    /// Carries out what the failsafes asked.
+    fn apply(&mut self, actions: Vec<FailsafeAction>) {
+        for action in actions {
+            match action {
+                FailsafeAction::Say(kind, detail) => self.event(kind, detail),
+                FailsafeAction::HoverIfAuto(why) => {
+                    if self.mode == Mode::Auto {
+                        self.leave_auto(why);
+                        self.hover_now();
+                    }
                 }
+                FailsafeAction::Land(why) => {
+                    self.manual = None;
+                    self.failsafes.operator_back();
+                    if self.mode.airborne() && self.mode != Mode::Landing {
+                        self.leave_auto(why);
+                        self.handle(Intent::Land);
+                    }
+                }
+                FailsafeAction::RestartVision(why) => {
+                    let was_auto = self.mode == Mode::Auto;
+                    self.leave_auto("vision stalled: hovering");
+                    if was_auto {
+                        self.hover_now();
+                    }
+                    self.event(
+                        EventKind::VisionStalled,
+                        format!("vision stalled ({why}): hovering; restarting vision, f resumes"),
+                    );
+                    if let Err(e) = self.vision.restart() {
+                        self.event(EventKind::Error, format!("vision did not restart: {e}"));
+                    }
+                }
+                FailsafeAction::GraceOver => self.handle(Intent::Land),
             }
-            Some(BatteryChange::Recovered) | None => {}
         }
     }
 
@@ -1066,9 +1015,7 @@ impl FlightCore {
                 (true, Some(at)) => now - at,
                 _ => 0.0,
             },
-            operator_lost_landing_in: self
-                .operator_lost_at
-                .map(|at| (at + self.cfg.failsafe.operator_lost_grace_s - now).max(0.0)),
+            operator_lost_landing_in: self.failsafes.landing_in(now),
             battery_thresholds: [
                 self.cfg.failsafe.battery_warn_pct,
                 self.cfg.failsafe.battery_land_pct,

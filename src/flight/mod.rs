@@ -10,6 +10,7 @@ pub mod capture;
 pub mod core;
 pub mod events;
 pub mod failsafe;
+pub mod failsafes;
 pub mod headless;
 pub mod intent;
 pub mod live;
