@@ -1,0 +1,508 @@
+//! The flight core: one tick reads the link, runs vision on the newest frame, scores
+//! it, lets the mode machine and the strategy decide, clamps the stick, sends it, and
+//! publishes a Snapshot. It is the only writer of commands.
+//!
+//! Priority, highest first: emergency, abort and manual input, the view finder. An
+//! abort or manual stick during auto leaves auto in the same tick with a hover.
+
+mod finding;
+mod intents;
+mod publish;
+mod safety;
+
+use super::capture::{Capture, PhotoSink};
+use super::events::{Event, EventKind};
+use super::failsafes::BatteryLevel;
+use super::failsafes::{FailsafeAction, Failsafes};
+use super::intent::Intent;
+use super::mode::{Mode, Phase};
+use super::snapshot::Snapshot;
+use super::vision_worker::{Outcome, VisionWorker};
+use crate::compose::{score, Layout, Score, ScoreReport, Style};
+use crate::config::settings::{FailsafeSettings, FenceLimits, Limits, SearchParams, StrategyKind};
+use crate::drone::{Fence, FlightState, Frame, Stick, StickRates, Telemetry};
+use crate::finder::fly_to::FlyTo;
+use crate::finder::{self, CameraModel, PoseEstimate, Strategy, View};
+use crate::link::Link;
+use serde::Serialize;
+use std::path::PathBuf;
+use tokio::sync::watch;
+
+/// Where subjects come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Detector {
+    /// OpenCV's Haar cascade (the paper's detector).
+    Haar,
+    /// The simulator's geometry (simulator only): separates detector from search errors.
+    Truth,
+}
+
+impl Detector {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Detector::Haar => "haar",
+            Detector::Truth => "truth",
+        }
+    }
+}
+
+/// What the flight core is set up with.
+#[derive(Debug, Clone)]
+pub struct CoreConfig {
+    /// The starting style.
+    pub style: Style,
+    /// The starting strategy.
+    pub strategy: StrategyKind,
+    /// The search's settings.
+    pub search: SearchParams,
+    /// Stick limits.
+    pub limits: Limits,
+    /// The camera.
+    pub camera: CameraModel,
+    /// The flight volume (min, max corners), if known: the scene's.
+    pub volume: Option<([f64; 3], [f64; 3])>,
+    /// The profile's geofence: maximum altitude and distance from take-off.
+    pub fence: FenceLimits,
+    /// The profile's failsafe thresholds.
+    pub failsafe: FailsafeSettings,
+    /// Where subjects come from.
+    pub detector: Detector,
+    /// Top horizontal speed at full stick, m/s.
+    pub top_speed: f64,
+    /// Top climb rate at full throttle, m/s.
+    pub max_climb: f64,
+    /// Top yaw rate, degrees/s.
+    pub max_yaw_rate: f64,
+    /// How long one manual stick press holds before returning to hover, s.
+    pub manual_hold_s: f64,
+}
+
+/// The best view seen in the current search.
+#[derive(Debug, Clone)]
+pub struct BestView {
+    /// Its score.
+    pub score: Score,
+    /// Its layout.
+    pub layout: Layout,
+    /// Where the drone was.
+    pub pose: PoseEstimate,
+}
+
+/// The flight core.
+pub struct FlightCore {
+    cfg: CoreConfig,
+    link: Box<dyn Link>,
+    link_name: String,
+    vision: VisionWorker,
+    strategy: Box<dyn Strategy>,
+    style: Style,
+    mode: Mode,
+    phase: Phase,
+    events: Vec<Event>,
+    photos: Option<Box<dyn PhotoSink>>,
+    snapshot: watch::Sender<Snapshot>,
+    telemetry: Option<Telemetry>,
+    layout: Option<Layout>,
+    score: Score,
+    frame: Option<Frame>,
+    latest_frame: Option<Frame>,
+    pose: PoseEstimate,
+    manual: Option<(Stick, f64)>,
+    stick: Stick,
+    ticks: u64,
+    path_m: f64,
+    subject_count: usize,
+    no_subject_for: f64,
+    hold_reference: f64,
+    converged_for: f64,
+    burst: Option<(Score, Layout, Frame)>,
+    lost: Option<FlyTo>,
+    /// The best view of the current search.
+    pub best: Option<BestView>,
+    /// Photos saved, with the flight time of each.
+    pub photos_taken: Vec<(f64, PathBuf)>,
+    /// The score and layout of the last photo saved.
+    pub captured_view: Option<(Score, Layout)>,
+    /// When auto view finding last started, flight seconds.
+    pub auto_started: Option<f64>,
+    home: Option<[f64; 3]>,
+    took_off_at: Option<f64>,
+    /// `f` during the take-off climb: auto starts at the first steady hover.
+    auto_queued: bool,
+    /// The link health the log last recorded.
+    logged_health: Option<crate::drone::LinkHealth>,
+    recording: Option<String>,
+    fence: Fence,
+    fence_reported_at: Option<f64>,
+    failsafes: Failsafes,
+}
+
+/// Seconds of frames at the converged pose from which the best is saved.
+const BURST_S: f64 = 0.3;
+
+/// Seconds without a subject before a search counts it lost.
+const LOST_AFTER_S: f64 = 1.5;
+
+/// Seconds between two geofence events while the fence keeps cutting.
+const FENCE_REPORT_EVERY_S: f64 = 3.0;
+
+impl FlightCore {
+    /// A core on `link`, with vision `vision`, storing photos in `photos` (None: capture
+    /// is refused with an event).
+    pub fn new(
+        link: Box<dyn Link>,
+        vision: VisionWorker,
+        photos: Option<Box<dyn PhotoSink>>,
+        cfg: CoreConfig,
+    ) -> FlightCore {
+        let link_name = link.describe();
+        let style = cfg.style.clone();
+        let strategy = finder::make(cfg.strategy, cfg.search);
+        let (snapshot, _) = watch::channel(Snapshot {
+            t: 0.0,
+            ticks: 0,
+            link: link_name.clone(),
+            mode: Mode::Disarmed,
+            phase: Phase::Idle,
+            telemetry: None,
+            layout: None,
+            score: Score::default(),
+            style: style.name.clone(),
+            strategy: cfg.strategy,
+            display: strategy.display(),
+            stick: Stick::HOVER,
+            last_photo: None,
+            photos: 0,
+            events: Vec::new(),
+            events_total: 0,
+            recording: None,
+            frame: None,
+            pose: [0.0; 4],
+            home: None,
+            tau: cfg.search.tau,
+            flight_time_s: 0.0,
+            operator_lost_landing_in: None,
+            battery_thresholds: [cfg.failsafe.battery_warn_pct, cfg.failsafe.battery_land_pct],
+            auto_queued: false,
+            target: style.target,
+        });
+        FlightCore {
+            link,
+            link_name,
+            vision,
+            strategy,
+            style,
+            mode: Mode::Disarmed,
+            phase: Phase::Idle,
+            events: Vec::new(),
+            photos,
+            snapshot,
+            telemetry: None,
+            layout: None,
+            score: Score::default(),
+            frame: None,
+            latest_frame: None,
+            pose: [0.0; 4],
+            manual: None,
+            stick: Stick::HOVER,
+            ticks: 0,
+            path_m: 0.0,
+            subject_count: 0,
+            no_subject_for: 0.0,
+            hold_reference: 0.0,
+            converged_for: 0.0,
+            burst: None,
+            lost: None,
+            best: None,
+            photos_taken: Vec::new(),
+            captured_view: None,
+            auto_started: None,
+            home: None,
+            took_off_at: None,
+            auto_queued: false,
+            logged_health: None,
+            recording: None,
+            fence: Fence::new(
+                cfg.volume,
+                cfg.fence.max_altitude_m,
+                cfg.fence.max_distance_m,
+            ),
+            fence_reported_at: None,
+            failsafes: Failsafes::new(cfg.failsafe),
+            cfg,
+        }
+    }
+
+    /// A receiver of the snapshots published after each tick.
+    pub fn subscribe(&self) -> watch::Receiver<Snapshot> {
+        self.snapshot.subscribe()
+    }
+
+    /// The mode.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// The phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// The event log.
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+
+    /// Control ticks so far.
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+
+    /// Metres flown.
+    pub fn path_m(&self) -> f64 {
+        self.path_m
+    }
+
+    /// The pose estimate.
+    pub fn pose(&self) -> PoseEstimate {
+        self.pose
+    }
+
+    /// The newest score and its layout.
+    pub fn current(&self) -> (Score, Option<&Layout>) {
+        (self.score, self.layout.as_ref())
+    }
+
+    /// The active style.
+    pub fn style(&self) -> &Style {
+        &self.style
+    }
+
+    /// The active strategy.
+    pub fn snapshot_strategy(&self) -> StrategyKind {
+        self.cfg.strategy
+    }
+
+    /// The stick sent on the last tick.
+    pub fn last_stick(&self) -> Stick {
+        self.stick
+    }
+
+    /// The link (to let time pass on it).
+    pub fn link_mut(&mut self) -> &mut dyn Link {
+        self.link.as_mut()
+    }
+
+    /// The failsafe thresholds.
+    pub fn failsafe(&self) -> FailsafeSettings {
+        self.cfg.failsafe
+    }
+
+    /// The search settings this core flies with (the profile's `[search]`).
+    pub fn search(&self) -> SearchParams {
+        self.cfg.search
+    }
+
+    /// Seconds since the link last delivered telemetry (infinite before any).
+    pub fn link_silent_s(&self) -> f64 {
+        self.telemetry
+            .map_or(f64::INFINITY, |t| t.health.since_telemetry_s)
+    }
+
+    /// The link's clock.
+    pub fn now(&self) -> f64 {
+        self.link.now()
+    }
+
+    /// Says where the flight is being recorded (None: not recorded), for the screen.
+    pub fn set_recording(&mut self, to: Option<String>) {
+        self.recording = to;
+    }
+
+    /// Logs an error event (for the code that drives the core).
+    pub fn report_error(&mut self, message: &str) {
+        self.event(EventKind::Error, message);
+    }
+
+    fn event(&mut self, kind: EventKind, detail: impl Into<String>) {
+        let detail = detail.into();
+        let t = self.link.now();
+        match kind {
+            EventKind::Error | EventKind::Emergency => tracing::error!(t, ?kind, "{detail}"),
+            EventKind::LinkLost
+            | EventKind::BatteryLow
+            | EventKind::BatteryCritical
+            | EventKind::Geofence
+            | EventKind::OperatorLost
+            | EventKind::VisionStalled => tracing::warn!(t, ?kind, "{detail}"),
+            _ => tracing::info!(t, ?kind, "{detail}"),
+        }
+        self.events.push(Event { t, kind, detail });
+    }
+
+    fn leave_auto(&mut self, why: &str) {
+        if self.mode == Mode::Auto {
+            self.mode = Mode::Manual;
+            self.phase = Phase::Manual;
+            self.lost = None;
+            self.event(EventKind::Manual, why.to_string());
+        }
+    }
+
+    fn hover_now(&mut self) {
+        self.stick = Stick::HOVER;
+        if self.mode.airborne() {
+            if let Err(e) = self.link.send(Stick::HOVER) {
+                self.event(EventKind::Error, format!("hover not sent: {e}"));
+            }
+        }
+    }
+
+    fn update_pose(&mut self, t: &Telemetry, dt: f64) {
+        match t.position {
+            Some(p) => self.pose = [p[0], p[1], p[2], t.yaw_deg],
+            None => {
+                self.pose[0] += t.velocity[0] * dt;
+                self.pose[1] += t.velocity[1] * dt;
+                self.pose[2] = t.altitude;
+                self.pose[3] = t.yaw_deg;
+            }
+        }
+        // Path from speed, not from differences of noisy positions.
+        let v = t.velocity;
+        self.path_m += (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() * dt;
+    }
+
+    /// One control tick of `dt` seconds.
+    pub fn tick(&mut self, dt: f64) {
+        self.ticks += 1;
+        let now = self.link.now();
+        let actions = self.failsafes.operator(now);
+        self.apply(actions);
+        if let Some(e) = self.link.take_error() {
+            self.event(EventKind::Error, format!("link: {e}"));
+        }
+        if let Some(t) = self.link.telemetry() {
+            let actions = self.failsafes.link(&t.health);
+            self.apply(actions);
+            if t.health.since_telemetry_s <= self.cfg.failsafe.link_lost_s {
+                self.update_pose(&t, dt);
+                if self.took_off_at.is_some() && self.home.is_none() {
+                    let p = self.pose;
+                    self.home = Some([p[0], p[1], p[2]]);
+                    self.fence = Fence::new(
+                        self.cfg.volume,
+                        self.cfg.fence.max_altitude_m,
+                        self.cfg.fence.max_distance_m,
+                    )
+                    .homed([p[0], p[1]]);
+                }
+                self.follow_flight_state(t.state);
+                let actions = self.failsafes.battery(t.battery);
+                self.apply(actions);
+            }
+            self.telemetry = Some(t);
+        }
+        let fresh = self.see();
+        let actions = self.failsafes.vision(now, self.mode == Mode::Auto);
+        self.apply(actions);
+        let count = self.layout.as_ref().map_or(0, |l| l.subjects.len());
+        if fresh {
+            if count > 0 && self.subject_count == 0 {
+                self.event(
+                    EventKind::SubjectFound,
+                    format!("{count} subject(s) in view"),
+                );
+            }
+            self.no_subject_for = if count == 0 {
+                self.no_subject_for + dt
+            } else {
+                0.0
+            };
+        }
+        let changed = fresh && count != self.subject_count && count > 0 && self.subject_count > 0;
+        if fresh {
+            self.subject_count = count;
+        }
+        let stick = match self.mode {
+            Mode::Auto => self.auto_stick(dt, fresh, changed),
+            Mode::Manual => match self.manual {
+                Some((s, until)) if now < until => s,
+                _ => {
+                    self.manual = None;
+                    Stick::HOVER
+                }
+            },
+            _ => Stick::HOVER,
+        };
+        let stick = self.fenced(self.cfg.limits.clamp(stick));
+        self.stick = stick;
+        if self.mode.airborne() {
+            if let Err(e) = self.link.send(stick) {
+                self.event(EventKind::Error, format!("command not sent: {e}"));
+            }
+        }
+        self.publish();
+    }
+
+    /// Hands the newest frame to vision and takes what it saw; true when a new
+    /// observation came.
+    fn see(&mut self) -> bool {
+        if let Some(frame) = self.link.frame() {
+            let since = self.took_off_at.map(|at| self.link.now() - at);
+            let truth = self.link.truth(&frame);
+            self.vision.offer(frame.clone(), truth, since);
+            self.latest_frame = Some(frame);
+            self.failsafes.vision_asked(self.link.now());
+        }
+        match self.vision.collect() {
+            Some(Outcome::Seen(frame, Ok(layout))) => {
+                self.score = score(&layout, &self.style);
+                self.layout = Some(layout);
+                self.frame = Some(frame);
+                self.failsafes.vision_answered();
+                true
+            }
+            Some(Outcome::Seen(frame, Err(e))) => {
+                self.frame = Some(frame);
+                self.failsafes.vision_answered();
+                self.event(EventKind::Error, format!("vision: {e}"));
+                false
+            }
+            Some(Outcome::Failed(why)) => {
+                let actions = self.failsafes.vision_failed(why);
+                self.apply(actions);
+                false
+            }
+            None => false,
+        }
+    }
+
+    fn follow_flight_state(&mut self, state: FlightState) {
+        match (self.mode, state) {
+            (Mode::TakingOff, FlightState::Flying) => {
+                self.mode = Mode::Manual;
+                self.phase = Phase::Manual;
+                if std::mem::take(&mut self.auto_queued) {
+                    self.handle(Intent::StartAuto);
+                }
+            }
+            (Mode::Landing, FlightState::Landed) | (Mode::Emergency, FlightState::Landed) => {
+                if self.mode == Mode::Landing {
+                    self.event(EventKind::Landed, "on the ground");
+                }
+                self.mode = Mode::Armed;
+                self.phase = Phase::Idle;
+            }
+            (m, FlightState::Landed) if m.airborne() && m != Mode::TakingOff => {
+                self.leave_auto("touched down");
+                self.mode = Mode::Armed;
+                self.phase = Phase::Idle;
+                self.event(EventKind::Landed, "on the ground");
+            }
+            _ => {}
+        }
+    }
+}

@@ -1,0 +1,70 @@
+//! The Snapshot, built in one place and published on the watch channel.
+
+use super::*;
+
+impl FlightCore {
+    /// Publishes a snapshot now (the tick does this; call it after intents so that the
+    /// screen shows their effect without waiting for the next tick).
+    pub fn publish(&mut self) {
+        let start = self.events.len().saturating_sub(50);
+        let now = self.link.now();
+        let prev = self.snapshot.borrow();
+        if (prev.mode, prev.phase) != (self.mode, self.phase) {
+            tracing::info!(t = now, mode = ?self.mode, phase = ?self.phase, "mode");
+        }
+        if prev.stick != self.stick {
+            tracing::debug!(t = now, stick = ?self.stick, "stick");
+        }
+        drop(prev);
+        if let Some(h) = self.telemetry.map(|t| t.health) {
+            // Logged when loss moves 5 points or the frame rate halves or doubles since
+            // it was last logged.
+            let moved = self.logged_health.is_none_or(|p| {
+                let fps = (h.fps + 1.0) / (p.fps + 1.0);
+                (h.loss - p.loss).abs() >= 0.05 || !(0.5..=2.0).contains(&fps)
+            });
+            if moved {
+                tracing::info!(t = now, loss = h.loss, fps = h.fps, rtt_ms = ?h.rtt_ms, "link health");
+                self.logged_health = Some(h);
+            }
+        }
+        let snap = Snapshot {
+            t: now,
+            ticks: self.ticks,
+            link: self.link_name.clone(),
+            mode: self.mode,
+            phase: self.phase,
+            telemetry: self.telemetry,
+            layout: self.layout.clone(),
+            score: self.score,
+            style: self.style.name.clone(),
+            strategy: self.cfg.strategy,
+            display: self.strategy.display(),
+            stick: self.stick,
+            last_photo: self.photos_taken.last().map(|p| p.1.clone()),
+            photos: self.photos_taken.len(),
+            events: self.events[start..].to_vec(),
+            events_total: self.events.len(),
+            recording: self.recording.clone(),
+            frame: self
+                .latest_frame
+                .as_ref()
+                .map(|f| (f.index, f.image.clone())),
+            pose: self.pose,
+            home: self.home,
+            tau: self.cfg.search.tau,
+            flight_time_s: match (self.mode.airborne(), self.took_off_at) {
+                (true, Some(at)) => now - at,
+                _ => 0.0,
+            },
+            operator_lost_landing_in: self.failsafes.landing_in(now),
+            battery_thresholds: [
+                self.cfg.failsafe.battery_warn_pct,
+                self.cfg.failsafe.battery_land_pct,
+            ],
+            auto_queued: self.auto_queued,
+            target: self.style.target,
+        };
+        self.snapshot.send_replace(snap);
+    }
+}

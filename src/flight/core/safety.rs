@@ -1,0 +1,77 @@
+//! Applying what the failsafes ask, and the geofence's cut of every stick.
+
+use super::*;
+
+impl FlightCore {
+    /// Carries out what the failsafes asked.
+    pub(super) fn apply(&mut self, actions: Vec<FailsafeAction>) {
+        for action in actions {
+            match action {
+                FailsafeAction::Say(kind, detail) => self.event(kind, detail),
+                FailsafeAction::HoverIfAuto(why) => {
+                    if self.mode == Mode::Auto {
+                        self.leave_auto(why);
+                        self.hover_now();
+                    }
+                }
+                FailsafeAction::Land(why) => {
+                    self.manual = None;
+                    self.failsafes.operator_back();
+                    if self.mode.airborne() && self.mode != Mode::Landing {
+                        self.leave_auto(why);
+                        self.handle(Intent::Land);
+                    }
+                }
+                FailsafeAction::RestartVision(why) => {
+                    let was_auto = self.mode == Mode::Auto;
+                    self.leave_auto("vision stalled: hovering");
+                    if was_auto {
+                        self.hover_now();
+                    }
+                    self.event(
+                        EventKind::VisionStalled,
+                        format!("vision stalled ({why}): hovering; restarting vision, f resumes"),
+                    );
+                    if let Err(e) = self.vision.restart() {
+                        self.event(EventKind::Error, format!("vision did not restart: {e}"));
+                    }
+                }
+                FailsafeAction::GraceOver => self.handle(Intent::Land),
+            }
+        }
+    }
+
+    /// The stick with what would carry the drone out of the geofence cut.
+    pub(super) fn fenced(&mut self, stick: Stick) -> Stick {
+        if !matches!(self.mode, Mode::Manual | Mode::Auto) {
+            return stick;
+        }
+        let rates = StickRates {
+            speed: self.cfg.top_speed,
+            climb: self.cfg.max_climb,
+        };
+        let velocity = self.telemetry.map_or([0.0; 3], |t| t.velocity);
+        let cut = self.fence.cut(stick, self.pose, velocity, rates);
+        if let Some(by) = cut.by {
+            let now = self.link.now();
+            if self
+                .fence_reported_at
+                .is_none_or(|at| now - at >= FENCE_REPORT_EVERY_S)
+            {
+                self.fence_reported_at = Some(now);
+                let p = [self.pose[0], self.pose[1], self.pose[2]];
+                self.event(
+                    EventKind::Geofence,
+                    format!(
+                        "stick cut at {by} (altitude {:.1} m of {:.1}, {:.1} m of {:.1} from take-off)",
+                        p[2],
+                        self.fence.hi[2],
+                        self.fence.distance_from_home(p),
+                        self.fence.max_distance
+                    ),
+                );
+            }
+        }
+        self.cfg.limits.clamp(cut.stick)
+    }
+}
