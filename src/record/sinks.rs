@@ -26,20 +26,6 @@ pub struct LiveRecording {
     rec: Option<Recorder>,
 }
 
-impl FlightSink for LiveRecording {
-    fn intent(&mut self, core: &mut FlightCore, intent: &Intent) {
-        self.on_intent(core, intent);
-    }
-
-    fn tick(&mut self, core: &mut FlightCore, snapshot: &Snapshot) {
-        self.on_tick(core, snapshot);
-    }
-
-    fn finish(&mut self, core: &mut FlightCore) {
-        self.stop(core);
-    }
-}
-
 impl LiveRecording {
     /// A recording to the plan's folder, started at once when the plan names one.
     pub fn new(plan: Option<RecordPlan>, core: &mut FlightCore) -> LiveRecording {
@@ -81,8 +67,10 @@ impl LiveRecording {
             core.set_recording(None);
         }
     }
+}
 
-    fn on_intent(&mut self, core: &mut FlightCore, intent: &Intent) {
+impl FlightSink for LiveRecording {
+    fn intent(&mut self, core: &mut FlightCore, intent: &Intent) {
         match intent {
             Intent::StartRecording => self.start(core, None),
             Intent::StopRecording => self.stop(core),
@@ -94,13 +82,17 @@ impl LiveRecording {
         }
     }
 
-    fn on_tick(&mut self, core: &mut FlightCore, snapshot: &Snapshot) {
+    fn tick(&mut self, core: &mut FlightCore, snapshot: &Snapshot) {
         let Some(r) = self.rec.as_mut() else { return };
         r.snapshot(snapshot);
         if let Some(why) = r.stopped.clone() {
             core.report_error(&why);
             self.stop(core);
         }
+    }
+
+    fn finish(&mut self, core: &mut FlightCore) {
+        self.stop(core);
     }
 }
 
