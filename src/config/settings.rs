@@ -228,16 +228,6 @@ pub enum PreviewMode {
 }
 
 impl PreviewMode {
-    /// Every mode.
-    pub const ALL: [PreviewMode; 6] = [
-        PreviewMode::Sixel,
-        PreviewMode::Kitty,
-        PreviewMode::Iterm2,
-        PreviewMode::Halfblocks,
-        PreviewMode::Ascii,
-        PreviewMode::Off,
-    ];
-
     /// The CLI and profile name.
     pub fn name(self) -> &'static str {
         match self {

@@ -27,14 +27,4 @@ impl Pose {
     pub fn position(&self) -> Vector3<f64> {
         Vector3::new(self.x, self.y, self.z)
     }
-
-    /// `[x, y, z, yaw_deg]` back into a pose.
-    pub fn from_array(a: [f64; 4]) -> Pose {
-        Pose {
-            x: a[0],
-            y: a[1],
-            z: a[2],
-            yaw_deg: a[3],
-        }
-    }
 }
