@@ -325,7 +325,7 @@ fn the_walker_is_searched_again_after_the_first_photo() {
         if core.mode() == Mode::Manual {
             core.handle(Intent::StartAuto);
         }
-        if core.photos_taken.len() >= 2 {
+        if core.subscribe().borrow().photos >= 2 {
             break;
         }
     }
@@ -337,7 +337,7 @@ fn the_walker_is_searched_again_after_the_first_photo() {
         core.events()
     );
     assert!(
-        core.photos_taken.len() >= 2,
+        core.subscribe().borrow().photos >= 2,
         "a second photo after the walker moved on"
     );
 }
@@ -381,15 +381,15 @@ fn every_tick_publishes_a_snapshot_of_what_the_core_did() {
     let snap = rx.borrow().clone();
     assert_eq!(snap.mode, Mode::Auto);
     assert_eq!(snap.phase, Phase::Searching);
-    assert_eq!(snap.ticks, core.ticks());
     assert_eq!(snap.stick, core.last_stick());
-    assert_eq!(snap.score, core.current().0);
+    assert!(snap.score.e > 0.0, "the observation was scored");
     assert_eq!(snap.strategy, StrategyKind::Servo);
     assert_eq!(snap.style, "single-thirds");
     assert!(snap.telemetry.is_some() && snap.layout.is_some());
     assert!(snap.events.iter().any(|e| e.kind == EventKind::Takeoff));
     core.handle(Intent::Abort);
     tick(&mut core);
+    assert_eq!(rx.borrow().ticks, snap.ticks + 1, "one Snapshot per tick");
     assert_eq!(rx.borrow().phase, Phase::Manual);
     assert!(rx.borrow().stick.is_hover());
 }

@@ -174,13 +174,14 @@ fn record_plan(
             )));
         }
     }
+    let now = core.subscribe().borrow().clone();
     let header = Header {
         format: String::new(),
         version: 0,
         started: String::new(),
         link: label.scene.clone(),
-        style: core.style().name.clone(),
-        strategy: core.snapshot_strategy().name().into(),
+        style: now.style,
+        strategy: now.strategy.name().into(),
         frame_every_s: args.record_every,
     };
     Ok(RecordPlan {

@@ -7,10 +7,11 @@
 use serde::{Deserialize, Serialize};
 
 /// Where a style wants its subjects: what the preview marks and the finders aim at.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Target {
     /// The power point nearest the main subject.
+    #[default]
     Thirds,
     /// The image centre.
     Centre,

@@ -7,10 +7,11 @@ use clap::builder::PossibleValue;
 use serde::{Deserialize, Serialize};
 
 /// The strategies, by the names the CLI and UI use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum StrategyKind {
     /// Ours: image-space control toward the style's ideal, then a short refinement.
+    #[default]
     Servo,
     /// Nelder-Mead over pose offsets, flown one axis at a time.
     Simplex,

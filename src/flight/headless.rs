@@ -2,9 +2,10 @@
 //! intents (arm, take off, auto view finding, land) on the link's clock. Under the
 //! simulator this runs faster than real time and repeats exactly per seed.
 
+use super::driver::Driver;
 use super::sink::FlightSink;
-use super::{FlightCore, Intent, Mode, Phase};
-use crate::compose::{Layout, ScoreReport};
+use super::{Event, FlightCore, Intent, Mode, Phase, Snapshot};
+use crate::compose::{Layout, Score, ScoreReport};
 use serde::Serialize;
 use std::io::Write;
 use std::path::PathBuf;
@@ -91,23 +92,15 @@ struct TraceLine<'a> {
     subjects: usize,
 }
 
-fn report(
-    layout: Option<&Layout>,
-    style: &str,
-    score: crate::compose::Score,
-) -> Option<ScoreReport> {
+fn report(layout: Option<&Layout>, style: &str, score: Score) -> Option<ScoreReport> {
     layout.map(|l| ScoreReport::new(l, style, score))
 }
 
 /// The score at capture, else the newest one.
-fn final_report(core: &FlightCore) -> Option<ScoreReport> {
-    let style = core.style().name.clone();
-    match &core.captured_view {
-        Some((score, layout)) => report(Some(layout), &style, *score),
-        None => {
-            let (score, layout) = core.current();
-            report(layout, &style, score)
-        }
+fn final_report(snap: &Snapshot) -> Option<ScoreReport> {
+    match &snap.captured {
+        Some((score, layout)) => report(Some(layout), &snap.style, *score),
+        None => report(snap.layout.as_ref(), &snap.style, snap.score),
     }
 }
 
@@ -121,28 +114,108 @@ pub fn run(
     run_recorded(core, opts, label, None)
 }
 
-/// Gives an intent to the core, and notes it in the recording.
-fn give(core: &mut FlightCore, rec: &mut Option<&mut dyn FlightSink>, intent: Intent) {
-    tracing::info!(t = core.now(), ?intent, "intent");
-    if let Some(r) = rec.as_deref_mut() {
-        r.intent(core, &intent);
-    }
-    core.handle(intent);
+/// The headless summary: a sink of every tick's Snapshot that keeps the whole event
+/// log, counts stick sign changes after E first passed tau, and writes the trace.
+struct Summary {
+    tau: f64,
+    trace: Option<std::io::BufWriter<std::fs::File>>,
+    trace_error: Option<std::io::Error>,
+    events: Vec<Event>,
+    tau_seen: bool,
+    last_sign: [i8; 4],
+    sign_changes: [u32; 4],
 }
 
-/// `run`, with every tick, intent, frame and event kept in `rec`.
-pub fn run_recorded(
-    core: &mut FlightCore,
-    opts: &HeadlessOptions,
-    label: FlightLabel,
-    mut rec: Option<&mut dyn FlightSink>,
-) -> std::io::Result<FlightReport> {
-    let snapshots = core.subscribe();
-    let dt = 1.0 / TICK_HZ;
-    let mut trace = match &opts.trace {
-        Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p)?)),
-        None => None,
-    };
+impl Summary {
+    fn new(tau: f64, trace: Option<&PathBuf>) -> std::io::Result<Summary> {
+        Ok(Summary {
+            tau,
+            trace: match trace {
+                Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p)?)),
+                None => None,
+            },
+            trace_error: None,
+            events: Vec::new(),
+            tau_seen: false,
+            last_sign: [0; 4],
+            sign_changes: [0; 4],
+        })
+    }
+
+    fn write_trace(&mut self, snap: &Snapshot) -> std::io::Result<()> {
+        let Some(w) = self.trace.as_mut() else {
+            return Ok(());
+        };
+        let line = TraceLine {
+            t: snap.t,
+            mode: snap.mode,
+            phase: snap.phase.name(),
+            pose: snap.pose,
+            stick: snap.stick,
+            e: snap.score.e,
+            subjects: snap.layout.as_ref().map_or(0, |l| l.subjects.len()),
+        };
+        serde_json::to_writer(&mut *w, &line)?;
+        w.write_all(b"\n")
+    }
+
+    fn count_signs(&mut self, snap: &Snapshot) {
+        self.tau_seen |= snap.score.e > self.tau;
+        if !self.tau_seen {
+            return;
+        }
+        let s = snap.stick;
+        for (i, v) in [s.throttle, s.roll, s.yaw, s.pitch].into_iter().enumerate() {
+            let sign = if v > 1e-6 {
+                1
+            } else if v < -1e-6 {
+                -1
+            } else {
+                0
+            };
+            if sign != 0 && self.last_sign[i] != 0 && sign != self.last_sign[i] {
+                self.sign_changes[i] += 1;
+            }
+            if sign != 0 {
+                self.last_sign[i] = sign;
+            }
+        }
+    }
+
+    /// The trace, flushed; the first error writing it.
+    fn close(&mut self) -> std::io::Result<()> {
+        if let Some(e) = self.trace_error.take() {
+            return Err(e);
+        }
+        match self.trace.as_mut() {
+            Some(w) => w.flush(),
+            None => Ok(()),
+        }
+    }
+}
+
+impl FlightSink for Summary {
+    fn intent(&mut self, _core: &mut FlightCore, _intent: &Intent) {}
+
+    fn tick(&mut self, _core: &mut FlightCore, snap: &Snapshot) {
+        // The Snapshot carries the newest 50 events; the ones since the last tick are
+        // its last `events_total - seen`.
+        let new = snap.events_total.saturating_sub(self.events.len());
+        let from = snap.events.len().saturating_sub(new);
+        self.events.extend_from_slice(&snap.events[from..]);
+        if self.trace_error.is_none() {
+            if let Err(e) = self.write_trace(snap) {
+                self.trace_error = Some(e);
+            }
+        }
+        if snap.mode == Mode::Auto {
+            self.count_signs(snap);
+        }
+    }
+}
+
+/// Waits for a real drone's first telemetry (the simulator is there at once).
+fn wait_for_link(core: &mut FlightCore, dt: f64) -> std::io::Result<()> {
     let hello_by = core.now() + HELLO_S;
     while !core.link_mut().ready() {
         if core.now() > hello_by {
@@ -151,136 +224,128 @@ pub fn run_recorded(
                 core.link_mut().describe()
             )));
         }
-        core.link_mut()
-            .advance(dt)
-            .map_err(|e| std::io::Error::other(e.to_string()))?;
+        core.link_mut().advance(dt).map_err(std::io::Error::other)?;
     }
-    give(core, &mut rec, Intent::Arm);
-    give(core, &mut rec, Intent::TakeOff);
+    Ok(())
+}
+
+/// Where the search ended: its phase, the pose and the score then.
+struct Ending {
+    phase: Phase,
+    pose: [f64; 4],
+    score: Option<ScoreReport>,
+}
+
+impl Ending {
+    fn of(snap: &Snapshot, phase: Phase) -> Ending {
+        Ending {
+            phase,
+            pose: snap.pose,
+            score: final_report(snap),
+        }
+    }
+}
+
+/// `run`, with every tick, intent, frame and event kept in `rec`. Every decision is
+/// taken from the Snapshots the core publishes.
+pub fn run_recorded(
+    core: &mut FlightCore,
+    opts: &HeadlessOptions,
+    label: FlightLabel,
+    rec: Option<&mut dyn FlightSink>,
+) -> std::io::Result<FlightReport> {
+    let dt = 1.0 / TICK_HZ;
+    wait_for_link(core, dt)?;
+    let mut summary = Summary::new(core.search().tau, opts.trace.as_ref())?;
+    let mut sinks: Vec<&mut dyn FlightSink> = Vec::new();
+    if let Some(r) = rec {
+        sinks.push(r);
+    }
+    sinks.push(&mut summary);
+    let mut driver = Driver::new(core, sinks);
+    driver.give(Intent::Arm);
+    driver.give(Intent::TakeOff);
     let mut start = [0.0; 4];
-    let mut end = None;
-    let mut final_score = None;
-    let mut phase_reached = Phase::Idle;
-    let mut tau_seen = false;
-    let mut last_sign = [0i8; 4];
-    let mut sign_changes = [0u32; 4];
-    let tau = core.search().tau;
-    let deadline_takeoff = core.now() + GROUND_S;
-    let mut landing_deadline = None;
-    loop {
-        if let Err(e) = core.link_mut().advance(dt) {
-            return Err(std::io::Error::other(e.to_string()));
-        }
-        core.tick(dt);
-        if let Some(r) = rec.as_deref_mut() {
-            let snapshot = snapshots.borrow().clone();
-            r.tick(core, &snapshot);
-        }
-        let now = core.now();
-        if let Some(w) = trace.as_mut() {
-            let line = TraceLine {
-                t: now,
-                mode: core.mode(),
-                phase: core.phase().name(),
-                pose: core.pose(),
-                stick: core.last_stick(),
-                e: core.current().0.e,
-                subjects: core.current().1.map_or(0, |l| l.subjects.len()),
-            };
-            serde_json::to_writer(&mut *w, &line)?;
-            w.write_all(b"\n")?;
-        }
-        match core.mode() {
-            Mode::Manual if core.auto_started.is_none() => {
-                start = core.pose();
-                give(core, &mut rec, Intent::StartAuto);
+    let mut ending: Option<Ending> = None;
+    let takeoff_by = driver.snapshot().t + GROUND_S;
+    let mut landing_by = None;
+    let last = loop {
+        let snap = driver.step(dt).map_err(std::io::Error::other)?;
+        let now = snap.t;
+        match snap.mode {
+            Mode::Manual if snap.auto_started.is_none() => {
+                start = snap.pose;
+                driver.give(Intent::StartAuto);
             }
             Mode::Auto => {
-                let (score, _) = core.current();
-                tau_seen |= score.e > tau;
-                if tau_seen {
-                    let s = core.last_stick();
-                    for (i, v) in [s.throttle, s.roll, s.yaw, s.pitch].into_iter().enumerate() {
-                        let sign = if v > 1e-6 {
-                            1
-                        } else if v < -1e-6 {
-                            -1
-                        } else {
-                            0
-                        };
-                        if sign != 0 && last_sign[i] != 0 && sign != last_sign[i] {
-                            sign_changes[i] += 1;
-                        }
-                        if sign != 0 {
-                            last_sign[i] = sign;
-                        }
-                    }
-                }
-                let started = core.auto_started.unwrap_or(now);
-                let captured = !core.photos_taken.is_empty();
+                let started = snap.auto_started.unwrap_or(now);
+                let captured = snap.photos > 0;
                 if captured || now - started >= opts.max_time {
-                    phase_reached = if captured {
+                    let phase = if captured {
                         Phase::Converged
                     } else {
-                        core.phase()
+                        snap.phase
                     };
-                    end = Some(core.pose());
-                    final_score = final_report(core);
-                    give(core, &mut rec, Intent::Land);
-                    landing_deadline = Some(now + GROUND_S);
+                    ending = Some(Ending::of(&snap, phase));
+                    driver.give(Intent::Land);
+                    landing_by = Some(now + GROUND_S);
                 }
             }
             // A failsafe took auto away (link, vision, battery, geofence): no operator is
             // here to take over, so the mission ends with a landing.
-            m if core.auto_started.is_some() && landing_deadline.is_none() && m.airborne() => {
-                phase_reached = core.phase();
-                end = Some(core.pose());
-                final_score = final_report(core);
+            m if snap.auto_started.is_some() && landing_by.is_none() && m.airborne() => {
+                ending = Some(Ending::of(&snap, snap.phase));
                 if m != Mode::Landing {
-                    give(core, &mut rec, Intent::Land);
+                    driver.give(Intent::Land);
                 }
-                landing_deadline = Some(now + GROUND_S);
+                landing_by = Some(now + GROUND_S);
             }
-            Mode::Armed | Mode::Disarmed | Mode::Emergency if core.auto_started.is_some() => break,
+            Mode::Armed | Mode::Disarmed | Mode::Emergency if snap.auto_started.is_some() => {
+                break snap
+            }
             _ => {}
         }
-        if landing_deadline.is_some_and(|d| now > d)
-            || (core.auto_started.is_none() && now > deadline_takeoff)
+        if landing_by.is_some_and(|d| now > d) || (snap.auto_started.is_none() && now > takeoff_by)
         {
-            break;
+            break snap;
         }
-    }
-    if let Some(w) = trace.as_mut() {
-        w.flush()?;
-    }
-    let style = core.style().name.clone();
-    let best = core
+    };
+    drop(driver);
+    summary.close()?;
+    let best = last
         .best
         .as_ref()
-        .and_then(|b| report(Some(&b.layout), &style, b.score));
-    let captured = core.photos_taken.first().cloned();
-    let events = core.events().to_vec();
+        .and_then(|b| report(Some(&b.layout), &last.style, b.score));
+    let ending = ending.unwrap_or(Ending {
+        phase: Phase::Idle,
+        pose: last.pose,
+        score: None,
+    });
     Ok(FlightReport {
         scene: label.scene,
-        style,
-        strategy: core.snapshot_strategy().name().to_string(),
+        style: last.style.clone(),
+        strategy: last.strategy.name().to_string(),
         detector: label.detector,
         seed: label.seed,
-        phase: phase_reached.name().to_string(),
-        captured: captured.is_some(),
-        time_to_capture_s: captured
+        phase: ending.phase.name().to_string(),
+        captured: last.first_photo.is_some(),
+        time_to_capture_s: last
+            .first_photo
             .as_ref()
-            .zip(core.auto_started)
+            .zip(last.auto_started)
             .map(|((t, _), s)| t - s),
-        ticks: core.ticks(),
-        path_m: core.path_m(),
-        final_score,
+        ticks: last.ticks,
+        path_m: last.path_m,
+        final_score: ending.score,
         best,
-        photo: captured.map(|(_, p)| p.display().to_string()),
+        photo: last
+            .first_photo
+            .as_ref()
+            .map(|(_, p)| p.display().to_string()),
         start,
-        end: end.unwrap_or(core.pose()),
-        sign_changes_after_tau: sign_changes,
-        events,
+        end: ending.pose,
+        sign_changes_after_tau: summary.sign_changes,
+        events: summary.events,
         recording: None,
     })
 }

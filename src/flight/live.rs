@@ -12,6 +12,7 @@
 //! drone is then on its own failsafe. `exit_when_done` makes sure the process ends
 //! with its flight even when the UI thread never returns.
 
+use super::driver::Driver;
 use super::headless::TICK_HZ;
 use super::operator::{Heartbeat, OperatorChange, OperatorWatch};
 use super::sink::FlightSink;
@@ -163,7 +164,11 @@ fn run(
     mut sink: Option<Box<dyn FlightSink>>,
     mut operator: Option<OperatorWatch>,
 ) -> bool {
-    let snapshots = core.subscribe();
+    let sinks: Vec<&mut dyn FlightSink> = match sink.as_deref_mut() {
+        Some(s) => vec![s],
+        None => Vec::new(),
+    };
+    let mut driver = Driver::new(core, sinks);
     let dt = 1.0 / TICK_HZ;
     let period = Duration::from_secs_f64(dt);
     let mut next = Instant::now() + period;
@@ -179,19 +184,14 @@ fn run(
             }
             match rx.recv_timeout(next - now) {
                 Ok(intent) => {
-                    tracing::info!(?intent, "intent");
                     operator_gone = intent == Intent::OperatorLost;
-                    if let Some(sink) = sink.as_mut() {
-                        sink.intent(core, &intent);
-                    }
-                    core.handle(intent);
-                    core.publish();
+                    driver.give(intent);
                 }
                 Err(RecvTimeoutError::Timeout) => break,
                 Err(RecvTimeoutError::Disconnected) => {
                     tracing::warn!("every intent sender is gone: operator lost");
                     senders_gone = true;
-                    core.handle(Intent::OperatorLost);
+                    driver.core().handle(Intent::OperatorLost);
                 }
             }
         }
@@ -199,8 +199,8 @@ fn run(
             Some(OperatorChange::Lapsed(silent)) if !operator_gone => {
                 tracing::warn!("no heartbeat from the screen for {silent:.2} s: operator lost");
                 operator_gone = true;
-                core.handle(Intent::OperatorLost);
-                core.publish();
+                driver.core().handle(Intent::OperatorLost);
+                driver.core().publish();
             }
             Some(OperatorChange::Resumed) => {
                 // The screen is back: the landing countdown runs on until a key stops it,
@@ -213,36 +213,31 @@ fn run(
         if senders_gone {
             std::thread::sleep(next.saturating_duration_since(Instant::now()));
         }
-        if let Err(e) = core.link_mut().advance(dt) {
-            core.report_error(&format!("link: {e}"));
-        }
-        core.tick(dt);
-        if let Some(sink) = sink.as_mut() {
-            let snapshot = snapshots.borrow().clone();
-            sink.tick(core, &snapshot);
-        }
+        let snapshot = match driver.step(dt) {
+            Ok(snapshot) => snapshot,
+            Err(e) => {
+                driver.core().report_error(&format!("link: {e}"));
+                driver.tick(dt)
+            }
+        };
         next += period;
         let now = Instant::now();
         if next + period * 15 < now {
             // Far behind (a slow machine, a suspended process): do not try to catch up.
             next = now + period;
         }
-        let grounded = !core.mode().airborne();
+        let grounded = !snapshot.mode.airborne();
         let ending = stop.load(Ordering::SeqCst) || senders_gone || operator_gone;
         if ending && grounded {
-            if let Some(sink) = sink.as_mut() {
-                sink.finish(core);
-            }
+            driver.finish();
             return true;
         }
-        let give_up = core.failsafe().landing_give_up_s;
-        if ending && core.link_silent_s() > give_up {
-            core.report_error(&format!(
+        let give_up = driver.core().failsafe().landing_give_up_s;
+        if ending && driver.core().link_silent_s() > give_up {
+            driver.core().report_error(&format!(
                 "the link has been silent for {give_up:.0} s: no landing confirmed; the drone is on its own failsafe"
             ));
-            if let Some(sink) = sink.as_mut() {
-                sink.finish(core);
-            }
+            driver.finish();
             return false;
         }
     }

@@ -12,6 +12,7 @@
 
 pub mod capture;
 pub mod core;
+pub mod driver;
 pub mod events;
 pub mod failsafes;
 pub mod headless;
@@ -21,6 +22,7 @@ pub mod mode;
 pub mod operator;
 pub mod sink;
 pub mod snapshot;
+pub mod viewfinder;
 pub mod vision_worker;
 
 pub use self::core::{CoreConfig, Detector, FlightCore};

@@ -3,10 +3,11 @@
 use serde::{Deserialize, Serialize};
 
 /// The view finder's phase (viewfinding.md).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Phase {
     /// Not searching.
+    #[default]
     Idle,
     /// No subject: turning to find one.
     Scanning,
@@ -38,10 +39,11 @@ impl Phase {
 }
 
 /// The flight core's mode.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Mode {
     /// On the ground, motors off.
+    #[default]
     Disarmed,
     /// On the ground, ready to take off.
     Armed,

@@ -1,5 +1,6 @@
 //! Everything the screen shows, published by the flight core after every tick.
 
+use super::viewfinder::BestView;
 use super::{Event, Mode, Phase};
 use crate::compose::{Layout, Score, Target};
 use crate::config::settings::StrategyKind;
@@ -9,7 +10,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 /// The flight core's state after one tick.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Snapshot {
     /// Flight seconds.
     pub t: f64,
@@ -37,8 +38,18 @@ pub struct Snapshot {
     pub stick: Stick,
     /// The last photo saved.
     pub last_photo: Option<PathBuf>,
+    /// The first photo saved: when (flight seconds) and where.
+    pub first_photo: Option<(f64, PathBuf)>,
     /// Photos saved this flight.
     pub photos: usize,
+    /// The score and layout of the last photo saved.
+    pub captured: Option<(Score, Layout)>,
+    /// The best view of the current search.
+    pub best: Option<BestView>,
+    /// When auto view finding last started, flight seconds.
+    pub auto_started: Option<f64>,
+    /// Metres flown.
+    pub path_m: f64,
     /// The newest events (at most 50).
     pub events: Vec<Event>,
     /// Events logged since the core started (the newest of them are in `events`).

@@ -9,6 +9,7 @@
 pub mod ardrone;
 pub mod mavlink;
 pub mod net;
+pub mod runtime;
 pub mod tello;
 pub mod video;
 

@@ -1,5 +1,5 @@
 //! What every network link shares: a wall clock that `advance` waits on, link health
-//! counters, and address rules (loopback targets are served from loopback sockets, so
+//! counters, the sender's wake-up, and address rules (loopback targets are served from loopback sockets, so
 //! a test never binds or sends beyond 127.0.0.1).
 
 use crate::drone::LinkHealth;
@@ -256,32 +256,23 @@ mod tests {
     }
 }
 
-/// Cuts short a link's sender-thread wait, so that a hover goes out the moment the
+/// Cuts short a link's sender-task wait, so that a hover goes out the moment the
 /// flight core sends it rather than at the next resend.
-#[derive(Debug, Clone)]
-pub struct Wake(std::sync::mpsc::SyncSender<()>);
-
-/// The sender thread's side of a `Wake`.
-#[derive(Debug)]
-pub struct WakeWait(std::sync::mpsc::Receiver<()>);
-
-/// A connected pair.
-pub fn wake_pair() -> (Wake, WakeWait) {
-    let (tx, rx) = std::sync::mpsc::sync_channel(1);
-    (Wake(tx), WakeWait(rx))
-}
+#[derive(Debug, Clone, Default)]
+pub struct Wake(Arc<tokio::sync::Notify>);
 
 impl Wake {
     /// Wakes the sender now (a wake already pending is enough).
     pub fn now(&self) {
-        let _ = self.0.try_send(());
+        self.0.notify_one();
     }
-}
 
-impl WakeWait {
-    /// Sleeps for `period`, or until woken.
-    pub fn sleep(&self, period: std::time::Duration) {
-        let _ = self.0.recv_timeout(period);
+    /// Waits for `period`, or until woken.
+    pub async fn sleep(&self, period: Duration) {
+        tokio::select! {
+            _ = tokio::time::sleep(period) => {}
+            _ = self.0.notified() => {}
+        }
     }
 }
 

@@ -6,6 +6,13 @@ use openh264::decoder::Decoder;
 use openh264::encoder::{Encoder, EncoderConfig};
 use openh264::formats::{RgbSliceU8, YUVBuffer, YUVSource};
 use openh264::OpenH264API;
+use parking_lot::Mutex;
+use std::sync::Arc;
+use std::time::Instant;
+use tokio::sync::mpsc;
+
+use crate::link::net::SharedHealth;
+use crate::link::runtime::LinkTasks;
 
 /// A video failure.
 #[derive(Debug, thiserror::Error)]
@@ -57,26 +64,42 @@ impl H264Decoder {
     }
 }
 
-impl H264Decoder {
-    /// Decodes one access unit and hands a finished picture to `put`; counts a decoded
-    /// frame, or a unit that would not decode, in `health`.
-    pub fn decode_into(
-        &mut self,
-        annexb: &[u8],
-        health: &parking_lot::Mutex<crate::link::net::Health>,
-        put: impl FnOnce(Image),
-    ) {
-        match self.decode(annexb) {
-            Ok(Some(img)) => {
-                health.lock().frame();
-                put(img);
-            }
-            Ok(None) => {}
-            Err(_) => {
-                health.lock().bad();
+/// Access units waiting for the decoder; a full queue holds the socket task back (and
+/// the kernel's buffer then drops datagrams), never the decoder's picture order.
+const QUEUED_UNITS: usize = 16;
+
+/// A link's newest decoded frame, shared by its decoder and the `Link` methods.
+pub type SharedSlot = Arc<Mutex<FrameSlot>>;
+
+/// Starts a decoder on the link's blocking pool: access units sent to the returned
+/// channel are decoded in order, each picture (stamped with the time since `started`)
+/// becomes the slot's newest frame, and `health` counts frames and units that would not
+/// decode. It ends when the sender is dropped, that is when the link's tasks end.
+pub fn start_decoder(
+    tasks: &LinkTasks,
+    health: SharedHealth,
+    started: Instant,
+) -> (mpsc::Sender<Vec<u8>>, SharedSlot) {
+    let (units, mut queue) = mpsc::channel::<Vec<u8>>(QUEUED_UNITS);
+    let slot = SharedSlot::default();
+    let out = slot.clone();
+    tasks.spawn_blocking(move || {
+        let Ok(mut decoder) = H264Decoder::new() else {
+            health.lock().bad();
+            return;
+        };
+        while let Some(unit) = queue.blocking_recv() {
+            match decoder.decode(&unit) {
+                Ok(Some(img)) => {
+                    health.lock().frame();
+                    out.lock().put(img, started.elapsed().as_secs_f64());
+                }
+                Ok(None) => {}
+                Err(_) => health.lock().bad(),
             }
         }
-    }
+    });
+    (units, slot)
 }
 
 /// The newest decoded frame of a link, numbered from 1 as they come.

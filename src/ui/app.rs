@@ -220,7 +220,6 @@ impl App {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::Phase;
     use crossterm::event::KeyModifiers;
 
     fn app(mode: Mode) -> App {
@@ -240,32 +239,11 @@ mod tests {
 
     fn blank() -> Snapshot {
         Snapshot {
-            t: 0.0,
-            ticks: 0,
             link: "sim".into(),
-            mode: Mode::Disarmed,
-            phase: Phase::Idle,
-            telemetry: None,
-            layout: None,
-            score: Default::default(),
             style: "single-thirds".into(),
-            strategy: crate::config::settings::StrategyKind::Servo,
-            display: Default::default(),
-            stick: Stick::HOVER,
-            last_photo: None,
-            photos: 0,
-            events: vec![],
-            events_total: 0,
-            recording: None,
-            frame: None,
-            pose: [0.0; 4],
-            home: None,
             tau: 0.95,
-            flight_time_s: 0.0,
-            operator_lost_landing_in: None,
             battery_thresholds: [30.0, 15.0],
-            auto_queued: false,
-            target: crate::compose::Target::Thirds,
+            ..Snapshot::default()
         }
     }
 

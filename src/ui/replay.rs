@@ -128,7 +128,7 @@ impl Timeline {
             battery_thresholds: [30.0, 15.0],
             auto_queued: false,
             target: self.style.target,
-            recording: None,
+            ..Snapshot::default()
         }
     }
 }

@@ -194,5 +194,6 @@ pub fn snapshot(phase: Phase) -> Snapshot {
         battery_thresholds: [30.0, 15.0],
         auto_queued: false,
         target: skyframe::compose::Target::Thirds,
+        ..Snapshot::default()
     }
 }

@@ -95,7 +95,7 @@ impl FlightCore {
                     match self.link.land() {
                         Ok(()) => {
                             self.mode = Mode::Landing;
-                            self.phase = Phase::Idle;
+                            self.finder.stand_down(Phase::Idle);
                             self.event(EventKind::Landing, "landing");
                         }
                         Err(e) => self.event(EventKind::Error, format!("land refused: {e}")),
@@ -156,7 +156,7 @@ impl FlightCore {
                     self.leave_auto("manual input");
                     let until = self.link.now() + self.cfg.manual_hold_s;
                     // The tick that takes the stick over hovers first (viewfinding.md).
-                    if self.phase == Phase::Manual
+                    if self.finder.phase() == Phase::Manual
                         && self.manual.is_none()
                         && self.stick != Stick::HOVER
                     {
@@ -183,8 +183,7 @@ impl FlightCore {
                 }
             }
             Intent::SetStrategy(kind) => {
-                self.cfg.strategy = kind;
-                self.strategy = finder::make(kind, self.cfg.search);
+                self.finder.set_strategy(kind);
                 if self.mode == Mode::Auto {
                     self.start_search();
                 }
@@ -197,7 +196,7 @@ impl FlightCore {
             Intent::Emergency => {
                 let _ = self.link.emergency();
                 self.mode = Mode::Emergency;
-                self.phase = Phase::Idle;
+                self.finder.stand_down(Phase::Idle);
                 self.manual = None;
                 self.event(EventKind::Emergency, "motors cut by the operator");
             }

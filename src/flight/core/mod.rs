@@ -5,10 +5,13 @@
 //! Priority, highest first: emergency, abort and manual input, the view finder. An
 //! abort or manual stick during auto leaves auto in the same tick with a hover.
 
+mod config;
 mod finding;
 mod intents;
 mod publish;
 mod safety;
+
+pub use config::{CoreConfig, Detector};
 
 use super::capture::{Capture, PhotoSink};
 use super::events::{Event, EventKind};
@@ -17,78 +20,15 @@ use super::failsafes::{FailsafeAction, Failsafes};
 use super::intent::Intent;
 use super::mode::{Mode, Phase};
 use super::snapshot::Snapshot;
+use super::viewfinder::{Seen, Shot, ViewFinder};
 use super::vision_worker::{Outcome, VisionWorker};
 use crate::compose::{score, Layout, Score, ScoreReport, Style};
-use crate::config::settings::{FailsafeSettings, FenceLimits, Limits, SearchParams, StrategyKind};
+use crate::config::settings::{FailsafeSettings, SearchParams};
 use crate::drone::{Fence, FlightState, Frame, Stick, StickRates, Telemetry};
-use crate::finder::fly_to::FlyTo;
-use crate::finder::{self, CameraModel, PoseEstimate, Strategy, View};
+use crate::finder::{PoseEstimate, View};
 use crate::link::Link;
-use serde::Serialize;
 use std::path::PathBuf;
 use tokio::sync::watch;
-
-/// Where subjects come from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum Detector {
-    /// OpenCV's Haar cascade (the paper's detector).
-    Haar,
-    /// The simulator's geometry (simulator only): separates detector from search errors.
-    Truth,
-}
-
-impl Detector {
-    /// The CLI name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Detector::Haar => "haar",
-            Detector::Truth => "truth",
-        }
-    }
-}
-
-/// What the flight core is set up with.
-#[derive(Debug, Clone)]
-pub struct CoreConfig {
-    /// The starting style.
-    pub style: Style,
-    /// The starting strategy.
-    pub strategy: StrategyKind,
-    /// The search's settings.
-    pub search: SearchParams,
-    /// Stick limits.
-    pub limits: Limits,
-    /// The camera.
-    pub camera: CameraModel,
-    /// The flight volume (min, max corners), if known: the scene's.
-    pub volume: Option<([f64; 3], [f64; 3])>,
-    /// The profile's geofence: maximum altitude and distance from take-off.
-    pub fence: FenceLimits,
-    /// The profile's failsafe thresholds.
-    pub failsafe: FailsafeSettings,
-    /// Where subjects come from.
-    pub detector: Detector,
-    /// Top horizontal speed at full stick, m/s.
-    pub top_speed: f64,
-    /// Top climb rate at full throttle, m/s.
-    pub max_climb: f64,
-    /// Top yaw rate, degrees/s.
-    pub max_yaw_rate: f64,
-    /// How long one manual stick press holds before returning to hover, s.
-    pub manual_hold_s: f64,
-}
-
-/// The best view seen in the current search.
-#[derive(Debug, Clone)]
-pub struct BestView {
-    /// Its score.
-    pub score: Score,
-    /// Its layout.
-    pub layout: Layout,
-    /// Where the drone was.
-    pub pose: PoseEstimate,
-}
 
 /// The flight core.
 pub struct FlightCore {
@@ -96,10 +36,9 @@ pub struct FlightCore {
     link: Box<dyn Link>,
     link_name: String,
     vision: VisionWorker,
-    strategy: Box<dyn Strategy>,
+    finder: ViewFinder,
     style: Style,
     mode: Mode,
-    phase: Phase,
     events: Vec<Event>,
     photos: Option<Box<dyn PhotoSink>>,
     snapshot: watch::Sender<Snapshot>,
@@ -115,18 +54,12 @@ pub struct FlightCore {
     path_m: f64,
     subject_count: usize,
     no_subject_for: f64,
-    hold_reference: f64,
-    converged_for: f64,
-    burst: Option<(Score, Layout, Frame)>,
-    lost: Option<FlyTo>,
-    /// The best view of the current search.
-    pub best: Option<BestView>,
     /// Photos saved, with the flight time of each.
-    pub photos_taken: Vec<(f64, PathBuf)>,
+    photos_taken: Vec<(f64, PathBuf)>,
     /// The score and layout of the last photo saved.
-    pub captured_view: Option<(Score, Layout)>,
+    captured_view: Option<(Score, Layout)>,
     /// When auto view finding last started, flight seconds.
-    pub auto_started: Option<f64>,
+    auto_started: Option<f64>,
     home: Option<[f64; 3]>,
     took_off_at: Option<f64>,
     /// `f` during the take-off climb: auto starts at the first steady hover.
@@ -138,12 +71,6 @@ pub struct FlightCore {
     fence_reported_at: Option<f64>,
     failsafes: Failsafes,
 }
-
-/// Seconds of frames at the converged pose from which the best is saved.
-const BURST_S: f64 = 0.3;
-
-/// Seconds without a subject before a search counts it lost.
-const LOST_AFTER_S: f64 = 1.5;
 
 /// Seconds between two geofence events while the fence keeps cutting.
 const FENCE_REPORT_EVERY_S: f64 = 3.0;
@@ -159,43 +86,15 @@ impl FlightCore {
     ) -> FlightCore {
         let link_name = link.describe();
         let style = cfg.style.clone();
-        let strategy = finder::make(cfg.strategy, cfg.search);
-        let (snapshot, _) = watch::channel(Snapshot {
-            t: 0.0,
-            ticks: 0,
-            link: link_name.clone(),
-            mode: Mode::Disarmed,
-            phase: Phase::Idle,
-            telemetry: None,
-            layout: None,
-            score: Score::default(),
-            style: style.name.clone(),
-            strategy: cfg.strategy,
-            display: strategy.display(),
-            stick: Stick::HOVER,
-            last_photo: None,
-            photos: 0,
-            events: Vec::new(),
-            events_total: 0,
-            recording: None,
-            frame: None,
-            pose: [0.0; 4],
-            home: None,
-            tau: cfg.search.tau,
-            flight_time_s: 0.0,
-            operator_lost_landing_in: None,
-            battery_thresholds: [cfg.failsafe.battery_warn_pct, cfg.failsafe.battery_land_pct],
-            auto_queued: false,
-            target: style.target,
-        });
-        FlightCore {
+        let finder = ViewFinder::new(cfg.strategy, cfg.search);
+        let (snapshot, _) = watch::channel(Snapshot::default());
+        let mut core = FlightCore {
             link,
             link_name,
             vision,
-            strategy,
+            finder,
             style,
             mode: Mode::Disarmed,
-            phase: Phase::Idle,
             events: Vec::new(),
             photos,
             snapshot,
@@ -211,11 +110,6 @@ impl FlightCore {
             path_m: 0.0,
             subject_count: 0,
             no_subject_for: 0.0,
-            hold_reference: 0.0,
-            converged_for: 0.0,
-            burst: None,
-            lost: None,
-            best: None,
             photos_taken: Vec::new(),
             captured_view: None,
             auto_started: None,
@@ -232,7 +126,9 @@ impl FlightCore {
             fence_reported_at: None,
             failsafes: Failsafes::new(cfg.failsafe),
             cfg,
-        }
+        };
+        core.publish();
+        core
     }
 
     /// A receiver of the snapshots published after each tick.
@@ -245,44 +141,19 @@ impl FlightCore {
         self.mode
     }
 
-    /// The phase.
-    pub fn phase(&self) -> Phase {
-        self.phase
-    }
-
-    /// The event log.
+    /// The whole event log (a Snapshot carries the newest 50).
     pub fn events(&self) -> &[Event] {
         &self.events
     }
 
-    /// Control ticks so far.
-    pub fn ticks(&self) -> u64 {
-        self.ticks
-    }
-
-    /// Metres flown.
-    pub fn path_m(&self) -> f64 {
-        self.path_m
+    /// The phase.
+    pub fn phase(&self) -> Phase {
+        self.finder.phase()
     }
 
     /// The pose estimate.
     pub fn pose(&self) -> PoseEstimate {
         self.pose
-    }
-
-    /// The newest score and its layout.
-    pub fn current(&self) -> (Score, Option<&Layout>) {
-        (self.score, self.layout.as_ref())
-    }
-
-    /// The active style.
-    pub fn style(&self) -> &Style {
-        &self.style
-    }
-
-    /// The active strategy.
-    pub fn snapshot_strategy(&self) -> StrategyKind {
-        self.cfg.strategy
     }
 
     /// The stick sent on the last tick.
@@ -302,7 +173,7 @@ impl FlightCore {
 
     /// The search settings this core flies with (the profile's `[search]`).
     pub fn search(&self) -> SearchParams {
-        self.cfg.search
+        self.finder.search()
     }
 
     /// Seconds since the link last delivered telemetry (infinite before any).
@@ -345,8 +216,7 @@ impl FlightCore {
     fn leave_auto(&mut self, why: &str) {
         if self.mode == Mode::Auto {
             self.mode = Mode::Manual;
-            self.phase = Phase::Manual;
-            self.lost = None;
+            self.finder.stand_down(Phase::Manual);
             self.event(EventKind::Manual, why.to_string());
         }
     }
@@ -484,7 +354,7 @@ impl FlightCore {
         match (self.mode, state) {
             (Mode::TakingOff, FlightState::Flying) => {
                 self.mode = Mode::Manual;
-                self.phase = Phase::Manual;
+                self.finder.stand_down(Phase::Manual);
                 if std::mem::take(&mut self.auto_queued) {
                     self.handle(Intent::StartAuto);
                 }
@@ -494,12 +364,12 @@ impl FlightCore {
                     self.event(EventKind::Landed, "on the ground");
                 }
                 self.mode = Mode::Armed;
-                self.phase = Phase::Idle;
+                self.finder.stand_down(Phase::Idle);
             }
             (m, FlightState::Landed) if m.airborne() && m != Mode::TakingOff => {
                 self.leave_auto("touched down");
                 self.mode = Mode::Armed;
-                self.phase = Phase::Idle;
+                self.finder.stand_down(Phase::Idle);
                 self.event(EventKind::Landed, "on the ground");
             }
             _ => {}

@@ -9,8 +9,9 @@ impl FlightCore {
         let start = self.events.len().saturating_sub(50);
         let now = self.link.now();
         let prev = self.snapshot.borrow();
-        if (prev.mode, prev.phase) != (self.mode, self.phase) {
-            tracing::info!(t = now, mode = ?self.mode, phase = ?self.phase, "mode");
+        let phase = self.finder.phase();
+        if (prev.mode, prev.phase) != (self.mode, phase) {
+            tracing::info!(t = now, mode = ?self.mode, ?phase, "mode");
         }
         if prev.stick != self.stick {
             tracing::debug!(t = now, stick = ?self.stick, "stick");
@@ -33,16 +34,21 @@ impl FlightCore {
             ticks: self.ticks,
             link: self.link_name.clone(),
             mode: self.mode,
-            phase: self.phase,
+            phase,
             telemetry: self.telemetry,
             layout: self.layout.clone(),
             score: self.score,
             style: self.style.name.clone(),
-            strategy: self.cfg.strategy,
-            display: self.strategy.display(),
+            strategy: self.finder.kind(),
+            display: self.finder.display(),
             stick: self.stick,
             last_photo: self.photos_taken.last().map(|p| p.1.clone()),
+            first_photo: self.photos_taken.first().cloned(),
             photos: self.photos_taken.len(),
+            captured: self.captured_view.clone(),
+            best: self.finder.best().cloned(),
+            auto_started: self.auto_started,
+            path_m: self.path_m,
             events: self.events[start..].to_vec(),
             events_total: self.events.len(),
             recording: self.recording.clone(),

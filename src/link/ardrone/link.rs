@@ -1,28 +1,31 @@
 //! The AR.Drone 2.0 link: AT commands resent every 30 ms from an ephemeral port, navdata
-//! read and checked on another, PaVE video over TCP decoded with OpenH264. Ground-station
-//! sockets never bind the drone's own port numbers, so an emulator on this machine can.
+//! read and checked on another, PaVE video over TCP decoded with OpenH264. Each is a task
+//! on the links' runtime, ended when the link is dropped. Ground-station sockets never
+//! bind the drone's own port numbers, so an emulator on this machine can.
 
 use crate::drone::{FlightState, Frame, Stick, Telemetry};
-use crate::link::net::{
-    local_for, resolve, set_stick, wake_pair, Health, SharedHealth, Wake, WakeWait, WallClock,
-};
-use crate::link::video::{FrameSlot, H264Decoder};
+use crate::link::net::{local_for, resolve, set_stick, Health, SharedHealth, Wake, WallClock};
+use crate::link::runtime::{udp, LinkTasks};
+use crate::link::video::{start_decoder, SharedSlot};
 use crate::link::{Link, LinkError};
 use crate::proto::ardrone::at::{At, Sequencer};
-use crate::proto::ardrone::navdata::{self, CtrlState};
+use crate::proto::ardrone::navdata::{self, CtrlState, Navdata};
 use crate::proto::ardrone::{pave, AT_PORT, NAVDATA_PORT, VIDEO_PORT};
 use nalgebra::Vector2;
 use parking_lot::Mutex;
-use std::io::Read;
-use std::net::{SocketAddr, TcpStream, UdpSocket};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+use tokio::io::AsyncReadExt;
+use tokio::net::{TcpStream, UdpSocket};
+use tokio::sync::mpsc;
 
 /// The drone's usual address.
 pub const DEFAULT_HOST: &str = "192.168.1.1";
 /// How often the current command is resent.
 const RESEND: Duration = Duration::from_millis(30);
+/// How long navdata may be silent before the wake-up packet is sent again.
+const HELLO_EVERY: Duration = Duration::from_millis(500);
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Want {
@@ -35,7 +38,6 @@ struct Shared {
     want: Want,
     stick: Stick,
     telemetry: Option<Telemetry>,
-    video: FrameSlot,
     last_sequence: Option<u32>,
     watchdog: bool,
 }
@@ -46,9 +48,10 @@ pub struct ArdroneLink {
     wake: Wake,
     shared: Arc<Mutex<Shared>>,
     health: SharedHealth,
-    stop: Arc<AtomicBool>,
+    video: SharedSlot,
     clock: WallClock,
     started: Instant,
+    _tasks: LinkTasks,
 }
 
 impl ArdroneLink {
@@ -59,59 +62,85 @@ impl ArdroneLink {
         let host = at_peer.ip();
         let nav_peer = SocketAddr::new(host, NAVDATA_PORT);
         let video_peer = SocketAddr::new(host, VIDEO_PORT);
-        let at_sock = UdpSocket::bind(local_for(&at_peer, 0))?;
-        at_sock.connect(at_peer)?;
-        let nav_sock = UdpSocket::bind(local_for(&nav_peer, 0))?;
-        nav_sock.set_read_timeout(Some(Duration::from_millis(200)))?;
+        let tasks = LinkTasks::new()?;
+        let at_sock = udp(&tasks, std::net::UdpSocket::bind(local_for(&at_peer, 0))?)?;
+        tasks.block_on(at_sock.connect(at_peer))?;
+        let nav_sock = udp(&tasks, std::net::UdpSocket::bind(local_for(&nav_peer, 0))?)?;
         let shared = Arc::new(Mutex::new(Shared {
             want: Want::Landed,
             stick: Stick::HOVER,
             telemetry: None,
-            video: FrameSlot::default(),
             last_sequence: None,
             watchdog: false,
         }));
         let health: SharedHealth = Arc::new(Mutex::new(Health::default()));
-        let stop = Arc::new(AtomicBool::new(false));
         let started = Instant::now();
-        let (wake, wait) = wake_pair();
-        {
-            let (sh, st) = (shared.clone(), stop.clone());
-            std::thread::Builder::new()
-                .name("ardrone-at".into())
-                .spawn(move || at_loop(at_sock, &sh, &st, &wait))?;
-        }
-        {
-            let (sh, he, st) = (shared.clone(), health.clone(), stop.clone());
-            std::thread::Builder::new()
-                .name("ardrone-navdata".into())
-                .spawn(move || navdata_loop(nav_sock, nav_peer, &sh, &he, &st, started))?;
-        }
-        {
-            let (sh, he, st) = (shared.clone(), health.clone(), stop.clone());
-            std::thread::Builder::new()
-                .name("ardrone-video".into())
-                .spawn(move || video_loop(video_peer, &sh, &he, &st, started))?;
-        }
+        let wake = Wake::default();
+        tasks.spawn(commands(at_sock, shared.clone(), wake.clone()));
+        tasks.spawn(navdata_in(
+            nav_sock,
+            nav_peer,
+            shared.clone(),
+            health.clone(),
+            started,
+        ));
+        let (units, video) = start_decoder(&tasks, health.clone(), started);
+        tasks.spawn(video_in(video_peer, units, health.clone()));
         Ok(ArdroneLink {
             peer: at_peer,
             wake,
             shared,
             health,
-            stop,
+            video,
             clock: WallClock::default(),
             started,
+            _tasks: tasks,
         })
     }
 }
 
-impl Drop for ArdroneLink {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::SeqCst);
+/// The AT commands for this moment: the reference (take off, land or the emergency
+/// toggle), the stick, and the watchdog reset when the drone asks for it.
+fn commands_now(s: &mut Shared) -> Vec<At> {
+    let reference = match s.want {
+        Want::Landed => At::land(),
+        Want::Flying => At::takeoff(),
+        Want::Emergency(n) => {
+            // The emergency bit is a toggle: send it a few times, then land.
+            s.want = if n > 1 {
+                Want::Emergency(n - 1)
+            } else {
+                Want::Landed
+            };
+            At::emergency()
+        }
+    };
+    let st = s.stick;
+    let pcmd = if st.is_hover() {
+        At::Pcmd {
+            flag: 0,
+            roll: 0.0,
+            pitch: 0.0,
+            gaz: 0.0,
+            yaw: 0.0,
+        }
+    } else {
+        At::Pcmd {
+            flag: 1,
+            roll: st.roll as f32,
+            pitch: -st.pitch as f32,
+            gaz: st.throttle as f32,
+            yaw: st.yaw as f32,
+        }
+    };
+    let mut v = vec![reference, pcmd];
+    if s.watchdog {
+        v.push(At::Comwdg);
     }
+    v
 }
 
-fn at_loop(sock: UdpSocket, shared: &Mutex<Shared>, stop: &AtomicBool, wait: &WakeWait) {
+async fn commands(sock: UdpSocket, shared: Arc<Mutex<Shared>>, wake: Wake) {
     let mut seq = Sequencer::new();
     // Start-up: ask for the demo navdata, acknowledge, flat trim on the ground.
     let setup = [
@@ -120,84 +149,86 @@ fn at_loop(sock: UdpSocket, shared: &Mutex<Shared>, stop: &AtomicBool, wait: &Wa
         At::Ftrim,
     ];
     for g in seq.pack(&setup) {
-        let _ = sock.send(&g);
+        let _ = sock.send(&g).await;
     }
-    while !stop.load(Ordering::SeqCst) {
-        let cmds = {
-            let mut s = shared.lock();
-            let reference = match s.want {
-                Want::Landed => At::land(),
-                Want::Flying => At::takeoff(),
-                Want::Emergency(n) => {
-                    // The emergency bit is a toggle: send it a few times, then land.
-                    s.want = if n > 1 {
-                        Want::Emergency(n - 1)
-                    } else {
-                        Want::Landed
-                    };
-                    At::emergency()
-                }
-            };
-            let st = s.stick;
-            let pcmd = if st.is_hover() {
-                At::Pcmd {
-                    flag: 0,
-                    roll: 0.0,
-                    pitch: 0.0,
-                    gaz: 0.0,
-                    yaw: 0.0,
-                }
-            } else {
-                At::Pcmd {
-                    flag: 1,
-                    roll: st.roll as f32,
-                    pitch: -st.pitch as f32,
-                    gaz: st.throttle as f32,
-                    yaw: st.yaw as f32,
-                }
-            };
-            let mut v = vec![reference, pcmd];
-            if s.watchdog {
-                v.push(At::Comwdg);
-            }
-            v
-        };
+    loop {
+        let cmds = commands_now(&mut shared.lock());
         for g in seq.pack(&cmds) {
-            let _ = sock.send(&g);
+            let _ = sock.send(&g).await;
         }
-        wait.sleep(RESEND);
+        wake.sleep(RESEND).await;
     }
 }
 
-fn navdata_loop(
+/// The telemetry a navdata packet with its demo option gives.
+fn telemetry_of(nav: &Navdata, d: &navdata::Demo, t: f64, health: &Health) -> Telemetry {
+    let yaw = crate::drone::heading_deg(d.psi as f64 / 1000.0);
+    let body = Vector2::new(d.v_mm_s[0] as f64, d.v_mm_s[1] as f64) / 1000.0;
+    let world = crate::drone::world_velocity(body, yaw);
+    let state = if nav.state & navdata::STATE_EMERGENCY != 0 {
+        FlightState::Emergency
+    } else {
+        match d.ctrl_state {
+            CtrlState::Landed => FlightState::Landed,
+            CtrlState::TakingOff => FlightState::TakingOff,
+            CtrlState::Landing => FlightState::Landing,
+            CtrlState::Flying | CtrlState::Hovering => FlightState::Flying,
+            CtrlState::Other(_) => {
+                if nav.state & navdata::STATE_FLYING != 0 {
+                    FlightState::Flying
+                } else {
+                    FlightState::Landed
+                }
+            }
+        }
+    };
+    Telemetry {
+        t,
+        state,
+        altitude: d.altitude_mm as f64 / 1000.0,
+        roll_deg: d.phi as f64 / 1000.0,
+        pitch_deg: d.theta as f64 / 1000.0,
+        yaw_deg: yaw,
+        velocity: [world.x, world.y, d.v_mm_s[2] as f64 / 1000.0],
+        battery: d.battery as f64,
+        position: None,
+        gps: None,
+        health: health.snapshot(),
+    }
+}
+
+async fn navdata_in(
     sock: UdpSocket,
     peer: SocketAddr,
-    shared: &Mutex<Shared>,
-    health: &Mutex<Health>,
-    stop: &AtomicBool,
+    shared: Arc<Mutex<Shared>>,
+    health: SharedHealth,
     started: Instant,
 ) {
     let mut buf = [0u8; 4096];
-    let mut last_hello = Instant::now() - Duration::from_secs(10);
-    while !stop.load(Ordering::SeqCst) {
+    let mut last_hello: Option<Instant> = None;
+    loop {
         // Wake the navdata stream (and keep asking while it is silent).
-        if health.lock().silent_s() > 0.5 && last_hello.elapsed() > Duration::from_millis(500) {
-            let _ = sock.send_to(&[1, 0, 0, 0], peer);
-            last_hello = Instant::now();
+        if health.lock().silent_s() > HELLO_EVERY.as_secs_f64()
+            && last_hello.is_none_or(|t| t.elapsed() > HELLO_EVERY)
+        {
+            let _ = sock.send_to(&[1, 0, 0, 0], peer).await;
+            last_hello = Some(Instant::now());
         }
-        let Ok((n, from)) = sock.recv_from(&mut buf) else {
-            continue;
+        let (n, from) = match tokio::time::timeout(HELLO_EVERY, sock.recv_from(&mut buf)).await {
+            Ok(Ok(got)) => got,
+            Ok(Err(_)) => {
+                tokio::time::sleep(Duration::from_millis(20)).await;
+                continue;
+            }
+            Err(_) => continue,
         };
         if from.ip() != peer.ip() {
             health.lock().bad();
             continue;
         }
-        let nav = match navdata::parse(&buf[..n]) {
-            Ok(nav) => nav,
-            Err(_) => {
-                health.lock().bad();
-                continue;
-            }
+        let Ok(nav) = navdata::parse(&buf[..n]) else {
+            health.lock().bad();
+            continue;
         };
         let mut s = shared.lock();
         if s.last_sequence.is_some_and(|last| nav.sequence <= last) && nav.sequence > 1 {
@@ -207,95 +238,43 @@ fn navdata_loop(
         }
         s.last_sequence = Some(nav.sequence);
         s.watchdog = nav.state & navdata::STATE_WATCHDOG != 0;
-        let Some(d) = nav.demo else {
-            // Bootstrap: no demo option yet (the AT thread asks for it).
-            health.lock().good();
+        let mut h = health.lock();
+        let Some(d) = &nav.demo else {
+            // Bootstrap: no demo option yet (the AT task asks for it).
+            h.good();
             continue;
         };
-        let yaw = crate::drone::heading_deg(d.psi as f64 / 1000.0);
-        let body = Vector2::new(d.v_mm_s[0] as f64, d.v_mm_s[1] as f64) / 1000.0;
-        let world = crate::drone::world_velocity(body, yaw);
-        let (e, n_) = (world.x, world.y);
-        let state = if nav.state & navdata::STATE_EMERGENCY != 0 {
-            FlightState::Emergency
-        } else {
-            match d.ctrl_state {
-                CtrlState::Landed => FlightState::Landed,
-                CtrlState::TakingOff => FlightState::TakingOff,
-                CtrlState::Landing => FlightState::Landing,
-                CtrlState::Flying | CtrlState::Hovering => FlightState::Flying,
-                CtrlState::Other(_) => {
-                    if nav.state & navdata::STATE_FLYING != 0 {
-                        FlightState::Flying
-                    } else {
-                        FlightState::Landed
-                    }
-                }
-            }
-        };
-        let mut h = health.lock();
         h.telemetry();
-        s.telemetry = Some(Telemetry {
-            t: started.elapsed().as_secs_f64(),
-            state,
-            altitude: d.altitude_mm as f64 / 1000.0,
-            roll_deg: d.phi as f64 / 1000.0,
-            pitch_deg: d.theta as f64 / 1000.0,
-            yaw_deg: yaw,
-            velocity: [e, n_, d.v_mm_s[2] as f64 / 1000.0],
-            battery: d.battery as f64,
-            position: None,
-            gps: None,
-            health: h.snapshot(),
-        });
+        s.telemetry = Some(telemetry_of(&nav, d, started.elapsed().as_secs_f64(), &h));
     }
 }
 
-fn video_loop(
-    peer: SocketAddr,
-    shared: &Mutex<Shared>,
-    health: &Mutex<Health>,
-    stop: &AtomicBool,
-    started: Instant,
-) {
-    let Ok(mut decoder) = H264Decoder::new() else {
-        return;
-    };
-    while !stop.load(Ordering::SeqCst) {
-        let Ok(mut tcp) = TcpStream::connect_timeout(&peer, Duration::from_millis(500)) else {
-            std::thread::sleep(Duration::from_millis(300));
+/// Connects to the video port (again and again while it refuses or drops), splits the
+/// PaVE stream into frames and hands the H.264 ones to the decoder.
+async fn video_in(peer: SocketAddr, units: mpsc::Sender<Vec<u8>>, health: SharedHealth) {
+    loop {
+        let tcp = tokio::time::timeout(Duration::from_millis(500), TcpStream::connect(peer)).await;
+        let Ok(Ok(mut tcp)) = tcp else {
+            tokio::time::sleep(Duration::from_millis(300)).await;
             continue;
         };
-        let _ = tcp.set_read_timeout(Some(Duration::from_millis(300)));
         let _ = tcp.set_nodelay(true);
         let mut reader = pave::Reader::new();
         let mut buf = vec![0u8; 1 << 16];
         let mut skipped = 0;
-        while !stop.load(Ordering::SeqCst) {
-            match tcp.read(&mut buf) {
-                Ok(0) => break,
+        loop {
+            match tcp.read(&mut buf).await {
+                Ok(0) | Err(_) => break,
                 Ok(n) => reader.push(&buf[..n]),
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
-                    ) =>
-                {
-                    continue
-                }
-                Err(_) => break,
             }
             while let Some((h, payload)) = reader.next_frame() {
                 if h.codec != pave::CODEC_H264 {
                     health.lock().bad();
                     continue;
                 }
-                decoder.decode_into(&payload, health, |img| {
-                    shared
-                        .lock()
-                        .video
-                        .put(img, started.elapsed().as_secs_f64())
-                });
+                if units.send(payload).await.is_err() {
+                    return;
+                }
             }
             let now_skipped = reader.skipped + reader.bad_headers;
             if now_skipped > skipped {
@@ -353,7 +332,7 @@ impl Link for ArdroneLink {
     }
 
     fn frame(&mut self) -> Option<Frame> {
-        self.shared.lock().video.take()
+        self.video.lock().take()
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), LinkError> {

@@ -1,44 +1,48 @@
 //! The MAVLink link. `--addr 127.0.0.1` (or any host) listens on UDP 14550 of the
 //! matching local interface, as a ground station does, and answers whoever sends; a
 //! connection string (`udpin:0.0.0.0:14550`, `udpout:HOST:PORT`, `tcpout:HOST:PORT`,
-//! `serial:PORT:BAUD`) is used as given. Video is H.264 over RTP on UDP 5600.
+//! `serial:PORT:BAUD`) is used as given. Video is H.264 over RTP on UDP 5600. The
+//! mavlink crate's async connection carries the messages; receiving, the heartbeat and
+//! setpoint stream, commands with their acknowledgements, and the video are tasks on the
+//! links' runtime, ended when the link is dropped.
 
 use super::vehicle::{Heard, Vehicle};
 use crate::config::profiles::Rates;
 use crate::drone::{FlightState, Frame, Stick, Telemetry};
 use crate::link::net::{
-    bind_udp, local_for, resolve, set_stick, wake_pair, Health, SharedHealth, Wake, WakeWait,
-    WallClock,
+    bind_udp, local_for, resolve, set_stick, Health, SharedHealth, Wake, WallClock,
 };
-use crate::link::video::{FrameSlot, H264Decoder};
+use crate::link::runtime::{udp, LinkTasks};
+use crate::link::video::{start_decoder, SharedSlot};
 use crate::link::{Link, LinkError};
 use crate::proto::mavlink::common::*;
 use crate::proto::mavlink::{velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
 use crate::proto::rtp::Depacketizer;
-use mavlink::{Connectable, MavConnection, MavHeader, UdpConfig, UdpMode};
+use mavlink::{AsyncConnectable, AsyncMavConnection, MavHeader, UdpConfig, UdpMode};
 use parking_lot::Mutex;
 use std::net::{IpAddr, SocketAddr, UdpSocket};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
+use tokio::sync::mpsc;
 
 /// The usual connection: listen on UDP 14550 on every interface.
 pub const DEFAULT_ADDR: &str = "udpin:0.0.0.0:14550";
 /// How often velocity setpoints are sent (at least 5 Hz; ArduCopter stops after 3 s).
 const SETPOINT_EVERY: Duration = Duration::from_millis(100);
+/// How often the ground station's own heartbeat goes out.
+const HEARTBEAT_EVERY: Duration = Duration::from_secs(1);
 /// How long a command waits for its COMMAND_ACK, and how often it is tried.
 const ACK_WAIT: Duration = Duration::from_millis(1500);
 const ACK_TRIES: u32 = 3;
 /// Hover height asked for at take-off, m.
 const TAKEOFF_ALT: f32 = 1.5;
 
-type Conn = Arc<mavlink::Connection<MavMessage>>;
+type Conn = Arc<mavlink::AsyncConnection<MavMessage>>;
 
 struct Shared {
     vehicle: Vehicle,
     want: FlightState,
     stick: Stick,
-    video: FrameSlot,
     last_error: Option<String>,
 }
 
@@ -46,13 +50,13 @@ struct Shared {
 pub struct MavlinkLink {
     name: String,
     wake: Wake,
-    conn: Conn,
     shared: Arc<Mutex<Shared>>,
     health: SharedHealth,
-    jobs: mpsc::Sender<Job>,
-    stop: Arc<AtomicBool>,
+    video: SharedSlot,
+    jobs: mpsc::UnboundedSender<Job>,
     clock: WallClock,
     started: Instant,
+    _tasks: LinkTasks,
 }
 
 enum Job {
@@ -69,28 +73,32 @@ fn header() -> MavHeader {
     }
 }
 
-fn open(addr: &str) -> Result<(Conn, IpAddr, String), LinkError> {
+/// The socket (or connection string) `addr` names, and how to show it.
+enum Endpoint {
+    Udp(UdpSocket, UdpMode, SocketAddr),
+    Other,
+}
+
+fn endpoint(addr: &str) -> Result<Endpoint, LinkError> {
     let setup = |e: std::io::Error| LinkError::Setup(format!("MAVLink {addr}: {e}"));
-    let timeout = Duration::from_millis(200);
     let (mode, rest) = match addr.split_once(':') {
-        Some(("udpin", r)) => (Some(UdpMode::Udpin), r.to_string()),
-        Some(("udpout", r)) => (Some(UdpMode::Udpout), r.to_string()),
+        Some(("udpin", r)) => (UdpMode::Udpin, r.to_string()),
+        Some(("udpout", r)) => (UdpMode::Udpout, r.to_string()),
         Some((scheme, _))
             if ["tcpin", "tcpout", "serial", "udpbcast", "file"].contains(&scheme) =>
         {
-            let conn = mavlink::connect::<MavMessage>(addr).map_err(setup)?;
-            return Ok((Arc::new(conn), IpAddr::from([0, 0, 0, 0]), addr.to_string()));
+            return Ok(Endpoint::Other);
         }
         // A host or host:port: listen for it on the ground station port.
         _ => {
             let peer = resolve(addr, GCS_PORT)?;
             let local = local_for(&peer, peer.port());
-            (Some(UdpMode::Udpin), local.to_string())
+            (UdpMode::Udpin, local.to_string())
         }
     };
     let at: SocketAddr = resolve(&rest, GCS_PORT)?;
     let sock = match mode {
-        Some(UdpMode::Udpout) => {
+        UdpMode::Udpout => {
             let s = UdpSocket::bind(local_for(&at, 0)).map_err(setup)?;
             s.connect(at).map_err(setup)?;
             s
@@ -101,109 +109,88 @@ fn open(addr: &str) -> Result<(Conn, IpAddr, String), LinkError> {
             ))
         })?,
     };
-    let mode = mode.unwrap_or(UdpMode::Udpin);
-    let cfg = UdpConfig::from_socket(sock, mode)
-        .map_err(setup)?
-        .read_timeout(timeout);
-    let conn = cfg.connect::<MavMessage>().map_err(setup)?;
-    let shown = match mode {
-        UdpMode::Udpout => format!("udpout:{at}"),
-        _ => format!("udpin:{at}"),
-    };
-    Ok((Arc::new(conn), at.ip(), shown))
+    Ok(Endpoint::Udp(sock, mode, at))
+}
+
+/// Opens the connection on the runtime: the connection, the vehicle's IP (unspecified
+/// when unknown) and the name the status bar shows.
+fn open(tasks: &LinkTasks, addr: &str) -> Result<(Conn, IpAddr, String), LinkError> {
+    let setup = |e: std::io::Error| LinkError::Setup(format!("MAVLink {addr}: {e}"));
+    match endpoint(addr)? {
+        Endpoint::Other => {
+            let conn = tasks
+                .block_on(mavlink::connect_async::<MavMessage>(addr))
+                .map_err(setup)?;
+            Ok((Arc::new(conn), IpAddr::from([0, 0, 0, 0]), addr.to_string()))
+        }
+        Endpoint::Udp(sock, mode, at) => {
+            sock.set_nonblocking(true).map_err(setup)?;
+            let cfg = UdpConfig::from_socket(sock, mode).map_err(setup)?;
+            let conn = tasks
+                .block_on(cfg.connect_async::<MavMessage>())
+                .map_err(setup)?;
+            let shown = match mode {
+                UdpMode::Udpout => format!("udpout:{at}"),
+                _ => format!("udpin:{at}"),
+            };
+            Ok((Arc::new(conn), at.ip(), shown))
+        }
+    }
 }
 
 impl MavlinkLink {
     /// Connects (see the module's words on `addr`); `rates` turn sticks into velocities.
     pub fn connect(addr: &str, rates: Rates) -> Result<MavlinkLink, LinkError> {
-        let (conn, ip, name) = open(addr)?;
-        let video = bind_udp(SocketAddr::new(
+        let tasks = LinkTasks::new()?;
+        let (conn, ip, name) = open(&tasks, addr)?;
+        let video_at = SocketAddr::new(
             if ip.is_loopback() {
                 ip
             } else {
                 IpAddr::from([0, 0, 0, 0])
             },
             VIDEO_PORT,
-        ))
-        .map_err(|e| LinkError::Setup(format!("cannot bind video on UDP {VIDEO_PORT}: {e}")))?;
-        video.set_read_timeout(Some(Duration::from_millis(200)))?;
+        );
+        let video_sock = bind_udp(video_at)
+            .and_then(|s| udp(&tasks, s))
+            .map_err(|e| LinkError::Setup(format!("cannot bind video on UDP {VIDEO_PORT}: {e}")))?;
         let shared = Arc::new(Mutex::new(Shared {
             vehicle: Vehicle::default(),
             want: FlightState::Landed,
             stick: Stick::HOVER,
-            video: FrameSlot::default(),
             last_error: None,
         }));
         let health: SharedHealth = Arc::new(Mutex::new(Health::default()));
-        let stop = Arc::new(AtomicBool::new(false));
         let started = Instant::now();
-        let (jobs, rx) = mpsc::channel();
-        let spawn = |name: &str, f: Box<dyn FnOnce() + Send>| {
-            std::thread::Builder::new()
-                .name(name.into())
-                .spawn(f)
-                .map(|_| ())
-        };
-        {
-            let (c, sh, he, st) = (conn.clone(), shared.clone(), health.clone(), stop.clone());
-            spawn(
-                "mavlink-recv",
-                Box::new(move || recv_loop(&c, &sh, &he, &st)),
-            )?;
-        }
-        let (wake, wait) = wake_pair();
-        {
-            let (c, sh, st) = (conn.clone(), shared.clone(), stop.clone());
-            spawn(
-                "mavlink-send",
-                Box::new(move || send_loop(&c, &sh, &st, rates, &wait)),
-            )?;
-        }
-        {
-            let (c, sh, he, st) = (conn.clone(), shared.clone(), health.clone(), stop.clone());
-            spawn(
-                "mavlink-commands",
-                Box::new(move || command_loop(&c, rx, &sh, &he, &st)),
-            )?;
-        }
-        {
-            let (sh, he, st) = (shared.clone(), health.clone(), stop.clone());
-            spawn(
-                "mavlink-video",
-                Box::new(move || video_loop(video, &sh, &he, &st, started)),
-            )?;
-        }
+        let (jobs, queue) = mpsc::unbounded_channel();
+        let wake = Wake::default();
+        tasks.spawn(receive(conn.clone(), shared.clone(), health.clone()));
+        tasks.spawn(stream(conn.clone(), shared.clone(), rates, wake.clone()));
+        tasks.spawn(commands(conn, queue, shared.clone(), health.clone()));
+        let (units, video) = start_decoder(&tasks, health.clone(), started);
+        tasks.spawn(video_in(video_sock, units, health.clone()));
         Ok(MavlinkLink {
             name,
             wake,
-            conn,
             shared,
             health,
+            video,
             jobs,
-            stop,
             clock: WallClock::default(),
             started,
+            _tasks: tasks,
         })
     }
 }
 
-impl Drop for MavlinkLink {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::SeqCst);
-    }
-}
-
-fn recv_loop(conn: &Conn, shared: &Mutex<Shared>, health: &Mutex<Health>, stop: &AtomicBool) {
-    while !stop.load(Ordering::SeqCst) {
-        let (h, msg) = match conn.recv() {
+async fn receive(conn: Conn, shared: Arc<Mutex<Shared>>, health: SharedHealth) {
+    loop {
+        let (h, msg) = match conn.try_recv().await {
             Ok(m) => m,
-            Err(mavlink::error::MessageReadError::Io(e))
-                if matches!(
-                    e.kind(),
-                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
-                ) =>
-            {
-                continue
+            Err(mavlink::error::MessageReadError::Io(_)) => {
+                // Refused or reset (nothing at the far end yet): wait a little.
+                tokio::time::sleep(Duration::from_millis(20)).await;
+                continue;
             }
             Err(_) => {
                 health.lock().bad();
@@ -212,35 +199,23 @@ fn recv_loop(conn: &Conn, shared: &Mutex<Shared>, health: &Mutex<Health>, stop: 
         };
         let from = (h.system_id as u8, h.component_id);
         let heard = shared.lock().vehicle.hear(from, msg);
-        let telemetry = match heard {
-            Heard::Foreign => {
-                // Another system on the link: not ours.
-                health.lock().bad();
-                continue;
-            }
-            Heard::Telemetry => true,
-            Heard::Other => false,
-        };
         let mut he = health.lock();
-        if telemetry {
-            he.telemetry();
-        } else {
-            he.good();
+        match heard {
+            // Another system on the link: not ours.
+            Heard::Foreign => he.bad(),
+            Heard::Telemetry => he.telemetry(),
+            Heard::Other => he.good(),
         }
     }
 }
 
-fn send_loop(
-    conn: &Conn,
-    shared: &Mutex<Shared>,
-    stop: &AtomicBool,
-    rates: Rates,
-    wait: &WakeWait,
-) {
-    let mut last_heartbeat = Instant::now() - Duration::from_secs(2);
-    while !stop.load(Ordering::SeqCst) {
-        if last_heartbeat.elapsed() >= Duration::from_secs(1) {
-            last_heartbeat = Instant::now();
+/// The ground station's heartbeat at 1 Hz, and the velocity setpoint at 10 Hz while the
+/// vehicle is armed (at once when the core sends a hover).
+async fn stream(conn: Conn, shared: Arc<Mutex<Shared>>, rates: Rates, wake: Wake) {
+    let mut last_heartbeat: Option<Instant> = None;
+    loop {
+        if last_heartbeat.is_none_or(|t| t.elapsed() >= HEARTBEAT_EVERY) {
+            last_heartbeat = Some(Instant::now());
             let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
                 custom_mode: 0,
                 mavtype: MavType::MAV_TYPE_GCS,
@@ -249,7 +224,7 @@ fn send_loop(
                 system_status: MavState::MAV_STATE_ACTIVE,
                 mavlink_version: 3,
             });
-            let _ = conn.send(&header(), &hb);
+            let _ = conn.send(&header(), &hb).await;
         }
         let (target, stick, armed) = {
             let s = shared.lock();
@@ -272,9 +247,9 @@ fn send_loop(
                     coordinate_frame: frame,
                     ..Default::default()
                 });
-            let _ = conn.send(&header(), &sp);
+            let _ = conn.send(&header(), &sp).await;
         }
-        wait.sleep(SETPOINT_EVERY);
+        wake.sleep(SETPOINT_EVERY).await;
     }
 }
 
@@ -298,7 +273,7 @@ enum CommandError {
 }
 
 /// Sends a command and waits for its acknowledgement; the result, or why none came.
-fn command(
+async fn command(
     conn: &Conn,
     shared: &Mutex<Shared>,
     health: &Mutex<Health>,
@@ -324,7 +299,7 @@ fn command(
             confirmation: attempt as u8,
         });
         let sent = Instant::now();
-        if conn.send(&header(), &msg).is_err() {
+        if conn.send(&header(), &msg).await.is_err() {
             continue;
         }
         while sent.elapsed() < ACK_WAIT {
@@ -340,69 +315,55 @@ fn command(
                     Err(CommandError::Refused { cmd, result })
                 };
             }
-            std::thread::sleep(Duration::from_millis(5));
+            tokio::time::sleep(Duration::from_millis(5)).await;
         }
     }
     Err(CommandError::NoAck(cmd))
 }
 
-fn command_loop(
-    conn: &Conn,
-    jobs: mpsc::Receiver<Job>,
-    shared: &Mutex<Shared>,
-    health: &Mutex<Health>,
-    stop: &AtomicBool,
+/// Takes off (velocity mode, arm, take off), lands or cuts the motors, one job at a
+/// time; a failure goes to the event log.
+async fn commands(
+    conn: Conn,
+    mut queue: mpsc::UnboundedReceiver<Job>,
+    shared: Arc<Mutex<Shared>>,
+    health: SharedHealth,
 ) {
-    while !stop.load(Ordering::SeqCst) {
-        let Ok(job) = jobs.recv_timeout(Duration::from_millis(200)) else {
-            continue;
-        };
+    while let Some(job) = queue.recv().await {
         let ap = shared
             .lock()
             .vehicle
             .autopilot
             .unwrap_or(Autopilot::ArduPilot);
         let custom = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits() as f32;
+        let run = |cmd, p| command(&conn, &shared, &health, cmd, p);
         let result = match job {
-            Job::TakeOff => command(
-                conn,
-                shared,
-                health,
-                MavCmd::MAV_CMD_DO_SET_MODE,
-                [custom, ap.velocity_mode() as f32, 0.0, 0.0, 0.0, 0.0, 0.0],
-            )
-            .and_then(|_| {
-                command(
-                    conn,
-                    shared,
-                    health,
+            Job::TakeOff => {
+                let mode = [custom, ap.velocity_mode() as f32, 0.0, 0.0, 0.0, 0.0, 0.0];
+                let arm = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+                let up = [0.0, 0.0, 0.0, f32::NAN, 0.0, 0.0, TAKEOFF_ALT];
+                match run(MavCmd::MAV_CMD_DO_SET_MODE, mode).await {
+                    Ok(()) => match run(MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, arm).await {
+                        Ok(()) => run(MavCmd::MAV_CMD_NAV_TAKEOFF, up).await,
+                        e => e,
+                    },
+                    e => e,
+                }
+            }
+            Job::Land => {
+                run(
+                    MavCmd::MAV_CMD_NAV_LAND,
+                    [0.0, 0.0, 0.0, f32::NAN, 0.0, 0.0, 0.0],
+                )
+                .await
+            }
+            Job::Emergency => {
+                run(
                     MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
-                    [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    [0.0, FORCE_DISARM, 0.0, 0.0, 0.0, 0.0, 0.0],
                 )
-            })
-            .and_then(|_| {
-                command(
-                    conn,
-                    shared,
-                    health,
-                    MavCmd::MAV_CMD_NAV_TAKEOFF,
-                    [0.0, 0.0, 0.0, f32::NAN, 0.0, 0.0, TAKEOFF_ALT],
-                )
-            }),
-            Job::Land => command(
-                conn,
-                shared,
-                health,
-                MavCmd::MAV_CMD_NAV_LAND,
-                [0.0, 0.0, 0.0, f32::NAN, 0.0, 0.0, 0.0],
-            ),
-            Job::Emergency => command(
-                conn,
-                shared,
-                health,
-                MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
-                [0.0, FORCE_DISARM, 0.0, 0.0, 0.0, 0.0, 0.0],
-            ),
+                .await
+            }
         };
         if let Err(e) = result {
             let mut s = shared.lock();
@@ -414,21 +375,13 @@ fn command_loop(
     }
 }
 
-fn video_loop(
-    sock: UdpSocket,
-    shared: &Mutex<Shared>,
-    health: &Mutex<Health>,
-    stop: &AtomicBool,
-    started: Instant,
-) {
-    let Ok(mut decoder) = H264Decoder::new() else {
-        return;
-    };
+async fn video_in(sock: tokio::net::UdpSocket, units: mpsc::Sender<Vec<u8>>, health: SharedHealth) {
     let mut rtp = Depacketizer::new();
     let mut buf = vec![0u8; 65536];
     let mut dropped = 0;
-    while !stop.load(Ordering::SeqCst) {
-        let Ok(n) = sock.recv(&mut buf) else {
+    loop {
+        let Ok(n) = sock.recv(&mut buf).await else {
+            tokio::time::sleep(Duration::from_millis(20)).await;
             continue;
         };
         let unit = rtp.push(&buf[..n]);
@@ -437,12 +390,9 @@ fn video_loop(
             health.lock().bad();
         }
         let Some(unit) = unit else { continue };
-        decoder.decode_into(&unit, health, |img| {
-            shared
-                .lock()
-                .video
-                .put(img, started.elapsed().as_secs_f64())
-        });
+        if units.send(unit).await.is_err() {
+            return;
+        }
     }
 }
 
@@ -531,7 +481,7 @@ impl Link for MavlinkLink {
     }
 
     fn frame(&mut self) -> Option<Frame> {
-        self.shared.lock().video.take()
+        self.video.lock().take()
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), LinkError> {
@@ -549,12 +499,5 @@ impl Link for MavlinkLink {
 
     fn take_error(&mut self) -> Option<String> {
         self.shared.lock().last_error.take()
-    }
-}
-
-impl MavlinkLink {
-    /// The connection (for tests that speak to the vehicle directly).
-    pub fn connection(&self) -> &Conn {
-        &self.conn
     }
 }

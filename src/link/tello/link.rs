@@ -1,22 +1,24 @@
-//! The Tello link: SDK mode, commands with replies, timeouts and retries on one worker
-//! thread; `rc` at 20 Hz while flying; a keep-alive query when idle; the state string
-//! and the video on their own sockets. Binds the Tello's client ports (8890, 11111),
-//! never the drone's 8889, so `skyframe emulate` can run on the same machine.
+//! The Tello link: SDK mode, commands with replies, timeouts and retries in one task;
+//! `rc` at 20 Hz while flying and a keep-alive query when idle in another; the state
+//! string and the video on their own sockets. All are tasks on the links' runtime,
+//! ended when the link is dropped. Binds the Tello's client ports (8890, 11111), never
+//! the drone's 8889, so `skyframe emulate` can run on the same machine.
 
 use crate::drone::{FlightState, Frame, Stick, Telemetry};
 use crate::link::net::{
-    bind_udp, local_for, resolve, set_stick, wake_pair, Health, SharedHealth, Wake, WakeWait,
-    WallClock,
+    bind_udp, local_for, resolve, set_stick, Health, SharedHealth, Wake, WallClock,
 };
-use crate::link::video::{FrameSlot, H264Decoder};
+use crate::link::runtime::{udp, LinkTasks};
+use crate::link::video::{start_decoder, SharedSlot};
 use crate::link::{Link, LinkError};
 use crate::proto::tello::{rc, state, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
 use nalgebra::Vector2;
 use parking_lot::Mutex;
-use std::net::{SocketAddr, UdpSocket};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc};
+use std::net::SocketAddr;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
+use tokio::net::UdpSocket;
+use tokio::sync::mpsc;
 
 /// The drone's usual address.
 pub const DEFAULT_HOST: &str = "192.168.10.1";
@@ -29,7 +31,6 @@ struct Shared {
     state: FlightState,
     stick: Stick,
     telemetry: Option<Telemetry>,
-    video: FrameSlot,
     last_error: Option<String>,
     last_sent: Instant,
 }
@@ -41,157 +42,135 @@ struct Job {
     tries: u32,
 }
 
+impl Job {
+    fn new(cmd: &str, timeout_s: f64, tries: u32) -> Job {
+        Job {
+            cmd: cmd.into(),
+            timeout: Duration::from_secs_f64(timeout_s),
+            tries,
+        }
+    }
+}
+
 /// A Tello over Wi-Fi.
 pub struct TelloLink {
     peer: SocketAddr,
     wake: Wake,
     shared: Arc<Mutex<Shared>>,
     health: SharedHealth,
-    jobs: mpsc::Sender<Job>,
-    stop: Arc<AtomicBool>,
+    video: SharedSlot,
+    jobs: mpsc::UnboundedSender<Job>,
     clock: WallClock,
     started: Instant,
+    _tasks: LinkTasks,
 }
 
 impl TelloLink {
     /// Connects to `addr` (host or host:port of the command port): SDK mode, then video.
     pub fn connect(addr: &str) -> Result<TelloLink, LinkError> {
         let peer = resolve(addr, COMMAND_PORT)?;
+        let tasks = LinkTasks::new()?;
         let bind = |port: u16, what: &str| {
-            bind_udp(local_for(&peer, port)).map_err(|e| {
-                LinkError::Setup(format!(
-                    "cannot bind the Tello's {what} port {}: {e}",
-                    local_for(&peer, port)
-                ))
+            let at = local_for(&peer, port);
+            bind_udp(at).and_then(|s| udp(&tasks, s)).map_err(|e| {
+                LinkError::Setup(format!("cannot bind the Tello's {what} port {at}: {e}"))
             })
         };
         let cmd = bind(0, "command")?;
-        cmd.connect(peer)?;
-        cmd.set_read_timeout(Some(Duration::from_millis(100)))?;
         let state_sock = bind(STATE_PORT, "state")?;
-        state_sock.set_read_timeout(Some(Duration::from_millis(200)))?;
         let video_sock = bind(VIDEO_PORT, "video")?;
-        video_sock.set_read_timeout(Some(Duration::from_millis(200)))?;
+        tasks.block_on(cmd.connect(peer))?;
+        let cmd = Arc::new(cmd);
         let shared = Arc::new(Mutex::new(Shared {
             state: FlightState::Landed,
             stick: Stick::HOVER,
             telemetry: None,
-            video: FrameSlot::default(),
             last_error: None,
             last_sent: Instant::now(),
         }));
         let health: SharedHealth = Arc::new(Mutex::new(Health::default()));
-        let stop = Arc::new(AtomicBool::new(false));
         let started = Instant::now();
-        let (jobs, rx) = mpsc::channel();
-        let spawn = |name: &str, f: Box<dyn FnOnce() + Send>| {
-            std::thread::Builder::new()
-                .name(name.into())
-                .spawn(f)
-                .map(|_| ())
-        };
-        {
-            let (sock, sh, he, st) = (
-                cmd.try_clone()?,
-                shared.clone(),
-                health.clone(),
-                stop.clone(),
-            );
-            spawn(
-                "tello-commands",
-                Box::new(move || command_loop(sock, rx, &sh, &he, &st)),
-            )?;
-        }
-        let (wake, wait) = wake_pair();
-        {
-            let (sock, sh, st, tx) = (cmd, shared.clone(), stop.clone(), jobs.clone());
-            spawn(
-                "tello-rc",
-                Box::new(move || rc_loop(sock, &sh, &st, tx, &wait)),
-            )?;
-        }
-        {
-            let (sh, he, st) = (shared.clone(), health.clone(), stop.clone());
-            spawn(
-                "tello-state",
-                Box::new(move || state_loop(state_sock, peer, &sh, &he, &st, started)),
-            )?;
-        }
-        {
-            let (sh, he, st) = (shared.clone(), health.clone(), stop.clone());
-            spawn(
-                "tello-video",
-                Box::new(move || video_loop(video_sock, peer, &sh, &he, &st, started)),
-            )?;
-        }
+        let (jobs, queue) = mpsc::unbounded_channel();
+        let wake = Wake::default();
+        tasks.spawn(commands(cmd.clone(), queue, shared.clone(), health.clone()));
+        tasks.spawn(sticks(cmd, shared.clone(), jobs.clone(), wake.clone()));
+        tasks.spawn(states(
+            state_sock,
+            peer,
+            shared.clone(),
+            health.clone(),
+            started,
+        ));
+        let (units, video) = start_decoder(&tasks, health.clone(), started);
+        tasks.spawn(video_units(video_sock, peer, units, health.clone()));
         let link = TelloLink {
             peer,
             wake,
             shared,
             health,
+            video,
             jobs,
-            stop,
             clock: WallClock::default(),
             started,
+            _tasks: tasks,
         };
-        link.queue("command", 1.0, 5);
-        link.queue("streamon", 1.0, 5);
+        link.queue(Job::new("command", 1.0, 5));
+        link.queue(Job::new("streamon", 1.0, 5));
         Ok(link)
     }
 
-    fn queue(&self, cmd: &str, timeout_s: f64, tries: u32) {
-        let _ = self.jobs.send(Job {
-            cmd: cmd.into(),
-            timeout: Duration::from_secs_f64(timeout_s),
-            tries,
-        });
+    fn queue(&self, job: Job) {
+        let _ = self.jobs.send(job);
     }
 }
 
-impl Drop for TelloLink {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::SeqCst);
-    }
-}
-
-fn command_loop(
-    sock: UdpSocket,
-    jobs: mpsc::Receiver<Job>,
+/// Sends one command and waits for its reply, trying `job.tries` times.
+async fn ask(
+    sock: &UdpSocket,
+    job: &Job,
     shared: &Mutex<Shared>,
     health: &Mutex<Health>,
-    stop: &AtomicBool,
-) {
+) -> Option<String> {
     let mut buf = [0u8; 1024];
-    while !stop.load(Ordering::SeqCst) {
-        let Ok(job) = jobs.recv_timeout(Duration::from_millis(200)) else {
+    for _ in 0..job.tries.max(1) {
+        // Drop stale replies first.
+        while sock.try_recv(&mut buf).is_ok() {}
+        shared.lock().last_sent = Instant::now();
+        let sent = Instant::now();
+        if sock.send(job.cmd.as_bytes()).await.is_err() {
+            health.lock().bad();
+            tokio::time::sleep(Duration::from_millis(100)).await;
             continue;
-        };
-        let mut reply = None;
-        for _ in 0..job.tries.max(1) {
-            // Drop stale replies first.
-            while sock.recv(&mut buf).is_ok_and(|n| n > 0) {}
-            shared.lock().last_sent = Instant::now();
-            let sent = Instant::now();
-            if sock.send(job.cmd.as_bytes()).is_err() {
-                continue;
-            }
-            while sent.elapsed() < job.timeout && !stop.load(Ordering::SeqCst) {
-                if let Ok(n) = sock.recv(&mut buf) {
-                    let text = String::from_utf8_lossy(&buf[..n]).trim().to_string();
+        }
+        let deadline = tokio::time::Instant::from_std(sent + job.timeout);
+        loop {
+            match tokio::time::timeout_at(deadline, sock.recv(&mut buf)).await {
+                Ok(Ok(n)) => {
                     let mut h = health.lock();
                     h.good();
                     if job.timeout <= Duration::from_secs(2) {
                         h.rtt(sent.elapsed().as_secs_f64() * 1e3);
                     }
-                    reply = Some(text);
-                    break;
+                    return Some(String::from_utf8_lossy(&buf[..n]).trim().to_string());
                 }
+                // Refused (nothing listens yet): keep waiting out this try.
+                Ok(Err(_)) => tokio::time::sleep(Duration::from_millis(20)).await,
+                Err(_) => break,
             }
-            if reply.is_some() {
-                break;
-            }
-            health.lock().bad();
         }
+        health.lock().bad();
+    }
+    None
+}
+
+async fn commands(
+    sock: Arc<UdpSocket>,
+    mut queue: mpsc::UnboundedReceiver<Job>,
+    shared: Arc<Mutex<Shared>>,
+    health: SharedHealth,
+) {
+    while let Some(job) = queue.recv().await {
+        let reply = ask(&sock, &job, &shared, &health).await;
         let mut s = shared.lock();
         let ok = reply
             .as_deref()
@@ -212,14 +191,13 @@ fn command_loop(
     }
 }
 
-fn rc_loop(
-    sock: UdpSocket,
-    shared: &Mutex<Shared>,
-    stop: &AtomicBool,
-    jobs: mpsc::Sender<Job>,
-    wait: &WakeWait,
+async fn sticks(
+    sock: Arc<UdpSocket>,
+    shared: Arc<Mutex<Shared>>,
+    jobs: mpsc::UnboundedSender<Job>,
+    wake: Wake,
 ) {
-    while !stop.load(Ordering::SeqCst) {
+    loop {
         let (flying, stick, idle) = {
             let s = shared.lock();
             (
@@ -229,47 +207,40 @@ fn rc_loop(
             )
         };
         if flying {
-            let _ = sock.send(rc(stick).as_bytes());
+            let _ = sock.send(rc(stick).as_bytes()).await;
             shared.lock().last_sent = Instant::now();
         } else if idle > KEEPALIVE {
             shared.lock().last_sent = Instant::now();
-            let _ = jobs.send(Job {
-                cmd: "battery?".into(),
-                timeout: Duration::from_secs(1),
-                tries: 1,
-            });
+            let _ = jobs.send(Job::new("battery?", 1.0, 1));
         }
-        wait.sleep(RC_EVERY);
+        wake.sleep(RC_EVERY).await;
     }
 }
 
-fn state_loop(
+async fn states(
     sock: UdpSocket,
     peer: SocketAddr,
-    shared: &Mutex<Shared>,
-    health: &Mutex<Health>,
-    stop: &AtomicBool,
+    shared: Arc<Mutex<Shared>>,
+    health: SharedHealth,
     started: Instant,
 ) {
     let mut buf = [0u8; 2048];
-    while !stop.load(Ordering::SeqCst) {
-        let Ok((n, from)) = sock.recv_from(&mut buf) else {
+    loop {
+        let Ok((n, from)) = sock.recv_from(&mut buf).await else {
+            health.lock().bad();
+            tokio::time::sleep(Duration::from_millis(20)).await;
             continue;
         };
         if from.ip() != peer.ip() {
             health.lock().bad();
             continue;
         }
-        let st = match state::parse(&buf[..n]) {
-            Ok(st) => st,
-            Err(_) => {
-                health.lock().bad();
-                continue;
-            }
+        let Ok(st) = state::parse(&buf[..n]) else {
+            health.lock().bad();
+            continue;
         };
         let yaw = crate::drone::heading_deg(st.yaw);
         let world = crate::drone::world_velocity(Vector2::new(st.vgx, st.vgy) / 100.0, yaw);
-        let (e, north) = (world.x, world.y);
         let mut h = health.lock();
         h.telemetry();
         let mut s = shared.lock();
@@ -280,7 +251,7 @@ fn state_loop(
             roll_deg: st.roll,
             pitch_deg: st.pitch,
             yaw_deg: yaw,
-            velocity: [e, north, st.vgz / 100.0],
+            velocity: [world.x, world.y, st.vgz / 100.0],
             battery: st.bat,
             position: None,
             gps: None,
@@ -289,21 +260,20 @@ fn state_loop(
     }
 }
 
-fn video_loop(
+/// Reassembles the video stream's frames (a datagram shorter than a full chunk ends one)
+/// and hands each to the decoder.
+async fn video_units(
     sock: UdpSocket,
     peer: SocketAddr,
-    shared: &Mutex<Shared>,
-    health: &Mutex<Health>,
-    stop: &AtomicBool,
-    started: Instant,
+    units: mpsc::Sender<Vec<u8>>,
+    health: SharedHealth,
 ) {
-    let Ok(mut decoder) = H264Decoder::new() else {
-        return;
-    };
     let mut buf = vec![0u8; 65536];
     let mut unit = Vec::new();
-    while !stop.load(Ordering::SeqCst) {
-        let Ok((n, from)) = sock.recv_from(&mut buf) else {
+    loop {
+        let Ok((n, from)) = sock.recv_from(&mut buf).await else {
+            health.lock().bad();
+            tokio::time::sleep(Duration::from_millis(20)).await;
             continue;
         };
         if from.ip() != peer.ip() || n > VIDEO_CHUNK {
@@ -320,13 +290,9 @@ fn video_loop(
         if n == VIDEO_CHUNK {
             continue;
         }
-        decoder.decode_into(&unit, health, |img| {
-            shared
-                .lock()
-                .video
-                .put(img, started.elapsed().as_secs_f64())
-        });
-        unit.clear();
+        if units.send(std::mem::take(&mut unit)).await.is_err() {
+            return;
+        }
     }
 }
 
@@ -349,7 +315,7 @@ impl Link for TelloLink {
         s.state = FlightState::TakingOff;
         s.stick = Stick::HOVER;
         drop(s);
-        self.queue("takeoff", 20.0, 1);
+        self.queue(Job::new("takeoff", 20.0, 1));
         Ok(())
     }
 
@@ -359,7 +325,7 @@ impl Link for TelloLink {
             s.state = FlightState::Landing;
             s.stick = Stick::HOVER;
         }
-        self.queue("land", 20.0, 1);
+        self.queue(Job::new("land", 20.0, 1));
         Ok(())
     }
 
@@ -369,7 +335,7 @@ impl Link for TelloLink {
             s.state = FlightState::Emergency;
             s.stick = Stick::HOVER;
         }
-        self.queue("emergency", 1.0, 3);
+        self.queue(Job::new("emergency", 1.0, 3));
         Ok(())
     }
 
@@ -388,7 +354,7 @@ impl Link for TelloLink {
     }
 
     fn frame(&mut self) -> Option<Frame> {
-        self.shared.lock().video.take()
+        self.video.lock().take()
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), LinkError> {

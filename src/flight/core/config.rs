@@ -1,0 +1,58 @@
+//! What a flight core is set up with: the profile's settings, the scene's volume, and
+//! where subjects come from.
+
+use crate::compose::Style;
+use crate::config::settings::{FailsafeSettings, FenceLimits, Limits, SearchParams, StrategyKind};
+use crate::finder::CameraModel;
+use serde::Serialize;
+
+/// Where subjects come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Detector {
+    /// OpenCV's Haar cascade (the paper's detector).
+    Haar,
+    /// The simulator's geometry (simulator only): separates detector from search errors.
+    Truth,
+}
+
+impl Detector {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Detector::Haar => "haar",
+            Detector::Truth => "truth",
+        }
+    }
+}
+
+/// What the flight core is set up with.
+#[derive(Debug, Clone)]
+pub struct CoreConfig {
+    /// The starting style.
+    pub style: Style,
+    /// The starting strategy.
+    pub strategy: StrategyKind,
+    /// The search's settings.
+    pub search: SearchParams,
+    /// Stick limits.
+    pub limits: Limits,
+    /// The camera.
+    pub camera: CameraModel,
+    /// The flight volume (min, max corners), if known: the scene's.
+    pub volume: Option<([f64; 3], [f64; 3])>,
+    /// The profile's geofence: maximum altitude and distance from take-off.
+    pub fence: FenceLimits,
+    /// The profile's failsafe thresholds.
+    pub failsafe: FailsafeSettings,
+    /// Where subjects come from.
+    pub detector: Detector,
+    /// Top horizontal speed at full stick, m/s.
+    pub top_speed: f64,
+    /// Top climb rate at full throttle, m/s.
+    pub max_climb: f64,
+    /// Top yaw rate, degrees/s.
+    pub max_yaw_rate: f64,
+    /// How long one manual stick press holds before returning to hover, s.
+    pub manual_hold_s: f64,
+}

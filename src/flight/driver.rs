@@ -1,0 +1,74 @@
+//! The one loop body that drives a flight core, for the ground station (`live`) and for
+//! headless runs (`headless`) alike: an intent goes to every sink and then to the core;
+//! a step lets link time pass, ticks the core, and hands the Snapshot it published to
+//! every sink. The callers decide only when to step and which intents to give.
+
+use super::sink::FlightSink;
+use super::{FlightCore, Intent, Snapshot};
+use crate::link::LinkError;
+use tokio::sync::watch;
+
+/// A flight core and the sinks of its intents and Snapshots.
+pub struct Driver<'a> {
+    core: &'a mut FlightCore,
+    sinks: Vec<&'a mut dyn FlightSink>,
+    snapshots: watch::Receiver<Snapshot>,
+}
+
+impl<'a> Driver<'a> {
+    /// Drives `core`, feeding `sinks` (the recorder, a headless summary).
+    pub fn new(core: &'a mut FlightCore, sinks: Vec<&'a mut dyn FlightSink>) -> Driver<'a> {
+        let snapshots = core.subscribe();
+        Driver {
+            core,
+            sinks,
+            snapshots,
+        }
+    }
+
+    /// Gives an intent: the sinks note it, the core takes it and publishes at once (so the
+    /// screen shows an abort without waiting for the next tick).
+    pub fn give(&mut self, intent: Intent) {
+        tracing::info!(t = self.core.now(), ?intent, "intent");
+        for sink in self.sinks.iter_mut() {
+            sink.intent(self.core, &intent);
+        }
+        self.core.handle(intent);
+        self.core.publish();
+    }
+
+    /// Lets `dt` seconds pass on the link, then ticks (`tick`); a link that could not
+    /// let time pass is an error, and the core did not tick.
+    pub fn step(&mut self, dt: f64) -> Result<Snapshot, LinkError> {
+        self.core.link_mut().advance(dt)?;
+        Ok(self.tick(dt))
+    }
+
+    /// Ticks the core and returns the Snapshot it published, after the sinks saw it.
+    pub fn tick(&mut self, dt: f64) -> Snapshot {
+        self.core.tick(dt);
+        let snapshot = self.snapshots.borrow().clone();
+        for sink in self.sinks.iter_mut() {
+            sink.tick(self.core, &snapshot);
+        }
+        snapshot
+    }
+
+    /// The newest Snapshot.
+    pub fn snapshot(&self) -> Snapshot {
+        self.snapshots.borrow().clone()
+    }
+
+    /// The flight is over: the sinks close what they hold.
+    pub fn finish(&mut self) {
+        for sink in self.sinks.iter_mut() {
+            sink.finish(self.core);
+        }
+    }
+
+    /// The core, for what a Snapshot does not say (the link's readiness before the first
+    /// tick, the failsafe settings, an error to log).
+    pub fn core(&mut self) -> &mut FlightCore {
+        self.core
+    }
+}
