@@ -270,9 +270,10 @@ pub struct FlyArgs {
     /// usual address]. `127.0.0.1` reaches `skyframe emulate` on this machine.
     #[arg(long, value_name = "ADDR")]
     pub addr: Option<String>,
-    /// The simulator's scene: a built-in name (see `skyframe list scenes`) or a scene file.
-    #[arg(long, value_name = "NAME|FILE", default_value = "portrait")]
-    pub scene: String,
+    /// The simulator's scene: a built-in name (see `skyframe list scenes`) or a scene file
+    /// [default: portrait].
+    #[arg(long, value_name = "NAME|FILE")]
+    pub scene: Option<String>,
     /// The drone profile: limits, search settings, keys, preview (see `skyframe list
     /// profiles`), or a profile file.
     #[arg(long, value_name = "NAME|FILE", default_value = "sim")]

@@ -134,6 +134,76 @@ fn shipped_themes_and_profiles_are_listed_and_load() {
 }
 
 #[test]
+fn the_users_own_copy_of_the_default_profile_and_theme_layers_over_the_shipped_one() {
+    // A file named like the default (`sim`, `dark`) once sent the resolver round in a
+    // circle until the stack overflowed.
+    let home = tempfile::tempdir().unwrap();
+    let config = home.path().join(".config/skyframe");
+    std::fs::create_dir_all(config.join("profiles")).unwrap();
+    std::fs::create_dir_all(config.join("themes")).unwrap();
+    std::fs::write(
+        config.join("profiles/sim.toml"),
+        "description = \"my field laptop\"\n[search]\ntau = 0.9\n",
+    )
+    .unwrap();
+    std::fs::write(
+        config.join("themes/dark.toml"),
+        "description = \"darker\"\n[colors]\ntext = \"#ffffff\"\n",
+    )
+    .unwrap();
+    let run_here = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_skyframe"))
+            .args(args)
+            .env("XDG_CONFIG_HOME", home.path().join(".config"))
+            .env("HOME", home.path())
+            .stdin(std::process::Stdio::null())
+            .output()
+            .expect("the binary runs")
+    };
+    let out = run_here(&["list", "profiles"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("my field laptop"), "{text}");
+    let out = run_here(&["list", "themes"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("darker"), "{text}");
+    // A flight on the overridden default flies.
+    let out = run_here(&[
+        "fly",
+        "--headless",
+        "--auto",
+        "--json",
+        "--detector",
+        "truth",
+        "--max-time",
+        "1",
+        "--photos",
+        home.path().join("p").to_str().unwrap(),
+    ]);
+    assert!(
+        !String::from_utf8_lossy(&out.stderr).contains("overflow"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        matches!(out.status.code(), Some(0 | 3)),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
 fn no_arguments_is_the_ground_station_which_needs_a_terminal() {
     let out = run(&[]);
     assert_eq!(out.status.code(), Some(2));

@@ -254,6 +254,31 @@ fn bad_fly_arguments_exit_2() {
             "happens on the drone's side: give it to `skyframe emulate --inject`",
         ),
         (
+            // Only the simulator loads a scene: a drone's flight never reads one.
+            vec![
+                "fly",
+                "--headless",
+                "--auto",
+                "--link",
+                "tello",
+                "--scene",
+                "no-such-scene",
+            ],
+            "--scene is for the simulator; a drone on --link tello flies from where it is",
+        ),
+        (
+            vec![
+                "fly",
+                "--headless",
+                "--auto",
+                "--link",
+                "ardrone",
+                "--start",
+                "0,0,1,0",
+            ],
+            "--start is for the simulator",
+        ),
+        (
             vec![
                 "emulate",
                 "--protocol",

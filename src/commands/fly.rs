@@ -4,7 +4,7 @@
 use super::score::pipeline_config;
 use super::Failure;
 use crate::cli::FlyArgs;
-use crate::commands::setup::{core_with, sim_core, SimFlight, Tuning};
+use crate::commands::setup::{core_with, sim_core, CoreParts, SimFlight, Tuning};
 use crate::config::profiles::{self, Profile};
 use crate::config::styles;
 use crate::drone::LinkKind;
@@ -43,17 +43,40 @@ pub fn parse_start(text: &str) -> Result<Pose, Failure> {
     }
 }
 
-/// A flight as the command line and the profile describe it.
+/// The scene `fly` flies on the simulator when `--scene` names none.
+const DEFAULT_SCENE: &str = "portrait";
+
+/// A flight as the command line and the profile describe it, whatever the link.
 struct Setup {
-    flight: SimFlight,
+    parts: CoreParts,
     store: PhotoStore,
     profile: Profile,
 }
 
 fn setup(args: &FlyArgs, realtime: bool) -> Result<Setup, Failure> {
     let profile = profiles::load(&args.profile)?;
-    let scene = Scene::load(&args.scene)?;
     let style = styles::load(args.style.as_deref().unwrap_or(&profile.style))?;
+    let dir = args.photos.clone().unwrap_or_else(photos::default_dir);
+    let store = PhotoStore::open(&dir).map_err(|e| Failure::Input(e.to_string()))?;
+    let parts = CoreParts {
+        style,
+        strategy: args.strategy.unwrap_or(profile.strategy),
+        detector: args.detector,
+        vision: pipeline_config(&args.vision)?,
+        tuning: Tuning::of(&profile),
+        realtime,
+        faults: FaultPlan(args.inject.clone()).split().1,
+    };
+    Ok(Setup {
+        parts,
+        store,
+        profile,
+    })
+}
+
+/// The simulated flight: the one place `fly` loads a scene.
+fn sim_flight(args: &FlyArgs, s: &Setup) -> Result<SimFlight, Failure> {
+    let scene = Scene::load(args.scene.as_deref().unwrap_or(DEFAULT_SCENE))?;
     let start = args.start.as_deref().map(parse_start).transpose()?;
     if let Some(p) = start {
         if !scene.volume.contains([p.x, p.y, p.z]) {
@@ -63,48 +86,51 @@ fn setup(args: &FlyArgs, realtime: bool) -> Result<Setup, Failure> {
             )));
         }
     }
-    let dir = args.photos.clone().unwrap_or_else(photos::default_dir);
-    let store = PhotoStore::open(&dir).map_err(|e| Failure::Input(e.to_string()))?;
-    let flight = SimFlight {
+    let p = &s.parts;
+    Ok(SimFlight {
         scene,
-        style,
-        strategy: args.strategy.unwrap_or(profile.strategy),
-        detector: args.detector,
+        style: p.style.clone(),
+        strategy: p.strategy,
+        detector: p.detector,
         seed: args.seed,
         start,
-        vision: pipeline_config(&args.vision)?,
-        realtime,
-        tuning: Tuning::of(&profile),
+        vision: p.vision.clone(),
+        realtime: p.realtime,
+        tuning: p.tuning.clone(),
         faults: FaultPlan(args.inject.clone()),
-    };
-    Ok(Setup {
-        flight,
-        store,
-        profile,
     })
 }
 
 /// The link a flight uses: the command line's, else the profile's.
-fn link_kind(args: &FlyArgs, profile: &Profile) -> Result<LinkKind, Failure> {
-    match args.link {
-        Some(k) => Ok(k),
-        None => Ok(profile.link.protocol),
-    }
+fn link_kind(args: &FlyArgs, profile: &Profile) -> LinkKind {
+    args.link.unwrap_or(profile.link.protocol)
 }
 
 /// The flight core for `s`: on the simulator, or on the network link the command line
 /// or the profile names (connecting to it).
 fn build_core(args: &FlyArgs, s: Setup) -> Result<(FlightCore, Profile, FlightLabel), Failure> {
-    let kind = link_kind(args, &s.profile)?;
+    let kind = link_kind(args, &s.profile);
     if kind == LinkKind::Sim {
         if args.addr.is_some() {
             return Err(Failure::Input(
                 "--addr is for a drone's link (--link ardrone); the simulator has none".into(),
             ));
         }
-        let label = s.flight.label();
-        let core = sim_core(&s.flight, Some(s.store)).map_err(Failure::Input)?;
+        let flight = sim_flight(args, &s)?;
+        let label = flight.label();
+        let core = sim_core(&flight, Some(s.store)).map_err(Failure::Input)?;
         return Ok((core, s.profile, label));
+    }
+    for (given, flag) in [
+        (args.scene.is_some(), "--scene"),
+        (args.start.is_some(), "--start"),
+    ] {
+        if given {
+            return Err(Failure::Input(format!(
+                "{flag} is for the simulator; a drone on --link {} flies from where it is",
+                kind.name()
+            )));
+        }
     }
     if args.detector == Detector::Truth {
         return Err(Failure::Input(
@@ -128,7 +154,7 @@ fn build_core(args: &FlyArgs, s: Setup) -> Result<(FlightCore, Profile, FlightLa
         detector: args.detector.name().into(),
         seed: args.seed,
     };
-    let mut parts = s.flight.parts();
+    let mut parts = s.parts;
     parts.realtime = true;
     let core = core_with(
         &parts,

@@ -1,11 +1,17 @@
-//! Named configuration files in layers: the copy shipped inside the binary, then the
-//! user's file of the same name, or a file given by path. Themes and profiles resolve
-//! this way (styles have their own resolver, older, with the same order).
+//! Named configuration files in layers, and the one resolver that styles, themes and
+//! profiles share: the copy shipped inside the binary, then the user's file of the same
+//! name, or a file given by path; over the chain of `base`s they name, or over what the
+//! kind starts from; each layer's keys checked by `check::Check` as they are laid on.
 
+use super::check::Check;
 use super::error::ConfigError;
 use super::paths::looks_like_path;
 use super::toml_file;
+use serde::de::DeserializeOwned;
 use std::path::{Path, PathBuf};
+
+/// How many `base`s a chain may have.
+const MAX_BASES: usize = 4;
 
 /// One file's text and the name it is shown by in errors.
 #[derive(Debug, Clone)]
@@ -29,7 +35,8 @@ pub struct Kind<'a> {
 }
 
 impl Kind<'_> {
-    fn user_file(&self, name: &str) -> Option<PathBuf> {
+    /// The user's file of this name, if there is one.
+    pub fn user_file(&self, name: &str) -> Option<PathBuf> {
         let path = self.user_dir.as_ref()?.join(format!("{name}.toml"));
         path.is_file().then_some(path)
     }
@@ -95,4 +102,76 @@ pub fn read(path: &Path) -> Result<Layer, ConfigError> {
         shown: path.display().to_string(),
         text: toml_file::read(path)?,
     })
+}
+
+/// What a chain of layers starts from when none names a base.
+pub enum Bottom<T> {
+    /// This value.
+    Value(T),
+    /// The value of this name (a profile or theme over the default one).
+    Named(&'static str),
+}
+
+/// A value made of layered files: a style, a theme, a profile.
+pub trait Layered: Sized {
+    /// What one file holds.
+    type File: DeserializeOwned;
+    /// The base the file names, if any.
+    fn base(file: &Self::File) -> Option<&str>;
+    /// What `arg`'s chain starts from when no layer names a base.
+    fn bottom(arg: &str) -> Bottom<Self>;
+    /// Lays the file's keys over `self`, checking each.
+    fn apply(&mut self, file: &Self::File, check: Check) -> Result<(), ConfigError>;
+    /// After every layer: names the value after `arg` where no layer gave a name.
+    fn settle(&mut self, arg: &str, files: &[&Self::File]);
+}
+
+/// Resolves `arg` (a name or a path) of `kind` into a value.
+pub fn resolve<T: Layered>(kind: &Kind, arg: &str) -> Result<T, ConfigError> {
+    resolve_at(kind, arg, 0)
+}
+
+fn resolve_at<T: Layered>(kind: &Kind, arg: &str, depth: usize) -> Result<T, ConfigError> {
+    let layers = kind.resolve(arg)?;
+    let files: Vec<(Layer, T::File)> = layers
+        .into_iter()
+        .map(|l| {
+            let f = toml_file::parse::<T::File>(&l.shown, &l.text)?;
+            Ok((l, f))
+        })
+        .collect::<Result<_, ConfigError>>()?;
+    let first = files[0].0.shown.clone();
+    let bad_base = |allowed: String, b: &str| ConfigError::Value {
+        file: first.clone(),
+        key: "base".into(),
+        value: format!("{b:?}"),
+        allowed,
+    };
+    let base = files
+        .iter()
+        .find_map(|(_, f)| T::base(f).map(str::to_string));
+    let mut value = match base {
+        Some(b) if b == arg => {
+            return Err(bad_base(format!("the name of another {}", kind.noun), &b))
+        }
+        Some(b) if depth < MAX_BASES => {
+            resolve_at(kind, &b, depth + 1).map_err(|e| e.in_base_of(&first))?
+        }
+        Some(b) => {
+            return Err(bad_base(
+                format!("a chain of at most {MAX_BASES} bases"),
+                &b,
+            ))
+        }
+        None => match T::bottom(arg) {
+            Bottom::Value(v) => v,
+            Bottom::Named(name) => resolve_at(kind, name, depth + 1)?,
+        },
+    };
+    for (layer, file) in &files {
+        value.apply(file, Check::new(&layer.shown))?;
+    }
+    let files: Vec<&T::File> = files.iter().map(|(_, f)| f).collect();
+    value.settle(arg, &files);
+    Ok(value)
 }

@@ -2,10 +2,12 @@
 //!
 //! Every file a user can hand us is TOML read with `deny_unknown_fields`, layered over
 //! built-in defaults and the files shipped in `profiles/`; every error names the file,
-//! the key and what is allowed.
+//! the key and what is allowed. Styles, themes and profiles share one layered resolver
+//! (`layers`) and one checker (`check`).
 //!
 //! Imports: drone, compose.
 
+pub mod check;
 mod error;
 pub mod layers;
 pub mod paths;

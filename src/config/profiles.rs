@@ -3,10 +3,10 @@
 //! changes over its `base` (`sim` when it names none). Every value is range-checked in
 //! the layer that set it, so the error names that file.
 
+use super::check::Check;
 use super::error::ConfigError;
-use super::layers::{Kind, Layer};
+use super::layers::{self, Bottom, Kind, Layered};
 use super::paths::user_config_dir;
-use super::toml_file;
 use crate::config::settings::{
     FailsafeSettings, FenceLimits, Limits, PreviewChoice, SearchParams, StrategyKind,
 };
@@ -103,9 +103,10 @@ pub struct Profile {
     pub preview: PreviewSettings,
 }
 
+/// One profile file, as written.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ProfileFile {
+pub struct ProfileFile {
     base: Option<String>,
     name: Option<String>,
     description: Option<String>,
@@ -219,41 +220,33 @@ pub fn names() -> Vec<String> {
 
 /// Loads a profile by name or path.
 pub fn load(arg: &str) -> Result<Profile, ConfigError> {
-    resolve(&kind(), arg, 0)
+    layers::resolve(&kind(), arg)
 }
 
-fn resolve(kind: &Kind, arg: &str, depth: usize) -> Result<Profile, ConfigError> {
-    let layers = kind.resolve(arg)?;
-    let files: Vec<(Layer, ProfileFile)> = layers
-        .into_iter()
-        .map(|l| {
-            let f = toml_file::parse::<ProfileFile>(&l.shown, &l.text)?;
-            Ok((l, f))
-        })
-        .collect::<Result<_, ConfigError>>()?;
-    let base_name = files.iter().find_map(|(_, f)| f.base.clone());
-    let bad_base = |allowed: &str, b: &str| ConfigError::Value {
-        file: files[0].0.shown.clone(),
-        key: "base".into(),
-        value: format!("{b:?}"),
-        allowed: allowed.into(),
-    };
-    let mut profile = match base_name {
-        Some(b) if b == arg => return Err(bad_base("the name of another profile", &b)),
-        Some(b) if depth < 4 => {
-            resolve(kind, &b, depth + 1).map_err(|e| e.in_base_of(&files[0].0.shown))?
+impl Layered for Profile {
+    type File = ProfileFile;
+
+    fn base(file: &ProfileFile) -> Option<&str> {
+        file.base.as_deref()
+    }
+
+    fn bottom(arg: &str) -> Bottom<Profile> {
+        if arg == DEFAULT {
+            Bottom::Value(defaults())
+        } else {
+            Bottom::Named(DEFAULT)
         }
-        Some(b) => return Err(bad_base("a chain of at most 4 bases", &b)),
-        None if arg == DEFAULT && files.len() == 1 => defaults(),
-        None => resolve(kind, DEFAULT, depth + 1)?,
-    };
-    for (layer, file) in &files {
-        file.apply(&layer.shown, &mut profile)?;
     }
-    if profile.name.is_empty() {
-        profile.name = arg.to_string();
+
+    fn apply(&mut self, file: &ProfileFile, check: Check) -> Result<(), ConfigError> {
+        file.apply(check, self)
     }
-    Ok(profile)
+
+    fn settle(&mut self, arg: &str, _files: &[&ProfileFile]) {
+        if self.name.is_empty() {
+            self.name = arg.to_string();
+        }
+    }
 }
 
 fn defaults() -> Profile {
@@ -291,43 +284,6 @@ fn defaults() -> Profile {
             mode: PreviewChoice::Auto,
             rate_hz: 5.0,
         },
-    }
-}
-
-struct Check<'a>(&'a str);
-
-impl Check<'_> {
-    fn err(&self, key: &str, value: impl std::fmt::Display, allowed: &str) -> ConfigError {
-        ConfigError::Value {
-            file: self.0.to_string(),
-            key: key.to_string(),
-            value: value.to_string(),
-            allowed: allowed.to_string(),
-        }
-    }
-
-    fn num(
-        &self,
-        key: &str,
-        v: Option<f64>,
-        lo: f64,
-        hi: f64,
-        open_low: bool,
-        into: &mut f64,
-    ) -> Result<(), ConfigError> {
-        if let Some(v) = v {
-            let ok = v.is_finite() && v <= hi && if open_low { v > lo } else { v >= lo };
-            if !ok {
-                let allowed = if open_low {
-                    format!("a number greater than {lo} and at most {hi}")
-                } else {
-                    format!("a number from {lo} to {hi}")
-                };
-                return Err(self.err(key, v, &allowed));
-            }
-            *into = v;
-        }
-        Ok(())
     }
 }
 
@@ -409,8 +365,8 @@ impl ProfileFile {
         )
     }
 
-    fn apply(&self, file: &str, p: &mut Profile) -> Result<(), ConfigError> {
-        let c = Check(file);
+    fn apply(&self, c: Check, p: &mut Profile) -> Result<(), ConfigError> {
+        let file = c.file();
         if let Some(n) = &self.name {
             p.name = n.clone();
         }

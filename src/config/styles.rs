@@ -1,14 +1,18 @@
 //! Style files: the shipped ones, the user's, and any given by path.
 //!
-//! A style is resolved in layers: the built-in constants of `composition.md`, then the
-//! file shipped in `profiles/styles/` (compiled into the binary), then the user's
-//! `<config>/styles/NAME.toml`. A path given on the command line is read over the style
-//! its `base` key names (or over the bare constants). Every layer only needs the keys it
+//! A style is resolved in layers by the resolver styles, themes and profiles share
+//! (`layers`): the built-in constants of `composition.md`, then the file shipped in
+//! `profiles/styles/` (compiled into the binary), then the user's
+//! `<config>/styles/NAME.toml`; all of them over the style a `base` key names, if one
+//! does. A path given on the command line is read over its `base` (or over the bare
+//! constants). Every layer only needs the keys it
 //! changes; each value is range-checked in the layer that set it, so the error names that
 //! file.
 
+use super::check::Check;
 use super::error::ConfigError;
-use super::paths::{looks_like_path, user_styles_dir};
+use super::layers::{self, Bottom, Kind, Layered};
+use super::paths::user_styles_dir;
 use super::toml_file;
 use crate::compose::{Style, Target};
 use serde::Deserialize;
@@ -102,58 +106,6 @@ pub struct StyleEntry {
     pub source: StyleSource,
 }
 
-struct Checker<'a> {
-    file: &'a str,
-}
-
-impl Checker<'_> {
-    fn err(&self, key: &str, value: impl ToString, allowed: &str) -> ConfigError {
-        ConfigError::Value {
-            file: self.file.to_string(),
-            key: key.to_string(),
-            value: value.to_string(),
-            allowed: allowed.to_string(),
-        }
-    }
-
-    fn weight(&self, key: &str, v: Option<f64>, into: &mut f64) -> Result<(), ConfigError> {
-        if let Some(v) = v {
-            if !(v.is_finite() && (0.0..=1000.0).contains(&v)) {
-                return Err(self.err(key, v, "a number from 0 to 1000"));
-            }
-            *into = v;
-        }
-        Ok(())
-    }
-
-    fn sigma(&self, key: &str, v: Option<f64>, into: &mut f64) -> Result<(), ConfigError> {
-        if let Some(v) = v {
-            if !(v.is_finite() && v > 0.0 && v <= 10.0) {
-                return Err(self.err(key, v, "a number greater than 0 and at most 10"));
-            }
-            *into = v;
-        }
-        Ok(())
-    }
-
-    fn degrees(
-        &self,
-        key: &str,
-        v: Option<f64>,
-        range: std::ops::RangeInclusive<f64>,
-        into: &mut f64,
-    ) -> Result<(), ConfigError> {
-        if let Some(v) = v {
-            if !(v.is_finite() && range.contains(&v)) {
-                let allowed = format!("degrees from {} to {}", range.start(), range.end());
-                return Err(self.err(key, v, &allowed));
-            }
-            *into = v;
-        }
-        Ok(())
-    }
-}
-
 impl StyleFile {
     /// Parses a style file's text; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> Result<StyleFile, ConfigError> {
@@ -162,7 +114,7 @@ impl StyleFile {
 
     /// Lays this file's keys over `base`, checking each value it sets.
     pub fn apply(&self, file: &str, mut base: Style) -> Result<Style, ConfigError> {
-        let c = Checker { file };
+        let c = Check::new(file);
         if let Some(name) = &self.name {
             base.name = name.clone();
         }
@@ -175,23 +127,78 @@ impl StyleFile {
         if let Some(c) = self.circles {
             base.circles = c;
         }
-        c.weight("weights.rt", self.weights.rt, &mut base.weights.rt)?;
-        c.weight("weights.vb", self.weights.vb, &mut base.weights.vb)?;
-        c.weight("weights.rs", self.weights.rs, &mut base.weights.rs)?;
-        c.weight("thirds.point", self.thirds.point, &mut base.thirds.point)?;
-        c.weight("thirds.line", self.thirds.line, &mut base.thirds.line)?;
-        c.sigma(
+        c.num(
+            "weights.rt",
+            self.weights.rt,
+            0.0,
+            1000.0,
+            false,
+            &mut base.weights.rt,
+        )?;
+        c.num(
+            "weights.vb",
+            self.weights.vb,
+            0.0,
+            1000.0,
+            false,
+            &mut base.weights.vb,
+        )?;
+        c.num(
+            "weights.rs",
+            self.weights.rs,
+            0.0,
+            1000.0,
+            false,
+            &mut base.weights.rs,
+        )?;
+        c.num(
+            "thirds.point",
+            self.thirds.point,
+            0.0,
+            1000.0,
+            false,
+            &mut base.thirds.point,
+        )?;
+        c.num(
+            "thirds.line",
+            self.thirds.line,
+            0.0,
+            1000.0,
+            false,
+            &mut base.thirds.line,
+        )?;
+        c.num(
             "thirds.sigma_point",
             self.thirds.sigma_point,
+            0.0,
+            10.0,
+            true,
             &mut base.sigma_point,
         )?;
-        c.sigma(
+        c.num(
             "thirds.sigma_line",
             self.thirds.sigma_line,
+            0.0,
+            10.0,
+            true,
             &mut base.sigma_line,
         )?;
-        c.sigma("balance.sigma", self.balance.sigma, &mut base.sigma_balance)?;
-        c.sigma("size.sigma", self.size.sigma, &mut base.sigma_size)?;
+        c.num(
+            "balance.sigma",
+            self.balance.sigma,
+            0.0,
+            10.0,
+            true,
+            &mut base.sigma_balance,
+        )?;
+        c.num(
+            "size.sigma",
+            self.size.sigma,
+            0.0,
+            10.0,
+            true,
+            &mut base.sigma_size,
+        )?;
         c.degrees(
             "thirds.horizontal_max_deg",
             self.thirds.horizontal_max_deg,
@@ -241,97 +248,58 @@ fn shipped_text(name: &str) -> Option<&'static str> {
     SHIPPED.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
 }
 
-fn shipped(name: &str) -> Result<Option<Style>, ConfigError> {
-    let (Some(text), Some(builtin)) = (shipped_text(name), Style::builtin(name)) else {
-        return Ok(None);
-    };
-    let file = format!("profiles/styles/{name}.toml");
-    StyleFile::parse(&file, text)?
-        .apply(&file, builtin)
-        .map(Some)
+fn kind(user_dir: Option<&Path>) -> Kind<'static> {
+    Kind {
+        noun: "style",
+        shipped_dir: "profiles/styles",
+        shipped: &SHIPPED,
+        user_dir: user_dir.map(Path::to_path_buf),
+    }
 }
 
-fn user_file(dir: Option<&Path>, name: &str) -> Option<PathBuf> {
-    let path = dir?.join(format!("{name}.toml"));
-    path.is_file().then_some(path)
-}
+impl Layered for Style {
+    type File = StyleFile;
 
-/// Reads a style file from disk over the style its `base` names (or the bare constants).
-fn from_path(
-    path: &Path,
-    over: Option<Style>,
-    user_dir: Option<&Path>,
-) -> Result<Style, ConfigError> {
-    let shown = path.display().to_string();
-    let file = StyleFile::parse(&shown, &toml_file::read(path)?)?;
-    let base = match (&file.base, over) {
-        (Some(base), _) => {
-            resolve_named(base, user_dir)
-                .map_err(|e| e.in_base_of(&shown))?
-                .style
+    fn base(file: &StyleFile) -> Option<&str> {
+        file.base.as_deref()
+    }
+
+    /// A shipped style starts from its row of the built-in table, any other from the
+    /// bare constants.
+    fn bottom(arg: &str) -> Bottom<Style> {
+        Bottom::Value(Style::builtin(arg).unwrap_or_else(Style::constants))
+    }
+
+    fn apply(&mut self, file: &StyleFile, check: Check) -> Result<(), ConfigError> {
+        *self = file.apply(check.file(), self.clone())?;
+        Ok(())
+    }
+
+    /// A style no layer names is named after its file.
+    fn settle(&mut self, arg: &str, files: &[&StyleFile]) {
+        if files.iter().all(|f| f.name.is_none()) {
+            self.name = Path::new(arg)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "custom".into());
         }
-        (None, Some(over)) => over,
-        (None, None) => Style::constants(),
+    }
+}
+
+fn entry(kind: &Kind, name: &str) -> Result<StyleEntry, ConfigError> {
+    let style = layers::resolve(kind, name)?;
+    let source = match (shipped_text(name), kind.user_file(name)) {
+        (Some(_), Some(path)) => StyleSource::UserOverride(path),
+        (None, Some(path)) => StyleSource::User(path),
+        _ => StyleSource::Shipped,
     };
-    let mut style = file.apply(&shown, base)?;
-    if file.name.is_none() {
-        style.name = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "custom".into());
-    }
-    Ok(style)
-}
-
-fn resolve_named(name: &str, user_dir: Option<&Path>) -> Result<StyleEntry, ConfigError> {
-    let base = shipped(name)?;
-    match (base, user_file(user_dir, name)) {
-        (Some(style), None) => Ok(StyleEntry {
-            style,
-            source: StyleSource::Shipped,
-        }),
-        (Some(style), Some(path)) => Ok(StyleEntry {
-            style: from_path(&path, Some(style), user_dir)?,
-            source: StyleSource::UserOverride(path),
-        }),
-        (None, Some(path)) => Ok(StyleEntry {
-            style: from_path(&path, None, user_dir)?,
-            source: StyleSource::User(path),
-        }),
-        (None, None) => Err(ConfigError::Unknown {
-            kind: "style",
-            name: name.to_string(),
-            known: names(user_dir).join(", "),
-        }),
-    }
-}
-
-/// The names of every style: the shipped ones, then the user's, sorted.
-fn names(user_dir: Option<&Path>) -> Vec<String> {
-    let mut out: Vec<String> = SHIPPED.iter().map(|(n, _)| n.to_string()).collect();
-    let mut user: Vec<String> = user_dir
-        .and_then(|d| std::fs::read_dir(d).ok())
-        .into_iter()
-        .flatten()
-        .filter_map(|e| e.ok())
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
-        .filter(|n| !out.contains(n))
-        .collect();
-    user.sort();
-    out.extend(user);
-    out
+    Ok(StyleEntry { style, source })
 }
 
 /// Loads the style `arg` names: a built-in or user style by name, or a file by path,
 /// with the user's folder at `user_dir`.
 pub fn load_in(arg: &str, user_dir: Option<&Path>) -> Result<Style, ConfigError> {
-    if looks_like_path(arg) {
-        from_path(Path::new(arg), None, user_dir)
-    } else {
-        resolve_named(arg, user_dir).map(|e| e.style)
-    }
+    layers::resolve(&kind(user_dir), arg)
 }
 
 /// Loads a style by name or path, with the user's platform configuration folder.
@@ -341,10 +309,8 @@ pub fn load(arg: &str) -> Result<Style, ConfigError> {
 
 /// Every style that `--style NAME` can reach, in the folder `user_dir`.
 pub fn list_in(user_dir: Option<&Path>) -> Vec<Result<StyleEntry, ConfigError>> {
-    names(user_dir)
-        .iter()
-        .map(|n| resolve_named(n, user_dir))
-        .collect()
+    let kind = kind(user_dir);
+    kind.names().iter().map(|n| entry(&kind, n)).collect()
 }
 
 /// Every style, with the user's platform configuration folder.
@@ -359,7 +325,7 @@ mod tests {
     #[test]
     fn shipped_files_restate_the_builtin_table() {
         for (name, _) in SHIPPED {
-            let style = shipped(name).unwrap().unwrap();
+            let style = load_in(name, None).unwrap();
             assert_eq!(style, Style::builtin(name).unwrap(), "{name}");
         }
     }

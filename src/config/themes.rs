@@ -3,13 +3,12 @@
 //! over its `base` (the default theme, `dark`, when it names none). `NO_COLOR` in the
 //! environment turns every colour off whatever the theme says.
 
+use super::check::Check;
 use super::error::ConfigError;
-use super::layers::{Kind, Layer};
+use super::layers::{self, Bottom, Kind, Layered};
 use super::paths::user_config_dir;
-use super::toml_file;
 use ratatui::style::Color;
 use serde::Deserialize;
-use std::str::FromStr;
 
 /// The themes shipped in `themes/`, compiled in.
 pub const SHIPPED: [(&str, &str); 4] = [
@@ -77,9 +76,10 @@ pub struct Theme {
     pub monochrome: bool,
 }
 
+/// One theme file, as written.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ThemeFile {
+pub struct ThemeFile {
     base: Option<String>,
     name: Option<String>,
     description: Option<String>,
@@ -131,7 +131,7 @@ pub fn names() -> Vec<String> {
 
 /// Loads a theme by name or path; `no_color` (the NO_COLOR variable) turns colour off.
 pub fn load(arg: &str, no_color: bool) -> Result<Theme, ConfigError> {
-    let mut theme = resolve(&kind(), arg, 0)?;
+    let mut theme: Theme = layers::resolve(&kind(), arg)?;
     if no_color {
         theme.monochrome = true;
     }
@@ -156,46 +156,30 @@ pub fn no_color_env() -> bool {
     std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty())
 }
 
-fn resolve(kind: &Kind, arg: &str, depth: usize) -> Result<Theme, ConfigError> {
-    let layers = kind.resolve(arg)?;
-    let files: Vec<(Layer, ThemeFile)> = layers
-        .into_iter()
-        .map(|l| {
-            let f = toml_file::parse::<ThemeFile>(&l.shown, &l.text)?;
-            Ok((l, f))
-        })
-        .collect::<Result<_, ConfigError>>()?;
-    let base_name = files.iter().find_map(|(_, f)| f.base.clone());
-    let mut theme = match base_name {
-        Some(b) if b == arg => {
-            return Err(ConfigError::Value {
-                file: files[0].0.shown.clone(),
-                key: "base".into(),
-                value: format!("{b:?}"),
-                allowed: "the name of another theme".into(),
-            })
-        }
-        Some(b) if depth < 4 => {
-            resolve(kind, &b, depth + 1).map_err(|e| e.in_base_of(&files[0].0.shown))?
-        }
-        Some(b) => {
-            return Err(ConfigError::Value {
-                file: files[0].0.shown.clone(),
-                key: "base".into(),
-                value: format!("{b:?}"),
-                allowed: "a chain of at most 4 bases".into(),
-            })
-        }
-        None if arg == DEFAULT && files.len() == 1 => blank(),
-        None => resolve(kind, DEFAULT, depth + 1)?,
-    };
-    for (layer, file) in &files {
-        file.apply(&layer.shown, &mut theme)?;
+impl Layered for Theme {
+    type File = ThemeFile;
+
+    fn base(file: &ThemeFile) -> Option<&str> {
+        file.base.as_deref()
     }
-    if theme.name.is_empty() {
-        theme.name = arg.to_string();
+
+    fn bottom(arg: &str) -> Bottom<Theme> {
+        if arg == DEFAULT {
+            Bottom::Value(blank())
+        } else {
+            Bottom::Named(DEFAULT)
+        }
     }
-    Ok(theme)
+
+    fn apply(&mut self, file: &ThemeFile, check: Check) -> Result<(), ConfigError> {
+        file.apply(check, self)
+    }
+
+    fn settle(&mut self, arg: &str, _files: &[&ThemeFile]) {
+        if self.name.is_empty() {
+            self.name = arg.to_string();
+        }
+    }
 }
 
 fn blank() -> Theme {
@@ -226,22 +210,8 @@ fn blank() -> Theme {
     }
 }
 
-fn color(file: &str, key: &str, v: &Option<String>, into: &mut Color) -> Result<(), ConfigError> {
-    if let Some(text) = v {
-        *into = Color::from_str(text.trim()).map_err(|_| ConfigError::Value {
-            file: file.to_string(),
-            key: key.to_string(),
-            value: format!("{text:?}"),
-            allowed: "a colour: \"#rrggbb\", a name such as \"lightblue\" or \"darkgray\", \
-                      an index from 0 to 255, or \"reset\""
-                .into(),
-        })?;
-    }
-    Ok(())
-}
-
 impl ThemeFile {
-    fn apply(&self, file: &str, t: &mut Theme) -> Result<(), ConfigError> {
+    fn apply(&self, c: Check, t: &mut Theme) -> Result<(), ConfigError> {
         if let Some(n) = &self.name {
             t.name = n.clone();
         }
@@ -251,23 +221,23 @@ impl ThemeFile {
         if let Some(m) = self.monochrome {
             t.monochrome = m;
         }
-        let (c, k) = (&self.colors, &mut t.colors);
-        color(file, "colors.background", &c.background, &mut k.background)?;
-        color(file, "colors.text", &c.text, &mut k.text)?;
-        color(file, "colors.dim", &c.dim, &mut k.dim)?;
-        color(file, "colors.border", &c.border, &mut k.border)?;
-        color(file, "colors.accent", &c.accent, &mut k.accent)?;
-        color(file, "colors.good", &c.good, &mut k.good)?;
-        color(file, "colors.warn", &c.warn, &mut k.warn)?;
-        color(file, "colors.bad", &c.bad, &mut k.bad)?;
-        color(file, "colors.bar", &c.bar, &mut k.bar)?;
+        let (f, k) = (&self.colors, &mut t.colors);
+        c.color("colors.background", &f.background, &mut k.background)?;
+        c.color("colors.text", &f.text, &mut k.text)?;
+        c.color("colors.dim", &f.dim, &mut k.dim)?;
+        c.color("colors.border", &f.border, &mut k.border)?;
+        c.color("colors.accent", &f.accent, &mut k.accent)?;
+        c.color("colors.good", &f.good, &mut k.good)?;
+        c.color("colors.warn", &f.warn, &mut k.warn)?;
+        c.color("colors.bad", &f.bad, &mut k.bad)?;
+        c.color("colors.bar", &f.bar, &mut k.bar)?;
         let (o, k) = (&self.overlay, &mut t.overlay);
-        color(file, "overlay.grid", &o.grid, &mut k.grid)?;
-        color(file, "overlay.body", &o.body, &mut k.body)?;
-        color(file, "overlay.face", &o.face, &mut k.face)?;
-        color(file, "overlay.anchor", &o.anchor, &mut k.anchor)?;
-        color(file, "overlay.line", &o.line, &mut k.line)?;
-        color(file, "overlay.target", &o.target, &mut k.target)?;
+        c.color("overlay.grid", &o.grid, &mut k.grid)?;
+        c.color("overlay.body", &o.body, &mut k.body)?;
+        c.color("overlay.face", &o.face, &mut k.face)?;
+        c.color("overlay.anchor", &o.anchor, &mut k.anchor)?;
+        c.color("overlay.line", &o.line, &mut k.line)?;
+        c.color("overlay.target", &o.target, &mut k.target)?;
         Ok(())
     }
 }

@@ -2,7 +2,7 @@
 //! intents (arm, take off, auto view finding, land) on the link's clock. Under the
 //! simulator this runs faster than real time and repeats exactly per seed.
 
-use super::driver::Driver;
+use super::drive::Driver;
 use super::sink::FlightSink;
 use super::{Event, FlightCore, Intent, Mode, Phase, Snapshot};
 use crate::compose::{Layout, Score, ScoreReport};

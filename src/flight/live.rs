@@ -12,7 +12,7 @@
 //! drone is then on its own failsafe. `exit_when_done` makes sure the process ends
 //! with its flight even when the UI thread never returns.
 
-use super::driver::Driver;
+use super::drive::Driver;
 use super::headless::TICK_HZ;
 use super::operator::{Heartbeat, OperatorChange, OperatorWatch};
 use super::sink::FlightSink;

@@ -1,10 +1,12 @@
-//! The flight core: the mode machine, command arbitration, the view finder's phases,
-//! capture, and the one writer of Stick commands. The UI and the headless runner only
-//! send it Intents and read its Snapshots. Abort and manual input win over everything.
-//! `core/` is in parts (intents, the finder's side, failsafe actions and the fence, the
-//! Snapshot); `failsafes.rs` watches the link, battery, vision and operator and returns
-//! actions; `capture.rs` and `sink.rs` are its outputs; `live.rs` and `headless.rs`
-//! drive it.
+//! The flight core: the mode machine, command arbitration, capture, and the one writer
+//! of Stick commands. The UI and the headless runner only send it Intents and read its
+//! Snapshots. Abort and manual input win over everything. `core/` is in parts (its
+//! config, intents, the view finder's side, failsafe actions and the fence, the
+//! Snapshot); `viewfinder.rs` owns the search's phases, best view, burst, lost-subject
+//! return and strategy; `failsafes.rs` watches the link, battery, vision and operator
+//! and returns actions; `capture.rs` and `sink.rs` are its outputs; `drive.rs` is the
+//! one loop body that `live.rs` (wall clock, intents as they come) and `headless.rs`
+//! (a scripted mission deciding from Snapshots) both run.
 //!
 //! Imports: drone, compose, config, vision, finder, link.
 //! Never record, sim or ui: photos and recordings are sinks, and cores are put together
@@ -12,7 +14,7 @@
 
 pub mod capture;
 pub mod core;
-pub mod driver;
+pub mod drive;
 pub mod events;
 pub mod failsafes;
 pub mod headless;

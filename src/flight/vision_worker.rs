@@ -1,6 +1,7 @@
 //! The vision worker: OpenCV on its own thread, so that a slow, hung or panicking
-//! pipeline never stops the flight core's command stream. It takes the newest frame
-//! (older ones waiting are dropped) and hands back the layout it saw.
+//! pipeline never stops the flight core's command stream (or the replay screen's
+//! keys). It takes the newest frame (older ones waiting are dropped) and hands back
+//! the layout it saw.
 
 use super::core::Detector;
 use crate::compose::{Layout, Subject};
@@ -42,6 +43,7 @@ struct Look {
 enum Job {
     See(Look),
     Circles(bool),
+    Reset,
 }
 
 /// What came back from the worker.
@@ -122,6 +124,12 @@ impl VisionWorker {
     pub fn set_circles(&mut self, on: bool) {
         self.circles = on;
         let _ = self.jobs.send(Job::Circles(on));
+    }
+
+    /// Forgets what the pipeline tracks (the next frame does not follow the last: a
+    /// replay's seek).
+    pub fn reset(&mut self) {
+        let _ = self.jobs.send(Job::Reset);
     }
 
     /// Hands over the newest frame, with the simulator's truth for the truth detector
@@ -212,6 +220,7 @@ fn spawn(spec: &WorkerSpec) -> Result<(Sender<Job>, Receiver<Outcome>), VisionEr
             for job in jobs_rx {
                 match job {
                     Job::Circles(on) => pipeline.set_circles(on),
+                    Job::Reset => pipeline.reset(),
                     Job::See(look) => {
                         let run = panic::catch_unwind(AssertUnwindSafe(|| {
                             inject(&spec.faults, look.since_takeoff);

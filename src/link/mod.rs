@@ -1,7 +1,10 @@
 //! One trait for a drone: take off, land, cut motors, send a Stick, read telemetry and
 //! the newest frame, and let time pass on the link's own clock. `ardrone`, `tello`
 //! and `mavlink` speak real drones' protocols (`net` holds what they share: the wall
-//! clock, health counters, address rules; `video` the H.264 decoder).
+//! clock, health counters, the sender's wake-up, address rules; `video` the H.264
+//! decoder). Their sockets, timers, retries and keep-alives are tasks on one tokio
+//! runtime (`runtime`), cancelled when the link is dropped; the `Link` methods the
+//! flight core calls from its own thread only take locks and send on channels.
 //!
 //! Imports: drone, compose, config, proto.
 //! Never sim: the simulator is a link of its own, in `sim/`.

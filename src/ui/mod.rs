@@ -92,6 +92,9 @@ pub enum UiError {
     /// A recording with nothing to show.
     #[error("{}: the recording keeps no frames to replay", .0.display())]
     NoFrames(std::path::PathBuf),
+    /// Vision could not start (the cascade, OpenCV).
+    #[error("vision: {0}")]
+    Vision(#[from] crate::vision::VisionError),
 }
 
 /// Runs the ground station until the operator quits (the drone on the ground), the

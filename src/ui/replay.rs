@@ -1,5 +1,6 @@
 //! The replay screen: a recording played back on the main screen's panels. Each kept
-//! frame is decoded and run through today's vision and scorer on a worker thread; the
+//! frame is decoded and run through today's vision (the flight's own vision worker)
+//! and scorer; the
 //! scores panel shows today's score, the status line sets the recorded score beside it,
 //! and the recorded mode, phase, sticks, telemetry and events are shown as they were.
 //! The keys are `KeyMap::replay()`'s (Space plays and pauses, ← → step a frame, [ ] seek
@@ -13,16 +14,17 @@ use super::preview::{Encoder, Painter, PreviewMode, Request};
 use super::styles::Palette;
 use super::{terminal, view, UiError, FRAME_INTERVAL};
 use crate::compose::{score, Layout, Score, Style};
-use crate::drone::{Image, Stick, Telemetry};
-use crate::flight::{Event, Mode, Phase, Snapshot};
+use crate::drone::{Frame, Image, Stick, Telemetry};
+use crate::flight::vision_worker::{Outcome, VisionWorker, WorkerSpec};
+use crate::flight::{Detector, Event, Mode, Phase, Snapshot};
 use crate::record::format::Line;
 use crate::record::reader::Recording;
-use crate::vision::{image_file, Pipeline, PipelineConfig, VisionError};
+use crate::vision::{image_file, PipelineConfig, VisionError};
 use ratatui::backend::CrosstermBackend;
 use ratatui::Terminal;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::{mpsc, Arc};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 struct Tick {
@@ -157,68 +159,29 @@ enum LookError {
     Vision(#[from] VisionError),
 }
 
-/// What the worker made of one frame: today's view, or why there is none.
-type Looked = (usize, Result<Seen, LookError>);
-
-/// Decodes and scores frames on its own thread, in the order asked.
-fn worker(
-    frames: Vec<PathBuf>,
-    style: Style,
-    mut cfg: PipelineConfig,
-) -> (mpsc::Sender<usize>, mpsc::Receiver<Looked>) {
-    let (ask, asked) = mpsc::channel::<usize>();
-    let (tell, told) = mpsc::channel();
-    std::thread::spawn(move || {
-        cfg.background = false;
-        let mut pipeline = match Pipeline::new(cfg) {
-            Ok(p) => p,
-            Err(e) => {
-                let _ = tell.send((0, Err(LookError::Vision(e))));
-                return;
-            }
-        };
-        let mut last: Option<usize> = None;
-        while let Ok(mut i) = asked.recv() {
-            // Only the newest request matters.
-            while let Ok(j) = asked.try_recv() {
-                i = j;
-            }
-            if last.is_none_or(|l| i != l + 1) {
-                pipeline.reset();
-            }
-            last = Some(i);
-            let Some(path) = frames.get(i) else { continue };
-            if tell
-                .send((i, look(&mut pipeline, path, i, &style)))
-                .is_err()
-            {
-                return;
-            }
-        }
-    });
-    (ask, told)
-}
-
-/// Reads, decodes, sees and scores one kept frame.
-fn look(
-    pipeline: &mut Pipeline,
-    path: &Path,
-    index: usize,
-    style: &Style,
-) -> Result<Seen, LookError> {
+/// Reads and decodes the kept frame `index` of the timeline, for the vision worker.
+fn load(path: &Path, index: usize, t: f64) -> Result<Frame, LookError> {
     let bytes = std::fs::read(path).map_err(|source| LookError::Read {
         path: path.to_path_buf(),
         source,
     })?;
     let mat = image_file::decode(path, &bytes)?;
-    let layout = pipeline.process(&mat)?.layout();
-    let image = crate::vision::mat::from_mat(&mat)?;
-    let score = score(&layout, style);
-    Ok(Seen {
-        index,
-        image: Arc::new(image),
-        layout,
-        score,
+    Ok(Frame {
+        index: index as u64,
+        t,
+        image: Arc::new(crate::vision::mat::from_mat(&mat)?),
+    })
+}
+
+/// The flight's own vision worker, on the replay's pipeline settings: Haar, no
+/// background subtraction, and it answers without the screen ever waiting.
+fn start_vision(mut cfg: PipelineConfig) -> Result<VisionWorker, VisionError> {
+    cfg.background = false;
+    VisionWorker::start(WorkerSpec {
+        pipeline: cfg,
+        detector: Detector::Haar,
+        faults: None,
+        wait: Duration::ZERO,
     })
 }
 
@@ -255,11 +218,7 @@ pub fn run(
     if tl.frames.is_empty() {
         return Err(UiError::NoFrames(rec.dir.clone()));
     }
-    let (ask, told) = worker(
-        tl.frames.iter().map(|f| f.2.clone()).collect(),
-        tl.style.clone(),
-        vision,
-    );
+    let mut vision = start_vision(vision)?;
     let encoder = Encoder::spawn(painter);
     let keys = KeyMap::replay();
     let mut app = App::new(KeyMap::default(), tl.snapshot(0, None, &[]), vec![preview]);
@@ -284,11 +243,40 @@ pub fn run(
     // What the screen last showed: redraw only when it would change.
     let mut drawn: Option<(usize, bool, u64, bool, Option<u64>, usize)> = None;
     loop {
+        let mut looked: Option<(usize, Result<Seen, LookError>)> = None;
         if asked_for != Some(i) {
-            let _ = ask.send(i);
+            if asked_for.is_none_or(|a| i != a + 1) {
+                vision.reset();
+            }
             asked_for = Some(i);
+            let (t, _, path) = &tl.frames[i];
+            match load(path, i, *t) {
+                Ok(frame) => vision.offer(frame, None, None),
+                Err(why) => looked = Some((i, Err(why))),
+            }
         }
-        for (index, looked) in told.try_iter() {
+        match vision.collect() {
+            Some(Outcome::Seen(frame, result)) => {
+                let index = frame.index as usize;
+                looked = Some((
+                    index,
+                    result.map_err(LookError::Vision).map(|layout| Seen {
+                        index,
+                        score: score(&layout, &tl.style),
+                        image: frame.image,
+                        layout,
+                    }),
+                ));
+            }
+            Some(Outcome::Failed(why)) => {
+                looked = Some((i, Err(LookError::Vision(VisionError::Worker(why)))));
+                if let Err(e) = vision.restart() {
+                    tracing::error!("replay: vision did not restart: {e}");
+                }
+            }
+            None => {}
+        }
+        if let Some((index, looked)) = looked {
             match looked {
                 Ok(s) => seen = Some(s),
                 Err(why) => {
