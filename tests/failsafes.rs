@@ -231,7 +231,7 @@ fn tello_core(faults: &str, fence: FenceLimits) -> (FlightCore, Sent) {
         faults: plan(faults),
     };
     let (spy, sent) = Spy::on(Box::new(TelloLink::connect("127.0.0.1").unwrap()));
-    let core = core_with(&parts, Box::new(spy), None, p.camera, p.rates, None).unwrap();
+    let core = core_with(&parts, Box::new(spy), p.camera, p.rates, None).unwrap();
     (core, sent)
 }
 
@@ -399,7 +399,7 @@ fn sticks_pushed_against_the_fence_are_cut_on_the_simulator() {
     };
     f.tuning.fence = fence;
     let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
-    let mut core = setup::core_on(&f, Box::new(sim), None).unwrap();
+    let mut core = setup::core_on(&f, Box::new(sim)).unwrap();
     core.handle(Intent::Arm);
     core.handle(Intent::TakeOff);
     assert!(tick_until(&mut core, 15.0, |c| c.mode() == Mode::Manual));

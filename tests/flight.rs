@@ -8,6 +8,7 @@ use skyframe::commands::setup::{self, sim_core, SimFlight};
 use skyframe::compose::Style;
 use skyframe::config::settings::{Limits, StrategyKind};
 use skyframe::drone::Stick;
+use skyframe::flight::drive::Driver;
 use skyframe::flight::headless::{FlightReport, HeadlessOptions};
 use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode, Phase};
 use skyframe::record::photos::PhotoStore;
@@ -194,7 +195,7 @@ fn spied_core(name: &str, limits: Limits) -> (FlightCore, Sent) {
     f.tuning.limits = limits;
     let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
     let (spy, sent) = Spy::on(Box::new(sim));
-    (setup::core_on(&f, Box::new(spy), None).unwrap(), sent)
+    (setup::core_on(&f, Box::new(spy)).unwrap(), sent)
 }
 
 fn tick(core: &mut FlightCore) {
@@ -307,28 +308,29 @@ fn every_stick_is_clamped_to_the_profile_limits() {
 #[test]
 fn the_walker_is_searched_again_after_the_first_photo() {
     let dir = tempfile::tempdir().unwrap();
-    let store = PhotoStore::open(dir.path()).unwrap();
-    let mut core = sim_core(
-        &flight(
-            scene("walker"),
-            "single-thirds",
-            StrategyKind::Servo,
-            Detector::Truth,
-        ),
-        Some(store),
-    )
+    let mut store = PhotoStore::open(dir.path()).unwrap();
+    let mut core = sim_core(&flight(
+        scene("walker"),
+        "single-thirds",
+        StrategyKind::Servo,
+        Detector::Truth,
+    ))
     .unwrap();
-    core.handle(Intent::Arm);
-    core.handle(Intent::TakeOff);
+    let mut driver = Driver::new(&mut core, Some(&mut store), Vec::new());
+    driver.give(Intent::Arm);
+    driver.give(Intent::TakeOff);
+    let mut photos = 0;
     for _ in 0..(60 * 30) {
-        tick(&mut core);
-        if core.mode() == Mode::Manual {
-            core.handle(Intent::StartAuto);
+        let snap = driver.step(1.0 / 30.0).unwrap();
+        if snap.mode == Mode::Manual {
+            driver.give(Intent::StartAuto);
         }
-        if core.subscribe().borrow().photos >= 2 {
+        photos = snap.photos;
+        if photos >= 2 {
             break;
         }
     }
+    drop(driver);
     assert!(
         core.events()
             .iter()
@@ -336,9 +338,19 @@ fn the_walker_is_searched_again_after_the_first_photo() {
         "{:?}",
         core.events()
     );
-    assert!(
-        core.subscribe().borrow().photos >= 2,
-        "a second photo after the walker moved on"
+    assert!(photos >= 2, "a second photo after the walker moved on");
+    assert_eq!(
+        std::fs::read_dir(dir.path())
+            .unwrap()
+            .filter(|e| e
+                .as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "jpg"))
+            .count(),
+        photos,
+        "each photo is in the store"
     );
 }
 
@@ -347,10 +359,12 @@ fn a_subject_that_runs_off_is_reported_lost_and_the_drone_scans() {
     // The slow simplex is still searching when the subject runs out of the frame.
     let mut s = scene("walker");
     s.subjects[0].walk = [1.5, 0.0];
-    let mut core = sim_core(
-        &flight(s, "single-thirds", StrategyKind::Simplex, Detector::Truth),
-        None,
-    )
+    let mut core = sim_core(&flight(
+        s,
+        "single-thirds",
+        StrategyKind::Simplex,
+        Detector::Truth,
+    ))
     .unwrap();
     core.handle(Intent::Arm);
     core.handle(Intent::TakeOff);

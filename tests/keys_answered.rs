@@ -7,16 +7,13 @@ use skyframe::commands::setup::{self, SimFlight};
 use skyframe::compose::Style;
 use skyframe::config::settings::StrategyKind;
 use skyframe::drone::Stick;
+use skyframe::flight::drive::Driver;
 use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
 use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::Scene;
 use skyframe::vision::PipelineConfig;
 
 fn core() -> FlightCore {
-    core_with_photos(None)
-}
-
-fn core_with_photos(photos: Option<skyframe::record::photos::PhotoStore>) -> FlightCore {
     let f = SimFlight {
         scene: Scene::builtin("portrait").unwrap().unwrap(),
         style: Style::builtin("single-thirds").unwrap(),
@@ -30,7 +27,7 @@ fn core_with_photos(photos: Option<skyframe::record::photos::PhotoStore>) -> Fli
         faults: Default::default(),
     };
     let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
-    setup::core_on(&f, Box::new(sim), photos).unwrap()
+    setup::core_on(&f, Box::new(sim)).unwrap()
 }
 
 fn tick(core: &mut FlightCore) {
@@ -146,22 +143,27 @@ fn intents_that_cannot_act_now_say_why() {
 #[test]
 fn a_photo_s_flight_time_counts_from_take_off_and_the_link_clock_is_beside_it() {
     let dir = tempfile::tempdir().unwrap();
-    let store = skyframe::record::photos::PhotoStore::open(dir.path()).unwrap();
-    let mut core = core_with_photos(Some(store));
+    let mut store = skyframe::record::photos::PhotoStore::open(dir.path()).unwrap();
+    let mut core = core();
+    let mut driver = Driver::new(&mut core, Some(&mut store), Vec::new());
     // Five seconds on the ground first, as an operator takes before arming.
     for _ in 0..150 {
-        tick(&mut core);
+        driver.step(1.0 / 30.0).unwrap();
     }
-    core.handle(Intent::Arm);
-    core.handle(Intent::TakeOff);
-    let took_off = core.now();
-    while core.mode() == Mode::TakingOff {
-        tick(&mut core);
+    driver.give(Intent::Arm);
+    driver.give(Intent::TakeOff);
+    let took_off = driver.snapshot().t;
+    while driver.snapshot().mode == Mode::TakingOff {
+        driver.step(1.0 / 30.0).unwrap();
     }
     for _ in 0..30 {
-        tick(&mut core);
+        driver.step(1.0 / 30.0).unwrap();
     }
-    let (kind, detail) = answer(&mut core, Intent::Capture);
+    // The photo store is the driver's: the capture key's photo is kept there.
+    driver.give(Intent::Capture);
+    drop(driver);
+    let e = core.events().last().unwrap();
+    let (kind, detail) = (e.kind, e.detail.clone());
     assert_eq!(kind, EventKind::Captured, "{detail}");
     let photo = detail.split(' ').next().unwrap();
     let side: serde_json::Value = serde_json::from_slice(

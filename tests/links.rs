@@ -150,7 +150,7 @@ fn core_on(link: Box<dyn Link>) -> FlightCore {
         realtime: true,
         faults: Default::default(),
     };
-    core_with(&parts, link, None, p.camera, p.rates, None).unwrap()
+    core_with(&parts, link, p.camera, p.rates, None).unwrap()
 }
 
 /// Flies on `protocol`'s emulator in-process, stops the emulator during auto, and checks

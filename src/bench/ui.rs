@@ -100,7 +100,7 @@ fn flight() -> Result<SimFlight, String> {
 
 /// Flies the portrait scene headless for `seconds` and keeps every tick's snapshot.
 fn snapshots(seconds: f64) -> Result<Vec<Snapshot>, String> {
-    let mut core = sim_core(&flight()?, None)?;
+    let mut core = sim_core(&flight()?)?;
     let rx = core.subscribe();
     core.handle(Intent::Arm);
     core.handle(Intent::TakeOff);
@@ -269,7 +269,7 @@ fn abort_latencies(trials: usize) -> Result<Vec<f64>, String> {
         inner: Box::new(sim),
         sent: sent.clone(),
     };
-    let core = core_on(&f, Box::new(probe), None)?;
+    let core = core_on(&f, Box::new(probe))?;
     let live = LiveFlight::spawn(core);
     let rx = live.snapshots();
     let mut app = App::new(

@@ -106,9 +106,17 @@ fn link_kind(args: &FlyArgs, profile: &Profile) -> LinkKind {
     args.link.unwrap_or(profile.link.protocol)
 }
 
+/// A flight ready to drive: its core, the photo store, the profile and its label.
+struct Built {
+    core: FlightCore,
+    store: PhotoStore,
+    profile: Profile,
+    label: FlightLabel,
+}
+
 /// The flight core for `s`: on the simulator, or on the network link the command line
 /// or the profile names (connecting to it).
-fn build_core(args: &FlyArgs, s: Setup) -> Result<(FlightCore, Profile, FlightLabel), Failure> {
+fn build_core(args: &FlyArgs, s: Setup) -> Result<Built, Failure> {
     let kind = link_kind(args, &s.profile);
     if kind == LinkKind::Sim {
         if args.addr.is_some() {
@@ -118,8 +126,13 @@ fn build_core(args: &FlyArgs, s: Setup) -> Result<(FlightCore, Profile, FlightLa
         }
         let flight = sim_flight(args, &s)?;
         let label = flight.label();
-        let core = sim_core(&flight, Some(s.store)).map_err(Failure::Input)?;
-        return Ok((core, s.profile, label));
+        let core = sim_core(&flight).map_err(Failure::Input)?;
+        return Ok(Built {
+            core,
+            store: s.store,
+            profile: s.profile,
+            label,
+        });
     }
     for (given, flag) in [
         (args.scene.is_some(), "--scene"),
@@ -156,16 +169,14 @@ fn build_core(args: &FlyArgs, s: Setup) -> Result<(FlightCore, Profile, FlightLa
     };
     let mut parts = s.parts;
     parts.realtime = true;
-    let core = core_with(
-        &parts,
-        link,
-        Some(s.store),
-        s.profile.camera,
-        s.profile.rates,
-        None,
-    )
-    .map_err(Failure::Input)?;
-    Ok((core, s.profile, label))
+    let core =
+        core_with(&parts, link, s.profile.camera, s.profile.rates, None).map_err(Failure::Input)?;
+    Ok(Built {
+        core,
+        store: s.store,
+        profile: s.profile,
+        label,
+    })
 }
 
 /// Runs `fly`: the ground station, or with `--headless` the mission (exit code 0 when a
@@ -175,9 +186,9 @@ pub fn run(args: &FlyArgs) -> Result<(String, i32), Failure> {
         headless_run(args)
     } else {
         let s = setup(args, true)?;
-        let (core, profile, label) = build_core(args, s)?;
-        let plan = record_plan(args, &core, &label)?;
-        super::station::run(args, core, &profile, plan)
+        let b = build_core(args, s)?;
+        let plan = record_plan(args, &b.core, &b.label)?;
+        super::station::run(args, b.core, b.store, &b.profile, plan)
     }
 }
 
@@ -243,7 +254,12 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
             args.max_time
         )));
     }
-    let (mut core, _, label) = build_core(args, setup(args, false)?)?;
+    let Built {
+        mut core,
+        mut store,
+        label,
+        ..
+    } = build_core(args, setup(args, false)?)?;
     let opts = HeadlessOptions {
         max_time: args.max_time,
         trace: args.trace.clone(),
@@ -254,6 +270,7 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
     };
     let r = headless::run_recorded(
         &mut core,
+        Some(&mut store),
         &opts,
         label,
         recorder.as_mut().map(|r| r as &mut dyn FlightSink),

@@ -99,18 +99,14 @@ pub fn sim_options(f: &SimFlight) -> SimOptions {
     }
 }
 
-/// A flight core on a fresh simulator, storing photos in `photos`.
-pub fn sim_core(f: &SimFlight, photos: Option<PhotoStore>) -> Result<FlightCore, String> {
+/// A flight core on a fresh simulator.
+pub fn sim_core(f: &SimFlight) -> Result<FlightCore, String> {
     let link = SimLink::new(f.scene.clone(), sim_options(f)).map_err(|e| e.to_string())?;
-    core_on(f, Box::new(link), photos)
+    core_on(f, Box::new(link))
 }
 
 /// A flight core for `f` on a given link (the simulator, or one wrapped around it).
-pub fn core_on(
-    f: &SimFlight,
-    link: Box<dyn crate::link::Link>,
-    photos: Option<PhotoStore>,
-) -> Result<FlightCore, String> {
+pub fn core_on(f: &SimFlight, link: Box<dyn crate::link::Link>) -> Result<FlightCore, String> {
     let airframe = sim_options(f).airframe;
     let cam = f.scene.camera;
     let rates = crate::config::profiles::Rates {
@@ -121,7 +117,6 @@ pub fn core_on(
     core_with(
         &f.parts(),
         link,
-        photos,
         cam,
         rates,
         Some((f.scene.volume.min, f.scene.volume.max)),
@@ -167,7 +162,6 @@ impl SimFlight {
 pub fn core_with(
     f: &CoreParts,
     link: Box<dyn crate::link::Link>,
-    photos: Option<PhotoStore>,
     cam: crate::drone::CameraSpec,
     rates: crate::config::profiles::Rates,
     volume: Option<([f64; 3], [f64; 3])>,
@@ -202,8 +196,7 @@ pub fn core_with(
         max_yaw_rate: rates.yaw_rate_deg_s,
         manual_hold_s: f.tuning.manual_hold_s,
     };
-    let photos = photos.map(|p| Box::new(p) as Box<dyn PhotoSink>);
-    Ok(FlightCore::new(link, vision, photos, cfg))
+    Ok(FlightCore::new(link, vision, cfg))
 }
 
 impl SimFlight {
@@ -223,6 +216,8 @@ pub fn fly(
     photos: Option<PhotoStore>,
     opts: &HeadlessOptions,
 ) -> Result<FlightReport, String> {
-    let mut core = sim_core(f, photos)?;
-    headless::run(&mut core, opts, f.label()).map_err(|e| e.to_string())
+    let mut core = sim_core(f)?;
+    let mut photos = photos;
+    let photos = photos.as_mut().map(|p| p as &mut dyn PhotoSink);
+    headless::run(&mut core, photos, opts, f.label()).map_err(|e| e.to_string())
 }

@@ -11,6 +11,7 @@ use crate::config::themes;
 use crate::flight::live::LiveFlight;
 use crate::flight::operator::Heartbeat;
 use crate::flight::FlightCore;
+use crate::record::photos::PhotoStore;
 use crate::record::sinks::{LiveRecording, RecordPlan};
 use crate::ui::keymap::KeyMap;
 use crate::ui::preview::{self, Painter, PreviewMode};
@@ -36,6 +37,7 @@ fn last_words() {
 pub fn run(
     args: &FlyArgs,
     core: FlightCore,
+    photos: PhotoStore,
     profile: &Profile,
     plan: RecordPlan,
 ) -> Result<(String, i32), Failure> {
@@ -64,7 +66,12 @@ pub fn run(
     let heartbeat = Heartbeat::new();
     let mut core = core;
     let recording = LiveRecording::new(Some(plan), &mut core);
-    let live = LiveFlight::spawn_with(core, Some(Box::new(recording)), Some(heartbeat.clone()));
+    let live = LiveFlight::spawn_with(
+        core,
+        Some(Box::new(photos)),
+        Some(Box::new(recording)),
+        Some(heartbeat.clone()),
+    );
     // If the flight ends (landed after the operator was lost) and the screen's thread
     // never comes back, the process ends anyway.
     live.exit_when_done(EXIT_GRACE, 1, last_words);

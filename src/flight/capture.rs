@@ -1,7 +1,8 @@
-//! Capture is an output: the core hands the frame and its report to a sink (the photo
-//! store is one) and learns where it went. The core never writes a file itself.
+//! Capture is an output: the core puts the frame and its report in its outbox, the
+//! driver hands each to the photo sink (the photo store is one) and tells the core where
+//! it went. The core never writes a file, nor calls the store.
 
-use crate::compose::ScoreReport;
+use crate::compose::{Layout, Score, ScoreReport};
 use crate::drone::{Frame, Telemetry};
 use std::path::PathBuf;
 
@@ -12,6 +13,12 @@ pub struct Capture {
     pub frame: Frame,
     /// Its score, as the composition report prints it.
     pub report: ScoreReport,
+    /// The score itself.
+    pub score: Score,
+    /// The layout it was scored on.
+    pub layout: Layout,
+    /// Why it was taken ("converged", "capture key"), for the event log.
+    pub why: &'static str,
     /// The style's name.
     pub style: String,
     /// The strategy's name.

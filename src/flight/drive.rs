@@ -1,8 +1,10 @@
 //! The one loop body that drives a flight core, for the ground station (`live`) and for
 //! headless runs (`headless`) alike: an intent goes to every sink and then to the core;
-//! a step lets link time pass, ticks the core, and hands the Snapshot it published to
+//! a step lets link time pass, ticks the core, hands each photo it took to the photo
+//! sink (and tells the core where it went), and hands the Snapshot it published to
 //! every sink. The callers decide only when to step and which intents to give.
 
+use super::capture::PhotoSink;
 use super::sink::FlightSink;
 use super::{FlightCore, Intent, Snapshot};
 use crate::link::LinkError;
@@ -11,16 +13,23 @@ use tokio::sync::watch;
 /// A flight core and the sinks of its intents and Snapshots.
 pub struct Driver<'a> {
     core: &'a mut FlightCore,
+    photos: Option<&'a mut dyn PhotoSink>,
     sinks: Vec<&'a mut dyn FlightSink>,
     snapshots: watch::Receiver<Snapshot>,
 }
 
 impl<'a> Driver<'a> {
-    /// Drives `core`, feeding `sinks` (the recorder, a headless summary).
-    pub fn new(core: &'a mut FlightCore, sinks: Vec<&'a mut dyn FlightSink>) -> Driver<'a> {
+    /// Drives `core`, keeping its photos in `photos` (None: a capture is refused with an
+    /// event) and feeding `sinks` (the recorder, a headless summary).
+    pub fn new(
+        core: &'a mut FlightCore,
+        photos: Option<&'a mut dyn PhotoSink>,
+        sinks: Vec<&'a mut dyn FlightSink>,
+    ) -> Driver<'a> {
         let snapshots = core.subscribe();
         Driver {
             core,
+            photos,
             sinks,
             snapshots,
         }
@@ -34,7 +43,23 @@ impl<'a> Driver<'a> {
             sink.intent(self.core, &intent);
         }
         self.core.handle(intent);
+        self.deliver();
         self.core.publish();
+    }
+
+    /// Hands the core's new photos to the photo sink and tells the core where they went;
+    /// whether there were any.
+    fn deliver(&mut self) -> bool {
+        let captures = self.core.take_captures();
+        let any = !captures.is_empty();
+        for capture in captures {
+            let kept = match self.photos.as_deref_mut() {
+                Some(store) => store.keep(&capture).map_err(|e| e.to_string()),
+                None => Err("no photo folder: nothing captured".to_string()),
+            };
+            self.core.photo_kept(capture, kept);
+        }
+        any
     }
 
     /// Lets `dt` seconds pass on the link, then ticks (`tick`); a link that could not
@@ -47,6 +72,9 @@ impl<'a> Driver<'a> {
     /// Ticks the core and returns the Snapshot it published, after the sinks saw it.
     pub fn tick(&mut self, dt: f64) -> Snapshot {
         self.core.tick(dt);
+        if self.deliver() {
+            self.core.publish();
+        }
         let snapshot = self.snapshots.borrow().clone();
         for sink in self.sinks.iter_mut() {
             sink.tick(self.core, &snapshot);

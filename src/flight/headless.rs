@@ -2,6 +2,7 @@
 //! intents (arm, take off, auto view finding, land) on the link's clock. Under the
 //! simulator this runs faster than real time and repeats exactly per seed.
 
+use super::capture::PhotoSink;
 use super::drive::Driver;
 use super::sink::FlightSink;
 use super::{Event, FlightCore, Intent, Mode, Phase, Snapshot};
@@ -104,14 +105,15 @@ fn final_report(snap: &Snapshot) -> Option<ScoreReport> {
     }
 }
 
-/// Flies: arm, take off, auto view finding until capture or `max_time`, land. When a
-/// failsafe leaves auto, it lands at once.
+/// Flies: arm, take off, auto view finding until capture or `max_time`, land, keeping
+/// the photo in `photos`. When a failsafe leaves auto, it lands at once.
 pub fn run(
     core: &mut FlightCore,
+    photos: Option<&mut dyn PhotoSink>,
     opts: &HeadlessOptions,
     label: FlightLabel,
 ) -> std::io::Result<FlightReport> {
-    run_recorded(core, opts, label, None)
+    run_recorded(core, photos, opts, label, None)
 }
 
 /// The headless summary: a sink of every tick's Snapshot that keeps the whole event
@@ -250,6 +252,7 @@ impl Ending {
 /// taken from the Snapshots the core publishes.
 pub fn run_recorded(
     core: &mut FlightCore,
+    photos: Option<&mut dyn PhotoSink>,
     opts: &HeadlessOptions,
     label: FlightLabel,
     rec: Option<&mut dyn FlightSink>,
@@ -262,7 +265,9 @@ pub fn run_recorded(
         sinks.push(r);
     }
     sinks.push(&mut summary);
-    let mut driver = Driver::new(core, sinks);
+    // Shortened to this call's borrows (an `Option` does not coerce by itself).
+    let photos = photos.map(|p| p as &mut dyn PhotoSink);
+    let mut driver = Driver::new(core, photos, sinks);
     driver.give(Intent::Arm);
     driver.give(Intent::TakeOff);
     let mut start = [0.0; 4];

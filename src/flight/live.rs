@@ -12,6 +12,7 @@
 //! drone is then on its own failsafe. `exit_when_done` makes sure the process ends
 //! with its flight even when the UI thread never returns.
 
+use super::capture::PhotoSink;
 use super::drive::Driver;
 use super::headless::TICK_HZ;
 use super::operator::{Heartbeat, OperatorChange, OperatorWatch};
@@ -55,13 +56,14 @@ impl FlightHandle {
 impl LiveFlight {
     /// Starts `core` ticking at `TICK_HZ` on a thread of its own.
     pub fn spawn(core: FlightCore) -> LiveFlight {
-        Self::spawn_with(core, None, None)
+        Self::spawn_with(core, None, None, None)
     }
 
-    /// `spawn`, with recordings made as `plan` says when asked (or at once), and the
-    /// operator watched through `heartbeat` once it first beats.
+    /// `spawn`, with photos kept in `photos`, intents and Snapshots fed to `sink` (the
+    /// recording), and the operator watched through `heartbeat` once it first beats.
     pub fn spawn_with(
         mut core: FlightCore,
+        photos: Option<Box<dyn PhotoSink>>,
         sink: Option<Box<dyn FlightSink>>,
         heartbeat: Option<Heartbeat>,
     ) -> LiveFlight {
@@ -75,7 +77,7 @@ impl LiveFlight {
         let thread = std::thread::Builder::new()
             .name("flight-core".into())
             .spawn(move || {
-                let landed = run(&mut core, &rx, &stop_flag, sink, watch);
+                let landed = run(&mut core, &rx, &stop_flag, photos, sink, watch);
                 let (lock, cvar) = &*done_flag;
                 *lock.lock().unwrap_or_else(|e| e.into_inner()) = true;
                 cvar.notify_all();
@@ -161,6 +163,7 @@ fn run(
     core: &mut FlightCore,
     rx: &mpsc::Receiver<Intent>,
     stop: &AtomicBool,
+    mut photos: Option<Box<dyn PhotoSink>>,
     mut sink: Option<Box<dyn FlightSink>>,
     mut operator: Option<OperatorWatch>,
 ) -> bool {
@@ -168,7 +171,8 @@ fn run(
         Some(s) => vec![s],
         None => Vec::new(),
     };
-    let mut driver = Driver::new(core, sinks);
+    let photos = photos.as_deref_mut().map(|p| p as &mut dyn PhotoSink);
+    let mut driver = Driver::new(core, photos, sinks);
     let dt = 1.0 / TICK_HZ;
     let period = Duration::from_secs_f64(dt);
     let mut next = Instant::now() + period;

@@ -8,7 +8,7 @@ impl FlightCore {
         self.finder.start(self.subject_count);
     }
 
-    pub(super) fn capture(&mut self, why: &str) {
+    pub(super) fn capture(&mut self, why: &'static str) {
         let Some(frame) = self.frame.clone() else {
             self.event(EventKind::Error, "no frame yet: nothing captured");
             return;
@@ -19,17 +19,23 @@ impl FlightCore {
             subjects: vec![],
             lines: vec![],
         });
-        self.capture_view(&frame, layout, self.score, why);
+        self.capture_view(frame, layout, self.score, why);
     }
 
-    pub(super) fn capture_view(&mut self, frame: &Frame, layout: Layout, score: Score, why: &str) {
-        let Some(sink) = self.photos.as_mut() else {
-            self.event(EventKind::Error, "no photo folder: nothing captured");
-            return;
-        };
-        let capture = Capture {
-            frame: frame.clone(),
+    /// Puts a photo of `frame` in the outbox, for the driver to hand to the photo sink.
+    pub(super) fn capture_view(
+        &mut self,
+        frame: Frame,
+        layout: Layout,
+        score: Score,
+        why: &'static str,
+    ) {
+        self.outbox.push(Capture {
             report: ScoreReport::new(&layout, &self.style.name, score),
+            frame,
+            score,
+            layout,
+            why,
             style: self.style.name.clone(),
             strategy: self.finder.kind().name(),
             pose: self.pose,
@@ -38,17 +44,31 @@ impl FlightCore {
             flight_time_s: self.took_off_at.map_or(0.0, |at| self.link.now() - at),
             link_time_s: self.link.now(),
             taken_ms: crate::drone::clock::now_ms(),
-        };
-        match sink.keep(&capture) {
+        });
+    }
+
+    /// The photos taken since the last call, for the photo sink.
+    pub fn take_captures(&mut self) -> Vec<Capture> {
+        std::mem::take(&mut self.outbox)
+    }
+
+    /// Where the photo sink kept `capture` (or why it could not).
+    pub fn photo_kept(&mut self, capture: Capture, kept: Result<PathBuf, String>) {
+        match kept {
             Ok(path) => {
-                self.photos_taken.push((self.link.now(), path.clone()));
-                self.captured_view = Some((score, layout));
                 self.event(
                     EventKind::Captured,
-                    format!("{} ({why}, E {:.3})", path.display(), score.e),
+                    format!(
+                        "{} ({}, E {:.3})",
+                        path.display(),
+                        capture.why,
+                        capture.score.e
+                    ),
                 );
+                self.photos_taken.push((capture.link_time_s, path));
+                self.captured_view = Some((capture.score, capture.layout));
             }
-            Err(e) => self.event(EventKind::Error, e.to_string()),
+            Err(e) => self.event(EventKind::Error, e),
         }
     }
 
@@ -78,13 +98,17 @@ impl FlightCore {
             self.event(kind, detail);
         }
         if let Some(shot) = step.shot {
-            match shot {
+            // Hold at the E of the photo (the burst's best, or the live E).
+            let e = match shot {
                 Shot::Best(score, layout, frame) => {
-                    self.capture_view(&frame, layout, score, "converged")
+                    self.capture_view(frame, layout, score, "converged");
+                    score.e
                 }
-                Shot::Current => self.capture("converged"),
-            }
-            let e = self.captured_view.as_ref().map_or(self.score.e, |c| c.0.e);
+                Shot::Current => {
+                    self.capture("converged");
+                    self.score.e
+                }
+            };
             self.finder.held_at(e);
         }
         step.stick

@@ -13,7 +13,7 @@ mod safety;
 
 pub use config::{CoreConfig, Detector};
 
-use super::capture::{Capture, PhotoSink};
+use super::capture::Capture;
 use super::events::{Event, EventKind};
 use super::failsafes::BatteryLevel;
 use super::failsafes::{FailsafeAction, Failsafes};
@@ -40,7 +40,8 @@ pub struct FlightCore {
     style: Style,
     mode: Mode,
     events: Vec<Event>,
-    photos: Option<Box<dyn PhotoSink>>,
+    /// Photos taken and not yet handed to the photo sink.
+    outbox: Vec<Capture>,
     snapshot: watch::Sender<Snapshot>,
     telemetry: Option<Telemetry>,
     layout: Option<Layout>,
@@ -76,14 +77,8 @@ pub struct FlightCore {
 const FENCE_REPORT_EVERY_S: f64 = 3.0;
 
 impl FlightCore {
-    /// A core on `link`, with vision `vision`, storing photos in `photos` (None: capture
-    /// is refused with an event).
-    pub fn new(
-        link: Box<dyn Link>,
-        vision: VisionWorker,
-        photos: Option<Box<dyn PhotoSink>>,
-        cfg: CoreConfig,
-    ) -> FlightCore {
+    /// A core on `link`, with vision `vision` (its photos go to the driver's photo sink).
+    pub fn new(link: Box<dyn Link>, vision: VisionWorker, cfg: CoreConfig) -> FlightCore {
         let link_name = link.describe();
         let style = cfg.style.clone();
         let finder = ViewFinder::new(cfg.strategy, cfg.search);
@@ -96,7 +91,7 @@ impl FlightCore {
             style,
             mode: Mode::Disarmed,
             events: Vec::new(),
-            photos,
+            outbox: Vec::new(),
             snapshot,
             telemetry: None,
             layout: None,
