@@ -321,8 +321,8 @@ fn push(core: &mut FlightCore, stick: Stick, secs: f64, home: [f64; 2]) -> (f64,
             core.link_mut().advance(1.0 / 30.0).unwrap();
             core.tick(1.0 / 30.0);
             let p = core.pose();
-            far = far.max((p[0] - home[0]).hypot(p[1] - home[1]));
-            high = high.max(p[2]);
+            far = far.max((p.x - home[0]).hypot(p.y - home[1]));
+            high = high.max(p.z);
         }
     }
     (far, high)
@@ -330,7 +330,7 @@ fn push(core: &mut FlightCore, stick: Stick, secs: f64, home: [f64; 2]) -> (f64,
 
 fn pushes_against_the_fence(core: &mut FlightCore, fence: FenceLimits) {
     let p = core.pose();
-    let home = [p[0], p[1]];
+    let home = [p.x, p.y];
     let forward = Stick {
         pitch: 1.0,
         ..Stick::HOVER
@@ -370,7 +370,7 @@ fn pushes_against_the_fence(core: &mut FlightCore, fence: FenceLimits) {
     };
     push(core, back, 1.5, home);
     let after = core.pose();
-    let d = |p: [f64; 4]| (p[0] - home[0]).hypot(p[1] - home[1]);
+    let d = |p: skyframe::drone::Pose| (p.x - home[0]).hypot(p.y - home[1]);
     assert!(
         d(after) < d(before) - 0.5,
         "{:.2} -> {:.2}",

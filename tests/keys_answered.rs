@@ -179,3 +179,24 @@ fn a_photo_s_flight_time_counts_from_take_off_and_the_link_clock_is_beside_it() 
         "the time on the ground is not flight time: flight {flight} link {link} took off at {took_off}"
     );
 }
+
+#[test]
+fn a_capture_with_no_photo_folder_says_so_and_nothing_is_counted() {
+    let mut core = core();
+    let rx = core.subscribe();
+    let mut driver = Driver::new(&mut core, None, Vec::new());
+    driver.give(Intent::Arm);
+    driver.give(Intent::TakeOff);
+    while driver.snapshot().mode == Mode::TakingOff {
+        driver.step(1.0 / 30.0).unwrap();
+    }
+    for _ in 0..10 {
+        driver.step(1.0 / 30.0).unwrap();
+    }
+    driver.give(Intent::Capture);
+    let snap = rx.borrow().clone();
+    let last = snap.events.last().unwrap();
+    assert_eq!(last.kind, EventKind::Error, "{last:?}");
+    assert!(last.detail.contains("no photo folder"), "{last:?}");
+    assert_eq!(snap.photos, 0);
+}

@@ -2,10 +2,7 @@
 //! maximum altitude) and a circle around the take-off point (the maximum distance).
 //! Sticks that would carry the drone out are cut; targets are moved inside.
 
-use super::{body_axes, Stick};
-
-/// A pose as the fence reads it: east, north, up (m), heading (degrees).
-type PoseEstimate = [f64; 4];
+use super::{body_axes, Pose, Stick};
 
 /// Lowest altitude the fence allows when no volume sets one, m.
 pub const FLOOR_M: f64 = 0.5;
@@ -86,8 +83,9 @@ impl Fence {
     }
 
     /// A pose moved `TARGET_MARGIN_M` inside the fence (heading unchanged).
-    pub fn inside(&self, p: PoseEstimate) -> PoseEstimate {
+    pub fn inside(&self, pose: Pose) -> Pose {
         let m = TARGET_MARGIN_M;
+        let p = pose.xyz();
         let axis = |i: usize| {
             let (lo, hi) = (self.lo[i] + m, self.hi[i] - m);
             if lo <= hi {
@@ -105,7 +103,7 @@ impl Fence {
                 y = h[1] + (y - h[1]) * r / d;
             }
         }
-        [x, y, z, p[3]]
+        Pose::new(x, y, z, pose.yaw_deg)
     }
 
     /// Whether a position is inside (within `slack` m).
@@ -166,15 +164,9 @@ impl Fence {
     /// the push (or the brake) that stops the drone on the fence. Inward and sideways
     /// motion is left alone, and a stick that does not push outward is never changed: a
     /// hover stays a hover even outside the fence.
-    pub fn cut(
-        &self,
-        stick: Stick,
-        pose: PoseEstimate,
-        velocity: [f64; 3],
-        rates: StickRates,
-    ) -> Cut {
-        let p = [pose[0], pose[1], pose[2]];
-        let (fwd, right) = body_axes(pose[3]);
+    pub fn cut(&self, stick: Stick, pose: Pose, velocity: [f64; 3], rates: StickRates) -> Cut {
+        let p = pose.xyz();
+        let (fwd, right) = body_axes(pose.yaw_deg);
         let speed = rates.speed.max(0.1);
         let mut v = [
             speed * (stick.pitch * fwd[0] + stick.roll * right[0]),
@@ -271,7 +263,7 @@ mod tests {
     fn forward_at_the_distance_limit_is_cut_but_sideways_and_back_are_not() {
         let f = fence();
         // At 5 m north of home, facing north: forward is outward.
-        let pose = [0.0, 5.0, 2.0, 0.0];
+        let pose = Pose::new(0.0, 5.0, 2.0, 0.0);
         let push = Stick {
             pitch: 1.0,
             ..Stick::HOVER
@@ -297,7 +289,7 @@ mod tests {
     fn the_drone_slows_toward_the_fence_and_turned_around_the_cut_follows() {
         let f = fence();
         // 1 m short of the limit, 4 m south and facing south (yaw 180): forward is outward.
-        let pose = [0.0, -4.0, 2.0, 180.0];
+        let pose = Pose::new(0.0, -4.0, 2.0, 180.0);
         let c = f.cut(
             Stick {
                 pitch: 1.0,
@@ -329,14 +321,14 @@ mod tests {
             throttle: 1.0,
             ..Stick::HOVER
         };
-        let c = f.cut(up, [0.0, 0.0, 3.0, 0.0], [0.0; 3], RATES);
+        let c = f.cut(up, Pose::new(0.0, 0.0, 3.0, 0.0), [0.0; 3], RATES);
         assert_eq!(c.stick.throttle, 0.0);
         assert_eq!(c.by, Some("the maximum altitude"));
         let down = Stick {
             throttle: -1.0,
             ..Stick::HOVER
         };
-        let c = f.cut(down, [0.0, 0.0, 0.5, 0.0], [0.0; 3], RATES);
+        let c = f.cut(down, Pose::new(0.0, 0.0, 0.5, 0.0), [0.0; 3], RATES);
         assert_eq!(c.stick.throttle, 0.0);
         assert_eq!(c.by, Some("the flight volume's floor"));
     }
@@ -344,7 +336,12 @@ mod tests {
     #[test]
     fn a_hover_outside_stays_a_hover() {
         let f = fence();
-        let c = f.cut(Stick::HOVER, [0.0, 7.0, 3.5, 30.0], [0.0; 3], RATES);
+        let c = f.cut(
+            Stick::HOVER,
+            Pose::new(0.0, 7.0, 3.5, 30.0),
+            [0.0; 3],
+            RATES,
+        );
         assert!(c.stick.is_hover(), "{:?}", c.stick);
         assert_eq!(c.by, None);
     }
@@ -353,16 +350,16 @@ mod tests {
     fn targets_are_moved_inside_with_a_margin() {
         let f = fence();
         for p in [
-            [20.0, 0.0, 9.0, 10.0],
-            [3.0, 4.0, 0.0, 0.0],
-            [-30.0, -30.0, 2.0, 90.0],
+            Pose::new(20.0, 0.0, 9.0, 10.0),
+            Pose::new(3.0, 4.0, 0.0, 0.0),
+            Pose::new(-30.0, -30.0, 2.0, 90.0),
         ] {
             let q = f.inside(p);
-            assert!(f.contains([q[0], q[1], q[2]], 0.0), "{q:?}");
-            assert!(f.distance_from_home([q[0], q[1], q[2]]) <= 5.0 - TARGET_MARGIN_M + 1e-9);
-            assert_eq!(q[3], p[3]);
+            assert!(f.contains(q.xyz(), 0.0), "{q:?}");
+            assert!(f.distance_from_home(q.xyz()) <= 5.0 - TARGET_MARGIN_M + 1e-9);
+            assert_eq!(q.yaw_deg, p.yaw_deg);
         }
-        let inner = [1.0, 1.0, 2.0, 5.0];
+        let inner = Pose::new(1.0, 1.0, 2.0, 5.0);
         assert_eq!(f.inside(inner), inner);
     }
 }

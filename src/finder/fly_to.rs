@@ -2,8 +2,8 @@
 //! at a time (the paper: "navigate our drone in one dimension each time"), and a
 //! settle check (errors and speeds small for a while) before the pose counts as reached.
 
-use super::{wrap_deg, PoseEstimate, View};
-use crate::drone::{body_axes, Stick};
+use super::{wrap_deg, View};
+use crate::drone::{body_axes, Pose, Stick};
 
 /// Within these of the target an axis counts as there: z m, lateral m, yaw deg, forward m.
 pub const TOLERANCE: [f64; 4] = [0.05, 0.08, 1.5, 0.08];
@@ -13,13 +13,13 @@ pub const SETTLE_S: f64 = 0.25;
 pub const STOPPED: f64 = 0.08;
 
 /// Pose errors in the body frame: dz, dlateral, dyaw, dforward.
-pub fn errors(target: PoseEstimate, pose: PoseEstimate) -> [f64; 4] {
-    let (fwd, right) = body_axes(pose[3]);
-    let e = [target[0] - pose[0], target[1] - pose[1]];
+pub fn errors(target: Pose, pose: Pose) -> [f64; 4] {
+    let (fwd, right) = body_axes(pose.yaw_deg);
+    let e = [target.x - pose.x, target.y - pose.y];
     [
-        target[2] - pose[2],
+        target.z - pose.z,
         e[0] * right[0] + e[1] * right[1],
-        wrap_deg(target[3] - pose[3]),
+        wrap_deg(target.yaw_deg - pose.yaw_deg),
         e[0] * fwd[0] + e[1] * fwd[1],
     ]
 }
@@ -27,7 +27,7 @@ pub fn errors(target: PoseEstimate, pose: PoseEstimate) -> [f64; 4] {
 /// The stick that closes the body-frame errors `e` (dz, dlat, dyaw, dfwd), with velocity
 /// feedback on the horizontal axes; axes not in `active` are held at hover.
 pub fn stick_for(e: [f64; 4], view: &View, active: [bool; 4]) -> Stick {
-    let (fwd, right) = body_axes(view.pose[3]);
+    let (fwd, right) = body_axes(view.pose.yaw_deg);
     let v_fwd = view.velocity[0] * fwd[0] + view.velocity[1] * fwd[1];
     let v_right = view.velocity[0] * right[0] + view.velocity[1] * right[1];
     let top = view.top_speed.max(0.1);
@@ -58,7 +58,7 @@ pub fn stick_for(e: [f64; 4], view: &View, active: [bool; 4]) -> Stick {
 #[derive(Debug, Clone)]
 pub struct FlyTo {
     /// Where to.
-    pub target: PoseEstimate,
+    pub target: Pose,
     one_axis: bool,
     axis: usize,
     settled_for: f64,
@@ -69,7 +69,7 @@ const ORDER: [usize; 4] = [0, 2, 1, 3];
 
 impl FlyTo {
     /// A flight to `target`, one axis at a time or all together.
-    pub fn new(target: PoseEstimate, one_axis: bool) -> FlyTo {
+    pub fn new(target: Pose, one_axis: bool) -> FlyTo {
         FlyTo {
             target,
             one_axis,

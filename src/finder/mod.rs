@@ -15,7 +15,7 @@ pub mod simplex;
 
 use crate::compose::{Layout, Score, Style};
 use crate::config::settings::{SearchParams, StrategyKind};
-use crate::drone::{body_axes, Stick};
+use crate::drone::{Pose, Stick};
 use serde::Serialize;
 
 /// The camera's geometry, as strategies need it.
@@ -40,9 +40,6 @@ impl CameraModel {
     }
 }
 
-/// The drone's pose as the flight core estimates it: x, y, z (m), yaw (degrees).
-pub type PoseEstimate = [f64; 4];
-
 /// Everything a strategy sees on one control tick.
 #[derive(Debug, Clone, Copy)]
 pub struct View<'a> {
@@ -56,8 +53,8 @@ pub struct View<'a> {
     pub score: Score,
     /// The active style.
     pub style: &'a Style,
-    /// The pose estimate.
-    pub pose: PoseEstimate,
+    /// The pose as the flight core estimates it.
+    pub pose: Pose,
     /// Velocity (east, north, up), m/s.
     pub velocity: [f64; 3],
     /// The camera.
@@ -74,26 +71,19 @@ pub struct View<'a> {
 
 impl View<'_> {
     /// A pose moved inside the geofence, with a margin (heading unchanged).
-    pub fn inside(&self, p: PoseEstimate) -> PoseEstimate {
+    pub fn inside(&self, p: Pose) -> Pose {
         self.fence.inside(p)
     }
 
     /// A body-frame move (dz, dlateral, dyaw, dforward) shortened so that it ends inside
     /// the geofence.
     pub fn move_inside(&self, mv: [f64; 4]) -> [f64; 4] {
-        let (fwd, right) = body_axes(self.pose[3]);
-        let p = self.pose;
-        let target = [
-            p[0] + mv[1] * right[0] + mv[3] * fwd[0],
-            p[1] + mv[1] * right[1] + mv[3] * fwd[1],
-            p[2] + mv[0],
-            p[3] + mv[2],
-        ];
+        let target = self.pose.moved(mv[0], mv[1], mv[2], mv[3]);
         let inside = self.inside(target);
         if inside == target {
             return mv;
         }
-        let e = fly_to::errors(inside, p);
+        let e = fly_to::errors(inside, self.pose);
         [e[0], e[1], mv[2], e[3]]
     }
 }
@@ -140,7 +130,7 @@ pub struct StrategyDisplay {
     /// Simplex: vertices (dz, dlateral, dyaw, dforward) with E (None: not yet flown).
     pub vertices: Vec<([f64; 4], Option<f64>)>,
     /// Best E seen and the pose it was seen at.
-    pub best: Option<(f64, PoseEstimate)>,
+    pub best: Option<(f64, Pose)>,
     /// Servo: the planned move (dz, dlateral, dyaw, dforward) and its predicted E.
     pub plan: Option<([f64; 4], f64)>,
 }

@@ -142,7 +142,7 @@ impl MoveLimits {
     /// Limits for the current pose: altitude kept within `z_range`.
     pub fn at(view: &View, z_range: (f64, f64)) -> MoveLimits {
         MoveLimits {
-            dz: (z_range.0 - view.pose[2], z_range.1 - view.pose[2]),
+            dz: (z_range.0 - view.pose.z, z_range.1 - view.pose.z),
             lateral: 1.5,
             yaw: 35.0,
             forward: 2.0,

@@ -16,7 +16,7 @@
 use super::fly_to::{stick_for, FlyTo, STOPPED};
 use super::predict::{self, Move, MoveLimits};
 use super::simplex::Simplex;
-use super::{Decision, PoseEstimate, Strategy, StrategyDisplay, View};
+use super::{Decision, Strategy, StrategyDisplay, View};
 use crate::config::settings::{SearchParams, StrategyKind};
 
 /// Planned moves smaller than these are not flown: dz m, dlateral m, dyaw deg, dforward m.
@@ -61,7 +61,7 @@ pub struct Servo {
     servo_time: f64,
     recent: Vec<f64>,
     counts: Vec<usize>,
-    best: Option<(f64, PoseEstimate)>,
+    best: Option<(f64, crate::drone::Pose)>,
     returned: bool,
     refine_time: f64,
 }

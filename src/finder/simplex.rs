@@ -9,9 +9,9 @@
 
 use super::fly_to::FlyTo;
 use super::nelder_mead::NelderMead;
-use super::{Decision, PoseEstimate, Strategy, StrategyDisplay, View};
+use super::{Decision, Strategy, StrategyDisplay, View};
 use crate::config::settings::{SearchParams, StrategyKind};
-use crate::drone::body_axes;
+use crate::drone::Pose;
 
 #[derive(Debug, Clone)]
 enum Stage {
@@ -30,10 +30,10 @@ enum Stage {
 /// The simplex strategy (and, with small intervals, the servo's refinement).
 pub struct Simplex {
     params: SearchParams,
-    start: PoseEstimate,
+    start: Pose,
     nm: Option<NelderMead<4>>,
     stage: Stage,
-    best: Option<(f64, PoseEstimate)>,
+    best: Option<(f64, Pose)>,
 }
 
 impl Simplex {
@@ -41,7 +41,7 @@ impl Simplex {
     pub fn new(params: SearchParams) -> Simplex {
         Simplex {
             params,
-            start: [0.0; 4],
+            start: Pose::default(),
             nm: None,
             stage: Stage::Start,
             best: None,
@@ -49,16 +49,10 @@ impl Simplex {
     }
 
     /// The world pose of a point in interval units.
-    fn pose_of(&self, u: [f64; 4]) -> PoseEstimate {
+    fn pose_of(&self, u: [f64; 4]) -> Pose {
         let iv = self.params.intervals;
-        let (fwd, right) = body_axes(self.start[3]);
-        let (dz, dl, dy, df) = (u[0] * iv[0], u[1] * iv[1], u[2] * iv[2], u[3] * iv[3]);
-        [
-            self.start[0] + dl * right[0] + df * fwd[0],
-            self.start[1] + dl * right[1] + df * fwd[1],
-            self.start[2] + dz,
-            self.start[3] + dy,
-        ]
+        self.start
+            .moved(u[0] * iv[0], u[1] * iv[1], u[2] * iv[2], u[3] * iv[3])
     }
 
     fn next_vertex(&mut self) -> Stage {

@@ -23,8 +23,8 @@ pub struct Capture {
     pub style: String,
     /// The strategy's name.
     pub strategy: &'static str,
-    /// Where the drone was: east, north, up (m), heading (degrees).
-    pub pose: [f64; 4],
+    /// Where the drone was.
+    pub pose: crate::drone::Pose,
     /// The newest telemetry.
     pub telemetry: Option<Telemetry>,
     /// The link that took it (`sim:portrait`, `tello 127.0.0.1`).

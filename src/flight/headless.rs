@@ -7,6 +7,7 @@ use super::drive::Driver;
 use super::sink::FlightSink;
 use super::{Event, FlightCore, Intent, Mode, Phase, Snapshot};
 use crate::compose::{Layout, Score, ScoreReport};
+use crate::drone::Pose;
 use serde::Serialize;
 use std::io::Write;
 use std::path::PathBuf;
@@ -152,7 +153,7 @@ impl Summary {
             t: snap.t,
             mode: snap.mode,
             phase: snap.phase.name(),
-            pose: snap.pose,
+            pose: snap.pose.to_array(),
             stick: snap.stick,
             e: snap.score.e,
             subjects: snap.layout.as_ref().map_or(0, |l| l.subjects.len()),
@@ -234,7 +235,7 @@ fn wait_for_link(core: &mut FlightCore, dt: f64) -> std::io::Result<()> {
 /// Where the search ended: its phase, the pose and the score then.
 struct Ending {
     phase: Phase,
-    pose: [f64; 4],
+    pose: Pose,
     score: Option<ScoreReport>,
 }
 
@@ -279,7 +280,7 @@ pub fn run_recorded(
         let now = snap.t;
         match snap.mode {
             Mode::Manual if snap.auto_started.is_none() => {
-                start = snap.pose;
+                start = snap.pose.to_array();
                 driver.give(Intent::StartAuto);
             }
             Mode::Auto => {
@@ -348,7 +349,7 @@ pub fn run_recorded(
             .as_ref()
             .map(|(_, p)| p.display().to_string()),
         start,
-        end: ending.pose,
+        end: ending.pose.to_array(),
         sign_changes_after_tau: summary.sign_changes,
         events: summary.events,
         recording: None,

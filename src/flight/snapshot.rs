@@ -4,8 +4,9 @@ use super::viewfinder::BestView;
 use super::{Event, Mode, Phase};
 use crate::compose::{Layout, Score, Target};
 use crate::config::settings::StrategyKind;
+use crate::drone::Pose;
 use crate::drone::{Image, Stick, Telemetry};
-use crate::finder::{PoseEstimate, StrategyDisplay};
+use crate::finder::StrategyDisplay;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -58,8 +59,8 @@ pub struct Snapshot {
     pub recording: Option<String>,
     /// The newest frame: its number and pixels.
     pub frame: Option<(u64, Arc<Image>)>,
-    /// The pose estimate: x, y, z, yaw_deg.
-    pub pose: PoseEstimate,
+    /// The pose estimate.
+    pub pose: Pose,
     /// Where the drone took off, if it has.
     pub home: Option<[f64; 3]>,
     /// The search's convergence threshold on E.
@@ -81,6 +82,6 @@ impl Snapshot {
     /// Horizontal distance from the take-off point, m.
     pub fn distance_from_home(&self) -> Option<f64> {
         self.home
-            .map(|h| ((self.pose[0] - h[0]).powi(2) + (self.pose[1] - h[1]).powi(2)).sqrt())
+            .map(|h| (self.pose.x - h[0]).hypot(self.pose.y - h[1]))
     }
 }

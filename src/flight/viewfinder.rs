@@ -8,9 +8,9 @@ use super::events::EventKind;
 use super::mode::Phase;
 use crate::compose::{Layout, Score};
 use crate::config::settings::{SearchParams, StrategyKind};
-use crate::drone::{Frame, Stick};
+use crate::drone::{Frame, Pose, Stick};
 use crate::finder::fly_to::FlyTo;
-use crate::finder::{self, PoseEstimate, Strategy, StrategyDisplay, View};
+use crate::finder::{self, Strategy, StrategyDisplay, View};
 
 /// Seconds of frames at the converged pose from which the best is saved.
 const BURST_S: f64 = 0.3;
@@ -29,7 +29,7 @@ pub struct BestView {
     /// Its layout.
     pub layout: Layout,
     /// Where the drone was.
-    pub pose: PoseEstimate,
+    pub pose: Pose,
 }
 
 /// What the core saw this tick, beside the strategy's `View`.

@@ -88,7 +88,7 @@ pub trait Link: Send {
     fn ready(&mut self) -> bool {
         true
     }
-    /// A failure the link noticed on its own threads since the last call (a refused
+    /// A failure the link noticed in its own tasks since the last call (a refused
     /// command, a reply that never came), for the event log.
     fn take_error(&mut self) -> Option<String> {
         None

@@ -45,7 +45,7 @@ impl WallClock {
     }
 }
 
-/// Counters behind `LinkHealth`, shared by a link's threads.
+/// Counters behind `LinkHealth`, shared by a link's tasks.
 #[derive(Debug)]
 pub struct Health {
     opened: Instant,
@@ -158,7 +158,7 @@ impl Health {
 }
 
 /// Binds a UDP socket, trying for a second while the port is still held (a link just
-/// closed keeps its socket until its reader thread notices).
+/// dropped keeps its socket until its cancelled tasks have ended on the runtime).
 pub fn bind_udp(at: SocketAddr) -> std::io::Result<std::net::UdpSocket> {
     let until = Instant::now() + Duration::from_secs(1);
     loop {

@@ -161,7 +161,7 @@ impl PhotoSink for PhotoStore {
             score: &c.report,
             style: &c.style,
             strategy: c.strategy,
-            pose: c.pose,
+            pose: c.pose.to_array(),
             telemetry: c.telemetry,
             link: &c.link,
             flight_time_s: c.flight_time_s,

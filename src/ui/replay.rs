@@ -122,7 +122,6 @@ impl Timeline {
             events_total: events.len(),
             events: events[start..].to_vec(),
             frame: seen.map(|s| (*frame, s.image.clone())),
-            pose: [0.0; 4],
             home: None,
             tau: 0.95,
             flight_time_s: *t,

@@ -104,7 +104,7 @@ pub fn snapshot(phase: Phase) -> Snapshot {
     let mut display = StrategyDisplay {
         operation: "servoing".into(),
         iteration: 12,
-        best: Some((0.91, [0.4, -2.6, 1.5, 10.0])),
+        best: Some((0.91, skyframe::drone::Pose::new(0.4, -2.6, 1.5, 10.0))),
         plan: Some(([0.1, -0.3, 4.0, 0.5], 0.96)),
         ..StrategyDisplay::default()
     };
@@ -186,7 +186,7 @@ pub fn snapshot(phase: Phase) -> Snapshot {
         recording: None,
         events,
         frame: Some((1203, image())),
-        pose: [0.5, -2.5, 1.5, 12.0],
+        pose: skyframe::drone::Pose::new(0.5, -2.5, 1.5, 12.0),
         home: airborne.then_some([0.0, -3.0, 0.0]),
         tau: 0.95,
         flight_time_s: if airborne { 11.6 } else { 0.0 },

@@ -24,8 +24,8 @@ use super::viewfinder::{Seen, Shot, ViewFinder};
 use super::vision_worker::{Outcome, VisionWorker};
 use crate::compose::{score, Layout, Score, ScoreReport, Style};
 use crate::config::settings::{FailsafeSettings, SearchParams};
-use crate::drone::{Fence, FlightState, Frame, Stick, StickRates, Telemetry};
-use crate::finder::{PoseEstimate, View};
+use crate::drone::{Fence, FlightState, Frame, Pose, Stick, StickRates, Telemetry};
+use crate::finder::View;
 use crate::link::Link;
 use std::path::PathBuf;
 use tokio::sync::watch;
@@ -48,7 +48,7 @@ pub struct FlightCore {
     score: Score,
     frame: Option<Frame>,
     latest_frame: Option<Frame>,
-    pose: PoseEstimate,
+    pose: Pose,
     manual: Option<(Stick, f64)>,
     stick: Stick,
     ticks: u64,
@@ -98,7 +98,7 @@ impl FlightCore {
             score: Score::default(),
             frame: None,
             latest_frame: None,
-            pose: [0.0; 4],
+            pose: Pose::default(),
             manual: None,
             stick: Stick::HOVER,
             ticks: 0,
@@ -147,7 +147,7 @@ impl FlightCore {
     }
 
     /// The pose estimate.
-    pub fn pose(&self) -> PoseEstimate {
+    pub fn pose(&self) -> Pose {
         self.pose
     }
 
@@ -227,12 +227,12 @@ impl FlightCore {
 
     fn update_pose(&mut self, t: &Telemetry, dt: f64) {
         match t.position {
-            Some(p) => self.pose = [p[0], p[1], p[2], t.yaw_deg],
+            Some(p) => self.pose = Pose::new(p[0], p[1], p[2], t.yaw_deg),
             None => {
-                self.pose[0] += t.velocity[0] * dt;
-                self.pose[1] += t.velocity[1] * dt;
-                self.pose[2] = t.altitude;
-                self.pose[3] = t.yaw_deg;
+                self.pose.x += t.velocity[0] * dt;
+                self.pose.y += t.velocity[1] * dt;
+                self.pose.z = t.altitude;
+                self.pose.yaw_deg = t.yaw_deg;
             }
         }
         // Path from speed, not from differences of noisy positions.
@@ -256,13 +256,13 @@ impl FlightCore {
                 self.update_pose(&t, dt);
                 if self.took_off_at.is_some() && self.home.is_none() {
                     let p = self.pose;
-                    self.home = Some([p[0], p[1], p[2]]);
+                    self.home = Some(p.xyz());
                     self.fence = Fence::new(
                         self.cfg.volume,
                         self.cfg.fence.max_altitude_m,
                         self.cfg.fence.max_distance_m,
                     )
-                    .homed([p[0], p[1]]);
+                    .homed([p.x, p.y]);
                 }
                 self.follow_flight_state(t.state);
                 let actions = self.failsafes.battery(t.battery);

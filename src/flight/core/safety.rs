@@ -59,7 +59,7 @@ impl FlightCore {
                 .is_none_or(|at| now - at >= FENCE_REPORT_EVERY_S)
             {
                 self.fence_reported_at = Some(now);
-                let p = [self.pose[0], self.pose[1], self.pose[2]];
+                let p = self.pose.xyz();
                 self.event(
                     EventKind::Geofence,
                     format!(

@@ -51,7 +51,7 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) {
             Span::styled(
                 format!(
                     " at ({:.1}, {:.1}, {:.1}) {:.0}°",
-                    pose[0], pose[1], pose[2], pose[3]
+                    pose.x, pose.y, pose.z, pose.yaw_deg
                 ),
                 p.text(),
             ),
