@@ -111,6 +111,10 @@ fn bad_profiles_name_the_file_the_key_and_the_fix() {
                 "instant-link-loss.toml",
                 "`failsafe.link_lost_s` = 0.05 is not allowed; use a number from 0.2 to 10",
             ),
+            (
+                "unknown-mount.toml",
+                "`camera.mount` = \"tripod\" is not allowed; use \"body\" (fixed to the airframe) or \"gimbal\" (stabilised)",
+            ),
         ],
     );
 }

@@ -463,3 +463,31 @@ fn a_word_from_the_operator_stops_the_landing_countdown() {
     );
     assert!(!core.events().iter().any(|e| e.kind == EventKind::Landing));
 }
+
+#[test]
+fn a_body_mounted_camera_still_finds_the_view_and_the_photo_is_taken_level() {
+    // The AR.Drone's and the Tello's camera is fixed to the airframe: flying tilts the
+    // image. The search uses those frames; the photo is only ever a level one.
+    let dir = tempfile::tempdir().unwrap();
+    for (name, style) in [("portrait", "single-thirds"), ("group", "group")] {
+        let mut s = scene(name);
+        s.camera.mount = skyframe::drone::Mount::Body;
+        let r = fly(
+            &flight(s, style, StrategyKind::Servo, Detector::Haar),
+            60.0,
+            dir.path(),
+        );
+        assert!(r.captured, "{name}: {} at E {}", r.phase, final_e(&r));
+        assert!(final_e(&r) > 0.95, "{name}: E {}", final_e(&r));
+        let photo = std::path::PathBuf::from(r.photo.unwrap());
+        let side: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(photo.with_extension("json")).unwrap()).unwrap();
+        let t = &side["telemetry"];
+        for key in ["pitch_deg", "roll_deg"] {
+            let v = t[key]
+                .as_f64()
+                .unwrap_or_else(|| panic!("{name}: no {key} in {t}"));
+            assert!(v.abs() <= 3.0, "{name}: photo taken at {key} {v}");
+        }
+    }
+}

@@ -1,9 +1,12 @@
 //! `skyframe bench search`: every built-in scene x strategy x detector, flown headless
-//! with a fixed seed, beside the oracle's best E for the scene and style.
+//! with a fixed seed, beside the oracle's best E for the scene and style; then every
+//! scene again with the servo and a camera fixed to the airframe (the AR.Drone's and the
+//! Tello's), on the simulator's AR.Drone airframe.
 
 use crate::commands::setup::{self, SimFlight};
 use crate::compose::Style;
 use crate::config::settings::StrategyKind;
+use crate::drone::Mount;
 use crate::flight::headless::{self, HeadlessOptions};
 use crate::flight::Detector;
 use crate::record::photos::PhotoStore;
@@ -32,6 +35,8 @@ pub struct Row {
     pub strategy: String,
     /// Detector.
     pub detector: String,
+    /// The camera's mount.
+    pub mount: String,
     /// Seed.
     pub seed: u64,
     /// Whether it captured.
@@ -55,6 +60,8 @@ pub struct Row {
 pub struct Summary {
     /// Strategy.
     pub strategy: String,
+    /// The camera's mount.
+    pub mount: String,
     /// Flights that captured.
     pub captured: usize,
     /// Flights.
@@ -125,13 +132,19 @@ pub fn run(max_time: f64) -> Result<SearchReport, String> {
     let tmp = std::env::temp_dir().join(format!("skyframe-bench-search-{}", std::process::id()));
     let photos = PhotoStore::open(&tmp).map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
+    let runs = StrategyKind::ALL
+        .into_iter()
+        .map(|k| (k, Mount::Gimbal))
+        .chain([(StrategyKind::Servo, Mount::Body)]);
+    let runs: Vec<(StrategyKind, Mount)> = runs.collect();
     for (name, _) in BUILTIN {
-        let scene = Scene::builtin(name)
+        let mut scene = Scene::builtin(name)
             .ok_or("missing scene")?
             .map_err(|e| e.to_string())?;
         let style = Style::builtin(style_for(name)).ok_or("unknown style")?;
         let oracle_e = oracle::search(&scene, &style).e_best;
-        for strategy in StrategyKind::ALL {
+        for &(strategy, mount) in &runs {
+            scene.camera.mount = mount;
             for detector in [Detector::Truth, Detector::Haar] {
                 let r = fly(&scene, strategy, detector, 1, max_time, &photos)?;
                 rows.push(Row {
@@ -139,6 +152,7 @@ pub fn run(max_time: f64) -> Result<SearchReport, String> {
                     style: r.style,
                     strategy: r.strategy,
                     detector: r.detector,
+                    mount: mount.name().into(),
                     seed: 1,
                     captured: r.captured,
                     time_to_capture_s: r.time_to_capture_s,
@@ -151,12 +165,16 @@ pub fn run(max_time: f64) -> Result<SearchReport, String> {
         }
     }
     let _ = std::fs::remove_dir_all(&tmp);
-    let summary = StrategyKind::ALL
+    let summary = runs
         .iter()
-        .map(|k| {
-            let mine: Vec<&Row> = rows.iter().filter(|r| r.strategy == k.name()).collect();
+        .map(|(k, m)| {
+            let mine: Vec<&Row> = rows
+                .iter()
+                .filter(|r| r.strategy == k.name() && r.mount == m.name())
+                .collect();
             Summary {
                 strategy: k.name().into(),
+                mount: m.name().into(),
                 captured: mine.iter().filter(|r| r.captured).count(),
                 runs: mine.len(),
                 median_time_to_capture_s: median(
@@ -177,11 +195,12 @@ pub fn run(max_time: f64) -> Result<SearchReport, String> {
 /// The report as tables.
 pub fn table(r: &SearchReport) -> String {
     let mut out = format!(
-        "{:<12} {:<14} {:<8} {:<6} {:>8} {:>8} {:>7} {:>7} {:>6} {:>6}\n",
+        "{:<12} {:<14} {:<8} {:<6} {:<6} {:>8} {:>8} {:>7} {:>7} {:>6} {:>6}\n",
         "scene",
         "style",
         "strategy",
         "det",
+        "mount",
         "captured",
         "time_s",
         "final_E",
@@ -191,11 +210,12 @@ pub fn table(r: &SearchReport) -> String {
     );
     for row in &r.rows {
         out.push_str(&format!(
-            "{:<12} {:<14} {:<8} {:<6} {:>8} {:>8} {:>7.4} {:>7.4} {:>6.3} {:>6}\n",
+            "{:<12} {:<14} {:<8} {:<6} {:<6} {:>8} {:>8} {:>7.4} {:>7.4} {:>6.3} {:>6}\n",
             row.scene,
             row.style,
             row.strategy,
             row.detector,
+            row.mount,
             if row.captured { "yes" } else { "no" },
             row.time_to_capture_s
                 .map_or("-".into(), |t| format!("{t:.1}")),
@@ -205,11 +225,12 @@ pub fn table(r: &SearchReport) -> String {
             row.max_sign_changes
         ));
     }
-    out.push_str("\nstrategy  captured  median time_s  median final/oracle\n");
+    out.push_str("\nstrategy mount   captured  median time_s  median final/oracle\n");
     for s in &r.summary {
         out.push_str(&format!(
-            "{:<9} {:>4}/{:<4} {:>13} {:>20.3}\n",
+            "{:<8} {:<6} {:>4}/{:<4} {:>13} {:>20.3}\n",
             s.strategy,
+            s.mount,
             s.captured,
             s.runs,
             s.median_time_to_capture_s

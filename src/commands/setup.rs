@@ -187,6 +187,7 @@ pub fn core_with(
         search: f.tuning.search,
         limits: f.tuning.limits,
         camera: CameraModel::new(cam.width as f64, cam.height as f64, cam.hfov_deg),
+        mount: cam.mount,
         volume,
         fence: f.tuning.fence,
         failsafe: f.tuning.failsafe,

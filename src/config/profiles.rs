@@ -10,7 +10,7 @@ use super::paths::user_config_dir;
 use crate::config::settings::{
     FailsafeSettings, FenceLimits, Limits, PreviewChoice, SearchParams, StrategyKind,
 };
-use crate::drone::LinkKind;
+use crate::drone::{LinkKind, Mount};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
@@ -140,6 +140,7 @@ struct CameraFile {
     height: Option<u32>,
     hfov_deg: Option<f64>,
     tilt_deg: Option<f64>,
+    mount: Option<String>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -263,6 +264,7 @@ fn defaults() -> Profile {
             height: 720,
             hfov_deg: 80.0,
             tilt_deg: 8.0,
+            mount: crate::drone::Mount::Gimbal,
         },
         limits: Limits::default(),
         rates: Rates {
@@ -415,6 +417,15 @@ impl ProfileFile {
             false,
             &mut p.camera.tilt_deg,
         )?;
+        if let Some(m) = &cam.mount {
+            p.camera.mount = Mount::from_name(m).ok_or_else(|| {
+                c.err(
+                    "camera.mount",
+                    format!("{m:?}"),
+                    "\"body\" (fixed to the airframe) or \"gimbal\" (stabilised)",
+                )
+            })?;
+        }
         let l = &self.limits;
         c.num(
             "limits.speed_m_s",

@@ -1,8 +1,39 @@
-//! The camera a drone carries: image size, field of view and tilt.
+//! The camera a drone carries: image size, field of view, tilt, and how it is mounted.
 
 use serde::{Deserialize, Serialize};
 
-/// The camera: image size, field of view and a fixed downward tilt.
+/// How a camera is fixed to the drone.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mount {
+    /// Stabilised: the body's roll and pitch do not move the image (MAVLink vehicles with
+    /// a gimbal, the plain simulator).
+    #[default]
+    Gimbal,
+    /// Fixed to the airframe, as on the AR.Drone 2.0 and the Tello: pitching forward to
+    /// fly tilts the image by the pitch, rolling rotates it.
+    Body,
+}
+
+impl Mount {
+    /// Both mounts, in the order files name them.
+    pub const ALL: [Mount; 2] = [Mount::Body, Mount::Gimbal];
+
+    /// The name profiles and scenes use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mount::Gimbal => "gimbal",
+            Mount::Body => "body",
+        }
+    }
+
+    /// The mount a file names.
+    pub fn from_name(name: &str) -> Option<Mount> {
+        Mount::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
+/// The camera: image size, field of view, a fixed downward tilt and its mount.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSpec {
@@ -15,10 +46,12 @@ pub struct CameraSpec {
     /// Horizontal field of view, degrees.
     #[serde(default = "default_hfov")]
     pub hfov_deg: f64,
-    /// How far the camera looks down from level, degrees (fixed; the camera is
-    /// stabilised, so body tilt does not move the image).
+    /// How far the camera looks down from a level body, degrees.
     #[serde(default = "default_tilt")]
     pub tilt_deg: f64,
+    /// Stabilised, or fixed to the airframe.
+    #[serde(default)]
+    pub mount: Mount,
 }
 
 fn default_width() -> u32 {
@@ -41,6 +74,7 @@ impl Default for CameraSpec {
             height: default_height(),
             hfov_deg: default_hfov(),
             tilt_deg: default_tilt(),
+            mount: Mount::Gimbal,
         }
     }
 }

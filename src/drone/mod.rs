@@ -14,7 +14,7 @@ mod pose;
 mod stick;
 mod telemetry;
 
-pub use camera::CameraSpec;
+pub use camera::{CameraSpec, Mount};
 pub use fence::{Cut, Fence, StickRates, FLOOR_M, TARGET_MARGIN_M};
 pub use frame_math::{body_axes, body_velocity, heading_deg, world_velocity, G};
 pub use image::{Frame, Image};

@@ -43,6 +43,9 @@ pub struct Seen<'a> {
     pub no_subject_for: f64,
     /// The frame the newest observation was made on.
     pub frame: Option<&'a Frame>,
+    /// That frame is level (a gimbal's always is; a body-mounted camera's when the body
+    /// is): only a level frame becomes the photo.
+    pub level: bool,
 }
 
 /// A photo the view finder wants taken.
@@ -244,13 +247,14 @@ impl ViewFinder {
         }
     }
 
-    /// A short burst at the converged pose: keep the best-scoring frame of the next
-    /// `BURST_S` seconds (a detector can miss a frame; lines jitter), and save it. After
-    /// a second with no subject seen, save what there is.
+    /// A short burst at the converged pose: keep the best-scoring level frame of the next
+    /// `BURST_S` seconds (a detector can miss a frame; lines jitter; a body-mounted
+    /// camera tilts while the drone brakes), and save it. After a second with no such
+    /// frame, save what there is.
     fn burst_step(&mut self, view: &View, seen: Seen) -> Step {
         self.converged_for += view.dt;
-        if let (Some(layout), Some(frame)) = (view.layout.filter(|_| seen.subjects > 0), seen.frame)
-        {
+        let usable = view.layout.filter(|_| seen.subjects > 0 && seen.level);
+        if let (Some(layout), Some(frame)) = (usable, seen.frame) {
             if self.burst.as_ref().is_none_or(|b| view.score.e > b.0.e) {
                 self.burst = Some((view.score, layout.clone(), frame.clone()));
             }
@@ -268,5 +272,81 @@ impl ViewFinder {
             }),
             ..Step::hover()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compose::{score, Rect, Style, Subject};
+    use crate::drone::{Fence, Image};
+    use crate::finder::CameraModel;
+    use std::sync::Arc;
+
+    fn frame(index: u64) -> Frame {
+        Frame {
+            index,
+            t: index as f64 / 30.0,
+            image: Arc::new(Image::new(64, 36)),
+        }
+    }
+
+    #[test]
+    fn the_burst_keeps_only_level_frames_however_well_a_tilted_one_scores() {
+        let style = Style::builtin("single-thirds").unwrap();
+        let layout = Layout {
+            width: 1280.0,
+            height: 720.0,
+            subjects: vec![Subject::boxed(Rect::new(380.0, 180.0, 100.0, 300.0))],
+            lines: vec![],
+        };
+        let good = score(&layout, &style);
+        let view = |score: Score| View {
+            t: 0.0,
+            dt: 1.0 / 30.0,
+            layout: Some(&layout),
+            score,
+            style: &style,
+            pose: Pose::default(),
+            velocity: [0.0; 3],
+            camera: CameraModel::new(1280.0, 720.0, 80.0),
+            top_speed: 2.0,
+            max_climb: 0.7,
+            max_yaw_rate: 90.0,
+            fence: Fence::new(None, 10.0, 30.0),
+        };
+        let mut vf = ViewFinder::new(StrategyKind::Servo, SearchParams::default());
+        vf.phase = Phase::Converged;
+        let tilted_frame = frame(1);
+        let level_frame = frame(2);
+        // A tilted frame that scores better than anything after it, then level ones.
+        let mut better = good;
+        better.e = (good.e + 0.01).min(1.0);
+        fn seen(f: &Frame, level: bool) -> Seen<'_> {
+            Seen {
+                subjects: 1,
+                changed: false,
+                no_subject_for: 0.0,
+                frame: Some(f),
+                level,
+            }
+        }
+        assert!(vf
+            .step(&view(better), seen(&tilted_frame, false))
+            .shot
+            .is_none());
+        let mut shot = None;
+        for _ in 0..30 {
+            let step = vf.step(&view(good), seen(&level_frame, true));
+            if step.shot.is_some() {
+                shot = step.shot;
+                break;
+            }
+        }
+        match shot {
+            Some(Shot::Best(_, _, f)) => assert_eq!(f.index, 2, "the level frame is the photo"),
+            other => panic!("no level photo: {other:?}"),
+        }
+        assert_eq!(vf.phase(), Phase::Holding);
     }
 }

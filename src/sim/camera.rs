@@ -1,7 +1,8 @@
-//! The pinhole camera at the drone's pose: level, turned by yaw, tilted down by a fixed
-//! angle (a stabilised camera: body roll and pitch do not move the image).
+//! The pinhole camera at the drone's pose: turned by yaw and tilted down by a fixed
+//! angle. A stabilised camera (`Mount::Gimbal`) stays level whatever the body does; one
+//! fixed to the airframe (`Mount::Body`) pitches and rolls with it.
 
-use crate::drone::{body_axes, CameraSpec, Pose};
+use crate::drone::{body_axes, CameraSpec, Mount, Pose};
 use nalgebra::{Vector2, Vector3};
 
 /// A point or direction in the world (east, north, up), m.
@@ -42,14 +43,32 @@ pub struct Camera {
 }
 
 impl Camera {
-    /// The camera of `spec` at `pose`.
+    /// The camera of `spec` at `pose`, on a level body.
     pub fn new(spec: &CameraSpec, pose: Pose) -> Camera {
+        Camera::mounted(spec, pose, 0.0, 0.0)
+    }
+
+    /// The camera of `spec` at `pose` on a body pitched `pitch_deg` (nose down positive)
+    /// and rolled `roll_deg` (right side down positive): a body-mounted camera looks
+    /// down by its tilt plus the pitch and its image turns with the roll; a gimbal's
+    /// ignores both.
+    pub fn mounted(spec: &CameraSpec, pose: Pose, pitch_deg: f64, roll_deg: f64) -> Camera {
+        let (pitch, roll) = match spec.mount {
+            Mount::Gimbal => (0.0, 0.0),
+            Mount::Body => (pitch_deg, roll_deg),
+        };
         let focal = (spec.width as f64 / 2.0) / (spec.hfov_deg.to_radians() / 2.0).tan();
         let (level, right) = body_axes(pose.yaw_deg);
-        let (sin_tilt, cos_tilt) = spec.tilt_deg.to_radians().sin_cos();
+        let (sin_tilt, cos_tilt) = (spec.tilt_deg + pitch).to_radians().sin_cos();
         let forward = lift(level * cos_tilt, -sin_tilt);
         let up = lift(level * sin_tilt, cos_tilt);
         let right = lift(right, 0.0);
+        // Roll about the lens axis: the image's right side goes down.
+        let (sin_roll, cos_roll) = roll.to_radians().sin_cos();
+        let (right, up) = (
+            right * cos_roll - up * sin_roll,
+            up * cos_roll + right * sin_roll,
+        );
         Camera {
             width: spec.width,
             height: spec.height,
@@ -154,5 +173,36 @@ mod tests {
         let d = p - c.pos;
         let k = d[0] / r[0];
         assert!((d[1] - k * r[1]).abs() < 1e-9 && (d[2] - k * r[2]).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_body_mounted_camera_pitches_and_rolls_with_the_body_and_a_gimbal_does_not() {
+        let pose = Pose::new(0.0, 0.0, 1.5, 0.0);
+        let horizon = |c: &Camera, x: f64| c.project(V3::new(x, 1e6, 1.5)).unwrap();
+        let f = 640.0 / 40f64.to_radians().tan();
+        for mount in Mount::ALL {
+            let spec = CameraSpec {
+                tilt_deg: 0.0,
+                mount,
+                ..CameraSpec::default()
+            };
+            // Nose down 10 degrees: the horizon rises by f tan 10 on a body mount.
+            let (_, v, _) = horizon(&Camera::mounted(&spec, pose, 10.0, 0.0), 0.0);
+            let want = match mount {
+                Mount::Body => 360.0 - f * 10f64.to_radians().tan(),
+                Mount::Gimbal => 360.0,
+            };
+            assert!((v - want).abs() < 1.0, "{mount:?}: {v} vs {want}");
+            // Right side down 10 degrees: the horizon slopes, higher on the right.
+            let c = Camera::mounted(&spec, pose, 0.0, 10.0);
+            let (ul, vl, _) = horizon(&c, -2e5);
+            let (ur, vr, _) = horizon(&c, 2e5);
+            let slope = (vl - vr) / (ur - ul);
+            let want = match mount {
+                Mount::Body => 10f64.to_radians().tan(),
+                Mount::Gimbal => 0.0,
+            };
+            assert!((slope - want).abs() < 1e-3, "{mount:?}: slope {slope}");
+        }
     }
 }

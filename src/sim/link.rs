@@ -145,7 +145,13 @@ impl SimLink {
     }
 
     fn take_picture(&mut self) {
-        let cam = Camera::new(&self.scene.camera, self.dynamics.pose());
+        let s = &self.dynamics.state;
+        let cam = Camera::mounted(
+            &self.scene.camera,
+            self.dynamics.pose(),
+            s.pitch_deg,
+            s.roll_deg,
+        );
         let world = World::at(&self.scene, self.t);
         // The renderer paints every pixel: a fresh buffer handed to the frame, not a copy.
         let mut image = Image::new(self.scene.camera.width, self.scene.camera.height);

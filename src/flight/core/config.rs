@@ -3,6 +3,7 @@
 
 use crate::compose::Style;
 use crate::config::settings::{FailsafeSettings, FenceLimits, Limits, SearchParams, StrategyKind};
+use crate::drone::Mount;
 use crate::finder::CameraModel;
 use serde::Serialize;
 
@@ -39,6 +40,9 @@ pub struct CoreConfig {
     pub limits: Limits,
     /// The camera.
     pub camera: CameraModel,
+    /// How the camera is fixed: a body-mounted camera's tilted frames are kept from the
+    /// view finder.
+    pub mount: Mount,
     /// The flight volume (min, max corners), if known: the scene's.
     pub volume: Option<([f64; 3], [f64; 3])>,
     /// The profile's geofence: maximum altitude and distance from take-off.

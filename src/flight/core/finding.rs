@@ -92,6 +92,7 @@ impl FlightCore {
             changed,
             no_subject_for: self.no_subject_for,
             frame: self.frame.as_ref(),
+            level: self.level,
         };
         let step = self.finder.step(&view, seen);
         for (kind, detail) in step.events {

@@ -24,7 +24,7 @@ use super::viewfinder::{Seen, Shot, ViewFinder};
 use super::vision_worker::{Outcome, VisionWorker};
 use crate::compose::{score, Layout, Score, ScoreReport, Style};
 use crate::config::settings::{FailsafeSettings, SearchParams};
-use crate::drone::{Fence, FlightState, Frame, Pose, Stick, StickRates, Telemetry};
+use crate::drone::{Fence, FlightState, Frame, Mount, Pose, Stick, StickRates, Telemetry};
 use crate::finder::View;
 use crate::link::Link;
 use std::path::PathBuf;
@@ -42,6 +42,10 @@ pub struct FlightCore {
     events: Vec<Event>,
     /// Photos taken and not yet handed to the photo sink.
     outbox: Vec<Capture>,
+    /// Frames offered to vision, and whether the body was tilted when each was taken.
+    tilts: std::collections::VecDeque<(u64, bool)>,
+    /// The newest observation was made on a level frame.
+    level: bool,
     snapshot: watch::Sender<Snapshot>,
     telemetry: Option<Telemetry>,
     layout: Option<Layout>,
@@ -73,6 +77,12 @@ pub struct FlightCore {
     failsafes: Failsafes,
 }
 
+/// A body-mounted camera's frame taken with the body pitched or rolled more than this,
+/// degrees, is not level: the search still uses it, but the photo is never one of them.
+const LEVEL_DEG: f64 = 3.0;
+/// Frames offered to vision whose tilt is remembered until their answer comes.
+const TILTS_KEPT: usize = 16;
+
 /// Seconds between two geofence events while the fence keeps cutting.
 const FENCE_REPORT_EVERY_S: f64 = 3.0;
 
@@ -92,6 +102,8 @@ impl FlightCore {
             mode: Mode::Disarmed,
             events: Vec::new(),
             outbox: Vec::new(),
+            tilts: Default::default(),
+            level: true,
             snapshot,
             telemetry: None,
             layout: None,
@@ -312,10 +324,23 @@ impl FlightCore {
         self.publish();
     }
 
+    /// Whether a frame taken now would be tilted by the body (a body-mounted camera, the
+    /// body pitched or rolled more than `LEVEL_DEG`).
+    fn tilted_now(&self) -> bool {
+        self.cfg.mount == Mount::Body
+            && self
+                .telemetry
+                .is_some_and(|t| t.pitch_deg.abs() > LEVEL_DEG || t.roll_deg.abs() > LEVEL_DEG)
+    }
+
     /// Hands the newest frame to vision and takes what it saw; true when a new
-    /// observation came.
+    /// observation came (`level` says whether the body tilted its frame).
     fn see(&mut self) -> bool {
         if let Some(frame) = self.link.frame() {
+            if self.tilts.len() == TILTS_KEPT {
+                self.tilts.pop_front();
+            }
+            self.tilts.push_back((frame.index, self.tilted_now()));
             let since = self.took_off_at.map(|at| self.link.now() - at);
             let truth = self.link.truth(&frame);
             self.vision.offer(frame.clone(), truth, since);
@@ -324,10 +349,16 @@ impl FlightCore {
         }
         match self.vision.collect() {
             Some(Outcome::Seen(frame, Ok(layout))) => {
+                let tilted = self
+                    .tilts
+                    .iter()
+                    .find(|(i, _)| *i == frame.index)
+                    .is_some_and(|(_, t)| *t);
                 self.score = score(&layout, &self.style);
                 self.layout = Some(layout);
                 self.frame = Some(frame);
                 self.failsafes.vision_answered();
+                self.level = !tilted;
                 true
             }
             Some(Outcome::Seen(frame, Err(e))) => {

@@ -12,11 +12,12 @@ pub const NAVDATA_PORT: u16 = 5554;
 /// Video: the drone's TCP port.
 pub const VIDEO_PORT: u16 = 5555;
 
-/// The AR.Drone 2.0's front camera: 1280x720, about 92 degrees across (the emulator
-/// renders with it; the `ardrone` profile says the same).
+/// The AR.Drone 2.0's front camera: 1280x720, about 92 degrees across, fixed to the
+/// airframe (the emulator renders with it; the `ardrone` profile says the same).
 pub const CAMERA: crate::drone::CameraSpec = crate::drone::CameraSpec {
     width: 1280,
     height: 720,
     hfov_deg: 92.0,
     tilt_deg: 8.0,
+    mount: crate::drone::Mount::Body,
 };

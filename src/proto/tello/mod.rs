@@ -13,13 +13,14 @@ pub const VIDEO_PORT: u16 = 11111;
 /// Video datagrams are at most this long; a shorter one ends a frame.
 pub const VIDEO_CHUNK: usize = 1460;
 
-/// The Tello's camera: 960x720 (the emulator renders with it; the `tello` profile says
-/// the same).
+/// The Tello's camera: 960x720, fixed to the airframe (the emulator renders with it;
+/// the `tello` profile says the same).
 pub const CAMERA: crate::drone::CameraSpec = crate::drone::CameraSpec {
     width: 960,
     height: 720,
     hfov_deg: 70.0,
     tilt_deg: 8.0,
+    mount: crate::drone::Mount::Body,
 };
 
 /// The `rc` command for a stick: roll (right), pitch (forward), throttle (up), yaw
