@@ -164,24 +164,13 @@ fn the_users_own_copy_of_the_default_profile_and_theme_layers_over_the_shipped_o
             .output()
             .expect("the binary runs")
     };
-    let out = run_here(&["list", "profiles"]);
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(text.contains("my field laptop"), "{text}");
-    let out = run_here(&["list", "themes"]);
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(text.contains("darker"), "{text}");
+    for (what, mine) in [("profiles", "my field laptop"), ("themes", "darker")] {
+        let out = run_here(&["list", what]);
+        let text = String::from_utf8_lossy(&out.stdout);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "list {what}: {err}");
+        assert!(text.contains(mine), "list {what}: {text}");
+    }
     // A flight on the overridden default flies.
     let out = run_here(&[
         "fly",
