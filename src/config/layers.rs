@@ -112,6 +112,19 @@ pub enum Bottom<T> {
     Named(&'static str),
 }
 
+impl<T> Bottom<T> {
+    /// The bottom for a kind with a default file (profiles, themes): the default's own
+    /// chain starts from `value`, and every other name's from the default. The default
+    /// never stands on itself, whatever layers the user adds to it.
+    pub fn over_default(arg: &str, default: &'static str, value: impl FnOnce() -> T) -> Self {
+        if arg == default {
+            Bottom::Value(value())
+        } else {
+            Bottom::Named(default)
+        }
+    }
+}
+
 /// A value made of layered files: a style, a theme, a profile.
 pub trait Layered: Sized {
     /// What one file holds.

@@ -232,11 +232,7 @@ impl Layered for Profile {
     }
 
     fn bottom(arg: &str) -> Bottom<Profile> {
-        if arg == DEFAULT {
-            Bottom::Value(defaults())
-        } else {
-            Bottom::Named(DEFAULT)
-        }
+        Bottom::over_default(arg, DEFAULT, defaults)
     }
 
     fn apply(&mut self, file: &ProfileFile, check: Check) -> Result<(), ConfigError> {

@@ -164,11 +164,7 @@ impl Layered for Theme {
     }
 
     fn bottom(arg: &str) -> Bottom<Theme> {
-        if arg == DEFAULT {
-            Bottom::Value(blank())
-        } else {
-            Bottom::Named(DEFAULT)
-        }
+        Bottom::over_default(arg, DEFAULT, blank)
     }
 
     fn apply(&mut self, file: &ThemeFile, check: Check) -> Result<(), ConfigError> {
