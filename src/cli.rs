@@ -110,6 +110,12 @@ pub struct VisionArgs {
     /// Detect faces on the frame scaled by this factor (the paper: 0.5).
     #[arg(long, value_name = "FACTOR", default_value_t = 2.0 / 3.0)]
     pub detect_scale: f64,
+    /// Keep frontal faces that show no eye (the eye check removes false faces).
+    #[arg(long)]
+    pub no_eye_check: bool,
+    /// Do not look for faces turned side-on (the profile cascade and its mirror).
+    #[arg(long)]
+    pub no_profiles: bool,
 }
 
 /// `skyframe list`.
@@ -184,11 +190,16 @@ pub enum BenchWhat {
         #[arg(long, value_name = "SECS", default_value_t = 20.0)]
         seconds: f64,
     },
-    /// The per-frame vision pipeline against the naive baseline, on synthetic footage.
+    /// The per-frame vision pipeline against the naive baseline, on synthetic footage;
+    /// or precision and recall on a folder of labelled photos (--photos).
     Vision {
         /// Frames to run (each contender runs them all).
         #[arg(long, default_value_t = 600)]
         frames: usize,
+        /// Measure face detection on the labelled photos in DIR instead (DIR/faces.toml
+        /// lists each photo's face boxes; tests/fixtures/photos is such a folder).
+        #[arg(long, value_name = "DIR", conflicts_with = "frames")]
+        photos: Option<PathBuf>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,

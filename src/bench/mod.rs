@@ -1,5 +1,6 @@
 //! Benchmarks a user can run (`skyframe bench`), and the synthetic footage they run on.
 
+pub mod photos;
 pub mod search;
 pub mod sequence;
 pub mod ui;

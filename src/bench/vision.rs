@@ -4,7 +4,8 @@
 //! clock starts and held in memory, so only vision is timed. The shipped pipeline is
 //! the default `PipelineConfig` (tracking, windowed re-detection, full passes on a
 //! worker thread, OpenCV single-threaded); the naive baseline runs the full cascade on
-//! every frame at half resolution, plus the same line stage, with OpenCV's thread pool. A true face counts as found when a reported
+//! every frame at half resolution (the frontal cascade alone, as the paper has it), plus the
+//! same line stage, with OpenCV's thread pool. A true face counts as found when a reported
 //! face overlaps it with IoU >= 0.5; a reported face that overlaps no true face by
 //! IoU >= 0.3 is a false subject.
 
@@ -153,6 +154,9 @@ pub fn run(n: usize, cfg: PipelineConfig) -> Result<VisionReport, VisionError> {
     let mut naive_cfg = cfg.clone();
     naive_cfg.background = false;
     naive_cfg.faces.detect_scale = 0.5;
+    // The paper's detector: the frontal cascade alone, no eye check, no profiles.
+    naive_cfg.faces.verify_eyes = false;
+    naive_cfg.faces.profiles = false;
     let mut baseline = Pipeline::new(naive_cfg)?;
     let (mut naive, _) = measure(&frames, |f| baseline.still(&f.image))?;
     (naive.full_passes, naive.local_passes) = baseline.detector_calls();

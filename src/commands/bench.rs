@@ -2,7 +2,7 @@
 
 use super::score::pipeline_config;
 use super::Failure;
-use crate::bench::{search, ui, video, vision};
+use crate::bench::{photos, search, ui, video, vision};
 use crate::cli::BenchWhat;
 
 /// Runs a benchmark and returns its report.
@@ -45,9 +45,26 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
             }
         }
         BenchWhat::Vision {
+            photos: Some(dir),
+            json,
+            vision: v,
+            ..
+        } => {
+            let report = photos::run(dir, pipeline_config(v)?).map_err(|e| match e {
+                photos::PhotoSetError::Vision(v) => Failure::from(v),
+                other => Failure::Input(other.to_string()),
+            })?;
+            if *json {
+                serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+            } else {
+                Ok(photos::table(&report))
+            }
+        }
+        BenchWhat::Vision {
             frames,
             json,
             vision: v,
+            photos: None,
         } => {
             if *frames == 0 || *frames > 10_000 {
                 return Err(Failure::Input(format!(

@@ -15,7 +15,7 @@ pub mod profiles;
 pub mod settings;
 pub mod styles;
 pub mod themes;
-mod toml_file;
+pub mod toml_file;
 
 pub use error::ConfigError;
 pub use toml_file::parse as parse_toml;

@@ -26,6 +26,20 @@ pub fn default_path() -> PathBuf {
         .unwrap_or_else(|| Path::new(FOLDERS[0]).join(FRONTAL_FACE))
 }
 
+/// Where the companion cascades (profile, eyes) of the frontal cascade at `frontal`
+/// are looked for: its own folder when it holds them, else the usual folders.
+pub fn companion_folder(frontal: &Path) -> PathBuf {
+    let own = frontal.parent().map(Path::to_path_buf).unwrap_or_default();
+    if own.join(super::faces::PROFILE_FACE).is_file() {
+        return own;
+    }
+    FOLDERS
+        .iter()
+        .map(PathBuf::from)
+        .find(|d| d.join(super::faces::PROFILE_FACE).is_file())
+        .unwrap_or(own)
+}
+
 /// Loads a cascade, with an error that names the file and the package that provides it.
 pub fn load(path: &Path) -> Result<CascadeClassifier, VisionError> {
     if !path.is_file() {

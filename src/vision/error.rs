@@ -7,7 +7,7 @@ use std::path::PathBuf;
 pub enum VisionError {
     /// The Haar cascade file is not where it was looked for.
     #[error(
-        "the face cascade {} does not exist; install Debian's `opencv-data` package \
+        "the cascade {} does not exist; install Debian's `opencv-data` package \
          (apt-get install opencv-data), or give the file's path with --cascade",
         path.display()
     )]

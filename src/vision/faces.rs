@@ -1,12 +1,18 @@
-//! Faces with the Haar frontal-face cascade (the paper's detector).
+//! Faces with the Haar frontal-face cascade (the paper's detector), the profile cascade
+//! for heads turned side-on, and an eye check against false faces.
 //!
 //! Full-frame detection runs on a copy scaled by `detect_scale` (the paper halves the
 //! frame; our default keeps 2/3 so that a 38 px face, 4 m away at 1280x720 and 80
-//! degrees, is still above the cascade's 24 px window). Re-detection around a tracked
-//! face runs on a small window around it, over a narrow band of sizes, so it costs a
-//! fraction of a full pass.
+//! degrees, is still above the cascade's 24 px window). Each frontal candidate must show
+//! an eye, and skin in colour (`verify.rs`). The profile cascade sees faces turned to one side; it runs on
+//! the mirrored frame for the other. A face the frontal cascade found is not counted
+//! again in profile. Re-detection around a tracked face runs on a small window around
+//! it, over a narrow band of sizes, frontal first and then in profile, so it costs a
+//! fraction of a full pass and keeps a subject through a turn of the head.
 
+use super::body::body_box;
 use super::cascade;
+use super::verify::EyeCheck;
 use super::VisionError;
 use crate::compose::Rect;
 use opencv::core::{Mat, Rect as CvRect, Size, Vector};
@@ -26,6 +32,12 @@ pub struct FaceParams {
     pub min_neighbors: i32,
     /// Faces shorter than this at full resolution are not looked for.
     pub min_face_px: f64,
+    /// A frontal candidate must show an eye, and skin in colour, before it counts.
+    pub verify_eyes: bool,
+    /// Also look for faces side-on, with the profile cascade and its mirror.
+    pub profiles: bool,
+    /// Neighbouring detections the profile cascade needs.
+    pub profile_neighbors: i32,
 }
 
 impl Default for FaceParams {
@@ -35,13 +47,21 @@ impl Default for FaceParams {
             scale_factor: 1.1,
             min_neighbors: 3,
             min_face_px: 36.0,
+            verify_eyes: true,
+            profiles: true,
+            profile_neighbors: 5,
         }
     }
 }
 
-/// The Haar cascade with its parameters, and a count of how often it ran.
+/// OpenCV's profile-face cascade, as `opencv-data` ships it.
+pub const PROFILE_FACE: &str = "haarcascade_profileface.xml";
+
+/// The cascades with their parameters, and a count of how often they ran.
 pub struct FaceDetector {
     classifier: CascadeClassifier,
+    profile: Option<CascadeClassifier>,
+    eyes: Option<EyeCheck>,
     params: FaceParams,
     /// Full-frame passes so far.
     pub full_calls: u64,
@@ -62,10 +82,25 @@ fn to_rect(r: CvRect, scale: f64, dx: f64, dy: f64) -> Rect {
 }
 
 impl FaceDetector {
-    /// Loads the cascade at `path`.
+    /// Loads the frontal cascade at `path`, and the profile and eye cascades beside it
+    /// (or in the usual folders) when the parameters ask for them.
     pub fn new(path: &Path, params: FaceParams) -> Result<Self, VisionError> {
+        let classifier = cascade::load(path)?;
+        let folder = cascade::companion_folder(path);
+        let profile = if params.profiles {
+            Some(cascade::load(&folder.join(PROFILE_FACE))?)
+        } else {
+            None
+        };
+        let eyes = if params.verify_eyes {
+            Some(EyeCheck::new(&folder)?)
+        } else {
+            None
+        };
         Ok(FaceDetector {
-            classifier: cascade::load(path)?,
+            classifier,
+            profile,
+            eyes,
             params,
             full_calls: 0,
             local_calls: 0,
@@ -73,23 +108,32 @@ impl FaceDetector {
     }
 
     fn run(&mut self, img: &Mat, min: f64, max: f64) -> Result<Vec<CvRect>, VisionError> {
-        let mut found = Vector::<CvRect>::new();
-        let min = min.max(WINDOW).round() as i32;
-        let max = max.max(min as f64).round() as i32;
-        self.classifier.detect_multi_scale(
-            img,
-            &mut found,
-            self.params.scale_factor,
-            self.params.min_neighbors,
-            0,
-            Size::new(min, min),
-            Size::new(max, max),
-        )?;
-        Ok(found.to_vec())
+        let (step, n) = (self.params.scale_factor, self.params.min_neighbors);
+        run_cascade(&mut self.classifier, img, step, n, min, max)
     }
 
-    /// Every face in a full-resolution grey frame, in full-resolution pixels.
-    pub fn detect(&mut self, gray: &Mat) -> Result<Vec<Rect>, VisionError> {
+    /// Profile faces in `img`, both ways: the cascade sees faces turned one way, and the
+    /// mirrored image gives the other. Boxes are in `img`'s pixels.
+    fn run_profiles(&mut self, img: &Mat, min: f64, max: f64) -> Result<Vec<CvRect>, VisionError> {
+        let (step, n) = (self.params.scale_factor, self.params.profile_neighbors);
+        let Some(cascade) = &mut self.profile else {
+            return Ok(Vec::new());
+        };
+        let mut found = run_cascade(cascade, img, step, n, min, max)?;
+        let mut mirrored = Mat::default();
+        opencv::core::flip(img, &mut mirrored, 1)?;
+        let w = img.cols();
+        found.extend(
+            run_cascade(cascade, &mirrored, step, n, min, max)?
+                .into_iter()
+                .map(|r| CvRect::new(w - r.x - r.width, r.y, r.width, r.height)),
+        );
+        Ok(found)
+    }
+
+    /// Every face in a full-resolution frame (`bgr` and its grey copy), in
+    /// full-resolution pixels.
+    pub fn detect(&mut self, bgr: &Mat, gray: &Mat) -> Result<Vec<Rect>, VisionError> {
         let s = self.params.detect_scale.clamp(0.05, 1.0);
         let small = if s < 1.0 {
             let mut small = Mat::default();
@@ -98,20 +142,37 @@ impl FaceDetector {
         } else {
             gray.clone()
         };
-        self.detect_scaled(&small, s)
-    }
-
-    /// Every face in a grey frame already scaled by `scale`, in full-resolution pixels.
-    pub fn detect_scaled(&mut self, small: &Mat, scale: f64) -> Result<Vec<Rect>, VisionError> {
         self.full_calls += 1;
         let max = small.rows().min(small.cols()) as f64;
-        let found = self.run(small, self.params.min_face_px * scale, max)?;
-        Ok(merge_overlapping(
-            found
+        let min = self.params.min_face_px * s;
+        let mut frontal = merge_overlapping(
+            self.run(&small, min, max)?
                 .into_iter()
-                .map(|r| to_rect(r, scale, 0.0, 0.0))
+                .map(|r| to_rect(r, s, 0.0, 0.0))
                 .collect(),
-        ))
+        );
+        if let Some(eyes) = &mut self.eyes {
+            let mut kept = Vec::with_capacity(frontal.len());
+            for f in frontal {
+                if eyes.confirms(bgr, gray, f)? {
+                    kept.push(f);
+                }
+            }
+            frontal = kept;
+        }
+        let profiles = merge_overlapping(
+            self.run_profiles(&small, min, max)?
+                .into_iter()
+                .map(|r| to_rect(r, s, 0.0, 0.0))
+                .collect(),
+        );
+        let mut faces = frontal.clone();
+        faces.extend(
+            profiles
+                .into_iter()
+                .filter(|p| !frontal.iter().any(|f| same_face(f, p))),
+        );
+        Ok(plausible(faces))
     }
 
     /// Looks again for one face near `face` (full-resolution pixels), in a window twice
@@ -147,13 +208,77 @@ impl FaceDetector {
         } else {
             view.try_clone()?
         };
-        let found = self.run(&img, face.h * s * 0.7, face.h * s * 1.45)?;
+        let (min, max) = (face.h * s * 0.7, face.h * s * 1.45);
+        let mut found = self.run(&img, min, max)?;
+        if found.is_empty() {
+            // The head may have turned: look for it side-on before giving up.
+            found = self.run_profiles(&img, min, max)?;
+        }
         let c = face.center();
         Ok(found
             .into_iter()
             .map(|r| to_rect(r, s, roi.x as f64, roi.y as f64))
             .min_by(|a, b| a.center().distance(c).total_cmp(&b.center().distance(c))))
     }
+}
+
+fn run_cascade(
+    cascade: &mut CascadeClassifier,
+    img: &Mat,
+    step: f64,
+    neighbours: i32,
+    min: f64,
+    max: f64,
+) -> Result<Vec<CvRect>, VisionError> {
+    let mut found = Vector::<CvRect>::new();
+    let min = min.max(WINDOW).round() as i32;
+    let max = max.max(min as f64).round() as i32;
+    cascade.detect_multi_scale(
+        img,
+        &mut found,
+        step,
+        neighbours,
+        0,
+        Size::new(min, min),
+        Size::new(max, max),
+    )?;
+    Ok(found.to_vec())
+}
+
+/// Two boxes on one face: they overlap, or the centre of one lies in the other.
+fn same_face(a: &Rect, b: &Rect) -> bool {
+    let c = b.center();
+    a.iou(b) > 0.3 || (c.x > a.x && c.x < a.x + a.w && c.y > a.y && c.y < a.y + a.h)
+}
+
+/// A face smaller than this share of another's height, lying on that person's body
+/// below their face, is taken for a badge or a fold of cloth, not for a second person.
+pub const ON_BODY_SHARE: f64 = 0.6;
+
+/// Drops faces that cannot be faces where they are: a much smaller face (under
+/// `ON_BODY_SHARE` of the other's height) whose centre lies inside another face's body
+/// box, below that face. A person standing in front of another is nearer the camera
+/// and so not that much smaller.
+pub fn plausible(faces: Vec<Rect>) -> Vec<Rect> {
+    let keep: Vec<bool> = faces
+        .iter()
+        .map(|f| {
+            let c = f.center();
+            !faces.iter().any(|o| {
+                let body = body_box(*o);
+                f.h < ON_BODY_SHARE * o.h
+                    && c.y > o.y + o.h
+                    && c.x > body.x
+                    && c.x < body.x + body.w
+                    && c.y < body.y + body.h
+            })
+        })
+        .collect();
+    faces
+        .into_iter()
+        .zip(keep)
+        .filter_map(|(f, k)| k.then_some(f))
+        .collect()
 }
 
 /// Merges detections that overlap (IoU above 0.3, or one mostly inside the other) into
@@ -212,5 +337,15 @@ mod tests {
         ]);
         assert_eq!(merged.len(), 2);
         assert!(merged.iter().any(|r| (r.x - 400.0).abs() < 1e-9));
+    }
+
+    #[test]
+    fn a_small_face_on_a_body_is_dropped_and_a_neighbour_is_kept() {
+        let person = Rect::new(600.0, 100.0, 80.0, 80.0);
+        let badge = Rect::new(630.0, 300.0, 30.0, 30.0);
+        let child = Rect::new(760.0, 260.0, 60.0, 60.0);
+        let far = Rect::new(200.0, 120.0, 30.0, 30.0);
+        let kept = plausible(vec![person, badge, child, far]);
+        assert_eq!(kept, vec![person, child, far]);
     }
 }

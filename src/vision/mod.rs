@@ -21,6 +21,7 @@ pub mod mat;
 pub mod observation;
 pub mod pipeline;
 pub mod tracker;
+pub mod verify;
 
 pub use error::VisionError;
 pub use observation::{Observation, StageTimings};

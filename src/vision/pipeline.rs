@@ -75,7 +75,7 @@ type Found = Result<Vec<Rect>, String>;
 
 /// The full-frame cascade on its own thread, fed one frame at a time.
 struct Background {
-    requests: Option<Sender<Mat>>,
+    requests: Option<Sender<(Mat, Mat)>>,
     results: Receiver<Found>,
     busy: bool,
     /// The pending pass ran on footage from before a `reset`: throw its result away.
@@ -86,13 +86,13 @@ struct Background {
 impl Background {
     fn start(cfg: &PipelineConfig) -> Result<Background, VisionError> {
         let mut detector = FaceDetector::new(&cfg.cascade, cfg.faces.clone())?;
-        let (req_tx, req_rx) = mpsc::channel::<Mat>();
+        let (req_tx, req_rx) = mpsc::channel::<(Mat, Mat)>();
         let (res_tx, res_rx) = mpsc::channel::<Found>();
         let worker = std::thread::Builder::new()
             .name("vision-detect".into())
             .spawn(move || {
-                for gray in req_rx {
-                    let found = detector.detect(&gray).map_err(|e| e.to_string());
+                for (bgr, gray) in req_rx {
+                    let found = detector.detect(&bgr, &gray).map_err(|e| e.to_string());
                     if res_tx.send(found).is_err() {
                         break;
                     }
@@ -192,7 +192,7 @@ impl Pipeline {
             ..StageTimings::default()
         };
         let s = Instant::now();
-        let faces = self.detector.detect(&gray)?;
+        let faces = self.detector.detect(bgr, &gray)?;
         t.faces_ms = ms(s);
         self.finish(bgr, &gray, faces, true, t, start)
     }
@@ -265,11 +265,11 @@ impl Pipeline {
                 }
                 if due && !bg.busy {
                     if let Some(tx) = &bg.requests {
-                        bg.busy = tx.send(gray.try_clone()?).is_ok();
+                        bg.busy = tx.send((bgr.try_clone()?, gray.try_clone()?)).is_ok();
                     }
                 }
             }
-            _ if searching || due => full = Some(self.detector.detect(&gray)?),
+            _ if searching || due => full = Some(self.detector.detect(bgr, &gray)?),
             _ => {}
         }
         let full_detection = full.is_some();
