@@ -94,7 +94,7 @@ fn the_json_matches_the_scorer_on_the_detected_layout() {
 }
 
 #[test]
-fn annotate_writes_a_marked_copy_of_the_same_size() {
+fn annotate_writes_a_marked_copy_with_the_legend_in_a_band_below() {
     let dir = tempfile::tempdir().unwrap();
     let out_path = dir.path().join("marked.png");
     let a = portrait("astronaut.png");
@@ -106,15 +106,48 @@ fn annotate_writes_a_marked_copy_of_the_same_size() {
     );
     let marked = opencv::imgcodecs::imread_def(out_path.to_str().unwrap()).unwrap();
     let orig = opencv::imgcodecs::imread_def(&a).unwrap();
+    use opencv::core::{Mat, Rect as CvRect};
     use opencv::prelude::*;
-    assert_eq!((marked.cols(), marked.rows()), (orig.cols(), orig.rows()));
-    let mut diff = opencv::core::Mat::default();
-    opencv::core::absdiff(&marked, &orig, &mut diff).unwrap();
+    // Same width; the legend's band adds rows below the picture.
+    assert_eq!(marked.cols(), orig.cols());
+    assert!(marked.rows() > orig.rows() + 60, "{} rows", marked.rows());
+    let picture = Mat::roi(&marked, CvRect::new(0, 0, orig.cols(), orig.rows())).unwrap();
+    let mut diff = Mat::default();
+    opencv::core::absdiff(&picture, &orig, &mut diff).unwrap();
     let changed = opencv::core::sum_elems(&diff).unwrap();
     assert!(
         changed[0] + changed[1] + changed[2] > 1e5,
         "the overlay is drawn"
     );
+    // The top-left corner, where a legend box would hide a face, is the photo's own:
+    // only the overlay's thin lines may differ there.
+    let corner = CvRect::new(0, 0, 250, 100);
+    let mut grey = Mat::default();
+    opencv::imgproc::cvt_color_def(
+        &Mat::roi(&diff, corner).unwrap(),
+        &mut grey,
+        opencv::imgproc::COLOR_BGR2GRAY,
+    )
+    .unwrap();
+    let mut moved = Mat::default();
+    opencv::imgproc::threshold(
+        &grey,
+        &mut moved,
+        40.0,
+        255.0,
+        opencv::imgproc::THRESH_BINARY,
+    )
+    .unwrap();
+    let share = opencv::core::count_non_zero(&moved).unwrap() as f64 / (250.0 * 100.0);
+    assert!(share < 0.05, "{share} of the corner is covered");
+    // The band holds the legend: bright text on black.
+    let band = Mat::roi(
+        &marked,
+        CvRect::new(0, orig.rows(), orig.cols(), marked.rows() - orig.rows()),
+    )
+    .unwrap();
+    let lit = opencv::core::sum_elems(&band).unwrap()[0];
+    assert!(lit > 1e5, "the legend is written in the band");
 
     let out = skyframe(&["score", &a, &a, "--annotate", out_path.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));

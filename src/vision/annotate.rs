@@ -30,8 +30,9 @@ fn term(name: &str, v: Option<f64>) -> String {
     }
 }
 
-/// A copy of `frame` with the thirds grid, face and body boxes, anchors, merged lines,
-/// the subjects' mass centroid and the score breakdown drawn on it.
+/// A copy of `frame` with the thirds grid, face and body boxes, anchors, merged lines and
+/// the subjects' mass centroid drawn on it, and the score breakdown in a band below the
+/// picture, so that the legend never hides a subject.
 pub fn annotate(
     frame: &Mat,
     subjects: &[Subject],
@@ -147,21 +148,24 @@ pub fn annotate(
     ];
     let font = 0.5 * thick as f64;
     let line_h = (20 * thick) as f64;
-    let box_w = (260 * thick).min(frame.cols());
-    let box_h = (line_h * text.len() as f64 + 10.0) as i32;
-    imgproc::rectangle(
-        &mut out,
-        CvRect::new(0, 0, box_w, box_h.min(frame.rows())),
-        bgr(0.0, 0.0, 0.0),
-        -1,
-        imgproc::LINE_8,
+    let band_h = (line_h * text.len() as f64 + 10.0) as i32;
+    let mut framed = Mat::default();
+    opencv::core::copy_make_border(
+        &out,
+        &mut framed,
         0,
+        band_h,
+        0,
+        0,
+        opencv::core::BORDER_CONSTANT,
+        bgr(0.0, 0.0, 0.0),
     )?;
+    let mut out = framed;
     for (i, t) in text.iter().enumerate() {
         imgproc::put_text(
             &mut out,
             t,
-            pt(6.0, line_h * (i as f64 + 1.0)),
+            pt(6.0, h + line_h * (i as f64 + 1.0)),
             imgproc::FONT_HERSHEY_SIMPLEX,
             font,
             bgr(255.0, 255.0, 255.0),
