@@ -491,3 +491,89 @@ fn a_body_mounted_camera_still_finds_the_view_and_the_photo_is_taken_level() {
         }
     }
 }
+
+/// The portrait, flown by the servo with the cascade, its subject turning as `turns` say;
+/// the report and the number of subjects seen at each tick, with its time.
+fn turning_portrait(turns: Vec<[f64; 2]>) -> (FlightReport, Vec<(f64, u64)>) {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("trace.jsonl");
+    let mut s = scene("portrait");
+    s.subjects[0].turns = turns;
+    let f = flight(s, "single-thirds", StrategyKind::Servo, Detector::Haar);
+    let store = PhotoStore::open(dir.path()).unwrap();
+    let report = setup::fly(
+        &f,
+        Some(store),
+        &HeadlessOptions {
+            max_time: 40.0,
+            trace: Some(trace.clone()),
+        },
+    )
+    .unwrap();
+    let seen = std::fs::read_to_string(&trace)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).unwrap();
+            (v["t"].as_f64().unwrap(), v["subjects"].as_u64().unwrap())
+        })
+        .collect();
+    (report, seen)
+}
+
+#[test]
+fn a_subject_who_turns_side_on_mid_search_is_kept() {
+    // From 4 s the subject turns 90 degrees (1 s), stays side-on for 3 s, turns back.
+    let (r, seen) = turning_portrait(vec![[4.0, 90.0], [8.0, 180.0]]);
+    let found = r
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::SubjectFound)
+        .expect("the subject is found");
+    assert!(found.t < 4.0, "{:?}", r.events);
+    // Mid-search: the search had not converged when the turn began.
+    let converged = r.events.iter().find(|e| e.kind == EventKind::Converged);
+    assert!(converged.is_none_or(|c| c.t > 4.0), "{:?}", r.events);
+    assert!(
+        !r.events.iter().any(|e| e.kind == EventKind::SubjectLost),
+        "{:?}",
+        r.events
+    );
+    // Seen on every tick of the turn and while side-on, by the profile cascade.
+    let during: Vec<_> = seen
+        .iter()
+        .filter(|(t, _)| (4.0..8.0).contains(t))
+        .collect();
+    assert!(!during.is_empty());
+    let held = during.iter().filter(|(_, n)| *n >= 1).count();
+    assert!(
+        held as f64 >= 0.95 * during.len() as f64,
+        "{held} of {} ticks",
+        during.len()
+    );
+    assert!(r.captured, "{:?}", r.events);
+}
+
+#[test]
+fn a_subject_who_turns_away_is_lost_then_found_again_and_the_search_goes_on() {
+    // From 4 s the subject turns their back (2 s at 90 degrees a second), stays turned
+    // away for 2 s, and turns back.
+    let (r, seen) = turning_portrait(vec![[4.0, 0.0], [8.0, 180.0]]);
+    let at = |k: EventKind| r.events.iter().filter(move |e| e.kind == k).map(|e| e.t);
+    let lost: Vec<f64> = at(EventKind::SubjectLost).collect();
+    assert_eq!(lost.len(), 1, "{:?}", r.events);
+    assert!((4.0..8.0).contains(&lost[0]), "{:?}", r.events);
+    let again = at(EventKind::SubjectFound)
+        .find(|t| *t > lost[0])
+        .expect("found again when they turn back");
+    assert!((8.0..11.0).contains(&again), "{:?}", r.events);
+    // Nobody is seen from behind.
+    assert!(seen
+        .iter()
+        .filter(|(t, _)| (6.5..8.0).contains(t))
+        .all(|(_, n)| *n == 0));
+    // The search goes on, and converges on the subject facing the drone again.
+    let captured = at(EventKind::Captured).next().expect("a photo");
+    assert!(captured > again, "{:?}", r.events);
+    assert!(final_e(&r) > 0.9, "{}", final_e(&r));
+}

@@ -104,7 +104,7 @@ fn sigkill_at_random_moments_never_leaves_half_a_line_or_frame() {
         rng ^= rng << 13;
         rng ^= rng >> 7;
         rng ^= rng << 17;
-        let wait_ms = 400 + rng % 5000;
+        let wait_ms = 400 + rng % 8000;
         let name = format!("k{i}");
         let mut child = Command::new(env!("CARGO_BIN_EXE_skyframe"))
             .args([

@@ -191,6 +191,65 @@ fn render(scene: &Scene, pose: Pose) -> (Image, Vec<skyframe::compose::Subject>)
 }
 
 #[test]
+fn a_head_turned_side_on_shows_a_profile_the_profile_cascade_finds() {
+    let mut pipeline = Pipeline::new(PipelineConfig {
+        background: false,
+        ..PipelineConfig::default()
+    })
+    .unwrap();
+    let mut scene = portrait();
+    for facing in [90.0, 270.0] {
+        scene.subjects[0].facing_deg = facing;
+        for dist in [2.0, 3.0] {
+            let pose = Pose {
+                x: 0.0,
+                y: -dist,
+                z: 1.5,
+                yaw_deg: 0.0,
+            };
+            let (img, truth) = render(&scene, pose);
+            // Truth reports the side-on face, on the side of the head toward the drone.
+            let t = truth[0].face.expect("a face side-on");
+            let head_x = 640.0;
+            if facing == 90.0 {
+                assert!(t.center().x > head_x - 5.0, "{facing}: {t:?}");
+            } else {
+                assert!(t.center().x < head_x + 5.0, "{facing}: {t:?}");
+            }
+            let seen = pipeline
+                .still(&skyframe::vision::mat::to_mat(&img).unwrap())
+                .unwrap();
+            let faces: Vec<_> = seen.subjects.iter().filter_map(|s| s.face).collect();
+            assert_eq!(faces.len(), 1, "facing {facing} at {dist} m: {faces:?}");
+            let c = faces[0].center();
+            assert!(
+                c.x > t.x - 0.5 * t.w && c.x < t.x + 1.5 * t.w && c.y > t.y && c.y < t.y + t.h,
+                "facing {facing} at {dist} m: {:?} vs {t:?}",
+                faces[0]
+            );
+        }
+    }
+}
+
+#[test]
+fn a_subject_turns_the_short_way_at_90_degrees_a_second() {
+    let mut s = portrait().subjects[0].clone();
+    s.facing_deg = 180.0;
+    s.turns = vec![[2.0, 90.0], [4.0, 0.0], [4.5, 180.0]];
+    let at = |t: f64| s.facing_at(t);
+    assert_eq!(at(1.0), 180.0);
+    assert!((at(2.5) - 135.0).abs() < 1e-9);
+    assert!((at(3.5) - 90.0).abs() < 1e-9);
+    // At 4 s a turn to 0 begins (the short way, 90 degrees left); at 4.5 s it is
+    // interrupted at 45 and turns back to 180, which takes 1.5 s.
+    assert!((at(4.5) - 45.0).abs() < 1e-9);
+    assert!((at(5.0) - 90.0).abs() < 1e-9);
+    assert!((at(7.0) - 180.0).abs() < 1e-9);
+    let world = World::at(&portrait(), 0.0);
+    assert_eq!(world.people[0].side_quads.len(), 2);
+}
+
+#[test]
 fn the_cascade_finds_the_rendered_face_at_2_3_and_4_m_and_not_from_behind() {
     let mut pipeline = Pipeline::new(PipelineConfig {
         background: false,
@@ -347,6 +406,10 @@ fn bad_scene_files_name_the_file_the_key_and_the_fix() {
         (
             "flat-structure.toml",
             "`structure[0].size[1]` = 0 is not allowed",
+        ),
+        (
+            "turns-out-of-order.toml",
+            "`subject[0].turns[1][0]` = 3 is not allowed; use a time from 6 (the turn before) to 3600 s: turns go in time order",
         ),
     ];
     let dir = format!(

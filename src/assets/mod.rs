@@ -26,3 +26,21 @@ pub const PORTRAITS: [PortraitFile; 2] = [
         face: [155.0, 105.0, 222.0, 222.0],
     },
 ];
+
+/// A face seen side-on, for the sides of the simulator's heads (PROVENANCE.md).
+#[derive(Debug, Clone, Copy)]
+pub struct ProfileFile {
+    /// The encoded image (grey).
+    pub bytes: &'static [u8],
+    /// The crop around the head, (x, y, w, h), the nose toward the crop's right edge.
+    pub crop: [f64; 4],
+    /// The profile face box OpenCV's profile cascade finds, in the image.
+    pub face: [f64; 4],
+}
+
+/// The cameraman of `assets/faces/cameraman.png`, facing right.
+pub const PROFILE: ProfileFile = ProfileFile {
+    bytes: include_bytes!("faces/cameraman.png"),
+    crop: [165.0, 58.0, 97.0, 147.0],
+    face: [185.0, 100.0, 75.0, 95.0],
+};

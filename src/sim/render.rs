@@ -8,7 +8,8 @@
 use super::camera::{Camera, NEAR, V3};
 use super::rng::Rng;
 use super::world::{face_crop, Material, Quad, World};
-use crate::assets::PORTRAITS;
+use crate::assets::{PORTRAITS, PROFILE};
+use crate::compose::Rect;
 use crate::drone::Image;
 use crate::vision::{image_file, VisionError};
 use opencv::core::{Mat, Rect as CvRect};
@@ -97,22 +98,63 @@ fn ground_texture(seed: u64) -> Vec<Texture> {
 }
 
 fn face_textures() -> Result<Vec<FaceTexture>, VisionError> {
-    PORTRAITS
+    let mut faces = PORTRAITS
         .iter()
         .map(|p| {
             let img = image_file::decode(Path::new(p.name), p.bytes)?;
             let c = face_crop(p.face)
                 .clip(img.cols() as f64, img.rows() as f64)
                 .expect("the face crop overlaps its portrait");
-            let roi = CvRect::new(c.x as i32, c.y as i32, c.w as i32, c.h as i32);
-            let crop = Mat::roi(&img, roi)?.try_clone()?;
-            Ok(FaceTexture {
-                width: crop.cols() as usize,
-                height: crop.rows() as usize,
-                bgr: crop.data_bytes()?.to_vec(),
-            })
+            texture(&img, c)
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    let profile = profile_texture()?;
+    let mirrored = profile.mirrored();
+    faces.extend([profile, mirrored]);
+    Ok(faces)
+}
+
+fn texture(img: &Mat, c: Rect) -> Result<FaceTexture, VisionError> {
+    let roi = CvRect::new(c.x as i32, c.y as i32, c.w as i32, c.h as i32);
+    let crop = Mat::roi(img, roi)?.try_clone()?;
+    Ok(FaceTexture {
+        width: crop.cols() as usize,
+        height: crop.rows() as usize,
+        bgr: crop.data_bytes()?.to_vec(),
+    })
+}
+
+/// The cameraman's head, side-on, tinted from grey to skin (a grey face has no hue for
+/// the tracker to follow).
+fn profile_texture() -> Result<FaceTexture, VisionError> {
+    let img = image_file::decode(Path::new("cameraman.png"), PROFILE.bytes)?;
+    let [x, y, w, h] = PROFILE.crop;
+    let mut t = texture(&img, Rect::new(x, y, w, h))?;
+    for px in t.bgr.chunks_exact_mut(3) {
+        let g = px[1] as f64;
+        px.copy_from_slice(&SKIN_TINT.map(|k| (g * k).min(255.0) as u8));
+    }
+    Ok(t)
+}
+
+/// Grey to skin, per channel (BGR).
+const SKIN_TINT: [f64; 3] = [0.72, 0.88, 1.15];
+
+impl FaceTexture {
+    /// The texture flipped left to right.
+    fn mirrored(&self) -> FaceTexture {
+        let mut bgr = Vec::with_capacity(self.bgr.len());
+        for row in self.bgr.chunks_exact(self.width * 3) {
+            for px in row.chunks_exact(3).rev() {
+                bgr.extend_from_slice(px);
+            }
+        }
+        FaceTexture {
+            width: self.width,
+            height: self.height,
+            bgr,
+        }
+    }
 }
 
 fn lerp3(a: [f64; 3], b: [f64; 3], k: f64) -> [f64; 3] {

@@ -84,10 +84,36 @@ pub struct SceneSubject {
     /// Circles: the outer ring's radius, m.
     #[serde(default)]
     pub radius: Option<f64>,
+    /// Turns, in time order: `[t, facing_deg]` begins, `t` seconds after the start, a
+    /// turn the short way round to face `facing_deg`, at `TURN_RATE_DEG_S`.
+    #[serde(default)]
+    pub turns: Vec<[f64; 2]>,
 }
+
+/// How fast a subject turns, degrees a second.
+pub const TURN_RATE_DEG_S: f64 = 90.0;
 
 fn default_facing() -> f64 {
     180.0
+}
+
+impl SceneSubject {
+    /// The way the subject faces `t` seconds after the start, degrees clockwise from
+    /// north: `facing_deg`, then each turn in order, a later turn taking over from
+    /// wherever the one before had got to.
+    pub fn facing_at(&self, t: f64) -> f64 {
+        let mut heading = self.facing_deg;
+        for (k, &[start, target]) in self.turns.iter().enumerate() {
+            if t < start {
+                break;
+            }
+            let until = self.turns.get(k + 1).map_or(t, |next| next[0].min(t));
+            let left = (target - heading + 540.0).rem_euclid(360.0) - 180.0;
+            let can = TURN_RATE_DEG_S * (until - start).max(0.0);
+            heading += left.signum() * left.abs().min(can);
+        }
+        heading
+    }
 }
 
 /// What a structure is.
@@ -238,6 +264,20 @@ impl Scene {
             c.range(&k("facing_deg"), sub.facing_deg, -360.0, 360.0, " degrees")?;
             c.range(&k("walk[0]"), sub.walk[0], -3.0, 3.0, " m/s")?;
             c.range(&k("walk[1]"), sub.walk[1], -3.0, 3.0, " m/s")?;
+            let mut after = 0.0;
+            for (j, &[t, facing]) in sub.turns.iter().enumerate() {
+                let at = |f: &str| format!("subject[{i}].turns[{j}]{f}");
+                if !(t.is_finite() && t >= after && t <= 3600.0) {
+                    let want = if j == 0 {
+                        "a time from 0 to 3600 s after the start".to_string()
+                    } else {
+                        format!("a time from {after} (the turn before) to 3600 s: turns go in time order")
+                    };
+                    return Err(c.fail(&at("[0]"), t, &want));
+                }
+                c.range(&at("[1]"), facing, -360.0, 360.0, " degrees")?;
+                after = t;
+            }
             match sub.kind {
                 SubjectKind::Person => {
                     c.range(&k("height"), sub.height, 0.5, 2.5, " m")?;

@@ -3,11 +3,16 @@
 //! Used by `--detector truth`, the oracle and the tests.
 
 use super::camera::{lift, Camera, V2, V3};
-use super::world::{World, FACE_BOX, PERSON_HALF_DEPTH, PERSON_HALF_WIDTH};
+use super::world::{
+    profile_box, PersonPose, Quad, World, FACE_BOX, PERSON_HALF_DEPTH, PERSON_HALF_WIDTH,
+};
 use crate::compose::{Point, Rect, Segment, Subject};
 
 /// A face is visible when the person faces within this angle of the camera, degrees.
 pub const MAX_FACE_ANGLE_DEG: f64 = 60.0;
+/// Beyond `MAX_FACE_ANGLE_DEG` and up to this angle the face is seen side-on, degrees;
+/// beyond it only the back of the head shows.
+pub const MAX_PROFILE_ANGLE_DEG: f64 = 120.0;
 
 fn bbox(points: &[(f64, f64)]) -> Rect {
     let (mut x0, mut y0, mut x1, mut y1) = (
@@ -37,17 +42,34 @@ fn facing_camera(cam: &Camera, at: V2, facing: V2, max_deg: f64) -> bool {
     len > 1e-9 && facing.dot(&to) / len >= max_deg.to_radians().cos()
 }
 
-/// The subjects a perfect detector would report: people whose face is turned toward the
-/// camera and lies in the frame, and circle boards in view.
+/// The face quad the camera sees of a person, with its face box: the front when they
+/// face within `MAX_FACE_ANGLE_DEG` of it, the side toward it up to
+/// `MAX_PROFILE_ANGLE_DEG`, none from behind.
+fn seen_face(cam: &Camera, p: &PersonPose) -> Option<(Quad, (f64, f64, f64, f64))> {
+    if facing_camera(cam, p.at, p.facing, MAX_FACE_ANGLE_DEG) {
+        return Some((p.face_quad, FACE_BOX));
+    }
+    if !facing_camera(cam, p.at, p.facing, MAX_PROFILE_ANGLE_DEG) {
+        return None;
+    }
+    let right = V2::new(p.facing.y, -p.facing.x);
+    let to = cam.pos.xy() - p.at;
+    Some(if right.dot(&to) >= 0.0 {
+        (p.side_quads[0], profile_box(false))
+    } else {
+        (p.side_quads[1], profile_box(true))
+    })
+}
+
+/// The subjects a perfect detector would report: people whose face, frontal or side-on,
+/// is turned toward the camera and lies in the frame, and circle boards in view.
 pub fn subjects(cam: &Camera, world: &World) -> Vec<Subject> {
     let (w, h) = (cam.width as f64, cam.height as f64);
     let mut out = Vec::new();
     for p in &world.people {
-        if !facing_camera(cam, p.at, p.facing, MAX_FACE_ANGLE_DEG) {
+        let Some((q, (s0, t0, s1, t1))) = seen_face(cam, p) else {
             continue;
-        }
-        let q = p.face_quad;
-        let (s0, t0, s1, t1) = FACE_BOX;
+        };
         let at = |s: f64, t: f64| q.origin + q.edge_u * s + q.edge_v * t;
         let Some(face_px) = project_all(cam, &[at(s0, t0), at(s1, t0), at(s1, t1), at(s0, t1)])
         else {

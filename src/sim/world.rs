@@ -4,6 +4,7 @@
 
 use super::camera::{lift, V2, V3};
 use super::scene::{Scene, StructureKind, SubjectKind};
+use crate::assets::PROFILE;
 use crate::compose::Rect;
 use crate::drone::body_axes;
 
@@ -66,6 +67,9 @@ pub struct PersonPose {
     pub facing: V2,
     /// The face quad (the face box is `FACE_BOX` of it).
     pub face_quad: Quad,
+    /// The sides of the head, right then left, each showing a profile (the profile's
+    /// face box is `profile_box` of it).
+    pub side_quads: [Quad; 2],
 }
 
 /// A circle board, for truth.
@@ -112,6 +116,26 @@ pub const FACE_BOX: (f64, f64, f64, f64) = (
     (FACE_QUAD.3 + 1.0) / FACE_QUAD.1,
 );
 
+/// Face textures after the portraits: the profile facing the quad's +s edge (the right
+/// side of a head), then its mirror (the left side).
+pub const PROFILE_RIGHT: usize = 2;
+/// The mirrored profile, for the left side of a head.
+pub const PROFILE_LEFT: usize = 3;
+
+/// The profile face box within a side quad, as fractions (s0, t0, s1, t1): on the right
+/// side (`mirrored` false) the face looks toward s = 1, on the left toward s = 0.
+pub fn profile_box(mirrored: bool) -> (f64, f64, f64, f64) {
+    let [cx, cy, cw, ch] = PROFILE.crop;
+    let [fx, fy, fw, fh] = PROFILE.face;
+    let (s0, s1) = ((fx - cx) / cw, (fx + fw - cx) / cw);
+    let (t0, t1) = ((fy - cy) / ch, (fy + fh - cy) / ch);
+    if mirrored {
+        (1.0 - s1, t0, 1.0 - s0, t1)
+    } else {
+        (s0, t0, s1, t1)
+    }
+}
+
 /// The face box of a portrait's crop for the face quad, in source-image pixels.
 pub fn face_crop(face: [f64; 4]) -> Rect {
     let [x, y, w, h] = face;
@@ -127,6 +151,33 @@ const SHIRTS: [[u8; 3]; 4] = [[150, 60, 40], [40, 120, 170], [90, 90, 90], [60, 
 const TROUSERS: [[u8; 3]; 3] = [[70, 40, 30], [50, 50, 50], [110, 90, 60]];
 const SKIN: [u8; 3] = [120, 150, 200];
 const HAIR: [[u8; 3]; 2] = [[30, 45, 70], [150, 150, 160]];
+
+/// The profile quads on both sides of a head: the crop scaled so that its profile face
+/// box is `FACE_BOX_M` tall, its top at the top of the head, the nose just ahead of the
+/// face.
+fn side_quads(at: V2, right: V2, fwd: V2, h: f64) -> [Quad; 2] {
+    let [_, _, cw, ch] = PROFILE.crop;
+    let m_per_px = FACE_BOX_M / PROFILE.face[3];
+    let (qw, qh) = (cw * m_per_px, ch * m_per_px);
+    let (side, nose) = (0.131, 0.14);
+    let down = V3::new(0.0, 0.0, -qh);
+    [
+        Quad {
+            origin: lift(at + right * side + fwd * (nose - qw), h),
+            edge_u: lift(fwd * qw, 0.0),
+            edge_v: down,
+            material: Material::Face(PROFILE_RIGHT),
+            two_sided: false,
+        },
+        Quad {
+            origin: lift(at - right * side + fwd * nose, h),
+            edge_u: lift(fwd * -qw, 0.0),
+            edge_v: down,
+            material: Material::Face(PROFILE_LEFT),
+            two_sided: false,
+        },
+    ]
+}
 
 /// An upright box in a local frame (right, forward) around (cx, cy): x across, y along
 /// `fwd`, z from z0 to z1, as six quads.
@@ -171,13 +222,14 @@ fn oriented_box(
 }
 
 impl World {
-    /// The scene at time `t` seconds (walkers have moved `walk * t`).
+    /// The scene at time `t` seconds (walkers have moved `walk * t`, and turners have
+    /// turned as their `turns` say).
     pub fn at(scene: &Scene, t: f64) -> World {
         let mut w = World::default();
         let mut person_index = 0;
         for s in &scene.subjects {
             let at = V2::new(s.x, s.y) + V2::new(s.walk[0], s.walk[1]) * t;
-            let (fwd, right) = body_axes(s.facing_deg);
+            let (fwd, right) = body_axes(s.facing_at(t));
             match s.kind {
                 SubjectKind::Person => {
                     let i = person_index;
@@ -214,11 +266,14 @@ impl World {
                         two_sided: false,
                     };
                     w.quads.push(face_quad);
+                    let side_quads = side_quads(at, right, fwd, h);
+                    w.quads.extend(side_quads);
                     w.people.push(PersonPose {
                         at,
                         height: h,
                         facing: fwd,
                         face_quad,
+                        side_quads,
                     });
                 }
                 SubjectKind::Circles => {

@@ -54,6 +54,11 @@ impl Default for FaceParams {
     }
 }
 
+/// Side-on faces shorter than this (full resolution) are not looked for in a full pass:
+/// the profile cascade does not find them on the simulator's renders (beyond about 4 m
+/// at 1280x720 and 80 degrees), and the smallest windows cost the most.
+pub const PROFILE_MIN_PX: f64 = 48.0;
+
 /// OpenCV's profile-face cascade, as `opencv-data` ships it.
 pub const PROFILE_FACE: &str = "haarcascade_profileface.xml";
 
@@ -116,6 +121,17 @@ impl FaceDetector {
     /// mirrored image gives the other. Boxes are in `img`'s pixels.
     fn run_profiles(&mut self, img: &Mat, min: f64, max: f64) -> Result<Vec<CvRect>, VisionError> {
         let (step, n) = (self.params.scale_factor, self.params.profile_neighbors);
+        self.run_profiles_with(img, min, max, step, n)
+    }
+
+    fn run_profiles_with(
+        &mut self,
+        img: &Mat,
+        min: f64,
+        max: f64,
+        step: f64,
+        n: i32,
+    ) -> Result<Vec<CvRect>, VisionError> {
         let Some(cascade) = &mut self.profile else {
             return Ok(Vec::new());
         };
@@ -132,8 +148,14 @@ impl FaceDetector {
     }
 
     /// Every face in a full-resolution frame (`bgr` and its grey copy), in
-    /// full-resolution pixels.
-    pub fn detect(&mut self, bgr: &Mat, gray: &Mat) -> Result<Vec<Rect>, VisionError> {
+    /// full-resolution pixels; side-on faces too when `profiles` (and the parameters)
+    /// say so.
+    pub fn detect(
+        &mut self,
+        bgr: &Mat,
+        gray: &Mat,
+        profiles: bool,
+    ) -> Result<Vec<Rect>, VisionError> {
         let s = self.params.detect_scale.clamp(0.05, 1.0);
         let small = if s < 1.0 {
             let mut small = Mat::default();
@@ -160,12 +182,11 @@ impl FaceDetector {
             }
             frontal = kept;
         }
-        let profiles = merge_overlapping(
-            self.run_profiles(&small, min, max)?
-                .into_iter()
-                .map(|r| to_rect(r, s, 0.0, 0.0))
-                .collect(),
-        );
+        let profiles = if profiles {
+            merge_overlapping(self.profile_pass(gray)?)
+        } else {
+            Vec::new()
+        };
         let mut faces = frontal.clone();
         faces.extend(
             profiles
@@ -175,9 +196,31 @@ impl FaceDetector {
         Ok(plausible(faces))
     }
 
+    /// Side-on faces in a full-resolution grey frame, from `PROFILE_MIN_PX` up: the pass
+    /// runs on the frame scaled so that such a face just fills the cascade's window.
+    fn profile_pass(&mut self, gray: &Mat) -> Result<Vec<Rect>, VisionError> {
+        if self.profile.is_none() {
+            return Ok(Vec::new());
+        }
+        let s = (WINDOW / PROFILE_MIN_PX).min(1.0);
+        let small = scaled(gray, s)?;
+        let max = small.rows().min(small.cols()) as f64;
+        Ok(self
+            .run_profiles(&small, WINDOW, max)?
+            .into_iter()
+            .map(|r| to_rect(r, s, 0.0, 0.0))
+            .collect())
+    }
+
     /// Looks again for one face near `face` (full-resolution pixels), in a window twice
-    /// its size, for sizes from 0.7x to 1.45x. Returns the best match, if any.
-    pub fn detect_around(&mut self, gray: &Mat, face: Rect) -> Result<Option<Rect>, VisionError> {
+    /// its size, for sizes from 0.7x to 1.45x: frontal, then, with `side_on`, in profile.
+    /// Returns the best match, if any.
+    pub fn detect_around(
+        &mut self,
+        gray: &Mat,
+        face: Rect,
+        side_on: bool,
+    ) -> Result<Option<Rect>, VisionError> {
         self.local_calls += 1;
         let (fw, fh) = (gray.cols() as f64, gray.rows() as f64);
         let Some(win) =
@@ -192,34 +235,44 @@ impl FaceDetector {
             (win.h as i32).max(1),
         );
         let view = Mat::roi(gray, roi)?;
-        // Work at a scale where the face is about 40 px: enough for the cascade, cheap.
+        // Frontal first, where the face is about 40 px: enough for the cascade, cheap.
         let s = (40.0 / face.h).min(1.0);
-        let img = if s < 1.0 {
-            let mut small = Mat::default();
-            imgproc::resize(
-                &view,
-                &mut small,
-                Size::default(),
-                s,
-                s,
-                imgproc::INTER_AREA,
-            )?;
-            small
-        } else {
-            view.try_clone()?
-        };
-        let (min, max) = (face.h * s * 0.7, face.h * s * 1.45);
-        let mut found = self.run(&img, min, max)?;
-        if found.is_empty() {
-            // The head may have turned: look for it side-on before giving up.
-            found = self.run_profiles(&img, min, max)?;
+        let img = scaled(&view, s)?;
+        let (lo, hi) = (0.7 * face.h, 1.45 * face.h);
+        let mut found = self.run(&img, lo * s, hi * s)?;
+        let mut at = s;
+        if found.is_empty() && side_on && self.profile.is_some() {
+            // The head may have turned: look for it side-on before giving up. The
+            // profile cascade is the weaker, so it gets more pixels, finer steps and,
+            // next to a face already tracked, fewer neighbours (measured on renders of
+            // turned heads: docs/vision.md).
+            at = (LOCAL_PROFILE_PX / face.h).min(1.0);
+            let img = scaled(&view, at)?;
+            found =
+                self.run_profiles_with(&img, lo * at, hi * at, 1.05, LOCAL_PROFILE_NEIGHBOURS)?;
         }
         let c = face.center();
         Ok(found
             .into_iter()
-            .map(|r| to_rect(r, s, roi.x as f64, roi.y as f64))
+            .map(|r| to_rect(r, at, roi.x as f64, roi.y as f64))
             .min_by(|a, b| a.center().distance(c).total_cmp(&b.center().distance(c))))
     }
+}
+
+/// The height a tracked face is scaled to for the profile re-detection, px.
+const LOCAL_PROFILE_PX: f64 = 48.0;
+/// Neighbours the profile re-detection next to a tracked face needs.
+const LOCAL_PROFILE_NEIGHBOURS: i32 = 3;
+
+/// `img` scaled by `s` (at most 1: never up).
+fn scaled(img: &impl opencv::core::ToInputArray, s: f64) -> Result<Mat, VisionError> {
+    let mut out = Mat::default();
+    if s < 1.0 {
+        imgproc::resize(img, &mut out, Size::default(), s, s, imgproc::INTER_AREA)?;
+    } else {
+        opencv::core::copy_to(img, &mut out, &opencv::core::no_array())?;
+    }
+    Ok(out)
 }
 
 fn run_cascade(
@@ -245,10 +298,11 @@ fn run_cascade(
     Ok(found.to_vec())
 }
 
-/// Two boxes on one face: they overlap, or the centre of one lies in the other.
+/// Two boxes on one head: they overlap, or their centres lie closer than 1.2 widths of
+/// the wider (a head half turned shows a frontal face beside its profile; two people's
+/// faces are at least a shoulder width, 2.6 face widths, apart).
 fn same_face(a: &Rect, b: &Rect) -> bool {
-    let c = b.center();
-    a.iou(b) > 0.3 || (c.x > a.x && c.x < a.x + a.w && c.y > a.y && c.y < a.y + a.h)
+    a.iou(b) > 0.3 || a.center().distance(b.center()) < 1.2 * a.w.max(b.w)
 }
 
 /// A face smaller than this share of another's height, lying on that person's body

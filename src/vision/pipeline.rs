@@ -7,7 +7,8 @@
 //!   re-detections fail `lost_after` times in a row is dropped, so a subject that left
 //!   is gone within a fraction of a second and not kept forever;
 //! - on every frame while nothing is tracked, a full down-scaled cascade pass runs in
-//!   line (there is nothing else to do until a face is found);
+//!   line (there is nothing else to do until a face is found). The profile cascade
+//!   joins every `profile_every`-th pass that runs in line, and every pass on the worker;
 //! - while tracking, a full pass every `full_every` frames looks for new faces. With
 //!   `background` on it runs on its own thread on a copy of the newest frame and joins
 //!   when ready, so no frame waits for it; with it off (for repeatable simulated
@@ -49,6 +50,9 @@ pub struct PipelineConfig {
     pub local_every: u64,
     /// Consecutive failed re-detections before a track is dropped.
     pub lost_after: u32,
+    /// The profile cascade joins every this many full passes that run in line (on the
+    /// worker thread, every pass).
+    pub profile_every: u64,
     /// Tracking runs on the frame scaled by this factor.
     pub track_scale: f64,
     /// Run full-frame passes on a worker thread.
@@ -65,6 +69,7 @@ impl Default for PipelineConfig {
             full_every: 30,
             local_every: 3,
             lost_after: 3,
+            profile_every: 3,
             track_scale: 0.5,
             background: true,
         }
@@ -92,7 +97,9 @@ impl Background {
             .name("vision-detect".into())
             .spawn(move || {
                 for (bgr, gray) in req_rx {
-                    let found = detector.detect(&bgr, &gray).map_err(|e| e.to_string());
+                    let found = detector
+                        .detect(&bgr, &gray, true)
+                        .map_err(|e| e.to_string());
                     if res_tx.send(found).is_err() {
                         break;
                     }
@@ -129,6 +136,8 @@ pub struct Pipeline {
     tracks: Vec<Track>,
     next_id: u64,
     frame: u64,
+    /// Full passes run in line so far (the profile cascade joins some of them).
+    inline_passes: u64,
     /// Full-frame passes that ran on the worker thread.
     pub background_calls: u64,
 }
@@ -153,6 +162,7 @@ impl Pipeline {
             tracks: Vec::new(),
             next_id: 1,
             frame: 0,
+            inline_passes: 0,
             background_calls: 0,
         })
     }
@@ -192,7 +202,7 @@ impl Pipeline {
             ..StageTimings::default()
         };
         let s = Instant::now();
-        let faces = self.detector.detect(bgr, &gray)?;
+        let faces = self.detector.detect(bgr, &gray, true)?;
         t.faces_ms = ms(s);
         self.finish(bgr, &gray, faces, true, t, start)
     }
@@ -232,7 +242,9 @@ impl Pipeline {
         let mut kept = Vec::with_capacity(self.tracks.len());
         for mut track in std::mem::take(&mut self.tracks) {
             if (frame + track.id).is_multiple_of(every) {
-                match self.detector.detect_around(&gray, track.face)? {
+                // A face missed frontally once may have turned: look side-on as well.
+                let side_on = track.missed > 0;
+                match self.detector.detect_around(&gray, track.face, side_on)? {
                     Some(face) => track.confirm(face, &hsv, ts)?,
                     None => track.missed += 1,
                 }
@@ -269,7 +281,15 @@ impl Pipeline {
                     }
                 }
             }
-            _ if searching || due => full = Some(self.detector.detect(bgr, &gray)?),
+            _ if searching || due => {
+                // The side-on pass costs about as much as the frontal: it joins every
+                // `profile_every`-th full pass that runs in line.
+                let profiles = self
+                    .inline_passes
+                    .is_multiple_of(self.cfg.profile_every.max(1));
+                self.inline_passes += 1;
+                full = Some(self.detector.detect(bgr, &gray, profiles)?)
+            }
             _ => {}
         }
         let full_detection = full.is_some();
@@ -307,7 +327,7 @@ impl Pipeline {
                     // A new face must be seen again, here and now, before it counts: this
                     // drops one-off false detections and corrects a detection that ran on
                     // an older frame.
-                    if let Some(now) = self.detector.detect_around(gray, face)? {
+                    if let Some(now) = self.detector.detect_around(gray, face, true)? {
                         let mut track = Track::new(self.next_id, now, hsv, ts)?;
                         track.confirmations += 1;
                         self.tracks.push(track);
