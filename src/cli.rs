@@ -79,9 +79,17 @@ pub enum Command {
 #[derive(Debug, Args)]
 #[command(group = clap::ArgGroup::new("input").required(true).args(["images", "layout"]))]
 pub struct ScoreArgs {
-    /// Photos to score (PNG, JPEG): faces, bodies and lines are detected with OpenCV.
-    #[arg(value_name = "IMAGE")]
+    /// Photos to score (PNG, JPEG): faces, bodies and lines are detected with OpenCV. A
+    /// video (MP4, MOV, AVI, MKV) is scored frame by frame with tracking, and its --best
+    /// frames are kept as photos.
+    #[arg(value_name = "IMAGE|VIDEO")]
     pub images: Vec<PathBuf>,
+    /// Video: how many of the best-composed frames to keep (at least 1 s apart).
+    #[arg(long, value_name = "N", default_value_t = 3)]
+    pub best: usize,
+    /// Video: where the kept frames go [default: the pictures folder's skyframe/].
+    #[arg(long, value_name = "DIR")]
+    pub photos: Option<PathBuf>,
     /// Score a layout file instead: {"width", "height", "subjects":
     /// [{"x","y","w","h","anchor"?,"weight"?}], "lines": [{"x1","y1","x2","y2"}]}.
     #[arg(long, value_name = "FILE.json", conflicts_with_all = ["images", "annotate"])]
@@ -191,15 +199,19 @@ pub enum BenchWhat {
         seconds: f64,
     },
     /// The per-frame vision pipeline against the naive baseline, on synthetic footage;
-    /// or precision and recall on a folder of labelled photos (--photos).
+    /// or precision and recall on a folder of labelled photos (--photos); or the
+    /// pipeline's speed on a video file (--video).
     Vision {
         /// Frames to run (each contender runs them all).
         #[arg(long, default_value_t = 600)]
         frames: usize,
         /// Measure face detection on the labelled photos in DIR instead (DIR/faces.toml
         /// lists each photo's face boxes; tests/fixtures/photos is such a folder).
-        #[arg(long, value_name = "DIR", conflicts_with = "frames")]
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["frames", "video"])]
         photos: Option<PathBuf>,
+        /// Time the pipeline on the frames of a real video instead (MP4, MOV, AVI, MKV).
+        #[arg(long, value_name = "FILE", conflicts_with = "frames")]
+        video: Option<PathBuf>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,

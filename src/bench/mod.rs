@@ -1,5 +1,6 @@
 //! Benchmarks a user can run (`skyframe bench`), and the synthetic footage they run on.
 
+pub mod footage;
 pub mod photos;
 pub mod search;
 pub mod sequence;

@@ -2,7 +2,7 @@
 
 use super::score::pipeline_config;
 use super::Failure;
-use crate::bench::{photos, search, ui, video, vision};
+use crate::bench::{footage, photos, search, ui, video, vision};
 use crate::cli::BenchWhat;
 
 /// Runs a benchmark and returns its report.
@@ -61,10 +61,24 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
             }
         }
         BenchWhat::Vision {
+            video: Some(file),
+            json,
+            vision: v,
+            ..
+        } => {
+            let report = footage::run(file, pipeline_config(v)?)?;
+            if *json {
+                serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+            } else {
+                Ok(footage::table(&report))
+            }
+        }
+        BenchWhat::Vision {
             frames,
             json,
             vision: v,
             photos: None,
+            video: None,
         } => {
             if *frames == 0 || *frames > 10_000 {
                 return Err(Failure::Input(format!(

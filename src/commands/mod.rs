@@ -8,6 +8,7 @@ pub mod log;
 pub mod oracle;
 pub mod replay;
 pub mod score;
+pub mod score_video;
 pub mod setup;
 pub mod station;
 

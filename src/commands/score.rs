@@ -1,9 +1,11 @@
 //! `skyframe score`: the score of photos (detected with OpenCV) or of a layout file.
 
-use super::{term, Failure};
+use super::{score_video, term, Failure};
 use crate::cli::{ScoreArgs, VisionArgs};
 use crate::compose::{score, Layout, ScoreReport, Style};
 use crate::config::styles;
+use crate::record::photos::PhotoStore;
+use crate::vision::video_file::is_video;
 use crate::vision::{annotate, image_file, Pipeline, PipelineConfig, VisionError};
 use opencv::imgcodecs;
 use std::path::Path;
@@ -62,18 +64,50 @@ fn score_layout(path: &Path, style: &Style, json: bool) -> Result<String, Failur
     }
 }
 
+/// What one input gave: a photo's score, or a video's kept frames.
+#[derive(serde::Serialize)]
+#[serde(untagged)]
+enum Scored {
+    Image(ScoreReport),
+    Video(score_video::VideoReport),
+}
+
 fn score_images(args: &ScoreArgs, style: &Style) -> Result<String, Failure> {
-    if args.annotate.is_some() && args.images.len() != 1 {
+    let videos = args.images.iter().filter(|p| is_video(p)).count();
+    if args.annotate.is_some() && (args.images.len() != 1 || videos > 0) {
         return Err(Failure::Input(
-            "--annotate writes one picture: give exactly one IMAGE with it".into(),
+            "--annotate writes one picture: give exactly one IMAGE (not a video) with it".into(),
         ));
     }
+    if videos > 0 && !(1..=1000).contains(&args.best) {
+        return Err(Failure::Input(format!(
+            "--best {} is out of range; keep 1 to 1000 frames",
+            args.best
+        )));
+    }
+    let store = if videos > 0 {
+        let dir = args
+            .photos
+            .clone()
+            .unwrap_or_else(crate::record::photos::default_dir);
+        Some(PhotoStore::open(&dir).map_err(|e| Failure::Input(e.to_string()))?)
+    } else {
+        None
+    };
     let mut cfg = pipeline_config(&args.vision)?;
     cfg.background = false;
     cfg.circles = style.circles.then(Default::default);
+    let video_cfg = cfg.clone();
     let mut pipeline = Pipeline::new(cfg)?;
-    let mut reports = Vec::with_capacity(args.images.len());
+    let mut outputs = Vec::with_capacity(args.images.len());
+    let mut texts = Vec::with_capacity(args.images.len());
     for path in &args.images {
+        if let Some(store) = store.as_ref().filter(|_| is_video(path)) {
+            let r = score_video::run(path, style, video_cfg.clone(), args.best, store)?;
+            texts.push(score_video::table(&r));
+            outputs.push(Scored::Video(r));
+            continue;
+        }
         let frame = image_file::load(path)?;
         let seen = pipeline.still(&frame)?;
         let layout = seen.layout();
@@ -91,30 +125,29 @@ fn score_images(args: &ScoreArgs, style: &Style) -> Result<String, Failure> {
         }
         let mut report = ScoreReport::new(&layout, &style.name, s);
         report.image = Some(path.display().to_string());
-        reports.push(report);
+        texts.push(image_table(&report, style));
+        outputs.push(Scored::Image(report));
     }
-    match (args.json, reports.as_slice()) {
+    match (args.json, outputs.as_slice()) {
         (true, [one]) => to_json(one),
-        (true, _) => to_json(&reports),
-        (false, _) => Ok(reports
-            .iter()
-            .map(|r| {
-                let mut t = table(r.image.as_deref().unwrap_or("image"), r, style);
-                for (i, s) in r.subjects.iter().enumerate() {
-                    let [x, y, w, h] = s.bbox;
-                    t.push_str(&format!(
-                        "\n  subject {}: body ({x:.0}, {y:.0}, {w:.0}, {h:.0})",
-                        i + 1
-                    ));
-                    if let Some([x, y, w, h]) = s.face {
-                        t.push_str(&format!(", face ({x:.0}, {y:.0}, {w:.0}, {h:.0})"));
-                    }
-                }
-                t
-            })
-            .collect::<Vec<_>>()
-            .join("\n\n")),
+        (true, _) => to_json(&outputs),
+        (false, _) => Ok(texts.join("\n\n")),
     }
+}
+
+fn image_table(r: &ScoreReport, style: &Style) -> String {
+    let mut t = table(r.image.as_deref().unwrap_or("image"), r, style);
+    for (i, s) in r.subjects.iter().enumerate() {
+        let [x, y, w, h] = s.bbox;
+        t.push_str(&format!(
+            "\n  subject {}: body ({x:.0}, {y:.0}, {w:.0}, {h:.0})",
+            i + 1
+        ));
+        if let Some([x, y, w, h]) = s.face {
+            t.push_str(&format!(", face ({x:.0}, {y:.0}, {w:.0}, {h:.0})"));
+        }
+    }
+    t
 }
 
 fn to_json(v: &impl serde::Serialize) -> Result<String, Failure> {

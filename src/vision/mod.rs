@@ -22,6 +22,7 @@ pub mod observation;
 pub mod pipeline;
 pub mod tracker;
 pub mod verify;
+pub mod video_file;
 
 pub use error::VisionError;
 pub use observation::{Observation, StageTimings};
