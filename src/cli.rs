@@ -124,6 +124,10 @@ pub struct VisionArgs {
     /// Do not look for faces turned side-on (the profile cascade and its mirror).
     #[arg(long)]
     pub no_profiles: bool,
+    /// Do not look for people too far for the face cascade (by their upper body, then
+    /// the face upscaled), while nobody is tracked.
+    #[arg(long)]
+    pub no_far: bool,
 }
 
 /// `skyframe list`.

@@ -323,3 +323,51 @@ fn an_unwritable_state_folder_is_a_warning_not_a_grounding() {
         "{err}"
     );
 }
+
+#[test]
+fn people_9_m_away_are_found_with_the_cascade_and_captured() {
+    // The drone takes off 9 m from two people: their faces are 17 px, under the frontal
+    // cascade's smallest window. The far pass finds them by their upper bodies.
+    let dir = tempfile::tempdir().unwrap();
+    let scene = format!(
+        "{}/tests/fixtures/scenes/far-friends.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let out = skyframe(&[
+        "fly",
+        "--headless",
+        "--auto",
+        "--scene",
+        &scene,
+        "--style",
+        "group",
+        "--detector",
+        "haar",
+        "--max-time",
+        "45",
+        "--seed",
+        "1",
+        "--json",
+        "--photos",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["captured"], true, "{r}");
+    let found = r["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["kind"] == "subject_found")
+        .expect("found from 9 m");
+    assert!(found["t"].as_f64().unwrap() < 5.0, "{found}");
+    let start = r["start"].as_array().unwrap();
+    assert!(
+        start[1].as_f64().unwrap() < -8.5,
+        "it took off 9 m away: {r}"
+    );
+}

@@ -2,6 +2,7 @@
 
 pub mod footage;
 pub mod photos;
+pub mod range;
 pub mod search;
 pub mod sequence;
 pub mod ui;

@@ -64,6 +64,8 @@ pub struct VisionReport {
     pub naive: RunFigures,
     /// pipeline fps / naive fps.
     pub speedup: f64,
+    /// How far away the searching pipeline finds a person (`range.rs`).
+    pub range: super::range::RangeReport,
 }
 
 /// The `p` quantile (0 to 1) of sorted values, nearest rank; 0 for none.
@@ -158,6 +160,7 @@ pub fn run(n: usize, cfg: PipelineConfig) -> Result<VisionReport, VisionError> {
     // The paper's detector: the frontal cascade alone, no eye check, no profiles.
     naive_cfg.faces.verify_eyes = false;
     naive_cfg.faces.profiles = false;
+    naive_cfg.faces.far = false;
     let mut baseline = Pipeline::new(naive_cfg)?;
     let (mut naive, _) = measure(&frames, |f| baseline.still(&f.image))?;
     (naive.full_passes, naive.local_passes) = baseline.detector_calls();
@@ -179,10 +182,12 @@ pub fn run(n: usize, cfg: PipelineConfig) -> Result<VisionReport, VisionError> {
         .first()
         .map(|f| (f.image.cols() as u32, f.image.rows() as u32))
         .unwrap_or((1280, 720));
+    let range = super::range::run(shipped.config().clone())?;
     Ok(VisionReport {
         frames: n,
         width,
         height,
+        range,
         speedup: pipeline.fps / naive.fps.max(1e-9),
         pipeline,
         naive,
@@ -207,7 +212,7 @@ pub fn table(r: &VisionReport) -> String {
     };
     format!(
         "vision benchmark: {} synthetic frames, {}x{}\n\
-         {:<9} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>6} {:>6} {:>7}\n{}\n{}\nspeedup {:.2}x",
+         {:<9} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>6} {:>6} {:>7}\n{}\n{}\nspeedup {:.2}x\n\n{}",
         r.frames,
         r.width,
         r.height,
@@ -223,7 +228,8 @@ pub fn table(r: &VisionReport) -> String {
         "threads",
         row("pipeline", &r.pipeline),
         row("naive", &r.naive),
-        r.speedup
+        r.speedup,
+        super::range::table(&r.range)
     )
 }
 

@@ -34,6 +34,7 @@ pub fn pipeline_config(v: &VisionArgs) -> Result<PipelineConfig, Failure> {
     cfg.faces.detect_scale = v.detect_scale;
     cfg.faces.verify_eyes = !v.no_eye_check;
     cfg.faces.profiles = !v.no_profiles;
+    cfg.faces.far = !v.no_far;
     Ok(cfg)
 }
 

@@ -12,6 +12,7 @@
 
 use super::body::body_box;
 use super::cascade;
+use super::far::FarFinder;
 use super::verify::EyeCheck;
 use super::VisionError;
 use crate::compose::Rect;
@@ -38,6 +39,8 @@ pub struct FaceParams {
     pub profiles: bool,
     /// Neighbouring detections the profile cascade needs.
     pub profile_neighbors: i32,
+    /// Look for people too far for the frontal cascade (`far.rs`) when asked.
+    pub far: bool,
 }
 
 impl Default for FaceParams {
@@ -50,6 +53,7 @@ impl Default for FaceParams {
             verify_eyes: true,
             profiles: true,
             profile_neighbors: 5,
+            far: true,
         }
     }
 }
@@ -67,11 +71,14 @@ pub struct FaceDetector {
     classifier: CascadeClassifier,
     profile: Option<CascadeClassifier>,
     eyes: Option<EyeCheck>,
+    far: Option<FarFinder>,
     params: FaceParams,
     /// Full-frame passes so far.
     pub full_calls: u64,
     /// Windowed re-detections so far.
     pub local_calls: u64,
+    /// Far passes so far.
+    pub far_calls: u64,
 }
 
 /// The cascade's own window: no face smaller than this is found in the image it sees.
@@ -102,13 +109,20 @@ impl FaceDetector {
         } else {
             None
         };
+        let far = if params.far {
+            Some(FarFinder::new(&folder, path)?)
+        } else {
+            None
+        };
         Ok(FaceDetector {
             classifier,
             profile,
             eyes,
+            far,
             params,
             full_calls: 0,
             local_calls: 0,
+            far_calls: 0,
         })
     }
 
@@ -196,6 +210,19 @@ impl FaceDetector {
         Ok(plausible(faces))
     }
 
+    /// Faces of people too far for `detect` (faces near or under `min_face_px`), found
+    /// through the upper body (`far.rs`); none when the parameters turn that off.
+    pub fn detect_far(&mut self, gray: &Mat) -> Result<Vec<Rect>, VisionError> {
+        let near = self.params.min_face_px;
+        match &mut self.far {
+            Some(far) => {
+                self.far_calls += 1;
+                far.find(gray, near)
+            }
+            None => Ok(Vec::new()),
+        }
+    }
+
     /// Side-on faces in a full-resolution grey frame, from `PROFILE_MIN_PX` up: the pass
     /// runs on the frame scaled so that such a face just fills the cascade's window.
     fn profile_pass(&mut self, gray: &Mat) -> Result<Vec<Rect>, VisionError> {
@@ -235,9 +262,14 @@ impl FaceDetector {
             (win.h as i32).max(1),
         );
         let view = Mat::roi(gray, roi)?;
-        // Frontal first, where the face is about 40 px: enough for the cascade, cheap.
-        let s = (40.0 / face.h).min(1.0);
-        let img = scaled(&view, s)?;
+        // Frontal first, where the face is about 40 px: enough for the cascade, cheap. A
+        // face the cascade's window cannot hold at its own size (a far one) is upscaled.
+        let s = if face.h * 0.7 < WINDOW {
+            40.0 / face.h
+        } else {
+            (40.0 / face.h).min(1.0)
+        };
+        let img = scaled_any(&view, s)?;
         let (lo, hi) = (0.7 * face.h, 1.45 * face.h);
         let mut found = self.run(&img, lo * s, hi * s)?;
         let mut at = s;
@@ -263,6 +295,16 @@ impl FaceDetector {
 const LOCAL_PROFILE_PX: f64 = 48.0;
 /// Neighbours the profile re-detection next to a tracked face needs.
 const LOCAL_PROFILE_NEIGHBOURS: i32 = 3;
+
+/// `img` scaled by `s`, up or down.
+fn scaled_any(img: &impl opencv::core::ToInputArray, s: f64) -> Result<Mat, VisionError> {
+    if s <= 1.0 {
+        return scaled(img, s);
+    }
+    let mut out = Mat::default();
+    imgproc::resize(img, &mut out, Size::default(), s, s, imgproc::INTER_LINEAR)?;
+    Ok(out)
+}
 
 /// `img` scaled by `s` (at most 1: never up).
 fn scaled(img: &impl opencv::core::ToInputArray, s: f64) -> Result<Mat, VisionError> {

@@ -15,6 +15,7 @@ pub mod cascade;
 pub mod circles;
 mod error;
 pub mod faces;
+pub mod far;
 pub mod image_file;
 pub mod lines;
 pub mod mat;

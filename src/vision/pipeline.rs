@@ -8,7 +8,9 @@
 //!   is gone within a fraction of a second and not kept forever;
 //! - on every frame while nothing is tracked, a full down-scaled cascade pass runs in
 //!   line (there is nothing else to do until a face is found). The profile cascade
-//!   joins every `profile_every`-th pass that runs in line, and every pass on the worker;
+//!   joins every `profile_every`-th pass that runs in line, and every pass on the worker.
+//!   When such a pass finds nobody, every `far_every`-th time the far pass looks for
+//!   people too far for the frontal cascade (`far.rs`);
 //! - while tracking, a full pass every `full_every` frames looks for new faces. With
 //!   `background` on it runs on its own thread on a copy of the newest frame and joins
 //!   when ready, so no frame waits for it; with it off (for repeatable simulated
@@ -53,6 +55,9 @@ pub struct PipelineConfig {
     /// The profile cascade joins every this many full passes that run in line (on the
     /// worker thread, every pass).
     pub profile_every: u64,
+    /// While nothing is tracked, every this many full passes that find nobody, the far
+    /// pass (`far.rs`) runs.
+    pub far_every: u64,
     /// Tracking runs on the frame scaled by this factor.
     pub track_scale: f64,
     /// Run full-frame passes on a worker thread.
@@ -70,6 +75,7 @@ impl Default for PipelineConfig {
             local_every: 3,
             lost_after: 3,
             profile_every: 3,
+            far_every: 3,
             track_scale: 0.5,
             background: true,
         }
@@ -138,6 +144,9 @@ pub struct Pipeline {
     frame: u64,
     /// Full passes run in line so far (the profile cascade joins some of them).
     inline_passes: u64,
+    /// In-line passes that found nobody while nothing was tracked (the far pass joins
+    /// some of them).
+    empty_passes: u64,
     /// Full-frame passes that ran on the worker thread.
     pub background_calls: u64,
 }
@@ -163,6 +172,7 @@ impl Pipeline {
             next_id: 1,
             frame: 0,
             inline_passes: 0,
+            empty_passes: 0,
             background_calls: 0,
         })
     }
@@ -260,6 +270,8 @@ impl Pipeline {
         let searching = self.tracks.is_empty();
         let due = frame % self.cfg.full_every.max(1) == 1;
         let mut full = None;
+        // Whether `full` ran on this very frame (in line) rather than on an older one.
+        let mut fresh = false;
         match &mut self.background {
             Some(bg) if !searching => {
                 if bg.busy {
@@ -288,13 +300,23 @@ impl Pipeline {
                     .inline_passes
                     .is_multiple_of(self.cfg.profile_every.max(1));
                 self.inline_passes += 1;
-                full = Some(self.detector.detect(bgr, &gray, profiles)?)
+                let mut found = self.detector.detect(bgr, &gray, profiles)?;
+                if searching && found.is_empty() {
+                    // Nobody near: every `far_every`-th such frame, look for people
+                    // too far for the frontal cascade, through their upper body.
+                    if self.empty_passes.is_multiple_of(self.cfg.far_every.max(1)) {
+                        found = self.detector.detect_far(&gray)?;
+                    }
+                    self.empty_passes += 1;
+                }
+                fresh = true;
+                full = Some(found)
             }
             _ => {}
         }
         let full_detection = full.is_some();
         if let Some(found) = full {
-            self.adopt(found, &gray, &hsv, ts)?;
+            self.adopt(found, fresh, &gray, &hsv, ts)?;
         }
         t.faces_ms = ms(s);
         let faces: Vec<Rect> = self.tracks.iter().map(|k| k.face).collect();
@@ -302,10 +324,13 @@ impl Pipeline {
     }
 
     /// Matches full-frame detections to tracks: a face already tracked is left alone,
-    /// the rest start new tracks once found again on the current frame.
+    /// the rest start new tracks. A face from a pass on an older frame (the worker's),
+    /// or one no second look has checked (the eye check off), must first be found again
+    /// on the current frame; a face from this frame's own pass has had its second look.
     fn adopt(
         &mut self,
         found: Vec<Rect>,
+        fresh: bool,
         gray: &Mat,
         hsv: &Mat,
         ts: f64,
@@ -327,7 +352,12 @@ impl Pipeline {
                     // A new face must be seen again, here and now, before it counts: this
                     // drops one-off false detections and corrects a detection that ran on
                     // an older frame.
-                    if let Some(now) = self.detector.detect_around(gray, face, true)? {
+                    let now = if fresh && self.cfg.faces.verify_eyes {
+                        Some(face)
+                    } else {
+                        self.detector.detect_around(gray, face, true)?
+                    };
+                    if let Some(now) = now {
                         let mut track = Track::new(self.next_id, now, hsv, ts)?;
                         track.confirmations += 1;
                         self.tracks.push(track);
