@@ -13,6 +13,7 @@
 use super::body::body_box;
 use super::cascade;
 use super::far::FarFinder;
+use super::mat::roi_in;
 use super::verify::EyeCheck;
 use super::VisionError;
 use crate::compose::Rect;
@@ -249,18 +250,10 @@ impl FaceDetector {
         side_on: bool,
     ) -> Result<Option<Rect>, VisionError> {
         self.local_calls += 1;
-        let (fw, fh) = (gray.cols() as f64, gray.rows() as f64);
-        let Some(win) =
-            Rect::new(face.x - face.w, face.y - face.h, face.w * 3.0, face.h * 3.0).clip(fw, fh)
-        else {
+        let win = Rect::new(face.x - face.w, face.y - face.h, face.w * 3.0, face.h * 3.0);
+        let Some(roi) = roi_in(gray, win) else {
             return Ok(None);
         };
-        let roi = CvRect::new(
-            win.x as i32,
-            win.y as i32,
-            (win.w as i32).max(1),
-            (win.h as i32).max(1),
-        );
         let view = Mat::roi(gray, roi)?;
         // Frontal first, where the face is about 40 px: enough for the cascade, cheap. A
         // face the cascade's window cannot hold at its own size (a far one) is upscaled.

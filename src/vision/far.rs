@@ -10,6 +10,7 @@
 //! pixels and cannot be confirmed.
 
 use super::cascade;
+use super::mat::roi_in;
 use super::VisionError;
 use crate::compose::Rect;
 use opencv::core::{Mat, Rect as CvRect, Size, Vector};
@@ -96,15 +97,9 @@ impl FarFinder {
     fn face_in(&mut self, gray: &Mat, body: Rect) -> Result<Option<Rect>, VisionError> {
         let expect = body.h / BODY_FACES;
         let win = Rect::new(body.x + 0.15 * body.w, body.y, 0.7 * body.w, 0.8 * body.h);
-        let Some(win) = win.clip(gray.cols() as f64, gray.rows() as f64) else {
+        let Some(roi) = roi_in(gray, win) else {
             return Ok(None);
         };
-        let roi = CvRect::new(
-            win.x as i32,
-            win.y as i32,
-            (win.w as i32).max(1),
-            (win.h as i32).max(1),
-        );
         let s = FACE_PX / expect.max(1.0);
         let mut img = Mat::default();
         let how = if s > 1.0 {
@@ -121,7 +116,7 @@ impl FarFinder {
             Size::new(lo.max(24), lo.max(24)),
             Size::new(hi, hi),
         )?;
-        let centre = (win.x + win.w / 2.0, body.y + 0.42 * body.h);
+        let centre = (body.x + body.w / 2.0, body.y + 0.42 * body.h);
         Ok(found
             .into_iter()
             .map(|r| {

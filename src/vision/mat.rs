@@ -1,9 +1,22 @@
 //! Between our `Image` and OpenCV's `Mat`.
 
 use super::VisionError;
+use crate::compose::Rect;
 use crate::drone::Image;
-use opencv::core::Mat;
+use opencv::core::{Mat, Rect as CvRect};
 use opencv::prelude::*;
+
+/// The part of `r` inside `frame`, in whole pixels and at least 1x1; `None` when none
+/// of it is inside.
+pub fn roi_in(frame: &Mat, r: Rect) -> Option<CvRect> {
+    let c = r.clip(frame.cols() as f64, frame.rows() as f64)?;
+    Some(CvRect::new(
+        c.x as i32,
+        c.y as i32,
+        (c.w as i32).max(1),
+        (c.h as i32).max(1),
+    ))
+}
 
 /// An OpenCV matrix over a copy of the pixels.
 pub fn to_mat(image: &Image) -> Result<Mat, VisionError> {

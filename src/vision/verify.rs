@@ -13,6 +13,7 @@
 //! frontal face and removed every false one.
 
 use super::cascade;
+use super::mat::roi_in;
 use super::VisionError;
 use crate::compose::Rect;
 use opencv::core::{self, Mat, Rect as CvRect, Scalar, Size, Vector};
@@ -72,15 +73,9 @@ impl EyeCheck {
         neighbours: i32,
     ) -> Result<bool, VisionError> {
         let band = Rect::new(face.x, face.y + 0.1 * face.h, face.w, 0.5 * face.h);
-        let Some(band) = band.clip(gray.cols() as f64, gray.rows() as f64) else {
+        let Some(roi) = roi_in(gray, band) else {
             return Ok(false);
         };
-        let roi = CvRect::new(
-            band.x as i32,
-            band.y as i32,
-            (band.w as i32).max(1),
-            (band.h as i32).max(1),
-        );
         let view = Mat::roi(gray, roi)?;
         let s = BAND_PX / roi.height as f64;
         let mut img = Mat::default();
