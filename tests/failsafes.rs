@@ -176,7 +176,7 @@ fn the_search_never_leaves_a_tight_geofence_on_the_simulator() {
     let profile = dir.path().join("tight.toml");
     std::fs::write(
         &profile,
-        "base = \"sim\"\n[limits]\nmax_distance_m = 0.8\nmax_altitude_m = 1.9\n",
+        "base = \"sim\"\n[limits]\nmax_distance_m = 0.4\nmax_altitude_m = 1.9\n",
     )
     .unwrap();
     let scene = ["--scene", "group"];
@@ -194,7 +194,7 @@ fn the_search_never_leaves_a_tight_geofence_on_the_simulator() {
             .fold(0.0, f64::max)
     };
     assert!(
-        reach(&free) > 1.2 || top(&free) > 2.1,
+        reach(&free) > 0.7 || top(&free) > 2.1,
         "the unfenced search must go beyond the fence for this test to mean anything: {:.2} m, {:.2} m high",
         reach(&free),
         top(&free)
@@ -203,7 +203,7 @@ fn the_search_never_leaves_a_tight_geofence_on_the_simulator() {
     args.extend(["--profile", profile.to_str().unwrap()]);
     let (_, fenced) = headless(&args);
     assert!(
-        reach(&fenced) <= 0.8 + 0.1,
+        reach(&fenced) <= 0.4 + 0.1,
         "{:.2} m from take-off",
         reach(&fenced)
     );
