@@ -5,16 +5,7 @@ mod support;
 
 use serde_json::Value;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn skyframe(args: &[&str]) -> Output {
-    let home = tempfile::tempdir().unwrap();
-    Command::new(env!("CARGO_BIN_EXE_skyframe"))
-        .args(args)
-        .env("XDG_CONFIG_HOME", home.path())
-        .output()
-        .expect("the binary runs")
-}
+use support::cli::skyframe;
 
 fn clip(name: &str) -> String {
     format!("{}/tests/fixtures/video/{name}", env!("CARGO_MANIFEST_DIR"))

@@ -2,17 +2,10 @@
 //! as a user measures it with `skyframe bench vision --photos` and scores with
 //! `skyframe score`.
 
-use serde_json::Value;
-use std::process::{Command, Output};
+mod support;
 
-fn skyframe(args: &[&str]) -> Output {
-    let home = tempfile::tempdir().unwrap();
-    Command::new(env!("CARGO_BIN_EXE_skyframe"))
-        .args(args)
-        .env("XDG_CONFIG_HOME", home.path())
-        .output()
-        .expect("the binary runs")
-}
+use serde_json::Value;
+use support::cli::skyframe;
 
 fn photos() -> String {
     format!("{}/tests/fixtures/photos", env!("CARGO_MANIFEST_DIR"))
