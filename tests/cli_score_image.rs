@@ -1,17 +1,10 @@
 //! `skyframe score IMAGE`: detection, scoring, annotation and bad inputs, as a user runs it.
 
+mod support;
+
 use serde_json::Value;
 use skyframe::compose::{score, Layout, Point, Rect, Segment, Style, Subject};
-use std::process::{Command, Output};
-
-fn skyframe(args: &[&str]) -> Output {
-    let home = tempfile::tempdir().unwrap();
-    Command::new(env!("CARGO_BIN_EXE_skyframe"))
-        .args(args)
-        .env("XDG_CONFIG_HOME", home.path())
-        .output()
-        .expect("the binary runs")
-}
+use support::cli::skyframe;
 
 fn portrait(name: &str) -> String {
     format!("{}/src/assets/faces/{name}", env!("CARGO_MANIFEST_DIR"))
