@@ -115,6 +115,10 @@ fn bad_profiles_name_the_file_the_key_and_the_fix() {
                 "unknown-mount.toml",
                 "`camera.mount` = \"tripod\" is not allowed; use \"body\" (fixed to the airframe) or \"gimbal\" (stabilised)",
             ),
+            (
+                "detilt-not-a-bool.toml",
+                "`search.detilt` = \"yes\" is not allowed; use true (undo a body-mounted camera's tilt before scoring) or false",
+            ),
         ],
     );
 }

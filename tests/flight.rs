@@ -5,7 +5,7 @@
 mod support;
 
 use skyframe::commands::setup::{self, sim_core, SimFlight};
-use skyframe::compose::Style;
+use skyframe::compose::{score, Layout, Point, Rect, Segment, Style, Subject};
 use skyframe::config::settings::{Limits, StrategyKind};
 use skyframe::drone::Stick;
 use skyframe::flight::drive::Driver;
@@ -489,6 +489,52 @@ fn a_body_mounted_camera_still_finds_the_view_and_the_photo_is_taken_level() {
                 .unwrap_or_else(|| panic!("{name}: no {key} in {t}"));
             assert!(v.abs() <= 3.0, "{name}: photo taken at {key} {v}");
         }
+        // The search scored de-tilted views; the photo records its own frame's.
+        let recorded = &side["score"];
+        let own = score(&layout_of(recorded), &Style::builtin(style).unwrap());
+        let e = recorded["E"].as_f64().unwrap();
+        assert!(
+            (own.e - e).abs() < 1e-9,
+            "{name}: E {e}, its layout {}",
+            own.e
+        );
+    }
+}
+
+/// The layout a score report (a sidecar's `score`) was computed on.
+fn layout_of(report: &serde_json::Value) -> Layout {
+    let rect = |v: &serde_json::Value| {
+        let a: Vec<f64> = serde_json::from_value(v.clone()).unwrap();
+        Rect::new(a[0], a[1], a[2], a[3])
+    };
+    let subjects = report["subjects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            let a: [f64; 2] = serde_json::from_value(s["anchor"].clone()).unwrap();
+            Subject {
+                bbox: rect(&s["box"]),
+                face: (!s["face"].is_null()).then(|| rect(&s["face"])),
+                anchor: Some(Point::new(a[0], a[1])),
+                weight: 1.0,
+            }
+        })
+        .collect();
+    let lines = report["lines"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| {
+            let a: [f64; 4] = serde_json::from_value(l.clone()).unwrap();
+            Segment::new(a[0], a[1], a[2], a[3])
+        })
+        .collect();
+    Layout {
+        width: report["width"].as_f64().unwrap(),
+        height: report["height"].as_f64().unwrap(),
+        subjects,
+        lines,
     }
 }
 

@@ -175,6 +175,7 @@ struct SearchFile {
     intervals: Option<Vec<f64>>,
     e_tolerance: Option<f64>,
     pose_tolerance: Option<f64>,
+    detilt: Option<toml::Value>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -503,6 +504,15 @@ impl ProfileFile {
                 ));
             }
             q.intervals = [iv[0], iv[1], iv[2], iv[3]];
+        }
+        if let Some(d) = &f.detilt {
+            q.detilt = d.as_bool().ok_or_else(|| {
+                c.err(
+                    "search.detilt",
+                    d,
+                    "true (undo a body-mounted camera's tilt before scoring) or false",
+                )
+            })?;
         }
         c.num(
             "limits.max_altitude_m",

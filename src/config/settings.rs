@@ -67,6 +67,9 @@ pub struct SearchParams {
     pub average_frames: u32,
     /// Most simplex evaluations before flying to the best vertex.
     pub max_evaluations: u32,
+    /// A body-mounted camera's observations are moved to where a level camera would
+    /// have seen them (from the attitude in telemetry) before the search scores them.
+    pub detilt: bool,
 }
 
 impl Default for SearchParams {
@@ -80,6 +83,7 @@ impl Default for SearchParams {
             pose_tol: 0.1,
             average_frames: 5,
             max_evaluations: 14,
+            detilt: true,
         }
     }
 }

@@ -44,9 +44,10 @@ pub struct Telemetry {
     pub state: FlightState,
     /// Height above the take-off point, m.
     pub altitude: f64,
-    /// Roll, degrees.
+    /// Roll, degrees, right side down positive.
     pub roll_deg: f64,
-    /// Pitch, degrees.
+    /// Pitch, degrees, nose down positive (accelerating forward), as the simulator
+    /// reports it; the de-tilt of a body-mounted camera reads both signs.
     pub pitch_deg: f64,
     /// Heading, degrees clockwise from north.
     pub yaw_deg: f64,

@@ -14,6 +14,7 @@
 
 pub mod capture;
 pub mod core;
+pub mod detilt;
 pub mod drive;
 pub mod events;
 pub mod failsafes;

@@ -43,6 +43,9 @@ pub struct Seen<'a> {
     pub no_subject_for: f64,
     /// The frame the newest observation was made on.
     pub frame: Option<&'a Frame>,
+    /// A fresh observation's layout and score as its frame shows them (the view's may be
+    /// de-tilted): what a photo of that frame records.
+    pub shown: Option<(&'a Layout, Score)>,
     /// That frame is level (a gimbal's always is; a body-mounted camera's when the body
     /// is): only a level frame becomes the photo.
     pub level: bool,
@@ -250,13 +253,13 @@ impl ViewFinder {
     /// A short burst at the converged pose: keep the best-scoring level frame of the next
     /// `BURST_S` seconds (a detector can miss a frame; lines jitter; a body-mounted
     /// camera tilts while the drone brakes), and save it. After a second with no such
-    /// frame, save what there is.
+    /// frame, save what there is. Frames are compared, and kept, as they show.
     fn burst_step(&mut self, view: &View, seen: Seen) -> Step {
         self.converged_for += view.dt;
-        let usable = view.layout.filter(|_| seen.subjects > 0 && seen.level);
-        if let (Some(layout), Some(frame)) = (usable, seen.frame) {
-            if self.burst.as_ref().is_none_or(|b| view.score.e > b.0.e) {
-                self.burst = Some((view.score, layout.clone(), frame.clone()));
+        let usable = seen.shown.filter(|_| seen.subjects > 0 && seen.level);
+        if let (Some((layout, score)), Some(frame)) = (usable, seen.frame) {
+            if self.burst.as_ref().is_none_or(|b| score.e > b.0.e) {
+                self.burst = Some((score, layout.clone(), frame.clone()));
             }
         }
         let done = (self.burst.is_some() && self.converged_for >= BURST_S)
@@ -322,29 +325,35 @@ mod tests {
         // A tilted frame that scores better than anything after it, then level ones.
         let mut better = good;
         better.e = (good.e + 0.01).min(1.0);
-        fn seen(f: &Frame, level: bool) -> Seen<'_> {
-            Seen {
-                subjects: 1,
-                changed: false,
-                no_subject_for: 0.0,
-                frame: Some(f),
-                level,
-            }
-        }
+        let seen = |f, level, score| Seen {
+            subjects: 1,
+            changed: false,
+            no_subject_for: 0.0,
+            frame: Some(f),
+            shown: Some((&layout, score)),
+            level,
+        };
         assert!(vf
-            .step(&view(better), seen(&tilted_frame, false))
+            .step(&view(better), seen(&tilted_frame, false, better))
             .shot
             .is_none());
+        // The view the search scores (de-tilted) is better still, but the photo records
+        // the frame as it shows.
+        let mut shown = good;
+        shown.e -= 0.02;
         let mut shot = None;
         for _ in 0..30 {
-            let step = vf.step(&view(good), seen(&level_frame, true));
+            let step = vf.step(&view(good), seen(&level_frame, true, shown));
             if step.shot.is_some() {
                 shot = step.shot;
                 break;
             }
         }
         match shot {
-            Some(Shot::Best(_, _, f)) => assert_eq!(f.index, 2, "the level frame is the photo"),
+            Some(Shot::Best(s, _, f)) => {
+                assert_eq!(f.index, 2, "the level frame is the photo");
+                assert_eq!(s.e, shown.e, "with the score its own pixels give");
+            }
             other => panic!("no level photo: {other:?}"),
         }
         assert_eq!(vf.phase(), Phase::Holding);

@@ -73,11 +73,15 @@ impl FlightCore {
     }
 
     pub(super) fn auto_stick(&mut self, dt: f64, fresh: bool, changed: bool) -> Stick {
+        let (search_layout, search_score) = match &self.search_view {
+            Some((layout, score)) => (Some(layout), *score),
+            None => (self.layout.as_ref(), self.score),
+        };
         let view = View {
             t: self.link.now(),
             dt,
-            layout: if fresh { self.layout.as_ref() } else { None },
-            score: self.score,
+            layout: search_layout.filter(|_| fresh),
+            score: search_score,
             style: &self.style,
             pose: self.pose,
             velocity: self.telemetry.map_or([0.0; 3], |t| t.velocity),
@@ -92,6 +96,11 @@ impl FlightCore {
             changed,
             no_subject_for: self.no_subject_for,
             frame: self.frame.as_ref(),
+            shown: self
+                .layout
+                .as_ref()
+                .filter(|_| fresh)
+                .map(|l| (l, self.score)),
             level: self.level,
         };
         let step = self.finder.step(&view, seen);

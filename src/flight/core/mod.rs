@@ -14,6 +14,7 @@ mod safety;
 pub use config::{CoreConfig, Detector};
 
 use super::capture::Capture;
+use super::detilt::Detilt;
 use super::events::{Event, EventKind};
 use super::failsafes::BatteryLevel;
 use super::failsafes::{FailsafeAction, Failsafes};
@@ -42,14 +43,17 @@ pub struct FlightCore {
     events: Vec<Event>,
     /// Photos taken and not yet handed to the photo sink.
     outbox: Vec<Capture>,
-    /// Frames offered to vision, and whether the body was tilted when each was taken.
-    tilts: std::collections::VecDeque<(u64, bool)>,
+    /// Frames offered to vision, and the body's pitch and roll when each was taken.
+    tilts: std::collections::VecDeque<(u64, [f64; 2])>,
     /// The newest observation was made on a level frame.
     level: bool,
     snapshot: watch::Sender<Snapshot>,
     telemetry: Option<Telemetry>,
     layout: Option<Layout>,
     score: Score,
+    /// The newest observation as the search sees it: de-tilted for a body-mounted
+    /// camera (`search.detilt`), else the same as `layout` and `score`.
+    search_view: Option<(Layout, Score)>,
     frame: Option<Frame>,
     latest_frame: Option<Frame>,
     pose: Pose,
@@ -108,6 +112,7 @@ impl FlightCore {
             telemetry: None,
             layout: None,
             score: Score::default(),
+            search_view: None,
             frame: None,
             latest_frame: None,
             pose: Pose::default(),
@@ -324,13 +329,26 @@ impl FlightCore {
         self.publish();
     }
 
-    /// Whether a frame taken now would be tilted by the body (a body-mounted camera, the
-    /// body pitched or rolled more than `LEVEL_DEG`).
-    fn tilted_now(&self) -> bool {
-        self.cfg.mount == Mount::Body
-            && self
-                .telemetry
-                .is_some_and(|t| t.pitch_deg.abs() > LEVEL_DEG || t.roll_deg.abs() > LEVEL_DEG)
+    /// How a frame taken now is tilted by the body, [pitch, roll] in degrees: zero on a
+    /// gimbal, the telemetry's attitude on a body-mounted camera.
+    fn tilt_now(&self) -> [f64; 2] {
+        match (self.cfg.mount, self.telemetry) {
+            (Mount::Body, Some(t)) => [t.pitch_deg, t.roll_deg],
+            _ => [0.0; 2],
+        }
+    }
+
+    /// Takes a new observation made with the body tilted by `tilt`: the layout and score
+    /// the frame shows, and the view the search scores.
+    fn observed(&mut self, layout: Layout, tilt: [f64; 2]) {
+        self.level = tilt.iter().all(|a| a.abs() <= LEVEL_DEG);
+        self.score = score(&layout, &self.style);
+        self.search_view = (self.cfg.search.detilt && tilt != [0.0; 2]).then(|| {
+            let level = Detilt::new(&self.cfg.camera, tilt[0], tilt[1]).layout(&layout);
+            let s = score(&level, &self.style);
+            (level, s)
+        });
+        self.layout = Some(layout);
     }
 
     /// Hands the newest frame to vision and takes what it saw; true when a new
@@ -340,7 +358,7 @@ impl FlightCore {
             if self.tilts.len() == TILTS_KEPT {
                 self.tilts.pop_front();
             }
-            self.tilts.push_back((frame.index, self.tilted_now()));
+            self.tilts.push_back((frame.index, self.tilt_now()));
             let since = self.took_off_at.map(|at| self.link.now() - at);
             let truth = self.link.truth(&frame);
             self.vision.offer(frame.clone(), truth, since);
@@ -349,16 +367,14 @@ impl FlightCore {
         }
         match self.vision.collect() {
             Some(Outcome::Seen(frame, Ok(layout))) => {
-                let tilted = self
+                let tilt = self
                     .tilts
                     .iter()
                     .find(|(i, _)| *i == frame.index)
-                    .is_some_and(|(_, t)| *t);
-                self.score = score(&layout, &self.style);
-                self.layout = Some(layout);
+                    .map_or([0.0; 2], |(_, t)| *t);
+                self.observed(layout, tilt);
                 self.frame = Some(frame);
                 self.failsafes.vision_answered();
-                self.level = !tilted;
                 true
             }
             Some(Outcome::Seen(frame, Err(e))) => {
