@@ -470,7 +470,7 @@ impl ProfileFile {
                 c.err(
                     "search.strategy",
                     format!("{name:?}"),
-                    "servo, simplex or paper",
+                    "servo, simplex, paper or paper-tuned",
                 )
             })?;
         }

@@ -17,14 +17,18 @@ pub enum StrategyKind {
     Simplex,
     /// Algorithm 1 of Xiong et al. 2017, as printed.
     Paper,
+    /// Algorithm 1 as skyframe first read it: compounding pitch, overwriting balance.
+    #[serde(rename = "paper-tuned")]
+    PaperTuned,
 }
 
 impl StrategyKind {
     /// Every strategy, in the order the UI cycles them.
-    pub const ALL: [StrategyKind; 3] = [
+    pub const ALL: [StrategyKind; 4] = [
         StrategyKind::Servo,
         StrategyKind::Simplex,
         StrategyKind::Paper,
+        StrategyKind::PaperTuned,
     ];
 
     /// The CLI name.
@@ -33,6 +37,7 @@ impl StrategyKind {
             StrategyKind::Servo => "servo",
             StrategyKind::Simplex => "simplex",
             StrategyKind::Paper => "paper",
+            StrategyKind::PaperTuned => "paper-tuned",
         }
     }
 

@@ -1,5 +1,5 @@
 //! View-finding strategies behind one trait: `paper` (Algorithm 1 as printed),
-//! `simplex` (Nelder-Mead over pose offsets, flown one axis at a time) and `servo`
+//! `paper-tuned` (skyframe's first reading of it, which flies better), `simplex` (Nelder-Mead over pose offsets, flown one axis at a time) and `servo`
 //! (ours, the default). A strategy maps the newest observation, score and telemetry to
 //! a Stick; the flight core clamps and sends it. `nelder_mead` is a generic optimiser.
 //!
@@ -9,6 +9,7 @@
 pub mod fly_to;
 pub mod nelder_mead;
 pub mod paper;
+pub mod paper_tuned;
 pub mod predict;
 pub mod servo;
 pub mod simplex;
@@ -153,6 +154,7 @@ pub fn make(kind: StrategyKind, params: SearchParams) -> Box<dyn Strategy> {
         StrategyKind::Servo => Box::new(servo::Servo::new(params)),
         StrategyKind::Simplex => Box::new(simplex::Simplex::new(params)),
         StrategyKind::Paper => Box::new(paper::Paper::new(params)),
+        StrategyKind::PaperTuned => Box::new(paper_tuned::PaperTuned::new(params)),
     }
 }
 
