@@ -60,7 +60,7 @@ fn oracle_and_headless(c: &mut Criterion) {
                 if let Some(f) = link.frame() {
                     black_box(
                         pipeline
-                            .process(&skyframe::vision::mat::to_mat(&f.image).unwrap())
+                            .process(&skyframe::vision::mat::to_mat(f.image.get()).unwrap())
                             .unwrap(),
                     );
                 }

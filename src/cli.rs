@@ -183,6 +183,28 @@ pub enum BenchWhat {
         /// Give up on each search after this many simulated seconds.
         #[arg(long, value_name = "SECS", default_value_t = 90.0)]
         max_time: f64,
+        /// Flights at once [default: the number of cores]; the rows are the same
+        /// whatever it is.
+        #[arg(long, value_name = "N")]
+        jobs: Option<usize>,
+    },
+    /// The experiments of the paper's Fig. 6, start to end: the pushed circles, one person
+    /// in single-thirds and in single-center, a group joined by a third person; flown by
+    /// paper, paper-tuned and servo beside the paper's figures.
+    Paper {
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Where subjects come from.
+        #[arg(long, value_enum, default_value = "truth")]
+        detector: crate::flight::Detector,
+        /// Give up on each flight after this many simulated seconds.
+        #[arg(long, value_name = "SECS", default_value_t = 60.0)]
+        max_time: f64,
+        /// Flights at once [default: the number of cores]; the rows are the same
+        /// whatever it is.
+        #[arg(long, value_name = "N")]
+        jobs: Option<usize>,
     },
     /// Each emulator's video over loopback into its link: latency, frame rate, loss.
     Video {
@@ -281,8 +303,8 @@ pub struct EmulateArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Inject a fault to drill the ground station's failsafes: link-silence@SECS[+DUR]
-    /// (telemetry and video stop) or battery-drain@SECS[+DUR] (10 % a second), seconds after
-    /// take-off. Repeatable.
+    /// (telemetry and video stop), battery-drain@SECS[+DUR] (10 % a second) or push@SECS
+    /// (a 1 m/s shove to the right), seconds after take-off. Repeatable.
     #[arg(long, value_name = "FAULT")]
     pub inject: Vec<crate::sim::faults::Fault>,
 }
@@ -363,8 +385,9 @@ pub struct FlyArgs {
     #[arg(long, value_name = "FILE", requires = "headless")]
     pub trace: Option<PathBuf>,
     /// Inject a fault to drill the failsafes, seconds after take-off: vision-stall@SECS[+DUR]
-    /// or vision-panic@SECS on any link; link-silence@SECS[+DUR] or battery-drain@SECS on
-    /// the simulator (for a drone emulator, give them to `skyframe emulate`). Repeatable.
+    /// or vision-panic@SECS on any link; link-silence@SECS[+DUR], battery-drain@SECS or
+    /// push@SECS (a 1 m/s shove to the right) on the simulator (for a drone emulator,
+    /// give them to `skyframe emulate`). Repeatable.
     #[arg(long, value_name = "FAULT")]
     pub inject: Vec<crate::sim::faults::Fault>,
     #[command(flatten)]

@@ -44,6 +44,7 @@ fn fly(f: &SimFlight, max_time: f64, photos: &std::path::Path) -> FlightReport {
         &HeadlessOptions {
             max_time,
             trace: None,
+            captures: 1,
         },
     )
     .unwrap()
@@ -553,6 +554,7 @@ fn turning_portrait(turns: Vec<[f64; 2]>) -> (FlightReport, Vec<(f64, u64)>) {
         &HeadlessOptions {
             max_time: 40.0,
             trace: Some(trace.clone()),
+            captures: 1,
         },
     )
     .unwrap();

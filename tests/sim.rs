@@ -164,7 +164,7 @@ fn fly_pattern(seed: u64) -> (Vec<String>, Vec<Vec<u8>>) {
         telemetry.push(serde_json::to_string(&link.telemetry().unwrap()).unwrap());
         if let Some(f) = link.frame() {
             if i % 10 == 0 {
-                frames.push(f.image.bgr.clone());
+                frames.push(f.image.get().bgr.clone());
             }
         }
     }
@@ -428,4 +428,122 @@ fn bad_scene_files_name_the_file_the_key_and_the_fix() {
         assert_eq!(out.status.code(), Some(2), "{file}: {err}");
         assert!(err.contains(want) && err.contains(&path), "{file}: {err}");
     }
+}
+
+#[test]
+fn the_truth_horizon_turns_with_a_body_mounted_camera_and_stays_level_on_a_gimbal() {
+    let world = World::at(&portrait(), 0.0);
+    let pose = Pose {
+        x: 0.0,
+        y: -3.0,
+        z: 1.5,
+        yaw_deg: 0.0,
+    };
+    for (mount, want) in [
+        (skyframe::drone::Mount::Body, 10.0),
+        (skyframe::drone::Mount::Gimbal, 0.0),
+    ] {
+        let spec = skyframe::drone::CameraSpec {
+            mount,
+            ..Default::default()
+        };
+        let cam = Camera::mounted(&spec, pose, 0.0, 10.0);
+        let lines = truth::lines(&cam, &world);
+        let horizon = lines
+            .iter()
+            .find(|l| l.angle_deg() < 45.0)
+            .unwrap_or_else(|| panic!("{mount:?}: no horizon in {lines:?}"));
+        assert!(
+            (horizon.angle_deg() - want).abs() < 0.05,
+            "{mount:?}: {horizon:?}"
+        );
+        // It spans the frame.
+        assert!(horizon.length() > 1200.0, "{horizon:?}");
+    }
+}
+
+#[test]
+fn a_frame_is_drawn_only_when_looked_at_and_shows_the_instant_it_was_taken() {
+    let opts = || SimOptions {
+        seed: 5,
+        ..SimOptions::default()
+    };
+    let mut now = SimLink::new(portrait(), opts()).unwrap();
+    let mut later = SimLink::new(portrait(), opts()).unwrap();
+    now.takeoff().unwrap();
+    later.takeoff().unwrap();
+    for link in [&mut now, &mut later] {
+        link.send(Stick {
+            pitch: 0.2,
+            ..Stick::HOVER
+        })
+        .unwrap();
+        link.advance(3.0).unwrap();
+    }
+    let seen_now = now.frame().unwrap();
+    let seen_later = later.frame().unwrap();
+    assert!(!seen_now.image.is_drawn() && !seen_later.image.is_drawn());
+    let drawn_now = seen_now.image.get().clone();
+    // The second drone flies on before anyone looks at its frame.
+    later.advance(2.0).unwrap();
+    assert!(later.frame().is_some());
+    assert_eq!(*seen_later.image.get().clone(), *drawn_now);
+    assert!(
+        drawn_now.bgr.iter().any(|&b| b != drawn_now.bgr[0]),
+        "a picture"
+    );
+    // The truth beside it needs no pixels: the person and the horizon.
+    let truth = now.truth(&seen_now).unwrap();
+    assert_eq!(truth.subjects.len(), 1);
+    assert!(!truth.lines.is_empty());
+}
+
+#[test]
+fn a_push_shoves_the_drone_to_its_right_once_and_it_comes_back_to_hover() {
+    let fly = |faults: &str| {
+        let opts = SimOptions {
+            seed: 4,
+            faults: skyframe::sim::faults::FaultPlan(
+                faults
+                    .split_whitespace()
+                    .map(|f| f.parse().unwrap())
+                    .collect(),
+            ),
+            ..SimOptions::default()
+        };
+        let mut link = SimLink::new(portrait(), opts).unwrap();
+        link.takeoff().unwrap();
+        let mut track = Vec::new();
+        for _ in 0..60 {
+            link.send(Stick::HOVER).unwrap();
+            link.advance(0.1).unwrap();
+            let t = link.telemetry().unwrap();
+            track.push((t.position.unwrap(), t.velocity));
+        }
+        track
+    };
+    let still = fly("");
+    let pushed = fly("push@3");
+    // The portrait's drone looks 12 degrees west of north: its right is east-southeast.
+    let (right_x, right_y) = ((-12f64).to_radians().cos(), -(-12f64).to_radians().sin());
+    let along = |p: [f64; 3], q: [f64; 3]| (p[0] - q[0]) * right_x + (p[1] - q[1]) * right_y;
+    let moved = (0..60)
+        .map(|i| along(pushed[i].0, still[i].0))
+        .fold(f64::MIN, f64::max);
+    assert!(moved > 0.2, "pushed {moved} m to the right");
+    // Before the push the two flights are the same; after it, the drone brakes.
+    assert!(along(pushed[20].0, still[20].0).abs() < 0.1);
+    let speed = |v: [f64; 3]| v[0].hypot(v[1]);
+    assert!(speed(pushed[59].1) < 0.2, "{:?}", pushed[59].1);
+}
+
+#[test]
+fn a_walker_stands_still_from_walk_until() {
+    let mut scene = portrait();
+    scene.subjects[0].walk = [0.5, 0.0];
+    scene.subjects[0].walk_until = Some(4.0);
+    let s = &scene.subjects[0];
+    assert_eq!(s.position_at(2.0), [s.x + 1.0, s.y]);
+    assert_eq!(s.position_at(4.0), s.position_at(30.0));
+    assert_eq!(s.position_at(30.0), [s.x + 2.0, s.y]);
 }

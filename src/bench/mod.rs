@@ -1,6 +1,7 @@
 //! Benchmarks a user can run (`skyframe bench`), and the synthetic footage they run on.
 
 pub mod footage;
+pub mod paper;
 pub mod photos;
 pub mod range;
 pub mod search;

@@ -81,7 +81,37 @@ pub struct SearchReport {
     pub summary: Vec<Summary>,
 }
 
-fn median(mut v: Vec<f64>) -> Option<f64> {
+/// Runs `f` on every item of `work`, `at_once` at a time, and returns the results in
+/// the order of `work` (each gets its index too).
+pub fn parallel<T: Sync, R: Send>(
+    work: &[T],
+    at_once: usize,
+    f: impl Fn(usize, &T) -> Result<R, String> + Sync,
+) -> Vec<Result<R, String>> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let done: Vec<std::sync::Mutex<Option<Result<R, String>>>> =
+        work.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..at_once.clamp(1, work.len().max(1)) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                let Some(item) = work.get(i) else { break };
+                let r = f(i, item);
+                *done[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+            });
+        }
+    });
+    done.into_iter()
+        .map(|m| {
+            m.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .unwrap_or_else(|| Err("a flight did not finish".into()))
+        })
+        .collect()
+}
+
+/// The median, `None` of nothing.
+pub fn median(mut v: Vec<f64>) -> Option<f64> {
     if v.is_empty() {
         return None;
     }
@@ -123,20 +153,31 @@ pub fn fly(
         &HeadlessOptions {
             max_time,
             trace: None,
+            captures: 1,
         },
     )
 }
 
-/// Flies everything; photos go to a temporary folder that is removed afterwards.
-pub fn run(max_time: f64) -> Result<SearchReport, String> {
-    let tmp = std::env::temp_dir().join(format!("skyframe-bench-search-{}", std::process::id()));
-    let photos = PhotoStore::open(&tmp).map_err(|e| e.to_string())?;
-    let mut rows = Vec::new();
+/// One flight of the bench: what it flies, and the oracle's E beside it.
+struct Job {
+    scene: Scene,
+    strategy: StrategyKind,
+    mount: Mount,
+    detector: Detector,
+    oracle_e: f64,
+}
+
+/// Each strategy with the mount it is flown with.
+type Runs = Vec<(StrategyKind, Mount)>;
+
+/// The flights, in the order the report lists them.
+fn jobs() -> Result<(Vec<Job>, Runs), String> {
     let runs = StrategyKind::ALL
         .into_iter()
         .map(|k| (k, Mount::Gimbal))
         .chain([(StrategyKind::Servo, Mount::Body)]);
     let runs: Vec<(StrategyKind, Mount)> = runs.collect();
+    let mut jobs = Vec::new();
     for (name, _) in BUILTIN {
         let mut scene = Scene::builtin(name)
             .ok_or("missing scene")?
@@ -146,25 +187,51 @@ pub fn run(max_time: f64) -> Result<SearchReport, String> {
         for &(strategy, mount) in &runs {
             scene.camera.mount = mount;
             for detector in [Detector::Truth, Detector::Haar] {
-                let r = fly(&scene, strategy, detector, 1, max_time, &photos)?;
-                rows.push(Row {
-                    scene: r.scene,
-                    style: r.style,
-                    strategy: r.strategy,
-                    detector: r.detector,
-                    mount: mount.name().into(),
-                    seed: 1,
-                    captured: r.captured,
-                    time_to_capture_s: r.time_to_capture_s,
-                    final_e: r.final_score.map_or(0.0, |s| s.score.e),
+                jobs.push(Job {
+                    scene: scene.clone(),
+                    strategy,
+                    mount,
+                    detector,
                     oracle_e,
-                    max_sign_changes: r.sign_changes_after_tau.into_iter().max().unwrap_or(0),
-                    path_m: r.path_m,
                 });
             }
         }
     }
+    Ok((jobs, runs))
+}
+
+fn row(job: &Job, photos: &std::path::Path, max_time: f64) -> Result<Row, String> {
+    let store = PhotoStore::open(photos).map_err(|e| e.to_string())?;
+    let r = fly(&job.scene, job.strategy, job.detector, 1, max_time, &store)?;
+    Ok(Row {
+        scene: r.scene,
+        style: r.style,
+        strategy: r.strategy,
+        detector: r.detector,
+        mount: job.mount.name().into(),
+        seed: 1,
+        captured: r.captured,
+        time_to_capture_s: r.time_to_capture_s,
+        final_e: r.final_score.map_or(0.0, |s| s.score.e),
+        oracle_e: job.oracle_e,
+        max_sign_changes: r.sign_changes_after_tau.into_iter().max().unwrap_or(0),
+        path_m: r.path_m,
+    })
+}
+
+/// Flies everything, `jobs` flights at a time (each is seeded and waits for its own
+/// vision, so the rows are the same whatever `jobs` is); photos go to a temporary
+/// folder, one subfolder a flight, removed afterwards.
+pub fn run(max_time: f64, jobs_at_once: usize) -> Result<SearchReport, String> {
+    let tmp = std::env::temp_dir().join(format!("skyframe-bench-search-{}", std::process::id()));
+    let (jobs, runs) = jobs()?;
+    let rows = parallel(&jobs, jobs_at_once, |i, job| {
+        row(job, &tmp.join(format!("{i:03}")), max_time)
+    })
+    .into_iter()
+    .collect::<Result<Vec<Row>, String>>();
     let _ = std::fs::remove_dir_all(&tmp);
+    let rows = rows?;
     let summary = runs
         .iter()
         .map(|(k, m)| {

@@ -66,7 +66,7 @@ fn measure(protocol: Protocol, kind: LinkKind, rates: Rates, seconds: f64) -> Re
     let end = warm + Duration::from_secs_f64(seconds);
     while Instant::now() < end {
         if let Some(f) = link.frame() {
-            got.push((f.index, Instant::now(), f.image.width, f.image.height));
+            got.push((f.index, Instant::now(), f.image.width(), f.image.height()));
         }
         // Telemetry keeps the links' keep-alives honest; not measured.
         let _ = link.telemetry();

@@ -2,18 +2,42 @@
 
 use super::score::pipeline_config;
 use super::Failure;
-use crate::bench::{footage, photos, search, ui, video, vision};
+use crate::bench::{footage, paper, photos, search, ui, video, vision};
 use crate::cli::BenchWhat;
 
 /// Runs a benchmark and returns its report.
 pub fn run(what: &BenchWhat) -> Result<String, Failure> {
     match what {
-        BenchWhat::Search { json, max_time } => {
-            let report = search::run(*max_time).map_err(Failure::Runtime)?;
+        BenchWhat::Search {
+            json,
+            max_time,
+            jobs,
+        } => {
+            let report = search::run(*max_time, jobs_at_once(*jobs)?).map_err(Failure::Runtime)?;
             if *json {
                 serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
             } else {
                 Ok(search::table(&report))
+            }
+        }
+        BenchWhat::Paper {
+            json,
+            detector,
+            max_time,
+            jobs,
+        } => {
+            if !(max_time.is_finite() && (1.0..=600.0).contains(max_time)) {
+                return Err(Failure::Input(format!(
+                    "--max-time {max_time} is out of range; use 1 to 600"
+                )));
+            }
+            let report =
+                paper::run(*detector, *max_time, jobs_at_once(*jobs)?).map_err(Failure::Runtime)?;
+            if *json {
+                serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+            } else {
+                let exps = paper::experiments().map_err(Failure::Runtime)?;
+                Ok(paper::table(&report, &exps))
             }
         }
         BenchWhat::Video { json, seconds } => {
@@ -92,5 +116,14 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
                 Ok(vision::table(&report))
             }
         }
+    }
+}
+
+/// `--jobs`, else the number of cores; 0 is refused.
+fn jobs_at_once(jobs: Option<usize>) -> Result<usize, Failure> {
+    match jobs {
+        Some(0) => Err(Failure::Input("--jobs 0: use 1 or more".into())),
+        Some(n) => Ok(n),
+        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
     }
 }

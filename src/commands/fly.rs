@@ -263,6 +263,7 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
     let opts = HeadlessOptions {
         max_time: args.max_time,
         trace: args.trace.clone(),
+        captures: 1,
     };
     let mut recorder = match &args.record {
         Some(_) => Some(start_recording(args, &core, &label)?),

@@ -17,4 +17,6 @@ pub use geometry::{Point, Rect, Segment};
 pub use layout::{Layout, LayoutError, Subject};
 pub use report::{ScoreReport, SubjectReport};
 pub use score::{score, Score};
-pub use style::{RtWeights, Style, StyleWeights, Target, POWER_POINTS};
+pub use style::{
+    RtWeights, Style, StyleWeights, Target, PAPER_SIZE_PEAKS, POWER_POINTS, SIZE_PEAKS,
+};

@@ -25,6 +25,13 @@ pub const POWER_POINTS: [(f64, f64); 4] = [
     (2.0 / 3.0, 2.0 / 3.0),
 ];
 
+/// The region-size peaks of Liu et al. 2010, which every built-in style uses.
+pub const SIZE_PEAKS: [f64; 3] = [0.10, 0.56, 0.82];
+
+/// The peaks as Xiong et al. 2017 print them (their 0.8 for Liu et al.'s 0.82): the
+/// `paper-strict` style's.
+pub const PAPER_SIZE_PEAKS: [f64; 3] = [0.10, 0.56, 0.80];
+
 /// How much each term counts in E.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StyleWeights {
@@ -83,6 +90,15 @@ impl Style {
 
     /// A built-in style by name, with the constants of `composition.md`.
     pub fn builtin(name: &str) -> Option<Style> {
+        if name == "paper-strict" {
+            // single-thirds with the region-size peak the paper prints (0.8, not Liu et
+            // al.'s 0.82), for reproducing its experiments.
+            let mut s = Style::builtin("single-thirds")?;
+            s.name = name.to_string();
+            s.description = "single-thirds with the paper's printed size peaks".to_string();
+            s.size_peaks = PAPER_SIZE_PEAKS.to_vec();
+            return Some(s);
+        }
         let (description, weights, thirds, target, circles) = match name {
             "single-thirds" => (
                 "one subject near a third point",
@@ -150,7 +166,7 @@ impl Style {
             sigma_line: 0.17,
             sigma_balance: 0.20,
             sigma_size: 0.10,
-            size_peaks: vec![0.10, 0.56, 0.82],
+            size_peaks: SIZE_PEAKS.to_vec(),
             horizontal_max_deg: 15.0,
             vertical_min_deg: 75.0,
             target: Target::Thirds,

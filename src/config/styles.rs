@@ -19,7 +19,7 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// The style files shipped in `profiles/styles/`, compiled in.
-pub const SHIPPED: [(&str, &str); 4] = [
+pub const SHIPPED: [(&str, &str); 5] = [
     (
         "single-thirds",
         include_str!("../../profiles/styles/single-thirds.toml"),
@@ -32,6 +32,10 @@ pub const SHIPPED: [(&str, &str); 4] = [
     (
         "validation",
         include_str!("../../profiles/styles/validation.toml"),
+    ),
+    (
+        "paper-strict",
+        include_str!("../../profiles/styles/paper-strict.toml"),
     ),
 ];
 

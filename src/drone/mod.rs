@@ -17,7 +17,7 @@ mod telemetry;
 pub use camera::{CameraSpec, Mount};
 pub use fence::{Cut, Fence, StickRates, FLOOR_M, TARGET_MARGIN_M};
 pub use frame_math::{body_axes, body_velocity, heading_deg, world_velocity, G};
-pub use image::{Frame, Image};
+pub use image::{Draw, Frame, Image, Pixels};
 pub use link_kind::LinkKind;
 pub use pose::Pose;
 pub use stick::{Axis, Sign, Stick};

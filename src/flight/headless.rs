@@ -26,6 +26,19 @@ pub struct HeadlessOptions {
     pub max_time: f64,
     /// Write one JSON line per tick here.
     pub trace: Option<PathBuf>,
+    /// Land after this many photos (at least 1; the search goes on from `holding`
+    /// between them, as it does when the view changes).
+    pub captures: u32,
+}
+
+/// One photo of a headless flight.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CaptureNote {
+    /// Flight seconds from auto start.
+    pub t_s: f64,
+    /// Its E.
+    #[serde(rename = "E")]
+    pub e: f64,
 }
 
 /// The JSON object `fly --headless --json` prints (`cli.md`).
@@ -51,6 +64,8 @@ pub struct FlightReport {
     pub ticks: u64,
     /// Path flown, m.
     pub path_m: f64,
+    /// The score when auto view finding started.
+    pub start_score: Option<ScoreReport>,
     /// The score at capture (or at the end).
     #[serde(rename = "final")]
     pub final_score: Option<ScoreReport>,
@@ -62,6 +77,8 @@ pub struct FlightReport {
     pub start: [f64; 4],
     /// Pose at capture (or at the end of the search).
     pub end: [f64; 4],
+    /// Every photo, in order.
+    pub captures: Vec<CaptureNote>,
     /// Sign changes per stick axis (throttle, roll, yaw, pitch) after E first exceeded tau.
     pub sign_changes_after_tau: [u32; 4],
     /// Everything the event log showed.
@@ -272,6 +289,8 @@ pub fn run_recorded(
     driver.give(Intent::Arm);
     driver.give(Intent::TakeOff);
     let mut start = [0.0; 4];
+    let mut start_score = None;
+    let mut captures: Vec<CaptureNote> = Vec::new();
     let mut ending: Option<Ending> = None;
     let takeoff_by = driver.snapshot().t + GROUND_S;
     let mut landing_by = None;
@@ -281,11 +300,18 @@ pub fn run_recorded(
         match snap.mode {
             Mode::Manual if snap.auto_started.is_none() => {
                 start = snap.pose.to_array();
+                start_score = report(snap.layout.as_ref(), &snap.style, snap.score);
                 driver.give(Intent::StartAuto);
             }
             Mode::Auto => {
                 let started = snap.auto_started.unwrap_or(now);
-                let captured = snap.photos > 0;
+                if snap.photos > captures.len() {
+                    captures.push(CaptureNote {
+                        t_s: now - started,
+                        e: snap.captured.as_ref().map_or(snap.score.e, |c| c.0.e),
+                    });
+                }
+                let captured = snap.photos >= opts.captures.max(1) as usize;
                 if captured || now - started >= opts.max_time {
                     let phase = if captured {
                         Phase::Converged
@@ -342,6 +368,7 @@ pub fn run_recorded(
             .map(|((t, _), s)| t - s),
         ticks: last.ticks,
         path_m: last.path_m,
+        start_score,
         final_score: ending.score,
         best,
         photo: last
@@ -350,6 +377,7 @@ pub fn run_recorded(
             .map(|(_, p)| p.display().to_string()),
         start,
         end: ending.pose.to_array(),
+        captures,
         sign_changes_after_tau: summary.sign_changes,
         events: summary.events,
         recording: None,

@@ -5,10 +5,9 @@ use super::{Event, Mode, Phase};
 use crate::compose::{Layout, Score, Target};
 use crate::config::settings::StrategyKind;
 use crate::drone::Pose;
-use crate::drone::{Image, Stick, Telemetry};
+use crate::drone::{Pixels, Stick, Telemetry};
 use crate::finder::StrategyDisplay;
 use std::path::PathBuf;
-use std::sync::Arc;
 
 /// The flight core's state after one tick.
 #[derive(Debug, Clone, Default)]
@@ -58,7 +57,7 @@ pub struct Snapshot {
     /// The recording's folder, while the flight is recorded.
     pub recording: Option<String>,
     /// The newest frame: its number and pixels.
-    pub frame: Option<(u64, Arc<Image>)>,
+    pub frame: Option<(u64, Pixels)>,
     /// The pose estimate.
     pub pose: Pose,
     /// Where the drone took off, if it has.

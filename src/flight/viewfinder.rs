@@ -284,13 +284,12 @@ mod tests {
     use crate::compose::{score, Rect, Style, Subject};
     use crate::drone::{Fence, Image};
     use crate::finder::CameraModel;
-    use std::sync::Arc;
 
     fn frame(index: u64) -> Frame {
         Frame {
             index,
             t: index as f64 / 30.0,
-            image: Arc::new(Image::new(64, 36)),
+            image: Image::new(64, 36).into(),
         }
     }
 

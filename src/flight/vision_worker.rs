@@ -4,11 +4,10 @@
 //! the layout it saw.
 
 use super::core::Detector;
-use crate::compose::{Layout, Subject};
+use crate::compose::Layout;
 use crate::drone::Frame;
 use crate::vision::mat::to_mat;
-use crate::vision::pipeline::to_gray;
-use crate::vision::{lines, Pipeline, PipelineConfig, VisionError};
+use crate::vision::{Pipeline, PipelineConfig, VisionError};
 use std::cell::Cell;
 use std::panic::{self, AssertUnwindSafe};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
@@ -36,7 +35,7 @@ pub struct WorkerSpec {
 /// A frame to look at, with the simulator's truth where there is one.
 struct Look {
     frame: Frame,
-    truth: Option<Vec<Subject>>,
+    truth: Option<Layout>,
     since_takeoff: Option<f64>,
 }
 
@@ -134,7 +133,7 @@ impl VisionWorker {
 
     /// Hands over the newest frame, with the simulator's truth for the truth detector
     /// (`since_takeoff` lets injected faults fire).
-    pub fn offer(&mut self, frame: Frame, truth: Option<Vec<Subject>>, since_takeoff: Option<f64>) {
+    pub fn offer(&mut self, frame: Frame, truth: Option<Layout>, since_takeoff: Option<f64>) {
         let look = Look {
             frame,
             truth,
@@ -261,18 +260,9 @@ fn inject(faults: &Option<FaultHook>, since_takeoff: Option<f64>) {
 }
 
 fn observe(p: &mut Pipeline, detector: Detector, look: &Look) -> Result<Layout, VisionError> {
-    let frame = &look.frame;
-    let mat = to_mat(&frame.image)?;
     match (detector, &look.truth) {
-        (Detector::Truth, Some(truth)) => {
-            let gray = to_gray(&mat)?;
-            Ok(Layout {
-                width: frame.image.width as f64,
-                height: frame.image.height as f64,
-                lines: lines::outside_subjects(lines::detect(&gray, &p.config().lines)?, truth),
-                subjects: truth.clone(),
-            })
-        }
-        _ => Ok(p.process(&mat)?.layout()),
+        // The scene's geometry: no pixel is needed (nor drawn).
+        (Detector::Truth, Some(truth)) => Ok(truth.clone()),
+        _ => Ok(p.process(&to_mat(look.frame.image.get())?)?.layout()),
     }
 }

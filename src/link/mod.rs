@@ -16,7 +16,7 @@ pub mod runtime;
 pub mod tello;
 pub mod video;
 
-use crate::compose::Subject;
+use crate::compose::Layout;
 use crate::drone::{Frame, LinkKind, Stick, Telemetry};
 
 /// The drone's usual address for a kind of link.
@@ -93,9 +93,10 @@ pub trait Link: Send {
     fn take_error(&mut self) -> Option<String> {
         None
     }
-    /// Where the subjects of `frame` really are, as the scene's geometry places them: the
-    /// simulator knows, for the newest frame it handed out; a real drone never does.
-    fn truth(&self, _frame: &Frame) -> Option<Vec<Subject>> {
+    /// What `frame` really shows, as the scene's geometry places it (the subjects and the
+    /// prominent lines): the simulator knows, for the newest frame it handed out; a real
+    /// drone never does.
+    fn truth(&self, _frame: &Frame) -> Option<Layout> {
         None
     }
 }

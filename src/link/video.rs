@@ -116,7 +116,7 @@ impl FrameSlot {
         self.frame = Some(crate::drone::Frame {
             index: self.count,
             t,
-            image: std::sync::Arc::new(image),
+            image: image.into(),
         });
     }
 

@@ -178,6 +178,6 @@ impl PhotoSink for PhotoStore {
             ),
             gps: c.telemetry.and_then(|t| t.gps),
         };
-        Ok(self.save(&c.frame.image, c.frame.index, &sidecar, &exif)?)
+        Ok(self.save(c.frame.image.get(), c.frame.index, &sidecar, &exif)?)
     }
 }

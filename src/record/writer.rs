@@ -211,7 +211,7 @@ impl Recorder {
                 if due {
                     self.last_frame_t = Some(s.t);
                     let file = format!("{FRAMES_DIR}/{index:06}.jpg");
-                    write_durably(&self.dir.join(&file), &jpeg(image)?)?;
+                    write_durably(&self.dir.join(&file), &jpeg(image.get())?)?;
                     self.frames += 1;
                     self.line(&Line::Frame {
                         t: s.t,

@@ -104,6 +104,13 @@ impl Dynamics {
         self.state.battery = (self.state.battery - pct.max(0.0)).max(0.0);
     }
 
+    /// Adds `dv` (east, north, up), m/s, to the velocity at once: a shove.
+    pub fn push(&mut self, dv: [f64; 3]) {
+        if !matches!(self.state.flight, FlightState::Landed) {
+            self.state.vel += Vector3::from(dv);
+        }
+    }
+
     /// Advances by `dt` seconds.
     pub fn step(&mut self, dt: f64) {
         let a = self.airframe;

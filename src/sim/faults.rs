@@ -20,18 +20,25 @@ pub enum FaultKind {
     VisionStall,
     /// The vision worker panics. Any link.
     VisionPanic,
+    /// A shove: the drone's velocity jumps by `PUSH_M_S` to its right, once (the paper's
+    /// "external interference"). Simulator and emulators.
+    Push,
 }
+
+/// How hard a `push` shoves the drone sideways, m/s.
+pub const PUSH_M_S: f64 = 1.0;
 
 /// Battery drain while a `battery-drain` fault is active, percent per second.
 pub const BATTERY_DRAIN_PCT_S: f64 = 10.0;
 
 impl FaultKind {
     /// Every fault, with its name and default duration (s; infinite: until the end).
-    pub const ALL: [(FaultKind, &'static str, f64); 4] = [
+    pub const ALL: [(FaultKind, &'static str, f64); 5] = [
         (FaultKind::LinkSilence, "link-silence", 3.0),
         (FaultKind::BatteryDrain, "battery-drain", f64::INFINITY),
         (FaultKind::VisionStall, "vision-stall", 3.0),
         (FaultKind::VisionPanic, "vision-panic", 0.0),
+        (FaultKind::Push, "push", 0.0),
     ];
 
     /// Its name on the command line.
@@ -45,7 +52,10 @@ impl FaultKind {
     /// Whether it happens on the drone's side (the simulator or an emulator) rather than
     /// in the ground station.
     pub fn on_drone(self) -> bool {
-        matches!(self, FaultKind::LinkSilence | FaultKind::BatteryDrain)
+        matches!(
+            self,
+            FaultKind::LinkSilence | FaultKind::BatteryDrain | FaultKind::Push
+        )
     }
 }
 

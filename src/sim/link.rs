@@ -2,18 +2,21 @@
 //! rendered at a fixed frame rate, noisy telemetry. Real time for the ground station, as
 //! fast as the computer allows for headless runs; the same seed gives the same flight.
 
-use crate::compose::Subject;
+use crate::compose::Layout;
 use crate::config::settings::Airframe;
-use crate::drone::{heading_deg, FlightState, Frame, Image, LinkHealth, Pose, Stick, Telemetry};
+use crate::drone::{
+    heading_deg, FlightState, Frame, Image, LinkHealth, Pixels, Pose, Stick, Telemetry,
+};
 use crate::link::{Link, LinkError};
 use crate::sim::camera::Camera;
 use crate::sim::dynamics::Dynamics;
-use crate::sim::faults::{FaultKind, FaultPlan, BATTERY_DRAIN_PCT_S};
+use crate::sim::faults::{FaultKind, FaultPlan, BATTERY_DRAIN_PCT_S, PUSH_M_S};
 use crate::sim::render::Renderer;
 use crate::sim::rng::Rng;
 use crate::sim::scene::Scene;
 use crate::sim::truth;
 use crate::sim::world::World;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// The longest physics step, s. The step used divides the frame interval exactly (at 30
@@ -56,7 +59,7 @@ impl Default for SimOptions {
 pub struct SimLink {
     scene: Scene,
     dynamics: Dynamics,
-    renderer: Renderer,
+    renderer: Arc<Renderer>,
     opts: SimOptions,
     t: f64,
     goal: f64,
@@ -64,9 +67,9 @@ pub struct SimLink {
     steps: u64,
     steps_per_frame: u64,
     frames: u64,
-    pending: Option<(Frame, Vec<Subject>)>,
+    pending: Option<(Frame, Layout)>,
     /// The truth of the newest frame handed out, by its index.
-    last_truth: Option<(u64, Vec<Subject>)>,
+    last_truth: Option<(u64, Layout)>,
     noise: Rng,
     wall_start: Instant,
     took_off_at: Option<f64>,
@@ -79,7 +82,7 @@ impl SimLink {
     pub fn new(scene: Scene, opts: SimOptions) -> Result<SimLink, LinkError> {
         let start = opts.start.unwrap_or(scene.start);
         let dynamics = Dynamics::new(start, scene.wind, opts.airframe, opts.seed);
-        let renderer = Renderer::new().map_err(|e| LinkError::Setup(e.to_string()))?;
+        let renderer = Arc::new(Renderer::new().map_err(|e| LinkError::Setup(e.to_string()))?);
         Ok(SimLink {
             noise: Rng::new(opts.seed.wrapping_mul(0x2545_f491_4f6c_dd1d)),
             scene,
@@ -152,17 +155,30 @@ impl SimLink {
             s.pitch_deg,
             s.roll_deg,
         );
-        let world = World::at(&self.scene, self.t);
-        // The renderer paints every pixel: a fresh buffer handed to the frame, not a copy.
-        let mut image = Image::new(self.scene.camera.width, self.scene.camera.height);
-        self.renderer.render(&cam, &world, &mut image);
+        let world = Arc::new(World::at(&self.scene, self.t));
+        let truth = Layout {
+            width: cam.width as f64,
+            height: cam.height as f64,
+            subjects: truth::subjects(&cam, &world),
+            lines: truth::lines(&cam, &world),
+        };
+        // The pixels are drawn when something first looks at them (the cascade, a photo,
+        // a recording, the preview, an emulator's encoder); the scene at this instant is
+        // kept for it. The renderer paints every pixel into a fresh buffer.
+        let renderer = self.renderer.clone();
+        let (w, h) = (cam.width, cam.height);
+        let draw = move || {
+            let mut image = Image::new(w, h);
+            renderer.render(&cam, &world, &mut image);
+            image
+        };
         self.frames += 1;
         let frame = Frame {
             index: self.frames,
             t: self.t,
-            image: std::sync::Arc::new(image),
+            image: Pixels::on_demand(w, h, Arc::new(draw)),
         };
-        self.pending = Some((frame, truth::subjects(&cam, &world)));
+        self.pending = Some((frame, truth));
     }
 }
 
@@ -224,7 +240,7 @@ impl Link for SimLink {
         Some(frame)
     }
 
-    fn truth(&self, frame: &Frame) -> Option<Vec<Subject>> {
+    fn truth(&self, frame: &Frame) -> Option<Layout> {
         let (index, truth) = self.last_truth.as_ref()?;
         (*index == frame.index).then(|| truth.clone())
     }
@@ -242,6 +258,13 @@ impl Link for SimLink {
                 .active(FaultKind::BatteryDrain, self.since_takeoff())
             {
                 self.dynamics.drain(BATTERY_DRAIN_PCT_S * self.dt);
+            }
+            if let Some(since) = self.since_takeoff() {
+                if self.opts.faults.of(FaultKind::Push).any(|f| f.fire(since)) {
+                    let (_, right) = crate::drone::body_axes(self.dynamics.state.yaw_deg);
+                    self.dynamics
+                        .push([right.x * PUSH_M_S, right.y * PUSH_M_S, 0.0]);
+                }
             }
             self.dynamics.step(self.dt);
             self.steps += 1;

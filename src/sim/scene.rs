@@ -81,6 +81,10 @@ pub struct SceneSubject {
     /// Velocity, m/s (east, north).
     #[serde(default)]
     pub walk: [f64; 2],
+    /// Seconds after the start when the walk ends and the subject stands (`None`: it
+    /// never does).
+    #[serde(default)]
+    pub walk_until: Option<f64>,
     /// Circles: the outer ring's radius, m.
     #[serde(default)]
     pub radius: Option<f64>,
@@ -98,6 +102,16 @@ fn default_facing() -> f64 {
 }
 
 impl SceneSubject {
+    /// Where the subject stands `t` seconds after the start (east, north), m: walking
+    /// at `walk` until `walk_until`.
+    pub fn position_at(&self, t: f64) -> [f64; 2] {
+        let walked = self.walk_until.map_or(t, |until| t.min(until)).max(0.0);
+        [
+            self.x + self.walk[0] * walked,
+            self.y + self.walk[1] * walked,
+        ]
+    }
+
     /// The way the subject faces `t` seconds after the start, degrees clockwise from
     /// north: `facing_deg`, then each turn in order, a later turn taking over from
     /// wherever the one before had got to.
@@ -264,6 +278,9 @@ impl Scene {
             c.range(&k("facing_deg"), sub.facing_deg, -360.0, 360.0, " degrees")?;
             c.range(&k("walk[0]"), sub.walk[0], -3.0, 3.0, " m/s")?;
             c.range(&k("walk[1]"), sub.walk[1], -3.0, 3.0, " m/s")?;
+            if let Some(until) = sub.walk_until {
+                c.range(&k("walk_until"), until, 0.0, 3600.0, " s after the start")?;
+            }
             let mut after = 0.0;
             for (j, &[t, facing]) in sub.turns.iter().enumerate() {
                 let at = |f: &str| format!("subject[{i}].turns[{j}]{f}");

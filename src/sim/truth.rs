@@ -161,10 +161,16 @@ pub fn clip_segment(a: (f64, f64), b: (f64, f64), w: f64, h: f64) -> Option<Segm
 pub fn lines(cam: &Camera, world: &World) -> Vec<Segment> {
     let (w, h) = (cam.width as f64, cam.height as f64);
     let mut out = Vec::new();
-    let far = lift(cam.pos.xy() + cam.forward.xy() * 1e5, 0.0);
-    if let Some((_, v, _)) = cam.project(far) {
-        if (0.0..h).contains(&v) {
-            out.push(Segment::new(0.0, v, w, v));
+    // The horizon through two far points 45 degrees either side of the view: level for
+    // a level camera, sloped for a body-mounted one rolled with the airframe.
+    if cam.forward.xy().norm() > 1e-9 {
+        let fwd = cam.forward.xy().normalize();
+        let side = V2::new(fwd.y, -fwd.x);
+        let far = |s: f64| lift(cam.pos.xy() + (fwd + side * s) * 1e5, 0.0);
+        if let (Some(a), Some(b)) = (cam.project(far(-1.0)), cam.project(far(1.0))) {
+            if let Some(seg) = clip_segment((a.0, a.1), (b.0, b.1), w, h) {
+                out.push(seg);
+            }
         }
     }
     for edges in world.vertical_edges.chunks(4) {

@@ -222,13 +222,13 @@ fn oriented_box(
 }
 
 impl World {
-    /// The scene at time `t` seconds (walkers have moved `walk * t`, and turners have
+    /// The scene at time `t` seconds (walkers have walked, until `walk_until`, and turners have
     /// turned as their `turns` say).
     pub fn at(scene: &Scene, t: f64) -> World {
         let mut w = World::default();
         let mut person_index = 0;
         for s in &scene.subjects {
-            let at = V2::new(s.x, s.y) + V2::new(s.walk[0], s.walk[1]) * t;
+            let at = V2::from(s.position_at(t));
             let (fwd, right) = body_axes(s.facing_at(t));
             match s.kind {
                 SubjectKind::Person => {

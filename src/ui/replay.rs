@@ -14,7 +14,7 @@ use super::preview::{Encoder, Painter, PreviewMode, Request};
 use super::styles::Palette;
 use super::{terminal, view, UiError, FRAME_INTERVAL};
 use crate::compose::{score, Layout, Score, Style};
-use crate::drone::{Frame, Image, Stick, Telemetry};
+use crate::drone::{Frame, Pixels, Stick, Telemetry};
 use crate::flight::vision_worker::{Outcome, VisionWorker, WorkerSpec};
 use crate::flight::{Detector, Event, Mode, Phase, Snapshot};
 use crate::record::format::Line;
@@ -24,7 +24,6 @@ use ratatui::backend::CrosstermBackend;
 use ratatui::Terminal;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 struct Tick {
@@ -137,7 +136,7 @@ impl Timeline {
 /// Today's view of one frame.
 struct Seen {
     index: usize,
-    image: Arc<Image>,
+    image: Pixels,
     layout: Layout,
     score: Score,
 }
@@ -168,7 +167,7 @@ fn load(path: &Path, index: usize, t: f64) -> Result<Frame, LookError> {
     Ok(Frame {
         index: index as u64,
         t,
-        image: Arc::new(crate::vision::mat::from_mat(&mat)?),
+        image: crate::vision::mat::from_mat(&mat)?.into(),
     })
 }
 

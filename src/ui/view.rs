@@ -65,11 +65,9 @@ fn draw_full(
         .split(area);
     // The preview panel is as tall as the frame drawn at its width (cells are about twice
     // as tall as wide); telemetry and the log share what is left.
-    let aspect = app
-        .snap
-        .frame
-        .as_ref()
-        .map_or(16.0 / 9.0, |f| f.1.width as f64 / f.1.height.max(1) as f64);
+    let aspect = app.snap.frame.as_ref().map_or(16.0 / 9.0, |f| {
+        f.1.width() as f64 / f.1.height().max(1) as f64
+    });
     let want = (cols[0].width.saturating_sub(2) as f64 / aspect / 2.0).ceil() as u16 + 2;
     let preview_h = want.clamp(10, area.height.saturating_sub(14));
     let left = Layout::default()

@@ -185,7 +185,7 @@ pub fn snapshot(phase: Phase) -> Snapshot {
         events_total: events.len(),
         recording: None,
         events,
-        frame: Some((1203, image())),
+        frame: Some((1203, image().into())),
         pose: skyframe::drone::Pose::new(0.5, -2.5, 1.5, 12.0),
         home: airborne.then_some([0.0, -3.0, 0.0]),
         tau: 0.95,

@@ -14,8 +14,8 @@ impl FlightCore {
             return;
         };
         let layout = self.layout.clone().unwrap_or(Layout {
-            width: frame.image.width as f64,
-            height: frame.image.height as f64,
+            width: frame.image.width() as f64,
+            height: frame.image.height() as f64,
             subjects: vec![],
             lines: vec![],
         });

@@ -143,15 +143,15 @@ impl Drone {
         };
         let taken = Instant::now();
         let key = self.frames.is_multiple_of(KEY_EVERY);
-        let h264 = self.encoder.encode(&frame.image, key)?;
+        let h264 = self.encoder.encode(frame.image.get(), key)?;
         self.frames += 1;
         Ok(Some(EncodedFrame {
             index: self.frames,
             t_ms: self.ms(),
             taken,
             h264,
-            width: frame.image.width,
-            height: frame.image.height,
+            width: frame.image.width(),
+            height: frame.image.height(),
             key,
         }))
     }

@@ -9,7 +9,7 @@ pub mod raster;
 use crate::compose::Layout;
 pub use crate::config::settings::PreviewMode;
 use crate::config::themes::OverlayColors;
-use crate::drone::Image;
+use crate::drone::Pixels;
 use image::{DynamicImage, RgbImage};
 use raster::Mark;
 use ratatui::layout::Size;
@@ -46,7 +46,7 @@ pub fn mode_of(p: ProtocolType) -> PreviewMode {
 #[derive(Clone)]
 pub struct Request {
     /// Frame number and pixels.
-    pub frame: (u64, Arc<Image>),
+    pub frame: (u64, Pixels),
     /// The overlay's geometry, in frame pixels.
     pub layout: Option<Layout>,
     /// The style centres its subject.
@@ -120,7 +120,7 @@ impl Painter {
 
     /// Draws one preview (the encoder thread calls this; tests and benches too).
     pub fn render(&self, req: &Request) -> Option<Rendered> {
-        let (index, img) = (&req.frame.0, &req.frame.1);
+        let (index, img) = (&req.frame.0, req.frame.1.get());
         if req.cols == 0 || req.rows == 0 || req.mode == PreviewMode::Off {
             return None;
         }
@@ -274,6 +274,7 @@ impl Drop for Encoder {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::drone::Image;
 
     fn request(mode: PreviewMode) -> Request {
         let mut img = Image::new(320, 180);
@@ -282,7 +283,7 @@ mod tests {
             .enumerate()
             .for_each(|(i, b)| *b = (i % 251) as u8);
         Request {
-            frame: (7, Arc::new(img)),
+            frame: (7, img.into()),
             layout: None,
             centred: false,
             mode,
