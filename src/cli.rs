@@ -187,6 +187,10 @@ pub enum BenchWhat {
         /// whatever it is.
         #[arg(long, value_name = "N")]
         jobs: Option<usize>,
+        /// Only the rows of this detector [default: both]: the truth rows alone take
+        /// seconds, the cascade's minutes.
+        #[arg(long, value_enum)]
+        detector: Option<crate::flight::Detector>,
     },
     /// The experiments of the paper's Fig. 6, start to end: the pushed circles, one person
     /// in single-thirds and in single-center, a group joined by a third person; flown by

@@ -1,6 +1,8 @@
 //! `bench paper` and `bench search` as the library runs them: the Fig. 6 experiments,
 //! and flights in parallel giving the rows a serial run gives.
 
+mod support;
+
 use skyframe::bench::{paper, search};
 use skyframe::commands::setup::{self, SimFlight};
 use skyframe::compose::Style;
@@ -109,4 +111,36 @@ fn flights_in_parallel_give_the_reports_a_serial_run_gives() {
     }
     assert_eq!(serial[0].as_ref().unwrap()["scene"], "portrait");
     assert_eq!(serial[3].as_ref().unwrap()["strategy"], "paper");
+}
+
+#[test]
+fn bench_search_on_the_truth_rows_alone_runs_in_seconds_and_bench_paper_refuses_no_jobs() {
+    let out = support::cli::skyframe(&[
+        "bench",
+        "search",
+        "--detector",
+        "truth",
+        "--jobs",
+        "2",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = r["rows"].as_array().unwrap();
+    // Six scenes x (four strategies with a gimbal + the servo with a body mount).
+    assert_eq!(rows.len(), 30);
+    assert!(rows.iter().all(|row| row["detector"] == "truth"));
+    let servo: Vec<_> = rows
+        .iter()
+        .filter(|row| row["strategy"] == "servo")
+        .collect();
+    assert_eq!(servo.len(), 12);
+    assert!(servo.iter().all(|row| row["captured"] == true), "{servo:?}");
+    let out = support::cli::skyframe(&["bench", "paper", "--jobs", "0"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--jobs 0: use 1 or more"));
 }

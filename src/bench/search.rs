@@ -171,7 +171,7 @@ struct Job {
 type Runs = Vec<(StrategyKind, Mount)>;
 
 /// The flights, in the order the report lists them.
-fn jobs() -> Result<(Vec<Job>, Runs), String> {
+fn jobs(detectors: &[Detector]) -> Result<(Vec<Job>, Runs), String> {
     let runs = StrategyKind::ALL
         .into_iter()
         .map(|k| (k, Mount::Gimbal))
@@ -186,7 +186,7 @@ fn jobs() -> Result<(Vec<Job>, Runs), String> {
         let oracle_e = oracle::search(&scene, &style).e_best;
         for &(strategy, mount) in &runs {
             scene.camera.mount = mount;
-            for detector in [Detector::Truth, Detector::Haar] {
+            for &detector in detectors {
                 jobs.push(Job {
                     scene: scene.clone(),
                     strategy,
@@ -222,9 +222,13 @@ fn row(job: &Job, photos: &std::path::Path, max_time: f64) -> Result<Row, String
 /// Flies everything, `jobs` flights at a time (each is seeded and waits for its own
 /// vision, so the rows are the same whatever `jobs` is); photos go to a temporary
 /// folder, one subfolder a flight, removed afterwards.
-pub fn run(max_time: f64, jobs_at_once: usize) -> Result<SearchReport, String> {
+pub fn run(
+    max_time: f64,
+    jobs_at_once: usize,
+    detectors: &[Detector],
+) -> Result<SearchReport, String> {
     let tmp = std::env::temp_dir().join(format!("skyframe-bench-search-{}", std::process::id()));
-    let (jobs, runs) = jobs()?;
+    let (jobs, runs) = jobs(detectors)?;
     let rows = parallel(&jobs, jobs_at_once, |i, job| {
         row(job, &tmp.join(format!("{i:03}")), max_time)
     })
@@ -262,7 +266,7 @@ pub fn run(max_time: f64, jobs_at_once: usize) -> Result<SearchReport, String> {
 /// The report as tables.
 pub fn table(r: &SearchReport) -> String {
     let mut out = format!(
-        "{:<12} {:<14} {:<8} {:<6} {:<6} {:>8} {:>8} {:>7} {:>7} {:>6} {:>6}\n",
+        "{:<12} {:<14} {:<11} {:<6} {:<6} {:>8} {:>8} {:>7} {:>7} {:>6} {:>6}\n",
         "scene",
         "style",
         "strategy",
@@ -277,7 +281,7 @@ pub fn table(r: &SearchReport) -> String {
     );
     for row in &r.rows {
         out.push_str(&format!(
-            "{:<12} {:<14} {:<8} {:<6} {:<6} {:>8} {:>8} {:>7.4} {:>7.4} {:>6.3} {:>6}\n",
+            "{:<12} {:<14} {:<11} {:<6} {:<6} {:>8} {:>8} {:>7.4} {:>7.4} {:>6.3} {:>6}\n",
             row.scene,
             row.style,
             row.strategy,
@@ -292,10 +296,10 @@ pub fn table(r: &SearchReport) -> String {
             row.max_sign_changes
         ));
     }
-    out.push_str("\nstrategy mount   captured  median time_s  median final/oracle\n");
+    out.push_str("\nstrategy    mount   captured  median time_s  median final/oracle\n");
     for s in &r.summary {
         out.push_str(&format!(
-            "{:<8} {:<6} {:>4}/{:<4} {:>13} {:>20.3}\n",
+            "{:<11} {:<6} {:>4}/{:<4} {:>13} {:>20.3}\n",
             s.strategy,
             s.mount,
             s.captured,

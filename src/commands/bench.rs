@@ -4,6 +4,7 @@ use super::score::pipeline_config;
 use super::Failure;
 use crate::bench::{footage, paper, photos, search, ui, video, vision};
 use crate::cli::BenchWhat;
+use crate::flight::Detector;
 
 /// Runs a benchmark and returns its report.
 pub fn run(what: &BenchWhat) -> Result<String, Failure> {
@@ -12,8 +13,14 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
             json,
             max_time,
             jobs,
+            detector,
         } => {
-            let report = search::run(*max_time, jobs_at_once(*jobs)?).map_err(Failure::Runtime)?;
+            let detectors = match detector {
+                Some(d) => vec![*d],
+                None => vec![Detector::Truth, Detector::Haar],
+            };
+            let report = search::run(*max_time, jobs_at_once(*jobs)?, &detectors)
+                .map_err(Failure::Runtime)?;
             if *json {
                 serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
             } else {

@@ -211,6 +211,15 @@ fn scan(poly: &[(f64, f64)], w: u32, h: u32, mut span: impl FnMut(usize, usize, 
     }
 }
 
+/// `x.floor() as i64` for the ground loop, without the call into libm that `floor`
+/// becomes on a baseline x86-64 target (it was 7 % of a cascade flight's time). Exact
+/// for any finite x whose floor fits an i64.
+#[inline(always)]
+fn floor_i64(x: f64) -> i64 {
+    let i = x as i64;
+    i - (x < i as f64) as i64
+}
+
 impl Renderer {
     /// Builds the textures (the ground from a fixed seed: every run sees the same field).
     pub fn new() -> Result<Renderer, VisionError> {
@@ -271,8 +280,8 @@ impl Renderer {
             );
             let (dx, dy) = (step * cam.right[0] * scale, step * cam.right[1] * scale);
             for px in row.chunks_exact_mut(3) {
-                let ix = (gx.floor() as i64) & mask;
-                let iy = (gy.floor() as i64) & mask;
+                let ix = floor_i64(gx) & mask;
+                let iy = floor_i64(gy) & mask;
                 let texel = tex.texels[(iy * (mask + 1) + ix) as usize];
                 for c in 0..3 {
                     px[c] = ((texel[c] as u32 * keep + add[c]) >> 8) as u8;
@@ -362,6 +371,31 @@ impl Renderer {
                 })
             }
             Material::Flat(c) => Some(c),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::floor_i64;
+
+    #[test]
+    fn the_ground_loops_floor_is_floor() {
+        for x in [
+            -3.5,
+            -3.0,
+            -2.999,
+            -0.5,
+            -1e-12,
+            0.0,
+            1e-12,
+            0.5,
+            2.0,
+            2.5,
+            1e9 + 0.25,
+            -1e9 - 0.25,
+        ] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
         }
     }
 }

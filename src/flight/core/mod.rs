@@ -62,6 +62,11 @@ pub struct FlightCore {
     ticks: u64,
     path_m: f64,
     subject_count: usize,
+    /// Seconds the newest subject count has held.
+    count_held_s: f64,
+    /// The subject count the search knows: a new one replaces it once it has held for
+    /// `COUNT_CHANGE_AFTER_S`.
+    settled_count: usize,
     no_subject_for: f64,
     /// Photos saved, with the flight time of each.
     photos_taken: Vec<(f64, PathBuf)>,
@@ -84,6 +89,8 @@ pub struct FlightCore {
 /// A body-mounted camera's frame taken with the body pitched or rolled more than this,
 /// degrees, is not level: the search still uses it, but the photo is never one of them.
 const LEVEL_DEG: f64 = 3.0;
+/// Seconds a new number of subjects must hold before it counts as the subjects changing.
+const COUNT_CHANGE_AFTER_S: f64 = 0.5;
 /// Frames offered to vision whose tilt is remembered until their answer comes.
 const TILTS_KEPT: usize = 16;
 
@@ -121,6 +128,8 @@ impl FlightCore {
             ticks: 0,
             path_m: 0.0,
             subject_count: 0,
+            count_held_s: 0.0,
+            settled_count: 0,
             no_subject_for: 0.0,
             photos_taken: Vec::new(),
             captured_view: None,
@@ -304,9 +313,23 @@ impl FlightCore {
                 0.0
             };
         }
-        let changed = fresh && count != self.subject_count && count > 0 && self.subject_count > 0;
         if fresh {
+            self.count_held_s = if count == self.subject_count {
+                self.count_held_s + dt
+            } else {
+                0.0
+            };
             self.subject_count = count;
+        }
+        // A new number of subjects is a change once it has held for a while: a face the
+        // cascade loses or doubles for a frame is not the group changing.
+        let changed = fresh
+            && count > 0
+            && self.settled_count > 0
+            && count != self.settled_count
+            && self.count_held_s >= COUNT_CHANGE_AFTER_S;
+        if fresh && count > 0 && (self.settled_count == 0 || changed) {
+            self.settled_count = count;
         }
         let stick = match self.mode {
             Mode::Auto => self.auto_stick(dt, fresh, changed),
