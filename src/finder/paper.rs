@@ -308,11 +308,12 @@ mod tests {
         Style::builtin(name).unwrap()
     }
 
-    fn step(p: &mut Paper, layout: &Layout, sc: Score, style: &Style) -> Decision {
-        p.step(&View {
+    /// A view of `layout` (`None`: no new frame this tick) scoring `sc`.
+    fn view<'a>(layout: Option<&'a Layout>, sc: Score, style: &'a Style) -> View<'a> {
+        View {
             t: 0.0,
             dt: 1.0 / 30.0,
-            layout: Some(layout),
+            layout,
             score: sc,
             style,
             pose: Pose::default(),
@@ -322,7 +323,11 @@ mod tests {
             max_climb: 0.7,
             max_yaw_rate: 90.0,
             fence: Fence::new(None, 10.0, 30.0),
-        })
+        }
+    }
+
+    fn step(p: &mut Paper, layout: &Layout, sc: Score, style: &Style) -> Decision {
+        p.step(&view(Some(layout), sc, style))
     }
 
     fn near(a: f64, b: f64) -> bool {
@@ -452,20 +457,7 @@ mod tests {
         let mut p = Paper::new(SearchParams::default());
         let went = step(&mut p, &layout, score(&layout, &st), &st).stick;
         // Two ticks with no new frame: the command stands, and has flown three ticks.
-        let between = View {
-            t: 0.0,
-            dt: 1.0 / 30.0,
-            layout: None,
-            score: Score::default(),
-            style: &st,
-            pose: Pose::default(),
-            velocity: [0.0; 3],
-            camera: CameraModel::new(W, H, 80.0),
-            top_speed: 2.0,
-            max_climb: 0.7,
-            max_yaw_rate: 90.0,
-            fence: Fence::new(None, 10.0, 30.0),
-        };
+        let between = view(None, Score::default(), &st);
         for _ in 0..2 {
             assert_eq!(p.step(&between).stick, went);
         }
