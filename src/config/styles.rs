@@ -361,7 +361,7 @@ mod tests {
         let err = load_in("portrait-ish", None).unwrap_err().to_string();
         assert_eq!(
             err,
-            "no style named `portrait-ish`; known: single-thirds, single-center, group, validation. \
+            "no style named `portrait-ish`; known: single-thirds, single-center, group, validation, paper-strict. \
              Give a known name or the path of a .toml file"
         );
     }
