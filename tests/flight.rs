@@ -55,10 +55,16 @@ fn final_e(r: &FlightReport) -> f64 {
 }
 
 #[test]
-fn every_strategy_captures_the_portrait_in_every_style() {
+fn every_strategy_captures_the_portrait_in_every_style_it_can_fly() {
     let dir = tempfile::tempdir().unwrap();
     for strategy in StrategyKind::ALL {
         for style in Style::BUILTIN {
+            // Algorithm 1 as printed steers to a third point and only scales that move
+            // by the balance: it flies single-thirds, not the centred styles
+            // (docs/paper.md; tests/bench_paper.rs holds the circles case).
+            if strategy == StrategyKind::Paper && style != "single-thirds" {
+                continue;
+            }
             let r = fly(
                 &flight(scene("portrait"), style, strategy, Detector::Truth),
                 90.0,
@@ -120,12 +126,14 @@ fn servo_captures_every_scene_well_and_without_oscillating() {
 }
 
 #[test]
-fn paper_brings_the_circle_target_to_the_centre() {
+fn paper_tuned_brings_the_circle_target_to_the_centre() {
+    // The printed lines cannot (tests/bench_paper.rs); the tuned reading steers the
+    // balance directly.
     let dir = tempfile::tempdir().unwrap();
     let f = flight(
         scene("circles"),
         "validation",
-        StrategyKind::Paper,
+        StrategyKind::PaperTuned,
         Detector::Haar,
     );
     let r = fly(&f, 60.0, dir.path());
