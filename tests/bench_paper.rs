@@ -124,12 +124,7 @@ fn bench_search_on_the_truth_rows_alone_runs_in_seconds_and_bench_paper_refuses_
         "2",
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = support::cli::json_of(&out);
     let rows = r["rows"].as_array().unwrap();
     // Six scenes x (four strategies with a gimbal + the servo with a body mount).
     assert_eq!(rows.len(), 30);

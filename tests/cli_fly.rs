@@ -351,12 +351,7 @@ fn people_9_m_away_are_found_with_the_cascade_and_captured() {
         "--photos",
         dir.path().to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = support::cli::json_of(&out);
     assert_eq!(r["captured"], true, "{r}");
     let found = r["events"]
         .as_array()

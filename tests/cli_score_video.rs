@@ -5,7 +5,7 @@ mod support;
 
 use serde_json::Value;
 use std::path::Path;
-use support::cli::skyframe;
+use support::cli::{json_of, skyframe};
 
 fn clip(name: &str) -> String {
     format!("{}/tests/fixtures/video/{name}", env!("CARGO_MANIFEST_DIR"))
@@ -30,12 +30,7 @@ fn the_best_frames_of_a_clip_are_kept_a_second_apart_with_sidecars() {
     let shown = dir.path().display().to_string();
     let video = clip("pan_two_portraits.avi");
     let out = skyframe(&["score", &video, "--json", "--best", "2", "--photos", &shown]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = json_of(&out);
     assert_eq!(r["video"], video.as_str());
     assert_eq!(r["frames"], 40, "every frame is scored");
     assert_eq!(r["fps"], 10.0);
@@ -96,12 +91,7 @@ fn real_footage_with_faces_too_small_keeps_no_frame() {
         "--photos",
         dir.path().to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = json_of(&out);
     assert_eq!(r["frames"], 20);
     assert_eq!(
         (r["width"].as_u64(), r["height"].as_u64()),
@@ -155,12 +145,7 @@ fn bench_vision_times_the_pipeline_on_a_video() {
         &clip("pan_two_portraits.avi"),
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = json_of(&out);
     assert_eq!(r["frames"], 40);
     assert!(r["fps"].as_f64().unwrap() > 0.0);
     assert!(

@@ -11,3 +11,13 @@ pub fn skyframe(args: &[&str]) -> Output {
         .output()
         .expect("the binary runs")
 }
+
+/// The JSON a run printed, after checking that it succeeded (its stderr if not).
+pub fn json_of(out: &Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("the run printed JSON")
+}
