@@ -311,6 +311,12 @@ pub struct EmulateArgs {
     /// (a 1 m/s shove to the right), seconds after take-off. Repeatable.
     #[arg(long, value_name = "FAULT")]
     pub inject: Vec<crate::sim::faults::Fault>,
+    /// MAVLink only: the ground station's UDP port to send to
+    #[arg(long, value_name = "PORT", default_value_t = crate::proto::mavlink::GCS_PORT)]
+    pub gcs_port: u16,
+    /// MAVLink only: the UDP port to send the video to
+    #[arg(long, value_name = "PORT", default_value_t = crate::proto::mavlink::VIDEO_PORT)]
+    pub video_port: u16,
 }
 
 /// `skyframe fly`.

@@ -2,7 +2,7 @@
 
 use super::Failure;
 use crate::cli::EmulateArgs;
-use crate::sim::emulate::{stop_on_signals, EmulatorOptions};
+use crate::sim::emulate::{stop_on_signals, EmulatorOptions, Protocol};
 use crate::sim::faults::FaultPlan;
 use crate::sim::scene::Scene;
 
@@ -22,9 +22,21 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
             "--inject {f}: that fault happens in the ground station; give it to `skyframe fly --inject`"
         )));
     }
+    let mavlink = matches!(args.protocol, Protocol::Mavlink | Protocol::MavlinkPx4);
+    if let Some(f) = args
+        .inject
+        .iter()
+        .find(|f| f.kind.mavlink_only() && !mavlink)
+    {
+        return Err(Failure::Input(format!(
+            "--inject {f}: only a MAVLink vehicle has flight modes a pilot can switch; use --protocol mavlink or mavlink-px4"
+        )));
+    }
     let opts = EmulatorOptions {
         bind: args.bind,
         faults: FaultPlan(args.inject.clone()),
+        gcs_port: args.gcs_port,
+        video_port: args.video_port,
         ..EmulatorOptions::loopback(scene, args.seed)
     };
     let (tx, rx) = std::sync::mpsc::channel();

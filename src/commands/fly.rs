@@ -76,6 +76,11 @@ fn setup(args: &FlyArgs, realtime: bool) -> Result<Setup, Failure> {
 
 /// The simulated flight: the one place `fly` loads a scene.
 fn sim_flight(args: &FlyArgs, s: &Setup) -> Result<SimFlight, Failure> {
+    if let Some(f) = args.inject.iter().find(|f| f.kind.mavlink_only()) {
+        return Err(Failure::Input(format!(
+            "--inject {f}: the simulator has no flight modes for a pilot to switch; give it to `skyframe emulate --protocol mavlink-px4 --inject {f}` and fly --link mavlink"
+        )));
+    }
     let scene = Scene::load(args.scene.as_deref().unwrap_or(DEFAULT_SCENE))?;
     let start = args.start.as_deref().map(parse_start).transpose()?;
     if let Some(p) = start {

@@ -294,14 +294,24 @@ pub fn run_recorded(
     let mut ending: Option<Ending> = None;
     let takeoff_by = driver.snapshot().t + GROUND_S;
     let mut landing_by = None;
+    // When auto was asked for (once): refused, the mission lands.
+    let mut auto_asked: Option<f64> = None;
     let last = loop {
         let snap = driver.step(dt).map_err(std::io::Error::other)?;
         let now = snap.t;
         match snap.mode {
-            Mode::Manual if snap.auto_started.is_none() => {
+            Mode::Manual if snap.auto_started.is_none() && auto_asked.is_none() => {
                 start = snap.pose.to_array();
                 start_score = report(snap.layout.as_ref(), &snap.style, snap.score);
                 driver.give(Intent::StartAuto);
+                auto_asked = Some(now);
+            }
+            // Auto was refused (the link is lost, the battery critical, the vehicle's
+            // autopilot has control): nobody is here to fly, so the mission lands.
+            Mode::Manual if snap.auto_started.is_none() && landing_by.is_none() => {
+                ending = Some(Ending::of(&snap, snap.phase));
+                driver.give(Intent::Land);
+                landing_by = Some(now + GROUND_S);
             }
             Mode::Auto => {
                 let started = snap.auto_started.unwrap_or(now);
@@ -332,14 +342,24 @@ pub fn run_recorded(
                 }
                 landing_by = Some(now + GROUND_S);
             }
-            Mode::Armed | Mode::Disarmed | Mode::Emergency if snap.auto_started.is_some() => {
+            Mode::Armed | Mode::Disarmed | Mode::Emergency
+                if snap.auto_started.is_some() || landing_by.is_some() =>
+            {
                 break snap
             }
             _ => {}
         }
-        if landing_by.is_some_and(|d| now > d) || (snap.auto_started.is_none() && now > takeoff_by)
-        {
+        if landing_by.is_some_and(|d| now > d) {
             break snap;
+        }
+        if snap.auto_started.is_none() && now > takeoff_by && landing_by.is_none() {
+            // Never got to auto: land if it is up at all, else stop here.
+            if !snap.mode.airborne() {
+                break snap;
+            }
+            ending = Some(Ending::of(&snap, snap.phase));
+            driver.give(Intent::Land);
+            landing_by = Some(now + GROUND_S);
         }
     };
     drop(driver);

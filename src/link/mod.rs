@@ -63,6 +63,17 @@ pub enum LinkError {
     Address(#[from] net::AddressError),
 }
 
+/// What a link tells the flight core of its own accord.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LinkNote {
+    /// A command failed or was refused, with the drone's reason where it gave one.
+    Error(String),
+    /// The vehicle left the mode that flies the station's sticks (a MAVLink autopilot
+    /// dropping out of OFFBOARD or GUIDED): auto must stop, and the mode is not asked
+    /// for again.
+    ControlLost(String),
+}
+
 /// A drone, real or simulated.
 pub trait Link: Send {
     /// A short name and address for the status bar.
@@ -88,9 +99,10 @@ pub trait Link: Send {
     fn ready(&mut self) -> bool {
         true
     }
-    /// A failure the link noticed in its own tasks since the last call (a refused
-    /// command, a reply that never came), for the event log.
-    fn take_error(&mut self) -> Option<String> {
+    /// The oldest thing the link noticed in its own tasks and not yet told (a refused
+    /// command, a reply that never came, the vehicle taking control back), for the
+    /// event log.
+    fn take_note(&mut self) -> Option<LinkNote> {
         None
     }
     /// What `frame` really shows, as the scene's geometry places it (the subjects and the

@@ -50,6 +50,31 @@ impl Autopilot {
         }
     }
 
+    /// Whether `custom` is the mode that takes velocity setpoints (PX4: the main mode).
+    pub fn is_velocity_mode(self, custom: u32) -> bool {
+        match self {
+            Autopilot::ArduPilot => custom == 4,
+            Autopilot::Px4 => (custom >> 16) & 0xff == 6,
+        }
+    }
+
+    /// Whether `custom` is PX4's AUTO.TAKEOFF (ArduPilot has no take-off mode).
+    pub fn is_takeoff_mode(self, custom: u32) -> bool {
+        self == Autopilot::Px4 && custom == (4 << 16) | (2 << 24)
+    }
+
+    /// MAV_CMD_DO_SET_MODE's params 2 and 3 for `custom`: PX4 wants its main and sub
+    /// mode apart, ArduPilot the mode number in param 2.
+    pub fn set_mode_params(self, custom: u32) -> (f32, f32) {
+        match self {
+            Autopilot::ArduPilot => (custom as f32, 0.0),
+            Autopilot::Px4 => (
+                ((custom >> 16) & 0xff) as f32,
+                ((custom >> 24) & 0xff) as f32,
+            ),
+        }
+    }
+
     /// The custom mode that lands.
     pub fn land_mode(self) -> u32 {
         match self {
@@ -70,11 +95,19 @@ impl Autopilot {
                 9 => "LAND".into(),
                 n => format!("mode {n}"),
             },
-            Autopilot::Px4 => match (custom >> 16) & 0xff {
-                3 => "POSCTL".into(),
-                4 => "AUTO".into(),
-                6 => "OFFBOARD".into(),
-                n => format!("main mode {n}"),
+            Autopilot::Px4 => match ((custom >> 16) & 0xff, (custom >> 24) & 0xff) {
+                (1, _) => "MANUAL".into(),
+                (2, _) => "ALTCTL".into(),
+                (3, _) => "POSCTL".into(),
+                (4, 2) => "TAKEOFF".into(),
+                (4, 3) => "HOLD".into(),
+                (4, 4) => "MISSION".into(),
+                (4, 5) => "RTL".into(),
+                (4, 6) => "LAND".into(),
+                (4, _) => "AUTO".into(),
+                (6, _) => "OFFBOARD".into(),
+                (7, _) => "STABILIZED".into(),
+                (n, _) => format!("main mode {n}"),
             },
         }
     }
@@ -106,5 +139,14 @@ mod tests {
             Autopilot::Px4
         );
         assert_eq!(velocity_mask().bits(), 0x05C7);
+        assert_eq!(Autopilot::Px4.set_mode_params(6 << 16), (6.0, 0.0));
+        assert_eq!(
+            Autopilot::Px4.set_mode_params(Autopilot::Px4.land_mode()),
+            (4.0, 6.0)
+        );
+        assert_eq!(Autopilot::ArduPilot.set_mode_params(4), (4.0, 0.0));
+        assert!(Autopilot::Px4.is_velocity_mode(6 << 16));
+        assert!(!Autopilot::Px4.is_velocity_mode((4 << 16) | (3 << 24)));
+        assert_eq!(Autopilot::Px4.mode_name((4 << 16) | (3 << 24)), "HOLD");
     }
 }

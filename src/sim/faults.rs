@@ -23,6 +23,9 @@ pub enum FaultKind {
     /// A shove: the drone's velocity jumps by `PUSH_M_S` to its right, once (the paper's
     /// "external interference"). Simulator and emulators.
     Push,
+    /// The pilot on the vehicle's own radio flips its mode switch to Hold (PX4) or
+    /// LOITER (ArduCopter), once. MAVLink emulators only.
+    PilotHold,
 }
 
 /// How hard a `push` shoves the drone sideways, m/s.
@@ -33,12 +36,13 @@ pub const BATTERY_DRAIN_PCT_S: f64 = 10.0;
 
 impl FaultKind {
     /// Every fault, with its name and default duration (s; infinite: until the end).
-    pub const ALL: [(FaultKind, &'static str, f64); 5] = [
+    pub const ALL: [(FaultKind, &'static str, f64); 6] = [
         (FaultKind::LinkSilence, "link-silence", 3.0),
         (FaultKind::BatteryDrain, "battery-drain", f64::INFINITY),
         (FaultKind::VisionStall, "vision-stall", 3.0),
         (FaultKind::VisionPanic, "vision-panic", 0.0),
         (FaultKind::Push, "push", 0.0),
+        (FaultKind::PilotHold, "pilot-hold", 0.0),
     ];
 
     /// Its name on the command line.
@@ -54,8 +58,16 @@ impl FaultKind {
     pub fn on_drone(self) -> bool {
         matches!(
             self,
-            FaultKind::LinkSilence | FaultKind::BatteryDrain | FaultKind::Push
+            FaultKind::LinkSilence
+                | FaultKind::BatteryDrain
+                | FaultKind::Push
+                | FaultKind::PilotHold
         )
+    }
+
+    /// Whether only a MAVLink vehicle has it (flight modes a pilot can switch).
+    pub fn mavlink_only(self) -> bool {
+        self == FaultKind::PilotHold
     }
 }
 

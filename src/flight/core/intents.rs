@@ -70,6 +70,7 @@ impl FlightCore {
                 Mode::Armed => match self.link.takeoff() {
                     Ok(()) => {
                         self.mode = Mode::TakingOff;
+                        self.control_lost = None;
                         // Home (and the fence's centre) is set from the next fresh
                         // telemetry: the pose may not have been read yet.
                         self.home = None;
@@ -109,6 +110,10 @@ impl FlightCore {
             Intent::StartAuto if self.failsafes.link_lost() => self.event(
                 EventKind::Error,
                 "the link is lost: auto view finding waits for it to come back",
+            ),
+            Intent::StartAuto if self.control_lost.is_some() => self.event(
+                EventKind::Error,
+                "the vehicle's autopilot has control, not the station: auto view finding is off until the next take-off",
             ),
             Intent::StartAuto if self.failsafes.battery_level() == BatteryLevel::Critical => self.event(
                 EventKind::Error,

@@ -27,7 +27,7 @@ use crate::compose::{score, Layout, Score, ScoreReport, Style};
 use crate::config::settings::{FailsafeSettings, SearchParams};
 use crate::drone::{Fence, FlightState, Frame, Mount, Pose, Stick, StickRates, Telemetry};
 use crate::finder::View;
-use crate::link::Link;
+use crate::link::{Link, LinkNote};
 use std::path::PathBuf;
 use tokio::sync::watch;
 
@@ -78,6 +78,9 @@ pub struct FlightCore {
     took_off_at: Option<f64>,
     /// `f` during the take-off climb: auto starts at the first steady hover.
     auto_queued: bool,
+    /// Why the vehicle is not flying the station's sticks, when its autopilot took
+    /// control back (until the next take-off): auto is refused meanwhile.
+    control_lost: Option<String>,
     /// The link health the log last recorded.
     logged_health: Option<crate::drone::LinkHealth>,
     recording: Option<String>,
@@ -137,6 +140,7 @@ impl FlightCore {
             home: None,
             took_off_at: None,
             auto_queued: false,
+            control_lost: None,
             logged_health: None,
             recording: None,
             fence: Fence::new(
@@ -272,8 +276,20 @@ impl FlightCore {
         let now = self.link.now();
         let actions = self.failsafes.operator(now);
         self.apply(actions);
-        if let Some(e) = self.link.take_error() {
-            self.event(EventKind::Error, format!("link: {e}"));
+        while let Some(note) = self.link.take_note() {
+            match note {
+                LinkNote::Error(e) => self.event(EventKind::Error, format!("link: {e}")),
+                LinkNote::ControlLost(why) => {
+                    let why = format!("the vehicle took control: {why}");
+                    self.control_lost = Some(why.clone());
+                    self.auto_queued = false;
+                    if self.mode == Mode::Auto {
+                        self.leave_auto(&why);
+                    } else {
+                        self.event(EventKind::Error, why);
+                    }
+                }
+            }
         }
         if let Some(t) = self.link.telemetry() {
             let actions = self.failsafes.link(&t.health);

@@ -14,7 +14,7 @@ use crate::link::net::{
 };
 use crate::link::runtime::{udp, LinkTasks};
 use crate::link::video::{start_decoder, SharedSlot};
-use crate::link::{Link, LinkError};
+use crate::link::{Link, LinkError, LinkNote};
 use crate::proto::mavlink::common::*;
 use crate::proto::mavlink::{velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
 use crate::proto::rtp::Depacketizer;
@@ -34,8 +34,16 @@ const HEARTBEAT_EVERY: Duration = Duration::from_secs(1);
 /// How long a command waits for its COMMAND_ACK, and how often it is tried.
 const ACK_WAIT: Duration = Duration::from_millis(1500);
 const ACK_TRIES: u32 = 3;
-/// Hover height asked for at take-off, m.
+/// Hover height asked for at take-off, m above home.
 const TAKEOFF_ALT: f32 = 1.5;
+/// How long PX4's take-off may take before the climb is given up on.
+const TAKEOFF_WAIT: Duration = Duration::from_secs(20);
+/// Setpoints streamed before OFFBOARD is asked for (PX4 refuses it without a stream).
+const STREAM_BEFORE_OFFBOARD: Duration = Duration::from_millis(600);
+/// How long an accepted OFFBOARD may take to show in the vehicle's heartbeat (1 Hz).
+const OFFBOARD_CONFIRM: Duration = Duration::from_millis(2500);
+/// Notes kept for the flight core; more are dropped.
+const MAX_NOTES: usize = 32;
 
 type Conn = Arc<mavlink::AsyncConnection<MavMessage>>;
 
@@ -43,7 +51,27 @@ struct Shared {
     vehicle: Vehicle,
     want: FlightState,
     stick: Stick,
-    last_error: Option<String>,
+    /// Whether the vehicle is in the mode that flies our setpoints because we asked.
+    in_control: bool,
+    /// Whether the take-off job has ended (so the vehicle in the air is flying, in our
+    /// hands or its own).
+    takeoff_done: bool,
+    notes: std::collections::VecDeque<LinkNote>,
+}
+
+impl Shared {
+    fn note(&mut self, n: LinkNote) {
+        if self.notes.len() < MAX_NOTES {
+            self.notes.push_back(n);
+        }
+    }
+
+    /// Whether the vehicle's heartbeat names the mode that takes velocity setpoints.
+    fn in_velocity_mode(&self) -> bool {
+        let v = &self.vehicle;
+        v.autopilot
+            .is_some_and(|ap| ap.is_velocity_mode(v.custom_mode))
+    }
 }
 
 /// A PX4 or ArduPilot vehicle.
@@ -158,7 +186,9 @@ impl MavlinkLink {
             vehicle: Vehicle::default(),
             want: FlightState::Landed,
             stick: Stick::HOVER,
-            last_error: None,
+            in_control: false,
+            takeoff_done: false,
+            notes: Default::default(),
         }));
         let health: SharedHealth = Arc::new(Mutex::new(Health::default()));
         let started = Instant::now();
@@ -198,13 +228,52 @@ async fn receive(conn: Conn, shared: Arc<Mutex<Shared>>, health: SharedHealth) {
             }
         };
         let from = (h.system_id as u8, h.component_id);
-        let heard = shared.lock().vehicle.hear(from, msg);
+        let heard = {
+            let mut s = shared.lock();
+            let heard = s.vehicle.hear(from, msg);
+            take_texts(&mut s);
+            watch_control(&mut s);
+            heard
+        };
         let mut he = health.lock();
         match heard {
             // Another system on the link: not ours.
             Heard::Foreign => he.bad(),
             Heard::Telemetry => he.telemetry(),
             Heard::Other => he.good(),
+        }
+    }
+}
+
+/// Moves the vehicle's STATUSTEXTs to the log, and its warnings and worse (denials,
+/// failsafes) to the notes for the event log.
+fn take_texts(s: &mut Shared) {
+    for (severity, text) in std::mem::take(&mut s.vehicle.texts) {
+        tracing::info!(?severity, "vehicle: {text}");
+        if (severity as u8) <= MavSeverity::MAV_SEVERITY_WARNING as u8 {
+            s.note(LinkNote::Error(format!("vehicle: {text}")));
+        }
+    }
+}
+
+/// Notices the vehicle leaving OFFBOARD or GUIDED on its own while flying for us: the
+/// flight core is told once, and the mode is not asked for again.
+fn watch_control(s: &mut Shared) {
+    let now_in = s.in_velocity_mode();
+    if now_in && matches!(s.want, FlightState::Flying | FlightState::TakingOff) {
+        s.in_control = true;
+    }
+    if s.in_control && !now_in {
+        s.in_control = false;
+        if matches!(s.want, FlightState::Flying | FlightState::TakingOff) {
+            let v = &s.vehicle;
+            let mode = v
+                .autopilot
+                .map(|ap| ap.mode_name(v.custom_mode))
+                .unwrap_or_default();
+            s.note(LinkNote::ControlLost(format!(
+                "it left the setpoint mode for {mode}; land, or take control on its own radio"
+            )));
         }
     }
 }
@@ -270,6 +339,9 @@ enum CommandError {
     /// No answer came.
     #[error("{0:?}: no COMMAND_ACK after {ACK_TRIES} tries")]
     NoAck(MavCmd),
+    /// The vehicle took a command but did not get where it leads.
+    #[error("{0}")]
+    Stalled(String),
 }
 
 /// Sends a command and waits for its acknowledgement; the result, or why none came.
@@ -283,6 +355,7 @@ async fn command(
     let Some((sys, comp)) = shared.lock().vehicle.target else {
         return Err(CommandError::NoVehicle);
     };
+    tracing::info!(?cmd, ?p, "command to the vehicle");
     for attempt in 0..ACK_TRIES {
         shared.lock().vehicle.acks.retain(|(c, _)| *c != cmd);
         let msg = MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
@@ -321,8 +394,95 @@ async fn command(
     Err(CommandError::NoAck(cmd))
 }
 
-/// Takes off (velocity mode, arm, take off), lands or cuts the motors, one job at a
-/// time; a failure goes to the event log.
+/// Waits until `done` holds of the shared state, for at most `limit`.
+async fn wait_until(
+    shared: &Mutex<Shared>,
+    limit: Duration,
+    done: impl Fn(&Shared) -> bool,
+) -> bool {
+    let start = Instant::now();
+    while start.elapsed() < limit {
+        if done(&shared.lock()) {
+            return true;
+        }
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    done(&shared.lock())
+}
+
+/// Why a take-off did not reach the setpoint mode.
+fn stalled(what: &str) -> CommandError {
+    CommandError::Stalled(what.to_string())
+}
+
+/// Takes off the way each firmware wants it, one job at a time; a failure goes to the
+/// event log.
+/// - ArduPilot: GUIDED, arm, NAV_TAKEOFF to `TAKEOFF_ALT` (relative); setpoints are
+///   flown in GUIDED straight away.
+/// - PX4: arm, NAV_TAKEOFF (its AUTO.TAKEOFF, to `TAKEOFF_ALT` above home AMSL), wait
+///   for the climb to end in Hold, then OFFBOARD once our setpoints have streamed for a
+///   while (they stream whenever the vehicle is armed): PX4 refuses OFFBOARD without.
+async fn take_off(
+    conn: &Conn,
+    shared: &Mutex<Shared>,
+    health: &Mutex<Health>,
+    ap: Autopilot,
+) -> Result<(), CommandError> {
+    let run = |cmd, p| command(conn, shared, health, cmd, p);
+    let custom = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits() as f32;
+    let (p2, p3) = ap.set_mode_params(ap.velocity_mode());
+    let velocity_mode = [custom, p2, p3, 0.0, 0.0, 0.0, 0.0];
+    let arm = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    match ap {
+        Autopilot::ArduPilot => {
+            run(MavCmd::MAV_CMD_DO_SET_MODE, velocity_mode).await?;
+            run(MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, arm).await?;
+            let up = [0.0, 0.0, 0.0, f32::NAN, 0.0, 0.0, TAKEOFF_ALT];
+            run(MavCmd::MAV_CMD_NAV_TAKEOFF, up).await
+        }
+        Autopilot::Px4 => {
+            run(MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, arm).await?;
+            // PX4 reads param 7 as AMSL; NaN (no home yet) means its MIS_TAKEOFF_ALT.
+            let amsl = shared
+                .lock()
+                .vehicle
+                .home
+                .map_or(f32::NAN, |h| h.alt_m as f32 + TAKEOFF_ALT);
+            let up = [0.0, 0.0, 0.0, f32::NAN, f32::NAN, f32::NAN, amsl];
+            let armed_at = Instant::now();
+            run(MavCmd::MAV_CMD_NAV_TAKEOFF, up).await?;
+            let climbed = wait_until(shared, TAKEOFF_WAIT, |s| {
+                s.want != FlightState::TakingOff
+                    || (s.vehicle.landed == Some(MavLandedState::MAV_LANDED_STATE_IN_AIR)
+                        && !ap.is_takeoff_mode(s.vehicle.custom_mode))
+            })
+            .await;
+            if shared.lock().want != FlightState::TakingOff {
+                return Err(stalled("take-off overtaken by a landing"));
+            }
+            if !climbed {
+                return Err(stalled("the take-off climb did not end"));
+            }
+            let streamed = armed_at.elapsed();
+            if streamed < STREAM_BEFORE_OFFBOARD {
+                tokio::time::sleep(STREAM_BEFORE_OFFBOARD - streamed).await;
+            }
+            run(MavCmd::MAV_CMD_DO_SET_MODE, velocity_mode).await?;
+            // Accepted; the heartbeat tells whether it stayed (a pilot may switch away).
+            if !wait_until(shared, OFFBOARD_CONFIRM, Shared::in_velocity_mode).await {
+                let s = shared.lock();
+                let mode = ap.mode_name(s.vehicle.custom_mode);
+                return Err(stalled(&format!(
+                    "the vehicle did not stay in OFFBOARD (it is in {mode})"
+                )));
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Takes off, lands or cuts the motors, one job at a time; a failure goes to the event
+/// log.
 async fn commands(
     conn: Conn,
     mut queue: mpsc::UnboundedReceiver<Job>,
@@ -335,25 +495,13 @@ async fn commands(
             .vehicle
             .autopilot
             .unwrap_or(Autopilot::ArduPilot);
-        let custom = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits() as f32;
         let run = |cmd, p| command(&conn, &shared, &health, cmd, p);
         let result = match job {
-            Job::TakeOff => {
-                let mode = [custom, ap.velocity_mode() as f32, 0.0, 0.0, 0.0, 0.0, 0.0];
-                let arm = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-                let up = [0.0, 0.0, 0.0, f32::NAN, 0.0, 0.0, TAKEOFF_ALT];
-                match run(MavCmd::MAV_CMD_DO_SET_MODE, mode).await {
-                    Ok(()) => match run(MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, arm).await {
-                        Ok(()) => run(MavCmd::MAV_CMD_NAV_TAKEOFF, up).await,
-                        e => e,
-                    },
-                    e => e,
-                }
-            }
+            Job::TakeOff => take_off(&conn, &shared, &health, ap).await,
             Job::Land => {
                 run(
                     MavCmd::MAV_CMD_NAV_LAND,
-                    [0.0, 0.0, 0.0, f32::NAN, 0.0, 0.0, 0.0],
+                    [0.0, 0.0, 0.0, f32::NAN, f32::NAN, f32::NAN, 0.0],
                 )
                 .await
             }
@@ -365,12 +513,26 @@ async fn commands(
                 .await
             }
         };
+        let mut s = shared.lock();
+        if matches!(job, Job::TakeOff) {
+            s.takeoff_done = true;
+        }
         if let Err(e) = result {
-            let mut s = shared.lock();
-            if matches!(job, Job::TakeOff) {
-                s.want = FlightState::Landed;
+            let in_air = s
+                .vehicle
+                .landed
+                .is_some_and(|l| l != MavLandedState::MAV_LANDED_STATE_ON_GROUND);
+            if matches!(job, Job::TakeOff) && s.want == FlightState::TakingOff && in_air {
+                // Up, but not flying our setpoints: the vehicle holds on its own; the
+                // operator lands it (or its pilot takes it), and the mode is not
+                // asked for again.
+                s.note(LinkNote::ControlLost(e.to_string()));
+            } else {
+                if matches!(job, Job::TakeOff) && s.want == FlightState::TakingOff {
+                    s.want = FlightState::Landed;
+                }
+                s.note(LinkNote::Error(e.to_string()));
             }
-            s.last_error = Some(e.to_string());
         }
     }
 }
@@ -403,13 +565,18 @@ fn flight_state(s: &Shared) -> FlightState {
             FlightState::Landed
         }
         (FlightState::Emergency, _) => FlightState::Emergency,
-        (_, Some(MavLandedState::MAV_LANDED_STATE_IN_AIR)) => {
-            if s.want == FlightState::Landing {
-                FlightState::Landing
-            } else {
-                FlightState::Flying
-            }
+        (FlightState::Landing, Some(MavLandedState::MAV_LANDED_STATE_IN_AIR)) => {
+            FlightState::Landing
         }
+        // In the air but not yet flying our setpoints (PX4 still climbing in its
+        // take-off mode, or in Hold before OFFBOARD): still taking off, until the
+        // take-off job has ended one way or the other.
+        (FlightState::TakingOff, Some(MavLandedState::MAV_LANDED_STATE_IN_AIR))
+            if !s.in_velocity_mode() && !s.takeoff_done =>
+        {
+            FlightState::TakingOff
+        }
+        (_, Some(MavLandedState::MAV_LANDED_STATE_IN_AIR)) => FlightState::Flying,
         (_, Some(MavLandedState::MAV_LANDED_STATE_TAKEOFF)) => FlightState::TakingOff,
         (_, Some(MavLandedState::MAV_LANDED_STATE_LANDING)) => FlightState::Landing,
         (FlightState::TakingOff, _) => FlightState::TakingOff,
@@ -434,6 +601,8 @@ impl Link for MavlinkLink {
             return Err(LinkError::Refused(format!("cannot take off while {st:?}")));
         }
         s.want = FlightState::TakingOff;
+        s.takeoff_done = false;
+        s.in_control = false;
         s.stick = Stick::HOVER;
         drop(s);
         let _ = self.jobs.send(Job::TakeOff);
@@ -497,7 +666,7 @@ impl Link for MavlinkLink {
         self.shared.lock().vehicle.target.is_some()
     }
 
-    fn take_error(&mut self) -> Option<String> {
-        self.shared.lock().last_error.take()
+    fn take_note(&mut self) -> Option<LinkNote> {
+        self.shared.lock().notes.pop_front()
     }
 }

@@ -3,7 +3,7 @@
 
 use crate::drone::{FlightState, GeoFix, LinkHealth, Telemetry};
 use crate::proto::mavlink::common::{
-    MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult, MavType,
+    MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult, MavSeverity, MavType,
 };
 use crate::proto::mavlink::Autopilot;
 
@@ -20,8 +20,14 @@ pub struct Vehicle {
     pub custom_mode: u32,
     /// Its landed state.
     pub landed: Option<MavLandedState>,
-    /// Battery, percent.
+    /// Battery, percent (BATTERY_STATUS where the vehicle sends it, else SYS_STATUS).
     pub battery: Option<f64>,
+    /// Whether BATTERY_STATUS has been heard (it then wins over SYS_STATUS).
+    battery_status: bool,
+    /// Home, from HOME_POSITION.
+    pub home: Option<GeoFix>,
+    /// STATUSTEXTs not yet taken: severity and text.
+    pub texts: Vec<(MavSeverity, String)>,
     /// Roll, pitch, yaw, degrees.
     pub attitude: Option<[f64; 3]>,
     /// Altitude above home, m.
@@ -38,6 +44,9 @@ pub struct Vehicle {
     pub acks: Vec<(MavCmd, MavResult)>,
 }
 
+/// STATUSTEXTs kept until taken; more are dropped.
+const MAX_TEXTS: usize = 32;
+
 /// What one message was.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Heard {
@@ -47,6 +56,18 @@ pub enum Heard {
     Other,
     /// From another system on the link.
     Foreign,
+}
+
+/// A vehicle's text as it may be shown: up to the first NUL, control characters (a
+/// terminal escape among them) replaced, so nothing it sends can drive the terminal.
+pub fn printable(bytes: &[u8]) -> String {
+    let end = bytes.iter().position(|b| *b == 0).unwrap_or(bytes.len());
+    String::from_utf8_lossy(&bytes[..end])
+        .chars()
+        .map(|c| if c.is_control() { '\u{fffd}' } else { c })
+        .collect::<String>()
+        .trim()
+        .to_string()
 }
 
 fn finite<const N: usize>(v: [f64; N]) -> Option<[f64; N]> {
@@ -72,12 +93,38 @@ impl Vehicle {
                 self.custom_mode = hb.custom_mode;
             }
             MavMessage::SYS_STATUS(st) => {
-                if (0..=100).contains(&st.battery_remaining) {
+                if (0..=100).contains(&st.battery_remaining) && !self.battery_status {
                     self.battery = Some(st.battery_remaining as f64);
                 }
             }
+            MavMessage::BATTERY_STATUS(b) => {
+                if (0..=100).contains(&b.battery_remaining) {
+                    self.battery_status = true;
+                    self.battery = Some(b.battery_remaining as f64);
+                }
+            }
+            MavMessage::HOME_POSITION(h) => {
+                let (lat, lon) = (h.latitude as f64 / 1e7, h.longitude as f64 / 1e7);
+                let valid = (lat, lon) != (0.0, 0.0) && lat.abs() <= 90.0 && lon.abs() <= 180.0;
+                if valid {
+                    self.home = Some(GeoFix {
+                        lat_deg: lat,
+                        lon_deg: lon,
+                        alt_m: h.altitude as f64 / 1000.0,
+                    });
+                }
+                return Heard::Other;
+            }
+            MavMessage::STATUSTEXT(t) => {
+                let text = printable(&t.text[..]);
+                if self.texts.len() < MAX_TEXTS {
+                    self.texts.push((t.severity, text));
+                }
+                return Heard::Other;
+            }
             MavMessage::ATTITUDE(a) => {
-                self.attitude = finite([a.roll as f64, a.pitch as f64, a.yaw as f64])
+                // MAVLink's pitch is nose-up positive; the station's nose-down.
+                self.attitude = finite([a.roll as f64, -(a.pitch as f64), a.yaw as f64])
                     .map(|v| v.map(f64::to_degrees))
                     .or(self.attitude);
             }
@@ -153,6 +200,55 @@ mod tests {
         });
         assert_eq!(v.hear((1, 1), hb), Heard::Telemetry);
         v
+    }
+
+    #[test]
+    fn status_text_is_kept_printable_and_battery_status_wins() {
+        use crate::proto::mavlink::common::{BATTERY_STATUS_DATA, STATUSTEXT_DATA};
+        let mut v = heard();
+        let t = MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+            severity: MavSeverity::MAV_SEVERITY_CRITICAL,
+            text: "Arming denied\x1b[2J: low battery".into(),
+        });
+        assert_eq!(v.hear((1, 1), t), Heard::Other);
+        assert_eq!(v.texts.len(), 1);
+        assert!(!v.texts[0].1.contains('\x1b'), "{:?}", v.texts[0]);
+        assert!(v.texts[0].1.starts_with("Arming denied"));
+        v.hear(
+            (1, 1),
+            MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
+                battery_remaining: 40,
+                ..Default::default()
+            }),
+        );
+        v.hear(
+            (1, 1),
+            MavMessage::SYS_STATUS(SYS_STATUS_DATA {
+                battery_remaining: 90,
+                ..Default::default()
+            }),
+        );
+        assert_eq!(v.battery, Some(40.0), "BATTERY_STATUS is the one read");
+    }
+
+    #[test]
+    fn mavlink_pitch_nose_up_reads_as_negative_nose_down() {
+        let mut v = heard();
+        v.hear(
+            (1, 1),
+            MavMessage::ATTITUDE(ATTITUDE_DATA {
+                pitch: 0.1,
+                ..Default::default()
+            }),
+        );
+        let t = v
+            .telemetry(0.0, FlightState::Flying, LinkHealth::default())
+            .unwrap();
+        assert!(
+            (t.pitch_deg + 0.1f64.to_degrees()).abs() < 1e-4,
+            "{}",
+            t.pitch_deg
+        );
     }
 
     #[test]

@@ -370,7 +370,11 @@ impl Link for TelloLink {
         self.shared.lock().telemetry.is_some()
     }
 
-    fn take_error(&mut self) -> Option<String> {
-        self.shared.lock().last_error.take()
+    fn take_note(&mut self) -> Option<crate::link::LinkNote> {
+        self.shared
+            .lock()
+            .last_error
+            .take()
+            .map(crate::link::LinkNote::Error)
     }
 }

@@ -5,7 +5,7 @@ use super::EmulatorError;
 use crate::drone::{CameraSpec, FlightState, Stick, Telemetry};
 use crate::link::video::H264Encoder;
 use crate::link::Link;
-use crate::sim::faults::FaultPlan;
+use crate::sim::faults::{FaultKind, FaultPlan};
 use crate::sim::link::{SimLink, SimOptions};
 use crate::sim::scene::Scene;
 use std::time::Instant;
@@ -45,6 +45,7 @@ pub struct Drone {
     pub watchdog_s: f64,
     /// Whether the watchdog is holding the drone in a hover now.
     pub watchdog_tripped: bool,
+    faults: FaultPlan,
 }
 
 impl Drone {
@@ -59,6 +60,7 @@ impl Drone {
         if let Some(c) = camera {
             scene.camera = c;
         }
+        let faults_kept = faults.clone();
         let sim = SimLink::new(
             scene,
             SimOptions {
@@ -77,6 +79,7 @@ impl Drone {
             last_command: Instant::now(),
             watchdog_s,
             watchdog_tripped: false,
+            faults: faults_kept,
         })
     }
 
@@ -118,6 +121,13 @@ impl Drone {
     /// The flight state.
     pub fn state(&mut self) -> FlightState {
         self.telemetry().state
+    }
+
+    /// Whether an injected `pilot-hold` is due now (true once).
+    pub fn pilot_hold_due(&self) -> bool {
+        self.sim
+            .since_takeoff()
+            .is_some_and(|t| self.faults.of(FaultKind::PilotHold).any(|f| f.fire(t)))
     }
 
     /// Whether an injected `link-silence` keeps this drone from sending telemetry and

@@ -83,7 +83,7 @@ impl Protocol {
                 "commands UDP 8889; state to the client's UDP 8890, video to its 11111"
             }
             Protocol::Mavlink | Protocol::MavlinkPx4 => {
-                "MAVLink to UDP 14550 of the bind address, H.264 over RTP to its UDP 5600"
+                "MAVLink to the GCS port (UDP 14550) of the bind address, H.264 over RTP to its UDP 5600"
             }
         }
     }
@@ -104,6 +104,10 @@ pub struct EmulatorOptions {
     pub command_log: Option<CommandLog>,
     /// Injected faults (`link-silence`, `battery-drain`).
     pub faults: FaultPlan,
+    /// The ground station's UDP port a MAVLink emulator sends to (14550).
+    pub gcs_port: u16,
+    /// The UDP port a MAVLink emulator sends its video to (5600).
+    pub video_port: u16,
 }
 
 impl EmulatorOptions {
@@ -116,6 +120,8 @@ impl EmulatorOptions {
             frame_log: None,
             command_log: None,
             faults: FaultPlan::default(),
+            gcs_port: crate::proto::mavlink::GCS_PORT,
+            video_port: crate::proto::mavlink::VIDEO_PORT,
         }
     }
 }

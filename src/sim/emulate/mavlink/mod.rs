@@ -1,0 +1,249 @@
+//! The MAVLink vehicle emulator, as SITL behaves: it sends to the ground station's UDP
+//! port (14550) on its address and answers whoever talks back, as PX4 or ArduCopter
+//! would (`controller`): heartbeats and telemetry streams on the wall clock, the
+//! parameter protocol, commands answered with COMMAND_ACK, OFFBOARD and GUIDED rules.
+//! Video goes as H.264 over RTP to UDP 5600.
+
+mod controller;
+mod modes;
+mod params;
+mod streams;
+
+pub use controller::{Controller, Limits, Out};
+pub use modes::Mode;
+
+use super::drone::Drone;
+use super::EmulatorError;
+use super::{run_loop, Command, CommandSink, EmulatorOptions};
+use crate::drone::{FlightState, Telemetry};
+use crate::proto::mavlink::common::MavMessage;
+use crate::proto::mavlink::Autopilot;
+use crate::proto::rtp::Packetizer;
+use mavlink::{Connectable, MavConnection, MavHeader, UdpConfig, UdpMode};
+use parking_lot::Mutex;
+use std::net::{SocketAddr, UdpSocket};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc};
+use std::time::{Duration, Instant};
+
+type Conn = Arc<mavlink::Connection<MavMessage>>;
+
+/// How often the stream thread looks for telemetry that is due.
+const STREAM_POLL: Duration = Duration::from_millis(5);
+
+/// What the three threads share.
+struct Shared {
+    ctl: Controller,
+    tel: Telemetry,
+    silent: bool,
+}
+
+fn header() -> MavHeader {
+    MavHeader {
+        system_id: 1,
+        component_id: 1,
+        sequence: 0,
+    }
+}
+
+fn idle_telemetry() -> Telemetry {
+    Telemetry {
+        t: 0.0,
+        state: FlightState::Landed,
+        altitude: 0.0,
+        roll_deg: 0.0,
+        pitch_deg: 0.0,
+        yaw_deg: 0.0,
+        velocity: [0.0; 3],
+        battery: 100.0,
+        position: Some([0.0; 3]),
+        gps: None,
+        health: Default::default(),
+    }
+}
+
+fn recv_thread(
+    conn: Conn,
+    sink: CommandSink,
+    shared: Arc<Mutex<Shared>>,
+    started: Instant,
+    stop: Arc<AtomicBool>,
+) {
+    while !stop.load(Ordering::SeqCst) {
+        let Ok((_, msg)) = conn.recv() else {
+            continue;
+        };
+        let outs = {
+            let mut s = shared.lock();
+            let tel = s.tel;
+            s.ctl.handle(&msg, started.elapsed().as_secs_f64(), &tel)
+        };
+        for o in outs {
+            match o {
+                Out::Send(m) => {
+                    let _ = conn.send(&header(), &m);
+                }
+                Out::Drone(c) => {
+                    if !sink.send(c) {
+                        return;
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn stream_thread(conn: Conn, shared: Arc<Mutex<Shared>>, started: Instant, stop: Arc<AtomicBool>) {
+    while !stop.load(Ordering::SeqCst) {
+        let due = {
+            let mut s = shared.lock();
+            let tel = s.tel;
+            let due = s.ctl.stream(started.elapsed().as_secs_f64(), &tel);
+            if s.silent {
+                Vec::new()
+            } else {
+                due
+            }
+        };
+        for m in due {
+            let _ = conn.send(&header(), &m);
+        }
+        std::thread::sleep(STREAM_POLL);
+    }
+}
+
+fn apply(drone: &mut Drone, c: Command) {
+    match c {
+        Command::Stick(s) => drone.stick(s),
+        Command::TakeOff => {
+            drone.takeoff();
+        }
+        Command::Land => drone.land(),
+        Command::Emergency => drone.emergency(),
+        Command::KeepAlive => drone.fed(),
+    }
+}
+
+/// Serves until `stop`, speaking as `autopilot`; `ready` is told once bound.
+pub fn serve(
+    opts: &EmulatorOptions,
+    autopilot: Autopilot,
+    stop: Arc<AtomicBool>,
+    ready: Option<mpsc::Sender<()>>,
+) -> Result<(), EmulatorError> {
+    let gcs = SocketAddr::new(opts.bind, opts.gcs_port);
+    let addr = SocketAddr::new(opts.bind, 0);
+    let sock = UdpSocket::bind(addr).map_err(|source| EmulatorError::Bind {
+        what: "MAVLink on",
+        addr,
+        source,
+    })?;
+    sock.connect(gcs)?;
+    let conn: Conn = Arc::new(
+        UdpConfig::from_socket(sock, UdpMode::Udpout)
+            .map_err(|e| EmulatorError::Mavlink(e.to_string()))?
+            .read_timeout(Duration::from_millis(100))
+            .connect::<MavMessage>()
+            .map_err(|e| EmulatorError::Mavlink(e.to_string()))?,
+    );
+    let video = UdpSocket::bind(SocketAddr::new(opts.bind, 0))?;
+    let video_to = SocketAddr::new(opts.bind, opts.video_port);
+    let air = crate::config::settings::Airframe::default();
+    let limits = Limits {
+        speed_m_s: air.top_speed(),
+        climb_m_s: air.max_climb,
+        yaw_rate_deg_s: air.max_yaw_rate_deg,
+    };
+    let shared = Arc::new(Mutex::new(Shared {
+        ctl: Controller::new(autopilot, limits, HOME),
+        tel: idle_telemetry(),
+        silent: false,
+    }));
+    let started = Instant::now();
+    let (tx, rx) = mpsc::channel();
+    let sink = CommandSink::new(tx, opts.command_log.clone());
+    let mut threads = Vec::new();
+    {
+        let (c, s, st) = (conn.clone(), shared.clone(), stop.clone());
+        threads.push(std::thread::spawn(move || {
+            recv_thread(c, sink, s, started, st)
+        }));
+    }
+    {
+        let (c, s, st) = (conn.clone(), shared.clone(), stop.clone());
+        threads.push(std::thread::spawn(move || stream_thread(c, s, started, st)));
+    }
+    let mut drone = Drone::new(
+        opts.scene.clone(),
+        None,
+        opts.seed,
+        3.0,
+        opts.faults.clone(),
+    )?;
+    if let Some(r) = ready {
+        let _ = r.send(());
+    }
+    let mut rtp = Packetizer::new(0x5eed_0001);
+    let result = run_loop(
+        &mut drone,
+        &rx,
+        &stop,
+        opts.frame_log.as_ref(),
+        |drone: &mut Drone, frame| {
+            let tel = drone.telemetry();
+            let silent = drone.silent();
+            let pilot = drone.pilot_hold_due();
+            let outs = {
+                let mut s = shared.lock();
+                s.tel = tel;
+                s.silent = silent;
+                let mut outs = s.ctl.tick(started.elapsed().as_secs_f64(), &tel);
+                if pilot {
+                    outs.extend(s.ctl.pilot_hold());
+                }
+                outs
+            };
+            for o in outs {
+                match o {
+                    Out::Send(m) if !silent => {
+                        let _ = conn.send(&header(), &m);
+                    }
+                    Out::Send(_) => {}
+                    Out::Drone(c) => apply(drone, c),
+                }
+            }
+            if let Some(f) = frame.filter(|_| !silent) {
+                let ts = (f.t_ms as u64 * 90) as u32;
+                for p in rtp.packetize(&f.h264, ts) {
+                    let _ = video.send_to(&p, video_to);
+                }
+            }
+            Ok(())
+        },
+    );
+    stop.store(true, Ordering::SeqCst);
+    for t in threads {
+        let _ = t.join();
+    }
+    result
+}
+
+/// Where the emulated vehicle's take-off point is: PX4 SITL's default home (Zürich).
+pub const HOME: crate::drone::GeoFix = crate::drone::GeoFix {
+    lat_deg: 47.397_742,
+    lon_deg: 8.545_594,
+    alt_m: 488.0,
+};
+
+/// The fix of a point (east, north, up) m from `HOME`, on a sphere of the WGS 84
+/// equatorial radius (metres of error over a flight volume's few tens of metres).
+pub fn geo_of(p: [f64; 3]) -> crate::drone::GeoFix {
+    const R: f64 = 6_378_137.0;
+    let lat = HOME.lat_deg + (p[1] / R).to_degrees();
+    let lon = HOME.lon_deg + (p[0] / (R * HOME.lat_deg.to_radians().cos())).to_degrees();
+    crate::drone::GeoFix {
+        lat_deg: lat,
+        lon_deg: lon,
+        alt_m: HOME.alt_m + p[2],
+    }
+}
