@@ -59,7 +59,7 @@ impl Link for Spy {
     fn ready(&mut self) -> bool {
         self.inner.ready()
     }
-    fn take_error(&mut self) -> Option<String> {
-        self.inner.take_error()
+    fn take_note(&mut self) -> Option<skyframe::link::LinkNote> {
+        self.inner.take_note()
     }
 }
