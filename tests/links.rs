@@ -19,58 +19,19 @@ use skyframe::proto::ardrone::pave;
 use skyframe::sim::emulate::{EmulatorOptions, Protocol};
 use skyframe::sim::scene::Scene;
 use skyframe::vision::PipelineConfig;
-use std::io::{BufRead, BufReader, Write};
+use std::io::Write;
 use std::net::{TcpListener, UdpSocket};
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use support::emulator::{take_off, tick_until};
+use support::process::Emulator;
 
 static PORTS: Mutex<()> = Mutex::new(());
 
 fn ports() -> std::sync::MutexGuard<'static, ()> {
     PORTS.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// `skyframe emulate` as a child process, stopped (SIGINT) when dropped.
-struct Emulator(std::process::Child);
-
-impl Emulator {
-    fn start(protocol: &str) -> Emulator {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_skyframe"))
-            .args(["emulate", "--protocol", protocol, "--scene", "portrait"])
-            .stderr(Stdio::piped())
-            .stdout(Stdio::null())
-            .spawn()
-            .unwrap();
-        let mut line = String::new();
-        BufReader::new(child.stderr.take().unwrap())
-            .read_line(&mut line)
-            .unwrap();
-        assert!(line.contains("emulating"), "emulator said: {line}");
-        Emulator(child)
-    }
-
-    fn stop(mut self) -> Option<i32> {
-        let pid = self.0.id().to_string();
-        Command::new("kill").args(["-INT", &pid]).status().unwrap();
-        let until = Instant::now() + Duration::from_secs(5);
-        while Instant::now() < until {
-            if let Ok(Some(s)) = self.0.try_wait() {
-                return s.code();
-            }
-            std::thread::sleep(Duration::from_millis(50));
-        }
-        None
-    }
-}
-
-impl Drop for Emulator {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
 }
 
 /// A headless mission over `link`; its JSON and the folder its photo is in.
@@ -408,4 +369,144 @@ fn malformed_navdata_and_video_are_counted_and_dropped_never_a_crash() {
     // Silence is reported: no more packets, and within a second it shows.
     std::thread::sleep(Duration::from_millis(1100));
     assert!(link.telemetry().unwrap().health.since_telemetry_s > 1.0);
+}
+
+#[test]
+fn a_pilot_taking_the_vehicle_back_mid_search_ends_auto_and_the_station_does_not_fight() {
+    let _p = ports();
+    for protocol in ["mavlink-px4", "mavlink"] {
+        // The landscape scene: a search of several seconds, so the pilot's switch to
+        // Hold, 4 s after take-off, comes during it.
+        let emu = Emulator::start_with(&[
+            "--protocol",
+            protocol,
+            "--scene",
+            "landscape",
+            "--inject",
+            "pilot-hold@4",
+        ]);
+        let home = tempfile::tempdir().unwrap();
+        let photos = tempfile::tempdir().unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_skyframe"))
+            .args(["fly", "--headless", "--auto", "--json", "--link", "mavlink"])
+            .args(["--addr", "127.0.0.1", "--max-time", "30", "--photos"])
+            .arg(photos.path())
+            .envs(support::pty::station_env(home.path()))
+            .output()
+            .unwrap();
+        let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+            panic!("{protocol}: {e}: {}", String::from_utf8_lossy(&out.stderr))
+        });
+        assert_eq!(r["captured"], false, "{protocol}: {r:#}");
+        let events = r["events"].as_array().unwrap();
+        let said = |kind: &str, text: &str| {
+            events
+                .iter()
+                .position(|e| e["kind"] == kind && e["detail"].as_str().unwrap().contains(text))
+        };
+        // The vehicle's own words, then auto left, then the mission lands it.
+        let pilot = said("error", "vehicle: RC: pilot switched to").expect("the STATUSTEXT");
+        let left = said("manual", "the vehicle took control").expect("auto left");
+        let landed = said("landed", "").expect("landed");
+        assert!(pilot < left && left < landed, "{protocol}: {events:#?}");
+        // No fight: after the pilot's switch the station never asked for a mode again.
+        let log = support::pty::log_text(home.path());
+        let after = log
+            .split_once("pilot switched to")
+            .unwrap_or_else(|| panic!("{protocol}: not in the log:\n{log}"))
+            .1;
+        assert!(
+            !after.contains("MAV_CMD_DO_SET_MODE"),
+            "{protocol}: the station asked for a mode again:\n{after}"
+        );
+        assert!(after.contains("MAV_CMD_NAV_LAND"), "{protocol}: {after}");
+        assert_eq!(emu.stop(), Some(0));
+    }
+}
+
+#[test]
+fn a_refused_arm_reaches_the_event_log_with_the_vehicle_s_reason() {
+    use mavlink::{Connectable, MavConnection, MavHeader};
+    use skyframe::link::LinkNote;
+    use skyframe::proto::mavlink::common::*;
+    let _p = ports();
+    let mut link =
+        MavlinkLink::connect("127.0.0.1", profiles::load("mavlink-px4").unwrap().rates).unwrap();
+    // A vehicle on the ground that refuses to arm and says why, as PX4 does.
+    let sock = UdpSocket::bind("127.0.0.1:0").unwrap();
+    sock.connect("127.0.0.1:14550").unwrap();
+    let conn = mavlink::UdpConfig::from_socket(sock, mavlink::UdpMode::Udpout)
+        .unwrap()
+        .read_timeout(Duration::from_millis(50))
+        .connect::<MavMessage>()
+        .unwrap();
+    let header = MavHeader {
+        system_id: 1,
+        component_id: 1,
+        sequence: 0,
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    let vehicle = std::thread::spawn(move || {
+        let mut last_beat = Instant::now() - Duration::from_secs(2);
+        while !s.load(Ordering::SeqCst) {
+            if last_beat.elapsed() > Duration::from_millis(500) {
+                last_beat = Instant::now();
+                let hb = HEARTBEAT_DATA {
+                    custom_mode: (4 << 16) | (3 << 24),
+                    mavtype: MavType::MAV_TYPE_QUADROTOR,
+                    autopilot: MavAutopilot::MAV_AUTOPILOT_PX4,
+                    base_mode: MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+                    system_status: MavState::MAV_STATE_STANDBY,
+                    mavlink_version: 3,
+                };
+                let _ = conn.send(&header, &MavMessage::HEARTBEAT(hb));
+                let landed = EXTENDED_SYS_STATE_DATA {
+                    landed_state: MavLandedState::MAV_LANDED_STATE_ON_GROUND,
+                    ..Default::default()
+                };
+                let _ = conn.send(&header, &MavMessage::EXTENDED_SYS_STATE(landed));
+            }
+            if let Ok((_, MavMessage::COMMAND_LONG(c))) = conn.recv() {
+                let text = STATUSTEXT_DATA {
+                    severity: MavSeverity::MAV_SEVERITY_CRITICAL,
+                    text: "Arming denied: low battery".into(),
+                };
+                let _ = conn.send(&header, &MavMessage::STATUSTEXT(text));
+                let ack = COMMAND_ACK_DATA {
+                    command: c.command,
+                    result: MavResult::MAV_RESULT_DENIED,
+                };
+                let _ = conn.send(&header, &MavMessage::COMMAND_ACK(ack));
+            }
+        }
+    });
+    let until = Instant::now() + Duration::from_secs(5);
+    while !link.ready() && Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    link.takeoff().unwrap();
+    let mut notes = Vec::new();
+    let until = Instant::now() + Duration::from_secs(5);
+    while notes.len() < 2 && Instant::now() < until {
+        notes.extend(std::iter::from_fn(|| link.take_note()));
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    stop.store(true, Ordering::SeqCst);
+    vehicle.join().unwrap();
+    assert!(
+        notes.contains(&LinkNote::Error(
+            "vehicle: Arming denied: low battery".into()
+        )),
+        "{notes:?}"
+    );
+    assert!(
+        notes.iter().any(|n| matches!(n, LinkNote::Error(e) if e.contains("MAV_CMD_COMPONENT_ARM_DISARM refused: MAV_RESULT_DENIED"))),
+        "{notes:?}"
+    );
+    assert_eq!(
+        link.telemetry().unwrap().state,
+        skyframe::drone::FlightState::Landed,
+        "the take-off was given up"
+    );
 }

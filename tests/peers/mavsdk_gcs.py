@@ -1,11 +1,13 @@
 """MAVSDK, the PX4 project's SDK, as a ground station against a skyframe emulator.
 
-Run by tests/mavlink_peers.rs from the venv that scripts/setup makes. It listens on
-127.0.0.1:PORT, waits for the autopilot, reads what a GCS shows (flight mode, armed,
-battery, position, home, landed state), sets a take-off altitude, arms, takes off to
-that altitude, lands and disarms. It prints one JSON object: every step and what
-MAVSDK said, and the heartbeat timeouts MAVSDK logged. Exit status 0 when every step
-passed.
+Run by tests/mavlink_peers.rs from the venv that scripts/setup makes. 
+    python mavsdk_gcs.py PORT px4|ardupilot HOLD_S
+It listens on 127.0.0.1:PORT, waits for the autopilot, reads what a GCS shows (flight
+mode, armed, battery, position, home, landed state), sets a take-off altitude, arms,
+takes off to that altitude, lands and disarms, then stays connected until HOLD_S
+seconds have passed since it connected. It prints one JSON object: every step and
+what MAVSDK said, and the heartbeat timeouts MAVSDK logged. Exit status 0 when every
+step passed and no heartbeat timed out.
 """
 
 import json
@@ -19,8 +21,9 @@ from mavsdk.plugins.action import Action
 from mavsdk.plugins.param import Param
 from mavsdk.plugins.telemetry import Telemetry, LandedState, FlightMode
 
-PORT = int(sys.argv[1]) if len(sys.argv) > 1 else 14550
-FIRMWARE = sys.argv[2] if len(sys.argv) > 2 else "px4"
+PORT = int(sys.argv[1])
+FIRMWARE = sys.argv[2]
+HOLD_S = float(sys.argv[3])
 TAKEOFF_ALT = 3.0
 
 log_lines = []
@@ -64,7 +67,9 @@ def main():
     # Let the streams start.
     time.sleep(2.0)
 
-    mode = wait_for(lambda: telemetry.flight_mode() != FlightMode.UNKNOWN and telemetry.flight_mode(), 5)
+    # What each firmware boots in: PX4 Hold, ArduCopter STABILIZE.
+    boot = FlightMode.HOLD if FIRMWARE == "px4" else FlightMode.STABILIZED
+    mode = wait_for(lambda: telemetry.flight_mode() == boot, 5)
     step("flight_mode", mode, str(telemetry.flight_mode()))
     armed = telemetry.armed()
     step("armed_reads_false", armed is False, str(armed))
@@ -124,7 +129,11 @@ def main():
         step("disarm", disarmed, f"armed {telemetry.armed()}")
     except Exception as e:
         step("disarm", False, str(e))
-    step("elapsed", True, f"{time.monotonic() - started:.1f} s")
+    flown = time.monotonic() - started
+    while time.monotonic() - started < HOLD_S:
+        time.sleep(0.5)
+    step("connected", telemetry.flight_mode() != FlightMode.UNKNOWN,
+         f"flown in {flown:.1f} s, connected {time.monotonic() - started:.1f} s")
 
 
 main()

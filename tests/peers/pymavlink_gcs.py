@@ -52,18 +52,24 @@ conn = mavutil.mavlink_connection(f"udpin:127.0.0.1:{PORT}", source_system=255,
 latest = {}
 
 
+def note(_conn, m):
+    """Every message mavutil reads, its helpers' included: heartbeats timed, the newest kept."""
+    t = m.get_type()
+    if t == "HEARTBEAT" and m.type != mav.MAV_TYPE_GCS:
+        heartbeats.append(time.monotonic())
+    if t != "BAD_DATA":
+        latest[t] = m
+
+
+conn.message_hooks.append(note)
+
+
 def pump(timeout=0.1):
-    """Reads what is waiting; notes heartbeats and the newest of each message."""
+    """Reads for `timeout` seconds (the hook notes what comes)."""
     end = time.monotonic() + timeout
     while True:
         m = conn.recv_match(blocking=True, timeout=max(0.0, end - time.monotonic()))
-        if m is None:
-            return
-        t = m.get_type()
-        if t == "HEARTBEAT" and m.get_srcSystem() == conn.target_system and m.type != mav.MAV_TYPE_GCS:
-            heartbeats.append(time.monotonic())
-        latest[t] = m
-        if time.monotonic() >= end:
+        if m is None or time.monotonic() >= end:
             return
 
 
@@ -79,7 +85,6 @@ def wait_for(pred, timeout_s):
 
 def ack_of(command, timeout_s=3.0):
     """The result of the COMMAND_ACK for `command`."""
-    latest.pop("COMMAND_ACK", None)
     end = time.monotonic() + timeout_s
     while time.monotonic() < end:
         m = conn.recv_match(type="COMMAND_ACK", blocking=True, timeout=0.2)
@@ -93,9 +98,7 @@ def heartbeat_gcs():
 
 
 hb = conn.wait_heartbeat(timeout=15)
-if not step("heartbeat", hb is not None, "from system %s" % (hb.get_srcSystem() if hb else None)):
-    finish()
-heartbeats.append(time.monotonic())
+step("heartbeat", hb is not None, "from system %s" % (hb.get_srcSystem() if hb else None))
 heartbeat_gcs()
 boot = {"px4": "LOITER", "ardupilot": "STABILIZE"}[FIRMWARE]
 step("flight_mode", conn.flightmode == boot, conn.flightmode)

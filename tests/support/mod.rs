@@ -4,6 +4,7 @@
 pub mod cli;
 pub mod emulator;
 pub mod exif;
+pub mod process;
 pub mod pty;
 pub mod screens;
 pub mod spy;

@@ -1,0 +1,118 @@
+//! The MAVLink emulators against ground-station software nobody here wrote: MAVSDK (the
+//! PX4 project's SDK, its C++ core in the Python wheel) and pymavlink (ArduPilot's
+//! MAVLink library, through its mavutil helpers), from the venv `scripts/setup` makes.
+//! Each connects on a loopback port of its own, reads what a GCS shows, sets the
+//! take-off height, arms, takes off to it, lands and disarms. Then the ground station
+//! against a vehicle whose pilot takes it back mid-search.
+
+mod support;
+
+use serde_json::Value;
+use std::process::Command;
+use support::process::{peer, venv_python, Emulator};
+
+/// Runs `script PORT FIRMWARE EXTRA..` against `protocol`'s emulator sending to PORT
+/// (its video to PORT + 1, where nobody listens); the script's JSON.
+fn fly_peer(script: &str, protocol: &str, firmware: &str, port: u16, extra: &[&str]) -> Value {
+    let (gcs, video) = (port.to_string(), (port + 1).to_string());
+    let emu = Emulator::start_with(&[
+        "--protocol",
+        protocol,
+        "--scene",
+        "portrait",
+        "--gcs-port",
+        &gcs,
+        "--video-port",
+        &video,
+    ]);
+    let out = Command::new(venv_python())
+        .arg(peer(script))
+        .args([gcs.as_str(), firmware])
+        .args(extra)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let report: Value = serde_json::from_str(&stdout).unwrap_or_else(|e| {
+        panic!(
+            "{script} printed no JSON ({e}): {stdout}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    let failed: Vec<&Value> = report["steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["ok"] != true)
+        .collect();
+    assert!(
+        out.status.success() && failed.is_empty(),
+        "{script} against {protocol}: failed steps {failed:?}\n{report:#}"
+    );
+    assert_eq!(emu.stop(), Some(0));
+    report
+}
+
+fn steps(r: &Value) -> Vec<String> {
+    r["steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["step"].as_str().unwrap().to_string())
+        .collect()
+}
+
+const GCS_STEPS: [&str; 12] = [
+    "flight_mode",
+    "armed_reads_false",
+    "battery",
+    "position",
+    "home",
+    "landed_state",
+    "set_takeoff_altitude",
+    "arm",
+    "takeoff",
+    "at_takeoff_altitude",
+    "landed",
+    "disarm",
+];
+
+fn mavsdk_against(protocol: &str, firmware: &str, port: u16) {
+    // Connected for 60 s in all: the heartbeats must not time out once.
+    let r = fly_peer("mavsdk_gcs.py", protocol, firmware, port, &["60"]);
+    let done = steps(&r);
+    for want in GCS_STEPS.iter().chain(&["connected"]) {
+        assert!(done.iter().any(|s| s == want), "{want} not done: {done:?}");
+    }
+    assert_eq!(r["heartbeat_timeouts"], 0, "{r:#}");
+}
+
+#[test]
+fn mavsdk_flies_the_px4_emulator_through_every_gcs_step() {
+    mavsdk_against("mavlink-px4", "px4", 14610);
+}
+
+#[test]
+fn mavsdk_flies_the_ardupilot_emulator_through_every_gcs_step() {
+    mavsdk_against("mavlink", "ardupilot", 14620);
+}
+
+fn pymavlink_against(protocol: &str, firmware: &str, port: u16) {
+    let r = fly_peer("pymavlink_gcs.py", protocol, firmware, port, &[]);
+    let done = steps(&r);
+    for want in GCS_STEPS {
+        assert!(done.iter().any(|s| s == want), "{want} not done: {done:?}");
+    }
+    // Heartbeats at 1 Hz from the autopilot, whatever the helpers were waiting on.
+    let gap = r["longest_heartbeat_gap_s"].as_f64().unwrap();
+    assert!(gap < 1.5, "a {gap} s gap between heartbeats: {r:#}");
+}
+
+#[test]
+fn pymavlink_flies_the_px4_emulator_through_every_gcs_step() {
+    pymavlink_against("mavlink-px4", "px4", 14630);
+}
+
+#[test]
+fn pymavlink_flies_the_ardupilot_emulator_through_every_gcs_step() {
+    pymavlink_against("mavlink", "ardupilot", 14640);
+}

@@ -1,0 +1,73 @@
+//! `skyframe emulate` as a child process, and the project's Python venv with the
+//! MAVLink peers that `scripts/setup` installs.
+
+use std::io::{BufRead, BufReader};
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// `skyframe emulate` as a child process, killed when dropped.
+pub struct Emulator(Child);
+
+impl Emulator {
+    /// `protocol` on the portrait scene with the default ports.
+    pub fn start(protocol: &str) -> Emulator {
+        Emulator::start_with(&["--protocol", protocol, "--scene", "portrait"])
+    }
+
+    /// `skyframe emulate ARGS`, once it says it is serving.
+    pub fn start_with(args: &[&str]) -> Emulator {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_skyframe"))
+            .arg("emulate")
+            .args(args)
+            .stderr(Stdio::piped())
+            .stdout(Stdio::null())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        BufReader::new(child.stderr.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        assert!(line.contains("emulating"), "emulator said: {line}");
+        Emulator(child)
+    }
+
+    /// Stops it as Ctrl-C would; its exit code.
+    pub fn stop(mut self) -> Option<i32> {
+        let pid = self.0.id().to_string();
+        Command::new("kill").args(["-INT", &pid]).status().unwrap();
+        let until = Instant::now() + Duration::from_secs(5);
+        while Instant::now() < until {
+            if let Ok(Some(s)) = self.0.try_wait() {
+                return s.code();
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        None
+    }
+}
+
+impl Drop for Emulator {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// The venv's Python, which has MAVSDK and pymavlink.
+pub fn venv_python() -> PathBuf {
+    let py = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
+    assert!(
+        py.is_file(),
+        "{} is missing: run scripts/setup (./scripts/test does), which makes the venv with the MAVLink peers from tests/peers/requirements.txt",
+        py.display()
+    );
+    py
+}
+
+/// A peer script from tests/peers.
+pub fn peer(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/peers")
+        .join(name)
+}
