@@ -116,3 +116,72 @@ fn pymavlink_flies_the_px4_emulator_through_every_gcs_step() {
 fn pymavlink_flies_the_ardupilot_emulator_through_every_gcs_step() {
     pymavlink_against("mavlink", "ardupilot", 14640);
 }
+
+#[test]
+fn the_station_flies_a_vehicle_built_on_mavsdk_s_autopilot_plugins() {
+    // MAVSDK's ActionServer, TelemetryServer, ParamServer and MavlinkDirectServer on
+    // the other side of the station's link: its command handling and its encoding.
+    let port = 14650;
+    let vehicle = std::process::Command::new(venv_python())
+        .arg(peer("mavsdk_vehicle.py"))
+        .args([&port.to_string(), "90"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let home = tempfile::tempdir().unwrap();
+    let photos = home.path().join("photos");
+    let addr = format!("udpin:127.0.0.1:{port}");
+    let mut s = support::pty::Station::start(
+        &[
+            "--link",
+            "mavlink",
+            "--addr",
+            &addr,
+            "--preview",
+            "ascii",
+            "--photos",
+            photos.to_str().unwrap(),
+        ],
+        home.path(),
+        160,
+        48,
+    );
+    // Its telemetry in the panel: the battery it publishes, then the height it climbs to.
+    s.wait_for("battery   87 %", 20);
+    s.wait_for("DISARMED", 5);
+    s.keys("A");
+    s.wait_for("ARMED", 5);
+    s.keys("T");
+    // Flying the station's sticks once its take-off ends in OFFBOARD.
+    s.wait_for("MANUAL", 30);
+    s.wait_for("altitude  1.5", 5);
+    for _ in 0..10 {
+        s.keys("w");
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    s.keys("L");
+    s.wait_for("on the ground", 30);
+    s.keys("Q");
+    assert_eq!(s.wait_exit(10), Some(0));
+    s.assert_restored();
+    let out = vehicle.wait_with_output().unwrap();
+    let r: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let what: Vec<&str> = r["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["what"].as_str().unwrap())
+        .collect();
+    for want in [
+        "armed",
+        "takeoff",
+        "mode OFFBOARD",
+        "mode LAND",
+        "touchdown, disarmed",
+    ] {
+        assert!(what.contains(&want), "{want} not in {what:?}");
+    }
+    assert!(r["setpoints_moving"].as_u64().unwrap() > 0, "{r:#}");
+    assert!(r["max_alt"].as_f64().unwrap() >= 1.4, "{r:#}");
+}

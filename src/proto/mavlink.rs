@@ -25,12 +25,14 @@ pub enum Autopilot {
 }
 
 impl Autopilot {
-    /// The autopilot a heartbeat names (anything but PX4 is treated as ArduPilot).
+    /// The autopilot a heartbeat names. ArduPilot is ArduPilot; PX4, and any other
+    /// (a generic autopilot, MAVSDK's own server among them), is flown with PX4's mode
+    /// numbers, which follow the common MAVLink conventions.
     pub fn of(a: MavAutopilot) -> Autopilot {
-        if a == MavAutopilot::MAV_AUTOPILOT_PX4 {
-            Autopilot::Px4
-        } else {
+        if a == MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA {
             Autopilot::ArduPilot
+        } else {
+            Autopilot::Px4
         }
     }
 

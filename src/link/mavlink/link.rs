@@ -337,8 +337,8 @@ enum CommandError {
         result: MavResult,
     },
     /// No answer came.
-    #[error("{0:?}: no COMMAND_ACK after {ACK_TRIES} tries")]
-    NoAck(MavCmd),
+    #[error("{0:?}: no COMMAND_ACK after {1} tries")]
+    NoAck(MavCmd, u32),
     /// The vehicle took a command but did not get where it leads.
     #[error("{0}")]
     Stalled(String),
@@ -352,11 +352,23 @@ async fn command(
     cmd: MavCmd,
     p: [f32; 7],
 ) -> Result<(), CommandError> {
+    command_tries(conn, shared, health, cmd, p, ACK_TRIES).await
+}
+
+/// `command`, tried at most `tries` times.
+async fn command_tries(
+    conn: &Conn,
+    shared: &Mutex<Shared>,
+    health: &Mutex<Health>,
+    cmd: MavCmd,
+    p: [f32; 7],
+    tries: u32,
+) -> Result<(), CommandError> {
     let Some((sys, comp)) = shared.lock().vehicle.target else {
         return Err(CommandError::NoVehicle);
     };
     tracing::info!(?cmd, ?p, "command to the vehicle");
-    for attempt in 0..ACK_TRIES {
+    for attempt in 0..tries {
         shared.lock().vehicle.acks.retain(|(c, _)| *c != cmd);
         let msg = MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
             param1: p[0],
@@ -391,7 +403,7 @@ async fn command(
             tokio::time::sleep(Duration::from_millis(5)).await;
         }
     }
-    Err(CommandError::NoAck(cmd))
+    Err(CommandError::NoAck(cmd, tries))
 }
 
 /// Waits until `done` holds of the shared state, for at most `limit`.
@@ -481,6 +493,30 @@ async fn take_off(
     }
 }
 
+/// Lands: NAV_LAND, and where a vehicle does not answer it (MAVSDK's own server does
+/// not) or does not support it, its LAND mode.
+async fn land(
+    conn: &Conn,
+    shared: &Mutex<Shared>,
+    health: &Mutex<Health>,
+    ap: Autopilot,
+) -> Result<(), CommandError> {
+    let here = [0.0, 0.0, 0.0, f32::NAN, f32::NAN, f32::NAN, 0.0];
+    match command_tries(conn, shared, health, MavCmd::MAV_CMD_NAV_LAND, here, 1).await {
+        Err(CommandError::NoAck(..))
+        | Err(CommandError::Refused {
+            result: MavResult::MAV_RESULT_UNSUPPORTED,
+            ..
+        }) => {
+            let custom = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits() as f32;
+            let (p2, p3) = ap.set_mode_params(ap.land_mode());
+            let mode = [custom, p2, p3, 0.0, 0.0, 0.0, 0.0];
+            command(conn, shared, health, MavCmd::MAV_CMD_DO_SET_MODE, mode).await
+        }
+        other => other,
+    }
+}
+
 /// Takes off, lands or cuts the motors, one job at a time; a failure goes to the event
 /// log.
 async fn commands(
@@ -498,13 +534,7 @@ async fn commands(
         let run = |cmd, p| command(&conn, &shared, &health, cmd, p);
         let result = match job {
             Job::TakeOff => take_off(&conn, &shared, &health, ap).await,
-            Job::Land => {
-                run(
-                    MavCmd::MAV_CMD_NAV_LAND,
-                    [0.0, 0.0, 0.0, f32::NAN, f32::NAN, f32::NAN, 0.0],
-                )
-                .await
-            }
+            Job::Land => land(&conn, &shared, &health, ap).await,
             Job::Emergency => {
                 run(
                     MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
