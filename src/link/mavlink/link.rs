@@ -38,8 +38,9 @@ const ACK_TRIES: u32 = 3;
 const TAKEOFF_ALT: f32 = 1.5;
 /// How long PX4's take-off may take before the climb is given up on.
 const TAKEOFF_WAIT: Duration = Duration::from_secs(20);
-/// Setpoints streamed before OFFBOARD is asked for (PX4 refuses it without a stream).
-const STREAM_BEFORE_OFFBOARD: Duration = Duration::from_millis(600);
+/// Setpoints streamed before OFFBOARD is asked for: PX4 takes it only after more than a
+/// second of them.
+const STREAM_BEFORE_OFFBOARD: Duration = Duration::from_millis(1300);
 /// How long an accepted OFFBOARD may take to show in the vehicle's heartbeat (1 Hz).
 const OFFBOARD_CONFIRM: Duration = Duration::from_millis(2500);
 /// Notes kept for the flight core; more are dropped.
@@ -53,6 +54,8 @@ struct Shared {
     stick: Stick,
     /// Whether the vehicle is in the mode that flies our setpoints because we asked.
     in_control: bool,
+    /// Since when setpoints have streamed without a break.
+    stream_since: Option<Instant>,
     /// Whether the take-off job has ended (so the vehicle in the air is flying, in our
     /// hands or its own).
     takeoff_done: bool,
@@ -188,6 +191,7 @@ impl MavlinkLink {
             stick: Stick::HOVER,
             in_control: false,
             takeoff_done: false,
+            stream_since: None,
             notes: Default::default(),
         }));
         let health: SharedHealth = Arc::new(Mutex::new(Health::default()));
@@ -295,11 +299,19 @@ async fn stream(conn: Conn, shared: Arc<Mutex<Shared>>, rates: Rates, wake: Wake
             });
             let _ = conn.send(&header(), &hb).await;
         }
-        let (target, stick, armed) = {
-            let s = shared.lock();
-            (s.vehicle.target, s.stick, s.vehicle.armed)
+        let (target, stick, streaming) = {
+            let mut s = shared.lock();
+            // While armed, and from the start of a take-off (PX4 wants the stream
+            // running before OFFBOARD).
+            let on = s.vehicle.armed || s.want == FlightState::TakingOff;
+            if !on {
+                s.stream_since = None;
+            } else if s.stream_since.is_none() && s.vehicle.target.is_some() {
+                s.stream_since = Some(Instant::now());
+            }
+            (s.vehicle.target, s.stick, on)
         };
-        if let (Some((sys, comp)), true) = (target, armed) {
+        if let (Some((sys, comp)), true) = (target, streaming) {
             // BODY_NED (8): what protocols.md names and both autopilots take, though the
             // definitions now prefer BODY_FRD.
             #[allow(deprecated)]
@@ -461,7 +473,6 @@ async fn take_off(
                 .home
                 .map_or(f32::NAN, |h| h.alt_m as f32 + TAKEOFF_ALT);
             let up = [0.0, 0.0, 0.0, f32::NAN, f32::NAN, f32::NAN, amsl];
-            let armed_at = Instant::now();
             run(MavCmd::MAV_CMD_NAV_TAKEOFF, up).await?;
             let climbed = wait_until(shared, TAKEOFF_WAIT, |s| {
                 s.want != FlightState::TakingOff
@@ -475,9 +486,12 @@ async fn take_off(
             if !climbed {
                 return Err(stalled("the take-off climb did not end"));
             }
-            let streamed = armed_at.elapsed();
-            if streamed < STREAM_BEFORE_OFFBOARD {
-                tokio::time::sleep(STREAM_BEFORE_OFFBOARD - streamed).await;
+            let streamed = |s: &Shared| {
+                s.stream_since
+                    .is_some_and(|t| t.elapsed() >= STREAM_BEFORE_OFFBOARD)
+            };
+            if !wait_until(shared, 2 * STREAM_BEFORE_OFFBOARD, streamed).await {
+                return Err(stalled("the setpoint stream did not start"));
             }
             run(MavCmd::MAV_CMD_DO_SET_MODE, velocity_mode).await?;
             // Accepted; the heartbeat tells whether it stayed (a pilot may switch away).

@@ -21,7 +21,6 @@ use crate::drone::{FlightState, GeoFix, Stick, Telemetry};
 use crate::proto::mavlink::common::*;
 use crate::proto::mavlink::{Autopilot, FORCE_DISARM};
 use crate::sim::emulate::Command;
-use std::collections::VecDeque;
 
 /// What the autopilot does in answer. (A few at a time, sent at once: a message's
 /// size is no reason to box it.)
@@ -49,8 +48,9 @@ pub struct Limits {
 const LOW_BATTERY_PCT: f64 = 15.0;
 /// Within this of the take-off height, m, the climb is done.
 const TAKEOFF_DONE_M: f64 = 0.1;
-/// Setpoints within the last second that make a stream (PX4 wants more than 2 Hz).
-const STREAM_SETPOINTS: usize = 3;
+/// How long a setpoint stream must have run before PX4 takes OFFBOARD, s ("PX4
+/// enables offboard control only after receiving the signal for more than a second").
+const STREAM_BEFORE_OFFBOARD_S: f64 = 1.0;
 
 /// The emulated flight controller.
 #[derive(Debug)]
@@ -66,8 +66,8 @@ pub struct Controller {
     idle_since: Option<f64>,
     /// Height above home to climb to, m, while a take-off is under way.
     takeoff_to: Option<f64>,
-    /// Times of the newest setpoints.
-    setpoints: VecDeque<f64>,
+    /// When the current setpoint stream began, and its newest setpoint.
+    stream: Option<(f64, f64)>,
     /// The setpoint being flown and when it came.
     flying: Option<(f64, Stick)>,
     /// Whether it has taken off since it armed.
@@ -108,7 +108,7 @@ impl Controller {
             armed: false,
             idle_since: None,
             takeoff_to: None,
-            setpoints: VecDeque::new(),
+            stream: None,
             flying: None,
             flown: false,
             state: FlightState::Landed,
@@ -400,12 +400,16 @@ impl Controller {
         vec![Out::Drone(Command::TakeOff)]
     }
 
-    /// Whether a setpoint stream is coming: enough setpoints in the last second, the
-    /// newest within the offboard loss time.
+    fn loss_s(&self) -> f64 {
+        self.params.get("COM_OF_LOSS_T").unwrap_or(0.5)
+    }
+
+    /// Whether a setpoint stream is coming: unbroken (no gap over the offboard loss
+    /// time) for more than a second, the newest within that loss time.
     fn streaming(&self, now: f64) -> bool {
-        let loss = self.params.get("COM_OF_LOSS_T").unwrap_or(0.5);
-        let recent = self.setpoints.iter().filter(|t| now - **t <= 1.0).count();
-        recent >= STREAM_SETPOINTS && self.setpoints.back().is_some_and(|t| now - t <= loss)
+        self.stream.is_some_and(|(since, last)| {
+            now - since > STREAM_BEFORE_OFFBOARD_S && now - last <= self.loss_s()
+        })
     }
 
     fn set_mode(&mut self, custom: u32, cmd: MavCmd, now: f64) -> Vec<Out> {
@@ -473,10 +477,11 @@ impl Controller {
             }
             _ => return vec![],
         };
-        self.setpoints.push_back(now);
-        while self.setpoints.len() > 16 {
-            self.setpoints.pop_front();
-        }
+        let loss = self.loss_s();
+        self.stream = Some(match self.stream {
+            Some((since, last)) if now - last <= loss => (since, now),
+            _ => (now, now),
+        });
         if self.mode != Mode::External || self.takeoff_to.is_some() || self.on_ground() {
             return vec![];
         }
@@ -534,8 +539,7 @@ impl Controller {
         if let Some((at, _)) = self.flying {
             match self.fw {
                 Autopilot::Px4 => {
-                    let loss = self.params.get("COM_OF_LOSS_T").unwrap_or(0.5);
-                    if now - at > loss && self.mode == Mode::External {
+                    if now - at > self.loss_s() && self.mode == Mode::External {
                         self.mode = Mode::Hold;
                         self.flying = None;
                         out.push(Out::Drone(Command::Stick(Stick::HOVER)));
@@ -875,26 +879,35 @@ mod tests {
         );
         assert!(said(&out)[0].contains("Offboard"), "{:?}", said(&out));
         assert_eq!(c.mode(), Mode::Hold);
-        // A stream at 10 Hz, not flown outside OFFBOARD.
-        for i in 0..5 {
+        // A stream at 10 Hz, not flown outside OFFBOARD; after 0.5 s of it OFFBOARD is
+        // still refused, after more than a second it is taken.
+        for i in 0..=5 {
             let out = c.handle(&setpoint(2.5), 1.0 + 0.1 * i as f64, &air);
             assert!(drone(&out).is_empty());
         }
-        let out = c.handle(&offboard(), 1.45, &air);
+        let out = c.handle(&offboard(), 1.55, &air);
+        assert_eq!(
+            result_of(&out, MavCmd::MAV_CMD_DO_SET_MODE),
+            Some(MavResult::MAV_RESULT_DENIED)
+        );
+        for i in 6..=12 {
+            c.handle(&setpoint(2.5), 1.0 + 0.1 * i as f64, &air);
+        }
+        let out = c.handle(&offboard(), 2.25, &air);
         assert_eq!(
             result_of(&out, MavCmd::MAV_CMD_DO_SET_MODE),
             Some(MavResult::MAV_RESULT_ACCEPTED)
         );
         assert_eq!(c.mode(), Mode::External);
-        let out = c.handle(&setpoint(2.5), 1.5, &air);
+        let out = c.handle(&setpoint(2.5), 2.3, &air);
         match drone(&out).as_slice() {
             [Command::Stick(s)] => assert!((s.pitch - 0.5).abs() < 1e-6, "{s:?}"),
             other => panic!("{other:?}"),
         }
         // 0.4 s without a setpoint is within COM_OF_LOSS_T; 0.6 s is not.
-        assert!(c.tick(1.9, &air).is_empty());
+        assert!(c.tick(2.7, &air).is_empty());
         assert_eq!(c.mode(), Mode::External);
-        let out = c.tick(2.1, &air);
+        let out = c.tick(2.9, &air);
         assert_eq!(c.mode(), Mode::Hold);
         assert_eq!(drone(&out), vec![Command::Stick(Stick::HOVER)]);
         assert!(
