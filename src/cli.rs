@@ -317,6 +317,10 @@ pub struct EmulateArgs {
     /// MAVLink only: the UDP port to send the video to
     #[arg(long, value_name = "PORT", default_value_t = crate::proto::mavlink::VIDEO_PORT)]
     pub video_port: u16,
+    /// MAVLink only: sign with the key in this file (64 hex digits) from the start, and
+    /// take only messages signed with it
+    #[arg(long, value_name = "FILE")]
+    pub signing_key_file: Option<std::path::PathBuf>,
 }
 
 /// `skyframe fly`.

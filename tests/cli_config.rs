@@ -38,6 +38,8 @@ fn check(kind: &str, flag: &str, cases: &[(&str, &str)]) {
         assert!(err.contains(want), "{file}: {err}");
         assert!(err.contains(&path), "{file} names the file: {err}");
         assert!(!err.contains("panicked"), "{file}: {err}");
+        // A secret in a file is never repeated back.
+        assert!(!err.contains("0123456789abcdef0123"), "{file}: {err}");
     }
 }
 
@@ -114,6 +116,14 @@ fn bad_profiles_name_the_file_the_key_and_the_fix() {
             (
                 "unknown-mount.toml",
                 "`camera.mount` = \"tripod\" is not allowed; use \"body\" (fixed to the airframe) or \"gimbal\" (stabilised)",
+            ),
+            (
+                "signing-key-not-hex.toml",
+                "`link.signing_key` = (not shown) is not allowed; use 64 hexadecimal digits (0-9, a-f)",
+            ),
+            (
+                "signing-key-on-tello.toml",
+                "`link.signing_key` = (not shown) is not allowed; use only with protocol = \"mavlink\": the AR.Drone and the Tello cannot sign",
             ),
             (
                 "detilt-not-a-bool.toml",

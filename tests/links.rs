@@ -164,7 +164,7 @@ fn stopping_an_emulator_mid_flight_is_reported_within_a_second() {
     });
     loss_is_reported_within_a_second(Protocol::Mavlink, || {
         let rates = profiles::load("mavlink-ardupilot").unwrap().rates;
-        Box::new(MavlinkLink::connect("127.0.0.1", rates).unwrap())
+        Box::new(MavlinkLink::connect("127.0.0.1", rates, None).unwrap())
     });
 }
 
@@ -226,8 +226,12 @@ fn mavlink_missions_over_loopback_with_ardupilot_and_px4_modes() {
 #[test]
 fn malformed_mavlink_and_rtp_input_is_counted_and_dropped() {
     let _p = ports();
-    let mut link =
-        MavlinkLink::connect("127.0.0.1", profiles::load("mavlink-px4").unwrap().rates).unwrap();
+    let mut link = MavlinkLink::connect(
+        "127.0.0.1",
+        profiles::load("mavlink-px4").unwrap().rates,
+        None,
+    )
+    .unwrap();
     let out = UdpSocket::bind("127.0.0.1:0").unwrap();
     // Not MAVLink at all, a MAVLink 2 start byte with a truncated frame, a bad CRC.
     out.send_to(b"hello there", "127.0.0.1:14550").unwrap();
@@ -430,8 +434,12 @@ fn a_refused_arm_reaches_the_event_log_with_the_vehicle_s_reason() {
     use skyframe::link::LinkNote;
     use skyframe::proto::mavlink::common::*;
     let _p = ports();
-    let mut link =
-        MavlinkLink::connect("127.0.0.1", profiles::load("mavlink-px4").unwrap().rates).unwrap();
+    let mut link = MavlinkLink::connect(
+        "127.0.0.1",
+        profiles::load("mavlink-px4").unwrap().rates,
+        None,
+    )
+    .unwrap();
     // A vehicle on the ground that refuses to arm and says why, as PX4 does.
     let sock = UdpSocket::bind("127.0.0.1:0").unwrap();
     sock.connect("127.0.0.1:14550").unwrap();
@@ -509,4 +517,97 @@ fn a_refused_arm_reaches_the_event_log_with_the_vehicle_s_reason() {
         skyframe::drone::FlightState::Landed,
         "the take-off was given up"
     );
+}
+
+#[test]
+fn with_signing_on_the_station_sets_up_the_vehicle_and_ignores_spoofed_telemetry() {
+    use mavlink::{Connectable, MavConnection, MavHeader};
+    use skyframe::drone::FlightState;
+    use skyframe::link::LinkNote;
+    use skyframe::proto::mavlink::common::*;
+    use skyframe::proto::mavlink_signing::{Signer, SigningKey};
+    let _p = ports();
+    // The vehicle starts without a key: the station gives it one with SETUP_SIGNING.
+    let home = tempfile::tempdir().unwrap();
+    let emu = Emulator::start_in(
+        home.path(),
+        &["--protocol", "mavlink-px4", "--scene", "portrait"],
+    );
+    let key = SigningKey::from_hex(&"5a".repeat(32)).unwrap();
+    let rates = profiles::load("mavlink-px4").unwrap().rates;
+    let mut link = MavlinkLink::connect("127.0.0.1", rates, Some(key)).unwrap();
+    let until = Instant::now() + Duration::from_secs(10);
+    while link.telemetry().is_none_or(|t| t.battery < 90.0) && Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    // Past the setup's grace: from here only signed messages count.
+    std::thread::sleep(Duration::from_secs(4));
+    // Someone else on the network claims to be system 1: battery nearly flat, in the
+    // air, armed; unsigned, then signed with another key.
+    let sock = UdpSocket::bind("127.0.0.1:0").unwrap();
+    sock.connect("127.0.0.1:14550").unwrap();
+    let spoofer = mavlink::UdpConfig::from_socket(sock, mavlink::UdpMode::Udpout)
+        .unwrap()
+        .connect::<MavMessage>()
+        .unwrap();
+    let wrong = Signer::new(&SigningKey::from_hex(&"77".repeat(32)).unwrap(), 0);
+    let header = MavHeader {
+        system_id: 1,
+        component_id: 1,
+        sequence: 0,
+    };
+    let lies = [
+        MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
+            battery_remaining: 3,
+            ..Default::default()
+        }),
+        MavMessage::EXTENDED_SYS_STATE(EXTENDED_SYS_STATE_DATA {
+            landed_state: MavLandedState::MAV_LANDED_STATE_IN_AIR,
+            ..Default::default()
+        }),
+    ];
+    for _ in 0..20 {
+        for m in &lies {
+            spoofer.send(&header, m).unwrap();
+            spoofer.send_raw(&wrong.sign((1, 1), m)).unwrap();
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let t = link.telemetry().unwrap();
+    assert!(
+        t.battery > 50.0,
+        "a spoofed battery was read: {}",
+        t.battery
+    );
+    assert_eq!(
+        t.state,
+        FlightState::Landed,
+        "a spoofed landed state was read"
+    );
+    let notes: Vec<LinkNote> = std::iter::from_fn(|| link.take_note()).collect();
+    assert!(
+        notes.iter().any(|n| matches!(n, LinkNote::Error(e) if e.contains("unsigned or badly signed MAVLink messages dropped"))),
+        "{notes:?}"
+    );
+    // The station's own commands, signed, are still taken: it flies.
+    link.takeoff().unwrap();
+    let until = Instant::now() + Duration::from_secs(20);
+    while link.telemetry().unwrap().state != FlightState::Flying && Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert_eq!(link.telemetry().unwrap().state, FlightState::Flying);
+    link.land().unwrap();
+    let until = Instant::now() + Duration::from_secs(20);
+    while link.telemetry().unwrap().state != FlightState::Landed && Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert_eq!(link.telemetry().unwrap().state, FlightState::Landed);
+    drop(link);
+    assert_eq!(emu.stop(), Some(0));
+    let log = support::pty::log_text(home.path());
+    assert!(
+        log.contains("MAVLink signing set up by the ground station on=true"),
+        "{log}"
+    );
+    assert!(!log.contains(&"5a".repeat(32)), "the key is never logged");
 }

@@ -185,3 +185,63 @@ fn the_station_flies_a_vehicle_built_on_mavsdk_s_autopilot_plugins() {
     assert!(r["setpoints_moving"].as_u64().unwrap() > 0, "{r:#}");
     assert!(r["max_alt"].as_f64().unwrap() >= 1.4, "{r:#}");
 }
+
+/// A fresh signing key in a file, as 64 hex digits.
+fn key_file(dir: &std::path::Path) -> (std::path::PathBuf, String) {
+    let hex: String = (0..32)
+        .map(|i| format!("{:02x}", (i * 37 + 11) as u8 ^ std::process::id() as u8))
+        .collect();
+    let path = dir.join("vehicle.key");
+    std::fs::write(&path, &hex).unwrap();
+    (path, hex)
+}
+
+fn pymavlink_signing(port: u16, key_file: &std::path::Path, key: &str) -> Value {
+    let (gcs, video) = (port.to_string(), (port + 1).to_string());
+    let emu = Emulator::start_with(&[
+        "--protocol",
+        "mavlink",
+        "--gcs-port",
+        &gcs,
+        "--video-port",
+        &video,
+        "--signing-key-file",
+        key_file.to_str().unwrap(),
+    ]);
+    let out = Command::new(venv_python())
+        .arg(peer("pymavlink_signing.py"))
+        .args([gcs.as_str(), key])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(emu.stop(), Some(0));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn a_signing_vehicle_ignores_a_foreign_peer_and_takes_pymavlink_with_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let (file, key) = key_file(dir.path());
+    // Unsigned DO_SET_MODE and ARM from a peer without the key: not one answered, and
+    // the (signed) heartbeat never shows them taken.
+    let foreign = pymavlink_signing(14670, &file, "none");
+    assert_eq!(foreign["heartbeat"], true, "{foreign}");
+    assert_eq!(foreign["acks"], serde_json::json!([]), "{foreign}");
+    assert_eq!(foreign["armed"], false, "{foreign}");
+    assert_eq!(foreign["guided"], false, "{foreign}");
+    // The same, signed with the key: both accepted.
+    let owner = pymavlink_signing(14680, &file, &key);
+    let acks = owner["acks"].as_array().unwrap();
+    for cmd in [176, 400] {
+        assert!(
+            acks.iter().any(|a| a["command"] == cmd && a["result"] == 0),
+            "{cmd} not accepted: {owner}"
+        );
+    }
+    assert_eq!(owner["armed"], true, "{owner}");
+    assert_eq!(owner["guided"], true, "{owner}");
+}

@@ -59,7 +59,8 @@ fn measure(protocol: Protocol, kind: LinkKind, rates: Rates, seconds: f64) -> Re
     let emu = std::thread::spawn(move || protocol.serve(&opts, s, Some(tx)));
     rx.recv()
         .map_err(|_| "the emulator did not start (its ports busy?)".to_string())?;
-    let mut link = crate::link::connect(kind, "127.0.0.1", rates).map_err(|e| e.to_string())?;
+    let mut link =
+        crate::link::connect(kind, "127.0.0.1", rates, None).map_err(|e| e.to_string())?;
     // (decoded frame number, when the link had it, width, height)
     let mut got: Vec<(u64, Instant, u32, u32)> = Vec::new();
     let warm = Instant::now() + Duration::from_secs(2);

@@ -32,11 +32,30 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
             "--inject {f}: only a MAVLink vehicle has flight modes a pilot can switch; use --protocol mavlink or mavlink-px4"
         )));
     }
+    let signing_key = match &args.signing_key_file {
+        None => None,
+        Some(_) if !mavlink => {
+            return Err(Failure::Input(
+                "--signing-key-file: only MAVLink signs; use --protocol mavlink or mavlink-px4"
+                    .into(),
+            ))
+        }
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                Failure::Input(format!("--signing-key-file {}: {e}", path.display()))
+            })?;
+            Some(
+                crate::proto::mavlink_signing::SigningKey::from_hex(&text)
+                    .map_err(|why| Failure::Input(format!("{}: {why}", path.display())))?,
+            )
+        }
+    };
     let opts = EmulatorOptions {
         bind: args.bind,
         faults: FaultPlan(args.inject.clone()),
         gcs_port: args.gcs_port,
         video_port: args.video_port,
+        signing_key,
         ..EmulatorOptions::loopback(scene, args.seed)
     };
     let (tx, rx) = std::sync::mpsc::channel();

@@ -165,8 +165,13 @@ fn build_core(args: &FlyArgs, s: Setup) -> Result<Built, Failure> {
         .clone()
         .or_else(|| s.profile.link.address.clone())
         .unwrap_or_else(|| crate::link::default_addr(kind).to_string());
-    let link = crate::link::connect(kind, &addr, s.profile.rates)
-        .map_err(|e| Failure::Runtime(format!("--link {} --addr {addr}: {e}", kind.name())))?;
+    let link = crate::link::connect(
+        kind,
+        &addr,
+        s.profile.rates,
+        s.profile.link.signing_key.clone(),
+    )
+    .map_err(|e| Failure::Runtime(format!("--link {} --addr {addr}: {e}", kind.name())))?;
     let label = FlightLabel {
         scene: link.describe(),
         detector: args.detector.name().into(),

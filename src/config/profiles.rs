@@ -59,6 +59,9 @@ pub struct LinkSettings {
     pub protocol: LinkKind,
     /// The drone's address (None: the protocol's usual one).
     pub address: Option<String>,
+    /// MAVLink only: the vehicle's MAVLink 2 signing key (`link.signing_key`, 64 hex
+    /// digits); never shown.
+    pub signing_key: Option<crate::proto::mavlink_signing::SigningKey>,
 }
 
 /// The airframe as the search needs to know it: how fast a full stick moves it.
@@ -131,6 +134,7 @@ pub struct ProfileFile {
 struct LinkFile {
     protocol: Option<String>,
     address: Option<String>,
+    signing_key: Option<String>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -255,6 +259,7 @@ fn defaults() -> Profile {
         link: LinkSettings {
             protocol: LinkKind::Sim,
             address: None,
+            signing_key: None,
         },
         camera: crate::drone::CameraSpec {
             width: 1280,
@@ -387,6 +392,19 @@ impl ProfileFile {
                 ));
             }
             p.link.address = Some(a.clone());
+        }
+        if let Some(k) = &self.link.signing_key {
+            // The value is a secret: the error never repeats it.
+            let key = crate::proto::mavlink_signing::SigningKey::from_hex(k)
+                .map_err(|why| c.err("link.signing_key", "(not shown)", &why))?;
+            if p.link.protocol != LinkKind::Mavlink {
+                return Err(c.err(
+                    "link.signing_key",
+                    "(not shown)",
+                    "only with protocol = \"mavlink\": the AR.Drone and the Tello cannot sign",
+                ));
+            }
+            p.link.signing_key = Some(key);
         }
         let cam = &self.camera;
         for (key, v) in [("camera.width", cam.width), ("camera.height", cam.height)] {

@@ -30,11 +30,13 @@ pub fn default_addr(kind: LinkKind) -> &'static str {
 }
 
 /// Opens a link of `kind` to `addr` (not the simulator, which needs a scene: `sim::link`);
-/// `rates` say what a full stick does, for links that fly velocities.
+/// `rates` say what a full stick does, for links that fly velocities; `signing` is a
+/// MAVLink vehicle's signing key.
 pub fn connect(
     kind: LinkKind,
     addr: &str,
     rates: crate::config::profiles::Rates,
+    signing: Option<crate::proto::mavlink_signing::SigningKey>,
 ) -> Result<Box<dyn Link>, LinkError> {
     match kind {
         LinkKind::Sim => Err(LinkError::Setup(
@@ -42,7 +44,9 @@ pub fn connect(
         )),
         LinkKind::Ardrone => Ok(Box::new(ardrone::link::ArdroneLink::connect(addr)?)),
         LinkKind::Tello => Ok(Box::new(tello::link::TelloLink::connect(addr)?)),
-        LinkKind::Mavlink => Ok(Box::new(mavlink::link::MavlinkLink::connect(addr, rates)?)),
+        LinkKind::Mavlink => Ok(Box::new(mavlink::link::MavlinkLink::connect(
+            addr, rates, signing,
+        )?)),
     }
 }
 

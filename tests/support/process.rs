@@ -17,7 +17,20 @@ impl Emulator {
 
     /// `skyframe emulate ARGS`, once it says it is serving.
     pub fn start_with(args: &[&str]) -> Emulator {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        Emulator::spawn(args, None)
+    }
+
+    /// `start_with`, its HOME and XDG folders (and so its log) in `home`.
+    pub fn start_in(home: &std::path::Path, args: &[&str]) -> Emulator {
+        Emulator::spawn(args, Some(home))
+    }
+
+    fn spawn(args: &[&str], home: Option<&std::path::Path>) -> Emulator {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_skyframe"));
+        if let Some(h) = home {
+            cmd.envs(super::pty::station_env(h));
+        }
+        let mut child = cmd
             .arg("emulate")
             .args(args)
             .stderr(Stdio::piped())

@@ -17,6 +17,7 @@ use crate::link::video::{start_decoder, SharedSlot};
 use crate::link::{Link, LinkError, LinkNote};
 use crate::proto::mavlink::common::*;
 use crate::proto::mavlink::{velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
+use crate::proto::mavlink_signing::{parse, Signer, SigningKey, Verdict};
 use crate::proto::rtp::Depacketizer;
 use mavlink::{AsyncConnectable, AsyncMavConnection, MavHeader, UdpConfig, UdpMode};
 use parking_lot::Mutex;
@@ -56,10 +57,125 @@ struct Shared {
     in_control: bool,
     /// Since when setpoints have streamed without a break.
     stream_since: Option<Instant>,
+    signing: SigningState,
     /// Whether the take-off job has ended (so the vehicle in the air is flying, in our
     /// hands or its own).
     takeoff_done: bool,
     notes: std::collections::VecDeque<LinkNote>,
+}
+
+/// MAVLink 2 signing on the station's side. With a key: if the vehicle's first
+/// heartbeat is unsigned, SETUP_SIGNING gives it the key; from then on everything the
+/// station sends is signed, and once the vehicle's messages come signed (or
+/// `SIGNING_GRACE` after the setup) an unsigned or badly signed message is dropped and
+/// counted. A badly signed one is dropped at any time.
+struct SigningState {
+    signer: Option<Signer>,
+    key: Option<SigningKey>,
+    /// Whether outgoing messages are signed.
+    signing_out: bool,
+    /// When SETUP_SIGNING went to the vehicle.
+    setup_at: Option<Instant>,
+    /// Whether unsigned messages are refused.
+    strict: bool,
+    /// Messages dropped for their signature.
+    rejected: u64,
+    warned_at: Option<(Instant, u64)>,
+}
+
+/// How long after SETUP_SIGNING unsigned messages are still taken.
+const SIGNING_GRACE: Duration = Duration::from_secs(3);
+/// How often the event log hears of dropped messages again.
+const SIGNING_WARN_EVERY: Duration = Duration::from_secs(5);
+
+impl SigningState {
+    fn new(key: Option<SigningKey>) -> SigningState {
+        SigningState {
+            signer: key.as_ref().map(|k| Signer::new(k, 0)),
+            key,
+            signing_out: false,
+            setup_at: None,
+            strict: false,
+            rejected: 0,
+            warned_at: None,
+        }
+    }
+
+    /// Whether to take `raw`; a dropped one is counted.
+    fn admit(&mut self, raw: &mavlink::MAVLinkMessageRaw) -> bool {
+        let Some(signer) = &self.signer else {
+            return true;
+        };
+        let ok = match signer.check(raw) {
+            Verdict::Good => {
+                self.strict = true;
+                self.signing_out = true;
+                true
+            }
+            Verdict::Unsigned => !self.strict,
+            Verdict::Bad => false,
+        };
+        if !ok {
+            self.rejected += 1;
+        }
+        ok
+    }
+
+    /// The note for the event log when more were dropped since the last one.
+    fn warning(&mut self) -> Option<LinkNote> {
+        let due = self
+            .warned_at
+            .is_none_or(|(t, n)| self.rejected > n && t.elapsed() >= SIGNING_WARN_EVERY);
+        if self.rejected == 0 || !due {
+            return None;
+        }
+        self.warned_at = Some((Instant::now(), self.rejected));
+        Some(LinkNote::Error(format!(
+            "{} unsigned or badly signed MAVLink messages dropped: another sender on the link, or a vehicle without this key",
+            self.rejected
+        )))
+    }
+}
+
+/// Sends `msg`, signed once signing is on.
+async fn send(conn: &Conn, shared: &Mutex<Shared>, msg: &MavMessage) -> bool {
+    let raw = {
+        let s = shared.lock();
+        match (&s.signing.signer, s.signing.signing_out) {
+            (Some(signer), true) => Some(signer.sign((255, 190), msg)),
+            _ => None,
+        }
+    };
+    match raw {
+        Some(raw) => conn.send_raw(&raw).await.is_ok(),
+        None => conn.send(&header(), msg).await.is_ok(),
+    }
+}
+
+/// With a key: gives it to a vehicle whose heartbeat came unsigned, and ends the grace.
+async fn set_up_signing(conn: &Conn, shared: &Mutex<Shared>) {
+    let setup = {
+        let mut s = shared.lock();
+        let target = s.vehicle.target;
+        let sg = &mut s.signing;
+        if let Some(at) = sg.setup_at {
+            if !sg.strict && at.elapsed() >= SIGNING_GRACE {
+                sg.strict = true;
+            }
+        }
+        match (&sg.key, target) {
+            (Some(key), Some(t)) if sg.setup_at.is_none() && !sg.signing_out => {
+                sg.setup_at = Some(Instant::now());
+                Some(key.setup_message(t))
+            }
+            _ => None,
+        }
+    };
+    if let Some(m) = setup {
+        tracing::info!("MAVLink signing: key sent to the vehicle with SETUP_SIGNING");
+        let _ = conn.send(&header(), &m).await;
+        shared.lock().signing.signing_out = true;
+    }
 }
 
 impl Shared {
@@ -171,7 +287,13 @@ fn open(tasks: &LinkTasks, addr: &str) -> Result<(Conn, IpAddr, String), LinkErr
 
 impl MavlinkLink {
     /// Connects (see the module's words on `addr`); `rates` turn sticks into velocities.
-    pub fn connect(addr: &str, rates: Rates) -> Result<MavlinkLink, LinkError> {
+    /// With a `signing` key every message is signed and only the vehicle's signed ones
+    /// are taken (`SigningState`).
+    pub fn connect(
+        addr: &str,
+        rates: Rates,
+        signing: Option<SigningKey>,
+    ) -> Result<MavlinkLink, LinkError> {
         let tasks = LinkTasks::new()?;
         let (conn, ip, name) = open(&tasks, addr)?;
         let video_at = SocketAddr::new(
@@ -192,6 +314,7 @@ impl MavlinkLink {
             in_control: false,
             takeoff_done: false,
             stream_since: None,
+            signing: SigningState::new(signing),
             notes: Default::default(),
         }));
         let health: SharedHealth = Arc::new(Mutex::new(Health::default()));
@@ -217,21 +340,60 @@ impl MavlinkLink {
     }
 }
 
-async fn receive(conn: Conn, shared: Arc<Mutex<Shared>>, health: SharedHealth) {
-    loop {
-        let (h, msg) = match conn.try_recv().await {
-            Ok(m) => m,
+/// The next message and its sender. Without signing, each malformed frame is counted;
+/// with it, frames are read whole (the crate skips malformed ones) so that their
+/// signatures can be checked, and those that fail are counted.
+async fn next_message(
+    conn: &Conn,
+    shared: &Mutex<Shared>,
+    health: &Mutex<Health>,
+) -> Option<((u8, u8), MavMessage)> {
+    let signing = shared.lock().signing.signer.is_some();
+    if !signing {
+        return match conn.try_recv().await {
+            Ok((h, msg)) => Some(((h.system_id as u8, h.component_id), msg)),
             Err(mavlink::error::MessageReadError::Io(_)) => {
                 // Refused or reset (nothing at the far end yet): wait a little.
                 tokio::time::sleep(Duration::from_millis(20)).await;
-                continue;
+                None
             }
             Err(_) => {
                 health.lock().bad();
-                continue;
+                None
             }
         };
-        let from = (h.system_id as u8, h.component_id);
+    }
+    let raw = match conn.recv_raw().await {
+        Ok(raw) => raw,
+        Err(_) => {
+            tokio::time::sleep(Duration::from_millis(20)).await;
+            return None;
+        }
+    };
+    let admitted = {
+        let mut s = shared.lock();
+        let ok = s.signing.admit(&raw);
+        if let Some(n) = s.signing.warning() {
+            s.note(n);
+        }
+        ok
+    };
+    if !admitted {
+        health.lock().bad();
+        return None;
+    }
+    let parsed = parse(&raw);
+    if parsed.is_none() {
+        health.lock().bad();
+    }
+    parsed
+}
+
+async fn receive(conn: Conn, shared: Arc<Mutex<Shared>>, health: SharedHealth) {
+    loop {
+        let Some((from, msg)) = next_message(&conn, &shared, &health).await else {
+            continue;
+        };
         let heard = {
             let mut s = shared.lock();
             let heard = s.vehicle.hear(from, msg);
@@ -287,6 +449,7 @@ fn watch_control(s: &mut Shared) {
 async fn stream(conn: Conn, shared: Arc<Mutex<Shared>>, rates: Rates, wake: Wake) {
     let mut last_heartbeat: Option<Instant> = None;
     loop {
+        set_up_signing(&conn, &shared).await;
         if last_heartbeat.is_none_or(|t| t.elapsed() >= HEARTBEAT_EVERY) {
             last_heartbeat = Some(Instant::now());
             let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
@@ -297,7 +460,7 @@ async fn stream(conn: Conn, shared: Arc<Mutex<Shared>>, rates: Rates, wake: Wake
                 system_status: MavState::MAV_STATE_ACTIVE,
                 mavlink_version: 3,
             });
-            let _ = conn.send(&header(), &hb).await;
+            send(&conn, &shared, &hb).await;
         }
         let (target, stick, streaming) = {
             let mut s = shared.lock();
@@ -328,7 +491,7 @@ async fn stream(conn: Conn, shared: Arc<Mutex<Shared>>, rates: Rates, wake: Wake
                     coordinate_frame: frame,
                     ..Default::default()
                 });
-            let _ = conn.send(&header(), &sp).await;
+            send(&conn, &shared, &sp).await;
         }
         wake.sleep(SETPOINT_EVERY).await;
     }
@@ -396,7 +559,7 @@ async fn command_tries(
             confirmation: attempt as u8,
         });
         let sent = Instant::now();
-        if conn.send(&header(), &msg).await.is_err() {
+        if !send(conn, shared, &msg).await {
             continue;
         }
         while sent.elapsed() < ACK_WAIT {

@@ -108,6 +108,9 @@ pub struct EmulatorOptions {
     pub gcs_port: u16,
     /// The UDP port a MAVLink emulator sends its video to (5600).
     pub video_port: u16,
+    /// A MAVLink emulator's signing key at start (`None`: unsigned until a ground
+    /// station sends SETUP_SIGNING).
+    pub signing_key: Option<crate::proto::mavlink_signing::SigningKey>,
 }
 
 impl EmulatorOptions {
@@ -122,6 +125,7 @@ impl EmulatorOptions {
             faults: FaultPlan::default(),
             gcs_port: crate::proto::mavlink::GCS_PORT,
             video_port: crate::proto::mavlink::VIDEO_PORT,
+            signing_key: None,
         }
     }
 }

@@ -1,7 +1,9 @@
 //! The MAVLink vehicle emulator, as SITL behaves: it sends to the ground station's UDP
 //! port (14550) on its address and answers whoever talks back, as PX4 or ArduCopter
 //! would (`controller`): heartbeats and telemetry streams on the wall clock, the
-//! parameter protocol, commands answered with COMMAND_ACK, OFFBOARD and GUIDED rules.
+//! parameter protocol, commands answered with COMMAND_ACK, OFFBOARD and GUIDED rules,
+//! and MAVLink 2 signing (a key at start, or set by SETUP_SIGNING: then only messages
+//! signed with it are taken, the rest dropped and counted, and all it sends is signed).
 //! Video goes as H.264 over RTP to UDP 5600.
 
 mod controller;
@@ -18,6 +20,7 @@ use super::{run_loop, Command, CommandSink, EmulatorOptions};
 use crate::drone::{FlightState, Telemetry};
 use crate::proto::mavlink::common::MavMessage;
 use crate::proto::mavlink::Autopilot;
+use crate::proto::mavlink_signing::{parse, Signer, SigningKey, Verdict};
 use crate::proto::rtp::Packetizer;
 use mavlink::{Connectable, MavConnection, MavHeader, UdpConfig, UdpMode};
 use parking_lot::Mutex;
@@ -36,6 +39,40 @@ struct Shared {
     ctl: Controller,
     tel: Telemetry,
     silent: bool,
+    /// Signing, once a key is set (at start, or by SETUP_SIGNING).
+    signer: Option<Arc<Signer>>,
+    /// Messages dropped for their signature.
+    rejected: u64,
+}
+
+/// Sends `m` as the autopilot, signed when signing is on.
+fn send(conn: &Conn, signer: Option<&Signer>, m: &MavMessage) {
+    let _ = match signer {
+        Some(sg) => conn.send_raw(&sg.sign((1, 1), m)),
+        None => conn.send(&header(), m),
+    };
+}
+
+/// The next message the ground station sent that passes the signature check, if
+/// signing is on; a dropped one is counted. `None` on a read timeout.
+fn next_message(conn: &Conn, shared: &Mutex<Shared>) -> Option<MavMessage> {
+    let signer = shared.lock().signer.clone();
+    let Some(signer) = signer else {
+        return conn.recv().ok().map(|(_, m)| m);
+    };
+    let raw = conn.recv_raw().ok()?;
+    if signer.check(&raw) != Verdict::Good {
+        let mut s = shared.lock();
+        s.rejected += 1;
+        if s.rejected == 1 || s.rejected.is_multiple_of(50) {
+            tracing::warn!(
+                rejected = s.rejected,
+                "MAVLink: unsigned or badly signed message dropped"
+            );
+        }
+        return None;
+    }
+    parse(&raw).map(|(_, m)| m)
 }
 
 fn header() -> MavHeader {
@@ -70,19 +107,28 @@ fn recv_thread(
     stop: Arc<AtomicBool>,
 ) {
     while !stop.load(Ordering::SeqCst) {
-        let Ok((_, msg)) = conn.recv() else {
+        let Some(msg) = next_message(&conn, &shared) else {
             continue;
         };
-        let outs = {
+        if let MavMessage::SETUP_SIGNING(setup) = &msg {
+            // Over an unsigned link, or signed with the key in force.
+            let key = SigningKey::from_setup(setup);
+            tracing::info!(
+                on = key.is_some(),
+                "MAVLink signing set up by the ground station"
+            );
+            shared.lock().signer = key.map(|k| Arc::new(Signer::new(&k, 0)));
+            continue;
+        }
+        let (outs, signer) = {
             let mut s = shared.lock();
             let tel = s.tel;
-            s.ctl.handle(&msg, started.elapsed().as_secs_f64(), &tel)
+            let outs = s.ctl.handle(&msg, started.elapsed().as_secs_f64(), &tel);
+            (outs, s.signer.clone())
         };
         for o in outs {
             match o {
-                Out::Send(m) => {
-                    let _ = conn.send(&header(), &m);
-                }
+                Out::Send(m) => send(&conn, signer.as_deref(), &m),
                 Out::Drone(c) => {
                     if !sink.send(c) {
                         return;
@@ -95,18 +141,14 @@ fn recv_thread(
 
 fn stream_thread(conn: Conn, shared: Arc<Mutex<Shared>>, started: Instant, stop: Arc<AtomicBool>) {
     while !stop.load(Ordering::SeqCst) {
-        let due = {
+        let (due, signer) = {
             let mut s = shared.lock();
             let tel = s.tel;
             let due = s.ctl.stream(started.elapsed().as_secs_f64(), &tel);
-            if s.silent {
-                Vec::new()
-            } else {
-                due
-            }
+            (if s.silent { Vec::new() } else { due }, s.signer.clone())
         };
         for m in due {
-            let _ = conn.send(&header(), &m);
+            send(&conn, signer.as_deref(), &m);
         }
         std::thread::sleep(STREAM_POLL);
     }
@@ -158,6 +200,11 @@ pub fn serve(
         ctl: Controller::new(autopilot, limits, HOME),
         tel: idle_telemetry(),
         silent: false,
+        signer: opts
+            .signing_key
+            .as_ref()
+            .map(|k| Arc::new(Signer::new(k, 0))),
+        rejected: 0,
     }));
     let started = Instant::now();
     let (tx, rx) = mpsc::channel();
@@ -193,7 +240,7 @@ pub fn serve(
             let tel = drone.telemetry();
             let silent = drone.silent();
             let pilot = drone.pilot_hold_due();
-            let outs = {
+            let (outs, signer) = {
                 let mut s = shared.lock();
                 s.tel = tel;
                 s.silent = silent;
@@ -201,13 +248,11 @@ pub fn serve(
                 if pilot {
                     outs.extend(s.ctl.pilot_hold());
                 }
-                outs
+                (outs, s.signer.clone())
             };
             for o in outs {
                 match o {
-                    Out::Send(m) if !silent => {
-                        let _ = conn.send(&header(), &m);
-                    }
+                    Out::Send(m) if !silent => send(&conn, signer.as_deref(), &m),
                     Out::Send(_) => {}
                     Out::Drone(c) => apply(drone, c),
                 }

@@ -1,0 +1,221 @@
+//! MAVLink 2 message signing (mavlink.io/en/guide/message_signing.html), on the
+//! `mavlink` crate's signature code: outgoing messages are signed here, and incoming
+//! ones checked here rather than inside the crate's reader, so that what is dropped can
+//! be counted.
+
+use super::mavlink::common::{MavMessage, SETUP_SIGNING_DATA};
+use mavlink::{MAVLinkMessageRaw, MAVLinkV2MessageRaw, MavHeader, MavlinkVersion, Message};
+use mavlink::{SigningConfig, SigningData};
+use std::fmt;
+
+/// A 32-byte signing secret. Its `Debug` and `Display` never show it.
+#[derive(Clone, PartialEq, Eq)]
+pub struct SigningKey([u8; 32]);
+
+impl fmt::Debug for SigningKey {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("SigningKey(hidden)")
+    }
+}
+
+impl SigningKey {
+    /// From 64 hexadecimal digits; the error says what is wrong, never the key.
+    pub fn from_hex(text: &str) -> Result<SigningKey, String> {
+        let t = text.trim();
+        if !t.bytes().all(|b| b.is_ascii_hexdigit()) {
+            return Err("64 hexadecimal digits (0-9, a-f)".to_string());
+        }
+        if t.len() != 64 {
+            return Err(format!(
+                "64 hexadecimal digits (32 bytes), not {} characters",
+                t.chars().count()
+            ));
+        }
+        let mut key = [0u8; 32];
+        for (i, byte) in key.iter_mut().enumerate() {
+            *byte = u8::from_str_radix(&t[2 * i..2 * i + 2], 16)
+                .map_err(|_| "64 hexadecimal digits (0-9, a-f)".to_string())?;
+        }
+        Ok(SigningKey(key))
+    }
+
+    /// The SETUP_SIGNING that gives this key to system `target`, starting the
+    /// timestamps at now.
+    pub fn setup_message(&self, target: (u8, u8)) -> MavMessage {
+        MavMessage::SETUP_SIGNING(SETUP_SIGNING_DATA {
+            initial_timestamp: timestamp_now(),
+            target_system: target.0,
+            target_component: target.1,
+            secret_key: self.0,
+        })
+    }
+
+    /// The key a SETUP_SIGNING carries; `None` for all zeros, which turns signing off.
+    pub fn from_setup(m: &SETUP_SIGNING_DATA) -> Option<SigningKey> {
+        (m.secret_key != [0; 32]).then_some(SigningKey(m.secret_key))
+    }
+}
+
+/// MAVLink's signature time: tens of microseconds since 2015-01-01.
+fn timestamp_now() -> u64 {
+    let us = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_micros());
+    (us.saturating_sub(1_420_070_400_000_000) / 10) as u64
+}
+
+/// What a received message's signature says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Signed with our key, and newer than the last from its stream.
+    Good,
+    /// Not signed (or MAVLink 1, which cannot be).
+    Unsigned,
+    /// Signed, but not with our key, or replayed.
+    Bad,
+}
+
+/// Signs what one side sends and checks what it receives, with one key.
+pub struct Signer {
+    data: SigningData,
+    sequence: std::sync::atomic::AtomicU8,
+}
+
+impl fmt::Debug for Signer {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("Signer(key hidden)")
+    }
+}
+
+impl Signer {
+    /// Signing with `key` on link `link_id`.
+    pub fn new(key: &SigningKey, link_id: u8) -> Signer {
+        Signer {
+            data: SigningData::from_config(SigningConfig::new(key.0, link_id, true, false)),
+            sequence: Default::default(),
+        }
+    }
+
+    /// `msg` from `from` (system, component) as a signed MAVLink 2 frame.
+    pub fn sign(&self, from: (u8, u8), msg: &MavMessage) -> MAVLinkMessageRaw {
+        let header = MavHeader {
+            system_id: from.0 as u32,
+            component_id: from.1,
+            sequence: self
+                .sequence
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+        };
+        let mut raw = MAVLinkV2MessageRaw::new();
+        raw.serialize_message_for_signing(header, msg);
+        self.data.sign_message(&mut raw);
+        MAVLinkMessageRaw::V2(raw)
+    }
+
+    /// Whether `raw` is signed with our key.
+    pub fn check(&self, raw: &MAVLinkMessageRaw) -> Verdict {
+        match raw {
+            MAVLinkMessageRaw::V1(_) => Verdict::Unsigned,
+            MAVLinkMessageRaw::V2(m) if m.incompatibility_flags() & SIGNED == 0 => {
+                Verdict::Unsigned
+            }
+            MAVLinkMessageRaw::V2(m) => {
+                if self.data.verify_signature(m) {
+                    Verdict::Good
+                } else {
+                    Verdict::Bad
+                }
+            }
+        }
+    }
+}
+
+/// MAVLink 2's "signed" incompatibility flag.
+const SIGNED: u8 = 0x01;
+
+/// The message in a raw frame, with its sender (system, component); `None` when it does
+/// not parse as the common dialect.
+pub fn parse(raw: &MAVLinkMessageRaw) -> Option<((u8, u8), MavMessage)> {
+    let (version, id, payload, sys, comp) = match raw {
+        MAVLinkMessageRaw::V1(m) => (
+            MavlinkVersion::V1,
+            m.message_id() as u32,
+            m.payload(),
+            m.system_id(),
+            m.component_id(),
+        ),
+        MAVLinkMessageRaw::V2(m) => (
+            MavlinkVersion::V2,
+            m.message_id(),
+            m.payload(),
+            m.system_id() as u8,
+            m.component_id(),
+        ),
+    };
+    MavMessage::parse(version, id, payload)
+        .ok()
+        .map(|m| ((sys, comp), m))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::proto::mavlink::common::{MavMessage, HEARTBEAT_DATA};
+
+    fn key(b: u8) -> SigningKey {
+        SigningKey([b; 32])
+    }
+
+    #[test]
+    fn a_signed_message_checks_with_the_key_and_not_without_it_nor_twice() {
+        let ours = Signer::new(&key(7), 1);
+        let theirs = Signer::new(&key(7), 2);
+        let stranger = Signer::new(&key(9), 1);
+        let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA::default());
+        let raw = ours.sign((255, 190), &hb);
+        assert_eq!(theirs.check(&raw), Verdict::Good);
+        assert_eq!(theirs.check(&raw), Verdict::Bad, "a replay is refused");
+        assert_eq!(stranger.check(&ours.sign((255, 190), &hb)), Verdict::Bad);
+        let (from, back) = parse(&raw).unwrap();
+        assert_eq!(from, (255, 190));
+        assert!(matches!(back, MavMessage::HEARTBEAT(_)));
+        let mut plain = MAVLinkV2MessageRaw::new();
+        plain.serialize_message(
+            MavHeader {
+                system_id: 1,
+                component_id: 1,
+                sequence: 0,
+            },
+            &hb,
+        );
+        assert_eq!(
+            theirs.check(&MAVLinkMessageRaw::V2(plain)),
+            Verdict::Unsigned
+        );
+    }
+
+    #[test]
+    fn keys_parse_from_hex_and_never_print() {
+        let k = SigningKey::from_hex(&"0a".repeat(32)).unwrap();
+        assert_eq!(k, key(10));
+        assert_eq!(format!("{k:?}"), "SigningKey(hidden)");
+        let short = SigningKey::from_hex("abcd").unwrap_err();
+        assert!(short.contains("64 hexadecimal digits"), "{short}");
+        let bad = SigningKey::from_hex(&"zz".repeat(32)).unwrap_err();
+        assert!(
+            !bad.contains("zz"),
+            "the error never repeats the key: {bad}"
+        );
+        // 64 bytes that are not 64 ASCII digits: an error, not a panic.
+        assert!(SigningKey::from_hex(&"é".repeat(32)).is_err());
+        let setup = k.setup_message((1, 1));
+        match setup {
+            MavMessage::SETUP_SIGNING(s) => {
+                assert_eq!(SigningKey::from_setup(&s), Some(key(10)));
+                assert!(s.initial_timestamp > 0);
+            }
+            _ => unreachable!(),
+        }
+        let off = SETUP_SIGNING_DATA::default();
+        assert_eq!(SigningKey::from_setup(&off), None, "all zeros turns it off");
+    }
+}
