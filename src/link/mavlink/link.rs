@@ -6,6 +6,7 @@
 //! setpoint stream, commands with their acknowledgements, and the video are tasks on the
 //! links' runtime, ended when the link is dropped.
 
+use super::signing::SigningState;
 use super::vehicle::{Heard, Vehicle};
 use crate::config::profiles::Rates;
 use crate::drone::{FlightState, Frame, Stick, Telemetry};
@@ -17,7 +18,7 @@ use crate::link::video::{start_decoder, SharedSlot};
 use crate::link::{Link, LinkError, LinkNote};
 use crate::proto::mavlink::common::*;
 use crate::proto::mavlink::{velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
-use crate::proto::mavlink_signing::{parse, Signer, SigningKey, Verdict};
+use crate::proto::mavlink_signing::{parse, SigningKey};
 use crate::proto::rtp::Depacketizer;
 use mavlink::{AsyncConnectable, AsyncMavConnection, MavHeader, UdpConfig, UdpMode};
 use parking_lot::Mutex;
@@ -64,88 +65,9 @@ struct Shared {
     notes: std::collections::VecDeque<LinkNote>,
 }
 
-/// MAVLink 2 signing on the station's side. With a key: if the vehicle's first
-/// heartbeat is unsigned, SETUP_SIGNING gives it the key; from then on everything the
-/// station sends is signed, and once the vehicle's messages come signed (or
-/// `SIGNING_GRACE` after the setup) an unsigned or badly signed message is dropped and
-/// counted. A badly signed one is dropped at any time.
-struct SigningState {
-    signer: Option<Signer>,
-    key: Option<SigningKey>,
-    /// Whether outgoing messages are signed.
-    signing_out: bool,
-    /// When SETUP_SIGNING went to the vehicle.
-    setup_at: Option<Instant>,
-    /// Whether unsigned messages are refused.
-    strict: bool,
-    /// Messages dropped for their signature.
-    rejected: u64,
-    warned_at: Option<(Instant, u64)>,
-}
-
-/// How long after SETUP_SIGNING unsigned messages are still taken.
-const SIGNING_GRACE: Duration = Duration::from_secs(3);
-/// How often the event log hears of dropped messages again.
-const SIGNING_WARN_EVERY: Duration = Duration::from_secs(5);
-
-impl SigningState {
-    fn new(key: Option<SigningKey>) -> SigningState {
-        SigningState {
-            signer: key.as_ref().map(|k| Signer::new(k, 0)),
-            key,
-            signing_out: false,
-            setup_at: None,
-            strict: false,
-            rejected: 0,
-            warned_at: None,
-        }
-    }
-
-    /// Whether to take `raw`; a dropped one is counted.
-    fn admit(&mut self, raw: &mavlink::MAVLinkMessageRaw) -> bool {
-        let Some(signer) = &self.signer else {
-            return true;
-        };
-        let ok = match signer.check(raw) {
-            Verdict::Good => {
-                self.strict = true;
-                self.signing_out = true;
-                true
-            }
-            Verdict::Unsigned => !self.strict,
-            Verdict::Bad => false,
-        };
-        if !ok {
-            self.rejected += 1;
-        }
-        ok
-    }
-
-    /// The note for the event log when more were dropped since the last one.
-    fn warning(&mut self) -> Option<LinkNote> {
-        let due = self
-            .warned_at
-            .is_none_or(|(t, n)| self.rejected > n && t.elapsed() >= SIGNING_WARN_EVERY);
-        if self.rejected == 0 || !due {
-            return None;
-        }
-        self.warned_at = Some((Instant::now(), self.rejected));
-        Some(LinkNote::Error(format!(
-            "{} unsigned or badly signed MAVLink messages dropped: another sender on the link, or a vehicle without this key",
-            self.rejected
-        )))
-    }
-}
-
 /// Sends `msg`, signed once signing is on.
 async fn send(conn: &Conn, shared: &Mutex<Shared>, msg: &MavMessage) -> bool {
-    let raw = {
-        let s = shared.lock();
-        match (&s.signing.signer, s.signing.signing_out) {
-            (Some(signer), true) => Some(signer.sign((255, 190), msg)),
-            _ => None,
-        }
-    };
+    let raw = shared.lock().signing.outgoing(msg);
     match raw {
         Some(raw) => conn.send_raw(&raw).await.is_ok(),
         None => conn.send(&header(), msg).await.is_ok(),
@@ -157,24 +79,13 @@ async fn set_up_signing(conn: &Conn, shared: &Mutex<Shared>) {
     let setup = {
         let mut s = shared.lock();
         let target = s.vehicle.target;
-        let sg = &mut s.signing;
-        if let Some(at) = sg.setup_at {
-            if !sg.strict && at.elapsed() >= SIGNING_GRACE {
-                sg.strict = true;
-            }
-        }
-        match (&sg.key, target) {
-            (Some(key), Some(t)) if sg.setup_at.is_none() && !sg.signing_out => {
-                sg.setup_at = Some(Instant::now());
-                Some(key.setup_message(t))
-            }
-            _ => None,
-        }
+        s.signing.setup_due(target)
     };
     if let Some(m) = setup {
         tracing::info!("MAVLink signing: key sent to the vehicle with SETUP_SIGNING");
+        // In the clear: the vehicle has no key yet.
         let _ = conn.send(&header(), &m).await;
-        shared.lock().signing.signing_out = true;
+        shared.lock().signing.start_signing();
     }
 }
 
@@ -348,7 +259,7 @@ async fn next_message(
     shared: &Mutex<Shared>,
     health: &Mutex<Health>,
 ) -> Option<((u8, u8), MavMessage)> {
-    let signing = shared.lock().signing.signer.is_some();
+    let signing = shared.lock().signing.is_on();
     if !signing {
         return match conn.try_recv().await {
             Ok((h, msg)) => Some(((h.system_id as u8, h.component_id), msg)),
@@ -445,7 +356,7 @@ fn watch_control(s: &mut Shared) {
 }
 
 /// The ground station's heartbeat at 1 Hz, and the velocity setpoint at 10 Hz while the
-/// vehicle is armed (at once when the core sends a hover).
+/// vehicle is armed or taking off (at once when the core sends a hover).
 async fn stream(conn: Conn, shared: Arc<Mutex<Shared>>, rates: Rates, wake: Wake) {
     let mut last_heartbeat: Option<Instant> = None;
     loop {
