@@ -97,14 +97,17 @@ fn mavsdk_flies_the_ardupilot_emulator_through_every_gcs_step() {
 }
 
 fn pymavlink_against(protocol: &str, firmware: &str, port: u16) {
-    let r = fly_peer("pymavlink_gcs.py", protocol, firmware, port, &[]);
+    // Connected for 60 s in all, as MAVSDK.
+    let r = fly_peer("pymavlink_gcs.py", protocol, firmware, port, &["60"]);
     let done = steps(&r);
-    for want in GCS_STEPS {
+    for want in GCS_STEPS.iter().chain(&["connected"]) {
         assert!(done.iter().any(|s| s == want), "{want} not done: {done:?}");
     }
-    // Heartbeats at 1 Hz from the autopilot, whatever the helpers were waiting on.
+    // Heartbeats at 1 Hz from the autopilot all along, whatever the helpers were
+    // waiting on.
     let gap = r["longest_heartbeat_gap_s"].as_f64().unwrap();
     assert!(gap < 1.5, "a {gap} s gap between heartbeats: {r:#}");
+    assert!(r["heartbeats"].as_u64().unwrap() >= 58, "{r:#}");
 }
 
 #[test]

@@ -2,12 +2,13 @@
 skyframe emulator, through its mavutil helpers.
 
 Run by tests/mavlink_peers.rs from the venv that scripts/setup makes:
-    python pymavlink_gcs.py PORT px4|ardupilot
+    python pymavlink_gcs.py PORT px4|ardupilot HOLD_S
 It listens on udpin:127.0.0.1:PORT, reads the flight mode, armed state, battery,
 position, home and landed state, sets the take-off altitude parameter, arms
 (arducopter_arm, motors_armed_wait), takes off to that altitude, lands, and disarms
-(motors_disarmed_wait). It prints one JSON object of the steps and the longest gap
-between the vehicle's heartbeats; exit status 0 when every step passed.
+(motors_disarmed_wait), then listens on until HOLD_S seconds have passed since the
+first heartbeat. It prints one JSON object of the steps and the longest gap between
+the vehicle's heartbeats; exit status 0 when every step passed.
 """
 
 import json
@@ -20,6 +21,7 @@ from pymavlink import mavutil
 
 PORT = int(sys.argv[1])
 FIRMWARE = sys.argv[2]
+HOLD_S = float(sys.argv[3])
 TAKEOFF_ALT = 3.0
 mav = mavutil.mavlink
 
@@ -181,4 +183,9 @@ if conn.motors_armed():
 conn.motors_disarmed_wait()
 signal.alarm(0)
 step("disarm", not conn.motors_armed(), "armed %s" % conn.motors_armed())
+flown = time.monotonic() - heartbeats[0]
+while time.monotonic() - heartbeats[0] < HOLD_S:
+    pump(0.5)
+step("connected", time.monotonic() - heartbeats[-1] < 1.5,
+     "flown in %.1f s, heartbeats for %.1f s" % (flown, heartbeats[-1] - heartbeats[0]))
 finish()
