@@ -61,7 +61,7 @@ pub struct LinkSettings {
     pub address: Option<String>,
     /// MAVLink only: the vehicle's MAVLink 2 signing key (`link.signing_key`, 64 hex
     /// digits); never shown.
-    pub signing_key: Option<crate::proto::mavlink_signing::SigningKey>,
+    pub signing_key: Option<crate::drone::SigningKey>,
 }
 
 /// The airframe as the search needs to know it: how fast a full stick moves it.
@@ -395,7 +395,7 @@ impl ProfileFile {
         }
         if let Some(k) = &self.link.signing_key {
             // The value is a secret: the error never repeats it.
-            let key = crate::proto::mavlink_signing::SigningKey::from_hex(k)
+            let key = crate::drone::SigningKey::from_hex(k)
                 .map_err(|why| c.err("link.signing_key", "(not shown)", &why))?;
             if p.link.protocol != LinkKind::Mavlink {
                 return Err(c.err(

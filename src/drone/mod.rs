@@ -11,6 +11,7 @@ mod frame_math;
 mod image;
 mod link_kind;
 mod pose;
+mod signing_key;
 mod stick;
 mod telemetry;
 
@@ -20,5 +21,6 @@ pub use frame_math::{body_axes, body_velocity, heading_deg, world_velocity, G};
 pub use image::{Draw, Frame, Image, Pixels};
 pub use link_kind::LinkKind;
 pub use pose::Pose;
+pub use signing_key::SigningKey;
 pub use stick::{Axis, Sign, Stick};
 pub use telemetry::{FlightState, GeoFix, LinkHealth, Telemetry};

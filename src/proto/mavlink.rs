@@ -4,7 +4,9 @@
 //! LOCAL_POSITION_NED and EXTENDED_SYS_STATE; video as H.264 over RTP.
 
 pub use mavlink::dialects::common;
-use mavlink::dialects::common::{MavAutopilot, MavMessage, PositionTargetTypemask};
+use mavlink::dialects::common::{
+    MavAutopilot, MavCmd, MavMessage, MavModeFlag, PositionTargetTypemask, COMMAND_LONG_DATA,
+};
 
 /// The port a ground station listens on.
 pub const GCS_PORT: u16 = 14550;
@@ -77,6 +79,14 @@ impl Autopilot {
         }
     }
 
+    /// MAV_CMD_DO_SET_MODE's seven params for `custom`: the custom-mode flag, then
+    /// `set_mode_params`.
+    pub fn set_mode_command(self, custom: u32) -> [f32; 7] {
+        let flag = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits() as f32;
+        let (p2, p3) = self.set_mode_params(custom);
+        [flag, p2, p3, 0.0, 0.0, 0.0, 0.0]
+    }
+
     /// The custom mode that lands.
     pub fn land_mode(self) -> u32 {
         match self {
@@ -113,6 +123,28 @@ impl Autopilot {
             },
         }
     }
+}
+
+/// COMMAND_LONG `command` with params 1 to 7 to `target` (system, component).
+pub fn command_long(
+    command: MavCmd,
+    p: [f32; 7],
+    target: (u8, u8),
+    confirmation: u8,
+) -> MavMessage {
+    MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+        param1: p[0],
+        param2: p[1],
+        param3: p[2],
+        param4: p[3],
+        param5: p[4],
+        param6: p[5],
+        param7: p[6],
+        command,
+        target_system: target.0,
+        target_component: target.1,
+        confirmation,
+    })
 }
 
 /// The typemask of a velocity and yaw-rate setpoint.

@@ -8,52 +8,22 @@ use mavlink::{MAVLinkMessageRaw, MAVLinkV2MessageRaw, MavHeader, MavlinkVersion,
 use mavlink::{SigningConfig, SigningData};
 use std::fmt;
 
-/// A 32-byte signing secret. Its `Debug` and `Display` never show it.
-#[derive(Clone, PartialEq, Eq)]
-pub struct SigningKey([u8; 32]);
+pub use crate::drone::SigningKey;
 
-impl fmt::Debug for SigningKey {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("SigningKey(hidden)")
-    }
+/// The SETUP_SIGNING that gives `key` to system `target`, starting the timestamps at
+/// now.
+pub fn setup_message(key: &SigningKey, target: (u8, u8)) -> MavMessage {
+    MavMessage::SETUP_SIGNING(SETUP_SIGNING_DATA {
+        initial_timestamp: timestamp_now(),
+        target_system: target.0,
+        target_component: target.1,
+        secret_key: *key.bytes(),
+    })
 }
 
-impl SigningKey {
-    /// From 64 hexadecimal digits; the error says what is wrong, never the key.
-    pub fn from_hex(text: &str) -> Result<SigningKey, String> {
-        let t = text.trim();
-        if !t.bytes().all(|b| b.is_ascii_hexdigit()) {
-            return Err("64 hexadecimal digits (0-9, a-f)".to_string());
-        }
-        if t.len() != 64 {
-            return Err(format!(
-                "64 hexadecimal digits (32 bytes), not {} characters",
-                t.chars().count()
-            ));
-        }
-        let mut key = [0u8; 32];
-        for (i, byte) in key.iter_mut().enumerate() {
-            *byte = u8::from_str_radix(&t[2 * i..2 * i + 2], 16)
-                .map_err(|_| "64 hexadecimal digits (0-9, a-f)".to_string())?;
-        }
-        Ok(SigningKey(key))
-    }
-
-    /// The SETUP_SIGNING that gives this key to system `target`, starting the
-    /// timestamps at now.
-    pub fn setup_message(&self, target: (u8, u8)) -> MavMessage {
-        MavMessage::SETUP_SIGNING(SETUP_SIGNING_DATA {
-            initial_timestamp: timestamp_now(),
-            target_system: target.0,
-            target_component: target.1,
-            secret_key: self.0,
-        })
-    }
-
-    /// The key a SETUP_SIGNING carries; `None` for all zeros, which turns signing off.
-    pub fn from_setup(m: &SETUP_SIGNING_DATA) -> Option<SigningKey> {
-        (m.secret_key != [0; 32]).then_some(SigningKey(m.secret_key))
-    }
+/// The key a SETUP_SIGNING carries; `None` for all zeros, which turns signing off.
+pub fn key_from_setup(m: &SETUP_SIGNING_DATA) -> Option<SigningKey> {
+    (m.secret_key != [0; 32]).then_some(SigningKey::from_bytes(m.secret_key))
 }
 
 /// MAVLink's signature time: tens of microseconds since 2015-01-01.
@@ -91,7 +61,7 @@ impl Signer {
     /// Signing with `key` on link `link_id`.
     pub fn new(key: &SigningKey, link_id: u8) -> Signer {
         Signer {
-            data: SigningData::from_config(SigningConfig::new(key.0, link_id, true, false)),
+            data: SigningData::from_config(SigningConfig::new(*key.bytes(), link_id, true, false)),
             sequence: Default::default(),
         }
     }
@@ -162,7 +132,7 @@ mod tests {
     use crate::proto::mavlink::common::{MavMessage, HEARTBEAT_DATA};
 
     fn key(b: u8) -> SigningKey {
-        SigningKey([b; 32])
+        SigningKey::from_bytes([b; 32])
     }
 
     #[test]
@@ -194,28 +164,16 @@ mod tests {
     }
 
     #[test]
-    fn keys_parse_from_hex_and_never_print() {
-        let k = SigningKey::from_hex(&"0a".repeat(32)).unwrap();
-        assert_eq!(k, key(10));
-        assert_eq!(format!("{k:?}"), "SigningKey(hidden)");
-        let short = SigningKey::from_hex("abcd").unwrap_err();
-        assert!(short.contains("64 hexadecimal digits"), "{short}");
-        let bad = SigningKey::from_hex(&"zz".repeat(32)).unwrap_err();
-        assert!(
-            !bad.contains("zz"),
-            "the error never repeats the key: {bad}"
-        );
-        // 64 bytes that are not 64 ASCII digits: an error, not a panic.
-        assert!(SigningKey::from_hex(&"é".repeat(32)).is_err());
-        let setup = k.setup_message((1, 1));
-        match setup {
+    fn setup_signing_carries_the_key_and_zeros_turn_it_off() {
+        match setup_message(&key(10), (1, 1)) {
             MavMessage::SETUP_SIGNING(s) => {
-                assert_eq!(SigningKey::from_setup(&s), Some(key(10)));
+                assert_eq!(key_from_setup(&s), Some(key(10)));
                 assert!(s.initial_timestamp > 0);
+                assert_eq!((s.target_system, s.target_component), (1, 1));
             }
             _ => unreachable!(),
         }
         let off = SETUP_SIGNING_DATA::default();
-        assert_eq!(SigningKey::from_setup(&off), None, "all zeros turns it off");
+        assert_eq!(key_from_setup(&off), None, "all zeros turns it off");
     }
 }

@@ -17,7 +17,9 @@ use crate::link::runtime::{udp, LinkTasks};
 use crate::link::video::{start_decoder, SharedSlot};
 use crate::link::{Link, LinkError, LinkNote};
 use crate::proto::mavlink::common::*;
-use crate::proto::mavlink::{velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT};
+use crate::proto::mavlink::{
+    command_long, velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT,
+};
 use crate::proto::mavlink_signing::{parse, SigningKey};
 use crate::proto::rtp::Depacketizer;
 use mavlink::{AsyncConnectable, AsyncMavConnection, MavHeader, UdpConfig, UdpMode};
@@ -456,19 +458,7 @@ async fn command_tries(
     tracing::info!(?cmd, ?p, "command to the vehicle");
     for attempt in 0..tries {
         shared.lock().vehicle.acks.retain(|(c, _)| *c != cmd);
-        let msg = MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-            param1: p[0],
-            param2: p[1],
-            param3: p[2],
-            param4: p[3],
-            param5: p[4],
-            param6: p[5],
-            param7: p[6],
-            command: cmd,
-            target_system: sys,
-            target_component: comp,
-            confirmation: attempt as u8,
-        });
+        let msg = command_long(cmd, p, (sys, comp), attempt as u8);
         let sent = Instant::now();
         if !send(conn, shared, &msg).await {
             continue;
@@ -527,9 +517,7 @@ async fn take_off(
     ap: Autopilot,
 ) -> Result<(), CommandError> {
     let run = |cmd, p| command(conn, shared, health, cmd, p);
-    let custom = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits() as f32;
-    let (p2, p3) = ap.set_mode_params(ap.velocity_mode());
-    let velocity_mode = [custom, p2, p3, 0.0, 0.0, 0.0, 0.0];
+    let velocity_mode = ap.set_mode_command(ap.velocity_mode());
     let arm = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     match ap {
         Autopilot::ArduPilot => {
@@ -596,9 +584,7 @@ async fn land(
             result: MavResult::MAV_RESULT_UNSUPPORTED,
             ..
         }) => {
-            let custom = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits() as f32;
-            let (p2, p3) = ap.set_mode_params(ap.land_mode());
-            let mode = [custom, p2, p3, 0.0, 0.0, 0.0, 0.0];
+            let mode = ap.set_mode_command(ap.land_mode());
             command(conn, shared, health, MavCmd::MAV_CMD_DO_SET_MODE, mode).await
         }
         other => other,

@@ -3,7 +3,7 @@
 
 use crate::link::LinkNote;
 use crate::proto::mavlink::common::MavMessage;
-use crate::proto::mavlink_signing::{Signer, SigningKey, Verdict};
+use crate::proto::mavlink_signing::{setup_message, Signer, SigningKey, Verdict};
 use std::time::{Duration, Instant};
 
 /// The station's system and component ids.
@@ -91,7 +91,7 @@ impl SigningState {
         match (&self.key, target) {
             (Some(key), Some(t)) if self.setup_at.is_none() && !self.signing_out => {
                 self.setup_at = Some(Instant::now());
-                Some(key.setup_message(t))
+                Some(setup_message(key, t))
             }
             _ => None,
         }

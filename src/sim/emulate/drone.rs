@@ -100,6 +100,19 @@ impl Drone {
         let _ = self.sim.send(s.clamped(1.0));
     }
 
+    /// Does what one command from the ground station says.
+    pub fn apply(&mut self, c: super::Command) {
+        match c {
+            super::Command::Stick(s) => self.stick(s),
+            super::Command::TakeOff => {
+                self.takeoff();
+            }
+            super::Command::Land => self.land(),
+            super::Command::Emergency => self.emergency(),
+            super::Command::KeepAlive => self.fed(),
+        }
+    }
+
     /// Starts a take-off (from the ground).
     pub fn takeoff(&mut self) -> bool {
         self.fed();

@@ -200,15 +200,7 @@ pub fn run_loop(
     let mut next = Instant::now();
     while !stop.load(Ordering::SeqCst) {
         for c in commands.try_iter() {
-            match c {
-                Command::Stick(s) => drone.stick(s),
-                Command::TakeOff => {
-                    drone.takeoff();
-                }
-                Command::Land => drone.land(),
-                Command::Emergency => drone.emergency(),
-                Command::KeepAlive => drone.fed(),
-            }
+            drone.apply(c);
         }
         let frame = drone.step(dt)?;
         let stamp = frame.as_ref().map(|f| (f.index, f.taken, f.key));

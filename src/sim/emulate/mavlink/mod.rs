@@ -16,11 +16,11 @@ pub use modes::Mode;
 
 use super::drone::Drone;
 use super::EmulatorError;
-use super::{run_loop, Command, CommandSink, EmulatorOptions};
+use super::{run_loop, CommandSink, EmulatorOptions};
 use crate::drone::{FlightState, Telemetry};
 use crate::proto::mavlink::common::MavMessage;
 use crate::proto::mavlink::Autopilot;
-use crate::proto::mavlink_signing::{parse, Signer, SigningKey, Verdict};
+use crate::proto::mavlink_signing::{key_from_setup, parse, Signer, Verdict};
 use crate::proto::rtp::Packetizer;
 use mavlink::{Connectable, MavConnection, MavHeader, UdpConfig, UdpMode};
 use parking_lot::Mutex;
@@ -112,7 +112,7 @@ fn recv_thread(
         };
         if let MavMessage::SETUP_SIGNING(setup) = &msg {
             // Over an unsigned link, or signed with the key in force.
-            let key = SigningKey::from_setup(setup);
+            let key = key_from_setup(setup);
             tracing::info!(
                 on = key.is_some(),
                 "MAVLink signing set up by the ground station"
@@ -151,18 +151,6 @@ fn stream_thread(conn: Conn, shared: Arc<Mutex<Shared>>, started: Instant, stop:
             send(&conn, signer.as_deref(), &m);
         }
         std::thread::sleep(STREAM_POLL);
-    }
-}
-
-fn apply(drone: &mut Drone, c: Command) {
-    match c {
-        Command::Stick(s) => drone.stick(s),
-        Command::TakeOff => {
-            drone.takeoff();
-        }
-        Command::Land => drone.land(),
-        Command::Emergency => drone.emergency(),
-        Command::KeepAlive => drone.fed(),
     }
 }
 
@@ -254,7 +242,7 @@ pub fn serve(
                 match o {
                     Out::Send(m) if !silent => send(&conn, signer.as_deref(), &m),
                     Out::Send(_) => {}
-                    Out::Drone(c) => apply(drone, c),
+                    Out::Drone(c) => drone.apply(c),
                 }
             }
             if let Some(f) = frame.filter(|_| !silent) {
