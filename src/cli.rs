@@ -307,8 +307,9 @@ pub struct EmulateArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Inject a fault to drill the ground station's failsafes: link-silence@SECS[+DUR]
-    /// (telemetry and video stop), battery-drain@SECS[+DUR] (10 % a second) or push@SECS
-    /// (a 1 m/s shove to the right), seconds after take-off. Repeatable.
+    /// (telemetry and video stop), battery-drain@SECS[+DUR] (10 % a second), push@SECS
+    /// (a 1 m/s shove to the right) or, MAVLink only, pilot-hold@SECS (its pilot switches
+    /// it to Hold), seconds after take-off. Repeatable.
     #[arg(long, value_name = "FAULT")]
     pub inject: Vec<crate::sim::faults::Fault>,
     /// MAVLink only: the ground station's UDP port to send to

@@ -611,3 +611,45 @@ fn with_signing_on_the_station_sets_up_the_vehicle_and_ignores_spoofed_telemetry
     );
     assert!(!log.contains(&"5a".repeat(32)), "the key is never logged");
 }
+
+#[test]
+fn the_emulator_refuses_mavlink_only_faults_and_keys_it_cannot_use_and_names_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.key");
+    std::fs::write(&bad, "not a key").unwrap();
+    let bad = bad.to_str().unwrap();
+    for (args, want) in [
+        (
+            vec!["--protocol", "tello", "--inject", "pilot-hold@3"],
+            "only a MAVLink vehicle has flight modes a pilot can switch; use --protocol mavlink or mavlink-px4",
+        ),
+        (
+            vec!["--protocol", "ardrone", "--signing-key-file", bad],
+            "--signing-key-file: only MAVLink signs",
+        ),
+        (
+            vec!["--protocol", "mavlink", "--signing-key-file", bad],
+            "not a signing key: use 64 hexadecimal digits (0-9, a-f)",
+        ),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_skyframe"))
+            .arg("emulate")
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert!(!err.contains("not a key"), "the file's text is not repeated: {err}");
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .args(["fly", "--headless", "--auto", "--inject", "pilot-hold@3"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("the simulator has no flight modes for a pilot to switch"),
+        "{err}"
+    );
+}

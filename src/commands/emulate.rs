@@ -45,8 +45,12 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
                 Failure::Input(format!("--signing-key-file {}: {e}", path.display()))
             })?;
             Some(
-                crate::proto::mavlink_signing::SigningKey::from_hex(&text)
-                    .map_err(|why| Failure::Input(format!("{}: {why}", path.display())))?,
+                crate::proto::mavlink_signing::SigningKey::from_hex(&text).map_err(|why| {
+                    Failure::Input(format!(
+                        "--signing-key-file {}: not a signing key: use {why}",
+                        path.display()
+                    ))
+                })?,
             )
         }
     };
