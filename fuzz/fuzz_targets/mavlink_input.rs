@@ -1,15 +1,32 @@
 //! MAVLink from the vehicle: the bytes of a UDP stream read by the `mavlink` crate,
 //! each message heard by our vehicle model, and the telemetry it gives always finite.
+//! The same bytes read as the signing link reads them (whole frames, the signature
+//! checked, then parsed) never panic either.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 use mavlink::MavlinkReader;
 use skyframe::proto::mavlink::common::MavMessage;
 use skyframe::link::mavlink::vehicle::Vehicle;
-use skyframe::drone::{FlightState, LinkHealth};
+use skyframe::drone::{FlightState, LinkHealth, SigningKey};
+use skyframe::proto::mavlink_signing::{parse, Signer};
 
 fuzz_target!(|data: &[u8]| {
     let mut vehicle = Vehicle::default();
+    let signer = Signer::new(&SigningKey::from_bytes([7; 32]), 0);
+    let mut raw_reader = MavlinkReader::new(data);
+    for _ in 0..64 {
+        match raw_reader.read_any_raw_message::<MavMessage>() {
+            Ok(raw) => {
+                let _ = signer.check(&raw);
+                if let Some((from, msg)) = parse(&raw) {
+                    vehicle.hear(from, msg);
+                }
+            }
+            Err(mavlink::error::MessageReadError::Io(_)) => break,
+            Err(_) => continue,
+        }
+    }
     let mut reader = MavlinkReader::new(data);
     for _ in 0..64 {
         match reader.read_any_message::<MavMessage>() {
