@@ -2,6 +2,7 @@
 
 use opencv::core::{Mat, Point, Rect as CvRect, Scalar, CV_8UC3};
 use opencv::imgproc;
+use opencv::prelude::*;
 use skyframe::assets::PORTRAITS;
 use skyframe::bench::sequence::{Footage, SEQUENCE_LEN};
 use skyframe::compose::{Point as P, Rect};
@@ -123,6 +124,79 @@ fn concentric_circles_off_centre_are_found_within_3_px() {
         seen.subjects.len(),
         1,
         "the circle set is one subject: {:?}",
+        seen.subjects
+    );
+}
+
+/// A real portrait on the left of a grey frame, concentric rings on the right.
+fn face_beside_target() -> Mat {
+    let mut img = canvas(200.0);
+    let portrait = &PORTRAITS[0];
+    let photo = image_file::decode(Path::new(portrait.name), portrait.bytes).unwrap();
+    let k = 460.0 / photo.rows() as f64;
+    let mut small = Mat::default();
+    imgproc::resize(
+        &photo,
+        &mut small,
+        opencv::core::Size::default(),
+        k,
+        k,
+        imgproc::INTER_AREA,
+    )
+    .unwrap();
+    let at = CvRect::new(40, 130, small.cols().min(560), small.rows());
+    let src = Mat::roi(&small, CvRect::new(0, 0, at.width, at.height)).unwrap();
+    let mut dst = Mat::roi_mut(&mut img, at).unwrap();
+    src.copy_to(&mut dst).unwrap();
+    for (r, v) in [(150, 20.0), (110, 220.0), (70, 20.0), (30, 220.0)] {
+        let c = Point::new(1000, 360);
+        imgproc::circle(&mut img, c, r, Scalar::all(v), -1, imgproc::LINE_AA, 0).unwrap();
+    }
+    img
+}
+
+#[test]
+fn while_the_target_is_looked_for_it_is_the_only_subject_and_no_face_pass_runs() {
+    let img = face_beside_target();
+    // Without the target search the portrait's face is a subject of this very frame.
+    let mut faces_on = still_pipeline();
+    let seen = faces_on.process(&img).unwrap();
+    assert!(
+        seen.subjects.iter().any(|s| s.face.is_some()),
+        "the pasted portrait is found as a face: {:?}",
+        seen.subjects
+    );
+
+    let mut p = Pipeline::new(PipelineConfig {
+        background: false,
+        circles: Some(CircleParams::default()),
+        ..PipelineConfig::default()
+    })
+    .unwrap();
+    for _ in 0..5 {
+        let seen = p.process(&img).unwrap();
+        assert_eq!(seen.subjects.len(), 1, "{:?}", seen.subjects);
+        let target = &seen.subjects[0];
+        assert!(
+            target.face.is_none(),
+            "the subject is the target: {target:?}"
+        );
+        assert!((target.bbox.center().x - 1000.0).abs() <= 3.0, "{target:?}");
+    }
+    assert_eq!(
+        p.detector_calls(),
+        (0, 0),
+        "no face pass while on the target"
+    );
+    let still = p.still(&img).unwrap();
+    assert_eq!(still.subjects.len(), 1, "{:?}", still.subjects);
+
+    // Back to a people style: faces are looked for again, from the next frame.
+    p.set_circles(false);
+    let seen = p.process(&img).unwrap();
+    assert!(
+        seen.subjects.iter().any(|s| s.face.is_some()),
+        "{:?}",
         seen.subjects
     );
 }

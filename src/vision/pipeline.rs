@@ -16,9 +16,10 @@
 //!   when ready, so no frame waits for it; with it off (for repeatable simulated
 //!   flights) it runs in line. A new face must be found again around where it was seen,
 //!   on the current frame, before it becomes a track;
-//! - lines every frame; the circle target only when asked for (the validation style),
-//!   and then a face found inside the target is taken for part of it and dropped;
-//!   lines wholly inside a subject's box (its own outline) are dropped.
+//! - lines every frame; lines wholly inside a subject's box (its own outline) are
+//!   dropped;
+//! - with the circle target asked for (the validation style) the target is the only
+//!   subject: no face pass runs and nothing is tracked.
 
 use super::body::person_from_face;
 use super::circles::{self, CircleParams};
@@ -212,7 +213,11 @@ impl Pipeline {
             ..StageTimings::default()
         };
         let s = Instant::now();
-        let faces = self.detector.detect(bgr, &gray, true)?;
+        let faces = if self.cfg.circles.is_some() {
+            Vec::new()
+        } else {
+            self.detector.detect(bgr, &gray, true)?
+        };
         t.faces_ms = ms(s);
         self.finish(bgr, &gray, faces, true, t, start)
     }
@@ -222,6 +227,16 @@ impl Pipeline {
         let start = Instant::now();
         self.frame += 1;
         let gray = to_gray(bgr)?;
+        if self.cfg.circles.is_some() {
+            // The validation run: the target is the only subject, so faces are not
+            // looked for (a passer-by must not move the drone off the board).
+            self.tracks.clear();
+            let t = StageTimings {
+                convert_ms: ms(start),
+                ..StageTimings::default()
+            };
+            return self.finish(bgr, &gray, Vec::new(), false, t, start);
+        }
         let ts = self.cfg.track_scale.clamp(0.1, 1.0);
         let mut small = Mat::default();
         imgproc::resize(
@@ -397,11 +412,6 @@ impl Pipeline {
         if let Some(p) = &self.cfg.circles {
             let s = Instant::now();
             if let Some(target) = circles::detect(gray, p)? {
-                // The cascade sees a face in a bullseye: a "face" on the board is the board.
-                subjects.retain(|s| {
-                    s.face
-                        .is_none_or(|f| f.center().distance(target.center) > target.radius)
-                });
                 subjects.push(target.subject());
             }
             t.circles_ms = ms(s);
