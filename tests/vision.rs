@@ -202,6 +202,28 @@ fn while_the_target_is_looked_for_it_is_the_only_subject_and_no_face_pass_runs()
 }
 
 #[test]
+fn with_nothing_tracked_a_full_pass_runs_every_third_frame_and_a_face_is_found_within_three() {
+    let mut p = still_pipeline();
+    let empty = canvas(120.0);
+    for _ in 0..10 {
+        assert!(p.process(&empty).unwrap().subjects.is_empty());
+    }
+    assert_eq!(p.detector_calls().0, 4, "passes on frames 1, 4, 7 and 10");
+    // The face comes on frame 11; the next pass is due on frame 13.
+    let img = face_beside_target();
+    let found_on = (1..=3).find(|_| {
+        let seen = p.process(&img).unwrap();
+        seen.subjects.iter().any(|s| s.face.is_some())
+    });
+    assert_eq!(
+        found_on,
+        Some(3),
+        "found on its third frame, when the pass is due"
+    );
+    assert_eq!(p.detector_calls().0, 5);
+}
+
+#[test]
 fn a_moving_face_is_tracked_without_detecting_every_frame() {
     let mut footage = Footage::new(1).unwrap();
     let mut p = still_pipeline();

@@ -19,6 +19,9 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
                 Some(d) => vec![*d],
                 None => vec![Detector::Truth, Detector::Haar],
             };
+            // One core per flight: OpenCV's own pool would have the flights fight.
+            crate::vision::use_single_threaded_opencv()
+                .map_err(|e| Failure::Runtime(e.to_string()))?;
             let report = search::run(*max_time, jobs_at_once(*jobs)?, &detectors)
                 .map_err(Failure::Runtime)?;
             if *json {
@@ -38,6 +41,8 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
                     "--max-time {max_time} is out of range; use 1 to 600"
                 )));
             }
+            crate::vision::use_single_threaded_opencv()
+                .map_err(|e| Failure::Runtime(e.to_string()))?;
             let report =
                 paper::run(*detector, *max_time, jobs_at_once(*jobs)?).map_err(Failure::Runtime)?;
             if *json {

@@ -211,13 +211,15 @@ fn scan(poly: &[(f64, f64)], w: u32, h: u32, mut span: impl FnMut(usize, usize, 
     }
 }
 
-/// `x.floor() as i64` for the ground loop, without the call into libm that `floor`
-/// becomes on a baseline x86-64 target (it was 7 % of a cascade flight's time). Exact
-/// for any finite x whose floor fits an i64.
-#[inline(always)]
-fn floor_i64(x: f64) -> i64 {
-    let i = x as i64;
-    i - (x < i as f64) as i64
+/// Fractional bits of the ground loop's fixed-point texel coordinates.
+const FRACTION_BITS: u32 = 32;
+
+/// `v` texels, modulo a wrapping texture's `size` (a power of two), in fixed point with
+/// `FRACTION_BITS` fraction bits, rounded down. The ground loop steps in these with
+/// integer adds, and the texel is the integer part masked: a negative step is the same
+/// step plus whole textures.
+fn fixed_point(v: f64, size: f64) -> i64 {
+    (v.rem_euclid(size) * (1u64 << FRACTION_BITS) as f64) as i64
 }
 
 impl Renderer {
@@ -274,20 +276,23 @@ impl Renderer {
             let keep = ((1.0 - haze) * 256.0) as u32;
             let add = HAZE.map(|c| (c * haze * 256.0) as u32);
             let step = t / cam.focal;
-            let (mut gx, mut gy) = (
-                (cam.pos[0] + t * left[0]) * scale,
-                (cam.pos[1] + t * left[1]) * scale,
-            );
-            let (dx, dy) = (step * cam.right[0] * scale, step * cam.right[1] * scale);
+            // Texel coordinates in fixed point (the texture wraps, so only the position
+            // modulo its size matters): the loop steps with integer adds.
+            let size = tex.size as f64;
+            let mut gx = fixed_point((cam.pos[0] + t * left[0]) * scale, size);
+            let mut gy = fixed_point((cam.pos[1] + t * left[1]) * scale, size);
+            let dx = fixed_point(step * cam.right[0] * scale, size);
+            let dy = fixed_point(step * cam.right[1] * scale, size);
+            let side = mask + 1;
             for px in row.chunks_exact_mut(3) {
-                let ix = floor_i64(gx) & mask;
-                let iy = floor_i64(gy) & mask;
-                let texel = tex.texels[(iy * (mask + 1) + ix) as usize];
+                let ix = (gx >> FRACTION_BITS) & mask;
+                let iy = (gy >> FRACTION_BITS) & mask;
+                let texel = tex.texels[(iy * side + ix) as usize];
                 for c in 0..3 {
                     px[c] = ((texel[c] as u32 * keep + add[c]) >> 8) as u8;
                 }
-                gx += dx;
-                gy += dy;
+                gx = gx.wrapping_add(dx);
+                gy = gy.wrapping_add(dy);
             }
         }
     }
@@ -377,25 +382,32 @@ impl Renderer {
 
 #[cfg(test)]
 mod tests {
-    use super::floor_i64;
+    use super::{fixed_point, FRACTION_BITS};
 
     #[test]
-    fn the_ground_loops_floor_is_floor() {
-        for x in [
-            -3.5,
-            -3.0,
-            -2.999,
-            -0.5,
-            -1e-12,
-            0.0,
-            1e-12,
-            0.5,
-            2.0,
-            2.5,
-            1e9 + 0.25,
-            -1e9 - 0.25,
+    fn the_ground_loops_fixed_point_steps_land_on_the_float_texels() {
+        // A row of 1280 steps, as the ground loop takes them, against the float sums
+        // floored: the same texel everywhere except within 1e-6 of a texel's edge.
+        let mask = 255i64;
+        for (start, step) in [
+            (3.25, 0.731),
+            (250.5, 1.9),
+            (0.0, 0.0137),
+            (17.0, 255.99),
+            (-40.3, -0.61),
+            (1e6 + 0.3, -3.7),
         ] {
-            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+            let (mut fx, dfx) = (fixed_point(start, 256.0), fixed_point(step, 256.0));
+            let mut x = start;
+            for _ in 0..1280 {
+                let texel = (fx >> FRACTION_BITS) & mask;
+                let edge = (x - x.round()).abs() < 1e-6;
+                if !edge {
+                    assert_eq!(texel, (x.floor() as i64) & mask, "{start} + n x {step}");
+                }
+                fx = fx.wrapping_add(dfx);
+                x += step;
+            }
         }
     }
 }

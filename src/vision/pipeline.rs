@@ -6,8 +6,9 @@
 //!   (tracks are staggered so they do not all pay on the same frame); a track whose
 //!   re-detections fail `lost_after` times in a row is dropped, so a subject that left
 //!   is gone within a fraction of a second and not kept forever;
-//! - on every frame while nothing is tracked, a full down-scaled cascade pass runs in
-//!   line (there is nothing else to do until a face is found). The profile cascade
+//! - while nothing is tracked, a full down-scaled cascade pass runs in line every
+//!   `search_every` frames, the first at once (there is nothing else to do until a
+//!   face is found, and a pass costs more than a frame's time). The profile cascade
 //!   joins every `profile_every`-th pass that runs in line, and every pass on the worker.
 //!   When such a pass finds nobody, every `far_every`-th time the far pass looks for
 //!   people too far for the frontal cascade (`far.rs`);
@@ -51,6 +52,9 @@ pub struct PipelineConfig {
     pub full_every: u64,
     /// Each track is re-detected around itself every this many frames.
     pub local_every: u64,
+    /// While nothing is tracked, a full-frame pass every this many frames (the first on
+    /// the first frame with nothing tracked).
+    pub search_every: u64,
     /// Consecutive failed re-detections before a track is dropped.
     pub lost_after: u32,
     /// The profile cascade joins every this many full passes that run in line (on the
@@ -74,6 +78,7 @@ impl Default for PipelineConfig {
             circles: None,
             full_every: 30,
             local_every: 3,
+            search_every: 3,
             lost_after: 3,
             profile_every: 3,
             far_every: 3,
@@ -148,6 +153,8 @@ pub struct Pipeline {
     /// In-line passes that found nobody while nothing was tracked (the far pass joins
     /// some of them).
     empty_passes: u64,
+    /// Frames in a row with nothing tracked, before this one.
+    searching_frames: u64,
     /// Full-frame passes that ran on the worker thread.
     pub background_calls: u64,
 }
@@ -174,6 +181,7 @@ impl Pipeline {
             frame: 0,
             inline_passes: 0,
             empty_passes: 0,
+            searching_frames: 0,
             background_calls: 0,
         })
     }
@@ -199,6 +207,7 @@ impl Pipeline {
     /// Forgets every track (the camera jumped, or a new sequence starts).
     pub fn reset(&mut self) {
         self.tracks.clear();
+        self.searching_frames = 0;
         if let Some(bg) = &mut self.background {
             bg.stale = bg.busy;
         }
@@ -231,6 +240,7 @@ impl Pipeline {
             // The validation run: the target is the only subject, so faces are not
             // looked for (a passer-by must not move the drone off the board).
             self.tracks.clear();
+            self.searching_frames = 0;
             let t = StageTimings {
                 convert_ms: ms(start),
                 ..StageTimings::default()
@@ -280,10 +290,21 @@ impl Pipeline {
         }
         self.tracks = kept;
 
-        // With nothing tracked there is nothing else to do: look for faces in line. While
-        // tracking, look for new faces every `full_every` frames, on the worker if any.
+        // With nothing tracked there is nothing else to do: look for faces in line, every
+        // `search_every` frames. While tracking, look for new faces every `full_every`
+        // frames, on the worker if any.
         let searching = self.tracks.is_empty();
-        let due = frame % self.cfg.full_every.max(1) == 1;
+        let due = if searching {
+            self.searching_frames
+                .is_multiple_of(self.cfg.search_every.max(1))
+        } else {
+            frame % self.cfg.full_every.max(1) == 1
+        };
+        self.searching_frames = if searching {
+            self.searching_frames + 1
+        } else {
+            0
+        };
         let mut full = None;
         // Whether `full` ran on this very frame (in line) rather than on an older one.
         let mut fresh = false;
@@ -308,7 +329,7 @@ impl Pipeline {
                     }
                 }
             }
-            _ if searching || due => {
+            _ if due => {
                 // The side-on pass costs about as much as the frontal: it joins every
                 // `profile_every`-th full pass that runs in line.
                 let profiles = self
