@@ -89,6 +89,7 @@ fn flights_in_parallel_give_the_reports_a_serial_run_gives() {
             max_time: 30.0,
             trace: None,
             captures: 1,
+            look_while_landing: false,
         };
         let r = setup::fly(&f, Some(store), &opts)?;
         // Everything but the photo's path (its folder, and a name that carries the

@@ -45,6 +45,7 @@ fn fly(f: &SimFlight, max_time: f64, photos: &std::path::Path) -> FlightReport {
             max_time,
             trace: None,
             captures: 1,
+            look_while_landing: true,
         },
     )
     .unwrap()
@@ -563,6 +564,7 @@ fn turning_portrait(turns: Vec<[f64; 2]>) -> (FlightReport, Vec<(f64, u64)>) {
             max_time: 40.0,
             trace: Some(trace.clone()),
             captures: 1,
+            look_while_landing: true,
         },
     )
     .unwrap();
@@ -632,4 +634,73 @@ fn a_subject_who_turns_away_is_lost_then_found_again_and_the_search_goes_on() {
     let captured = at(EventKind::Captured).next().expect("a photo");
     assert!(captured > again, "{:?}", r.events);
     assert!(final_e(&r) > 0.9, "{}", final_e(&r));
+}
+
+/// Each tick's mode and the newest frame the core handed to vision.
+#[derive(Default)]
+struct FramesSeen(Vec<(Mode, Option<u64>)>);
+
+impl skyframe::flight::sink::FlightSink for FramesSeen {
+    fn intent(&mut self, _core: &mut FlightCore, _intent: &Intent) {}
+    fn tick(&mut self, _core: &mut FlightCore, snap: &skyframe::flight::Snapshot) {
+        self.0.push((snap.mode, snap.frame.as_ref().map(|f| f.0)));
+    }
+}
+
+#[test]
+fn a_bench_flight_lands_without_looking_and_a_mission_keeps_looking() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = flight(
+        scene("portrait"),
+        "single-thirds",
+        StrategyKind::Servo,
+        Detector::Haar,
+    );
+    let landing_frames = |look: bool| {
+        let mut core = sim_core(&f).unwrap();
+        let mut store = PhotoStore::open(&dir.path().join(format!("{look}"))).unwrap();
+        let mut seen = FramesSeen::default();
+        let opts = HeadlessOptions {
+            max_time: 30.0,
+            trace: None,
+            captures: 1,
+            look_while_landing: look,
+        };
+        let r = skyframe::flight::headless::run_recorded(
+            &mut core,
+            Some(&mut store),
+            &opts,
+            f.label(),
+            Some(&mut seen),
+        )
+        .unwrap();
+        assert!(r.captured, "{look}: {:?}", r.events);
+        assert!(
+            r.events.iter().any(|e| e.kind == EventKind::Landed),
+            "{look}: it lands either way: {:?}",
+            r.events
+        );
+        let landing: Vec<Option<u64>> = seen
+            .0
+            .iter()
+            .filter(|(m, _)| *m == Mode::Landing)
+            .map(|(_, i)| *i)
+            .collect();
+        assert!(
+            landing.len() > 30,
+            "{look}: {} landing ticks",
+            landing.len()
+        );
+        landing
+    };
+    let blind = landing_frames(false);
+    assert!(
+        blind.windows(2).all(|w| w[0] == w[1]),
+        "no new frame goes to vision while a bench flight lands: {blind:?}"
+    );
+    let looking = landing_frames(true);
+    assert!(
+        looking.last() > looking.first(),
+        "a mission looks all the way down: {looking:?}"
+    );
 }

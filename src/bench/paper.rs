@@ -189,6 +189,7 @@ fn fly(
             max_time,
             trace: None,
             captures: e.captures,
+            look_while_landing: false,
         },
     )
 }

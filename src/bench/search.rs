@@ -154,6 +154,7 @@ pub fn fly(
             max_time,
             trace: None,
             captures: 1,
+            look_while_landing: false,
         },
     )
 }

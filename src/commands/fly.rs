@@ -274,6 +274,7 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
         max_time: args.max_time,
         trace: args.trace.clone(),
         captures: 1,
+        look_while_landing: true,
     };
     let mut recorder = match &args.record {
         Some(_) => Some(start_recording(args, &core, &label)?),

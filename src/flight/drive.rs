@@ -47,6 +47,11 @@ impl<'a> Driver<'a> {
         self.core.publish();
     }
 
+    /// Stops the core handing frames to vision (`FlightCore::stop_looking`).
+    pub fn stop_looking(&mut self) {
+        self.core.stop_looking();
+    }
+
     /// Hands the core's new photos to the photo sink and tells the core where they went;
     /// whether there were any.
     fn deliver(&mut self) -> bool {

@@ -29,6 +29,9 @@ pub struct HeadlessOptions {
     /// Land after this many photos (at least 1; the search goes on from `holding`
     /// between them, as it does when the view changes).
     pub captures: u32,
+    /// Keep looking (vision on every frame) after the search has ended, while landing.
+    /// The benches turn it off: nothing they report comes from the landing.
+    pub look_while_landing: bool,
 }
 
 /// One photo of a headless flight.
@@ -348,6 +351,9 @@ pub fn run_recorded(
                 break snap
             }
             _ => {}
+        }
+        if landing_by.is_some() && !opts.look_while_landing {
+            driver.stop_looking();
         }
         if landing_by.is_some_and(|d| now > d) {
             break snap;

@@ -56,6 +56,8 @@ pub struct FlightCore {
     search_view: Option<(Layout, Score)>,
     frame: Option<Frame>,
     latest_frame: Option<Frame>,
+    /// New frames go to vision; off once a bench flight's search has ended.
+    looking: bool,
     pose: Pose,
     manual: Option<(Stick, f64)>,
     stick: Stick,
@@ -125,6 +127,7 @@ impl FlightCore {
             search_view: None,
             frame: None,
             latest_frame: None,
+            looking: true,
             pose: Pose::default(),
             manual: None,
             stick: Stick::HOVER,
@@ -390,10 +393,17 @@ impl FlightCore {
         self.layout = Some(layout);
     }
 
+    /// Stops handing frames to vision, for good: a bench flight whose search has ended
+    /// lands without anyone looking (the frames are then never drawn, and no vision
+    /// failsafe waits on a frame that was not asked for). The last observation stays.
+    pub fn stop_looking(&mut self) {
+        self.looking = false;
+    }
+
     /// Hands the newest frame to vision and takes what it saw; true when a new
     /// observation came (`level` says whether the body tilted its frame).
     fn see(&mut self) -> bool {
-        if let Some(frame) = self.link.frame() {
+        if let Some(frame) = self.link.frame().filter(|_| self.looking) {
             if self.tilts.len() == TILTS_KEPT {
                 self.tilts.pop_front();
             }
