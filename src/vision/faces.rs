@@ -164,12 +164,14 @@ impl FaceDetector {
 
     /// Every face in a full-resolution frame (`bgr` and its grey copy), in
     /// full-resolution pixels; side-on faces too when `profiles` (and the parameters)
-    /// say so.
+    /// say so. A frontal candidate on a face in `tracked` (followed, and re-detected
+    /// around itself on this frame) needs no eye check: it is already known to be one.
     pub fn detect(
         &mut self,
         bgr: &Mat,
         gray: &Mat,
         profiles: bool,
+        tracked: &[Rect],
     ) -> Result<Vec<Rect>, VisionError> {
         let s = self.params.detect_scale.clamp(0.05, 1.0);
         let small = if s < 1.0 {
@@ -191,7 +193,7 @@ impl FaceDetector {
         if let Some(eyes) = &mut self.eyes {
             let mut kept = Vec::with_capacity(frontal.len());
             for f in frontal {
-                if eyes.confirms(bgr, gray, f)? {
+                if tracked.iter().any(|t| on_face(&f, t)) || eyes.confirms(bgr, gray, f)? {
                     kept.push(f);
                 }
             }
@@ -331,6 +333,17 @@ fn run_cascade(
         Size::new(max, max),
     )?;
     Ok(found.to_vec())
+}
+
+/// A detection on a face already followed: they overlap (IoU above 0.2), or the
+/// detection's centre lies inside the followed face.
+pub fn on_face(found: &Rect, followed: &Rect) -> bool {
+    let c = found.center();
+    found.iou(followed) > 0.2
+        || (c.x > followed.x
+            && c.x < followed.x + followed.w
+            && c.y > followed.y
+            && c.y < followed.y + followed.h)
 }
 
 /// Two boxes on one head: they overlap, or their centres lie closer than 1.2 widths of

@@ -24,7 +24,7 @@
 
 use super::body::person_from_face;
 use super::circles::{self, CircleParams};
-use super::faces::{FaceDetector, FaceParams};
+use super::faces::{on_face, FaceDetector, FaceParams};
 use super::lines::{self, LineParams};
 use super::tracker::Track;
 use super::{Observation, StageTimings, VisionError};
@@ -110,7 +110,7 @@ impl Background {
             .spawn(move || {
                 for (bgr, gray) in req_rx {
                     let found = detector
-                        .detect(&bgr, &gray, true)
+                        .detect(&bgr, &gray, true, &[])
                         .map_err(|e| e.to_string());
                     if res_tx.send(found).is_err() {
                         break;
@@ -225,7 +225,7 @@ impl Pipeline {
         let faces = if self.cfg.circles.is_some() {
             Vec::new()
         } else {
-            self.detector.detect(bgr, &gray, true)?
+            self.detector.detect(bgr, &gray, true, &[])?
         };
         t.faces_ms = ms(s);
         self.finish(bgr, &gray, faces, true, t, start)
@@ -336,7 +336,8 @@ impl Pipeline {
                     .inline_passes
                     .is_multiple_of(self.cfg.profile_every.max(1));
                 self.inline_passes += 1;
-                let mut found = self.detector.detect(bgr, &gray, profiles)?;
+                let tracked: Vec<Rect> = self.tracks.iter().map(|k| k.face).collect();
+                let mut found = self.detector.detect(bgr, &gray, profiles, &tracked)?;
                 if searching && found.is_empty() {
                     // Nobody near: every `far_every`-th such frame, look for people
                     // too far for the frontal cascade, through their upper body.
@@ -372,14 +373,7 @@ impl Pipeline {
         ts: f64,
     ) -> Result<(), VisionError> {
         for face in found {
-            let c = face.center();
-            let hit = self.tracks.iter_mut().find(|k| {
-                k.face.iou(&face) > 0.2
-                    || (c.x > k.face.x
-                        && c.x < k.face.x + k.face.w
-                        && c.y > k.face.y
-                        && c.y < k.face.y + k.face.h)
-            });
+            let hit = self.tracks.iter().find(|k| on_face(&face, &k.face));
             match hit {
                 // Already followed (and re-detected on fresh frames): a full pass, which
                 // may have run on an older frame, does not move it.
