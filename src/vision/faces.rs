@@ -242,48 +242,95 @@ impl FaceDetector {
             .collect())
     }
 
-    /// Looks again for one face near `face` (full-resolution pixels), in a window twice
-    /// its size, for sizes from 0.7x to 1.45x: frontal, then, with `side_on`, in profile.
-    /// Returns the best match, if any.
+    /// Looks again for one face near `face` (full-resolution pixels), as far around it
+    /// as `around` says: frontal, then, with `side_on`, in profile (always as far as for
+    /// a found face: a head turning side-on changes its box). Returns the best match, if
+    /// any.
     pub fn detect_around(
         &mut self,
         gray: &Mat,
         face: Rect,
         side_on: bool,
+        around: Around,
     ) -> Result<Option<Rect>, VisionError> {
         self.local_calls += 1;
-        let win = Rect::new(face.x - face.w, face.y - face.h, face.w * 3.0, face.h * 3.0);
-        let Some(roi) = roi_in(gray, win) else {
+        let (margin, lo, hi) = around.reach();
+        let Some(roi) = window_around(gray, face, margin) else {
             return Ok(None);
         };
         let view = Mat::roi(gray, roi)?;
         // Frontal first, where the face is about 40 px: enough for the cascade, cheap. A
         // face the cascade's window cannot hold at its own size (a far one) is upscaled.
-        let s = if face.h * 0.7 < WINDOW {
+        let s = if face.h * lo < WINDOW {
             40.0 / face.h
         } else {
             (40.0 / face.h).min(1.0)
         };
         let img = scaled_any(&view, s)?;
-        let (lo, hi) = (0.7 * face.h, 1.45 * face.h);
-        let mut found = self.run(&img, lo * s, hi * s)?;
-        let mut at = s;
-        if found.is_empty() && side_on && self.profile.is_some() {
+        let found = self.run(&img, lo * face.h * s, hi * face.h * s)?;
+        let mut best = found
+            .into_iter()
+            .map(|r| to_rect(r, s, roi.x as f64, roi.y as f64))
+            .collect::<Vec<_>>();
+        if best.is_empty() && side_on && self.profile.is_some() {
             // The head may have turned: look for it side-on before giving up. The
             // profile cascade is the weaker, so it gets more pixels, finer steps and,
             // next to a face already tracked, fewer neighbours (measured on renders of
             // turned heads: docs/vision.md).
-            at = (LOCAL_PROFILE_PX / face.h).min(1.0);
-            let img = scaled(&view, at)?;
-            found =
-                self.run_profiles_with(&img, lo * at, hi * at, 1.05, LOCAL_PROFILE_NEIGHBOURS)?;
+            let (margin, lo, hi) = Around::Found.reach();
+            if let Some(roi) = window_around(gray, face, margin) {
+                let view = Mat::roi(gray, roi)?;
+                let at = (LOCAL_PROFILE_PX / face.h).min(1.0);
+                let img = scaled(&view, at)?;
+                let (min, max) = (lo * face.h * at, hi * face.h * at);
+                best = self
+                    .run_profiles_with(&img, min, max, 1.05, LOCAL_PROFILE_NEIGHBOURS)?
+                    .into_iter()
+                    .map(|r| to_rect(r, at, roi.x as f64, roi.y as f64))
+                    .collect();
+            }
         }
         let c = face.center();
-        Ok(found
+        Ok(best
             .into_iter()
-            .map(|r| to_rect(r, at, roi.x as f64, roi.y as f64))
             .min_by(|a, b| a.center().distance(c).total_cmp(&b.center().distance(c))))
     }
+}
+
+/// How far `detect_around` looks around a face.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Around {
+    /// A followed face, which CamShift has moved on this very frame: within half a face
+    /// of it, at 0.8x to 1.25x its size (three frames cannot change a face's size by
+    /// a fifth at the speeds a search flies). The cascade's cost is mostly its smallest
+    /// windows, so this costs about a third of `Found`.
+    Followed,
+    /// A face found on an older frame, or not yet checked: within a whole face of it, at
+    /// 0.7x to 1.45x its size.
+    Found,
+}
+
+impl Around {
+    /// The window's margin on each side, in face sizes, and the smallest and largest
+    /// face looked for, in face heights.
+    fn reach(self) -> (f64, f64, f64) {
+        match self {
+            Around::Followed => (0.5, 0.8, 1.25),
+            Around::Found => (1.0, 0.7, 1.45),
+        }
+    }
+}
+
+/// The part of `gray` within `margin` face sizes of `face` on each side; None when that
+/// is outside the frame.
+fn window_around(gray: &Mat, face: Rect, margin: f64) -> Option<CvRect> {
+    let win = Rect::new(
+        face.x - face.w * margin,
+        face.y - face.h * margin,
+        face.w * (1.0 + 2.0 * margin),
+        face.h * (1.0 + 2.0 * margin),
+    );
+    roi_in(gray, win)
 }
 
 /// The height a tracked face is scaled to for the profile re-detection, px.

@@ -24,7 +24,7 @@
 
 use super::body::person_from_face;
 use super::circles::{self, CircleParams};
-use super::faces::{on_face, FaceDetector, FaceParams};
+use super::faces::{on_face, Around, FaceDetector, FaceParams};
 use super::lines::{self, LineParams};
 use super::tracker::Track;
 use super::{Observation, StageTimings, VisionError};
@@ -279,7 +279,10 @@ impl Pipeline {
             if (frame + track.id).is_multiple_of(every) {
                 // A face missed frontally once may have turned: look side-on as well.
                 let side_on = track.missed > 0;
-                match self.detector.detect_around(&gray, track.face, side_on)? {
+                let found =
+                    self.detector
+                        .detect_around(&gray, track.face, side_on, Around::Followed)?;
+                match found {
                     Some(face) => track.confirm(face, &hsv, ts)?,
                     None => track.missed += 1,
                 }
@@ -385,7 +388,8 @@ impl Pipeline {
                     let now = if fresh && self.cfg.faces.verify_eyes {
                         Some(face)
                     } else {
-                        self.detector.detect_around(gray, face, true)?
+                        self.detector
+                            .detect_around(gray, face, true, Around::Found)?
                     };
                     if let Some(now) = now {
                         let mut track = Track::new(self.next_id, now, hsv, ts)?;
