@@ -81,19 +81,44 @@ pub struct VisionWorker {
     dead: bool,
     circles: bool,
     pending: Option<Look>,
+    /// Says when the worker thread has ended, its pipeline dropped.
+    ended: Receiver<()>,
     /// Frames dropped because a newer one came before the worker was free.
     pub dropped: u64,
+}
+
+/// Most seconds dropping a worker waits for its thread to end (a stalled one is left).
+const END_WAIT: Duration = Duration::from_secs(2);
+
+impl Drop for VisionWorker {
+    /// Closes the worker's queue and waits (at most `END_WAIT`) for its thread to finish
+    /// the frame in hand and drop its pipeline. A process that exited with the thread
+    /// still inside OpenCV crashed in OpenCV's thread pool as it was torn down.
+    fn drop(&mut self) {
+        drop(std::mem::replace(&mut self.jobs, mpsc::channel().0));
+        let _ = self.ended.recv_timeout(END_WAIT);
+    }
+}
+
+/// Sends on its channel when dropped: the last thing a worker thread does.
+struct EndSignal(Sender<()>);
+
+impl Drop for EndSignal {
+    fn drop(&mut self) {
+        let _ = self.0.send(());
+    }
 }
 
 impl VisionWorker {
     /// Starts a worker (loading the cascade on its thread) and waits until it is ready.
     pub fn start(spec: WorkerSpec) -> Result<VisionWorker, VisionError> {
         let circles = spec.pipeline.circles.is_some();
-        let (jobs, results) = spawn(&spec)?;
+        let (jobs, results, ended) = spawn(&spec)?;
         Ok(VisionWorker {
             spec,
             jobs,
             results,
+            ended,
             busy: false,
             late: false,
             dead: false,
@@ -109,9 +134,11 @@ impl VisionWorker {
         spec.pipeline.circles = self
             .circles
             .then(|| spec.pipeline.circles.unwrap_or_default());
-        let (jobs, results) = spawn(&spec)?;
+        // The old thread, if hung, is abandoned: its end is no longer waited for.
+        let (jobs, results, ended) = spawn(&spec)?;
         self.jobs = jobs;
         self.results = results;
+        self.ended = ended;
         self.busy = false;
         self.late = false;
         self.dead = false;
@@ -197,14 +224,22 @@ impl VisionWorker {
     }
 }
 
-fn spawn(spec: &WorkerSpec) -> Result<(Sender<Job>, Receiver<Outcome>), VisionError> {
+/// The worker's queue, its answers, and the signal that it has ended.
+type Spawned = (Sender<Job>, Receiver<Outcome>, Receiver<()>);
+
+fn spawn(spec: &WorkerSpec) -> Result<Spawned, VisionError> {
     let (jobs_tx, jobs_rx) = mpsc::channel::<Job>();
     let (out_tx, out_rx) = mpsc::channel::<Outcome>();
     let (ready_tx, ready_rx) = mpsc::channel::<Result<(), VisionError>>();
+    let (ended_tx, ended_rx) = mpsc::channel::<()>();
     let spec = spec.clone();
     std::thread::Builder::new()
         .name("vision".into())
         .spawn(move || {
+            // Declared first, so dropped last: after the pipeline, the spec and the
+            // channels, which are taken into locals for that.
+            let _ended = EndSignal(ended_tx);
+            let (spec, jobs_rx, out_tx, ready_tx) = (spec, jobs_rx, out_tx, ready_tx);
             IN_WORKER.with(|w| w.set(true));
             let mut pipeline = match Pipeline::new(spec.pipeline.clone()) {
                 Ok(p) => {
@@ -244,7 +279,7 @@ fn spawn(spec: &WorkerSpec) -> Result<(Sender<Job>, Receiver<Outcome>), VisionEr
         })
         .map_err(|e| VisionError::Worker(e.to_string()))?;
     match ready_rx.recv() {
-        Ok(Ok(())) => Ok((jobs_tx, out_rx)),
+        Ok(Ok(())) => Ok((jobs_tx, out_rx, ended_rx)),
         Ok(Err(e)) => Err(e),
         Err(_) => Err(VisionError::Worker(
             "the vision worker did not start".into(),
@@ -264,5 +299,45 @@ fn observe(p: &mut Pipeline, detector: Detector, look: &Look) -> Result<Layout, 
         // The scene's geometry: no pixel is needed (nor drawn).
         (Detector::Truth, Some(truth)) => Ok(truth.clone()),
         _ => Ok(p.process(&to_mat(look.frame.image.get())?)?.layout()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::drone::Image;
+
+    #[test]
+    fn dropping_a_worker_waits_for_its_thread_to_finish_the_frame_in_hand() {
+        // The hook holds the worker busy for 0.3 s on the frame it is given.
+        let hook: FaultHook = Arc::new(|_| std::thread::sleep(Duration::from_millis(300)));
+        let spec = WorkerSpec {
+            pipeline: PipelineConfig {
+                background: false,
+                ..PipelineConfig::default()
+            },
+            detector: Detector::Haar,
+            faults: Some(hook.clone()),
+            wait: Duration::ZERO,
+        };
+        let mut worker = VisionWorker::start(spec).expect("the cascade loads");
+        let frame = Frame {
+            index: 1,
+            t: 0.0,
+            image: Image::new(64, 36).into(),
+        };
+        worker.offer(frame, None, Some(1.0));
+        assert!(worker.collect().is_none(), "the answer is not in yet");
+        assert_eq!(
+            Arc::strong_count(&hook),
+            3,
+            "ours, the worker's, its thread's"
+        );
+        drop(worker);
+        assert_eq!(
+            Arc::strong_count(&hook),
+            1,
+            "the thread has ended, its spec dropped, when the worker is gone"
+        );
     }
 }
