@@ -164,8 +164,9 @@ impl FaceDetector {
 
     /// Every face in a full-resolution frame (`bgr` and its grey copy), in
     /// full-resolution pixels; side-on faces too when `profiles` (and the parameters)
-    /// say so. A frontal candidate on a face in `tracked` (followed, and re-detected
-    /// around itself on this frame) needs no eye check: it is already known to be one.
+    /// say so. A frontal candidate on a face in `tracked` (the faces the pipeline
+    /// follows) skips the eye check: that face is followed already, so the check would
+    /// decide nothing.
     pub fn detect(
         &mut self,
         bgr: &Mat,
