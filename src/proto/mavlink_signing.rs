@@ -49,6 +49,8 @@ pub enum Verdict {
 pub struct Signer {
     data: SigningData,
     sequence: std::sync::atomic::AtomicU8,
+    /// Held from signing to sending in `sign_then`.
+    order: std::sync::Mutex<()>,
 }
 
 impl fmt::Debug for Signer {
@@ -63,7 +65,22 @@ impl Signer {
         Signer {
             data: SigningData::from_config(SigningConfig::new(*key.bytes(), link_id, true, false)),
             sequence: Default::default(),
+            order: Default::default(),
         }
+    }
+
+    /// Signs `msg` and hands it to `send` before any other message is signed here.
+    /// Signed messages must leave in the order of their timestamps: a receiver takes
+    /// one older than the last it took for a replay and drops it (pymavlink dropped a
+    /// COMMAND_ACK signed on one thread and overtaken by a heartbeat from another).
+    pub fn sign_then<T>(
+        &self,
+        from: (u8, u8),
+        msg: &MavMessage,
+        send: impl FnOnce(&MAVLinkMessageRaw) -> T,
+    ) -> T {
+        let _turn = self.order.lock().unwrap_or_else(|e| e.into_inner());
+        send(&self.sign(from, msg))
     }
 
     /// `msg` from `from` (system, component) as a signed MAVLink 2 frame.
@@ -133,6 +150,30 @@ mod tests {
 
     fn key(b: u8) -> SigningKey {
         SigningKey::from_bytes([b; 32])
+    }
+
+    #[test]
+    fn messages_signed_and_sent_from_many_threads_leave_in_timestamp_order() {
+        let signer = Signer::new(&key(7), 1);
+        let sent = std::sync::Mutex::new(Vec::new());
+        let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA::default());
+        std::thread::scope(|scope| {
+            for _ in 0..4 {
+                scope.spawn(|| {
+                    for _ in 0..500 {
+                        signer.sign_then((1, 1), &hb, |raw| {
+                            let MAVLinkMessageRaw::V2(m) = raw else {
+                                panic!("signed frames are MAVLink 2")
+                            };
+                            sent.lock().unwrap().push(m.signature_timestamp());
+                        });
+                    }
+                });
+            }
+        });
+        let sent = sent.into_inner().unwrap();
+        assert_eq!(sent.len(), 2000);
+        assert!(sent.windows(2).all(|w| w[0] < w[1]), "out of order");
     }
 
     #[test]

@@ -61,6 +61,10 @@ struct Shared {
     /// Since when setpoints have streamed without a break.
     stream_since: Option<Instant>,
     signing: SigningState,
+    /// Held from signing a message to sending it, so that signed messages leave in the
+    /// order of their timestamps (a vehicle drops an older one as a replay). The stream
+    /// and command tasks both send, on a multi-threaded runtime.
+    send_order: Arc<tokio::sync::Mutex<()>>,
     /// Whether the take-off job has ended (so the vehicle in the air is flying, in our
     /// hands or its own).
     takeoff_done: bool,
@@ -69,6 +73,8 @@ struct Shared {
 
 /// Sends `msg`, signed once signing is on.
 async fn send(conn: &Conn, shared: &Mutex<Shared>, msg: &MavMessage) -> bool {
+    let order = shared.lock().send_order.clone();
+    let _turn = order.lock().await;
     let raw = shared.lock().signing.outgoing(msg);
     match raw {
         Some(raw) => conn.send_raw(&raw).await.is_ok(),
@@ -228,6 +234,7 @@ impl MavlinkLink {
             takeoff_done: false,
             stream_since: None,
             signing: SigningState::new(signing),
+            send_order: Default::default(),
             notes: Default::default(),
         }));
         let health: SharedHealth = Arc::new(Mutex::new(Health::default()));

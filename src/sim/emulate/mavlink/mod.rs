@@ -48,7 +48,7 @@ struct Shared {
 /// Sends `m` as the autopilot, signed when signing is on.
 fn send(conn: &Conn, signer: Option<&Signer>, m: &MavMessage) {
     let _ = match signer {
-        Some(sg) => conn.send_raw(&sg.sign((1, 1), m)),
+        Some(sg) => sg.sign_then((1, 1), m, |raw| conn.send_raw(raw)),
         None => conn.send(&header(), m),
     };
 }
