@@ -127,6 +127,33 @@ fn servo_captures_every_scene_well_and_without_oscillating() {
 }
 
 #[test]
+fn on_the_landscape_the_servo_looks_at_the_mirrored_view_and_takes_it() {
+    // Settled with the walker on the right third, the building's edges are out of the
+    // frame to the right; the mirrored view (the face on the left third) brings them in
+    // and is better. The oracle is the reference.
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene("landscape");
+    let style = Style::builtin("single-thirds").unwrap();
+    let best = skyframe::sim::oracle::search(&s, &style).e_best;
+    for detector in [Detector::Truth, Detector::Haar] {
+        let f = flight(s.clone(), "single-thirds", StrategyKind::Servo, detector);
+        let r = fly(&f, 40.0, dir.path());
+        assert!(r.captured, "{detector:?}: {}", r.phase);
+        let photo = r.final_score.as_ref().unwrap();
+        let e = photo.score.e;
+        assert!(
+            e >= 0.97 * best,
+            "{detector:?}: E {e} against the oracle's {best}"
+        );
+        let face = photo.subjects[0].anchor;
+        assert!(
+            face[0] < 640.0,
+            "{detector:?}: the face is at {face:?}, right of centre"
+        );
+    }
+}
+
+#[test]
 fn paper_tuned_brings_the_circle_target_to_the_centre() {
     // The printed lines cannot (tests/bench_paper.rs); the tuned reading steers the
     // balance directly.

@@ -54,6 +54,55 @@ pub fn stick_for(e: [f64; 4], view: &View, active: [bool; 4]) -> Stick {
     }
 }
 
+/// A move that ends faster than this along its axis, m/s, is braked.
+pub const BRAKE_FROM: f64 = 0.15;
+/// Horizontal speeds (m/s) under this end a brake.
+pub const BRAKE_ABOVE: f64 = 0.04;
+/// Stick per unit of speed (as a fraction of the top speed) when braking.
+const BRAKE_GAIN: f64 = 2.0;
+
+/// Braking at the end of a move: a stick-free drone only slows by drag (a second or
+/// more), a braked one in a fraction of that, so a view that is reached is also held.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Brake {
+    /// Lateral, forward: a move along the axis has ended and the drone still drifts.
+    engaged: [bool; 2],
+}
+
+impl Brake {
+    /// `stick` with each horizontal axis whose move has just ended (it is no longer
+    /// `active`) at more than `BRAKE_FROM` braking the drift along it, until that drift is
+    /// under `BRAKE_ABOVE`. An axis that was not moved is left alone, so that noise in the
+    /// velocity never makes it chatter.
+    pub fn apply(&mut self, mut stick: Stick, view: &View, active: [bool; 4]) -> Stick {
+        let (fwd, right) = body_axes(view.pose.yaw_deg);
+        let v = [
+            view.velocity[0] * right[0] + view.velocity[1] * right[1],
+            view.velocity[0] * fwd[0] + view.velocity[1] * fwd[1],
+        ];
+        let top = view.top_speed.max(0.1);
+        for (k, axis) in [1, 3].into_iter().enumerate() {
+            if active[axis] {
+                // A fast move is braked at its end; a slow one (a small correction) is
+                // left to drag, so that a brake never turns a nudge into a sign change.
+                self.engaged[k] = v[k].abs() > BRAKE_FROM;
+                continue;
+            }
+            if self.engaged[k] && v[k].abs() <= BRAKE_ABOVE {
+                self.engaged[k] = false;
+            }
+            if self.engaged[k] {
+                let brake = (-BRAKE_GAIN * v[k] / top).clamp(-1.0, 1.0);
+                match axis {
+                    1 => stick.roll = brake,
+                    _ => stick.pitch = brake,
+                }
+            }
+        }
+        stick
+    }
+}
+
 /// A flight to one target pose.
 #[derive(Debug, Clone)]
 pub struct FlyTo {
@@ -104,5 +153,61 @@ impl FlyTo {
             self.settled_for = 0.0;
         }
         (stick_for(e, view, active), self.settled_for >= SETTLE_S)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compose::Style;
+    use crate::drone::Fence;
+    use crate::finder::CameraModel;
+
+    fn view(style: &Style, velocity: [f64; 3]) -> View<'_> {
+        View {
+            t: 0.0,
+            dt: 1.0 / 30.0,
+            layout: None,
+            score: Default::default(),
+            style,
+            pose: Pose::default(),
+            velocity,
+            camera: CameraModel::new(1280.0, 720.0, 80.0),
+            top_speed: 2.0,
+            max_climb: 0.7,
+            max_yaw_rate: 90.0,
+            fence: Fence::new(None, 10.0, 30.0),
+        }
+    }
+
+    const MOVING: [bool; 4] = [false, true, false, true];
+    const STILL: [bool; 4] = [false; 4];
+
+    #[test]
+    fn a_fast_move_is_braked_at_its_end_until_the_drift_is_gone() {
+        let style = Style::builtin("single-thirds").unwrap();
+        let mut brake = Brake::default();
+        // Heading north: forward is north, right is east.
+        let fast = view(&style, [0.3, 0.5, 0.0]);
+        let s = brake.apply(Stick::HOVER, &fast, MOVING);
+        assert_eq!(s, Stick::HOVER, "a moving axis is the plan's");
+        let s = brake.apply(Stick::HOVER, &fast, STILL);
+        assert!(s.pitch < -0.4 && s.roll < -0.2, "{s:?}");
+        let slower = brake.apply(Stick::HOVER, &view(&style, [0.1, 0.2, 0.0]), STILL);
+        assert!(slower.pitch > s.pitch && slower.pitch < 0.0, "{slower:?}");
+        let stopped = brake.apply(Stick::HOVER, &view(&style, [0.01, 0.02, 0.0]), STILL);
+        assert_eq!(stopped, Stick::HOVER);
+        // Released: a later drift with no move before it is not braked.
+        let drift = brake.apply(Stick::HOVER, &view(&style, [0.3, 0.3, 0.0]), STILL);
+        assert_eq!(drift, Stick::HOVER);
+    }
+
+    #[test]
+    fn a_slow_correction_is_left_to_drag() {
+        let style = Style::builtin("single-thirds").unwrap();
+        let mut brake = Brake::default();
+        let slow = view(&style, [0.0, 0.1, 0.0]);
+        brake.apply(Stick::HOVER, &slow, MOVING);
+        assert_eq!(brake.apply(Stick::HOVER, &slow, STILL), Stick::HOVER);
     }
 }

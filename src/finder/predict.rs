@@ -125,6 +125,34 @@ pub fn predict(layout: &Layout, cam: &CameraModel, mv: Move) -> Option<Layout> {
     })
 }
 
+/// Smallest turn, degrees, worth a look at the mirrored view: a subject this close to
+/// the centre is framed the same from either side.
+pub const MIN_MIRROR_TURN_DEG: f64 = 8.0;
+
+/// The turn, degrees clockwise, that puts a lone subject's anchor as far on the other
+/// side of the frame's centre as it is now: the mirrored composition (a subject on the
+/// left third instead of the right). `None` unless the style scores points against the
+/// thirds and one subject is in view, or when the turn would be too small to matter.
+///
+/// The plan cannot score that view: what the turn brings into the frame (a building's
+/// edge, say) is not in the layout, so only flying there and looking tells.
+pub fn mirror_turn(
+    layout: &Layout,
+    style: &crate::compose::Style,
+    cam: &CameraModel,
+) -> Option<f64> {
+    if style.weights.rt <= 0.0 || style.thirds.point <= 0.0 {
+        return None;
+    }
+    let [s] = layout.subjects.as_slice() else {
+        return None;
+    };
+    let a = s.anchor_or_center();
+    let angle = ((a.x - cam.width / 2.0) / cam.focal).atan().to_degrees();
+    let turn = 2.0 * angle;
+    (turn.abs() >= MIN_MIRROR_TURN_DEG).then_some(turn)
+}
+
 /// How far each axis may move in one plan.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MoveLimits {

@@ -13,14 +13,17 @@
 //! best view seen if that was better by more than 0.01 (and above tau), converges if
 //! the averaged E is above tau, and otherwise runs a short simplex with small intervals.
 
-use super::fly_to::{stick_for, FlyTo, STOPPED};
+use super::fly_to::{stick_for, Brake, FlyTo, STOPPED, TOLERANCE};
 use super::predict::{self, Move, MoveLimits};
 use super::simplex::Simplex;
-use super::{Decision, Strategy, StrategyDisplay, View};
+use super::{wrap_deg, Decision, Strategy, StrategyDisplay, View};
 use crate::config::settings::{SearchParams, StrategyKind};
+use crate::drone::Pose;
 
 /// Planned moves smaller than these are not flown: dz m, dlateral m, dyaw deg, dforward m.
 pub const DEADBAND: [f64; 4] = [0.05, 0.08, 1.2, 0.10];
+/// A planned turn this small (degrees) still counts as holding the view.
+pub const FOLLOW_TURN_DEG: f64 = 4.0;
 /// Seconds the plan must stay inside the dead band with the drone stopped.
 pub const SETTLE_S: f64 = 0.4;
 /// Most seconds of servoing before it moves on to the refinement regardless.
@@ -39,10 +42,30 @@ pub const BUFFETED_AFTER_S: f64 = 5.0;
 
 enum Stage {
     Servoing,
-    Returning(FlyTo, f64),
+    Probing(Box<Probe>),
+    /// Flying back to a view: the flight, seconds spent, and (after a look at the
+    /// mirrored view) the E it was settled at, to capture or refine on arrival.
+    Returning(FlyTo, f64, Option<f64>),
     Refining(Box<Simplex>),
     Done,
 }
+
+/// A look at the mirrored view: turned there, the E seen once settled, and where to go
+/// back to.
+struct Probe {
+    fly: FlyTo,
+    back: Pose,
+    e_here: f64,
+    seen: Vec<f64>,
+    planned: f64,
+    spent: f64,
+}
+
+/// Settled above tau but under this, the servo looks at the mirrored view once before it
+/// captures (see `predict::mirror_turn`).
+pub const PROBE_BELOW: f64 = 0.98;
+/// Most seconds the look at the mirrored view may take.
+pub const MAX_PROBE_S: f64 = 4.0;
 
 /// Settled this much below the best E seen, the servo flies back to where that was.
 pub const RETURN_MARGIN: f64 = 0.01;
@@ -61,8 +84,11 @@ pub struct Servo {
     servo_time: f64,
     recent: Vec<f64>,
     counts: Vec<usize>,
-    best: Option<(f64, crate::drone::Pose)>,
+    best: Option<(f64, Pose)>,
     returned: bool,
+    probed: bool,
+    mirror: Option<f64>,
+    brake: Brake,
     refine_time: f64,
 }
 
@@ -80,7 +106,47 @@ impl Servo {
             counts: Vec::new(),
             best: None,
             returned: false,
+            probed: false,
+            mirror: None,
+            brake: Brake::default(),
             refine_time: 0.0,
+        }
+    }
+
+    /// Settled at a view with E `e`: first look at the mirrored view once if this one is
+    /// not excellent, since what lies beyond the frame's edge may make the other side
+    /// better and only a look can tell; then capture or refine.
+    fn finish(&mut self, view: &View, e: f64) -> Decision {
+        match self.mirror.filter(|_| !self.probed && e < PROBE_BELOW) {
+            Some(turn) => {
+                self.probed = true;
+                let target = Pose {
+                    yaw_deg: view.pose.yaw_deg + turn,
+                    ..view.pose
+                };
+                self.stage = Stage::Probing(Box::new(Probe {
+                    fly: FlyTo::new(target, false),
+                    back: view.pose,
+                    e_here: e,
+                    seen: Vec::new(),
+                    planned: f64::NEG_INFINITY,
+                    spent: 0.0,
+                }));
+                Decision::HOVER
+            }
+            None => self.conclude(e),
+        }
+    }
+
+    /// Settled at a view with E `e` and nothing more to look at: capture if it is above
+    /// tau, else refine on E itself.
+    fn conclude(&mut self, e: f64) -> Decision {
+        if e >= self.params.tau {
+            self.stage = Stage::Done;
+            Decision::DONE
+        } else {
+            self.stage = Stage::Refining(Box::new(self.refinement()));
+            Decision::HOVER
         }
     }
 
@@ -109,8 +175,14 @@ impl Strategy for Servo {
                 if self.recent.len() > RECENT {
                     self.recent.remove(0);
                 }
-                if self.best.is_none_or(|(b, _)| view.score.e > b) {
-                    self.best = Some((view.score.e, view.pose));
+                // The best view is judged on a few frames, not one: a single frame's E
+                // jumps with the detector's noise, and flying back to such a peak is
+                // flying back to nothing.
+                if self.recent.len() == RECENT {
+                    let e = self.recent.iter().sum::<f64>() / RECENT as f64;
+                    if self.best.is_none_or(|(b, _)| e > b) {
+                        self.best = Some((e, view.pose));
+                    }
                 }
             }
         }
@@ -146,13 +218,18 @@ impl Strategy for Servo {
                         self.plan = Some((mv, value));
                         self.plans += 1;
                     }
+                    self.mirror = predict::mirror_turn(layout, view.style, &view.camera);
                 }
                 let mv = self.plan.map(|p| p.0).unwrap_or([0.0; 4]);
                 let active = [0, 1, 2, 3].map(|i| mv[i].abs() > DEADBAND[i]);
                 let speed = view.velocity[0]
                     .hypot(view.velocity[1])
                     .hypot(view.velocity[2]);
-                if !active.iter().any(|a| *a) && speed < STOPPED {
+                // A small turn (following a subject who strolls) keeps the view: it does
+                // not count against holding still.
+                let following = active[2] && mv[2].abs() <= FOLLOW_TURN_DEG;
+                let moving = active[0] || active[1] || active[3] || (active[2] && !following);
+                if !moving && speed < STOPPED {
                     self.settled_for += view.dt;
                 } else {
                     self.settled_for = 0.0;
@@ -163,8 +240,8 @@ impl Strategy for Servo {
                     && self.servo_time >= BUFFETED_AFTER_S
                     && self.recent.iter().all(|e| *e >= self.params.tau);
                 if steady_above {
-                    self.stage = Stage::Done;
-                    return Decision::DONE;
+                    let e = self.recent.iter().sum::<f64>() / RECENT as f64;
+                    return self.finish(view, e);
                 }
                 let settled = self.settled_for >= SETTLE_S || self.servo_time >= MAX_SERVO_S;
                 if settled && !self.recent.is_empty() {
@@ -174,27 +251,68 @@ impl Strategy for Servo {
                         .filter(|(b, _)| *b > e + RETURN_MARGIN && *b >= self.params.tau);
                     if let Some((_, pose)) = better.filter(|_| !self.returned) {
                         // The view was better on the way: go back there and take it.
-                        self.stage = Stage::Returning(FlyTo::new(pose, false), 0.0);
+                        self.stage = Stage::Returning(FlyTo::new(pose, false), 0.0, None);
                         return Decision::HOVER;
                     }
-                    if e >= self.params.tau {
-                        self.stage = Stage::Done;
-                        return Decision::DONE;
-                    }
-                    self.stage = Stage::Refining(Box::new(self.refinement()));
-                    return Decision::HOVER;
+                    return self.finish(view, e);
                 }
                 Decision {
-                    stick: stick_for(mv, view, active),
+                    stick: self.brake.apply(stick_for(mv, view, active), view, active),
                     converged: false,
                 }
             }
-            Stage::Returning(f, spent) => {
+            Stage::Probing(probe) => {
+                probe.spent += view.dt;
+                let lost = view.layout.is_some_and(|l| l.subjects.is_empty());
+                let (stick, _) = probe.fly.step(view);
+                // Only the heading matters for a look: it need not wait for the drone to
+                // stop drifting.
+                let turned =
+                    wrap_deg(probe.fly.target.yaw_deg - view.pose.yaw_deg).abs() <= TOLERANCE[2];
+                if let Some(layout) = view.layout.filter(|_| turned || !probe.seen.is_empty()) {
+                    probe.seen.push(view.score.e);
+                    if probe.seen.len() == RECENT && !layout.subjects.is_empty() {
+                        // What the servo could make of this side, now that it is in view.
+                        let m = crate::drone::TARGET_MARGIN_M;
+                        let z_range = (view.fence.lo[2] + m, view.fence.hi[2] - m);
+                        let limits = MoveLimits::at(view, z_range);
+                        let (_, planned) =
+                            predict::plan(layout, view.style, &view.camera, limits, None, true);
+                        probe.planned = planned;
+                    }
+                }
+                if probe.seen.len() >= RECENT {
+                    let seen = probe.seen.iter().sum::<f64>() / probe.seen.len() as f64;
+                    if seen.max(probe.planned) > probe.e_here + RETURN_MARGIN {
+                        // Better on the other side, as seen or as planned from what is
+                        // now in view: servo on from here. Should it end worse, the
+                        // return to the best view seen brings the drone back.
+                        self.settled_for = 0.0;
+                        self.servo_time = 0.0;
+                        self.plan = None;
+                        self.stage = Stage::Servoing;
+                        return Decision::HOVER;
+                    }
+                }
+                if lost || probe.seen.len() >= RECENT || probe.spent > MAX_PROBE_S {
+                    let (back, e) = (probe.back, probe.e_here);
+                    self.stage = Stage::Returning(FlyTo::new(back, false), 0.0, Some(e));
+                    return Decision::HOVER;
+                }
+                Decision::fly(stick)
+            }
+            Stage::Returning(f, spent, then) => {
+                let then = *then;
                 let (stick, arrived) = f.step(view);
                 *spent += view.dt;
                 if arrived {
-                    self.stage = Stage::Done;
-                    return Decision::DONE;
+                    return match then {
+                        Some(e) => self.conclude(e),
+                        None => {
+                            self.stage = Stage::Done;
+                            Decision::DONE
+                        }
+                    };
                 }
                 if *spent > MAX_RETURN_S {
                     // In gusts the drone may never settle there: servo on from here, and
@@ -233,6 +351,7 @@ impl Strategy for Servo {
                 operation: match other {
                     Stage::Done => "converged".into(),
                     Stage::Returning(..) => "returning to the best view".into(),
+                    Stage::Probing(..) => "looking at the mirrored view".into(),
                     _ => "servoing".into(),
                 },
                 iteration: self.plans,
@@ -241,5 +360,137 @@ impl Strategy for Servo {
                 ..StrategyDisplay::default()
             },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compose::{score, Layout, Point, Rect, Segment, Style, Subject};
+    use crate::drone::Fence;
+    use crate::finder::CameraModel;
+
+    const W: f64 = 1280.0;
+    const H: f64 = 720.0;
+
+    /// A world seen from a fixed point: a subject at bearing `SUBJECT_DEG`, and far
+    /// horizontal edges, each over a span of bearings at one image row. Only turning
+    /// changes the view, which is all a look at the mirrored view does.
+    struct World {
+        edges: Vec<(f64, f64, f64)>,
+    }
+
+    const SUBJECT_DEG: f64 = 15.0;
+
+    impl World {
+        fn layout(&self, cam: &CameraModel, yaw: f64) -> Layout {
+            let x = |bearing: f64| W / 2.0 + cam.focal * (bearing - yaw).to_radians().tan();
+            let half = (W / 2.0 / cam.focal).atan().to_degrees();
+            // A body box with 0.10 of the frame (a region-size peak) and its face on the
+            // upper third row.
+            let ax = x(SUBJECT_DEG);
+            let mut subject = Subject::boxed(Rect::new(ax - 128.0, 210.0, 256.0, 360.0));
+            subject.anchor = Some(Point::new(ax, H / 3.0));
+            let lines = self
+                .edges
+                .iter()
+                .filter_map(|&(from, to, v)| {
+                    let (a, b) = (from.max(yaw - half + 0.5), to.min(yaw + half - 0.5));
+                    (b - a > 2.0).then(|| Segment::new(x(a), v * H, x(b), v * H))
+                })
+                .collect();
+            Layout {
+                width: W,
+                height: H,
+                subjects: vec![subject],
+                lines,
+            }
+        }
+    }
+
+    /// Flies the servo in `world` from heading 0 until it converges: the headings flown
+    /// and the E at the end.
+    fn fly(world: &World) -> (Vec<f64>, f64) {
+        let style = Style::builtin("single-thirds").unwrap();
+        let cam = CameraModel::new(W, H, 80.0);
+        let mut servo = Servo::new(SearchParams::default());
+        let mut yaw = 0.0;
+        let mut headings = Vec::new();
+        for tick in 0..30 * 40 {
+            let layout = world.layout(&cam, yaw);
+            let sc = score(&layout, &style);
+            let view = View {
+                t: tick as f64 / 30.0,
+                dt: 1.0 / 30.0,
+                layout: Some(&layout),
+                score: sc,
+                style: &style,
+                pose: Pose {
+                    yaw_deg: yaw,
+                    ..Pose::default()
+                },
+                velocity: [0.0; 3],
+                camera: cam,
+                top_speed: 2.0,
+                max_climb: 0.7,
+                max_yaw_rate: 90.0,
+                fence: Fence::new(None, 10.0, 30.0),
+            };
+            let d = servo.step(&view);
+            if d.converged {
+                return (headings, sc.e);
+            }
+            yaw += d.stick.yaw * 90.0 / 30.0;
+            headings.push(yaw);
+        }
+        panic!("no convergence in 40 s; headings {headings:?}");
+    }
+
+    /// E at heading 0.
+    fn first_view(world: &World) -> f64 {
+        let style = Style::builtin("single-thirds").unwrap();
+        score(&world.layout(&CameraModel::new(W, H, 80.0), 0.0), &style).e
+    }
+
+    /// An edge off the third row where the drone first looks, so that the view there is
+    /// good (E above tau) but not excellent.
+    const HERE: (f64, f64, f64) = (-45.0, 5.0, 0.42);
+
+    #[test]
+    fn a_good_view_is_compared_with_its_mirror_and_the_better_side_is_taken() {
+        // Beyond the right edge of the first view, an edge on the third row: the
+        // mirrored view (the subject on the left third) sees it and is better.
+        let better = World {
+            edges: vec![HERE, (45.0, 90.0, 1.0 / 3.0)],
+        };
+        let (headings, e) = fly(&better);
+        let turn = 2.0 * SUBJECT_DEG;
+        let last = *headings.last().unwrap();
+        assert!((last - turn).abs() < 3.0, "ended at {last}, not the mirror");
+        let here = first_view(&better);
+        assert!((0.95..PROBE_BELOW).contains(&here), "E here {here}");
+        assert!(e > here + RETURN_MARGIN, "E {e} against {here} here");
+        // Beyond the edge, an edge across the middle: the mirrored view is worse, and the
+        // servo goes back to take the first one.
+        let worse = World {
+            edges: vec![HERE, (45.0, 90.0, 0.5)],
+        };
+        let (headings, e) = fly(&worse);
+        let furthest = headings.iter().copied().fold(f64::MIN, f64::max);
+        let last = *headings.last().unwrap();
+        assert!(furthest > turn - 3.0, "it did not look: at most {furthest}");
+        assert!(last.abs() < 3.0, "it did not come back: at {last}");
+        assert!((e - first_view(&worse)).abs() < 0.005, "E {e}");
+    }
+
+    #[test]
+    fn an_excellent_view_is_captured_without_a_look() {
+        let world = World {
+            edges: vec![(-45.0, 90.0, 1.0 / 3.0)],
+        };
+        let (headings, e) = fly(&world);
+        let furthest = headings.iter().map(|h| h.abs()).fold(0.0, f64::max);
+        assert!(furthest < 3.0, "turned {furthest} degrees");
+        assert!(e >= PROBE_BELOW, "E {e}");
     }
 }
