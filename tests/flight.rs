@@ -119,9 +119,13 @@ fn servo_captures_every_scene_well_and_without_oscillating() {
             assert!(e >= 0.9, "{name}/{detector:?}: final E {e}");
             let flips = r.sign_changes_after_tau.into_iter().max().unwrap();
             assert!(
-                flips <= 6,
+                flips <= 3,
                 "{name}/{detector:?}: {flips} sign changes after tau"
             );
+            // Simulated seconds from auto start to the photo (8.3 s is the slowest
+            // row of docs/PERFORMANCE.md's last run, landscape with the cascade).
+            let t = r.time_to_capture_s.unwrap();
+            assert!(t <= 10.0, "{name}/{detector:?}: captured after {t} s");
         }
     }
 }
@@ -608,26 +612,33 @@ fn turning_portrait(turns: Vec<[f64; 2]>) -> (FlightReport, Vec<(f64, u64)>) {
 
 #[test]
 fn a_subject_who_turns_side_on_mid_search_is_kept() {
-    // From 4 s the subject turns 90 degrees (1 s), stays side-on for 3 s, turns back.
-    let (r, seen) = turning_portrait(vec![[4.0, 90.0], [8.0, 180.0]]);
+    // From 2.8 s (the search began at 2.3 s) the subject turns 90 degrees (1 s), stays
+    // side-on for 3 s, turns back.
+    let (r, seen) = turning_portrait(vec![[2.8, 90.0], [6.8, 180.0]]);
     let found = r
         .events
         .iter()
         .find(|e| e.kind == EventKind::SubjectFound)
         .expect("the subject is found");
-    assert!(found.t < 4.0, "{:?}", r.events);
+    assert!(found.t < 2.8, "{:?}", r.events);
     // Mid-search: the search had not converged when the turn began.
     let converged = r.events.iter().find(|e| e.kind == EventKind::Converged);
-    assert!(converged.is_none_or(|c| c.t > 4.0), "{:?}", r.events);
+    assert!(converged.is_none_or(|c| c.t > 2.8), "{:?}", r.events);
     assert!(
         !r.events.iter().any(|e| e.kind == EventKind::SubjectLost),
         "{:?}",
         r.events
     );
-    // Seen on every tick of the turn and while side-on, by the profile cascade.
+    // Seen on every tick of the turn and while side-on, by the profile cascade, for as
+    // long as the drone is up there looking (a photo may come while they are side-on).
+    let landing = r
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::Landing)
+        .map_or(f64::MAX, |e| e.t);
     let during: Vec<_> = seen
         .iter()
-        .filter(|(t, _)| (4.0..8.0).contains(t))
+        .filter(|(t, _)| (2.8..6.8f64.min(landing)).contains(t))
         .collect();
     assert!(!during.is_empty());
     let held = during.iter().filter(|(_, n)| *n >= 1).count();
@@ -641,21 +652,21 @@ fn a_subject_who_turns_side_on_mid_search_is_kept() {
 
 #[test]
 fn a_subject_who_turns_away_is_lost_then_found_again_and_the_search_goes_on() {
-    // From 4 s the subject turns their back (2 s at 90 degrees a second), stays turned
-    // away for 2 s, and turns back.
-    let (r, seen) = turning_portrait(vec![[4.0, 0.0], [8.0, 180.0]]);
+    // From 2.8 s (the search began at 2.3 s) the subject turns their back (2 s at 90
+    // degrees a second), stays turned away for 2 s, and turns back.
+    let (r, seen) = turning_portrait(vec![[2.8, 0.0], [6.8, 180.0]]);
     let at = |k: EventKind| r.events.iter().filter(move |e| e.kind == k).map(|e| e.t);
     let lost: Vec<f64> = at(EventKind::SubjectLost).collect();
     assert_eq!(lost.len(), 1, "{:?}", r.events);
-    assert!((4.0..8.0).contains(&lost[0]), "{:?}", r.events);
+    assert!((2.8..6.8).contains(&lost[0]), "{:?}", r.events);
     let again = at(EventKind::SubjectFound)
         .find(|t| *t > lost[0])
         .expect("found again when they turn back");
-    assert!((8.0..11.0).contains(&again), "{:?}", r.events);
+    assert!((6.8..9.8).contains(&again), "{:?}", r.events);
     // Nobody is seen from behind.
     assert!(seen
         .iter()
-        .filter(|(t, _)| (6.5..8.0).contains(t))
+        .filter(|(t, _)| (5.3..6.8).contains(t))
         .all(|(_, n)| *n == 0));
     // The search goes on, and converges on the subject facing the drone again.
     let captured = at(EventKind::Captured).next().expect("a photo");

@@ -109,6 +109,7 @@ pub struct FlyTo {
     /// Where to.
     pub target: Pose,
     one_axis: bool,
+    heading_only: bool,
     axis: usize,
     settled_for: f64,
 }
@@ -122,8 +123,24 @@ impl FlyTo {
         FlyTo {
             target,
             one_axis,
+            heading_only: false,
             axis: 0,
             settled_for: 0.0,
+        }
+    }
+
+    /// A turn to `heading_deg` where the drone is: only the heading is flown and judged,
+    /// so that holding the position does not add corrections to a mere look.
+    pub fn turn(from: Pose, heading_deg: f64) -> FlyTo {
+        FlyTo {
+            heading_only: true,
+            ..FlyTo::new(
+                Pose {
+                    yaw_deg: heading_deg,
+                    ..from
+                },
+                false,
+            )
         }
     }
 
@@ -131,9 +148,11 @@ impl FlyTo {
     pub fn step(&mut self, view: &View) -> (Stick, bool) {
         self.target = view.inside(self.target);
         let e = errors(self.target, view.pose);
-        let within = |i: usize| e[i].abs() <= TOLERANCE[i];
+        let within = |i: usize| e[i].abs() <= TOLERANCE[i] || (self.heading_only && i != 2);
         let mut active = [true; 4];
-        if self.one_axis {
+        if self.heading_only {
+            active = [false, false, true, false];
+        } else if self.one_axis {
             // Move on to the next axis once this one is close; the final check below
             // waits for every axis to be within tolerance together.
             while self.axis < 4 && e[ORDER[self.axis]].abs() <= 2.0 * TOLERANCE[ORDER[self.axis]] {
@@ -147,7 +166,7 @@ impl FlyTo {
         let speed = view.velocity[0]
             .hypot(view.velocity[1])
             .hypot(view.velocity[2]);
-        if (0..4).all(within) && speed < STOPPED {
+        if (0..4).all(within) && (self.heading_only || speed < STOPPED) {
             self.settled_for += view.dt;
         } else {
             self.settled_for = 0.0;
@@ -200,6 +219,29 @@ mod tests {
         // Released: a later drift with no move before it is not braked.
         let drift = brake.apply(Stick::HOVER, &view(&style, [0.3, 0.3, 0.0]), STILL);
         assert_eq!(drift, Stick::HOVER);
+    }
+
+    #[test]
+    fn a_turn_flies_and_judges_the_heading_alone() {
+        let style = Style::builtin("single-thirds").unwrap();
+        let mut v = view(&style, [0.3, 0.0, 0.0]);
+        v.pose = Pose {
+            x: 1.0,
+            ..Pose::default()
+        };
+        let mut turn = FlyTo::turn(Pose::default(), 30.0);
+        let (s, arrived) = turn.step(&v);
+        assert!(s.yaw > 0.5 && s.roll == 0.0 && s.pitch == 0.0 && s.throttle == 0.0);
+        assert!(!arrived);
+        // At the heading, drifting and a metre off where it started: a turn is done
+        // once the heading has held for the settle time.
+        v.pose.yaw_deg = 30.0;
+        let ticks = (SETTLE_S * 30.0).ceil() as usize + 1;
+        let arrived = (0..ticks).map(|_| turn.step(&v).1).last().unwrap();
+        assert!(arrived);
+        // The same target as a full flight is not reached: the position is off.
+        let mut full = FlyTo::new(turn.target, false);
+        assert!(!(0..ticks).any(|_| full.step(&v).1));
     }
 
     #[test]

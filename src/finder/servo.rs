@@ -9,11 +9,14 @@
 //! lateral and forward distances, which come from the face size. As the view improves
 //! the planned move shrinks, so the loop closes through the camera and needs no position
 //! sensor. Small planned moves are dead-banded, so the sticks settle instead of
-//! chattering. When the plan is still and the drone is stopped, it flies back to the
-//! best view seen if that was better by more than 0.01 (and above tau), converges if
-//! the averaged E is above tau, and otherwise runs a short simplex with small intervals.
+//! chattering; the end of a fast move is braked. When the plan is still and the drone
+//! is stopped, it flies back to the best view seen if that was better by more than 0.01
+//! (and above tau); else, at a view short of excellent, it looks once at the mirrored
+//! view (the subject on the other third), which the plan cannot score since the turn
+//! brings in what is now beyond the frame; then it converges if the averaged E is above
+//! tau, and otherwise runs a short simplex with small intervals.
 
-use super::fly_to::{stick_for, Brake, FlyTo, STOPPED, TOLERANCE};
+use super::fly_to::{stick_for, Brake, FlyTo, TOLERANCE};
 use super::predict::{self, Move, MoveLimits};
 use super::simplex::Simplex;
 use super::{wrap_deg, Decision, Strategy, StrategyDisplay, View};
@@ -24,8 +27,11 @@ use crate::drone::Pose;
 pub const DEADBAND: [f64; 4] = [0.05, 0.08, 1.2, 0.10];
 /// A planned turn this small (degrees) still counts as holding the view.
 pub const FOLLOW_TURN_DEG: f64 = 4.0;
-/// Seconds the plan must stay inside the dead band with the drone stopped.
-pub const SETTLE_S: f64 = 0.4;
+/// Slower than this (m/s), with nothing planned, the drone holds the view: drag stops
+/// such a drift within a tenth of a metre.
+pub const HOLDING_SPEED: f64 = 0.15;
+/// Seconds the plan must stay inside the dead band with the drone holding the view.
+pub const SETTLE_S: f64 = 0.3;
 /// Most seconds of servoing before it moves on to the refinement regardless.
 pub const MAX_SERVO_S: f64 = 12.0;
 /// A full grid plan every this many plans (pattern search from the last plan between).
@@ -120,12 +126,8 @@ impl Servo {
         match self.mirror.filter(|_| !self.probed && e < PROBE_BELOW) {
             Some(turn) => {
                 self.probed = true;
-                let target = Pose {
-                    yaw_deg: view.pose.yaw_deg + turn,
-                    ..view.pose
-                };
                 self.stage = Stage::Probing(Box::new(Probe {
-                    fly: FlyTo::new(target, false),
+                    fly: FlyTo::turn(view.pose, view.pose.yaw_deg + turn),
                     back: view.pose,
                     e_here: e,
                     seen: Vec::new(),
@@ -229,7 +231,7 @@ impl Strategy for Servo {
                 // not count against holding still.
                 let following = active[2] && mv[2].abs() <= FOLLOW_TURN_DEG;
                 let moving = active[0] || active[1] || active[3] || (active[2] && !following);
-                if !moving && speed < STOPPED {
+                if !moving && speed < HOLDING_SPEED {
                     self.settled_for += view.dt;
                 } else {
                     self.settled_for = 0.0;
@@ -296,7 +298,8 @@ impl Strategy for Servo {
                 }
                 if lost || probe.seen.len() >= RECENT || probe.spent > MAX_PROBE_S {
                     let (back, e) = (probe.back, probe.e_here);
-                    self.stage = Stage::Returning(FlyTo::new(back, false), 0.0, Some(e));
+                    let fly = FlyTo::turn(view.pose, back.yaw_deg);
+                    self.stage = Stage::Returning(fly, 0.0, Some(e));
                     return Decision::HOVER;
                 }
                 Decision::fly(stick)
