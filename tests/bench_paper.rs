@@ -136,6 +136,37 @@ fn bench_search_on_the_truth_rows_alone_runs_in_seconds_and_bench_paper_refuses_
         .collect();
     assert_eq!(servo.len(), 12);
     assert!(servo.iter().all(|row| row["captured"] == true), "{servo:?}");
+    // The flights are handed out longest first; the rows keep the report's order, and
+    // are those of a serial run.
+    let order: Vec<_> = rows[..5]
+        .iter()
+        .map(|r| {
+            (
+                r["scene"].clone(),
+                r["strategy"].clone(),
+                r["mount"].clone(),
+            )
+        })
+        .collect();
+    let want = [
+        ("portrait", "servo", "gimbal"),
+        ("portrait", "simplex", "gimbal"),
+        ("portrait", "paper", "gimbal"),
+        ("portrait", "paper-tuned", "gimbal"),
+        ("portrait", "servo", "body"),
+    ]
+    .map(|(a, b, c)| (a.into(), b.into(), c.into()));
+    assert_eq!(order, want);
+    let serial = support::cli::skyframe(&[
+        "bench",
+        "search",
+        "--detector",
+        "truth",
+        "--jobs",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(support::cli::json_of(&serial)["rows"], r["rows"]);
     let out = support::cli::skyframe(&["bench", "paper", "--jobs", "0"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--jobs 0: use 1 or more"));

@@ -179,7 +179,7 @@ fn the_search_never_leaves_a_tight_geofence_on_the_simulator() {
         "base = \"sim\"\n[limits]\nmax_distance_m = 0.4\nmax_altitude_m = 1.9\n",
     )
     .unwrap();
-    let scene = ["--scene", "group"];
+    let scene = ["--scene", "landscape"];
     let (_, free) = headless(&scene);
     let reach = |trace: &[Value]| {
         trace

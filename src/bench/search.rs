@@ -201,6 +201,21 @@ fn jobs(detectors: &[Detector]) -> Result<(Vec<Job>, Runs), String> {
     Ok((jobs, runs))
 }
 
+/// A rough rank of how long a flight takes: the cascade's are the slow ones, and of
+/// those the searches that fly a minute or more (simplex, and Algorithm 1 where it never
+/// converges) the slowest.
+fn expected_cost(job: &Job) -> u32 {
+    let detector = match job.detector {
+        Detector::Haar => 10,
+        _ => 1,
+    };
+    let strategy = match job.strategy {
+        StrategyKind::Servo => 1,
+        _ => 8,
+    };
+    detector * strategy
+}
+
 fn row(job: &Job, photos: &std::path::Path, max_time: f64) -> Result<Row, String> {
     let store = PhotoStore::open(photos).map_err(|e| e.to_string())?;
     let r = fly(&job.scene, job.strategy, job.detector, 1, max_time, &store)?;
@@ -230,11 +245,21 @@ pub fn run(
 ) -> Result<SearchReport, String> {
     let tmp = std::env::temp_dir().join(format!("skyframe-bench-search-{}", std::process::id()));
     let (jobs, runs) = jobs(detectors)?;
-    let rows = parallel(&jobs, jobs_at_once, |i, job| {
-        row(job, &tmp.join(format!("{i:03}")), max_time)
-    })
-    .into_iter()
-    .collect::<Result<Vec<Row>, String>>();
+    // The longest flights go first, so that no core is left idle at the end while one
+    // long flight finishes; each row still goes back to its place in the report.
+    let mut order: Vec<usize> = (0..jobs.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(expected_cost(&jobs[i])));
+    let flown = parallel(&order, jobs_at_once, |_, &i| {
+        row(&jobs[i], &tmp.join(format!("{i:03}")), max_time)
+    });
+    let mut placed: Vec<Option<Result<Row, String>>> = jobs.iter().map(|_| None).collect();
+    for (&i, r) in order.iter().zip(flown) {
+        placed[i] = Some(r);
+    }
+    let rows = placed
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|| Err("a flight did not finish".into())))
+        .collect::<Result<Vec<Row>, String>>();
     let _ = std::fs::remove_dir_all(&tmp);
     let rows = rows?;
     let summary = runs
