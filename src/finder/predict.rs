@@ -297,6 +297,39 @@ mod tests {
     }
 
     #[test]
+    fn the_mirror_turn_puts_a_lone_subject_on_the_other_third() {
+        let thirds = Style::builtin("single-thirds").unwrap();
+        let on_right_third = Layout {
+            width: 1280.0,
+            height: 720.0,
+            subjects: vec![person_at(1280.0 * 2.0 / 3.0, 240.0, 50.0)],
+            lines: vec![],
+        };
+        let turn = mirror_turn(&on_right_third, &thirds, &cam()).unwrap();
+        let want = 2.0 * (1280.0 / 6.0 / cam().focal).atan().to_degrees();
+        assert!(
+            (turn - want).abs() < 1e-9 && turn > 30.0,
+            "{turn} vs {want}"
+        );
+        let after = predict(&on_right_third, &cam(), [0.0, 0.0, turn, 0.0]).unwrap();
+        let x = after.subjects[0].anchor.unwrap().x;
+        assert!((x - 1280.0 / 3.0).abs() < 1.0, "{x}");
+        // Nothing to mirror: a centred subject, two subjects, or a style without points.
+        let centred = Layout {
+            subjects: vec![person_at(660.0, 240.0, 50.0)],
+            ..on_right_third.clone()
+        };
+        assert_eq!(mirror_turn(&centred, &thirds, &cam()), None);
+        let two = Layout {
+            subjects: vec![person_at(853.0, 240.0, 50.0), person_at(400.0, 240.0, 50.0)],
+            ..on_right_third.clone()
+        };
+        assert_eq!(mirror_turn(&two, &thirds, &cam()), None);
+        let group = Style::builtin("group").unwrap();
+        assert_eq!(mirror_turn(&on_right_third, &group, &cam()), None);
+    }
+
+    #[test]
     fn the_plan_puts_a_lone_face_on_a_power_point() {
         let l = Layout {
             width: 1280.0,

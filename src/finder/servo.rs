@@ -10,7 +10,7 @@
 //! the planned move shrinks, so the loop closes through the camera and needs no position
 //! sensor. Small planned moves are dead-banded, so the sticks settle instead of
 //! chattering; the end of a fast move is braked. When the plan is still and the drone
-//! is stopped, it flies back to the best view seen if that was better by more than 0.01
+//! holds the view (slower than `HOLDING_SPEED`), it flies back to the best view seen if that was better by more than 0.01
 //! (and above tau); else, at a view short of excellent, it looks once at the mirrored
 //! view (the subject on the other third), which the plan cannot score since the turn
 //! brings in what is now beyond the frame; then it converges if the averaged E is above
@@ -296,7 +296,15 @@ impl Strategy for Servo {
                         return Decision::HOVER;
                     }
                 }
-                if lost || probe.seen.len() >= RECENT || probe.spent > MAX_PROBE_S {
+                if lost {
+                    // The subject went out of view on the way: no photo from a look. The
+                    // servo (and the flight core's lost-subject search) takes over.
+                    self.settled_for = 0.0;
+                    self.plan = None;
+                    self.stage = Stage::Servoing;
+                    return Decision::HOVER;
+                }
+                if probe.seen.len() >= RECENT || probe.spent > MAX_PROBE_S {
                     let (back, e) = (probe.back, probe.e_here);
                     let fly = FlyTo::turn(view.pose, back.yaw_deg);
                     self.stage = Stage::Returning(fly, 0.0, Some(e));
