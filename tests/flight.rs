@@ -122,8 +122,8 @@ fn servo_captures_every_scene_well_and_without_oscillating() {
                 flips <= 3,
                 "{name}/{detector:?}: {flips} sign changes after tau"
             );
-            // Simulated seconds from auto start to the photo (8.3 s is the slowest
-            // row of docs/PERFORMANCE.md's last run, landscape with the cascade).
+            // Simulated seconds from auto start to the photo (6.0 s is the slowest
+            // of these rows in docs/PERFORMANCE.md's last run: landscape, the cascade).
             let t = r.time_to_capture_s.unwrap();
             assert!(t <= 10.0, "{name}/{detector:?}: captured after {t} s");
         }
@@ -636,9 +636,15 @@ fn a_subject_who_turns_side_on_mid_search_is_kept() {
         .iter()
         .find(|e| e.kind == EventKind::Landing)
         .map_or(f64::MAX, |e| e.t);
+    let until = 6.8f64.min(landing);
+    assert!(
+        until - 2.8 >= 2.0,
+        "only {:.1} s side-on in the air",
+        until - 2.8
+    );
     let during: Vec<_> = seen
         .iter()
-        .filter(|(t, _)| (2.8..6.8f64.min(landing)).contains(t))
+        .filter(|(t, _)| (2.8..until).contains(t))
         .collect();
     assert!(!during.is_empty());
     let held = during.iter().filter(|(_, n)| *n >= 1).count();
