@@ -161,6 +161,13 @@ impl Servo {
     }
 }
 
+/// How far one plan may move from `view`'s pose: altitude kept inside the geofence, with
+/// its margin.
+fn plan_limits(view: &View) -> MoveLimits {
+    let m = crate::drone::TARGET_MARGIN_M;
+    MoveLimits::at(view, (view.fence.lo[2] + m, view.fence.hi[2] - m))
+}
+
 impl Strategy for Servo {
     fn kind(&self) -> StrategyKind {
         StrategyKind::Servo
@@ -203,9 +210,7 @@ impl Strategy for Servo {
                         // a big move on a view that is not really there; hold still.
                         self.plan = None;
                     } else {
-                        let m = crate::drone::TARGET_MARGIN_M;
-                        let z_range = (view.fence.lo[2] + m, view.fence.hi[2] - m);
-                        let limits = MoveLimits::at(view, z_range);
+                        let limits = plan_limits(view);
                         let coarse = self.plans.is_multiple_of(COARSE_EVERY);
                         let warm = self.plan.map(|p| p.0);
                         let (mv, value) =
@@ -275,11 +280,14 @@ impl Strategy for Servo {
                     probe.seen.push(view.score.e);
                     if probe.seen.len() == RECENT && !layout.subjects.is_empty() {
                         // What the servo could make of this side, now that it is in view.
-                        let m = crate::drone::TARGET_MARGIN_M;
-                        let z_range = (view.fence.lo[2] + m, view.fence.hi[2] - m);
-                        let limits = MoveLimits::at(view, z_range);
-                        let (_, planned) =
-                            predict::plan(layout, view.style, &view.camera, limits, None, true);
+                        let (_, planned) = predict::plan(
+                            layout,
+                            view.style,
+                            &view.camera,
+                            plan_limits(view),
+                            None,
+                            true,
+                        );
                         probe.planned = planned;
                     }
                 }
