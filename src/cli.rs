@@ -307,7 +307,7 @@ pub struct EmulateArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Inject a fault to drill the ground station's failsafes: link-silence@SECS[+DUR]
-    /// (telemetry and video stop), battery-drain@SECS[+DUR] (10 % a second), push@SECS
+    /// (telemetry and video stop), battery-drain@SECS[+DUR] (10 % a second, down to 5 %), push@SECS
     /// (a 1 m/s shove to the right) or, MAVLink only, pilot-hold@SECS (its pilot switches
     /// it to Hold), seconds after take-off. Repeatable.
     #[arg(long, value_name = "FAULT")]
@@ -339,9 +339,10 @@ pub struct FlyArgs {
     #[arg(long, value_name = "NAME|FILE")]
     pub scene: Option<String>,
     /// The drone profile: limits, search settings, keys, preview (see `skyframe list
-    /// profiles`), or a profile file.
-    #[arg(long, value_name = "NAME|FILE", default_value = "sim")]
-    pub profile: String,
+    /// profiles`), or a profile file [default: the shipped profile of --link: sim,
+    /// ardrone, tello, mavlink-px4].
+    #[arg(long, value_name = "NAME|FILE")]
+    pub profile: Option<String>,
     /// The style [default: the profile's]: a name (see `skyframe list styles`) or a file.
     #[arg(long, value_name = "NAME|FILE")]
     pub style: Option<String>,

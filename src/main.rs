@@ -12,7 +12,16 @@ fn main() -> ExitCode {
     // Every command that flies, scores or serves keeps a log; `list` does not.
     if !matches!(cli.command, Some(Command::List(_))) {
         // No log is no reason to keep a drone on the ground: say so, and go on.
-        if let Err(failure) = commands::log::init(cli.log_level, None) {
+        let command = match &cli.command {
+            None | Some(Command::Fly(_)) => "fly",
+            Some(Command::Score(_)) => "score",
+            Some(Command::List(_)) => "list",
+            Some(Command::Oracle(_)) => "oracle",
+            Some(Command::Replay(_)) => "replay",
+            Some(Command::Emulate(_)) => "emulate",
+            Some(Command::Bench(_)) => "bench",
+        };
+        if let Err(failure) = commands::log::init(cli.log_level, None, command) {
             let _ = writeln!(
                 std::io::stderr(),
                 "skyframe: warning: {failure}; going on without a log"
@@ -39,6 +48,7 @@ fn main() -> ExitCode {
                 // An abnormal ending (the terminal lost, a landing never confirmed).
                 commands::log::tell_log_path();
             }
+            commands::log::flush();
             ExitCode::from(code as u8)
         }
         Err(failure) => {
@@ -65,6 +75,7 @@ fn main() -> ExitCode {
                     commands::log::tell_where(&message)
                 }
             }
+            commands::log::flush();
             ExitCode::from(failure.exit_code() as u8)
         }
     }

@@ -289,8 +289,10 @@ fn tello_battery_drain_warns_lands_and_refuses_another_take_off() {
     let (mut core, _) = tello_core("", no_fence());
     take_off(&mut core);
     core.handle(Intent::StartAuto);
+    // 10 % a second from 1 s after take-off, each threshold confirmed for 3 s: critical
+    // some 12 s in, later when the machine is loaded and the emulator's clock lags.
     assert!(
-        tick_until(&mut core, 15.0, |c| has(c, EventKind::BatteryCritical)),
+        tick_until(&mut core, 40.0, |c| has(c, EventKind::BatteryCritical)),
         "{:?}",
         core.events()
     );

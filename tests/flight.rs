@@ -11,6 +11,7 @@ use skyframe::drone::Stick;
 use skyframe::flight::drive::Driver;
 use skyframe::flight::headless::{FlightReport, HeadlessOptions};
 use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode, Phase};
+use skyframe::record::photo_queue::PhotoQueue;
 use skyframe::record::photos::PhotoStore;
 use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::{Scene, Wind};
@@ -349,7 +350,7 @@ fn every_stick_is_clamped_to_the_profile_limits() {
 #[test]
 fn the_walker_is_searched_again_after_the_first_photo() {
     let dir = tempfile::tempdir().unwrap();
-    let mut store = PhotoStore::open(dir.path()).unwrap();
+    let mut store = PhotoQueue::start(PhotoStore::open(dir.path()).unwrap(), true).unwrap();
     let mut core = sim_core(&flight(
         scene("walker"),
         "single-thirds",
@@ -702,7 +703,8 @@ fn a_bench_flight_lands_without_looking_and_a_mission_keeps_looking() {
     );
     let landing_frames = |look: bool| {
         let mut core = sim_core(&f).unwrap();
-        let mut store = PhotoStore::open(&dir.path().join(format!("{look}"))).unwrap();
+        let store = PhotoStore::open(&dir.path().join(format!("{look}"))).unwrap();
+        let mut store = PhotoQueue::start(store, true).unwrap();
         let mut seen = FramesSeen::default();
         let opts = HeadlessOptions {
             max_time: 30.0,

@@ -143,7 +143,8 @@ fn intents_that_cannot_act_now_say_why() {
 #[test]
 fn a_photo_s_flight_time_counts_from_take_off_and_the_link_clock_is_beside_it() {
     let dir = tempfile::tempdir().unwrap();
-    let mut store = skyframe::record::photos::PhotoStore::open(dir.path()).unwrap();
+    let store = skyframe::record::photos::PhotoStore::open(dir.path()).unwrap();
+    let mut store = skyframe::record::photo_queue::PhotoQueue::start(store, true).unwrap();
     let mut core = core();
     let mut driver = Driver::new(&mut core, Some(&mut store), Vec::new());
     // Five seconds on the ground first, as an operator takes before arming.

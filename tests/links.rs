@@ -380,14 +380,15 @@ fn a_pilot_taking_the_vehicle_back_mid_search_ends_auto_and_the_station_does_not
     let _p = ports();
     for protocol in ["mavlink-px4", "mavlink"] {
         // The landscape scene: a search of several seconds, so the pilot's switch to
-        // Hold, 4 s after take-off, comes during it.
+        // Hold, 7 s after take-off, comes during it (PX4's take-off alone, with its
+        // climb and the setpoints streamed before OFFBOARD, takes 4 to 5 s).
         let emu = Emulator::start_with(&[
             "--protocol",
             protocol,
             "--scene",
             "landscape",
             "--inject",
-            "pilot-hold@4",
+            "pilot-hold@7",
         ]);
         let home = tempfile::tempdir().unwrap();
         let photos = tempfile::tempdir().unwrap();
@@ -410,7 +411,8 @@ fn a_pilot_taking_the_vehicle_back_mid_search_ends_auto_and_the_station_does_not
         };
         // The vehicle's own words, then auto left, then the mission lands it.
         let pilot = said("error", "vehicle: RC: pilot switched to").expect("the STATUSTEXT");
-        let left = said("manual", "the vehicle took control").expect("auto left");
+        let left = said("manual", "the vehicle took control")
+            .unwrap_or_else(|| panic!("{protocol}: auto left: {events:#?}"));
         let landed = said("landed", "").expect("landed");
         assert!(pilot < left && left < landed, "{protocol}: {events:#?}");
         // No fight: after the pilot's switch the station never asked for a mode again.
@@ -495,8 +497,9 @@ fn a_refused_arm_reaches_the_event_log_with_the_vehicle_s_reason() {
     }
     link.takeoff().unwrap();
     let mut notes = Vec::new();
+    let refused = |n: &LinkNote| matches!(n, LinkNote::Error(e) if e.contains("MAV_CMD_COMPONENT_ARM_DISARM refused"));
     let until = Instant::now() + Duration::from_secs(5);
-    while notes.len() < 2 && Instant::now() < until {
+    while !notes.iter().any(refused) && Instant::now() < until {
         notes.extend(std::iter::from_fn(|| link.take_note()));
         std::thread::sleep(Duration::from_millis(20));
     }
@@ -584,11 +587,14 @@ fn with_signing_on_the_station_sets_up_the_vehicle_and_ignores_spoofed_telemetry
         FlightState::Landed,
         "a spoofed landed state was read"
     );
+    // From another address than the vehicle's, they never reach the signature check:
+    // the peer lock ignores them (and says so).
     let notes: Vec<LinkNote> = std::iter::from_fn(|| link.take_note()).collect();
     assert!(
-        notes.iter().any(|n| matches!(n, LinkNote::Error(e) if e.contains("unsigned or badly signed MAVLink messages dropped"))),
+        notes.iter().any(|n| matches!(n, LinkNote::Warning(e) if e.contains("MAVLink datagrams from others than the vehicle ignored"))),
         "{notes:?}"
     );
+    assert!(link.telemetry().unwrap().health.foreign >= 80);
     // The station's own commands, signed, are still taken: it flies.
     link.takeoff().unwrap();
     let until = Instant::now() + Duration::from_secs(20);

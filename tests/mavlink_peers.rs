@@ -166,7 +166,8 @@ fn the_station_flies_a_vehicle_built_on_mavsdk_s_autopilot_plugins() {
     s.keys("L");
     s.wait_for("on the ground", 30);
     s.keys("Q");
-    assert_eq!(s.wait_exit(10), Some(0));
+    let code = s.wait_exit(10);
+    assert_eq!(code, Some(0), "{}", s.screen());
     s.assert_restored();
     let out = vehicle.wait_with_output().unwrap();
     let r: Value = serde_json::from_slice(&out.stdout).unwrap();

@@ -283,6 +283,18 @@ fn broken_recordings_replay_what_is_readable_with_one_warning() {
         assert!(r["warning"].as_str().unwrap().contains(want));
         assert_eq!(r["frames"], 1, "{name}: the readable frame is replayed");
     }
+    // A kept frame that is not an image is said, by name, on stderr and in the JSON.
+    let (r, err) = replay_json(Path::new(&fixture("unreadable-frame")));
+    assert_eq!(r["frames"], 1, "the readable frame is replayed");
+    assert!(
+        err.contains("frame not replayed") && err.contains("000002.jpg"),
+        "{err}"
+    );
+    assert_eq!(r["dropped_frames"].as_array().unwrap().len(), 1, "{r}");
+    assert!(r["warning"]
+        .as_str()
+        .unwrap()
+        .contains("1 frame(s) could not be replayed"));
     let out = skyframe(&["replay", &fixture("not-a-recording"), "--headless"]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);

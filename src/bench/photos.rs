@@ -13,6 +13,7 @@
 
 use super::vision::MIN_FACE_PX;
 use crate::compose::Rect;
+use crate::config::input_file;
 use crate::config::toml_file;
 use crate::vision::{image_file, Pipeline, PipelineConfig, VisionError};
 use serde::{Deserialize, Serialize};
@@ -107,7 +108,7 @@ pub fn matches(seen: &Rect, label: &Rect) -> bool {
 
 fn load_labels(dir: &Path) -> Result<Vec<Labelled>, PhotoSetError> {
     let path = dir.join(LABELS);
-    let text = std::fs::read_to_string(&path).map_err(|e| {
+    let text = input_file::read_text(&path, input_file::DATA_MAX).map_err(|e| {
         PhotoSetError::Labels(format!(
             "{}: cannot read the labels file ({e}); a photo folder holds `{LABELS}` with one \
              [[photo]] table per photo: file = \"x.jpg\", faces = [[x, y, w, h], ...]",

@@ -2,6 +2,7 @@
 
 use super::Failure;
 use crate::cli::EmulateArgs;
+use crate::config::input_file;
 use crate::sim::emulate::{stop_on_signals, EmulatorOptions, Protocol};
 use crate::sim::faults::FaultPlan;
 use crate::sim::scene::Scene;
@@ -41,7 +42,7 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
             ))
         }
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| {
+            let text = input_file::read_text(path, input_file::KEY_MAX).map_err(|e| {
                 Failure::Input(format!("--signing-key-file {}: {e}", path.display()))
             })?;
             Some(

@@ -13,11 +13,13 @@ use crate::flight::headless::{self, FlightLabel, HeadlessOptions};
 use crate::flight::sink::FlightSink;
 use crate::flight::{Detector, FlightCore};
 use crate::record::format::Header;
+use crate::record::photo_queue::PhotoQueue;
 use crate::record::photos::{self, PhotoStore};
-use crate::record::sinks::RecordPlan;
-use crate::record::writer::{self, Recorder};
+use crate::record::sinks::{RecordPlan, RecordingSink};
+use crate::record::writer;
 use crate::sim::faults::FaultPlan;
 use crate::sim::scene::Scene;
+use std::io::Write;
 
 /// Parses `X,Y,Z,YAW_DEG`.
 pub fn parse_start(text: &str) -> Result<Pose, Failure> {
@@ -54,7 +56,12 @@ struct Setup {
 }
 
 fn setup(args: &FlyArgs, realtime: bool) -> Result<Setup, Failure> {
-    let profile = profiles::load(&args.profile)?;
+    // Without --profile, the drone --link names flies with its own shipped profile.
+    let name = args.profile.clone().unwrap_or_else(|| {
+        let kind = args.link.unwrap_or(crate::drone::LinkKind::Sim);
+        profiles::shipped_for(kind).to_string()
+    });
+    let profile = profiles::load(&name)?;
     let style = styles::load(args.style.as_deref().unwrap_or(&profile.style))?;
     let dir = args.photos.clone().unwrap_or_else(photos::default_dir);
     let store = PhotoStore::open(&dir).map_err(|e| Failure::Input(e.to_string()))?;
@@ -115,6 +122,8 @@ fn link_kind(args: &FlyArgs, profile: &Profile) -> LinkKind {
 struct Built {
     core: FlightCore,
     store: PhotoStore,
+    /// The simulator on its own clock: the disk is waited for, so a seed repeats.
+    repeatable: bool,
     profile: Profile,
     label: FlightLabel,
 }
@@ -135,6 +144,7 @@ fn build_core(args: &FlyArgs, s: Setup) -> Result<Built, Failure> {
         return Ok(Built {
             core,
             store: s.store,
+            repeatable: !flight.realtime,
             profile: s.profile,
             label,
         });
@@ -184,6 +194,7 @@ fn build_core(args: &FlyArgs, s: Setup) -> Result<Built, Failure> {
     Ok(Built {
         core,
         store: s.store,
+        repeatable: false,
         profile: s.profile,
         label,
     })
@@ -197,7 +208,7 @@ pub fn run(args: &FlyArgs) -> Result<(String, i32), Failure> {
     } else {
         let s = setup(args, true)?;
         let b = build_core(args, s)?;
-        let plan = record_plan(args, &b.core, &b.label)?;
+        let plan = record_plan(args, &b.core, &b.label, b.repeatable)?;
         super::station::run(args, b.core, b.store, &b.profile, plan)
     }
 }
@@ -207,6 +218,7 @@ fn record_plan(
     args: &FlyArgs,
     core: &FlightCore,
     label: &FlightLabel,
+    repeatable: bool,
 ) -> Result<RecordPlan, Failure> {
     if !(args.record_every.is_finite() && (0.0..=60.0).contains(&args.record_every)) {
         return Err(Failure::Input(format!(
@@ -235,26 +247,8 @@ fn record_plan(
         dir: args.record_dir.clone().unwrap_or_else(writer::default_dir),
         header,
         start: args.record.clone(),
+        repeatable,
     })
-}
-
-/// Opens the recording `--record [NAME]` asks for (headless).
-fn start_recording(
-    args: &FlyArgs,
-    core: &FlightCore,
-    label: &FlightLabel,
-) -> Result<Recorder, Failure> {
-    let plan = record_plan(args, core, label)?;
-    let now = crate::drone::clock::stamp(crate::drone::clock::now_ms());
-    let name = match plan.start.as_deref() {
-        Some(n) if !n.is_empty() => n.to_string(),
-        _ => format!("flight-{now}"),
-    };
-    let header = Header {
-        started: now,
-        ..plan.header
-    };
-    Recorder::create(&plan.dir.join(name), header).map_err(|e| Failure::Input(e.to_string()))
 }
 
 fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
@@ -266,41 +260,58 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
     }
     let Built {
         mut core,
-        mut store,
+        store,
+        repeatable,
         label,
         ..
     } = build_core(args, setup(args, false)?)?;
+    let mut photos = PhotoQueue::start(store, repeatable)
+        .map_err(|e| Failure::Runtime(format!("the photo writer did not start: {e}")))?;
     let opts = HeadlessOptions {
         max_time: args.max_time,
         trace: args.trace.clone(),
         captures: 1,
         look_while_landing: true,
     };
-    let mut recorder = match &args.record {
-        Some(_) => Some(start_recording(args, &core, &label)?),
+    let mut recording = match &args.record {
+        Some(_) => {
+            let plan = record_plan(args, &core, &label, repeatable)?;
+            let sink = RecordingSink::new(Some(plan), &mut core);
+            if let Some(why) = sink.failed_to_start() {
+                return Err(Failure::Input(why.to_string()));
+            }
+            Some(sink)
+        }
         None => None,
     };
     let r = headless::run_recorded(
         &mut core,
-        Some(&mut store),
+        Some(&mut photos),
         &opts,
         label,
-        recorder.as_mut().map(|r| r as &mut dyn FlightSink),
+        recording.as_mut().map(|r| r as &mut dyn FlightSink),
     )
     .map_err(|e| Failure::Runtime(format!("headless flight: {e}")))?;
-    let recorded = match recorder {
-        Some(rec) => {
-            if let Some(why) = &rec.stopped {
-                eprintln!("skyframe: warning: {why}");
-            }
-            Some(
-                rec.finish()
-                    .map_err(|e| Failure::Runtime(format!("recording: {e}")))?,
-            )
+    let recorded = recording.and_then(|rec| {
+        if let Some(why) = &rec.ended().stopped {
+            let _ = writeln!(std::io::stderr(), "skyframe: warning: {why}");
         }
-        None => None,
+        rec.ended().dir.clone()
+    });
+    // cli.md: 0 captured and landed, 3 landed without a photo, 4 the landing was never
+    // confirmed (whatever else happened).
+    let code = match (r.landed, r.captured) {
+        (false, _) => 4,
+        (true, true) => 0,
+        (true, false) => 3,
     };
-    let code = if r.captured { 0 } else { 3 };
+    if !r.landed {
+        let give_up = core.failsafe().landing_give_up_s;
+        let _ = writeln!(
+            std::io::stderr(),
+            "skyframe: the landing was never confirmed within failsafe.landing_give_up_s ({give_up:.0} s): the drone may still be in the air"
+        );
+    }
     let mut r = r;
     r.recording = recorded.map(|d| d.display().to_string());
     let text = if args.json {

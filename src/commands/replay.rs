@@ -43,8 +43,8 @@ fn screen(args: &ReplayArgs, rec: &reader::Recording) -> Result<String, Failure>
     Ok("skyframe: replay ended".into())
 }
 
-/// Replays: on the replay screen, or headless (JSON or a summary). What was skipped
-/// is one warning on stderr.
+/// Replays: on the replay screen, or headless (JSON or a summary). What the reader
+/// skipped is one warning on stderr, and each frame that could not be replayed another.
 pub fn run(args: &ReplayArgs) -> Result<String, Failure> {
     let rec = reader::open(&args.recording).map_err(|e| Failure::Input(e.to_string()))?;
     if let Some(w) = &rec.warning {
@@ -56,6 +56,9 @@ pub fn run(args: &ReplayArgs) -> Result<String, Failure> {
     crate::vision::use_single_threaded_opencv().map_err(|e| Failure::Runtime(e.to_string()))?;
     let r = replay::run(&rec, pipeline_config(&args.vision)?)
         .map_err(|e| Failure::Runtime(e.to_string()))?;
+    for frame in &r.dropped_frames {
+        eprintln!("skyframe: warning: frame not replayed: {frame}");
+    }
     if args.json {
         return serde_json::to_string(&r).map_err(|e| Failure::Runtime(e.to_string()));
     }

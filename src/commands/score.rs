@@ -49,7 +49,7 @@ pub fn run(args: &ScoreArgs) -> Result<String, Failure> {
 
 fn score_layout(path: &Path, style: &Style, json: bool) -> Result<String, Failure> {
     let shown = path.display();
-    let text = std::fs::read_to_string(path)
+    let text = crate::config::input_file::read_text(path, crate::config::input_file::DATA_MAX)
         .map_err(|e| Failure::Input(format!("{shown}: cannot read the layout file: {e}")))?;
     let layout = Layout::from_json(&text).map_err(|e| {
         Failure::Input(format!(

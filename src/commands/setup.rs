@@ -2,13 +2,16 @@
 //! built-in simulator from a scene (the only place a scene is loaded for a flight).
 
 use crate::compose::Style;
-use crate::config::settings::{FailsafeSettings, FenceLimits, Limits, SearchParams, StrategyKind};
+use crate::config::settings::{
+    FailsafeSettings, FenceLimits, Limits, SaveFailure, SearchParams, StrategyKind,
+};
 use crate::drone::Pose;
 use crate::finder::CameraModel;
 use crate::flight::capture::PhotoSink;
 use crate::flight::headless::{self, FlightLabel, FlightReport, HeadlessOptions};
 use crate::flight::vision_worker::{VisionWorker, WorkerSpec};
 use crate::flight::{CoreConfig, Detector, FlightCore};
+use crate::record::photo_queue::PhotoQueue;
 use crate::record::photos::PhotoStore;
 use crate::sim::faults::FaultPlan;
 use crate::sim::link::{SimLink, SimOptions};
@@ -61,6 +64,10 @@ pub struct Tuning {
     pub failsafe: FailsafeSettings,
     /// Geofence limits.
     pub fence: FenceLimits,
+    /// What happens when a photo cannot be saved.
+    pub on_save_failure: SaveFailure,
+    /// The profile's name.
+    pub profile: String,
 }
 
 impl Default for Tuning {
@@ -71,6 +78,8 @@ impl Default for Tuning {
             manual_hold_s: 0.3,
             failsafe: FailsafeSettings::default(),
             fence: FenceLimits::default(),
+            on_save_failure: SaveFailure::default(),
+            profile: crate::config::profiles::DEFAULT.to_string(),
         }
     }
 }
@@ -84,6 +93,8 @@ impl Tuning {
             manual_hold_s: p.keys.press_hold_s,
             failsafe: p.failsafe,
             fence: p.fence,
+            on_save_failure: p.on_save_failure,
+            profile: p.name.clone(),
         }
     }
 }
@@ -196,6 +207,8 @@ pub fn core_with(
         max_climb: rates.climb_m_s,
         max_yaw_rate: rates.yaw_rate_deg_s,
         manual_hold_s: f.tuning.manual_hold_s,
+        on_save_failure: f.tuning.on_save_failure,
+        profile: f.tuning.profile.clone(),
     };
     Ok(FlightCore::new(link, vision, cfg))
 }
@@ -218,7 +231,10 @@ pub fn fly(
     opts: &HeadlessOptions,
 ) -> Result<FlightReport, String> {
     let mut core = sim_core(f)?;
-    let mut photos = photos;
+    let mut photos = photos
+        .map(|store| PhotoQueue::start(store, !f.realtime))
+        .transpose()
+        .map_err(|e| format!("the photo writer did not start: {e}"))?;
     let photos = photos.as_mut().map(|p| p as &mut dyn PhotoSink);
     headless::run(&mut core, photos, opts, f.label()).map_err(|e| e.to_string())
 }

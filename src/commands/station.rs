@@ -11,8 +11,9 @@ use crate::config::themes;
 use crate::flight::live::LiveFlight;
 use crate::flight::operator::Heartbeat;
 use crate::flight::FlightCore;
+use crate::record::photo_queue::PhotoQueue;
 use crate::record::photos::PhotoStore;
-use crate::record::sinks::{LiveRecording, RecordPlan};
+use crate::record::sinks::{RecordPlan, RecordingSink};
 use crate::ui::keymap::KeyMap;
 use crate::ui::preview::{self, Painter, PreviewMode};
 use crate::ui::styles::Palette;
@@ -30,6 +31,7 @@ const EXIT_GRACE: std::time::Duration = std::time::Duration::from_secs(2);
 fn last_words() {
     ui::terminal::restore();
     super::log::tell_where("skyframe: the terminal stopped answering; the drone was landed");
+    super::log::flush();
 }
 
 /// Starts the ground station on `core` (built from `profile`, pacing itself in real time).
@@ -65,7 +67,9 @@ pub fn run(
         .collect::<Result<Vec<_>, _>>()?;
     let heartbeat = Heartbeat::new();
     let mut core = core;
-    let recording = LiveRecording::new(Some(plan), &mut core);
+    let recording = RecordingSink::new(Some(plan), &mut core);
+    let photos = PhotoQueue::start(photos, false)
+        .map_err(|e| Failure::Runtime(format!("the photo writer did not start: {e}")))?;
     let live = LiveFlight::spawn_with(
         core,
         Some(Box::new(photos)),

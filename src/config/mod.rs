@@ -9,6 +9,7 @@
 
 pub mod check;
 mod error;
+pub mod input_file;
 pub mod layers;
 pub mod paths;
 pub mod profiles;

@@ -8,7 +8,7 @@ use super::error::ConfigError;
 use super::layers::{self, Bottom, Kind, Layered};
 use super::paths::user_config_dir;
 use crate::config::settings::{
-    FailsafeSettings, FenceLimits, Limits, PreviewChoice, SearchParams, StrategyKind,
+    FailsafeSettings, FenceLimits, Limits, PreviewChoice, SaveFailure, SearchParams, StrategyKind,
 };
 use crate::drone::{LinkKind, Mount};
 use serde::Deserialize;
@@ -29,8 +29,19 @@ pub const SHIPPED: [(&str, &str); 5] = [
     ),
 ];
 
-/// The profile used when none is named.
+/// The profile used when none is named and no link is chosen.
 pub const DEFAULT: &str = "sim";
+
+/// The shipped profile of a kind of drone: what `--link KIND` flies with when no
+/// `--profile` is given (its fence, camera and rates, not the simulator's).
+pub fn shipped_for(kind: LinkKind) -> &'static str {
+    match kind {
+        LinkKind::Sim => "sim",
+        LinkKind::Ardrone => "ardrone",
+        LinkKind::Tello => "tello",
+        LinkKind::Mavlink => "mavlink-px4",
+    }
+}
 
 /// How the preview starts.
 #[derive(Debug, Clone, PartialEq)]
@@ -104,6 +115,8 @@ pub struct Profile {
     pub keys: KeySettings,
     /// Preview settings.
     pub preview: PreviewSettings,
+    /// What happens when a photo cannot be saved.
+    pub on_save_failure: SaveFailure,
 }
 
 /// One profile file, as written.
@@ -127,6 +140,14 @@ pub struct ProfileFile {
     keys: KeysFile,
     #[serde(default)]
     preview: PreviewFile,
+    #[serde(default)]
+    capture: CaptureFile,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CaptureFile {
+    on_save_failure: Option<String>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -188,6 +209,7 @@ struct FailsafeFile {
     link_lost_s: Option<f64>,
     battery_warn_pct: Option<f64>,
     battery_land_pct: Option<f64>,
+    battery_confirm_s: Option<f64>,
     vision_stall_s: Option<f64>,
     operator_heartbeat_s: Option<f64>,
     operator_lost_grace_s: Option<f64>,
@@ -288,6 +310,7 @@ fn defaults() -> Profile {
             mode: PreviewChoice::Auto,
             rate_hz: 5.0,
         },
+        on_save_failure: SaveFailure::default(),
     }
 }
 
@@ -335,6 +358,14 @@ impl ProfileFile {
                 "a landing threshold below the warning (battery_land_pct < battery_warn_pct)",
             ));
         }
+        c.num(
+            "failsafe.battery_confirm_s",
+            f.battery_confirm_s,
+            0.0,
+            60.0,
+            false,
+            &mut s.battery_confirm_s,
+        )?;
         c.num(
             "failsafe.vision_stall_s",
             f.vision_stall_s,
@@ -588,6 +619,15 @@ impl ProfileFile {
             false,
             &mut p.preview.rate_hz,
         )?;
+        if let Some(name) = &self.capture.on_save_failure {
+            p.on_save_failure = SaveFailure::from_name(name).ok_or_else(|| {
+                c.err(
+                    "capture.on_save_failure",
+                    format!("{name:?}"),
+                    "\"retry\" (keep the photo in memory and save it again until it is saved) or \"land\"",
+                )
+            })?;
+        }
         Ok(())
     }
 }
@@ -595,6 +635,14 @@ impl ProfileFile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_link_has_a_shipped_profile_that_names_that_link() {
+        for kind in LinkKind::ALL {
+            let p = load(shipped_for(kind)).unwrap();
+            assert_eq!(p.link.protocol, kind, "{}", p.name);
+        }
+    }
 
     #[test]
     fn the_shipped_profile_is_the_defaults() {

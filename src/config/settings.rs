@@ -102,6 +102,10 @@ pub struct FailsafeSettings {
     pub battery_warn_pct: f64,
     /// At or below this battery percentage: the search stops and the drone lands.
     pub battery_land_pct: f64,
+    /// A low battery reading must hold this long, s, before it warns or lands (one
+    /// reading of a bad cell or a bad packet is not a low battery; ArduPilot's
+    /// BATT_LOW_TIMER does the same).
+    pub battery_confirm_s: f64,
     /// No observation from vision this long during auto, s: vision counts as stalled.
     pub vision_stall_s: f64,
     /// No heartbeat from the terminal UI this long, s: the operator counts as lost.
@@ -119,11 +123,43 @@ impl Default for FailsafeSettings {
             link_lost_s: 1.0,
             battery_warn_pct: 30.0,
             battery_land_pct: 15.0,
+            battery_confirm_s: 3.0,
             vision_stall_s: 1.0,
             operator_heartbeat_s: 1.0,
             operator_lost_grace_s: 10.0,
             landing_give_up_s: 30.0,
         }
+    }
+}
+
+/// What the station does when a photo cannot be saved (the profile's
+/// `capture.on_save_failure`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum SaveFailure {
+    /// Keep the photo in memory and save it again every few seconds until it is saved
+    /// (free space, a card put back); the flight goes on.
+    #[default]
+    Retry,
+    /// Land: a flight whose photos cannot be kept is not worth going on with.
+    Land,
+}
+
+impl SaveFailure {
+    /// The names a profile uses, with their meaning.
+    pub const NAMES: [(&'static str, SaveFailure); 2] =
+        [("retry", SaveFailure::Retry), ("land", SaveFailure::Land)];
+
+    /// The setting of a profile's name.
+    pub fn from_name(name: &str) -> Option<SaveFailure> {
+        Self::NAMES.iter().find(|(n, _)| *n == name).map(|p| p.1)
+    }
+
+    /// The profile's name of it.
+    pub fn name(self) -> &'static str {
+        Self::NAMES
+            .iter()
+            .find(|(_, v)| *v == self)
+            .map_or("", |p| p.0)
     }
 }
 

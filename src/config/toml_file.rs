@@ -6,9 +6,11 @@ use std::path::Path;
 
 /// Reads a file from disk as text.
 pub fn read(path: &Path) -> Result<String, ConfigError> {
-    std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-        file: path.to_path_buf(),
-        source,
+    super::input_file::read_text(path, super::input_file::CONFIG_MAX).map_err(|source| {
+        ConfigError::Read {
+            file: path.to_path_buf(),
+            source,
+        }
     })
 }
 

@@ -10,6 +10,7 @@ mod fence;
 mod frame_math;
 mod image;
 mod link_kind;
+pub mod plausible;
 mod pose;
 mod signing_key;
 mod stick;

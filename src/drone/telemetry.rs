@@ -33,6 +33,9 @@ pub struct LinkHealth {
     /// Seconds since the last video frame (None before the first).
     #[serde(default)]
     pub since_frame_s: Option<f64>,
+    /// Packets from other senders than the drone, ignored since the link opened.
+    #[serde(default)]
+    pub foreign: u64,
 }
 
 /// One telemetry sample.

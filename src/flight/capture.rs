@@ -1,10 +1,11 @@
 //! Capture is an output: the core puts the frame and its report in its outbox, the
-//! driver hands each to the photo sink (the photo store is one) and tells the core where
-//! it went. The core never writes a file, nor calls the store.
+//! driver hands each to the photo sink (the photo queue is one) and tells the core what
+//! became of it. The core never writes a file, nor waits on the disk.
 
 use crate::compose::{Layout, Score, ScoreReport};
 use crate::drone::{Frame, Telemetry};
 use std::path::PathBuf;
+use std::time::Duration;
 
 /// One photo taken, with everything its sidecar and EXIF say.
 #[derive(Debug, Clone)]
@@ -37,11 +38,51 @@ pub struct Capture {
     pub taken_ms: i64,
 }
 
-/// A failure to keep a photo, in the sink's own words.
-pub type SinkError = Box<dyn std::error::Error + Send + Sync>;
+/// What became of a photo handed to the photo sink.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// Kept, the photo and its sidecar together, at the `tries`-th attempt.
+    Saved {
+        /// The photo's path (the sidecar is beside it).
+        path: PathBuf,
+        /// Attempts it took.
+        tries: u32,
+    },
+    /// Not saved (`why`): the sink holds it in memory and tries again.
+    Held {
+        /// Why the save failed.
+        why: String,
+    },
+    /// Given up on: the flight ended with it still unsaved.
+    Lost {
+        /// Why the last attempt failed.
+        why: String,
+        /// Attempts made.
+        tries: u32,
+    },
+}
 
-/// Where captured photos go.
+/// A photo and what became of it.
+#[derive(Debug, Clone)]
+pub struct Kept {
+    /// The photo.
+    pub capture: Capture,
+    /// What became of it.
+    pub outcome: Outcome,
+}
+
+/// Where captured photos go. Nothing here waits on the disk, unless the sink was made
+/// for a repeatable run (the simulator's clock, where no drone waits).
 pub trait PhotoSink: Send {
-    /// Keeps one capture; where it was kept.
-    fn keep(&mut self, capture: &Capture) -> Result<PathBuf, SinkError>;
+    /// Takes a photo to keep; a refusal (the queue is full) hands it back with why.
+    fn submit(&mut self, capture: Capture) -> Result<(), (Box<Capture>, String)>;
+    /// What became of photos since the last call.
+    fn outcomes(&mut self) -> Vec<Kept>;
+    /// How long the disk has been inside one write, while it is.
+    fn busy_for(&self) -> Option<Duration>;
+    /// The folder photos go to, for what the operator is told.
+    fn folder(&self) -> PathBuf;
+    /// The flight is over: waits at most `wait` for the photos still held to get a last
+    /// try; what became of them.
+    fn close(&mut self, wait: Duration) -> Vec<Kept>;
 }

@@ -8,7 +8,11 @@ use super::capture::PhotoSink;
 use super::sink::FlightSink;
 use super::{FlightCore, Intent, Snapshot};
 use crate::link::LinkError;
+use std::time::Duration;
 use tokio::sync::watch;
+
+/// At the end of a flight, how long the photo sink may take over the photos it holds.
+const PHOTOS_CLOSE_WAIT: Duration = Duration::from_secs(5);
 
 /// A flight core and the sinks of its intents and Snapshots.
 pub struct Driver<'a> {
@@ -52,19 +56,29 @@ impl<'a> Driver<'a> {
         self.core.stop_looking();
     }
 
-    /// Hands the core's new photos to the photo sink and tells the core where they went;
-    /// whether there were any.
+    /// Hands the core's new photos to the photo sink and tells the core what became of
+    /// earlier ones (and whether the photo disk is answering); whether the core has
+    /// something new to show.
     fn deliver(&mut self) -> bool {
-        let captures = self.core.take_captures();
-        let any = !captures.is_empty();
-        for capture in captures {
-            let kept = match self.photos.as_deref_mut() {
-                Some(store) => store.keep(&capture).map_err(|e| e.to_string()),
-                None => Err("no photo folder: nothing captured".to_string()),
-            };
-            self.core.photo_kept(capture, kept);
+        let before = self.core.events().len();
+        for capture in self.core.take_captures() {
+            match self.photos.as_deref_mut() {
+                Some(sink) => {
+                    if let Err((_, why)) = sink.submit(capture) {
+                        self.core.photo_refused(&why);
+                    }
+                }
+                None => self.core.photo_refused("no photo folder: nothing captured"),
+            }
         }
-        any
+        if let Some(sink) = self.photos.as_deref_mut() {
+            for kept in sink.outcomes() {
+                self.core.photo_outcome(kept);
+            }
+            let busy = sink.busy_for().map(|d| d.as_secs_f64());
+            self.core.photo_disk_stalled(&sink.folder(), busy);
+        }
+        self.core.events().len() != before
     }
 
     /// Lets `dt` seconds pass on the link, then ticks (`tick`); a link that could not
@@ -92,8 +106,15 @@ impl<'a> Driver<'a> {
         self.snapshots.borrow().clone()
     }
 
-    /// The flight is over: the sinks close what they hold.
+    /// The flight is over: the photo sink gets `PHOTOS_CLOSE_WAIT` to give the photos it
+    /// still holds a last try, and the sinks close what they hold.
     pub fn finish(&mut self) {
+        if let Some(sink) = self.photos.as_deref_mut() {
+            for kept in sink.close(PHOTOS_CLOSE_WAIT) {
+                self.core.photo_outcome(kept);
+            }
+        }
+        self.core.publish();
         for sink in self.sinks.iter_mut() {
             sink.finish(self.core);
         }

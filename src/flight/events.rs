@@ -42,6 +42,9 @@ pub enum EventKind {
     VisionStalled,
     /// Motors cut.
     Emergency,
+    /// Something the operator should know that is not a failure (an unsigned MAVLink
+    /// link, strangers on the network, readings not believed).
+    Warning,
     /// Something failed.
     Error,
 }

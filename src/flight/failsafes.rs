@@ -32,17 +32,37 @@ pub enum BatteryChange {
     Recovered,
 }
 
-/// Follows the battery readings and reports each threshold once as it is crossed.
+/// Follows the battery readings and reports each threshold once as it is crossed. A
+/// crossing counts only once the readings have stayed across it for
+/// `failsafe.battery_confirm_s`: one bad reading (a sagging cell under a climb, a
+/// corrupted or forged packet) neither lands the drone nor clears a warning.
 #[derive(Debug, Clone, Copy)]
 pub struct BatteryWatch {
     level: BatteryLevel,
+    /// Since when the readings have been at or below the warning, the landing
+    /// threshold, and `RECOVER_PCT` above the warning (link seconds).
+    below_warn: Option<f64>,
+    below_land: Option<f64>,
+    recovered: Option<f64>,
 }
 
 impl Default for BatteryWatch {
     fn default() -> Self {
         BatteryWatch {
             level: BatteryLevel::Good,
+            below_warn: None,
+            below_land: None,
+            recovered: None,
         }
+    }
+}
+
+/// `since` kept while `holds`, started at `now` when it begins to, cleared when not.
+fn held(since: Option<f64>, holds: bool, now: f64) -> Option<f64> {
+    match (holds, since) {
+        (false, _) => None,
+        (true, Some(t)) => Some(t),
+        (true, None) => Some(now),
     }
 }
 
@@ -52,27 +72,29 @@ impl BatteryWatch {
         self.level
     }
 
-    /// Takes one reading.
-    pub fn read(&mut self, pct: f64, s: &FailsafeSettings) -> Option<BatteryChange> {
+    /// Takes one reading at `now` (seconds on the link's clock).
+    pub fn read(&mut self, pct: f64, now: f64, s: &FailsafeSettings) -> Option<BatteryChange> {
         if !pct.is_finite() {
             return None;
         }
+        self.below_warn = held(self.below_warn, pct <= s.battery_warn_pct, now);
+        self.below_land = held(self.below_land, pct <= s.battery_land_pct, now);
+        self.recovered = held(self.recovered, pct > s.battery_warn_pct + RECOVER_PCT, now);
+        let confirmed = |since: Option<f64>| since.is_some_and(|t| now - t >= s.battery_confirm_s);
         let (level, change) = match self.level {
-            _ if pct <= s.battery_land_pct && self.level != BatteryLevel::Critical => {
-                (BatteryLevel::Critical, Some(BatteryChange::BecameCritical))
+            BatteryLevel::Good | BatteryLevel::Low if confirmed(self.below_land) => {
+                (BatteryLevel::Critical, BatteryChange::BecameCritical)
             }
-            BatteryLevel::Good if pct <= s.battery_warn_pct => {
-                (BatteryLevel::Low, Some(BatteryChange::BecameLow))
+            BatteryLevel::Good if confirmed(self.below_warn) => {
+                (BatteryLevel::Low, BatteryChange::BecameLow)
             }
-            BatteryLevel::Low | BatteryLevel::Critical
-                if pct > s.battery_warn_pct + RECOVER_PCT =>
-            {
-                (BatteryLevel::Good, Some(BatteryChange::Recovered))
+            BatteryLevel::Low | BatteryLevel::Critical if confirmed(self.recovered) => {
+                (BatteryLevel::Good, BatteryChange::Recovered)
             }
-            l => (l, None),
+            _ => return None,
         };
         self.level = level;
-        change
+        Some(change)
     }
 }
 
@@ -190,11 +212,11 @@ impl Failsafes {
         }
     }
 
-    /// One battery reading: a warning at the low threshold; at the critical one the
-    /// search stops and the drone lands.
-    pub fn battery(&mut self, pct: f64) -> Vec<FailsafeAction> {
+    /// One battery reading at `now`: a warning at the low threshold; at the critical one
+    /// the search stops and the drone lands (each once confirmed).
+    pub fn battery(&mut self, pct: f64, now: f64) -> Vec<FailsafeAction> {
         let s = self.settings;
-        match self.battery.read(pct, &s) {
+        match self.battery.read(pct, now, &s) {
             Some(BatteryChange::BecameLow) => vec![FailsafeAction::Say(
                 EventKind::BatteryLow,
                 format!(
@@ -281,16 +303,24 @@ mod tests {
         assert!(matches!(&video[0], FailsafeAction::Say(_, m) if m.contains("no video for 3.0 s")));
     }
 
+    /// Thresholds acted on at the first reading across them.
+    fn at_once() -> FailsafeSettings {
+        FailsafeSettings {
+            battery_confirm_s: 0.0,
+            ..FailsafeSettings::default()
+        }
+    }
+
     #[test]
     fn a_critical_battery_lands_after_one_warning() {
-        let mut f = Failsafes::new(FailsafeSettings::default());
-        assert!(f.battery(80.0).is_empty());
+        let mut f = Failsafes::new(at_once());
+        assert!(f.battery(80.0, 0.0).is_empty());
         assert!(matches!(
-            &f.battery(29.0)[..],
+            &f.battery(29.0, 1.0)[..],
             [FailsafeAction::Say(EventKind::BatteryLow, _)]
         ));
-        assert!(f.battery(28.0).is_empty());
-        let critical = f.battery(15.0);
+        assert!(f.battery(28.0, 2.0).is_empty());
+        let critical = f.battery(15.0, 3.0);
         assert_eq!(
             critical[1],
             FailsafeAction::Land("battery critical: landing")
@@ -337,13 +367,16 @@ mod tests {
 
     #[test]
     fn each_threshold_is_reported_once_on_the_way_down() {
-        let s = FailsafeSettings::default();
+        let s = at_once();
         let mut w = BatteryWatch::default();
         let mut changes = Vec::new();
-        for pct in [
+        for (i, pct) in [
             80.0, 31.0, 30.0, 29.5, 30.4, 29.0, 16.0, 15.0, 14.0, 15.5, 12.0,
-        ] {
-            if let Some(c) = w.read(pct, &s) {
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if let Some(c) = w.read(pct, i as f64, &s) {
                 changes.push((pct, c));
             }
         }
@@ -359,12 +392,44 @@ mod tests {
 
     #[test]
     fn a_sudden_drop_goes_straight_to_critical_and_a_fresh_battery_recovers() {
-        let s = FailsafeSettings::default();
+        let s = at_once();
         let mut w = BatteryWatch::default();
-        assert_eq!(w.read(10.0, &s), Some(BatteryChange::BecameCritical));
-        assert_eq!(w.read(33.0, &s), None, "within the recovery margin");
-        assert_eq!(w.read(95.0, &s), Some(BatteryChange::Recovered));
-        assert_eq!(w.read(f64::NAN, &s), None);
+        assert_eq!(w.read(10.0, 0.0, &s), Some(BatteryChange::BecameCritical));
+        assert_eq!(w.read(33.0, 1.0, &s), None, "within the recovery margin");
+        assert_eq!(w.read(95.0, 2.0, &s), Some(BatteryChange::Recovered));
+        assert_eq!(w.read(f64::NAN, 3.0, &s), None);
         assert_eq!(w.level(), BatteryLevel::Good);
+    }
+
+    #[test]
+    fn a_low_reading_counts_only_once_it_has_held_for_the_confirmation_time() {
+        let s = FailsafeSettings::default();
+        assert_eq!(s.battery_confirm_s, 3.0);
+        let mut w = BatteryWatch::default();
+        // One reading of 9 % among readings of 98 % (a bad packet): nothing happens.
+        for (t, pct) in [
+            (0.0, 98.0),
+            (0.1, 9.0),
+            (0.2, 98.0),
+            (3.5, 98.0),
+            (4.0, 98.0),
+        ] {
+            assert_eq!(w.read(pct, t, &s), None, "{pct} at {t}");
+        }
+        assert_eq!(w.level(), BatteryLevel::Good);
+        // Readings that stay at 9 % land it 3 s after the first.
+        let mut landed_at = None;
+        for i in 0..50 {
+            let t = 10.0 + i as f64 * 0.1;
+            if w.read(9.0, t, &s) == Some(BatteryChange::BecameCritical) {
+                landed_at.get_or_insert(t);
+            }
+        }
+        let t = landed_at.expect("critical once confirmed");
+        assert!((t - 13.0).abs() < 0.05, "{t}");
+        // A forged full reading does not clear it either.
+        assert_eq!(w.read(100.0, 15.0, &s), None);
+        assert_eq!(w.read(9.0, 15.1, &s), None);
+        assert_eq!(w.level(), BatteryLevel::Critical);
     }
 }

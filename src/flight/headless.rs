@@ -14,8 +14,8 @@ use std::path::PathBuf;
 
 /// Control ticks per second.
 pub const TICK_HZ: f64 = 30.0;
-/// Most seconds allowed for take-off and for landing.
-const GROUND_S: f64 = 15.0;
+/// Most seconds allowed for the take-off (the landing gets `failsafe.landing_give_up_s`).
+const TAKEOFF_S: f64 = 15.0;
 /// Most seconds to wait for a real drone's first telemetry.
 const HELLO_S: f64 = 10.0;
 
@@ -59,8 +59,11 @@ pub struct FlightReport {
     pub seed: u64,
     /// The phase reached.
     pub phase: String,
-    /// Whether a photo was captured.
+    /// Whether a photo was captured (saved, with its sidecar).
     pub captured: bool,
+    /// Whether the drone was seen on the ground at the end (false: the landing was
+    /// never confirmed, and the drone may still be in the air).
+    pub landed: bool,
     /// Flight seconds from auto start to capture.
     pub time_to_capture_s: Option<f64>,
     /// Control ticks.
@@ -295,7 +298,8 @@ pub fn run_recorded(
     let mut start_score = None;
     let mut captures: Vec<CaptureNote> = Vec::new();
     let mut ending: Option<Ending> = None;
-    let takeoff_by = driver.snapshot().t + GROUND_S;
+    let takeoff_by = driver.snapshot().t + TAKEOFF_S;
+    let landing_s = driver.core().failsafe().landing_give_up_s;
     let mut landing_by = None;
     // When auto was asked for (once): refused, the mission lands.
     let mut auto_asked: Option<f64> = None;
@@ -314,17 +318,17 @@ pub fn run_recorded(
             Mode::Manual if snap.auto_started.is_none() && landing_by.is_none() => {
                 ending = Some(Ending::of(&snap, snap.phase));
                 driver.give(Intent::Land);
-                landing_by = Some(now + GROUND_S);
+                landing_by = Some(now + landing_s);
             }
             Mode::Auto => {
                 let started = snap.auto_started.unwrap_or(now);
-                if snap.photos > captures.len() {
+                if snap.shots > captures.len() {
                     captures.push(CaptureNote {
                         t_s: now - started,
                         e: snap.captured.as_ref().map_or(snap.score.e, |c| c.0.e),
                     });
                 }
-                let captured = snap.photos >= opts.captures.max(1) as usize;
+                let captured = snap.shots >= opts.captures.max(1) as usize;
                 if captured || now - started >= opts.max_time {
                     let phase = if captured {
                         Phase::Converged
@@ -333,7 +337,7 @@ pub fn run_recorded(
                     };
                     ending = Some(Ending::of(&snap, phase));
                     driver.give(Intent::Land);
-                    landing_by = Some(now + GROUND_S);
+                    landing_by = Some(now + landing_s);
                 }
             }
             // A failsafe took auto away (link, vision, battery, geofence): no operator is
@@ -343,7 +347,7 @@ pub fn run_recorded(
                 if m != Mode::Landing {
                     driver.give(Intent::Land);
                 }
-                landing_by = Some(now + GROUND_S);
+                landing_by = Some(now + landing_s);
             }
             Mode::Armed | Mode::Disarmed | Mode::Emergency
                 if snap.auto_started.is_some() || landing_by.is_some() =>
@@ -365,8 +369,14 @@ pub fn run_recorded(
             }
             ending = Some(Ending::of(&snap, snap.phase));
             driver.give(Intent::Land);
-            landing_by = Some(now + GROUND_S);
+            landing_by = Some(now + landing_s);
         }
+    };
+    // The photos still being written get their last chance; the report reads the end.
+    driver.finish();
+    let last = Snapshot {
+        mode: last.mode,
+        ..driver.snapshot()
     };
     drop(driver);
     summary.close()?;
@@ -387,6 +397,7 @@ pub fn run_recorded(
         seed: label.seed,
         phase: ending.phase.name().to_string(),
         captured: last.first_photo.is_some(),
+        landed: matches!(last.mode, Mode::Armed | Mode::Disarmed),
         time_to_capture_s: last
             .first_photo
             .as_ref()

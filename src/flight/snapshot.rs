@@ -18,6 +18,8 @@ pub struct Snapshot {
     pub ticks: u64,
     /// The link, as the status bar names it.
     pub link: String,
+    /// The profile flown with.
+    pub profile: String,
     /// The mode.
     pub mode: Mode,
     /// The view finder's phase.
@@ -42,7 +44,9 @@ pub struct Snapshot {
     pub first_photo: Option<(f64, PathBuf)>,
     /// Photos saved this flight.
     pub photos: usize,
-    /// The score and layout of the last photo saved.
+    /// Photos taken this flight (saved, or still being saved, or lost).
+    pub shots: usize,
+    /// The score and layout of the last photo taken.
     pub captured: Option<(Score, Layout)>,
     /// The best view of the current search.
     pub best: Option<BestView>,

@@ -72,10 +72,16 @@ pub enum LinkError {
 pub enum LinkNote {
     /// A command failed or was refused, with the drone's reason where it gave one.
     Error(String),
+    /// Something the operator should know that is not a failure (no signing, strangers
+    /// on the network, readings dropped).
+    Warning(String),
     /// The vehicle left the mode that flies the station's sticks (a MAVLink autopilot
     /// dropping out of OFFBOARD or GUIDED): auto must stop, and the mode is not asked
     /// for again.
     ControlLost(String),
+    /// The drone restarted (how the link knows, in words): it is on the ground with its
+    /// motors off, whatever the station thought.
+    Restarted(String),
 }
 
 /// A drone, real or simulated.

@@ -51,8 +51,10 @@ pub struct Health {
     opened: Instant,
     /// Packets that parsed.
     pub good: u64,
-    /// Packets dropped as malformed, truncated, out of order or from a stranger.
+    /// Packets dropped as malformed, truncated, out of order or beyond belief.
     pub bad: u64,
+    /// Packets from another sender than the drone, ignored (not counted as loss).
+    pub foreign: u64,
     /// When telemetry last arrived.
     pub last_telemetry: Option<Instant>,
     /// When the last video frame was decoded.
@@ -68,6 +70,7 @@ impl Default for Health {
             opened: Instant::now(),
             good: 0,
             bad: 0,
+            foreign: 0,
             last_telemetry: None,
             last_frame: None,
             frames: Default::default(),
@@ -88,6 +91,11 @@ impl Health {
     /// A packet was dropped.
     pub fn bad(&mut self) {
         self.bad += 1;
+    }
+
+    /// A packet came from another sender than the drone, and was ignored.
+    pub fn foreign(&mut self) {
+        self.foreign += 1;
     }
 
     /// Telemetry arrived.
@@ -153,6 +161,7 @@ impl Health {
             fps,
             since_telemetry_s: self.silent_s().max(0.0),
             since_frame_s: self.last_frame.map(|t| t.elapsed().as_secs_f64()),
+            foreign: self.foreign,
         }
     }
 }

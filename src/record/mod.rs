@@ -5,8 +5,10 @@
 //!
 //! Imports: drone, compose, config, vision, flight.
 
+pub mod disk;
 pub mod exif;
 pub mod format;
+pub mod photo_queue;
 pub mod photos;
 pub mod reader;
 pub mod replay;

@@ -1,14 +1,16 @@
 //! The photo store: each capture is a full-resolution JPEG (no overlay) and a JSON
-//! sidecar, each written to a temporary name, fsynced, then renamed, the photo first, so
-//! that a crash leaves the whole photo or nothing (and at worst a photo without its
-//! sidecar). Temporary files a crash left are swept when the store next opens. Names
-//! sort in time order:
-//! `skyframe-YYYYMMDD-HHMMSS.mmm-fNNNNNN.jpg` (UTC).
+//! sidecar, written together or not at all: both go to temporary names and are fsynced
+//! first (a full card fails here, and both are removed), then the sidecar is renamed and
+//! the photo last, so that a photo on the card always has its sidecar (a crash between
+//! the two renames leaves at worst a sidecar alone, which the store sweeps). Temporary
+//! files a crash left are swept when the store next opens. Names sort in time order:
+//! `skyframe-YYYYMMDD-HHMMSS.mmm-fNNNNNN.jpg` (UTC). The store writes on its caller's
+//! thread: the drivers reach it through `photo_queue`, on a thread of its own.
 
 use super::exif::{embed, PhotoExif};
 use crate::compose::ScoreReport;
 use crate::drone::{clock, Image, Telemetry};
-use crate::flight::capture::{Capture, PhotoSink, SinkError};
+use crate::flight::capture::Capture;
 use crate::vision::VisionError;
 use opencv::core::Vector;
 use opencv::imgcodecs;
@@ -79,8 +81,13 @@ impl PhotoStore {
         })
     }
 
-    /// Saves `image` as JPEG carrying `exif`, with `sidecar` as JSON beside it; returns
-    /// the photo's path.
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Saves `image` as JPEG carrying `exif`, with `sidecar` as JSON beside it, both or
+    /// neither; returns the photo's path.
     pub fn save(
         &self,
         image: &Image,
@@ -109,14 +116,7 @@ impl PhotoStore {
         let json =
             serde_json::to_vec_pretty(sidecar).map_err(|e| PhotoError::Encode(e.to_string()))?;
         let side = path.with_extension("json");
-        super::writer::write_durably(&path, &jpeg).map_err(|source| PhotoError::Write {
-            path: path.clone(),
-            source,
-        })?;
-        super::writer::write_durably(&side, &json).map_err(|source| PhotoError::Write {
-            path: side.clone(),
-            source,
-        })?;
+        write_pair((&path, &jpeg), (&side, &json))?;
         if let Ok(d) = File::open(&self.dir) {
             let _ = d.sync_all();
         }
@@ -124,15 +124,54 @@ impl PhotoStore {
     }
 }
 
-/// Removes the temporary files of photos a crash (or kill -9) cut off mid-write: only
-/// ours, `.skyframe-*.part`.
+/// The temporary name of `path` while it is written.
+fn part_of(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.part"))
+}
+
+fn write_synced(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut f = File::create(path)?;
+    f.write_all(bytes)?;
+    f.sync_all()
+}
+
+/// Writes `photo` and `sidecar` (path, bytes) together or not at all.
+fn write_pair(photo: (&Path, &[u8]), sidecar: (&Path, &[u8])) -> Result<(), PhotoError> {
+    let (photo_part, side_part) = (part_of(photo.0), part_of(sidecar.0));
+    let failed = |path: &Path, source| {
+        let _ = fs::remove_file(&photo_part);
+        let _ = fs::remove_file(&side_part);
+        PhotoError::Write {
+            path: path.to_path_buf(),
+            source,
+        }
+    };
+    write_synced(&photo_part, photo.1).map_err(|e| failed(photo.0, e))?;
+    write_synced(&side_part, sidecar.1).map_err(|e| failed(sidecar.0, e))?;
+    fs::rename(&side_part, sidecar.0).map_err(|e| failed(sidecar.0, e))?;
+    fs::rename(&photo_part, photo.0).map_err(|e| {
+        let _ = fs::remove_file(sidecar.0);
+        failed(photo.0, e)
+    })
+}
+
+/// Removes what a crash (or kill -9) cut off mid-write: only ours, the temporary
+/// `.skyframe-*.part` files, and a `skyframe-*.json` sidecar whose photo never came.
 fn sweep_partial(dir: &Path) {
     let Ok(entries) = fs::read_dir(dir) else {
         return;
     };
     for e in entries.flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
-        if name.starts_with(".skyframe-") && name.ends_with(".part") {
+        let temporary = name.starts_with(".skyframe-") && name.ends_with(".part");
+        let orphan = name.starts_with("skyframe-")
+            && name.ends_with(".json")
+            && !e.path().with_extension("jpg").exists();
+        if temporary || orphan {
             let _ = fs::remove_file(e.path());
         }
     }
@@ -155,8 +194,9 @@ struct Sidecar<'a> {
     frame: u64,
 }
 
-impl PhotoSink for PhotoStore {
-    fn keep(&mut self, c: &Capture) -> Result<PathBuf, SinkError> {
+impl PhotoStore {
+    /// Keeps one capture as a photo with its sidecar; where it was kept.
+    pub fn keep(&self, c: &Capture) -> Result<PathBuf, PhotoError> {
         let sidecar = Sidecar {
             score: &c.report,
             style: &c.style,
@@ -178,6 +218,6 @@ impl PhotoSink for PhotoStore {
             ),
             gps: c.telemetry.and_then(|t| t.gps),
         };
-        Ok(self.save(c.frame.image.get(), c.frame.index, &sidecar, &exif)?)
+        self.save(c.frame.image.get(), c.frame.index, &sidecar, &exif)
     }
 }

@@ -4,6 +4,7 @@
 //! recording at all is an error.
 
 use super::format::{Header, Line, FORMAT, FRAMES_DIR, HEADER_FILE, LINES_FILE, VERSION};
+use crate::config::input_file;
 use std::path::{Path, PathBuf};
 
 /// A recording as read.
@@ -49,7 +50,7 @@ pub fn open(dir: &Path) -> Result<Recording, ReadError> {
         return Err(ReadError::NotRecording(dir.to_path_buf()));
     }
     let mut skipped: Vec<String> = Vec::new();
-    let header = match std::fs::read(&head_path) {
+    let header = match input_file::read(&head_path, input_file::CONFIG_MAX) {
         Err(_) => {
             skipped.push(format!("its {HEADER_FILE} is missing"));
             None
@@ -82,7 +83,7 @@ pub fn open(dir: &Path) -> Result<Recording, ReadError> {
             }
         },
     };
-    let bytes = match std::fs::read(&lines_path) {
+    let bytes = match input_file::read(&lines_path, input_file::LINES_MAX) {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             skipped.push(format!("its {LINES_FILE} is missing"));

@@ -5,6 +5,7 @@
 use super::format::Line;
 use super::reader::Recording;
 use crate::compose::{score, Style};
+use crate::config::input_file;
 use crate::vision::{image_file, Pipeline, PipelineConfig, VisionError};
 use serde::Serialize;
 
@@ -95,19 +96,13 @@ pub struct ReplayReport {
     pub recomputed: Difference,
     /// What was skipped, if anything.
     pub warning: Option<String>,
+    /// Each kept frame that could not be replayed: its file and why.
+    pub dropped_frames: Vec<String>,
 }
 
 /// Why a replay stopped.
 #[derive(Debug, thiserror::Error)]
 pub enum ReplayError {
-    /// A kept frame could not be read.
-    #[error("{}: {source}", path.display())]
-    Frame {
-        /// The frame's file.
-        path: std::path::PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
     /// Vision could not start, or failed on a frame.
     #[error("{0}")]
     Vision(#[from] VisionError),
@@ -148,15 +143,21 @@ pub fn run(rec: &Recording, mut vision: PipelineConfig) -> Result<ReplayReport, 
     let mut es = Vec::new();
     let mut recomputed = Vec::new();
     let mut best: Option<Best> = None;
+    let mut dropped = Vec::new();
     let frames = rec.frames();
     for (t, frame, path) in &frames {
-        let bytes = std::fs::read(path).map_err(|source| ReplayError::Frame {
-            path: path.clone(),
-            source,
-        })?;
-        let mat = match image_file::decode(path, &bytes) {
-            Ok(m) => m,
-            Err(_) => continue,
+        let mat = match input_file::read(path, input_file::IMAGE_MAX) {
+            Ok(bytes) => match image_file::decode(path, &bytes) {
+                Ok(m) => m,
+                Err(e) => {
+                    dropped.push(e.to_string());
+                    continue;
+                }
+            },
+            Err(e) => {
+                dropped.push(format!("{}: {e}", path.display()));
+                continue;
+            }
         };
         let layout = pipeline.process(&mat)?.layout();
         let s = score(&layout, &style);
@@ -185,6 +186,11 @@ pub fn run(rec: &Recording, mut vision: PipelineConfig) -> Result<ReplayReport, 
         best,
         rescored: difference(&rescored),
         recomputed: difference(&recomputed),
-        warning: rec.warning.clone(),
+        warning: match (&rec.warning, dropped.len()) {
+            (w, 0) => w.clone(),
+            (None, n) => Some(format!("{n} frame(s) could not be replayed")),
+            (Some(w), n) => Some(format!("{w}; {n} frame(s) could not be replayed")),
+        },
+        dropped_frames: dropped,
     })
 }

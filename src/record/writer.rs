@@ -1,12 +1,13 @@
-//! Writing a recording as the flight goes: every line appended whole, the file flushed
-//! and fsynced at least once a second, each frame written to a temporary name, fsynced
-//! and renamed before the line that names it. A recording cut off by kill -9 or power
-//! loss keeps everything up to its last complete second. Free disk is checked before
-//! and during: when it runs low the recording stops with a warning, never the flight.
+//! Writing a recording, on the recording's own writer thread (`sinks` feeds it; the
+//! control thread never waits on it): every line appended whole, the file flushed and
+//! fsynced at least once a second, each frame written to a temporary name, fsynced and
+//! renamed before the line that names it. A recording cut off by kill -9 or power loss
+//! keeps everything up to its last complete second. Free disk is checked before and
+//! during: when it runs low the recording stops with a warning, never the flight.
 
+use super::disk::DiskWork;
 use super::format::{Header, Line, FORMAT, FRAMES_DIR, HEADER_FILE, LINES_FILE, VERSION};
-use crate::drone::Image;
-use crate::flight::Snapshot;
+use crate::drone::{Image, Pixels};
 use opencv::core::Vector;
 use opencv::imgcodecs;
 use std::fs::{self, File, OpenOptions};
@@ -45,22 +46,18 @@ pub enum RecordError {
     },
 }
 
-/// Free bytes on the file system of `dir` (None if it cannot be told).
+/// Free bytes on the file system of `dir`, for an unprivileged writer (None if it
+/// cannot be told).
 pub fn free_bytes(dir: &Path) -> Option<u64> {
-    let out = std::process::Command::new("df")
-        .arg("-Pk")
-        .arg(dir)
-        .output()
-        .ok()?;
-    let text = String::from_utf8_lossy(&out.stdout);
-    let kb: u64 = text
-        .lines()
-        .nth(1)?
-        .split_whitespace()
-        .nth(3)?
-        .parse()
-        .ok()?;
-    Some(kb * 1024)
+    use std::os::unix::ffi::OsStrExt;
+    let path = std::ffi::CString::new(dir.as_os_str().as_bytes()).ok()?;
+    // SAFETY: `path` is a NUL-terminated string and `st` a zeroed statvfs that the call
+    // fills in; nothing is kept past the call.
+    let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+    if unsafe { libc::statvfs(path.as_ptr(), &mut st) } != 0 {
+        return None;
+    }
+    Some((st.f_bavail as u64).saturating_mul(st.f_frsize as u64))
 }
 
 /// The default folder of recordings: the data folder's `recordings/`.
@@ -76,10 +73,6 @@ pub struct Recorder {
     lines: BufWriter<File>,
     last_sync: Instant,
     last_disk_check: Instant,
-    frame_every_s: f64,
-    last_frame_t: Option<f64>,
-    last_frame: u64,
-    events_seen: usize,
     /// Frames written.
     pub frames: u64,
     /// Why it stopped early, if it did.
@@ -141,10 +134,6 @@ impl Recorder {
             lines: BufWriter::new(file),
             last_sync: Instant::now(),
             last_disk_check: Instant::now(),
-            frame_every_s: head.frame_every_s,
-            last_frame_t: None,
-            last_frame: 0,
-            events_seen: 0,
             frames: 0,
             stopped: None,
         })
@@ -161,67 +150,23 @@ impl Recorder {
         self.lines.write_all(&text)
     }
 
-    /// Notes an intent.
-    pub fn intent(&mut self, t: f64, intent: &crate::flight::Intent) {
-        let line = Line::Intent {
-            t,
-            intent: format!("{intent:?}"),
-        };
-        self.guard(|r| r.line(&line));
+    /// Appends `lines`.
+    pub fn append(&mut self, lines: &[Line]) {
+        self.guard(|r| lines.iter().try_for_each(|l| r.line(l)));
     }
 
-    /// Records one tick's snapshot: the tick, a new observation, a frame at the
-    /// recording's rate, and the events that came since the last call.
-    pub fn snapshot(&mut self, s: &Snapshot) {
-        self.guard(|r| r.write_snapshot(s));
-    }
-
-    fn write_snapshot(&mut self, s: &Snapshot) -> std::io::Result<()> {
-        self.line(&Line::Tick {
-            t: s.t,
-            mode: s.mode,
-            phase: s.phase,
-            stick: s.stick,
-            telemetry: s.telemetry,
-        })?;
-        // Snapshots carry the newest 50 events: write the ones not yet written.
-        let new = s
-            .events_total
-            .saturating_sub(self.events_seen)
-            .min(s.events.len());
-        for e in &s.events[s.events.len() - new..] {
-            self.line(&Line::Event { event: e.clone() })?;
-        }
-        self.events_seen = s.events_total;
-        if let Some((index, image)) = &s.frame {
-            if *index != self.last_frame {
-                self.last_frame = *index;
-                if let Some(layout) = &s.layout {
-                    self.line(&Line::Observation {
-                        t: s.t,
-                        frame: *index,
-                        style: s.style.clone(),
-                        layout: layout.clone(),
-                        score: s.score,
-                    })?;
-                }
-                let due = self
-                    .last_frame_t
-                    .is_none_or(|last| s.t - last >= self.frame_every_s - 1e-9);
-                if due {
-                    self.last_frame_t = Some(s.t);
-                    let file = format!("{FRAMES_DIR}/{index:06}.jpg");
-                    write_durably(&self.dir.join(&file), &jpeg(image.get())?)?;
-                    self.frames += 1;
-                    self.line(&Line::Frame {
-                        t: s.t,
-                        frame: *index,
-                        file,
-                    })?;
-                }
-            }
-        }
-        Ok(())
+    /// Keeps frame `index` of flight time `t`, then the line that names it.
+    pub fn frame(&mut self, t: f64, index: u64, image: &Pixels) {
+        self.guard(|r| {
+            let file = format!("{FRAMES_DIR}/{index:06}.jpg");
+            write_durably(&r.dir.join(&file), &jpeg(image.get())?)?;
+            r.frames += 1;
+            r.line(&Line::Frame {
+                t,
+                frame: index,
+                file,
+            })
+        });
     }
 
     /// Runs a write; on failure stops recording with the reason (the flight goes on).
@@ -267,6 +212,113 @@ impl Recorder {
         sync_dir(&self.dir.join(FRAMES_DIR));
         sync_dir(&self.dir);
         Ok(self.dir)
+    }
+}
+
+/// What a recording's writer thread is handed.
+pub enum RecJob {
+    /// Start the recording in this folder, with this header.
+    Create(PathBuf, Box<Header>),
+    /// Lines to append.
+    Lines(Vec<Line>),
+    /// A frame to keep: flight time, number, pixels.
+    Frame(f64, u64, Pixels),
+    /// The end: flushed and fsynced.
+    Finish,
+}
+
+/// How a recording stands, as its writer thread tells it.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RecState {
+    /// The folder, once made.
+    pub dir: Option<PathBuf>,
+    /// Frames written.
+    pub frames: u64,
+    /// Why it could not start, or stopped.
+    pub failed: Option<String>,
+    /// Whether it ended whole (flushed and fsynced).
+    pub finished: bool,
+}
+
+/// The shared view of a recording's state.
+pub type SharedRecState = std::sync::Arc<parking_lot::Mutex<RecState>>;
+
+/// A recording on its writer thread.
+pub struct RecordingWork {
+    rec: Option<Recorder>,
+    state: SharedRecState,
+}
+
+impl RecordingWork {
+    /// Work that tells its state through `state`.
+    pub fn new(state: SharedRecState) -> RecordingWork {
+        RecordingWork { rec: None, state }
+    }
+
+    fn tell(&self, f: impl FnOnce(&mut RecState)) {
+        f(&mut self.state.lock());
+    }
+}
+
+impl DiskWork for RecordingWork {
+    type Job = RecJob;
+
+    fn take(&mut self, job: RecJob) {
+        if self.state.lock().failed.is_some() {
+            return;
+        }
+        match job {
+            RecJob::Create(dir, header) => match Recorder::create(&dir, *header) {
+                Ok(r) => {
+                    self.tell(|s| s.dir = Some(r.dir().to_path_buf()));
+                    self.rec = Some(r);
+                }
+                Err(e) => self.tell(|s| s.failed = Some(format!("recording not started: {e}"))),
+            },
+            RecJob::Lines(lines) => {
+                if let Some(r) = self.rec.as_mut() {
+                    r.append(&lines);
+                }
+            }
+            RecJob::Frame(t, index, image) => {
+                if let Some(r) = self.rec.as_mut() {
+                    r.frame(t, index, &image);
+                    let frames = r.frames;
+                    self.tell(|s| s.frames = frames);
+                }
+            }
+            RecJob::Finish => {
+                if let Some(r) = self.rec.take() {
+                    let frames = r.frames;
+                    match r.finish() {
+                        Ok(_) => self.tell(|s| {
+                            s.finished = true;
+                            s.frames = frames;
+                        }),
+                        Err(e) => self.tell(|s| s.failed = Some(format!("recording: {e}"))),
+                    }
+                }
+            }
+        }
+        if let Some(why) = self.rec.as_ref().and_then(|r| r.stopped.clone()) {
+            self.rec = None;
+            self.tell(|s| s.failed = Some(why));
+        }
+    }
+
+    fn idle(&mut self) {
+        // Lines reach the disk within a second even when the flight is quiet.
+        if let Some(r) = self.rec.as_mut() {
+            if r.last_sync.elapsed() >= SYNC_EVERY {
+                if let Err(e) = r.flush() {
+                    r.stopped = Some(format!("recording stopped: {e}"));
+                }
+            }
+        }
+    }
+
+    fn finish(&mut self) {
+        self.take(RecJob::Finish);
     }
 }
 

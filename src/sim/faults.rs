@@ -14,7 +14,8 @@ pub enum FaultKind {
     /// The drone's telemetry and video stop reaching the ground station (commands still
     /// reach the drone). Simulator and emulators.
     LinkSilence,
-    /// The battery drains at `BATTERY_DRAIN_PCT_S`. Simulator and emulators.
+    /// The battery drains at `BATTERY_DRAIN_PCT_S`, down to `BATTERY_DRAIN_FLOOR_PCT`.
+    /// Simulator and emulators.
     BatteryDrain,
     /// The vision worker hangs. Any link.
     VisionStall,
@@ -33,6 +34,9 @@ pub const PUSH_M_S: f64 = 1.0;
 
 /// Battery drain while a `battery-drain` fault is active, percent per second.
 pub const BATTERY_DRAIN_PCT_S: f64 = 10.0;
+/// The drill drains the battery no lower than this, percent: it drills the failsafes,
+/// not a drone falling out of the sky.
+pub const BATTERY_DRAIN_FLOOR_PCT: f64 = 5.0;
 
 impl FaultKind {
     /// Every fault, with its name and default duration (s; infinite: until the end).

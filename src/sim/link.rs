@@ -10,7 +10,9 @@ use crate::drone::{
 use crate::link::{Link, LinkError};
 use crate::sim::camera::Camera;
 use crate::sim::dynamics::Dynamics;
-use crate::sim::faults::{FaultKind, FaultPlan, BATTERY_DRAIN_PCT_S, PUSH_M_S};
+use crate::sim::faults::{
+    FaultKind, FaultPlan, BATTERY_DRAIN_FLOOR_PCT, BATTERY_DRAIN_PCT_S, PUSH_M_S,
+};
 use crate::sim::render::Renderer;
 use crate::sim::rng::Rng;
 use crate::sim::scene::Scene;
@@ -143,6 +145,7 @@ impl SimLink {
                 fps: self.opts.fps,
                 since_telemetry_s: 0.0,
                 since_frame_s: Some(0.0),
+                foreign: 0,
             },
         }
     }
@@ -257,7 +260,9 @@ impl Link for SimLink {
                 .faults
                 .active(FaultKind::BatteryDrain, self.since_takeoff())
             {
-                self.dynamics.drain(BATTERY_DRAIN_PCT_S * self.dt);
+                let room = (self.dynamics.state.battery - BATTERY_DRAIN_FLOOR_PCT).max(0.0);
+                self.dynamics
+                    .drain((BATTERY_DRAIN_PCT_S * self.dt).min(room));
             }
             if let Some(since) = self.since_takeoff() {
                 if self.opts.faults.of(FaultKind::Push).any(|f| f.fire(since)) {

@@ -37,6 +37,15 @@ pub fn evaluate(scene: &Scene, world: &World, style: &Style, pose: Pose) -> Scor
     score(&layout, style)
 }
 
+/// Grid poses evaluated at most: a volume larger than the built-in scenes' (the
+/// largest takes 128,000) gets a coarser grid, so the oracle's cost is bounded whatever
+/// the volume (a scene's volume is bounded too: `scene` checks it).
+pub const GRID_BUDGET: usize = 200_000;
+/// Pattern-search evaluations at most from each of the best grid points.
+const REFINE_BUDGET: usize = 4_000;
+/// Headings tried at each grid point.
+const FAN: i32 = 9;
+
 fn steps(lo: f64, hi: f64, step: f64) -> Vec<f64> {
     let n = ((hi - lo) / step).floor() as usize;
     (0..=n).map(|i| lo + i as f64 * step).collect()
@@ -56,17 +65,29 @@ pub fn search(scene: &Scene, style: &Style) -> OracleResult {
             targets.iter().map(|t| t[1]).sum::<f64>() / n,
         ]
     };
-    let mut evaluations = 0;
-    let mut eval = |p: Pose| {
-        evaluations += 1;
+    let evaluations = std::cell::Cell::new(0usize);
+    let eval = |p: Pose| {
+        evaluations.set(evaluations.get() + 1);
         evaluate(scene, &world, style, p).e
     };
+    // The grid: 0.5 m across and 0.25 m up, coarser where that would pass the budget.
+    let (mut across, mut up) = (0.5, 0.25);
+    let count = |a: f64, u: f64| {
+        steps(v.min[0], v.max[0], a).len()
+            * steps(v.min[1], v.max[1], a).len()
+            * steps(v.min[2], v.max[2], u).len()
+            * (2 * FAN as usize + 1)
+    };
+    while count(across, up) > GRID_BUDGET {
+        across *= 1.25;
+        up *= 1.25;
+    }
     let mut grid: Vec<(f64, Pose)> = Vec::new();
-    for x in steps(v.min[0], v.max[0], 0.5) {
-        for y in steps(v.min[1], v.max[1], 0.5) {
+    for x in steps(v.min[0], v.max[0], across) {
+        for y in steps(v.min[1], v.max[1], across) {
             let bearing = (centroid[0] - x).atan2(centroid[1] - y).to_degrees();
-            for z in steps(v.min[2], v.max[2], 0.25) {
-                for k in -9..=9 {
+            for z in steps(v.min[2], v.max[2], up) {
+                for k in -FAN..=FAN {
                     let p = Pose {
                         x,
                         y,
@@ -86,7 +107,8 @@ pub fn search(scene: &Scene, style: &Style) -> OracleResult {
     let mut best = grid.first().copied().unwrap_or((0.0, scene.start));
     for (mut e, mut p) in grid {
         let mut step = [0.25, 0.25, 0.125, 2.0];
-        while step[0] > 0.005 {
+        let refine_until = evaluations.get() + REFINE_BUDGET;
+        while step[0] > 0.005 && evaluations.get() < refine_until {
             let mut improved = false;
             for axis in 0..4 {
                 for sign in [-1.0, 1.0] {
@@ -121,6 +143,47 @@ pub fn search(scene: &Scene, style: &Style) -> OracleResult {
         e_best: best.0,
         pose,
         score: evaluate(scene, &world, style, pose),
-        evaluations,
+        evaluations: evaluations.get(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene_with(volume: &str) -> Result<Scene, crate::config::ConfigError> {
+        let text = include_str!("../../profiles/scenes/portrait.toml")
+            .replace("min = [-4.0, -6.0, 0.5]\nmax = [4.0, -1.2, 3.0]", volume);
+        Scene::parse("big.toml", &text)
+    }
+
+    #[test]
+    fn the_largest_volume_a_scene_may_have_is_searched_within_the_budget() {
+        let style = Style::builtin("single-thirds").unwrap();
+        let r = search(&scene("portrait"), &style);
+        assert!(
+            r.evaluations < 60_000,
+            "the built-in grid is unchanged: {}",
+            r.evaluations
+        );
+        let big = scene_with("min = [-100.0, -100.0, 0.5]\nmax = [100.0, 100.0, 120.0]").unwrap();
+        let r = search(&big, &style);
+        assert!(
+            r.evaluations <= GRID_BUDGET + 6 * REFINE_BUDGET + 8,
+            "{}",
+            r.evaluations
+        );
+        assert!(r.e_best > 0.5, "still finds a view: {}", r.e_best);
+        let e = scene_with("min = [-1000.0, -1000.0, 0.5]\nmax = [1000.0, 1000.0, 3.0]")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("volume.max[0]") && e.contains("up to 200 m"),
+            "{e}"
+        );
+    }
+
+    fn scene(name: &str) -> Scene {
+        Scene::builtin(name).unwrap().unwrap()
     }
 }

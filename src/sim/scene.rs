@@ -222,6 +222,9 @@ impl Check<'_> {
     }
 }
 
+/// The largest extent of a scene's flight volume on each axis (x, y, z), m.
+pub const MAX_EXTENT_M: [f64; 3] = [200.0, 200.0, 120.0];
+
 impl Scene {
     /// Parses and checks a scene; `file` names it in errors.
     pub fn parse(file: &str, text: &str) -> Result<Scene, ConfigError> {
@@ -245,6 +248,17 @@ impl Scene {
                 1000.0,
                 " m",
             )?;
+            let extent = self.volume.max[i] - self.volume.min[i];
+            if extent > MAX_EXTENT_M[i] {
+                return Err(c.fail(
+                    &format!("volume.max[{i}]"),
+                    self.volume.max[i],
+                    &format!(
+                        "at most {} m beyond volume.min[{i}] (a scene is a photo shoot, not a survey: the {axis} extent may be up to {} m)",
+                        MAX_EXTENT_M[i], MAX_EXTENT_M[i]
+                    ),
+                ));
+            }
             if self.volume.max[i] <= self.volume.min[i] || !self.volume.max[i].is_finite() {
                 return Err(c.fail(
                     &format!("volume.max[{i}]"),
@@ -365,10 +379,7 @@ impl Scene {
     pub fn load(arg: &str) -> Result<Scene, ConfigError> {
         if looks_like_path(arg) {
             let path = Path::new(arg);
-            let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-                file: path.to_path_buf(),
-                source,
-            })?;
+            let text = crate::config::toml_file::read(path)?;
             Scene::parse(arg, &text)
         } else {
             Scene::builtin(arg).unwrap_or_else(|| {

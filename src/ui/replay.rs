@@ -14,6 +14,7 @@ use super::preview::{Encoder, Painter, PreviewMode, Request};
 use super::styles::Palette;
 use super::{terminal, view, UiError, FRAME_INTERVAL};
 use crate::compose::{score, Layout, Score, Style};
+use crate::config::input_file;
 use crate::drone::{Frame, Pixels, Stick, Telemetry};
 use crate::flight::vision_worker::{Outcome, VisionWorker, WorkerSpec};
 use crate::flight::{Detector, Event, Mode, Phase, Snapshot};
@@ -159,10 +160,11 @@ enum LookError {
 
 /// Reads and decodes the kept frame `index` of the timeline, for the vision worker.
 fn load(path: &Path, index: usize, t: f64) -> Result<Frame, LookError> {
-    let bytes = std::fs::read(path).map_err(|source| LookError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes =
+        input_file::read(path, input_file::IMAGE_MAX).map_err(|source| LookError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
     let mat = image_file::decode(path, &bytes)?;
     Ok(Frame {
         index: index as u64,

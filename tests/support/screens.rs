@@ -74,6 +74,7 @@ fn telemetry(state: FlightState, altitude: f64) -> Telemetry {
             fps: 30.0,
             since_telemetry_s: 0.03,
             since_frame_s: Some(0.02),
+            foreign: 0,
         },
     }
 }

@@ -2,7 +2,9 @@
 //! where subjects come from.
 
 use crate::compose::Style;
-use crate::config::settings::{FailsafeSettings, FenceLimits, Limits, SearchParams, StrategyKind};
+use crate::config::settings::{
+    FailsafeSettings, FenceLimits, Limits, SaveFailure, SearchParams, StrategyKind,
+};
 use crate::drone::Mount;
 use crate::finder::CameraModel;
 use serde::Serialize;
@@ -59,4 +61,8 @@ pub struct CoreConfig {
     pub max_yaw_rate: f64,
     /// How long one manual stick press holds before returning to hover, s.
     pub manual_hold_s: f64,
+    /// What happens when a photo cannot be saved.
+    pub on_save_failure: SaveFailure,
+    /// The profile's name, for the status bar.
+    pub profile: String,
 }

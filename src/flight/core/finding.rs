@@ -1,7 +1,13 @@
 //! The view finder's side of the core: starting a search, feeding the view finder each
-//! tick in auto and flying its stick, and the captures (handed to the photo sink).
+//! tick in auto and flying its stick, and the captures (handed to the photo sink, whose
+//! outcomes come back here: saved, held for another try, or lost).
 
 use super::*;
+use crate::config::settings::SaveFailure;
+use crate::flight::capture::{Kept, Outcome};
+
+/// Seconds inside one write before the photo folder's disk counts as not answering.
+pub const DISK_STALL_S: f64 = 2.0;
 
 impl FlightCore {
     pub(super) fn start_search(&mut self) {
@@ -30,6 +36,8 @@ impl FlightCore {
         score: Score,
         why: &'static str,
     ) {
+        self.shots += 1;
+        self.captured_view = Some((score, layout.clone()));
         self.outbox.push(Capture {
             report: ScoreReport::new(&layout, &self.style.name, score),
             frame,
@@ -52,23 +60,71 @@ impl FlightCore {
         std::mem::take(&mut self.outbox)
     }
 
-    /// Where the photo sink kept `capture` (or why it could not).
-    pub fn photo_kept(&mut self, capture: Capture, kept: Result<PathBuf, String>) {
-        match kept {
-            Ok(path) => {
+    /// What became of a photo the sink was given.
+    pub fn photo_outcome(&mut self, kept: Kept) {
+        let c = kept.capture;
+        match kept.outcome {
+            Outcome::Saved { path, tries } => {
+                let again = if tries > 1 {
+                    format!(", saved at try {tries}")
+                } else {
+                    String::new()
+                };
                 self.event(
                     EventKind::Captured,
-                    format!(
-                        "{} ({}, E {:.3})",
-                        path.display(),
-                        capture.why,
-                        capture.score.e
-                    ),
+                    format!("{} ({}, E {:.3}{again})", path.display(), c.why, c.score.e),
                 );
-                self.photos_taken.push((capture.link_time_s, path));
-                self.captured_view = Some((capture.score, capture.layout));
+                self.photos_taken.push((c.link_time_s, path));
             }
-            Err(e) => self.event(EventKind::Error, e),
+            Outcome::Held { why } => self.photo_failed(&format!(
+                "photo not saved: {why}; it is held in memory and saved again every 2 s"
+            )),
+            Outcome::Lost { why, tries } => self.event(
+                EventKind::Error,
+                format!("photo lost after {tries} tries: {why}"),
+            ),
+        }
+    }
+
+    /// The sink refused a photo (`why`): it was not taken.
+    pub fn photo_refused(&mut self, why: &str) {
+        self.photo_failed(why);
+    }
+
+    /// The photo folder's disk has been inside one write for `secs`: said once a stall.
+    pub fn photo_disk_stalled(&mut self, folder: &std::path::Path, secs: Option<f64>) {
+        match (secs, self.photo_stall_told) {
+            (Some(s), false) if s >= DISK_STALL_S => {
+                self.photo_stall_told = true;
+                self.photo_failed(&format!(
+                    "disk not answering: the photo folder {} has not finished a write for {s:.1} s; photos wait in memory",
+                    folder.display()
+                ));
+            }
+            (None, true) => {
+                self.photo_stall_told = false;
+                self.event(
+                    EventKind::Error,
+                    format!("the disk of {} answers again", folder.display()),
+                );
+            }
+            _ => {}
+        }
+    }
+
+    /// A photo could not be kept: said, and the profile's `capture.on_save_failure` done.
+    fn photo_failed(&mut self, why: &str) {
+        match self.cfg.on_save_failure {
+            SaveFailure::Retry => self.event(EventKind::Error, why.to_string()),
+            SaveFailure::Land => {
+                self.event(
+                    EventKind::Error,
+                    format!("{why}; landing (capture.on_save_failure = \"land\")"),
+                );
+                if self.mode.airborne() && self.mode != Mode::Landing {
+                    self.handle(Intent::Land);
+                }
+            }
         }
     }
 

@@ -4,6 +4,19 @@
 use super::*;
 
 impl FlightCore {
+    /// Seconds the drone has been silent, when it is not answering (never heard, or no
+    /// telemetry for longer than `failsafe.link_lost_s`); None while it answers.
+    fn drone_silent_s(&mut self) -> Option<f64> {
+        if !self.link.ready() {
+            return Some(f64::INFINITY);
+        }
+        let silent = self
+            .link
+            .telemetry()
+            .map_or(f64::INFINITY, |t| t.health.since_telemetry_s);
+        (silent > self.cfg.failsafe.link_lost_s).then_some(silent)
+    }
+
     /// Takes one intent. Abort, manual input and emergency act at once.
     pub fn handle(&mut self, intent: Intent) {
         if !matches!(intent, Intent::OperatorLost) {
@@ -46,10 +59,24 @@ impl FlightCore {
                 }
             }
             Intent::Arm => match self.mode {
-                Mode::Disarmed => {
-                    self.mode = Mode::Armed;
-                    self.event(EventKind::Armed, "motors armed");
-                }
+                Mode::Disarmed => match self.drone_silent_s() {
+                    Some(silent) => self.event(
+                        EventKind::Error,
+                        format!(
+                            "no drone: nothing has answered on {} ({}); check that it is on and on this network",
+                            self.link_name,
+                            if silent.is_finite() {
+                                format!("silent for {silent:.0} s")
+                            } else {
+                                "never heard".to_string()
+                            }
+                        ),
+                    ),
+                    None => {
+                        self.mode = Mode::Armed;
+                        self.event(EventKind::Armed, "motors armed");
+                    }
+                },
                 _ => self.event(EventKind::Error, "already armed"),
             },
             Intent::Disarm => match self.mode {
@@ -158,6 +185,10 @@ impl FlightCore {
             }
             Intent::Manual(stick) => {
                 if matches!(self.mode, Mode::Auto | Mode::Manual) {
+                    // Already flying by hand (or from a hover): the stick goes out now,
+                    // not at the next tick.
+                    let at_once = self.mode == Mode::Manual
+                        && (self.manual.is_some() || self.stick == Stick::HOVER);
                     self.leave_auto("manual input");
                     let until = self.link.now() + self.cfg.manual_hold_s;
                     // The tick that takes the stick over hovers first (viewfinding.md).
@@ -168,6 +199,9 @@ impl FlightCore {
                         self.hover_now();
                     }
                     self.manual = Some((self.cfg.limits.clamp(stick), until));
+                    if at_once {
+                        self.fly(stick);
+                    }
                 } else if self.mode == Mode::TakingOff {
                     self.event(
                         EventKind::Error,
@@ -200,6 +234,7 @@ impl FlightCore {
             ),
             Intent::Emergency => {
                 let _ = self.link.emergency();
+                self.vehicle.fall_from_m = self.telemetry.map_or(0.0, |t| t.altitude);
                 self.mode = Mode::Emergency;
                 self.finder.stand_down(Phase::Idle);
                 self.manual = None;

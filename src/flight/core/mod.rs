@@ -10,6 +10,7 @@ mod finding;
 mod intents;
 mod publish;
 mod safety;
+mod vehicle;
 
 pub use config::{CoreConfig, Detector};
 
@@ -72,7 +73,11 @@ pub struct FlightCore {
     no_subject_for: f64,
     /// Photos saved, with the flight time of each.
     photos_taken: Vec<(f64, PathBuf)>,
-    /// The score and layout of the last photo saved.
+    /// Photos taken (handed to the photo sink), saved or not.
+    shots: usize,
+    /// Whether the photo folder's stall has been told.
+    photo_stall_told: bool,
+    /// The score and layout of the last photo taken.
     captured_view: Option<(Score, Layout)>,
     /// When auto view finding last started, flight seconds.
     auto_started: Option<f64>,
@@ -89,6 +94,8 @@ pub struct FlightCore {
     fence: Fence,
     fence_reported_at: Option<f64>,
     failsafes: Failsafes,
+    /// What the core has made of the vehicle's reports.
+    vehicle: vehicle::VehicleWatch,
 }
 
 /// A body-mounted camera's frame taken with the body pitched or rolled more than this,
@@ -138,6 +145,8 @@ impl FlightCore {
             settled_count: 0,
             no_subject_for: 0.0,
             photos_taken: Vec::new(),
+            shots: 0,
+            photo_stall_told: false,
             captured_view: None,
             auto_started: None,
             home: None,
@@ -153,6 +162,7 @@ impl FlightCore {
             ),
             fence_reported_at: None,
             failsafes: Failsafes::new(cfg.failsafe),
+            vehicle: Default::default(),
             cfg,
         };
         core.publish();
@@ -225,6 +235,11 @@ impl FlightCore {
         self.event(EventKind::Error, message);
     }
 
+    /// Logs a warning event (for the code that drives the core).
+    pub fn report_warning(&mut self, message: &str) {
+        self.event(EventKind::Warning, message);
+    }
+
     fn event(&mut self, kind: EventKind, detail: impl Into<String>) {
         let detail = detail.into();
         let t = self.link.now();
@@ -235,6 +250,7 @@ impl FlightCore {
             | EventKind::BatteryCritical
             | EventKind::Geofence
             | EventKind::OperatorLost
+            | EventKind::Warning
             | EventKind::VisionStalled => tracing::warn!(t, ?kind, "{detail}"),
             _ => tracing::info!(t, ?kind, "{detail}"),
         }
@@ -258,21 +274,6 @@ impl FlightCore {
         }
     }
 
-    fn update_pose(&mut self, t: &Telemetry, dt: f64) {
-        match t.position {
-            Some(p) => self.pose = Pose::new(p[0], p[1], p[2], t.yaw_deg),
-            None => {
-                self.pose.x += t.velocity[0] * dt;
-                self.pose.y += t.velocity[1] * dt;
-                self.pose.z = t.altitude;
-                self.pose.yaw_deg = t.yaw_deg;
-            }
-        }
-        // Path from speed, not from differences of noisy positions.
-        let v = t.velocity;
-        self.path_m += (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() * dt;
-    }
-
     /// One control tick of `dt` seconds.
     pub fn tick(&mut self, dt: f64) {
         self.ticks += 1;
@@ -282,6 +283,8 @@ impl FlightCore {
         while let Some(note) = self.link.take_note() {
             match note {
                 LinkNote::Error(e) => self.event(EventKind::Error, format!("link: {e}")),
+                LinkNote::Warning(w) => self.event(EventKind::Warning, format!("link: {w}")),
+                LinkNote::Restarted(why) => self.restarted(&why),
                 LinkNote::ControlLost(why) => {
                     let why = format!("the vehicle took control: {why}");
                     self.control_lost = Some(why.clone());
@@ -295,25 +298,7 @@ impl FlightCore {
             }
         }
         if let Some(t) = self.link.telemetry() {
-            let actions = self.failsafes.link(&t.health);
-            self.apply(actions);
-            if t.health.since_telemetry_s <= self.cfg.failsafe.link_lost_s {
-                self.update_pose(&t, dt);
-                if self.took_off_at.is_some() && self.home.is_none() {
-                    let p = self.pose;
-                    self.home = Some(p.xyz());
-                    self.fence = Fence::new(
-                        self.cfg.volume,
-                        self.cfg.fence.max_altitude_m,
-                        self.cfg.fence.max_distance_m,
-                    )
-                    .homed([p.x, p.y]);
-                }
-                self.follow_flight_state(t.state);
-                let actions = self.failsafes.battery(t.battery);
-                self.apply(actions);
-            }
-            self.telemetry = Some(t);
+            self.take_telemetry(t, dt);
         }
         let fresh = self.see();
         let actions = self.failsafes.vision(now, self.mode == Mode::Auto);
@@ -361,13 +346,7 @@ impl FlightCore {
             },
             _ => Stick::HOVER,
         };
-        let stick = self.fenced(self.cfg.limits.clamp(stick));
-        self.stick = stick;
-        if self.mode.airborne() {
-            if let Err(e) = self.link.send(stick) {
-                self.event(EventKind::Error, format!("command not sent: {e}"));
-            }
-        }
+        self.fly(stick);
         self.publish();
     }
 
@@ -438,32 +417,6 @@ impl FlightCore {
                 false
             }
             None => false,
-        }
-    }
-
-    fn follow_flight_state(&mut self, state: FlightState) {
-        match (self.mode, state) {
-            (Mode::TakingOff, FlightState::Flying) => {
-                self.mode = Mode::Manual;
-                self.finder.stand_down(Phase::Manual);
-                if std::mem::take(&mut self.auto_queued) {
-                    self.handle(Intent::StartAuto);
-                }
-            }
-            (Mode::Landing, FlightState::Landed) | (Mode::Emergency, FlightState::Landed) => {
-                if self.mode == Mode::Landing {
-                    self.event(EventKind::Landed, "on the ground");
-                }
-                self.mode = Mode::Armed;
-                self.finder.stand_down(Phase::Idle);
-            }
-            (m, FlightState::Landed) if m.airborne() && m != Mode::TakingOff => {
-                self.leave_auto("touched down");
-                self.mode = Mode::Armed;
-                self.finder.stand_down(Phase::Idle);
-                self.event(EventKind::Landed, "on the ground");
-            }
-            _ => {}
         }
     }
 }

@@ -41,6 +41,18 @@ impl FlightCore {
         }
     }
 
+    /// Sends `stick`, clamped to the profile's limits and cut at the geofence, when the
+    /// drone is in the air; it becomes the stick the Snapshot shows.
+    pub(super) fn fly(&mut self, stick: Stick) {
+        let stick = self.fenced(self.cfg.limits.clamp(stick));
+        self.stick = stick;
+        if self.mode.airborne() {
+            if let Err(e) = self.link.send(stick) {
+                self.event(EventKind::Error, format!("command not sent: {e}"));
+            }
+        }
+    }
+
     /// The stick with what would carry the drone out of the geofence cut.
     pub(super) fn fenced(&mut self, stick: Stick) -> Stick {
         if !matches!(self.mode, Mode::Manual | Mode::Auto) {

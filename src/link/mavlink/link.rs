@@ -1,12 +1,14 @@
 //! The MAVLink link. `--addr 127.0.0.1` (or any host) listens on UDP 14550 of the
-//! matching local interface, as a ground station does, and answers whoever sends; a
-//! connection string (`udpin:0.0.0.0:14550`, `udpout:HOST:PORT`, `tcpout:HOST:PORT`,
-//! `serial:PORT:BAUD`) is used as given. Video is H.264 over RTP on UDP 5600. The
-//! mavlink crate's async connection carries the messages; receiving, the heartbeat and
-//! setpoint stream, commands with their acknowledgements, and the video are tasks on the
-//! links' runtime, ended when the link is dropped.
+//! matching local interface, as a ground station does, locks onto the first vehicle it
+//! hears (`peer`) and answers only it; a connection string (`udpin:0.0.0.0:14550`,
+//! `udpout:HOST:PORT`, `tcpout:HOST:PORT`, `serial:PORT:BAUD`) is used as given. Video
+//! is H.264 over RTP on UDP 5600. Receiving, the heartbeat and setpoint stream,
+//! commands with their acknowledgements, and the video are tasks on the links'
+//! runtime, ended when the link is dropped.
 
+use super::peer::{Admit, PeerLock, PeerNote, Sender};
 use super::signing::SigningState;
+use super::transport::Transport;
 use super::vehicle::{Heard, Vehicle};
 use crate::config::profiles::Rates;
 use crate::drone::{FlightState, Frame, Stick, Telemetry};
@@ -16,13 +18,14 @@ use crate::link::net::{
 use crate::link::runtime::{udp, LinkTasks};
 use crate::link::video::{start_decoder, SharedSlot};
 use crate::link::{Link, LinkError, LinkNote};
+use crate::proto::mavlink::common::MavType;
 use crate::proto::mavlink::common::*;
 use crate::proto::mavlink::{
     command_long, velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT,
 };
 use crate::proto::mavlink_signing::{parse, SigningKey};
 use crate::proto::rtp::Depacketizer;
-use mavlink::{AsyncConnectable, AsyncMavConnection, MavHeader, UdpConfig, UdpMode};
+use mavlink::{MAVLinkMessageRaw, MavHeader, UdpMode};
 use parking_lot::Mutex;
 use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::sync::Arc;
@@ -50,10 +53,12 @@ const OFFBOARD_CONFIRM: Duration = Duration::from_millis(2500);
 /// Notes kept for the flight core; more are dropped.
 const MAX_NOTES: usize = 32;
 
-type Conn = Arc<mavlink::AsyncConnection<MavMessage>>;
+type Conn = Arc<Transport>;
 
 struct Shared {
     vehicle: Vehicle,
+    /// Which sender is the vehicle.
+    peer: PeerLock,
     want: FlightState,
     stick: Stick,
     /// Whether the vehicle is in the mode that flies our setpoints because we asked.
@@ -71,14 +76,22 @@ struct Shared {
     notes: std::collections::VecDeque<LinkNote>,
 }
 
-/// Sends `msg`, signed once signing is on.
+/// Where the vehicle was heard (None before it was).
+fn vehicle_addr(shared: &Mutex<Shared>) -> Option<SocketAddr> {
+    shared.lock().peer.vehicle().map(|v| v.addr)
+}
+
+/// Sends `msg` to the vehicle, signed once signing is on.
 async fn send(conn: &Conn, shared: &Mutex<Shared>, msg: &MavMessage) -> bool {
     let order = shared.lock().send_order.clone();
     let _turn = order.lock().await;
-    let raw = shared.lock().signing.outgoing(msg);
+    let (raw, to) = {
+        let s = shared.lock();
+        (s.signing.outgoing(msg), s.peer.vehicle().map(|v| v.addr))
+    };
     match raw {
-        Some(raw) => conn.send_raw(&raw).await.is_ok(),
-        None => conn.send(&header(), msg).await.is_ok(),
+        Some(raw) => conn.send_raw(&raw, to).await,
+        None => conn.send(header(), msg, to).await,
     }
 }
 
@@ -92,7 +105,7 @@ async fn set_up_signing(conn: &Conn, shared: &Mutex<Shared>) {
     if let Some(m) = setup {
         tracing::info!("MAVLink signing: key sent to the vehicle with SETUP_SIGNING");
         // In the clear: the vehicle has no key yet.
-        let _ = conn.send(&header(), &m).await;
+        let _ = conn.send(header(), &m, vehicle_addr(shared)).await;
         shared.lock().signing.start_signing();
     }
 }
@@ -178,7 +191,7 @@ fn endpoint(addr: &str) -> Result<Endpoint, LinkError> {
     Ok(Endpoint::Udp(sock, mode, at))
 }
 
-/// Opens the connection on the runtime: the connection, the vehicle's IP (unspecified
+/// Opens the connection on the runtime: the transport, the vehicle's IP (unspecified
 /// when unknown) and the name the status bar shows.
 fn open(tasks: &LinkTasks, addr: &str) -> Result<(Conn, IpAddr, String), LinkError> {
     let setup = |e: std::io::Error| LinkError::Setup(format!("MAVLink {addr}: {e}"));
@@ -187,19 +200,24 @@ fn open(tasks: &LinkTasks, addr: &str) -> Result<(Conn, IpAddr, String), LinkErr
             let conn = tasks
                 .block_on(mavlink::connect_async::<MavMessage>(addr))
                 .map_err(setup)?;
-            Ok((Arc::new(conn), IpAddr::from([0, 0, 0, 0]), addr.to_string()))
+            Ok((
+                Arc::new(Transport::Stream(Arc::new(conn))),
+                IpAddr::from([0, 0, 0, 0]),
+                addr.to_string(),
+            ))
         }
         Endpoint::Udp(sock, mode, at) => {
-            sock.set_nonblocking(true).map_err(setup)?;
-            let cfg = UdpConfig::from_socket(sock, mode).map_err(setup)?;
-            let conn = tasks
-                .block_on(cfg.connect_async::<MavMessage>())
-                .map_err(setup)?;
-            let shown = match mode {
-                UdpMode::Udpout => format!("udpout:{at}"),
-                _ => format!("udpin:{at}"),
+            let (fixed, shown) = match mode {
+                UdpMode::Udpout => (Some(at), format!("udpout:{at}")),
+                _ => (None, format!("udpin:{at}")),
             };
-            Ok((Arc::new(conn), at.ip(), shown))
+            let sock = udp(tasks, sock).map_err(setup)?;
+            let transport = Transport::Udp {
+                sock,
+                fixed,
+                sequence: Default::default(),
+            };
+            Ok((Arc::new(transport), at.ip(), shown))
         }
     }
 }
@@ -226,8 +244,13 @@ impl MavlinkLink {
         let video_sock = bind_udp(video_at)
             .and_then(|s| udp(&tasks, s))
             .map_err(|e| LinkError::Setup(format!("cannot bind video on UDP {VIDEO_PORT}: {e}")))?;
+        let mut notes = std::collections::VecDeque::new();
+        if signing.is_none() {
+            notes.push_back(LinkNote::Warning(UNSIGNED_WARNING.into()));
+        }
         let shared = Arc::new(Mutex::new(Shared {
             vehicle: Vehicle::default(),
+            peer: PeerLock::default(),
             want: FlightState::Landed,
             stick: Stick::HOVER,
             in_control: false,
@@ -235,7 +258,7 @@ impl MavlinkLink {
             stream_since: None,
             signing: SigningState::new(signing),
             send_order: Default::default(),
-            notes: Default::default(),
+            notes,
         }));
         let health: SharedHealth = Arc::new(Mutex::new(Health::default()));
         let started = Instant::now();
@@ -260,74 +283,96 @@ impl MavlinkLink {
     }
 }
 
-/// The next message and its sender. Without signing, each malformed frame is counted;
-/// with it, frames are read whole (the crate skips malformed ones) so that their
-/// signatures can be checked, and those that fail are counted.
-async fn next_message(
-    conn: &Conn,
-    shared: &Mutex<Shared>,
-    health: &Mutex<Health>,
-) -> Option<((u8, u8), MavMessage)> {
-    let signing = shared.lock().signing.is_on();
-    if !signing {
-        return match conn.try_recv().await {
-            Ok((h, msg)) => Some(((h.system_id as u8, h.component_id), msg)),
-            Err(mavlink::error::MessageReadError::Io(_)) => {
-                // Refused or reset (nothing at the far end yet): wait a little.
-                tokio::time::sleep(Duration::from_millis(20)).await;
-                None
-            }
-            Err(_) => {
-                health.lock().bad();
-                None
-            }
-        };
+/// What the event log says when a MAVLink vehicle has no signing key.
+const UNSIGNED_WARNING: &str = "MAVLink without signing: anyone on this network can send this vehicle commands or forge its telemetry. Set link.signing_key in the profile (profiles/mavlink-px4.toml shows how; docs/safety.md says what it protects)";
+
+/// Takes one frame from `from`: checked against the signature (when signing is on) and
+/// the peer lock, then heard by the vehicle model; what it was, for the health counters
+/// (None: before the vehicle's first heartbeat, when nobody is known yet).
+fn take_frame(
+    s: &mut Shared,
+    from: SocketAddr,
+    raw: &MAVLinkMessageRaw,
+    now: Instant,
+) -> Option<Heard> {
+    let Some((ids, msg)) = parse(raw) else {
+        return Some(Heard::Malformed);
+    };
+    let heartbeat =
+        matches!(&msg, MavMessage::HEARTBEAT(hb) if hb.mavtype != MavType::MAV_TYPE_GCS);
+    // A frame that would fail the signature check never counts toward a lock.
+    let verdict = s.signing.verdict(raw);
+    let signed_ok = s.signing.would_admit(verdict);
+    let sender = Sender {
+        addr: from,
+        system: ids.0,
+        component: ids.1,
+    };
+    match s.peer.admit(sender, heartbeat && signed_ok, now) {
+        Admit::Vehicle => {}
+        Admit::Stranger => return Some(Heard::Foreign),
+        Admit::Unknown => return None,
     }
-    let raw = match conn.recv_raw().await {
-        Ok(raw) => raw,
-        Err(_) => {
-            tokio::time::sleep(Duration::from_millis(20)).await;
-            return None;
-        }
-    };
-    let admitted = {
-        let mut s = shared.lock();
-        let ok = s.signing.admit(&raw);
-        if let Some(n) = s.signing.warning() {
-            s.note(n);
-        }
-        ok
-    };
+    let admitted = s.signing.admit(verdict);
+    if let Some(n) = s.signing.warning() {
+        s.note(n);
+    }
     if !admitted {
-        health.lock().bad();
-        return None;
+        return Some(Heard::Malformed);
     }
-    let parsed = parse(&raw);
-    if parsed.is_none() {
-        health.lock().bad();
+    Some(s.vehicle.hear(ids, msg))
+}
+
+/// Turns what the peer lock noticed into notes for the event log.
+fn take_peer_notes(s: &mut Shared) {
+    for n in s.peer.take_notes() {
+        let text = match n {
+            PeerNote::Locked(v) => {
+                tracing::info!(?v, "MAVLink: locked onto the vehicle");
+                continue;
+            }
+            PeerNote::Moved { from, to } => format!(
+                "the vehicle is now heard from {to} (it was at {from}, silent since): it may have restarted"
+            ),
+            PeerNote::Strangers { count, newest } => format!(
+                "{count} MAVLink datagrams from others than the vehicle ignored (the newest from {newest}): another ground station or companion computer on this network?"
+            ),
+        };
+        tracing::warn!("{text}");
+        s.note(LinkNote::Warning(text));
     }
-    parsed
 }
 
 async fn receive(conn: Conn, shared: Arc<Mutex<Shared>>, health: SharedHealth) {
+    let mut buf = vec![0u8; 65536];
     loop {
-        let Some((from, msg)) = next_message(&conn, &shared, &health).await else {
+        let Some(d) = conn.recv(&mut buf).await else {
+            // Refused or reset (nothing at the far end yet): wait a little.
+            tokio::time::sleep(Duration::from_millis(20)).await;
             continue;
         };
-        let heard = {
-            let mut s = shared.lock();
-            let heard = s.vehicle.hear(from, msg);
-            take_texts(&mut s);
-            watch_control(&mut s);
-            heard
-        };
+        let now = Instant::now();
+        let mut s = shared.lock();
         let mut he = health.lock();
-        match heard {
-            // Another system on the link: not ours.
-            Heard::Foreign => he.bad(),
-            Heard::Telemetry => he.telemetry(),
-            Heard::Other => he.good(),
+        if d.junk > 0 {
+            match s.peer.junk(d.from, now) {
+                Admit::Vehicle => (0..d.junk).for_each(|_| he.bad()),
+                Admit::Stranger | Admit::Unknown => he.foreign(),
+            }
         }
+        for raw in &d.frames {
+            match take_frame(&mut s, d.from, raw, now) {
+                Some(Heard::Foreign) => he.foreign(),
+                Some(Heard::Malformed) => he.bad(),
+                Some(Heard::Telemetry) => he.telemetry(),
+                Some(Heard::Other) => he.good(),
+                None => {}
+            }
+        }
+        drop(he);
+        take_peer_notes(&mut s);
+        take_texts(&mut s);
+        watch_control(&mut s);
     }
 }
 
@@ -687,6 +732,9 @@ fn flight_state(s: &Shared) -> FlightState {
         {
             FlightState::TakingOff
         }
+        // Disarmed in the air: its motors were cut (by its own failsafe or someone
+        // else); it is falling.
+        (_, Some(MavLandedState::MAV_LANDED_STATE_IN_AIR)) if !v.armed => FlightState::Emergency,
         (_, Some(MavLandedState::MAV_LANDED_STATE_IN_AIR)) => FlightState::Flying,
         (_, Some(MavLandedState::MAV_LANDED_STATE_TAKEOFF)) => FlightState::TakingOff,
         (_, Some(MavLandedState::MAV_LANDED_STATE_LANDING)) => FlightState::Landing,

@@ -47,20 +47,35 @@ impl SigningState {
         }
     }
 
-    /// Whether to take `raw`; a dropped one is counted.
-    pub fn admit(&mut self, raw: &mavlink::MAVLinkMessageRaw) -> bool {
-        let Some(signer) = &self.signer else {
-            return true;
-        };
-        let ok = match signer.check(raw) {
-            Verdict::Good => {
-                self.strict = true;
-                self.signing_out = true;
-                true
-            }
-            Verdict::Unsigned => !self.strict,
+    /// The verdict on `raw`'s signature. The check is made once a frame: the key's
+    /// replay guard remembers each stream's newest timestamp, so a second look at the
+    /// same frame would find it replayed.
+    pub fn verdict(&self, raw: &mavlink::MAVLinkMessageRaw) -> Verdict {
+        match &self.signer {
+            None => Verdict::Good,
+            Some(signer) => signer.check(raw),
+        }
+    }
+
+    /// Whether a frame with `verdict` would be taken now, without counting it.
+    pub fn would_admit(&self, verdict: Verdict) -> bool {
+        match verdict {
+            Verdict::Good => true,
+            Verdict::Unsigned => self.signer.is_none() || !self.strict,
             Verdict::Bad => false,
-        };
+        }
+    }
+
+    /// Whether to take a frame with `verdict`; a dropped one is counted.
+    pub fn admit(&mut self, verdict: Verdict) -> bool {
+        if self.signer.is_none() {
+            return true;
+        }
+        if verdict == Verdict::Good {
+            self.strict = true;
+            self.signing_out = true;
+        }
+        let ok = self.would_admit(verdict);
         if !ok {
             self.rejected += 1;
         }
@@ -140,10 +155,8 @@ mod tests {
             &hb,
         );
         let plain = mavlink::MAVLinkMessageRaw::V2(plain);
-        assert!(
-            st.admit(&plain),
-            "before the vehicle signs, unsigned is taken"
-        );
+        let v = st.verdict(&plain);
+        assert!(st.admit(v), "before the vehicle signs, unsigned is taken");
         assert!(st.outgoing(&hb).is_none(), "and nothing is signed yet");
         assert!(
             st.setup_due(Some((1, 1))).is_some(),
@@ -152,12 +165,18 @@ mod tests {
         assert!(st.setup_due(Some((1, 1))).is_none(), "once");
         st.start_signing();
         assert!(st.outgoing(&hb).is_some());
-        assert!(
-            !st.admit(&stranger.sign((1, 1), &hb)),
-            "another key: dropped"
+        let v = st.verdict(&stranger.sign((1, 1), &hb));
+        assert!(!st.admit(v), "another key: dropped");
+        let signed = vehicle.sign((1, 1), &hb);
+        let v = st.verdict(&signed);
+        assert!(st.admit(v));
+        assert_eq!(
+            st.verdict(&signed),
+            Verdict::Bad,
+            "the same frame again is a replay"
         );
-        assert!(st.admit(&vehicle.sign((1, 1), &hb)));
-        assert!(!st.admit(&plain), "once it signs, unsigned is dropped");
+        let v = st.verdict(&plain);
+        assert!(!st.admit(v), "once it signs, unsigned is dropped");
         assert_eq!(st.rejected, 2);
         let w = st.warning().unwrap();
         assert!(matches!(w, LinkNote::Error(e) if e.starts_with("2 unsigned or badly signed")));

@@ -54,8 +54,10 @@ pub enum Heard {
     Telemetry,
     /// Something else from it (an ack, a message we do not use, a GCS heartbeat).
     Other,
-    /// From another system on the link.
+    /// From another system on the link, or another sender.
     Foreign,
+    /// A frame that does not parse, or fails its signature.
+    Malformed,
 }
 
 /// A vehicle's text as it may be shown: up to the first NUL, control characters (a
@@ -77,8 +79,19 @@ fn finite<const N: usize>(v: [f64; N]) -> Option<[f64; N]> {
 impl Vehicle {
     /// Takes one message from system/component `from`.
     pub fn hear(&mut self, from: (u8, u8), msg: MavMessage) -> Heard {
-        if self.target.is_some_and(|t| t.0 != from.0) {
-            return Heard::Foreign;
+        match self.target {
+            Some(t) if t.0 != from.0 => return Heard::Foreign,
+            // Another component of our system (a camera, a gimbal): its words are kept,
+            // but it is not the autopilot, whose state this is.
+            Some(t) if t.1 != from.1 => {
+                if let MavMessage::STATUSTEXT(t) = msg {
+                    if self.texts.len() < MAX_TEXTS {
+                        self.texts.push((t.severity, printable(&t.text[..])));
+                    }
+                }
+                return Heard::Other;
+            }
+            _ => {}
         }
         match msg {
             MavMessage::HEARTBEAT(hb) => {

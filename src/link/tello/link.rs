@@ -2,18 +2,25 @@
 //! `rc` at 20 Hz while flying and a keep-alive query when idle in another; the state
 //! string and the video on their own sockets. All are tasks on the links' runtime,
 //! ended when the link is dropped. Binds the Tello's client ports (8890, 11111), never
-//! the drone's 8889, so `skyframe emulate` can run on the same machine.
+//! the drone's 8889, so `skyframe emulate` can run on the same machine. The flight
+//! state is read from the drone's own readings (`flight`), a state string that is not
+//! whole or not believable is dropped and counted, and while the drone is silent
+//! `command` is sent again each second, so a Tello that restarted is back in SDK mode
+//! (and its video back on) as soon as it answers.
 
+use super::flight::{Change, FlightWatch};
 use crate::drone::{FlightState, Frame, Stick, Telemetry};
 use crate::link::net::{
     bind_udp, local_for, resolve, set_stick, Health, SharedHealth, Wake, WallClock,
 };
 use crate::link::runtime::{udp, LinkTasks};
 use crate::link::video::{start_decoder, SharedSlot};
-use crate::link::{Link, LinkError};
-use crate::proto::tello::{rc, state, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
+use crate::link::{Link, LinkError, LinkNote};
+use crate::proto::tello::state::{self, TelloState};
+use crate::proto::tello::{rc, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
 use nalgebra::Vector2;
 use parking_lot::Mutex;
+use std::collections::VecDeque;
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -26,13 +33,50 @@ pub const DEFAULT_HOST: &str = "192.168.10.1";
 const RC_EVERY: Duration = Duration::from_millis(50);
 /// A query this often when nothing else was sent (the Tello lands after 15 s of silence).
 const KEEPALIVE: Duration = Duration::from_secs(5);
+/// Silent this long, s, and `command` is sent again (once a second) until it answers.
+const REENTER_AFTER_S: f64 = 1.0;
+/// Notes kept for the flight core; more are dropped.
+const MAX_NOTES: usize = 32;
+/// Dropped state strings are told at most this often.
+const DROPS_TOLD_EVERY: Duration = Duration::from_secs(5);
 
 struct Shared {
-    state: FlightState,
+    flight: FlightWatch,
     stick: Stick,
     telemetry: Option<Telemetry>,
-    last_error: Option<String>,
+    /// The newest state string that was believed.
+    last_state: Option<TelloState>,
+    notes: VecDeque<LinkNote>,
     last_sent: Instant,
+    /// When `command` was last sent because the drone was silent.
+    reentered_at: Option<Instant>,
+    /// State strings dropped, and when (and at what count) that was last told.
+    dropped: u64,
+    told: Option<(Instant, u64)>,
+}
+
+impl Shared {
+    fn note(&mut self, n: LinkNote) {
+        if self.notes.len() < MAX_NOTES {
+            self.notes.push_back(n);
+        }
+    }
+
+    /// Counts a dropped state string, and tells why now and then.
+    fn drop_state(&mut self, why: &state::StateError) {
+        self.dropped += 1;
+        let due = self
+            .told
+            .is_none_or(|(at, n)| self.dropped > n && at.elapsed() >= DROPS_TOLD_EVERY);
+        if due {
+            self.told = Some((Instant::now(), self.dropped));
+            tracing::warn!(dropped = self.dropped, "Tello state dropped: {why}");
+            self.note(LinkNote::Warning(format!(
+                "Tello state dropped ({} so far): {why}",
+                self.dropped
+            )));
+        }
+    }
 }
 
 /// A queued command: its text, how long to wait for the reply, how often to try.
@@ -82,18 +126,35 @@ impl TelloLink {
         tasks.block_on(cmd.connect(peer))?;
         let cmd = Arc::new(cmd);
         let shared = Arc::new(Mutex::new(Shared {
-            state: FlightState::Landed,
+            flight: FlightWatch::default(),
             stick: Stick::HOVER,
             telemetry: None,
-            last_error: None,
+            last_state: None,
+            notes: VecDeque::new(),
             last_sent: Instant::now(),
+            reentered_at: None,
+            dropped: 0,
+            told: None,
         }));
         let health: SharedHealth = Arc::new(Mutex::new(Health::default()));
         let started = Instant::now();
         let (jobs, queue) = mpsc::unbounded_channel();
         let wake = Wake::default();
-        tasks.spawn(commands(cmd.clone(), queue, shared.clone(), health.clone()));
-        tasks.spawn(sticks(cmd, shared.clone(), jobs.clone(), wake.clone()));
+        tasks.spawn(commands(
+            cmd.clone(),
+            queue,
+            jobs.clone(),
+            shared.clone(),
+            health.clone(),
+            started,
+        ));
+        tasks.spawn(sticks(
+            cmd,
+            shared.clone(),
+            health.clone(),
+            jobs.clone(),
+            wake.clone(),
+        ));
         tasks.spawn(states(
             state_sock,
             peer,
@@ -166,8 +227,10 @@ async fn ask(
 async fn commands(
     sock: Arc<UdpSocket>,
     mut queue: mpsc::UnboundedReceiver<Job>,
+    jobs: mpsc::UnboundedSender<Job>,
     shared: Arc<Mutex<Shared>>,
     health: SharedHealth,
+    started: Instant,
 ) {
     while let Some(job) = queue.recv().await {
         let reply = ask(&sock, &job, &shared, &health).await;
@@ -175,18 +238,32 @@ async fn commands(
         let ok = reply
             .as_deref()
             .is_some_and(|r| r == "ok" || r.chars().all(|c| c.is_ascii_digit()));
+        let now = started.elapsed().as_secs_f64();
         match (job.cmd.as_str(), ok) {
-            ("takeoff", true) => s.state = FlightState::Flying,
-            ("takeoff", false) => s.state = FlightState::Landed,
-            ("land", true) | ("emergency", true) => s.state = FlightState::Landed,
+            ("takeoff", true) => s.flight.set(FlightState::Flying),
+            ("takeoff", false) => {
+                let last = s.last_state;
+                s.flight.takeoff_unanswered(now, last.as_ref());
+            }
+            ("land", true) => s.flight.set(FlightState::Landed),
+            // Back in SDK mode after a silence: the video is asked for again.
+            ("command", true) if s.reentered_at.is_some() => {
+                s.reentered_at = None;
+                let _ = jobs.send(Job::new("streamon", 1.0, 3));
+            }
+            // A motor cut is down once the readings say so, not on its `ok`.
             _ => {}
         }
-        if !ok {
-            s.last_error = Some(format!(
+        // An unanswered `command` while the drone is silent is expected: the link
+        // failsafe has told the operator already.
+        let quiet = job.cmd == "command" && s.reentered_at.is_some();
+        if !ok && !quiet {
+            let why = format!(
                 "`{}`: {}",
                 job.cmd,
                 reply.unwrap_or_else(|| "no reply".into())
-            ));
+            );
+            s.note(LinkNote::Error(why));
         }
     }
 }
@@ -194,18 +271,33 @@ async fn commands(
 async fn sticks(
     sock: Arc<UdpSocket>,
     shared: Arc<Mutex<Shared>>,
+    health: SharedHealth,
     jobs: mpsc::UnboundedSender<Job>,
     wake: Wake,
 ) {
     loop {
-        let (flying, stick, idle) = {
-            let s = shared.lock();
+        let silent = {
+            let h = health.lock();
+            h.last_telemetry.is_some() && h.silent_s() > REENTER_AFTER_S
+        };
+        let (flying, stick, idle, reenter) = {
+            let mut s = shared.lock();
+            let reenter = silent
+                && s.reentered_at
+                    .is_none_or(|t| t.elapsed() >= Duration::from_secs(1));
+            if reenter {
+                s.reentered_at = Some(Instant::now());
+            }
             (
-                s.state == FlightState::Flying,
+                s.flight.state() == FlightState::Flying,
                 s.stick,
                 s.last_sent.elapsed(),
+                reenter,
             )
         };
+        if reenter {
+            let _ = jobs.send(Job::new("command", 0.5, 1));
+        }
         if flying {
             let _ = sock.send(rc(stick).as_bytes()).await;
             shared.lock().last_sent = Instant::now();
@@ -232,21 +324,36 @@ async fn states(
             continue;
         };
         if from.ip() != peer.ip() {
-            health.lock().bad();
+            health.lock().foreign();
             continue;
         }
-        let Ok(st) = state::parse(&buf[..n]) else {
-            health.lock().bad();
-            continue;
+        let st = match state::parse(&buf[..n]) {
+            Ok(st) => st,
+            Err(why) => {
+                health.lock().bad();
+                shared.lock().drop_state(&why);
+                continue;
+            }
         };
         let yaw = crate::drone::heading_deg(st.yaw);
         let world = crate::drone::world_velocity(Vector2::new(st.vgx, st.vgy) / 100.0, yaw);
+        let now = started.elapsed().as_secs_f64();
         let mut h = health.lock();
         h.telemetry();
         let mut s = shared.lock();
+        match s.flight.read(&st, now) {
+            Some(Change::Restarted { was_s, now_s }) => {
+                s.note(LinkNote::Restarted(format!(
+                    "its motor clock went from {was_s:.0} s back to {now_s:.0} s"
+                )));
+            }
+            Some(change) => tracing::info!(?change, "Tello flight state"),
+            None => {}
+        }
+        s.last_state = Some(st);
         s.telemetry = Some(Telemetry {
-            t: started.elapsed().as_secs_f64(),
-            state: s.state,
+            t: now,
+            state: s.flight.state(),
             altitude: st.h / 100.0,
             roll_deg: st.roll,
             pitch_deg: st.pitch,
@@ -276,7 +383,11 @@ async fn video_units(
             tokio::time::sleep(Duration::from_millis(20)).await;
             continue;
         };
-        if from.ip() != peer.ip() || n > VIDEO_CHUNK {
+        if from.ip() != peer.ip() {
+            health.lock().foreign();
+            continue;
+        }
+        if n > VIDEO_CHUNK {
             health.lock().bad();
             continue;
         }
@@ -306,13 +417,13 @@ impl Link for TelloLink {
         if s.telemetry.is_none() {
             return Err(LinkError::Refused("no state from the Tello yet".into()));
         }
-        if s.state != FlightState::Landed {
+        let state = s.flight.state();
+        if state != FlightState::Landed {
             return Err(LinkError::Refused(format!(
-                "cannot take off while {:?}",
-                s.state
+                "cannot take off while {state:?}"
             )));
         }
-        s.state = FlightState::TakingOff;
+        s.flight.set(FlightState::TakingOff);
         s.stick = Stick::HOVER;
         drop(s);
         self.queue(Job::new("takeoff", 20.0, 1));
@@ -322,7 +433,7 @@ impl Link for TelloLink {
     fn land(&mut self) -> Result<(), LinkError> {
         {
             let mut s = self.shared.lock();
-            s.state = FlightState::Landing;
+            s.flight.set(FlightState::Landing);
             s.stick = Stick::HOVER;
         }
         self.queue(Job::new("land", 20.0, 1));
@@ -332,7 +443,7 @@ impl Link for TelloLink {
     fn emergency(&mut self) -> Result<(), LinkError> {
         {
             let mut s = self.shared.lock();
-            s.state = FlightState::Emergency;
+            s.flight.set(FlightState::Emergency);
             s.stick = Stick::HOVER;
         }
         self.queue(Job::new("emergency", 1.0, 3));
@@ -348,7 +459,7 @@ impl Link for TelloLink {
         let health = self.health.lock().snapshot();
         let s = self.shared.lock();
         let mut t = s.telemetry?;
-        t.state = s.state;
+        t.state = s.flight.state();
         t.health = health;
         Some(t)
     }
@@ -370,11 +481,7 @@ impl Link for TelloLink {
         self.shared.lock().telemetry.is_some()
     }
 
-    fn take_note(&mut self) -> Option<crate::link::LinkNote> {
-        self.shared
-            .lock()
-            .last_error
-            .take()
-            .map(crate::link::LinkNote::Error)
+    fn take_note(&mut self) -> Option<LinkNote> {
+        self.shared.lock().notes.pop_front()
     }
 }

@@ -2,4 +2,5 @@
 //! state string and raw H.264 on the ground station's ports (the formats are in
 //! `proto::tello`).
 
+pub mod flight;
 pub mod link;

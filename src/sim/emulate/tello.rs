@@ -139,6 +139,9 @@ pub fn serve(
         let _ = r.send(());
     }
     let mut ticks = 0u64;
+    // Seconds the motors have run (the state's `time`): it stands still on the ground
+    // and starts from 0 when the drone is switched on, as a Tello's does.
+    let mut motor_s = 0.0;
     run_loop(
         &mut drone,
         &rx,
@@ -147,6 +150,9 @@ pub fn serve(
         |drone, frame| {
             ticks += 1;
             let t = drone.telemetry();
+            if !matches!(t.state, FlightState::Landed) {
+                motor_s += 1.0 / super::drone::FPS;
+            }
             *battery.lock() = t.battery;
             if drone.watchdog_tripped && matches!(t.state, FlightState::Flying) {
                 drone.land();
@@ -163,7 +169,8 @@ pub fn serve(
                 }
                 _ => true,
             });
-            let Some(client) = s.client.filter(|_| !drone.silent()) else {
+            // A Tello sends its state only once `command` has put it in SDK mode.
+            let Some(client) = s.client.filter(|_| s.sdk && !drone.silent()) else {
                 return Ok(());
             };
             if ticks.is_multiple_of(3) {
@@ -183,8 +190,11 @@ pub fn serve(
                     vgz: t.velocity[2] * 100.0,
                     h: t.altitude * 100.0,
                     bat: t.battery,
+                    // The sensor sits about 10 cm above the ground.
+                    tof: t.altitude * 100.0 + 10.0,
+                    motor_s,
                 };
-                let text = state::format(&st, t.altitude * 100.0 + 10.0, ticks / 30);
+                let text = state::format(&st);
                 let _ = out.send_to(text.as_bytes(), SocketAddr::new(client.ip(), STATE_PORT));
             }
             if let (Some(f), true) = (frame, s.streaming) {

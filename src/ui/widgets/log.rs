@@ -15,7 +15,7 @@ fn style_of(kind: EventKind, p: &Palette) -> Style {
     use EventKind::*;
     match kind {
         Error | Emergency | LinkLost | BatteryCritical | OperatorLost | VisionStalled => p.bad(),
-        BatteryLow | Geofence | SubjectLost | Manual => p.warn(),
+        BatteryLow | Geofence | SubjectLost | Manual | Warning => p.warn(),
         Captured | Converged | Landed | LinkRestored => p.good(),
         _ => p.text(),
     }

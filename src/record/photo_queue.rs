@@ -1,0 +1,163 @@
+//! The photo sink the drivers use: photos are written by a thread of their own
+//! (`disk::Writer`), so that the control thread never waits on the card. A photo that
+//! cannot be saved (a full or failing card) is held in memory and tried again every
+//! `RETRY_EVERY` until it is saved or the flight ends; each outcome goes back to the core.
+//! A repeatable run (the simulator's clock) waits for each photo's outcome instead, so
+//! that a seed gives the same flight to the last event.
+
+use super::disk::{DiskWork, Writer};
+use super::photos::PhotoStore;
+use crate::flight::capture::{Capture, Kept, Outcome, PhotoSink};
+use std::path::PathBuf;
+use std::sync::mpsc::{self, Receiver, Sender};
+use std::time::{Duration, Instant};
+
+/// How often a held photo is tried again.
+pub const RETRY_EVERY: Duration = Duration::from_secs(2);
+/// Photos waiting for the writer at most; more are refused (and the core says so).
+const QUEUE: usize = 8;
+/// A repeatable run waits this long for one photo's outcome before it goes on.
+const REPEATABLE_WAIT: Duration = Duration::from_secs(10);
+
+/// Photos kept by a writer thread.
+pub struct PhotoQueue {
+    writer: Writer<Capture>,
+    outcomes: Receiver<Kept>,
+    /// Outcomes a repeatable submit waited for, not yet taken.
+    waited: Vec<Kept>,
+    dir: PathBuf,
+    repeatable: bool,
+}
+
+struct PhotoWork {
+    store: PhotoStore,
+    /// Photos not saved yet: each with its attempts so far and the last reason.
+    held: Vec<(Capture, u32, String)>,
+    out: Sender<Kept>,
+    next_retry: Instant,
+}
+
+impl PhotoWork {
+    fn attempt(&mut self, capture: Capture, tries: u32) {
+        match self.store.keep(&capture) {
+            Ok(path) => {
+                let _ = self.out.send(Kept {
+                    capture,
+                    outcome: Outcome::Saved { path, tries },
+                });
+            }
+            Err(e) => {
+                let why = e.to_string();
+                tracing::warn!(tries, "photo not saved: {why}");
+                if tries == 1 {
+                    let _ = self.out.send(Kept {
+                        capture: capture.clone(),
+                        outcome: Outcome::Held { why: why.clone() },
+                    });
+                }
+                self.held.push((capture, tries, why));
+            }
+        }
+    }
+}
+
+impl DiskWork for PhotoWork {
+    type Job = Capture;
+
+    fn take(&mut self, capture: Capture) {
+        self.attempt(capture, 1);
+    }
+
+    fn idle(&mut self) {
+        if self.held.is_empty() || Instant::now() < self.next_retry {
+            return;
+        }
+        self.next_retry = Instant::now() + RETRY_EVERY;
+        for (capture, tries, _) in std::mem::take(&mut self.held) {
+            self.attempt(capture, tries + 1);
+        }
+    }
+
+    fn finish(&mut self) {
+        for (capture, tries, _) in std::mem::take(&mut self.held) {
+            self.attempt(capture, tries + 1);
+        }
+        for (capture, tries, why) in std::mem::take(&mut self.held) {
+            let _ = self.out.send(Kept {
+                capture,
+                outcome: Outcome::Lost { why, tries },
+            });
+        }
+    }
+}
+
+impl PhotoQueue {
+    /// `store`'s photos written on a thread of their own; `repeatable`: each submit waits
+    /// for the photo's outcome.
+    pub fn start(store: PhotoStore, repeatable: bool) -> std::io::Result<PhotoQueue> {
+        let dir = store.dir().to_path_buf();
+        let (out, outcomes) = mpsc::channel();
+        let work = PhotoWork {
+            store,
+            held: Vec::new(),
+            out,
+            next_retry: Instant::now() + RETRY_EVERY,
+        };
+        Ok(PhotoQueue {
+            writer: Writer::spawn("photos", QUEUE, work)?,
+            outcomes,
+            waited: Vec::new(),
+            dir,
+            repeatable,
+        })
+    }
+}
+
+impl PhotoSink for PhotoQueue {
+    fn submit(&mut self, capture: Capture) -> Result<(), (Box<Capture>, String)> {
+        let gone = |c| {
+            (
+                Box::new(c),
+                format!(
+                    "photo not taken: the writer of {} has stopped",
+                    self.dir.display()
+                ),
+            )
+        };
+        if self.repeatable {
+            self.writer.give(capture).map_err(gone)?;
+            if let Ok(kept) = self.outcomes.recv_timeout(REPEATABLE_WAIT) {
+                self.waited.push(kept);
+            }
+            return Ok(());
+        }
+        self.writer.offer(capture).map_err(|c| {
+            (
+                Box::new(c),
+                format!(
+                    "photo not taken: {QUEUE} photos are already waiting for the disk of {}",
+                    self.dir.display()
+                ),
+            )
+        })
+    }
+
+    fn outcomes(&mut self) -> Vec<Kept> {
+        let mut out = std::mem::take(&mut self.waited);
+        out.extend(self.outcomes.try_iter());
+        out
+    }
+
+    fn busy_for(&self) -> Option<Duration> {
+        self.writer.busy_for()
+    }
+
+    fn folder(&self) -> PathBuf {
+        self.dir.clone()
+    }
+
+    fn close(&mut self, wait: Duration) -> Vec<Kept> {
+        self.writer.close(wait);
+        self.outcomes()
+    }
+}
