@@ -217,3 +217,77 @@ fn no_arguments_is_the_ground_station_which_needs_a_terminal() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("skyframe fly --headless --auto"), "{err}");
 }
+
+#[test]
+fn input_files_that_are_not_regular_files_or_too_big_are_refused_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("scene.toml");
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let big = dir.path().join("big.toml");
+    std::fs::write(&big, vec![b'#'; 3 << 20]).unwrap();
+    let cases = [
+        (
+            vec!["fly", "--headless", "--auto", "--profile", "/dev/zero"],
+            "/dev/zero",
+            "not a regular file",
+        ),
+        (
+            vec![
+                "fly",
+                "--headless",
+                "--auto",
+                "--scene",
+                fifo.to_str().unwrap(),
+            ],
+            fifo.to_str().unwrap(),
+            "not a regular file",
+        ),
+        (
+            vec!["--theme", big.to_str().unwrap()],
+            big.to_str().unwrap(),
+            "3.0 MiB, more than the 1.0 MiB",
+        ),
+        (
+            vec!["score", "--layout", "/dev/zero"],
+            "/dev/zero",
+            "not a regular file",
+        ),
+    ];
+    for (args, file, want) in cases {
+        let t0 = std::time::Instant::now();
+        let out = run(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(file) && err.contains(want), "{args:?}: {err}");
+        assert!(
+            t0.elapsed().as_secs() < 10,
+            "{args:?} took {:?}",
+            t0.elapsed()
+        );
+    }
+}
+
+#[test]
+fn a_scene_volume_beyond_a_photo_shoot_is_refused_with_its_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("huge.toml");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/profiles/scenes/portrait.toml"
+    ))
+    .unwrap()
+    .replace("min = [-4.0, -6.0, 0.5]", "min = [-1000.0, -1000.0, 0.5]")
+    .replace("max = [4.0, -1.2, 3.0]", "max = [1000.0, 1000.0, 3.0]");
+    std::fs::write(&scene, text).unwrap();
+    let out = run(&["oracle", "--scene", scene.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("volume.max[0]") && err.contains("up to 200 m"),
+        "{err}"
+    );
+}

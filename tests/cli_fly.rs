@@ -93,6 +93,12 @@ fn a_headless_flight_captures_and_keeps_the_photo_with_its_sidecar() {
     ] {
         assert!(log.contains(line), "no {line:?} in the log:\n{log}");
     }
+    // Every line says which process wrote it: several share the file.
+    assert!(
+        log.lines()
+            .all(|l| l.starts_with("pid ") && l.contains(" fly: ")),
+        "{log}"
+    );
     // The photo says what it is to any photo tool.
     let e = support::exif::read(&photo);
     use exif::Tag;

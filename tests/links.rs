@@ -82,6 +82,10 @@ fn ardrone_mission_over_loopback_takes_off_finds_captures_and_lands() {
     let emu = Emulator::start("ardrone");
     let (r, _photos) = headless_over("ardrone");
     assert_eq!(r["scene"], "ardrone:127.0.0.1");
+    assert_eq!(
+        r["profile"], "ardrone",
+        "--link ardrone flies its own profile"
+    );
     assert_eq!(r["captured"], true);
     assert!(r["final"]["E"].as_f64().unwrap() >= 0.9, "{}", r["final"]);
     let k = kinds(&r);
@@ -174,6 +178,7 @@ fn tello_mission_over_loopback_takes_off_finds_captures_and_lands() {
     let emu = Emulator::start("tello");
     let (r, _photos) = headless_over("tello");
     assert_eq!(r["scene"], "tello:127.0.0.1");
+    assert_eq!(r["profile"], "tello", "--link tello flies its own profile");
     assert_eq!(r["captured"], true);
     let k = kinds(&r);
     for want in ["takeoff", "subject_found", "captured", "landed"] {
@@ -189,6 +194,7 @@ fn mavlink_missions_over_loopback_with_ardupilot_and_px4_modes() {
         let emu = Emulator::start(protocol);
         let (r, _photos) = headless_over("mavlink");
         assert_eq!(r["scene"], "mavlink:udpin:127.0.0.1:14550", "{protocol}");
+        assert_eq!(r["profile"], "mavlink-px4", "{protocol}");
         assert_eq!(r["captured"], true, "{protocol}");
         let k = kinds(&r);
         for want in ["takeoff", "subject_found", "captured", "landed"] {

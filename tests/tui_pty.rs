@@ -131,7 +131,7 @@ fn sigterm_with_the_link_gone_stops_waiting_for_the_landing_after_the_profile_s_
     assert!(t0.elapsed().as_secs_f64() >= 3.0, "gave up too soon");
     s.assert_restored();
     assert!(
-        s.screen().contains("never confirmed its landing"),
+        s.screen().contains("did not confirm its landing within"),
         "{}",
         s.screen()
     );

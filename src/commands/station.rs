@@ -98,8 +98,8 @@ pub fn run(
             1,
         )),
         Ending::GaveUp => Ok((
-            "skyframe: the drone never confirmed its landing and its link went silent \
-             (failsafe.landing_give_up_s); it is on its own failsafe now"
+            "skyframe: the drone did not confirm its landing within \
+             failsafe.landing_give_up_s; it is on its own failsafe now"
                 .into(),
             1,
         )),

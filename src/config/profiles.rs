@@ -266,9 +266,13 @@ impl Layered for Profile {
         file.apply(check, self)
     }
 
-    fn settle(&mut self, arg: &str, _files: &[&ProfileFile]) {
-        if self.name.is_empty() {
-            self.name = arg.to_string();
+    fn settle(&mut self, arg: &str, files: &[&ProfileFile]) {
+        // A file that names no profile is named after itself, not after its base: the
+        // status bar says which profile flies.
+        if files.iter().all(|f| f.name.is_none()) {
+            self.name = std::path::Path::new(arg)
+                .file_stem()
+                .map_or(arg.to_string(), |s| s.to_string_lossy().into_owned());
         }
     }
 }

@@ -53,6 +53,8 @@ pub struct FlightReport {
     pub style: String,
     /// Strategy.
     pub strategy: String,
+    /// The profile flown with.
+    pub profile: String,
     /// Detector.
     pub detector: String,
     /// Seed.
@@ -208,6 +210,14 @@ impl Summary {
         }
     }
 
+    /// The events `snap` carries that are not yet kept. The Snapshot carries the newest
+    /// 50 events; the ones since the last are its last `events_total - seen`.
+    fn take_events(&mut self, snap: &Snapshot) {
+        let new = snap.events_total.saturating_sub(self.events.len());
+        let from = snap.events.len().saturating_sub(new);
+        self.events.extend_from_slice(&snap.events[from..]);
+    }
+
     /// The trace, flushed; the first error writing it.
     fn close(&mut self) -> std::io::Result<()> {
         if let Some(e) = self.trace_error.take() {
@@ -224,11 +234,7 @@ impl FlightSink for Summary {
     fn intent(&mut self, _core: &mut FlightCore, _intent: &Intent) {}
 
     fn tick(&mut self, _core: &mut FlightCore, snap: &Snapshot) {
-        // The Snapshot carries the newest 50 events; the ones since the last tick are
-        // its last `events_total - seen`.
-        let new = snap.events_total.saturating_sub(self.events.len());
-        let from = snap.events.len().saturating_sub(new);
-        self.events.extend_from_slice(&snap.events[from..]);
+        self.take_events(snap);
         if self.trace_error.is_none() {
             if let Err(e) = self.write_trace(snap) {
                 self.trace_error = Some(e);
@@ -379,6 +385,7 @@ pub fn run_recorded(
         ..driver.snapshot()
     };
     drop(driver);
+    summary.take_events(&last);
     summary.close()?;
     let best = last
         .best
@@ -393,6 +400,7 @@ pub fn run_recorded(
         scene: label.scene,
         style: last.style.clone(),
         strategy: last.strategy.name().to_string(),
+        profile: last.profile.clone(),
         detector: label.detector,
         seed: label.seed,
         phase: ending.phase.name().to_string(),

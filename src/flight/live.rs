@@ -7,9 +7,9 @@
 //! `OperatorLost` intent comes (a hangup), or when the UI's heartbeat is silent longer
 //! than `failsafe.operator_heartbeat_s` (the UI thread stuck): the core hovers, then
 //! lands after its grace period, and the thread ends once the drone is down. It also
-//! ends once the drone is on the ground and stop was asked for. It gives up waiting for
-//! a landing only when the link has been silent for `failsafe.landing_give_up_s`: the
-//! drone is then on its own failsafe. `exit_when_done` makes sure the process ends
+//! ends once the drone is on the ground and stop was asked for. It waits for a landing
+//! at most `failsafe.landing_give_up_s` from the moment the drone is coming down: then
+//! the drone is on its own failsafe, and the station says so. `exit_when_done` makes sure the process ends
 //! with its flight even when the UI thread never returns.
 
 use super::capture::PhotoSink;
@@ -17,7 +17,7 @@ use super::drive::Driver;
 use super::headless::TICK_HZ;
 use super::operator::{Heartbeat, OperatorChange, OperatorWatch};
 use super::sink::FlightSink;
-use super::{FlightCore, Intent, Snapshot};
+use super::{FlightCore, Intent, Mode, Snapshot};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError};
 use std::sync::Arc;
@@ -179,6 +179,8 @@ fn run(
     let mut senders_gone = false;
     // The operator is gone (hung up, or no heartbeat): end once the drone is down.
     let mut operator_gone = false;
+    // Since when the drone has been coming down while the flight ends.
+    let mut landing_since: Option<Instant> = None;
     loop {
         // Take intents as they come until the next tick is due.
         while !senders_gone {
@@ -236,10 +238,24 @@ fn run(
             driver.finish();
             return true;
         }
+        // Waiting for the landing is bounded: from the moment the drone is coming down
+        // (or falling) with the flight ending, at most `failsafe.landing_give_up_s`.
+        let coming_down = matches!(snapshot.mode, Mode::Landing | Mode::Emergency);
+        if !(ending && coming_down) {
+            landing_since = None;
+        } else if landing_since.is_none() {
+            landing_since = Some(Instant::now());
+        }
         let give_up = driver.core().failsafe().landing_give_up_s;
-        if ending && driver.core().link_silent_s() > give_up {
+        if landing_since.is_some_and(|t| t.elapsed().as_secs_f64() > give_up) {
+            let silent = driver.core().link_silent_s();
+            let why = if silent > 1.0 {
+                format!("its link has been silent for {silent:.0} s")
+            } else {
+                "it still reports that it is in the air".to_string()
+            };
             driver.core().report_error(&format!(
-                "the link has been silent for {give_up:.0} s: no landing confirmed; the drone is on its own failsafe"
+                "the landing was not confirmed within failsafe.landing_give_up_s ({give_up:.0} s): {why}; the drone is on its own failsafe"
             ));
             driver.finish();
             return false;

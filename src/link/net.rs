@@ -285,11 +285,12 @@ impl Wake {
     }
 }
 
-/// Stores `stick` as the one to send, and wakes the sender when it becomes a hover.
+/// Stores `stick` as the one to send, and wakes the sender when it changed: a new
+/// stick (a key pressed, a hover after it) leaves at once, not at the next resend.
 pub fn set_stick(slot: &mut crate::drone::Stick, stick: crate::drone::Stick, wake: &Wake) {
     let was = *slot;
     *slot = stick.clamped(1.0);
-    if slot.is_hover() && !was.is_hover() {
+    if *slot != was {
         wake.now();
     }
 }

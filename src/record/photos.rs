@@ -221,3 +221,50 @@ impl PhotoStore {
         self.save(c.frame.image.get(), c.frame.index, &sidecar, &exif)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_photo_whose_sidecar_cannot_be_written_leaves_neither_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let photo = dir.path().join("skyframe-x.jpg");
+        let side = dir.path().join("skyframe-x.json");
+        // The sidecar's temporary name is taken by a folder: its write fails after the
+        // photo's has succeeded.
+        std::fs::create_dir(part_of(&side)).unwrap();
+        let e = write_pair((&photo, b"jpeg bytes"), (&side, b"{}")).unwrap_err();
+        assert!(
+            matches!(e, PhotoError::Write { ref path, .. } if *path == side),
+            "{e}"
+        );
+        assert!(!photo.exists() && !side.exists());
+        assert!(
+            !part_of(&photo).exists(),
+            "the photo's temporary file is gone too"
+        );
+        std::fs::remove_dir(part_of(&side)).unwrap();
+        write_pair((&photo, b"jpeg bytes"), (&side, b"{}")).unwrap();
+        assert_eq!(std::fs::read(&photo).unwrap(), b"jpeg bytes");
+        assert_eq!(std::fs::read(&side).unwrap(), b"{}");
+    }
+
+    #[test]
+    fn opening_the_store_sweeps_what_a_crash_left_and_keeps_whole_photos() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        std::fs::write(d.join(".skyframe-a.jpg.part"), b"cut").unwrap();
+        std::fs::write(d.join("skyframe-b.json"), b"{}").unwrap();
+        std::fs::write(d.join("skyframe-c.jpg"), b"whole").unwrap();
+        std::fs::write(d.join("skyframe-c.json"), b"{}").unwrap();
+        std::fs::write(d.join("notes.json"), b"{}").unwrap();
+        PhotoStore::open(d).unwrap();
+        let mut left: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["notes.json", "skyframe-c.jpg", "skyframe-c.json"]);
+    }
+}

@@ -70,7 +70,7 @@ pub enum Ending {
     Terminated,
     /// The terminal went away (SIGHUP, or input failed): the drone hovered, then landed.
     OperatorLost,
-    /// Ending, the drone never confirmed its landing and its link stayed silent.
+    /// Ending, the drone did not confirm its landing within the give-up time.
     GaveUp,
 }
 

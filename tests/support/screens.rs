@@ -165,6 +165,7 @@ pub fn snapshot(phase: Phase) -> Snapshot {
         t: 42.0,
         ticks: 1260,
         link: "sim:portrait".into(),
+        profile: "sim".into(),
         mode,
         phase,
         telemetry: Some(telemetry(

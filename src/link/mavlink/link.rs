@@ -6,10 +6,8 @@
 //! commands with their acknowledgements, and the video are tasks on the links'
 //! runtime, ended when the link is dropped.
 
-use super::peer::{Admit, PeerLock, PeerNote, Sender};
-use super::signing::SigningState;
+use super::inbound::Inbound;
 use super::transport::Transport;
-use super::vehicle::{Heard, Vehicle};
 use crate::config::profiles::Rates;
 use crate::drone::{FlightState, Frame, Stick, Telemetry};
 use crate::link::net::{
@@ -23,9 +21,9 @@ use crate::proto::mavlink::common::*;
 use crate::proto::mavlink::{
     command_long, velocity_mask, Autopilot, FORCE_DISARM, GCS_PORT, VIDEO_PORT,
 };
-use crate::proto::mavlink_signing::{parse, SigningKey};
+use crate::proto::mavlink_signing::SigningKey;
 use crate::proto::rtp::Depacketizer;
-use mavlink::{MAVLinkMessageRaw, MavHeader, UdpMode};
+use mavlink::{MavHeader, UdpMode};
 use parking_lot::Mutex;
 use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::sync::Arc;
@@ -56,16 +54,14 @@ const MAX_NOTES: usize = 32;
 type Conn = Arc<Transport>;
 
 struct Shared {
-    vehicle: Vehicle,
-    /// Which sender is the vehicle.
-    peer: PeerLock,
+    /// Who the vehicle is, its signature, and what it said.
+    inbound: Inbound,
     want: FlightState,
     stick: Stick,
     /// Whether the vehicle is in the mode that flies our setpoints because we asked.
     in_control: bool,
     /// Since when setpoints have streamed without a break.
     stream_since: Option<Instant>,
-    signing: SigningState,
     /// Held from signing a message to sending it, so that signed messages leave in the
     /// order of their timestamps (a vehicle drops an older one as a replay). The stream
     /// and command tasks both send, on a multi-threaded runtime.
@@ -78,7 +74,7 @@ struct Shared {
 
 /// Where the vehicle was heard (None before it was).
 fn vehicle_addr(shared: &Mutex<Shared>) -> Option<SocketAddr> {
-    shared.lock().peer.vehicle().map(|v| v.addr)
+    shared.lock().inbound.peer.vehicle().map(|v| v.addr)
 }
 
 /// Sends `msg` to the vehicle, signed once signing is on.
@@ -87,7 +83,10 @@ async fn send(conn: &Conn, shared: &Mutex<Shared>, msg: &MavMessage) -> bool {
     let _turn = order.lock().await;
     let (raw, to) = {
         let s = shared.lock();
-        (s.signing.outgoing(msg), s.peer.vehicle().map(|v| v.addr))
+        (
+            s.inbound.signing.outgoing(msg),
+            s.inbound.peer.vehicle().map(|v| v.addr),
+        )
     };
     match raw {
         Some(raw) => conn.send_raw(&raw, to).await,
@@ -99,14 +98,14 @@ async fn send(conn: &Conn, shared: &Mutex<Shared>, msg: &MavMessage) -> bool {
 async fn set_up_signing(conn: &Conn, shared: &Mutex<Shared>) {
     let setup = {
         let mut s = shared.lock();
-        let target = s.vehicle.target;
-        s.signing.setup_due(target)
+        let target = s.inbound.vehicle.target;
+        s.inbound.signing.setup_due(target)
     };
     if let Some(m) = setup {
         tracing::info!("MAVLink signing: key sent to the vehicle with SETUP_SIGNING");
         // In the clear: the vehicle has no key yet.
         let _ = conn.send(header(), &m, vehicle_addr(shared)).await;
-        shared.lock().signing.start_signing();
+        shared.lock().inbound.signing.start_signing();
     }
 }
 
@@ -119,7 +118,7 @@ impl Shared {
 
     /// Whether the vehicle's heartbeat names the mode that takes velocity setpoints.
     fn in_velocity_mode(&self) -> bool {
-        let v = &self.vehicle;
+        let v = &self.inbound.vehicle;
         v.autopilot
             .is_some_and(|ap| ap.is_velocity_mode(v.custom_mode))
     }
@@ -249,14 +248,12 @@ impl MavlinkLink {
             notes.push_back(LinkNote::Warning(UNSIGNED_WARNING.into()));
         }
         let shared = Arc::new(Mutex::new(Shared {
-            vehicle: Vehicle::default(),
-            peer: PeerLock::default(),
+            inbound: Inbound::new(signing.clone()),
             want: FlightState::Landed,
             stick: Stick::HOVER,
             in_control: false,
             takeoff_done: false,
             stream_since: None,
-            signing: SigningState::new(signing),
             send_order: Default::default(),
             notes,
         }));
@@ -286,63 +283,6 @@ impl MavlinkLink {
 /// What the event log says when a MAVLink vehicle has no signing key.
 const UNSIGNED_WARNING: &str = "MAVLink without signing: anyone on this network can send this vehicle commands or forge its telemetry. Set link.signing_key in the profile (profiles/mavlink-px4.toml shows how; docs/safety.md says what it protects)";
 
-/// Takes one frame from `from`: checked against the signature (when signing is on) and
-/// the peer lock, then heard by the vehicle model; what it was, for the health counters
-/// (None: before the vehicle's first heartbeat, when nobody is known yet).
-fn take_frame(
-    s: &mut Shared,
-    from: SocketAddr,
-    raw: &MAVLinkMessageRaw,
-    now: Instant,
-) -> Option<Heard> {
-    let Some((ids, msg)) = parse(raw) else {
-        return Some(Heard::Malformed);
-    };
-    let heartbeat =
-        matches!(&msg, MavMessage::HEARTBEAT(hb) if hb.mavtype != MavType::MAV_TYPE_GCS);
-    // A frame that would fail the signature check never counts toward a lock.
-    let verdict = s.signing.verdict(raw);
-    let signed_ok = s.signing.would_admit(verdict);
-    let sender = Sender {
-        addr: from,
-        system: ids.0,
-        component: ids.1,
-    };
-    match s.peer.admit(sender, heartbeat && signed_ok, now) {
-        Admit::Vehicle => {}
-        Admit::Stranger => return Some(Heard::Foreign),
-        Admit::Unknown => return None,
-    }
-    let admitted = s.signing.admit(verdict);
-    if let Some(n) = s.signing.warning() {
-        s.note(n);
-    }
-    if !admitted {
-        return Some(Heard::Malformed);
-    }
-    Some(s.vehicle.hear(ids, msg))
-}
-
-/// Turns what the peer lock noticed into notes for the event log.
-fn take_peer_notes(s: &mut Shared) {
-    for n in s.peer.take_notes() {
-        let text = match n {
-            PeerNote::Locked(v) => {
-                tracing::info!(?v, "MAVLink: locked onto the vehicle");
-                continue;
-            }
-            PeerNote::Moved { from, to } => format!(
-                "the vehicle is now heard from {to} (it was at {from}, silent since): it may have restarted"
-            ),
-            PeerNote::Strangers { count, newest } => format!(
-                "{count} MAVLink datagrams from others than the vehicle ignored (the newest from {newest}): another ground station or companion computer on this network?"
-            ),
-        };
-        tracing::warn!("{text}");
-        s.note(LinkNote::Warning(text));
-    }
-}
-
 async fn receive(conn: Conn, shared: Arc<Mutex<Shared>>, health: SharedHealth) {
     let mut buf = vec![0u8; 65536];
     loop {
@@ -351,26 +291,17 @@ async fn receive(conn: Conn, shared: Arc<Mutex<Shared>>, health: SharedHealth) {
             tokio::time::sleep(Duration::from_millis(20)).await;
             continue;
         };
-        let now = Instant::now();
         let mut s = shared.lock();
+        let c = s.inbound.take(d.from, &d.frames, d.junk, Instant::now());
         let mut he = health.lock();
-        if d.junk > 0 {
-            match s.peer.junk(d.from, now) {
-                Admit::Vehicle => (0..d.junk).for_each(|_| he.bad()),
-                Admit::Stranger | Admit::Unknown => he.foreign(),
-            }
-        }
-        for raw in &d.frames {
-            match take_frame(&mut s, d.from, raw, now) {
-                Some(Heard::Foreign) => he.foreign(),
-                Some(Heard::Malformed) => he.bad(),
-                Some(Heard::Telemetry) => he.telemetry(),
-                Some(Heard::Other) => he.good(),
-                None => {}
-            }
-        }
+        (0..c.telemetry).for_each(|_| he.telemetry());
+        (0..c.other).for_each(|_| he.good());
+        (0..c.malformed).for_each(|_| he.bad());
+        (0..c.foreign).for_each(|_| he.foreign());
         drop(he);
-        take_peer_notes(&mut s);
+        for n in std::mem::take(&mut s.inbound.notes) {
+            s.note(n);
+        }
         take_texts(&mut s);
         watch_control(&mut s);
     }
@@ -379,7 +310,7 @@ async fn receive(conn: Conn, shared: Arc<Mutex<Shared>>, health: SharedHealth) {
 /// Moves the vehicle's STATUSTEXTs to the log, and its warnings and worse (denials,
 /// failsafes) to the notes for the event log.
 fn take_texts(s: &mut Shared) {
-    for (severity, text) in std::mem::take(&mut s.vehicle.texts) {
+    for (severity, text) in std::mem::take(&mut s.inbound.vehicle.texts) {
         tracing::info!(?severity, "vehicle: {text}");
         if (severity as u8) <= MavSeverity::MAV_SEVERITY_WARNING as u8 {
             s.note(LinkNote::Error(format!("vehicle: {text}")));
@@ -397,7 +328,7 @@ fn watch_control(s: &mut Shared) {
     if s.in_control && !now_in {
         s.in_control = false;
         if matches!(s.want, FlightState::Flying | FlightState::TakingOff) {
-            let v = &s.vehicle;
+            let v = &s.inbound.vehicle;
             let mode = v
                 .autopilot
                 .map(|ap| ap.mode_name(v.custom_mode))
@@ -431,13 +362,13 @@ async fn stream(conn: Conn, shared: Arc<Mutex<Shared>>, rates: Rates, wake: Wake
             let mut s = shared.lock();
             // While armed, and from the start of a take-off (PX4 wants the stream
             // running before OFFBOARD).
-            let on = s.vehicle.armed || s.want == FlightState::TakingOff;
+            let on = s.inbound.vehicle.armed || s.want == FlightState::TakingOff;
             if !on {
                 s.stream_since = None;
-            } else if s.stream_since.is_none() && s.vehicle.target.is_some() {
+            } else if s.stream_since.is_none() && s.inbound.vehicle.target.is_some() {
                 s.stream_since = Some(Instant::now());
             }
-            (s.vehicle.target, s.stick, on)
+            (s.inbound.vehicle.target, s.stick, on)
         };
         if let (Some((sys, comp)), true) = (target, streaming) {
             // BODY_NED (8): what protocols.md names and both autopilots take, though the
@@ -504,12 +435,17 @@ async fn command_tries(
     p: [f32; 7],
     tries: u32,
 ) -> Result<(), CommandError> {
-    let Some((sys, comp)) = shared.lock().vehicle.target else {
+    let Some((sys, comp)) = shared.lock().inbound.vehicle.target else {
         return Err(CommandError::NoVehicle);
     };
     tracing::info!(?cmd, ?p, "command to the vehicle");
     for attempt in 0..tries {
-        shared.lock().vehicle.acks.retain(|(c, _)| *c != cmd);
+        shared
+            .lock()
+            .inbound
+            .vehicle
+            .acks
+            .retain(|(c, _)| *c != cmd);
         let msg = command_long(cmd, p, (sys, comp), attempt as u8);
         let sent = Instant::now();
         if !send(conn, shared, &msg).await {
@@ -518,7 +454,12 @@ async fn command_tries(
         while sent.elapsed() < ACK_WAIT {
             let ack = {
                 let s = shared.lock();
-                s.vehicle.acks.iter().find(|(c, _)| *c == cmd).map(|a| a.1)
+                s.inbound
+                    .vehicle
+                    .acks
+                    .iter()
+                    .find(|(c, _)| *c == cmd)
+                    .map(|a| a.1)
             };
             if let Some(result) = ack {
                 health.lock().rtt(sent.elapsed().as_secs_f64() * 1e3);
@@ -583,6 +524,7 @@ async fn take_off(
             // PX4 reads param 7 as AMSL; NaN (no home yet) means its MIS_TAKEOFF_ALT.
             let amsl = shared
                 .lock()
+                .inbound
                 .vehicle
                 .home
                 .map_or(f32::NAN, |h| h.alt_m as f32 + TAKEOFF_ALT);
@@ -590,8 +532,8 @@ async fn take_off(
             run(MavCmd::MAV_CMD_NAV_TAKEOFF, up).await?;
             let climbed = wait_until(shared, TAKEOFF_WAIT, |s| {
                 s.want != FlightState::TakingOff
-                    || (s.vehicle.landed == Some(MavLandedState::MAV_LANDED_STATE_IN_AIR)
-                        && !ap.is_takeoff_mode(s.vehicle.custom_mode))
+                    || (s.inbound.vehicle.landed == Some(MavLandedState::MAV_LANDED_STATE_IN_AIR)
+                        && !ap.is_takeoff_mode(s.inbound.vehicle.custom_mode))
             })
             .await;
             if shared.lock().want != FlightState::TakingOff {
@@ -611,7 +553,7 @@ async fn take_off(
             // Accepted; the heartbeat tells whether it stayed (a pilot may switch away).
             if !wait_until(shared, OFFBOARD_CONFIRM, Shared::in_velocity_mode).await {
                 let s = shared.lock();
-                let mode = ap.mode_name(s.vehicle.custom_mode);
+                let mode = ap.mode_name(s.inbound.vehicle.custom_mode);
                 return Err(stalled(&format!(
                     "the vehicle did not stay in OFFBOARD (it is in {mode})"
                 )));
@@ -654,6 +596,7 @@ async fn commands(
     while let Some(job) = queue.recv().await {
         let ap = shared
             .lock()
+            .inbound
             .vehicle
             .autopilot
             .unwrap_or(Autopilot::ArduPilot);
@@ -675,6 +618,7 @@ async fn commands(
         }
         if let Err(e) = result {
             let in_air = s
+                .inbound
                 .vehicle
                 .landed
                 .is_some_and(|l| l != MavLandedState::MAV_LANDED_STATE_ON_GROUND);
@@ -715,7 +659,7 @@ async fn video_in(sock: tokio::net::UdpSocket, units: mpsc::Sender<Vec<u8>>, hea
 }
 
 fn flight_state(s: &Shared) -> FlightState {
-    let v = &s.vehicle;
+    let v = &s.inbound.vehicle;
     match (s.want, v.landed) {
         (FlightState::Emergency, Some(MavLandedState::MAV_LANDED_STATE_ON_GROUND)) => {
             FlightState::Landed
@@ -750,7 +694,7 @@ impl Link for MavlinkLink {
 
     fn takeoff(&mut self) -> Result<(), LinkError> {
         let mut s = self.shared.lock();
-        if s.vehicle.target.is_none() {
+        if s.inbound.vehicle.target.is_none() {
             return Err(LinkError::Refused(
                 "no heartbeat from the vehicle yet".into(),
             ));
@@ -804,7 +748,8 @@ impl Link for MavlinkLink {
         ) {
             s.want = state;
         }
-        s.vehicle
+        s.inbound
+            .vehicle
             .telemetry(self.started.elapsed().as_secs_f64(), state, health)
     }
 
@@ -822,7 +767,7 @@ impl Link for MavlinkLink {
     }
 
     fn ready(&mut self) -> bool {
-        self.shared.lock().vehicle.target.is_some()
+        self.shared.lock().inbound.vehicle.target.is_some()
     }
 
     fn take_note(&mut self) -> Option<LinkNote> {

@@ -13,8 +13,8 @@ use ratatui::Frame;
 const STALE_S: f64 = 1.0;
 
 /// Draws the status bar into `area` (one row). When the row is short the least needed
-/// parts go first: photos, the name, time, style and strategy; link, mode, the vehicle's
-/// state and warnings stay.
+/// parts go first: photos, the name, time, style and strategy, the profile; link, mode,
+/// the vehicle's state and warnings stay.
 pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
     let s = &app.snap;
     let (link_style, link_word) = match &s.telemetry {
@@ -61,6 +61,12 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
             )],
         ),
     ];
+    if !s.profile.is_empty() {
+        parts.push((
+            2,
+            vec![Span::styled(format!("profile {}", s.profile), p.bar())],
+        ));
+    }
     if let Some(t) = &s.telemetry {
         let [warn, land] = s.battery_thresholds;
         let style = if t.battery <= land {

@@ -27,9 +27,15 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) {
             } else {
                 p.text()
             };
+            // Senders other than the drone, ignored: another station, or worse.
+            let others = if h.foreign > 0 {
+                format!("  others {}", h.foreign)
+            } else {
+                String::new()
+            };
             let link = Span::styled(
                 format!(
-                    "rtt {rtt}  loss {:.1}%  {:.0} fps  age {:.1} s",
+                    "rtt {rtt}  loss {:.1}%  {:.0} fps  age {:.1} s{others}",
                     h.loss * 100.0,
                     h.fps,
                     h.since_telemetry_s
