@@ -26,6 +26,13 @@ use std::time::{Duration, Instant};
 use support::emulator::InProcess;
 use support::pty::Station;
 
+/// One emulator at a time: they share the Tello's fixed ports.
+static PORTS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn ports() -> std::sync::MutexGuard<'static, ()> {
+    PORTS.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 /// An ext4 image mounted on a loop device; thawed and unmounted when dropped.
 struct Card {
     _dir: tempfile::TempDir,
@@ -164,6 +171,7 @@ fn files(dir: &Path, ending: &str) -> Vec<PathBuf> {
 
 #[test]
 fn a_frozen_memory_card_never_delays_a_stick_and_space_still_hovers() {
+    let _p = ports();
     let mut card = Card::mount();
     let emu = InProcess::start(Protocol::Tello, "");
     let home = card.path("home");
@@ -339,6 +347,7 @@ fn on_a_full_card_the_photo_is_held_then_lost_whole_and_the_mission_lands_at_onc
 
 #[test]
 fn a_photo_held_for_room_is_saved_once_the_card_has_room_again() {
+    let _p = ports();
     let card = Card::of_size("16M");
     let photos = card.path("photos");
     std::fs::create_dir_all(&photos).unwrap();

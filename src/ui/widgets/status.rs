@@ -62,10 +62,12 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
         ),
     ];
     if !s.profile.is_empty() {
-        parts.push((
-            2,
-            vec![Span::styled(format!("profile {}", s.profile), p.bar())],
-        ));
+        // Before the style and strategy, at their priority: a notice outranks both.
+        let at = parts.len() - 1;
+        parts.insert(
+            at,
+            (3, vec![Span::styled(format!("profile {}", s.profile), p.bar())]),
+        );
     }
     if let Some(t) = &s.telemetry {
         let [warn, land] = s.battery_thresholds;
