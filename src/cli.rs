@@ -73,6 +73,19 @@ pub enum Command {
     Emulate(EmulateArgs),
     /// Measure performance (search, vision, the ground station).
     Bench(BenchArgs),
+    /// Draw a `fly --trace` file: E and its terms, the sticks, tau, convergence and photos.
+    Plot(PlotArgs),
+}
+
+/// `skyframe plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// The trace: what `skyframe fly --headless --auto --trace FILE` wrote.
+    #[arg(value_name = "TRACE.jsonl")]
+    pub trace: PathBuf,
+    /// The figure to write: its name's extension picks PNG or SVG.
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
+    pub out: PathBuf,
 }
 
 /// `skyframe score`.
@@ -193,9 +206,14 @@ pub enum BenchWhat {
         detector: Option<crate::flight::Detector>,
     },
     /// The experiments of the paper's Fig. 6, start to end: the pushed circles, one person
-    /// in single-thirds and in single-center, a group joined by a third person; flown by
-    /// paper, paper-tuned and servo beside the paper's figures.
+    /// in single-thirds and in single-center, the group as the paper flew it (a third
+    /// person found at the left edge) and a group joined by a walker; flown by paper,
+    /// paper-alg1, paper-tuned and servo beside the paper's figures.
     Paper {
+        /// Also draw each flight in the paper's layout (E and x_y against the step: Fig.
+        /// 6(d) and Fig. 5), one PNG per experiment and strategy, into DIR.
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
         /// Print one JSON object instead of the table.
         #[arg(long)]
         json: bool,
@@ -396,7 +414,8 @@ pub struct FlyArgs {
     /// Keep a frame at most this often, seconds (0.1: 10 frames a second).
     #[arg(long, value_name = "SECS", default_value_t = 0.1)]
     pub record_every: f64,
-    /// Headless: write one JSON line per control tick (time, mode, phase, pose, stick, E).
+    /// Headless: write one JSON line per control tick (time, mode, phase, pose, stick, E
+    /// and its terms, subjects, tau, the strategy's step, events); `skyframe plot` draws it.
     #[arg(long, value_name = "FILE", requires = "headless")]
     pub trace: Option<PathBuf>,
     /// Inject a fault to drill the failsafes, seconds after take-off: vision-stall@SECS[+DUR]

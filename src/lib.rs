@@ -14,6 +14,7 @@ pub mod drone;
 pub mod finder;
 pub mod flight;
 pub mod link;
+pub mod plot;
 pub mod proto;
 pub mod record;
 pub mod sim;

@@ -28,6 +28,7 @@ fn main() -> ExitCode {
         Some(Command::Replay(args)) => commands::replay::run(args).map(|t| (t, 0)),
         Some(Command::Emulate(args)) => commands::emulate::run(args).map(|t| (t, 0)),
         Some(Command::Bench(args)) => commands::bench::run(&args.what).map(|t| (t, 0)),
+        Some(Command::Plot(args)) => commands::plot::run(args).map(|t| (t, 0)),
     };
     match result {
         Ok((text, code)) => {

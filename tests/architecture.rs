@@ -8,9 +8,9 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
 use std::path::{Path, PathBuf};
 
-const ROOMS: [&str; 12] = [
-    "assets", "compose", "config", "drone", "finder", "flight", "link", "proto", "record", "sim",
-    "ui", "vision",
+const ROOMS: [&str; 13] = [
+    "assets", "compose", "config", "drone", "finder", "flight", "link", "plot", "proto", "record",
+    "sim", "ui", "vision",
 ];
 const EDGE: [&str; 3] = ["cli", "commands", "bench"];
 

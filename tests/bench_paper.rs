@@ -15,7 +15,7 @@ use skyframe::vision::PipelineConfig;
 
 #[test]
 fn the_printed_algorithm_reproduces_the_single_subject_run_and_the_servo_every_run() {
-    let r = paper::run(Detector::Truth, 60.0, 2).unwrap();
+    let r = paper::run(Detector::Truth, 60.0, 2, None).unwrap();
     let exps = paper::experiments().unwrap();
     assert_eq!(r.rows.len(), exps.len() * paper::STRATEGIES.len());
     let row = |exp: &str, s: StrategyKind| {
@@ -25,7 +25,7 @@ fn the_printed_algorithm_reproduces_the_single_subject_run_and_the_servo_every_r
             .unwrap_or_else(|| panic!("no row {exp} {s:?}"))
     };
     // Each search starts where the paper's did: within 0.03 of its start E.
-    for e in &exps {
+    for e in exps.iter().filter(|e| e.paper.same_start) {
         if let Some(want) = e.paper.start {
             for s in paper::STRATEGIES {
                 let got = row(e.name, s).start_e;

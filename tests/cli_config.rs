@@ -83,7 +83,7 @@ fn bad_profiles_name_the_file_the_key_and_the_fix() {
             ),
             (
                 "unknown-strategy.toml",
-                "`search.strategy` = \"random\" is not allowed; use servo, simplex, paper or paper-tuned",
+                "`search.strategy` = \"random\" is not allowed; use servo, simplex, paper, paper-alg1 or paper-tuned",
             ),
             ("three-intervals.toml", "`search.intervals` = [0.6, 0.8, 20.0] is not allowed"),
             ("unknown-action.toml", "`keys.bindings.fly_away`"),

@@ -9,19 +9,26 @@ use crate::compose::{Style, PAPER_SIZE_PEAKS};
 use crate::config::settings::StrategyKind;
 use crate::drone::Pose;
 use crate::flight::headless::{FlightReport, HeadlessOptions};
+use crate::flight::trace::Trace;
 use crate::flight::Detector;
 use crate::record::photos::PhotoStore;
 use crate::sim::faults::{Fault, FaultPlan};
 use crate::sim::scene::Scene;
 use crate::vision::PipelineConfig;
+use crate::plot::{self, PaperFigure};
 use serde::Serialize;
+use std::path::{Path, PathBuf};
 
 /// The group scene with a third person who walks in.
 const FIG6_GROUP: &str = include_str!("../../profiles/scenes/paper/fig6-group.toml");
+/// The group as the paper flew it: two people framed, a third at the left edge not yet
+/// found.
+const FIG6_GROUP_STAGED: &str = include_str!("../../profiles/scenes/paper/fig6-group-staged.toml");
 
 /// The strategies compared, in column order.
-pub const STRATEGIES: [StrategyKind; 3] = [
+pub const STRATEGIES: [StrategyKind; 4] = [
     StrategyKind::Paper,
+    StrategyKind::PaperAlg1,
     StrategyKind::PaperTuned,
     StrategyKind::Servo,
 ];
@@ -36,12 +43,17 @@ pub struct Reported {
     pub end: Option<f64>,
     /// E at the second convergence (the group, once the third person is found).
     pub second: Option<f64>,
+    /// Whether our flight starts where the paper's did (a row staged otherwise, or
+    /// compared with another row of the paper, does not).
+    pub same_start: bool,
 }
 
 /// One experiment of Fig. 6.
 pub struct Experiment {
     /// Its name in the table.
     pub name: &'static str,
+    /// Its name in file names (the figures of `--plots`).
+    pub slug: &'static str,
     scene: Scene,
     style: &'static str,
     start: Pose,
@@ -93,10 +105,14 @@ pub fn experiments() -> Result<Vec<Experiment>, String> {
     let circles = builtin("circles")?;
     let portrait = builtin("portrait")?;
     let group = Scene::parse("fig6-group.toml", FIG6_GROUP).map_err(|e| e.to_string())?;
+    let staged_text = std::env::var("XSTAGED").ok().map(|p| std::fs::read_to_string(p).unwrap()).unwrap_or(FIG6_GROUP_STAGED.to_string());
+    let staged = Scene::parse("fig6-group-staged.toml", &staged_text)
+        .map_err(|e| e.to_string())?;
     let at = |s: &Scene, yaw_deg: f64| Pose { yaw_deg, ..s.start };
     Ok(vec![
         Experiment {
             name: "circles, pushed mid-search",
+            slug: "circles-pushed",
             start: at(&circles, 2.5),
             scene: circles,
             style: "validation",
@@ -106,10 +122,12 @@ pub fn experiments() -> Result<Vec<Experiment>, String> {
                 start: Some(0.486),
                 end: Some(0.975),
                 second: None,
+                same_start: true,
             },
         },
         Experiment {
             name: "one person, single-thirds",
+            slug: "one-person-thirds",
             start: at(&portrait, 21.0),
             scene: portrait.clone(),
             style: "single-thirds",
@@ -119,32 +137,54 @@ pub fn experiments() -> Result<Vec<Experiment>, String> {
                 start: Some(0.739),
                 end: Some(0.952),
                 second: None,
+                same_start: true,
             },
         },
         Experiment {
             name: "one person, single-center",
+            slug: "one-person-center",
             start: at(&portrait, 14.5),
             scene: portrait,
             style: "single-center",
             faults: &[],
             captures: 1,
+            // Centring (lambda_point = 0) is the style of Fig. 6's first row, the
+            // validation run.
             paper: Reported {
-                start: None,
-                end: None,
+                start: Some(0.486),
+                end: Some(0.975),
                 second: None,
+                same_start: false,
+            },
+        },
+        Experiment {
+            name: "two people, a third found at the left edge",
+            slug: "group-staged",
+            start: staged.start,
+            scene: staged,
+            style: "group",
+            faults: &[],
+            captures: 2,
+            paper: Reported {
+                start: Some(0.952),
+                end: Some(0.952),
+                second: Some(0.958),
+                same_start: true,
             },
         },
         Experiment {
             name: "two people, a third walks in",
+            slug: "group-walk-in",
             start: at(&group, 20.0),
             scene: group,
             style: "group",
             faults: &[],
             captures: 2,
             paper: Reported {
-                start: None,
+                start: Some(0.952),
                 end: Some(0.952),
                 second: Some(0.958),
+                same_start: false,
             },
         },
     ])
@@ -163,6 +203,7 @@ fn fly(
     detector: Detector,
     max_time: f64,
     photos: &std::path::Path,
+    trace: Option<PathBuf>,
 ) -> Result<FlightReport, String> {
     let faults = e
         .faults
@@ -187,28 +228,53 @@ fn fly(
         Some(store),
         &HeadlessOptions {
             max_time,
-            trace: None,
+            trace,
             captures: e.captures,
             look_while_landing: false,
         },
     )
 }
 
-/// Flies every experiment with every strategy, `jobs` flights at a time.
-pub fn run(detector: Detector, max_time: f64, jobs: usize) -> Result<PaperReport, String> {
+/// The file a flight's figure goes to in the `--plots` folder.
+pub fn figure_path(dir: &Path, e: &Experiment, s: StrategyKind) -> PathBuf {
+    dir.join(format!("{}-{}.png", e.slug, s.name()))
+}
+
+/// Draws one flight's trace in the paper's layout.
+fn draw(
+    trace: &Path,
+    out: &Path,
+    e: &Experiment,
+    s: StrategyKind,
+    detector: Detector,
+) -> Result<(), String> {
+    let trace = Trace::read(trace).map_err(|x| x.to_string())?;
+    let title = format!("{}: {} ({})", e.name, s.name(), detector.name());
+    let figure = PaperFigure::of(&trace, title)?;
+    plot::render(&figure, out).map_err(|x| x.to_string())
+}
+
+/// Flies every experiment with every strategy, `jobs` flights at a time; with `plots`,
+/// draws each flight into that folder (`figure_path`).
+pub fn run(
+    detector: Detector,
+    max_time: f64,
+    jobs: usize,
+    plots: Option<&Path>,
+) -> Result<PaperReport, String> {
     let tmp = std::env::temp_dir().join(format!("skyframe-bench-paper-{}", std::process::id()));
     let exps = experiments()?;
     let work: Vec<(usize, StrategyKind)> = (0..exps.len())
         .flat_map(|i| STRATEGIES.map(|s| (i, s)))
         .collect();
     let reports = super::search::parallel(&work, jobs, |k, &(i, s)| {
-        fly(
-            &exps[i],
-            s,
-            detector,
-            max_time,
-            &tmp.join(format!("{k:03}")),
-        )
+        let e = &exps[i];
+        let trace = plots.map(|_| tmp.join(format!("{k:03}.jsonl")));
+        let report = fly(e, s, detector, max_time, &tmp.join(format!("{k:03}")), trace.clone())?;
+        if let (Some(dir), Some(trace)) = (plots, trace) {
+            draw(&trace, &figure_path(dir, e, s), e, s, detector)?;
+        }
+        Ok(report)
     });
     let _ = std::fs::remove_dir_all(&tmp);
     let rows = work
@@ -234,12 +300,21 @@ pub fn run(detector: Detector, max_time: f64, jobs: usize) -> Result<PaperReport
     })
 }
 
-fn pair(start: Option<f64>, end: Option<f64>, second: Option<f64>) -> String {
+fn pair(r: &Reported) -> String {
     let f = |v: Option<f64>| v.map_or("?".to_string(), |x| format!("{x:.3}"));
-    match (start, end, second) {
+    let text = match (r.start, r.end, r.second) {
         (None, None, None) => "not reported".into(),
         (s, e, None) => format!("{} -> {}", f(s), f(e)),
+        // The paper's group began at its optimum for the two people it had found.
+        (Some(s), Some(e), Some(t)) if s == e => {
+            format!("{} at the start, then {}", f(Some(s)), f(Some(t)))
+        }
         (s, e, Some(t)) => format!("{} -> {}, then {}", f(s), f(e), f(Some(t))),
+    };
+    if r.same_start {
+        text
+    } else {
+        format!("{text} (started elsewhere here)")
     }
 }
 
@@ -277,7 +352,7 @@ pub fn table(r: &PaperReport, exps: &[Experiment]) -> String {
         out.push_str(&format!(
             "| {} | {} | {} |\n",
             e.name,
-            pair(e.paper.start, e.paper.end, e.paper.second),
+            pair(&e.paper),
             cells.join(" | ")
         ));
     }

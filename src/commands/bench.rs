@@ -31,6 +31,7 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
             }
         }
         BenchWhat::Paper {
+            plots,
             json,
             detector,
             max_time,
@@ -43,8 +44,17 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
             }
             crate::vision::use_single_threaded_opencv()
                 .map_err(|e| Failure::Runtime(e.to_string()))?;
-            let report =
-                paper::run(*detector, *max_time, jobs_at_once(*jobs)?).map_err(Failure::Runtime)?;
+            let jobs = jobs_at_once(*jobs)?;
+            if let Some(dir) = plots {
+                std::fs::create_dir_all(dir).map_err(|e| {
+                    Failure::Input(format!(
+                        "--plots {}: cannot make the folder ({e}); name one that can be written",
+                        dir.display()
+                    ))
+                })?;
+            }
+            let report = paper::run(*detector, *max_time, jobs, plots.as_deref())
+                .map_err(Failure::Runtime)?;
             if *json {
                 serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
             } else {

@@ -6,6 +6,7 @@ pub mod fly;
 pub mod list;
 pub mod log;
 pub mod oracle;
+pub mod plot;
 pub mod replay;
 pub mod score;
 pub mod score_video;

@@ -488,7 +488,7 @@ impl ProfileFile {
                 c.err(
                     "search.strategy",
                     format!("{name:?}"),
-                    "servo, simplex, paper or paper-tuned",
+                    "servo, simplex, paper, paper-alg1 or paper-tuned",
                 )
             })?;
         }

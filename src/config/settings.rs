@@ -15,19 +15,27 @@ pub enum StrategyKind {
     Servo,
     /// Nelder-Mead over pose offsets, flown one axis at a time.
     Simplex,
-    /// Algorithm 1 of Xiong et al. 2017, as printed.
+    /// Xiong et al. 2017 as described: Algorithm 1 with the text's step rules (a move
+    /// goes on while E rises, its step shrinking; when E falls, back to the better view
+    /// and the other way with a smaller step), one axis at a time.
     Paper,
+    /// Algorithm 1 of Xiong et al. 2017 alone, as printed.
+    #[serde(rename = "paper-alg1")]
+    #[value(name = "paper-alg1")]
+    PaperAlg1,
     /// Algorithm 1 as skyframe first read it: compounding pitch, overwriting balance.
     #[serde(rename = "paper-tuned")]
+    #[value(name = "paper-tuned")]
     PaperTuned,
 }
 
 impl StrategyKind {
     /// Every strategy, in the order the UI cycles them.
-    pub const ALL: [StrategyKind; 4] = [
+    pub const ALL: [StrategyKind; 5] = [
         StrategyKind::Servo,
         StrategyKind::Simplex,
         StrategyKind::Paper,
+        StrategyKind::PaperAlg1,
         StrategyKind::PaperTuned,
     ];
 
@@ -37,6 +45,7 @@ impl StrategyKind {
             StrategyKind::Servo => "servo",
             StrategyKind::Simplex => "simplex",
             StrategyKind::Paper => "paper",
+            StrategyKind::PaperAlg1 => "paper-alg1",
             StrategyKind::PaperTuned => "paper-tuned",
         }
     }

@@ -1,6 +1,7 @@
-//! View-finding strategies behind one trait: `paper` (Algorithm 1 as printed),
-//! `paper-tuned` (skyframe's first reading of it, which flies better), `simplex` (Nelder-Mead over pose offsets, flown one axis at a time) and `servo`
-//! (ours, the default). A strategy maps the newest observation, score and telemetry to
+//! View-finding strategies behind one trait: `paper` (Xiong et al. 2017 as described:
+//! Algorithm 1 with the text's step rules), `paper-alg1` (Algorithm 1 alone, as printed),
+//! `paper-tuned` (skyframe's first reading of it), `simplex` (Nelder-Mead over pose
+//! offsets, flown one axis at a time) and `servo` (ours, the default). A strategy maps the newest observation, score and telemetry to
 //! a Stick; the flight core clamps and sends it. `nelder_mead` is a generic optimiser.
 //!
 //! Imports: drone, compose, config, vision.
@@ -9,6 +10,7 @@
 pub mod fly_to;
 pub mod nelder_mead;
 pub mod paper;
+pub mod paper_alg1;
 pub mod paper_tuned;
 pub mod predict;
 pub mod servo;
@@ -154,6 +156,7 @@ pub fn make(kind: StrategyKind, params: SearchParams) -> Box<dyn Strategy> {
         StrategyKind::Servo => Box::new(servo::Servo::new(params)),
         StrategyKind::Simplex => Box::new(simplex::Simplex::new(params)),
         StrategyKind::Paper => Box::new(paper::Paper::new(params)),
+        StrategyKind::PaperAlg1 => Box::new(paper_alg1::PaperAlg1::new(params)),
         StrategyKind::PaperTuned => Box::new(paper_tuned::PaperTuned::new(params)),
     }
 }

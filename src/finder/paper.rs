@@ -1,202 +1,288 @@
-//! `paper`: Algorithm 1 of Xiong et al. 2017, line by line; the baseline.
+//! `paper`: Xiong et al. 2017 as the paper describes its search: Algorithm 1's
+//! measures and loop test, flown with the step rules of its text.
 //!
-//! Each frame (one iteration of the algorithm's loop):
-//! - line 7: x_t = x_r = x_y = x_p = 0.25;
-//! - (u, v) from the subjects' centre of mass to the nearest third point, (s, t) from it
-//!   to the image centre, d from the subjects' area ratio to the nearest ideal ratio r;
-//!   lambda_1 = v/H, lambda_2 = u/W, lambda_3 = (u^2+v^2)/(W^2+H^2), lambda_4 = s/W,
-//!   lambda_5 = (s^2+t^2)/(W^2+H^2), lambda_6 = d/r;
-//! - lines 9-11, when E_RT changed: x_t = lambda_1 x_t, x_r = lambda_2 x_r,
-//!   x_y = lambda_3 x_y;
-//! - lines 15-16, when E_VB changed: x_r = x_r + lambda_4 x_r, x_y = x_y + lambda_5 x_y;
-//! - line 19, when E_RS changed: x_p = lambda_6 x_p;
-//! - the loop ends when E > tau and every |lambda_1..5| < delta.
+//! - §3.3.2: "navigate our drone in one dimension each time"; "if the aesthetic score
+//!   increases, the movement in this direction continues, or else the drone should fly
+//!   to the opposite direction with a smaller step length".
+//! - §4: "if the score increases, current movement continues and the step length
+//!   decreases. Or else the drone stops and moves back to the previously better view."
+//! - Fig. 5: the step decays as the view nears the optimum.
 //!
-//! And from the paper's text: when the score drops to 0 (the subject is lost), the drone
-//! stops its movement and goes back. The interpretations that flying needs are listed,
-//! with their line numbers, in docs/viewfinding.md; each is marked `(I<n>)` below.
+//! So a step is one axis's stick (line 7's 0.25 at first), held for `STEP_S`; then the
+//! drone stops and E is measured at rest. Risen: the move goes on the same way, its step
+//! times `SHRINK_ON_RISE`. Not risen: the drone flies back to the better view, and the
+//! next step goes the other way, times `SHRINK_ON_FALL`. An axis whose step has shrunk
+//! under `SMALLEST_STEP` is done, and the next in `ORDER` begins. Algorithm 1's loop test
+//! (E > tau, every lambda < delta) is asked at every better view. The choices the text
+//! leaves open are listed in docs/viewfinding.md, each marked `(D<n>)` below.
 
+use super::fly_to::{Brake, FlyTo, STOPPED};
+use super::paper_alg1::{scored_terms, Measure, ThirdsPoint, START};
 use super::{Decision, Strategy, StrategyDisplay, View};
-use crate::compose::{Layout, Score, Style};
+use crate::compose::{Score, Style, Target};
 use crate::config::settings::{SearchParams, StrategyKind};
-use crate::drone::Stick;
+use crate::drone::{Axis, Pose, Stick};
 
-/// A term counts as changed when it moved by more than this since the last frame.
-pub const CHANGED: f64 = 1e-4;
-/// Line 7's starting stick magnitude.
-pub const START: f64 = 0.25;
+/// Seconds one step's stick is held (D2).
+pub const STEP_S: f64 = 0.5;
+/// While E rises the next step is this fraction of the last (D3).
+pub const SHRINK_ON_RISE: f64 = 0.7;
+/// When E does not rise the next step goes the other way, this fraction of the last (D3).
+pub const SHRINK_ON_FALL: f64 = 0.5;
+/// An axis is done once its step is smaller than this (D4).
+pub const SMALLEST_STEP: f64 = 0.03;
+/// E counts as risen when it gained more than this (D5).
+pub const RISE: f64 = 0.002;
+/// Most seconds to wait for the drone to stop after a step (D2).
+pub const SETTLE_MAX_S: f64 = 1.5;
+/// The axes in the order they are searched, one at a time (D1).
+pub const ORDER: [Axis; 4] = [Axis::Yaw, Axis::Throttle, Axis::Pitch, Axis::Roll];
 
-/// What Algorithm 1 measures on one frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Measure {
-    /// From the nearest third point to the subjects' centre of mass, px (x right, y down).
-    pub u: f64,
-    /// See `u`.
-    pub v: f64,
-    /// From the image centre to the centre of mass, px.
-    pub s: f64,
-    /// See `s`.
-    pub t: f64,
-    /// The nearest ideal area ratio.
-    pub r: f64,
-    /// `r` less the subjects' area ratio: positive when the subjects are too small.
-    pub d: f64,
-    /// lambda_1..lambda_5.
-    pub lambdas: [f64; 5],
-    /// lambda_6 = d / r.
-    pub lambda_6: f64,
+/// What the drone is doing.
+#[derive(Debug, Clone)]
+enum Stage {
+    /// Stopping after a move (braking, then waiting for the drift to die), before E is
+    /// measured.
+    Stopping { waited: f64 },
+    /// Averaging E over the profile's frames at rest.
+    Measuring { sum: f64, n: u32 },
+    /// Holding one axis's stick for the rest of the step.
+    Moving { left: f64 },
+    /// Back to the better view after E did not rise.
+    Returning(FlyTo),
+    /// The loop test passed, or a whole round found nothing better above tau.
+    Done,
 }
 
-impl Measure {
-    /// The measures of `layout` under `style`; `None` without a subject in the frame.
-    /// (I1) The centre of mass is of the subjects' boxes, weighted by area: the printed
-    /// algorithm steers that point, while E_point scores each subject's anchor (the face).
-    pub fn of(layout: &Layout, style: &Style) -> Option<Measure> {
-        let (w, h) = (layout.width, layout.height);
-        let (mut mx, mut my, mut mass, mut area) = (0.0, 0.0, 0.0, 0.0);
-        for s in &layout.subjects {
-            if let Some(c) = s.bbox.clip(w, h) {
-                let m = c.area() * s.weight;
-                mx += m * c.center().x;
-                my += m * c.center().y;
-                mass += m;
-                area += c.area() / (w * h);
-            }
-        }
-        if mass <= 0.0 {
-            return None;
-        }
-        let (cx, cy) = (mx / mass, my / mass);
-        let third = [1.0, 2.0]
-            .into_iter()
-            .flat_map(|i| [1.0, 2.0].map(|j| (i * w / 3.0, j * h / 3.0)))
-            .min_by(|a, b| {
-                (a.0 - cx)
-                    .hypot(a.1 - cy)
-                    .total_cmp(&(b.0 - cx).hypot(b.1 - cy))
-            })
-            .expect("four third points");
-        let (u, v) = (cx - third.0, cy - third.1);
-        let (s, t) = (cx - w / 2.0, cy - h / 2.0);
-        let area = area.min(1.0);
-        let r = style
-            .size_peaks
-            .iter()
-            .cloned()
-            .min_by(|a, b| (a - area).abs().total_cmp(&(b - area).abs()))
-            .unwrap_or(0.1);
-        let d = r - area;
-        let diag2 = w * w + h * h;
-        Some(Measure {
-            u,
-            v,
-            s,
-            t,
-            r,
-            d,
-            lambdas: [
-                v / h,
-                u / w,
-                (u * u + v * v) / diag2,
-                s / w,
-                (s * s + t * t) / diag2,
-            ],
-            lambda_6: if r > 0.0 { d / r } else { 0.0 },
-        })
-    }
-}
-
-/// Which of the three terms the style scores: (E_RT, E_VB, E_RS).
-pub fn scored_terms(style: &Style, score: &Score) -> [bool; 3] {
-    [
-        style.weights.rt > 0.0 && score.e_rt.is_some(),
-        style.weights.vb > 0.0 && score.e_vb.is_some(),
-        style.weights.rs > 0.0 && score.e_rs.is_some(),
-    ]
-}
-
-fn changed(a: Option<f64>, b: Option<f64>) -> bool {
-    match (a, b) {
-        (Some(a), Some(b)) => (a - b).abs() > CHANGED,
-        (None, None) => false,
-        _ => true,
-    }
-}
-
-/// Algorithm 1's state between frames: only what the "changed" tests and the move back
-/// need. The sticks themselves start again from line 7 every frame.
+/// The search as described.
 pub struct Paper {
     params: SearchParams,
-    previous: Option<Score>,
-    /// The command of the last frame with a subject, and how many ticks it has flown.
-    last: Option<(Stick, u32)>,
-    /// Going back: the reversed command and the ticks left.
-    back: Option<(Stick, u32)>,
-    lambdas: [f64; 5],
-    frames: u32,
+    stage: Stage,
+    /// The better view: its E (measured at rest) and pose.
+    best: Option<(f64, Pose)>,
+    /// Which of `ORDER` is being searched.
+    axis: usize,
+    /// The next step on that axis: a signed stick, `None` before the axis has begun.
+    step: Option<f64>,
+    /// Whether E rose in this round of the axes.
+    rose_this_round: bool,
+    /// Axes begun in this round.
+    axes_this_round: usize,
+    brake: Brake,
+    /// The newest measures of Algorithm 1 (and the score they came with).
+    measure: Option<(Measure, Score)>,
+    steps: u32,
 }
 
 impl Paper {
-    /// Algorithm 1 with tau and delta from the profile.
+    /// The described search with tau, delta and the frames to average from the profile.
     pub fn new(params: SearchParams) -> Paper {
         Paper {
             params,
-            previous: None,
-            last: None,
-            back: None,
-            lambdas: [0.0; 5],
-            frames: 0,
+            stage: Stage::Stopping { waited: 0.0 },
+            best: None,
+            axis: 0,
+            step: None,
+            rose_this_round: false,
+            axes_this_round: 0,
+            brake: Brake::default(),
+            measure: None,
+            steps: 0,
         }
     }
 
-    /// Lines 7 to 19 for one frame with a subject: the command, and whether the loop ends.
-    fn iterate(&self, m: &Measure, score: &Score, style: &Style) -> (Stick, bool) {
-        let [rt, vb, rs] = scored_terms(style, score);
-        let prev = self.previous;
-        let moved = |now: Option<f64>, before: fn(&Score) -> Option<f64>| {
-            prev.is_none_or(|p| changed(now, before(&p)))
+    /// The axis being searched.
+    fn current_axis(&self) -> Axis {
+        ORDER[self.axis % ORDER.len()]
+    }
+
+    /// Algorithm 1's loop test on the newest frame: E above tau and every lambda of a
+    /// scored term under delta (as `paper-alg1`'s I2). (D9) lambda_1..3 measure the
+    /// anchors against the third points, so they count only where E_point is scored.
+    fn loop_test(&self, e: f64, style: &Style) -> bool {
+        let Some((m, score)) = &self.measure else {
+            return false;
         };
-        // (I2) A term the style does not score asks for nothing: its lambdas count as 0,
-        // so its lines leave an axis at 0 (or, for the additive balance, unchanged) and
-        // never hold up convergence.
+        let [rt, vb, _] = scored_terms(style, score);
+        let point = rt && style.thirds.point > 0.0;
         let l = m.lambdas;
-        let lam = [
-            if rt { l[0] } else { 0.0 },
-            if rt { l[1] } else { 0.0 },
-            if rt { l[2] } else { 0.0 },
-            if vb { l[3] } else { 0.0 },
-            if vb { l[4] } else { 0.0 },
-        ];
-        // Line 7.
-        let (mut x_t, mut x_r, mut x_y, mut x_p) = (START, START, START, START);
-        // Lines 9-11. (I3) Image y runs down, so a subject below its third point
-        // (v > 0) needs the drone lower: the throttle takes -lambda_1. (I4) lambda_3
-        // carries no sign as printed: it takes u's, turning toward the subject.
-        if !rt || moved(score.e_rt, |s| s.e_rt) {
-            x_t *= -lam[0];
-            x_r *= lam[1];
-            x_y *= lam[2] * m.u.signum();
-        }
-        // Lines 15-16. (I4) lambda_5 takes s's sign.
-        if !vb || moved(score.e_vb, |s| s.e_vb) {
-            x_r += lam[3] * x_r;
-            x_y += lam[4] * m.s.signum() * x_y;
-        }
-        // Line 19.
-        if !rs {
-            x_p = 0.0;
-        } else if moved(score.e_rs, |s| s.e_rs) {
-            x_p *= m.lambda_6;
-        }
-        // (I5) An axis whose term did not change keeps line 7's constant, as printed.
-        let done = score.e > self.params.tau && lam.iter().all(|x| x.abs() < self.params.delta);
-        let stick = Stick {
-            throttle: x_t,
-            roll: x_r,
-            yaw: x_y,
-            pitch: x_p,
+        let active = [point, point, point, vb, vb];
+        e > self.params.tau
+            && l.iter()
+                .zip(active)
+                .all(|(x, on)| !on || x.abs() < self.params.delta)
+    }
+
+    /// The way the first step on `axis` goes (D6): toward the style's target, from
+    /// Algorithm 1's offsets: (u, v) to the third point for a thirds style, (s, t) to the
+    /// centre for a centred one, d for the distance; `None` when no scored term asks
+    /// anything of the axis, which is then not searched.
+    fn first_sign(&self, axis: Axis, style: &Style) -> Option<f64> {
+        let (m, score) = self.measure.as_ref()?;
+        let [rt, vb, rs] = scored_terms(style, score);
+        let sign = |x: f64| if x < 0.0 { -1.0 } else { 1.0 };
+        let (ox, oy) = match style.target {
+            Target::Thirds if rt => (m.u, m.v),
+            Target::Centre if vb || rt => (m.s, m.t),
+            Target::Thirds if vb => (m.s, m.t),
+            _ => return (axis == Axis::Pitch && rs).then(|| sign(m.d)),
         };
-        (stick, done)
+        match axis {
+            // Image y runs down: a subject below its target needs the drone lower.
+            Axis::Throttle => Some(-sign(oy)),
+            Axis::Yaw | Axis::Roll => Some(sign(ox)),
+            Axis::Pitch => rs.then(|| sign(m.d)),
+        }
+    }
+
+    /// Begins the next axis that a scored term asks for, with line 7's 0.25 toward the
+    /// target; after a whole round of axes, ends the search or starts another round (D7).
+    fn next_axis(&mut self, view: &View) -> Decision {
+        loop {
+            if self.axes_this_round >= ORDER.len() {
+                let best_e = self.best.map_or(0.0, |b| b.0);
+                if !self.rose_this_round && best_e > self.params.tau {
+                    self.stage = Stage::Done;
+                    return Decision::DONE;
+                }
+                self.axes_this_round = 0;
+                self.rose_this_round = false;
+                if !ORDER
+                    .iter()
+                    .any(|&a| self.first_sign(a, view.style).is_some())
+                {
+                    // Nothing scored in view asks for a move: hover and measure again.
+                    self.stage = Stage::Stopping { waited: 0.0 };
+                    return Decision::HOVER;
+                }
+            }
+            if self.step.is_some() {
+                self.axis = (self.axis + 1) % ORDER.len();
+            }
+            self.axes_this_round += 1;
+            if let Some(sign) = self.first_sign(self.current_axis(), view.style) {
+                self.step = Some(sign * START);
+                return self.begin_step(view);
+            }
+            self.step = Some(0.0);
+        }
+    }
+
+    /// Starts flying the next step.
+    fn begin_step(&mut self, view: &View) -> Decision {
+        self.steps += 1;
+        self.stage = Stage::Moving { left: STEP_S };
+        self.step_tick(view)
+    }
+
+    /// One tick of a step: the axis's stick alone.
+    fn step_tick(&mut self, view: &View) -> Decision {
+        let axis = self.current_axis();
+        let Stage::Moving { left } = &mut self.stage else {
+            return Decision::HOVER;
+        };
+        *left -= view.dt;
+        let flown = *left <= 0.0;
+        let lost = view.layout.is_some() && view.score.e <= 0.0;
+        let mut active = [false; 4];
+        active[axis_index(axis)] = true;
+        if flown || lost {
+            // The step is flown (or the subject is gone: "stop current movement").
+            self.stage = Stage::Stopping { waited: 0.0 };
+            return Decision::fly(self.brake.apply(Stick::HOVER, view, [false; 4]));
+        }
+        let stick = Stick::HOVER.with(axis, self.step.unwrap_or(0.0));
+        Decision::fly(self.brake.apply(stick, view, active))
+    }
+
+    /// E measured at rest after a step (or at the start): the step rules.
+    fn judge(&mut self, e: f64, view: &View) -> Decision {
+        let Some((best_e, best_pose)) = self.best else {
+            self.best = Some((e, view.pose));
+            if self.loop_test(e, view.style) {
+                self.stage = Stage::Done;
+                return Decision::DONE;
+            }
+            return self.next_axis(view);
+        };
+        let step = self.step.unwrap_or(0.0);
+        if e > best_e + RISE {
+            // Risen: this is the better view; the move goes on, its step smaller.
+            self.best = Some((e, view.pose));
+            self.rose_this_round = true;
+            if self.loop_test(e, view.style) {
+                self.stage = Stage::Done;
+                return Decision::DONE;
+            }
+            let next = step * SHRINK_ON_RISE;
+            if next.abs() < SMALLEST_STEP {
+                return self.next_axis(view);
+            }
+            self.step = Some(next);
+            return self.begin_step(view);
+        }
+        // Not risen: back to the better view, then the other way with a smaller step.
+        self.step = Some(-step * SHRINK_ON_FALL);
+        self.stage = Stage::Returning(FlyTo::new(best_pose, true));
+        self.tick(view)
+    }
+
+    /// One tick of whatever the stage is.
+    fn tick(&mut self, view: &View) -> Decision {
+        match &mut self.stage {
+            Stage::Stopping { waited } => {
+                *waited += view.dt;
+                let speed = view.velocity[0]
+                    .hypot(view.velocity[1])
+                    .hypot(view.velocity[2]);
+                if speed < STOPPED || *waited >= SETTLE_MAX_S {
+                    self.stage = Stage::Measuring { sum: 0.0, n: 0 };
+                }
+                Decision::fly(self.brake.apply(Stick::HOVER, view, [false; 4]))
+            }
+            Stage::Measuring { sum, n } => {
+                if view.layout.is_some() {
+                    *sum += view.score.e;
+                    *n += 1;
+                }
+                if *n >= self.params.average_frames.max(1) {
+                    let e = *sum / *n as f64;
+                    return self.judge(e, view);
+                }
+                Decision::HOVER
+            }
+            Stage::Moving { .. } => self.step_tick(view),
+            Stage::Returning(f) => {
+                let (stick, arrived) = f.step(view);
+                if !arrived {
+                    return Decision::fly(stick);
+                }
+                if self.step.unwrap_or(0.0).abs() < SMALLEST_STEP {
+                    return self.next_axis(view);
+                }
+                self.begin_step(view)
+            }
+            Stage::Done => Decision::DONE,
+        }
+    }
+}
+
+/// The index of `axis` in a (throttle, roll, yaw, pitch) array.
+fn axis_index(axis: Axis) -> usize {
+    match axis {
+        Axis::Throttle => 0,
+        Axis::Roll => 1,
+        Axis::Yaw => 2,
+        Axis::Pitch => 3,
+    }
+}
+
+fn axis_name(axis: Axis) -> &'static str {
+    match axis {
+        Axis::Throttle => "x_t",
+        Axis::Roll => "x_r",
+        Axis::Yaw => "x_y",
+        Axis::Pitch => "x_p",
     }
 }
 
@@ -210,70 +296,32 @@ impl Strategy for Paper {
     }
 
     fn step(&mut self, view: &View) -> Decision {
-        let Some(layout) = view.layout else {
-            // No new frame: the command of the last iteration stands.
-            let stick = match (&mut self.back, &mut self.last) {
-                (Some((s, _)), _) => *s,
-                (None, Some((s, ticks))) => {
-                    *ticks += 1;
-                    *s
-                }
-                (None, None) => Stick::HOVER,
-            };
-            return Decision::fly(stick);
-        };
-        let measure = Measure::of(layout, view.style).filter(|_| view.score.e > 0.0);
-        let Some(m) = measure else {
-            // The score dropped to 0: "stop current movement and go back to find a
-            // higher score". (I6) Back means the last command reversed, for as many
-            // ticks as it was flown; then hover, and the view finder's lost-subject
-            // handling starts a new search.
-            if self.back.is_none() {
-                self.back = self.last.take().map(|(s, ticks)| {
-                    let back = Stick {
-                        throttle: -s.throttle,
-                        roll: -s.roll,
-                        yaw: -s.yaw,
-                        pitch: -s.pitch,
-                    };
-                    (back, ticks)
-                });
-            }
-            let stick = match &mut self.back {
-                Some((s, left)) if *left > 0 => {
-                    *left -= 1;
-                    *s
-                }
-                _ => Stick::HOVER,
-            };
-            return Decision::fly(stick);
-        };
-        self.back = None;
-        let (stick, done) = self.iterate(&m, &view.score, view.style);
-        self.lambdas = m.lambdas;
-        self.previous = Some(view.score);
-        self.frames += 1;
-        if done {
-            self.last = None;
-            return Decision::DONE;
+        if let Some(layout) = view.layout {
+            // (D8) The thirds are measured from the anchors, the point E_point scores.
+            self.measure = Measure::steering(layout, view.style, ThirdsPoint::Anchors)
+                .map(|m| (m, view.score));
         }
-        self.last = Some((stick, 1));
-        Decision::fly(stick)
+        self.tick(view)
     }
 
     fn display(&self) -> StrategyDisplay {
-        let operation = match (&self.back, &self.last) {
-            (Some(_), _) => "going back (E fell to 0)".to_string(),
-            (None, Some((s, _))) => format!(
-                "adjusting (x_t {:+.3} x_r {:+.3} x_y {:+.3} x_p {:+.3})",
-                s.throttle, s.roll, s.yaw, s.pitch
+        let axis = axis_name(self.current_axis());
+        let step = self.step.unwrap_or(0.0);
+        let operation = match &self.stage {
+            Stage::Stopping { .. } => "stopping to measure E".to_string(),
+            Stage::Measuring { .. } => "measuring E".to_string(),
+            Stage::Moving { .. } => format!("step {}: {axis} {step:+.3}", self.steps),
+            Stage::Returning(_) => format!(
+                "back to the better view (E {:.3}), then {axis} {step:+.3}",
+                self.best.map_or(0.0, |b| b.0)
             ),
-            (None, None) => "adjusting".to_string(),
+            Stage::Done => "converged".to_string(),
         };
         StrategyDisplay {
             operation,
-            iteration: self.frames,
-            lambdas: Some(self.lambdas),
+            iteration: self.steps,
+            lambdas: self.measure.as_ref().map(|(m, _)| m.lambdas),
+            best: self.best,
             ..StrategyDisplay::default()
         }
     }
@@ -282,12 +330,13 @@ impl Strategy for Paper {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compose::{score, Rect, Subject};
-    use crate::drone::{Fence, Pose};
+    use crate::compose::{score, Layout, Rect, Subject};
+    use crate::drone::Fence;
     use crate::finder::CameraModel;
 
     const W: f64 = 1280.0;
     const H: f64 = 720.0;
+    const DT: f64 = 1.0 / 30.0;
 
     /// One subject whose box is centred at (cx, cy), `side` px square.
     fn one(cx: f64, cy: f64, side: f64) -> Layout {
@@ -304,19 +353,29 @@ mod tests {
         }
     }
 
+    /// Where the tests hover: 1.5 m up, inside the fence.
+    fn home() -> Pose {
+        Pose {
+            z: 1.5,
+            ..Pose::default()
+        }
+    }
+
     fn style(name: &str) -> Style {
         Style::builtin(name).unwrap()
     }
 
-    /// A view of `layout` (`None`: no new frame this tick) scoring `sc`.
-    fn view<'a>(layout: Option<&'a Layout>, sc: Score, style: &'a Style) -> View<'a> {
+    /// A view of `layout` scoring `e` at `pose`, at rest.
+    fn view<'a>(layout: &'a Layout, e: f64, style: &'a Style, pose: Pose) -> View<'a> {
+        let mut sc = score(layout, style);
+        sc.e = e;
         View {
             t: 0.0,
-            dt: 1.0 / 30.0,
-            layout,
+            dt: DT,
+            layout: Some(layout),
             score: sc,
             style,
-            pose: Pose::default(),
+            pose,
             velocity: [0.0; 3],
             camera: CameraModel::new(W, H, 80.0),
             top_speed: 2.0,
@@ -326,157 +385,193 @@ mod tests {
         }
     }
 
-    fn step(p: &mut Paper, layout: &Layout, sc: Score, style: &Style) -> Decision {
-        p.step(&view(Some(layout), sc, style))
+    /// Ticks at `e` until a step's stick comes (or `limit` ticks pass): that stick.
+    fn until_step(p: &mut Paper, v: &View, limit: usize) -> Option<Stick> {
+        (0..limit).find_map(|_| {
+            let d = p.step(v);
+            (!d.stick.is_hover() && matches!(p.stage, Stage::Moving { .. })).then_some(d.stick)
+        })
     }
 
-    fn near(a: f64, b: f64) -> bool {
-        (a - b).abs() < 1e-12
-    }
-
-    #[test]
-    fn lines_9_to_11_and_19_scale_the_constants_by_the_lambdas() {
-        // Single-thirds scores E_RT and E_RS, not E_VB.
-        let st = style("single-thirds");
-        let layout = one(600.0, 400.0, 200.0);
-        let m = Measure::of(&layout, &st).unwrap();
-        let mut p = Paper::new(SearchParams::default());
-        let d = step(&mut p, &layout, score(&layout, &st), &st);
-        let l = m.lambdas;
-        assert!(near(d.stick.throttle, -START * l[0]), "{d:?}");
-        assert!(near(d.stick.roll, START * l[1]));
-        assert!(near(d.stick.yaw, START * l[2] * m.u.signum()));
-        assert!(
-            near(d.stick.pitch, START * m.d / m.r),
-            "line 19: 0.25 d / r"
-        );
-        // The nearest third point is (426.7, 480): the subject is right of it, and above
-        // it, so the drone moves right, turns right and climbs.
-        assert!(d.stick.roll > 0.0 && d.stick.yaw > 0.0 && d.stick.throttle > 0.0);
-    }
-
-    #[test]
-    fn line_7_starts_every_frame_from_the_constants_so_nothing_compounds() {
-        let st = style("single-thirds");
-        let layout = one(600.0, 400.0, 200.0);
-        let mut p = Paper::new(SearchParams::default());
-        let mut sc = score(&layout, &st);
-        let first = step(&mut p, &layout, sc, &st).stick;
-        for i in 1..40 {
-            // Every term moves a little, as it does in flight; the geometry stays.
-            sc.e_rt = sc.e_rt.map(|e| e + 1e-3 * (i % 2) as f64 - 5e-4);
-            sc.e_rs = sc.e_rs.map(|e| e + 1e-3 * (i % 2) as f64 - 5e-4);
-            let again = step(&mut p, &layout, sc, &st).stick;
-            assert_eq!(
-                again, first,
-                "frame {i}: the same view gives the same command"
-            );
+    /// Flies out the step in progress (at rest, E unchanged), every stick on one axis.
+    fn finish_step(p: &mut Paper, v: &View) {
+        while matches!(p.stage, Stage::Moving { .. }) {
+            let s = p.step(v).stick;
+            let moving = [s.throttle, s.roll, s.yaw, s.pitch]
+                .iter()
+                .filter(|x| x.abs() > 0.0)
+                .count();
+            assert!(moving <= 1, "one dimension at a time: {s:?}");
         }
     }
 
-    #[test]
-    fn lines_15_and_16_add_the_balance_to_what_the_thirds_set() {
-        // Group scores E_VB; with a line in view it scores E_RT too.
-        let st = style("group");
-        let mut layout = one(500.0, 300.0, 150.0);
-        layout
-            .lines
-            .push(crate::compose::Segment::new(0.0, 480.0, W, 480.0));
-        let sc = score(&layout, &st);
-        assert!(sc.e_rt.is_some() && sc.e_vb.is_some());
-        let m = Measure::of(&layout, &st).unwrap();
-        let l = m.lambdas;
-        let d = step(&mut Paper::new(SearchParams::default()), &layout, sc, &st);
-        let x_r = START * l[1];
-        let x_y = START * l[2] * m.u.signum();
-        assert!(
-            near(d.stick.roll, x_r + l[3] * x_r),
-            "x_r = x_r + lambda_4 x_r"
-        );
-        assert!(near(d.stick.yaw, x_y + l[4] * m.s.signum() * x_y));
+    /// A subject right of and above its third point (426.7, 480), too small: E 0.6.
+    fn off_third() -> Layout {
+        one(600.0, 400.0, 200.0)
     }
 
     #[test]
-    fn an_unchanged_term_leaves_its_axes_at_line_7s_constant() {
+    fn the_first_step_is_line_7s_constant_on_one_axis_toward_the_third_point() {
         let st = style("single-thirds");
-        let layout = one(600.0, 400.0, 200.0);
-        let sc = score(&layout, &st);
+        let layout = off_third();
         let mut p = Paper::new(SearchParams::default());
-        step(&mut p, &layout, sc, &st);
-        // The very same score again: no term changed.
-        let d = step(&mut p, &layout, sc, &st);
-        assert_eq!(
-            d.stick,
-            Stick {
-                throttle: START,
-                roll: START,
-                yaw: START,
-                pitch: START
-            }
-        );
+        let s = until_step(&mut p, &view(&layout, 0.6, &st, home()), 30).unwrap();
+        // Yaw first: the subject is right of its third point, so the drone turns right.
+        assert_eq!(s, Stick::HOVER.with(Axis::Yaw, START), "{s:?}");
+        assert_eq!(p.display().iteration, 1);
+        assert!(p.display().operation.starts_with("step 1: x_y +0.250"));
     }
 
     #[test]
-    fn a_term_the_style_does_not_score_asks_for_no_move() {
-        // Validation scores E_VB alone: nothing sets roll or yaw for the balance to
-        // scale, so the printed algorithm cannot move the circles at all.
+    fn while_e_rises_the_move_goes_on_and_its_step_shrinks() {
+        let st = style("single-thirds");
+        let layout = off_third();
+        let mut p = Paper::new(SearchParams::default());
+        let mut e = 0.6;
+        let first = until_step(&mut p, &view(&layout, e, &st, home()), 30).unwrap();
+        let mut steps = vec![first.yaw];
+        for _ in 0..3 {
+            finish_step(&mut p, &view(&layout, e, &st, home()));
+            e += 0.05;
+            let next = until_step(&mut p, &view(&layout, e, &st, home()), 30).unwrap();
+            steps.push(next.yaw);
+        }
+        for w in steps.windows(2) {
+            assert!(w[1] > 0.0, "the same way: {steps:?}");
+            assert!(
+                (w[1] - w[0] * SHRINK_ON_RISE).abs() < 1e-12,
+                "shrinking: {steps:?}"
+            );
+        }
+        assert!((p.best.unwrap().0 - 0.75).abs() < 1e-12);
+    }
+
+    #[test]
+    fn when_e_falls_it_flies_back_to_the_better_view_then_the_other_way_with_a_smaller_step() {
+        let st = style("single-thirds");
+        let layout = off_third();
+                let mut p = Paper::new(SearchParams::default());
+        until_step(&mut p, &view(&layout, 0.6, &st, home()), 30).unwrap();
+        finish_step(&mut p, &view(&layout, 0.6, &st, home()));
+        // The step turned the drone 10 degrees, and E fell there.
+        let there = Pose {
+            yaw_deg: 10.0,
+            ..home()
+        };
+        let mut d = Decision::HOVER;
+        for _ in 0..30 {
+            d = p.step(&view(&layout, 0.5, &st, there));
+            if matches!(p.stage, Stage::Returning(_)) {
+                break;
+            }
+        }
+        assert!(matches!(p.stage, Stage::Returning(_)), "going back");
+        assert!(d.stick.yaw < 0.0, "back toward the better view: {d:?}");
+        assert!(p.display().operation.starts_with("back to the better view (E 0.600)"));
+        // Back at the better view: the next step goes the other way, half as long.
+        let s = until_step(&mut p, &view(&layout, 0.6, &st, home()), 60).unwrap();
+        assert_eq!(s, Stick::HOVER.with(Axis::Yaw, -START * SHRINK_ON_FALL));
+        assert_eq!(p.best.unwrap(), (0.6, home()), "the better view is kept");
+    }
+
+    #[test]
+    fn an_axis_whose_step_has_shrunk_away_hands_over_to_the_next() {
+        let st = style("single-thirds");
+        let layout = off_third();
+                let mut p = Paper::new(SearchParams::default());
+        let mut axes = vec![];
+        // E never rises: every step turns round at half the length until it is under
+        // the smallest, then the next axis begins.
+        for _ in 0..40 {
+            let Some(s) = until_step(&mut p, &view(&layout, 0.6, &st, home()), 200) else {
+                break;
+            };
+            let axis = ORDER[p.axis];
+            assert_eq!(s, Stick::HOVER.with(axis, p.step.unwrap()));
+            axes.push(axis);
+            finish_step(&mut p, &view(&layout, 0.6, &st, home()));
+            if axes.len() >= 16 {
+                break;
+            }
+        }
+        let order = axes;
+        // 0.25, 0.125, 0.0625, 0.03125 on each axis, then the next: yaw, throttle, pitch.
+        assert_eq!(&order[..4], &[Axis::Yaw; 4]);
+        assert_eq!(&order[4..8], &[Axis::Throttle; 4]);
+        assert_eq!(&order[8..12], &[Axis::Pitch; 4]);
+        // Single-thirds does not score the balance, but the thirds ask for roll too.
+        assert_eq!(&order[12..16], &[Axis::Roll; 4]);
+    }
+
+    #[test]
+    fn validation_searches_the_axes_the_balance_asks_for_and_skips_the_distance() {
+        // Validation scores E_VB alone: no region-size term asks for pitch.
         let st = style("validation");
         let layout = one(500.0, 300.0, 150.0);
-        let sc = score(&layout, &st);
-        assert!(sc.e_rt.is_none() && sc.e_vb.is_some());
-        let d = step(&mut Paper::new(SearchParams::default()), &layout, sc, &st);
-        assert!(d.stick.is_hover(), "{d:?}");
-        assert!(!d.converged, "E_VB is not yet above tau");
+                let mut p = Paper::new(SearchParams::default());
+        let mut seen = vec![];
+        for _ in 0..13 {
+            let s = until_step(&mut p, &view(&layout, 0.4, &st, home()), 200).unwrap();
+            seen.push(s);
+            finish_step(&mut p, &view(&layout, 0.4, &st, home()));
+        }
+        assert!(seen.iter().all(|s| s.pitch == 0.0), "{seen:?}");
+        // Left of and above the centre: turn left, climb, move left.
+        assert!(seen[0].yaw < 0.0 && seen[4].throttle > 0.0 && seen[8].roll < 0.0);
+        assert!(seen[12].yaw < 0.0, "a new round begins with yaw");
     }
 
     #[test]
-    fn it_converges_only_above_tau_with_every_lambda_under_delta() {
+    fn it_converges_when_the_loop_test_passes_at_a_better_view() {
         let st = style("single-thirds");
         // Centred on the third point (853.3, 480) with an area ratio near 0.10.
         let side = (0.1 * W * H).sqrt();
         let at_third = one(W * 2.0 / 3.0, H * 2.0 / 3.0, side);
-        let sc = score(&at_third, &st);
-        assert!(sc.e > 0.95, "{sc:?}");
+        let e = score(&at_third, &st).e;
+        assert!(e > 0.95);
         let mut p = Paper::new(SearchParams::default());
-        assert_eq!(step(&mut p, &at_third, sc, &st), Decision::DONE);
-        // The same E with the subject 0.11 W off its third point: lambda_2 > delta.
-        let off = one(W * 2.0 / 3.0 + 0.11 * W, H * 2.0 / 3.0, side);
+        let v = view(&at_third, e, &st, home());
+        let done = (0..30).map(|_| p.step(&v)).find(|d| d.converged);
+        assert_eq!(done, Some(Decision::DONE));
+        assert_eq!(p.display().operation, "converged");
+        // Below tau it searches on.
         let mut p = Paper::new(SearchParams::default());
-        assert!(!step(&mut p, &off, sc, &st).converged);
-        // And below tau, however small the lambdas.
-        let mut low = sc;
-        low.e = 0.94;
-        let mut p = Paper::new(SearchParams::default());
-        assert!(!step(&mut p, &at_third, low, &st).converged);
+        assert!(until_step(&mut p, &view(&at_third, 0.94, &st, home()), 30).is_some());
     }
 
     #[test]
-    fn when_the_score_drops_to_0_it_goes_back_the_way_it_came_then_stops() {
+    fn a_round_of_every_axis_with_no_rise_ends_the_search_above_tau_and_not_below() {
         let st = style("single-thirds");
-        let layout = one(600.0, 400.0, 200.0);
-        let mut p = Paper::new(SearchParams::default());
-        let went = step(&mut p, &layout, score(&layout, &st), &st).stick;
-        // Two ticks with no new frame: the command stands, and has flown three ticks.
-        let between = view(None, Score::default(), &st);
-        for _ in 0..2 {
-            assert_eq!(p.step(&between).stick, went);
+        // 0.11 W off the third point: lambda_2 > delta, so the loop test never passes.
+        let side = (0.1 * W * H).sqrt();
+        let off = one(W * 2.0 / 3.0 + 0.11 * W, H * 2.0 / 3.0, side);
+        for (e, ends) in [(0.955, true), (0.94, false)] {
+            let mut p = Paper::new(SearchParams::default());
+            let v = view(&off, e, &st, home());
+            let mut converged = false;
+            for _ in 0..3000 {
+                if p.step(&v).converged {
+                    converged = true;
+                    break;
+                }
+            }
+            assert_eq!(converged, ends, "E {e}: {}", p.display().operation);
+            assert!(p.display().iteration >= 16, "every axis was tried");
         }
+    }
+
+    #[test]
+    fn a_subject_lost_mid_step_stops_the_move() {
+        let st = style("single-thirds");
+        let layout = off_third();
+        let mut p = Paper::new(SearchParams::default());
+        until_step(&mut p, &view(&layout, 0.6, &st, home()), 30).unwrap();
         let empty = Layout {
             subjects: vec![],
             ..layout.clone()
         };
-        let back = Stick {
-            throttle: -went.throttle,
-            roll: -went.roll,
-            yaw: -went.yaw,
-            pitch: -went.pitch,
-        };
-        for tick in 0..3 {
-            let d = step(&mut p, &empty, Score::default(), &st);
-            assert_eq!(d.stick, back, "tick {tick} back");
-            assert!(!d.converged);
-        }
-        assert!(p.display().operation.starts_with("going back"));
-        assert!(step(&mut p, &empty, Score::default(), &st).stick.is_hover());
+        let d = p.step(&view(&empty, 0.0, &st, home()));
+        assert!(d.stick.is_hover(), "{d:?}");
+        assert!(matches!(p.stage, Stage::Stopping { .. }));
     }
 }

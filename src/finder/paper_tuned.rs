@@ -20,7 +20,7 @@ use crate::compose::Score;
 use crate::config::settings::{SearchParams, StrategyKind};
 use crate::drone::Stick;
 
-use super::paper::{Measure, CHANGED, START};
+use super::paper_alg1::{Measure, CHANGED, START};
 
 /// The tuned variant's state.
 pub struct PaperTuned {

@@ -5,6 +5,7 @@
 use super::capture::PhotoSink;
 use super::drive::Driver;
 use super::sink::FlightSink;
+use super::trace::TraceLine;
 use super::{Event, FlightCore, Intent, Mode, Phase, Snapshot};
 use crate::compose::{Layout, Score, ScoreReport};
 use crate::drone::Pose;
@@ -102,18 +103,6 @@ pub struct FlightLabel {
     pub seed: u64,
 }
 
-#[derive(Serialize)]
-struct TraceLine<'a> {
-    t: f64,
-    mode: Mode,
-    phase: &'a str,
-    pose: [f64; 4],
-    stick: crate::drone::Stick,
-    #[serde(rename = "E")]
-    e: f64,
-    subjects: usize,
-}
-
 fn report(layout: Option<&Layout>, style: &str, score: Score) -> Option<ScoreReport> {
     layout.map(|l| ScoreReport::new(l, style, score))
 }
@@ -165,19 +154,11 @@ impl Summary {
         })
     }
 
-    fn write_trace(&mut self, snap: &Snapshot) -> std::io::Result<()> {
+    fn write_trace(&mut self, snap: &Snapshot, events: &[Event]) -> std::io::Result<()> {
         let Some(w) = self.trace.as_mut() else {
             return Ok(());
         };
-        let line = TraceLine {
-            t: snap.t,
-            mode: snap.mode,
-            phase: snap.phase.name(),
-            pose: snap.pose.to_array(),
-            stick: snap.stick,
-            e: snap.score.e,
-            subjects: snap.layout.as_ref().map_or(0, |l| l.subjects.len()),
-        };
+        let line = TraceLine::of(snap, events.iter().map(|e| e.kind).collect());
         serde_json::to_writer(&mut *w, &line)?;
         w.write_all(b"\n")
     }
@@ -227,7 +208,7 @@ impl FlightSink for Summary {
         let from = snap.events.len().saturating_sub(new);
         self.events.extend_from_slice(&snap.events[from..]);
         if self.trace_error.is_none() {
-            if let Err(e) = self.write_trace(snap) {
+            if let Err(e) = self.write_trace(snap, &snap.events[from..]) {
                 self.trace_error = Some(e);
             }
         }

@@ -25,6 +25,7 @@ pub mod mode;
 pub mod operator;
 pub mod sink;
 pub mod snapshot;
+pub mod trace;
 pub mod viewfinder;
 pub mod vision_worker;
 
