@@ -14,7 +14,8 @@ use skyframe::sim::scene::Scene;
 use skyframe::vision::PipelineConfig;
 
 #[test]
-fn the_printed_algorithm_reproduces_the_single_subject_run_and_the_servo_every_run() {
+fn the_paper_as_described_reproduces_the_single_subject_and_validation_runs_and_the_servo_beats_it()
+{
     let r = paper::run(Detector::Truth, 60.0, 2, None).unwrap();
     let exps = paper::experiments().unwrap();
     assert_eq!(r.rows.len(), exps.len() * paper::STRATEGIES.len());
@@ -24,7 +25,8 @@ fn the_printed_algorithm_reproduces_the_single_subject_run_and_the_servo_every_r
             .find(|o| o.experiment.starts_with(exp) && o.strategy == s.name())
             .unwrap_or_else(|| panic!("no row {exp} {s:?}"))
     };
-    // Each search starts where the paper's did: within 0.03 of its start E.
+    // Each search starts where the paper's did: within 0.03 of its start E (the staged
+    // group too: two people framed near its 0.952).
     for e in exps.iter().filter(|e| e.paper.same_start) {
         if let Some(want) = e.paper.start {
             for s in paper::STRATEGIES {
@@ -37,28 +39,86 @@ fn the_printed_algorithm_reproduces_the_single_subject_run_and_the_servo_every_r
             }
         }
     }
-    // Fig. 6's single subject: 0.739 -> 0.952; as printed, within 0.03.
-    let one = row("one person, single-thirds", StrategyKind::Paper);
-    assert!(one.complete, "{one:?}");
-    assert!((one.captures_e[0] - 0.952).abs() < 0.03, "{one:?}");
-    // The servo takes every photo, each above tau, and the group's second photo comes
-    // after the third person has walked in.
+    // Fig. 6's single subject (0.739 -> 0.952) and the validation run (0.486 -> 0.975):
+    // `paper` as described ends within 0.03 of each; Algorithm 1 alone reproduces the
+    // single subject, and cannot centre the circles (nothing sets the roll the balance
+    // scales).
+    for (exp, want) in [("one person, single-thirds", 0.952), ("circles", 0.975)] {
+        let o = row(exp, StrategyKind::Paper);
+        assert!(o.complete && (o.captures_e[0] - want).abs() < 0.03, "{o:?}");
+    }
+    let alg1 = row("one person, single-thirds", StrategyKind::PaperAlg1);
+    assert!(alg1.complete && (alg1.captures_e[0] - 0.952).abs() < 0.03, "{alg1:?}");
+    assert!(!row("circles", StrategyKind::PaperAlg1).complete);
+    // The servo takes every photo, each above tau, and ends higher than every reading
+    // of the paper on every row.
+    let last = |o: &paper::Outcome| o.captures_e.last().copied().unwrap_or(o.end_e);
     for e in &exps {
         let o = row(e.name, StrategyKind::Servo);
         assert!(o.complete, "{}: {o:?}", e.name);
         assert!(o.captures_e.iter().all(|&x| x > 0.95), "{}: {o:?}", e.name);
+        for s in [StrategyKind::Paper, StrategyKind::PaperAlg1, StrategyKind::PaperTuned] {
+            let other = row(e.name, s);
+            assert!(last(o) > last(other), "{}: servo {o:?}, {s:?} {other:?}", e.name);
+        }
     }
-    let group = row("two people", StrategyKind::Servo);
+    // The group as staged: the servo's second photo, of all three, at 0.958 or more.
+    let staged = row("two people, a third turned away", StrategyKind::Servo);
+    assert_eq!(staged.captures_e.len(), 2);
+    assert!(staged.captures_e[1] >= 0.958, "{staged:?}");
+    // The walk-in: the second photo comes after the third person has walked in.
+    let group = row("two people, a third walks in", StrategyKind::Servo);
     assert_eq!(group.captures_e.len(), 2);
     assert!(group.captures_s[1] > 12.0, "{group:?}");
-    // The printed lines cannot centre the circles (nothing sets the roll the balance
-    // scales): no photo, as docs/paper.md says.
-    assert!(!row("circles", StrategyKind::Paper).complete);
     let table = paper::table(&r, &exps);
     assert!(
         table.contains("| one person, single-thirds | 0.739 -> 0.952 |"),
         "{table}"
     );
+    assert!(table.contains("| 0.952 at the start, then 0.958 |"), "{table}");
+}
+
+#[test]
+fn bench_paper_plots_one_figure_per_experiment_and_strategy() {
+    let dir = tempfile::tempdir().unwrap();
+    let plots = dir.path().join("figures");
+    let out = support::cli::skyframe(&[
+        "bench",
+        "paper",
+        "--jobs",
+        "2",
+        "--plots",
+        plots.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let exps = paper::experiments().unwrap();
+    let mut names: Vec<String> = std::fs::read_dir(&plots)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    let mut want: Vec<String> = exps
+        .iter()
+        .flat_map(|e| {
+            paper::STRATEGIES.map(|s| {
+                paper::figure_path(std::path::Path::new(""), e, s)
+                    .to_string_lossy()
+                    .into_owned()
+            })
+        })
+        .collect();
+    want.sort();
+    assert_eq!(names, want);
+    for n in &names {
+        let bytes = std::fs::read(plots.join(n)).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{n}");
+    }
+    // A folder that cannot be made is refused before any flight.
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, b"x").unwrap();
+    let out = support::cli::skyframe(&["bench", "paper", "--plots", file.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--plots"));
 }
 
 #[test]
@@ -127,8 +187,8 @@ fn bench_search_on_the_truth_rows_alone_runs_in_seconds_and_bench_paper_refuses_
     ]);
     let r = support::cli::json_of(&out);
     let rows = r["rows"].as_array().unwrap();
-    // Six scenes x (four strategies with a gimbal + the servo with a body mount).
-    assert_eq!(rows.len(), 30);
+    // Six scenes x (five strategies with a gimbal + the servo with a body mount).
+    assert_eq!(rows.len(), 36);
     assert!(rows.iter().all(|row| row["detector"] == "truth"));
     let servo: Vec<_> = rows
         .iter()
@@ -138,7 +198,7 @@ fn bench_search_on_the_truth_rows_alone_runs_in_seconds_and_bench_paper_refuses_
     assert!(servo.iter().all(|row| row["captured"] == true), "{servo:?}");
     // The flights are handed out longest first; the rows keep the report's order, and
     // are those of a serial run.
-    let order: Vec<_> = rows[..5]
+    let order: Vec<_> = rows[..6]
         .iter()
         .map(|r| {
             (
@@ -152,6 +212,7 @@ fn bench_search_on_the_truth_rows_alone_runs_in_seconds_and_bench_paper_refuses_
         ("portrait", "servo", "gimbal"),
         ("portrait", "simplex", "gimbal"),
         ("portrait", "paper", "gimbal"),
+        ("portrait", "paper-alg1", "gimbal"),
         ("portrait", "paper-tuned", "gimbal"),
         ("portrait", "servo", "body"),
     ]

@@ -63,7 +63,7 @@ fn every_strategy_captures_the_portrait_in_every_style_it_can_fly() {
             // Algorithm 1 as printed steers to a third point and only scales that move
             // by the balance: it flies single-thirds, not the centred styles
             // (docs/paper.md; tests/bench_paper.rs holds the circles case).
-            if strategy == StrategyKind::Paper && style != "single-thirds" {
+            if strategy == StrategyKind::PaperAlg1 && style != "single-thirds" {
                 continue;
             }
             let r = fly(
@@ -747,4 +747,56 @@ fn a_bench_flight_lands_without_looking_and_a_mission_keeps_looking() {
         looking.last() > looking.first(),
         "a mission looks all the way down: {looking:?}"
     );
+}
+
+/// The subjects and E of every photo in `dir`, in the order they were taken.
+fn photos_in(dir: &std::path::Path) -> Vec<(usize, f64)> {
+    let mut sides: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    sides.sort();
+    sides
+        .iter()
+        .map(|p| {
+            let v: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+            (
+                v["score"]["subjects"].as_array().unwrap().len(),
+                v["score"]["E"].as_f64().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn the_staged_group_is_photographed_as_two_then_as_three_once_the_third_is_found() {
+    use skyframe::bench::paper;
+    let exps = paper::experiments().unwrap();
+    let staged = exps
+        .iter()
+        .find(|e| e.slug == "group-staged")
+        .expect("the staged group");
+    for strategy in [StrategyKind::Servo, StrategyKind::Paper] {
+        let dir = tempfile::tempdir().unwrap();
+        let r = paper::fly(staged, strategy, Detector::Truth, 60.0, dir.path(), None).unwrap();
+        // The view starts near the paper's optimum for the two people found.
+        let start = r.start_score.as_ref().unwrap();
+        assert!((start.score.e - 0.952).abs() < 0.03, "{strategy:?}: {start:?}");
+        assert_eq!(start.subjects.len(), 2, "the third person is not found at first");
+        // The first photo has the two; the drone drifts, the third is found at the left
+        // edge, and the search goes on to a second photo of all three.
+        let photos = photos_in(dir.path());
+        assert_eq!(
+            photos.iter().map(|p| p.0).collect::<Vec<_>>(),
+            vec![2, 3],
+            "{strategy:?}: {photos:?}"
+        );
+        let kinds: Vec<_> = r.events.iter().map(|e| e.kind).collect();
+        assert!(kinds.contains(&EventKind::SearchRestarted), "{kinds:?}");
+        if strategy == StrategyKind::Servo {
+            assert!(photos[1].1 >= 0.958, "{photos:?}");
+        }
+    }
 }

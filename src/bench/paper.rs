@@ -21,8 +21,8 @@ use std::path::{Path, PathBuf};
 
 /// The group scene with a third person who walks in.
 const FIG6_GROUP: &str = include_str!("../../profiles/scenes/paper/fig6-group.toml");
-/// The group as the paper flew it: two people framed, a third at the left edge not yet
-/// found.
+/// The group as the paper flew it: two people framed, a third at the left of the frame,
+/// turned away, not yet found.
 const FIG6_GROUP_STAGED: &str = include_str!("../../profiles/scenes/paper/fig6-group-staged.toml");
 
 /// The strategies compared, in column order.
@@ -90,6 +90,8 @@ pub struct Outcome {
 pub struct PaperReport {
     /// The detector.
     pub detector: String,
+    /// Seconds each flight was given.
+    pub max_time_s: f64,
     /// Every flight.
     pub rows: Vec<Outcome>,
 }
@@ -105,8 +107,7 @@ pub fn experiments() -> Result<Vec<Experiment>, String> {
     let circles = builtin("circles")?;
     let portrait = builtin("portrait")?;
     let group = Scene::parse("fig6-group.toml", FIG6_GROUP).map_err(|e| e.to_string())?;
-    let staged_text = std::env::var("XSTAGED").ok().map(|p| std::fs::read_to_string(p).unwrap()).unwrap_or(FIG6_GROUP_STAGED.to_string());
-    let staged = Scene::parse("fig6-group-staged.toml", &staged_text)
+    let staged = Scene::parse("fig6-group-staged.toml", FIG6_GROUP_STAGED)
         .map_err(|e| e.to_string())?;
     let at = |s: &Scene, yaw_deg: f64| Pose { yaw_deg, ..s.start };
     Ok(vec![
@@ -158,7 +159,7 @@ pub fn experiments() -> Result<Vec<Experiment>, String> {
             },
         },
         Experiment {
-            name: "two people, a third found at the left edge",
+            name: "two people, a third turned away at the left",
             slug: "group-staged",
             start: staged.start,
             scene: staged,
@@ -197,7 +198,9 @@ fn style_of(e: &Experiment) -> Result<Style, String> {
     Ok(s)
 }
 
-fn fly(
+/// Flies one experiment with one strategy (seed 1), keeping its photos in `photos` and,
+/// when asked, its trace in `trace`.
+pub fn fly(
     e: &Experiment,
     strategy: StrategyKind,
     detector: Detector,
@@ -296,6 +299,7 @@ pub fn run(
         .collect::<Result<Vec<_>, String>>()?;
     Ok(PaperReport {
         detector: detector.name().to_string(),
+        max_time_s: max_time,
         rows,
     })
 }
@@ -320,15 +324,41 @@ fn pair(r: &Reported) -> String {
 
 /// One flight as the table shows it: start -> each photo's E (and when), or where it
 /// ended without one.
-fn cell(o: &Outcome) -> String {
+fn cell(o: &Outcome, max_time: f64) -> String {
     let mut s = format!("{:.3} ->", o.start_e);
     for (e, t) in o.captures_e.iter().zip(&o.captures_s) {
         s.push_str(&format!(" {e:.3} ({t:.1} s)"));
     }
     if !o.complete {
-        s.push_str(&format!(" no photo, E {:.3} at the end", o.end_e));
+        s.push_str(&format!(
+            " no photo, E {:.3} at the end ({max_time:.0} s)",
+            o.end_e
+        ));
     }
     s
+}
+
+/// The seconds to the first photo of `a` and `b` on the experiments where both took
+/// one, in experiment order.
+pub fn both_captured(r: &PaperReport, a: StrategyKind, b: StrategyKind) -> Vec<(f64, f64)> {
+    let first = |exp: &str, k: StrategyKind| {
+        r.rows
+            .iter()
+            .find(|o| o.experiment == exp && o.strategy == k.name())
+            .and_then(|o| o.captures_s.first().copied())
+    };
+    let mut seen: Vec<&str> = vec![];
+    let mut out = vec![];
+    for o in &r.rows {
+        if seen.contains(&o.experiment.as_str()) {
+            continue;
+        }
+        seen.push(&o.experiment);
+        if let (Some(x), Some(y)) = (first(&o.experiment, a), first(&o.experiment, b)) {
+            out.push((x, y));
+        }
+    }
+    out
 }
 
 /// The report as a Markdown table.
@@ -346,7 +376,7 @@ pub fn table(r: &PaperReport, exps: &[Experiment]) -> String {
                 r.rows
                     .iter()
                     .find(|o| o.experiment == e.name && o.strategy == s.name())
-                    .map_or("-".into(), cell)
+                    .map_or("-".into(), |o| cell(o, r.max_time_s))
             })
             .collect();
         out.push_str(&format!(
@@ -356,15 +386,14 @@ pub fn table(r: &PaperReport, exps: &[Experiment]) -> String {
             cells.join(" | ")
         ));
     }
-    let times: Vec<f64> = r
-        .rows
-        .iter()
-        .filter(|o| o.strategy == StrategyKind::Paper.name())
-        .filter_map(|o| o.captures_s.first().copied())
-        .collect();
-    if let Some(m) = median(times) {
+    let both = both_captured(r, StrategyKind::Paper, StrategyKind::Servo);
+    let paper = median(both.iter().map(|b| b.0).collect());
+    let servo = median(both.iter().map(|b| b.1).collect());
+    if let (Some(p), Some(s)) = (paper, servo) {
         out.push_str(&format!(
-            "\nmedian time to the first photo, `paper`: {m:.1} s\n"
+            "\nmedian time to the first photo on the {} rows where both took one: `paper` {p:.1} s, `servo` {s:.1} s ({:.2}x)\n",
+            both.len(),
+            s / p
         ));
     }
     out
