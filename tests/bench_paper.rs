@@ -48,7 +48,10 @@ fn the_paper_as_described_reproduces_the_single_subject_and_validation_runs_and_
         assert!(o.complete && (o.captures_e[0] - want).abs() < 0.03, "{o:?}");
     }
     let alg1 = row("one person, single-thirds", StrategyKind::PaperAlg1);
-    assert!(alg1.complete && (alg1.captures_e[0] - 0.952).abs() < 0.03, "{alg1:?}");
+    assert!(
+        alg1.complete && (alg1.captures_e[0] - 0.952).abs() < 0.03,
+        "{alg1:?}"
+    );
     assert!(!row("circles", StrategyKind::PaperAlg1).complete);
     // The servo takes every photo, each above tau, and ends higher than every reading
     // of the paper on every row.
@@ -57,9 +60,17 @@ fn the_paper_as_described_reproduces_the_single_subject_and_validation_runs_and_
         let o = row(e.name, StrategyKind::Servo);
         assert!(o.complete, "{}: {o:?}", e.name);
         assert!(o.captures_e.iter().all(|&x| x > 0.95), "{}: {o:?}", e.name);
-        for s in [StrategyKind::Paper, StrategyKind::PaperAlg1, StrategyKind::PaperTuned] {
+        for s in [
+            StrategyKind::Paper,
+            StrategyKind::PaperAlg1,
+            StrategyKind::PaperTuned,
+        ] {
             let other = row(e.name, s);
-            assert!(last(o) > last(other), "{}: servo {o:?}, {s:?} {other:?}", e.name);
+            assert!(
+                last(o) > last(other),
+                "{}: servo {o:?}, {s:?} {other:?}",
+                e.name
+            );
         }
     }
     // The group as staged: the servo's second photo, of all three, at 0.958 or more.
@@ -75,7 +86,10 @@ fn the_paper_as_described_reproduces_the_single_subject_and_validation_runs_and_
         table.contains("| one person, single-thirds | 0.739 -> 0.952 |"),
         "{table}"
     );
-    assert!(table.contains("| 0.952 at the start, then 0.958 |"), "{table}");
+    assert!(
+        table.contains("| 0.952 at the start, then 0.958 |"),
+        "{table}"
+    );
 }
 
 #[test]
@@ -90,7 +104,12 @@ fn bench_paper_plots_one_figure_per_experiment_and_strategy() {
         "--plots",
         plots.to_str().unwrap(),
     ]);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let exps = paper::experiments().unwrap();
     let mut names: Vec<String> = std::fs::read_dir(&plots)
         .unwrap()

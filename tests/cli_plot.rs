@@ -23,12 +23,22 @@ fn flown(dir: &Path) -> PathBuf {
         "--max-time",
         "30",
     ]);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     trace
 }
 
 fn plot(trace: &Path, out: &Path) -> std::process::Output {
-    skyframe(&["plot", trace.to_str().unwrap(), "--out", out.to_str().unwrap()])
+    skyframe(&[
+        "plot",
+        trace.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
 }
 
 fn stderr(out: &std::process::Output) -> String {
@@ -64,8 +74,20 @@ fn a_flights_trace_is_drawn_as_png_and_as_svg() {
     let out = plot(&trace, &svg);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let drawn = std::fs::read_to_string(&svg).unwrap();
-    assert!(drawn.starts_with("<svg"), "{}", &drawn[..80.min(drawn.len())]);
-    for label in ["E_RT", "E_VB", "E_RS", "tau = 0.95", "converged", "photo", "yaw x_y"] {
+    assert!(
+        drawn.starts_with("<svg"),
+        "{}",
+        &drawn[..80.min(drawn.len())]
+    );
+    for label in [
+        "E_RT",
+        "E_VB",
+        "E_RS",
+        "tau = 0.95",
+        "converged",
+        "photo",
+        "yaw x_y",
+    ] {
         assert!(drawn.contains(label), "no {label:?} in the figure");
     }
 }
@@ -104,31 +126,48 @@ fn a_missing_cut_or_malformed_trace_is_refused_naming_the_file_and_line() {
     let missing = dir.path().join("nowhere.jsonl");
     let out = plot(&missing, &out_png);
     assert_eq!(out.status.code(), Some(2));
-    assert!(stderr(&out).contains("cannot read the trace") && stderr(&out).contains("nowhere.jsonl"));
+    assert!(
+        stderr(&out).contains("cannot read the trace") && stderr(&out).contains("nowhere.jsonl")
+    );
 
     let trace = flown(dir.path());
     let text = std::fs::read_to_string(&trace).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     // A trace cut short in its 11th line, as a killed flight leaves it.
     let cut = dir.path().join("cut.jsonl");
-    std::fs::write(&cut, format!("{}\n{}", lines[..10].join("\n"), &lines[10][..30])).unwrap();
+    std::fs::write(
+        &cut,
+        format!("{}\n{}", lines[..10].join("\n"), &lines[10][..30]),
+    )
+    .unwrap();
     let out = plot(&cut, &out_png);
     assert_eq!(out.status.code(), Some(2));
     let msg = stderr(&out);
-    assert!(msg.contains("cut.jsonl, line 11: not a trace line"), "{msg}");
+    assert!(
+        msg.contains("cut.jsonl, line 11: not a trace line"),
+        "{msg}"
+    );
     assert!(msg.contains("fly --headless --auto --trace"), "{msg}");
     // A line that is JSON but no trace line.
     let odd = dir.path().join("odd.jsonl");
     std::fs::write(&odd, format!("{}\n{{\"t\": \"soon\"}}\n", lines[0])).unwrap();
     let out = plot(&odd, &out_png);
     assert_eq!(out.status.code(), Some(2));
-    assert!(stderr(&out).contains("odd.jsonl, line 2"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("odd.jsonl, line 2"),
+        "{}",
+        stderr(&out)
+    );
     // An empty file.
     let empty = dir.path().join("empty.jsonl");
     std::fs::write(&empty, "").unwrap();
     let out = plot(&empty, &out_png);
     assert_eq!(out.status.code(), Some(2));
-    assert!(stderr(&out).contains("empty.jsonl is empty"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("empty.jsonl is empty"),
+        "{}",
+        stderr(&out)
+    );
     // A figure name that is neither PNG nor SVG.
     let out = plot(&trace, &dir.path().join("x.jpg"));
     assert_eq!(out.status.code(), Some(2));

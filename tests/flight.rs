@@ -783,8 +783,15 @@ fn the_staged_group_is_photographed_as_two_then_as_three_once_the_third_is_found
         let r = paper::fly(staged, strategy, Detector::Truth, 60.0, dir.path(), None).unwrap();
         // The view starts near the paper's optimum for the two people found.
         let start = r.start_score.as_ref().unwrap();
-        assert!((start.score.e - 0.952).abs() < 0.03, "{strategy:?}: {start:?}");
-        assert_eq!(start.subjects.len(), 2, "the third person is not found at first");
+        assert!(
+            (start.score.e - 0.952).abs() < 0.03,
+            "{strategy:?}: {start:?}"
+        );
+        assert_eq!(
+            start.subjects.len(),
+            2,
+            "the third person is not found at first"
+        );
         // The first photo has the two; the drone drifts, the third is found at the left
         // edge, and the search goes on to a second photo of all three.
         let photos = photos_in(dir.path());

@@ -11,11 +11,11 @@ use crate::drone::Pose;
 use crate::flight::headless::{FlightReport, HeadlessOptions};
 use crate::flight::trace::Trace;
 use crate::flight::Detector;
+use crate::plot::{self, PaperFigure};
 use crate::record::photos::PhotoStore;
 use crate::sim::faults::{Fault, FaultPlan};
 use crate::sim::scene::Scene;
 use crate::vision::PipelineConfig;
-use crate::plot::{self, PaperFigure};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -78,6 +78,8 @@ pub struct Outcome {
     pub captures_e: Vec<f64>,
     /// Seconds from auto start to each photo.
     pub captures_s: Vec<f64>,
+    /// The subjects each photo shows.
+    pub captures_subjects: Vec<usize>,
     /// Whether it took as many photos as the experiment asks.
     pub complete: bool,
     /// E at the end when it did not.
@@ -107,8 +109,8 @@ pub fn experiments() -> Result<Vec<Experiment>, String> {
     let circles = builtin("circles")?;
     let portrait = builtin("portrait")?;
     let group = Scene::parse("fig6-group.toml", FIG6_GROUP).map_err(|e| e.to_string())?;
-    let staged = Scene::parse("fig6-group-staged.toml", FIG6_GROUP_STAGED)
-        .map_err(|e| e.to_string())?;
+    let staged =
+        Scene::parse("fig6-group-staged.toml", FIG6_GROUP_STAGED).map_err(|e| e.to_string())?;
     let at = |s: &Scene, yaw_deg: f64| Pose { yaw_deg, ..s.start };
     Ok(vec![
         Experiment {
@@ -273,7 +275,14 @@ pub fn run(
     let reports = super::search::parallel(&work, jobs, |k, &(i, s)| {
         let e = &exps[i];
         let trace = plots.map(|_| tmp.join(format!("{k:03}.jsonl")));
-        let report = fly(e, s, detector, max_time, &tmp.join(format!("{k:03}")), trace.clone())?;
+        let report = fly(
+            e,
+            s,
+            detector,
+            max_time,
+            &tmp.join(format!("{k:03}")),
+            trace.clone(),
+        )?;
         if let (Some(dir), Some(trace)) = (plots, trace) {
             draw(&trace, &figure_path(dir, e, s), e, s, detector)?;
         }
@@ -292,6 +301,7 @@ pub fn run(
                 start_e: r.start_score.as_ref().map_or(0.0, |x| x.score.e),
                 captures_e: r.captures.iter().map(|c| c.e).collect(),
                 captures_s: r.captures.iter().map(|c| c.t_s).collect(),
+                captures_subjects: r.captures.iter().map(|c| c.subjects).collect(),
                 complete: r.captures.len() >= e.captures as usize,
                 end_e: r.final_score.as_ref().map_or(0.0, |x| x.score.e),
             })
@@ -326,8 +336,18 @@ fn pair(r: &Reported) -> String {
 /// ended without one.
 fn cell(o: &Outcome, max_time: f64) -> String {
     let mut s = format!("{:.3} ->", o.start_e);
-    for (e, t) in o.captures_e.iter().zip(&o.captures_s) {
-        s.push_str(&format!(" {e:.3} ({t:.1} s)"));
+    for ((e, t), n) in o
+        .captures_e
+        .iter()
+        .zip(&o.captures_s)
+        .zip(&o.captures_subjects)
+    {
+        let who = if *n == 1 {
+            "1 subject".into()
+        } else {
+            format!("{n} subjects")
+        };
+        s.push_str(&format!(" {e:.3} ({t:.1} s, {who})"));
     }
     if !o.complete {
         s.push_str(&format!(

@@ -18,10 +18,10 @@ pub fn run(args: &PlotArgs) -> Result<String, Failure> {
             Failure::Input(e.to_string())
         }
     })?;
-    let name = args
-        .trace
-        .file_name()
-        .map_or_else(|| args.trace.display().to_string(), |n| n.to_string_lossy().into_owned());
+    let name = args.trace.file_name().map_or_else(
+        || args.trace.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
     let title = if trace.has_terms() {
         name
     } else {

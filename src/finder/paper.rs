@@ -450,7 +450,7 @@ mod tests {
     fn when_e_falls_it_flies_back_to_the_better_view_then_the_other_way_with_a_smaller_step() {
         let st = style("single-thirds");
         let layout = off_third();
-                let mut p = Paper::new(SearchParams::default());
+        let mut p = Paper::new(SearchParams::default());
         until_step(&mut p, &view(&layout, 0.6, &st, home()), 30).unwrap();
         finish_step(&mut p, &view(&layout, 0.6, &st, home()));
         // The step turned the drone 10 degrees, and E fell there.
@@ -467,7 +467,10 @@ mod tests {
         }
         assert!(matches!(p.stage, Stage::Returning(_)), "going back");
         assert!(d.stick.yaw < 0.0, "back toward the better view: {d:?}");
-        assert!(p.display().operation.starts_with("back to the better view (E 0.600)"));
+        assert!(p
+            .display()
+            .operation
+            .starts_with("back to the better view (E 0.600)"));
         // Back at the better view: the next step goes the other way, half as long.
         let s = until_step(&mut p, &view(&layout, 0.6, &st, home()), 60).unwrap();
         assert_eq!(s, Stick::HOVER.with(Axis::Yaw, -START * SHRINK_ON_FALL));
@@ -478,7 +481,7 @@ mod tests {
     fn an_axis_whose_step_has_shrunk_away_hands_over_to_the_next() {
         let st = style("single-thirds");
         let layout = off_third();
-                let mut p = Paper::new(SearchParams::default());
+        let mut p = Paper::new(SearchParams::default());
         let mut axes = vec![];
         // E never rises: every step turns round at half the length until it is under
         // the smallest, then the next axis begins.
@@ -508,7 +511,7 @@ mod tests {
         // Validation scores E_VB alone: no region-size term asks for pitch.
         let st = style("validation");
         let layout = one(500.0, 300.0, 150.0);
-                let mut p = Paper::new(SearchParams::default());
+        let mut p = Paper::new(SearchParams::default());
         let mut seen = vec![];
         for _ in 0..13 {
             let s = until_step(&mut p, &view(&layout, 0.4, &st, home()), 200).unwrap();

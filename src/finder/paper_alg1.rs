@@ -410,7 +410,12 @@ mod tests {
         assert!(sc.e_rt.is_some() && sc.e_vb.is_some());
         let m = Measure::of(&layout, &st).unwrap();
         let l = m.lambdas;
-        let d = step(&mut PaperAlg1::new(SearchParams::default()), &layout, sc, &st);
+        let d = step(
+            &mut PaperAlg1::new(SearchParams::default()),
+            &layout,
+            sc,
+            &st,
+        );
         let x_r = START * l[1];
         let x_y = START * l[2] * m.u.signum();
         assert!(
@@ -448,7 +453,12 @@ mod tests {
         let layout = one(500.0, 300.0, 150.0);
         let sc = score(&layout, &st);
         assert!(sc.e_rt.is_none() && sc.e_vb.is_some());
-        let d = step(&mut PaperAlg1::new(SearchParams::default()), &layout, sc, &st);
+        let d = step(
+            &mut PaperAlg1::new(SearchParams::default()),
+            &layout,
+            sc,
+            &st,
+        );
         assert!(d.stick.is_hover(), "{d:?}");
         assert!(!d.converged, "E_VB is not yet above tau");
     }

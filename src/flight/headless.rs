@@ -43,6 +43,8 @@ pub struct CaptureNote {
     /// Its E.
     #[serde(rename = "E")]
     pub e: f64,
+    /// How many subjects it shows.
+    pub subjects: usize,
 }
 
 /// The JSON object `fly --headless --json` prints (`cli.md`).
@@ -303,6 +305,7 @@ pub fn run_recorded(
                     captures.push(CaptureNote {
                         t_s: now - started,
                         e: snap.captured.as_ref().map_or(snap.score.e, |c| c.0.e),
+                        subjects: snap.captured.as_ref().map_or(0, |c| c.1.subjects.len()),
                     });
                 }
                 let captured = snap.photos >= opts.captures.max(1) as usize;

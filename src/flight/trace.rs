@@ -98,7 +98,9 @@ pub enum TraceError {
         reason: String,
     },
     /// The file has no lines.
-    #[error("{path} is empty: a trace is what `skyframe fly --headless --auto --trace FILE` writes")]
+    #[error(
+        "{path} is empty: a trace is what `skyframe fly --headless --auto --trace FILE` writes"
+    )]
     Empty {
         /// The file.
         path: PathBuf,
@@ -215,7 +217,11 @@ mod tests {
     fn a_bad_line_is_named_by_file_and_number() {
         let cut = format!("{OLD}\n{}", &OLD[..40]);
         let e = Trace::parse(Path::new("t.jsonl"), &cut).unwrap_err();
-        assert!(e.to_string().starts_with("t.jsonl, line 2: not a trace line"), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("t.jsonl, line 2: not a trace line"),
+            "{e}"
+        );
         let e = Trace::parse(Path::new("t.jsonl"), "\n\n").unwrap_err();
         assert!(matches!(e, TraceError::Empty { .. }), "{e}");
     }

@@ -6,7 +6,7 @@
 use super::canvas::Figure;
 use super::series::{self, failed, text};
 use crate::flight::trace::Trace;
-use crate::flight::EventKind;
+use crate::flight::{EventKind, Phase};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -34,8 +34,8 @@ pub struct PaperFigure {
 
 impl PaperFigure {
     /// The steps of `trace`'s auto view finding: a new step wherever the strategy's
-    /// iteration count changes. A trace without steps (written before they were
-    /// recorded) or without auto view finding is refused.
+    /// iteration count changes, and wherever a search (re)starts. A trace without steps
+    /// (written before they were recorded) or without auto view finding is refused.
     pub fn of(trace: &Trace, title: impl Into<String>) -> Result<PaperFigure, String> {
         let tau = trace
             .tau()
@@ -43,8 +43,11 @@ impl PaperFigure {
         let mut steps: Vec<Step> = vec![];
         let mut photos = vec![];
         let mut last: Option<u32> = None;
+        let mut phase = Phase::Idle;
         for l in trace.auto() {
-            if l.step != last || steps.is_empty() {
+            let restarted = l.phase == Phase::Searching && phase != Phase::Searching;
+            phase = l.phase;
+            if l.step != last || restarted || steps.is_empty() {
                 steps.push(Step {
                     e: l.e,
                     x_y: l.stick.yaw,
@@ -69,15 +72,46 @@ impl PaperFigure {
     }
 }
 
+/// Most steps that are drawn each with a dot (beyond it the line alone reads better).
+const DOTS_UP_TO: usize = 80;
+
+/// A step axis's label: whole steps only.
+fn whole(x: &f64) -> String {
+    if (x - x.round()).abs() < 1e-9 {
+        format!("{x:.0}")
+    } else {
+        String::new()
+    }
+}
+
+impl PaperFigure {
+    /// A dot on every step, when there are few enough to tell apart.
+    fn dots<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut series::Chart<'a, DB>,
+        value: fn(&Step) -> f64,
+        colour: RGBColor,
+    ) -> Result<(), String> {
+        if self.steps.len() > DOTS_UP_TO {
+            return Ok(());
+        }
+        let dots = self
+            .steps
+            .iter()
+            .enumerate()
+            .map(|(i, s)| Circle::new(((i + 1) as f64, value(s)), 3, colour.filled()));
+        chart.draw_series(dots).map_err(failed)?;
+        Ok(())
+    }
+}
+
 impl Figure for PaperFigure {
     fn size(&self) -> (u32, u32) {
         (1200, 460)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let titled = root
-            .titled(&self.title, text(20))
-            .map_err(failed)?;
+        let titled = root.titled(&self.title, text(20)).map_err(failed)?;
         let (left, right) = titled.split_horizontally(600);
         let n = self.steps.len() as f64;
         let x = (0.0, n.max(2.0) + 0.5);
@@ -96,7 +130,7 @@ impl Figure for PaperFigure {
             .label_style(text(13))
             .axis_desc_style(text(15))
             .light_line_style(WHITE)
-            .x_label_formatter(&|x| format!("{x:.0}"))
+            .x_label_formatter(&whole)
             .draw()
             .map_err(failed)?;
         let points = self
@@ -105,6 +139,7 @@ impl Figure for PaperFigure {
             .enumerate()
             .map(|(i, s)| ((i + 1) as f64, Some(s.e)));
         series::line(&mut e, series::runs(points), series::E, 2, "E")?;
+        self.dots(&mut e, |s| s.e, series::E)?;
         series::tau_line(&mut e, self.tau, x)?;
         series::marks(&mut e, &photos, (0.0, 1.05), series::CAPTURED, "photo")?;
         series::legend(&mut e, SeriesLabelPosition::LowerRight)?;
@@ -124,7 +159,7 @@ impl Figure for PaperFigure {
             .label_style(text(13))
             .axis_desc_style(text(15))
             .light_line_style(WHITE)
-            .x_label_formatter(&|x| format!("{x:.0}"))
+            .x_label_formatter(&whole)
             .draw()
             .map_err(failed)?;
         let points = self
@@ -133,7 +168,58 @@ impl Figure for PaperFigure {
             .enumerate()
             .map(|(i, s)| ((i + 1) as f64, Some(s.x_y)));
         series::line(&mut y, series::runs(points), series::THIRD, 2, "x_y")?;
+        self.dots(&mut y, |s| s.x_y, series::THIRD)?;
         series::marks(&mut y, &photos, (-top, top), series::CAPTURED, "photo")?;
         series::legend(&mut y, SeriesLabelPosition::UpperRight)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flight::trace::TraceLine;
+    use crate::flight::Mode;
+
+    fn line(t: f64, phase: Phase, step: u32, e: f64, yaw: f64) -> TraceLine {
+        let text = format!(
+            r#"{{"t":{t},"mode":"auto","phase":"{}","pose":[0,0,1.5,0],"stick":{{"throttle":0,"roll":0,"yaw":{yaw},"pitch":0}},"E":{e},"E_RT":null,"E_VB":null,"E_RS":null,"subjects":1,"tau":0.95,"step":{step}}}"#,
+            phase.name()
+        );
+        serde_json::from_str(&text).unwrap()
+    }
+
+    #[test]
+    fn a_step_ends_where_the_iteration_changes_or_a_search_starts_again() {
+        let mut lines = vec![
+            line(0.0, Phase::Searching, 0, 0.5, 0.0),
+            line(0.1, Phase::Searching, 1, 0.6, 0.25),
+            line(0.2, Phase::Searching, 1, 0.7, 0.25),
+            line(0.3, Phase::Converged, 1, 0.96, 0.0),
+            line(0.4, Phase::Holding, 1, 0.96, 0.0),
+            // The view changed: a new search, whose counter starts again at 1.
+            line(0.5, Phase::Searching, 1, 0.8, -0.1),
+            line(0.6, Phase::Searching, 2, 0.9, 0.05),
+        ];
+        lines[4].events = vec![EventKind::Captured];
+        let mut manual = line(0.7, Phase::Manual, 2, 0.9, 0.0);
+        manual.mode = Mode::Landing;
+        lines.push(manual);
+        let f = PaperFigure::of(&Trace { lines }, "t").unwrap();
+        let got: Vec<(f64, f64)> = f.steps.iter().map(|s| (s.e, s.x_y)).collect();
+        assert_eq!(
+            got,
+            vec![(0.5, 0.0), (0.96, 0.25), (0.8, -0.1), (0.9, 0.05)]
+        );
+        assert_eq!(f.photos, vec![2]);
+        assert_eq!(f.tau, 0.95);
+    }
+
+    #[test]
+    fn a_trace_without_steps_is_refused() {
+        let mut old = line(0.0, Phase::Searching, 0, 0.5, 0.0);
+        old.tau = None;
+        old.step = None;
+        let e = PaperFigure::of(&Trace { lines: vec![old] }, "t").unwrap_err();
+        assert!(e.contains("older skyframe"), "{e}");
     }
 }

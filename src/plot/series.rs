@@ -143,7 +143,12 @@ mod tests {
 
     #[test]
     fn a_missing_value_breaks_the_line() {
-        let r = runs([(0.0, Some(1.0)), (1.0, None), (2.0, Some(2.0)), (3.0, Some(3.0))]);
+        let r = runs([
+            (0.0, Some(1.0)),
+            (1.0, None),
+            (2.0, Some(2.0)),
+            (3.0, Some(3.0)),
+        ]);
         assert_eq!(r, vec![vec![(0.0, 1.0)], vec![(2.0, 2.0), (3.0, 3.0)]]);
         assert!(runs([(0.0, None)]).is_empty());
     }
