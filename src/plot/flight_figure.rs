@@ -3,7 +3,7 @@
 //! marked where the search converged and where each photo was taken.
 
 use super::canvas::Figure;
-use super::series::{self, failed, text, Chart};
+use super::series::{self, Chart, Panel};
 use crate::flight::trace::{Trace, TraceLine};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -63,22 +63,15 @@ impl<'a> FlightFigure<'a> {
         lines: &[&TraceLine],
     ) -> Result<(), String> {
         let span = Self::span(lines);
-        let mut chart = ChartBuilder::on(area)
-            .caption(&self.title, text(20))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(52)
-            .build_cartesian_2d(span.0..span.1, 0.0..1.05)
-            .map_err(failed)?;
-        chart
-            .configure_mesh()
-            .x_desc("flight time, s")
-            .y_desc("score")
-            .label_style(text(13))
-            .axis_desc_style(text(15))
-            .light_line_style(WHITE)
-            .draw()
-            .map_err(failed)?;
+        let mut chart = series::panel(
+            area,
+            &Panel {
+                caption: Some((&self.title, 20)),
+                x: ("flight time, s", span),
+                y: ("score", (0.0, 1.05)),
+                whole_x: false,
+            },
+        )?;
         type Term = fn(&TraceLine) -> Option<f64>;
         let terms: [(&str, Term, RGBColor); 3] = [
             ("E_RT", |l| l.e_rt, series::FIRST),
@@ -115,21 +108,15 @@ impl<'a> FlightFigure<'a> {
             .fold(0.0f64, |m, v| m.max(v.abs()));
         // The sticks' own scale, so that a search's small commands are seen.
         let top = (biggest * 1.15).clamp(0.02, 1.05);
-        let mut chart = ChartBuilder::on(area)
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(52)
-            .build_cartesian_2d(span.0..span.1, -top..top)
-            .map_err(failed)?;
-        chart
-            .configure_mesh()
-            .x_desc("flight time, s")
-            .y_desc("stick (fraction of full)")
-            .label_style(text(13))
-            .axis_desc_style(text(15))
-            .light_line_style(WHITE)
-            .draw()
-            .map_err(failed)?;
+        let mut chart = series::panel(
+            area,
+            &Panel {
+                caption: None,
+                x: ("flight time, s", span),
+                y: ("stick (fraction of full)", (-top, top)),
+                whole_x: false,
+            },
+        )?;
         type Axis = fn(&TraceLine) -> Option<f64>;
         let axes: [(&str, Axis, RGBColor); 5] = [
             ("throttle x_t", |l| Some(l.stick.throttle), series::FIRST),
@@ -159,5 +146,42 @@ impl Figure for FlightFigure<'_> {
         let (top, bottom) = root.split_vertically(470);
         self.score_panel(&top, &lines)?;
         self.stick_panel(&bottom, &lines)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plot::render;
+    use std::path::Path;
+
+    fn trace(tilt: Option<f64>) -> Trace {
+        let mut lines = vec![];
+        for i in 0..30 {
+            let t = i as f64 / 30.0;
+            let text = format!(
+                r#"{{"t":{t},"mode":"auto","phase":"searching","pose":[0,0,1.5,0],"stick":{{"throttle":0,"roll":0,"yaw":0.2,"pitch":0}},"E":0.5,"E_RT":0.4,"E_VB":null,"E_RS":0.6,"subjects":1,"tau":0.95,"step":{i}}}"#
+            );
+            let mut line: TraceLine = serde_json::from_str(&text).unwrap();
+            line.tilt = tilt;
+            lines.push(line);
+        }
+        Trace { lines }
+    }
+
+    #[test]
+    fn the_tilt_is_drawn_where_the_trace_has_one_and_an_unscored_term_is_not() {
+        let dir = tempfile::tempdir().unwrap();
+        for (tilt, shown) in [(Some(-0.3), true), (None, false)] {
+            let out = dir.path().join("f.svg");
+            render(&FlightFigure::new(&trace(tilt), "t"), &out).unwrap();
+            // The labels, with the white space plotters puts around them taken out.
+            let svg: String = std::fs::read_to_string(Path::new(&out))
+                .unwrap()
+                .split_whitespace()
+                .collect();
+            assert_eq!(svg.contains(">tilt<"), shown, "tilt {tilt:?}");
+            assert!(svg.contains(">E_RT<") && !svg.contains(">E_VB<"));
+        }
     }
 }

@@ -4,7 +4,7 @@
 //! the yaw stick x_y as in Fig. 5.
 
 use super::canvas::Figure;
-use super::series::{self, failed, text};
+use super::series::{self, failed, text, Panel};
 use crate::flight::trace::Trace;
 use crate::flight::{EventKind, Phase};
 use plotters::coord::Shift;
@@ -75,15 +75,6 @@ impl PaperFigure {
 /// Most steps that are drawn each with a dot (beyond it the line alone reads better).
 const DOTS_UP_TO: usize = 80;
 
-/// A step axis's label: whole steps only.
-fn whole(x: &f64) -> String {
-    if (x - x.round()).abs() < 1e-9 {
-        format!("{x:.0}")
-    } else {
-        String::new()
-    }
-}
-
 impl PaperFigure {
     /// A dot on every step, when there are few enough to tell apart.
     fn dots<'a, DB: DrawingBackend + 'a>(
@@ -117,22 +108,15 @@ impl Figure for PaperFigure {
         let x = (0.0, n.max(2.0) + 0.5);
         let photos: Vec<f64> = self.photos.iter().map(|&p| p as f64).collect();
 
-        let mut e = ChartBuilder::on(&left)
-            .caption("E against the step (Fig. 6(d))", text(16))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(52)
-            .build_cartesian_2d(x.0..x.1, 0.0..1.05)
-            .map_err(failed)?;
-        e.configure_mesh()
-            .x_desc("step")
-            .y_desc("E")
-            .label_style(text(13))
-            .axis_desc_style(text(15))
-            .light_line_style(WHITE)
-            .x_label_formatter(&whole)
-            .draw()
-            .map_err(failed)?;
+        let mut e = series::panel(
+            &left,
+            &Panel {
+                caption: Some(("E against the step (Fig. 6(d))", 16)),
+                x: ("step", x),
+                y: ("E", (0.0, 1.05)),
+                whole_x: true,
+            },
+        )?;
         let points = self
             .steps
             .iter()
@@ -146,22 +130,15 @@ impl Figure for PaperFigure {
 
         let biggest = self.steps.iter().fold(0.0f64, |m, s| m.max(s.x_y.abs()));
         let top = (biggest * 1.15).clamp(0.01, 1.05);
-        let mut y = ChartBuilder::on(&right)
-            .caption("x_y (yaw stick) against the step (Fig. 5)", text(16))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x.0..x.1, -top..top)
-            .map_err(failed)?;
-        y.configure_mesh()
-            .x_desc("step")
-            .y_desc("x_y")
-            .label_style(text(13))
-            .axis_desc_style(text(15))
-            .light_line_style(WHITE)
-            .x_label_formatter(&whole)
-            .draw()
-            .map_err(failed)?;
+        let mut y = series::panel(
+            &right,
+            &Panel {
+                caption: Some(("x_y (yaw stick) against the step (Fig. 5)", 16)),
+                x: ("step", x),
+                y: ("x_y", (-top, top)),
+                whole_x: true,
+            },
+        )?;
         let points = self
             .steps
             .iter()

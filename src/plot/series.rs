@@ -32,6 +32,54 @@ pub fn text(size: u32) -> TextStyle<'static> {
     (FAMILY, size).into_font().into()
 }
 
+/// What a panel shows: its caption, its axes' names and ranges.
+pub struct Panel<'t> {
+    /// The caption above it, with its size in px.
+    pub caption: Option<(&'t str, u32)>,
+    /// The x axis: name and range.
+    pub x: (&'t str, (f64, f64)),
+    /// The y axis: name and range.
+    pub y: (&'t str, (f64, f64)),
+    /// Whether x counts whole things (steps): labels only at whole numbers.
+    pub whole_x: bool,
+}
+
+/// A panel's chart on `area`, its axes drawn.
+pub fn panel<'a, DB: DrawingBackend + 'a>(
+    area: &'a DrawingArea<DB, plotters::coord::Shift>,
+    p: &Panel,
+) -> Result<Chart<'a, DB>, String> {
+    let mut builder = ChartBuilder::on(area);
+    if let Some((caption, size)) = p.caption {
+        builder.caption(caption, text(size));
+    }
+    let (x, y) = (p.x.1, p.y.1);
+    let mut chart = builder
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(failed)?;
+    let whole = |v: &f64| {
+        if (v - v.round()).abs() < 1e-9 {
+            format!("{v:.0}")
+        } else {
+            String::new()
+        }
+    };
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(p.x.0)
+        .y_desc(p.y.0)
+        .label_style(text(13))
+        .axis_desc_style(text(15))
+        .light_line_style(WHITE);
+    if p.whole_x {
+        mesh.x_label_formatter(&whole);
+    }
+    mesh.draw().map_err(failed)?;
+    Ok(chart)
+}
+
 /// Any error as the text a figure reports.
 pub fn failed(e: impl std::fmt::Display) -> String {
     e.to_string()
