@@ -330,28 +330,14 @@ impl Strategy for Paper {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compose::{score, Layout, Rect, Subject};
+    use crate::compose::{score, Layout};
     use crate::drone::Fence;
+    use crate::finder::paper_alg1::tests::one;
     use crate::finder::CameraModel;
 
     const W: f64 = 1280.0;
     const H: f64 = 720.0;
     const DT: f64 = 1.0 / 30.0;
-
-    /// One subject whose box is centred at (cx, cy), `side` px square.
-    fn one(cx: f64, cy: f64, side: f64) -> Layout {
-        Layout {
-            width: W,
-            height: H,
-            subjects: vec![Subject::boxed(Rect::new(
-                cx - side / 2.0,
-                cy - side / 2.0,
-                side,
-                side,
-            ))],
-            lines: vec![],
-        }
-    }
 
     /// Where the tests hover: 1.5 m up, inside the fence.
     fn home() -> Pose {

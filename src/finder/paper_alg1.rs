@@ -304,7 +304,7 @@ impl Strategy for PaperAlg1 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::compose::{score, Rect, Subject};
     use crate::drone::{Fence, Pose};
@@ -314,7 +314,7 @@ mod tests {
     const H: f64 = 720.0;
 
     /// One subject whose box is centred at (cx, cy), `side` px square.
-    fn one(cx: f64, cy: f64, side: f64) -> Layout {
+    pub(in crate::finder) fn one(cx: f64, cy: f64, side: f64) -> Layout {
         Layout {
             width: W,
             height: H,
