@@ -20,6 +20,7 @@ fn main() -> ExitCode {
             Some(Command::Replay(_)) => "replay",
             Some(Command::Emulate(_)) => "emulate",
             Some(Command::Bench(_)) => "bench",
+            Some(Command::Plot(_)) => "plot",
         };
         if let Err(failure) = commands::log::init(cli.log_level, None, command) {
             let _ = writeln!(
@@ -37,6 +38,7 @@ fn main() -> ExitCode {
         Some(Command::Replay(args)) => commands::replay::run(args).map(|t| (t, 0)),
         Some(Command::Emulate(args)) => commands::emulate::run(args).map(|t| (t, 0)),
         Some(Command::Bench(args)) => commands::bench::run(&args.what).map(|t| (t, 0)),
+        Some(Command::Plot(args)) => commands::plot::run(args).map(|t| (t, 0)),
     };
     match result {
         Ok((text, code)) => {

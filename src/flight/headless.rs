@@ -5,6 +5,7 @@
 use super::capture::PhotoSink;
 use super::drive::Driver;
 use super::sink::FlightSink;
+use super::trace::TraceLine;
 use super::{Event, FlightCore, Intent, Mode, Phase, Snapshot};
 use crate::compose::{Layout, Score, ScoreReport};
 use crate::drone::Pose;
@@ -42,6 +43,8 @@ pub struct CaptureNote {
     /// Its E.
     #[serde(rename = "E")]
     pub e: f64,
+    /// How many subjects it shows.
+    pub subjects: usize,
 }
 
 /// The JSON object `fly --headless --json` prints (`cli.md`).
@@ -107,18 +110,6 @@ pub struct FlightLabel {
     pub seed: u64,
 }
 
-#[derive(Serialize)]
-struct TraceLine<'a> {
-    t: f64,
-    mode: Mode,
-    phase: &'a str,
-    pose: [f64; 4],
-    stick: crate::drone::Stick,
-    #[serde(rename = "E")]
-    e: f64,
-    subjects: usize,
-}
-
 fn report(layout: Option<&Layout>, style: &str, score: Score) -> Option<ScoreReport> {
     layout.map(|l| ScoreReport::new(l, style, score))
 }
@@ -170,19 +161,11 @@ impl Summary {
         })
     }
 
-    fn write_trace(&mut self, snap: &Snapshot) -> std::io::Result<()> {
+    fn write_trace(&mut self, snap: &Snapshot, events: &[Event]) -> std::io::Result<()> {
         let Some(w) = self.trace.as_mut() else {
             return Ok(());
         };
-        let line = TraceLine {
-            t: snap.t,
-            mode: snap.mode,
-            phase: snap.phase.name(),
-            pose: snap.pose.to_array(),
-            stick: snap.stick,
-            e: snap.score.e,
-            subjects: snap.layout.as_ref().map_or(0, |l| l.subjects.len()),
-        };
+        let line = TraceLine::of(snap, events.iter().map(|e| e.kind).collect());
         serde_json::to_writer(&mut *w, &line)?;
         w.write_all(b"\n")
     }
@@ -210,12 +193,14 @@ impl Summary {
         }
     }
 
-    /// The events `snap` carries that are not yet kept. The Snapshot carries the newest
-    /// 50 events; the ones since the last are its last `events_total - seen`.
-    fn take_events(&mut self, snap: &Snapshot) {
+    /// Keeps the events `snap` carries that are not yet kept, and returns where they
+    /// begin in its list. The Snapshot carries the newest 50 events; the ones since the
+    /// last are its last `events_total - seen`.
+    fn take_events(&mut self, snap: &Snapshot) -> usize {
         let new = snap.events_total.saturating_sub(self.events.len());
         let from = snap.events.len().saturating_sub(new);
         self.events.extend_from_slice(&snap.events[from..]);
+        from
     }
 
     /// The trace, flushed; the first error writing it.
@@ -234,9 +219,9 @@ impl FlightSink for Summary {
     fn intent(&mut self, _core: &mut FlightCore, _intent: &Intent) {}
 
     fn tick(&mut self, _core: &mut FlightCore, snap: &Snapshot) {
-        self.take_events(snap);
+        let from = self.take_events(snap);
         if self.trace_error.is_none() {
-            if let Err(e) = self.write_trace(snap) {
+            if let Err(e) = self.write_trace(snap, &snap.events[from..]) {
                 self.trace_error = Some(e);
             }
         }
@@ -332,6 +317,7 @@ pub fn run_recorded(
                     captures.push(CaptureNote {
                         t_s: now - started,
                         e: snap.captured.as_ref().map_or(snap.score.e, |c| c.0.e),
+                        subjects: snap.captured.as_ref().map_or(0, |c| c.1.subjects.len()),
                     });
                 }
                 let captured = snap.shots >= opts.captures.max(1) as usize;

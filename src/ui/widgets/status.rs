@@ -66,7 +66,10 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
         let at = parts.len() - 1;
         parts.insert(
             at,
-            (3, vec![Span::styled(format!("profile {}", s.profile), p.bar())]),
+            (
+                3,
+                vec![Span::styled(format!("profile {}", s.profile), p.bar())],
+            ),
         );
     }
     if let Some(t) = &s.telemetry {
