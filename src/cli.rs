@@ -111,6 +111,16 @@ pub struct ScoreArgs {
 /// Options of the vision pipeline.
 #[derive(Debug, Args, Clone)]
 pub struct VisionArgs {
+    /// Where faces come from [default: the profile's, auto]: yunet (the learned
+    /// detector; its model is installed by scripts/setup, or give --model), haar (the
+    /// paper's cascade), auto (yunet when its model is installed, else haar), truth (the
+    /// simulator's geometry; simulator flights only).
+    #[arg(long, value_enum, value_name = "DETECTOR")]
+    pub detector: Option<crate::config::settings::DetectorChoice>,
+    /// The YuNet model file [default: face_detection_yunet_2023mar.onnx in the data
+    /// folder's models/, where scripts/setup installs it].
+    #[arg(long, value_name = "FILE.onnx")]
+    pub model: Option<PathBuf>,
     /// The Haar frontal-face cascade [default: haarcascade_frontalface_default.xml from
     /// Debian's opencv-data, /usr/share/opencv4/haarcascades/].
     #[arg(long, value_name = "FILE.xml")]
@@ -190,7 +200,7 @@ pub enum BenchWhat {
         /// Only the rows of this detector [default: both]: the truth rows alone take
         /// seconds, the cascade's minutes.
         #[arg(long, value_enum)]
-        detector: Option<crate::flight::Detector>,
+        detector: Option<crate::vision::Detector>,
     },
     /// The experiments of the paper's Fig. 6, start to end: the pushed circles, one person
     /// in single-thirds and in single-center, a group joined by a third person; flown by
@@ -201,7 +211,7 @@ pub enum BenchWhat {
         json: bool,
         /// Where subjects come from.
         #[arg(long, value_enum, default_value = "truth")]
-        detector: crate::flight::Detector,
+        detector: crate::vision::Detector,
         /// Give up on each flight after this many simulated seconds.
         #[arg(long, value_name = "SECS", default_value_t = 60.0)]
         max_time: f64,
@@ -348,9 +358,6 @@ pub struct FlyArgs {
     /// The view-finding strategy [default: the profile's].
     #[arg(long, value_enum)]
     pub strategy: Option<crate::config::settings::StrategyKind>,
-    /// Where subjects come from: the Haar cascade, or (simulator) the scene's geometry.
-    #[arg(long, value_enum, default_value = "haar")]
-    pub detector: crate::flight::Detector,
     /// Where photos go [default: the pictures folder's skyframe/].
     #[arg(long, value_name = "DIR")]
     pub photos: Option<PathBuf>,

@@ -11,7 +11,8 @@ use skyframe::compose::Style;
 use skyframe::config::profiles;
 use skyframe::config::settings::{FenceLimits, StrategyKind};
 use skyframe::drone::Stick;
-use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
+use skyframe::vision::Detector;
+use skyframe::flight::{EventKind, FlightCore, Intent, Mode};
 use skyframe::link::tello::link::TelloLink;
 use skyframe::sim::emulate::Protocol;
 use skyframe::sim::faults::FaultPlan;
@@ -231,7 +232,7 @@ fn tello_core(faults: &str, fence: FenceLimits) -> (FlightCore, Sent) {
         faults: plan(faults),
     };
     let (spy, sent) = Spy::on(Box::new(TelloLink::connect("127.0.0.1").unwrap()));
-    let core = core_with(&parts, Box::new(spy), p.camera, p.rates, None).unwrap();
+    let core = core_with(&parts, Box::new(spy), p.camera, p.rates, None, None).unwrap();
     (core, sent)
 }
 
@@ -399,7 +400,8 @@ fn sticks_pushed_against_the_fence_are_cut_on_the_simulator() {
     };
     f.tuning.fence = fence;
     let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
-    let mut core = setup::core_on(&f, Box::new(sim)).unwrap();
+    let truth = sim.truth_source();
+    let mut core = setup::core_on(&f, Box::new(sim), truth).unwrap();
     core.handle(Intent::Arm);
     core.handle(Intent::TakeOff);
     assert!(tick_until(&mut core, 15.0, |c| c.mode() == Mode::Manual));

@@ -10,7 +10,8 @@ use skyframe::config::settings::{Limits, StrategyKind};
 use skyframe::drone::Stick;
 use skyframe::flight::drive::Driver;
 use skyframe::flight::headless::{FlightReport, HeadlessOptions};
-use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode, Phase};
+use skyframe::vision::Detector;
+use skyframe::flight::{EventKind, FlightCore, Intent, Mode, Phase};
 use skyframe::record::photos::PhotoStore;
 use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::{Scene, Wind};
@@ -235,8 +236,9 @@ fn spied_core(name: &str, limits: Limits) -> (FlightCore, Sent) {
     );
     f.tuning.limits = limits;
     let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
+    let truth = sim.truth_source();
     let (spy, sent) = Spy::on(Box::new(sim));
-    (setup::core_on(&f, Box::new(spy)).unwrap(), sent)
+    (setup::core_on(&f, Box::new(spy), truth).unwrap(), sent)
 }
 
 fn tick(core: &mut FlightCore) {

@@ -8,7 +8,8 @@ use skyframe::compose::Style;
 use skyframe::config::settings::StrategyKind;
 use skyframe::drone::Stick;
 use skyframe::flight::drive::Driver;
-use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
+use skyframe::vision::Detector;
+use skyframe::flight::{EventKind, FlightCore, Intent, Mode};
 use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::Scene;
 use skyframe::vision::PipelineConfig;
@@ -27,7 +28,8 @@ fn core() -> FlightCore {
         faults: Default::default(),
     };
     let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
-    setup::core_on(&f, Box::new(sim)).unwrap()
+    let truth = sim.truth_source();
+    setup::core_on(&f, Box::new(sim), truth).unwrap()
 }
 
 fn tick(core: &mut FlightCore) {

@@ -9,7 +9,8 @@ use skyframe::commands::setup::{core_with, CoreParts, Tuning};
 use skyframe::compose::Style;
 use skyframe::config::profiles;
 use skyframe::config::settings::StrategyKind;
-use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
+use skyframe::vision::Detector;
+use skyframe::flight::{EventKind, FlightCore, Intent, Mode};
 use skyframe::link::ardrone::link::ArdroneLink;
 use skyframe::link::mavlink::link::MavlinkLink;
 use skyframe::link::tello::link::TelloLink;
@@ -111,7 +112,7 @@ fn core_on(link: Box<dyn Link>) -> FlightCore {
         realtime: true,
         faults: Default::default(),
     };
-    core_with(&parts, link, p.camera, p.rates, None).unwrap()
+    core_with(&parts, link, p.camera, p.rates, None, None).unwrap()
 }
 
 /// Flies on `protocol`'s emulator in-process, stops the emulator during auto, and checks

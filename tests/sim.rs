@@ -492,10 +492,16 @@ fn a_frame_is_drawn_only_when_looked_at_and_shows_the_instant_it_was_taken() {
         drawn_now.bgr.iter().any(|&b| b != drawn_now.bgr[0]),
         "a picture"
     );
-    // The truth beside it needs no pixels: the person and the horizon.
-    let truth = now.truth(&seen_now).unwrap();
-    assert_eq!(truth.subjects.len(), 1);
-    assert!(!truth.lines.is_empty());
+    // The simulator's truth source sees a frame without its pixels: the person and the
+    // horizon.
+    let mut truth = (now.truth_source())().unwrap();
+    assert_eq!(truth.detector(), skyframe::vision::Detector::Truth);
+    now.advance(0.1).unwrap();
+    let fresh = now.frame().unwrap();
+    let seen = truth.look(&fresh).unwrap();
+    assert!(!fresh.image.is_drawn(), "the truth drew no pixel");
+    assert_eq!(seen.subjects.len(), 1);
+    assert!(!seen.lines.is_empty());
 }
 
 #[test]

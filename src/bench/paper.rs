@@ -9,7 +9,7 @@ use crate::compose::{Style, PAPER_SIZE_PEAKS};
 use crate::config::settings::StrategyKind;
 use crate::drone::Pose;
 use crate::flight::headless::{FlightReport, HeadlessOptions};
-use crate::flight::Detector;
+use crate::vision::Detector;
 use crate::record::photos::PhotoStore;
 use crate::sim::faults::{Fault, FaultPlan};
 use crate::sim::scene::Scene;

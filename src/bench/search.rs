@@ -8,7 +8,7 @@ use crate::compose::Style;
 use crate::config::settings::StrategyKind;
 use crate::drone::Mount;
 use crate::flight::headless::{self, HeadlessOptions};
-use crate::flight::Detector;
+use crate::vision::Detector;
 use crate::record::photos::PhotoStore;
 use crate::sim::oracle;
 use crate::sim::scene::{Scene, BUILTIN};

@@ -7,7 +7,8 @@ use crate::commands::setup::{core_on, sim_core, sim_options, SimFlight, Tuning};
 use crate::drone::{Frame, Stick, Telemetry};
 use crate::flight::headless::TICK_HZ;
 use crate::flight::live::LiveFlight;
-use crate::flight::{Detector, Intent, Mode, Phase, Snapshot};
+use crate::flight::{Intent, Mode, Phase, Snapshot};
+use crate::vision::Detector;
 use crate::link::{Link, LinkError};
 use crate::sim::scene::Scene;
 use crate::ui::app::App;
@@ -264,12 +265,13 @@ fn abort_latencies(trials: usize) -> Result<Vec<f64>, String> {
     f.realtime = true;
     let sim = crate::sim::link::SimLink::new(f.scene.clone(), sim_options(&f))
         .map_err(|e| e.to_string())?;
+    let truth = sim.truth_source();
     let sent = Arc::new(Mutex::new(Vec::new()));
     let probe = Probe {
         inner: Box::new(sim),
         sent: sent.clone(),
     };
-    let core = core_on(&f, Box::new(probe))?;
+    let core = core_on(&f, Box::new(probe), truth)?;
     let live = LiveFlight::spawn(core);
     let rx = live.snapshots();
     let mut app = App::new(

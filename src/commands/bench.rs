@@ -4,7 +4,7 @@ use super::score::pipeline_config;
 use super::Failure;
 use crate::bench::{footage, paper, photos, search, ui, video, vision};
 use crate::cli::BenchWhat;
-use crate::flight::Detector;
+use crate::vision::Detector;
 
 /// Runs a benchmark and returns its report.
 pub fn run(what: &BenchWhat) -> Result<String, Failure> {

@@ -1,7 +1,7 @@
 //! `skyframe fly`: the ground station on the simulator, or (`--headless --auto`) a whole
 //! view-finding mission with no terminal.
 
-use super::score::pipeline_config;
+use super::score::choose_vision;
 use super::Failure;
 use crate::cli::FlyArgs;
 use crate::commands::setup::{core_with, sim_core, CoreParts, SimFlight, Tuning};
@@ -11,7 +11,8 @@ use crate::drone::LinkKind;
 use crate::drone::Pose;
 use crate::flight::headless::{self, FlightLabel, HeadlessOptions};
 use crate::flight::sink::FlightSink;
-use crate::flight::{Detector, FlightCore};
+use crate::flight::FlightCore;
+use crate::vision::Detector;
 use crate::record::format::Header;
 use crate::record::photos::{self, PhotoStore};
 use crate::record::sinks::RecordPlan;
@@ -49,6 +50,8 @@ const DEFAULT_SCENE: &str = "portrait";
 /// A flight as the command line and the profile describe it, whatever the link.
 struct Setup {
     parts: CoreParts,
+    /// What `--detector auto` chose and why, for the event log.
+    detector_note: Option<String>,
     store: PhotoStore,
     profile: Profile,
 }
@@ -58,17 +61,19 @@ fn setup(args: &FlyArgs, realtime: bool) -> Result<Setup, Failure> {
     let style = styles::load(args.style.as_deref().unwrap_or(&profile.style))?;
     let dir = args.photos.clone().unwrap_or_else(photos::default_dir);
     let store = PhotoStore::open(&dir).map_err(|e| Failure::Input(e.to_string()))?;
+    let chosen = choose_vision(&args.vision, Some(&profile.vision))?;
     let parts = CoreParts {
         style,
         strategy: args.strategy.unwrap_or(profile.strategy),
-        detector: args.detector,
-        vision: pipeline_config(&args.vision)?,
+        detector: chosen.detector,
+        vision: chosen.pipeline,
         tuning: Tuning::of(&profile),
         realtime,
         faults: FaultPlan(args.inject.clone()).split().1,
     };
     Ok(Setup {
         parts,
+        detector_note: chosen.note,
         store,
         profile,
     })
@@ -122,6 +127,16 @@ struct Built {
 /// The flight core for `s`: on the simulator, or on the network link the command line
 /// or the profile names (connecting to it).
 fn build_core(args: &FlyArgs, s: Setup) -> Result<Built, Failure> {
+    let note = s.detector_note.clone();
+    let mut built = connect_core(args, s)?;
+    if let Some(note) = note {
+        built.core.note_detector(&note);
+    }
+    Ok(built)
+}
+
+/// The flight core for `s`, before anything is logged.
+fn connect_core(args: &FlyArgs, s: Setup) -> Result<Built, Failure> {
     let kind = link_kind(args, &s.profile);
     if kind == LinkKind::Sim {
         if args.addr.is_some() {
@@ -150,7 +165,7 @@ fn build_core(args: &FlyArgs, s: Setup) -> Result<Built, Failure> {
             )));
         }
     }
-    if args.detector == Detector::Truth {
+    if s.parts.detector == Detector::Truth {
         return Err(Failure::Input(
             "--detector truth needs the simulator's geometry; a drone's link has only video".into(),
         ));
@@ -174,13 +189,13 @@ fn build_core(args: &FlyArgs, s: Setup) -> Result<Built, Failure> {
     .map_err(|e| Failure::Runtime(format!("--link {} --addr {addr}: {e}", kind.name())))?;
     let label = FlightLabel {
         scene: link.describe(),
-        detector: args.detector.name().into(),
+        detector: s.parts.detector.name().into(),
         seed: args.seed,
     };
     let mut parts = s.parts;
     parts.realtime = true;
     let core =
-        core_with(&parts, link, s.profile.camera, s.profile.rates, None).map_err(Failure::Input)?;
+        core_with(&parts, link, s.profile.camera, s.profile.rates, None, None).map_err(Failure::Input)?;
     Ok(Built {
         core,
         store: s.store,

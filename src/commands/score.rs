@@ -6,7 +6,11 @@ use crate::compose::{score, Layout, ScoreReport, Style};
 use crate::config::styles;
 use crate::record::photos::PhotoStore;
 use crate::vision::video_file::is_video;
-use crate::vision::{annotate, image_file, Pipeline, PipelineConfig, VisionError};
+use crate::config::profiles::VisionSettings;
+use crate::config::{paths, settings::DetectorChoice};
+use crate::vision::{
+    annotate, image_file, Detector, FaceDetectorKind, Pipeline, PipelineConfig, VisionError,
+};
 use opencv::imgcodecs;
 use std::path::Path;
 
@@ -19,8 +23,80 @@ impl From<VisionError> for Failure {
     }
 }
 
-/// The vision configuration the command line asks for.
+/// The detector a command runs with, why (when `auto` chose), and the pipeline's settings.
+#[derive(Debug, Clone)]
+pub struct Chosen {
+    /// The detector.
+    pub detector: Detector,
+    /// What `auto` chose and why, for the event log.
+    pub note: Option<String>,
+    /// The pipeline's settings (its face detector set to match).
+    pub pipeline: PipelineConfig,
+}
+
+/// The detector and vision settings the command line asks for, over a profile's: the
+/// model is `--model`, else the profile's, else the data folder's; `auto` takes YuNet when
+/// that file is there, else Haar.
+pub fn choose_vision(
+    v: &VisionArgs,
+    profile: Option<&VisionSettings>,
+) -> Result<Chosen, Failure> {
+    let mut cfg = pipeline_config_of(v)?;
+    cfg.model = v
+        .model
+        .clone()
+        .or_else(|| profile.and_then(|p| p.model.clone()))
+        .unwrap_or_else(paths::installed_model);
+    let choice = v
+        .detector
+        .or(profile.map(|p| p.detector))
+        .unwrap_or_default();
+    let (detector, note) = match choice {
+        DetectorChoice::Yunet => (Detector::Yunet, None),
+        DetectorChoice::Haar => (Detector::Haar, None),
+        DetectorChoice::Truth => (Detector::Truth, None),
+        DetectorChoice::Auto if cfg.model.is_file() => (
+            Detector::Yunet,
+            Some(format!(
+                "detector auto: yunet, the model {} is installed",
+                cfg.model.display()
+            )),
+        ),
+        DetectorChoice::Auto => (
+            Detector::Haar,
+            Some(format!(
+                "detector auto: haar, since the face model {} is not installed (scripts/setup \
+                 installs it; --model FILE gives another copy)",
+                cfg.model.display()
+            )),
+        ),
+    };
+    cfg.detector = match detector {
+        Detector::Yunet => FaceDetectorKind::Yunet,
+        Detector::Haar | Detector::Truth => FaceDetectorKind::Haar,
+    };
+    Ok(Chosen {
+        detector,
+        note,
+        pipeline: cfg,
+    })
+}
+
+/// The vision configuration the command line asks for, on pixels (not `--detector truth`,
+/// which only a simulated flight has).
 pub fn pipeline_config(v: &VisionArgs) -> Result<PipelineConfig, Failure> {
+    let chosen = choose_vision(v, None)?;
+    if chosen.detector == Detector::Truth {
+        return Err(Failure::Input(
+            "--detector truth needs the simulator's geometry: only `fly` on the simulator has it; \
+             use yunet, haar or auto"
+                .into(),
+        ));
+    }
+    Ok(chosen.pipeline)
+}
+
+fn pipeline_config_of(v: &VisionArgs) -> Result<PipelineConfig, Failure> {
     let mut cfg = PipelineConfig::default();
     if let Some(c) = &v.cascade {
         cfg.cascade = c.clone();

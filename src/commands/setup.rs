@@ -7,13 +7,13 @@ use crate::drone::Pose;
 use crate::finder::CameraModel;
 use crate::flight::capture::PhotoSink;
 use crate::flight::headless::{self, FlightLabel, FlightReport, HeadlessOptions};
-use crate::flight::vision_worker::{VisionWorker, WorkerSpec};
-use crate::flight::{CoreConfig, Detector, FlightCore};
+use crate::vision::worker::{VisionWorker, WorkerSpec};
+use crate::flight::{CoreConfig, FlightCore};
 use crate::record::photos::PhotoStore;
 use crate::sim::faults::FaultPlan;
 use crate::sim::link::{SimLink, SimOptions};
 use crate::sim::scene::Scene;
-use crate::vision::PipelineConfig;
+use crate::vision::{Detector, FaceDetectorKind, MakeSource, PipelineConfig};
 use std::time::Duration;
 
 /// On the wall clock a tick waits this long for vision, then goes on (the answer is
@@ -102,11 +102,17 @@ pub fn sim_options(f: &SimFlight) -> SimOptions {
 /// A flight core on a fresh simulator.
 pub fn sim_core(f: &SimFlight) -> Result<FlightCore, String> {
     let link = SimLink::new(f.scene.clone(), sim_options(f)).map_err(|e| e.to_string())?;
-    core_on(f, Box::new(link))
+    let truth = link.truth_source();
+    core_on(f, Box::new(link), truth)
 }
 
-/// A flight core for `f` on a given link (the simulator, or one wrapped around it).
-pub fn core_on(f: &SimFlight, link: Box<dyn crate::link::Link>) -> Result<FlightCore, String> {
+/// A flight core for `f` on a given link (the simulator, or one wrapped around it), with
+/// the simulator's truth source (`SimLink::truth_source`) for the truth detector.
+pub fn core_on(
+    f: &SimFlight,
+    link: Box<dyn crate::link::Link>,
+    truth: MakeSource,
+) -> Result<FlightCore, String> {
     let airframe = sim_options(f).airframe;
     let cam = f.scene.camera;
     let rates = crate::config::profiles::Rates {
@@ -120,6 +126,7 @@ pub fn core_on(f: &SimFlight, link: Box<dyn crate::link::Link>) -> Result<Flight
         cam,
         rates,
         Some((f.scene.volume.min, f.scene.volume.max)),
+        Some(truth),
     )
 }
 
@@ -158,21 +165,38 @@ impl SimFlight {
 }
 
 /// A flight core for `f` on `link`, with the camera and full-stick rates given (a real
-/// link's come from its profile) and the flight volume, if known.
+/// link's come from its profile), the flight volume, if known, and the simulator's truth
+/// source on the simulator.
 pub fn core_with(
     f: &CoreParts,
     link: Box<dyn crate::link::Link>,
     cam: crate::drone::CameraSpec,
     rates: crate::config::profiles::Rates,
     volume: Option<([f64; 3], [f64; 3])>,
+    truth: Option<MakeSource>,
 ) -> Result<FlightCore, String> {
     let mut vcfg = f.vision.clone();
     // Repeatable runs: full face passes in line, never on a racing worker thread.
     vcfg.background = f.realtime;
     vcfg.circles = f.style.circles.then(Default::default);
+    vcfg.detector = match f.detector {
+        Detector::Yunet => FaceDetectorKind::Yunet,
+        Detector::Haar | Detector::Truth => FaceDetectorKind::Haar,
+    };
+    let source = match (f.detector, truth) {
+        (Detector::Truth, Some(truth)) => truth,
+        (Detector::Truth, None) => {
+            return Err(
+                "--detector truth needs the simulator's geometry; a drone's link has only video"
+                    .into(),
+            )
+        }
+        _ => vcfg.clone().maker(),
+    };
     let vision = VisionWorker::start(WorkerSpec {
-        pipeline: vcfg,
+        source,
         detector: f.detector,
+        circles: vcfg.circles.is_some(),
         faults: f.faults.vision_hook(),
         wait: if f.realtime {
             REALTIME_VISION_WAIT

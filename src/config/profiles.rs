@@ -104,6 +104,17 @@ pub struct Profile {
     pub keys: KeySettings,
     /// Preview settings.
     pub preview: PreviewSettings,
+    /// Vision settings.
+    pub vision: VisionSettings,
+}
+
+/// What a profile says of vision.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VisionSettings {
+    /// The face detector (`--detector` overrides it).
+    pub detector: crate::config::settings::DetectorChoice,
+    /// Another copy of the YuNet model (`--model` overrides it).
+    pub model: Option<std::path::PathBuf>,
 }
 
 /// One profile file, as written.
@@ -127,6 +138,8 @@ pub struct ProfileFile {
     keys: KeysFile,
     #[serde(default)]
     preview: PreviewFile,
+    #[serde(default)]
+    vision: VisionFile,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -201,6 +214,13 @@ struct KeysFile {
     press_hold_s: Option<f64>,
     #[serde(default)]
     bindings: BTreeMap<String, Vec<String>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct VisionFile {
+    detector: Option<String>,
+    model: Option<std::path::PathBuf>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -287,6 +307,10 @@ fn defaults() -> Profile {
         preview: PreviewSettings {
             mode: PreviewChoice::Auto,
             rate_hz: 5.0,
+        },
+        vision: VisionSettings {
+            detector: crate::config::settings::DetectorChoice::Auto,
+            model: None,
         },
     }
 }
@@ -588,6 +612,19 @@ impl ProfileFile {
             false,
             &mut p.preview.rate_hz,
         )?;
+        if let Some(d) = &self.vision.detector {
+            use crate::config::settings::DetectorChoice;
+            p.vision.detector = DetectorChoice::from_name(d).ok_or_else(|| {
+                c.err(
+                    "vision.detector",
+                    format!("{d:?}"),
+                    &DetectorChoice::names().join(", "),
+                )
+            })?;
+        }
+        if let Some(m) = &self.vision.model {
+            p.vision.model = Some(m.clone());
+        }
         Ok(())
     }
 }

@@ -336,3 +336,48 @@ mod tests {
         );
     }
 }
+
+/// The operator's choice of face detector (`--detector`, a profile's `[vision] detector`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum DetectorChoice {
+    /// YuNet when its model is installed, else Haar (said in the event log).
+    #[default]
+    Auto,
+    /// The learned face detector, YuNet on OpenCV DNN (needs its model: `scripts/setup`
+    /// installs it, or `--model FILE`).
+    Yunet,
+    /// The paper's Haar cascade.
+    Haar,
+    /// The simulator's geometry (simulator only).
+    Truth,
+}
+
+impl DetectorChoice {
+    const ALL: [DetectorChoice; 4] = [
+        DetectorChoice::Auto,
+        DetectorChoice::Yunet,
+        DetectorChoice::Haar,
+        DetectorChoice::Truth,
+    ];
+
+    /// The name a profile and the command line use.
+    pub fn name(self) -> &'static str {
+        match self {
+            DetectorChoice::Auto => "auto",
+            DetectorChoice::Yunet => "yunet",
+            DetectorChoice::Haar => "haar",
+            DetectorChoice::Truth => "truth",
+        }
+    }
+
+    /// The choice a profile's name stands for.
+    pub fn from_name(name: &str) -> Option<DetectorChoice> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+
+    /// Every name, for errors.
+    pub fn names() -> Vec<&'static str> {
+        Self::ALL.iter().map(|c| c.name()).collect()
+    }
+}

@@ -23,6 +23,8 @@ pub struct Capture {
     pub style: String,
     /// The strategy's name.
     pub strategy: &'static str,
+    /// Where its subjects came from.
+    pub detector: crate::vision::Detector,
     /// Where the drone was.
     pub pose: crate::drone::Pose,
     /// The newest telemetry.

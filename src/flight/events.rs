@@ -42,6 +42,8 @@ pub enum EventKind {
     VisionStalled,
     /// Motors cut.
     Emergency,
+    /// Which detector finds the subjects, and why (at set-up).
+    Detector,
     /// Something failed.
     Error,
 }

@@ -26,9 +26,8 @@ pub mod operator;
 pub mod sink;
 pub mod snapshot;
 pub mod viewfinder;
-pub mod vision_worker;
 
-pub use self::core::{CoreConfig, Detector, FlightCore};
+pub use self::core::{CoreConfig, FlightCore};
 
 pub use events::{Event, EventKind};
 pub use intent::Intent;

@@ -32,6 +32,8 @@ pub struct Snapshot {
     pub style: String,
     /// The active strategy.
     pub strategy: StrategyKind,
+    /// Where subjects come from (none on a replay of a recording made before it was kept).
+    pub detector: Option<crate::vision::Detector>,
     /// The strategy's state.
     pub display: StrategyDisplay,
     /// The stick sent this tick.

@@ -6,7 +6,7 @@
 //! runtime (`runtime`), cancelled when the link is dropped; the `Link` methods the
 //! flight core calls from its own thread only take locks and send on channels.
 //!
-//! Imports: drone, compose, config, proto.
+//! Imports: drone, config, proto.
 //! Never sim: the simulator is a link of its own, in `sim/`.
 
 pub mod ardrone;
@@ -16,7 +16,6 @@ pub mod runtime;
 pub mod tello;
 pub mod video;
 
-use crate::compose::Layout;
 use crate::drone::{Frame, LinkKind, Stick, Telemetry};
 
 /// The drone's usual address for a kind of link.
@@ -107,12 +106,6 @@ pub trait Link: Send {
     /// command, a reply that never came, the vehicle taking control back), for the
     /// event log.
     fn take_note(&mut self) -> Option<LinkNote> {
-        None
-    }
-    /// What `frame` really shows, as the scene's geometry places it (the subjects and the
-    /// prominent lines): the simulator knows, for the newest frame it handed out; a real
-    /// drone never does.
-    fn truth(&self, _frame: &Frame) -> Option<Layout> {
         None
     }
 }

@@ -14,7 +14,8 @@ use crate::sim::faults::{FaultKind, FaultPlan, BATTERY_DRAIN_PCT_S, PUSH_M_S};
 use crate::sim::render::Renderer;
 use crate::sim::rng::Rng;
 use crate::sim::scene::Scene;
-use crate::sim::truth;
+use crate::sim::truth::{self, TruthFeed, TruthSource};
+use crate::vision::{MakeSource, SubjectSource};
 use crate::sim::world::World;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -68,8 +69,8 @@ pub struct SimLink {
     steps_per_frame: u64,
     frames: u64,
     pending: Option<(Frame, Layout)>,
-    /// The truth of the newest frame handed out, by its index.
-    last_truth: Option<(u64, Layout)>,
+    /// The truth of the frames handed out, for the truth detector.
+    truth: TruthFeed,
     noise: Rng,
     wall_start: Instant,
     took_off_at: Option<f64>,
@@ -95,12 +96,21 @@ impl SimLink {
             steps_per_frame: (1.0 / opts.fps / PHYSICS_DT).ceil() as u64,
             frames: 0,
             pending: None,
-            last_truth: None,
+            truth: TruthFeed::default(),
             wall_start: Instant::now(),
             took_off_at: None,
             last_telemetry: None,
             silent_since: None,
             opts,
+        })
+    }
+
+    /// The truth detector of this simulator: what each frame it hands out really shows,
+    /// from the scene's geometry (a flight on the simulator is set up with it).
+    pub fn truth_source(&self) -> MakeSource {
+        let feed = self.truth.clone();
+        std::sync::Arc::new(move || {
+            Ok(Box::new(TruthSource::new(feed.clone())) as Box<dyn SubjectSource>)
         })
     }
 
@@ -236,13 +246,8 @@ impl Link for SimLink {
         if self.downlink_silent() {
             return None;
         }
-        self.last_truth = Some((frame.index, truth));
+        self.truth.put(frame.index, truth);
         Some(frame)
-    }
-
-    fn truth(&self, frame: &Frame) -> Option<Layout> {
-        let (index, truth) = self.last_truth.as_ref()?;
-        (*index == frame.index).then(|| truth.clone())
     }
 
     fn advance(&mut self, dt: f64) -> Result<(), LinkError> {

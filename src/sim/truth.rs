@@ -6,7 +6,9 @@ use super::camera::{lift, Camera, V2, V3};
 use super::world::{
     profile_box, PersonPose, Quad, World, FACE_BOX, PERSON_HALF_DEPTH, PERSON_HALF_WIDTH,
 };
-use crate::compose::{Point, Rect, Segment, Subject};
+use crate::compose::{Layout, Point, Rect, Segment, Subject};
+use crate::drone::Frame;
+use crate::vision::{Detector, SubjectSource, VisionError};
 
 /// A face is visible when the person faces within this angle of the camera, degrees.
 pub const MAX_FACE_ANGLE_DEG: f64 = 60.0;
@@ -199,4 +201,62 @@ pub fn lines(cam: &Camera, world: &World) -> Vec<Segment> {
     let diag = w.hypot(h);
     out.retain(|s| s.length() >= 0.08 * diag);
     out
+}
+
+/// Frames whose truth is kept for the truth detector (the vision worker looks at the
+/// newest frame the core took, so a few suffice).
+const TRUTH_KEPT: usize = 16;
+
+/// What the simulator's newest frames really show, by frame number: written by the
+/// simulator as it hands a frame out, read by the truth detector on the vision worker.
+#[derive(Debug, Clone, Default)]
+pub struct TruthFeed(std::sync::Arc<parking_lot::Mutex<std::collections::VecDeque<(u64, Layout)>>>);
+
+impl TruthFeed {
+    /// Keeps the truth of frame `index`.
+    pub fn put(&self, index: u64, truth: Layout) {
+        let mut kept = self.0.lock();
+        if kept.len() == TRUTH_KEPT {
+            kept.pop_front();
+        }
+        kept.push_back((index, truth));
+    }
+
+    /// The truth of frame `index`, while it is kept.
+    pub fn of(&self, index: u64) -> Option<Layout> {
+        let kept = self.0.lock();
+        kept.iter().find(|(i, _)| *i == index).map(|(_, t)| t.clone())
+    }
+}
+
+/// The truth detector: subjects and lines from the scene's geometry, no pixel read.
+pub struct TruthSource {
+    feed: TruthFeed,
+}
+
+impl TruthSource {
+    /// A truth detector reading `feed`.
+    pub fn new(feed: TruthFeed) -> TruthSource {
+        TruthSource { feed }
+    }
+}
+
+impl SubjectSource for TruthSource {
+    fn detector(&self) -> Detector {
+        Detector::Truth
+    }
+
+    fn look(&mut self, frame: &Frame) -> Result<Layout, VisionError> {
+        self.feed.of(frame.index).ok_or_else(|| {
+            VisionError::Worker(format!(
+                "the simulator kept no truth for frame {} (only its newest {TRUTH_KEPT})",
+                frame.index
+            ))
+        })
+    }
+
+    /// The truth holds the circle target whenever the scene has one: nothing to switch.
+    fn set_circles(&mut self, _on: bool) {}
+
+    fn reset(&mut self) {}
 }

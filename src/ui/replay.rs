@@ -15,8 +15,8 @@ use super::styles::Palette;
 use super::{terminal, view, UiError, FRAME_INTERVAL};
 use crate::compose::{score, Layout, Score, Style};
 use crate::drone::{Frame, Pixels, Stick, Telemetry};
-use crate::flight::vision_worker::{Outcome, VisionWorker, WorkerSpec};
-use crate::flight::{Detector, Event, Mode, Phase, Snapshot};
+use crate::vision::worker::{Outcome, VisionWorker, WorkerSpec};
+use crate::flight::{Event, Mode, Phase, Snapshot};
 use crate::record::format::Line;
 use crate::record::reader::Recording;
 use crate::vision::{image_file, PipelineConfig, VisionError};
@@ -171,13 +171,14 @@ fn load(path: &Path, index: usize, t: f64) -> Result<Frame, LookError> {
     })
 }
 
-/// The flight's own vision worker, on the replay's pipeline settings: Haar, no
-/// background subtraction, and it answers without the screen ever waiting.
+/// The flight's own vision worker, on the replay's pipeline settings (its detector),
+/// full passes in line, and it answers without the screen ever waiting.
 fn start_vision(mut cfg: PipelineConfig) -> Result<VisionWorker, VisionError> {
     cfg.background = false;
     VisionWorker::start(WorkerSpec {
-        pipeline: cfg,
-        detector: Detector::Haar,
+        detector: cfg.source_detector(),
+        circles: cfg.circles.is_some(),
+        source: cfg.maker(),
         faults: None,
         wait: Duration::ZERO,
     })
@@ -249,7 +250,7 @@ pub fn run(
             asked_for = Some(i);
             let (t, _, path) = &tl.frames[i];
             match load(path, i, *t) {
-                Ok(frame) => vision.offer(frame, None, None),
+                Ok(frame) => vision.offer(frame),
                 Err(why) => looked = Some((i, Err(why))),
             }
         }

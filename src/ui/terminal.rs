@@ -66,7 +66,7 @@ pub fn install_panic_hook() {
         std::panic::set_hook(Box::new(move |info| {
             // A vision worker's panic is caught and reported by the flight core: the
             // screen stays up.
-            if crate::flight::vision_worker::in_worker() {
+            if crate::vision::worker::in_worker() {
                 return;
             }
             // Restore first, so the message lands on a sane terminal.

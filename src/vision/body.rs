@@ -11,6 +11,7 @@
 //! The box is clipped to the frame; a body cut off by the frame edge keeps only its
 //! visible part, which is what the region-size term should see.
 
+use super::face::Face;
 use crate::compose::{Point, Rect, Subject};
 
 /// Body width in face widths.
@@ -43,6 +44,14 @@ pub fn person_from_face(face: Rect, width: f64, height: f64) -> Option<Subject> 
         anchor: Some(Point::new(c.x, c.y)),
         weight: 1.0,
     })
+}
+
+/// A person subject from a face as a detector reports it: as `person_from_face`, with
+/// the anchor where the face's own anchor is (between the eyes, where they are known).
+pub fn person(face: &Face, width: f64, height: f64) -> Option<Subject> {
+    let mut s = person_from_face(face.rect, width, height)?;
+    s.anchor = Some(face.anchor());
+    Some(s)
 }
 
 #[cfg(test)]

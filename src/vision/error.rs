@@ -21,6 +21,29 @@ pub enum VisionError {
         /// The file.
         path: PathBuf,
     },
+    /// The learned face detector's model is not where it was looked for.
+    #[error(
+        "the face model {} does not exist; run scripts/setup, which installs \
+         face_detection_yunet_2023mar.onnx there, or give a copy with --model FILE, \
+         or use --detector haar",
+        path.display()
+    )]
+    ModelMissing {
+        /// The path looked at.
+        path: PathBuf,
+    },
+    /// The file exists but is not the YuNet model.
+    #[error(
+        "{}: not a YuNet face model: {why}; run scripts/setup to install \
+         face_detection_yunet_2023mar.onnx, or give that file with --model FILE",
+        path.display()
+    )]
+    ModelInvalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        why: String,
+    },
     /// An image file that cannot be scored.
     #[error("{}: {why}", path.display())]
     Image {

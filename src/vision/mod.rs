@@ -1,11 +1,13 @@
 //! Vision: OpenCV turns a camera frame into an `Observation` the scorer can read.
 //!
-//! Faces come from the Haar frontal-face cascade on a down-scaled copy, each becomes a
-//! subject whose box is the body estimated from the face (`body.rs`); prominent lines
+//! Where subjects come from is one trait (`source.rs`): the pixel pipeline, with its
+//! faces from the Haar cascades (`haar.rs`, the paper's detector: `faces.rs`, `far.rs`,
+//! CamShift `tracker.rs`) or from the learned YuNet detector on OpenCV DNN (`yunet/`),
+//! or the simulator's truth, which the simulator hands over at set-up. Each face becomes
+//! a subject whose box is the body estimated from the face (`body.rs`); prominent lines
 //! come from Canny and probabilistic Hough, merged (`lines.rs`); the paper's concentric
-//! circle target from HoughCircles (`circles.rs`). Between detections subjects are
-//! followed with CamShift (`tracker.rs`), and `pipeline.rs` decides per frame what to
-//! detect and what to track.
+//! circle target from HoughCircles (`circles.rs`). `pipeline.rs` runs a frame through
+//! them, and the vision worker (`worker.rs`) runs a source on its own thread.
 //!
 //! Imports: drone, compose.
 
@@ -14,20 +16,26 @@ pub mod body;
 pub mod cascade;
 pub mod circles;
 mod error;
+pub mod face;
 pub mod faces;
 pub mod far;
+pub mod haar;
 pub mod image_file;
 pub mod lines;
 pub mod mat;
 pub mod observation;
 pub mod pipeline;
+pub mod source;
 pub mod tracker;
 pub mod verify;
 pub mod video_file;
+pub mod worker;
+pub mod yunet;
 
 pub use error::VisionError;
 pub use observation::{Observation, StageTimings};
-pub use pipeline::{Pipeline, PipelineConfig};
+pub use pipeline::{FaceDetectorKind, Pipeline, PipelineConfig};
+pub use source::{Detector, MakeSource, SubjectSource};
 
 /// Turns off OpenCV's own thread pool for the rest of the process, so that the per-frame
 /// work and the background face detector each keep one core instead of contending for

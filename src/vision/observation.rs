@@ -1,5 +1,6 @@
 //! What the vision pipeline saw in one frame.
 
+use super::face::Face;
 use crate::compose::{Layout, Segment, Subject};
 
 /// How long each stage took on one frame, milliseconds.
@@ -30,6 +31,9 @@ pub struct Observation {
     pub height: u32,
     /// People (body box, face, face-centre anchor) and the circle target.
     pub subjects: Vec<Subject>,
+    /// The faces the people were made from, with their landmarks where the detector
+    /// gives them.
+    pub faces: Vec<Face>,
     /// The merged prominent lines.
     pub lines: Vec<Segment>,
     /// Whether a full-frame face detection finished on this frame.

@@ -5,27 +5,7 @@ use crate::compose::Style;
 use crate::config::settings::{FailsafeSettings, FenceLimits, Limits, SearchParams, StrategyKind};
 use crate::drone::Mount;
 use crate::finder::CameraModel;
-use serde::Serialize;
-
-/// Where subjects come from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum Detector {
-    /// OpenCV's Haar cascade (the paper's detector).
-    Haar,
-    /// The simulator's geometry (simulator only): separates detector from search errors.
-    Truth,
-}
-
-impl Detector {
-    /// The CLI name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Detector::Haar => "haar",
-            Detector::Truth => "truth",
-        }
-    }
-}
+use crate::vision::Detector;
 
 /// What the flight core is set up with.
 #[derive(Debug, Clone)]

@@ -38,6 +38,7 @@ impl FlightCore {
             why,
             style: self.style.name.clone(),
             strategy: self.finder.kind().name(),
+            detector: self.vision.detector(),
             pose: self.pose,
             telemetry: self.telemetry,
             link: self.link_name.clone(),

@@ -11,7 +11,7 @@ mod intents;
 mod publish;
 mod safety;
 
-pub use config::{CoreConfig, Detector};
+pub use config::CoreConfig;
 
 use super::capture::Capture;
 use super::detilt::Detilt;
@@ -22,12 +22,12 @@ use super::intent::Intent;
 use super::mode::{Mode, Phase};
 use super::snapshot::Snapshot;
 use super::viewfinder::{Seen, Shot, ViewFinder};
-use super::vision_worker::{Outcome, VisionWorker};
 use crate::compose::{score, Layout, Score, ScoreReport, Style};
 use crate::config::settings::{FailsafeSettings, SearchParams};
 use crate::drone::{Fence, FlightState, Frame, Mount, Pose, Stick, StickRates, Telemetry};
 use crate::finder::View;
 use crate::link::{Link, LinkNote};
+use crate::vision::worker::{Outcome, VisionWorker};
 use std::path::PathBuf;
 use tokio::sync::watch;
 
@@ -225,6 +225,11 @@ impl FlightCore {
         self.event(EventKind::Error, message);
     }
 
+    /// Logs which detector finds the subjects, and why (`--detector auto`'s choice).
+    pub fn note_detector(&mut self, note: &str) {
+        self.event(EventKind::Detector, note);
+    }
+
     fn event(&mut self, kind: EventKind, detail: impl Into<String>) {
         let detail = detail.into();
         let t = self.link.now();
@@ -408,9 +413,10 @@ impl FlightCore {
                 self.tilts.pop_front();
             }
             self.tilts.push_back((frame.index, self.tilt_now()));
-            let since = self.took_off_at.map(|at| self.link.now() - at);
-            let truth = self.link.truth(&frame);
-            self.vision.offer(frame.clone(), truth, since);
+            if let Some(at) = self.took_off_at {
+                self.vision.took_off(at);
+            }
+            self.vision.offer(frame.clone());
             self.latest_frame = Some(frame);
             self.failsafes.vision_asked(self.link.now());
         }

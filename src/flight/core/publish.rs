@@ -40,6 +40,7 @@ impl FlightCore {
             score: self.score,
             style: self.style.name.clone(),
             strategy: self.finder.kind(),
+            detector: Some(self.vision.detector()),
             display: self.finder.display(),
             stick: self.stick,
             last_photo: self.photos_taken.last().map(|p| p.1.clone()),

@@ -40,8 +40,12 @@ pub fn gauges(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) 
     lines.push(row("E_RS", s.e_rs, p.text()));
     let subjects = app.snap.layout.as_ref().map_or(0, |l| l.subjects.len());
     let lines_n = app.snap.layout.as_ref().map_or(0, |l| l.lines.len());
+    let by = app
+        .snap
+        .detector
+        .map_or(String::new(), |d| format!(" · {}", d.name()));
     let title = format!(
-        "Scores · {subjects} subj · {lines_n} lines · tau {:.2}",
+        "Scores{by} · {subjects} subj · {lines_n} lines · tau {:.2}",
         app.snap.tau
     );
     f.render_widget(Paragraph::new(lines).block(panel(&title, p)), area);

@@ -1,30 +1,32 @@
-//! The vision worker: OpenCV on its own thread, so that a slow, hung or panicking
-//! pipeline never stops the flight core's command stream (or the replay screen's
-//! keys). It takes the newest frame (older ones waiting are dropped) and hands back
-//! the layout it saw.
+//! The vision worker: a subject source on its own thread, so that a slow, hung or
+//! panicking OpenCV never stops the flight core's command stream (or the replay
+//! screen's keys). It takes the newest frame (older ones waiting are dropped) and hands
+//! back the layout it saw.
 
-use super::core::Detector;
+use super::source::{Detector, MakeSource, SubjectSource};
+use super::VisionError;
 use crate::compose::Layout;
 use crate::drone::Frame;
-use crate::vision::mat::to_mat;
-use crate::vision::{Pipeline, PipelineConfig, VisionError};
 use std::cell::Cell;
 use std::panic::{self, AssertUnwindSafe};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::Arc;
 use std::time::Duration;
 
-/// Faults injected into the worker (tests and `--fault`): called on the worker's thread
-/// before each frame with the seconds since take-off; it may stall or panic.
+/// Faults injected into the worker (tests and `--inject`): called on the worker's thread
+/// before each frame taken after take-off, with the seconds from the take-off to the
+/// frame; it may stall or panic.
 pub type FaultHook = Arc<dyn Fn(f64) + Send + Sync>;
 
 /// How a worker is made (kept, to make another when one fails).
 #[derive(Clone)]
 pub struct WorkerSpec {
-    /// The pipeline's settings.
-    pub pipeline: PipelineConfig,
-    /// Where subjects come from.
+    /// Makes the source of subjects (on the worker's thread).
+    pub source: MakeSource,
+    /// Which detector the source is.
     pub detector: Detector,
+    /// Look for the circle target from the start.
+    pub circles: bool,
     /// Injected vision faults, if any.
     pub faults: Option<FaultHook>,
     /// How long a tick waits for the frame it submitted (the worker then runs on while
@@ -32,17 +34,13 @@ pub struct WorkerSpec {
     pub wait: Duration,
 }
 
-/// A frame to look at, with the simulator's truth where there is one.
-struct Look {
-    frame: Frame,
-    truth: Option<Layout>,
-    since_takeoff: Option<f64>,
-}
-
 enum Job {
-    See(Look),
+    See(Frame),
     Circles(bool),
     Reset,
+    /// The flight took off at this time of the link's clock (injected faults count from
+    /// it).
+    TookOff(f64),
 }
 
 /// What came back from the worker.
@@ -80,7 +78,8 @@ pub struct VisionWorker {
     late: bool,
     dead: bool,
     circles: bool,
-    pending: Option<Look>,
+    took_off_at: Option<f64>,
+    pending: Option<Frame>,
     /// Says when the worker thread has ended, its pipeline dropped.
     ended: Receiver<()>,
     /// Frames dropped because a newer one came before the worker was free.
@@ -112,8 +111,8 @@ impl Drop for EndSignal {
 impl VisionWorker {
     /// Starts a worker (loading the cascade on its thread) and waits until it is ready.
     pub fn start(spec: WorkerSpec) -> Result<VisionWorker, VisionError> {
-        let circles = spec.pipeline.circles.is_some();
-        let (jobs, results, ended) = spawn(&spec)?;
+        let circles = spec.circles;
+        let (jobs, results, ended) = spawn(&spec, circles, None)?;
         Ok(VisionWorker {
             spec,
             jobs,
@@ -123,6 +122,7 @@ impl VisionWorker {
             late: false,
             dead: false,
             circles,
+            took_off_at: None,
             pending: None,
             dropped: 0,
         })
@@ -130,12 +130,8 @@ impl VisionWorker {
 
     /// Replaces the worker with a fresh one (the old one, if hung, is abandoned).
     pub fn restart(&mut self) -> Result<(), VisionError> {
-        let mut spec = self.spec.clone();
-        spec.pipeline.circles = self
-            .circles
-            .then(|| spec.pipeline.circles.unwrap_or_default());
         // The old thread, if hung, is abandoned: its end is no longer waited for.
-        let (jobs, results, ended) = spawn(&spec)?;
+        let (jobs, results, ended) = spawn(&self.spec, self.circles, self.took_off_at)?;
         self.jobs = jobs;
         self.results = results;
         self.ended = ended;
@@ -158,23 +154,30 @@ impl VisionWorker {
         let _ = self.jobs.send(Job::Reset);
     }
 
-    /// Hands over the newest frame, with the simulator's truth for the truth detector
-    /// (`since_takeoff` lets injected faults fire).
-    pub fn offer(&mut self, frame: Frame, truth: Option<Layout>, since_takeoff: Option<f64>) {
-        let look = Look {
-            frame,
-            truth,
-            since_takeoff,
-        };
-        if self.pending.replace(look).is_some() {
+    /// Which detector the worker's source is.
+    pub fn detector(&self) -> Detector {
+        self.spec.detector
+    }
+
+    /// Says when the flight took off, on the link's clock: injected faults count from it.
+    pub fn took_off(&mut self, at: f64) {
+        if self.took_off_at != Some(at) {
+            self.took_off_at = Some(at);
+            let _ = self.jobs.send(Job::TookOff(at));
+        }
+    }
+
+    /// Hands over the newest frame.
+    pub fn offer(&mut self, frame: Frame) {
+        if self.pending.replace(frame).is_some() {
             self.dropped += 1;
         }
     }
 
     fn submit(&mut self) {
         if !self.busy && !self.dead {
-            if let Some(look) = self.pending.take() {
-                self.busy = self.jobs.send(Job::See(look)).is_ok();
+            if let Some(frame) = self.pending.take() {
+                self.busy = self.jobs.send(Job::See(frame)).is_ok();
                 self.dead = !self.busy;
             }
         }
@@ -227,7 +230,11 @@ impl VisionWorker {
 /// The worker's queue, its answers, and the signal that it has ended.
 type Spawned = (Sender<Job>, Receiver<Outcome>, Receiver<()>);
 
-fn spawn(spec: &WorkerSpec) -> Result<Spawned, VisionError> {
+fn spawn(
+    spec: &WorkerSpec,
+    circles: bool,
+    took_off_at: Option<f64>,
+) -> Result<Spawned, VisionError> {
     let (jobs_tx, jobs_rx) = mpsc::channel::<Job>();
     let (out_tx, out_rx) = mpsc::channel::<Outcome>();
     let (ready_tx, ready_rx) = mpsc::channel::<Result<(), VisionError>>();
@@ -241,10 +248,12 @@ fn spawn(spec: &WorkerSpec) -> Result<Spawned, VisionError> {
             let _ended = EndSignal(ended_tx);
             let (spec, jobs_rx, out_tx, ready_tx) = (spec, jobs_rx, out_tx, ready_tx);
             IN_WORKER.with(|w| w.set(true));
-            let mut pipeline = match Pipeline::new(spec.pipeline.clone()) {
-                Ok(p) => {
+            let mut took_off_at = took_off_at;
+            let mut source: Box<dyn SubjectSource> = match (spec.source)() {
+                Ok(mut s) => {
+                    s.set_circles(circles);
                     let _ = ready_tx.send(Ok(()));
-                    p
+                    s
                 }
                 Err(e) => {
                     let _ = ready_tx.send(Err(e));
@@ -253,15 +262,16 @@ fn spawn(spec: &WorkerSpec) -> Result<Spawned, VisionError> {
             };
             for job in jobs_rx {
                 match job {
-                    Job::Circles(on) => pipeline.set_circles(on),
-                    Job::Reset => pipeline.reset(),
-                    Job::See(look) => {
+                    Job::Circles(on) => source.set_circles(on),
+                    Job::Reset => source.reset(),
+                    Job::TookOff(at) => took_off_at = Some(at),
+                    Job::See(frame) => {
                         let run = panic::catch_unwind(AssertUnwindSafe(|| {
-                            inject(&spec.faults, look.since_takeoff);
-                            observe(&mut pipeline, spec.detector, &look)
+                            inject(&spec.faults, took_off_at.map(|at| frame.t - at));
+                            source.look(&frame)
                         }));
                         let outcome = match run {
-                            Ok(result) => Outcome::Seen(look.frame, result),
+                            Ok(result) => Outcome::Seen(frame, result),
                             Err(p) => {
                                 let _ = out_tx.send(Outcome::Failed(format!(
                                     "the vision worker panicked: {}",
@@ -287,46 +297,46 @@ fn spawn(spec: &WorkerSpec) -> Result<Spawned, VisionError> {
     }
 }
 
-/// Fires the injected vision faults that are due.
+/// Fires the injected vision faults that are due (`since_takeoff`: from the take-off to
+/// the frame).
 fn inject(faults: &Option<FaultHook>, since_takeoff: Option<f64>) {
     if let (Some(hook), Some(t)) = (faults, since_takeoff) {
         hook(t);
     }
 }
 
-fn observe(p: &mut Pipeline, detector: Detector, look: &Look) -> Result<Layout, VisionError> {
-    match (detector, &look.truth) {
-        // The scene's geometry: no pixel is needed (nor drawn).
-        (Detector::Truth, Some(truth)) => Ok(truth.clone()),
-        _ => Ok(p.process(&to_mat(look.frame.image.get())?)?.layout()),
-    }
-}
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::drone::Image;
+    use crate::vision::{Pipeline, PipelineConfig};
 
     #[test]
     fn dropping_a_worker_waits_for_its_thread_to_finish_the_frame_in_hand() {
         // The hook holds the worker busy for 0.3 s on the frame it is given.
         let hook: FaultHook = Arc::new(|_| std::thread::sleep(Duration::from_millis(300)));
-        let spec = WorkerSpec {
-            pipeline: PipelineConfig {
+        let source: MakeSource = Arc::new(|| {
+            Ok(Box::new(Pipeline::new(PipelineConfig {
                 background: false,
                 ..PipelineConfig::default()
-            },
+            })?) as Box<dyn SubjectSource>)
+        });
+        let spec = WorkerSpec {
+            source,
             detector: Detector::Haar,
+            circles: false,
             faults: Some(hook.clone()),
             wait: Duration::ZERO,
         };
         let mut worker = VisionWorker::start(spec).expect("the cascade loads");
         let frame = Frame {
             index: 1,
-            t: 0.0,
+            t: 1.0,
             image: Image::new(64, 36).into(),
         };
-        worker.offer(frame, None, Some(1.0));
+        worker.took_off(0.0);
+        worker.offer(frame);
         assert!(worker.collect().is_none(), "the answer is not in yet");
         assert_eq!(
             Arc::strong_count(&hook),

@@ -1,0 +1,311 @@
+//! The Haar pipeline's faces, frame by frame: the cascades (`faces.rs`, `far.rs`) and
+//! CamShift tracks (`tracker.rs`), scheduled so that no frame waits for a full pass.
+//!
+//! Per frame:
+//! - every track takes one CamShift step (cheap: a window around each face);
+//! - every `local_every` frames a track is re-detected in a small window around it
+//!   (tracks are staggered so they do not all pay on the same frame); a track whose
+//!   re-detections fail `lost_after` times in a row is dropped;
+//! - full passes (frontal, profiles, and the far pass when a search pass found nobody):
+//!   with `background` on, every one runs on its own thread on a copy of the newest
+//!   frame and joins when ready, so no frame waits for one, searching or tracking; a
+//!   face it found must be found again around where it was, on the current frame, before
+//!   it becomes a track. With `background` off (repeatable simulated flights) they run
+//!   in line: while nothing is tracked every `search_every` frames (the first at once),
+//!   the profile cascade on every `profile_every`-th, the far pass on every
+//!   `far_every`-th that found nobody; while tracking, every `full_every` frames.
+
+use super::faces::{on_face, Around, FaceDetector};
+use super::tracker::Track;
+use super::{PipelineConfig, VisionError};
+use crate::compose::Rect;
+use opencv::core::Mat;
+use opencv::prelude::*;
+use std::path::PathBuf;
+use std::sync::mpsc::{self, Receiver, Sender};
+use std::thread::JoinHandle;
+
+type Found = Result<Vec<Rect>, String>;
+
+/// A full pass asked of the detection thread: the frame, its grey copy, and whether
+/// nothing is tracked (a pass that then finds nobody may be followed by the far pass).
+struct Ask {
+    bgr: Mat,
+    gray: Mat,
+    searching: bool,
+}
+
+/// The full-frame cascades on their own thread, fed one frame at a time.
+struct Background {
+    requests: Option<Sender<Ask>>,
+    results: Receiver<Found>,
+    busy: bool,
+    /// The pending pass ran on footage from before a `reset`: throw its result away.
+    stale: bool,
+    worker: Option<JoinHandle<()>>,
+}
+
+impl Background {
+    fn start(cfg: &PipelineConfig) -> Result<Background, VisionError> {
+        let mut detector = FaceDetector::new(&cfg.cascade, cfg.faces.clone())?;
+        let far_every = cfg.far_every.max(1);
+        let (req_tx, req_rx) = mpsc::channel::<Ask>();
+        let (res_tx, res_rx) = mpsc::channel::<Found>();
+        let worker = std::thread::Builder::new()
+            .name("vision-detect".into())
+            .spawn(move || {
+                let mut empty = 0u64;
+                for ask in req_rx {
+                    let mut found = detector.detect(&ask.bgr, &ask.gray, true, &[]);
+                    if let Ok(f) = &found {
+                        if ask.searching && f.is_empty() {
+                            if empty.is_multiple_of(far_every) {
+                                found = detector.detect_far(&ask.gray);
+                            }
+                            empty += 1;
+                        }
+                    }
+                    if res_tx.send(found.map_err(|e| e.to_string())).is_err() {
+                        break;
+                    }
+                }
+            })
+            .map_err(|e| VisionError::Worker(format!("cannot start the detection thread: {e}")))?;
+        Ok(Background {
+            requests: Some(req_tx),
+            results: res_rx,
+            busy: false,
+            stale: false,
+            worker: Some(worker),
+        })
+    }
+}
+
+impl Drop for Background {
+    fn drop(&mut self) {
+        self.requests.take();
+        if let Some(w) = self.worker.take() {
+            let _ = w.join();
+        }
+    }
+}
+
+/// The Haar faces of a stream.
+pub struct HaarFaces {
+    detector: FaceDetector,
+    background: Option<Background>,
+    tracks: Vec<Track>,
+    next_id: u64,
+    /// Full passes run in line so far (the profile cascade joins some of them).
+    inline_passes: u64,
+    /// In-line passes that found nobody while nothing was tracked (the far pass joins
+    /// some of them).
+    empty_passes: u64,
+    /// Frames in a row with nothing tracked, before this one.
+    searching_frames: u64,
+    /// Full-frame passes that ran on the worker thread.
+    background_calls: u64,
+}
+
+impl HaarFaces {
+    /// Loads the cascades (twice with `background`: one set per thread).
+    pub fn new(cfg: &PipelineConfig) -> Result<HaarFaces, VisionError> {
+        Ok(HaarFaces {
+            detector: FaceDetector::new(&cfg.cascade, cfg.faces.clone())?,
+            background: if cfg.background {
+                Some(Background::start(cfg)?)
+            } else {
+                None
+            },
+            tracks: Vec::new(),
+            next_id: 1,
+            inline_passes: 0,
+            empty_passes: 0,
+            searching_frames: 0,
+            background_calls: 0,
+        })
+    }
+
+    /// Full-frame passes and windowed re-detections run so far (in line and on the worker).
+    pub fn calls(&self) -> (u64, u64) {
+        (
+            self.detector.full_calls + self.background_calls,
+            self.detector.local_calls,
+        )
+    }
+
+    /// Forgets every track.
+    pub fn reset(&mut self) {
+        self.tracks.clear();
+        self.searching_frames = 0;
+        if let Some(bg) = &mut self.background {
+            bg.stale = bg.busy;
+        }
+    }
+
+    /// Every face of one still image.
+    pub fn still(&mut self, bgr: &Mat, gray: &Mat) -> Result<Vec<Rect>, VisionError> {
+        self.detector.detect(bgr, gray, true, &[])
+    }
+
+    /// The faces of frame number `frame` of a stream (`hsv` is the frame scaled by `ts`,
+    /// for tracking), and whether a full pass finished on it.
+    pub fn next(
+        &mut self,
+        cfg: &PipelineConfig,
+        frame: u64,
+        bgr: &Mat,
+        gray: &Mat,
+        hsv: &Mat,
+        ts: f64,
+    ) -> Result<(Vec<Rect>, bool), VisionError> {
+        for track in &mut self.tracks {
+            track.follow(hsv, ts)?;
+        }
+        let every = cfg.local_every.max(1);
+        let lost_after = cfg.lost_after;
+        let mut kept = Vec::with_capacity(self.tracks.len());
+        for mut track in std::mem::take(&mut self.tracks) {
+            if (frame + track.id).is_multiple_of(every) {
+                // A face missed frontally once may have turned: look side-on as well.
+                let side_on = track.missed > 0;
+                let found =
+                    self.detector
+                        .detect_around(gray, track.face, side_on, Around::Followed)?;
+                match found {
+                    Some(face) => track.confirm(face, hsv, ts)?,
+                    None => track.missed += 1,
+                }
+            }
+            if track.missed < lost_after {
+                kept.push(track);
+            }
+        }
+        self.tracks = kept;
+
+        let searching = self.tracks.is_empty();
+        let due = if searching {
+            self.searching_frames
+                .is_multiple_of(cfg.search_every.max(1))
+        } else {
+            frame % cfg.full_every.max(1) == 1
+        };
+        self.searching_frames = if searching {
+            self.searching_frames + 1
+        } else {
+            0
+        };
+        let mut full = None;
+        // Whether `full` ran on this very frame (in line) rather than on an older one.
+        let mut fresh = false;
+        match &mut self.background {
+            Some(bg) => {
+                if bg.busy {
+                    if let Ok(found) = bg.results.try_recv() {
+                        bg.busy = false;
+                        self.background_calls += 1;
+                        let found = found.map_err(|why| VisionError::Image {
+                            path: PathBuf::from("<vision worker>"),
+                            why,
+                        })?;
+                        if !std::mem::take(&mut bg.stale) {
+                            full = Some(found);
+                        }
+                    }
+                }
+                // Searching, the thread is kept busy: a pass starts as soon as the last
+                // has ended. Tracking, one every `full_every` frames.
+                if (searching || due) && !bg.busy {
+                    if let Some(tx) = &bg.requests {
+                        let ask = Ask {
+                            bgr: bgr.try_clone()?,
+                            gray: gray.try_clone()?,
+                            searching,
+                        };
+                        bg.busy = tx.send(ask).is_ok();
+                    }
+                }
+            }
+            None if due => {
+                // The side-on pass costs about as much as the frontal: it joins every
+                // `profile_every`-th full pass that runs in line.
+                let profiles = self.inline_passes.is_multiple_of(cfg.profile_every.max(1));
+                self.inline_passes += 1;
+                let tracked: Vec<Rect> = self.tracks.iter().map(|k| k.face).collect();
+                let mut found = self.detector.detect(bgr, gray, profiles, &tracked)?;
+                if searching && found.is_empty() {
+                    // Nobody near: every `far_every`-th such frame, look for people
+                    // too far for the frontal cascade, through their upper body.
+                    if self.empty_passes.is_multiple_of(cfg.far_every.max(1)) {
+                        found = self.detector.detect_far(gray)?;
+                    }
+                    self.empty_passes += 1;
+                }
+                fresh = true;
+                full = Some(found)
+            }
+            None => {}
+        }
+        let full_detection = full.is_some();
+        if let Some(found) = full {
+            self.adopt(cfg, found, fresh, gray, hsv, ts)?;
+        }
+        Ok((self.tracks.iter().map(|k| k.face).collect(), full_detection))
+    }
+
+    /// Forgets the tracks and the search (the circle target is looked for instead).
+    pub fn stand_by(&mut self) {
+        self.tracks.clear();
+        self.searching_frames = 0;
+    }
+
+    /// Matches full-frame detections to tracks: a face already tracked is left alone,
+    /// the rest start new tracks. A face from a pass on an older frame (the worker's),
+    /// or one no second look has checked (the eye check off), must first be found again
+    /// on the current frame; a face from this frame's own pass has had its second look.
+    fn adopt(
+        &mut self,
+        cfg: &PipelineConfig,
+        found: Vec<Rect>,
+        fresh: bool,
+        gray: &Mat,
+        hsv: &Mat,
+        ts: f64,
+    ) -> Result<(), VisionError> {
+        for face in found {
+            let hit = self.tracks.iter().find(|k| on_face(&face, &k.face));
+            match hit {
+                // Already followed (and re-detected on fresh frames): a full pass, which
+                // may have run on an older frame, does not move it.
+                Some(_) => {}
+                None => {
+                    // A new face must be seen again, here and now, before it counts: this
+                    // drops one-off false detections and corrects a detection that ran on
+                    // an older frame.
+                    let now = if fresh && cfg.faces.verify_eyes {
+                        Some(face)
+                    } else {
+                        self.detector
+                            .detect_around(gray, face, true, Around::Found)?
+                    };
+                    if let Some(now) = now {
+                        let mut track = Track::new(self.next_id, now, hsv, ts)?;
+                        track.confirmations += 1;
+                        self.tracks.push(track);
+                        self.next_id += 1;
+                    }
+                }
+            }
+        }
+        // Two tracks that slid onto one face: keep the older.
+        let mut unique: Vec<Track> = Vec::with_capacity(self.tracks.len());
+        for track in std::mem::take(&mut self.tracks) {
+            if !unique.iter().any(|u| u.face.iou(&track.face) > 0.4) {
+                unique.push(track);
+            }
+        }
+        self.tracks = unique;
+        Ok(())
+    }
+}
+

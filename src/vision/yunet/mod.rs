@@ -1,0 +1,353 @@
+//! The learned face detector: YuNet on OpenCV DNN (`net.rs`), frame by frame.
+//!
+//! A forward pass costs about 5 ms at 320x192, 9 ms at 480x288, 16 ms at 640x384 and
+//! 61 ms at 1280x736 on one core, so no frame runs it on the whole frame at full size:
+//! - the global pass: the frame scaled to at most `global_width` wide;
+//! - tiles: the frame at `tile_scale` cut into overlapping `tile` windows, one window a
+//!   pass, for faces too small for the global pass (a person far away);
+//! - each followed face: a window three faces wide around it, scaled so that the face is
+//!   `local_face_px` tall (upscaled when it is small), every frame.
+//!
+//! While nothing is followed, the global pass and the next tile take turns, one a frame:
+//! a near face is found on the first frame, a far one within a round of the tiles. While
+//! following, one of them runs every `full_every` frames, for newcomers. A face the
+//! global pass or a tile finds with at least `min_score` becomes a followed face; a
+//! followed face is kept while its window finds it with at least `keep_score`, and is
+//! dropped after `lost_after` misses in a row (twice as many when it was last seen
+//! side-on: a head turning away scores lower for a while).
+
+pub mod net;
+
+use super::face::{Face, Landmarks};
+use super::faces::on_face;
+use super::mat::roi_in;
+use super::VisionError;
+use crate::compose::{Point, Rect};
+use net::{Detection, YunetNet};
+use opencv::core::{Mat, Rect as CvRect, Size};
+use opencv::imgproc;
+use opencv::prelude::*;
+use std::path::Path;
+
+/// How YuNet is run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct YunetParams {
+    /// A new face needs at least this score.
+    pub min_score: f64,
+    /// A followed face is kept when its window finds it with at least this score.
+    pub keep_score: f64,
+    /// Non-maximum suppression: detections overlapping a better one by more than this
+    /// IoU are dropped.
+    pub nms_iou: f64,
+    /// The global pass runs on the frame scaled to at most this width, px.
+    pub global_width: i32,
+    /// Tiles are cut from the frame scaled by this.
+    pub tile_scale: f64,
+    /// A tile's size, px (width, height; multiples of 32).
+    pub tile: (i32, i32),
+    /// A followed face is looked for scaled to this height, px.
+    pub local_face_px: f64,
+    /// While following, a global pass or a tile every this many frames.
+    pub full_every: u64,
+    /// Misses in a row before a followed face is dropped.
+    pub lost_after: u32,
+}
+
+impl Default for YunetParams {
+    fn default() -> Self {
+        YunetParams {
+            min_score: 0.6,
+            keep_score: 0.3,
+            nms_iou: 0.3,
+            global_width: 480,
+            tile_scale: 1.0,
+            tile: (640, 384),
+            local_face_px: 64.0,
+            full_every: 5,
+            lost_after: 3,
+        }
+    }
+}
+
+/// A face followed from frame to frame.
+#[derive(Debug, Clone)]
+struct Followed {
+    face: Face,
+    missed: u32,
+}
+
+/// YuNet's faces of a stream.
+pub struct YunetFaces {
+    net: YunetNet,
+    params: YunetParams,
+    followed: Vec<Followed>,
+    /// Full passes (global or tile) so far: even ones are global while searching.
+    passes: u64,
+    /// The next tile of the round.
+    next_tile: usize,
+    frames: u64,
+    /// Global passes, tiles, and windows around followed faces, so far.
+    pub calls: (u64, u64, u64),
+}
+
+/// Where a pass ran: the frame scaled by `scale`, and the part of that scaled frame fed
+/// to the network.
+struct View {
+    scale: f64,
+    roi: CvRect,
+}
+
+impl YunetFaces {
+    /// Loads the model at `model`.
+    pub fn new(model: &Path, params: YunetParams) -> Result<YunetFaces, VisionError> {
+        Ok(YunetFaces {
+            net: YunetNet::load(model)?,
+            params,
+            followed: Vec::new(),
+            passes: 0,
+            next_tile: 0,
+            frames: 0,
+            calls: (0, 0, 0),
+        })
+    }
+
+    /// Forgets every followed face.
+    pub fn reset(&mut self) {
+        self.followed.clear();
+        self.passes = 0;
+    }
+
+    /// Every face of a still image: the global pass and every tile.
+    pub fn still(&mut self, bgr: &Mat) -> Result<Vec<Face>, VisionError> {
+        let mut found = self.global(bgr)?;
+        for i in 0..self.tiles_of(bgr).len() {
+            found.extend(self.tile(bgr, i)?);
+        }
+        Ok(net::suppress(found, self.params.nms_iou)
+            .into_iter()
+            .filter(|d| d.score >= self.params.min_score)
+            .map(face_of)
+            .collect())
+    }
+
+    /// The faces of the next frame of a stream, and whether a global pass or a tile ran
+    /// on it.
+    pub fn next(&mut self, bgr: &Mat) -> Result<(Vec<Face>, bool), VisionError> {
+        self.frames += 1;
+        let mut kept = Vec::with_capacity(self.followed.len());
+        for mut f in std::mem::take(&mut self.followed) {
+            match self.around(bgr, &f.face)? {
+                Some(d) => {
+                    f.face = face_of(d);
+                    f.missed = 0;
+                }
+                None => f.missed += 1,
+            }
+            let allowed = if f.face.side_on() {
+                2 * self.params.lost_after
+            } else {
+                self.params.lost_after
+            };
+            if f.missed < allowed {
+                kept.push(f);
+            }
+        }
+        self.followed = kept;
+
+        let searching = self.followed.is_empty();
+        let due = searching || self.frames.is_multiple_of(self.params.full_every.max(1));
+        if !due {
+            return Ok((self.faces(), false));
+        }
+        let tiles = self.tiles_of(bgr).len();
+        let global_turn = tiles == 0 || self.passes.is_multiple_of(2);
+        self.passes += 1;
+        let found = if global_turn {
+            self.global(bgr)?
+        } else {
+            let i = self.next_tile % tiles;
+            self.next_tile = (i + 1) % tiles;
+            self.tile(bgr, i)?
+        };
+        for d in found {
+            if d.score < self.params.min_score {
+                continue;
+            }
+            let face = face_of(d);
+            match self
+                .followed
+                .iter_mut()
+                .find(|f| on_face(&face.rect, &f.face.rect))
+            {
+                // Seen again by a wider pass: a miss of its window is forgiven.
+                Some(f) => f.missed = 0,
+                None => self.followed.push(Followed { face, missed: 0 }),
+            }
+        }
+        Ok((self.faces(), true))
+    }
+
+    fn faces(&self) -> Vec<Face> {
+        self.followed.iter().map(|f| f.face).collect()
+    }
+
+    /// The network on `view` of `bgr`, its detections in `bgr`'s pixels.
+    fn run(&mut self, bgr: &Mat, view: View, min: f64) -> Result<Vec<Detection>, VisionError> {
+        let scaled = if (view.scale - 1.0).abs() < 1e-9 {
+            Mat::roi(bgr, view.roi)?.try_clone()?
+        } else {
+            // Only the part looked at is scaled: the window in `bgr`'s pixels.
+            let src = CvRect::new(
+                (view.roi.x as f64 / view.scale).floor() as i32,
+                (view.roi.y as f64 / view.scale).floor() as i32,
+                (view.roi.width as f64 / view.scale).ceil() as i32,
+                (view.roi.height as f64 / view.scale).ceil() as i32,
+            );
+            let src = clip(src, bgr.cols(), bgr.rows());
+            let how = if view.scale < 1.0 {
+                imgproc::INTER_AREA
+            } else {
+                imgproc::INTER_LINEAR
+            };
+            let mut out = Mat::default();
+            let size = Size::new(
+                ((src.width as f64) * view.scale).round().max(1.0) as i32,
+                ((src.height as f64) * view.scale).round().max(1.0) as i32,
+            );
+            imgproc::resize(&Mat::roi(bgr, src)?, &mut out, size, 0.0, 0.0, how)?;
+            // Detections are offset from the window's own corner, scaled.
+            return Ok(self
+                .net
+                .detect(&out, min, self.params.nms_iou)?
+                .into_iter()
+                .map(|d| unscale(d, view.scale, src.x as f64, src.y as f64))
+                .collect());
+        };
+        Ok(self
+            .net
+            .detect(&scaled, min, self.params.nms_iou)?
+            .into_iter()
+            .map(|d| unscale(d, 1.0, view.roi.x as f64, view.roi.y as f64))
+            .collect())
+    }
+
+    /// The global pass.
+    fn global(&mut self, bgr: &Mat) -> Result<Vec<Detection>, VisionError> {
+        self.calls.0 += 1;
+        let scale = self.global_scale(bgr);
+        let roi = CvRect::new(
+            0,
+            0,
+            (bgr.cols() as f64 * scale).round() as i32,
+            (bgr.rows() as f64 * scale).round() as i32,
+        );
+        self.run(bgr, View { scale, roi }, self.params.min_score)
+    }
+
+    fn global_scale(&self, bgr: &Mat) -> f64 {
+        (self.params.global_width as f64 / bgr.cols().max(1) as f64).min(1.0)
+    }
+
+    /// The tiles of `bgr`, in the frame scaled by `tile_scale`: none when the global pass
+    /// already sees the frame at that scale.
+    fn tiles_of(&self, bgr: &Mat) -> Vec<CvRect> {
+        let s = self.params.tile_scale;
+        if self.global_scale(bgr) >= s {
+            return Vec::new();
+        }
+        let (w, h) = (
+            (bgr.cols() as f64 * s).round() as i32,
+            (bgr.rows() as f64 * s).round() as i32,
+        );
+        let (tw, th) = self.params.tile;
+        let starts = |size: i32, tile: i32| -> Vec<i32> {
+            if size <= tile {
+                return vec![0];
+            }
+            // Tiles overlap by at least a sixth of a tile, so a face on a seam is whole
+            // in one of them.
+            let step = tile - tile / 6;
+            let n = ((size - tile) as f64 / step as f64).ceil() as i32 + 1;
+            (0..n).map(|i| (size - tile) * i / (n - 1).max(1)).collect()
+        };
+        let mut tiles = Vec::new();
+        for y in starts(h, th) {
+            for x in starts(w, tw) {
+                tiles.push(CvRect::new(x, y, tw.min(w), th.min(h)));
+            }
+        }
+        tiles
+    }
+
+    /// Tile `i`.
+    fn tile(&mut self, bgr: &Mat, i: usize) -> Result<Vec<Detection>, VisionError> {
+        self.calls.1 += 1;
+        let roi = self.tiles_of(bgr)[i];
+        let scale = self.params.tile_scale;
+        self.run(bgr, View { scale, roi }, self.params.min_score)
+    }
+
+    /// The followed face `face` looked for again around where it was.
+    fn around(&mut self, bgr: &Mat, face: &Face) -> Result<Option<Detection>, VisionError> {
+        let r = face.rect;
+        let win = Rect::new(r.x - r.w, r.y - r.h, 3.0 * r.w, 3.0 * r.h);
+        let Some(src) = roi_in(bgr, win) else {
+            return Ok(None);
+        };
+        self.calls.2 += 1;
+        let scale = (self.params.local_face_px / r.h.max(1.0)).clamp(0.1, 3.0);
+        let roi = CvRect::new(
+            (src.x as f64 * scale).round() as i32,
+            (src.y as f64 * scale).round() as i32,
+            (src.width as f64 * scale).round() as i32,
+            (src.height as f64 * scale).round() as i32,
+        );
+        let found = self.run(bgr, View { scale, roi }, self.params.keep_score)?;
+        let c = r.center();
+        Ok(found
+            .into_iter()
+            .filter(|d| {
+                let ratio = d.rect.h / r.h.max(1.0);
+                (0.6..=1.6).contains(&ratio) && d.rect.center().distance(c) < r.h
+            })
+            .min_by(|a, b| {
+                a.rect
+                    .center()
+                    .distance(c)
+                    .total_cmp(&b.rect.center().distance(c))
+            }))
+    }
+}
+
+/// `r` within a `w` x `h` image.
+fn clip(r: CvRect, w: i32, h: i32) -> CvRect {
+    let x = r.x.clamp(0, (w - 1).max(0));
+    let y = r.y.clamp(0, (h - 1).max(0));
+    CvRect::new(x, y, r.width.min(w - x).max(1), r.height.min(h - y).max(1))
+}
+
+/// A detection on an image scaled by `s` whose corner is at (`dx`, `dy`) of the frame
+/// (in the frame's pixels), in the frame's pixels.
+fn unscale(d: Detection, s: f64, dx: f64, dy: f64) -> Detection {
+    let p = |q: Point| Point::new(q.x / s + dx, q.y / s + dy);
+    Detection {
+        rect: Rect::new(
+            d.rect.x / s + dx,
+            d.rect.y / s + dy,
+            d.rect.w / s,
+            d.rect.h / s,
+        ),
+        score: d.score,
+        landmarks: d.landmarks.map(p),
+    }
+}
+
+fn face_of(d: Detection) -> Face {
+    Face {
+        rect: d.rect,
+        landmarks: Some(Landmarks {
+            eyes: [d.landmarks[0], d.landmarks[1]],
+            nose: d.landmarks[2],
+        }),
+    }
+}
