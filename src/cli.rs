@@ -238,9 +238,10 @@ pub enum BenchWhat {
         #[arg(long, value_name = "SECS", default_value_t = 20.0)]
         seconds: f64,
     },
-    /// The per-frame vision pipeline against the naive baseline, on synthetic footage;
-    /// or precision and recall on a folder of labelled photos (--photos); or the
-    /// pipeline's speed on a video file (--video).
+    /// The per-frame vision pipeline of each detector (yunet and haar side by side, or
+    /// the one --detector names) against the naive baseline on synthetic footage, with
+    /// the detection range; or precision and recall on a folder of labelled photos
+    /// (--photos); or speed, and with --labels precision and recall, on a video (--video).
     Vision {
         /// Frames to run (each contender runs them all).
         #[arg(long, default_value_t = 600)]
@@ -249,9 +250,14 @@ pub enum BenchWhat {
         /// lists each photo's face boxes; tests/fixtures/photos is such a folder).
         #[arg(long, value_name = "DIR", conflicts_with_all = ["frames", "video"])]
         photos: Option<PathBuf>,
-        /// Time the pipeline on the frames of a real video instead (MP4, MOV, AVI, MKV).
+        /// Time the pipeline on the frames of a real video instead (MP4, MOV, AVI, MKV),
+        /// at its own resolution and at 1280x720.
         #[arg(long, value_name = "FILE", conflicts_with = "frames")]
         video: Option<PathBuf>,
+        /// With --video: the clip's hand-labelled faces (TOML, one [[frame]] table per
+        /// labelled frame; tests/fixtures/video has such files), for precision and recall.
+        #[arg(long, value_name = "FILE", requires = "video")]
+        labels: Option<PathBuf>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,

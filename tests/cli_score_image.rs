@@ -67,7 +67,16 @@ fn the_json_matches_the_scorer_on_the_detected_layout() {
             assert_eq!(v["subjects"].as_array().unwrap().len(), 1);
             let face = arr(&v["subjects"][0]["face"]);
             let anchor = arr(&v["subjects"][0]["anchor"]);
-            assert!((anchor[0] - (face[0] + face[2] / 2.0)).abs() < 1e-9);
+            // The learned detector (auto's choice) anchors the face between the eyes: in
+            // the face box, above its middle.
+            assert!(
+                anchor[0] > face[0] + 0.3 * face[2] && anchor[0] < face[0] + 0.7 * face[2],
+                "{path}: anchor {anchor:?}, face {face:?}"
+            );
+            assert!(
+                anchor[1] > face[1] && anchor[1] < face[1] + face[3] / 2.0,
+                "{path}: anchor {anchor:?}, face {face:?}"
+            );
             let want = score(&layout_of(v), &Style::builtin(style).unwrap());
             let got = v["E"].as_f64().unwrap();
             assert!((got - want.e).abs() < 1e-9, "{path}: {got} vs {}", want.e);
@@ -179,6 +188,8 @@ fn bad_images_exit_2_with_a_clear_message() {
     let out = skyframe(&[
         "score",
         &portrait("astronaut.png"),
+        "--detector",
+        "haar",
         "--cascade",
         "/tmp/no-cascade.xml",
     ]);
@@ -188,4 +199,26 @@ fn bad_images_exit_2_with_a_clear_message() {
         err.contains("/tmp/no-cascade.xml") && err.contains("opencv-data"),
         "{err}"
     );
+    // A missing or wrong face model names the file and the fix.
+    let not_a_model = portrait("astronaut.png");
+    for (model, says) in [
+        ("/tmp/no-model.onnx", "does not exist"),
+        (not_a_model.as_str(), "not a YuNet face model"),
+    ] {
+        let out = skyframe(&[
+            "score",
+            &portrait("astronaut.png"),
+            "--detector",
+            "yunet",
+            "--model",
+            model,
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{model}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(model) && err.contains(says) && err.contains("scripts/setup"),
+            "{err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
 }

@@ -11,13 +11,16 @@
 //! labelled faces at least `MIN_FACE_PX` tall; a reported face that matches no label is
 //! false.
 
-use super::vision::MIN_FACE_PX;
 use crate::compose::Rect;
 use crate::config::toml_file;
 use crate::vision::{image_file, Pipeline, PipelineConfig, VisionError};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// Labelled faces at least this tall (px) count toward recall: the set holds faces from
+/// 20 px up (`small_faces.jpg`), the size of a person 7 m away at 1280x720 and 80 degrees.
+pub const MIN_FACE_PX: f64 = 20.0;
 
 /// The labels file a photo folder must hold.
 pub const LABELS: &str = "faces.toml";
@@ -60,6 +63,8 @@ pub struct PhotoResult {
 /// The report of `bench vision --photos DIR --json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct PhotoReport {
+    /// The detector.
+    pub detector: crate::vision::Detector,
     /// The folder.
     pub dir: String,
     /// Photos run.
@@ -103,6 +108,30 @@ pub fn matches(seen: &Rect, label: &Rect) -> bool {
         && c.y >= label.y
         && c.y <= label.y + label.h
         && (0.5..=2.0).contains(&(seen.h / label.h))
+}
+
+/// Counts a reported face set against the labels of one picture: (labelled faces at least
+/// `MIN_FACE_PX` tall, of those found, reported faces matching a label, reported faces
+/// matching none). `ignore` boxes count neither way.
+pub fn count(
+    reported: &[Rect],
+    known: &[Rect],
+    ignored: &[Rect],
+) -> (usize, usize, usize, usize) {
+    let counted: Vec<&Rect> = known.iter().filter(|k| k.h >= MIN_FACE_PX).collect();
+    let found = counted
+        .iter()
+        .filter(|k| reported.iter().any(|r| matches(r, k)))
+        .count();
+    let true_faces = reported
+        .iter()
+        .filter(|r| known.iter().any(|k| matches(r, k)))
+        .count();
+    let false_faces = reported
+        .iter()
+        .filter(|r| !known.iter().chain(ignored).any(|k| matches(r, k)))
+        .count();
+    (counted.len(), found, true_faces, false_faces)
 }
 
 fn load_labels(dir: &Path) -> Result<Vec<Labelled>, PhotoSetError> {
@@ -150,23 +179,11 @@ pub fn run(dir: &Path, mut cfg: PipelineConfig) -> Result<PhotoReport, PhotoSetE
         let reported: Vec<Rect> = seen.subjects.iter().filter_map(|s| s.face).collect();
         let known: Vec<Rect> = l.faces.iter().chain(&l.profiles).map(rect).collect();
         let ignored: Vec<Rect> = l.ignore.iter().map(rect).collect();
-        let counted: Vec<&Rect> = known.iter().filter(|k| k.h >= MIN_FACE_PX).collect();
-        let found = counted
-            .iter()
-            .filter(|k| reported.iter().any(|r| matches(r, k)))
-            .count();
-        let false_faces = reported
-            .iter()
-            .filter(|r| !known.iter().chain(&ignored).any(|k| matches(r, k)))
-            .count();
-        let true_faces = reported
-            .iter()
-            .filter(|r| known.iter().any(|k| matches(r, k)))
-            .count();
+        let (labelled, found, true_faces, false_faces) = count(&reported, &known, &ignored);
         each.push((
             PhotoResult {
                 file: l.file.clone(),
-                labelled: counted.len(),
+                labelled,
                 found,
                 false_faces,
                 reported: reported.iter().map(|r| r.to_array()).collect(),
@@ -181,6 +198,7 @@ pub fn run(dir: &Path, mut cfg: PipelineConfig) -> Result<PhotoReport, PhotoSetE
     let false_faces = each.iter().map(|(p, _)| p.false_faces).sum();
     let ratio = |a: usize, b: usize| if b > 0 { a as f64 / b as f64 } else { 1.0 };
     Ok(PhotoReport {
+        detector: pipeline.config().source_detector(),
         dir: dir.display().to_string(),
         photos: each.len(),
         labelled,
@@ -196,8 +214,15 @@ pub fn run(dir: &Path, mut cfg: PipelineConfig) -> Result<PhotoReport, PhotoSetE
 /// The report as a table.
 pub fn table(r: &PhotoReport) -> String {
     let mut out = format!(
-        "face detection on {} real photos in {}\n{:<22} {:>8} {:>6} {:>6} {:>8}\n",
-        r.photos, r.dir, "photo", "labelled", "found", "false", "ms"
+        "face detection ({}) on {} real photos in {}\n{:<22} {:>8} {:>6} {:>6} {:>8}\n",
+        r.detector.name(),
+        r.photos,
+        r.dir,
+        "photo",
+        "labelled",
+        "found",
+        "false",
+        "ms"
     );
     for p in &r.each {
         out.push_str(&format!(

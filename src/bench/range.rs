@@ -3,11 +3,14 @@
 //! and 80 degrees.
 //!
 //! At each distance, twelve views: the person (with each of the two faces) straight
-//! ahead and 1.2 m to either side, the drone at 1.4 m or 1.8 m, heading at the person. Each view
-//! is given to a fresh pipeline (nothing tracked: the search) for `FRAMES` frames, the
-//! far pass's cadence, and counts as found when a reported face's centre lies inside
-//! the true face box grown by half on each side. The range is the largest distance
-//! up to which every distance has recall at least `RECALL`.
+//! ahead and 1.2 m to either side, the drone at 1.4 m or 1.8 m, heading at the person.
+//! Each view is given to a fresh pipeline (nothing tracked: the search) for `FRAMES`
+//! frames, one second of the camera, with the schedule a simulated flight runs (full
+//! passes in line: Haar's frontal pass every third frame, its far pass every third pass
+//! that found nobody; YuNet's global pass and its tiles in turn), and counts as found
+//! when, on any of those frames, a reported face's centre lies inside the true face box
+//! grown by half on each side. The range is the largest distance up to which every
+//! distance has recall at least `RECALL`.
 
 use crate::compose::Rect;
 use crate::drone::{Image, Pose};
@@ -19,8 +22,9 @@ use crate::sim::world::World;
 use crate::vision::{mat, Pipeline, PipelineConfig, VisionError};
 use serde::Serialize;
 
-/// Frames each view is searched for.
-pub const FRAMES: usize = 3;
+/// Frames each view is searched for: one second at 30 frames a second, as a searching
+/// flight sees a person come into view.
+pub const FRAMES: usize = 30;
 /// The recall a distance needs to be within range.
 pub const RECALL: f64 = 0.9;
 /// The distances measured, m.

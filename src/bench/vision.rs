@@ -1,17 +1,18 @@
-//! `skyframe bench vision`: the per-frame pipeline against the naive baseline.
+//! `skyframe bench vision`: the per-frame pipeline of each detector against the naive
+//! baseline.
 //!
-//! Both run over the same synthetic 1280x720 footage (`sequence.rs`), made before the
-//! clock starts and held in memory, so only vision is timed. The shipped pipeline is
-//! the default `PipelineConfig` (tracking, windowed re-detection, full passes on a
-//! worker thread, OpenCV single-threaded); the naive baseline runs the full cascade on
-//! every frame at half resolution (the frontal cascade alone, as the paper has it), plus the
-//! same line stage, with OpenCV's thread pool. A true face counts as found when a reported
-//! face overlaps it with IoU >= 0.5; a reported face that overlaps no true face by
-//! IoU >= 0.3 is a false subject.
+//! All run over the same synthetic 1280x720 footage (`sequence.rs`), made before the
+//! clock starts and held in memory, so only vision is timed. Each detector's pipeline is
+//! run as the ground station runs it (YuNet or the Haar cascades with their schedule,
+//! Haar's full passes on a worker thread, OpenCV single-threaded); the naive baseline
+//! runs the full cascade on every frame at half resolution (the frontal cascade alone,
+//! as the paper has it), plus the same line stage, with OpenCV's thread pool. A true face
+//! counts as found when a reported face overlaps it with IoU >= 0.5; a reported face that
+//! overlaps no true face by IoU >= 0.3 is a false subject.
 
 use super::sequence::{Footage, SynthFrame};
 use crate::compose::Rect;
-use crate::vision::{Observation, Pipeline, PipelineConfig, VisionError};
+use crate::vision::{Detector, Observation, Pipeline, PipelineConfig, VisionError};
 use opencv::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
@@ -49,6 +50,19 @@ pub struct RunFigures {
     pub opencv_threads: i32,
 }
 
+/// One detector's figures on the synthetic footage, and its detection range.
+#[derive(Debug, Clone, Serialize)]
+pub struct DetectorFigures {
+    /// The detector.
+    pub detector: Detector,
+    /// Its pipeline, as shipped.
+    pub pipeline: RunFigures,
+    /// pipeline fps / naive fps.
+    pub speedup: f64,
+    /// How far away its searching pipeline finds a person (`range.rs`).
+    pub range: super::range::RangeReport,
+}
+
 /// The report of `bench vision --json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct VisionReport {
@@ -58,14 +72,14 @@ pub struct VisionReport {
     pub width: u32,
     /// Frame height.
     pub height: u32,
-    /// The pipeline as shipped.
+    /// The first detector's pipeline (the one `auto` takes), as shipped.
     pub pipeline: RunFigures,
     /// Full cascade on every frame at half resolution.
     pub naive: RunFigures,
-    /// pipeline fps / naive fps.
+    /// The first detector's pipeline fps / naive fps.
     pub speedup: f64,
-    /// How far away the searching pipeline finds a person (`range.rs`).
-    pub range: super::range::RangeReport,
+    /// Each detector, side by side.
+    pub detectors: Vec<DetectorFigures>,
 }
 
 /// The `p` quantile (0 to 1) of sorted values, nearest rank; 0 for none.
@@ -145,16 +159,20 @@ pub fn footage(n: usize, seed: u64) -> Result<Vec<SynthFrame>, VisionError> {
     (0..n).map(|_| f.next_frame()).collect()
 }
 
-/// Runs the benchmark over `n` frames with the shipped configuration `cfg`.
+/// Runs the benchmark over `n` frames with each of the shipped configurations `cfgs`
+/// (one per detector, the first being the one `auto` takes), and measures each one's
+/// detection range.
 ///
 /// The naive baseline runs first, with OpenCV's thread pool as the library sets it (both
-/// cores on its full passes: the baseline at its fastest). The shipped pipeline then runs
-/// as the ground station runs it, with OpenCV single-threaded and the full passes on
-/// their own thread. The pool stays single-threaded afterwards.
-pub fn run(n: usize, cfg: PipelineConfig) -> Result<VisionReport, VisionError> {
+/// cores on its full passes: the baseline at its fastest). The pipelines then run as the
+/// ground station runs them, with OpenCV single-threaded. The pool stays
+/// single-threaded afterwards.
+pub fn run(n: usize, cfgs: &[PipelineConfig]) -> Result<VisionReport, VisionError> {
     let frames = footage(n, 1)?;
+    let first = cfgs.first().cloned().unwrap_or_default();
 
-    let mut naive_cfg = cfg.clone();
+    let mut naive_cfg = first.clone();
+    naive_cfg.detector = crate::vision::FaceDetectorKind::Haar;
     naive_cfg.background = false;
     naive_cfg.faces.detect_scale = 0.5;
     // The paper's detector: the frontal cascade alone, no eye check, no profiles.
@@ -167,30 +185,43 @@ pub fn run(n: usize, cfg: PipelineConfig) -> Result<VisionReport, VisionError> {
     drop(baseline);
 
     crate::vision::use_single_threaded_opencv()?;
-    let mut shipped = Pipeline::new(cfg)?;
-    let mut last_seq = usize::MAX;
-    let (mut pipeline, _) = measure(&frames, |f| {
-        if f.sequence != last_seq {
-            // A new sequence is a cut in the footage: nothing carries over.
-            shipped.reset();
-            last_seq = f.sequence;
-        }
-        shipped.process(&f.image)
-    })?;
-    (pipeline.full_passes, pipeline.local_passes) = shipped.detector_calls();
+    let mut detectors = Vec::with_capacity(cfgs.len());
+    for cfg in cfgs {
+        let mut shipped = Pipeline::new(cfg.clone())?;
+        let mut last_seq = usize::MAX;
+        let (mut pipeline, _) = measure(&frames, |f| {
+            if f.sequence != last_seq {
+                // A new sequence is a cut in the footage: nothing carries over.
+                shipped.reset();
+                last_seq = f.sequence;
+            }
+            shipped.process(&f.image)
+        })?;
+        (pipeline.full_passes, pipeline.local_passes) = shipped.detector_calls();
+        drop(shipped);
+        let range = super::range::run(cfg.clone())?;
+        detectors.push(DetectorFigures {
+            detector: cfg.source_detector(),
+            speedup: pipeline.fps / naive.fps.max(1e-9),
+            pipeline,
+            range,
+        });
+    }
     let (width, height) = frames
         .first()
         .map(|f| (f.image.cols() as u32, f.image.rows() as u32))
         .unwrap_or((1280, 720));
-    let range = super::range::run(shipped.config().clone())?;
+    let lead = detectors.first().ok_or_else(|| {
+        VisionError::Worker("bench vision was given no detector to run".into())
+    })?;
     Ok(VisionReport {
         frames: n,
         width,
         height,
-        range,
-        speedup: pipeline.fps / naive.fps.max(1e-9),
-        pipeline,
+        pipeline: lead.pipeline.clone(),
+        speedup: lead.speedup,
         naive,
+        detectors,
     })
 }
 
@@ -210,9 +241,9 @@ pub fn table(r: &VisionReport) -> String {
             f.opencv_threads
         )
     };
-    format!(
+    let mut out = format!(
         "vision benchmark: {} synthetic frames, {}x{}\n\
-         {:<9} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>6} {:>6} {:>7}\n{}\n{}\nspeedup {:.2}x\n\n{}",
+         {:<9} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>6} {:>6} {:>7}",
         r.frames,
         r.width,
         r.height,
@@ -226,11 +257,28 @@ pub fn table(r: &VisionReport) -> String {
         "full",
         "local",
         "threads",
-        row("pipeline", &r.pipeline),
-        row("naive", &r.naive),
-        r.speedup,
-        super::range::table(&r.range)
-    )
+    );
+    for d in &r.detectors {
+        out.push('\n');
+        out.push_str(&row(d.detector.name(), &d.pipeline));
+    }
+    out.push('\n');
+    out.push_str(&row("naive", &r.naive));
+    for d in &r.detectors {
+        out.push_str(&format!(
+            "\nspeedup {} {:.2}x",
+            d.detector.name(),
+            d.speedup
+        ));
+    }
+    for d in &r.detectors {
+        out.push_str(&format!(
+            "\n\n{}: {}",
+            d.detector.name(),
+            super::range::table(&d.range)
+        ));
+    }
+    out
 }
 
 #[cfg(test)]

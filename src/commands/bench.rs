@@ -1,9 +1,10 @@
 //! `skyframe bench`: performance figures a user can reproduce.
 
-use super::score::pipeline_config;
+use super::score::choose_vision;
 use super::Failure;
 use crate::bench::{footage, paper, photos, search, ui, video, vision};
-use crate::cli::BenchWhat;
+use crate::cli::{BenchWhat, VisionArgs};
+use crate::vision::PipelineConfig;
 use crate::vision::Detector;
 
 /// Runs a benchmark and returns its report.
@@ -17,7 +18,7 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
         } => {
             let detectors = match detector {
                 Some(d) => vec![*d],
-                None => vec![Detector::Truth, Detector::Haar],
+                None => vec![Detector::Truth, Detector::Haar, Detector::Yunet],
             };
             // One core per flight: OpenCV's own pool would have the flights fight.
             crate::vision::use_single_threaded_opencv()
@@ -86,27 +87,38 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
             vision: v,
             ..
         } => {
-            let report = photos::run(dir, pipeline_config(v)?).map_err(|e| match e {
-                photos::PhotoSetError::Vision(v) => Failure::from(v),
-                other => Failure::Input(other.to_string()),
-            })?;
+            let (cfgs, missing) = side_by_side(v)?;
+            let mut reports = Vec::with_capacity(cfgs.len());
+            for cfg in cfgs {
+                reports.push(photos::run(dir, cfg).map_err(|e| match e {
+                    photos::PhotoSetError::Vision(v) => Failure::from(v),
+                    other => Failure::Input(other.to_string()),
+                })?);
+            }
             if *json {
-                serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+                to_json(&SideBySide { detectors: reports })
             } else {
-                Ok(photos::table(&report))
+                let tables: Vec<String> = reports.iter().map(photos::table).collect();
+                Ok(with_note(tables.join("\n\n"), missing))
             }
         }
         BenchWhat::Vision {
             video: Some(file),
+            labels,
             json,
             vision: v,
             ..
         } => {
-            let report = footage::run(file, pipeline_config(v)?)?;
+            let (cfgs, missing) = side_by_side(v)?;
+            let reports =
+                footage::run(file, labels.as_deref(), &cfgs).map_err(|e| match e {
+                    footage::FootageError::Vision(v) => Failure::from(v),
+                    other => Failure::Input(other.to_string()),
+                })?;
             if *json {
-                serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+                to_json(&SideBySide { detectors: reports })
             } else {
-                Ok(footage::table(&report))
+                Ok(with_note(footage::table(&reports), missing))
             }
         }
         BenchWhat::Vision {
@@ -115,20 +127,78 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
             vision: v,
             photos: None,
             video: None,
+            ..
         } => {
             if *frames == 0 || *frames > 10_000 {
                 return Err(Failure::Input(format!(
                     "--frames {frames} is out of range; use 1 to 10000"
                 )));
             }
-            let report = vision::run(*frames, pipeline_config(v)?)?;
+            let (cfgs, missing) = side_by_side(v)?;
+            let report = vision::run(*frames, &cfgs)?;
             if *json {
-                serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+                to_json(&report)
             } else {
-                Ok(vision::table(&report))
+                Ok(with_note(vision::table(&report), missing))
             }
         }
     }
+}
+
+/// Reports of several detectors, side by side.
+#[derive(serde::Serialize)]
+struct SideBySide<T> {
+    detectors: Vec<T>,
+}
+
+fn to_json(v: &impl serde::Serialize) -> Result<String, Failure> {
+    serde_json::to_string(v).map_err(|e| Failure::Runtime(e.to_string()))
+}
+
+fn with_note(table: String, note: Option<String>) -> String {
+    match note {
+        Some(n) => format!("{table}\n\n{n}"),
+        None => table,
+    }
+}
+
+/// The pipelines `bench vision` runs: the detector `--detector` names, else YuNet and
+/// Haar side by side (YuNet, `auto`'s choice, first; left out, with a note saying why,
+/// when its model is not installed).
+fn side_by_side(v: &VisionArgs) -> Result<(Vec<PipelineConfig>, Option<String>), Failure> {
+    use crate::config::settings::DetectorChoice;
+    let given = v.detector.filter(|d| *d != DetectorChoice::Auto);
+    let choices = match given {
+        Some(DetectorChoice::Truth) => {
+            return Err(Failure::Input(
+                "bench vision measures detectors on pixels: use --detector yunet or haar \
+                 (the truth has no pixels to measure)"
+                    .into(),
+            ))
+        }
+        Some(d) => vec![d],
+        None => vec![DetectorChoice::Yunet, DetectorChoice::Haar],
+    };
+    let mut cfgs = Vec::with_capacity(choices.len());
+    let mut note = None;
+    for choice in choices {
+        let args = VisionArgs {
+            detector: Some(choice),
+            ..v.clone()
+        };
+        let chosen = choose_vision(&args, None)?;
+        if given.is_none() && choice == DetectorChoice::Yunet && !chosen.pipeline.model.is_file()
+        {
+            note = Some(format!(
+                "yunet: not run, its model {} is not installed (scripts/setup installs it; \
+                 --model FILE gives another copy)",
+                chosen.pipeline.model.display()
+            ));
+            continue;
+        }
+        cfgs.push(chosen.pipeline);
+    }
+    Ok((cfgs, note))
 }
 
 /// `--jobs`, else the number of cores; 0 is refused.

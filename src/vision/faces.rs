@@ -174,6 +174,22 @@ impl FaceDetector {
         profiles: bool,
         tracked: &[Rect],
     ) -> Result<Vec<Rect>, VisionError> {
+        Ok(self
+            .detect_checked(bgr, gray, profiles, tracked)?
+            .into_iter()
+            .map(|(f, _)| f)
+            .collect())
+    }
+
+    /// As `detect`, each face with whether it had its second look (a frontal face with the
+    /// eye check on).
+    pub fn detect_checked(
+        &mut self,
+        bgr: &Mat,
+        gray: &Mat,
+        profiles: bool,
+        tracked: &[Rect],
+    ) -> Result<Vec<(Rect, bool)>, VisionError> {
         let s = self.params.detect_scale.clamp(0.05, 1.0);
         let small = if s < 1.0 {
             let mut small = Mat::default();
@@ -211,7 +227,11 @@ impl FaceDetector {
                 .into_iter()
                 .filter(|p| !frontal.iter().any(|f| same_face(f, p))),
         );
-        Ok(plausible(faces))
+        let checked = self.eyes.is_some();
+        Ok(plausible(faces)
+            .into_iter()
+            .map(|f| (f, checked && frontal.contains(&f)))
+            .collect())
     }
 
     /// Faces of people too far for `detect` (faces near or under `min_face_px`), found

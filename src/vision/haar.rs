@@ -25,7 +25,24 @@ use std::path::PathBuf;
 use std::sync::mpsc::{self, Receiver, Sender};
 use std::thread::JoinHandle;
 
-type Found = Result<Vec<Rect>, String>;
+/// Faces a full pass found, each with whether it had its second look (the eye check).
+type Found = Result<Vec<(Rect, bool)>, String>;
+
+/// A face the worker found on an older frame, and not found again around where it was on
+/// the current one, still becomes a track when it had the eye check and its frame is at
+/// most this many frames old (a cartoon's or a blurred face the windowed cascade misses
+/// is otherwise never followed; the track's own re-detections decide on it from then on).
+const CHECKED_STALE_FRAMES: u64 = 15;
+
+/// Sets the calling thread's nice value to 19, so that, on a core it shares with the
+/// per-frame work, the full passes only take the time the frames leave over.
+fn lower_priority() {
+    // SAFETY: setpriority and gettid take plain integers and touch no memory of ours.
+    unsafe {
+        let tid = libc::syscall(libc::SYS_gettid) as libc::id_t;
+        libc::setpriority(libc::PRIO_PROCESS, tid, 19);
+    }
+}
 
 /// A full pass asked of the detection thread: the frame, its grey copy, and whether
 /// nothing is tracked (a pass that then finds nobody may be followed by the far pass).
@@ -33,6 +50,8 @@ struct Ask {
     bgr: Mat,
     gray: Mat,
     searching: bool,
+    /// The frame's number.
+    frame: u64,
 }
 
 /// The full-frame cascades on their own thread, fed one frame at a time.
@@ -42,6 +61,8 @@ struct Background {
     busy: bool,
     /// The pending pass ran on footage from before a `reset`: throw its result away.
     stale: bool,
+    /// The frame the pending pass runs on.
+    asked_at: u64,
     worker: Option<JoinHandle<()>>,
 }
 
@@ -54,13 +75,16 @@ impl Background {
         let worker = std::thread::Builder::new()
             .name("vision-detect".into())
             .spawn(move || {
+                lower_priority();
                 let mut empty = 0u64;
                 for ask in req_rx {
-                    let mut found = detector.detect(&ask.bgr, &ask.gray, true, &[]);
+                    let mut found = detector.detect_checked(&ask.bgr, &ask.gray, true, &[]);
                     if let Ok(f) = &found {
                         if ask.searching && f.is_empty() {
                             if empty.is_multiple_of(far_every) {
-                                found = detector.detect_far(&ask.gray);
+                                found = detector
+                                    .detect_far(&ask.gray)
+                                    .map(|f| f.into_iter().map(|r| (r, false)).collect());
                             }
                             empty += 1;
                         }
@@ -76,6 +100,7 @@ impl Background {
             results: res_rx,
             busy: false,
             stale: false,
+            asked_at: 0,
             worker: Some(worker),
         })
     }
@@ -196,8 +221,8 @@ impl HaarFaces {
             0
         };
         let mut full = None;
-        // Whether `full` ran on this very frame (in line) rather than on an older one.
-        let mut fresh = false;
+        // How many frames before this one `full` ran on (0: in line, on this one).
+        let mut age = 0;
         match &mut self.background {
             Some(bg) => {
                 if bg.busy {
@@ -209,6 +234,7 @@ impl HaarFaces {
                             why,
                         })?;
                         if !std::mem::take(&mut bg.stale) {
+                            age = frame - bg.asked_at;
                             full = Some(found);
                         }
                     }
@@ -221,7 +247,9 @@ impl HaarFaces {
                             bgr: bgr.try_clone()?,
                             gray: gray.try_clone()?,
                             searching,
+                            frame,
                         };
+                        bg.asked_at = ask.frame;
                         bg.busy = tx.send(ask).is_ok();
                     }
                 }
@@ -232,23 +260,29 @@ impl HaarFaces {
                 let profiles = self.inline_passes.is_multiple_of(cfg.profile_every.max(1));
                 self.inline_passes += 1;
                 let tracked: Vec<Rect> = self.tracks.iter().map(|k| k.face).collect();
-                let mut found = self.detector.detect(bgr, gray, profiles, &tracked)?;
+                let mut found = self
+                    .detector
+                    .detect_checked(bgr, gray, profiles, &tracked)?;
                 if searching && found.is_empty() {
                     // Nobody near: every `far_every`-th such frame, look for people
                     // too far for the frontal cascade, through their upper body.
                     if self.empty_passes.is_multiple_of(cfg.far_every.max(1)) {
-                        found = self.detector.detect_far(gray)?;
+                        found = self
+                            .detector
+                            .detect_far(gray)?
+                            .into_iter()
+                            .map(|r| (r, false))
+                            .collect();
                     }
                     self.empty_passes += 1;
                 }
-                fresh = true;
                 full = Some(found)
             }
             None => {}
         }
         let full_detection = full.is_some();
         if let Some(found) = full {
-            self.adopt(cfg, found, fresh, gray, hsv, ts)?;
+            self.adopt(found, age, gray, hsv, ts)?;
         }
         Ok((self.tracks.iter().map(|k| k.face).collect(), full_detection))
     }
@@ -260,19 +294,19 @@ impl HaarFaces {
     }
 
     /// Matches full-frame detections to tracks: a face already tracked is left alone,
-    /// the rest start new tracks. A face from a pass on an older frame (the worker's),
-    /// or one no second look has checked (the eye check off), must first be found again
-    /// on the current frame; a face from this frame's own pass has had its second look.
+    /// the rest start new tracks. A face from this frame's own pass (`age` 0) that had its
+    /// second look (the eye check) becomes a track at once; any other must first be found
+    /// again on the current frame, or, from a recent frame (`CHECKED_STALE_FRAMES`), have
+    /// had the eye check.
     fn adopt(
         &mut self,
-        cfg: &PipelineConfig,
-        found: Vec<Rect>,
-        fresh: bool,
+        found: Vec<(Rect, bool)>,
+        age: u64,
         gray: &Mat,
         hsv: &Mat,
         ts: f64,
     ) -> Result<(), VisionError> {
-        for face in found {
+        for (face, checked) in found {
             let hit = self.tracks.iter().find(|k| on_face(&face, &k.face));
             match hit {
                 // Already followed (and re-detected on fresh frames): a full pass, which
@@ -282,11 +316,12 @@ impl HaarFaces {
                     // A new face must be seen again, here and now, before it counts: this
                     // drops one-off false detections and corrects a detection that ran on
                     // an older frame.
-                    let now = if fresh && cfg.faces.verify_eyes {
+                    let now = if age == 0 && checked {
                         Some(face)
                     } else {
                         self.detector
                             .detect_around(gray, face, true, Around::Found)?
+                            .or_else(|| (checked && age <= CHECKED_STALE_FRAMES).then_some(face))
                     };
                     if let Some(now) = now {
                         let mut track = Track::new(self.next_id, now, hsv, ts)?;

@@ -1,12 +1,20 @@
 //! The learned face detector: YuNet on OpenCV DNN (`net.rs`), frame by frame.
 //!
 //! A forward pass costs about 5 ms at 320x192, 9 ms at 480x288, 16 ms at 640x384 and
-//! 61 ms at 1280x736 on one core, so no frame runs it on the whole frame at full size:
+//! 61 ms at 1280x736 on one core, so no frame runs it on the whole frame at full size
+//! (and no frame runs more than one of the first two):
 //! - the global pass: the frame scaled to at most `global_width` wide;
 //! - tiles: the frame at `tile_scale` cut into overlapping `tile` windows, one window a
 //!   pass, for faces too small for the global pass (a person far away);
-//! - each followed face: a window three faces wide around it, scaled so that the face is
-//!   `local_face_px` tall (upscaled when it is small), every frame.
+//! - each followed face: a window three faces wide around it, scaled to fit a square
+//!   `local_input` px wide (the face then a third of that; upscaled when it is small),
+//!   on every frame without a global pass or a tile (on those, the wider pass finds it
+//!   again, or its window waits a frame).
+//!
+//! Each of the three keeps its own network and always feeds it the same input size: a
+//! network given a new size reallocates its layers, which costs more than the pass.
+//!
+//! Only detections whose landmarks sit as a face's do count (`Detection::plausible`).
 //!
 //! While nothing is followed, the global pass and the next tile take turns, one a frame:
 //! a near face is found on the first frame, a far one within a round of the tiles. While
@@ -45,8 +53,9 @@ pub struct YunetParams {
     pub tile_scale: f64,
     /// A tile's size, px (width, height; multiples of 32).
     pub tile: (i32, i32),
-    /// A followed face is looked for scaled to this height, px.
-    pub local_face_px: f64,
+    /// A followed face's window is scaled to fit a square this wide, px (a multiple of
+    /// 32).
+    pub local_input: i32,
     /// While following, a global pass or a tile every this many frames.
     pub full_every: u64,
     /// Misses in a row before a followed face is dropped.
@@ -56,13 +65,13 @@ pub struct YunetParams {
 impl Default for YunetParams {
     fn default() -> Self {
         YunetParams {
-            min_score: 0.6,
-            keep_score: 0.3,
+            min_score: 0.8,
+            keep_score: 0.5,
             nms_iou: 0.3,
             global_width: 480,
             tile_scale: 1.0,
-            tile: (640, 384),
-            local_face_px: 64.0,
+            tile: (480, 288),
+            local_input: 192,
             full_every: 5,
             lost_after: 3,
         }
@@ -78,7 +87,8 @@ struct Followed {
 
 /// YuNet's faces of a stream.
 pub struct YunetFaces {
-    net: YunetNet,
+    /// The networks of the global pass, the tiles and the windows around followed faces.
+    nets: [YunetNet; 3],
     params: YunetParams,
     followed: Vec<Followed>,
     /// Full passes (global or tile) so far: even ones are global while searching.
@@ -91,17 +101,37 @@ pub struct YunetFaces {
 }
 
 /// Where a pass ran: the frame scaled by `scale`, and the part of that scaled frame fed
-/// to the network.
+/// to the network `net` at its input size `input`.
 struct View {
+    net: usize,
+    input: (i32, i32),
     scale: f64,
     roi: CvRect,
 }
 
+/// The networks, by what they look at.
+const GLOBAL: usize = 0;
+const TILE: usize = 1;
+const LOCAL: usize = 2;
+
 impl YunetFaces {
     /// Loads the model at `model`.
     pub fn new(model: &Path, params: YunetParams) -> Result<YunetFaces, VisionError> {
+        let mut nets = [
+            YunetNet::load(model)?,
+            YunetNet::load(model)?,
+            YunetNet::load(model)?,
+        ];
+        // A network's first pass at a size sets up its layers: done here, not on a frame.
+        let blank = |w: i32, h: i32| {
+            Mat::new_rows_cols_with_default(h, w, opencv::core::CV_8UC3, opencv::core::Scalar::all(0.0))
+        };
+        let (tw, th) = params.tile;
+        nets[TILE].detect(&blank(tw, th)?, params.tile, 1.0, params.nms_iou)?;
+        let n = params.local_input;
+        nets[LOCAL].detect(&blank(n, n)?, (n, n), 1.0, params.nms_iou)?;
         Ok(YunetFaces {
-            net: YunetNet::load(model)?,
+            nets,
             params,
             followed: Vec::new(),
             passes: 0,
@@ -134,14 +164,52 @@ impl YunetFaces {
     /// on it.
     pub fn next(&mut self, bgr: &Mat) -> Result<(Vec<Face>, bool), VisionError> {
         self.frames += 1;
-        let mut kept = Vec::with_capacity(self.followed.len());
-        for mut f in std::mem::take(&mut self.followed) {
-            match self.around(bgr, &f.face)? {
-                Some(d) => {
-                    f.face = face_of(d);
-                    f.missed = 0;
+        let searching = self.followed.is_empty();
+        let due = searching || self.frames.is_multiple_of(self.params.full_every.max(1));
+        // The wider pass first: a followed face it finds again needs no window of its own.
+        let mut refound = vec![false; self.followed.len()];
+        if due {
+            let tiles = self.tiles_of(bgr).len();
+            let global_turn = tiles == 0 || self.passes.is_multiple_of(2);
+            self.passes += 1;
+            let found = if global_turn {
+                self.global(bgr)?
+            } else {
+                let i = self.next_tile % tiles;
+                self.next_tile = (i + 1) % tiles;
+                self.tile(bgr, i)?
+            };
+            for d in found.into_iter().filter(|d| d.score >= self.params.min_score) {
+                let face = face_of(d);
+                match self
+                    .followed
+                    .iter()
+                    .position(|f| on_face(&face.rect, &f.face.rect))
+                {
+                    Some(i) if i < refound.len() => {
+                        self.followed[i].face = face;
+                        refound[i] = true;
+                    }
+                    Some(_) => {}
+                    None => self.followed.push(Followed { face, missed: 0 }),
                 }
-                None => f.missed += 1,
+            }
+        }
+        let mut kept = Vec::with_capacity(self.followed.len());
+        for (i, mut f) in std::mem::take(&mut self.followed).into_iter().enumerate() {
+            // Newcomers (past `refound`) were found on this very frame; a face the wider
+            // pass did not see again waits for the next frame's window (one network pass
+            // of the wider kind a frame, at most).
+            if refound.get(i).copied().unwrap_or(true) {
+                f.missed = 0;
+            } else if !due {
+                match self.around(bgr, &f.face)? {
+                    Some(d) => {
+                        f.face = face_of(d);
+                        f.missed = 0;
+                    }
+                    None => f.missed += 1,
+                }
             }
             let allowed = if f.face.side_on() {
                 2 * self.params.lost_after
@@ -153,38 +221,7 @@ impl YunetFaces {
             }
         }
         self.followed = kept;
-
-        let searching = self.followed.is_empty();
-        let due = searching || self.frames.is_multiple_of(self.params.full_every.max(1));
-        if !due {
-            return Ok((self.faces(), false));
-        }
-        let tiles = self.tiles_of(bgr).len();
-        let global_turn = tiles == 0 || self.passes.is_multiple_of(2);
-        self.passes += 1;
-        let found = if global_turn {
-            self.global(bgr)?
-        } else {
-            let i = self.next_tile % tiles;
-            self.next_tile = (i + 1) % tiles;
-            self.tile(bgr, i)?
-        };
-        for d in found {
-            if d.score < self.params.min_score {
-                continue;
-            }
-            let face = face_of(d);
-            match self
-                .followed
-                .iter_mut()
-                .find(|f| on_face(&face.rect, &f.face.rect))
-            {
-                // Seen again by a wider pass: a miss of its window is forgiven.
-                Some(f) => f.missed = 0,
-                None => self.followed.push(Followed { face, missed: 0 }),
-            }
-        }
-        Ok((self.faces(), true))
+        Ok((self.faces(), due))
     }
 
     fn faces(&self) -> Vec<Face> {
@@ -193,41 +230,44 @@ impl YunetFaces {
 
     /// The network on `view` of `bgr`, its detections in `bgr`'s pixels.
     fn run(&mut self, bgr: &Mat, view: View, min: f64) -> Result<Vec<Detection>, VisionError> {
-        let scaled = if (view.scale - 1.0).abs() < 1e-9 {
-            Mat::roi(bgr, view.roi)?.try_clone()?
-        } else {
-            // Only the part looked at is scaled: the window in `bgr`'s pixels.
-            let src = CvRect::new(
+        // The window in `bgr`'s pixels, scaled.
+        let src = clip(
+            CvRect::new(
                 (view.roi.x as f64 / view.scale).floor() as i32,
                 (view.roi.y as f64 / view.scale).floor() as i32,
                 (view.roi.width as f64 / view.scale).ceil() as i32,
                 (view.roi.height as f64 / view.scale).ceil() as i32,
-            );
-            let src = clip(src, bgr.cols(), bgr.rows());
+            ),
+            bgr.cols(),
+            bgr.rows(),
+        );
+        let size = Size::new(
+            ((src.width as f64) * view.scale).round().clamp(1.0, view.input.0 as f64) as i32,
+            ((src.height as f64) * view.scale).round().clamp(1.0, view.input.1 as f64) as i32,
+        );
+        let window = Mat::roi(bgr, src)?;
+        let scaled = if size.width == src.width && size.height == src.height {
+            window.try_clone()?
+        } else {
             let how = if view.scale < 1.0 {
                 imgproc::INTER_AREA
             } else {
                 imgproc::INTER_LINEAR
             };
             let mut out = Mat::default();
-            let size = Size::new(
-                ((src.width as f64) * view.scale).round().max(1.0) as i32,
-                ((src.height as f64) * view.scale).round().max(1.0) as i32,
-            );
-            imgproc::resize(&Mat::roi(bgr, src)?, &mut out, size, 0.0, 0.0, how)?;
-            // Detections are offset from the window's own corner, scaled.
-            return Ok(self
-                .net
-                .detect(&out, min, self.params.nms_iou)?
-                .into_iter()
-                .map(|d| unscale(d, view.scale, src.x as f64, src.y as f64))
-                .collect());
+            imgproc::resize(&window, &mut out, size, 0.0, 0.0, how)?;
+            out
         };
-        Ok(self
-            .net
-            .detect(&scaled, min, self.params.nms_iou)?
+        let (sx, sy) = (
+            size.width as f64 / src.width as f64,
+            size.height as f64 / src.height as f64,
+        );
+        let nms = self.params.nms_iou;
+        Ok(self.nets[view.net]
+            .detect(&scaled, view.input, min, nms)?
             .into_iter()
-            .map(|d| unscale(d, 1.0, view.roi.x as f64, view.roi.y as f64))
+            .filter(Detection::plausible)
+            .map(|d| unscale(d, sx, sy, src.x as f64, src.y as f64))
             .collect())
     }
 
@@ -235,13 +275,17 @@ impl YunetFaces {
     fn global(&mut self, bgr: &Mat) -> Result<Vec<Detection>, VisionError> {
         self.calls.0 += 1;
         let scale = self.global_scale(bgr);
-        let roi = CvRect::new(
-            0,
-            0,
+        let (w, h) = (
             (bgr.cols() as f64 * scale).round() as i32,
             (bgr.rows() as f64 * scale).round() as i32,
         );
-        self.run(bgr, View { scale, roi }, self.params.min_score)
+        let view = View {
+            net: GLOBAL,
+            input: (w, h),
+            scale,
+            roi: CvRect::new(0, 0, w, h),
+        };
+        self.run(bgr, view, self.params.min_score)
     }
 
     fn global_scale(&self, bgr: &Mat) -> f64 {
@@ -279,31 +323,62 @@ impl YunetFaces {
         tiles
     }
 
-    /// Tile `i`.
+    /// Tile `i`: the faces wholly inside it (a face the tile cuts is another tile's, or
+    /// the global pass's) and small enough that the global pass may miss them (a third of
+    /// the tile's height at most).
     fn tile(&mut self, bgr: &Mat, i: usize) -> Result<Vec<Detection>, VisionError> {
         self.calls.1 += 1;
         let roi = self.tiles_of(bgr)[i];
-        let scale = self.params.tile_scale;
-        self.run(bgr, View { scale, roi }, self.params.min_score)
+        let s = self.params.tile_scale;
+        let view = View {
+            net: TILE,
+            input: self.params.tile,
+            scale: s,
+            roi,
+        };
+        let found = self.run(bgr, view, self.params.min_score)?;
+        let (x0, y0) = (roi.x as f64 / s, roi.y as f64 / s);
+        let (x1, y1) = (x0 + roi.width as f64 / s, y0 + roi.height as f64 / s);
+        let (fw, fh) = (bgr.cols() as f64, bgr.rows() as f64);
+        let margin = 2.0;
+        let inside = |r: &Rect| {
+            (r.x > x0 + margin || x0 <= 0.0)
+                && (r.y > y0 + margin || y0 <= 0.0)
+                && (r.x + r.w < x1 - margin || x1 >= fw - 1.0)
+                && (r.y + r.h < y1 - margin || y1 >= fh - 1.0)
+        };
+        let tall = (y1 - y0) / 3.0;
+        Ok(found
+            .into_iter()
+            .filter(|d| d.rect.h <= tall && inside(&d.rect))
+            .collect())
     }
 
     /// The followed face `face` looked for again around where it was.
     fn around(&mut self, bgr: &Mat, face: &Face) -> Result<Option<Detection>, VisionError> {
         let r = face.rect;
-        let win = Rect::new(r.x - r.w, r.y - r.h, 3.0 * r.w, 3.0 * r.h);
+        let side = 3.0 * r.w.max(r.h);
+        let c = r.center();
+        let win = Rect::new(c.x - side / 2.0, c.y - side / 2.0, side, side);
         let Some(src) = roi_in(bgr, win) else {
             return Ok(None);
         };
         self.calls.2 += 1;
-        let scale = (self.params.local_face_px / r.h.max(1.0)).clamp(0.1, 3.0);
+        let n = self.params.local_input;
+        let scale = (n as f64 / side).min(4.0);
         let roi = CvRect::new(
             (src.x as f64 * scale).round() as i32,
             (src.y as f64 * scale).round() as i32,
             (src.width as f64 * scale).round() as i32,
             (src.height as f64 * scale).round() as i32,
         );
-        let found = self.run(bgr, View { scale, roi }, self.params.keep_score)?;
-        let c = r.center();
+        let view = View {
+            net: LOCAL,
+            input: (n, n),
+            scale,
+            roi,
+        };
+        let found = self.run(bgr, view, self.params.keep_score)?;
         Ok(found
             .into_iter()
             .filter(|d| {
@@ -326,16 +401,16 @@ fn clip(r: CvRect, w: i32, h: i32) -> CvRect {
     CvRect::new(x, y, r.width.min(w - x).max(1), r.height.min(h - y).max(1))
 }
 
-/// A detection on an image scaled by `s` whose corner is at (`dx`, `dy`) of the frame
-/// (in the frame's pixels), in the frame's pixels.
-fn unscale(d: Detection, s: f64, dx: f64, dy: f64) -> Detection {
-    let p = |q: Point| Point::new(q.x / s + dx, q.y / s + dy);
+/// A detection on a window scaled by (`sx`, `sy`) whose corner is at (`dx`, `dy`) of the
+/// frame, in the frame's pixels.
+fn unscale(d: Detection, sx: f64, sy: f64, dx: f64, dy: f64) -> Detection {
+    let p = |q: Point| Point::new(q.x / sx + dx, q.y / sy + dy);
     Detection {
         rect: Rect::new(
-            d.rect.x / s + dx,
-            d.rect.y / s + dy,
-            d.rect.w / s,
-            d.rect.h / s,
+            d.rect.x / sx + dx,
+            d.rect.y / sy + dy,
+            d.rect.w / sx,
+            d.rect.h / sy,
         ),
         score: d.score,
         landmarks: d.landmarks.map(p),

@@ -40,6 +40,23 @@ pub struct Detection {
     pub landmarks: [Point; 5],
 }
 
+impl Detection {
+    /// Whether its landmarks sit as a face's do: the eyes between a quarter and two
+    /// thirds of the way down the box, the nose below them and the mouth below the nose.
+    /// The network's false faces (a tuft of hair, a fold of cloth) mostly fail this: on
+    /// the labelled clips their eyes sat in the top seventh of the box.
+    pub fn plausible(&self) -> bool {
+        let [re, le, nose, rm, lm] = self.landmarks;
+        let r = self.rect;
+        let eyes = (re.y + le.y) / 2.0;
+        let mouth = (rm.y + lm.y) / 2.0;
+        r.h > 0.0
+            && (r.y + 0.25 * r.h..=r.y + 0.67 * r.h).contains(&eyes)
+            && nose.y > eyes
+            && mouth > nose.y
+    }
+}
+
 /// The loaded network.
 pub struct YunetNet {
     net: Net,
@@ -100,10 +117,14 @@ impl YunetNet {
     }
 
     /// The faces in `bgr` (8-bit, 3 channels) scoring at least `min_score`, after
-    /// non-maximum suppression at IoU `nms_iou`, in `bgr`'s pixels.
+    /// non-maximum suppression at IoU `nms_iou`, in `bgr`'s pixels. The image is padded
+    /// to `input` (at least its own size, rounded up to a multiple of 32): a network
+    /// given one input size after another reallocates its layers each time, which costs
+    /// more than the pass, so each caller keeps to one size.
     pub fn detect(
         &mut self,
         bgr: &Mat,
+        input: (i32, i32),
         min_score: f64,
         nms_iou: f64,
     ) -> Result<Vec<Detection>, VisionError> {
@@ -111,7 +132,7 @@ impl YunetNet {
         if w < 1 || h < 1 {
             return Ok(Vec::new());
         }
-        let (pw, ph) = (pad32(w), pad32(h));
+        let (pw, ph) = (pad32(w.max(input.0)), pad32(h.max(input.1)));
         let mut padded = Mat::default();
         opencv::core::copy_make_border(
             bgr,
@@ -205,14 +226,30 @@ fn decode(
 }
 
 /// Greedy non-maximum suppression: the best first, and none overlapping a kept one by
-/// more than `iou`.
+/// more than `iou`, or lying mostly (60 %) inside it or around it (a part of a face seen
+/// by one pass, the whole by another).
 pub fn suppress(mut found: Vec<Detection>, iou: f64) -> Vec<Detection> {
     found.sort_by(|a, b| b.score.total_cmp(&a.score));
     let mut kept: Vec<Detection> = Vec::with_capacity(found.len().min(16));
     for d in found {
-        if kept.iter().all(|k| k.rect.iou(&d.rect) <= iou) {
+        if kept
+            .iter()
+            .all(|k| k.rect.iou(&d.rect) <= iou && share_of_smaller(&k.rect, &d.rect) <= 0.6)
+        {
             kept.push(d);
         }
     }
     kept
+}
+
+/// The share of the smaller box that lies inside the other.
+fn share_of_smaller(a: &Rect, b: &Rect) -> f64 {
+    let w = (a.x + a.w).min(b.x + b.w) - a.x.max(b.x);
+    let h = (a.y + a.h).min(b.y + b.h) - a.y.max(b.y);
+    let small = a.area().min(b.area());
+    if w <= 0.0 || h <= 0.0 || small <= 0.0 {
+        0.0
+    } else {
+        w * h / small
+    }
 }
