@@ -131,6 +131,20 @@ fn a_headless_flight_captures_and_keeps_the_photo_with_its_sidecar() {
     );
     assert_eq!(side["style"], "single-thirds");
     assert_eq!(side["strategy"], "servo");
+    // The detector `auto` chose (the model is installed: scripts/setup), in the sidecar
+    // and, with why, in the event log.
+    assert_eq!(side["detector"], "yunet");
+    let chose = v["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["kind"] == "detector")
+        .expect("the detector in the event log");
+    let said = chose["detail"].as_str().unwrap();
+    assert!(
+        said.contains("auto: yunet") && said.contains("face_detection_yunet_2023mar.onnx"),
+        "{said}"
+    );
     assert!(
         side["frame"].as_u64().unwrap() > 0
             && side["telemetry"].is_object()
@@ -320,6 +334,103 @@ fn an_unwritable_state_folder_is_a_warning_not_a_grounding() {
     assert_eq!(out.status.code(), Some(0), "{err}");
     assert!(
         err.contains("skyframe.log") && err.contains("going on without a log"),
+        "{err}"
+    );
+}
+
+#[test]
+fn auto_takes_the_cascade_and_says_so_where_the_model_is_not_installed() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .env("XDG_DATA_HOME", dir.path().join("data"))
+        .env("XDG_STATE_HOME", dir.path().join("state"))
+        .args([
+            "fly",
+            "--headless",
+            "--auto",
+            "--json",
+            "--max-time",
+            "20",
+            "--photos",
+            dir.path().join("photos").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let v = support::cli::json_of(&out);
+    let chose = v["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["kind"] == "detector")
+        .expect("the choice in the event log");
+    let said = chose["detail"].as_str().unwrap();
+    let missing = dir.path().join("data/skyframe/models/face_detection_yunet_2023mar.onnx");
+    assert!(
+        said.contains("auto: haar")
+            && said.contains(missing.to_str().unwrap())
+            && said.contains("scripts/setup"),
+        "{said}"
+    );
+    assert_eq!(v["captured"], true, "{v}");
+    let photo = std::path::PathBuf::from(v["photo"].as_str().unwrap());
+    let side: Value =
+        serde_json::from_slice(&std::fs::read(photo.with_extension("json")).unwrap()).unwrap();
+    assert_eq!(side["detector"], "haar");
+
+    // Asked for by name, a missing model is an error naming the file and the fix.
+    let out = skyframe(&[
+        "fly",
+        "--headless",
+        "--auto",
+        "--detector",
+        "yunet",
+        "--model",
+        "/nonexistent/yunet.onnx",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("/nonexistent/yunet.onnx") && err.contains("scripts/setup"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_profile_names_the_detector_and_a_bad_one_is_refused_by_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("haar.toml");
+    std::fs::write(&good, "base = \"sim\"\n[vision]\ndetector = \"haar\"\n").unwrap();
+    let out = skyframe(&[
+        "fly",
+        "--headless",
+        "--auto",
+        "--json",
+        "--max-time",
+        "20",
+        "--profile",
+        good.to_str().unwrap(),
+        "--photos",
+        dir.path().join("photos").to_str().unwrap(),
+    ]);
+    let v = support::cli::json_of(&out);
+    let photo = std::path::PathBuf::from(v["photo"].as_str().unwrap());
+    let side: Value =
+        serde_json::from_slice(&std::fs::read(photo.with_extension("json")).unwrap()).unwrap();
+    assert_eq!(side["detector"], "haar", "the profile's detector");
+    assert!(
+        !v["events"].as_array().unwrap().iter().any(|e| e["kind"] == "detector"),
+        "nothing to say when no auto choice was made: {v}"
+    );
+
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "base = \"sim\"\n[vision]\ndetector = \"dnn\"\n").unwrap();
+    let out = skyframe(&["fly", "--headless", "--auto", "--profile", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.toml")
+            && err.contains("vision.detector")
+            && err.contains("auto, yunet, haar, truth"),
         "{err}"
     );
 }

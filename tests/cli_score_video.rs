@@ -145,13 +145,77 @@ fn bench_vision_times_the_pipeline_on_a_video() {
         &clip("pan_two_portraits.avi"),
         "--json",
     ]);
+    let both = json_of(&out);
+    let both = both["detectors"].as_array().unwrap();
+    assert_eq!(both.len(), 2, "yunet and haar side by side");
+    for r in both {
+        assert_eq!(r["frames"], 40);
+        assert!(r["labels"].is_null(), "no labels asked for");
+        for run in [&r["native"], &r["hd"]] {
+            assert!(run["fps"].as_f64().unwrap() > 0.0);
+            assert!(
+                run["latency_ms"]["p99"].as_f64().unwrap()
+                    >= run["latency_ms"]["median"].as_f64().unwrap()
+            );
+            assert!(run["frames_with_subjects"].as_u64().unwrap() >= 30, "{r}");
+        }
+        assert_eq!(
+            (r["native"]["width"].as_u64(), r["hd"]["width"].as_u64()),
+            (Some(640), Some(1280))
+        );
+    }
+}
+
+#[test]
+fn bench_vision_measures_precision_and_recall_on_a_labelled_clip() {
+    let labels = clip("Megamind.labels.toml");
+    let out = skyframe(&[
+        "bench",
+        "vision",
+        "--video",
+        &clip("Megamind.avi"),
+        "--labels",
+        &labels,
+        "--detector",
+        "yunet",
+        "--json",
+    ]);
     let r = json_of(&out);
-    assert_eq!(r["frames"], 40);
-    assert!(r["fps"].as_f64().unwrap() > 0.0);
-    assert!(
-        r["latency_ms"]["p99"].as_f64().unwrap() >= r["latency_ms"]["median"].as_f64().unwrap()
-    );
-    assert!(r["frames_with_subjects"].as_u64().unwrap() >= 30, "{r}");
+    let r = &r["detectors"][0];
+    assert_eq!(r["detector"], "yunet");
+    let l = &r["labels"];
+    assert_eq!(l["frames"], 27, "{l}");
+    assert_eq!(l["labelled"], 35, "{l}");
+    // The target: recall at least 0.9 on the labelled frames.
+    assert!(l["recall"].as_f64().unwrap() >= 0.9, "{l}");
+    assert!(l["precision"].as_f64().unwrap() >= 0.9, "{l}");
+
+    // A label past the clip's end, or a bad box, names the file and the fix.
+    let dir = tempfile::tempdir().unwrap();
+    for (text, says) in [
+        ("[[frame]]\nindex = 900\n", "frame 900 is labelled"),
+        (
+            "[[frame]]\nindex = 0\nfaces = [[1, 2, -3, 4]]\n",
+            "positive width",
+        ),
+        ("[[frame]]\nindex = 0\nface = []\n", "unknown field"),
+    ] {
+        let bad = dir.path().join("bad.toml");
+        std::fs::write(&bad, text).unwrap();
+        let out = skyframe(&[
+            "bench",
+            "vision",
+            "--video",
+            &clip("vtest_2s.avi"),
+            "--labels",
+            bad.to_str().unwrap(),
+            "--detector",
+            "haar",
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{text}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("bad.toml") && err.contains(says), "{err}");
+    }
 }
 
 #[test]

@@ -584,11 +584,27 @@ fn layout_of(report: &serde_json::Value) -> Layout {
 /// The portrait, flown by the servo with the cascade, its subject turning as `turns` say;
 /// the report and the number of subjects seen at each tick, with its time.
 fn turning_portrait(turns: Vec<[f64; 2]>) -> (FlightReport, Vec<(f64, u64)>) {
+    let (r, seen) = turning_portrait_with(Detector::Haar, None, turns);
+    (r, seen.into_iter().map(|(t, n, _)| (t, n)).collect())
+}
+
+/// The portrait flown by the servo with `detector`, from `start_y` (north of the
+/// subject, metres; the scene's own when `None`), its subject turning as `turns` say; the
+/// report and, at each tick, its time, the subjects seen and the drone's distance from
+/// the subject.
+fn turning_portrait_with(
+    detector: Detector,
+    start_y: Option<f64>,
+    turns: Vec<[f64; 2]>,
+) -> (FlightReport, Vec<(f64, u64, f64)>) {
     let dir = tempfile::tempdir().unwrap();
     let trace = dir.path().join("trace.jsonl");
     let mut s = scene("portrait");
     s.subjects[0].turns = turns;
-    let f = flight(s, "single-thirds", StrategyKind::Servo, Detector::Haar);
+    if let Some(y) = start_y {
+        s.start.y = y;
+    }
+    let f = flight(s, "single-thirds", StrategyKind::Servo, detector);
     let store = PhotoStore::open(dir.path()).unwrap();
     let report = setup::fly(
         &f,
@@ -606,10 +622,58 @@ fn turning_portrait(turns: Vec<[f64; 2]>) -> (FlightReport, Vec<(f64, u64)>) {
         .lines()
         .map(|l| {
             let v: serde_json::Value = serde_json::from_str(l).unwrap();
-            (v["t"].as_f64().unwrap(), v["subjects"].as_u64().unwrap())
+            let p = &v["pose"];
+            let (x, y) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+            (
+                v["t"].as_f64().unwrap(),
+                v["subjects"].as_u64().unwrap(),
+                x.hypot(y),
+            )
         })
         .collect();
     (report, seen)
+}
+
+#[test]
+fn a_subject_side_on_for_4_s_mid_search_4_m_away_stays_a_subject_for_both_detectors() {
+    // From 2.8 s (the search began at 2.3 s) the subject turns 90 degrees (1 s), stays
+    // side-on for 4 s, and turns back; the drone starts 4 m from them.
+    for detector in [Detector::Yunet, Detector::Haar] {
+        let (r, seen) = turning_portrait_with(detector, Some(-3.95), vec![[2.8, 90.0], [7.8, 180.0]]);
+        let name = detector.name();
+        let found = r
+            .events
+            .iter()
+            .find(|e| e.kind == EventKind::SubjectFound)
+            .unwrap_or_else(|| panic!("{name}: the subject is found: {:?}", r.events));
+        assert!(found.t < 2.8, "{name}: {:?}", r.events);
+        assert!(
+            !r.events.iter().any(|e| e.kind == EventKind::SubjectLost),
+            "{name}: {:?}",
+            r.events
+        );
+        // 4 m away as the head turns.
+        let (_, _, d) = seen.iter().find(|(t, _, _)| *t >= 2.8).unwrap();
+        assert!((3.6..4.4).contains(d), "{name}: {d:.2} m away at 2.8 s");
+        // The drone is in the air for the whole turn, and sees the subject on (nearly)
+        // every tick of it.
+        let landing = r
+            .events
+            .iter()
+            .find(|e| e.kind == EventKind::Landing)
+            .map_or(f64::MAX, |e| e.t);
+        assert!(landing >= 7.8, "{name}: landed at {landing:.1} s");
+        let during: Vec<_> = seen
+            .iter()
+            .filter(|(t, _, _)| (2.8..7.8).contains(t))
+            .collect();
+        let held = during.iter().filter(|(_, n, _)| *n >= 1).count();
+        assert!(
+            held as f64 >= 0.95 * during.len() as f64,
+            "{name}: {held} of {} ticks",
+            during.len()
+        );
+    }
 }
 
 #[test]

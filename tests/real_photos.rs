@@ -11,7 +11,8 @@ fn photos() -> String {
     format!("{}/tests/fixtures/photos", env!("CARGO_MANIFEST_DIR"))
 }
 
-fn bench(extra: &[&str]) -> Value {
+/// `bench vision --photos` with `extra`: each detector's report, by name.
+fn bench(extra: &[&str]) -> Vec<Value> {
     let dir = photos();
     let mut args = vec!["bench", "vision", "--photos", dir.as_str(), "--json"];
     args.extend_from_slice(extra);
@@ -21,26 +22,51 @@ fn bench(extra: &[&str]) -> Value {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    serde_json::from_slice(&out.stdout).expect("one JSON object")
+    let v: Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    v["detectors"].as_array().expect("a report per detector").clone()
+}
+
+fn of<'a>(reports: &'a [Value], detector: &str) -> &'a Value {
+    reports
+        .iter()
+        .find(|r| r["detector"] == detector)
+        .unwrap_or_else(|| panic!("no {detector} report: {reports:?}"))
 }
 
 #[test]
 fn the_labelled_photos_meet_the_precision_and_recall_targets() {
-    let r = bench(&[]);
-    assert_eq!(r["photos"], 19);
-    assert!(r["labelled"].as_u64().unwrap() >= 10, "{r}");
-    let (p, rec) = (
-        r["precision"].as_f64().unwrap(),
-        r["recall"].as_f64().unwrap(),
-    );
-    assert!(p >= 0.95, "precision {p}: {r}");
-    assert!(rec >= 0.90, "recall {rec}: {r}");
+    // Both detectors side by side, the learned one (auto's choice) first.
+    let both = bench(&[]);
+    assert_eq!(both.len(), 2, "{both:?}");
+    assert_eq!(both[0]["detector"], "yunet");
+    for r in &both {
+        assert_eq!(r["photos"], 20);
+        // Faces from 20 px up count: small_faces.jpg holds twelve of 20 to 40 px.
+        assert_eq!(r["labelled"], 23, "{r}");
+    }
+    let figures = |r: &Value| (r["precision"].as_f64().unwrap(), r["recall"].as_f64().unwrap());
+    let (p, rec) = figures(of(&both, "yunet"));
+    assert!(p >= 0.95 && rec >= 0.95, "yunet: precision {p}, recall {rec}");
+    // The cascade keeps its precision; faces under its 36 px floor are beyond it.
+    let haar = of(&both, "haar");
+    let (p, rec) = figures(haar);
+    assert!(p >= 0.95, "haar: precision {p}: {haar}");
+    assert!(rec >= 0.65, "haar: recall {rec}: {haar}");
+    let small = haar["each"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["file"] == "small_faces.jpg")
+        .unwrap();
+    assert!(small["found"].as_u64().unwrap() < 12, "{small}");
 }
 
 #[test]
 fn without_the_eye_check_the_cascade_alone_finds_false_faces() {
     // The paper's detector alone: the same faces, and many things that are not faces.
-    let r = bench(&["--no-eye-check", "--no-profiles"]);
+    let r = bench(&["--detector", "haar", "--no-eye-check", "--no-profiles"]);
+    assert_eq!(r.len(), 1, "--detector names one");
+    let r = &r[0];
     assert!(r["false_faces"].as_u64().unwrap() >= 5, "{r}");
     assert!(r["precision"].as_f64().unwrap() < 0.8, "{r}");
     // Without the profile cascade the cameraman, side-on, is missed.

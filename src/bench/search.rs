@@ -207,7 +207,8 @@ fn jobs(detectors: &[Detector]) -> Result<(Vec<Job>, Runs), String> {
 fn expected_cost(job: &Job) -> u32 {
     let detector = match job.detector {
         Detector::Haar => 10,
-        _ => 1,
+        Detector::Yunet => 6,
+        Detector::Truth => 1,
     };
     let strategy = match job.strategy {
         StrategyKind::Servo => 1,

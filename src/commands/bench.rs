@@ -187,12 +187,12 @@ fn side_by_side(v: &VisionArgs) -> Result<(Vec<PipelineConfig>, Option<String>),
             ..v.clone()
         };
         let chosen = choose_vision(&args, None)?;
-        if given.is_none() && choice == DetectorChoice::Yunet && !chosen.pipeline.model.is_file()
-        {
+        let model = chosen.pipeline.model.clone().unwrap_or_default();
+        if given.is_none() && choice == DetectorChoice::Yunet && !model.is_file() {
             note = Some(format!(
                 "yunet: not run, its model {} is not installed (scripts/setup installs it; \
                  --model FILE gives another copy)",
-                chosen.pipeline.model.display()
+                model.display()
             ));
             continue;
         }

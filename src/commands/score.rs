@@ -42,7 +42,7 @@ pub fn choose_vision(
     profile: Option<&VisionSettings>,
 ) -> Result<Chosen, Failure> {
     let mut cfg = pipeline_config_of(v)?;
-    cfg.model = v
+    let model = v
         .model
         .clone()
         .or_else(|| profile.and_then(|p| p.model.clone()))
@@ -55,11 +55,11 @@ pub fn choose_vision(
         DetectorChoice::Yunet => (Detector::Yunet, None),
         DetectorChoice::Haar => (Detector::Haar, None),
         DetectorChoice::Truth => (Detector::Truth, None),
-        DetectorChoice::Auto if cfg.model.is_file() => (
+        DetectorChoice::Auto if model.is_file() => (
             Detector::Yunet,
             Some(format!(
                 "detector auto: yunet, the model {} is installed",
-                cfg.model.display()
+                model.display()
             )),
         ),
         DetectorChoice::Auto => (
@@ -67,10 +67,11 @@ pub fn choose_vision(
             Some(format!(
                 "detector auto: haar, since the face model {} is not installed (scripts/setup \
                  installs it; --model FILE gives another copy)",
-                cfg.model.display()
+                model.display()
             )),
         ),
     };
+    cfg.model = Some(model);
     cfg.detector = match detector {
         Detector::Yunet => FaceDetectorKind::Yunet,
         Detector::Haar | Detector::Truth => FaceDetectorKind::Haar,

@@ -179,6 +179,9 @@ pub fn core_with(
     // Repeatable runs: full face passes in line, never on a racing worker thread.
     vcfg.background = f.realtime;
     vcfg.circles = f.style.circles.then(Default::default);
+    if vcfg.model.is_none() {
+        vcfg.model = Some(crate::config::paths::installed_model());
+    }
     vcfg.detector = match f.detector {
         Detector::Yunet => FaceDetectorKind::Yunet,
         Detector::Haar | Detector::Truth => FaceDetectorKind::Haar,

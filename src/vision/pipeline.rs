@@ -36,8 +36,10 @@ pub enum FaceDetectorKind {
 pub struct PipelineConfig {
     /// Which detector finds faces.
     pub detector: FaceDetectorKind,
-    /// The YuNet model file (`--model`; the data folder's `models/` by default).
-    pub model: PathBuf,
+    /// The YuNet model file (`--model`); `None` for the one `scripts/setup` installs in
+    /// the data folder's `models/`, which the code that sets vision up fills in (this
+    /// room does not know the data folder).
+    pub model: Option<PathBuf>,
     /// How YuNet runs.
     pub yunet: YunetParams,
     /// The Haar frontal-face cascade file.
@@ -69,14 +71,15 @@ pub struct PipelineConfig {
     pub background: bool,
 }
 
-/// The model path of a configuration nobody set one in (the edge sets the data folder's).
-const MODEL_NOT_SET: &str = "face_detection_yunet_2023mar.onnx";
+/// The model's file name, for a configuration whose model nobody placed (its error then
+/// names the file).
+const MODEL_FILE: &str = "face_detection_yunet_2023mar.onnx";
 
 impl Default for PipelineConfig {
     fn default() -> Self {
         PipelineConfig {
             detector: FaceDetectorKind::Haar,
-            model: PathBuf::from(MODEL_NOT_SET),
+            model: None,
             yunet: YunetParams::default(),
             cascade: super::cascade::default_path(),
             faces: FaceParams::default(),
@@ -117,7 +120,10 @@ impl Pipeline {
     pub fn new(cfg: PipelineConfig) -> Result<Pipeline, VisionError> {
         let faces = match cfg.detector {
             FaceDetectorKind::Haar => Faces::Haar(HaarFaces::new(&cfg)?),
-            FaceDetectorKind::Yunet => Faces::Yunet(YunetFaces::new(&cfg.model, cfg.yunet.clone())?),
+            FaceDetectorKind::Yunet => {
+                let model = cfg.model.clone().unwrap_or_else(|| PathBuf::from(MODEL_FILE));
+                Faces::Yunet(YunetFaces::new(&model, cfg.yunet.clone())?)
+            }
         };
         Ok(Pipeline {
             cfg,

@@ -242,6 +242,7 @@ impl Drop for Station {
 /// The environment a station runs in: HOME and every XDG folder (config, data, state,
 /// and so the log) inside `home`, a known TERM and the PATH.
 pub fn station_env(home: &Path) -> Vec<(String, String)> {
+    share_model(home);
     let h = |sub: &str| home.join(sub).display().to_string();
     vec![
         ("HOME".into(), home.display().to_string()),
@@ -251,6 +252,21 @@ pub fn station_env(home: &Path) -> Vec<(String, String)> {
         ("TERM".into(), "xterm-256color".into()),
         ("PATH".into(), std::env::var("PATH").unwrap_or_default()),
     ]
+}
+
+/// Links the data folder's `models/` that `scripts/setup` filled (this process's, under
+/// the real HOME) into `home`'s data folder, so that a station run with HOME and the XDG
+/// folders in `home` finds the learned detector's model where it looks for it.
+fn share_model(home: &Path) {
+    let Some(real) = skyframe::config::paths::models_dir() else {
+        return;
+    };
+    let data = home.join(".local/share/skyframe");
+    let link = data.join("models");
+    if real.is_dir() && !real.starts_with(home) && link.symlink_metadata().is_err() {
+        std::fs::create_dir_all(&data).unwrap();
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+    }
 }
 
 /// The log a station with HOME in `home` writes.
