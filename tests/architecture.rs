@@ -158,6 +158,22 @@ fn the_rooms_import_each_other_without_cycles() {
 }
 
 #[test]
+fn subjects_reach_the_core_only_through_vision() {
+    let (edges, _) = graph();
+    let imports = |room: &str, to: &str| edges.get(room).is_some_and(|e| e.contains(to));
+    // A link carries frames and telemetry, never what a frame shows: the simulator hands
+    // its truth to vision at set-up, so the links need nothing of the scorer's words.
+    assert!(!allowed("link").contains("compose"));
+    assert!(!imports("link", "compose"));
+    // The vision worker is vision's own, and vision knows nothing of the flight core that
+    // holds it: no circle between the core and the worker.
+    assert!(src().join("vision/worker.rs").is_file());
+    assert!(!src().join("flight/vision_worker.rs").exists());
+    assert!(!allowed("vision").contains("flight"));
+    assert!(!imports("vision", "flight"));
+}
+
+#[test]
 fn the_checks_catch_a_forbidden_import_and_a_cycle() {
     // The reader sees paths in `use` lines and inline, and skips comments.
     let found = imports("use crate::sim::x;\nlet a = crate::link::Stick; // crate::ui\n");

@@ -151,13 +151,24 @@ fn bench_vision_times_the_pipeline_on_a_video() {
     for r in both {
         assert_eq!(r["frames"], 40);
         assert!(r["labels"].is_null(), "no labels asked for");
-        for run in [&r["native"], &r["hd"]] {
+        // YuNet runs in line: it sees the portraits on (nearly) every frame. Haar's full
+        // passes run on a thread that has the time the frames leave, so how soon it
+        // first finds them depends on the machine's load (a pass at 1280x720 costs a
+        // few hundred ms of a busy core); it must find them, and keep them once found.
+        let least = match r["detector"].as_str().unwrap() {
+            "yunet" => [30, 30],
+            _ => [20, 10],
+        };
+        for (run, least) in [&r["native"], &r["hd"]].into_iter().zip(least) {
             assert!(run["fps"].as_f64().unwrap() > 0.0);
             assert!(
                 run["latency_ms"]["p99"].as_f64().unwrap()
                     >= run["latency_ms"]["median"].as_f64().unwrap()
             );
-            assert!(run["frames_with_subjects"].as_u64().unwrap() >= 30, "{r}");
+            assert!(
+                run["frames_with_subjects"].as_u64().unwrap() >= least,
+                "{r}"
+            );
         }
         assert_eq!(
             (r["native"]["width"].as_u64(), r["hd"]["width"].as_u64()),

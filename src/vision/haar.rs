@@ -34,13 +34,20 @@ type Found = Result<Vec<(Rect, bool)>, String>;
 /// is otherwise never followed; the track's own re-detections decide on it from then on).
 const CHECKED_STALE_FRAMES: u64 = 15;
 
-/// Sets the calling thread's nice value to 19, so that, on a core it shares with the
-/// per-frame work, the full passes only take the time the frames leave over.
+/// How much nicer than the thread that starts it the detection thread runs: on a core it
+/// shares with the per-frame work, a frame that comes in takes the core at once (the
+/// frame thread sleeps between frames, so the scheduler puts it first), while the passes
+/// still get a third of the core when both want it, and all that the frames leave.
+const NICER_BY: i32 = 5;
+
+/// Makes the calling thread `NICER_BY` nicer than it is (at most 19).
 fn lower_priority() {
-    // SAFETY: setpriority and gettid take plain integers and touch no memory of ours.
+    // SAFETY: getpriority, setpriority and gettid take plain integers and touch no
+    // memory of ours.
     unsafe {
         let tid = libc::syscall(libc::SYS_gettid) as libc::id_t;
-        libc::setpriority(libc::PRIO_PROCESS, tid, 19);
+        let now = libc::getpriority(libc::PRIO_PROCESS, tid);
+        libc::setpriority(libc::PRIO_PROCESS, tid, (now + NICER_BY).min(19));
     }
 }
 
