@@ -16,7 +16,7 @@
 //! (`photos::matches`); recall counts faces at least `photos::MIN_FACE_PX` tall, and
 //! smaller labelled faces found are counted apart.
 
-use super::photos::{count, matches, MIN_FACE_PX};
+use super::photos::{bad_box, count, matches, rect, MIN_FACE_PX};
 use super::vision::{percentile, Latency};
 use crate::compose::Rect;
 use crate::config::toml_file;
@@ -71,22 +71,15 @@ fn load_labels(path: &Path) -> Result<BTreeMap<u64, Truth>, String> {
         toml_file::parse(&shown.to_string(), &text).map_err(|e| e.to_string())?;
     let mut out = BTreeMap::new();
     for f in parsed.frame {
-        let bad = f
-            .faces
-            .iter()
-            .chain(&f.profiles)
-            .chain(&f.ignore)
-            .find(|b| !(b.iter().all(|v| v.is_finite()) && b[2] > 0.0 && b[3] > 0.0));
-        if let Some(b) = bad {
+        if let Some(b) = bad_box([&f.faces, &f.profiles, &f.ignore]) {
             return Err(format!(
                 "{shown}: frame {}: the box {b:?} needs a positive width and height",
                 f.index
             ));
         }
-        let r = |b: &[f64; 4]| Rect::new(b[0], b[1], b[2], b[3]);
         let truth = Truth {
-            known: f.faces.iter().chain(&f.profiles).map(r).collect(),
-            ignored: f.ignore.iter().map(r).collect(),
+            known: f.faces.iter().chain(&f.profiles).map(rect).collect(),
+            ignored: f.ignore.iter().map(rect).collect(),
         };
         if out.insert(f.index, truth).is_some() {
             return Err(format!("{shown}: frame {} is labelled twice", f.index));

@@ -96,8 +96,17 @@ pub enum PhotoSetError {
     Vision(#[from] VisionError),
 }
 
-fn rect(b: &[f64; 4]) -> Rect {
+/// A labelled `[x, y, w, h]` box as a rectangle.
+pub fn rect(b: &[f64; 4]) -> Rect {
     Rect::new(b[0], b[1], b[2], b[3])
+}
+
+/// The first of the labelled boxes without a finite position and a positive size.
+pub fn bad_box<'a>(lists: [&'a Vec<[f64; 4]>; 3]) -> Option<&'a [f64; 4]> {
+    lists
+        .into_iter()
+        .flatten()
+        .find(|b| !(b.iter().all(|v| v.is_finite()) && b[2] > 0.0 && b[3] > 0.0))
 }
 
 /// Whether a reported face `seen` is the labelled face `label`.
@@ -146,13 +155,7 @@ fn load_labels(dir: &Path) -> Result<Vec<Labelled>, PhotoSetError> {
     let parsed: LabelFile = toml_file::parse(&path.display().to_string(), &text)
         .map_err(|e| PhotoSetError::Labels(e.to_string()))?;
     for (i, p) in parsed.photo.iter().enumerate() {
-        let bad = p
-            .faces
-            .iter()
-            .chain(&p.profiles)
-            .chain(&p.ignore)
-            .find(|b| !(b.iter().all(|v| v.is_finite()) && b[2] > 0.0 && b[3] > 0.0));
-        if let Some(b) = bad {
+        if let Some(b) = bad_box([&p.faces, &p.profiles, &p.ignore]) {
             return Err(PhotoSetError::Labels(format!(
                 "{}: photo {} ({}): the box {b:?} needs a positive width and height",
                 path.display(),

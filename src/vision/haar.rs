@@ -289,7 +289,7 @@ impl HaarFaces {
         }
         let full_detection = full.is_some();
         if let Some(found) = full {
-            self.adopt(found, age, gray, hsv, ts)?;
+            self.adopt(found, age, cfg.faces.verify_eyes, gray, hsv, ts)?;
         }
         Ok((self.tracks.iter().map(|k| k.face).collect(), full_detection))
     }
@@ -301,14 +301,16 @@ impl HaarFaces {
     }
 
     /// Matches full-frame detections to tracks: a face already tracked is left alone,
-    /// the rest start new tracks. A face from this frame's own pass (`age` 0) that had its
-    /// second look (the eye check) becomes a track at once; any other must first be found
-    /// again on the current frame, or, from a recent frame (`CHECKED_STALE_FRAMES`), have
-    /// had the eye check.
+    /// the rest start new tracks. A face from this frame's own pass (`age` 0) becomes a
+    /// track at once when the pass had the eye check on (`verified`: its frontal faces
+    /// had their second look, and its profiles and far faces are rare enough); any other
+    /// must first be found again on the current frame, or, from a recent frame
+    /// (`CHECKED_STALE_FRAMES`), have had the eye check itself.
     fn adopt(
         &mut self,
         found: Vec<(Rect, bool)>,
         age: u64,
+        verified: bool,
         gray: &Mat,
         hsv: &Mat,
         ts: f64,
@@ -323,7 +325,7 @@ impl HaarFaces {
                     // A new face must be seen again, here and now, before it counts: this
                     // drops one-off false detections and corrects a detection that ran on
                     // an older frame.
-                    let now = if age == 0 && checked {
+                    let now = if age == 0 && verified {
                         Some(face)
                     } else {
                         self.detector

@@ -14,7 +14,11 @@
 //! Each of the three keeps its own network and always feeds it the same input size: a
 //! network given a new size reallocates its layers, which costs more than the pass.
 //!
-//! Only detections whose landmarks sit as a face's do count (`Detection::plausible`).
+//! Only detections whose landmarks sit as a face's do count (`Detection::plausible`). A
+//! global pass or a tile reports faces from `look_score`: those from `min_score` are
+//! faces; those under it get a second look on the next frame (two a frame at most), in
+//! their window upscaled, which must find them with `min_score`: a small face scores low
+//! at its own size and higher seen larger, a false one does not.
 //!
 //! While nothing is followed, the global pass and the next tile take turns, one a frame:
 //! a near face is found on the first frame, a far one within a round of the tiles. While
@@ -42,8 +46,16 @@ use std::path::Path;
 pub struct YunetParams {
     /// A new face needs at least this score.
     pub min_score: f64,
+    /// A global pass or a tile reports faces from this score; one under `min_score` gets
+    /// a second look, in a window around it upscaled (`local_input`), which must find it
+    /// with `min_score`.
+    pub look_score: f64,
     /// A followed face is kept when its window finds it with at least this score.
     pub keep_score: f64,
+    /// Faces shorter than this (full resolution, px) are not reported: under it the
+    /// network's faces were as often the background beside a head as the head (on the
+    /// labelled car park, every detection under 10 px).
+    pub min_face_px: f64,
     /// Non-maximum suppression: detections overlapping a better one by more than this
     /// IoU are dropped.
     pub nms_iou: f64,
@@ -66,7 +78,9 @@ impl Default for YunetParams {
     fn default() -> Self {
         YunetParams {
             min_score: 0.8,
+            look_score: 0.4,
             keep_score: 0.5,
+            min_face_px: 10.0,
             nms_iou: 0.3,
             global_width: 480,
             tile_scale: 1.0,
@@ -91,6 +105,8 @@ pub struct YunetFaces {
     nets: [YunetNet; 3],
     params: YunetParams,
     followed: Vec<Followed>,
+    /// Faces a wider pass found under `min_score`, for a second look on the next frame.
+    candidates: Vec<Detection>,
     /// Full passes (global or tile) so far: even ones are global while searching.
     passes: u64,
     /// The next tile of the round.
@@ -108,6 +124,9 @@ struct View {
     scale: f64,
     roi: CvRect,
 }
+
+/// Second looks at candidates a frame takes, at most (each costs a window pass).
+const LOOKS_A_FRAME: usize = 2;
 
 /// The networks, by what they look at.
 const GLOBAL: usize = 0;
@@ -134,6 +153,7 @@ impl YunetFaces {
             nets,
             params,
             followed: Vec::new(),
+            candidates: Vec::new(),
             passes: 0,
             next_tile: 0,
             frames: 0,
@@ -144,26 +164,52 @@ impl YunetFaces {
     /// Forgets every followed face.
     pub fn reset(&mut self) {
         self.followed.clear();
+        self.candidates.clear();
         self.passes = 0;
     }
 
-    /// Every face of a still image: the global pass and every tile.
+    /// Every face of a still image: the global pass and every tile, and a second look
+    /// at each face they found under `min_score`.
     pub fn still(&mut self, bgr: &Mat) -> Result<Vec<Face>, VisionError> {
         let mut found = self.global(bgr)?;
         for i in 0..self.tiles_of(bgr).len() {
             found.extend(self.tile(bgr, i)?);
         }
-        Ok(net::suppress(found, self.params.nms_iou)
+        let mut faces = Vec::new();
+        for d in net::suppress(found, self.params.nms_iou) {
+            if d.score >= self.params.min_score {
+                faces.push(d);
+            } else if let Some(again) = self.second_look(bgr, &d)? {
+                faces.push(again);
+            }
+        }
+        Ok(net::suppress(faces, self.params.nms_iou)
             .into_iter()
-            .filter(|d| d.score >= self.params.min_score)
             .map(face_of)
             .collect())
+    }
+
+    /// The second look at a face a wider pass found under `min_score`: its window,
+    /// upscaled, must find it with `min_score`.
+    fn second_look(&mut self, bgr: &Mat, d: &Detection) -> Result<Option<Detection>, VisionError> {
+        self.around(bgr, &face_of(*d), self.params.min_score)
     }
 
     /// The faces of the next frame of a stream, and whether a global pass or a tile ran
     /// on it.
     pub fn next(&mut self, bgr: &Mat) -> Result<(Vec<Face>, bool), VisionError> {
         self.frames += 1;
+        // Last frame's candidates first, best first, at most `LOOKS_A_FRAME` of them.
+        let mut candidates = std::mem::take(&mut self.candidates);
+        candidates.sort_by(|a, b| b.score.total_cmp(&a.score));
+        for c in candidates.iter().take(LOOKS_A_FRAME) {
+            if let Some(d) = self.second_look(bgr, c)? {
+                let face = face_of(d);
+                if !self.followed.iter().any(|f| on_face(&face.rect, &f.face.rect)) {
+                    self.followed.push(Followed { face, missed: 0 });
+                }
+            }
+        }
         let searching = self.followed.is_empty();
         let due = searching || self.frames.is_multiple_of(self.params.full_every.max(1));
         // The wider pass first: a followed face it finds again needs no window of its own.
@@ -179,19 +225,22 @@ impl YunetFaces {
                 self.next_tile = (i + 1) % tiles;
                 self.tile(bgr, i)?
             };
-            for d in found.into_iter().filter(|d| d.score >= self.params.min_score) {
+            for d in found {
                 let face = face_of(d);
-                match self
+                let on = self
                     .followed
                     .iter()
-                    .position(|f| on_face(&face.rect, &f.face.rect))
-                {
-                    Some(i) if i < refound.len() => {
+                    .position(|f| on_face(&face.rect, &f.face.rect));
+                match on {
+                    Some(i) if i < refound.len() && d.score >= self.params.keep_score => {
                         self.followed[i].face = face;
                         refound[i] = true;
                     }
                     Some(_) => {}
-                    None => self.followed.push(Followed { face, missed: 0 }),
+                    None if d.score >= self.params.min_score => {
+                        self.followed.push(Followed { face, missed: 0 })
+                    }
+                    None => self.candidates.push(d),
                 }
             }
         }
@@ -203,7 +252,8 @@ impl YunetFaces {
             if refound.get(i).copied().unwrap_or(true) {
                 f.missed = 0;
             } else if !due {
-                match self.around(bgr, &f.face)? {
+                let keep = self.params.keep_score;
+                match self.around(bgr, &f.face, keep)? {
                     Some(d) => {
                         f.face = face_of(d);
                         f.missed = 0;
@@ -268,6 +318,7 @@ impl YunetFaces {
             .into_iter()
             .filter(Detection::plausible)
             .map(|d| unscale(d, sx, sy, src.x as f64, src.y as f64))
+            .filter(|d| d.rect.h >= self.params.min_face_px)
             .collect())
     }
 
@@ -285,7 +336,7 @@ impl YunetFaces {
             scale,
             roi: CvRect::new(0, 0, w, h),
         };
-        self.run(bgr, view, self.params.min_score)
+        self.run(bgr, view, self.params.look_score)
     }
 
     fn global_scale(&self, bgr: &Mat) -> f64 {
@@ -336,7 +387,7 @@ impl YunetFaces {
             scale: s,
             roi,
         };
-        let found = self.run(bgr, view, self.params.min_score)?;
+        let found = self.run(bgr, view, self.params.look_score)?;
         let (x0, y0) = (roi.x as f64 / s, roi.y as f64 / s);
         let (x1, y1) = (x0 + roi.width as f64 / s, y0 + roi.height as f64 / s);
         let (fw, fh) = (bgr.cols() as f64, bgr.rows() as f64);
@@ -354,8 +405,13 @@ impl YunetFaces {
             .collect())
     }
 
-    /// The followed face `face` looked for again around where it was.
-    fn around(&mut self, bgr: &Mat, face: &Face) -> Result<Option<Detection>, VisionError> {
+    /// `face` looked for again around where it was, with at least score `min`.
+    fn around(
+        &mut self,
+        bgr: &Mat,
+        face: &Face,
+        min: f64,
+    ) -> Result<Option<Detection>, VisionError> {
         let r = face.rect;
         let side = 3.0 * r.w.max(r.h);
         let c = r.center();
@@ -378,7 +434,7 @@ impl YunetFaces {
             scale,
             roi,
         };
-        let found = self.run(bgr, view, self.params.keep_score)?;
+        let found = self.run(bgr, view, min)?;
         Ok(found
             .into_iter()
             .filter(|d| {
