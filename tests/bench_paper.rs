@@ -8,9 +8,9 @@ use skyframe::commands::setup::{self, SimFlight};
 use skyframe::compose::Style;
 use skyframe::config::settings::StrategyKind;
 use skyframe::flight::headless::HeadlessOptions;
-use skyframe::vision::Detector;
 use skyframe::record::photos::PhotoStore;
 use skyframe::sim::scene::Scene;
+use skyframe::vision::Detector;
 use skyframe::vision::PipelineConfig;
 
 #[test]

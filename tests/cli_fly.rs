@@ -364,7 +364,9 @@ fn auto_takes_the_cascade_and_says_so_where_the_model_is_not_installed() {
         .find(|e| e["kind"] == "detector")
         .expect("the choice in the event log");
     let said = chose["detail"].as_str().unwrap();
-    let missing = dir.path().join("data/skyframe/models/face_detection_yunet_2023mar.onnx");
+    let missing = dir
+        .path()
+        .join("data/skyframe/models/face_detection_yunet_2023mar.onnx");
     assert!(
         said.contains("auto: haar")
             && said.contains(missing.to_str().unwrap())
@@ -418,13 +420,23 @@ fn a_profile_names_the_detector_and_a_bad_one_is_refused_by_key() {
         serde_json::from_slice(&std::fs::read(photo.with_extension("json")).unwrap()).unwrap();
     assert_eq!(side["detector"], "haar", "the profile's detector");
     assert!(
-        !v["events"].as_array().unwrap().iter().any(|e| e["kind"] == "detector"),
+        !v["events"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|e| e["kind"] == "detector"),
         "nothing to say when no auto choice was made: {v}"
     );
 
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, "base = \"sim\"\n[vision]\ndetector = \"dnn\"\n").unwrap();
-    let out = skyframe(&["fly", "--headless", "--auto", "--profile", bad.to_str().unwrap()]);
+    let out = skyframe(&[
+        "fly",
+        "--headless",
+        "--auto",
+        "--profile",
+        bad.to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(

@@ -10,11 +10,11 @@ use skyframe::config::settings::{Limits, StrategyKind};
 use skyframe::drone::Stick;
 use skyframe::flight::drive::Driver;
 use skyframe::flight::headless::{FlightReport, HeadlessOptions};
-use skyframe::vision::Detector;
 use skyframe::flight::{EventKind, FlightCore, Intent, Mode, Phase};
 use skyframe::record::photos::PhotoStore;
 use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::{Scene, Wind};
+use skyframe::vision::Detector;
 use skyframe::vision::PipelineConfig;
 use support::spy::{Sent, Spy};
 
@@ -639,7 +639,8 @@ fn a_subject_side_on_for_4_s_mid_search_4_m_away_stays_a_subject_for_both_detect
     // From 2.8 s (the search began at 2.3 s) the subject turns 90 degrees (1 s), stays
     // side-on for 4 s, and turns back; the drone starts 4 m from them.
     for detector in [Detector::Yunet, Detector::Haar] {
-        let (r, seen) = turning_portrait_with(detector, Some(-3.95), vec![[2.8, 90.0], [7.8, 180.0]]);
+        let (r, seen) =
+            turning_portrait_with(detector, Some(-3.95), vec![[2.8, 90.0], [7.8, 180.0]]);
         let name = detector.name();
         let found = r
             .events

@@ -8,10 +8,10 @@ use skyframe::compose::Style;
 use skyframe::config::settings::StrategyKind;
 use skyframe::drone::Stick;
 use skyframe::flight::drive::Driver;
-use skyframe::vision::Detector;
 use skyframe::flight::{EventKind, FlightCore, Intent, Mode};
 use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::Scene;
+use skyframe::vision::Detector;
 use skyframe::vision::PipelineConfig;
 
 fn core() -> FlightCore {

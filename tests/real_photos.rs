@@ -23,7 +23,10 @@ fn bench(extra: &[&str]) -> Vec<Value> {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
-    v["detectors"].as_array().expect("a report per detector").clone()
+    v["detectors"]
+        .as_array()
+        .expect("a report per detector")
+        .clone()
 }
 
 fn of<'a>(reports: &'a [Value], detector: &str) -> &'a Value {
@@ -44,9 +47,17 @@ fn the_labelled_photos_meet_the_precision_and_recall_targets() {
         // Faces from 20 px up count: small_faces.jpg holds twelve of 20 to 40 px.
         assert_eq!(r["labelled"], 23, "{r}");
     }
-    let figures = |r: &Value| (r["precision"].as_f64().unwrap(), r["recall"].as_f64().unwrap());
+    let figures = |r: &Value| {
+        (
+            r["precision"].as_f64().unwrap(),
+            r["recall"].as_f64().unwrap(),
+        )
+    };
     let (p, rec) = figures(of(&both, "yunet"));
-    assert!(p >= 0.95 && rec >= 0.95, "yunet: precision {p}, recall {rec}");
+    assert!(
+        p >= 0.95 && rec >= 0.95,
+        "yunet: precision {p}, recall {rec}"
+    );
     // The cascade keeps its precision; faces under its 36 px floor are beyond it.
     let haar = of(&both, "haar");
     let (p, rec) = figures(haar);

@@ -263,7 +263,10 @@ pub fn run(
     cfgs: &[PipelineConfig],
 ) -> Result<Vec<FootageReport>, FootageError> {
     crate::vision::use_single_threaded_opencv()?;
-    let truth = labels.map(load_labels).transpose().map_err(FootageError::Labels)?;
+    let truth = labels
+        .map(load_labels)
+        .transpose()
+        .map_err(FootageError::Labels)?;
     let mut video = VideoFile::open(path)?;
     let mut frames = Vec::new();
     while let Some(frame) = video.next_frame()? {

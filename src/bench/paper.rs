@@ -9,10 +9,10 @@ use crate::compose::{Style, PAPER_SIZE_PEAKS};
 use crate::config::settings::StrategyKind;
 use crate::drone::Pose;
 use crate::flight::headless::{FlightReport, HeadlessOptions};
-use crate::vision::Detector;
 use crate::record::photos::PhotoStore;
 use crate::sim::faults::{Fault, FaultPlan};
 use crate::sim::scene::Scene;
+use crate::vision::Detector;
 use crate::vision::PipelineConfig;
 use serde::Serialize;
 

@@ -122,11 +122,7 @@ pub fn matches(seen: &Rect, label: &Rect) -> bool {
 /// Counts a reported face set against the labels of one picture: (labelled faces at least
 /// `MIN_FACE_PX` tall, of those found, reported faces matching a label, reported faces
 /// matching none). `ignore` boxes count neither way.
-pub fn count(
-    reported: &[Rect],
-    known: &[Rect],
-    ignored: &[Rect],
-) -> (usize, usize, usize, usize) {
+pub fn count(reported: &[Rect], known: &[Rect], ignored: &[Rect]) -> (usize, usize, usize, usize) {
     let counted: Vec<&Rect> = known.iter().filter(|k| k.h >= MIN_FACE_PX).collect();
     let found = counted
         .iter()

@@ -8,10 +8,10 @@ use crate::compose::Style;
 use crate::config::settings::StrategyKind;
 use crate::drone::Mount;
 use crate::flight::headless::{self, HeadlessOptions};
-use crate::vision::Detector;
 use crate::record::photos::PhotoStore;
 use crate::sim::oracle;
 use crate::sim::scene::{Scene, BUILTIN};
+use crate::vision::Detector;
 use crate::vision::PipelineConfig;
 use serde::Serialize;
 

@@ -221,9 +221,9 @@ pub fn run(n: usize, cfgs: &[PipelineConfig]) -> Result<VisionReport, VisionErro
         .first()
         .map(|f| (f.image.cols() as u32, f.image.rows() as u32))
         .unwrap_or((1280, 720));
-    let lead = detectors.first().ok_or_else(|| {
-        VisionError::Worker("bench vision was given no detector to run".into())
-    })?;
+    let lead = detectors
+        .first()
+        .ok_or_else(|| VisionError::Worker("bench vision was given no detector to run".into()))?;
     Ok(VisionReport {
         frames: n,
         width,

@@ -4,8 +4,8 @@ use super::score::choose_vision;
 use super::Failure;
 use crate::bench::{footage, paper, photos, search, ui, video, vision};
 use crate::cli::{BenchWhat, VisionArgs};
-use crate::vision::PipelineConfig;
 use crate::vision::Detector;
+use crate::vision::PipelineConfig;
 
 /// Runs a benchmark and returns its report.
 pub fn run(what: &BenchWhat) -> Result<String, Failure> {
@@ -110,11 +110,10 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
             ..
         } => {
             let (cfgs, missing) = side_by_side(v)?;
-            let reports =
-                footage::run(file, labels.as_deref(), &cfgs).map_err(|e| match e {
-                    footage::FootageError::Vision(v) => Failure::from(v),
-                    other => Failure::Input(other.to_string()),
-                })?;
+            let reports = footage::run(file, labels.as_deref(), &cfgs).map_err(|e| match e {
+                footage::FootageError::Vision(v) => Failure::from(v),
+                other => Failure::Input(other.to_string()),
+            })?;
             if *json {
                 to_json(&SideBySide { detectors: reports })
             } else {

@@ -12,13 +12,13 @@ use crate::drone::Pose;
 use crate::flight::headless::{self, FlightLabel, HeadlessOptions};
 use crate::flight::sink::FlightSink;
 use crate::flight::FlightCore;
-use crate::vision::Detector;
 use crate::record::format::Header;
 use crate::record::photos::{self, PhotoStore};
 use crate::record::sinks::RecordPlan;
 use crate::record::writer::{self, Recorder};
 use crate::sim::faults::FaultPlan;
 use crate::sim::scene::Scene;
+use crate::vision::Detector;
 
 /// Parses `X,Y,Z,YAW_DEG`.
 pub fn parse_start(text: &str) -> Result<Pose, Failure> {
@@ -194,8 +194,8 @@ fn connect_core(args: &FlyArgs, s: Setup) -> Result<Built, Failure> {
     };
     let mut parts = s.parts;
     parts.realtime = true;
-    let core =
-        core_with(&parts, link, s.profile.camera, s.profile.rates, None, None).map_err(Failure::Input)?;
+    let core = core_with(&parts, link, s.profile.camera, s.profile.rates, None, None)
+        .map_err(Failure::Input)?;
     Ok(Built {
         core,
         store: s.store,

@@ -3,11 +3,11 @@
 use super::{score_video, term, Failure};
 use crate::cli::{ScoreArgs, VisionArgs};
 use crate::compose::{score, Layout, ScoreReport, Style};
+use crate::config::profiles::VisionSettings;
 use crate::config::styles;
+use crate::config::{paths, settings::DetectorChoice};
 use crate::record::photos::PhotoStore;
 use crate::vision::video_file::is_video;
-use crate::config::profiles::VisionSettings;
-use crate::config::{paths, settings::DetectorChoice};
 use crate::vision::{
     annotate, image_file, Detector, FaceDetectorKind, Pipeline, PipelineConfig, VisionError,
 };
@@ -37,10 +37,7 @@ pub struct Chosen {
 /// The detector and vision settings the command line asks for, over a profile's: the
 /// model is `--model`, else the profile's, else the data folder's; `auto` takes YuNet when
 /// that file is there, else Haar.
-pub fn choose_vision(
-    v: &VisionArgs,
-    profile: Option<&VisionSettings>,
-) -> Result<Chosen, Failure> {
+pub fn choose_vision(v: &VisionArgs, profile: Option<&VisionSettings>) -> Result<Chosen, Failure> {
     let mut cfg = pipeline_config_of(v)?;
     let model = v
         .model

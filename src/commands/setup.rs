@@ -7,12 +7,12 @@ use crate::drone::Pose;
 use crate::finder::CameraModel;
 use crate::flight::capture::PhotoSink;
 use crate::flight::headless::{self, FlightLabel, FlightReport, HeadlessOptions};
-use crate::vision::worker::{VisionWorker, WorkerSpec};
 use crate::flight::{CoreConfig, FlightCore};
 use crate::record::photos::PhotoStore;
 use crate::sim::faults::FaultPlan;
 use crate::sim::link::{SimLink, SimOptions};
 use crate::sim::scene::Scene;
+use crate::vision::worker::{VisionWorker, WorkerSpec};
 use crate::vision::{Detector, FaceDetectorKind, MakeSource, PipelineConfig};
 use std::time::Duration;
 
@@ -186,16 +186,15 @@ pub fn core_with(
         Detector::Yunet => FaceDetectorKind::Yunet,
         Detector::Haar | Detector::Truth => FaceDetectorKind::Haar,
     };
-    let source = match (f.detector, truth) {
-        (Detector::Truth, Some(truth)) => truth,
-        (Detector::Truth, None) => {
-            return Err(
+    let source =
+        match (f.detector, truth) {
+            (Detector::Truth, Some(truth)) => truth,
+            (Detector::Truth, None) => return Err(
                 "--detector truth needs the simulator's geometry; a drone's link has only video"
                     .into(),
-            )
-        }
-        _ => vcfg.clone().maker(),
-    };
+            ),
+            _ => vcfg.clone().maker(),
+        };
     let vision = VisionWorker::start(WorkerSpec {
         source,
         detector: f.detector,

@@ -15,8 +15,8 @@ use crate::sim::render::Renderer;
 use crate::sim::rng::Rng;
 use crate::sim::scene::Scene;
 use crate::sim::truth::{self, TruthFeed, TruthSource};
-use crate::vision::{MakeSource, SubjectSource};
 use crate::sim::world::World;
+use crate::vision::{MakeSource, SubjectSource};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 

@@ -225,7 +225,9 @@ impl TruthFeed {
     /// The truth of frame `index`, while it is kept.
     pub fn of(&self, index: u64) -> Option<Layout> {
         let kept = self.0.lock();
-        kept.iter().find(|(i, _)| *i == index).map(|(_, t)| t.clone())
+        kept.iter()
+            .find(|(i, _)| *i == index)
+            .map(|(_, t)| t.clone())
     }
 }
 

@@ -121,7 +121,10 @@ impl Pipeline {
         let faces = match cfg.detector {
             FaceDetectorKind::Haar => Faces::Haar(HaarFaces::new(&cfg)?),
             FaceDetectorKind::Yunet => {
-                let model = cfg.model.clone().unwrap_or_else(|| PathBuf::from(MODEL_FILE));
+                let model = cfg
+                    .model
+                    .clone()
+                    .unwrap_or_else(|| PathBuf::from(MODEL_FILE));
                 Faces::Yunet(YunetFaces::new(&model, cfg.yunet.clone())?)
             }
         };

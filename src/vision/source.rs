@@ -52,5 +52,4 @@ pub trait SubjectSource: Send {
 
 /// Makes a fresh source (the vision worker makes one on its thread, and another when it
 /// is restarted).
-pub type MakeSource =
-    Arc<dyn Fn() -> Result<Box<dyn SubjectSource>, VisionError> + Send + Sync>;
+pub type MakeSource = Arc<dyn Fn() -> Result<Box<dyn SubjectSource>, VisionError> + Send + Sync>;

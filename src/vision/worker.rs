@@ -305,7 +305,6 @@ fn inject(faults: &Option<FaultHook>, since_takeoff: Option<f64>) {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -143,7 +143,12 @@ impl YunetFaces {
         ];
         // A network's first pass at a size sets up its layers: done here, not on a frame.
         let blank = |w: i32, h: i32| {
-            Mat::new_rows_cols_with_default(h, w, opencv::core::CV_8UC3, opencv::core::Scalar::all(0.0))
+            Mat::new_rows_cols_with_default(
+                h,
+                w,
+                opencv::core::CV_8UC3,
+                opencv::core::Scalar::all(0.0),
+            )
         };
         let (tw, th) = params.tile;
         nets[TILE].detect(&blank(tw, th)?, params.tile, 1.0, params.nms_iou)?;
@@ -205,7 +210,11 @@ impl YunetFaces {
         for c in candidates.iter().take(LOOKS_A_FRAME) {
             if let Some(d) = self.second_look(bgr, c)? {
                 let face = face_of(d);
-                if !self.followed.iter().any(|f| on_face(&face.rect, &f.face.rect)) {
+                if !self
+                    .followed
+                    .iter()
+                    .any(|f| on_face(&face.rect, &f.face.rect))
+                {
                     self.followed.push(Followed { face, missed: 0 });
                 }
             }
@@ -292,8 +301,12 @@ impl YunetFaces {
             bgr.rows(),
         );
         let size = Size::new(
-            ((src.width as f64) * view.scale).round().clamp(1.0, view.input.0 as f64) as i32,
-            ((src.height as f64) * view.scale).round().clamp(1.0, view.input.1 as f64) as i32,
+            ((src.width as f64) * view.scale)
+                .round()
+                .clamp(1.0, view.input.0 as f64) as i32,
+            ((src.height as f64) * view.scale)
+                .round()
+                .clamp(1.0, view.input.1 as f64) as i32,
         );
         let window = Mat::roi(bgr, src)?;
         let scaled = if size.width == src.width && size.height == src.height {

@@ -153,8 +153,7 @@ impl YunetNet {
             false,
             CV_32F,
         )?;
-        self.net
-            .set_input(&blob, "", 1.0, Scalar::all(0.0))?;
+        self.net.set_input(&blob, "", 1.0, Scalar::all(0.0))?;
         let mut outs = Vector::<Mat>::new();
         self.net.forward(&mut outs, &self.names)?;
         self.passes += 1;
@@ -200,7 +199,11 @@ fn decode(
     out: &mut Vec<Detection>,
 ) -> Result<(), VisionError> {
     let (cls, obj, bbox, kps) = (values(cls)?, values(obj)?, values(bbox)?, values(kps)?);
-    let cells = cls.len().min(obj.len()).min(bbox.len() / 4).min(kps.len() / 10);
+    let cells = cls
+        .len()
+        .min(obj.len())
+        .min(bbox.len() / 4)
+        .min(kps.len() / 10);
     let s = stride as f64;
     for idx in 0..cells {
         let score = (cls[idx].clamp(0.0, 1.0) as f64 * obj[idx].clamp(0.0, 1.0) as f64).sqrt();
