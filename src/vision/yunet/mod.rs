@@ -16,7 +16,7 @@
 //!
 //! Only detections whose landmarks sit as a face's do count (`Detection::plausible`). A
 //! global pass or a tile reports faces from `look_score`: those from `min_score` are
-//! faces; those under it get a second look on the next frame (two a frame at most), in
+//! faces; those under it get a second look on the next frame (one a frame, the best), in
 //! their window upscaled, which must find them with `min_score`: a small face scores low
 //! at its own size and higher seen larger, a false one does not.
 //!
@@ -126,7 +126,7 @@ struct View {
 }
 
 /// Second looks at candidates a frame takes, at most (each costs a window pass).
-const LOOKS_A_FRAME: usize = 2;
+const LOOKS_A_FRAME: usize = 1;
 
 /// The networks, by what they look at.
 const GLOBAL: usize = 0;
