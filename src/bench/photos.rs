@@ -102,7 +102,7 @@ pub fn rect(b: &[f64; 4]) -> Rect {
 }
 
 /// The first of the labelled boxes without a finite position and a positive size.
-pub fn bad_box<'a>(lists: [&'a Vec<[f64; 4]>; 3]) -> Option<&'a [f64; 4]> {
+pub fn bad_box(lists: [&Vec<[f64; 4]>; 3]) -> Option<&[f64; 4]> {
     lists
         .into_iter()
         .flatten()
