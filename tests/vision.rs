@@ -284,3 +284,51 @@ fn a_missing_cascade_names_the_file_and_the_package() {
     );
     assert!(msg.contains("opencv-data"), "{msg}");
 }
+
+fn yunet_still() -> Pipeline {
+    Pipeline::new(PipelineConfig {
+        detector: skyframe::vision::FaceDetectorKind::Yunet,
+        // Where scripts/setup installs the model.
+        model: Some(skyframe::config::paths::installed_model()),
+        background: false,
+        ..PipelineConfig::default()
+    })
+    .expect("the YuNet model is installed (scripts/setup)")
+}
+
+fn photo(name: &str) -> Mat {
+    let path = format!(
+        "{}/tests/fixtures/photos/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    image_file::load(Path::new(&path)).unwrap()
+}
+
+#[test]
+fn yunet_anchors_a_face_between_its_eyes_and_knows_a_head_turned_side_on() {
+    let mut p = yunet_still();
+    // Facing the camera: the anchor is between the eyes, in the upper half of the box.
+    let seen = p.still(&photo("astronaut.png")).unwrap();
+    assert_eq!(seen.faces.len(), 1, "{:?}", seen.faces);
+    let face = seen.faces[0];
+    let (turn, anchor) = (face.turn().expect("landmarks"), face.anchor());
+    assert!(turn.abs() < 0.3 && !face.side_on(), "turn {turn}");
+    let r = face.rect;
+    assert!(
+        anchor.y > r.y && anchor.y < r.y + r.h / 2.0,
+        "{anchor:?} in {r:?}"
+    );
+    assert!(
+        (anchor.x - r.center().x).abs() < 0.15 * r.w,
+        "{anchor:?} in {r:?}"
+    );
+    assert_eq!(
+        seen.subjects[0].anchor,
+        Some(anchor),
+        "the subject's anchor"
+    );
+    // The cameraman, side-on behind his tripod: the nose is out past the eyes.
+    let seen = p.still(&photo("camera.png")).unwrap();
+    assert_eq!(seen.faces.len(), 1, "{:?}", seen.faces);
+    assert!(seen.faces[0].side_on(), "turn {:?}", seen.faces[0].turn());
+}

@@ -30,11 +30,6 @@ impl Detector {
             Detector::Truth => "truth",
         }
     }
-
-    /// Whether it reads pixels (the truth does not).
-    pub fn reads_pixels(self) -> bool {
-        self != Detector::Truth
-    }
 }
 
 /// Turns frames into what they show: subjects and lines.
