@@ -109,7 +109,7 @@ impl Drop for EndSignal {
 }
 
 impl VisionWorker {
-    /// Starts a worker (loading the cascade on its thread) and waits until it is ready.
+    /// Starts a worker (making its source on its thread) and waits until it is ready.
     pub fn start(spec: WorkerSpec) -> Result<VisionWorker, VisionError> {
         let circles = spec.circles;
         let (jobs, results, ended) = spawn(&spec, circles, None)?;
