@@ -584,17 +584,18 @@ fn layout_of(report: &serde_json::Value) -> Layout {
 /// The portrait, flown by the servo with the cascade, its subject turning as `turns` say;
 /// the report and the number of subjects seen at each tick, with its time.
 fn turning_portrait(turns: Vec<[f64; 2]>) -> (FlightReport, Vec<(f64, u64)>) {
-    let (r, seen) = turning_portrait_with(Detector::Haar, None, turns);
+    let (r, seen) = turning_portrait_with(Detector::Haar, None, None, turns);
     (r, seen.into_iter().map(|(t, n, _)| (t, n)).collect())
 }
 
 /// The portrait flown by the servo with `detector`, from `start_y` (north of the
-/// subject, metres; the scene's own when `None`), its subject turning as `turns` say; the
-/// report and, at each tick, its time, the subjects seen and the drone's distance from
-/// the subject.
+/// subject, metres; the scene's own when `None`), converging above `tau` (the profile's
+/// when `None`), its subject turning as `turns` say; the report and, at each tick, its
+/// time, the subjects seen and the drone's distance from the subject.
 fn turning_portrait_with(
     detector: Detector,
     start_y: Option<f64>,
+    tau: Option<f64>,
     turns: Vec<[f64; 2]>,
 ) -> (FlightReport, Vec<(f64, u64, f64)>) {
     let dir = tempfile::tempdir().unwrap();
@@ -604,7 +605,10 @@ fn turning_portrait_with(
     if let Some(y) = start_y {
         s.start.y = y;
     }
-    let f = flight(s, "single-thirds", StrategyKind::Servo, detector);
+    let mut f = flight(s, "single-thirds", StrategyKind::Servo, detector);
+    if let Some(tau) = tau {
+        f.tuning.search.tau = tau;
+    }
     let store = PhotoStore::open(dir.path()).unwrap();
     let report = setup::fly(
         &f,
@@ -637,10 +641,16 @@ fn turning_portrait_with(
 #[test]
 fn a_subject_side_on_for_4_s_mid_search_4_m_away_stays_a_subject_for_both_detectors() {
     // From 2.8 s (the search began at 2.3 s) the subject turns 90 degrees (1 s), stays
-    // side-on for 4 s, and turns back; the drone starts 4 m from them.
+    // side-on for 4 s, and turns back; the drone starts 4 m from them. The search is set
+    // to converge only above E 0.9995, so that no photo ends it before the turn does:
+    // the subject must be kept through all of it.
     for detector in [Detector::Yunet, Detector::Haar] {
-        let (r, seen) =
-            turning_portrait_with(detector, Some(-3.95), vec![[2.8, 90.0], [7.8, 180.0]]);
+        let (r, seen) = turning_portrait_with(
+            detector,
+            Some(-3.95),
+            Some(0.9995),
+            vec![[2.8, 90.0], [7.8, 180.0]],
+        );
         let name = detector.name();
         let found = r
             .events
