@@ -124,6 +124,16 @@ pub struct ScoreArgs {
 /// Options of the vision pipeline.
 #[derive(Debug, Args, Clone)]
 pub struct VisionArgs {
+    /// Where faces come from [default: the profile's, auto]: yunet (the learned
+    /// detector; its model is installed by scripts/setup, or give --model), haar (the
+    /// paper's cascade), auto (yunet when its model is installed, else haar), truth (the
+    /// simulator's geometry; simulator flights only).
+    #[arg(long, value_enum, value_name = "DETECTOR")]
+    pub detector: Option<crate::config::settings::DetectorChoice>,
+    /// The YuNet model file [default: face_detection_yunet_2023mar.onnx in the data
+    /// folder's models/, where scripts/setup installs it].
+    #[arg(long, value_name = "FILE.onnx")]
+    pub model: Option<PathBuf>,
     /// The Haar frontal-face cascade [default: haarcascade_frontalface_default.xml from
     /// Debian's opencv-data, /usr/share/opencv4/haarcascades/].
     #[arg(long, value_name = "FILE.xml")]
@@ -203,7 +213,7 @@ pub enum BenchWhat {
         /// Only the rows of this detector [default: both]: the truth rows alone take
         /// seconds, the cascade's minutes.
         #[arg(long, value_enum)]
-        detector: Option<crate::flight::Detector>,
+        detector: Option<crate::vision::Detector>,
     },
     /// The experiments of the paper's Fig. 6, start to end: the pushed circles, one person
     /// in single-thirds and in single-center, the group as the paper flew it (a third
@@ -219,7 +229,7 @@ pub enum BenchWhat {
         json: bool,
         /// Where subjects come from.
         #[arg(long, value_enum, default_value = "truth")]
-        detector: crate::flight::Detector,
+        detector: crate::vision::Detector,
         /// Give up on each flight after this many simulated seconds.
         #[arg(long, value_name = "SECS", default_value_t = 60.0)]
         max_time: f64,
@@ -246,9 +256,10 @@ pub enum BenchWhat {
         #[arg(long, value_name = "SECS", default_value_t = 20.0)]
         seconds: f64,
     },
-    /// The per-frame vision pipeline against the naive baseline, on synthetic footage;
-    /// or precision and recall on a folder of labelled photos (--photos); or the
-    /// pipeline's speed on a video file (--video).
+    /// The per-frame vision pipeline of each detector (yunet and haar side by side, or
+    /// the one --detector names) against the naive baseline on synthetic footage, with
+    /// the detection range; or precision and recall on a folder of labelled photos
+    /// (--photos); or speed, and with --labels precision and recall, on a video (--video).
     Vision {
         /// Frames to run (each contender runs them all).
         #[arg(long, default_value_t = 600)]
@@ -257,9 +268,14 @@ pub enum BenchWhat {
         /// lists each photo's face boxes; tests/fixtures/photos is such a folder).
         #[arg(long, value_name = "DIR", conflicts_with_all = ["frames", "video"])]
         photos: Option<PathBuf>,
-        /// Time the pipeline on the frames of a real video instead (MP4, MOV, AVI, MKV).
+        /// Time the pipeline on the frames of a real video instead (MP4, MOV, AVI, MKV),
+        /// at its own resolution and at 1280x720.
         #[arg(long, value_name = "FILE", conflicts_with = "frames")]
         video: Option<PathBuf>,
+        /// With --video: the clip's hand-labelled faces (TOML, one [[frame]] table per
+        /// labelled frame; tests/fixtures/video has such files), for precision and recall.
+        #[arg(long, value_name = "FILE", requires = "video")]
+        labels: Option<PathBuf>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -367,9 +383,6 @@ pub struct FlyArgs {
     /// The view-finding strategy [default: the profile's].
     #[arg(long, value_enum)]
     pub strategy: Option<crate::config::settings::StrategyKind>,
-    /// Where subjects come from: the Haar cascade, or (simulator) the scene's geometry.
-    #[arg(long, value_enum, default_value = "haar")]
-    pub detector: crate::flight::Detector,
     /// Where photos go [default: the pictures folder's skyframe/].
     #[arg(long, value_name = "DIR")]
     pub photos: Option<PathBuf>,

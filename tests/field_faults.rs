@@ -11,12 +11,13 @@ use skyframe::compose::Style;
 use skyframe::config::profiles;
 use skyframe::config::settings::StrategyKind;
 use skyframe::drone::FlightState;
-use skyframe::flight::{Detector, EventKind, FlightCore, Intent, Mode};
+use skyframe::flight::{EventKind, FlightCore, Intent, Mode};
 use skyframe::link::mavlink::link::MavlinkLink;
 use skyframe::link::tello::link::TelloLink;
 use skyframe::link::Link;
 use skyframe::proto::tello::{COMMAND_PORT, STATE_PORT};
 use skyframe::sim::emulate::{Command, Protocol};
+use skyframe::vision::Detector;
 use skyframe::vision::PipelineConfig;
 use std::net::UdpSocket;
 use std::sync::Mutex;
@@ -42,7 +43,7 @@ fn core_on(link: Box<dyn Link>, profile: &str) -> FlightCore {
         realtime: true,
         faults: Default::default(),
     };
-    core_with(&parts, link, p.camera, p.rates, None).unwrap()
+    core_with(&parts, link, p.camera, p.rates, None, None).unwrap()
 }
 
 fn tello_core() -> FlightCore {

@@ -8,10 +8,10 @@ use crate::compose::Style;
 use crate::config::settings::StrategyKind;
 use crate::drone::Mount;
 use crate::flight::headless::{self, HeadlessOptions};
-use crate::flight::Detector;
 use crate::record::photos::PhotoStore;
 use crate::sim::oracle;
 use crate::sim::scene::{Scene, BUILTIN};
+use crate::vision::Detector;
 use crate::vision::PipelineConfig;
 use serde::Serialize;
 
@@ -207,7 +207,8 @@ fn jobs(detectors: &[Detector]) -> Result<(Vec<Job>, Runs), String> {
 fn expected_cost(job: &Job) -> u32 {
     let detector = match job.detector {
         Detector::Haar => 10,
-        _ => 1,
+        Detector::Yunet => 6,
+        Detector::Truth => 1,
     };
     let strategy = match job.strategy {
         StrategyKind::Servo => 1,

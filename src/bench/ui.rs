@@ -7,7 +7,7 @@ use crate::commands::setup::{core_on, sim_core, sim_options, SimFlight, Tuning};
 use crate::drone::{Frame, Stick, Telemetry};
 use crate::flight::headless::TICK_HZ;
 use crate::flight::live::LiveFlight;
-use crate::flight::{Detector, Intent, Mode, Phase, Snapshot};
+use crate::flight::{Intent, Mode, Phase, Snapshot};
 use crate::link::{Link, LinkError};
 use crate::sim::scene::Scene;
 use crate::ui::app::App;
@@ -15,6 +15,7 @@ use crate::ui::keymap::KeyMap;
 use crate::ui::preview::{Painter, PreviewMode, Rendered, Request};
 use crate::ui::styles::Palette;
 use crate::ui::view;
+use crate::vision::Detector;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use parking_lot::Mutex;
 use ratatui::backend::CrosstermBackend;
@@ -264,12 +265,13 @@ fn abort_latencies(trials: usize) -> Result<Vec<f64>, String> {
     f.realtime = true;
     let sim = crate::sim::link::SimLink::new(f.scene.clone(), sim_options(&f))
         .map_err(|e| e.to_string())?;
+    let truth = sim.truth_source();
     let sent = Arc::new(Mutex::new(Vec::new()));
     let probe = Probe {
         inner: Box::new(sim),
         sent: sent.clone(),
     };
-    let core = core_on(&f, Box::new(probe))?;
+    let core = core_on(&f, Box::new(probe), truth)?;
     let live = LiveFlight::spawn(core);
     let rx = live.snapshots();
     let mut app = App::new(

@@ -117,6 +117,17 @@ pub struct Profile {
     pub preview: PreviewSettings,
     /// What happens when a photo cannot be saved.
     pub on_save_failure: SaveFailure,
+    /// Vision settings.
+    pub vision: VisionSettings,
+}
+
+/// What a profile says of vision.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VisionSettings {
+    /// The face detector (`--detector` overrides it).
+    pub detector: crate::config::settings::DetectorChoice,
+    /// Another copy of the YuNet model (`--model` overrides it).
+    pub model: Option<std::path::PathBuf>,
 }
 
 /// One profile file, as written.
@@ -141,6 +152,7 @@ pub struct ProfileFile {
     #[serde(default)]
     preview: PreviewFile,
     #[serde(default)]
+    vision: VisionFile,
     capture: CaptureFile,
 }
 
@@ -223,6 +235,13 @@ struct KeysFile {
     press_hold_s: Option<f64>,
     #[serde(default)]
     bindings: BTreeMap<String, Vec<String>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct VisionFile {
+    detector: Option<String>,
+    model: Option<std::path::PathBuf>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -315,6 +334,10 @@ fn defaults() -> Profile {
             rate_hz: 5.0,
         },
         on_save_failure: SaveFailure::default(),
+        vision: VisionSettings {
+            detector: crate::config::settings::DetectorChoice::Auto,
+            model: None,
+        },
     }
 }
 
@@ -631,6 +654,19 @@ impl ProfileFile {
                     "\"retry\" (keep the photo in memory and save it again until it is saved) or \"land\"",
                 )
             })?;
+        }
+        if let Some(d) = &self.vision.detector {
+            use crate::config::settings::DetectorChoice;
+            p.vision.detector = DetectorChoice::from_name(d).ok_or_else(|| {
+                c.err(
+                    "vision.detector",
+                    format!("{d:?}"),
+                    &DetectorChoice::names().join(", "),
+                )
+            })?;
+        }
+        if let Some(m) = &self.vision.model {
+            p.vision.model = Some(m.clone());
         }
         Ok(())
     }

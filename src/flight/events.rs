@@ -45,6 +45,8 @@ pub enum EventKind {
     /// Something the operator should know that is not a failure (an unsigned MAVLink
     /// link, strangers on the network, readings not believed).
     Warning,
+    /// Which detector finds the subjects, and why (at set-up).
+    Detector,
     /// Something failed.
     Error,
 }
