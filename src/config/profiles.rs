@@ -153,6 +153,7 @@ pub struct ProfileFile {
     preview: PreviewFile,
     #[serde(default)]
     vision: VisionFile,
+    #[serde(default)]
     capture: CaptureFile,
 }
 
