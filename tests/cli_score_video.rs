@@ -5,7 +5,18 @@ mod support;
 
 use serde_json::Value;
 use std::path::Path;
+use std::sync::{Mutex, MutexGuard};
 use support::cli::{json_of, skyframe};
+
+/// One clip at a time: Haar's full passes run on a thread that gets the time the frames
+/// leave, so how soon the timed bench finds the portraits depends on what else runs.
+/// The tests here each run a whole clip through vision; run side by side, they starve
+/// the timed one (it then found nobody at 1280x720 in the 4 s clip).
+static ONE_CLIP: Mutex<()> = Mutex::new(());
+
+fn one_clip() -> MutexGuard<'static, ()> {
+    ONE_CLIP.lock().unwrap_or_else(|e| e.into_inner())
+}
 
 fn clip(name: &str) -> String {
     format!("{}/tests/fixtures/video/{name}", env!("CARGO_MANIFEST_DIR"))
@@ -26,6 +37,7 @@ fn jpegs(dir: &Path) -> usize {
 
 #[test]
 fn the_best_frames_of_a_clip_are_kept_a_second_apart_with_sidecars() {
+    let _one = one_clip();
     let dir = tempfile::tempdir().unwrap();
     let shown = dir.path().display().to_string();
     let video = clip("pan_two_portraits.avi");
@@ -83,6 +95,7 @@ fn the_best_frames_of_a_clip_are_kept_a_second_apart_with_sidecars() {
 
 #[test]
 fn real_footage_with_faces_too_small_keeps_no_frame() {
+    let _one = one_clip();
     let dir = tempfile::tempdir().unwrap();
     let out = skyframe(&[
         "score",
@@ -103,6 +116,7 @@ fn real_footage_with_faces_too_small_keeps_no_frame() {
 
 #[test]
 fn a_video_that_cannot_be_read_is_refused_by_name() {
+    let _one = one_clip();
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("flight.mp4");
     std::fs::write(&bad, b"this is not a video at all").unwrap();
@@ -138,6 +152,7 @@ fn a_video_that_cannot_be_read_is_refused_by_name() {
 
 #[test]
 fn bench_vision_times_the_pipeline_on_a_video() {
+    let _one = one_clip();
     let out = skyframe(&[
         "bench",
         "vision",
@@ -179,6 +194,7 @@ fn bench_vision_times_the_pipeline_on_a_video() {
 
 #[test]
 fn bench_vision_measures_precision_and_recall_on_a_labelled_clip() {
+    let _one = one_clip();
     let labels = clip("Megamind.labels.toml");
     let out = skyframe(&[
         "bench",
@@ -231,6 +247,7 @@ fn bench_vision_measures_precision_and_recall_on_a_labelled_clip() {
 
 #[test]
 fn a_progress_bar_goes_to_a_terminal_and_not_to_a_pipe() {
+    let _one = one_clip();
     let home = tempfile::tempdir().unwrap();
     let photos = home.path().join("photos");
     let video = clip("pan_two_portraits.avi");

@@ -493,8 +493,19 @@ fn a_restarted_mavlink_vehicle_is_heard_at_its_new_port_shown_landed_and_flies_a
 /// fault): it answers every command but `land`, and reports that it flies.
 fn stuck_tello(stop: std::sync::Arc<std::sync::atomic::AtomicBool>) -> std::thread::JoinHandle<()> {
     use std::sync::atomic::Ordering;
+    // The last test's emulator may still be closing its sockets: retry for a while.
+    let until = Instant::now() + Duration::from_secs(5);
+    let sock = loop {
+        match UdpSocket::bind(("127.0.0.1", COMMAND_PORT)) {
+            Ok(s) => break s,
+            Err(e) if Instant::now() < until => {
+                eprintln!("the command port is still taken ({e}), retrying");
+                std::thread::sleep(Duration::from_millis(100));
+            }
+            Err(e) => panic!("cannot bind the Tello's command port: {e}"),
+        }
+    };
     std::thread::spawn(move || {
-        let sock = UdpSocket::bind(("127.0.0.1", COMMAND_PORT)).unwrap();
         sock.set_read_timeout(Some(Duration::from_millis(100)))
             .unwrap();
         let out = UdpSocket::bind("127.0.0.1:0").unwrap();
