@@ -332,3 +332,49 @@ fn yunet_anchors_a_face_between_its_eyes_and_knows_a_head_turned_side_on() {
     assert_eq!(seen.faces.len(), 1, "{:?}", seen.faces);
     assert!(seen.faces[0].side_on(), "turn {:?}", seen.faces[0].turn());
 }
+
+/// Megamind.avi's first `n` frames through `cfg`'s pipeline, handed over at the clip's
+/// 24 frames a second; the frames with a subject, and the side-on looks.
+fn megamind(cfg: PipelineConfig, n: usize) -> (usize, (u64, u64)) {
+    use skyframe::vision::video_file::VideoFile;
+    use std::time::{Duration, Instant};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/video/Megamind.avi");
+    let mut video = VideoFile::open(&path).unwrap();
+    let mut p = Pipeline::new(cfg).unwrap();
+    let start = Instant::now();
+    let mut with = 0;
+    for i in 0..n {
+        let frame = video
+            .next_frame()
+            .unwrap()
+            .expect("Megamind.avi has 270 frames");
+        let due = start + Duration::from_secs_f64(i as f64 / 24.0);
+        if let Some(wait) = due.checked_duration_since(Instant::now()) {
+            std::thread::sleep(wait);
+        }
+        with += usize::from(!p.process(&frame).unwrap().subjects.is_empty());
+    }
+    (with, p.side_on_looks().unwrap())
+}
+
+#[test]
+fn side_on_looks_around_real_close_faces_never_run_on_the_frames_thread() {
+    // The profile cascade around one of these faces costs more than a frame's time
+    // (35 to 55 ms on one core): with the background thread on, each look runs on its
+    // own thread, and the faces are still followed.
+    let (with, (in_line, threaded)) = megamind(PipelineConfig::default(), 120);
+    assert_eq!(in_line, 0, "side-on looks on the frames' thread");
+    assert!(threaded > 0, "no side-on look ran at all");
+    assert!(with >= 80, "a subject on {with} of 120 frames");
+    // Repeatable runs (background off) keep them in line, as before.
+    let cfg = PipelineConfig {
+        background: false,
+        ..PipelineConfig::default()
+    };
+    let (with, (in_line, threaded)) = megamind(cfg, 60);
+    assert!(
+        in_line > 0 && threaded == 0,
+        "{in_line} in line, {threaded} threaded"
+    );
+    assert!(with >= 40, "a subject on {with} of 60 frames");
+}

@@ -78,6 +78,8 @@ pub struct FaceDetector {
     pub full_calls: u64,
     /// Windowed re-detections so far.
     pub local_calls: u64,
+    /// Windowed side-on looks so far (`profile_around`).
+    pub profile_calls: u64,
     /// Far passes so far.
     pub far_calls: u64,
 }
@@ -123,6 +125,7 @@ impl FaceDetector {
             params,
             full_calls: 0,
             local_calls: 0,
+            profile_calls: 0,
             far_calls: 0,
         })
     }
@@ -289,32 +292,42 @@ impl FaceDetector {
         };
         let img = scaled_any(&view, s)?;
         let found = self.run(&img, lo * face.h * s, hi * face.h * s)?;
-        let mut best = found
+        let best = found
             .into_iter()
             .map(|r| to_rect(r, s, roi.x as f64, roi.y as f64))
             .collect::<Vec<_>>();
-        if best.is_empty() && side_on && self.profile.is_some() {
-            // The head may have turned: look for it side-on before giving up. The
-            // profile cascade is the weaker, so it gets more pixels, finer steps and,
-            // next to a face already tracked, fewer neighbours (measured on renders of
-            // turned heads: docs/vision.md).
-            let (margin, lo, hi) = Around::Found.reach();
-            if let Some(roi) = window_around(gray, face, margin) {
-                let view = Mat::roi(gray, roi)?;
-                let at = (LOCAL_PROFILE_PX / face.h).min(1.0);
-                let img = scaled(&view, at)?;
-                let (min, max) = (lo * face.h * at, hi * face.h * at);
-                best = self
-                    .run_profiles_with(&img, min, max, 1.05, LOCAL_PROFILE_NEIGHBOURS)?
-                    .into_iter()
-                    .map(|r| to_rect(r, at, roi.x as f64, roi.y as f64))
-                    .collect();
-            }
+        if best.is_empty() && side_on {
+            return self.profile_around(gray, face);
         }
-        let c = face.center();
-        Ok(best
+        Ok(nearest(best, face))
+    }
+
+    /// Looks for one face side-on near `face` (full-resolution pixels), as far around it
+    /// as for a found face (a head turning side-on changes its box); the match nearest
+    /// it, if any. The profile cascade is the weaker, so it gets more pixels, finer steps
+    /// and, next to a face already tracked, fewer neighbours (measured on renders of
+    /// turned heads: docs/vision.md). It costs 35 to 55 ms around Megamind.avi's close
+    /// faces on one core, more than a frame's time: with `background` on it runs on its
+    /// own thread (`side_looks.rs`).
+    pub fn profile_around(&mut self, gray: &Mat, face: Rect) -> Result<Option<Rect>, VisionError> {
+        if self.profile.is_none() {
+            return Ok(None);
+        }
+        self.profile_calls += 1;
+        let (margin, lo, hi) = Around::Found.reach();
+        let Some(roi) = window_around(gray, face, margin) else {
+            return Ok(None);
+        };
+        let view = Mat::roi(gray, roi)?;
+        let at = (LOCAL_PROFILE_PX / face.h).min(1.0);
+        let img = scaled(&view, at)?;
+        let (min, max) = (lo * face.h * at, hi * face.h * at);
+        let found: Vec<Rect> = self
+            .run_profiles_with(&img, min, max, 1.05, LOCAL_PROFILE_NEIGHBOURS)?
             .into_iter()
-            .min_by(|a, b| a.center().distance(c).total_cmp(&b.center().distance(c))))
+            .map(|r| to_rect(r, at, roi.x as f64, roi.y as f64))
+            .collect();
+        Ok(nearest(found, face))
     }
 }
 
@@ -352,6 +365,14 @@ fn window_around(gray: &Mat, face: Rect, margin: f64) -> Option<CvRect> {
         face.h * (1.0 + 2.0 * margin),
     );
     roi_in(gray, win)
+}
+
+/// The one of `found` nearest `face`'s centre.
+fn nearest(found: Vec<Rect>, face: Rect) -> Option<Rect> {
+    let c = face.center();
+    found
+        .into_iter()
+        .min_by(|a, b| a.center().distance(c).total_cmp(&b.center().distance(c)))
 }
 
 /// The height a tracked face is scaled to for the profile re-detection, px.

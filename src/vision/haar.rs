@@ -5,7 +5,8 @@
 //! - every track takes one CamShift step (cheap: a window around each face);
 //! - every `local_every` frames a track is re-detected in a small window around it
 //!   (tracks are staggered so they do not all pay on the same frame); a track whose
-//!   re-detections fail `lost_after` times in a row is dropped;
+//!   re-detections fail `lost_after` times in a row is dropped; a frontal miss looks
+//!   side-on, with `background` on on a thread of its own (`side_looks.rs`);
 //! - full passes (frontal, profiles, and the far pass when a search pass found nobody):
 //!   with `background` on, every one runs on its own thread on a copy of the newest
 //!   frame and joins when ready, so no frame waits for one, searching or tracking; a
@@ -16,6 +17,7 @@
 //!   `far_every`-th that found nobody; while tracking, every `full_every` frames.
 
 use super::faces::{on_face, Around, FaceDetector};
+use super::side_looks::{Purpose, SideLooks};
 use super::tracker::Track;
 use super::{PipelineConfig, VisionError};
 use crate::compose::Rect;
@@ -34,6 +36,10 @@ type Found = Result<Vec<(Rect, bool)>, String>;
 /// is otherwise never followed; the track's own re-detections decide on it from then on).
 const CHECKED_STALE_FRAMES: u64 = 15;
 
+/// A followed face whose side-on look is out keeps its misses for at most this many
+/// frames (on a machine too busy to answer, the track's own looks decide again).
+const SIDE_LOOK_WAIT_FRAMES: u64 = 18;
+
 /// How much nicer than the thread that starts it the detection thread runs: on a core it
 /// shares with the per-frame work, a frame that comes in takes the core at once (the
 /// frame thread sleeps between frames, so the scheduler puts it first), while the passes
@@ -41,7 +47,7 @@ const CHECKED_STALE_FRAMES: u64 = 15;
 const NICER_BY: i32 = 5;
 
 /// Makes the calling thread `NICER_BY` nicer than it is (at most 19).
-fn lower_priority() {
+pub(super) fn lower_priority() {
     // SAFETY: getpriority, setpriority and gettid take plain integers and touch no
     // memory of ours.
     unsafe {
@@ -126,6 +132,8 @@ impl Drop for Background {
 pub struct HaarFaces {
     detector: FaceDetector,
     background: Option<Background>,
+    /// With `background` on: the side-on looks, off the frames' thread.
+    side: Option<SideLooks>,
     tracks: Vec<Track>,
     next_id: u64,
     /// Full passes run in line so far (the profile cascade joins some of them).
@@ -149,6 +157,11 @@ impl HaarFaces {
             } else {
                 None
             },
+            side: if cfg.background {
+                Some(SideLooks::start(cfg)?)
+            } else {
+                None
+            },
             tracks: Vec::new(),
             next_id: 1,
             inline_passes: 0,
@@ -166,9 +179,20 @@ impl HaarFaces {
         )
     }
 
+    /// Side-on looks around faces so far: on the frames' thread, and on their own.
+    pub fn side_on_looks(&self) -> (u64, u64) {
+        (
+            self.detector.profile_calls,
+            self.side.as_ref().map_or(0, |s| s.calls),
+        )
+    }
+
     /// Forgets every track.
     pub fn reset(&mut self) {
         self.tracks.clear();
+        if let Some(side) = &mut self.side {
+            side.forget();
+        }
         self.searching_frames = 0;
         if let Some(bg) = &mut self.background {
             bg.stale = bg.busy;
@@ -191,6 +215,7 @@ impl HaarFaces {
         hsv: &Mat,
         ts: f64,
     ) -> Result<(Vec<Rect>, bool), VisionError> {
+        self.take_side_answers(hsv, ts)?;
         for track in &mut self.tracks {
             track.follow(hsv, ts)?;
         }
@@ -199,15 +224,7 @@ impl HaarFaces {
         let mut kept = Vec::with_capacity(self.tracks.len());
         for mut track in std::mem::take(&mut self.tracks) {
             if (frame + track.id).is_multiple_of(every) {
-                // A face missed frontally once may have turned: look side-on as well.
-                let side_on = track.missed > 0;
-                let found =
-                    self.detector
-                        .detect_around(gray, track.face, side_on, Around::Followed)?;
-                match found {
-                    Some(face) => track.confirm(face, hsv, ts)?,
-                    None => track.missed += 1,
-                }
+                self.look_again(&mut track, gray, hsv, ts, frame)?;
             }
             if track.missed < lost_after {
                 kept.push(track);
@@ -289,9 +306,85 @@ impl HaarFaces {
         }
         let full_detection = full.is_some();
         if let Some(found) = full {
-            self.adopt(found, age, cfg.faces.verify_eyes, gray, hsv, ts)?;
+            self.adopt(found, age, cfg.faces.verify_eyes, gray, hsv, ts, frame)?;
         }
         Ok((self.tracks.iter().map(|k| k.face).collect(), full_detection))
+    }
+
+    /// Re-detects `track` around where it is followed. Frontal first; a miss looks
+    /// side-on (the head may have turned): in line, or with `background` on, on the
+    /// side-on thread, the track keeping its misses while the look is out.
+    fn look_again(
+        &mut self,
+        track: &mut Track,
+        gray: &Mat,
+        hsv: &Mat,
+        ts: f64,
+        frame: u64,
+    ) -> Result<(), VisionError> {
+        let Some(side) = &mut self.side else {
+            // In line: side-on only after a first miss (it costs more than a frame).
+            let side_on = track.missed > 0;
+            let found = self
+                .detector
+                .detect_around(gray, track.face, side_on, Around::Followed)?;
+            match found {
+                Some(face) => track.confirm(face, hsv, ts)?,
+                None => track.missed += 1,
+            }
+            return Ok(());
+        };
+        let purpose = Purpose::Track(track.id);
+        if side
+            .out_since(purpose)
+            .is_some_and(|asked| frame - asked <= SIDE_LOOK_WAIT_FRAMES)
+        {
+            return Ok(());
+        }
+        let found = self
+            .detector
+            .detect_around(gray, track.face, false, Around::Followed)?;
+        match found {
+            Some(face) => track.confirm(face, hsv, ts)?,
+            None => {
+                track.missed += 1;
+                if side.out_since(purpose).is_none() {
+                    side.ask(gray, track.face, purpose, frame)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Applies the side-on looks answered since the last frame: a followed face seen
+    /// side-on has its misses forgiven (its box stays where CamShift has it now); a full
+    /// pass's face seen side-on becomes a track.
+    fn take_side_answers(&mut self, hsv: &Mat, ts: f64) -> Result<(), VisionError> {
+        let Some(side) = &mut self.side else {
+            return Ok(());
+        };
+        for answer in side.answers()? {
+            let Some(face) = answer.found else {
+                continue;
+            };
+            match answer.purpose {
+                Purpose::Track(id) => {
+                    if let Some(track) = self.tracks.iter_mut().find(|k| k.id == id) {
+                        track.missed = 0;
+                        track.confirmations += 1;
+                    }
+                }
+                Purpose::Candidate => {
+                    if !self.tracks.iter().any(|k| on_face(&face, &k.face)) {
+                        let mut track = Track::new(self.next_id, face, hsv, ts)?;
+                        track.confirmations += 1;
+                        self.tracks.push(track);
+                        self.next_id += 1;
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Forgets the tracks and the search (the circle target is looked for instead).
@@ -306,6 +399,7 @@ impl HaarFaces {
     /// had their second look, and its profiles and far faces are rare enough); any other
     /// must first be found again on the current frame, or, from a recent frame
     /// (`CHECKED_STALE_FRAMES`), have had the eye check itself.
+    #[allow(clippy::too_many_arguments)]
     fn adopt(
         &mut self,
         found: Vec<(Rect, bool)>,
@@ -314,6 +408,7 @@ impl HaarFaces {
         gray: &Mat,
         hsv: &Mat,
         ts: f64,
+        frame: u64,
     ) -> Result<(), VisionError> {
         for (face, checked) in found {
             let hit = self.tracks.iter().find(|k| on_face(&face, &k.face));
@@ -325,13 +420,19 @@ impl HaarFaces {
                     // A new face must be seen again, here and now, before it counts: this
                     // drops one-off false detections and corrects a detection that ran on
                     // an older frame.
+                    let side_on = self.side.is_none();
                     let now = if age == 0 && verified {
                         Some(face)
                     } else {
                         self.detector
-                            .detect_around(gray, face, true, Around::Found)?
+                            .detect_around(gray, face, side_on, Around::Found)?
                             .or_else(|| (checked && age <= CHECKED_STALE_FRAMES).then_some(face))
                     };
+                    if let (None, Some(side)) = (now, &mut self.side) {
+                        // Perhaps side-on: its own thread looks, and the answer makes
+                        // the track (`take_side_answers`).
+                        side.ask(gray, face, Purpose::Candidate, frame)?;
+                    }
                     if let Some(now) = now {
                         let mut track = Track::new(self.next_id, now, hsv, ts)?;
                         track.confirmations += 1;

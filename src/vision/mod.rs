@@ -25,6 +25,7 @@ pub mod lines;
 pub mod mat;
 pub mod observation;
 pub mod pipeline;
+pub mod side_looks;
 pub mod source;
 pub mod tracker;
 pub mod verify;

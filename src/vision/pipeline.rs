@@ -154,6 +154,15 @@ impl Pipeline {
         }
     }
 
+    /// Haar's windowed side-on looks so far: on the frames' thread, and on their own
+    /// thread (with `background` on, all of them). None for YuNet, which has no such look.
+    pub fn side_on_looks(&self) -> Option<(u64, u64)> {
+        match &self.faces {
+            Faces::Haar(h) => Some(h.side_on_looks()),
+            Faces::Yunet(_) => None,
+        }
+    }
+
     /// Forgets every track (the camera jumped, or a new sequence starts).
     pub fn reset(&mut self) {
         match &mut self.faces {
