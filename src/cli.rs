@@ -75,6 +75,29 @@ pub enum Command {
     Bench(BenchArgs),
     /// Draw a `fly --trace` file: E and its terms, the sticks, tau, convergence and photos.
     Plot(PlotArgs),
+    /// Print a shell's completion script: `skyframe completions bash > ~/.local/share/bash-completion/completions/skyframe`.
+    Completions(CompletionsArgs),
+    /// Print the manual page (roff): `skyframe man | man -l -`.
+    Man,
+}
+
+/// `skyframe completions`.
+#[derive(Debug, Args)]
+pub struct CompletionsArgs {
+    /// The shell to complete for.
+    #[arg(value_enum)]
+    pub shell: CompletionShell,
+}
+
+/// The shells `skyframe completions` writes for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CompletionShell {
+    /// GNU Bash.
+    Bash,
+    /// Z shell.
+    Zsh,
+    /// The friendly interactive shell.
+    Fish,
 }
 
 /// `skyframe plot`.
@@ -158,6 +181,9 @@ pub struct VisionArgs {
 pub struct ListArgs {
     /// Which kind of thing to list.
     pub what: ListWhat,
+    /// Print JSON instead of a table (paths).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// What `skyframe list` can list.
@@ -171,6 +197,9 @@ pub enum ListWhat {
     Themes,
     /// Drone profiles: shipped, and the user's in ~/.config/skyframe/profiles.
     Profiles,
+    /// The folders skyframe reads and writes: config, data, state (the log), photos,
+    /// recordings.
+    Paths,
 }
 
 /// `skyframe oracle`.

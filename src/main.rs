@@ -10,7 +10,10 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     skyframe::ui::terminal::install_panic_hook();
     // Every command that flies, scores or serves keeps a log; `list` does not.
-    if !matches!(cli.command, Some(Command::List(_))) {
+    if !matches!(
+        cli.command,
+        Some(Command::List(_) | Command::Completions(_) | Command::Man)
+    ) {
         // No log is no reason to keep a drone on the ground: say so, and go on.
         let command = match &cli.command {
             None | Some(Command::Fly(_)) => "fly",
@@ -21,6 +24,7 @@ fn main() -> ExitCode {
             Some(Command::Emulate(_)) => "emulate",
             Some(Command::Bench(_)) => "bench",
             Some(Command::Plot(_)) => "plot",
+            Some(Command::Completions(_) | Command::Man) => "help",
         };
         if let Err(failure) = commands::log::init(cli.log_level, None, command) {
             let _ = writeln!(
@@ -33,12 +37,14 @@ fn main() -> ExitCode {
         None => commands::fly::run(&cli.fly),
         Some(Command::Fly(args)) => commands::fly::run(args),
         Some(Command::Score(args)) => commands::score::run(args).map(|t| (t, 0)),
-        Some(Command::List(args)) => commands::list::run(args.what).map(|t| (t, 0)),
+        Some(Command::List(args)) => commands::list::run(args).map(|t| (t, 0)),
         Some(Command::Oracle(args)) => commands::oracle::run(args).map(|t| (t, 0)),
         Some(Command::Replay(args)) => commands::replay::run(args).map(|t| (t, 0)),
         Some(Command::Emulate(args)) => commands::emulate::run(args).map(|t| (t, 0)),
         Some(Command::Bench(args)) => commands::bench::run(&args.what).map(|t| (t, 0)),
         Some(Command::Plot(args)) => commands::plot::run(args).map(|t| (t, 0)),
+        Some(Command::Completions(args)) => commands::help::completions(args.shell).map(|t| (t, 0)),
+        Some(Command::Man) => commands::help::man().map(|t| (t, 0)),
     };
     match result {
         Ok((text, code)) => {

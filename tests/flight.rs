@@ -886,3 +886,62 @@ fn the_staged_group_is_photographed_as_two_then_as_three_once_the_third_is_found
         }
     }
 }
+
+#[test]
+fn a_style_or_strategy_switch_is_logged_with_what_it_was() {
+    let (mut core, _) = spied_core("portrait", Limits::default());
+    let rx = core.subscribe();
+    until_searching_with_a_stick(&mut core);
+    core.handle(Intent::SetStyle(Style::builtin("single-center").unwrap()));
+    core.handle(Intent::SetStrategy(StrategyKind::Simplex));
+    let settings: Vec<String> = core
+        .events()
+        .iter()
+        .filter(|e| e.kind == EventKind::Setting)
+        .map(|e| e.detail.clone())
+        .collect();
+    assert_eq!(
+        settings,
+        [
+            "style single-center (was single-thirds), searching again",
+            "strategy simplex (was servo), searching again"
+        ]
+    );
+    core.handle(Intent::Abort);
+    core.handle(Intent::SetStyle(Style::builtin("group").unwrap()));
+    let last = core.events().last().unwrap();
+    assert_eq!(
+        (last.kind, last.detail.as_str()),
+        (EventKind::Setting, "style group (was single-center)"),
+        "in manual the search does not start again"
+    );
+    tick(&mut core);
+    assert_eq!(rx.borrow().style, "group");
+}
+
+#[test]
+fn the_flight_time_left_follows_the_battery_drain_in_the_air() {
+    let (mut core, _) = spied_core("portrait", Limits::default());
+    let rx = core.subscribe();
+    core.handle(Intent::Arm);
+    core.handle(Intent::TakeOff);
+    for _ in 0..(5 * 30) {
+        tick(&mut core);
+    }
+    assert_eq!(rx.borrow().battery_left_s, None, "too few readings yet");
+    for _ in 0..(25 * 30) {
+        tick(&mut core);
+    }
+    let snap = rx.borrow().clone();
+    let battery = snap.telemetry.unwrap().battery;
+    let land = snap.battery_thresholds[1];
+    // The simulator drains 0.12 % a second in the air.
+    let want = (battery - land) / 0.12;
+    let left = snap
+        .battery_left_s
+        .expect("an estimate after 30 s in the air");
+    assert!(
+        (left - want).abs() < want * 0.05,
+        "{left:.0} s left, want about {want:.0} s"
+    );
+}

@@ -143,3 +143,38 @@ fn preview_modes_draw_the_overlay_or_say_why_not() {
     let hb = screen(&app, 160, 48);
     assert!(hb.contains('▀') || hb.contains('▄'), "{hb}");
 }
+
+#[test]
+fn every_event_kind_stands_apart_from_its_text_and_the_flight_time_left_shows() {
+    use skyframe::flight::{Event, EventKind};
+    let mut snap = snapshot(Phase::Searching);
+    for (kind, detail) in [
+        (EventKind::SearchRestarted, "the subjects changed"),
+        (EventKind::BatteryCritical, "battery 15 %"),
+        (
+            EventKind::Setting,
+            "style group (was single-thirds), searching again",
+        ),
+    ] {
+        snap.events.push(Event {
+            t: 41.0,
+            kind,
+            detail: detail.into(),
+        });
+    }
+    let app = app_with(snap);
+    for (w, h) in [(80, 24), (160, 48)] {
+        let text = screen(&app, w, h);
+        for want in [
+            "search_restarted the subjects changed",
+            "battery_critical battery 15 %",
+            "setting          style group",
+        ] {
+            assert!(text.contains(want), "{w}x{h}: no {want:?} in\n{text}");
+        }
+    }
+    let text = screen(&app, 160, 48);
+    assert!(text.contains("76 %  ~10 min to 15 %"), "{text}");
+    let text = screen(&app, 80, 24);
+    assert!(text.contains("bat 76% ~10 min"), "{text}");
+}

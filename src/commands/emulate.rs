@@ -3,9 +3,10 @@
 use super::Failure;
 use crate::cli::EmulateArgs;
 use crate::config::input_file;
-use crate::sim::emulate::{stop_on_signals, EmulatorOptions, Protocol};
+use crate::sim::emulate::{stop_on_signals, EmulatorOptions, PeerNotice, Protocol};
 use crate::sim::faults::FaultPlan;
 use crate::sim::scene::Scene;
+use std::io::Write;
 
 /// Serves until SIGINT or SIGTERM.
 pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
@@ -55,7 +56,9 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
             )
         }
     };
+    let (peers_tx, peers_rx) = std::sync::mpsc::channel();
     let opts = EmulatorOptions {
+        peers: PeerNotice::to(peers_tx),
         bind: args.bind,
         faults: FaultPlan(args.inject.clone()),
         gcs_port: args.gcs_port,
@@ -66,14 +69,25 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
     let (tx, rx) = std::sync::mpsc::channel();
     let protocol = args.protocol;
     let worker = std::thread::spawn(move || protocol.serve(&opts, stop, Some(tx)));
+    // stderr may be closed by whoever started us: a failed write must not panic.
     if rx.recv().is_ok() {
-        eprintln!(
-            "skyframe: emulating {:?} on {} ({}); Ctrl-C stops",
-            protocol,
+        let _ = writeln!(
+            std::io::stderr(),
+            "skyframe: emulating {} on {} ({}); Ctrl-C stops",
+            protocol.describe(),
             args.bind,
             protocol.ports()
         );
     }
+    // The notice's sender lives as long as the emulator: this ends when it stops.
+    std::thread::spawn(move || {
+        for from in peers_rx {
+            let _ = writeln!(
+                std::io::stderr(),
+                "skyframe: a ground station is talking to the emulator from {from}"
+            );
+        }
+    });
     match worker.join() {
         Ok(Ok(())) => Ok("skyframe: emulator stopped".into()),
         Ok(Err(e)) => Err(Failure::Runtime(e.to_string())),

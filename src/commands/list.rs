@@ -1,23 +1,33 @@
-//! `skyframe list`: the names the command line accepts.
+//! `skyframe list`: the names the command line accepts, and the folders skyframe uses.
+//! Each list is a table for people or, with `--json`, an array (an object for `paths`)
+//! for scripts.
 
+use super::table::{Align, Table};
 use super::Failure;
-use crate::cli::ListWhat;
+use crate::cli::{ListArgs, ListWhat};
 use crate::config::styles::{self, StyleSource};
+use crate::config::ConfigError;
 use crate::sim::scene::{Scene, BUILTIN};
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
 
 /// Runs `list` and returns what to print; a broken user file is listed with its error.
-pub fn run(what: ListWhat) -> Result<String, Failure> {
-    match what {
-        ListWhat::Styles => Ok(list_styles()),
-        ListWhat::Scenes => list_scenes(),
-        ListWhat::Themes => Ok(list_named("theme", crate::config::themes::names(), |n| {
+pub fn run(args: &ListArgs) -> Result<String, Failure> {
+    let (table, value) = match args.what {
+        ListWhat::Styles => list_styles(),
+        ListWhat::Scenes => list_scenes()?,
+        ListWhat::Themes => list_named("theme", crate::config::themes::names(), |n| {
             crate::config::themes::load(n, false).map(|t| t.description)
-        })),
-        ListWhat::Profiles => Ok(list_named(
-            "profile",
-            crate::config::profiles::names(),
-            |n| crate::config::profiles::load(n).map(|p| p.description),
-        )),
+        }),
+        ListWhat::Profiles => list_named("profile", crate::config::profiles::names(), |n| {
+            crate::config::profiles::load(n).map(|p| p.description)
+        }),
+        ListWhat::Paths => list_paths(),
+    };
+    if args.json {
+        serde_json::to_string_pretty(&value).map_err(|e| Failure::Runtime(e.to_string()))
+    } else {
+        Ok(table.render())
     }
 }
 
@@ -25,57 +35,146 @@ pub fn run(what: ListWhat) -> Result<String, Failure> {
 fn list_named(
     noun: &str,
     names: Vec<String>,
-    describe: impl Fn(&str) -> Result<String, crate::config::ConfigError>,
-) -> String {
-    let mut out = format!("{noun:<12} description\n");
+    describe: impl Fn(&str) -> Result<String, ConfigError>,
+) -> (Table, Value) {
+    let mut table = Table::new(&[(noun, Align::Left), ("description", Align::Left)]);
+    let mut rows = Vec::new();
     for name in names {
         match describe(&name) {
-            Ok(d) => out.push_str(&format!("{name:<12} {d}\n")),
-            Err(e) => out.push_str(&format!("{name:<12} (broken) {e}\n")),
+            Ok(d) => {
+                rows.push(json!({"name": name, "description": d}));
+                table.row(vec![name, d]);
+            }
+            Err(e) => {
+                rows.push(json!({"name": name, "error": e.to_string()}));
+                table.row(vec![name, format!("(broken) {e}")]);
+            }
         }
     }
-    out.trim_end().to_string()
+    (table, Value::Array(rows))
 }
 
-fn list_scenes() -> Result<String, Failure> {
-    let mut out = format!(
-        "{:<12} {:>8} {:>10}  description\n",
-        "scene", "subjects", "structures"
-    );
+fn list_scenes() -> Result<(Table, Value), Failure> {
+    let mut table = Table::new(&[
+        ("scene", Align::Left),
+        ("subjects", Align::Right),
+        ("structures", Align::Right),
+        ("description", Align::Left),
+    ]);
+    let mut rows = Vec::new();
     for (name, _) in BUILTIN {
         let scene = Scene::builtin(name).expect("listed")?;
-        out.push_str(&format!(
-            "{:<12} {:>8} {:>10}  {}\n",
-            scene.name,
-            scene.subjects.len(),
-            scene.structures.len(),
-            scene.description
-        ));
+        rows.push(json!({
+            "name": scene.name,
+            "subjects": scene.subjects.len(),
+            "structures": scene.structures.len(),
+            "description": scene.description,
+        }));
+        table.row(vec![
+            scene.name.clone(),
+            scene.subjects.len().to_string(),
+            scene.structures.len().to_string(),
+            scene.description.clone(),
+        ]);
     }
-    Ok(out.trim_end().to_string())
+    Ok((table, Value::Array(rows)))
 }
 
-fn list_styles() -> String {
-    let mut out = format!(
-        "{:<16} {:>5} {:>5} {:>5}  {:<9} description\n",
-        "style", "w_RT", "w_VB", "w_RS", "source"
-    );
+fn list_styles() -> (Table, Value) {
+    let mut table = Table::new(&[
+        ("style", Align::Left),
+        ("w_RT", Align::Right),
+        ("w_VB", Align::Right),
+        ("w_RS", Align::Right),
+        ("source", Align::Left),
+        ("description", Align::Left),
+    ]);
+    let mut rows = Vec::new();
     for entry in styles::list() {
         match entry {
             Ok(e) => {
                 let w = e.style.weights;
-                let source = match e.source {
-                    StyleSource::Shipped => "shipped".to_string(),
-                    StyleSource::UserOverride(_) => "shipped+user".to_string(),
-                    StyleSource::User(_) => "user".to_string(),
+                let (source, file) = match &e.source {
+                    StyleSource::Shipped => ("shipped", None),
+                    StyleSource::UserOverride(p) => ("shipped+user", Some(p)),
+                    StyleSource::User(p) => ("user", Some(p)),
                 };
-                out.push_str(&format!(
-                    "{:<16} {:>5.2} {:>5.2} {:>5.2}  {:<9} {}\n",
-                    e.style.name, w.rt, w.vb, w.rs, source, e.style.description
-                ));
+                rows.push(json!({
+                    "name": e.style.name,
+                    "w_RT": w.rt, "w_VB": w.vb, "w_RS": w.rs,
+                    "source": source,
+                    "file": file,
+                    "description": e.style.description,
+                }));
+                table.row(vec![
+                    e.style.name.clone(),
+                    format!("{:.2}", w.rt),
+                    format!("{:.2}", w.vb),
+                    format!("{:.2}", w.rs),
+                    source.to_string(),
+                    e.style.description.clone(),
+                ]);
             }
-            Err(err) => out.push_str(&format!("(broken)         {err}\n")),
+            Err(err) => {
+                rows.push(json!({"error": err.to_string()}));
+                table.row(vec!["(broken)".into(), err.to_string()]);
+            }
         }
     }
-    out.trim_end().to_string()
+    (table, Value::Array(rows))
+}
+
+/// The folders, each with what it holds; one the platform has none for is `null`.
+fn list_paths() -> (Table, Value) {
+    use crate::config::paths;
+    let state = paths::state_dir();
+    let folders: [(&str, Option<PathBuf>, &str); 7] = [
+        (
+            "config",
+            paths::user_config_dir(),
+            "your profiles/, styles/ and themes/",
+        ),
+        (
+            "data",
+            paths::data_dir(),
+            "recordings/ and models/ (scripts/setup installs the face model)",
+        ),
+        ("state", state.clone(), "the log"),
+        (
+            "log",
+            state.map(|d| d.join("skyframe.log")),
+            "what every command that flies, scores or serves did",
+        ),
+        (
+            "models",
+            paths::models_dir(),
+            "the learned face detector's model",
+        ),
+        (
+            "photos",
+            Some(crate::record::photos::default_dir()),
+            "photos and their sidecars (--photos DIR)",
+        ),
+        (
+            "recordings",
+            Some(crate::record::writer::default_dir()),
+            "recordings (--record-dir DIR)",
+        ),
+    ];
+    let mut table = Table::new(&[
+        ("folder", Align::Left),
+        ("path", Align::Left),
+        ("holds", Align::Left),
+    ]);
+    let mut object = serde_json::Map::new();
+    for (name, path, holds) in folders {
+        let shown = path
+            .as_deref()
+            .map_or("(none on this platform)".into(), |p: &Path| {
+                p.display().to_string()
+            });
+        table.row(vec![name.into(), shown, holds.into()]);
+        object.insert(name.into(), json!(path));
+    }
+    (table, Value::Object(object))
 }

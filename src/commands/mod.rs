@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod emulate;
 pub mod fly;
+pub mod help;
 pub mod list;
 pub mod log;
 pub mod oracle;
@@ -12,6 +13,7 @@ pub mod score;
 pub mod score_video;
 pub mod setup;
 pub mod station;
+pub mod table;
 
 /// Why a command failed, and so which exit code it ends with.
 #[derive(Debug, thiserror::Error)]

@@ -22,10 +22,16 @@ pub fn state_dir() -> Option<PathBuf> {
     })
 }
 
+/// The data folder (`$XDG_DATA_HOME/skyframe`, `~/.local/share/skyframe` on Linux):
+/// recordings, models.
+pub fn data_dir() -> Option<PathBuf> {
+    project().map(|p| p.data_dir().to_path_buf())
+}
+
 /// The data folder's `models/` (`~/.local/share/skyframe/models` on Linux, or
 /// `$XDG_DATA_HOME/skyframe/models`), where `scripts/setup` installs the face model.
 pub fn models_dir() -> Option<PathBuf> {
-    project().map(|p| p.data_dir().join("models"))
+    data_dir().map(|d| d.join("models"))
 }
 
 /// Where the learned face detector's model is read from unless `--model` says otherwise:

@@ -24,7 +24,7 @@ pub enum FlightState {
 pub struct LinkHealth {
     /// Command round trip or acknowledgement latency, ms (None if the link has none).
     pub rtt_ms: Option<f64>,
-    /// Share of packets lost or dropped as malformed, 0..1.
+    /// Share of the last 5 s of packets lost or dropped as malformed, 0..1.
     pub loss: f64,
     /// Video frames per second arriving.
     pub fps: f64,

@@ -12,6 +12,7 @@
 //! Never record, sim or ui: photos and recordings are sinks, and cores are put together
 //! at the edge (`commands::setup`).
 
+pub mod battery_drain;
 pub mod capture;
 pub mod core;
 pub mod detilt;

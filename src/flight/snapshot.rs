@@ -76,6 +76,9 @@ pub struct Snapshot {
     pub operator_lost_landing_in: Option<f64>,
     /// The battery's warning and landing thresholds, percent (the profile's).
     pub battery_thresholds: [f64; 2],
+    /// Seconds of flight left until the battery reaches the landing threshold, at its
+    /// rate of drain over the last minute in the air (none until it has one).
+    pub battery_left_s: Option<f64>,
     /// Auto view finding was asked for during the take-off climb: it starts at the
     /// first steady hover.
     pub auto_queued: bool,

@@ -45,6 +45,11 @@ impl WallClock {
     }
 }
 
+/// Seconds of packets the loss figure is taken over.
+pub const LOSS_WINDOW_S: f64 = 5.0;
+/// The loss window is kept in buckets this long.
+const LOSS_BUCKET: Duration = Duration::from_millis(250);
+
 /// Counters behind `LinkHealth`, shared by a link's tasks.
 #[derive(Debug)]
 pub struct Health {
@@ -53,6 +58,8 @@ pub struct Health {
     pub good: u64,
     /// Packets dropped as malformed, truncated, out of order or beyond belief.
     pub bad: u64,
+    /// The last `LOSS_WINDOW_S` of packets: (bucket start, good, bad), oldest first.
+    recent: std::collections::VecDeque<(Instant, u64, u64)>,
     /// Packets from another sender than the drone, ignored (not counted as loss).
     pub foreign: u64,
     /// When telemetry last arrived.
@@ -70,6 +77,7 @@ impl Default for Health {
             opened: Instant::now(),
             good: 0,
             bad: 0,
+            recent: Default::default(),
             foreign: 0,
             last_telemetry: None,
             last_frame: None,
@@ -86,11 +94,53 @@ impl Health {
     /// A packet parsed.
     pub fn good(&mut self) {
         self.good += 1;
+        self.count(1, 0);
     }
 
     /// A packet was dropped.
     pub fn bad(&mut self) {
         self.bad += 1;
+        self.count(0, 1);
+    }
+
+    /// Adds to the newest bucket of the loss window, dropping buckets older than it.
+    fn count(&mut self, good: u64, bad: u64) {
+        let now = Instant::now();
+        match self.recent.back_mut() {
+            Some(b) if now.duration_since(b.0) < LOSS_BUCKET => {
+                b.1 += good;
+                b.2 += bad;
+            }
+            _ => self.recent.push_back((now, good, bad)),
+        }
+        self.forget(now);
+    }
+
+    fn forget(&mut self, now: Instant) {
+        let window = Duration::from_secs_f64(LOSS_WINDOW_S);
+        while self
+            .recent
+            .front()
+            .is_some_and(|b| now.duration_since(b.0) > window)
+        {
+            self.recent.pop_front();
+        }
+    }
+
+    /// Share of the last `LOSS_WINDOW_S` of packets that were dropped (0 with none).
+    pub fn recent_loss(&self) -> f64 {
+        let now = Instant::now();
+        let window = Duration::from_secs_f64(LOSS_WINDOW_S);
+        let (good, bad) = self
+            .recent
+            .iter()
+            .filter(|b| now.duration_since(b.0) <= window)
+            .fold((0, 0), |(g, b), x| (g + x.1, b + x.2));
+        if good + bad == 0 {
+            0.0
+        } else {
+            bad as f64 / (good + bad) as f64
+        }
     }
 
     /// A packet came from another sender than the drone, and was ignored.
@@ -100,7 +150,7 @@ impl Health {
 
     /// Telemetry arrived.
     pub fn telemetry(&mut self) {
-        self.good += 1;
+        self.good();
         self.last_telemetry = Some(Instant::now());
     }
 
@@ -144,7 +194,6 @@ impl Health {
 
     /// The health as telemetry reports it.
     pub fn snapshot(&self) -> LinkHealth {
-        let total = self.good + self.bad;
         let now = Instant::now();
         let fps = self
             .frames
@@ -153,11 +202,7 @@ impl Health {
             .count() as f64;
         LinkHealth {
             rtt_ms: self.rtt_ms,
-            loss: if total == 0 {
-                0.0
-            } else {
-                self.bad as f64 / total as f64
-            },
+            loss: self.recent_loss(),
             fps,
             since_telemetry_s: self.silent_s().max(0.0),
             since_frame_s: self.last_frame.map(|t| t.elapsed().as_secs_f64()),
@@ -262,6 +307,29 @@ mod tests {
         h.rtt(10.0);
         h.rtt(20.0);
         assert!((h.rtt_ms.unwrap() - 12.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn loss_is_of_the_last_five_seconds_not_since_the_start() {
+        let mut h = Health::default();
+        for _ in 0..5 {
+            h.bad();
+        }
+        // Those losses happened more than the window ago.
+        for b in h.recent.iter_mut() {
+            b.0 =
+                b.0.checked_sub(Duration::from_secs_f64(LOSS_WINDOW_S + 1.0))
+                    .unwrap();
+        }
+        for _ in 0..20 {
+            h.telemetry();
+        }
+        assert_eq!(h.snapshot().loss, 0.0, "old losses are forgotten");
+        assert_eq!((h.good, h.bad), (20, 5), "the totals stay");
+        for _ in 0..5 {
+            h.bad();
+        }
+        assert!((h.snapshot().loss - 0.2).abs() < 1e-9, "5 of the last 25");
     }
 }
 

@@ -194,6 +194,7 @@ pub fn snapshot(phase: Phase) -> Snapshot {
         flight_time_s: if airborne { 11.6 } else { 0.0 },
         operator_lost_landing_in: None,
         battery_thresholds: [30.0, 15.0],
+        battery_left_s: airborne.then_some(610.0),
         auto_queued: false,
         target: skyframe::compose::Target::Thirds,
         ..Snapshot::default()

@@ -216,12 +216,18 @@ impl FlightCore {
             }
             Intent::SetStyle(style) => {
                 self.vision.set_circles(style.circles);
+                self.setting_changed(format!("style {} (was {})", style.name, self.style.name));
                 self.style = style;
                 if self.mode == Mode::Auto {
                     self.start_search();
                 }
             }
             Intent::SetStrategy(kind) => {
+                self.setting_changed(format!(
+                    "strategy {} (was {})",
+                    kind.name(),
+                    self.finder.kind().name()
+                ));
                 self.finder.set_strategy(kind);
                 if self.mode == Mode::Auto {
                     self.start_search();
@@ -241,5 +247,15 @@ impl FlightCore {
                 self.event(EventKind::Emergency, "motors cut by the operator");
             }
         }
+    }
+
+    /// Logs a setting the operator changed; in auto the search starts again.
+    fn setting_changed(&mut self, what: String) {
+        let again = if self.mode == Mode::Auto {
+            ", searching again"
+        } else {
+            ""
+        };
+        self.event(EventKind::Setting, format!("{what}{again}"));
     }
 }

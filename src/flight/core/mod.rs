@@ -94,6 +94,8 @@ pub struct FlightCore {
     fence: Fence,
     fence_reported_at: Option<f64>,
     failsafes: Failsafes,
+    /// The battery's rate of drain in the air, for the flight time left.
+    drain: super::battery_drain::BatteryDrain,
     /// What the core has made of the vehicle's reports.
     vehicle: vehicle::VehicleWatch,
 }
@@ -162,6 +164,7 @@ impl FlightCore {
             ),
             fence_reported_at: None,
             failsafes: Failsafes::new(cfg.failsafe),
+            drain: Default::default(),
             vehicle: Default::default(),
             cfg,
         };

@@ -71,6 +71,7 @@ impl FlightCore {
                 self.cfg.failsafe.battery_warn_pct,
                 self.cfg.failsafe.battery_land_pct,
             ],
+            battery_left_s: self.drain.seconds_left(self.cfg.failsafe.battery_land_pct),
             auto_queued: self.auto_queued,
             target: self.style.target,
         };

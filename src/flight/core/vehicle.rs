@@ -93,7 +93,9 @@ impl FlightCore {
                 self.vehicle.fall_from_m = self.vehicle.fall_from_m.max(t.altitude);
             }
             self.follow_flight_state(t.state);
-            let actions = self.failsafes.battery(t.battery, self.link.now());
+            let now = self.link.now();
+            self.drain.reading(t.battery, now, self.mode.airborne());
+            let actions = self.failsafes.battery(t.battery, now);
             self.apply(actions);
         }
         self.telemetry = Some(t);

@@ -5,7 +5,7 @@
 
 use super::drone::Drone;
 use super::EmulatorError;
-use super::{run_loop, Command, CommandSink, EmulatorOptions};
+use super::{run_loop, Command, CommandSink, EmulatorOptions, PeerNotice};
 use crate::drone::{body_velocity, FlightState, Stick};
 use crate::proto::ardrone::at::{self, At, REF_EMERGENCY_BIT, REF_TAKEOFF_BIT};
 use crate::proto::ardrone::navdata::{self, CtrlState, Demo, Navdata};
@@ -26,13 +26,20 @@ struct Flags {
     refs: AtomicU32,
 }
 
-fn at_thread(sock: UdpSocket, tx: CommandSink, flags: Arc<Flags>, stop: Arc<AtomicBool>) {
+fn at_thread(
+    sock: UdpSocket,
+    tx: CommandSink,
+    flags: Arc<Flags>,
+    peers: PeerNotice,
+    stop: Arc<AtomicBool>,
+) {
     let mut buf = [0u8; 2048];
     let mut last_seq = 0u32;
     while !stop.load(Ordering::SeqCst) {
-        let Ok((n, _)) = sock.recv_from(&mut buf) else {
+        let Ok((n, from)) = sock.recv_from(&mut buf) else {
             continue;
         };
+        peers.heard(from);
         for cmd in at::parse(&buf[..n]) {
             let Ok((seq, cmd)) = cmd else { continue };
             if seq != 1 && seq <= last_seq {
@@ -117,8 +124,8 @@ pub fn serve(
     let (tx, rx) = mpsc::channel();
     let tx = CommandSink::new(tx, opts.command_log.clone());
     {
-        let (f, s) = (flags.clone(), stop.clone());
-        std::thread::spawn(move || at_thread(at_sock, tx, f, s));
+        let (f, p, s) = (flags.clone(), opts.peers.clone(), stop.clone());
+        std::thread::spawn(move || at_thread(at_sock, tx, f, p, s));
     }
     let nav_client: Arc<Mutex<Option<SocketAddr>>> = Arc::default();
     {

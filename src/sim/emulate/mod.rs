@@ -75,6 +75,16 @@ impl Protocol {
         }
     }
 
+    /// The drone, as the operator calls it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Protocol::Ardrone => "a Parrot AR.Drone 2.0",
+            Protocol::Tello => "a DJI/Ryze Tello",
+            Protocol::Mavlink => "a MAVLink vehicle with ArduPilot's modes",
+            Protocol::MavlinkPx4 => "a MAVLink vehicle with PX4's modes",
+        }
+    }
+
     /// What the emulator listens on, for the operator.
     pub fn ports(self) -> &'static str {
         match self {
@@ -111,6 +121,38 @@ pub struct EmulatorOptions {
     /// A MAVLink emulator's signing key at start (`None`: unsigned until a ground
     /// station sends SETUP_SIGNING).
     pub signing_key: Option<crate::proto::mavlink_signing::SigningKey>,
+    /// Told when a ground station first speaks, and whenever one speaks from another
+    /// address.
+    pub peers: PeerNotice,
+}
+
+/// Tells whoever listens (`skyframe emulate` prints it) the address a ground station
+/// speaks from, once when it first speaks and again when that address changes.
+#[derive(Debug, Clone, Default)]
+pub struct PeerNotice {
+    tx: Option<mpsc::Sender<SocketAddr>>,
+    last: Arc<parking_lot::Mutex<Option<SocketAddr>>>,
+}
+
+impl PeerNotice {
+    /// A notice that sends each new address into `tx`.
+    pub fn to(tx: mpsc::Sender<SocketAddr>) -> PeerNotice {
+        PeerNotice {
+            tx: Some(tx),
+            last: Arc::default(),
+        }
+    }
+
+    /// A ground station spoke from `from`.
+    pub fn heard(&self, from: SocketAddr) {
+        let mut last = self.last.lock();
+        if *last != Some(from) {
+            *last = Some(from);
+            if let Some(tx) = &self.tx {
+                let _ = tx.send(from);
+            }
+        }
+    }
 }
 
 impl EmulatorOptions {
@@ -126,6 +168,7 @@ impl EmulatorOptions {
             gcs_port: crate::proto::mavlink::GCS_PORT,
             video_port: crate::proto::mavlink::VIDEO_PORT,
             signing_key: None,
+            peers: PeerNotice::default(),
         }
     }
 }

@@ -6,7 +6,7 @@
 
 use super::drone::Drone;
 use super::EmulatorError;
-use super::{run_loop, Command, CommandSink, EmulatorOptions};
+use super::{run_loop, Command, CommandSink, EmulatorOptions, PeerNotice};
 use crate::drone::{body_velocity, FlightState};
 use crate::proto::tello::state::{self, TelloState};
 use crate::proto::tello::{parse_rc, CAMERA, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
@@ -37,6 +37,7 @@ fn command_thread(
     tx: CommandSink,
     session: Arc<Mutex<Session>>,
     battery: Arc<Mutex<f64>>,
+    peers: PeerNotice,
     stop: Arc<AtomicBool>,
 ) {
     let mut buf = [0u8; 1024];
@@ -44,6 +45,7 @@ fn command_thread(
         let Ok((n, from)) = sock.recv_from(&mut buf) else {
             continue;
         };
+        peers.heard(from);
         let text = String::from_utf8_lossy(&buf[..n]).trim().to_string();
         let mut s = session.lock();
         s.client = Some(from);
@@ -120,13 +122,14 @@ pub fn serve(
     let (tx, rx) = mpsc::channel();
     let tx = CommandSink::new(tx, opts.command_log.clone());
     {
-        let (sock, s, b, st) = (
+        let (sock, s, b, p, st) = (
             cmd.try_clone()?,
             session.clone(),
             battery.clone(),
+            opts.peers.clone(),
             stop.clone(),
         );
-        std::thread::spawn(move || command_thread(sock, tx, s, b, st));
+        std::thread::spawn(move || command_thread(sock, tx, s, b, p, st));
     }
     let mut drone = Drone::new(
         opts.scene.clone(),

@@ -10,6 +10,9 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 use ratatui::Frame;
 
+/// The column the kind is written in (`search_restarted`, `battery_critical`).
+const KIND_WIDTH: usize = 16;
+
 /// The style of an event kind.
 fn style_of(kind: EventKind, p: &Palette) -> Style {
     use EventKind::*;
@@ -39,10 +42,11 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
                     .ok()
                     .and_then(|v| v.as_str().map(str::to_string))
                     .unwrap_or_default();
-                let room = (area.width as usize).saturating_sub(2 + 8 + 16);
+                let room = (area.width as usize).saturating_sub(2 + 8 + KIND_WIDTH + 1);
                 Line::from(vec![
                     Span::styled(format!("{:7.1} ", e.t), p.dim()),
-                    Span::styled(format!("{kind:<16}"), style_of(e.kind, p)),
+                    // The longest kinds fill the column: a space always follows.
+                    Span::styled(format!("{kind:<KIND_WIDTH$} "), style_of(e.kind, p)),
                     Span::styled(fit_detail(&e.detail, room), p.text()),
                 ])
             })

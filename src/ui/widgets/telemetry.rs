@@ -21,6 +21,7 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) {
             let home = s
                 .distance_from_home()
                 .map_or("-".into(), |d| format!("{d:.1} m"));
+            let left = s.battery_left_s.map(time_left);
             let rtt = h.rtt_ms.map_or("-".into(), |r| format!("{r:.0} ms"));
             let link_style = if h.since_telemetry_s > 1.0 {
                 p.bad()
@@ -57,6 +58,7 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) {
                         val(format!("{:+.1} {:+.1} {:+.1} m/s  ", v[0], v[1], v[2])),
                         label("bat "),
                         val(format!("{:.0}%", t.battery)),
+                        val(left.as_ref().map_or(String::new(), |l| format!(" ~{l}"))),
                     ]),
                     Line::from(link),
                 ]
@@ -83,6 +85,9 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) {
                     Line::from(vec![
                         label("battery   "),
                         val(format!("{:.0} %", t.battery)),
+                        val(left.as_ref().map_or(String::new(), |l| {
+                            format!("  ~{l} to {:.0} %", s.battery_thresholds[1])
+                        })),
                     ]),
                     Line::from(vec![label("from home "), val(home)]),
                     Line::from(vec![label("link      "), link]),
@@ -91,4 +96,25 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) {
         }
     };
     f.render_widget(Paragraph::new(lines).block(panel("Telemetry", p)), area);
+}
+
+/// A flight time left, as the panel writes it: minutes from two minutes up, else seconds.
+pub fn time_left(s: f64) -> String {
+    if s >= 120.0 {
+        format!("{:.0} min", s / 60.0)
+    } else {
+        format!("{:.0} s", s.max(0.0))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::time_left;
+
+    #[test]
+    fn time_left_is_in_minutes_from_two_minutes_up() {
+        assert_eq!(time_left(610.0), "10 min");
+        assert_eq!(time_left(119.4), "119 s");
+        assert_eq!(time_left(-3.0), "0 s");
+    }
 }

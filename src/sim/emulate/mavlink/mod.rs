@@ -16,7 +16,7 @@ pub use modes::Mode;
 
 use super::drone::Drone;
 use super::EmulatorError;
-use super::{run_loop, CommandSink, EmulatorOptions};
+use super::{run_loop, CommandSink, EmulatorOptions, PeerNotice};
 use crate::drone::{FlightState, Telemetry};
 use crate::proto::mavlink::common::MavMessage;
 use crate::proto::mavlink::Autopilot;
@@ -103,6 +103,7 @@ fn recv_thread(
     conn: Conn,
     sink: CommandSink,
     shared: Arc<Mutex<Shared>>,
+    (peers, gcs): (PeerNotice, SocketAddr),
     started: Instant,
     stop: Arc<AtomicBool>,
 ) {
@@ -110,6 +111,8 @@ fn recv_thread(
         let Some(msg) = next_message(&conn, &shared) else {
             continue;
         };
+        // The socket is connected to the ground station's port: only it is heard.
+        peers.heard(gcs);
         if let MavMessage::SETUP_SIGNING(setup) = &msg {
             // Over an unsigned link, or signed with the key in force.
             let key = key_from_setup(setup);
@@ -199,9 +202,14 @@ pub fn serve(
     let sink = CommandSink::new(tx, opts.command_log.clone());
     let mut threads = Vec::new();
     {
-        let (c, s, st) = (conn.clone(), shared.clone(), stop.clone());
+        let (c, s, p, st) = (
+            conn.clone(),
+            shared.clone(),
+            opts.peers.clone(),
+            stop.clone(),
+        );
         threads.push(std::thread::spawn(move || {
-            recv_thread(c, sink, s, started, st)
+            recv_thread(c, sink, s, (p, gcs), started, st)
         }));
     }
     {
