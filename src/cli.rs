@@ -181,7 +181,7 @@ pub struct VisionArgs {
 pub struct ListArgs {
     /// Which kind of thing to list.
     pub what: ListWhat,
-    /// Print JSON instead of a table (paths).
+    /// Print JSON instead of a table: an array (an object for paths).
     #[arg(long)]
     pub json: bool,
 }
@@ -197,6 +197,9 @@ pub enum ListWhat {
     Themes,
     /// Drone profiles: shipped, and the user's in ~/.config/skyframe/profiles.
     Profiles,
+    /// The photos in the photo folder (the pictures folder's skyframe/), newest first,
+    /// with E and its terms, the style, the strategy and the detector.
+    Photos,
     /// The folders skyframe reads and writes: config, data, state (the log), photos,
     /// recordings.
     Paths,

@@ -209,3 +209,61 @@ fn man_prints_a_manual_page_that_man_reads() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+#[test]
+fn list_photos_shows_a_flight_s_photos_newest_first_with_their_scores() {
+    let home = tempfile::tempdir().unwrap();
+    let h = home.path().display().to_string();
+    let text = stdout(&skyframe_in(home.path(), &["list", "photos"]));
+    assert_eq!(
+        text.trim(),
+        format!("no photos in {h}/.local/share/skyframe/photos yet")
+    );
+    let mut flown = Vec::new();
+    for strategy in ["servo", "paper"] {
+        let out = skyframe_in(
+            home.path(),
+            &[
+                "fly",
+                "--headless",
+                "--auto",
+                "--json",
+                "--detector",
+                "truth",
+                "--strategy",
+                strategy,
+            ],
+        );
+        let r: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+        assert_eq!(r["captured"], true, "{r}");
+        flown.push(r);
+    }
+    let text = stdout(&skyframe_in(home.path(), &["list", "photos", "--json"]));
+    let photos: Vec<serde_json::Value> = serde_json::from_str(&text).unwrap();
+    assert!(photos.len() >= 2, "{text}");
+    // Newest first: the paper flight's photo, then the servo's.
+    let newest = &photos[0];
+    assert_eq!(newest["strategy"], "paper", "{text}");
+    assert_eq!(newest["detector"], "truth");
+    assert_eq!(newest["style"], "single-thirds");
+    assert_eq!(newest["source"], "sim:portrait");
+    let times: Vec<&str> = photos.iter().map(|p| p["time"].as_str().unwrap()).collect();
+    assert!(times.windows(2).all(|w| w[0] >= w[1]), "{times:?}");
+    for r in &flown {
+        let listed = photos
+            .iter()
+            .find(|p| p["photo"] == r["photo"])
+            .unwrap_or_else(|| panic!("{} not listed in {text}", r["photo"]));
+        let e = listed["E"].as_f64().unwrap();
+        assert!(e > 0.5 && e <= 1.0, "{listed}");
+        assert!(listed["E_RT"].as_f64().is_some() && listed["E_RS"].as_f64().is_some());
+    }
+    let table = stdout(&skyframe_in(home.path(), &["list", "photos"]));
+    let lines: Vec<&str> = table.lines().collect();
+    assert!(lines[0].starts_with("time (UTC)"), "{table}");
+    assert!(
+        lines[1].contains("paper") && lines[1].contains("truth"),
+        "{table}"
+    );
+    assert_eq!(lines.len(), photos.len() + 1, "{table}");
+}

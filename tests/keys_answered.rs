@@ -168,7 +168,20 @@ fn a_photo_s_flight_time_counts_from_take_off_and_the_link_clock_is_beside_it() 
     let e = core.events().last().unwrap();
     let (kind, detail) = (e.kind, e.detail.clone());
     assert_eq!(kind, EventKind::Captured, "{detail}");
-    let photo = detail.split(' ').next().unwrap();
+    // "photo 1 in DIR/: PATH (why, E ...)"
+    assert!(detail.starts_with("photo 1 in "), "{detail}");
+    let photo = detail
+        .split(": ")
+        .nth(1)
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap();
+    let folder = detail["photo 1 in ".len()..].split(": ").next().unwrap();
+    assert_eq!(
+        std::path::Path::new(photo).parent().unwrap(),
+        std::path::Path::new(folder.trim_end_matches('/'))
+    );
     let side: serde_json::Value = serde_json::from_slice(
         &std::fs::read(std::path::Path::new(photo).with_extension("json")).unwrap(),
     )

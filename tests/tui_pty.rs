@@ -490,3 +490,26 @@ fn a_bad_user_style_file_is_refused_before_the_flight_not_on_its_key() {
         "{screen}"
     );
 }
+
+#[test]
+fn photos_are_counted_with_their_folder_in_the_events_and_at_the_end() {
+    let home = tempfile::tempdir().unwrap();
+    let photos = home.path().join("photos");
+    let mut s = Station::start(
+        &["--preview", "ascii", "--photos", photos.to_str().unwrap()],
+        home.path(),
+        200,
+        50,
+    );
+    take_off(&mut s);
+    let folder = format!("{}/", photos.display());
+    s.keys("c");
+    s.wait_for(&format!("photo 1 in {folder}: skyframe-"), 10);
+    s.keys("c");
+    s.wait_for(&format!("photo 2 in {folder}: skyframe-"), 10);
+    s.keys("L");
+    s.wait_for("on the ground", 30);
+    s.keys("Q");
+    assert_eq!(s.wait_exit(10), Some(0), "{}", s.screen());
+    s.wait_for(&format!("skyframe: landed, bye; 2 photos in {folder}"), 5);
+}

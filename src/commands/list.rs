@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 /// Runs `list` and returns what to print; a broken user file is listed with its error.
 pub fn run(args: &ListArgs) -> Result<String, Failure> {
-    let (table, value) = match args.what {
+    let (text, value) = match args.what {
         ListWhat::Styles => list_styles(),
         ListWhat::Scenes => list_scenes()?,
         ListWhat::Themes => list_named("theme", crate::config::themes::names(), |n| {
@@ -22,12 +22,13 @@ pub fn run(args: &ListArgs) -> Result<String, Failure> {
         ListWhat::Profiles => list_named("profile", crate::config::profiles::names(), |n| {
             crate::config::profiles::load(n).map(|p| p.description)
         }),
+        ListWhat::Photos => list_photos()?,
         ListWhat::Paths => list_paths(),
     };
     if args.json {
         serde_json::to_string_pretty(&value).map_err(|e| Failure::Runtime(e.to_string()))
     } else {
-        Ok(table.render())
+        Ok(text)
     }
 }
 
@@ -36,7 +37,7 @@ fn list_named(
     noun: &str,
     names: Vec<String>,
     describe: impl Fn(&str) -> Result<String, ConfigError>,
-) -> (Table, Value) {
+) -> (String, Value) {
     let mut table = Table::new(&[(noun, Align::Left), ("description", Align::Left)]);
     let mut rows = Vec::new();
     for name in names {
@@ -51,10 +52,10 @@ fn list_named(
             }
         }
     }
-    (table, Value::Array(rows))
+    (table.render(), Value::Array(rows))
 }
 
-fn list_scenes() -> Result<(Table, Value), Failure> {
+fn list_scenes() -> Result<(String, Value), Failure> {
     let mut table = Table::new(&[
         ("scene", Align::Left),
         ("subjects", Align::Right),
@@ -77,10 +78,10 @@ fn list_scenes() -> Result<(Table, Value), Failure> {
             scene.description.clone(),
         ]);
     }
-    Ok((table, Value::Array(rows)))
+    Ok((table.render(), Value::Array(rows)))
 }
 
-fn list_styles() -> (Table, Value) {
+fn list_styles() -> (String, Value) {
     let mut table = Table::new(&[
         ("style", Align::Left),
         ("w_RT", Align::Right),
@@ -121,11 +122,52 @@ fn list_styles() -> (Table, Value) {
             }
         }
     }
-    (table, Value::Array(rows))
+    (table.render(), Value::Array(rows))
+}
+
+/// The photo folder's photos, newest first; a broken sidecar is a warning on stderr.
+fn list_photos() -> Result<(String, Value), Failure> {
+    let dir = crate::record::photos::default_dir();
+    let cat = crate::record::catalogue::list(&dir).map_err(|e| Failure::Runtime(e.to_string()))?;
+    for (side, why) in &cat.broken {
+        eprintln!("skyframe: warning: {} is not listed: {why}", side.display());
+    }
+    let mut table = Table::new(&[
+        ("time (UTC)", Align::Left),
+        ("E", Align::Right),
+        ("E_RT", Align::Right),
+        ("E_VB", Align::Right),
+        ("E_RS", Align::Right),
+        ("style", Align::Left),
+        ("strategy", Align::Left),
+        ("detector", Align::Left),
+        ("photo", Align::Left),
+    ]);
+    let term = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
+    for p in &cat.photos {
+        table.row(vec![
+            p.time.clone(),
+            format!("{:.3}", p.e),
+            term(p.e_rt),
+            term(p.e_vb),
+            term(p.e_rs),
+            p.style.clone(),
+            p.strategy.clone().unwrap_or_else(|| "-".into()),
+            p.detector.clone().unwrap_or_else(|| "-".into()),
+            p.photo.display().to_string(),
+        ]);
+    }
+    let value = serde_json::to_value(&cat.photos).map_err(|e| Failure::Runtime(e.to_string()))?;
+    let text = if cat.photos.is_empty() {
+        format!("no photos in {} yet", dir.display())
+    } else {
+        table.render()
+    };
+    Ok((text, value))
 }
 
 /// The folders, each with what it holds; one the platform has none for is `null`.
-fn list_paths() -> (Table, Value) {
+fn list_paths() -> (String, Value) {
     use crate::config::paths;
     let state = paths::state_dir();
     let folders: [(&str, Option<PathBuf>, &str); 7] = [
@@ -176,5 +218,5 @@ fn list_paths() -> (Table, Value) {
         table.row(vec![name.into(), shown, holds.into()]);
         object.insert(name.into(), json!(path));
     }
-    (table, Value::Object(object))
+    (table.render(), Value::Object(object))
 }

@@ -68,6 +68,7 @@ pub fn run(
     let heartbeat = Heartbeat::new();
     let mut core = core;
     let recording = RecordingSink::new(Some(plan), &mut core);
+    let photos_dir = photos.dir().to_path_buf();
     let photos = PhotoQueue::start(photos, false)
         .map_err(|e| Failure::Runtime(format!("the photo writer did not start: {e}")))?;
     let live = LiveFlight::spawn_with(
@@ -79,6 +80,8 @@ pub fn run(
     // If the flight ends (landed after the operator was lost) and the screen's thread
     // never comes back, the process ends anyway.
     live.exit_when_done(EXIT_GRACE, 1, last_words);
+    let snapshots = live.snapshots();
+    let folder = photos_dir.clone();
     let setup = UiSetup {
         live,
         keys,
@@ -90,19 +93,34 @@ pub fn run(
         heartbeat,
         styles,
     };
-    match ui::run(setup).map_err(Failure::cause)? {
-        Ending::Quit => Ok(("skyframe: landed, bye".into(), 0)),
-        Ending::Terminated => Ok(("skyframe: terminated; the drone was landed first".into(), 0)),
+    let ending = ui::run(setup).map_err(Failure::cause)?;
+    let kept = photos_kept(snapshots.borrow().photos, &folder);
+    match ending {
+        Ending::Quit => Ok((format!("skyframe: landed, bye; {kept}"), 0)),
+        Ending::Terminated => Ok((
+            format!("skyframe: terminated; the drone was landed first; {kept}"),
+            0,
+        )),
         Ending::OperatorLost => Ok((
-            "skyframe: the terminal went away; the drone hovered, then landed".into(),
+            format!("skyframe: the terminal went away; the drone hovered, then landed; {kept}"),
             1,
         )),
         Ending::GaveUp => Ok((
-            "skyframe: the drone did not confirm its landing within \
-             failsafe.landing_give_up_s; it is on its own failsafe now"
-                .into(),
+            format!(
+                "skyframe: the drone did not confirm its landing within \
+                 failsafe.landing_give_up_s; it is on its own failsafe now; {kept}"
+            ),
             1,
         )),
+    }
+}
+
+/// The end-of-flight line's photos: how many this flight saved, and where.
+pub fn photos_kept(count: usize, folder: &std::path::Path) -> String {
+    match count {
+        0 => format!("no photos taken (they would be in {}/)", folder.display()),
+        1 => format!("1 photo in {}/", folder.display()),
+        n => format!("{n} photos in {}/", folder.display()),
     }
 }
 

@@ -5,6 +5,7 @@
 //!
 //! Imports: drone, compose, config, vision, flight.
 
+pub mod catalogue;
 pub mod disk;
 pub mod exif;
 pub mod format;

@@ -141,7 +141,7 @@ pub fn snapshot(phase: Phase) -> Snapshot {
             events.push(ev(
                 40.1,
                 EventKind::Captured,
-                "/home/op/Pictures/skyframe/skyframe-20261213-101500.000-f001203.jpg (converged, E 0.962)",
+                "photo 1 in /home/op/Pictures/skyframe/: /home/op/Pictures/skyframe/skyframe-20261213-101500.000-f001203.jpg (converged, E 0.962)",
             ));
             stick = Stick::HOVER;
         }

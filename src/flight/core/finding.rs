@@ -71,9 +71,21 @@ impl FlightCore {
                 } else {
                     String::new()
                 };
+                // The count and the folder first, the folder ending in a slash: a line
+                // too long for the panel shortens the photo's path to its name and keeps
+                // the folder whole.
+                let folder = path
+                    .parent()
+                    .map_or(String::new(), |d| format!("{}/", d.display()));
                 self.event(
                     EventKind::Captured,
-                    format!("{} ({}, E {:.3}{again})", path.display(), c.why, c.score.e),
+                    format!(
+                        "photo {} in {folder}: {} ({}, E {:.3}{again})",
+                        self.photos_taken.len() + 1,
+                        path.display(),
+                        c.why,
+                        c.score.e,
+                    ),
                 );
                 self.photos_taken.push((c.link_time_s, path));
             }

@@ -55,8 +55,10 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
     f.render_widget(Paragraph::new(lines).block(panel("Events", p)), area);
 }
 
-/// The detail as it fits in `room` columns: when it is too long, every path in it is
-/// shortened to its file name (the log file keeps the whole line).
+/// The detail as it fits in `room` columns: when it is too long, every path of a file in
+/// it (its last part has a dot: `a/b/photo.jpg`) is shortened to the file's name; a
+/// folder (`/home/op/Pictures/skyframe/`) is kept whole (the log file keeps the whole
+/// line).
 pub fn fit_detail(detail: &str, room: usize) -> String {
     if detail.chars().count() <= room {
         return detail.to_string();
@@ -64,7 +66,7 @@ pub fn fit_detail(detail: &str, room: usize) -> String {
     detail
         .split(' ')
         .map(|word| match word.rsplit_once('/') {
-            Some((_, name)) if !name.is_empty() => name,
+            Some((_, name)) if name.contains('.') => name,
             _ => word,
         })
         .collect::<Vec<_>>()
@@ -85,5 +87,11 @@ mod tests {
         );
         assert_eq!(fit_detail(d, 200), d, "a line that fits is left whole");
         assert_eq!(fit_detail("no path here at all", 5), "no path here at all");
+        let d = "photo 2 in /home/op/Pictures/skyframe/: /home/op/Pictures/skyframe/a.jpg (c)";
+        assert_eq!(
+            fit_detail(d, 40),
+            "photo 2 in /home/op/Pictures/skyframe/: a.jpg (c)",
+            "the folder stays whole"
+        );
     }
 }

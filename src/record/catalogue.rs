@@ -1,0 +1,200 @@
+//! The photos in a folder, read back from their sidecars: E and its terms, the style,
+//! the strategy and the detector, when, newest first (`skyframe list photos`).
+
+use serde::Serialize;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+/// One photo and what its sidecar says of it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PhotoEntry {
+    /// The JPEG.
+    pub photo: PathBuf,
+    /// When it was taken, UTC, `YYYYMMDD-HHMMSS.mmm` (from the sidecar, else the name).
+    pub time: String,
+    /// The score and its terms (`null` where not defined).
+    #[serde(rename = "E")]
+    pub e: f64,
+    /// E_RT.
+    #[serde(rename = "E_RT")]
+    pub e_rt: Option<f64>,
+    /// E_point.
+    #[serde(rename = "E_point")]
+    pub e_point: Option<f64>,
+    /// E_line.
+    #[serde(rename = "E_line")]
+    pub e_line: Option<f64>,
+    /// E_VB.
+    #[serde(rename = "E_VB")]
+    pub e_vb: Option<f64>,
+    /// E_RS.
+    #[serde(rename = "E_RS")]
+    pub e_rs: Option<f64>,
+    /// The style it was scored in.
+    pub style: String,
+    /// The strategy that flew to it (none for a frame `score VIDEO` kept).
+    pub strategy: Option<String>,
+    /// Where its subjects came from.
+    pub detector: Option<String>,
+    /// The link it came over, or the video it was taken from.
+    pub source: Option<String>,
+    /// Seconds since take-off (flights only).
+    pub flight_time_s: Option<f64>,
+}
+
+/// A folder's photos, newest first, and the sidecars that could not be read.
+#[derive(Debug, Clone, Default)]
+pub struct Catalogue {
+    /// The photos, newest first.
+    pub photos: Vec<PhotoEntry>,
+    /// Sidecars that could not be read, with why.
+    pub broken: Vec<(PathBuf, String)>,
+}
+
+/// Why a folder could not be listed.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot read the photo folder {}: {source}", dir.display())]
+pub struct CatalogueError {
+    /// The folder.
+    pub dir: PathBuf,
+    /// Why.
+    pub source: std::io::Error,
+}
+
+/// The photos in `dir` that have a sidecar, newest first; a folder that does not exist
+/// has none.
+pub fn list(dir: &Path) -> Result<Catalogue, CatalogueError> {
+    let mut cat = Catalogue::default();
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(cat),
+        Err(source) => {
+            return Err(CatalogueError {
+                dir: dir.to_path_buf(),
+                source,
+            })
+        }
+    };
+    for entry in entries.flatten() {
+        let photo = entry.path();
+        let is_photo = photo.extension().is_some_and(|x| x == "jpg")
+            && !photo
+                .file_stem()
+                .is_some_and(|s| s.to_string_lossy().ends_with(".still"));
+        if !is_photo {
+            continue;
+        }
+        let side = photo.with_extension("json");
+        if !side.is_file() {
+            continue;
+        }
+        match read_entry(&photo, &side) {
+            Ok(e) => cat.photos.push(e),
+            Err(why) => cat.broken.push((side, why)),
+        }
+    }
+    cat.photos
+        .sort_by(|a, b| (&b.time, &b.photo).cmp(&(&a.time, &a.photo)));
+    cat.broken.sort();
+    Ok(cat)
+}
+
+fn read_entry(photo: &Path, side: &Path) -> Result<PhotoEntry, String> {
+    let text = crate::config::input_file::read_text(side, crate::config::input_file::CONFIG_MAX)
+        .map_err(|e| e.to_string())?;
+    let v: Value = serde_json::from_str(&text).map_err(|e| format!("not JSON: {e}"))?;
+    let score = &v["score"];
+    let e = score["E"]
+        .as_f64()
+        .ok_or("no score.E: not a skyframe sidecar")?;
+    let term = |k: &str| score[k].as_f64();
+    let text_of = |k: &str| v[k].as_str().map(str::to_string);
+    let name_time = photo
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .and_then(|s| s.strip_prefix("skyframe-"))
+        .map(|s| s.split("-f").next().unwrap_or(s).to_string());
+    Ok(PhotoEntry {
+        photo: photo.to_path_buf(),
+        time: text_of("wall_time").or(name_time).unwrap_or_default(),
+        e,
+        e_rt: term("E_RT"),
+        e_point: term("E_point"),
+        e_line: term("E_line"),
+        e_vb: term("E_VB"),
+        e_rs: term("E_RS"),
+        style: text_of("style")
+            .or_else(|| score["style"].as_str().map(str::to_string))
+            .unwrap_or_default(),
+        strategy: text_of("strategy"),
+        detector: text_of("detector"),
+        source: text_of("link").or_else(|| text_of("video")),
+        flight_time_s: v["flight_time_s"].as_f64(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(dir: &Path, name: &str, sidecar: &str) {
+        std::fs::write(dir.join(format!("{name}.jpg")), b"\xff\xd8").unwrap();
+        std::fs::write(dir.join(format!("{name}.json")), sidecar).unwrap();
+    }
+
+    #[test]
+    fn photos_come_newest_first_with_their_scores_and_broken_sidecars_apart() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        write(
+            d,
+            "skyframe-20261217-101500.000-f000010",
+            r#"{"score": {"E": 0.9, "E_RT": 0.8, "E_point": 0.8, "E_line": null, "E_VB": 1.0, "E_RS": 0.95},
+                "style": "single-thirds", "strategy": "servo", "detector": "yunet",
+                "link": "sim:portrait", "flight_time_s": 7.5, "wall_time": "20261217-101500.000"}"#,
+        );
+        write(
+            d,
+            "skyframe-20261218-090000.000-f000412",
+            r#"{"score": {"E": 0.7, "style": "group"}, "style": "group", "video": "clip.mp4"}"#,
+        );
+        write(d, "skyframe-20261218-100000.000-f000001", "{not json");
+        // A photo with no sidecar, a MAVLink camera's still, and another file: not listed.
+        std::fs::write(d.join("lonely.jpg"), b"\xff\xd8").unwrap();
+        write(d, "skyframe-20261217-101500.000-f000010.still", "{}");
+        std::fs::write(d.join("notes.txt"), b"hi").unwrap();
+        let cat = list(d).unwrap();
+        let names: Vec<String> = cat
+            .photos
+            .iter()
+            .map(|p| p.photo.file_name().unwrap().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "skyframe-20261218-090000.000-f000412.jpg",
+                "skyframe-20261217-101500.000-f000010.jpg"
+            ]
+        );
+        let video = &cat.photos[0];
+        assert_eq!(video.time, "20261218-090000.000", "from the name");
+        assert_eq!((video.strategy.as_deref(), video.e_rt), (None, None));
+        assert_eq!(video.source.as_deref(), Some("clip.mp4"));
+        let flight = &cat.photos[1];
+        assert_eq!(
+            (flight.e, flight.e_line, flight.e_rs),
+            (0.9, None, Some(0.95))
+        );
+        assert_eq!(flight.strategy.as_deref(), Some("servo"));
+        assert_eq!(flight.detector.as_deref(), Some("yunet"));
+        assert_eq!(cat.broken.len(), 1);
+        assert!(cat.broken[0].1.starts_with("not JSON"), "{:?}", cat.broken);
+    }
+
+    #[test]
+    fn a_folder_that_is_not_there_has_no_photos() {
+        let dir = tempfile::tempdir().unwrap();
+        let cat = list(&dir.path().join("none")).unwrap();
+        assert!(cat.photos.is_empty() && cat.broken.is_empty());
+    }
+}
