@@ -9,6 +9,7 @@ use crate::config::styles::{self, StyleSource};
 use crate::config::ConfigError;
 use crate::sim::scene::{Scene, BUILTIN};
 use serde_json::{json, Value};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Runs `list` and returns what to print; a broken user file is listed with its error.
@@ -130,7 +131,12 @@ fn list_photos() -> Result<(String, Value), Failure> {
     let dir = crate::record::photos::default_dir();
     let cat = crate::record::catalogue::list(&dir).map_err(|e| Failure::Runtime(e.to_string()))?;
     for (side, why) in &cat.broken {
-        eprintln!("skyframe: warning: {} is not listed: {why}", side.display());
+        // stderr may be closed (`2>&-`): a failed write must not panic.
+        let _ = writeln!(
+            std::io::stderr(),
+            "skyframe: warning: {} is not listed: {why}",
+            side.display()
+        );
     }
     let mut table = Table::new(&[
         ("time (UTC)", Align::Left),
@@ -147,10 +153,10 @@ fn list_photos() -> Result<(String, Value), Failure> {
     for p in &cat.photos {
         table.row(vec![
             p.time.clone(),
-            format!("{:.3}", p.e),
-            term(p.e_rt),
-            term(p.e_vb),
-            term(p.e_rs),
+            format!("{:.3}", p.score.e),
+            term(p.score.e_rt),
+            term(p.score.e_vb),
+            term(p.score.e_rs),
             p.style.clone(),
             p.strategy.clone().unwrap_or_else(|| "-".into()),
             p.detector.clone().unwrap_or_else(|| "-".into()),

@@ -81,7 +81,6 @@ pub fn run(
     // never comes back, the process ends anyway.
     live.exit_when_done(EXIT_GRACE, 1, last_words);
     let snapshots = live.snapshots();
-    let folder = photos_dir.clone();
     let setup = UiSetup {
         live,
         keys,
@@ -94,7 +93,7 @@ pub fn run(
         styles,
     };
     let ending = ui::run(setup).map_err(Failure::cause)?;
-    let kept = photos_kept(snapshots.borrow().photos, &folder);
+    let kept = photos_kept(snapshots.borrow().photos, &photos_dir);
     match ending {
         Ending::Quit => Ok((format!("skyframe: landed, bye; {kept}"), 0)),
         Ending::Terminated => Ok((
@@ -116,7 +115,7 @@ pub fn run(
 }
 
 /// The end-of-flight line's photos: how many this flight saved, and where.
-pub fn photos_kept(count: usize, folder: &std::path::Path) -> String {
+fn photos_kept(count: usize, folder: &std::path::Path) -> String {
     match count {
         0 => format!("no photos taken (they would be in {}/)", folder.display()),
         1 => format!("1 photo in {}/", folder.display()),

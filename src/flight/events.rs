@@ -47,10 +47,8 @@ pub enum EventKind {
     Warning,
     /// Which detector finds the subjects, and why (at set-up).
     Detector,
-    /// The operator changed a setting in flight: the style, the strategy, coaching.
+    /// The operator changed a setting in flight: the style or the strategy.
     Setting,
-    /// Where the photos and recordings are: a recording started, the photo folder.
-    Files,
     /// Something failed.
     Error,
 }

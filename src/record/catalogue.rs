@@ -1,6 +1,7 @@
 //! The photos in a folder, read back from their sidecars: E and its terms, the style,
 //! the strategy and the detector, when, newest first (`skyframe list photos`).
 
+use crate::compose::Score;
 use serde::Serialize;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -12,24 +13,9 @@ pub struct PhotoEntry {
     pub photo: PathBuf,
     /// When it was taken, UTC, `YYYYMMDD-HHMMSS.mmm` (from the sidecar, else the name).
     pub time: String,
-    /// The score and its terms (`null` where not defined).
-    #[serde(rename = "E")]
-    pub e: f64,
-    /// E_RT.
-    #[serde(rename = "E_RT")]
-    pub e_rt: Option<f64>,
-    /// E_point.
-    #[serde(rename = "E_point")]
-    pub e_point: Option<f64>,
-    /// E_line.
-    #[serde(rename = "E_line")]
-    pub e_line: Option<f64>,
-    /// E_VB.
-    #[serde(rename = "E_VB")]
-    pub e_vb: Option<f64>,
-    /// E_RS.
-    #[serde(rename = "E_RS")]
-    pub e_rs: Option<f64>,
+    /// E and its terms (`E`, `E_RT`, ...; `null` where not defined).
+    #[serde(flatten)]
+    pub score: Score,
     /// The style it was scored in.
     pub style: String,
     /// The strategy that flew to it (none for a frame `score VIDEO` kept).
@@ -104,10 +90,8 @@ fn read_entry(photo: &Path, side: &Path) -> Result<PhotoEntry, String> {
         .map_err(|e| e.to_string())?;
     let v: Value = serde_json::from_str(&text).map_err(|e| format!("not JSON: {e}"))?;
     let score = &v["score"];
-    let e = score["E"]
-        .as_f64()
-        .ok_or("no score.E: not a skyframe sidecar")?;
-    let term = |k: &str| score[k].as_f64();
+    let terms: Score = serde_json::from_value(score.clone())
+        .map_err(|e| format!("its score is not a skyframe score: {e}"))?;
     let text_of = |k: &str| v[k].as_str().map(str::to_string);
     let name_time = photo
         .file_stem()
@@ -117,12 +101,7 @@ fn read_entry(photo: &Path, side: &Path) -> Result<PhotoEntry, String> {
     Ok(PhotoEntry {
         photo: photo.to_path_buf(),
         time: text_of("wall_time").or(name_time).unwrap_or_default(),
-        e,
-        e_rt: term("E_RT"),
-        e_point: term("E_point"),
-        e_line: term("E_line"),
-        e_vb: term("E_VB"),
-        e_rs: term("E_RS"),
+        score: terms,
         style: text_of("style")
             .or_else(|| score["style"].as_str().map(str::to_string))
             .unwrap_or_default(),
@@ -178,11 +157,11 @@ mod tests {
         );
         let video = &cat.photos[0];
         assert_eq!(video.time, "20261218-090000.000", "from the name");
-        assert_eq!((video.strategy.as_deref(), video.e_rt), (None, None));
+        assert_eq!((video.strategy.as_deref(), video.score.e_rt), (None, None));
         assert_eq!(video.source.as_deref(), Some("clip.mp4"));
         let flight = &cat.photos[1];
         assert_eq!(
-            (flight.e, flight.e_line, flight.e_rs),
+            (flight.score.e, flight.score.e_line, flight.score.e_rs),
             (0.9, None, Some(0.95))
         );
         assert_eq!(flight.strategy.as_deref(), Some("servo"));
