@@ -74,7 +74,7 @@ fn the_paper_as_described_reproduces_the_single_subject_and_validation_runs_and_
         }
     }
     // The group as staged: the servo's second photo, of all three, at 0.958 or more.
-    let staged = row("two people, a third turned away", StrategyKind::Servo);
+    let staged = row("two people, a third at the left edge", StrategyKind::Servo);
     assert_eq!(staged.captures_e.len(), 2);
     assert!(staged.captures_e[1] >= 0.958, "{staged:?}");
     // The walk-in: the second photo comes after the third person has walked in.

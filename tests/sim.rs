@@ -231,6 +231,63 @@ fn a_head_turned_side_on_shows_a_profile_the_profile_cascade_finds() {
     }
 }
 
+/// The staged group's third person, at the left edge of the frame: how many faces each
+/// detector finds left of the two others (x < 300 px), seen from `west` metres west of
+/// the scene's start.
+fn third_found(scene: &Scene, pipeline: &mut Pipeline, west: f64) -> (usize, usize) {
+    let pose = Pose {
+        x: scene.start.x - west,
+        ..scene.start
+    };
+    let (img, truth) = render(scene, pose);
+    let left = |f: &skyframe::compose::Rect| f.center().x < 300.0;
+    let by_truth = truth.iter().filter_map(|s| s.face).filter(left).count();
+    pipeline.reset();
+    let seen = pipeline
+        .still(&skyframe::vision::mat::to_mat(&img).unwrap())
+        .unwrap();
+    let by_cascade = seen
+        .subjects
+        .iter()
+        .filter_map(|s| s.face)
+        .filter(left)
+        .count();
+    (by_truth, by_cascade)
+}
+
+#[test]
+fn the_staged_groups_third_person_is_found_once_the_drone_has_drifted_west() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/profiles/scenes/paper/fig6-group-staged.toml"
+    );
+    let scene = Scene::parse(path, &std::fs::read_to_string(path).unwrap()).unwrap();
+    let mut pipeline = Pipeline::new(PipelineConfig {
+        background: false,
+        ..PipelineConfig::default()
+    })
+    .unwrap();
+    // From the start (and the drift of the take-off, some 0.1 m) the middle of the face
+    // is beyond the frame's left edge: neither detector finds them.
+    for west in [0.0, 0.1] {
+        assert_eq!(
+            third_found(&scene, &mut pipeline, west),
+            (0, 0),
+            "{west} m west"
+        );
+    }
+    // Drifted further west the face comes in: its middle first (the geometry), then all
+    // of it (the cascade).
+    assert_eq!(third_found(&scene, &mut pipeline, 0.3).0, 1);
+    for west in [0.4, 0.5] {
+        assert_eq!(
+            third_found(&scene, &mut pipeline, west),
+            (1, 1),
+            "{west} m west"
+        );
+    }
+}
+
 #[test]
 fn a_subject_turns_the_short_way_at_90_degrees_a_second() {
     let mut s = portrait().subjects[0].clone();

@@ -21,8 +21,8 @@ use std::path::{Path, PathBuf};
 
 /// The group scene with a third person who walks in.
 const FIG6_GROUP: &str = include_str!("../../profiles/scenes/paper/fig6-group.toml");
-/// The group as the paper flew it: two people framed, a third at the left of the frame,
-/// turned away, not yet found.
+/// The group as the paper flew it: two people framed, a third at the left edge of the
+/// frame, not yet found.
 const FIG6_GROUP_STAGED: &str = include_str!("../../profiles/scenes/paper/fig6-group-staged.toml");
 
 /// The strategies compared, in column order.
@@ -161,7 +161,7 @@ pub fn experiments() -> Result<Vec<Experiment>, String> {
             },
         },
         Experiment {
-            name: "two people, a third turned away at the left",
+            name: "two people, a third at the left edge",
             slug: "group-staged",
             start: staged.start,
             scene: staged,

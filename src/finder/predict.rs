@@ -72,7 +72,8 @@ impl Projector {
     }
 }
 
-/// The layout predicted after `mv`; `None` if a subject would come too close.
+/// The layout predicted after `mv`; `None` if a subject would come too close or leave
+/// the frame.
 pub fn predict(layout: &Layout, cam: &CameraModel, mv: Move) -> Option<Layout> {
     let p = Projector::new(*cam, mv);
     let mut subjects = Vec::with_capacity(layout.subjects.len());
@@ -83,6 +84,14 @@ pub fn predict(layout: &Layout, cam: &CameraModel, mv: Move) -> Option<Layout> {
         }
         let a = s.anchor_or_center();
         let (ax, ay) = p.point(a.x, a.y, d)?;
+        let inside = |x: f64, y: f64| {
+            (0.0..=layout.width).contains(&x) && (0.0..=layout.height).contains(&y)
+        };
+        if inside(a.x, a.y) && !inside(ax, ay) {
+            // The subject would leave the frame: the scorer would drop them, and a plan
+            // that gains by losing someone in view is no plan.
+            return None;
+        }
         subjects.push(Subject {
             bbox: p.rect(s.bbox, d)?,
             face: match s.face {
@@ -349,5 +358,37 @@ mod tests {
         let s = score(&after, &style);
         assert!(s.e > 0.97 && e > 0.96, "{s:?} after {mv:?}");
         assert!(s.e > score(&l, &style).e);
+    }
+
+    #[test]
+    fn no_plan_takes_a_subject_out_of_the_frame() {
+        // Two people framed and a third just found at the left edge.
+        let l = Layout {
+            width: 1280.0,
+            height: 720.0,
+            subjects: vec![
+                person_at(20.0, 260.0, 50.0),
+                person_at(560.0, 270.0, 45.0),
+                person_at(740.0, 280.0, 42.0),
+            ],
+            lines: vec![],
+        };
+        // Turning right would push the third out (and the scorer would drop them).
+        assert!(predict(&l, &cam(), [0.0, 0.0, 5.0, 0.0]).is_none());
+        assert!(predict(&l, &cam(), [0.0, 0.0, -5.0, 0.0]).is_some());
+        let style = Style::builtin("group").unwrap();
+        let limits = MoveLimits {
+            dz: (-1.0, 1.5),
+            lateral: 1.5,
+            yaw: 35.0,
+            forward: 2.0,
+        };
+        let (mv, _) = plan(&l, &style, &cam(), limits, None, true);
+        let after = predict(&l, &cam(), mv).unwrap();
+        assert_eq!(after.subjects.len(), 3);
+        for s in &after.subjects {
+            let a = s.anchor.unwrap();
+            assert!((0.0..=1280.0).contains(&a.x), "{mv:?}: {a:?}");
+        }
     }
 }
