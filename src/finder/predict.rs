@@ -273,6 +273,16 @@ mod tests {
         CameraModel::new(1280.0, 720.0, 80.0)
     }
 
+    /// A plan's limits well inside a flight volume.
+    fn limits() -> MoveLimits {
+        MoveLimits {
+            dz: (-1.0, 1.5),
+            lateral: 1.5,
+            yaw: 35.0,
+            forward: 2.0,
+        }
+    }
+
     fn person_at(u: f64, v: f64, face_px: f64) -> Subject {
         let face = Rect::new(u - face_px / 2.0, v - face_px / 2.0, face_px, face_px);
         crate::vision::body::person_from_face(face, 1280.0, 720.0).unwrap()
@@ -347,13 +357,7 @@ mod tests {
             lines: vec![],
         };
         let style = Style::builtin("single-thirds").unwrap();
-        let limits = MoveLimits {
-            dz: (-1.0, 1.5),
-            lateral: 1.5,
-            yaw: 35.0,
-            forward: 2.0,
-        };
-        let (mv, e) = plan(&l, &style, &cam(), limits, None, true);
+        let (mv, e) = plan(&l, &style, &cam(), limits(), None, true);
         let after = predict(&l, &cam(), mv).unwrap();
         let s = score(&after, &style);
         assert!(s.e > 0.97 && e > 0.96, "{s:?} after {mv:?}");
@@ -377,13 +381,7 @@ mod tests {
         assert!(predict(&l, &cam(), [0.0, 0.0, 5.0, 0.0]).is_none());
         assert!(predict(&l, &cam(), [0.0, 0.0, -5.0, 0.0]).is_some());
         let style = Style::builtin("group").unwrap();
-        let limits = MoveLimits {
-            dz: (-1.0, 1.5),
-            lateral: 1.5,
-            yaw: 35.0,
-            forward: 2.0,
-        };
-        let (mv, _) = plan(&l, &style, &cam(), limits, None, true);
+        let (mv, _) = plan(&l, &style, &cam(), limits(), None, true);
         let after = predict(&l, &cam(), mv).unwrap();
         assert_eq!(after.subjects.len(), 3);
         for s in &after.subjects {
