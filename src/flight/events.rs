@@ -47,6 +47,8 @@ pub enum EventKind {
     Warning,
     /// Which detector finds the subjects, and why (at set-up).
     Detector,
+    /// The operator changed a setting in flight: the style or the strategy.
+    Setting,
     /// Something failed.
     Error,
 }
