@@ -322,3 +322,68 @@ fn the_sample_recordings_replay_and_each_ends_in_a_capture() {
         );
     }
 }
+
+#[test]
+fn a_recording_is_logged_by_name_and_folder_and_replays_by_that_name() {
+    let home = tempfile::tempdir().unwrap();
+    let at = |sub: &str| home.path().join(sub);
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_skyframe"))
+            .args(args)
+            .current_dir(home.path())
+            .env("HOME", home.path())
+            .env("XDG_CONFIG_HOME", at(".config"))
+            .env("XDG_DATA_HOME", at(".local/share"))
+            .env("XDG_STATE_HOME", at(".local/state"))
+            .output()
+            .expect("the binary runs")
+    };
+    // No --record-dir: the recording goes to the data folder's recordings/.
+    let photos = at("photos");
+    let out = run(&[
+        "fly",
+        "--headless",
+        "--auto",
+        "--json",
+        "--record",
+        "evening",
+        "--photos",
+        photos.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    let flight: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let folder = at(".local/share/skyframe/recordings");
+    let logged: Vec<&str> = flight["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["kind"] == "recording")
+        .map(|e| e["detail"].as_str().unwrap())
+        .collect();
+    assert_eq!(logged.len(), 1, "{logged:?}");
+    assert!(
+        logged[0].contains("recording evening in")
+            && logged[0].contains(&format!("{}/", folder.display())),
+        "{logged:?}"
+    );
+    // The name it was logged under finds it, from a folder that has no `evening`.
+    let out = run(&["replay", "evening", "--headless", "--json"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        r["recording"],
+        folder.join("evening").to_str().unwrap(),
+        "{r}"
+    );
+    // A name that is nowhere says where it looked.
+    let out = run(&["replay", "morning", "--headless"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("morning: no such recording here or in")
+            && err.contains(folder.to_str().unwrap()),
+        "{err}"
+    );
+}

@@ -46,7 +46,8 @@ fn screen(args: &ReplayArgs, rec: &reader::Recording) -> Result<String, Failure>
 /// Replays: on the replay screen, or headless (JSON or a summary). What the reader
 /// skipped is one warning on stderr, and each frame that could not be replayed another.
 pub fn run(args: &ReplayArgs) -> Result<String, Failure> {
-    let rec = reader::open(&args.recording).map_err(|e| Failure::Input(e.to_string()))?;
+    let rec = reader::open_named(&args.recording, &crate::record::writer::default_dir())
+        .map_err(|e| Failure::Input(e.to_string()))?;
     if let Some(w) = &rec.warning {
         eprintln!("skyframe: warning: {w}");
     }

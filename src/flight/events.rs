@@ -49,6 +49,8 @@ pub enum EventKind {
     Detector,
     /// The operator changed a setting in flight: the style or the strategy.
     Setting,
+    /// A recording started: its name and folder.
+    Recording,
     /// Something failed.
     Error,
 }

@@ -23,9 +23,9 @@ pub struct Recording {
 /// Why a recording could not be read at all.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
-    /// Not there.
-    #[error("{}: no such recording (a recording is a folder made by `skyframe fly --record`)", .0.display())]
-    Missing(PathBuf),
+    /// Not there (nor, for a bare name, in the recordings folder `.1`).
+    #[error("{}: no such recording{} (a recording is a folder made by `skyframe fly --record`; `skyframe list paths` shows the recordings folder)", .0.display(), .1.as_ref().map(|f| format!(" here or in {}", f.display())).unwrap_or_default())]
+    Missing(PathBuf, Option<PathBuf>),
     /// A folder (or file) that is not a recording.
     #[error("{}: not a skyframe recording: it has neither {HEADER_FILE} nor {LINES_FILE}", .0.display())]
     NotRecording(PathBuf),
@@ -39,10 +39,27 @@ pub enum ReadError {
     },
 }
 
+/// Opens the recording `given`: a folder, or a bare name (as `fly --record` logs it,
+/// `flight-20261217-224118.357`) that is not a folder here but is in `recordings`.
+pub fn open_named(given: &Path, recordings: &Path) -> Result<Recording, ReadError> {
+    let bare = given.components().count() == 1 && !given.is_absolute();
+    if given.exists() || !bare {
+        return open(given);
+    }
+    let there = recordings.join(given);
+    if there.exists() {
+        return open(&there);
+    }
+    Err(ReadError::Missing(
+        given.to_path_buf(),
+        Some(recordings.to_path_buf()),
+    ))
+}
+
 /// Opens the recording in `dir`.
 pub fn open(dir: &Path) -> Result<Recording, ReadError> {
     if !dir.exists() {
-        return Err(ReadError::Missing(dir.to_path_buf()));
+        return Err(ReadError::Missing(dir.to_path_buf(), None));
     }
     let head_path = dir.join(HEADER_FILE);
     let lines_path = dir.join(LINES_FILE);

@@ -13,7 +13,7 @@ use super::writer::{RecJob, RecState, RecordingWork, SharedRecState};
 use crate::drone::{clock, Pixels};
 use crate::flight::sink::FlightSink;
 use crate::flight::{FlightCore, Intent, Snapshot};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// Jobs waiting for the recording's writer at most (about 4 s of ticks).
@@ -190,6 +190,12 @@ impl RecordingSink {
         if !a.opened && state.dir.is_some() {
             a.opened = true;
             core.set_recording(Some(a.dir.display().to_string()));
+            let name = a.dir.file_name().unwrap_or_default().to_string_lossy();
+            let folder = a.dir.parent().unwrap_or(Path::new("."));
+            core.note_recording(&format!(
+                "recording {name} in {}/ (`skyframe replay {name}` plays it back)",
+                folder.display()
+            ));
         }
         if a.writer.busy_for().is_some_and(|d| d >= STALL) {
             let why = format!(

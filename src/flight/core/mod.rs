@@ -243,6 +243,11 @@ impl FlightCore {
         self.event(EventKind::Warning, message);
     }
 
+    /// Logs where a recording goes (its name and folder), once its folder is made.
+    pub fn note_recording(&mut self, note: &str) {
+        self.event(EventKind::Recording, note);
+    }
+
     /// Logs which detector finds the subjects, and why (`--detector auto`'s choice).
     pub fn note_detector(&mut self, note: &str) {
         self.event(EventKind::Detector, note);
