@@ -1,8 +1,8 @@
 //! One trait for a drone: take off, land, cut motors, send a Stick, read telemetry and
 //! the newest frame, and let time pass on the link's own clock. `ardrone`, `tello`
-//! and `mavlink` speak real drones' protocols (`net` holds what they share: the wall
-//! clock, health counters, the sender's wake-up, address rules; `video` the H.264
-//! decoder). Their sockets, timers, retries and keep-alives are tasks on one tokio
+//! and `mavlink` speak real drones' protocols (`net_link` is the part of `Link` they
+//! share, `net` the pieces it is made of: the wall clock, health counters, the sender's
+//! wake-up, address rules; `video` the H.264 decoder). Their sockets, timers, retries and keep-alives are tasks on one tokio
 //! runtime (`runtime`), cancelled when the link is dropped; the `Link` methods the
 //! flight core calls from its own thread only take locks and send on channels.
 //!
@@ -12,6 +12,7 @@
 pub mod ardrone;
 pub mod mavlink;
 pub mod net;
+pub mod net_link;
 pub mod runtime;
 pub mod tello;
 pub mod video;

@@ -353,6 +353,28 @@ impl Wake {
     }
 }
 
+/// The next datagram from `peer`'s host into `buf`: its length. A failed read is counted
+/// bad and waited out a little; one from another host is counted foreign and skipped.
+pub async fn recv_from_host(
+    sock: &tokio::net::UdpSocket,
+    buf: &mut [u8],
+    peer: &SocketAddr,
+    health: &Mutex<Health>,
+) -> usize {
+    loop {
+        let Ok((n, from)) = sock.recv_from(buf).await else {
+            health.lock().bad();
+            tokio::time::sleep(Duration::from_millis(20)).await;
+            continue;
+        };
+        if from.ip() != peer.ip() {
+            health.lock().foreign();
+            continue;
+        }
+        return n;
+    }
+}
+
 /// Stores `stick` as the one to send, and wakes the sender when it changed: a new
 /// stick (a key pressed, a hover after it) leaves at once, not at the next resend.
 pub fn set_stick(slot: &mut crate::drone::Stick, stick: crate::drone::Stick, wake: &Wake) {

@@ -7,7 +7,7 @@ use super::app::App;
 use super::preview::Rendered;
 use super::styles::Palette;
 use super::widgets;
-use ratatui::layout::{Alignment, Constraint, Direction, Layout, Rect};
+use ratatui::layout::{Alignment, Constraint, Layout, Rect};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Wrap};
 use ratatui::Frame;
@@ -27,14 +27,12 @@ pub fn draw(f: &mut Frame, app: &App, rendered: Option<&Rendered>, p: &Palette) 
         too_small(f, area, p);
         return None;
     }
-    let rows = Layout::default()
-        .direction(Direction::Vertical)
-        .constraints([
-            Constraint::Length(1),
-            Constraint::Min(10),
-            Constraint::Length(1),
-        ])
-        .split(area);
+    let rows = Layout::vertical([
+        Constraint::Length(1),
+        Constraint::Min(10),
+        Constraint::Length(1),
+    ])
+    .split(area);
     widgets::status::draw(f, rows[0], app, p);
     widgets::footer::draw(f, rows[2], app, p);
     let full = area.width >= FULL.0 && area.height >= FULL.1;
@@ -59,10 +57,8 @@ fn draw_full(
     rendered: Option<&Rendered>,
     p: &Palette,
 ) -> Rect {
-    let cols = Layout::default()
-        .direction(Direction::Horizontal)
-        .constraints([Constraint::Percentage(58), Constraint::Percentage(42)])
-        .split(area);
+    let cols =
+        Layout::horizontal([Constraint::Percentage(58), Constraint::Percentage(42)]).split(area);
     // The preview panel is as tall as the frame drawn at its width (cells are about twice
     // as tall as wide); telemetry and the log share what is left.
     let aspect = app.snap.frame.as_ref().map_or(16.0 / 9.0, |f| {
@@ -70,22 +66,18 @@ fn draw_full(
     });
     let want = (cols[0].width.saturating_sub(2) as f64 / aspect / 2.0).ceil() as u16 + 2;
     let preview_h = want.clamp(10, area.height.saturating_sub(14));
-    let left = Layout::default()
-        .direction(Direction::Vertical)
-        .constraints([
-            Constraint::Length(preview_h),
-            Constraint::Length(8),
-            Constraint::Min(4),
-        ])
-        .split(cols[0]);
-    let right = Layout::default()
-        .direction(Direction::Vertical)
-        .constraints([
-            Constraint::Length(8),
-            Constraint::Min(6),
-            Constraint::Length(10),
-        ])
-        .split(cols[1]);
+    let left = Layout::vertical([
+        Constraint::Length(preview_h),
+        Constraint::Length(8),
+        Constraint::Min(4),
+    ])
+    .split(cols[0]);
+    let right = Layout::vertical([
+        Constraint::Length(8),
+        Constraint::Min(6),
+        Constraint::Length(10),
+    ])
+    .split(cols[1]);
     let inner = widgets::preview::draw(f, left[0], app, rendered, p);
     widgets::telemetry::draw(f, left[1], app, p, false);
     widgets::log::draw(f, left[2], app, p);
@@ -102,22 +94,15 @@ fn draw_compact(
     rendered: Option<&Rendered>,
     p: &Palette,
 ) -> Rect {
-    let v = Layout::default()
-        .direction(Direction::Vertical)
-        .constraints([Constraint::Min(12), Constraint::Length(5)])
-        .split(area);
-    let top = Layout::default()
-        .direction(Direction::Horizontal)
-        .constraints([Constraint::Percentage(50), Constraint::Percentage(50)])
-        .split(v[0]);
-    let right = Layout::default()
-        .direction(Direction::Vertical)
-        .constraints([
-            Constraint::Length(6),
-            Constraint::Min(5),
-            Constraint::Length(5),
-        ])
-        .split(top[1]);
+    let v = Layout::vertical([Constraint::Min(12), Constraint::Length(5)]).split(area);
+    let top =
+        Layout::horizontal([Constraint::Percentage(50), Constraint::Percentage(50)]).split(v[0]);
+    let right = Layout::vertical([
+        Constraint::Length(6),
+        Constraint::Min(5),
+        Constraint::Length(5),
+    ])
+    .split(top[1]);
     let inner = widgets::preview::draw(f, top[0], app, rendered, p);
     widgets::scores::gauges(f, right[0], app, p, true);
     widgets::search::draw(f, right[1], app, p, true);

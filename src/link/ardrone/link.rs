@@ -3,11 +3,11 @@
 //! on the links' runtime, ended when the link is dropped. Ground-station sockets never
 //! bind the drone's own port numbers, so an emulator on this machine can.
 
-use crate::drone::{FlightState, Frame, Stick, Telemetry};
-use crate::link::net::{local_for, resolve, set_stick, Health, SharedHealth, Wake, WallClock};
-use crate::link::runtime::{udp, LinkTasks};
-use crate::link::video::{start_decoder, SharedSlot};
-use crate::link::{Link, LinkError};
+use crate::drone::{FlightState, LinkHealth, Telemetry};
+use crate::link::net::{local_for, resolve, Health, SharedHealth, Wake};
+use crate::link::net_link::{DroneProtocol, Kit, NetLink, Order};
+use crate::link::runtime::udp;
+use crate::link::LinkError;
 use crate::proto::ardrone::at::{At, Sequencer};
 use crate::proto::ardrone::navdata::{self, CtrlState, Navdata};
 use crate::proto::ardrone::{pave, AT_PORT, NAVDATA_PORT, VIDEO_PORT};
@@ -34,25 +34,23 @@ enum Want {
     Emergency(u8),
 }
 
-struct Shared {
+/// The AR.Drone's own part of what its tasks and the link share.
+pub struct State {
     want: Want,
-    stick: Stick,
     telemetry: Option<Telemetry>,
     last_sequence: Option<u32>,
     watchdog: bool,
 }
 
-/// An AR.Drone 2.0 over Wi-Fi.
-pub struct ArdroneLink {
+type Shared = crate::link::net_link::Shared<State>;
+
+/// The AR.Drone's own part of the link: its address.
+pub struct Ardrone {
     peer: SocketAddr,
-    wake: Wake,
-    shared: Arc<Mutex<Shared>>,
-    health: SharedHealth,
-    video: SharedSlot,
-    clock: WallClock,
-    started: Instant,
-    _tasks: LinkTasks,
 }
+
+/// An AR.Drone 2.0 over Wi-Fi.
+pub type ArdroneLink = NetLink<Ardrone>;
 
 impl ArdroneLink {
     /// Connects to `addr` (host or host:port of the AT port; navdata and video on the
@@ -62,40 +60,28 @@ impl ArdroneLink {
         let host = at_peer.ip();
         let nav_peer = SocketAddr::new(host, NAVDATA_PORT);
         let video_peer = SocketAddr::new(host, VIDEO_PORT);
-        let tasks = LinkTasks::new()?;
-        let at_sock = udp(&tasks, std::net::UdpSocket::bind(local_for(&at_peer, 0))?)?;
+        let (kit, units) = Kit::new()?;
+        let tasks = &kit.tasks;
+        let at_sock = udp(tasks, std::net::UdpSocket::bind(local_for(&at_peer, 0))?)?;
         tasks.block_on(at_sock.connect(at_peer))?;
-        let nav_sock = udp(&tasks, std::net::UdpSocket::bind(local_for(&nav_peer, 0))?)?;
-        let shared = Arc::new(Mutex::new(Shared {
+        let nav_sock = udp(tasks, std::net::UdpSocket::bind(local_for(&nav_peer, 0))?)?;
+        let shared = Arc::new(Mutex::new(Shared::new(State {
             want: Want::Landed,
-            stick: Stick::HOVER,
             telemetry: None,
             last_sequence: None,
             watchdog: false,
-        }));
-        let health: SharedHealth = Arc::new(Mutex::new(Health::default()));
-        let started = Instant::now();
-        let wake = Wake::default();
-        tasks.spawn(commands(at_sock, shared.clone(), wake.clone()));
+        })));
+        let health = kit.health.clone();
+        tasks.spawn(commands(at_sock, shared.clone(), kit.wake.clone()));
         tasks.spawn(navdata_in(
             nav_sock,
             nav_peer,
             shared.clone(),
             health.clone(),
-            started,
+            kit.started,
         ));
-        let (units, video) = start_decoder(&tasks, health.clone(), started);
-        tasks.spawn(video_in(video_peer, units, health.clone()));
-        Ok(ArdroneLink {
-            peer: at_peer,
-            wake,
-            shared,
-            health,
-            video,
-            clock: WallClock::default(),
-            started,
-            _tasks: tasks,
-        })
+        tasks.spawn(video_in(video_peer, units, health));
+        Ok(kit.link(Ardrone { peer: at_peer }, shared))
     }
 }
 
@@ -115,24 +101,7 @@ fn commands_now(s: &mut Shared) -> Vec<At> {
             At::emergency()
         }
     };
-    let st = s.stick;
-    let pcmd = if st.is_hover() {
-        At::Pcmd {
-            flag: 0,
-            roll: 0.0,
-            pitch: 0.0,
-            gaz: 0.0,
-            yaw: 0.0,
-        }
-    } else {
-        At::Pcmd {
-            flag: 1,
-            roll: st.roll as f32,
-            pitch: -st.pitch as f32,
-            gaz: st.throttle as f32,
-            yaw: st.yaw as f32,
-        }
-    };
+    let pcmd = At::pcmd(s.stick);
     let mut v = vec![reference, pcmd];
     if s.watchdog {
         v.push(At::Comwdg);
@@ -285,66 +254,40 @@ async fn video_in(peer: SocketAddr, units: mpsc::Sender<Vec<u8>>, health: Shared
     }
 }
 
-impl Link for ArdroneLink {
+impl DroneProtocol for Ardrone {
+    type State = State;
+
     fn describe(&self) -> String {
         format!("ardrone:{}", self.peer.ip())
     }
 
-    fn takeoff(&mut self) -> Result<(), LinkError> {
-        let mut s = self.shared.lock();
-        match s.telemetry.map(|t| t.state) {
-            None => Err(LinkError::Refused("no navdata from the drone yet".into())),
-            Some(FlightState::Landed) => {
-                s.want = Want::Flying;
-                s.stick = Stick::HOVER;
-                Ok(())
-            }
-            Some(other) => Err(LinkError::Refused(format!(
-                "cannot take off while {other:?}"
-            ))),
-        }
-    }
-
-    fn land(&mut self) -> Result<(), LinkError> {
-        let mut s = self.shared.lock();
-        s.want = Want::Landed;
-        s.stick = Stick::HOVER;
+    fn accept(&self, s: &mut Shared, order: Order) -> Result<(), LinkError> {
+        s.want = match order {
+            Order::TakeOff => match s.telemetry.map(|t| t.state) {
+                None => return Err(LinkError::Refused("no navdata from the drone yet".into())),
+                Some(FlightState::Landed) => Want::Flying,
+                Some(other) => {
+                    return Err(LinkError::Refused(format!(
+                        "cannot take off while {other:?}"
+                    )))
+                }
+            },
+            Order::Land => Want::Landed,
+            Order::Emergency => Want::Emergency(3),
+        };
         Ok(())
     }
 
-    fn emergency(&mut self) -> Result<(), LinkError> {
-        let mut s = self.shared.lock();
-        s.want = Want::Emergency(3);
-        s.stick = Stick::HOVER;
-        Ok(())
-    }
+    /// The AT task sends what the state wants, every `RESEND`.
+    fn dispatch(&self, _order: Order) {}
 
-    fn send(&mut self, stick: Stick) -> Result<(), LinkError> {
-        set_stick(&mut self.shared.lock().stick, stick, &self.wake);
-        Ok(())
-    }
-
-    fn telemetry(&mut self) -> Option<Telemetry> {
-        let health = self.health.lock().snapshot();
-        let mut t = self.shared.lock().telemetry?;
+    fn telemetry(s: &mut Shared, _now: f64, health: LinkHealth) -> Option<Telemetry> {
+        let mut t = s.telemetry?;
         t.health = health;
         Some(t)
     }
 
-    fn frame(&mut self) -> Option<Frame> {
-        self.video.lock().take()
-    }
-
-    fn advance(&mut self, dt: f64) -> Result<(), LinkError> {
-        self.clock.advance(dt);
-        Ok(())
-    }
-
-    fn now(&self) -> f64 {
-        self.started.elapsed().as_secs_f64()
-    }
-
-    fn ready(&mut self) -> bool {
-        self.shared.lock().telemetry.is_some()
+    fn heard(s: &State) -> bool {
+        s.telemetry.is_some()
     }
 }

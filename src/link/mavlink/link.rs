@@ -9,13 +9,11 @@
 use super::inbound::Inbound;
 use super::transport::Transport;
 use crate::config::profiles::Rates;
-use crate::drone::{FlightState, Frame, Stick, Telemetry};
-use crate::link::net::{
-    bind_udp, local_for, resolve, set_stick, Health, SharedHealth, Wake, WallClock,
-};
+use crate::drone::{FlightState, LinkHealth, Telemetry};
+use crate::link::net::{bind_udp, local_for, resolve, Health, SharedHealth, Wake};
+use crate::link::net_link::{DroneProtocol, Kit, NetLink, Order};
 use crate::link::runtime::{udp, LinkTasks};
-use crate::link::video::{start_decoder, SharedSlot};
-use crate::link::{Link, LinkError, LinkNote};
+use crate::link::{LinkError, LinkNote};
 use crate::proto::mavlink::common::MavType;
 use crate::proto::mavlink::common::*;
 use crate::proto::mavlink::{
@@ -48,16 +46,14 @@ const TAKEOFF_WAIT: Duration = Duration::from_secs(20);
 const STREAM_BEFORE_OFFBOARD: Duration = Duration::from_millis(1300);
 /// How long an accepted OFFBOARD may take to show in the vehicle's heartbeat (1 Hz).
 const OFFBOARD_CONFIRM: Duration = Duration::from_millis(2500);
-/// Notes kept for the flight core; more are dropped.
-const MAX_NOTES: usize = 32;
 
 type Conn = Arc<Transport>;
 
-struct Shared {
+/// The MAVLink vehicle's own part of what the link's tasks and the link share.
+pub struct State {
     /// Who the vehicle is, its signature, and what it said.
     inbound: Inbound,
     want: FlightState,
-    stick: Stick,
     /// Whether the vehicle is in the mode that flies our setpoints because we asked.
     in_control: bool,
     /// Since when setpoints have streamed without a break.
@@ -69,8 +65,9 @@ struct Shared {
     /// Whether the take-off job has ended (so the vehicle in the air is flying, in our
     /// hands or its own).
     takeoff_done: bool,
-    notes: std::collections::VecDeque<LinkNote>,
 }
+
+type Shared = crate::link::net_link::Shared<State>;
 
 /// Where the vehicle was heard (None before it was).
 fn vehicle_addr(shared: &Mutex<Shared>) -> Option<SocketAddr> {
@@ -109,13 +106,7 @@ async fn set_up_signing(conn: &Conn, shared: &Mutex<Shared>) {
     }
 }
 
-impl Shared {
-    fn note(&mut self, n: LinkNote) {
-        if self.notes.len() < MAX_NOTES {
-            self.notes.push_back(n);
-        }
-    }
-
+impl State {
     /// Whether the vehicle's heartbeat names the mode that takes velocity setpoints.
     fn in_velocity_mode(&self) -> bool {
         let v = &self.inbound.vehicle;
@@ -124,24 +115,15 @@ impl Shared {
     }
 }
 
-/// A PX4 or ArduPilot vehicle.
-pub struct MavlinkLink {
+/// The MAVLink vehicle's own part of the link: how the status bar names it, and the
+/// queue of take-offs, landings and motor cuts for its command task.
+pub struct Mavlink {
     name: String,
-    wake: Wake,
-    shared: Arc<Mutex<Shared>>,
-    health: SharedHealth,
-    video: SharedSlot,
-    jobs: mpsc::UnboundedSender<Job>,
-    clock: WallClock,
-    started: Instant,
-    _tasks: LinkTasks,
+    jobs: mpsc::UnboundedSender<Order>,
 }
 
-enum Job {
-    TakeOff,
-    Land,
-    Emergency,
-}
+/// A PX4 or ArduPilot vehicle.
+pub type MavlinkLink = NetLink<Mavlink>;
 
 fn header() -> MavHeader {
     MavHeader {
@@ -230,8 +212,9 @@ impl MavlinkLink {
         rates: Rates,
         signing: Option<SigningKey>,
     ) -> Result<MavlinkLink, LinkError> {
-        let tasks = LinkTasks::new()?;
-        let (conn, ip, name) = open(&tasks, addr)?;
+        let (kit, units) = Kit::new()?;
+        let tasks = &kit.tasks;
+        let (conn, ip, name) = open(tasks, addr)?;
         let video_at = SocketAddr::new(
             if ip.is_loopback() {
                 ip
@@ -241,42 +224,32 @@ impl MavlinkLink {
             VIDEO_PORT,
         );
         let video_sock = bind_udp(video_at)
-            .and_then(|s| udp(&tasks, s))
+            .and_then(|s| udp(tasks, s))
             .map_err(|e| LinkError::Setup(format!("cannot bind video on UDP {VIDEO_PORT}: {e}")))?;
-        let mut notes = std::collections::VecDeque::new();
-        if signing.is_none() {
-            notes.push_back(LinkNote::Warning(UNSIGNED_WARNING.into()));
-        }
-        let shared = Arc::new(Mutex::new(Shared {
+        let mut shared = Shared::new(State {
             inbound: Inbound::new(signing.clone()),
             want: FlightState::Landed,
-            stick: Stick::HOVER,
             in_control: false,
             takeoff_done: false,
             stream_since: None,
             send_order: Default::default(),
-            notes,
-        }));
-        let health: SharedHealth = Arc::new(Mutex::new(Health::default()));
-        let started = Instant::now();
+        });
+        if signing.is_none() {
+            shared.note(LinkNote::Warning(UNSIGNED_WARNING.into()));
+        }
+        let shared = Arc::new(Mutex::new(shared));
+        let health = kit.health.clone();
         let (jobs, queue) = mpsc::unbounded_channel();
-        let wake = Wake::default();
         tasks.spawn(receive(conn.clone(), shared.clone(), health.clone()));
-        tasks.spawn(stream(conn.clone(), shared.clone(), rates, wake.clone()));
+        tasks.spawn(stream(
+            conn.clone(),
+            shared.clone(),
+            rates,
+            kit.wake.clone(),
+        ));
         tasks.spawn(commands(conn, queue, shared.clone(), health.clone()));
-        let (units, video) = start_decoder(&tasks, health.clone(), started);
-        tasks.spawn(video_in(video_sock, units, health.clone()));
-        Ok(MavlinkLink {
-            name,
-            wake,
-            shared,
-            health,
-            video,
-            jobs,
-            clock: WallClock::default(),
-            started,
-            _tasks: tasks,
-        })
+        tasks.spawn(video_in(video_sock, units, health));
+        Ok(kit.link(Mavlink { name, jobs }, shared))
     }
 }
 
@@ -415,19 +388,9 @@ enum CommandError {
     Stalled(String),
 }
 
-/// Sends a command and waits for its acknowledgement; the result, or why none came.
+/// Sends a command and waits for its acknowledgement, trying at most `tries` times
+/// (`ACK_TRIES` as a rule); the result, or why none came.
 async fn command(
-    conn: &Conn,
-    shared: &Mutex<Shared>,
-    health: &Mutex<Health>,
-    cmd: MavCmd,
-    p: [f32; 7],
-) -> Result<(), CommandError> {
-    command_tries(conn, shared, health, cmd, p, ACK_TRIES).await
-}
-
-/// `command`, tried at most `tries` times.
-async fn command_tries(
     conn: &Conn,
     shared: &Mutex<Shared>,
     health: &Mutex<Health>,
@@ -509,7 +472,7 @@ async fn take_off(
     health: &Mutex<Health>,
     ap: Autopilot,
 ) -> Result<(), CommandError> {
-    let run = |cmd, p| command(conn, shared, health, cmd, p);
+    let run = |cmd, p| command(conn, shared, health, cmd, p, ACK_TRIES);
     let velocity_mode = ap.set_mode_command(ap.velocity_mode());
     let arm = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     match ap {
@@ -551,7 +514,7 @@ async fn take_off(
             }
             run(MavCmd::MAV_CMD_DO_SET_MODE, velocity_mode).await?;
             // Accepted; the heartbeat tells whether it stayed (a pilot may switch away).
-            if !wait_until(shared, OFFBOARD_CONFIRM, Shared::in_velocity_mode).await {
+            if !wait_until(shared, OFFBOARD_CONFIRM, |s: &Shared| s.in_velocity_mode()).await {
                 let s = shared.lock();
                 let mode = ap.mode_name(s.inbound.vehicle.custom_mode);
                 return Err(stalled(&format!(
@@ -572,14 +535,22 @@ async fn land(
     ap: Autopilot,
 ) -> Result<(), CommandError> {
     let here = [0.0, 0.0, 0.0, f32::NAN, f32::NAN, f32::NAN, 0.0];
-    match command_tries(conn, shared, health, MavCmd::MAV_CMD_NAV_LAND, here, 1).await {
+    match command(conn, shared, health, MavCmd::MAV_CMD_NAV_LAND, here, 1).await {
         Err(CommandError::NoAck(..))
         | Err(CommandError::Refused {
             result: MavResult::MAV_RESULT_UNSUPPORTED,
             ..
         }) => {
             let mode = ap.set_mode_command(ap.land_mode());
-            command(conn, shared, health, MavCmd::MAV_CMD_DO_SET_MODE, mode).await
+            command(
+                conn,
+                shared,
+                health,
+                MavCmd::MAV_CMD_DO_SET_MODE,
+                mode,
+                ACK_TRIES,
+            )
+            .await
         }
         other => other,
     }
@@ -589,7 +560,7 @@ async fn land(
 /// log.
 async fn commands(
     conn: Conn,
-    mut queue: mpsc::UnboundedReceiver<Job>,
+    mut queue: mpsc::UnboundedReceiver<Order>,
     shared: Arc<Mutex<Shared>>,
     health: SharedHealth,
 ) {
@@ -600,11 +571,11 @@ async fn commands(
             .vehicle
             .autopilot
             .unwrap_or(Autopilot::ArduPilot);
-        let run = |cmd, p| command(&conn, &shared, &health, cmd, p);
+        let run = |cmd, p| command(&conn, &shared, &health, cmd, p, ACK_TRIES);
         let result = match job {
-            Job::TakeOff => take_off(&conn, &shared, &health, ap).await,
-            Job::Land => land(&conn, &shared, &health, ap).await,
-            Job::Emergency => {
+            Order::TakeOff => take_off(&conn, &shared, &health, ap).await,
+            Order::Land => land(&conn, &shared, &health, ap).await,
+            Order::Emergency => {
                 run(
                     MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
                     [0.0, FORCE_DISARM, 0.0, 0.0, 0.0, 0.0, 0.0],
@@ -613,7 +584,7 @@ async fn commands(
             }
         };
         let mut s = shared.lock();
-        if matches!(job, Job::TakeOff) {
+        if job == Order::TakeOff {
             s.takeoff_done = true;
         }
         if let Err(e) = result {
@@ -622,13 +593,13 @@ async fn commands(
                 .vehicle
                 .landed
                 .is_some_and(|l| l != MavLandedState::MAV_LANDED_STATE_ON_GROUND);
-            if matches!(job, Job::TakeOff) && s.want == FlightState::TakingOff && in_air {
+            if job == Order::TakeOff && s.want == FlightState::TakingOff && in_air {
                 // Up, but not flying our setpoints: the vehicle holds on its own; the
                 // operator lands it (or its pilot takes it), and the mode is not
                 // asked for again.
                 s.note(LinkNote::ControlLost(e.to_string()));
             } else {
-                if matches!(job, Job::TakeOff) && s.want == FlightState::TakingOff {
+                if job == Order::TakeOff && s.want == FlightState::TakingOff {
                     s.want = FlightState::Landed;
                 }
                 s.note(LinkNote::Error(e.to_string()));
@@ -687,60 +658,41 @@ fn flight_state(s: &Shared) -> FlightState {
     }
 }
 
-impl Link for MavlinkLink {
+impl DroneProtocol for Mavlink {
+    type State = State;
+
     fn describe(&self) -> String {
         format!("mavlink:{}", self.name)
     }
 
-    fn takeoff(&mut self) -> Result<(), LinkError> {
-        let mut s = self.shared.lock();
-        if s.inbound.vehicle.target.is_none() {
-            return Err(LinkError::Refused(
-                "no heartbeat from the vehicle yet".into(),
-            ));
-        }
-        let st = flight_state(&s);
-        if st != FlightState::Landed {
-            return Err(LinkError::Refused(format!("cannot take off while {st:?}")));
-        }
-        s.want = FlightState::TakingOff;
-        s.takeoff_done = false;
-        s.in_control = false;
-        s.stick = Stick::HOVER;
-        drop(s);
-        let _ = self.jobs.send(Job::TakeOff);
+    fn accept(&self, s: &mut Shared, order: Order) -> Result<(), LinkError> {
+        s.want = match order {
+            Order::TakeOff => {
+                if s.inbound.vehicle.target.is_none() {
+                    return Err(LinkError::Refused(
+                        "no heartbeat from the vehicle yet".into(),
+                    ));
+                }
+                let st = flight_state(s);
+                if st != FlightState::Landed {
+                    return Err(LinkError::Refused(format!("cannot take off while {st:?}")));
+                }
+                s.takeoff_done = false;
+                s.in_control = false;
+                FlightState::TakingOff
+            }
+            Order::Land => FlightState::Landing,
+            Order::Emergency => FlightState::Emergency,
+        };
         Ok(())
     }
 
-    fn land(&mut self) -> Result<(), LinkError> {
-        {
-            let mut s = self.shared.lock();
-            s.want = FlightState::Landing;
-            s.stick = Stick::HOVER;
-        }
-        let _ = self.jobs.send(Job::Land);
-        Ok(())
+    fn dispatch(&self, order: Order) {
+        let _ = self.jobs.send(order);
     }
 
-    fn emergency(&mut self) -> Result<(), LinkError> {
-        {
-            let mut s = self.shared.lock();
-            s.want = FlightState::Emergency;
-            s.stick = Stick::HOVER;
-        }
-        let _ = self.jobs.send(Job::Emergency);
-        Ok(())
-    }
-
-    fn send(&mut self, stick: Stick) -> Result<(), LinkError> {
-        set_stick(&mut self.shared.lock().stick, stick, &self.wake);
-        Ok(())
-    }
-
-    fn telemetry(&mut self) -> Option<Telemetry> {
-        let health = self.health.lock().snapshot();
-        let mut s = self.shared.lock();
-        let state = flight_state(&s);
+    fn telemetry(s: &mut Shared, now: f64, health: LinkHealth) -> Option<Telemetry> {
+        let state = flight_state(s);
         if matches!(
             (s.want, state),
             (FlightState::TakingOff, FlightState::Flying)
@@ -748,29 +700,10 @@ impl Link for MavlinkLink {
         ) {
             s.want = state;
         }
-        s.inbound
-            .vehicle
-            .telemetry(self.started.elapsed().as_secs_f64(), state, health)
+        s.inbound.vehicle.telemetry(now, state, health)
     }
 
-    fn frame(&mut self) -> Option<Frame> {
-        self.video.lock().take()
-    }
-
-    fn advance(&mut self, dt: f64) -> Result<(), LinkError> {
-        self.clock.advance(dt);
-        Ok(())
-    }
-
-    fn now(&self) -> f64 {
-        self.started.elapsed().as_secs_f64()
-    }
-
-    fn ready(&mut self) -> bool {
-        self.shared.lock().inbound.vehicle.target.is_some()
-    }
-
-    fn take_note(&mut self) -> Option<LinkNote> {
-        self.shared.lock().notes.pop_front()
+    fn heard(s: &State) -> bool {
+        s.inbound.vehicle.target.is_some()
     }
 }

@@ -9,18 +9,15 @@
 //! (and its video back on) as soon as it answers.
 
 use super::flight::{Change, FlightWatch};
-use crate::drone::{FlightState, Frame, Stick, Telemetry};
-use crate::link::net::{
-    bind_udp, local_for, resolve, set_stick, Health, SharedHealth, Wake, WallClock,
-};
-use crate::link::runtime::{udp, LinkTasks};
-use crate::link::video::{start_decoder, SharedSlot};
-use crate::link::{Link, LinkError, LinkNote};
+use crate::drone::{FlightState, LinkHealth, Telemetry};
+use crate::link::net::{bind_udp, local_for, recv_from_host, resolve, Health, SharedHealth, Wake};
+use crate::link::net_link::{DroneProtocol, Kit, NetLink, Order};
+use crate::link::runtime::udp;
+use crate::link::{LinkError, LinkNote};
 use crate::proto::tello::state::{self, TelloState};
 use crate::proto::tello::{rc, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
 use nalgebra::Vector2;
 use parking_lot::Mutex;
-use std::collections::VecDeque;
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -35,18 +32,15 @@ const RC_EVERY: Duration = Duration::from_millis(50);
 const KEEPALIVE: Duration = Duration::from_secs(5);
 /// Silent this long, s, and `command` is sent again (once a second) until it answers.
 const REENTER_AFTER_S: f64 = 1.0;
-/// Notes kept for the flight core; more are dropped.
-const MAX_NOTES: usize = 32;
 /// Dropped state strings are told at most this often.
 const DROPS_TOLD_EVERY: Duration = Duration::from_secs(5);
 
-struct Shared {
+/// The Tello's own part of what its tasks and the link share.
+pub struct State {
     flight: FlightWatch,
-    stick: Stick,
     telemetry: Option<Telemetry>,
     /// The newest state string that was believed.
     last_state: Option<TelloState>,
-    notes: VecDeque<LinkNote>,
     last_sent: Instant,
     /// When `command` was last sent because the drone was silent.
     reentered_at: Option<Instant>,
@@ -55,13 +49,9 @@ struct Shared {
     told: Option<(Instant, u64)>,
 }
 
-impl Shared {
-    fn note(&mut self, n: LinkNote) {
-        if self.notes.len() < MAX_NOTES {
-            self.notes.push_back(n);
-        }
-    }
+type Shared = crate::link::net_link::Shared<State>;
 
+impl Shared {
     /// Counts a dropped state string, and tells why now and then.
     fn drop_state(&mut self, why: &state::StateError) {
         self.dropped += 1;
@@ -96,50 +86,43 @@ impl Job {
     }
 }
 
-/// A Tello over Wi-Fi.
-pub struct TelloLink {
+/// The Tello's own part of the link: its address and the command queue.
+pub struct Tello {
     peer: SocketAddr,
-    wake: Wake,
-    shared: Arc<Mutex<Shared>>,
-    health: SharedHealth,
-    video: SharedSlot,
     jobs: mpsc::UnboundedSender<Job>,
-    clock: WallClock,
-    started: Instant,
-    _tasks: LinkTasks,
 }
+
+/// A Tello over Wi-Fi.
+pub type TelloLink = NetLink<Tello>;
 
 impl TelloLink {
     /// Connects to `addr` (host or host:port of the command port): SDK mode, then video.
     pub fn connect(addr: &str) -> Result<TelloLink, LinkError> {
         let peer = resolve(addr, COMMAND_PORT)?;
-        let tasks = LinkTasks::new()?;
+        let (kit, units) = Kit::new()?;
         let bind = |port: u16, what: &str| {
             let at = local_for(&peer, port);
-            bind_udp(at).and_then(|s| udp(&tasks, s)).map_err(|e| {
+            bind_udp(at).and_then(|s| udp(&kit.tasks, s)).map_err(|e| {
                 LinkError::Setup(format!("cannot bind the Tello's {what} port {at}: {e}"))
             })
         };
         let cmd = bind(0, "command")?;
         let state_sock = bind(STATE_PORT, "state")?;
         let video_sock = bind(VIDEO_PORT, "video")?;
-        tasks.block_on(cmd.connect(peer))?;
+        kit.tasks.block_on(cmd.connect(peer))?;
         let cmd = Arc::new(cmd);
-        let shared = Arc::new(Mutex::new(Shared {
+        let shared = Arc::new(Mutex::new(Shared::new(State {
             flight: FlightWatch::default(),
-            stick: Stick::HOVER,
             telemetry: None,
             last_state: None,
-            notes: VecDeque::new(),
             last_sent: Instant::now(),
             reentered_at: None,
             dropped: 0,
             told: None,
-        }));
-        let health: SharedHealth = Arc::new(Mutex::new(Health::default()));
-        let started = Instant::now();
+        })));
+        let (health, started) = (kit.health.clone(), kit.started);
         let (jobs, queue) = mpsc::unbounded_channel();
-        let wake = Wake::default();
+        let tasks = &kit.tasks;
         tasks.spawn(commands(
             cmd.clone(),
             queue,
@@ -153,7 +136,7 @@ impl TelloLink {
             shared.clone(),
             health.clone(),
             jobs.clone(),
-            wake.clone(),
+            kit.wake.clone(),
         ));
         tasks.spawn(states(
             state_sock,
@@ -162,24 +145,15 @@ impl TelloLink {
             health.clone(),
             started,
         ));
-        let (units, video) = start_decoder(&tasks, health.clone(), started);
-        tasks.spawn(video_units(video_sock, peer, units, health.clone()));
-        let link = TelloLink {
-            peer,
-            wake,
-            shared,
-            health,
-            video,
-            jobs,
-            clock: WallClock::default(),
-            started,
-            _tasks: tasks,
-        };
-        link.queue(Job::new("command", 1.0, 5));
-        link.queue(Job::new("streamon", 1.0, 5));
-        Ok(link)
+        tasks.spawn(video_units(video_sock, peer, units, health));
+        let tello = Tello { peer, jobs };
+        tello.queue(Job::new("command", 1.0, 5));
+        tello.queue(Job::new("streamon", 1.0, 5));
+        Ok(kit.link(tello, shared))
     }
+}
 
+impl Tello {
     fn queue(&self, job: Job) {
         let _ = self.jobs.send(job);
     }
@@ -318,15 +292,7 @@ async fn states(
 ) {
     let mut buf = [0u8; 2048];
     loop {
-        let Ok((n, from)) = sock.recv_from(&mut buf).await else {
-            health.lock().bad();
-            tokio::time::sleep(Duration::from_millis(20)).await;
-            continue;
-        };
-        if from.ip() != peer.ip() {
-            health.lock().foreign();
-            continue;
-        }
+        let n = recv_from_host(&sock, &mut buf, &peer, &health).await;
         let st = match state::parse(&buf[..n]) {
             Ok(st) => st,
             Err(why) => {
@@ -378,15 +344,7 @@ async fn video_units(
     let mut buf = vec![0u8; 65536];
     let mut unit = Vec::new();
     loop {
-        let Ok((n, from)) = sock.recv_from(&mut buf).await else {
-            health.lock().bad();
-            tokio::time::sleep(Duration::from_millis(20)).await;
-            continue;
-        };
-        if from.ip() != peer.ip() {
-            health.lock().foreign();
-            continue;
-        }
+        let n = recv_from_host(&sock, &mut buf, &peer, &health).await;
         if n > VIDEO_CHUNK {
             health.lock().bad();
             continue;
@@ -407,81 +365,50 @@ async fn video_units(
     }
 }
 
-impl Link for TelloLink {
+impl DroneProtocol for Tello {
+    type State = State;
+
     fn describe(&self) -> String {
         format!("tello:{}", self.peer.ip())
     }
 
-    fn takeoff(&mut self) -> Result<(), LinkError> {
-        let mut s = self.shared.lock();
-        if s.telemetry.is_none() {
-            return Err(LinkError::Refused("no state from the Tello yet".into()));
-        }
-        let state = s.flight.state();
-        if state != FlightState::Landed {
-            return Err(LinkError::Refused(format!(
-                "cannot take off while {state:?}"
-            )));
-        }
-        s.flight.set(FlightState::TakingOff);
-        s.stick = Stick::HOVER;
-        drop(s);
-        self.queue(Job::new("takeoff", 20.0, 1));
+    fn accept(&self, s: &mut Shared, order: Order) -> Result<(), LinkError> {
+        let want = match order {
+            Order::TakeOff => {
+                if s.telemetry.is_none() {
+                    return Err(LinkError::Refused("no state from the Tello yet".into()));
+                }
+                let state = s.flight.state();
+                if state != FlightState::Landed {
+                    return Err(LinkError::Refused(format!(
+                        "cannot take off while {state:?}"
+                    )));
+                }
+                FlightState::TakingOff
+            }
+            Order::Land => FlightState::Landing,
+            Order::Emergency => FlightState::Emergency,
+        };
+        s.flight.set(want);
         Ok(())
     }
 
-    fn land(&mut self) -> Result<(), LinkError> {
-        {
-            let mut s = self.shared.lock();
-            s.flight.set(FlightState::Landing);
-            s.stick = Stick::HOVER;
-        }
-        self.queue(Job::new("land", 20.0, 1));
-        Ok(())
+    fn dispatch(&self, order: Order) {
+        self.queue(match order {
+            Order::TakeOff => Job::new("takeoff", 20.0, 1),
+            Order::Land => Job::new("land", 20.0, 1),
+            Order::Emergency => Job::new("emergency", 1.0, 3),
+        });
     }
 
-    fn emergency(&mut self) -> Result<(), LinkError> {
-        {
-            let mut s = self.shared.lock();
-            s.flight.set(FlightState::Emergency);
-            s.stick = Stick::HOVER;
-        }
-        self.queue(Job::new("emergency", 1.0, 3));
-        Ok(())
-    }
-
-    fn send(&mut self, stick: Stick) -> Result<(), LinkError> {
-        set_stick(&mut self.shared.lock().stick, stick, &self.wake);
-        Ok(())
-    }
-
-    fn telemetry(&mut self) -> Option<Telemetry> {
-        let health = self.health.lock().snapshot();
-        let s = self.shared.lock();
+    fn telemetry(s: &mut Shared, _now: f64, health: LinkHealth) -> Option<Telemetry> {
         let mut t = s.telemetry?;
         t.state = s.flight.state();
         t.health = health;
         Some(t)
     }
 
-    fn frame(&mut self) -> Option<Frame> {
-        self.video.lock().take()
-    }
-
-    fn advance(&mut self, dt: f64) -> Result<(), LinkError> {
-        self.clock.advance(dt);
-        Ok(())
-    }
-
-    fn now(&self) -> f64 {
-        self.started.elapsed().as_secs_f64()
-    }
-
-    fn ready(&mut self) -> bool {
-        self.shared.lock().telemetry.is_some()
-    }
-
-    fn take_note(&mut self) -> Option<LinkNote> {
-        self.shared.lock().notes.pop_front()
+    fn heard(s: &State) -> bool {
+        s.telemetry.is_some()
     }
 }

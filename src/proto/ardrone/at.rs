@@ -2,6 +2,8 @@
 //! several to a datagram but none split, at most 1024 bytes a datagram. Floats travel as
 //! their IEEE-754 bits read as a signed 32-bit integer.
 
+use crate::drone::Stick;
+
 /// The bits the SDK advises setting in every `AT*REF` (18, 20, 22, 24 and 28).
 pub const REF_BASE: u32 = 0x1154_0000;
 /// `AT*REF` bit 9: take off (1) or land (0).
@@ -64,6 +66,52 @@ impl At {
     /// The `AT*REF` value that toggles emergency.
     pub fn emergency() -> At {
         At::Ref(REF_BASE | REF_EMERGENCY_BIT)
+    }
+
+    /// The `AT*PCMD` that flies `stick` (the hover flag for a centred stick). The
+    /// drone's pitch is positive nose up, the stick's forward.
+    pub fn pcmd(stick: Stick) -> At {
+        if stick.is_hover() {
+            return At::Pcmd {
+                flag: 0,
+                roll: 0.0,
+                pitch: 0.0,
+                gaz: 0.0,
+                yaw: 0.0,
+            };
+        }
+        At::Pcmd {
+            flag: 1,
+            roll: stick.roll as f32,
+            pitch: -stick.pitch as f32,
+            gaz: stick.throttle as f32,
+            yaw: stick.yaw as f32,
+        }
+    }
+
+    /// The stick an `AT*PCMD` flies (the drone's reading of `pcmd`); `None` for any
+    /// other command.
+    pub fn stick(&self) -> Option<Stick> {
+        let At::Pcmd {
+            flag,
+            roll,
+            pitch,
+            gaz,
+            yaw,
+        } = *self
+        else {
+            return None;
+        };
+        Some(if flag & 1 == 0 {
+            Stick::HOVER
+        } else {
+            Stick {
+                throttle: gaz as f64,
+                roll: roll as f64,
+                yaw: yaw as f64,
+                pitch: -pitch as f64,
+            }
+        })
     }
 
     /// The command text with sequence number `seq`.
@@ -258,5 +306,22 @@ mod tests {
             n += parse(g).len();
         }
         assert_eq!(n, 100);
+    }
+
+    #[test]
+    fn a_stick_goes_out_as_pcmd_and_comes_back_as_the_same_stick() {
+        let stick = Stick {
+            throttle: 0.25,
+            roll: -0.5,
+            yaw: 0.75,
+            pitch: 1.0,
+        };
+        let pcmd = At::pcmd(stick);
+        // Forward is nose down: the drone's pitch is negative.
+        assert!(matches!(pcmd, At::Pcmd { flag: 1, pitch, .. } if pitch == -1.0));
+        assert_eq!(pcmd.stick(), Some(stick));
+        assert!(matches!(At::pcmd(Stick::HOVER), At::Pcmd { flag: 0, .. }));
+        assert_eq!(At::pcmd(Stick::HOVER).stick(), Some(Stick::HOVER));
+        assert_eq!(At::Ftrim.stick(), None);
     }
 }

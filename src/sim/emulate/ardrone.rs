@@ -3,10 +3,10 @@
 //! number not above the last are ignored (1 resets), as the drone does; two seconds
 //! without a command and it hovers with the watchdog bit set.
 
-use super::drone::Drone;
-use super::EmulatorError;
-use super::{run_loop, Command, CommandSink, EmulatorOptions, PeerNotice};
-use crate::drone::{body_velocity, FlightState, Stick};
+use super::drone::{Drone, EncodedFrame};
+use super::serve::{bind_udp, Emulator, Threads};
+use super::{Command, CommandSink, EmulatorError, EmulatorOptions};
+use crate::drone::{body_velocity, CameraSpec, FlightState};
 use crate::proto::ardrone::at::{self, At, REF_EMERGENCY_BIT, REF_TAKEOFF_BIT};
 use crate::proto::ardrone::navdata::{self, CtrlState, Demo, Navdata};
 use crate::proto::ardrone::{pave, AT_PORT, CAMERA, NAVDATA_PORT, VIDEO_PORT};
@@ -14,10 +14,12 @@ use nalgebra::Vector2;
 use parking_lot::Mutex;
 use std::io::Write;
 use std::net::{SocketAddr, TcpListener, TcpStream, UdpSocket};
+use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
-use std::sync::{mpsc, Arc};
+use std::sync::Arc;
 use std::time::Duration;
 
+#[derive(Default)]
 struct Flags {
     demo: AtomicBool,
     ack: AtomicBool,
@@ -26,172 +28,151 @@ struct Flags {
     refs: AtomicU32,
 }
 
-fn at_thread(
-    sock: UdpSocket,
-    tx: CommandSink,
-    flags: Arc<Flags>,
-    peers: PeerNotice,
-    stop: Arc<AtomicBool>,
-) {
-    let mut buf = [0u8; 2048];
-    let mut last_seq = 0u32;
-    while !stop.load(Ordering::SeqCst) {
-        let Ok((n, from)) = sock.recv_from(&mut buf) else {
-            continue;
-        };
-        peers.heard(from);
-        for cmd in at::parse(&buf[..n]) {
-            let Ok((seq, cmd)) = cmd else { continue };
-            if seq != 1 && seq <= last_seq {
-                continue;
-            }
-            last_seq = seq;
-            let c = match cmd {
-                At::Ref(v) => {
-                    flags.refs.fetch_add(1, Ordering::SeqCst);
-                    let e = v & REF_EMERGENCY_BIT != 0;
-                    let was = flags.emergency_bit.swap(e, Ordering::SeqCst);
-                    if e && !was {
-                        Command::Emergency
-                    } else if v & REF_TAKEOFF_BIT != 0 {
-                        Command::TakeOff
-                    } else {
-                        Command::Land
-                    }
-                }
-                At::Pcmd {
-                    flag,
-                    roll,
-                    pitch,
-                    gaz,
-                    yaw,
-                } => Command::Stick(if flag & 1 == 0 {
-                    Stick::HOVER
-                } else {
-                    Stick {
-                        throttle: gaz as f64,
-                        roll: roll as f64,
-                        yaw: yaw as f64,
-                        pitch: -pitch as f64,
-                    }
-                }),
-                At::Config(k, v) => {
-                    if k == "general:navdata_demo" {
-                        flags.demo.store(v == "TRUE", Ordering::SeqCst);
-                        flags.ack.store(true, Ordering::SeqCst);
-                    }
-                    Command::KeepAlive
-                }
-                At::Ctrl(5, _) => {
-                    flags.ack.store(false, Ordering::SeqCst);
-                    Command::KeepAlive
-                }
-                _ => Command::KeepAlive,
-            };
-            if !tx.send(c) {
-                return;
+/// What one AT command asks of the drone; `flags` keep what the navdata tells back.
+fn command(cmd: At, flags: &Flags) -> Command {
+    match cmd {
+        At::Ref(v) => {
+            flags.refs.fetch_add(1, Ordering::SeqCst);
+            let e = v & REF_EMERGENCY_BIT != 0;
+            let was = flags.emergency_bit.swap(e, Ordering::SeqCst);
+            if e && !was {
+                Command::Emergency
+            } else if v & REF_TAKEOFF_BIT != 0 {
+                Command::TakeOff
+            } else {
+                Command::Land
             }
         }
+        At::Config(k, v) => {
+            if k == "general:navdata_demo" {
+                flags.demo.store(v == "TRUE", Ordering::SeqCst);
+                flags.ack.store(true, Ordering::SeqCst);
+            }
+            Command::KeepAlive
+        }
+        At::Ctrl(5, _) => {
+            flags.ack.store(false, Ordering::SeqCst);
+            Command::KeepAlive
+        }
+        other => other.stick().map_or(Command::KeepAlive, Command::Stick),
     }
 }
 
-/// Serves until `stop`; `ready` is told once every socket is bound.
-pub fn serve(
-    opts: &EmulatorOptions,
-    stop: Arc<AtomicBool>,
-    ready: Option<mpsc::Sender<()>>,
-) -> Result<(), EmulatorError> {
-    let bind = |port| SocketAddr::new(opts.bind, port);
-    let err = |what: &'static str, port: u16, source: std::io::Error| EmulatorError::Bind {
-        what,
-        addr: bind(port),
-        source,
-    };
-    let at_sock = UdpSocket::bind(bind(AT_PORT)).map_err(|e| err("AT commands on", AT_PORT, e))?;
-    let nav_sock =
-        UdpSocket::bind(bind(NAVDATA_PORT)).map_err(|e| err("navdata on", NAVDATA_PORT, e))?;
-    let video = TcpListener::bind(bind(VIDEO_PORT)).map_err(|e| err("video on", VIDEO_PORT, e))?;
-    for s in [&at_sock, &nav_sock] {
-        s.set_read_timeout(Some(Duration::from_millis(100)))?;
-    }
-    video.set_nonblocking(true)?;
-    let flags = Arc::new(Flags {
-        demo: AtomicBool::new(false),
-        ack: AtomicBool::new(false),
-        emergency_bit: AtomicBool::new(false),
-        refs: AtomicU32::new(0),
-    });
-    let (tx, rx) = mpsc::channel();
-    let tx = CommandSink::new(tx, opts.command_log.clone());
-    {
-        let (f, p, s) = (flags.clone(), opts.peers.clone(), stop.clone());
-        std::thread::spawn(move || at_thread(at_sock, tx, f, p, s));
-    }
-    let nav_client: Arc<Mutex<Option<SocketAddr>>> = Arc::default();
-    {
-        let (sock, client, s) = (nav_sock.try_clone()?, nav_client.clone(), stop.clone());
-        std::thread::spawn(move || {
-            let mut buf = [0u8; 64];
-            while !s.load(Ordering::SeqCst) {
-                if let Ok((_, from)) = sock.recv_from(&mut buf) {
-                    *client.lock() = Some(from);
+/// The AR.Drone emulator's own part: the navdata socket and its client, the video
+/// listener and its viewer, and what the commands set.
+pub struct Ardrone {
+    nav_sock: UdpSocket,
+    nav_client: Arc<Mutex<Option<SocketAddr>>>,
+    video: TcpListener,
+    viewer: Option<TcpStream>,
+    flags: Arc<Flags>,
+    sequence: u32,
+}
+
+// The trait's items, as every emulator writes them: only their values are its own.
+impl Emulator for Ardrone {
+    type Setup = ();
+    const CAMERA: Option<CameraSpec> = Some(CAMERA);
+    const WATCHDOG_S: f64 = 2.0;
+
+    fn start(
+        opts: &EmulatorOptions,
+        _: (),
+        sink: CommandSink,
+        threads: &mut Threads,
+    ) -> Result<Ardrone, EmulatorError> {
+        let bind = |port| SocketAddr::new(opts.bind, port);
+        let at_sock = bind_udp(bind(AT_PORT), "AT commands on")?;
+        let nav_sock = bind_udp(bind(NAVDATA_PORT), "navdata on")?;
+        let video = TcpListener::bind(bind(VIDEO_PORT)).map_err(|source| EmulatorError::Bind {
+            what: "video on",
+            addr: bind(VIDEO_PORT),
+            source,
+        })?;
+        video.set_nonblocking(true)?;
+        let flags = Arc::new(Flags::default());
+        let (f, peers) = (flags.clone(), opts.peers.clone());
+        let mut last_seq = 0u32;
+        threads.datagrams(at_sock, 2048, move |datagram, from| {
+            peers.heard(from);
+            for cmd in at::parse(datagram) {
+                let Ok((seq, cmd)) = cmd else { continue };
+                if seq != 1 && seq <= last_seq {
+                    continue;
+                }
+                last_seq = seq;
+                if !sink.send(command(cmd, &f)) {
+                    return ControlFlow::Break(());
                 }
             }
+            ControlFlow::Continue(())
         });
+        let nav_client: Arc<Mutex<Option<SocketAddr>>> = Arc::default();
+        let client = nav_client.clone();
+        threads.datagrams(nav_sock.try_clone()?, 64, move |_, from| {
+            *client.lock() = Some(from);
+            ControlFlow::Continue(())
+        });
+        Ok(Ardrone {
+            nav_sock,
+            nav_client,
+            video,
+            viewer: None,
+            flags,
+            sequence: 0,
+        })
     }
-    let mut drone = Drone::new(
-        opts.scene.clone(),
-        Some(CAMERA),
-        opts.seed,
-        2.0,
-        opts.faults.clone(),
-    )?;
-    if let Some(r) = ready {
-        let _ = r.send(());
+
+    fn tick(
+        &mut self,
+        drone: &mut Drone,
+        frame: Option<EncodedFrame>,
+    ) -> Result<(), EmulatorError> {
+        if let Ok((s, _)) = self.video.accept() {
+            let _ = s.set_nodelay(true);
+            let _ = s.set_nonblocking(false);
+            let _ = s.set_write_timeout(Some(Duration::from_millis(500)));
+            self.viewer = Some(s);
+        }
+        if drone.silent() {
+            return Ok(());
+        }
+        if let Some(f) = frame {
+            self.send_video(&f);
+        }
+        if let Some(to) = *self.nav_client.lock() {
+            self.sequence += 1;
+            let packet = navdata::build(&packet_of(drone, &self.flags, self.sequence));
+            let _ = self.nav_sock.send_to(&packet, to);
+        }
+        Ok(())
     }
-    let mut viewer: Option<TcpStream> = None;
-    let mut sequence = 0u32;
-    run_loop(
-        &mut drone,
-        &rx,
-        &stop,
-        opts.frame_log.as_ref(),
-        |drone, frame| {
-            if let Ok((s, _)) = video.accept() {
-                let _ = s.set_nodelay(true);
-                let _ = s.set_nonblocking(false);
-                let _ = s.set_write_timeout(Some(Duration::from_millis(500)));
-                viewer = Some(s);
-            }
-            if drone.silent() {
-                return Ok(());
-            }
-            if let (Some(f), Some(s)) = (frame, viewer.as_mut()) {
-                let h = pave::Header {
-                    version: 3,
-                    codec: pave::CODEC_H264,
-                    header_size: 64,
-                    payload_size: f.h264.len() as u32,
-                    width: f.width as u16,
-                    height: f.height as u16,
-                    frame_number: f.index as u32,
-                    timestamp_ms: f.t_ms,
-                    frame_type: if f.key { 1 } else { 3 },
-                };
-                let mut bytes = h.encode();
-                bytes.extend_from_slice(&f.h264);
-                if s.write_all(&bytes).is_err() {
-                    viewer = None;
-                }
-            }
-            if let Some(to) = *nav_client.lock() {
-                sequence += 1;
-                let packet = navdata::build(&packet_of(drone, &flags, sequence));
-                let _ = nav_sock.send_to(&packet, to);
-            }
-            Ok(())
-        },
-    )
+}
+
+impl Ardrone {
+    /// Sends frame `f` PaVE-framed to the viewer, if one is connected (one whose
+    /// write fails is let go).
+    fn send_video(&mut self, f: &EncodedFrame) {
+        let Some(s) = self.viewer.as_mut() else {
+            return;
+        };
+        let h = pave::Header {
+            version: 3,
+            codec: pave::CODEC_H264,
+            header_size: 64,
+            payload_size: f.h264.len() as u32,
+            width: f.width as u16,
+            height: f.height as u16,
+            frame_number: f.index as u32,
+            timestamp_ms: f.t_ms,
+            frame_type: if f.key { 1 } else { 3 },
+        };
+        let mut bytes = h.encode();
+        bytes.extend_from_slice(&f.h264);
+        if s.write_all(&bytes).is_err() {
+            self.viewer = None;
+        }
+    }
 }
 
 fn packet_of(drone: &mut Drone, flags: &Flags, sequence: u32) -> Navdata {

@@ -1,10 +1,11 @@
 //! Protocol emulators: the simulator served over real sockets the way each drone speaks,
 //! video H.264-encoded and sent the way that drone sends it (`skyframe emulate`).
-//! They bind loopback unless told otherwise.
+//! They bind loopback unless told otherwise; all run the one serve loop of `serve`.
 
 pub mod ardrone;
 pub mod drone;
 pub mod mavlink;
+pub mod serve;
 pub mod tello;
 
 use crate::link::video::VideoError;
@@ -12,12 +13,11 @@ use crate::link::LinkError;
 use crate::proto::mavlink::Autopilot;
 use crate::sim::faults::FaultPlan;
 use crate::sim::scene::Scene;
-use drone::{Drone, EncodedFrame, FPS};
 use std::net::{IpAddr, SocketAddr};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::mpsc;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// The protocols an emulator speaks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -68,10 +68,14 @@ impl Protocol {
         ready: Option<mpsc::Sender<()>>,
     ) -> Result<(), EmulatorError> {
         match self {
-            Protocol::Ardrone => ardrone::serve(opts, stop, ready),
-            Protocol::Tello => tello::serve(opts, stop, ready),
-            Protocol::Mavlink => mavlink::serve(opts, Autopilot::ArduPilot, stop, ready),
-            Protocol::MavlinkPx4 => mavlink::serve(opts, Autopilot::Px4, stop, ready),
+            Protocol::Ardrone => serve::serve::<ardrone::Ardrone>(opts, (), stop, ready),
+            Protocol::Tello => serve::serve::<tello::Tello>(opts, (), stop, ready),
+            Protocol::Mavlink => {
+                serve::serve::<mavlink::Vehicle>(opts, Autopilot::ArduPilot, stop, ready)
+            }
+            Protocol::MavlinkPx4 => {
+                serve::serve::<mavlink::Vehicle>(opts, Autopilot::Px4, stop, ready)
+            }
         }
     }
 
@@ -227,44 +231,6 @@ pub enum Command {
     Emergency,
     /// Anything else that shows the ground station is there.
     KeepAlive,
-}
-
-/// Runs the drone at `FPS` on the wall clock until `stop`: applies the commands that
-/// came, steps, and hands each encoded frame (and every tick) to `tick`.
-pub fn run_loop(
-    drone: &mut Drone,
-    commands: &mpsc::Receiver<Command>,
-    stop: &AtomicBool,
-    log: Option<&FrameLog>,
-    mut tick: impl FnMut(&mut Drone, Option<EncodedFrame>) -> Result<(), EmulatorError>,
-) -> Result<(), EmulatorError> {
-    let dt = 1.0 / FPS;
-    let period = Duration::from_secs_f64(dt);
-    let mut next = Instant::now();
-    while !stop.load(Ordering::SeqCst) {
-        for c in commands.try_iter() {
-            drone.apply(c);
-        }
-        let frame = drone.step(dt)?;
-        let stamp = frame.as_ref().map(|f| (f.index, f.taken, f.key));
-        tick(drone, frame)?;
-        if let (Some(log), Some((index, taken, key))) = (log, stamp) {
-            log.lock().push(FrameStamp {
-                index,
-                taken,
-                sent: Instant::now(),
-                key,
-            });
-        }
-        next += period;
-        let now = Instant::now();
-        if next > now {
-            std::thread::sleep(next - now);
-        } else if now - next > Duration::from_secs(1) {
-            next = now;
-        }
-    }
-    Ok(())
 }
 
 /// A stop flag that SIGINT and SIGTERM raise (for `skyframe emulate`).

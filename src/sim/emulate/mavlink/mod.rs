@@ -14,10 +14,10 @@ mod streams;
 pub use controller::{Controller, Limits, Out};
 pub use modes::Mode;
 
-use super::drone::Drone;
-use super::EmulatorError;
-use super::{run_loop, CommandSink, EmulatorOptions, PeerNotice};
-use crate::drone::{FlightState, Telemetry};
+use super::drone::{Drone, EncodedFrame};
+use super::serve::{Emulator, Threads};
+use super::{CommandSink, EmulatorError, EmulatorOptions};
+use crate::drone::{CameraSpec, FlightState, Telemetry};
 use crate::proto::mavlink::common::MavMessage;
 use crate::proto::mavlink::Autopilot;
 use crate::proto::mavlink_signing::{key_from_setup, parse, Signer, Verdict};
@@ -25,8 +25,8 @@ use crate::proto::rtp::Packetizer;
 use mavlink::{Connectable, MavConnection, MavHeader, UdpConfig, UdpMode};
 use parking_lot::Mutex;
 use std::net::{SocketAddr, UdpSocket};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc};
+use std::ops::ControlFlow;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 type Conn = Arc<mavlink::Connection<MavMessage>>;
@@ -99,72 +99,164 @@ fn idle_telemetry() -> Telemetry {
     }
 }
 
-fn recv_thread(
-    conn: Conn,
-    sink: CommandSink,
-    shared: Arc<Mutex<Shared>>,
-    (peers, gcs): (PeerNotice, SocketAddr),
-    started: Instant,
-    stop: Arc<AtomicBool>,
-) {
-    while !stop.load(Ordering::SeqCst) {
-        let Some(msg) = next_message(&conn, &shared) else {
-            continue;
-        };
-        // The socket is connected to the ground station's port: only it is heard.
-        peers.heard(gcs);
-        if let MavMessage::SETUP_SIGNING(setup) = &msg {
-            // Over an unsigned link, or signed with the key in force.
-            let key = key_from_setup(setup);
-            tracing::info!(
-                on = key.is_some(),
-                "MAVLink signing set up by the ground station"
-            );
-            shared.lock().signer = key.map(|k| Arc::new(Signer::new(&k, 0)));
-            continue;
-        }
-        let (outs, signer) = {
-            let mut s = shared.lock();
-            let tel = s.tel;
-            let outs = s.ctl.handle(&msg, started.elapsed().as_secs_f64(), &tel);
-            (outs, s.signer.clone())
-        };
-        for o in outs {
-            match o {
-                Out::Send(m) => send(&conn, signer.as_deref(), &m),
-                Out::Drone(c) => {
-                    if !sink.send(c) {
-                        return;
-                    }
+/// Takes one message from the ground station: SETUP_SIGNING sets the key, the rest go
+/// to the controller, whose answers are sent and whose commands go to the drone
+/// (breaks once the drone has stopped listening).
+fn receive(
+    conn: &Conn,
+    msg: &MavMessage,
+    shared: &Mutex<Shared>,
+    now: f64,
+    sink: &CommandSink,
+) -> ControlFlow<()> {
+    if let MavMessage::SETUP_SIGNING(setup) = msg {
+        // Over an unsigned link, or signed with the key in force.
+        let key = key_from_setup(setup);
+        tracing::info!(
+            on = key.is_some(),
+            "MAVLink signing set up by the ground station"
+        );
+        shared.lock().signer = key.map(|k| Arc::new(Signer::new(&k, 0)));
+        return ControlFlow::Continue(());
+    }
+    let (outs, signer) = {
+        let mut s = shared.lock();
+        let tel = s.tel;
+        let outs = s.ctl.handle(msg, now, &tel);
+        (outs, s.signer.clone())
+    };
+    for o in outs {
+        match o {
+            Out::Send(m) => send(conn, signer.as_deref(), &m),
+            Out::Drone(c) => {
+                if !sink.send(c) {
+                    return ControlFlow::Break(());
                 }
             }
         }
     }
+    ControlFlow::Continue(())
 }
 
-fn stream_thread(conn: Conn, shared: Arc<Mutex<Shared>>, started: Instant, stop: Arc<AtomicBool>) {
-    while !stop.load(Ordering::SeqCst) {
-        let (due, signer) = {
-            let mut s = shared.lock();
-            let tel = s.tel;
-            let due = s.ctl.stream(started.elapsed().as_secs_f64(), &tel);
-            (if s.silent { Vec::new() } else { due }, s.signer.clone())
-        };
-        for m in due {
-            send(&conn, signer.as_deref(), &m);
-        }
-        std::thread::sleep(STREAM_POLL);
+/// Sends the telemetry that is due (none while the link is silent).
+fn stream(conn: &Conn, shared: &Mutex<Shared>, now: f64) {
+    let (due, signer) = {
+        let mut s = shared.lock();
+        let tel = s.tel;
+        let due = s.ctl.stream(now, &tel);
+        (if s.silent { Vec::new() } else { due }, s.signer.clone())
+    };
+    for m in due {
+        send(conn, signer.as_deref(), &m);
     }
 }
 
-/// Serves until `stop`, speaking as `autopilot`; `ready` is told once bound.
-pub fn serve(
-    opts: &EmulatorOptions,
-    autopilot: Autopilot,
-    stop: Arc<AtomicBool>,
-    ready: Option<mpsc::Sender<()>>,
-) -> Result<(), EmulatorError> {
-    let gcs = SocketAddr::new(opts.bind, opts.gcs_port);
+/// The MAVLink emulator's own part: the connection to the ground station, the
+/// autopilot the threads share, and the video's socket.
+pub struct Vehicle {
+    conn: Conn,
+    shared: Arc<Mutex<Shared>>,
+    started: Instant,
+    video: UdpSocket,
+    video_to: SocketAddr,
+    rtp: Packetizer,
+}
+
+// The trait's items, as every emulator writes them: only their values are its own.
+impl Emulator for Vehicle {
+    /// The firmware it speaks as.
+    type Setup = Autopilot;
+    const CAMERA: Option<CameraSpec> = None;
+    const WATCHDOG_S: f64 = 3.0;
+
+    fn start(
+        opts: &EmulatorOptions,
+        autopilot: Autopilot,
+        sink: CommandSink,
+        threads: &mut Threads,
+    ) -> Result<Vehicle, EmulatorError> {
+        let gcs = SocketAddr::new(opts.bind, opts.gcs_port);
+        let conn = connect(opts, gcs)?;
+        let air = crate::config::settings::Airframe::default();
+        let limits = Limits {
+            speed_m_s: air.top_speed(),
+            climb_m_s: air.max_climb,
+            yaw_rate_deg_s: air.max_yaw_rate_deg,
+        };
+        let shared = Arc::new(Mutex::new(Shared {
+            ctl: Controller::new(autopilot, limits, HOME),
+            tel: idle_telemetry(),
+            silent: false,
+            signer: opts
+                .signing_key
+                .as_ref()
+                .map(|k| Arc::new(Signer::new(k, 0))),
+            rejected: 0,
+        }));
+        let started = Instant::now();
+        let (c, s, peers) = (conn.clone(), shared.clone(), opts.peers.clone());
+        threads.repeat(move || {
+            let Some(msg) = next_message(&c, &s) else {
+                return ControlFlow::Continue(());
+            };
+            // The socket is connected to the ground station's port: only it is heard.
+            peers.heard(gcs);
+            receive(&c, &msg, &s, started.elapsed().as_secs_f64(), &sink)
+        });
+        let (c, s) = (conn.clone(), shared.clone());
+        threads.repeat(move || {
+            stream(&c, &s, started.elapsed().as_secs_f64());
+            std::thread::sleep(STREAM_POLL);
+            ControlFlow::Continue(())
+        });
+        Ok(Vehicle {
+            conn,
+            shared,
+            started,
+            video: UdpSocket::bind(SocketAddr::new(opts.bind, 0))?,
+            video_to: SocketAddr::new(opts.bind, opts.video_port),
+            rtp: Packetizer::new(0x5eed_0001),
+        })
+    }
+
+    fn tick(
+        &mut self,
+        drone: &mut Drone,
+        frame: Option<EncodedFrame>,
+    ) -> Result<(), EmulatorError> {
+        let tel = drone.telemetry();
+        let silent = drone.silent();
+        let pilot = drone.pilot_hold_due();
+        let (outs, signer) = {
+            let mut s = self.shared.lock();
+            s.tel = tel;
+            s.silent = silent;
+            let mut outs = s.ctl.tick(self.started.elapsed().as_secs_f64(), &tel);
+            if pilot {
+                outs.extend(s.ctl.pilot_hold());
+            }
+            (outs, s.signer.clone())
+        };
+        for o in outs {
+            match o {
+                Out::Send(m) if !silent => send(&self.conn, signer.as_deref(), &m),
+                Out::Send(_) => {}
+                Out::Drone(c) => drone.apply(c),
+            }
+        }
+        if let Some(f) = frame.filter(|_| !silent) {
+            let ts = (f.t_ms as u64 * 90) as u32;
+            for p in self.rtp.packetize(&f.h264, ts) {
+                let _ = self.video.send_to(&p, self.video_to);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The MAVLink connection to the ground station's port `gcs`, from an ephemeral port
+/// of the bind address.
+fn connect(opts: &EmulatorOptions, gcs: SocketAddr) -> Result<Conn, EmulatorError> {
     let addr = SocketAddr::new(opts.bind, 0);
     let sock = UdpSocket::bind(addr).map_err(|source| EmulatorError::Bind {
         what: "MAVLink on",
@@ -172,101 +264,14 @@ pub fn serve(
         source,
     })?;
     sock.connect(gcs)?;
-    let conn: Conn = Arc::new(
+    let mavlink = |e: std::io::Error| EmulatorError::Mavlink(e.to_string());
+    Ok(Arc::new(
         UdpConfig::from_socket(sock, UdpMode::Udpout)
-            .map_err(|e| EmulatorError::Mavlink(e.to_string()))?
-            .read_timeout(Duration::from_millis(100))
+            .map_err(mavlink)?
+            .read_timeout(super::serve::READ_TIMEOUT)
             .connect::<MavMessage>()
-            .map_err(|e| EmulatorError::Mavlink(e.to_string()))?,
-    );
-    let video = UdpSocket::bind(SocketAddr::new(opts.bind, 0))?;
-    let video_to = SocketAddr::new(opts.bind, opts.video_port);
-    let air = crate::config::settings::Airframe::default();
-    let limits = Limits {
-        speed_m_s: air.top_speed(),
-        climb_m_s: air.max_climb,
-        yaw_rate_deg_s: air.max_yaw_rate_deg,
-    };
-    let shared = Arc::new(Mutex::new(Shared {
-        ctl: Controller::new(autopilot, limits, HOME),
-        tel: idle_telemetry(),
-        silent: false,
-        signer: opts
-            .signing_key
-            .as_ref()
-            .map(|k| Arc::new(Signer::new(k, 0))),
-        rejected: 0,
-    }));
-    let started = Instant::now();
-    let (tx, rx) = mpsc::channel();
-    let sink = CommandSink::new(tx, opts.command_log.clone());
-    let mut threads = Vec::new();
-    {
-        let (c, s, p, st) = (
-            conn.clone(),
-            shared.clone(),
-            opts.peers.clone(),
-            stop.clone(),
-        );
-        threads.push(std::thread::spawn(move || {
-            recv_thread(c, sink, s, (p, gcs), started, st)
-        }));
-    }
-    {
-        let (c, s, st) = (conn.clone(), shared.clone(), stop.clone());
-        threads.push(std::thread::spawn(move || stream_thread(c, s, started, st)));
-    }
-    let mut drone = Drone::new(
-        opts.scene.clone(),
-        None,
-        opts.seed,
-        3.0,
-        opts.faults.clone(),
-    )?;
-    if let Some(r) = ready {
-        let _ = r.send(());
-    }
-    let mut rtp = Packetizer::new(0x5eed_0001);
-    let result = run_loop(
-        &mut drone,
-        &rx,
-        &stop,
-        opts.frame_log.as_ref(),
-        |drone: &mut Drone, frame| {
-            let tel = drone.telemetry();
-            let silent = drone.silent();
-            let pilot = drone.pilot_hold_due();
-            let (outs, signer) = {
-                let mut s = shared.lock();
-                s.tel = tel;
-                s.silent = silent;
-                let mut outs = s.ctl.tick(started.elapsed().as_secs_f64(), &tel);
-                if pilot {
-                    outs.extend(s.ctl.pilot_hold());
-                }
-                (outs, s.signer.clone())
-            };
-            for o in outs {
-                match o {
-                    Out::Send(m) if !silent => send(&conn, signer.as_deref(), &m),
-                    Out::Send(_) => {}
-                    Out::Drone(c) => drone.apply(c),
-                }
-            }
-            if let Some(f) = frame.filter(|_| !silent) {
-                let ts = (f.t_ms as u64 * 90) as u32;
-                for p in rtp.packetize(&f.h264, ts) {
-                    let _ = video.send_to(&p, video_to);
-                }
-            }
-            Ok(())
-        },
-    );
-    stop.store(true, Ordering::SeqCst);
-    for t in threads {
-        let _ = t.join();
-    }
-    result
+            .map_err(mavlink)?,
+    ))
 }
 
 /// Where the emulated vehicle's take-off point is: PX4 SITL's default home (Zürich).
