@@ -87,6 +87,8 @@ fn draw_full(
     inner
 }
 
+// The compact layout places the same panels as the full one, each in its own place: the
+// draw calls are alike, the areas are not.
 fn draw_compact(
     f: &mut Frame,
     area: Rect,

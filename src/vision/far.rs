@@ -22,6 +22,7 @@ use std::path::Path;
 /// OpenCV's upper-body cascade, as `opencv-data` ships it.
 pub const UPPER_BODY: &str = "haarcascade_upperbody.xml";
 
+// The tuned constants of this cascade pass (alike in form to `verify`'s, each its own).
 /// The upper-body pass runs on the frame scaled by this.
 const BODY_SCALE: f64 = 0.5;
 /// An upper body is about this many face heights tall (measured on the renders).

@@ -166,6 +166,8 @@ fn telemetry_of(nav: &Navdata, d: &navdata::Demo, t: f64, health: &Health) -> Te
     }
 }
 
+/// Wakes the navdata stream and keeps its newest packet as telemetry. (Its parameters
+/// are those of every link's reader task; the reading is its own.)
 async fn navdata_in(
     sock: UdpSocket,
     peer: SocketAddr,

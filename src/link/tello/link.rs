@@ -283,6 +283,8 @@ async fn sticks(
     }
 }
 
+/// Reads the state string and keeps the newest believable one as telemetry. (Its
+/// parameters are those of every link's reader task; the reading is its own.)
 async fn states(
     sock: UdpSocket,
     peer: SocketAddr,

@@ -3,14 +3,13 @@
 //! number not above the last are ignored (1 resets), as the drone does; two seconds
 //! without a command and it hovers with the watchdog bit set.
 
-use super::drone::{Drone, EncodedFrame};
+use super::drone::{body_motion, Drone, EncodedFrame};
 use super::serve::{bind_udp, Emulator, Threads};
 use super::{Command, CommandSink, EmulatorError, EmulatorOptions};
-use crate::drone::{body_velocity, CameraSpec, FlightState};
+use crate::drone::{CameraSpec, FlightState};
 use crate::proto::ardrone::at::{self, At, REF_EMERGENCY_BIT, REF_TAKEOFF_BIT};
 use crate::proto::ardrone::navdata::{self, CtrlState, Demo, Navdata};
 use crate::proto::ardrone::{pave, AT_PORT, CAMERA, NAVDATA_PORT, VIDEO_PORT};
-use nalgebra::Vector2;
 use parking_lot::Mutex;
 use std::io::Write;
 use std::net::{SocketAddr, TcpListener, TcpStream, UdpSocket};
@@ -208,13 +207,7 @@ fn packet_of(drone: &mut Drone, flags: &Flags, sequence: u32) -> Navdata {
         FlightState::Flying => CtrlState::Flying,
         FlightState::Landing => CtrlState::Landing,
     };
-    let body = body_velocity(Vector2::new(t.velocity[0], t.velocity[1]), t.yaw_deg);
-    let (forward, right) = (body.x, body.y);
-    let psi = if t.yaw_deg > 180.0 {
-        t.yaw_deg - 360.0
-    } else {
-        t.yaw_deg
-    };
+    let (forward, right, psi) = body_motion(&t);
     Navdata {
         state,
         sequence,

@@ -4,13 +4,12 @@
 //! port 11111 in datagrams of at most 1460 bytes (a shorter one ends a frame). Fifteen
 //! seconds without a command and it lands.
 
-use super::drone::{Drone, EncodedFrame, FPS};
+use super::drone::{body_motion, Drone, EncodedFrame, FPS};
 use super::serve::{bind_udp, Emulator, Threads};
 use super::{Command, CommandSink, EmulatorError, EmulatorOptions};
-use crate::drone::{body_velocity, CameraSpec, FlightState, Telemetry};
+use crate::drone::{CameraSpec, FlightState, Telemetry};
 use crate::proto::tello::state::{self, TelloState};
 use crate::proto::tello::{parse_rc, CAMERA, COMMAND_PORT, STATE_PORT, VIDEO_CHUNK, VIDEO_PORT};
-use nalgebra::Vector2;
 use parking_lot::Mutex;
 use std::net::{SocketAddr, UdpSocket};
 use std::ops::ControlFlow;
@@ -193,13 +192,7 @@ impl Tello {
 
     /// The state string's readings of telemetry `t`.
     fn state_of(&self, t: &Telemetry) -> TelloState {
-        let body = body_velocity(Vector2::new(t.velocity[0], t.velocity[1]), t.yaw_deg);
-        let (forward, right) = (body.x, body.y);
-        let yaw = if t.yaw_deg > 180.0 {
-            t.yaw_deg - 360.0
-        } else {
-            t.yaw_deg
-        };
+        let (forward, right, yaw) = body_motion(t);
         TelloState {
             pitch: t.pitch_deg,
             roll: t.roll_deg,
