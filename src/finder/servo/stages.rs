@@ -1,0 +1,240 @@
+//! The servo's stages, one method each: servoing on the plan, the look at the mirrored
+//! view, the flight back to a view, and the refinement.
+
+use crate::finder::fly_to::{stick_for, FlyTo, TOLERANCE};
+use crate::finder::predict::{self, Move};
+use super::{
+    plan_limits, Probe, Servo, Stage, BUFFETED_AFTER_S, COARSE_EVERY, COUNT_MEMORY, DEADBAND,
+    FOLLOW_TURN_DEG, HOLDING_SPEED, MAX_PROBE_S, MAX_REFINE_S, MAX_SERVO_S, MIN_GAIN, RECENT,
+    RETURN_MARGIN, SETTLE_S,
+};
+use crate::compose::Layout;
+use crate::drone::{Pose, Stick};
+use crate::finder::{wrap_deg, Decision, View};
+
+impl Servo {
+    /// Keeps the newest E of a view with subjects, and the best view seen: judged on a
+    /// few frames, not one (a single frame's E jumps with the detector's noise, and
+    /// flying back to such a peak is flying back to nothing).
+    pub(super) fn remember(&mut self, view: &View) {
+        let Some(layout) = view.layout else {
+            return;
+        };
+        if layout.subjects.is_empty() {
+            return;
+        }
+        self.recent.push(view.score.e);
+        if self.recent.len() > RECENT {
+            self.recent.remove(0);
+        }
+        if self.recent.len() == RECENT {
+            let e = self.recent.iter().sum::<f64>() / RECENT as f64;
+            if self.best.is_none_or(|(b, _)| e > b) {
+                self.best = Some((e, view.pose));
+            }
+        }
+    }
+
+    /// The servoing stage: plan on a new frame, fly the plan, and once settled (or
+    /// steadily above tau in gusts) return to the best view or finish.
+    pub(super) fn servo(&mut self, view: &View) -> Decision {
+        self.servo_time += view.dt;
+        if let Some(layout) = view.layout {
+            self.replan(layout, view);
+        }
+        let mv = self.plan.map(|p| p.0).unwrap_or([0.0; 4]);
+        let active = [0, 1, 2, 3].map(|i| mv[i].abs() > DEADBAND[i]);
+        self.track_settling(mv, active, view);
+        // Buffeted by wind the drone may never hold still, yet pass through views
+        // above tau again and again: a run of such frames is good enough.
+        let steady_above = self.recent.len() == RECENT
+            && self.servo_time >= BUFFETED_AFTER_S
+            && self.recent.iter().all(|e| *e >= self.params.tau);
+        if steady_above {
+            let e = self.recent.iter().sum::<f64>() / RECENT as f64;
+            return self.finish(view, e);
+        }
+        let settled = self.settled_for >= SETTLE_S || self.servo_time >= MAX_SERVO_S;
+        if settled && !self.recent.is_empty() {
+            let e = self.recent.iter().sum::<f64>() / self.recent.len() as f64;
+            let better = self
+                .best
+                .filter(|(b, _)| *b > e + RETURN_MARGIN && *b >= self.params.tau);
+            if let Some((_, pose)) = better.filter(|_| !self.returned) {
+                // The view was better on the way: go back there and take it.
+                self.stage = Stage::Returning(FlyTo::new(pose, false), 0.0, None);
+                return Decision::HOVER;
+            }
+            return self.finish(view, e);
+        }
+        Decision {
+            stick: self.brake.apply(stick_for(mv, view, active), view, active),
+            converged: false,
+        }
+    }
+
+    /// Plans afresh from a new frame's `layout` (or holds still when a subject is missed
+    /// for a frame), and notes the mirrored view's turn.
+    fn replan(&mut self, layout: &Layout, view: &View) {
+        let n = layout.subjects.len();
+        let usual = self.counts.iter().copied().max().unwrap_or(n);
+        self.counts.push(n);
+        if self.counts.len() > COUNT_MEMORY {
+            self.counts.remove(0);
+        }
+        if n < usual {
+            // A subject missed for a frame (a detector flicker): do not plan
+            // a big move on a view that is not really there; hold still.
+            self.plan = None;
+        } else {
+            let limits = plan_limits(view);
+            let coarse = self.plans.is_multiple_of(COARSE_EVERY);
+            let warm = self.plan.map(|p| p.0);
+            let (mv, value) = predict::plan(layout, view.style, &view.camera, limits, warm, coarse);
+            let stay = predict::value(layout, view.style, &view.camera, [0.0; 4]);
+            // A flat optimum under noisy detections: not worth flying.
+            let mv = if value - stay < MIN_GAIN {
+                [0.0; 4]
+            } else {
+                view.move_inside(mv)
+            };
+            self.plan = Some((mv, value));
+            self.plans += 1;
+        }
+        self.mirror = predict::mirror_turn(layout, view.style, &view.camera);
+    }
+
+    /// Counts the time the drone has held the view: nothing planned beyond the dead band
+    /// (a small following turn aside) and slower than `HOLDING_SPEED`.
+    fn track_settling(&mut self, mv: Move, active: [bool; 4], view: &View) {
+        let speed = view.velocity[0]
+            .hypot(view.velocity[1])
+            .hypot(view.velocity[2]);
+        // A small turn (following a subject who strolls) keeps the view: it does
+        // not count against holding still.
+        let following = active[2] && mv[2].abs() <= FOLLOW_TURN_DEG;
+        let moving = active[0] || active[1] || active[3] || (active[2] && !following);
+        if !moving && speed < HOLDING_SPEED {
+            self.settled_for += view.dt;
+        } else {
+            self.settled_for = 0.0;
+        }
+    }
+
+    /// What a step of the look at the mirrored view leads to.
+    pub(super) fn after_look(&mut self, look: Look, view: &View) -> Decision {
+        match look {
+            Look::Fly(stick) => Decision::fly(stick),
+            Look::Better => {
+                // Better on the other side, as seen or as planned from what is now in
+                // view: servo on from here. Should it end worse, the return to the best
+                // view seen brings the drone back.
+                self.settled_for = 0.0;
+                self.servo_time = 0.0;
+                self.plan = None;
+                self.stage = Stage::Servoing;
+                Decision::HOVER
+            }
+            Look::Lost => {
+                // The subject went out of view on the way: no photo from a look. The
+                // servo (and the flight core's lost-subject search) takes over.
+                self.settled_for = 0.0;
+                self.plan = None;
+                self.stage = Stage::Servoing;
+                Decision::HOVER
+            }
+            Look::Back(back, e) => {
+                let fly = FlyTo::turn(view.pose, back.yaw_deg);
+                self.stage = Stage::Returning(fly, 0.0, Some(e));
+                Decision::HOVER
+            }
+        }
+    }
+
+    /// A step of the flight back to a view: `arrived` there, or `over` its time.
+    pub(super) fn return_step(&mut self, stick: Stick, arrived: bool, over: bool, then: Option<f64>) -> Decision {
+        if arrived {
+            return match then {
+                Some(e) => self.conclude(e),
+                None => {
+                    self.stage = Stage::Done;
+                    Decision::DONE
+                }
+            };
+        }
+        if over {
+            // In gusts the drone may never settle there: servo on from here, and
+            // do not try to return again.
+            self.returned = true;
+            self.settled_for = 0.0;
+            self.servo_time = 0.0;
+            self.stage = Stage::Servoing;
+            return Decision::HOVER;
+        }
+        Decision::fly(stick)
+    }
+
+    /// A step of the refinement, which the simplex decided as `d`.
+    pub(super) fn refine_step(&mut self, d: Decision, view: &View) -> Decision {
+        self.refine_time += view.dt;
+        // A short refinement: in gusts a vertex may never settle, so it has a budget.
+        if d.converged || self.refine_time > MAX_REFINE_S {
+            self.stage = Stage::Done;
+            return Decision::DONE;
+        }
+        d
+    }
+}
+
+/// What a step of the look at the mirrored view found.
+pub(super) enum Look {
+    /// Still turning or looking: fly this.
+    Fly(Stick),
+    /// Better on this side: servo on from here.
+    Better,
+    /// The subject went out of view.
+    Lost,
+    /// Looked: turn back to this pose, settled at this E.
+    Back(Pose, f64),
+}
+
+impl Probe {
+    /// One step of the look: turn there, take in a few frames, plan from what is now in
+    /// view, and judge.
+    pub(super) fn look(&mut self, view: &View) -> Look {
+        self.spent += view.dt;
+        let lost = view.layout.is_some_and(|l| l.subjects.is_empty());
+        let (stick, _) = self.fly.step(view);
+        // Only the heading matters for a look: it need not wait for the drone to stop
+        // drifting.
+        let turned = wrap_deg(self.fly.target.yaw_deg - view.pose.yaw_deg).abs() <= TOLERANCE[2];
+        if let Some(layout) = view.layout.filter(|_| turned || !self.seen.is_empty()) {
+            self.seen.push(view.score.e);
+            if self.seen.len() == RECENT && !layout.subjects.is_empty() {
+                // What the servo could make of this side, now that it is in view.
+                let (_, planned) = predict::plan(
+                    layout,
+                    view.style,
+                    &view.camera,
+                    plan_limits(view),
+                    None,
+                    true,
+                );
+                self.planned = planned;
+            }
+        }
+        if self.seen.len() >= RECENT {
+            let seen = self.seen.iter().sum::<f64>() / self.seen.len() as f64;
+            if seen.max(self.planned) > self.e_here + RETURN_MARGIN {
+                return Look::Better;
+            }
+        }
+        if lost {
+            return Look::Lost;
+        }
+        if self.seen.len() >= RECENT || self.spent > MAX_PROBE_S {
+            return Look::Back(self.back, self.e_here);
+        }
+        Look::Fly(stick)
+    }
+}
