@@ -1,8 +1,6 @@
 //! The servo's stages, one method each: servoing on the plan, the look at the mirrored
 //! view, the flight back to a view, and the refinement.
 
-use crate::finder::fly_to::{stick_for, FlyTo, TOLERANCE};
-use crate::finder::predict::{self, Move};
 use super::{
     plan_limits, Probe, Servo, Stage, BUFFETED_AFTER_S, COARSE_EVERY, COUNT_MEMORY, DEADBAND,
     FOLLOW_TURN_DEG, HOLDING_SPEED, MAX_PROBE_S, MAX_REFINE_S, MAX_SERVO_S, MIN_GAIN, RECENT,
@@ -10,6 +8,8 @@ use super::{
 };
 use crate::compose::Layout;
 use crate::drone::{Pose, Stick};
+use crate::finder::fly_to::{stick_for, FlyTo, TOLERANCE};
+use crate::finder::predict::{self, Move};
 use crate::finder::{wrap_deg, Decision, View};
 
 impl Servo {
@@ -152,7 +152,13 @@ impl Servo {
     }
 
     /// A step of the flight back to a view: `arrived` there, or `over` its time.
-    pub(super) fn return_step(&mut self, stick: Stick, arrived: bool, over: bool, then: Option<f64>) -> Decision {
+    pub(super) fn return_step(
+        &mut self,
+        stick: Stick,
+        arrived: bool,
+        over: bool,
+        then: Option<f64>,
+    ) -> Decision {
         if arrived {
             return match then {
                 Some(e) => self.conclude(e),
