@@ -421,7 +421,7 @@ fn capture_on_a_full_card(policy: SaveFailure, photos: &Path) -> (Mode, Vec<Stri
     }
     d.give(Intent::Capture);
     let snap = d.step(1.0 / 30.0).unwrap();
-    let events = snap.events.iter().map(|e| e.detail.clone()).collect();
+    let events = d.core().events().iter().map(|e| e.detail.clone()).collect();
     (snap.mode, events)
 }
 

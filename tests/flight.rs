@@ -10,6 +10,7 @@ use skyframe::config::settings::{Limits, StrategyKind};
 use skyframe::drone::Stick;
 use skyframe::flight::drive::Driver;
 use skyframe::flight::headless::{FlightReport, HeadlessOptions};
+use skyframe::flight::sink::SinkContext;
 use skyframe::flight::{EventKind, FlightCore, Intent, Mode, Phase};
 use skyframe::record::photo_queue::PhotoQueue;
 use skyframe::record::photos::PhotoStore;
@@ -444,7 +445,11 @@ fn every_tick_publishes_a_snapshot_of_what_the_core_did() {
     assert_eq!(snap.strategy, StrategyKind::Servo);
     assert_eq!(snap.style, "single-thirds");
     assert!(snap.telemetry.is_some() && snap.layout.is_some());
-    assert!(snap.events.iter().any(|e| e.kind == EventKind::Takeoff));
+    // The events are not in the Snapshot: they go on the event log's stream, whole.
+    assert!(snap.events.is_empty());
+    let streamed = core.event_log().reader().read();
+    assert_eq!(streamed, core.events());
+    assert!(streamed.iter().any(|e| e.kind == EventKind::Takeoff));
     core.handle(Intent::Abort);
     tick(&mut core);
     assert_eq!(rx.borrow().ticks, snap.ticks + 1, "one Snapshot per tick");
@@ -763,8 +768,8 @@ fn a_subject_who_turns_away_is_lost_then_found_again_and_the_search_goes_on() {
 struct FramesSeen(Vec<(Mode, Option<u64>)>);
 
 impl skyframe::flight::sink::FlightSink for FramesSeen {
-    fn intent(&mut self, _core: &mut FlightCore, _intent: &Intent) {}
-    fn tick(&mut self, _core: &mut FlightCore, snap: &skyframe::flight::Snapshot) {
+    fn intent(&mut self, _ctx: &mut SinkContext<'_>, _intent: &Intent) {}
+    fn tick(&mut self, _ctx: &mut SinkContext<'_>, snap: &skyframe::flight::Snapshot) {
         self.0.push((snap.mode, snap.frame.as_ref().map(|f| f.0)));
     }
 }

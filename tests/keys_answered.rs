@@ -211,7 +211,7 @@ fn a_capture_with_no_photo_folder_says_so_and_nothing_is_counted() {
     }
     driver.give(Intent::Capture);
     let snap = rx.borrow().clone();
-    let last = snap.events.last().unwrap();
+    let last = driver.core().event_log().reader().read().pop().unwrap();
     assert_eq!(last.kind, EventKind::Error, "{last:?}");
     assert!(last.detail.contains("no photo folder"), "{last:?}");
     assert_eq!(snap.photos, 0);

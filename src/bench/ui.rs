@@ -103,6 +103,9 @@ fn flight() -> Result<SimFlight, String> {
 fn snapshots(seconds: f64) -> Result<Vec<Snapshot>, String> {
     let mut core = sim_core(&flight()?)?;
     let rx = core.subscribe();
+    // The screen's log panel: the events read from the stream so far, as the UI keeps.
+    let mut log = core.event_log().reader();
+    let mut events = Vec::new();
     core.handle(Intent::Arm);
     core.handle(Intent::TakeOff);
     let dt = 1.0 / TICK_HZ;
@@ -120,7 +123,11 @@ fn snapshots(seconds: f64) -> Result<Vec<Snapshot>, String> {
             core.handle(Intent::StopAuto);
             core.handle(Intent::StartAuto);
         }
-        out.push(rx.borrow().clone());
+        events.extend(log.read());
+        out.push(Snapshot {
+            events: events.clone(),
+            ..Snapshot::clone(&rx.borrow())
+        });
     }
     Ok(out)
 }
@@ -276,7 +283,7 @@ fn abort_latencies(trials: usize) -> Result<Vec<f64>, String> {
     let rx = live.snapshots();
     let mut app = App::new(
         KeyMap::default(),
-        rx.borrow().clone(),
+        Snapshot::clone(&rx.borrow()),
         vec![PreviewMode::Off],
     );
     let wait_mode = |m: Mode, secs: f64| {
@@ -302,7 +309,7 @@ fn abort_latencies(trials: usize) -> Result<Vec<f64>, String> {
         wait_mode(Mode::Auto, 2.0);
         // Abort at a random moment within a tick.
         std::thread::sleep(Duration::from_secs_f64(0.4 + rng.unit() * 0.1));
-        app.on_snapshot(rx.borrow().clone());
+        app.on_snapshot(Snapshot::clone(&rx.borrow()));
         let t0 = Instant::now();
         for intent in app.on_key(&space) {
             live.send(intent);

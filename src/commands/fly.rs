@@ -11,6 +11,7 @@ use crate::drone::LinkKind;
 use crate::drone::Pose;
 use crate::flight::headless::{self, FlightLabel, HeadlessOptions};
 use crate::flight::sink::FlightSink;
+use crate::flight::sink::SinkContext;
 use crate::flight::FlightCore;
 use crate::record::format::Header;
 use crate::record::photo_queue::PhotoQueue;
@@ -254,7 +255,7 @@ fn record_plan(
         version: 0,
         started: String::new(),
         link: label.scene.clone(),
-        style: now.style,
+        style: now.style.clone(),
         strategy: now.strategy.name().into(),
         frame_every_s: args.record_every,
     };
@@ -291,7 +292,7 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
     let mut recording = match &args.record {
         Some(_) => {
             let plan = record_plan(args, &core, &label, repeatable)?;
-            let sink = RecordingSink::new(Some(plan), &mut core);
+            let sink = RecordingSink::new(Some(plan), &mut SinkContext::of(&mut core));
             if let Some(why) = sink.failed_to_start() {
                 return Err(Failure::Input(why.to_string()));
             }

@@ -10,6 +10,7 @@ use crate::config::settings::PreviewChoice;
 use crate::config::themes;
 use crate::flight::live::LiveFlight;
 use crate::flight::operator::Heartbeat;
+use crate::flight::sink::SinkContext;
 use crate::flight::FlightCore;
 use crate::record::photo_queue::PhotoQueue;
 use crate::record::photos::PhotoStore;
@@ -67,7 +68,7 @@ pub fn run(
         .collect::<Result<Vec<_>, _>>()?;
     let heartbeat = Heartbeat::new();
     let mut core = core;
-    let recording = RecordingSink::new(Some(plan), &mut core);
+    let recording = RecordingSink::new(Some(plan), &mut SinkContext::of(&mut core));
     let photos_dir = photos.dir().to_path_buf();
     let photos = PhotoQueue::start(photos, false)
         .map_err(|e| Failure::Runtime(format!("the photo writer did not start: {e}")))?;

@@ -2,12 +2,14 @@
 //! headless runs (`headless`) alike: an intent goes to every sink and then to the core;
 //! a step lets link time pass, ticks the core, hands each photo it took to the photo
 //! sink (and tells the core where it went), and hands the Snapshot it published to
-//! every sink. The callers decide only when to step and which intents to give.
+//! every sink (shared, not copied). The callers decide only when to step and which
+//! intents to give.
 
 use super::capture::PhotoSink;
-use super::sink::FlightSink;
+use super::sink::{FlightSink, SinkContext};
 use super::{FlightCore, Intent, Snapshot};
 use crate::link::LinkError;
+use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::watch;
 
@@ -19,7 +21,7 @@ pub struct Driver<'a> {
     core: &'a mut FlightCore,
     photos: Option<&'a mut dyn PhotoSink>,
     sinks: Vec<&'a mut dyn FlightSink>,
-    snapshots: watch::Receiver<Snapshot>,
+    snapshots: watch::Receiver<Arc<Snapshot>>,
 }
 
 impl<'a> Driver<'a> {
@@ -43,8 +45,9 @@ impl<'a> Driver<'a> {
     /// screen shows an abort without waiting for the next tick).
     pub fn give(&mut self, intent: Intent) {
         tracing::info!(t = self.core.now(), ?intent, "intent");
+        let mut ctx = SinkContext::of(self.core);
         for sink in self.sinks.iter_mut() {
-            sink.intent(self.core, &intent);
+            sink.intent(&mut ctx, &intent);
         }
         self.core.handle(intent);
         self.deliver();
@@ -83,27 +86,28 @@ impl<'a> Driver<'a> {
 
     /// Lets `dt` seconds pass on the link, then ticks (`tick`); a link that could not
     /// let time pass is an error, and the core did not tick.
-    pub fn step(&mut self, dt: f64) -> Result<Snapshot, LinkError> {
+    pub fn step(&mut self, dt: f64) -> Result<Arc<Snapshot>, LinkError> {
         self.core.link_mut().advance(dt)?;
         Ok(self.tick(dt))
     }
 
     /// Ticks the core and returns the Snapshot it published, after the sinks saw it.
-    pub fn tick(&mut self, dt: f64) -> Snapshot {
+    pub fn tick(&mut self, dt: f64) -> Arc<Snapshot> {
         self.core.tick(dt);
         if self.deliver() {
             self.core.publish();
         }
-        let snapshot = self.snapshots.borrow().clone();
+        let snapshot = self.snapshot();
+        let mut ctx = SinkContext::of(self.core);
         for sink in self.sinks.iter_mut() {
-            sink.tick(self.core, &snapshot);
+            sink.tick(&mut ctx, &snapshot);
         }
         snapshot
     }
 
     /// The newest Snapshot.
-    pub fn snapshot(&self) -> Snapshot {
-        self.snapshots.borrow().clone()
+    pub fn snapshot(&self) -> Arc<Snapshot> {
+        Arc::clone(&self.snapshots.borrow())
     }
 
     /// The flight is over: the photo sink gets `PHOTOS_CLOSE_WAIT` to give the photos it
@@ -115,8 +119,9 @@ impl<'a> Driver<'a> {
             }
         }
         self.core.publish();
+        let mut ctx = SinkContext::of(self.core);
         for sink in self.sinks.iter_mut() {
-            sink.finish(self.core);
+            sink.finish(&mut ctx);
         }
     }
 

@@ -2,16 +2,18 @@
 //! intents (arm, take off, auto view finding, land) on the link's clock. Under the
 //! simulator this runs faster than real time and repeats exactly per seed.
 
+mod mission;
+mod summary;
+
 use super::capture::PhotoSink;
 use super::drive::Driver;
 use super::sink::FlightSink;
-use super::trace::TraceLine;
-use super::{Event, FlightCore, Intent, Mode, Phase, Snapshot};
+use super::{FlightCore, Intent, Mode, Phase, Snapshot};
 use crate::compose::{Layout, Score, ScoreReport};
-use crate::drone::Pose;
+use mission::{Ending, Mission};
 use serde::Serialize;
-use std::io::Write;
 use std::path::PathBuf;
+use summary::Summary;
 
 /// Control ticks per second.
 pub const TICK_HZ: f64 = 30.0;
@@ -133,104 +135,6 @@ pub fn run(
     run_recorded(core, photos, opts, label, None)
 }
 
-/// The headless summary: a sink of every tick's Snapshot that keeps the whole event
-/// log, counts stick sign changes after E first passed tau, and writes the trace.
-struct Summary {
-    tau: f64,
-    trace: Option<std::io::BufWriter<std::fs::File>>,
-    trace_error: Option<std::io::Error>,
-    events: Vec<Event>,
-    tau_seen: bool,
-    last_sign: [i8; 4],
-    sign_changes: [u32; 4],
-}
-
-impl Summary {
-    fn new(tau: f64, trace: Option<&PathBuf>) -> std::io::Result<Summary> {
-        Ok(Summary {
-            tau,
-            trace: match trace {
-                Some(p) => Some(std::io::BufWriter::new(std::fs::File::create(p)?)),
-                None => None,
-            },
-            trace_error: None,
-            events: Vec::new(),
-            tau_seen: false,
-            last_sign: [0; 4],
-            sign_changes: [0; 4],
-        })
-    }
-
-    fn write_trace(&mut self, snap: &Snapshot, events: &[Event]) -> std::io::Result<()> {
-        let Some(w) = self.trace.as_mut() else {
-            return Ok(());
-        };
-        let line = TraceLine::of(snap, events.iter().map(|e| e.kind).collect());
-        serde_json::to_writer(&mut *w, &line)?;
-        w.write_all(b"\n")
-    }
-
-    fn count_signs(&mut self, snap: &Snapshot) {
-        self.tau_seen |= snap.score.e > self.tau;
-        if !self.tau_seen {
-            return;
-        }
-        let s = snap.stick;
-        for (i, v) in [s.throttle, s.roll, s.yaw, s.pitch].into_iter().enumerate() {
-            let sign = if v > 1e-6 {
-                1
-            } else if v < -1e-6 {
-                -1
-            } else {
-                0
-            };
-            if sign != 0 && self.last_sign[i] != 0 && sign != self.last_sign[i] {
-                self.sign_changes[i] += 1;
-            }
-            if sign != 0 {
-                self.last_sign[i] = sign;
-            }
-        }
-    }
-
-    /// Keeps the events `snap` carries that are not yet kept, and returns where they
-    /// begin in its list. The Snapshot carries the newest 50 events; the ones since the
-    /// last are its last `events_total - seen`.
-    fn take_events(&mut self, snap: &Snapshot) -> usize {
-        let new = snap.events_total.saturating_sub(self.events.len());
-        let from = snap.events.len().saturating_sub(new);
-        self.events.extend_from_slice(&snap.events[from..]);
-        from
-    }
-
-    /// The trace, flushed; the first error writing it.
-    fn close(&mut self) -> std::io::Result<()> {
-        if let Some(e) = self.trace_error.take() {
-            return Err(e);
-        }
-        match self.trace.as_mut() {
-            Some(w) => w.flush(),
-            None => Ok(()),
-        }
-    }
-}
-
-impl FlightSink for Summary {
-    fn intent(&mut self, _core: &mut FlightCore, _intent: &Intent) {}
-
-    fn tick(&mut self, _core: &mut FlightCore, snap: &Snapshot) {
-        let from = self.take_events(snap);
-        if self.trace_error.is_none() {
-            if let Err(e) = self.write_trace(snap, &snap.events[from..]) {
-                self.trace_error = Some(e);
-            }
-        }
-        if snap.mode == Mode::Auto {
-            self.count_signs(snap);
-        }
-    }
-}
-
 /// Waits for a real drone's first telemetry (the simulator is there at once).
 fn wait_for_link(core: &mut FlightCore, dt: f64) -> std::io::Result<()> {
     let hello_by = core.now() + HELLO_S;
@@ -246,23 +150,6 @@ fn wait_for_link(core: &mut FlightCore, dt: f64) -> std::io::Result<()> {
     Ok(())
 }
 
-/// Where the search ended: its phase, the pose and the score then.
-struct Ending {
-    phase: Phase,
-    pose: Pose,
-    score: Option<ScoreReport>,
-}
-
-impl Ending {
-    fn of(snap: &Snapshot, phase: Phase) -> Ending {
-        Ending {
-            phase,
-            pose: snap.pose,
-            score: final_report(snap),
-        }
-    }
-}
-
 /// `run`, with every tick, intent, frame and event kept in `rec`. Every decision is
 /// taken from the Snapshots the core publishes.
 pub fn run_recorded(
@@ -274,7 +161,8 @@ pub fn run_recorded(
 ) -> std::io::Result<FlightReport> {
     let dt = 1.0 / TICK_HZ;
     wait_for_link(core, dt)?;
-    let mut summary = Summary::new(core.search().tau, opts.trace.as_ref())?;
+    let reader = core.event_log().reader();
+    let mut summary = Summary::new(core.search().tau, opts.trace.as_ref(), reader)?;
     let mut sinks: Vec<&mut dyn FlightSink> = Vec::new();
     if let Some(r) = rec {
         sinks.push(r);
@@ -285,104 +173,42 @@ pub fn run_recorded(
     let mut driver = Driver::new(core, photos, sinks);
     driver.give(Intent::Arm);
     driver.give(Intent::TakeOff);
-    let mut start = [0.0; 4];
-    let mut start_score = None;
-    let mut captures: Vec<CaptureNote> = Vec::new();
-    let mut ending: Option<Ending> = None;
-    let takeoff_by = driver.snapshot().t + TAKEOFF_S;
-    let landing_s = driver.core().failsafe().landing_give_up_s;
-    let mut landing_by = None;
-    // When auto was asked for (once): refused, the mission lands.
-    let mut auto_asked: Option<f64> = None;
+    let mut mission = Mission::new(opts, &mut driver);
     let last = loop {
         let snap = driver.step(dt).map_err(std::io::Error::other)?;
-        let now = snap.t;
-        match snap.mode {
-            Mode::Manual if snap.auto_started.is_none() && auto_asked.is_none() => {
-                start = snap.pose.to_array();
-                start_score = report(snap.layout.as_ref(), &snap.style, snap.score);
-                driver.give(Intent::StartAuto);
-                auto_asked = Some(now);
-            }
-            // Auto was refused (the link is lost, the battery critical, the vehicle's
-            // autopilot has control): nobody is here to fly, so the mission lands.
-            Mode::Manual if snap.auto_started.is_none() && landing_by.is_none() => {
-                ending = Some(Ending::of(&snap, snap.phase));
-                driver.give(Intent::Land);
-                landing_by = Some(now + landing_s);
-            }
-            Mode::Auto => {
-                let started = snap.auto_started.unwrap_or(now);
-                if snap.shots > captures.len() {
-                    captures.push(CaptureNote {
-                        t_s: now - started,
-                        e: snap.captured.as_ref().map_or(snap.score.e, |c| c.0.e),
-                        subjects: snap.captured.as_ref().map_or(0, |c| c.1.subjects.len()),
-                    });
-                }
-                let captured = snap.shots >= opts.captures.max(1) as usize;
-                if captured || now - started >= opts.max_time {
-                    let phase = if captured {
-                        Phase::Converged
-                    } else {
-                        snap.phase
-                    };
-                    ending = Some(Ending::of(&snap, phase));
-                    driver.give(Intent::Land);
-                    landing_by = Some(now + landing_s);
-                }
-            }
-            // A failsafe took auto away (link, vision, battery, geofence): no operator is
-            // here to take over, so the mission ends with a landing.
-            m if snap.auto_started.is_some() && landing_by.is_none() && m.airborne() => {
-                ending = Some(Ending::of(&snap, snap.phase));
-                if m != Mode::Landing {
-                    driver.give(Intent::Land);
-                }
-                landing_by = Some(now + landing_s);
-            }
-            Mode::Armed | Mode::Disarmed | Mode::Emergency
-                if snap.auto_started.is_some() || landing_by.is_some() =>
-            {
-                break snap
-            }
-            _ => {}
-        }
-        if landing_by.is_some() && !opts.look_while_landing {
-            driver.stop_looking();
-        }
-        if landing_by.is_some_and(|d| now > d) {
+        if mission.after(&mut driver, &snap) {
             break snap;
-        }
-        if snap.auto_started.is_none() && now > takeoff_by && landing_by.is_none() {
-            // Never got to auto: land if it is up at all, else stop here.
-            if !snap.mode.airborne() {
-                break snap;
-            }
-            ending = Some(Ending::of(&snap, snap.phase));
-            driver.give(Intent::Land);
-            landing_by = Some(now + landing_s);
         }
     };
     // The photos still being written get their last chance; the report reads the end.
     driver.finish();
     let last = Snapshot {
         mode: last.mode,
-        ..driver.snapshot()
+        ..(*driver.snapshot()).clone()
     };
     drop(driver);
-    summary.take_events(&last);
+    summary.take_events();
     summary.close()?;
+    Ok(flight_report(&last, label, mission, summary))
+}
+
+/// The report of a flight that ended at `last`.
+fn flight_report(
+    last: &Snapshot,
+    label: FlightLabel,
+    mission: Mission<'_>,
+    summary: Summary,
+) -> FlightReport {
     let best = last
         .best
         .as_ref()
         .and_then(|b| report(Some(&b.layout), &last.style, b.score));
-    let ending = ending.unwrap_or(Ending {
+    let ending = mission.ending.unwrap_or(Ending {
         phase: Phase::Idle,
         pose: last.pose,
         score: None,
     });
-    Ok(FlightReport {
+    FlightReport {
         scene: label.scene,
         style: last.style.clone(),
         strategy: last.strategy.name().to_string(),
@@ -399,18 +225,18 @@ pub fn run_recorded(
             .map(|((t, _), s)| t - s),
         ticks: last.ticks,
         path_m: last.path_m,
-        start_score,
+        start_score: mission.start_score,
         final_score: ending.score,
         best,
         photo: last
             .first_photo
             .as_ref()
             .map(|(_, p)| p.display().to_string()),
-        start,
+        start: mission.start,
         end: ending.pose.to_array(),
-        captures,
+        captures: mission.captures,
         sign_changes_after_tau: summary.sign_changes,
         events: summary.events,
         recording: None,
-    })
+    }
 }

@@ -14,6 +14,7 @@
 
 use super::capture::PhotoSink;
 use super::drive::Driver;
+use super::events::{EventLog, EventReader};
 use super::headless::TICK_HZ;
 use super::operator::{Heartbeat, OperatorChange, OperatorWatch};
 use super::sink::FlightSink;
@@ -28,7 +29,8 @@ use tokio::sync::watch;
 /// The handle the UI keeps on a live flight.
 pub struct LiveFlight {
     handle: FlightHandle,
-    snapshots: watch::Receiver<Snapshot>,
+    events: EventLog,
+    snapshots: watch::Receiver<Arc<Snapshot>>,
     thread: Option<JoinHandle<bool>>,
     done: Arc<(std::sync::Mutex<bool>, std::sync::Condvar)>,
 }
@@ -69,6 +71,7 @@ impl LiveFlight {
     ) -> LiveFlight {
         let (tx, rx) = mpsc::channel();
         let snapshots = core.subscribe();
+        let events = core.event_log().clone();
         let stop = Arc::new(AtomicBool::new(false));
         let stop_flag = stop.clone();
         let done: Arc<(std::sync::Mutex<bool>, std::sync::Condvar)> = Arc::default();
@@ -86,6 +89,7 @@ impl LiveFlight {
             .expect("the OS refused to start the flight thread");
         LiveFlight {
             handle: FlightHandle { intents: tx, stop },
+            events,
             snapshots,
             thread: Some(thread),
             done,
@@ -137,8 +141,13 @@ impl LiveFlight {
     }
 
     /// The snapshot receiver.
-    pub fn snapshots(&self) -> watch::Receiver<Snapshot> {
+    pub fn snapshots(&self) -> watch::Receiver<Arc<Snapshot>> {
         self.snapshots.clone()
+    }
+
+    /// A reader of the flight's whole event log, from its first event.
+    pub fn events(&self) -> EventReader {
+        self.events.reader()
     }
 
     /// Whether the flight thread still runs.
@@ -159,6 +168,15 @@ impl LiveFlight {
     }
 }
 
+/// What ends a live flight's loop: the operator gone (no intent senders, a hangup, no
+/// heartbeat), and since when the drone has been coming down while it ends.
+#[derive(Default)]
+struct Leaving {
+    senders_gone: bool,
+    operator_gone: bool,
+    landing_since: Option<Instant>,
+}
+
 fn run(
     core: &mut FlightCore,
     rx: &mpsc::Receiver<Intent>,
@@ -176,47 +194,11 @@ fn run(
     let dt = 1.0 / TICK_HZ;
     let period = Duration::from_secs_f64(dt);
     let mut next = Instant::now() + period;
-    let mut senders_gone = false;
-    // The operator is gone (hung up, or no heartbeat): end once the drone is down.
-    let mut operator_gone = false;
-    // Since when the drone has been coming down while the flight ends.
-    let mut landing_since: Option<Instant> = None;
+    let mut leaving = Leaving::default();
     loop {
-        // Take intents as they come until the next tick is due.
-        while !senders_gone {
-            let now = Instant::now();
-            if now >= next {
-                break;
-            }
-            match rx.recv_timeout(next - now) {
-                Ok(intent) => {
-                    operator_gone = intent == Intent::OperatorLost;
-                    driver.give(intent);
-                }
-                Err(RecvTimeoutError::Timeout) => break,
-                Err(RecvTimeoutError::Disconnected) => {
-                    tracing::warn!("every intent sender is gone: operator lost");
-                    senders_gone = true;
-                    driver.core().handle(Intent::OperatorLost);
-                }
-            }
-        }
-        match operator.as_mut().and_then(OperatorWatch::check) {
-            Some(OperatorChange::Lapsed(silent)) if !operator_gone => {
-                tracing::warn!("no heartbeat from the screen for {silent:.2} s: operator lost");
-                operator_gone = true;
-                driver.core().handle(Intent::OperatorLost);
-                driver.core().publish();
-            }
-            Some(OperatorChange::Resumed) => {
-                // The screen is back: the landing countdown runs on until a key stops it,
-                // but the process no longer ends by itself.
-                tracing::info!("the screen's heartbeat is back");
-                operator_gone = false;
-            }
-            _ => {}
-        }
-        if senders_gone {
+        take_intents(&mut driver, rx, next, &mut leaving);
+        watch_operator(&mut driver, operator.as_mut(), &mut leaving);
+        if leaving.senders_gone {
             std::thread::sleep(next.saturating_duration_since(Instant::now()));
         }
         let snapshot = match driver.step(dt) {
@@ -233,32 +215,96 @@ fn run(
             next = now + period;
         }
         let grounded = !snapshot.mode.airborne();
-        let ending = stop.load(Ordering::SeqCst) || senders_gone || operator_gone;
+        let ending = stop.load(Ordering::SeqCst) || leaving.senders_gone || leaving.operator_gone;
         if ending && grounded {
             driver.finish();
             return true;
         }
-        // Waiting for the landing is bounded: from the moment the drone is coming down
-        // (or falling) with the flight ending, at most `failsafe.landing_give_up_s`.
-        let coming_down = matches!(snapshot.mode, Mode::Landing | Mode::Emergency);
-        if !(ending && coming_down) {
-            landing_since = None;
-        } else if landing_since.is_none() {
-            landing_since = Some(Instant::now());
-        }
-        let give_up = driver.core().failsafe().landing_give_up_s;
-        if landing_since.is_some_and(|t| t.elapsed().as_secs_f64() > give_up) {
-            let silent = driver.core().link_silent_s();
-            let why = if silent > 1.0 {
-                format!("its link has been silent for {silent:.0} s")
-            } else {
-                "it still reports that it is in the air".to_string()
-            };
-            driver.core().report_error(&format!(
-                "the landing was not confirmed within failsafe.landing_give_up_s ({give_up:.0} s): {why}; the drone is on its own failsafe"
-            ));
+        if gave_up_landing(
+            &mut driver,
+            &mut leaving,
+            ending && matches!(snapshot.mode, Mode::Landing | Mode::Emergency),
+        ) {
             driver.finish();
             return false;
         }
     }
+}
+
+/// Takes intents as they come until the next tick is due (`next`).
+fn take_intents(
+    driver: &mut Driver<'_>,
+    rx: &mpsc::Receiver<Intent>,
+    next: Instant,
+    leaving: &mut Leaving,
+) {
+    while !leaving.senders_gone {
+        let now = Instant::now();
+        if now >= next {
+            break;
+        }
+        match rx.recv_timeout(next - now) {
+            Ok(intent) => {
+                leaving.operator_gone = intent == Intent::OperatorLost;
+                driver.give(intent);
+            }
+            Err(RecvTimeoutError::Timeout) => break,
+            Err(RecvTimeoutError::Disconnected) => {
+                tracing::warn!("every intent sender is gone: operator lost");
+                leaving.senders_gone = true;
+                driver.core().handle(Intent::OperatorLost);
+            }
+        }
+    }
+}
+
+/// Follows the screen's heartbeat: its silence is the operator lost.
+fn watch_operator(
+    driver: &mut Driver<'_>,
+    operator: Option<&mut OperatorWatch>,
+    leaving: &mut Leaving,
+) {
+    match operator.and_then(OperatorWatch::check) {
+        Some(OperatorChange::Lapsed(silent)) if !leaving.operator_gone => {
+            tracing::warn!("no heartbeat from the screen for {silent:.2} s: operator lost");
+            leaving.operator_gone = true;
+            driver.core().handle(Intent::OperatorLost);
+            driver.core().publish();
+        }
+        Some(OperatorChange::Resumed) => {
+            // The screen is back: the landing countdown runs on until a key stops it,
+            // but the process no longer ends by itself.
+            tracing::info!("the screen's heartbeat is back");
+            leaving.operator_gone = false;
+        }
+        _ => {}
+    }
+}
+
+/// Waiting for the landing is bounded: from the moment the drone is coming down (or
+/// falling) with the flight ending, at most `failsafe.landing_give_up_s`. True (and
+/// said) once that is over.
+fn gave_up_landing(driver: &mut Driver<'_>, leaving: &mut Leaving, coming_down: bool) -> bool {
+    if !coming_down {
+        leaving.landing_since = None;
+    } else if leaving.landing_since.is_none() {
+        leaving.landing_since = Some(Instant::now());
+    }
+    let give_up = driver.core().failsafe().landing_give_up_s;
+    if !leaving
+        .landing_since
+        .is_some_and(|t| t.elapsed().as_secs_f64() > give_up)
+    {
+        return false;
+    }
+    let silent = driver.core().link_silent_s();
+    let why = if silent > 1.0 {
+        format!("its link has been silent for {silent:.0} s")
+    } else {
+        "it still reports that it is in the air".to_string()
+    };
+    driver.core().report_error(&format!(
+        "the landing was not confirmed within failsafe.landing_give_up_s ({give_up:.0} s): {why}; the drone is on its own failsafe"
+    ));
+    true
 }

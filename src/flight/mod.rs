@@ -1,8 +1,12 @@
 //! The flight core: the mode machine, command arbitration, capture, and the one writer
 //! of Stick commands. The UI and the headless runner only send it Intents and read its
-//! Snapshots. Abort and manual input win over everything. `core/` is in parts (its
-//! config, intents, the view finder's side, failsafe actions and the fence, the
-//! Snapshot); `viewfinder.rs` owns the search's phases, best view, burst, lost-subject
+//! Snapshots. Abort and manual input win over everything. `core/` is in parts, each
+//! owning its fields: the flight status (mode, home, fence, control lost, auto queued),
+//! the sight (what vision saw, the subject count), the photos (outbox, saved, shots);
+//! and the core's sides in files of their own (config, intents and their typed
+//! refusals, the view finder's side, failsafe actions and the fence, the vehicle's
+//! reports, the Snapshot, published once a tick behind an `Arc`; events go on their
+//! own stream, `events::EventLog`, which every reader reads whole); `viewfinder.rs` owns the search's phases, best view, burst, lost-subject
 //! return and strategy; `failsafes.rs` watches the link, battery, vision and operator
 //! and returns actions; `capture.rs` and `sink.rs` are its outputs; `drive.rs` is the
 //! one loop body that `live.rs` (wall clock, intents as they come) and `headless.rs`

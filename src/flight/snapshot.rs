@@ -56,9 +56,11 @@ pub struct Snapshot {
     pub auto_started: Option<f64>,
     /// Metres flown.
     pub path_m: f64,
-    /// The newest events (at most 50).
+    /// The events a reader has taken from the event log's stream for the screen (the
+    /// core publishes none here: every reader reads the stream itself, whole; a replay
+    /// fills in those up to its time).
     pub events: Vec<Event>,
-    /// Events logged since the core started (the newest of them are in `events`).
+    /// Events logged since the core started.
     pub events_total: usize,
     /// The recording's folder, while the flight is recorded.
     pub recording: Option<String>,

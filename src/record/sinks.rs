@@ -11,8 +11,9 @@ use super::disk::Writer;
 use super::format::{Header, Line};
 use super::writer::{RecJob, RecState, RecordingWork, SharedRecState};
 use crate::drone::{clock, Pixels};
-use crate::flight::sink::FlightSink;
-use crate::flight::{FlightCore, Intent, Snapshot};
+use crate::flight::events::EventReader;
+use crate::flight::sink::{FlightSink, SinkContext};
+use crate::flight::{Intent, Snapshot};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -48,7 +49,8 @@ struct Active {
     /// The folder has been made (told to the core once).
     opened: bool,
     pending: Vec<Line>,
-    events_seen: usize,
+    /// The event log's stream, read whole from the recording's start.
+    events: EventReader,
     last_frame: u64,
     last_frame_t: Option<f64>,
     frame_every_s: f64,
@@ -78,7 +80,7 @@ pub struct RecordingSink {
 impl RecordingSink {
     /// A recording to the plan's folder, started at once when the plan names one (the
     /// flight has not begun: the start is waited for, so a failure is known now).
-    pub fn new(plan: Option<RecordPlan>, core: &mut FlightCore) -> RecordingSink {
+    pub fn new(plan: Option<RecordPlan>, core: &mut SinkContext<'_>) -> RecordingSink {
         let first = plan.as_ref().and_then(|p| p.start.clone());
         let mut sink = RecordingSink {
             plan,
@@ -105,7 +107,7 @@ impl RecordingSink {
             .filter(|_| self.active.is_none())
     }
 
-    fn start(&mut self, core: &mut FlightCore, name: Option<String>) {
+    fn start(&mut self, core: &mut SinkContext<'_>, name: Option<String>) {
         let Some(plan) = &self.plan else {
             core.report_error("recording: this flight has no recordings folder");
             return;
@@ -142,7 +144,7 @@ impl RecordingSink {
             dir,
             opened: false,
             pending: Vec::new(),
-            events_seen: core.events().len(),
+            events: core.events_from_now(),
             last_frame: 0,
             last_frame_t: None,
             frame_every_s,
@@ -153,7 +155,7 @@ impl RecordingSink {
 
     /// Stops the recording: its thread finishes it (flushed, fsynced) while the flight
     /// goes on.
-    fn stop(&mut self, core: &mut FlightCore, why: Option<String>) {
+    fn stop(&mut self, core: &mut SinkContext<'_>, why: Option<String>) {
         let Some(mut a) = self.active.take() else {
             return;
         };
@@ -178,7 +180,7 @@ impl RecordingSink {
     }
 
     /// Follows what the writer thread tells: the folder made, a failure.
-    fn follow(&mut self, core: &mut FlightCore) {
+    fn follow(&mut self, core: &mut SinkContext<'_>) {
         let Some(a) = self.active.as_mut() else {
             return;
         };
@@ -208,7 +210,7 @@ impl RecordingSink {
     }
 
     /// Writes one tick's lines and its frame, when one is due.
-    fn record(&mut self, core: &mut FlightCore, s: &Snapshot) {
+    fn record(&mut self, core: &mut SinkContext<'_>, s: &Snapshot) {
         let repeatable = self.repeatable();
         let Some(a) = self.active.as_mut().filter(|a| a.opened) else {
             return;
@@ -220,15 +222,10 @@ impl RecordingSink {
             stick: s.stick,
             telemetry: s.telemetry,
         });
-        // Snapshots carry the newest 50 events: the ones not yet written.
-        let new = s
-            .events_total
-            .saturating_sub(a.events_seen)
-            .min(s.events.len());
-        for e in &s.events[s.events.len() - new..] {
-            a.pending.push(Line::Event { event: e.clone() });
+        // Every event logged since the last tick, from the event log's stream.
+        for event in a.events.read() {
+            a.pending.push(Line::Event { event });
         }
-        a.events_seen = s.events_total;
         let mut frame: Option<(u64, Pixels)> = None;
         if let Some((index, image)) = &s.frame {
             if *index != a.last_frame {
@@ -290,7 +287,7 @@ impl RecordingSink {
     }
 
     /// Reports the recordings whose threads have finished them.
-    fn reap(&mut self, core: &mut FlightCore, wait: Duration) {
+    fn reap(&mut self, core: &mut SinkContext<'_>, wait: Duration) {
         let until = Instant::now() + wait;
         let mut still = Vec::new();
         for (mut writer, state) in std::mem::take(&mut self.closing) {
@@ -343,7 +340,7 @@ fn send(writer: &Writer<RecJob>, job: RecJob, repeatable: bool) -> Result<(), Re
 }
 
 impl FlightSink for RecordingSink {
-    fn intent(&mut self, core: &mut FlightCore, intent: &Intent) {
+    fn intent(&mut self, core: &mut SinkContext<'_>, intent: &Intent) {
         match intent {
             Intent::StartRecording => self.start(core, None),
             Intent::StopRecording => self.stop(core, None),
@@ -358,7 +355,7 @@ impl FlightSink for RecordingSink {
         }
     }
 
-    fn tick(&mut self, core: &mut FlightCore, snapshot: &Snapshot) {
+    fn tick(&mut self, core: &mut SinkContext<'_>, snapshot: &Snapshot) {
         self.follow(core);
         self.record(core, snapshot);
         if !self.closing.is_empty() {
@@ -366,7 +363,7 @@ impl FlightSink for RecordingSink {
         }
     }
 
-    fn finish(&mut self, core: &mut FlightCore) {
+    fn finish(&mut self, core: &mut SinkContext<'_>) {
         self.follow(core);
         self.stop(core, None);
         self.reap(core, OPEN_WAIT);

@@ -23,9 +23,10 @@ pub mod view;
 pub mod widgets;
 
 use crate::compose::{Style, Target};
+use crate::flight::events::EventReader;
 use crate::flight::live::LiveFlight;
 use crate::flight::operator::Heartbeat;
-use crate::flight::Intent;
+use crate::flight::{Event, Intent, Snapshot};
 use app::App;
 use input::UiEvent;
 use keymap::KeyMap;
@@ -33,6 +34,7 @@ use preview::{Encoder, Painter, PreviewMode, Request};
 use ratatui::backend::CrosstermBackend;
 use ratatui::Terminal;
 use std::sync::mpsc::{self, RecvTimeoutError};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 use styles::Palette;
 
@@ -114,7 +116,9 @@ pub fn run(setup: UiSetup) -> Result<Ending, UiError> {
     let (tx, events) = mpsc::channel();
     input::spawn_signals(tx.clone(), Some(live.handle())).map_err(UiError::Signals)?;
     let mut snapshots = live.snapshots();
-    let first = snapshots.borrow_and_update().clone();
+    let mut log = live.events();
+    let shared = Arc::clone(&snapshots.borrow_and_update());
+    let first = on_screen(&shared, Vec::new(), &mut log);
     let mut app = App::new(keys, first, preview_modes);
     app.press_stick = press_stick;
     app.styles = styles;
@@ -178,8 +182,9 @@ pub fn run(setup: UiSetup) -> Result<Ending, UiError> {
             next = events.try_recv().ok();
         }
         if snapshots.has_changed().unwrap_or(false) {
-            let snap = snapshots.borrow_and_update().clone();
-            dirty |= app.on_snapshot(snap);
+            let shared = Arc::clone(&snapshots.borrow_and_update());
+            let kept = std::mem::take(&mut app.snap.events);
+            dirty |= app.on_snapshot(on_screen(&shared, kept, &mut log));
         }
         if let Some(r) = encoder.take() {
             rendered = Some(r);
@@ -249,4 +254,14 @@ pub fn run(setup: UiSetup) -> Result<Ending, UiError> {
         return Ok(Ending::GaveUp);
     }
     Ok(ending)
+}
+
+/// The Snapshot the screen shows: the flight core's shared one, with the events the
+/// screen has read from the event log's stream (`kept`, then the new ones).
+fn on_screen(shared: &Snapshot, mut kept: Vec<Event>, events: &mut EventReader) -> Snapshot {
+    kept.extend(events.read());
+    Snapshot {
+        events: kept,
+        ..shared.clone()
+    }
 }

@@ -6,26 +6,24 @@ use super::*;
 use crate::config::settings::SaveFailure;
 use crate::flight::capture::{Kept, Outcome};
 
-/// Seconds inside one write before the photo folder's disk counts as not answering.
-pub const DISK_STALL_S: f64 = 2.0;
-
 impl FlightCore {
     pub(super) fn start_search(&mut self) {
-        self.finder.start(self.subject_count);
+        self.finder.start(self.sight.subjects());
     }
 
-    pub(super) fn capture(&mut self, why: &'static str) {
-        let Some(frame) = self.frame.clone() else {
-            self.event(EventKind::Error, "no frame yet: nothing captured");
-            return;
+    /// Takes a photo of the newest observation's frame (`why`: for the event log).
+    pub(super) fn capture(&mut self, why: &'static str) -> Result<(), Refusal> {
+        let Some(frame) = self.sight.frame().cloned() else {
+            return Err(Refusal::NoFrame);
         };
-        let layout = self.layout.clone().unwrap_or(Layout {
+        let layout = self.sight.layout().cloned().unwrap_or(Layout {
             width: frame.image.width() as f64,
             height: frame.image.height() as f64,
             subjects: vec![],
             lines: vec![],
         });
-        self.capture_view(frame, layout, self.score, why);
+        self.capture_view(frame, layout, self.sight.score(), why);
+        Ok(())
     }
 
     /// Puts a photo of `frame` in the outbox, for the driver to hand to the photo sink.
@@ -36,9 +34,7 @@ impl FlightCore {
         score: Score,
         why: &'static str,
     ) {
-        self.shots += 1;
-        self.captured_view = Some((score, layout.clone()));
-        self.outbox.push(Capture {
+        self.photos.took(Capture {
             report: ScoreReport::new(&layout, &self.style.name, score),
             frame,
             score,
@@ -50,7 +46,7 @@ impl FlightCore {
             pose: self.pose,
             telemetry: self.telemetry,
             link: self.link_name.clone(),
-            flight_time_s: self.took_off_at.map_or(0.0, |at| self.link.now() - at),
+            flight_time_s: self.status.since_take_off(self.link.now()),
             link_time_s: self.link.now(),
             taken_ms: crate::drone::clock::now_ms(),
         });
@@ -58,7 +54,7 @@ impl FlightCore {
 
     /// The photos taken since the last call, for the photo sink.
     pub fn take_captures(&mut self) -> Vec<Capture> {
-        std::mem::take(&mut self.outbox)
+        self.photos.take_outbox()
     }
 
     /// What became of a photo the sink was given.
@@ -81,13 +77,13 @@ impl FlightCore {
                     EventKind::Captured,
                     format!(
                         "photo {} in {folder}: {} ({}, E {:.3}{again})",
-                        self.photos_taken.len() + 1,
+                        self.photos.saved_count() + 1,
                         path.display(),
                         c.why,
                         c.score.e,
                     ),
                 );
-                self.photos_taken.push((c.link_time_s, path));
+                self.photos.saved(c.link_time_s, path);
             }
             Outcome::Held { why } => self.photo_failed(&format!(
                 "photo not saved: {why}; it is held in memory and saved again every 2 s"
@@ -106,22 +102,20 @@ impl FlightCore {
 
     /// The photo folder's disk has been inside one write for `secs`: said once a stall.
     pub fn photo_disk_stalled(&mut self, folder: &std::path::Path, secs: Option<f64>) {
-        match (secs, self.photo_stall_told) {
-            (Some(s), false) if s >= DISK_STALL_S => {
-                self.photo_stall_told = true;
+        match self.photos.disk_busy(secs) {
+            Some(Stall::Began(s)) => {
                 self.photo_failed(&format!(
                     "disk not answering: the photo folder {} has not finished a write for {s:.1} s; photos wait in memory",
                     folder.display()
                 ));
             }
-            (None, true) => {
-                self.photo_stall_told = false;
+            Some(Stall::Ended) => {
                 self.event(
                     EventKind::Error,
                     format!("the disk of {} answers again", folder.display()),
                 );
             }
-            _ => {}
+            None => {}
         }
     }
 
@@ -134,7 +128,7 @@ impl FlightCore {
                     EventKind::Error,
                     format!("{why}; landing (capture.on_save_failure = \"land\")"),
                 );
-                if self.mode.airborne() && self.mode != Mode::Landing {
+                if self.status.can_land() {
                     self.handle(Intent::Land);
                 }
             }
@@ -142,10 +136,7 @@ impl FlightCore {
     }
 
     pub(super) fn auto_stick(&mut self, dt: f64, fresh: bool, changed: bool) -> Stick {
-        let (search_layout, search_score) = match &self.search_view {
-            Some((layout, score)) => (Some(layout), *score),
-            None => (self.layout.as_ref(), self.score),
-        };
+        let (search_layout, search_score) = self.sight.search_view();
         let view = View {
             t: self.link.now(),
             dt,
@@ -158,19 +149,19 @@ impl FlightCore {
             top_speed: self.cfg.top_speed,
             max_climb: self.cfg.max_climb,
             max_yaw_rate: self.cfg.max_yaw_rate,
-            fence: self.fence,
+            fence: self.status.fence(),
         };
         let seen = Seen {
-            subjects: self.subject_count,
+            subjects: self.sight.subjects(),
             changed,
-            no_subject_for: self.no_subject_for,
-            frame: self.frame.as_ref(),
+            no_subject_for: self.sight.no_subject_for(),
+            frame: self.sight.frame(),
             shown: self
-                .layout
-                .as_ref()
+                .sight
+                .layout()
                 .filter(|_| fresh)
-                .map(|l| (l, self.score)),
-            level: self.level,
+                .map(|l| (l, self.sight.score())),
+            level: self.sight.level(),
         };
         let step = self.finder.step(&view, seen);
         for (kind, detail) in step.events {
@@ -184,8 +175,10 @@ impl FlightCore {
                     score.e
                 }
                 Shot::Current => {
-                    self.capture("converged");
-                    self.score.e
+                    if let Err(refusal) = self.capture("converged") {
+                        self.refuse(refusal);
+                    }
+                    self.sight.score().e
                 }
             };
             self.finder.held_at(e);

@@ -1,5 +1,5 @@
 //! The core's intents: what each one does in each mode. Abort, manual input and
-//! emergency act at once; refusals say why.
+//! emergency act at once; a refused intent returns its `Refusal`, which is logged.
 
 use super::*;
 
@@ -32,148 +32,20 @@ impl FlightCore {
                 | Intent::Emergency
                 | Intent::OperatorLost
         );
-        if cancels_queue && self.auto_queued {
-            self.auto_queued = false;
+        if cancels_queue && self.status.unqueue_auto() {
             self.event(EventKind::Manual, "queued auto view finding cancelled");
         }
-        match intent {
-            Intent::StartRecording | Intent::StopRecording => {}
-            // The hangup comes twice (the signal and the screen): the countdown runs on.
-            Intent::OperatorLost if self.failsafes.operator_countdown() => {}
+        let done = match intent {
+            Intent::StartRecording | Intent::StopRecording => Ok(()),
             Intent::OperatorLost => {
-                if self.mode.airborne() && self.mode != Mode::Landing {
-                    self.manual = None;
-                    self.leave_auto("operator lost");
-                    self.hover_now();
-                    let now = self.link.now();
-                    self.failsafes.operator_lost(now);
-                    self.event(
-                        EventKind::OperatorLost,
-                        format!(
-                            "operator lost: hovering, landing in {:.0} s",
-                            self.cfg.failsafe.operator_lost_grace_s
-                        ),
-                    );
-                } else {
-                    self.event(EventKind::OperatorLost, "operator lost on the ground");
-                }
+                self.operator_lost();
+                Ok(())
             }
-            Intent::Arm => match self.mode {
-                Mode::Disarmed => match self.drone_silent_s() {
-                    Some(silent) => self.event(
-                        EventKind::Error,
-                        format!(
-                            "no drone: nothing has answered on {} ({}); check that it is on and on this network",
-                            self.link_name,
-                            if silent.is_finite() {
-                                format!("silent for {silent:.0} s")
-                            } else {
-                                "never heard".to_string()
-                            }
-                        ),
-                    ),
-                    None => {
-                        self.mode = Mode::Armed;
-                        self.event(EventKind::Armed, "motors armed");
-                    }
-                },
-                _ => self.event(EventKind::Error, "already armed"),
-            },
-            Intent::Disarm => match self.mode {
-                Mode::Armed => self.mode = Mode::Disarmed,
-                m if m.airborne() => {
-                    self.event(EventKind::Error, "cannot disarm in the air: land first")
-                }
-                _ => {}
-            },
-            Intent::TakeOff if self.failsafes.battery_level() == BatteryLevel::Critical => self.event(
-                EventKind::Error,
-                format!(
-                    "take-off refused: the battery is at or below {:.0} % (failsafe.battery_land_pct); charge or swap it",
-                    self.cfg.failsafe.battery_land_pct
-                ),
-            ),
-            Intent::TakeOff => match self.mode {
-                Mode::Armed => match self.link.takeoff() {
-                    Ok(()) => {
-                        self.mode = Mode::TakingOff;
-                        self.control_lost = None;
-                        // Home (and the fence's centre) is set from the next fresh
-                        // telemetry: the pose may not have been read yet.
-                        self.home = None;
-                        self.took_off_at = Some(self.link.now());
-                        self.event(EventKind::Takeoff, "taking off");
-                    }
-                    Err(e) => self.event(EventKind::Error, format!("take-off refused: {e}")),
-                },
-                Mode::Disarmed => self.event(EventKind::Error, "arm first (A), then take off"),
-                Mode::Landing => self.event(
-                    EventKind::Error,
-                    "landing: take off again once it is on the ground",
-                ),
-                Mode::Emergency => self.event(
-                    EventKind::Error,
-                    "the motors were cut: take off again once it is on the ground",
-                ),
-                _ => self.event(EventKind::Error, "already in the air"),
-            },
-            Intent::Land => {
-                if self.mode.airborne() && self.mode != Mode::Landing {
-                    self.leave_auto("landing");
-                    match self.link.land() {
-                        Ok(()) => {
-                            self.mode = Mode::Landing;
-                            self.finder.stand_down(Phase::Idle);
-                            self.event(EventKind::Landing, "landing");
-                        }
-                        Err(e) => self.event(EventKind::Error, format!("land refused: {e}")),
-                    }
-                } else if self.mode == Mode::Landing {
-                    self.event(EventKind::Error, "already landing");
-                } else {
-                    self.event(EventKind::Error, "on the ground already: nothing to land");
-                }
-            }
-            Intent::StartAuto if self.failsafes.link_lost() => self.event(
-                EventKind::Error,
-                "the link is lost: auto view finding waits for it to come back",
-            ),
-            Intent::StartAuto if self.control_lost.is_some() => self.event(
-                EventKind::Error,
-                "the vehicle's autopilot has control, not the station: auto view finding is off until the next take-off",
-            ),
-            Intent::StartAuto if self.failsafes.battery_level() == BatteryLevel::Critical => self.event(
-                EventKind::Error,
-                "the battery is critical: auto view finding is off until it is swapped",
-            ),
-            Intent::StartAuto => match self.mode {
-                Mode::Manual => {
-                    self.mode = Mode::Auto;
-                    self.manual = None;
-                    self.auto_started = Some(self.link.now());
-                    self.start_search();
-                }
-                Mode::Auto => {}
-                Mode::TakingOff if self.auto_queued => {
-                    self.auto_queued = false;
-                    self.event(EventKind::Manual, "queued auto view finding cancelled");
-                }
-                Mode::TakingOff => {
-                    self.auto_queued = true;
-                    self.event(
-                        EventKind::Takeoff,
-                        "auto view finding queued: it starts at the first steady hover",
-                    );
-                }
-                Mode::Landing => self.event(
-                    EventKind::Error,
-                    "landing: auto view finding starts in the air",
-                ),
-                _ => self.event(
-                    EventKind::Error,
-                    "take off first: auto view finding starts in the air",
-                ),
-            },
+            Intent::Arm => self.arm(),
+            Intent::Disarm => self.disarm(),
+            Intent::TakeOff => self.take_off(),
+            Intent::Land => self.land(),
+            Intent::StartAuto => self.start_auto(),
             Intent::StopAuto | Intent::Abort => {
                 self.manual = None;
                 self.leave_auto(if intent == Intent::Abort {
@@ -182,76 +54,209 @@ impl FlightCore {
                     "auto stopped"
                 });
                 self.hover_now();
+                Ok(())
             }
-            Intent::Manual(stick) => {
-                if matches!(self.mode, Mode::Auto | Mode::Manual) {
-                    // Already flying by hand (or from a hover): the stick goes out now,
-                    // not at the next tick.
-                    let at_once = self.mode == Mode::Manual
-                        && (self.manual.is_some() || self.stick == Stick::HOVER);
-                    self.leave_auto("manual input");
-                    let until = self.link.now() + self.cfg.manual_hold_s;
-                    // The tick that takes the stick over hovers first (viewfinding.md).
-                    if self.finder.phase() == Phase::Manual
-                        && self.manual.is_none()
-                        && self.stick != Stick::HOVER
-                    {
-                        self.hover_now();
-                    }
-                    self.manual = Some((self.cfg.limits.clamp(stick), until));
-                    if at_once {
-                        self.fly(stick);
-                    }
-                } else if self.mode == Mode::TakingOff {
-                    self.event(
-                        EventKind::Error,
-                        "taking off: the sticks work once it hovers",
-                    );
-                } else {
-                    self.event(
-                        EventKind::Error,
-                        "the sticks fly only in the air: arm (A) and take off (T) first",
-                    );
-                }
-            }
+            Intent::Manual(stick) => self.manual_stick(stick),
             Intent::SetStyle(style) => {
-                self.vision.set_circles(style.circles);
-                self.setting_changed(format!("style {} (was {})", style.name, self.style.name));
-                self.style = style;
-                if self.mode == Mode::Auto {
-                    self.start_search();
-                }
+                self.set_style(style);
+                Ok(())
             }
             Intent::SetStrategy(kind) => {
-                self.setting_changed(format!(
-                    "strategy {} (was {})",
-                    kind.name(),
-                    self.finder.kind().name()
-                ));
-                self.finder.set_strategy(kind);
-                if self.mode == Mode::Auto {
-                    self.start_search();
-                }
+                self.set_strategy(kind);
+                Ok(())
             }
             Intent::Capture => self.capture("capture key"),
-            Intent::Emergency if self.mode == Mode::Disarmed => self.event(
-                EventKind::Error,
-                "the motors are not running: nothing to cut",
-            ),
-            Intent::Emergency => {
-                let _ = self.link.emergency();
-                self.vehicle.fall_from_m = self.telemetry.map_or(0.0, |t| t.altitude);
-                self.mode = Mode::Emergency;
-                self.finder.stand_down(Phase::Idle);
-                self.manual = None;
-                self.event(EventKind::Emergency, "motors cut by the operator");
-            }
+            Intent::Emergency => self.cut_motors(),
+        };
+        if let Err(refusal) = done {
+            self.refuse(refusal);
         }
+    }
+
+    /// Logs a refused intent.
+    pub(super) fn refuse(&mut self, refusal: Refusal) {
+        self.event(EventKind::Error, refusal.to_string());
+    }
+
+    /// The operator is gone: in the air, hover and count down to a landing. The hangup
+    /// comes twice (the signal and the screen): the countdown runs on.
+    fn operator_lost(&mut self) {
+        if self.failsafes.operator_countdown() {
+            return;
+        }
+        if self.status.can_land() {
+            self.manual = None;
+            self.leave_auto("operator lost");
+            self.hover_now();
+            let now = self.link.now();
+            self.failsafes.operator_lost(now);
+            self.event(
+                EventKind::OperatorLost,
+                format!(
+                    "operator lost: hovering, landing in {:.0} s",
+                    self.cfg.failsafe.operator_lost_grace_s
+                ),
+            );
+        } else {
+            self.event(EventKind::OperatorLost, "operator lost on the ground");
+        }
+    }
+
+    fn arm(&mut self) -> Result<(), Refusal> {
+        if self.status.mode() != Mode::Disarmed {
+            return Err(Refusal::AlreadyArmed);
+        }
+        if let Some(silent_s) = self.drone_silent_s() {
+            return Err(Refusal::NoDrone {
+                link: self.link_name.clone(),
+                silent_s,
+            });
+        }
+        self.status.set_mode(Mode::Armed);
+        self.event(EventKind::Armed, "motors armed");
+        Ok(())
+    }
+
+    fn disarm(&mut self) -> Result<(), Refusal> {
+        match self.status.mode() {
+            Mode::Armed => self.status.set_mode(Mode::Disarmed),
+            m if m.airborne() => return Err(Refusal::DisarmInTheAir),
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn take_off(&mut self) -> Result<(), Refusal> {
+        if self.failsafes.battery_level() == BatteryLevel::Critical {
+            return Err(Refusal::TakeOffBatteryCritical {
+                land_pct: self.cfg.failsafe.battery_land_pct,
+            });
+        }
+        match self.status.mode() {
+            Mode::Armed => {
+                self.link.takeoff().map_err(Refusal::TakeOffFailed)?;
+                self.status.taking_off(self.link.now());
+                self.event(EventKind::Takeoff, "taking off");
+                Ok(())
+            }
+            Mode::Disarmed => Err(Refusal::ArmFirst),
+            Mode::Landing => Err(Refusal::TakeOffWhileLanding),
+            Mode::Emergency => Err(Refusal::TakeOffAfterCut),
+            _ => Err(Refusal::AlreadyInTheAir),
+        }
+    }
+
+    pub(super) fn land(&mut self) -> Result<(), Refusal> {
+        if self.status.can_land() {
+            self.leave_auto("landing");
+            self.link.land().map_err(Refusal::LandFailed)?;
+            self.status.set_mode(Mode::Landing);
+            self.finder.stand_down(Phase::Idle);
+            self.event(EventKind::Landing, "landing");
+            Ok(())
+        } else if self.status.mode() == Mode::Landing {
+            Err(Refusal::AlreadyLanding)
+        } else {
+            Err(Refusal::NothingToLand)
+        }
+    }
+
+    fn start_auto(&mut self) -> Result<(), Refusal> {
+        if self.failsafes.link_lost() {
+            return Err(Refusal::AutoLinkLost);
+        }
+        if self.status.control_lost() {
+            return Err(Refusal::AutoControlLost);
+        }
+        if self.failsafes.battery_level() == BatteryLevel::Critical {
+            return Err(Refusal::AutoBatteryCritical);
+        }
+        match self.status.mode() {
+            Mode::Manual => {
+                self.status.start_auto(self.link.now());
+                self.manual = None;
+                self.start_search();
+            }
+            Mode::Auto => {}
+            Mode::TakingOff if self.status.unqueue_auto() => {
+                self.event(EventKind::Manual, "queued auto view finding cancelled");
+            }
+            Mode::TakingOff => {
+                self.status.queue_auto();
+                self.event(
+                    EventKind::Takeoff,
+                    "auto view finding queued: it starts at the first steady hover",
+                );
+            }
+            Mode::Landing => return Err(Refusal::AutoWhileLanding),
+            _ => return Err(Refusal::AutoOnTheGround),
+        }
+        Ok(())
+    }
+
+    fn manual_stick(&mut self, stick: Stick) -> Result<(), Refusal> {
+        match self.status.mode() {
+            Mode::Auto | Mode::Manual => {}
+            Mode::TakingOff => return Err(Refusal::SticksTakingOff),
+            _ => return Err(Refusal::SticksOnTheGround),
+        }
+        // Already flying by hand (or from a hover): the stick goes out now, not at the
+        // next tick.
+        let at_once = self.status.mode() == Mode::Manual
+            && (self.manual.is_some() || self.stick == Stick::HOVER);
+        self.leave_auto("manual input");
+        let until = self.link.now() + self.cfg.manual_hold_s;
+        // The tick that takes the stick over hovers first (viewfinding.md).
+        if self.finder.phase() == Phase::Manual
+            && self.manual.is_none()
+            && self.stick != Stick::HOVER
+        {
+            self.hover_now();
+        }
+        self.manual = Some((self.cfg.limits.clamp(stick), until));
+        if at_once {
+            self.fly(stick);
+        }
+        Ok(())
+    }
+
+    fn set_style(&mut self, style: Style) {
+        self.vision.set_circles(style.circles);
+        self.setting_changed(format!("style {} (was {})", style.name, self.style.name));
+        self.style = style;
+        if self.status.mode() == Mode::Auto {
+            self.start_search();
+        }
+    }
+
+    fn set_strategy(&mut self, kind: StrategyKind) {
+        self.setting_changed(format!(
+            "strategy {} (was {})",
+            kind.name(),
+            self.finder.kind().name()
+        ));
+        self.finder.set_strategy(kind);
+        if self.status.mode() == Mode::Auto {
+            self.start_search();
+        }
+    }
+
+    fn cut_motors(&mut self) -> Result<(), Refusal> {
+        if self.status.mode() == Mode::Disarmed {
+            return Err(Refusal::NothingToCut);
+        }
+        let _ = self.link.emergency();
+        self.vehicle.fall_from_m = self.telemetry.map_or(0.0, |t| t.altitude);
+        self.status.set_mode(Mode::Emergency);
+        self.finder.stand_down(Phase::Idle);
+        self.manual = None;
+        self.event(EventKind::Emergency, "motors cut by the operator");
+        Ok(())
     }
 
     /// Logs a setting the operator changed; in auto the search starts again.
     fn setting_changed(&mut self, what: String) {
-        let again = if self.mode == Mode::Auto {
+        let again = if self.status.mode() == Mode::Auto {
             ", searching again"
         } else {
             ""

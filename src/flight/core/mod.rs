@@ -8,28 +8,37 @@
 mod config;
 mod finding;
 mod intents;
+mod photos;
 mod publish;
+mod refusal;
 mod safety;
+mod sight;
+mod status;
 mod vehicle;
 
 pub use config::CoreConfig;
+pub use photos::DISK_STALL_S;
+pub use refusal::Refusal;
+
+use photos::{Photos, Stall};
+use sight::Sight;
+use status::FlightStatus;
 
 use super::capture::Capture;
-use super::detilt::Detilt;
-use super::events::{Event, EventKind};
+use super::events::{Event, EventKind, EventLog};
 use super::failsafes::BatteryLevel;
 use super::failsafes::{FailsafeAction, Failsafes};
 use super::intent::Intent;
 use super::mode::{Mode, Phase};
 use super::snapshot::Snapshot;
 use super::viewfinder::{Seen, Shot, ViewFinder};
-use crate::compose::{score, Layout, Score, ScoreReport, Style};
-use crate::config::settings::{FailsafeSettings, SearchParams};
-use crate::drone::{Fence, FlightState, Frame, Mount, Pose, Stick, StickRates, Telemetry};
+use crate::compose::{Layout, Score, ScoreReport, Style};
+use crate::config::settings::{FailsafeSettings, SearchParams, StrategyKind};
+use crate::drone::{FlightState, Frame, Mount, Pose, Stick, StickRates, Telemetry};
 use crate::finder::View;
 use crate::link::{Link, LinkNote};
 use crate::vision::worker::{Outcome, VisionWorker};
-use std::path::PathBuf;
+use std::sync::Arc;
 use tokio::sync::watch;
 
 /// The flight core.
@@ -40,59 +49,26 @@ pub struct FlightCore {
     vision: VisionWorker,
     finder: ViewFinder,
     style: Style,
-    mode: Mode,
+    /// The mode, home and fence, control lost, auto queued.
+    status: FlightStatus,
+    /// What vision saw, and the subject count.
+    sight: Sight,
+    /// Photos taken, saved, and waiting for the photo sink.
+    photos: Photos,
+    /// The event log, kept here whole and streamed to its readers through `log`.
     events: Vec<Event>,
-    /// Photos taken and not yet handed to the photo sink.
-    outbox: Vec<Capture>,
-    /// Frames offered to vision, and the body's pitch and roll when each was taken.
-    tilts: std::collections::VecDeque<(u64, [f64; 2])>,
-    /// The newest observation was made on a level frame.
-    level: bool,
-    snapshot: watch::Sender<Snapshot>,
+    log: EventLog,
+    /// The newest Snapshot, shared: published once a tick, read by reference.
+    snapshot: watch::Sender<Arc<Snapshot>>,
     telemetry: Option<Telemetry>,
-    layout: Option<Layout>,
-    score: Score,
-    /// The newest observation as the search sees it: de-tilted for a body-mounted
-    /// camera (`search.detilt`), else the same as `layout` and `score`.
-    search_view: Option<(Layout, Score)>,
-    frame: Option<Frame>,
-    latest_frame: Option<Frame>,
-    /// New frames go to vision; off once a bench flight's search has ended.
-    looking: bool,
     pose: Pose,
     manual: Option<(Stick, f64)>,
     stick: Stick,
     ticks: u64,
     path_m: f64,
-    subject_count: usize,
-    /// Seconds the newest subject count has held.
-    count_held_s: f64,
-    /// The subject count the search knows: a new one replaces it once it has held for
-    /// `COUNT_CHANGE_AFTER_S`.
-    settled_count: usize,
-    no_subject_for: f64,
-    /// Photos saved, with the flight time of each.
-    photos_taken: Vec<(f64, PathBuf)>,
-    /// Photos taken (handed to the photo sink), saved or not.
-    shots: usize,
-    /// Whether the photo folder's stall has been told.
-    photo_stall_told: bool,
-    /// The score and layout of the last photo taken.
-    captured_view: Option<(Score, Layout)>,
-    /// When auto view finding last started, flight seconds.
-    auto_started: Option<f64>,
-    home: Option<[f64; 3]>,
-    took_off_at: Option<f64>,
-    /// `f` during the take-off climb: auto starts at the first steady hover.
-    auto_queued: bool,
-    /// Why the vehicle is not flying the station's sticks, when its autopilot took
-    /// control back (until the next take-off): auto is refused meanwhile.
-    control_lost: Option<String>,
     /// The link health the log last recorded.
     logged_health: Option<crate::drone::LinkHealth>,
     recording: Option<String>,
-    fence: Fence,
-    fence_reported_at: Option<f64>,
     failsafes: Failsafes,
     /// The battery's rate of drain in the air, for the flight time left.
     drain: super::battery_drain::BatteryDrain,
@@ -100,69 +76,33 @@ pub struct FlightCore {
     vehicle: vehicle::VehicleWatch,
 }
 
-/// A body-mounted camera's frame taken with the body pitched or rolled more than this,
-/// degrees, is not level: the search still uses it, but the photo is never one of them.
-const LEVEL_DEG: f64 = 3.0;
-/// Seconds a new number of subjects must hold before it counts as the subjects changing.
-const COUNT_CHANGE_AFTER_S: f64 = 0.5;
-/// Frames offered to vision whose tilt is remembered until their answer comes.
-const TILTS_KEPT: usize = 16;
-
-/// Seconds between two geofence events while the fence keeps cutting.
-const FENCE_REPORT_EVERY_S: f64 = 3.0;
-
 impl FlightCore {
     /// A core on `link`, with vision `vision` (its photos go to the driver's photo sink).
     pub fn new(link: Box<dyn Link>, vision: VisionWorker, cfg: CoreConfig) -> FlightCore {
         let link_name = link.describe();
         let style = cfg.style.clone();
         let finder = ViewFinder::new(cfg.strategy, cfg.search);
-        let (snapshot, _) = watch::channel(Snapshot::default());
+        let (snapshot, _) = watch::channel(Arc::new(Snapshot::default()));
         let mut core = FlightCore {
             link,
             link_name,
             vision,
             finder,
             style,
-            mode: Mode::Disarmed,
+            status: FlightStatus::new(&cfg),
+            sight: Sight::default(),
+            photos: Photos::default(),
             events: Vec::new(),
-            outbox: Vec::new(),
-            tilts: Default::default(),
-            level: true,
+            log: EventLog::default(),
             snapshot,
             telemetry: None,
-            layout: None,
-            score: Score::default(),
-            search_view: None,
-            frame: None,
-            latest_frame: None,
-            looking: true,
             pose: Pose::default(),
             manual: None,
             stick: Stick::HOVER,
             ticks: 0,
             path_m: 0.0,
-            subject_count: 0,
-            count_held_s: 0.0,
-            settled_count: 0,
-            no_subject_for: 0.0,
-            photos_taken: Vec::new(),
-            shots: 0,
-            photo_stall_told: false,
-            captured_view: None,
-            auto_started: None,
-            home: None,
-            took_off_at: None,
-            auto_queued: false,
-            control_lost: None,
             logged_health: None,
             recording: None,
-            fence: Fence::new(
-                cfg.volume,
-                cfg.fence.max_altitude_m,
-                cfg.fence.max_distance_m,
-            ),
-            fence_reported_at: None,
             failsafes: Failsafes::new(cfg.failsafe),
             drain: Default::default(),
             vehicle: Default::default(),
@@ -173,18 +113,23 @@ impl FlightCore {
     }
 
     /// A receiver of the snapshots published after each tick.
-    pub fn subscribe(&self) -> watch::Receiver<Snapshot> {
+    pub fn subscribe(&self) -> watch::Receiver<Arc<Snapshot>> {
         self.snapshot.subscribe()
     }
 
     /// The mode.
     pub fn mode(&self) -> Mode {
-        self.mode
+        self.status.mode()
     }
 
-    /// The whole event log (a Snapshot carries the newest 50).
+    /// The whole event log.
     pub fn events(&self) -> &[Event] {
         &self.events
+    }
+
+    /// The event log's stream: every reader of it reads it whole.
+    pub fn event_log(&self) -> &EventLog {
+        &self.log
     }
 
     /// The phase.
@@ -267,12 +212,14 @@ impl FlightCore {
             | EventKind::VisionStalled => tracing::warn!(t, ?kind, "{detail}"),
             _ => tracing::info!(t, ?kind, "{detail}"),
         }
-        self.events.push(Event { t, kind, detail });
+        let event = Event { t, kind, detail };
+        self.log.push(event.clone());
+        self.events.push(event);
     }
 
     fn leave_auto(&mut self, why: &str) {
-        if self.mode == Mode::Auto {
-            self.mode = Mode::Manual;
+        if self.status.mode() == Mode::Auto {
+            self.status.set_mode(Mode::Manual);
             self.finder.stand_down(Phase::Manual);
             self.event(EventKind::Manual, why.to_string());
         }
@@ -280,7 +227,7 @@ impl FlightCore {
 
     fn hover_now(&mut self) {
         self.stick = Stick::HOVER;
-        if self.mode.airborne() {
+        if self.status.mode().airborne() {
             if let Err(e) = self.link.send(Stick::HOVER) {
                 self.event(EventKind::Error, format!("hover not sent: {e}"));
             }
@@ -293,63 +240,22 @@ impl FlightCore {
         let now = self.link.now();
         let actions = self.failsafes.operator(now);
         self.apply(actions);
-        while let Some(note) = self.link.take_note() {
-            match note {
-                LinkNote::Error(e) => self.event(EventKind::Error, format!("link: {e}")),
-                LinkNote::Warning(w) => self.event(EventKind::Warning, format!("link: {w}")),
-                LinkNote::Restarted(why) => self.restarted(&why),
-                LinkNote::ControlLost(why) => {
-                    let why = format!("the vehicle took control: {why}");
-                    self.control_lost = Some(why.clone());
-                    self.auto_queued = false;
-                    if self.mode == Mode::Auto {
-                        self.leave_auto(&why);
-                    } else {
-                        self.event(EventKind::Error, why);
-                    }
-                }
-            }
-        }
+        self.take_link_notes();
         if let Some(t) = self.link.telemetry() {
             self.take_telemetry(t, dt);
         }
         let fresh = self.see();
-        let actions = self.failsafes.vision(now, self.mode == Mode::Auto);
+        let actions = self.failsafes.vision(now, self.status.mode() == Mode::Auto);
         self.apply(actions);
-        let count = self.layout.as_ref().map_or(0, |l| l.subjects.len());
-        if fresh {
-            if count > 0 && self.subject_count == 0 {
-                self.event(
-                    EventKind::SubjectFound,
-                    format!("{count} subject(s) in view"),
-                );
-            }
-            self.no_subject_for = if count == 0 {
-                self.no_subject_for + dt
-            } else {
-                0.0
-            };
+        let counted = self.sight.count(fresh, dt);
+        if let Some(count) = counted.found {
+            self.event(
+                EventKind::SubjectFound,
+                format!("{count} subject(s) in view"),
+            );
         }
-        if fresh {
-            self.count_held_s = if count == self.subject_count {
-                self.count_held_s + dt
-            } else {
-                0.0
-            };
-            self.subject_count = count;
-        }
-        // A new number of subjects is a change once it has held for a while: a face the
-        // cascade loses or doubles for a frame is not the group changing.
-        let changed = fresh
-            && count > 0
-            && self.settled_count > 0
-            && count != self.settled_count
-            && self.count_held_s >= COUNT_CHANGE_AFTER_S;
-        if fresh && count > 0 && (self.settled_count == 0 || changed) {
-            self.settled_count = count;
-        }
-        let stick = match self.mode {
-            Mode::Auto => self.auto_stick(dt, fresh, changed),
+        let stick = match self.status.mode() {
+            Mode::Auto => self.auto_stick(dt, fresh, counted.changed),
             Mode::Manual => match self.manual {
                 Some((s, until)) if now < until => s,
                 _ => {
@@ -363,6 +269,26 @@ impl FlightCore {
         self.publish();
     }
 
+    /// Takes what the link has noted since the last tick.
+    fn take_link_notes(&mut self) {
+        while let Some(note) = self.link.take_note() {
+            match note {
+                LinkNote::Error(e) => self.event(EventKind::Error, format!("link: {e}")),
+                LinkNote::Warning(w) => self.event(EventKind::Warning, format!("link: {w}")),
+                LinkNote::Restarted(why) => self.restarted(&why),
+                LinkNote::ControlLost(why) => {
+                    let why = format!("the vehicle took control: {why}");
+                    self.status.lose_control(why.clone());
+                    if self.status.mode() == Mode::Auto {
+                        self.leave_auto(&why);
+                    } else {
+                        self.event(EventKind::Error, why);
+                    }
+                }
+            }
+        }
+    }
+
     /// How a frame taken now is tilted by the body, [pitch, roll] in degrees: zero on a
     /// gimbal, the telemetry's attitude on a body-mounted camera.
     fn tilt_now(&self) -> [f64; 2] {
@@ -372,55 +298,35 @@ impl FlightCore {
         }
     }
 
-    /// Takes a new observation made with the body tilted by `tilt`: the layout and score
-    /// the frame shows, and the view the search scores.
-    fn observed(&mut self, layout: Layout, tilt: [f64; 2]) {
-        self.level = tilt.iter().all(|a| a.abs() <= LEVEL_DEG);
-        self.score = score(&layout, &self.style);
-        self.search_view = (self.cfg.search.detilt && tilt != [0.0; 2]).then(|| {
-            let level = Detilt::new(&self.cfg.camera, tilt[0], tilt[1]).layout(&layout);
-            let s = score(&level, &self.style);
-            (level, s)
-        });
-        self.layout = Some(layout);
-    }
-
     /// Stops handing frames to vision, for good: a bench flight whose search has ended
     /// lands without anyone looking (the frames are then never drawn, and no vision
     /// failsafe waits on a frame that was not asked for). The last observation stays.
     pub fn stop_looking(&mut self) {
-        self.looking = false;
+        self.sight.stop_looking();
     }
 
     /// Hands the newest frame to vision and takes what it saw; true when a new
-    /// observation came (`level` says whether the body tilted its frame).
+    /// observation came (the sight says whether the body tilted its frame).
     fn see(&mut self) -> bool {
-        if let Some(frame) = self.link.frame().filter(|_| self.looking) {
-            if self.tilts.len() == TILTS_KEPT {
-                self.tilts.pop_front();
-            }
-            self.tilts.push_back((frame.index, self.tilt_now()));
-            if let Some(at) = self.took_off_at {
+        if let Some(frame) = self.link.frame().filter(|_| self.sight.looking()) {
+            let tilt = self.tilt_now();
+            if let Some(at) = self.status.took_off_at() {
                 self.vision.took_off(at);
             }
             self.vision.offer(frame.clone());
-            self.latest_frame = Some(frame);
+            self.sight.offered(frame, tilt);
             self.failsafes.vision_asked(self.link.now());
         }
         match self.vision.collect() {
             Some(Outcome::Seen(frame, Ok(layout))) => {
-                let tilt = self
-                    .tilts
-                    .iter()
-                    .find(|(i, _)| *i == frame.index)
-                    .map_or([0.0; 2], |(_, t)| *t);
-                self.observed(layout, tilt);
-                self.frame = Some(frame);
+                let tilt = self.sight.tilt_of(frame.index);
+                self.sight.observed(layout, tilt, &self.style, &self.cfg);
+                self.sight.answered(frame);
                 self.failsafes.vision_answered();
                 true
             }
             Some(Outcome::Seen(frame, Err(e))) => {
-                self.frame = Some(frame);
+                self.sight.answered(frame);
                 self.failsafes.vision_answered();
                 self.event(EventKind::Error, format!("vision: {e}"));
                 false

@@ -1,4 +1,5 @@
-//! The Snapshot, built in one place and published on the watch channel.
+//! The Snapshot, built in one place and published once on the watch channel, behind an
+//! `Arc`: its readers share it. Events are not in it: they go on the event log's stream.
 
 use super::*;
 
@@ -6,12 +7,12 @@ impl FlightCore {
     /// Publishes a snapshot now (the tick does this; call it after intents so that the
     /// screen shows their effect without waiting for the next tick).
     pub fn publish(&mut self) {
-        let start = self.events.len().saturating_sub(50);
         let now = self.link.now();
         let prev = self.snapshot.borrow();
         let phase = self.finder.phase();
-        if (prev.mode, prev.phase) != (self.mode, phase) {
-            tracing::info!(t = now, mode = ?self.mode, ?phase, "mode");
+        let mode = self.status.mode();
+        if (prev.mode, prev.phase) != (mode, phase) {
+            tracing::info!(t = now, mode = ?mode, ?phase, "mode");
         }
         if prev.stick != self.stick {
             tracing::debug!(t = now, stick = ?self.stick, "stick");
@@ -34,47 +35,44 @@ impl FlightCore {
             ticks: self.ticks,
             link: self.link_name.clone(),
             profile: self.cfg.profile.clone(),
-            mode: self.mode,
+            mode,
             phase,
             telemetry: self.telemetry,
-            layout: self.layout.clone(),
-            score: self.score,
+            layout: self.sight.layout().cloned(),
+            score: self.sight.score(),
             style: self.style.name.clone(),
             strategy: self.finder.kind(),
             detector: Some(self.vision.detector()),
             display: self.finder.display(),
             stick: self.stick,
-            last_photo: self.photos_taken.last().map(|p| p.1.clone()),
-            first_photo: self.photos_taken.first().cloned(),
-            photos: self.photos_taken.len(),
-            shots: self.shots,
-            captured: self.captured_view.clone(),
+            last_photo: self.photos.last_saved().map(|p| p.to_path_buf()),
+            first_photo: self.photos.first_saved().cloned(),
+            photos: self.photos.saved_count(),
+            shots: self.photos.shots(),
+            captured: self.photos.captured_view().cloned(),
             best: self.finder.best().cloned(),
-            auto_started: self.auto_started,
+            auto_started: self.status.auto_started(),
             path_m: self.path_m,
-            events: self.events[start..].to_vec(),
+            events: Vec::new(),
             events_total: self.events.len(),
             recording: self.recording.clone(),
             frame: self
-                .latest_frame
-                .as_ref()
+                .sight
+                .latest_frame()
                 .map(|f| (f.index, f.image.clone())),
             pose: self.pose,
-            home: self.home,
+            home: self.status.home(),
             tau: self.cfg.search.tau,
-            flight_time_s: match (self.mode.airborne(), self.took_off_at) {
-                (true, Some(at)) => now - at,
-                _ => 0.0,
-            },
+            flight_time_s: self.status.flight_time(now),
             operator_lost_landing_in: self.failsafes.landing_in(now),
             battery_thresholds: [
                 self.cfg.failsafe.battery_warn_pct,
                 self.cfg.failsafe.battery_land_pct,
             ],
             battery_left_s: self.drain.seconds_left(self.cfg.failsafe.battery_land_pct),
-            auto_queued: self.auto_queued,
+            auto_queued: self.status.auto_queued(),
             target: self.style.target,
         };
-        self.snapshot.send_replace(snap);
+        self.snapshot.send_replace(Arc::new(snap));
     }
 }

@@ -9,7 +9,7 @@ impl FlightCore {
             match action {
                 FailsafeAction::Say(kind, detail) => self.event(kind, detail),
                 FailsafeAction::HoverIfAuto(why) => {
-                    if self.mode == Mode::Auto {
+                    if self.status.mode() == Mode::Auto {
                         self.leave_auto(why);
                         self.hover_now();
                     }
@@ -17,13 +17,13 @@ impl FlightCore {
                 FailsafeAction::Land(why) => {
                     self.manual = None;
                     self.failsafes.operator_back();
-                    if self.mode.airborne() && self.mode != Mode::Landing {
+                    if self.status.can_land() {
                         self.leave_auto(why);
                         self.handle(Intent::Land);
                     }
                 }
                 FailsafeAction::RestartVision(why) => {
-                    let was_auto = self.mode == Mode::Auto;
+                    let was_auto = self.status.mode() == Mode::Auto;
                     self.leave_auto("vision stalled: hovering");
                     if was_auto {
                         self.hover_now();
@@ -46,7 +46,7 @@ impl FlightCore {
     pub(super) fn fly(&mut self, stick: Stick) {
         let stick = self.fenced(self.cfg.limits.clamp(stick));
         self.stick = stick;
-        if self.mode.airborne() {
+        if self.status.mode().airborne() {
             if let Err(e) = self.link.send(stick) {
                 self.event(EventKind::Error, format!("command not sent: {e}"));
             }
@@ -55,7 +55,7 @@ impl FlightCore {
 
     /// The stick with what would carry the drone out of the geofence cut.
     pub(super) fn fenced(&mut self, stick: Stick) -> Stick {
-        if !matches!(self.mode, Mode::Manual | Mode::Auto) {
+        if !matches!(self.status.mode(), Mode::Manual | Mode::Auto) {
             return stick;
         }
         let rates = StickRates {
@@ -63,23 +63,20 @@ impl FlightCore {
             climb: self.cfg.max_climb,
         };
         let velocity = self.telemetry.map_or([0.0; 3], |t| t.velocity);
-        let cut = self.fence.cut(stick, self.pose, velocity, rates);
+        let fence = self.status.fence();
+        let cut = fence.cut(stick, self.pose, velocity, rates);
         if let Some(by) = cut.by {
             let now = self.link.now();
-            if self
-                .fence_reported_at
-                .is_none_or(|at| now - at >= FENCE_REPORT_EVERY_S)
-            {
-                self.fence_reported_at = Some(now);
+            if self.status.fence_report_due(now) {
                 let p = self.pose.xyz();
                 self.event(
                     EventKind::Geofence,
                     format!(
                         "stick cut at {by} (altitude {:.1} m of {:.1}, {:.1} m of {:.1} from take-off)",
                         p[2],
-                        self.fence.hi[2],
-                        self.fence.distance_from_home(p),
-                        self.fence.max_distance
+                        fence.hi[2],
+                        fence.distance_from_home(p),
+                        fence.max_distance
                     ),
                 );
             }

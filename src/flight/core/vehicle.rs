@@ -79,22 +79,14 @@ impl FlightCore {
         }
         if t.health.since_telemetry_s <= self.cfg.failsafe.link_lost_s {
             self.update_pose(&t, dt);
-            if self.took_off_at.is_some() && self.home.is_none() {
-                let p = self.pose;
-                self.home = Some(p.xyz());
-                self.fence = Fence::new(
-                    self.cfg.volume,
-                    self.cfg.fence.max_altitude_m,
-                    self.cfg.fence.max_distance_m,
-                )
-                .homed([p.x, p.y]);
-            }
-            if self.mode == Mode::Emergency {
+            self.status.home_if_unset(self.pose, &self.cfg);
+            if self.status.mode() == Mode::Emergency {
                 self.vehicle.fall_from_m = self.vehicle.fall_from_m.max(t.altitude);
             }
             self.follow_flight_state(t.state);
             let now = self.link.now();
-            self.drain.reading(t.battery, now, self.mode.airborne());
+            self.drain
+                .reading(t.battery, now, self.status.mode().airborne());
             let actions = self.failsafes.battery(t.battery, now);
             self.apply(actions);
         }
@@ -189,7 +181,7 @@ impl FlightCore {
 
     /// Follows the vehicle's reported flight state, once confirmed.
     fn follow_flight_state(&mut self, state: FlightState) {
-        if agrees(self.mode, state) {
+        if agrees(self.status.mode(), state) {
             self.vehicle.pending = None;
             return;
         }
@@ -201,7 +193,7 @@ impl FlightCore {
                 now
             }
         };
-        if now - since < confirm_s(self.mode, state) {
+        if now - since < confirm_s(self.status.mode(), state) {
             return;
         }
         self.vehicle.pending = None;
@@ -210,12 +202,12 @@ impl FlightCore {
 
     /// The mode follows `state`, which the vehicle has reported long enough.
     fn became(&mut self, state: FlightState) {
-        let was = self.mode;
+        let was = self.status.mode();
         match (was, state) {
             (Mode::TakingOff, FlightState::Flying) => {
-                self.mode = Mode::Manual;
+                self.status.set_mode(Mode::Manual);
                 self.finder.stand_down(Phase::Manual);
-                if std::mem::take(&mut self.auto_queued) {
+                if self.status.unqueue_auto() {
                     self.handle(Intent::StartAuto);
                 }
             }
@@ -248,55 +240,63 @@ impl FlightCore {
                     "on the ground without the station asking: the vehicle landed by itself (its own failsafe or battery), or someone else landed it",
                 );
             }
-            (_, FlightState::Landing) => {
-                self.leave_auto("the vehicle is landing");
-                self.manual = None;
-                self.mode = Mode::Landing;
-                self.finder.stand_down(Phase::Idle);
-                self.event(
-                    EventKind::Landing,
-                    "the vehicle is landing by itself (its own failsafe, or someone else)",
-                );
-            }
-            (_, FlightState::Emergency) => {
-                self.leave_auto("the vehicle cut its motors");
-                self.manual = None;
-                self.mode = Mode::Emergency;
-                self.vehicle.fall_from_m = self.telemetry.map_or(0.0, |t| t.altitude);
-                self.finder.stand_down(Phase::Idle);
-                self.event(
-                    EventKind::Emergency,
-                    "the vehicle reports its motors cut (its own failsafe, or someone else)",
-                );
-            }
-            (_, FlightState::Flying | FlightState::TakingOff) => {
-                // In the air without a take-off from here: flown by someone else, or
-                // already up when the station started. The station hovers it.
-                self.took_off_at.get_or_insert(self.link.now());
-                self.manual = None;
-                self.mode = if state == FlightState::Flying {
-                    Mode::Manual
-                } else {
-                    Mode::TakingOff
-                };
-                self.finder.stand_down(Phase::Manual);
-                self.hover_now();
-                let h = self.telemetry.map_or(0.0, |t| t.altitude);
-                self.event(
-                    EventKind::Manual,
-                    format!(
-                        "the vehicle is in the air at {h:.1} m without a take-off from this station: manual, hovering"
-                    ),
-                );
-            }
+            (_, FlightState::Landing) => self.landing_by_itself(),
+            (_, FlightState::Emergency) => self.cut_by_itself(),
+            (_, FlightState::Flying | FlightState::TakingOff) => self.up_unasked(state),
         }
-        tracing::info!(?was, ?state, mode = ?self.mode, "the mode follows the vehicle");
+        tracing::info!(?was, ?state, mode = ?self.status.mode(), "the mode follows the vehicle");
+    }
+
+    /// The vehicle began landing without the station asking.
+    fn landing_by_itself(&mut self) {
+        self.leave_auto("the vehicle is landing");
+        self.manual = None;
+        self.status.set_mode(Mode::Landing);
+        self.finder.stand_down(Phase::Idle);
+        self.event(
+            EventKind::Landing,
+            "the vehicle is landing by itself (its own failsafe, or someone else)",
+        );
+    }
+
+    /// The vehicle cut its motors without the station asking.
+    fn cut_by_itself(&mut self) {
+        self.leave_auto("the vehicle cut its motors");
+        self.manual = None;
+        self.status.set_mode(Mode::Emergency);
+        self.vehicle.fall_from_m = self.telemetry.map_or(0.0, |t| t.altitude);
+        self.finder.stand_down(Phase::Idle);
+        self.event(
+            EventKind::Emergency,
+            "the vehicle reports its motors cut (its own failsafe, or someone else)",
+        );
+    }
+
+    /// In the air (`state`) without a take-off from here: flown by someone else, or
+    /// already up when the station started. The station hovers it.
+    fn up_unasked(&mut self, state: FlightState) {
+        self.status.in_the_air_since(self.link.now());
+        self.manual = None;
+        self.status.set_mode(if state == FlightState::Flying {
+            Mode::Manual
+        } else {
+            Mode::TakingOff
+        });
+        self.finder.stand_down(Phase::Manual);
+        self.hover_now();
+        let h = self.telemetry.map_or(0.0, |t| t.altitude);
+        self.event(
+            EventKind::Manual,
+            format!(
+                "the vehicle is in the air at {h:.1} m without a take-off from this station: manual, hovering"
+            ),
+        );
     }
 
     /// On the ground in `mode`, the search stood down.
     fn on_the_ground(&mut self, mode: Mode) {
         self.manual = None;
-        self.mode = mode;
+        self.status.set_mode(mode);
         self.finder.stand_down(Phase::Idle);
     }
 
@@ -304,11 +304,11 @@ impl FlightCore {
     /// station thought; it can be armed and take off again.
     pub(super) fn restarted(&mut self, why: &str) {
         self.leave_auto("the drone restarted");
-        let was_up = self.mode.airborne() || self.mode == Mode::Emergency;
+        let was_up = self.status.mode().airborne() || self.status.mode() == Mode::Emergency;
         self.on_the_ground(Mode::Disarmed);
         self.vehicle.pending = None;
         self.vehicle.position = None;
-        self.auto_queued = false;
+        self.status.unqueue_auto();
         self.event(EventKind::Error, format!("the drone restarted: {why}"));
         if was_up {
             self.event(
