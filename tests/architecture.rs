@@ -2,7 +2,9 @@
 //! (`//! Imports: a, b.` or `//! Imports: none.`), and this test reads every `crate::`
 //! path in the room's sources and fails on one its `mod.rs` does not allow, and on any
 //! cycle between rooms. The edge (`cli`, `commands`, `bench`, `main.rs`) may import
-//! anything; no room imports the edge.
+//! anything; no room imports the edge. Inside the flight core's rooms (`flight`,
+//! `finder`) no file is over `MAX_FILE_LINES` and no function over `MAX_FN_LINES`, and
+//! nothing outside `flight` holds the core mutably (a sink gets a narrow context).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
@@ -199,4 +201,195 @@ fn every_room_in_lib_rs_is_checked_or_is_the_edge() {
             "`{m}` in lib.rs is neither a checked room nor the edge"
         );
     }
+}
+
+/// Most lines of a file in `flight/` or `finder/`, its tests included.
+const MAX_FILE_LINES: usize = 400;
+/// Most lines of a function there, from its `fn` line to its closing brace.
+const MAX_FN_LINES: usize = 80;
+/// The rooms the size rules hold in.
+const SIZED: [&str; 2] = ["flight", "finder"];
+
+/// `text` with its comments, strings and character literals blanked (newlines kept), so
+/// that the braces left are the code's own.
+fn code_only(text: &str) -> String {
+    let c: Vec<char> = text.chars().collect();
+    let mut out = String::with_capacity(text.len());
+    let blank = |out: &mut String, s: &[char]| {
+        out.extend(s.iter().map(|ch| if *ch == '\n' { '\n' } else { ' ' }));
+    };
+    let mut i = 0;
+    while i < c.len() {
+        let rest = &c[i..];
+        let word_before = i > 0 && (c[i - 1].is_alphanumeric() || c[i - 1] == '_');
+        let end = if rest.starts_with(&['/', '/']) {
+            rest.iter().position(|ch| *ch == '\n').unwrap_or(rest.len())
+        } else if rest.starts_with(&['/', '*']) {
+            (2..rest.len())
+                .find(|k| rest[k - 1] == '*' && rest[*k] == '/')
+                .map_or(rest.len(), |k| k + 1)
+        } else if !word_before && (rest.starts_with(&['r', '"']) || rest.starts_with(&['r', '#'])) {
+            let hashes = rest[1..].iter().take_while(|ch| **ch == '#').count();
+            if rest.get(1 + hashes) == Some(&'"') {
+                let close: Vec<char> = std::iter::once('"')
+                    .chain(std::iter::repeat_n('#', hashes))
+                    .collect();
+                (2 + hashes..rest.len())
+                    .find(|k| rest[*k..].starts_with(&close))
+                    .map_or(rest.len(), |k| k + close.len())
+            } else {
+                0
+            }
+        } else if rest[0] == '"' {
+            let mut k = 1;
+            while k < rest.len() && rest[k] != '"' {
+                k += if rest[k] == '\\' { 2 } else { 1 };
+            }
+            (k + 1).min(rest.len())
+        } else if rest[0] == '\'' && rest.get(1) == Some(&'\\') {
+            (3..rest.len())
+                .find(|k| rest[*k] == '\'')
+                .map_or(rest.len(), |k| k + 1)
+        } else if rest[0] == '\'' && rest.get(2) == Some(&'\'') {
+            3
+        } else {
+            0
+        };
+        if end == 0 {
+            out.push(c[i]);
+            i += 1;
+        } else {
+            blank(&mut out, &rest[..end]);
+            i += end;
+        }
+    }
+    out
+}
+
+/// Every function with a body in `text`: its name, first line, and length in lines.
+fn functions(text: &str) -> Vec<(String, usize, usize)> {
+    let code = code_only(text);
+    let b = code.as_bytes();
+    let line_of = |at: usize| code[..at].matches('\n').count() + 1;
+    let mut found = Vec::new();
+    let mut at = 0;
+    while let Some(k) = code[at..].find("fn ") {
+        let start = at + k;
+        at = start + 3;
+        if start > 0 && (b[start - 1].is_ascii_alphanumeric() || b[start - 1] == b'_') {
+            continue;
+        }
+        let name: String = code[at..]
+            .trim_start()
+            .chars()
+            .take_while(|ch| ch.is_alphanumeric() || *ch == '_')
+            .collect();
+        if name.is_empty() {
+            continue;
+        }
+        let Some(open) = code[at..].find(['{', ';']).map(|k| at + k) else {
+            break;
+        };
+        if b[open] == b';' {
+            continue;
+        }
+        let mut depth = 0;
+        let mut close = open;
+        for (k, ch) in code[open..].char_indices() {
+            match ch {
+                '{' => depth += 1,
+                '}' => depth -= 1,
+                _ => {}
+            }
+            if depth == 0 {
+                close = open + k;
+                break;
+            }
+        }
+        let first = line_of(start);
+        found.push((name, first, line_of(close) - first + 1));
+    }
+    found
+}
+
+/// What breaks the size rules in the file `name` with `text`.
+fn size_faults(name: &str, text: &str) -> Vec<String> {
+    let mut faults = Vec::new();
+    let lines = text.lines().count();
+    if lines > MAX_FILE_LINES {
+        faults.push(format!("{name}: {lines} lines (at most {MAX_FILE_LINES})"));
+    }
+    for (f, first, len) in functions(text) {
+        if len > MAX_FN_LINES {
+            faults.push(format!(
+                "{name}:{first}: fn {f} is {len} lines (at most {MAX_FN_LINES})"
+            ));
+        }
+    }
+    faults
+}
+
+#[test]
+fn files_and_functions_of_the_flight_core_are_short() {
+    let mut faults = Vec::new();
+    for room in SIZED {
+        let mut files = Vec::new();
+        sources(&src().join(room), &mut files);
+        assert!(files.len() > 5, "{room} has its sources");
+        for f in files {
+            let text = fs::read_to_string(&f).unwrap();
+            faults.extend(size_faults(&f.display().to_string(), &text));
+        }
+    }
+    assert!(faults.is_empty(), "{}", faults.join("\n"));
+}
+
+#[test]
+fn the_size_check_catches_a_long_function_and_a_long_file() {
+    let body = |n: usize| "    let x = 1;\n".repeat(n);
+    // 80 lines in all: the signature, 78 of body, the closing brace. Braces in strings,
+    // characters and comments do not count.
+    let short = format!(
+        "fn fits() {{\n    let s = \"}}}}\";\n    let c = '}}';\n    // }}\n{}}}\n",
+        body(75)
+    );
+    assert_eq!(functions(&short), vec![("fits".to_string(), 1, 80)]);
+    assert!(size_faults("short.rs", &short).is_empty());
+    let long = format!(
+        "/// A long one.\nfn too_long(a: u8) -> u8 {{\n    if a > 0 {{\n{}    }}\n    a\n}}\nfn next() {{}}\n",
+        body(77)
+    );
+    let faults = size_faults("long.rs", &long);
+    assert_eq!(faults.len(), 1, "{faults:?}");
+    assert!(faults[0].contains("fn too_long is 82 lines"), "{faults:?}");
+    let raw = "fn a() {\n    let s = r#\"{ \"quoted\" {\"#;\n}\nfn b() {}\n";
+    assert_eq!(functions(raw), vec![("a".into(), 1, 3), ("b".into(), 4, 1)]);
+    let lifetimes = "fn c<'a>(x: &'a str) -> &'a str {\n    x\n}\n";
+    assert_eq!(functions(lifetimes), vec![("c".into(), 1, 3)]);
+    let big = "// a line\n".repeat(MAX_FILE_LINES + 1);
+    assert_eq!(size_faults("big.rs", &big).len(), 1);
+}
+
+#[test]
+fn nothing_outside_flight_holds_the_core_mutably() {
+    let mut files = Vec::new();
+    sources(&src(), &mut files);
+    let flight = src().join("flight");
+    let mut holders = Vec::new();
+    for f in files.iter().filter(|f| !f.starts_with(&flight)) {
+        let code = code_only(&fs::read_to_string(f).unwrap());
+        let squeezed: String = code.split_whitespace().collect::<Vec<_>>().join(" ");
+        if squeezed.contains("&mut FlightCore") || squeezed.contains("&'_ mut FlightCore") {
+            holders.push(f.display().to_string());
+        }
+    }
+    assert!(
+        holders.is_empty(),
+        "&mut FlightCore outside src/flight: {holders:?}"
+    );
+    assert!(
+        code_only("// &mut FlightCore\nlet s = \"&mut FlightCore\";")
+            .trim()
+            .starts_with("let s")
+    );
 }
