@@ -7,71 +7,27 @@
 //! Snapshot copy (what the screen makes of one it receives); and one tick of a headless
 //! flight in auto view finding on the simulator (`Driver::step`, no sinks).
 
-use skyframe::commands::setup::{self, SimFlight};
-use skyframe::compose::Style;
-use skyframe::config::settings::StrategyKind;
+#[path = "../tests/support/allocs.rs"]
+mod allocs;
+
+use allocs::{counted, portrait_truth};
+use skyframe::commands::setup;
 use skyframe::flight::drive::Driver;
 use skyframe::flight::{Intent, Mode, Snapshot};
-use skyframe::sim::scene::Scene;
-use skyframe::vision::{Detector, PipelineConfig};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::hint::black_box;
-
-thread_local! {
-    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
-}
-
-/// The system allocator, counting the allocations (and reallocations) of each thread.
-struct Counting;
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static COUNTING: Counting = Counting;
-
-fn allocations() -> u64 {
-    ALLOCATIONS.with(Cell::get)
-}
 
 /// Allocations per call of `f`, over `n` calls.
 fn per_call(n: u64, mut f: impl FnMut()) -> f64 {
-    let before = allocations();
-    for _ in 0..n {
-        f();
-    }
-    (allocations() - before) as f64 / n as f64
-}
-
-fn flight() -> SimFlight {
-    SimFlight {
-        scene: Scene::builtin("portrait").unwrap().unwrap(),
-        style: Style::builtin("single-thirds").unwrap(),
-        strategy: StrategyKind::Servo,
-        detector: Detector::Truth,
-        seed: 1,
-        start: None,
-        vision: PipelineConfig::default(),
-        realtime: false,
-        tuning: Default::default(),
-        faults: Default::default(),
-    }
+    counted(|| {
+        for _ in 0..n {
+            f();
+        }
+    }) as f64
+        / n as f64
 }
 
 fn main() {
-    let f = flight();
+    let f = portrait_truth();
     let mut core = setup::sim_core(&f).expect("a simulated core");
     for i in 0..60 {
         core.report_warning(&format!("event {i} of a long flight"));

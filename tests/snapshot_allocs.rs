@@ -3,57 +3,15 @@
 //! allocator (deterministic: no timing). The figures are in docs/PERFORMANCE.md
 //! (`cargo bench --bench tick_allocs`).
 
-use skyframe::commands::setup::{self, SimFlight};
-use skyframe::compose::Style;
-use skyframe::config::settings::StrategyKind;
-use skyframe::sim::scene::Scene;
-use skyframe::vision::{Detector, PipelineConfig};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+#[path = "support/allocs.rs"]
+mod allocs;
 
-thread_local! {
-    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
-}
-
-struct Counting;
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static COUNTING: Counting = Counting;
-
-fn counted(f: impl FnOnce()) -> u64 {
-    let before = ALLOCATIONS.with(Cell::get);
-    f();
-    ALLOCATIONS.with(Cell::get) - before
-}
+use allocs::{counted, portrait_truth};
+use skyframe::commands::setup;
 
 #[test]
 fn publishing_does_not_copy_the_events_and_reading_the_snapshot_allocates_nothing() {
-    let f = SimFlight {
-        scene: Scene::builtin("portrait").unwrap().unwrap(),
-        style: Style::builtin("single-thirds").unwrap(),
-        strategy: StrategyKind::Servo,
-        detector: Detector::Truth,
-        seed: 1,
-        start: None,
-        vision: PipelineConfig::default(),
-        realtime: false,
-        tuning: Default::default(),
-        faults: Default::default(),
-    };
+    let f = portrait_truth();
     let mut core = setup::sim_core(&f).expect("a simulated core");
     let rx = core.subscribe();
     let few = counted(|| core.publish());
