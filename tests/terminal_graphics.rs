@@ -71,18 +71,25 @@ struct Xterm {
 }
 
 impl Xterm {
-    fn start(home: &std::path::Path, xterm_args: &[&str]) -> Xterm {
+    /// `xterm_args` then `-geometry geometry`; the screen is `screen` (WxHxD), and Xvfb
+    /// keeps it as an XWD file in `fbdir` when given.
+    fn start(
+        home: &std::path::Path,
+        xterm_args: &[&str],
+        geometry: &str,
+        screen: &str,
+        fbdir: Option<&std::path::Path>,
+    ) -> Xterm {
         // A display number of our own, free of other tests' and of a desktop's.
-        let display = format!(":{}", 50 + std::process::id() % 400);
-        let xvfb = std::process::Command::new("Xvfb")
-            .args([
-                display.as_str(),
-                "-screen",
-                "0",
-                "1280x800x24",
-                "-nolisten",
-                "tcp",
-            ])
+        static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+        let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let display = format!(":{}", 50 + (std::process::id() * 2 + n) % 400);
+        let mut xvfb = std::process::Command::new("Xvfb");
+        xvfb.args([display.as_str(), "-screen", "0", screen, "-nolisten", "tcp"]);
+        if let Some(dir) = fbdir {
+            xvfb.arg("-fbdir").arg(dir);
+        }
+        let xvfb = xvfb
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::null())
             .spawn()
@@ -92,7 +99,7 @@ impl Xterm {
         let mut cmd = std::process::Command::new("xterm");
         cmd.env("DISPLAY", &display)
             .args(xterm_args)
-            .args(["-geometry", "130x40", "-e", "env"]);
+            .args(["-geometry", geometry, "-e", "env"]);
         for (k, v) in support::pty::station_env(home) {
             if k != "TERM" {
                 cmd.arg(format!("{k}={v}"));
@@ -128,7 +135,7 @@ fn a_real_xterm_as_vt340_gets_sixel_and_a_plain_xterm_halfblocks() {
         (&[][..], "sixel: false", "protocol=Halfblocks"),
     ] {
         let home = tempfile::tempdir().unwrap();
-        let _x = Xterm::start(home.path(), args);
+        let _x = Xterm::start(home.path(), args, "130x40", "1280x800x24", None);
         support::pty::wait_for_log(home.path(), "preview protocol", 30.0);
         let log = support::pty::log_text(home.path());
         let line = log
@@ -145,4 +152,91 @@ fn a_real_xterm_as_vt340_gets_sixel_and_a_plain_xterm_halfblocks() {
             .unwrap();
         assert!(chosen.contains(protocol), "{args:?}: {chosen}");
     }
+}
+
+/// The screen Xvfb keeps in an XWD file (`-fbdir`): width, height and 32-bit pixels.
+fn screen_pixels(fbdir: &std::path::Path) -> (usize, usize, Vec<u32>) {
+    let bytes = std::fs::read(fbdir.join("Xvfb_screen0")).expect("Xvfb's screen file");
+    let field = |i: usize| u32::from_be_bytes(bytes[i * 4..i * 4 + 4].try_into().unwrap());
+    // XWD header fields: 0 header size, 4 width, 5 height, 11 bits per pixel, 12 bytes
+    // per line, 19 colour map entries (12 bytes each) after the header.
+    let (header, w, h) = (field(0) as usize, field(4) as usize, field(5) as usize);
+    let (bpp, line, ncolors) = (field(11), field(12) as usize, field(19) as usize);
+    assert_eq!(bpp, 32, "a 24-bit screen keeps 32-bit pixels");
+    let start = header + ncolors * 12;
+    let px = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let i = start + y * line + x * 4;
+            u32::from_le_bytes(bytes[i..i + 4].try_into().unwrap()) & 0x00ff_ffff
+        })
+        .collect();
+    (w, h, px)
+}
+
+#[test]
+fn a_sixel_preview_wider_than_xterms_largest_sixel_is_drawn_within_it() {
+    // 260 columns of DejaVu Sans Mono at 9 pt are 8 px each: the preview panel is about
+    // 1100 px wide, beyond xterm's maxGraphicSize (1000x1000), which drops a larger image
+    // without a word. Kept within the size xterm tells (XTSMGRAPHICS), it shows.
+    let home = tempfile::tempdir().unwrap();
+    let fb = tempfile::tempdir().unwrap();
+    let args = ["-ti", "vt340", "-fa", "DejaVu Sans Mono", "-fs", "9"];
+    let _x = Xterm::start(
+        home.path(),
+        &args,
+        "260x70+0+0",
+        "2200x1200x24",
+        Some(fb.path()),
+    );
+    support::pty::wait_for_log(home.path(), "preview protocol", 30.0);
+    let log = support::pty::log_text(home.path());
+    let line = log
+        .lines()
+        .find(|l| l.contains("the terminal's graphics"))
+        .unwrap();
+    assert!(line.contains("sixel_max: Some((1000, 1000))"), "{line}");
+    let chosen = log
+        .lines()
+        .find(|l| l.contains("preview protocol"))
+        .unwrap();
+    let cell_w: usize = chosen
+        .split("width: ")
+        .nth(1)
+        .and_then(|r| r.split(|c: char| !c.is_ascii_digit()).next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no cell width in {chosen}"));
+    // A region inside the preview panel, left of where a 1000-px image ends, below its
+    // title: cells 2..60 across, 3..20 down.
+    let cell_h = 15;
+    let region = |w: usize, px: &[u32]| -> Vec<u32> {
+        (3 * cell_h..20 * cell_h)
+            .flat_map(|y| (2 * cell_w..60 * cell_w).map(move |x| px[y * w + x]))
+            .collect()
+    };
+    let until = Instant::now() + Duration::from_secs(30);
+    let mut background_share = 1.0;
+    while Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(500));
+        let (w, h, px) = screen_pixels(fb.path());
+        assert!(w >= 260 * cell_w && h >= 70 * cell_h, "screen {w}x{h}");
+        // The terminal's background: the commonest colour in its window.
+        let mut counts = std::collections::HashMap::new();
+        for y in (0..70 * cell_h).step_by(3) {
+            for x in (0..260 * cell_w).step_by(3) {
+                *counts.entry(px[y * w + x]).or_insert(0usize) += 1;
+            }
+        }
+        let bg = counts.into_iter().max_by_key(|(_, n)| *n).unwrap().0;
+        let r = region(w, &px);
+        background_share = r.iter().filter(|p| **p == bg).count() as f64 / r.len() as f64;
+        if background_share < 0.2 {
+            break;
+        }
+    }
+    assert!(
+        background_share < 0.2,
+        "the preview panel stayed blank: {:.0} % of it is the background",
+        background_share * 100.0
+    );
 }

@@ -42,6 +42,7 @@ fn app_with(snap: Snapshot) -> App {
 fn painter() -> Painter {
     Painter {
         picker: Picker::halfblocks(),
+        sixel_max: None,
         colors: themes::load("dark", false).unwrap().overlay,
     }
 }

@@ -138,6 +138,7 @@ fn palette() -> Result<Palette, String> {
 fn painter(p: &Palette) -> Painter {
     Painter {
         picker: ratatui_image::picker::Picker::halfblocks(),
+        sixel_max: None,
         colors: p.theme.overlay,
     }
 }

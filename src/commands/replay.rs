@@ -22,11 +22,8 @@ fn screen(args: &ReplayArgs, rec: &reader::Recording) -> Result<String, Failure>
         ));
     }
     crate::vision::use_single_threaded_opencv().map_err(|e| Failure::Runtime(e.to_string()))?;
-    let (picker, modes) = super::station::preview_modes(args.preview, theme.monochrome);
-    let painter = crate::ui::preview::Painter {
-        picker,
-        colors: theme.overlay,
-    };
+    let (painter, modes) =
+        super::station::preview_modes(args.preview, theme.monochrome, theme.overlay);
     let first = modes
         .first()
         .copied()

@@ -53,12 +53,8 @@ pub fn run(
         ));
     }
     let choice = args.preview.unwrap_or(profile.preview.mode);
-    let (picker, modes) = preview_modes(choice, theme.monochrome);
+    let (painter, modes) = preview_modes(choice, theme.monochrome, theme.overlay);
     crate::vision::use_single_threaded_opencv().map_err(|e| Failure::Runtime(e.to_string()))?;
-    let painter = Painter {
-        picker,
-        colors: theme.overlay,
-    };
     // The styles keys 1 to 4 choose, with the user's files over the shipped ones: read
     // now, so a bad file is said before take-off and the flight core reads no file.
     let styles = Style::BUILTIN
@@ -123,18 +119,23 @@ fn photos_kept(count: usize, folder: &std::path::Path) -> String {
     }
 }
 
-/// The picker, and the preview modes to cycle through with the chosen one first.
-/// Graphics modes are offered only when the terminal answered for them (or were forced).
-pub fn preview_modes(choice: PreviewChoice, monochrome: bool) -> (Picker, Vec<PreviewMode>) {
+/// The painter for this terminal, and the preview modes to cycle through with the chosen
+/// one first. Graphics modes are offered only when the terminal answered for them (or were
+/// forced).
+pub fn preview_modes(
+    choice: PreviewChoice,
+    monochrome: bool,
+    colors: crate::config::themes::OverlayColors,
+) -> (Painter, Vec<PreviewMode>) {
     let forced = match choice {
         PreviewChoice::Auto => None,
         PreviewChoice::Mode(m) => Some(m),
     };
     let wants_query = forced.is_none_or(|m| m.graphics());
-    let picker = if wants_query {
+    let (picker, sixel_max) = if wants_query {
         ui::graphics::picker(QUERY_TIMEOUT)
     } else {
-        Picker::halfblocks()
+        (Picker::halfblocks(), None)
     };
     let mut modes = Vec::new();
     if picker.protocol_type() != ProtocolType::Halfblocks {
@@ -149,5 +150,10 @@ pub fn preview_modes(choice: PreviewChoice, monochrome: bool) -> (Picker, Vec<Pr
         modes.retain(|m| *m != forced);
         modes.insert(0, forced);
     }
-    (picker, modes)
+    let painter = Painter {
+        picker,
+        sixel_max,
+        colors,
+    };
+    (painter, modes)
 }

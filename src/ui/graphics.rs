@@ -7,6 +7,10 @@
 //! from the answers ourselves, because ratatui-image's picker drops a sixel answer when
 //! the cell size is not reported (xterm answers DA1 with sixel but refuses CSI 16 t).
 //! The cell size then comes from the window's size in pixels (TIOCGWINSZ), or a default.
+//!
+//! Outside tmux the query also asks for the largest sixel image the terminal will show
+//! (XTSMGRAPHICS, `CSI ? 2 ; 1 ; 0 S`): xterm drops, without a word, any image beyond its
+//! `maxGraphicSize` (1000x1000 by default), so the preview is kept within that answer.
 
 use ratatui_image::picker::cap_parser::{Parser, QueryStdioOptions, Response};
 use ratatui_image::picker::{Picker, ProtocolType};
@@ -28,6 +32,39 @@ pub struct Answers {
     pub cell: Option<(u16, u16)>,
     /// It answered anything at all before the timeout.
     pub answered: bool,
+    /// The largest sixel image it shows (width, height px), when it said (XTSMGRAPHICS).
+    pub sixel_max: Option<(u32, u32)>,
+}
+
+/// Asks for the largest sixel graphic (XTSMGRAPHICS: item 2, read, no value).
+pub const SIXEL_MAX_QUERY: &str = "\x1b[?2;1;0S";
+
+/// The status report request that ends ratatui-image's query (every terminal answers it).
+const STATUS_QUERY: &str = "\x1b[5n";
+
+/// The question to send: ratatui-image's, with XTSMGRAPHICS just before its closing status
+/// request, outside tmux (tmux 3.3a has no sixel, and would not pass the answer through).
+pub fn question(base: &str, in_tmux: bool) -> String {
+    match base.rfind(STATUS_QUERY) {
+        Some(at) if !in_tmux => format!("{}{SIXEL_MAX_QUERY}{}", &base[..at], &base[at..]),
+        _ => base.to_string(),
+    }
+}
+
+/// The XTSMGRAPHICS answer in `bytes`, `CSI ? 2 ; 0 ; W ; H S` (status 0, success), if
+/// one is there; an error status, or a zero size, counts as no answer.
+pub fn sixel_max_in(bytes: &[u8]) -> Option<(u32, u32)> {
+    let text = String::from_utf8_lossy(bytes);
+    text.match_indices("\x1b[?2;").find_map(|(at, head)| {
+        let rest = &text[at + head.len()..];
+        let body = &rest[..rest.find('S')?];
+        let fields: Vec<&str> = body.split(';').collect();
+        let [status, w, h] = fields.as_slice() else {
+            return None;
+        };
+        let (w, h) = (w.parse::<u32>().ok()?, h.parse::<u32>().ok()?);
+        (*status == "0" && w > 0 && h > 0).then_some((w, h))
+    })
 }
 
 /// The environment's hints, for what no query can find out.
@@ -94,11 +131,21 @@ pub fn parse_answers(bytes: &[u8]) -> (Answers, bool) {
     (a, false)
 }
 
+/// `parse_answers`, with the XTSMGRAPHICS answer read too.
+fn read_answers(bytes: &[u8]) -> (Answers, bool) {
+    let (mut a, done) = parse_answers(bytes);
+    a.sixel_max = sixel_max_in(bytes);
+    (a, done)
+}
+
 /// Asks the terminal on stdin/stdout, waiting at most `timeout` for its answers. A
 /// terminal that answers nothing (or no terminal) gives `Answers::default()`.
 pub fn query(timeout: Duration) -> Answers {
     let in_tmux = !std::env::var("TMUX").unwrap_or_default().is_empty();
-    let question = Parser::query(in_tmux, QueryStdioOptions::default());
+    let question = question(
+        &Parser::query(in_tmux, QueryStdioOptions::default()),
+        in_tmux,
+    );
     if crossterm::terminal::enable_raw_mode().is_err() {
         return Answers::default();
     }
@@ -114,7 +161,7 @@ pub fn query(timeout: Duration) -> Answers {
             match read_some(left) {
                 Some(bytes) if !bytes.is_empty() => {
                     got.extend_from_slice(&bytes);
-                    if parse_answers(&got).1 {
+                    if read_answers(&got).1 {
                         break;
                     }
                 }
@@ -123,7 +170,7 @@ pub fn query(timeout: Duration) -> Answers {
         }
     }
     let _ = crossterm::terminal::disable_raw_mode();
-    let answers = parse_answers(&got).0;
+    let answers = read_answers(&got).0;
     tracing::info!(?answers, "the terminal's graphics");
     answers
 }
@@ -147,8 +194,9 @@ fn read_some(left: Duration) -> Option<Vec<u8>> {
     (n > 0).then(|| buf[..n as usize].to_vec())
 }
 
-/// The picker for this terminal: asked, then decided.
-pub fn picker(timeout: Duration) -> Picker {
+/// The picker for this terminal, asked, then decided; and the largest sixel image it
+/// shows, when it said.
+pub fn picker(timeout: Duration) -> (Picker, Option<(u32, u32)>) {
     let answers = query(timeout);
     let window = crossterm::terminal::window_size()
         .ok()
@@ -160,7 +208,7 @@ pub fn picker(timeout: Duration) -> Picker {
     #[allow(deprecated)]
     let mut picker = Picker::from_fontsize(font);
     picker.set_protocol_type(protocol);
-    picker
+    (picker, answers.sixel_max)
 }
 
 #[cfg(test)]
@@ -176,6 +224,22 @@ mod tests {
         assert_eq!((f.width, f.height), (10, 20), "from the window's pixels");
         let (_, f) = decide(a, Hints::default(), Some((80, 24, 0, 0)));
         assert_eq!((f.width, f.height), DEFAULT_CELL, "no pixels: the default");
+    }
+
+    #[test]
+    fn xterm_tells_its_largest_sixel_and_the_question_asks_before_the_status() {
+        let base = "\x1b_Gi=31;AAAA\x1b\\\x1b[c\x1b[16t\x1b[5n";
+        let q = question(base, false);
+        assert!(q.ends_with("\x1b[?2;1;0S\x1b[5n"), "{q:?}");
+        assert_eq!(question(base, true), base, "not asked inside tmux");
+        let reply = b"\x1b[?63;1;2;4;6;9;15;16;22;28c\x1b[?2;0;1000;1000S\x1b[0n";
+        let (a, done) = read_answers(reply);
+        assert!(done && a.sixel, "the status still ends the reading: {a:?}");
+        assert_eq!(a.sixel_max, Some((1000, 1000)));
+        assert_eq!(sixel_max_in(b"\x1b[?2;3;0S"), None, "status 3: failure");
+        assert_eq!(sixel_max_in(b"\x1b[?2;0;0;0S"), None, "no size");
+        assert_eq!(sixel_max_in(b"\x1b[?2;0;1000"), None, "cut short");
+        assert_eq!(sixel_max_in(b"\x1b[?1;0;256S"), None, "colour registers");
     }
 
     #[test]

@@ -79,6 +79,9 @@ pub struct Rendered {
     pub rows: u16,
     /// The drawing.
     pub content: Content,
+    /// The pixel size it was kept within, when that was less than the panel's (the
+    /// terminal's largest sixel).
+    pub kept_within: Option<(u32, u32)>,
 }
 
 /// How the preview draws: the terminal's graphics picker and the overlay colours.
@@ -86,6 +89,9 @@ pub struct Rendered {
 pub struct Painter {
     /// ratatui-image's picker (font size and protocol from the terminal's answer).
     pub picker: Picker,
+    /// The largest sixel image the terminal shows (width, height px), when it said:
+    /// a sixel preview is kept within it, since xterm drops a larger one unseen.
+    pub sixel_max: Option<(u32, u32)>,
     /// Overlay colours.
     pub colors: OverlayColors,
 }
@@ -106,6 +112,15 @@ fn rgb_of(c: Color) -> [u8; 3] {
 }
 
 impl Painter {
+    /// The pixels a graphics preview may take: the panel's, within the terminal's
+    /// largest sixel for sixel.
+    pub fn room(&self, mode: PreviewMode, panel_w: u32, panel_h: u32) -> (u32, u32) {
+        match (mode, self.sixel_max) {
+            (PreviewMode::Sixel, Some((w, h))) => (panel_w.min(w), panel_h.min(h)),
+            _ => (panel_w, panel_h),
+        }
+    }
+
     fn color(&self, m: Mark) -> [u8; 3] {
         let o = &self.colors;
         rgb_of(match m {
@@ -125,6 +140,7 @@ impl Painter {
             return None;
         }
         let layout = req.layout.as_ref();
+        let mut kept_within = None;
         let content = match req.mode {
             PreviewMode::Off => return None,
             PreviewMode::Ascii => {
@@ -154,13 +170,12 @@ impl Painter {
                 picker.set_protocol_type(protocol_of(graphics)?);
                 let font = picker.font_size();
                 let (fw, fh) = (font.width.max(1) as u32, font.height.max(1) as u32);
-                let (w, h) = raster::fit(
-                    img.width,
-                    img.height,
-                    req.cols as u32 * fw,
-                    req.rows as u32 * fh,
-                    1.0,
-                );
+                let panel = (req.cols as u32 * fw, req.rows as u32 * fh);
+                let room = self.room(graphics, panel.0, panel.1);
+                if room != panel {
+                    kept_within = self.sixel_max;
+                }
+                let (w, h) = raster::fit(img.width, img.height, room.0, room.1, 1.0);
                 let mut rgb = raster::downscale(img, w, h);
                 // Lines two pixels thick: the grid on a 1280-px frame shrunk to 600 px
                 // would otherwise flicker in and out.
@@ -192,6 +207,7 @@ impl Painter {
             cols: req.cols,
             rows: req.rows,
             content,
+            kept_within,
         })
     }
 }
@@ -293,9 +309,41 @@ mod tests {
     }
 
     #[test]
+    fn a_sixel_preview_is_kept_within_the_terminals_largest_sixel() {
+        #[allow(deprecated)]
+        let picker = Picker::from_fontsize(ratatui_image::FontSize::new(8, 16));
+        let painter = Painter {
+            picker,
+            sixel_max: Some((1000, 1000)),
+            colors: crate::config::themes::load("dark", false).unwrap().overlay,
+        };
+        let wide = |mode| Request {
+            cols: 130,
+            rows: 40,
+            ..request(mode)
+        };
+        // 130 x 40 cells of 8 x 16 px: a 1040 x 640 px panel, wider than xterm's 1000.
+        let sixel = painter.render(&wide(PreviewMode::Sixel)).unwrap();
+        assert_eq!(sixel.kept_within, Some((1000, 1000)));
+        let Content::Image(p) = &sixel.content else {
+            panic!("sixel is an image");
+        };
+        assert!(p.size().width * 8 <= 1000, "{} cells", p.size().width);
+        assert!(p.size().width * 8 >= 990, "and no smaller than it must be");
+        let kitty = painter.render(&wide(PreviewMode::Kitty)).unwrap();
+        assert_eq!(kitty.kept_within, None, "kitty has no such limit");
+        let small = painter.render(&request(PreviewMode::Sixel)).unwrap();
+        assert_eq!(
+            small.kept_within, None,
+            "a panel within the limit is drawn whole"
+        );
+    }
+
+    #[test]
     fn every_mode_renders_or_is_off() {
         let painter = Painter {
             picker: Picker::halfblocks(),
+            sixel_max: None,
             colors: crate::config::themes::load("dark", false).unwrap().overlay,
         };
         for mode in [
@@ -326,6 +374,7 @@ mod tests {
     fn the_encoder_thread_returns_the_newest_request() {
         let enc = Encoder::spawn(Painter {
             picker: Picker::halfblocks(),
+            sixel_max: None,
             colors: crate::config::themes::load("dark", false).unwrap().overlay,
         });
         for i in 0..5 {

@@ -18,8 +18,12 @@ pub fn draw(
     p: &Palette,
 ) -> Rect {
     let frame_no = app.snap.frame.as_ref().map(|f| f.0);
+    let within = rendered
+        .filter(|r| r.mode == app.preview)
+        .and_then(|r| r.kept_within)
+        .map_or(String::new(), |(w, h)| format!(" ≤{w}x{h} px"));
     let title = format!(
-        "Preview · {}{}",
+        "Preview · {}{within}{}",
         app.preview.name(),
         frame_no.map_or(String::new(), |n| format!(" · frame {n}"))
     );
