@@ -50,6 +50,39 @@ fn an_xterm_that_answers_sixel_but_no_cell_size_gets_sixel() {
     quit(s);
 }
 
+/// Whether sixel data (DCS ... q) went out after byte `from` of the station's output.
+fn sixel_after(s: &Station, from: usize) -> bool {
+    String::from_utf8_lossy(&s.raw.lock().unwrap()[from..]).contains("\u{1b}P")
+}
+
+#[test]
+fn the_help_over_a_sixel_preview_is_not_drawn_over_by_the_picture() {
+    // A terminal draws a sixel picture over its text cells: while the help is up the
+    // station sends no picture; closed, the picture is back. The help's last line is
+    // whole, not cut at the popup's edge.
+    let (mut s, _home) = answered("\u{1b}[?63;1;2;4;6;9;15;16;22;28c\u{1b}[0n");
+    s.wait_for("Preview · sixel", 20);
+    let until = Instant::now() + Duration::from_secs(10);
+    while !sixel_after(&s, 0) {
+        assert!(Instant::now() < until, "no sixel data drawn");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    s.keys("?");
+    s.wait_for("any key closes this; Space/Esc still aborts", 10);
+    let from = s.raw.lock().unwrap().len();
+    // Five previews a second are made; two seconds would carry ten pictures.
+    std::thread::sleep(Duration::from_secs(2));
+    assert!(!sixel_after(&s, from), "a picture was drawn over the help");
+    s.keys("x");
+    let from = s.raw.lock().unwrap().len();
+    let until = Instant::now() + Duration::from_secs(10);
+    while !sixel_after(&s, from) {
+        assert!(Instant::now() < until, "no picture once the help closed");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    quit(s);
+}
+
 #[test]
 fn a_terminal_that_answers_the_kitty_query_gets_kitty() {
     let (s, _home) = answered("\u{1b}_Gi=31;OK\u{1b}\\\u{1b}[?62;4c\u{1b}[6;20;10t\u{1b}[0n");

@@ -21,6 +21,9 @@ pub fn rows(app: &App) -> Vec<(String, &'static str)> {
         .collect()
 }
 
+/// The overlay's last line.
+const HINT: &str = "any key closes this; Space/Esc still aborts";
+
 /// Draws the overlay over `area`.
 pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
     let rows = rows(app);
@@ -30,7 +33,7 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
     let avail_h = area.height.saturating_sub(4).max(1) as usize;
     let columns = rows.len().div_ceil(avail_h).max(1);
     let per_col = rows.len().div_ceil(columns);
-    let width = (col_w * columns + 2).min(area.width as usize) as u16;
+    let width = ((col_w * columns).max(HINT.chars().count()) + 2).min(area.width as usize) as u16;
     let height = (per_col + 3).min(area.height as usize) as u16;
     let popup = Rect {
         x: area.x + (area.width - width) / 2,
@@ -52,10 +55,7 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
             }
             Line::from(spans)
         })
-        .chain(std::iter::once(Line::from(Span::styled(
-            "any key closes this; Space/Esc still aborts",
-            p.dim(),
-        ))))
+        .chain(std::iter::once(Line::from(Span::styled(HINT, p.dim()))))
         .collect();
     f.render_widget(Clear, popup);
     f.render_widget(Paragraph::new(lines).block(panel("Keys", p)), popup);

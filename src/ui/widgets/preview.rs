@@ -44,6 +44,13 @@ pub fn draw(
                 Content::Text(lines) => {
                     f.render_widget(Paragraph::new(lines.clone()).style(p.text()), at);
                 }
+                // A terminal draws sixel, kitty and iTerm2 pictures over the text cells,
+                // so while the help or a dialog is up the picture is left out: it would
+                // cover them. Halfblocks are text cells, and the overlay draws over them.
+                Content::Image(_) if covered(app) => {
+                    let why = "preview hidden under the overlay";
+                    f.render_widget(Paragraph::new(Line::from(Span::styled(why, p.dim()))), at);
+                }
                 Content::Image(proto) => {
                     f.render_widget(ratatui_image::Image::new(proto), at);
                 }
@@ -62,4 +69,9 @@ pub fn draw(
         }
     }
     inner
+}
+
+/// The help or a dialog is drawn over the screen, and the preview is a terminal graphic.
+fn covered(app: &App) -> bool {
+    (app.help || app.dialog.is_some()) && app.preview.graphics()
 }
