@@ -200,6 +200,10 @@ pub enum ListWhat {
     /// The photos in the photo folder (the pictures folder's skyframe/), newest first,
     /// with E and its terms, the style, the strategy and the detector.
     Photos,
+    /// The recordings in the recordings folder, newest first, with when, the link, the
+    /// style, the strategy, how long, frames, photos and size (`replay NAME` takes the
+    /// name).
+    Recordings,
     /// The folders skyframe reads and writes: config, data, state (the log), photos,
     /// recordings.
     Paths,

@@ -367,6 +367,27 @@ fn a_recording_is_logged_by_name_and_folder_and_replays_by_that_name() {
             && logged[0].contains(&format!("{}/", folder.display())),
         "{logged:?}"
     );
+    // `list recordings` lists it by that name, with what it holds.
+    let out = run(&["list", "recordings", "--json"]);
+    assert_eq!(out.status.code(), Some(0));
+    let listed: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(listed.len(), 1, "{listed:?}");
+    let r = &listed[0];
+    assert_eq!(r["name"], "evening", "{r}");
+    assert!(r["link"].as_str().unwrap().contains("portrait"), "{r}");
+    assert_eq!(r["photos"], 1, "{r}");
+    assert!(
+        r["frames"].as_u64().unwrap() > 0 && r["bytes"].as_u64().unwrap() > 0,
+        "{r}"
+    );
+    assert!(r["duration_s"].as_f64().unwrap() > 1.0, "{r}");
+    assert!(r["warning"].is_null(), "{r}");
+    let table = String::from_utf8_lossy(&run(&["list", "recordings"]).stdout).into_owned();
+    assert!(table.lines().next().unwrap().starts_with("name"), "{table}");
+    assert!(
+        table.contains("evening") && table.contains("1 recording in"),
+        "{table}"
+    );
     // The name it was logged under finds it, from a folder that has no `evening`.
     let out = run(&["replay", "evening", "--headless", "--json"]);
     let err = String::from_utf8_lossy(&out.stderr);

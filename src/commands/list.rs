@@ -24,6 +24,7 @@ pub fn run(args: &ListArgs) -> Result<String, Failure> {
             crate::config::profiles::load(n).map(|p| p.description)
         }),
         ListWhat::Photos => list_photos()?,
+        ListWhat::Recordings => list_recordings()?,
         ListWhat::Paths => list_paths(),
     };
     if args.json {
@@ -168,6 +169,68 @@ fn list_photos() -> Result<(String, Value), Failure> {
         format!("no photos in {} yet", dir.display())
     } else {
         table.render()
+    };
+    Ok((text, value))
+}
+
+/// The recordings folder's recordings, newest first; an unreadable one is a warning on
+/// stderr, and one with lines skipped says so in its row.
+fn list_recordings() -> Result<(String, Value), Failure> {
+    let dir = crate::record::writer::default_dir();
+    let shelf = crate::record::shelf::list(&dir).map_err(|e| Failure::Runtime(e.to_string()))?;
+    for (path, why) in &shelf.unreadable {
+        let _ = writeln!(
+            std::io::stderr(),
+            "skyframe: warning: {} is not listed: {why}",
+            path.display()
+        );
+    }
+    let mut table = Table::new(&[
+        ("name", Align::Left),
+        ("started", Align::Left),
+        ("link", Align::Left),
+        ("style", Align::Left),
+        ("strategy", Align::Left),
+        ("length", Align::Right),
+        ("frames", Align::Right),
+        ("photos", Align::Right),
+        ("size", Align::Right),
+    ]);
+    let or_dash = |v: &Option<String>| v.clone().unwrap_or_else(|| "-".into());
+    for r in &shelf.recordings {
+        let mut name = r.name.clone();
+        if r.warning.is_some() {
+            name.push_str(" (partly unreadable)");
+        }
+        table.row(vec![
+            name,
+            r.started.clone(),
+            or_dash(&r.link),
+            or_dash(&r.style),
+            or_dash(&r.strategy),
+            format!("{:.1} s", r.duration_s),
+            r.frames.to_string(),
+            r.photos.to_string(),
+            format!("{:.1} MB", r.bytes as f64 / 1e6),
+        ]);
+    }
+    let value =
+        serde_json::to_value(&shelf.recordings).map_err(|e| Failure::Runtime(e.to_string()))?;
+    let text = if shelf.recordings.is_empty() {
+        format!(
+            "no recordings in {} yet (r records in flight; fly --record)",
+            dir.display()
+        )
+    } else {
+        format!(
+            "{}\n{} in {}; replay one with `skyframe replay NAME`",
+            table.render().trim_end(),
+            match shelf.recordings.len() {
+                1 => "1 recording".to_string(),
+                n => format!("{n} recordings"),
+            },
+            dir.display()
+        )
     };
     Ok((text, value))
 }

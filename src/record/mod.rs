@@ -13,5 +13,6 @@ pub mod photo_queue;
 pub mod photos;
 pub mod reader;
 pub mod replay;
+pub mod shelf;
 pub mod sinks;
 pub mod writer;
