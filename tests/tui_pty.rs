@@ -367,6 +367,70 @@ fn the_replay_screen_plays_pauses_steps_seeks_and_quits() {
     s.assert_restored();
 }
 
+/// The Scores panel's E on screen: the word after `E` at the start of a panel row.
+fn scores_e(screen: &str) -> Option<String> {
+    screen.lines().find_map(|l| {
+        let at = l.find("│E ")?;
+        l[at + "│E ".len()..]
+            .split_whitespace()
+            .next()
+            .map(String::from)
+    })
+}
+
+#[test]
+fn the_replay_screen_shows_today_s_and_the_recorded_scores_while_playing() {
+    let home = tempfile::tempdir().unwrap();
+    let sample = format!(
+        "{}/recordings/portrait-single-thirds",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let s = Station::start(
+        &["replay", &sample, "--preview", "ascii"],
+        home.path(),
+        160,
+        48,
+    );
+    s.wait_for("today's line, recorded dots", 20);
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    while scores_e(&s.screen()).is_none_or(|e| e == "-") {
+        assert!(std::time::Instant::now() < until, "no E:\n{}", s.screen());
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    // Playing on: every look at the screen has a score, today's and the recorded one.
+    let mut frames = std::collections::BTreeSet::new();
+    for _ in 0..30 {
+        let screen = s.screen();
+        if !screen.contains("▶") {
+            break; // the end of the recording
+        }
+        let e = scores_e(&screen).unwrap_or_default();
+        assert!(
+            e.parse::<f64>().is_ok(),
+            "E is {e:?} while playing:\n{screen}"
+        );
+        let status = screen.lines().find(|l| l.contains("E rec")).unwrap();
+        let now = status.split("now ").nth(1).unwrap_or_default();
+        assert!(
+            now.split_whitespace()
+                .next()
+                .unwrap_or("-")
+                .parse::<f64>()
+                .is_ok(),
+            "{status}"
+        );
+        if let Some(at) = status.find('#') {
+            frames.insert(status[at..].split_whitespace().next().unwrap().to_string());
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    assert!(frames.len() >= 3, "it played on: {frames:?}");
+    let mut s = s;
+    s.keys("q");
+    assert_eq!(s.wait_exit(10), Some(0));
+    s.assert_restored();
+}
+
 #[test]
 fn the_replay_screen_says_which_frame_vision_could_not_see() {
     let home = tempfile::tempdir().unwrap();

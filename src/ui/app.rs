@@ -30,6 +30,8 @@ pub struct App {
     pub snap: Snapshot,
     /// (flight seconds, E) for the chart.
     pub history: VecDeque<(f64, f64)>,
+    /// Replaying: (flight seconds, E) as the flight scored it, beside today's `history`.
+    pub recorded_history: Vec<(f64, f64)>,
     /// The open dialog.
     pub dialog: Option<Dialog>,
     /// The help overlay is up.
@@ -61,6 +63,7 @@ impl App {
             keys,
             snap,
             history: VecDeque::new(),
+            recorded_history: Vec::new(),
             dialog: None,
             help: false,
             preview: preview_modes.first().copied().unwrap_or(PreviewMode::Off),

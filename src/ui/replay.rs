@@ -7,7 +7,7 @@
 //! 5 s, - + halve and double the speed, Q quits), and the footer is made from them. A frame
 //! that cannot be read or seen says why on the status line, and playing goes on past it.
 
-use super::app::App;
+use super::app::{App, HISTORY_S};
 use super::input::{self, UiEvent};
 use super::keymap::{KeyMap, ReplayAction};
 use super::preview::{Encoder, Painter, PreviewMode, Request};
@@ -23,7 +23,7 @@ use crate::vision::worker::{Outcome, VisionWorker, WorkerSpec};
 use crate::vision::{image_file, PipelineConfig, VisionError};
 use ratatui::backend::CrosstermBackend;
 use ratatui::Terminal;
-use std::collections::HashMap;
+use std::collections::{HashMap, VecDeque};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -93,10 +93,31 @@ impl Timeline {
         self.ticks.get(i.saturating_sub(1))
     }
 
-    /// The snapshot the screen shows at frame `i`, with today's view of it and what
-    /// today's vision could not see so far (`failures`, in the event log).
+    /// The chart's points over the minute up to frame `i`: today's E of the frames
+    /// today's vision has seen (`today`, by frame index), and the recorded E.
+    fn histories(
+        &self,
+        i: usize,
+        today: &HashMap<usize, f64>,
+    ) -> (VecDeque<(f64, f64)>, Vec<(f64, f64)>) {
+        let t = self.frames[i].0;
+        let from = self.frames.partition_point(|f| f.0 < t - HISTORY_S);
+        let window = (from..=i).map(|k| (k, &self.frames[k]));
+        let now = window
+            .clone()
+            .filter_map(|(k, f)| today.get(&k).map(|e| (f.0, *e)))
+            .collect();
+        let recorded = window
+            .filter_map(|(_, f)| self.recorded.get(&f.1).map(|s| (f.0, s.e)))
+            .collect();
+        (now, recorded)
+    }
+
+    /// The snapshot the screen shows at frame `i`, with today's newest view (of frame
+    /// `i`, or of the frame before while vision looks at `i`) and what today's vision
+    /// could not see so far (`failures`, in the event log).
     fn snapshot(&self, i: usize, seen: Option<&Seen>, failures: &[Event]) -> Snapshot {
-        let (t, frame, _) = &self.frames[i];
+        let t = &self.frames[i].0;
         let tick = self.tick_at(*t);
         let mut events: Vec<Event> = self.events.iter().filter(|e| e.t <= *t).cloned().collect();
         events.extend(failures.iter().cloned());
@@ -121,7 +142,7 @@ impl Timeline {
                 .count(),
             events_total: events.len(),
             events: events[start..].to_vec(),
-            frame: seen.map(|s| (*frame, s.image.clone())),
+            frame: seen.map(|s| (self.frames[s.index].1, s.image.clone())),
             home: None,
             tau: 0.95,
             flight_time_s: *t,
@@ -233,6 +254,8 @@ pub fn run(
     let mut hung_up = false;
     let (mut i, mut playing, mut speed) = (0usize, true, speed.clamp(0.0625, 16.0));
     let mut seen: Option<Seen> = None;
+    // Today's E of every frame seen so far, by index, for the chart.
+    let mut today: HashMap<usize, f64> = HashMap::new();
     // The newest frame vision could not see, and why; every such frame, for the log.
     let mut failed: Option<(usize, String)> = None;
     let mut failures: Vec<Event> = Vec::new();
@@ -242,7 +265,8 @@ pub fn run(
     let mut area: Option<ratatui::layout::Rect> = None;
     let mut last_req = None;
     // What the screen last showed: redraw only when it would change.
-    let mut drawn: Option<(usize, bool, u64, bool, Option<u64>, usize)> = None;
+    type Shown = (usize, bool, u64, (Option<usize>, bool), Option<u64>, usize);
+    let mut drawn: Option<Shown> = None;
     loop {
         let mut looked: Option<(usize, Result<Seen, LookError>)> = None;
         if asked_for != Some(i) {
@@ -279,7 +303,10 @@ pub fn run(
         }
         if let Some((index, looked)) = looked {
             match looked {
-                Ok(s) => seen = Some(s),
+                Ok(s) => {
+                    today.insert(s.index, s.score.e);
+                    seen = Some(s);
+                }
                 Err(why) => {
                     tracing::warn!(frame = index, "replay: {why}");
                     if failed.as_ref().is_none_or(|f| f.0 != index) {
@@ -316,13 +343,16 @@ pub fn run(
             i,
             playing,
             speed.to_bits(),
-            current.is_some() || failure.is_some(),
+            (seen.as_ref().map(|s| s.index), failure.is_some()),
             rendered.as_ref().map(|r| r.frame),
             failures.len(),
         );
         if drawn != Some(shown) {
-            app.snap = tl.snapshot(i, current, &failures);
-            let mut line = status(&tl, i, playing, speed, current);
+            // While vision looks at frame i, the newest view stays up (else the scores
+            // would blink to "-" on every frame of a replay that plays).
+            app.snap = tl.snapshot(i, current.or(seen.as_ref()), &failures);
+            (app.history, app.recorded_history) = tl.histories(i, &today);
+            let mut line = status(&tl, i, playing, speed, current.or(seen.as_ref()));
             if failure.is_some() {
                 line.push_str(" · vision cannot see this frame (see the log)");
             }

@@ -57,7 +57,7 @@ pub fn chart(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
     let t0 = (t1 - HISTORY_S).max(0.0);
     let points: Vec<(f64, f64)> = app.history.iter().copied().collect();
     let tau = [(t0, app.snap.tau), (t1, app.snap.tau)];
-    let data = vec![
+    let mut data = vec![
         Dataset::default()
             .name("tau")
             .marker(Marker::Braille)
@@ -71,9 +71,27 @@ pub fn chart(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
             .style(p.accent())
             .data(&points),
     ];
+    // Replaying: the flight's own scores too, as dots under today's line.
+    let replaying = !app.recorded_history.is_empty();
+    if replaying {
+        data.insert(
+            1,
+            Dataset::default()
+                .name("recorded")
+                .marker(Marker::Dot)
+                .graph_type(GraphType::Scatter)
+                .style(p.dim())
+                .data(&app.recorded_history),
+        );
+    }
+    let title = if replaying {
+        "E over time · today's line, recorded dots · tau line"
+    } else {
+        "E over time · tau line"
+    };
     let chart = Chart::new(data)
         .legend_position(None)
-        .block(panel("E over time · tau line", p))
+        .block(panel(title, p))
         .style(p.base())
         .x_axis(
             Axis::default()
