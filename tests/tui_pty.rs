@@ -577,3 +577,75 @@ fn photos_are_counted_with_their_folder_in_the_events_and_at_the_end() {
     assert_eq!(s.wait_exit(10), Some(0), "{}", s.screen());
     s.wait_for(&format!("skyframe: landed, bye; 2 photos in {folder}"), 5);
 }
+
+#[test]
+fn the_photo_review_lists_this_flight_s_and_earlier_photos_and_the_drone_still_answers() {
+    let home = tempfile::tempdir().unwrap();
+    let photos = home.path().join("photos");
+    // An earlier flight's photo, from a headless flight into the same folder.
+    let earlier = std::process::Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .args([
+            "fly",
+            "--headless",
+            "--auto",
+            "--detector",
+            "truth",
+            "--photos",
+        ])
+        .arg(&photos)
+        .envs(support::pty::station_env(home.path()))
+        .output()
+        .unwrap();
+    assert_eq!(earlier.status.code(), Some(0), "{earlier:?}");
+    let mut s = Station::start(
+        &["--preview", "ascii", "--photos", photos.to_str().unwrap()],
+        home.path(),
+        160,
+        48,
+    );
+    take_off(&mut s);
+    s.keys("c");
+    s.wait_for("photo 1 in", 10);
+    s.keys("v");
+    s.wait_for("Photos · 1 this flight, 2 in all", 10);
+    s.wait_for("j/k move", 5);
+    let newest = s.screen();
+    assert!(newest.contains("Photo · ascii · skyframe-"), "{newest}");
+    // The selected photo is drawn in the preview mode (ASCII: characters, not a word).
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(5);
+    while s.screen().contains("drawing…") {
+        assert!(
+            std::time::Instant::now() < until,
+            "not drawn:\n{}",
+            s.screen()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let title = |screen: &str| {
+        screen
+            .lines()
+            .find_map(|l| l.split("Photo · ascii · ").nth(1))
+            .map(|t| t.split_whitespace().next().unwrap_or("").to_string())
+    };
+    let first = title(&newest).unwrap();
+    s.keys("j");
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(5);
+    while title(&s.screen()).as_deref() == Some(first.as_str()) {
+        assert!(
+            std::time::Instant::now() < until,
+            "j did not move:\n{}",
+            s.screen()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    // Abort wins with the review open: it closes, and the drone hovers under the
+    // operator's hand.
+    s.keys(" ");
+    s.wait_for("Telemetry", 5);
+    s.wait_for("MANUAL", 5);
+    s.keys("L");
+    s.wait_for("on the ground", 30);
+    s.keys("Q");
+    assert_eq!(s.wait_exit(10), Some(0), "{}", s.screen());
+    s.assert_restored();
+}

@@ -179,3 +179,87 @@ fn every_event_kind_stands_apart_from_its_text_and_the_flight_time_left_shows() 
     let text = screen(&app, 80, 24);
     assert!(text.contains("bat 76% ~10 min"), "{text}");
 }
+
+/// A photo folder with two real photos (tests/fixtures/photos) and their sidecars: an
+/// earlier flight's and this one's.
+fn photo_folder() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let fixtures = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/photos");
+    for (stamp, from, e, style, strategy) in [
+        (
+            "20261217-101500.000",
+            "butterfly.jpg",
+            0.912,
+            "single-thirds",
+            "paper",
+        ),
+        ("20261218-090000.000", "aloeL.jpg", 0.987, "group", "servo"),
+    ] {
+        let name = format!("skyframe-{stamp}-f000042");
+        std::fs::copy(
+            format!("{fixtures}/{from}"),
+            dir.path().join(format!("{name}.jpg")),
+        )
+        .unwrap();
+        std::fs::write(
+            dir.path().join(format!("{name}.json")),
+            format!(
+                r#"{{"score": {{"E": {e}, "E_RT": 0.95, "E_point": 0.95, "E_line": null,
+                    "E_VB": 0.99, "E_RS": 0.93}}, "style": "{style}", "strategy": "{strategy}",
+                    "detector": "yunet", "link": "sim:portrait", "flight_time_s": 7.5,
+                    "wall_time": "{stamp}"}}"#
+            ),
+        )
+        .unwrap();
+    }
+    dir
+}
+
+#[test]
+fn the_photo_review_lists_the_photos_and_shows_the_selected_one() {
+    let folder = photo_folder();
+    let mut app = app_with(snapshot(Phase::Idle));
+    let mut review = skyframe::ui::review::Review::open(folder.path(), "20261218-080000.000");
+    review.load();
+    // Paths as an operator's, so the snapshot does not carry the temporary folder.
+    review.dir = "/home/op/Pictures/skyframe".into();
+    for p in &mut review.photos {
+        p.photo = review.dir.join(p.photo.file_name().unwrap());
+    }
+    app.review = Some(review);
+    for (w, h) in [(80, 24), (160, 48)] {
+        let palette = Palette::new(themes::load("dark", false).unwrap());
+        let mut term = Terminal::new(TestBackend::new(w, h)).unwrap();
+        let mut area = None;
+        term.draw(|f| area = view::draw(f, &app, None, &palette))
+            .unwrap();
+        let r = app.review.as_ref().unwrap();
+        let rendered = area.and_then(|a| {
+            painter().render(&Request {
+                frame: (r.frame_key(), r.image()?.clone()),
+                layout: None,
+                centred: false,
+                mode: app.preview,
+                cols: a.width,
+                rows: a.height,
+            })
+        });
+        assert!(rendered.is_some(), "the selected photo is drawn");
+        term.draw(|f| {
+            view::draw(f, &app, rendered.as_ref(), &palette);
+        })
+        .unwrap();
+        let text = format!("{}", term.backend());
+        assert!(text.contains("1 this flight, 2 in all"), "{text}");
+        assert!(text.contains("0.987") && text.contains("0.912"), "{text}");
+        assert!(!text.contains("drawing…"), "{text}");
+        if w >= 160 {
+            assert!(text.contains("strategy servo · detector yunet"), "{text}");
+            assert!(
+                text.contains("skyframe-20261218-090000.000-f000042.jpg"),
+                "{text}"
+            );
+        }
+        insta::assert_snapshot!(format!("photo_review_{w}x{h}"), text);
+    }
+}

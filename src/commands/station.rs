@@ -87,6 +87,7 @@ pub fn run(
         press_stick: profile.keys.press_stick,
         heartbeat,
         styles,
+        photos_dir: photos_dir.clone(),
     };
     let ending = ui::run(setup).map_err(Failure::cause)?;
     let kept = photos_kept(snapshots.borrow().photos, &photos_dir);

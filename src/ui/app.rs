@@ -4,11 +4,13 @@
 
 use super::keymap::{Action, KeyMap};
 use super::preview::PreviewMode;
+use super::review::Review;
 use crate::compose::Style;
 use crate::drone::Stick;
 use crate::flight::{Intent, Mode, Snapshot};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
 use std::collections::VecDeque;
+use std::path::PathBuf;
 
 /// Seconds of E the chart keeps.
 pub const HISTORY_S: f64 = 60.0;
@@ -54,6 +56,13 @@ pub struct App {
     pub replay_footer: Option<String>,
     /// The styles keys 1 to 4 choose, resolved (user files included) before the flight.
     pub styles: Vec<Style>,
+    /// The photo review, while it is open.
+    pub review: Option<Review>,
+    /// The folder the review lists (the flight's photo folder).
+    pub photos_dir: PathBuf,
+    /// When the station started (`YYYYMMDD-HHMMSS.mmm`, UTC): photos from then on are
+    /// this flight's.
+    pub started: String,
 }
 
 impl App {
@@ -78,6 +87,9 @@ impl App {
                 .iter()
                 .filter_map(|n| Style::builtin(n))
                 .collect(),
+            review: None,
+            photos_dir: PathBuf::new(),
+            started: crate::drone::clock::stamp(crate::drone::clock::now_ms()),
         }
     }
 
@@ -116,6 +128,7 @@ impl App {
         if action == Some(Action::Abort) {
             self.dialog = None;
             self.help = false;
+            self.review = None;
             return vec![Intent::Abort];
         }
         if let Some(d) = self.dialog.take() {
@@ -139,6 +152,18 @@ impl App {
         if self.help {
             self.help = false;
             if action == Some(Action::Help) {
+                return Vec::new();
+            }
+        }
+        // The review's own keys; every other key keeps its meaning.
+        if let Some(review) = &mut self.review {
+            let by = match ev.code {
+                KeyCode::Char('j') => 1,
+                KeyCode::Char('k') => -1,
+                _ => 0,
+            };
+            if by != 0 {
+                review.select(by);
                 return Vec::new();
             }
         }
@@ -184,6 +209,13 @@ impl App {
             }
             Action::Preview => {
                 self.cycle_preview();
+                Vec::new()
+            }
+            Action::Photos => {
+                self.review = match self.review {
+                    Some(_) => None,
+                    None => Some(Review::open(&self.photos_dir, &self.started)),
+                };
                 Vec::new()
             }
             Action::Emergency => {

@@ -34,6 +34,8 @@ pub enum Action {
     Record,
     /// The next preview mode.
     Preview,
+    /// Open or close the photo review.
+    Photos,
     /// Cut the motors (asks first).
     Emergency,
     /// Quit (asks first while flying; lands first).
@@ -179,6 +181,7 @@ const DEFAULTS: &[(&str, &str, Action, &[&str])] = &[
     ("capture", "capture a photo now", Action::Capture, &["c"]),
     ("record", "start / stop recording", Action::Record, &["r"]),
     ("preview", "next preview mode", Action::Preview, &["p"]),
+    ("photos", "photo review (j/k move)", Action::Photos, &["v"]),
     (
         "emergency",
         "EMERGENCY stop (asks y)",
@@ -398,6 +401,7 @@ pub fn relevant(action: Action, mode: Mode) -> bool {
         Action::Auto | Action::Capture => matches!(mode, Mode::Manual | Mode::Auto),
         Action::Abort => matches!(mode, Mode::Auto | Mode::Manual | Mode::TakingOff),
         Action::Stick(..) => matches!(mode, Mode::Manual | Mode::Auto),
+        Action::Photos => mode == Mode::Disarmed,
         Action::Style(_) | Action::Strategy | Action::Preview => false,
     }
 }

@@ -17,6 +17,7 @@ pub mod input;
 pub mod keymap;
 pub mod preview;
 pub mod replay;
+pub mod review;
 pub mod styles;
 pub mod terminal;
 pub mod view;
@@ -59,6 +60,8 @@ pub struct UiSetup {
     pub heartbeat: Heartbeat,
     /// The styles keys 1 to 4 choose.
     pub styles: Vec<Style>,
+    /// The photo folder, which the photo review lists.
+    pub photos_dir: std::path::PathBuf,
 }
 
 /// How the ground station ended.
@@ -110,6 +113,7 @@ pub fn run(setup: UiSetup) -> Result<Ending, UiError> {
         press_stick,
         heartbeat,
         styles,
+        photos_dir,
     } = setup;
     let (tx, events) = mpsc::channel();
     input::spawn_signals(tx.clone(), Some(live.handle())).map_err(UiError::Signals)?;
@@ -118,6 +122,7 @@ pub fn run(setup: UiSetup) -> Result<Ending, UiError> {
     let mut app = App::new(keys, first, preview_modes);
     app.press_stick = press_stick;
     app.styles = styles;
+    app.photos_dir = photos_dir;
     app.theme = palette.theme.name.clone();
     let encoder = Encoder::spawn(painter);
     let guard = terminal::TerminalGuard::enter().map_err(UiError::Terminal)?;
@@ -186,13 +191,26 @@ pub fn run(setup: UiSetup) -> Result<Ending, UiError> {
             dirty = true;
         }
         let now = Instant::now();
-        if let (Some(area), Some(frame)) = (preview_area, app.snap.frame.as_ref()) {
+        if let Some(review) = &mut app.review {
+            review.load();
+        }
+        // The review's photo, while the review is open; else the newest video frame.
+        let shown = match &app.review {
+            Some(r) => r.image().map(|px| (r.frame_key(), px.clone())),
+            None => app.snap.frame.clone(),
+        };
+        let layout = app
+            .review
+            .is_none()
+            .then(|| app.snap.layout.clone())
+            .flatten();
+        if let (Some(area), Some(frame)) = (preview_area, shown) {
             let key = (frame.0, app.preview, area.width, area.height);
             let resized = last_requested.is_some_and(|k| (k.1, k.2, k.3) != (key.1, key.2, key.3));
             if (now >= next_preview || resized) && last_requested != Some(key) {
                 encoder.request(Request {
-                    frame: frame.clone(),
-                    layout: app.snap.layout.clone(),
+                    frame,
+                    layout,
                     centred: app.snap.target == Target::Centre,
                     mode: app.preview,
                     cols: area.width,

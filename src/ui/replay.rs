@@ -35,6 +35,9 @@ struct Tick {
     telemetry: Option<Telemetry>,
 }
 
+/// A point of the E chart: (flight seconds, E).
+type Point = (f64, f64);
+
 /// A recording laid out for playing.
 pub struct Timeline {
     frames: Vec<(f64, u64, PathBuf)>,
@@ -95,11 +98,7 @@ impl Timeline {
 
     /// The chart's points over the minute up to frame `i`: today's E of the frames
     /// today's vision has seen (`today`, by frame index), and the recorded E.
-    fn histories(
-        &self,
-        i: usize,
-        today: &HashMap<usize, f64>,
-    ) -> (VecDeque<(f64, f64)>, Vec<(f64, f64)>) {
+    fn histories(&self, i: usize, today: &HashMap<usize, f64>) -> (VecDeque<Point>, Vec<Point>) {
         let t = self.frames[i].0;
         let from = self.frames.partition_point(|f| f.0 < t - HISTORY_S);
         let window = (from..=i).map(|k| (k, &self.frames[k]));

@@ -38,7 +38,9 @@ pub fn draw(f: &mut Frame, app: &App, rendered: Option<&Rendered>, p: &Palette) 
     widgets::status::draw(f, rows[0], app, p);
     widgets::footer::draw(f, rows[2], app, p);
     let full = area.width >= FULL.0 && area.height >= FULL.1;
-    let preview = if full {
+    let preview = if let Some(review) = &app.review {
+        widgets::review::draw(f, rows[1], app, review, rendered, p)
+    } else if full {
         draw_full(f, rows[1], app, rendered, p)
     } else {
         draw_compact(f, rows[1], app, rendered, p)

@@ -22,6 +22,7 @@ fn short(name: &str) -> &str {
         "record" => "rec",
         "emergency" => "emergency",
         "quit" => "quit",
+        "photos" => "photos",
         other => other,
     }
 }
@@ -72,6 +73,25 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
         }
         let keys: Vec<String> = b.keys.iter().take(2).map(|k| key_name(*k)).collect();
         items.push((i, priority(b.name), keys.join("/"), short(b.name)));
+    }
+    if app.review.is_some() {
+        // The review's own keys first; `v` closes it, in any mode.
+        items.retain(|it| it.3 != "photos");
+        let v = app
+            .keys
+            .bindings
+            .iter()
+            .position(|b| b.action == Action::Photos);
+        let v_keys = v.map_or(String::new(), |i| {
+            app.keys.bindings[i]
+                .keys
+                .iter()
+                .map(|k| key_name(*k))
+                .collect::<Vec<_>>()
+                .join("/")
+        });
+        items.insert(0, (usize::MAX - 1, 0, "j/k".into(), "move"));
+        items.insert(1, (usize::MAX, 0, v_keys, "close"));
     }
     let width = |it: &(usize, u8, String, &str)| it.2.chars().count() + it.3.chars().count() + 3;
     let mut kept = items.clone();

@@ -5,6 +5,7 @@ pub mod footer;
 pub mod help;
 pub mod log;
 pub mod preview;
+pub mod review;
 pub mod scores;
 pub mod search;
 pub mod status;
