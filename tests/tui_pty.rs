@@ -367,6 +367,70 @@ fn the_replay_screen_plays_pauses_steps_seeks_and_quits() {
     s.assert_restored();
 }
 
+/// The Scores panel's E on screen: the word after `E` at the start of a panel row.
+fn scores_e(screen: &str) -> Option<String> {
+    screen.lines().find_map(|l| {
+        let at = l.find("│E ")?;
+        l[at + "│E ".len()..]
+            .split_whitespace()
+            .next()
+            .map(String::from)
+    })
+}
+
+#[test]
+fn the_replay_screen_shows_today_s_and_the_recorded_scores_while_playing() {
+    let home = tempfile::tempdir().unwrap();
+    let sample = format!(
+        "{}/recordings/portrait-single-thirds",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let s = Station::start(
+        &["replay", &sample, "--preview", "ascii"],
+        home.path(),
+        160,
+        48,
+    );
+    s.wait_for("today's line, recorded dots", 20);
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    while scores_e(&s.screen()).is_none_or(|e| e == "-") {
+        assert!(std::time::Instant::now() < until, "no E:\n{}", s.screen());
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    // Playing on: every look at the screen has a score, today's and the recorded one.
+    let mut frames = std::collections::BTreeSet::new();
+    for _ in 0..30 {
+        let screen = s.screen();
+        if !screen.contains("▶") {
+            break; // the end of the recording
+        }
+        let e = scores_e(&screen).unwrap_or_default();
+        assert!(
+            e.parse::<f64>().is_ok(),
+            "E is {e:?} while playing:\n{screen}"
+        );
+        let status = screen.lines().find(|l| l.contains("E rec")).unwrap();
+        let now = status.split("now ").nth(1).unwrap_or_default();
+        assert!(
+            now.split_whitespace()
+                .next()
+                .unwrap_or("-")
+                .parse::<f64>()
+                .is_ok(),
+            "{status}"
+        );
+        if let Some(at) = status.find('#') {
+            frames.insert(status[at..].split_whitespace().next().unwrap().to_string());
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    assert!(frames.len() >= 3, "it played on: {frames:?}");
+    let mut s = s;
+    s.keys("q");
+    assert_eq!(s.wait_exit(10), Some(0));
+    s.assert_restored();
+}
+
 #[test]
 fn the_replay_screen_says_which_frame_vision_could_not_see() {
     let home = tempfile::tempdir().unwrap();
@@ -512,4 +576,76 @@ fn photos_are_counted_with_their_folder_in_the_events_and_at_the_end() {
     s.keys("Q");
     assert_eq!(s.wait_exit(10), Some(0), "{}", s.screen());
     s.wait_for(&format!("skyframe: landed, bye; 2 photos in {folder}"), 5);
+}
+
+#[test]
+fn the_photo_review_lists_this_flight_s_and_earlier_photos_and_the_drone_still_answers() {
+    let home = tempfile::tempdir().unwrap();
+    let photos = home.path().join("photos");
+    // An earlier flight's photo, from a headless flight into the same folder.
+    let earlier = std::process::Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .args([
+            "fly",
+            "--headless",
+            "--auto",
+            "--detector",
+            "truth",
+            "--photos",
+        ])
+        .arg(&photos)
+        .envs(support::pty::station_env(home.path()))
+        .output()
+        .unwrap();
+    assert_eq!(earlier.status.code(), Some(0), "{earlier:?}");
+    let mut s = Station::start(
+        &["--preview", "ascii", "--photos", photos.to_str().unwrap()],
+        home.path(),
+        160,
+        48,
+    );
+    take_off(&mut s);
+    s.keys("c");
+    s.wait_for("photo 1 in", 10);
+    s.keys("v");
+    s.wait_for("Photos · 1 this flight, 2 in all", 10);
+    s.wait_for("j/k move", 5);
+    let newest = s.screen();
+    assert!(newest.contains("Photo · ascii · skyframe-"), "{newest}");
+    // The selected photo is drawn in the preview mode (ASCII: characters, not a word).
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(5);
+    while s.screen().contains("drawing…") {
+        assert!(
+            std::time::Instant::now() < until,
+            "not drawn:\n{}",
+            s.screen()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let title = |screen: &str| {
+        screen
+            .lines()
+            .find_map(|l| l.split("Photo · ascii · ").nth(1))
+            .map(|t| t.split_whitespace().next().unwrap_or("").to_string())
+    };
+    let first = title(&newest).unwrap();
+    s.keys("j");
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(5);
+    while title(&s.screen()).as_deref() == Some(first.as_str()) {
+        assert!(
+            std::time::Instant::now() < until,
+            "j did not move:\n{}",
+            s.screen()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    // Abort wins with the review open: it closes, and the drone hovers under the
+    // operator's hand.
+    s.keys(" ");
+    s.wait_for("Telemetry", 5);
+    s.wait_for("MANUAL", 5);
+    s.keys("L");
+    s.wait_for("on the ground", 30);
+    s.keys("Q");
+    assert_eq!(s.wait_exit(10), Some(0), "{}", s.screen());
+    s.assert_restored();
 }

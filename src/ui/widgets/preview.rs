@@ -18,8 +18,12 @@ pub fn draw(
     p: &Palette,
 ) -> Rect {
     let frame_no = app.snap.frame.as_ref().map(|f| f.0);
+    let within = rendered
+        .filter(|r| r.mode == app.preview)
+        .and_then(|r| r.kept_within)
+        .map_or(String::new(), |(w, h)| format!(" ≤{w}x{h} px"));
     let title = format!(
-        "Preview · {}{}",
+        "Preview · {}{within}{}",
         app.preview.name(),
         frame_no.map_or(String::new(), |n| format!(" · frame {n}"))
     );
@@ -40,6 +44,13 @@ pub fn draw(
                 Content::Text(lines) => {
                     f.render_widget(Paragraph::new(lines.clone()).style(p.text()), at);
                 }
+                // A terminal draws sixel, kitty and iTerm2 pictures over the text cells,
+                // so while the help or a dialog is up the picture is left out: it would
+                // cover them. Halfblocks are text cells, and the overlay draws over them.
+                Content::Image(_) if covered(app) => {
+                    let why = "preview hidden under the overlay";
+                    f.render_widget(Paragraph::new(Line::from(Span::styled(why, p.dim()))), at);
+                }
                 Content::Image(proto) => {
                     f.render_widget(ratatui_image::Image::new(proto), at);
                 }
@@ -58,4 +69,9 @@ pub fn draw(
         }
     }
     inner
+}
+
+/// The help or a dialog is drawn over the screen, and the preview is a terminal graphic.
+fn covered(app: &App) -> bool {
+    (app.help || app.dialog.is_some()) && app.preview.graphics()
 }
