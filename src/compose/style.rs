@@ -88,64 +88,13 @@ impl Style {
     pub const BUILTIN: [&'static str; 4] =
         ["single-thirds", "single-center", "group", "validation"];
 
-    /// A built-in style by name, with the constants of `composition.md`.
+    /// A built-in style by name, with the constants of `composition.md`: a row of
+    /// `BUILTIN_ROWS`, every value the style carries (its size peaks too) in its row.
     pub fn builtin(name: &str) -> Option<Style> {
-        if name == "paper-strict" {
-            // single-thirds with the region-size peak the paper prints (0.8, not Liu et
-            // al.'s 0.82), for reproducing its experiments.
-            let mut s = Style::builtin("single-thirds")?;
-            s.name = name.to_string();
-            s.description = "single-thirds with the paper's printed size peaks".to_string();
-            s.size_peaks = PAPER_SIZE_PEAKS.to_vec();
-            return Some(s);
-        }
-        let (description, weights, thirds, target, circles) = match name {
-            "single-thirds" => (
-                "one subject near a third point",
-                (1.0, 0.0, 0.5),
-                (0.7, 0.3),
-                Target::Thirds,
-                false,
-            ),
-            "single-center" => (
-                "one subject at the centre",
-                (1.0, 1.0, 0.5),
-                (0.0, 1.0),
-                Target::Centre,
-                false,
-            ),
-            "group" => (
-                "several subjects, balance first",
-                (0.5, 1.0, 0.5),
-                (0.0, 1.0),
-                Target::Centre,
-                false,
-            ),
-            "validation" => (
-                "the paper's check: concentric circles brought to the centre",
-                (0.0, 1.0, 0.0),
-                (0.0, 0.0),
-                Target::Centre,
-                true,
-            ),
-            _ => return None,
-        };
-        Some(Style {
-            name: name.to_string(),
-            description: description.to_string(),
-            weights: StyleWeights {
-                rt: weights.0,
-                vb: weights.1,
-                rs: weights.2,
-            },
-            thirds: RtWeights {
-                point: thirds.0,
-                line: thirds.1,
-            },
-            target,
-            circles,
-            ..Style::constants()
-        })
+        BUILTIN_ROWS
+            .iter()
+            .find(|row| row.name == name)
+            .map(BuiltinRow::style)
     }
 
     /// The default constants with every weight at zero: the base a new style builds on.
@@ -171,6 +120,93 @@ impl Style {
             vertical_min_deg: 75.0,
             target: Target::Thirds,
             circles: false,
+        }
+    }
+}
+
+/// One built-in style, as the table of `composition.md` (and the paper) gives it.
+struct BuiltinRow {
+    name: &'static str,
+    description: &'static str,
+    /// w_RT, w_VB, w_RS.
+    weights: (f64, f64, f64),
+    /// lambda_point, lambda_line.
+    thirds: (f64, f64),
+    target: Target,
+    circles: bool,
+    size_peaks: [f64; 3],
+}
+
+/// The built-in styles: the four of `composition.md`, then `paper-strict`, which is
+/// single-thirds with the region-size peaks Xiong et al. 2017 print (0.8, not Liu et
+/// al.'s 0.82), for reproducing the paper's experiments.
+const BUILTIN_ROWS: [BuiltinRow; 5] = [
+    BuiltinRow {
+        name: "single-thirds",
+        description: "one subject near a third point",
+        weights: (1.0, 0.0, 0.5),
+        thirds: (0.7, 0.3),
+        target: Target::Thirds,
+        circles: false,
+        size_peaks: SIZE_PEAKS,
+    },
+    BuiltinRow {
+        name: "single-center",
+        description: "one subject at the centre",
+        weights: (1.0, 1.0, 0.5),
+        thirds: (0.0, 1.0),
+        target: Target::Centre,
+        circles: false,
+        size_peaks: SIZE_PEAKS,
+    },
+    BuiltinRow {
+        name: "group",
+        description: "several subjects, balance first",
+        weights: (0.5, 1.0, 0.5),
+        thirds: (0.0, 1.0),
+        target: Target::Centre,
+        circles: false,
+        size_peaks: SIZE_PEAKS,
+    },
+    BuiltinRow {
+        name: "validation",
+        description: "the paper's check: concentric circles brought to the centre",
+        weights: (0.0, 1.0, 0.0),
+        thirds: (0.0, 0.0),
+        target: Target::Centre,
+        circles: true,
+        size_peaks: SIZE_PEAKS,
+    },
+    BuiltinRow {
+        name: "paper-strict",
+        description: "single-thirds with the paper's printed size peaks",
+        weights: (1.0, 0.0, 0.5),
+        thirds: (0.7, 0.3),
+        target: Target::Thirds,
+        circles: false,
+        size_peaks: PAPER_SIZE_PEAKS,
+    },
+];
+
+impl BuiltinRow {
+    /// The style this row describes, over the shared constants.
+    fn style(&self) -> Style {
+        Style {
+            name: self.name.to_string(),
+            description: self.description.to_string(),
+            weights: StyleWeights {
+                rt: self.weights.0,
+                vb: self.weights.1,
+                rs: self.weights.2,
+            },
+            thirds: RtWeights {
+                point: self.thirds.0,
+                line: self.thirds.1,
+            },
+            target: self.target,
+            circles: self.circles,
+            size_peaks: self.size_peaks.to_vec(),
+            ..Style::constants()
         }
     }
 }

@@ -345,6 +345,37 @@ mod tests {
     }
 
     #[test]
+    fn a_user_style_chooses_the_papers_size_peaks_by_its_size_peaks() {
+        // paper-strict is single-thirds with other size peaks, and nothing but its
+        // peaks tells it apart: a user style that sets them scores as it does.
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("mine.toml"),
+            "base = \"single-thirds\"\n[size]\npeaks = [0.10, 0.56, 0.80]\n",
+        )
+        .unwrap();
+        let mine = load_in("mine", Some(dir.path())).unwrap();
+        let strict = load_in("paper-strict", None).unwrap();
+        assert_eq!(mine.size_peaks, crate::compose::PAPER_SIZE_PEAKS.to_vec());
+        assert_eq!(
+            Style {
+                name: strict.name.clone(),
+                description: strict.description.clone(),
+                ..mine.clone()
+            },
+            strict
+        );
+        // A file based on paper-strict keeps its peaks.
+        std::fs::write(dir.path().join("mine.toml"), "base = \"paper-strict\"\n").unwrap();
+        let based = load_in("mine", Some(dir.path())).unwrap();
+        assert_eq!(based.size_peaks, strict.size_peaks);
+        assert_ne!(
+            based.size_peaks,
+            Style::builtin("single-thirds").unwrap().size_peaks
+        );
+    }
+
+    #[test]
     fn a_new_user_style_needs_a_weight() {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("mine.toml"), "description = \"x\"\n").unwrap();
