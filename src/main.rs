@@ -29,7 +29,8 @@ fn main() -> ExitCode {
         if let Err(failure) = commands::log::init(cli.log_level, None, command) {
             let _ = writeln!(
                 std::io::stderr(),
-                "skyframe: warning: {failure}; going on without a log"
+                "skyframe: warning: {}; going on without a log",
+                failure.chain().join(": ")
             );
         }
     }
@@ -60,28 +61,16 @@ fn main() -> ExitCode {
             ExitCode::from(code as u8)
         }
         Err(failure) => {
-            // The log keeps the whole chain of causes.
-            let mut chain = failure.to_string();
-            let mut source = std::error::Error::source(&failure);
-            while let Some(s) = source {
-                // Most messages already say their cause; add only what they do not.
-                let said = s.to_string();
-                if !chain.contains(&said) {
-                    chain.push_str(&format!(": {said}"));
-                }
-                source = s.source();
-            }
-            tracing::error!("skyframe fails: {chain}");
+            // The log keeps the chain on one line; stderr has a line for each cause.
+            tracing::error!("skyframe fails: {}", failure.chain().join(": "));
+            let message = failure.report();
             // stderr may be a terminal that hung up: a failed write must not panic.
-            let message = format!("skyframe: {failure}");
-            match failure {
+            match failure.kind() {
                 // Bad input is said in full; the log has nothing more to add.
-                commands::Failure::Input(_) => {
+                commands::FailureKind::Input => {
                     let _ = writeln!(std::io::stderr(), "{message}");
                 }
-                commands::Failure::Runtime(_) | commands::Failure::Cause(_) => {
-                    commands::log::tell_where(&message)
-                }
+                commands::FailureKind::Runtime => commands::log::tell_where(&message),
             }
             commands::log::flush();
             ExitCode::from(failure.exit_code() as u8)

@@ -1,8 +1,9 @@
 //! The house keeps its shape: each room's `mod.rs` says which rooms it may import
 //! (`//! Imports: a, b.` or `//! Imports: none.`), and this test reads every `crate::`
 //! path in the room's sources and fails on one its `mod.rs` does not allow, and on any
-//! cycle between rooms. The edge (`cli`, `commands`, `bench`, `main.rs`) may import
-//! anything; no room imports the edge.
+//! cycle between rooms. The edge (`cli`, `commands`, `bench`, `setup`, `main.rs`) may
+//! import any room; no room imports the edge, and within the edge `bench` does not import
+//! `commands` (which runs it): what both need (`setup`) is a part of the edge of its own.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
@@ -12,7 +13,7 @@ const ROOMS: [&str; 13] = [
     "assets", "compose", "config", "drone", "finder", "flight", "link", "plot", "proto", "record",
     "sim", "ui", "vision",
 ];
-const EDGE: [&str; 3] = ["cli", "commands", "bench"];
+const EDGE: [&str; 4] = ["cli", "commands", "bench", "setup"];
 
 fn src() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
@@ -148,6 +149,46 @@ fn no_room_imports_the_edge() {
         for e in EDGE {
             assert!(!to.contains(e), "src/{room} imports the edge `{e}`");
         }
+    }
+}
+
+/// Every room or edge part a part of the edge names as `crate::x`, with the file and
+/// line (`part` is a folder, `src/part/`, or a file, `src/part.rs`).
+fn edge_imports(part: &str) -> Vec<(String, String)> {
+    let mut files = Vec::new();
+    let dir = src().join(part);
+    if dir.is_dir() {
+        sources(&dir, &mut files);
+    } else {
+        files.push(src().join(format!("{part}.rs")));
+    }
+    let mut out = Vec::new();
+    for f in files {
+        let text = fs::read_to_string(&f).unwrap();
+        for (to, line) in imports(&text) {
+            let at = format!("{}:{line}", f.strip_prefix(src()).unwrap().display());
+            out.push((to, at));
+        }
+    }
+    out
+}
+
+#[test]
+fn bench_does_not_import_commands_and_setup_imports_neither() {
+    // `commands bench` runs the benchmarks, so commands imports bench; never the other
+    // way round.
+    for (from, never) in [
+        ("bench", ["commands"].as_slice()),
+        ("setup", ["commands", "bench", "cli"].as_slice()),
+    ] {
+        let found = edge_imports(from);
+        assert!(!found.is_empty(), "src/{from} imports no room at all?");
+        let bad: Vec<String> = found
+            .iter()
+            .filter(|(to, _)| never.contains(&to.as_str()))
+            .map(|(to, at)| format!("{at} imports `{to}`"))
+            .collect();
+        assert!(bad.is_empty(), "\n{}", bad.join("\n"));
     }
 }
 

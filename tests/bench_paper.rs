@@ -4,11 +4,11 @@
 mod support;
 
 use skyframe::bench::{paper, search};
-use skyframe::commands::setup::{self, SimFlight};
 use skyframe::compose::Style;
 use skyframe::config::settings::StrategyKind;
 use skyframe::flight::headless::HeadlessOptions;
 use skyframe::record::photos::PhotoStore;
+use skyframe::setup::{self, SimFlight};
 use skyframe::sim::scene::Scene;
 use skyframe::vision::Detector;
 use skyframe::vision::PipelineConfig;
@@ -173,7 +173,7 @@ fn flights_in_parallel_give_the_reports_a_serial_run_gives() {
         let r = setup::fly(&f, Some(store), &opts)?;
         // Everything but the photo's path (its folder, and a name that carries the
         // wall-clock time), here and in the event that reports it.
-        let mut v = serde_json::to_value(&r).map_err(|e| e.to_string())?;
+        let mut v = serde_json::to_value(&r)?;
         v["photo"] = serde_json::Value::Null;
         for e in v["events"].as_array_mut().unwrap() {
             if e["kind"] == "captured" {

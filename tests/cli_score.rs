@@ -134,7 +134,7 @@ fn the_table_shows_every_term() {
 }
 
 #[test]
-fn bad_layouts_exit_2_with_one_clear_sentence() {
+fn bad_layouts_exit_2_naming_the_file_and_the_fix_over_the_parsers_words() {
     let cases = [
         ("malformed.json", "EOF while parsing"),
         ("missing-width.json", "missing field `width`"),
@@ -146,7 +146,7 @@ fn bad_layouts_exit_2_with_one_clear_sentence() {
             "zero-width.json",
             "field `width` is 0: sizes must be greater than 0",
         ),
-        ("infinite-height.json", "height"),
+        ("infinite-height.json", "number out of range at line 1 column 31"),
         ("unknown-field.json", "unknown field `wieght`"),
         (
             "negative-weight.json",
@@ -166,13 +166,20 @@ fn bad_layouts_exit_2_with_one_clear_sentence() {
         let out = run(&["score", "--layout", &path]);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{file}: {err}");
-        assert!(err.contains(want), "{file}: {err}");
-        assert!(
-            err.contains(&path),
-            "{file}: the message names the file: {err}"
-        );
         assert!(!err.contains("panicked"), "{file}: {err}");
-        assert_eq!(err.trim().lines().count(), 1, "{file}: one line: {err}");
+        // What is wrong with which file and what a layout is, then the parser's words
+        // as the cause.
+        let lines: Vec<&str> = err.trim().lines().collect();
+        assert_eq!(lines.len(), 2, "{file}: the message and its cause: {err}");
+        assert!(
+            lines[0].starts_with(&format!("skyframe: {path}: not a layout; a layout is {{")),
+            "{file}: the message names the file and the fix: {err}"
+        );
+        assert!(lines[0].contains("skyframe score --help"), "{file}: {err}");
+        assert!(
+            lines[1].starts_with("  caused by: ") && lines[1].contains(want),
+            "{file}: {err}"
+        );
     }
     let out = run(&["score", "--layout", "/no/such/layout.json"]);
     assert_eq!(out.status.code(), Some(2));

@@ -387,7 +387,7 @@ fn a_photo_held_for_room_is_saved_once_the_card_has_room_again() {
 /// queue, with `capture.on_save_failure` = `policy`; after one photo: the mode, and the
 /// events.
 fn capture_on_a_full_card(policy: SaveFailure, photos: &Path) -> (Mode, Vec<String>) {
-    use skyframe::commands::setup::{sim_core, SimFlight, Tuning};
+    use skyframe::setup::{sim_core, SimFlight, Tuning};
     let flight = SimFlight {
         scene: Scene::builtin("portrait").unwrap().unwrap(),
         style: Style::builtin("single-thirds").unwrap(),

@@ -6,13 +6,13 @@
 mod support;
 
 use serde_json::Value;
-use skyframe::commands::setup::{self, core_with, CoreParts, SimFlight, Tuning};
 use skyframe::compose::Style;
 use skyframe::config::profiles;
 use skyframe::config::settings::{FenceLimits, StrategyKind};
 use skyframe::drone::Stick;
 use skyframe::flight::{EventKind, FlightCore, Intent, Mode};
 use skyframe::link::tello::link::TelloLink;
+use skyframe::setup::{self, core_with, CoreParts, SimFlight, Tuning};
 use skyframe::sim::emulate::Protocol;
 use skyframe::sim::faults::FaultPlan;
 use skyframe::sim::link::SimLink;

@@ -6,7 +6,6 @@
 
 mod support;
 
-use skyframe::commands::setup::{core_with, CoreParts, Tuning};
 use skyframe::compose::Style;
 use skyframe::config::profiles;
 use skyframe::config::settings::StrategyKind;
@@ -16,6 +15,7 @@ use skyframe::link::mavlink::link::MavlinkLink;
 use skyframe::link::tello::link::TelloLink;
 use skyframe::link::Link;
 use skyframe::proto::tello::{COMMAND_PORT, STATE_PORT};
+use skyframe::setup::{core_with, CoreParts, Tuning};
 use skyframe::sim::emulate::{Command, Protocol};
 use skyframe::vision::Detector;
 use skyframe::vision::PipelineConfig;

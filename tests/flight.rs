@@ -4,7 +4,6 @@
 
 mod support;
 
-use skyframe::commands::setup::{self, sim_core, SimFlight};
 use skyframe::compose::{score, Layout, Point, Rect, Segment, Style, Subject};
 use skyframe::config::settings::{Limits, StrategyKind};
 use skyframe::drone::Stick;
@@ -13,6 +12,7 @@ use skyframe::flight::headless::{FlightReport, HeadlessOptions};
 use skyframe::flight::{EventKind, FlightCore, Intent, Mode, Phase};
 use skyframe::record::photo_queue::PhotoQueue;
 use skyframe::record::photos::PhotoStore;
+use skyframe::setup::{self, sim_core, SimFlight};
 use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::{Scene, Wind};
 use skyframe::vision::Detector;

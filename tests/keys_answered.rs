@@ -3,12 +3,12 @@
 
 mod support;
 
-use skyframe::commands::setup::{self, SimFlight};
 use skyframe::compose::Style;
 use skyframe::config::settings::StrategyKind;
 use skyframe::drone::Stick;
 use skyframe::flight::drive::Driver;
 use skyframe::flight::{EventKind, FlightCore, Intent, Mode};
+use skyframe::setup::{self, SimFlight};
 use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::Scene;
 use skyframe::vision::Detector;

@@ -5,7 +5,6 @@
 
 mod support;
 
-use skyframe::commands::setup::{core_with, CoreParts, Tuning};
 use skyframe::compose::Style;
 use skyframe::config::profiles;
 use skyframe::config::settings::StrategyKind;
@@ -16,6 +15,7 @@ use skyframe::link::tello::link::TelloLink;
 use skyframe::link::Link;
 use skyframe::proto::ardrone::navdata::{self, CtrlState, Demo, Navdata};
 use skyframe::proto::ardrone::pave;
+use skyframe::setup::{core_with, CoreParts, Tuning};
 use skyframe::sim::emulate::{EmulatorOptions, Protocol};
 use skyframe::sim::scene::Scene;
 use skyframe::vision::Detector;

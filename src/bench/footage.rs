@@ -59,30 +59,30 @@ struct Truth {
 }
 
 /// Reads a labels file: the labelled frames by index. Errors name the file and the fix.
-fn load_labels(path: &Path) -> Result<BTreeMap<u64, Truth>, String> {
+fn load_labels(path: &Path) -> Result<BTreeMap<u64, Truth>, FootageError> {
     let shown = path.display();
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        format!(
-            "{shown}: cannot read the labels file ({e}); it holds one [[frame]] table per \
-             labelled frame: index = 0, faces = [[x, y, w, h], ...]"
-        )
+    let text = std::fs::read_to_string(path).map_err(|source| FootageError::LabelsUnread {
+        path: path.to_path_buf(),
+        source,
     })?;
-    let parsed: LabelFile =
-        toml_file::parse(&shown.to_string(), &text).map_err(|e| e.to_string())?;
+    let parsed: LabelFile = toml_file::parse(&shown.to_string(), &text)?;
     let mut out = BTreeMap::new();
     for f in parsed.frame {
         if let Some(b) = bad_box([&f.faces, &f.profiles, &f.ignore]) {
-            return Err(format!(
+            return Err(FootageError::Labels(format!(
                 "{shown}: frame {}: the box {b:?} needs a positive width and height",
                 f.index
-            ));
+            )));
         }
         let truth = Truth {
             known: f.faces.iter().chain(&f.profiles).map(rect).collect(),
             ignored: f.ignore.iter().map(rect).collect(),
         };
         if out.insert(f.index, truth).is_some() {
-            return Err(format!("{shown}: frame {} is labelled twice", f.index));
+            return Err(FootageError::Labels(format!(
+                "{shown}: frame {} is labelled twice",
+                f.index
+            )));
         }
     }
     Ok(out)
@@ -247,7 +247,23 @@ fn figures(labels: &BTreeMap<u64, Truth>, seen: &[Vec<Rect>]) -> LabelFigures {
 /// A bad clip or labels file.
 #[derive(Debug, thiserror::Error)]
 pub enum FootageError {
-    /// The labels file cannot be read, or does not fit the clip.
+    /// The labels file cannot be read.
+    #[error(
+        "{}: cannot read the labels file; it holds one [[frame]] table per labelled frame: \
+         index = 0, faces = [[x, y, w, h], ...]",
+        path.display()
+    )]
+    LabelsUnread {
+        /// The labels file.
+        path: std::path::PathBuf,
+        /// What the file system said.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The labels file is not TOML of the labels' shape.
+    #[error(transparent)]
+    LabelsFile(#[from] crate::config::ConfigError),
+    /// The labels do not make sense, or do not fit the clip.
     #[error("{0}")]
     Labels(String),
     /// The clip could not be run.
@@ -263,10 +279,7 @@ pub fn run(
     cfgs: &[PipelineConfig],
 ) -> Result<Vec<FootageReport>, FootageError> {
     crate::vision::use_single_threaded_opencv()?;
-    let truth = labels
-        .map(load_labels)
-        .transpose()
-        .map_err(FootageError::Labels)?;
+    let truth = labels.map(load_labels).transpose()?;
     let mut video = VideoFile::open(path)?;
     let mut frames = Vec::new();
     while let Some(frame) = video.next_frame()? {

@@ -4,7 +4,6 @@
 //! peaks (0.10, 0.56, 0.8).
 
 use super::search::median;
-use crate::commands::setup::{self, SimFlight};
 use crate::compose::{Style, PAPER_SIZE_PEAKS};
 use crate::config::settings::StrategyKind;
 use crate::drone::Pose;
@@ -12,10 +11,12 @@ use crate::flight::headless::{FlightReport, HeadlessOptions};
 use crate::flight::trace::Trace;
 use crate::plot::{self, PaperFigure};
 use crate::record::photos::PhotoStore;
+use crate::setup::{self, SimFlight};
 use crate::sim::faults::{Fault, FaultPlan};
 use crate::sim::scene::Scene;
 use crate::vision::Detector;
 use crate::vision::PipelineConfig;
+use anyhow::Context;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -98,19 +99,18 @@ pub struct PaperReport {
     pub rows: Vec<Outcome>,
 }
 
-fn builtin(name: &str) -> Result<Scene, String> {
+fn builtin(name: &str) -> anyhow::Result<Scene> {
     Scene::builtin(name)
-        .ok_or_else(|| format!("no scene {name}"))?
-        .map_err(|e| e.to_string())
+        .with_context(|| format!("no scene {name} is built in"))?
+        .with_context(|| format!("the built-in scene {name} does not load"))
 }
 
 /// The experiments, with the starts that put E where the paper's searches began.
-pub fn experiments() -> Result<Vec<Experiment>, String> {
+pub fn experiments() -> anyhow::Result<Vec<Experiment>> {
     let circles = builtin("circles")?;
     let portrait = builtin("portrait")?;
-    let group = Scene::parse("fig6-group.toml", FIG6_GROUP).map_err(|e| e.to_string())?;
-    let staged =
-        Scene::parse("fig6-group-staged.toml", FIG6_GROUP_STAGED).map_err(|e| e.to_string())?;
+    let group = Scene::parse("fig6-group.toml", FIG6_GROUP)?;
+    let staged = Scene::parse("fig6-group-staged.toml", FIG6_GROUP_STAGED)?;
     let at = |s: &Scene, yaw_deg: f64| Pose { yaw_deg, ..s.start };
     Ok(vec![
         Experiment {
@@ -194,8 +194,8 @@ pub fn experiments() -> Result<Vec<Experiment>, String> {
 }
 
 /// The experiment's style with the paper's size peaks.
-fn style_of(e: &Experiment) -> Result<Style, String> {
-    let mut s = Style::builtin(e.style).ok_or("unknown style")?;
+fn style_of(e: &Experiment) -> anyhow::Result<Style> {
+    let mut s = Style::builtin(e.style).context("unknown style")?;
     s.size_peaks = PAPER_SIZE_PEAKS.to_vec();
     Ok(s)
 }
@@ -209,11 +209,11 @@ pub fn fly(
     max_time: f64,
     photos: &std::path::Path,
     trace: Option<PathBuf>,
-) -> Result<FlightReport, String> {
+) -> anyhow::Result<FlightReport> {
     let faults = e
         .faults
         .iter()
-        .map(|f| f.parse::<Fault>().map_err(|x| x.to_string()))
+        .map(|f| f.parse::<Fault>())
         .collect::<Result<Vec<_>, _>>()?;
     let flight = SimFlight {
         scene: e.scene.clone(),
@@ -227,8 +227,8 @@ pub fn fly(
         tuning: Default::default(),
         faults: FaultPlan(faults),
     };
-    let store = PhotoStore::open(photos).map_err(|x| x.to_string())?;
-    setup::fly(
+    let store = PhotoStore::open(photos)?;
+    Ok(setup::fly(
         &flight,
         Some(store),
         &HeadlessOptions {
@@ -237,7 +237,7 @@ pub fn fly(
             captures: e.captures,
             look_while_landing: false,
         },
-    )
+    )?)
 }
 
 /// The file a flight's figure goes to in the `--plots` folder.
@@ -252,11 +252,11 @@ fn draw(
     e: &Experiment,
     s: StrategyKind,
     detector: Detector,
-) -> Result<(), String> {
-    let trace = Trace::read(trace).map_err(|x| x.to_string())?;
+) -> anyhow::Result<()> {
+    let trace = Trace::read(trace)?;
     let title = format!("{}: {} ({})", e.name, s.name(), detector.name());
     let figure = PaperFigure::of(&trace, title)?;
-    plot::render(&figure, out).map_err(|x| x.to_string())
+    Ok(plot::render(&figure, out)?)
 }
 
 /// Flies every experiment with every strategy, `jobs` flights at a time; with `plots`,
@@ -266,7 +266,7 @@ pub fn run(
     max_time: f64,
     jobs: usize,
     plots: Option<&Path>,
-) -> Result<PaperReport, String> {
+) -> anyhow::Result<PaperReport> {
     let tmp = std::env::temp_dir().join(format!("skyframe-bench-paper-{}", std::process::id()));
     let exps = experiments()?;
     let work: Vec<(usize, StrategyKind)> = (0..exps.len())
@@ -306,7 +306,7 @@ pub fn run(
                 end_e: r.final_score.as_ref().map_or(0.0, |x| x.score.e),
             })
         })
-        .collect::<Result<Vec<_>, String>>()?;
+        .collect::<anyhow::Result<Vec<_>>>()?;
     Ok(PaperReport {
         detector: detector.name().to_string(),
         max_time_s: max_time,

@@ -3,16 +3,17 @@
 //! scene again with the servo and a camera fixed to the airframe (the AR.Drone's and the
 //! Tello's), on the simulator's AR.Drone airframe.
 
-use crate::commands::setup::{self, SimFlight};
 use crate::compose::Style;
 use crate::config::settings::StrategyKind;
 use crate::drone::Mount;
 use crate::flight::headless::{self, HeadlessOptions};
 use crate::record::photos::PhotoStore;
+use crate::setup::{self, SimFlight};
 use crate::sim::oracle;
 use crate::sim::scene::{Scene, BUILTIN};
 use crate::vision::Detector;
 use crate::vision::PipelineConfig;
+use anyhow::Context;
 use serde::Serialize;
 
 /// The style each built-in scene is flown with.
@@ -86,10 +87,10 @@ pub struct SearchReport {
 pub fn parallel<T: Sync, R: Send>(
     work: &[T],
     at_once: usize,
-    f: impl Fn(usize, &T) -> Result<R, String> + Sync,
-) -> Vec<Result<R, String>> {
+    f: impl Fn(usize, &T) -> anyhow::Result<R> + Sync,
+) -> Vec<anyhow::Result<R>> {
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let done: Vec<std::sync::Mutex<Option<Result<R, String>>>> =
+    let done: Vec<std::sync::Mutex<Option<anyhow::Result<R>>>> =
         work.iter().map(|_| std::sync::Mutex::new(None)).collect();
     std::thread::scope(|scope| {
         for _ in 0..at_once.clamp(1, work.len().max(1)) {
@@ -105,7 +106,7 @@ pub fn parallel<T: Sync, R: Send>(
         .map(|m| {
             m.into_inner()
                 .unwrap_or_else(|e| e.into_inner())
-                .unwrap_or_else(|| Err("a flight did not finish".into()))
+                .unwrap_or_else(|| Err(anyhow::anyhow!("a flight did not finish")))
         })
         .collect()
 }
@@ -132,9 +133,9 @@ pub fn fly(
     seed: u64,
     max_time: f64,
     photos: &PhotoStore,
-) -> Result<headless::FlightReport, String> {
+) -> anyhow::Result<headless::FlightReport> {
     let style_name = style_for(&scene.name);
-    let style = Style::builtin(style_name).ok_or("unknown style")?;
+    let style = Style::builtin(style_name).context("unknown style")?;
     let flight = SimFlight {
         scene: scene.clone(),
         style,
@@ -147,7 +148,7 @@ pub fn fly(
         tuning: Default::default(),
         faults: Default::default(),
     };
-    setup::fly(
+    Ok(setup::fly(
         &flight,
         Some(photos.clone()),
         &HeadlessOptions {
@@ -156,7 +157,7 @@ pub fn fly(
             captures: 1,
             look_while_landing: false,
         },
-    )
+    )?)
 }
 
 /// One flight of the bench: what it flies, and the oracle's E beside it.
@@ -172,7 +173,7 @@ struct Job {
 type Runs = Vec<(StrategyKind, Mount)>;
 
 /// The flights, in the order the report lists them.
-fn jobs(detectors: &[Detector]) -> Result<(Vec<Job>, Runs), String> {
+fn jobs(detectors: &[Detector]) -> anyhow::Result<(Vec<Job>, Runs)> {
     let runs = StrategyKind::ALL
         .into_iter()
         .map(|k| (k, Mount::Gimbal))
@@ -180,10 +181,8 @@ fn jobs(detectors: &[Detector]) -> Result<(Vec<Job>, Runs), String> {
     let runs: Vec<(StrategyKind, Mount)> = runs.collect();
     let mut jobs = Vec::new();
     for (name, _) in BUILTIN {
-        let mut scene = Scene::builtin(name)
-            .ok_or("missing scene")?
-            .map_err(|e| e.to_string())?;
-        let style = Style::builtin(style_for(name)).ok_or("unknown style")?;
+        let mut scene = Scene::builtin(name).context("missing scene")??;
+        let style = Style::builtin(style_for(name)).context("unknown style")?;
         let oracle_e = oracle::search(&scene, &style).e_best;
         for &(strategy, mount) in &runs {
             scene.camera.mount = mount;
@@ -217,8 +216,8 @@ fn expected_cost(job: &Job) -> u32 {
     detector * strategy
 }
 
-fn row(job: &Job, photos: &std::path::Path, max_time: f64) -> Result<Row, String> {
-    let store = PhotoStore::open(photos).map_err(|e| e.to_string())?;
+fn row(job: &Job, photos: &std::path::Path, max_time: f64) -> anyhow::Result<Row> {
+    let store = PhotoStore::open(photos)?;
     let r = fly(&job.scene, job.strategy, job.detector, 1, max_time, &store)?;
     Ok(Row {
         scene: r.scene,
@@ -243,7 +242,7 @@ pub fn run(
     max_time: f64,
     jobs_at_once: usize,
     detectors: &[Detector],
-) -> Result<SearchReport, String> {
+) -> anyhow::Result<SearchReport> {
     let tmp = std::env::temp_dir().join(format!("skyframe-bench-search-{}", std::process::id()));
     let (jobs, runs) = jobs(detectors)?;
     // The longest flights go first, so that no core is left idle at the end while one
@@ -253,14 +252,14 @@ pub fn run(
     let flown = parallel(&order, jobs_at_once, |_, &i| {
         row(&jobs[i], &tmp.join(format!("{i:03}")), max_time)
     });
-    let mut placed: Vec<Option<Result<Row, String>>> = jobs.iter().map(|_| None).collect();
+    let mut placed: Vec<Option<anyhow::Result<Row>>> = jobs.iter().map(|_| None).collect();
     for (&i, r) in order.iter().zip(flown) {
         placed[i] = Some(r);
     }
     let rows = placed
         .into_iter()
-        .map(|r| r.unwrap_or_else(|| Err("a flight did not finish".into())))
-        .collect::<Result<Vec<Row>, String>>();
+        .map(|r| r.unwrap_or_else(|| Err(anyhow::anyhow!("a flight did not finish"))))
+        .collect::<anyhow::Result<Vec<Row>>>();
     let _ = std::fs::remove_dir_all(&tmp);
     let rows = rows?;
     let summary = runs

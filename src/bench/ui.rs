@@ -3,12 +3,12 @@
 //! the halfblocks preview at 160x48 at the default preview rate, and the latency from
 //! the abort key to the hover command leaving the flight core.
 
-use crate::commands::setup::{core_on, sim_core, sim_options, SimFlight, Tuning};
 use crate::drone::{Frame, Stick, Telemetry};
 use crate::flight::headless::TICK_HZ;
 use crate::flight::live::LiveFlight;
 use crate::flight::{Intent, Mode, Phase, Snapshot};
 use crate::link::{Link, LinkError};
+use crate::setup::{core_on, sim_core, sim_options, SimFlight, Tuning};
 use crate::sim::scene::Scene;
 use crate::ui::app::App;
 use crate::ui::keymap::KeyMap;
@@ -16,6 +16,7 @@ use crate::ui::preview::{Painter, PreviewMode, Rendered, Request};
 use crate::ui::styles::Palette;
 use crate::ui::view;
 use crate::vision::Detector;
+use anyhow::Context;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use parking_lot::Mutex;
 use ratatui::backend::CrosstermBackend;
@@ -82,11 +83,9 @@ impl Write for Counter {
     }
 }
 
-fn flight() -> Result<SimFlight, String> {
+fn flight() -> anyhow::Result<SimFlight> {
     Ok(SimFlight {
-        scene: Scene::builtin("portrait")
-            .expect("built in")
-            .map_err(|e| e.to_string())?,
+        scene: Scene::builtin("portrait").expect("built in")?,
         style: crate::compose::Style::builtin("single-thirds").expect("built in"),
         strategy: crate::config::settings::StrategyKind::Servo,
         detector: Detector::Haar,
@@ -100,7 +99,7 @@ fn flight() -> Result<SimFlight, String> {
 }
 
 /// Flies the portrait scene headless for `seconds` and keeps every tick's snapshot.
-fn snapshots(seconds: f64) -> Result<Vec<Snapshot>, String> {
+fn snapshots(seconds: f64) -> anyhow::Result<Vec<Snapshot>> {
     let mut core = sim_core(&flight()?)?;
     let rx = core.subscribe();
     core.handle(Intent::Arm);
@@ -109,7 +108,7 @@ fn snapshots(seconds: f64) -> Result<Vec<Snapshot>, String> {
     let mut out = Vec::new();
     let mut auto = false;
     while out.len() < (seconds * TICK_HZ) as usize {
-        core.link_mut().advance(dt).map_err(|e| e.to_string())?;
+        core.link_mut().advance(dt)?;
         core.tick(dt);
         if !auto && core.mode() == Mode::Manual {
             core.handle(Intent::StartAuto);
@@ -129,10 +128,10 @@ fn app(first: &Snapshot, mode: PreviewMode) -> App {
     App::new(KeyMap::default(), first.clone(), vec![mode])
 }
 
-fn palette() -> Result<Palette, String> {
+fn palette() -> anyhow::Result<Palette> {
     crate::config::themes::load("dark", false)
         .map(Palette::new)
-        .map_err(|e| e.to_string())
+        .context("the shipped theme `dark` does not load")
 }
 
 fn painter(p: &Palette) -> Painter {
@@ -154,7 +153,7 @@ fn request(app: &App, area: ratatui::layout::Rect) -> Option<Request> {
 }
 
 /// Draw time per screen at 200x60 with a halfblocks preview made beforehand.
-fn draw_times(snaps: &[Snapshot]) -> Result<Vec<f64>, String> {
+fn draw_times(snaps: &[Snapshot]) -> anyhow::Result<Vec<f64>> {
     let p = palette()?;
     let painter = painter(&p);
     let backend = CrosstermBackend::new(std::io::sink());
@@ -163,8 +162,7 @@ fn draw_times(snaps: &[Snapshot]) -> Result<Vec<f64>, String> {
         ratatui::TerminalOptions {
             viewport: ratatui::Viewport::Fixed(ratatui::layout::Rect::new(0, 0, 200, 60)),
         },
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     let mut app = app(&snaps[0], PreviewMode::Halfblocks);
     let mut rendered: Option<Rendered> = None;
     let mut area = None;
@@ -178,8 +176,7 @@ fn draw_times(snaps: &[Snapshot]) -> Result<Vec<f64>, String> {
                 .and_then(|r| painter.render(&r));
         }
         let t0 = Instant::now();
-        term.draw(|f| area = view::draw(f, &app, rendered.as_ref(), &p))
-            .map_err(|e| e.to_string())?;
+        term.draw(|f| area = view::draw(f, &app, rendered.as_ref(), &p))?;
         times.push(t0.elapsed().as_secs_f64() * 1e3);
     }
     Ok(times)
@@ -187,7 +184,7 @@ fn draw_times(snaps: &[Snapshot]) -> Result<Vec<f64>, String> {
 
 /// Bytes written per simulated second at 160x48, drawing at most every 33 ms and a new
 /// preview at `rate_hz`, as the live loop does.
-fn bytes_per_second(snaps: &[Snapshot], mode: PreviewMode, rate_hz: f64) -> Result<f64, String> {
+fn bytes_per_second(snaps: &[Snapshot], mode: PreviewMode, rate_hz: f64) -> anyhow::Result<f64> {
     let p = palette()?;
     let painter = painter(&p);
     let counter = Counter::default();
@@ -196,8 +193,7 @@ fn bytes_per_second(snaps: &[Snapshot], mode: PreviewMode, rate_hz: f64) -> Resu
         ratatui::TerminalOptions {
             viewport: ratatui::Viewport::Fixed(ratatui::layout::Rect::new(0, 0, 160, 48)),
         },
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     let mut app = app(&snaps[0], mode);
     let mut rendered = None;
     let mut area = None;
@@ -212,8 +208,7 @@ fn bytes_per_second(snaps: &[Snapshot], mode: PreviewMode, rate_hz: f64) -> Resu
             next_preview = t + 1.0 / rate_hz;
         }
         if t >= next_draw {
-            term.draw(|f| area = view::draw(f, &app, rendered.as_ref(), &p))
-                .map_err(|e| e.to_string())?;
+            term.draw(|f| area = view::draw(f, &app, rendered.as_ref(), &p))?;
             next_draw = t + 0.033;
         }
     }
@@ -260,11 +255,10 @@ impl Link for Probe {
 }
 
 /// Abort key to hover at the link, on the live flight thread in real time.
-fn abort_latencies(trials: usize) -> Result<Vec<f64>, String> {
+fn abort_latencies(trials: usize) -> anyhow::Result<Vec<f64>> {
     let mut f = flight()?;
     f.realtime = true;
-    let sim = crate::sim::link::SimLink::new(f.scene.clone(), sim_options(&f))
-        .map_err(|e| e.to_string())?;
+    let sim = crate::sim::link::SimLink::new(f.scene.clone(), sim_options(&f))?;
     let truth = sim.truth_source();
     let sent = Arc::new(Mutex::new(Vec::new()));
     let probe = Probe {
@@ -292,7 +286,7 @@ fn abort_latencies(trials: usize) -> Result<Vec<f64>, String> {
     live.send(Intent::Arm);
     live.send(Intent::TakeOff);
     if !wait_mode(Mode::Manual, 20.0) {
-        return Err("the simulated drone did not take off".into());
+        return Err(anyhow::anyhow!("the simulated drone did not take off"));
     }
     let space = KeyEvent::new(KeyCode::Char(' '), KeyModifiers::NONE);
     let mut out = Vec::new();
@@ -317,7 +311,7 @@ fn abort_latencies(trials: usize) -> Result<Vec<f64>, String> {
                 .map(|(t, _)| *t);
             std::thread::sleep(Duration::from_micros(200));
         }
-        let t = seen.ok_or("no hover within 1 s of the abort key")?;
+        let t = seen.context("no hover within 1 s of the abort key")?;
         out.push((t - t0).as_secs_f64() * 1e3);
     }
     live.send(Intent::Land);
@@ -326,14 +320,11 @@ fn abort_latencies(trials: usize) -> Result<Vec<f64>, String> {
 }
 
 /// Runs every measurement.
-pub fn run(seconds: f64) -> Result<Report, String> {
-    crate::vision::use_single_threaded_opencv().map_err(|e| e.to_string())?;
+pub fn run(seconds: f64) -> anyhow::Result<Report> {
+    crate::vision::use_single_threaded_opencv()?;
     let snaps = snapshots(seconds)?;
     let draws = draw_times(&snaps)?;
-    let rate = crate::config::profiles::load("sim")
-        .map_err(|e| e.to_string())?
-        .preview
-        .rate_hz;
+    let rate = crate::config::profiles::load("sim")?.preview.rate_hz;
     let hb = bytes_per_second(&snaps, PreviewMode::Halfblocks, rate)?;
     let ascii = bytes_per_second(&snaps, PreviewMode::Ascii, rate)?;
     let aborts = abort_latencies(20)?;

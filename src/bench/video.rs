@@ -7,6 +7,7 @@ use crate::config::profiles::{self, Rates};
 use crate::drone::LinkKind;
 use crate::sim::emulate::{EmulatorOptions, FrameLog, Protocol};
 use crate::sim::scene::Scene;
+use anyhow::Context;
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -42,25 +43,19 @@ pub struct Report {
     pub rows: Vec<Row>,
 }
 
-fn measure(protocol: Protocol, kind: LinkKind, rates: Rates, seconds: f64) -> Result<Row, String> {
+fn measure(protocol: Protocol, kind: LinkKind, rates: Rates, seconds: f64) -> anyhow::Result<Row> {
     let log: FrameLog = Arc::default();
     let opts = EmulatorOptions {
         frame_log: Some(log.clone()),
-        ..EmulatorOptions::loopback(
-            Scene::builtin("portrait")
-                .expect("built in")
-                .map_err(|e| e.to_string())?,
-            1,
-        )
+        ..EmulatorOptions::loopback(Scene::builtin("portrait").expect("built in")?, 1)
     };
     let stop = Arc::new(AtomicBool::new(false));
     let (tx, rx) = std::sync::mpsc::channel();
     let s = stop.clone();
     let emu = std::thread::spawn(move || protocol.serve(&opts, s, Some(tx)));
     rx.recv()
-        .map_err(|_| "the emulator did not start (its ports busy?)".to_string())?;
-    let mut link =
-        crate::link::connect(kind, "127.0.0.1", rates, None).map_err(|e| e.to_string())?;
+        .context("the emulator did not start (its ports busy?)")?;
+    let mut link = crate::link::connect(kind, "127.0.0.1", rates, None)?;
     // (decoded frame number, when the link had it, width, height)
     let mut got: Vec<(u64, Instant, u32, u32)> = Vec::new();
     let warm = Instant::now() + Duration::from_secs(2);
@@ -76,12 +71,12 @@ fn measure(protocol: Protocol, kind: LinkKind, rates: Rates, seconds: f64) -> Re
     stop.store(true, Ordering::SeqCst);
     let _ = emu.join();
     let sent = log.lock().clone();
-    let (first_index, first_at, w, h) = *got.first().ok_or("no frame was decoded")?;
+    let (first_index, first_at, w, h) = *got.first().context("no frame was decoded")?;
     // The first decoded frame is the newest key frame sent before it arrived.
     let start = sent
         .iter()
         .rposition(|s| s.key && s.sent <= first_at)
-        .ok_or("no key frame before the first decoded frame")?;
+        .context("no key frame before the first decoded frame")?;
     let window: Vec<_> = sent[start..]
         .iter()
         .filter(|s| s.taken >= warm && s.taken < end)
@@ -105,7 +100,9 @@ fn measure(protocol: Protocol, kind: LinkKind, rates: Rates, seconds: f64) -> Re
         })
         .count();
     if lat.is_empty() {
-        return Err("no decoded frame fell in the measured window".into());
+        return Err(anyhow::anyhow!(
+            "no decoded frame fell in the measured window"
+        ));
     }
     Ok(Row {
         protocol: format!("{protocol:?}").to_lowercase(),
@@ -121,11 +118,11 @@ fn measure(protocol: Protocol, kind: LinkKind, rates: Rates, seconds: f64) -> Re
 }
 
 /// Measures every protocol for `seconds` each.
-pub fn run(seconds: f64) -> Result<Report, String> {
+pub fn run(seconds: f64) -> anyhow::Result<Report> {
     let rates = |p: &str| {
         profiles::load(p)
             .map(|p| p.rates)
-            .map_err(|e| e.to_string())
+            .map_err(anyhow::Error::from)
     };
     Ok(Report {
         rows: vec![

@@ -1,7 +1,7 @@
 //! `skyframe bench`: performance figures a user can reproduce.
 
 use super::score::choose_vision;
-use super::Failure;
+use super::{to_json, Context, Failure, FailureKind};
 use crate::bench::{footage, paper, photos, search, ui, video, vision};
 use crate::cli::{BenchWhat, VisionArgs};
 use crate::vision::Detector;
@@ -21,12 +21,11 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
                 None => vec![Detector::Truth, Detector::Haar, Detector::Yunet],
             };
             // One core per flight: OpenCV's own pool would have the flights fight.
-            crate::vision::use_single_threaded_opencv()
-                .map_err(|e| Failure::Runtime(e.to_string()))?;
+            crate::vision::use_single_threaded_opencv()?;
             let report = search::run(*max_time, jobs_at_once(*jobs)?, &detectors)
-                .map_err(Failure::Runtime)?;
+                .runtime("`skyframe bench search` could not finish")?;
             if *json {
-                serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+                to_json(&report)
             } else {
                 Ok(search::table(&report))
             }
@@ -39,54 +38,53 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
             jobs,
         } => {
             if !(max_time.is_finite() && (1.0..=600.0).contains(max_time)) {
-                return Err(Failure::Input(format!(
+                return Err(Failure::input(format!(
                     "--max-time {max_time} is out of range; use 1 to 600"
                 )));
             }
-            crate::vision::use_single_threaded_opencv()
-                .map_err(|e| Failure::Runtime(e.to_string()))?;
+            crate::vision::use_single_threaded_opencv()?;
             let jobs = jobs_at_once(*jobs)?;
             if let Some(dir) = plots {
-                std::fs::create_dir_all(dir).map_err(|e| {
-                    Failure::Input(format!(
-                        "--plots {}: cannot make the folder ({e}); name one that can be written",
+                std::fs::create_dir_all(dir).with_input(|| {
+                    format!(
+                        "--plots {}: cannot make the folder; name one that can be written",
                         dir.display()
-                    ))
+                    )
                 })?;
             }
             let report = paper::run(*detector, *max_time, jobs, plots.as_deref())
-                .map_err(Failure::Runtime)?;
+                .runtime("`skyframe bench paper` could not finish")?;
             if *json {
-                serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+                to_json(&report)
             } else {
-                let exps = paper::experiments().map_err(Failure::Runtime)?;
+                let exps =
+                    paper::experiments().runtime("the paper's experiments cannot be set up")?;
                 Ok(paper::table(&report, &exps))
             }
         }
         BenchWhat::Video { json, seconds } => {
             if !(seconds.is_finite() && (2.0..=600.0).contains(seconds)) {
-                return Err(Failure::Input(format!(
+                return Err(Failure::input(format!(
                     "--seconds {seconds} is out of range; use 2 to 600"
                 )));
             }
-            crate::vision::use_single_threaded_opencv()
-                .map_err(|e| Failure::Runtime(e.to_string()))?;
-            let report = video::run(*seconds).map_err(Failure::Runtime)?;
+            crate::vision::use_single_threaded_opencv()?;
+            let report = video::run(*seconds).runtime("`skyframe bench video` could not finish")?;
             if *json {
-                serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+                to_json(&report)
             } else {
                 Ok(video::table(&report))
             }
         }
         BenchWhat::Ui { json, seconds } => {
             if !(seconds.is_finite() && (2.0..=600.0).contains(seconds)) {
-                return Err(Failure::Input(format!(
+                return Err(Failure::input(format!(
                     "--seconds {seconds} is out of range; use 2 to 600"
                 )));
             }
-            let report = ui::run(*seconds).map_err(Failure::Runtime)?;
+            let report = ui::run(*seconds).runtime("`skyframe bench ui` could not finish")?;
             if *json {
-                serde_json::to_string(&report).map_err(|e| Failure::Runtime(e.to_string()))
+                to_json(&report)
             } else {
                 Ok(ui::table(&report))
             }
@@ -102,7 +100,7 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
             for cfg in cfgs {
                 reports.push(photos::run(dir, cfg).map_err(|e| match e {
                     photos::PhotoSetError::Vision(v) => Failure::from(v),
-                    other => Failure::Input(other.to_string()),
+                    other => Failure::of(FailureKind::Input, other),
                 })?);
             }
             if *json {
@@ -122,7 +120,7 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
             let (cfgs, missing) = side_by_side(v)?;
             let reports = footage::run(file, labels.as_deref(), &cfgs).map_err(|e| match e {
                 footage::FootageError::Vision(v) => Failure::from(v),
-                other => Failure::Input(other.to_string()),
+                other => Failure::of(FailureKind::Input, other),
             })?;
             if *json {
                 to_json(&SideBySide { detectors: reports })
@@ -139,7 +137,7 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
             ..
         } => {
             if *frames == 0 || *frames > 10_000 {
-                return Err(Failure::Input(format!(
+                return Err(Failure::input(format!(
                     "--frames {frames} is out of range; use 1 to 10000"
                 )));
             }
@@ -160,10 +158,6 @@ struct SideBySide<T> {
     detectors: Vec<T>,
 }
 
-fn to_json(v: &impl serde::Serialize) -> Result<String, Failure> {
-    serde_json::to_string(v).map_err(|e| Failure::Runtime(e.to_string()))
-}
-
 fn with_note(table: String, note: Option<String>) -> String {
     match note {
         Some(n) => format!("{table}\n\n{n}"),
@@ -179,10 +173,9 @@ fn side_by_side(v: &VisionArgs) -> Result<(Vec<PipelineConfig>, Option<String>),
     let given = v.detector.filter(|d| *d != DetectorChoice::Auto);
     let choices = match given {
         Some(DetectorChoice::Truth) => {
-            return Err(Failure::Input(
+            return Err(Failure::input(
                 "bench vision measures detectors on pixels: use --detector yunet or haar \
-                 (the truth has no pixels to measure)"
-                    .into(),
+                 (the truth has no pixels to measure)",
             ))
         }
         Some(d) => vec![d],
@@ -213,7 +206,7 @@ fn side_by_side(v: &VisionArgs) -> Result<(Vec<PipelineConfig>, Option<String>),
 /// `--jobs`, else the number of cores; 0 is refused.
 fn jobs_at_once(jobs: Option<usize>) -> Result<usize, Failure> {
     match jobs {
-        Some(0) => Err(Failure::Input("--jobs 0: use 1 or more".into())),
+        Some(0) => Err(Failure::input("--jobs 0: use 1 or more")),
         Some(n) => Ok(n),
         None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
     }

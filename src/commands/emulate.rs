@@ -1,6 +1,6 @@
 //! `skyframe emulate`: the simulator served over a drone's protocol until Ctrl-C.
 
-use super::Failure;
+use super::{Context, Failure, FailureKind};
 use crate::cli::EmulateArgs;
 use crate::config::input_file;
 use crate::sim::emulate::{stop_on_signals, EmulatorOptions, PeerNotice, Protocol};
@@ -17,10 +17,9 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
             args.bind
         );
     }
-    let stop =
-        stop_on_signals().map_err(|e| Failure::Runtime(format!("cannot watch signals: {e}")))?;
+    let stop = stop_on_signals().runtime("cannot watch for SIGINT and SIGTERM")?;
     if let Some(f) = args.inject.iter().find(|f| !f.kind.on_drone()) {
-        return Err(Failure::Input(format!(
+        return Err(Failure::input(format!(
             "--inject {f}: that fault happens in the ground station; give it to `skyframe fly --inject`"
         )));
     }
@@ -30,28 +29,31 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
         .iter()
         .find(|f| f.kind.mavlink_only() && !mavlink)
     {
-        return Err(Failure::Input(format!(
+        return Err(Failure::input(format!(
             "--inject {f}: only a MAVLink vehicle has flight modes a pilot can switch; use --protocol mavlink or mavlink-px4"
         )));
     }
     let signing_key = match &args.signing_key_file {
         None => None,
         Some(_) if !mavlink => {
-            return Err(Failure::Input(
-                "--signing-key-file: only MAVLink signs; use --protocol mavlink or mavlink-px4"
-                    .into(),
+            return Err(Failure::input(
+                "--signing-key-file: only MAVLink signs; use --protocol mavlink or mavlink-px4",
             ))
         }
         Some(path) => {
-            let text = input_file::read_text(path, input_file::KEY_MAX).map_err(|e| {
-                Failure::Input(format!("--signing-key-file {}: {e}", path.display()))
+            let text = input_file::read_text(path, input_file::KEY_MAX).with_input(|| {
+                format!(
+                    "--signing-key-file {}: cannot read the key file; give a file of 64 hex digits",
+                    path.display()
+                )
             })?;
             Some(
                 crate::proto::mavlink_signing::SigningKey::from_hex(&text).map_err(|why| {
-                    Failure::Input(format!(
+                    let said = format!(
                         "--signing-key-file {}: not a signing key: use {why}",
                         path.display()
-                    ))
+                    );
+                    Failure::of(FailureKind::Input, anyhow::Error::new(why).context(said))
                 })?,
             )
         }
@@ -90,7 +92,7 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
     });
     match worker.join() {
         Ok(Ok(())) => Ok("skyframe: emulator stopped".into()),
-        Ok(Err(e)) => Err(Failure::Runtime(e.to_string())),
-        Err(_) => Err(Failure::Runtime("the emulator thread panicked".into())),
+        Ok(Err(e)) => Err(Failure::of(FailureKind::Runtime, e)),
+        Err(_) => Err(Failure::runtime("the emulator thread panicked")),
     }
 }

@@ -2,9 +2,8 @@
 //! view-finding mission with no terminal.
 
 use super::score::choose_vision;
-use super::Failure;
+use super::{Context, Failure, FailureKind};
 use crate::cli::FlyArgs;
-use crate::commands::setup::{core_with, sim_core, CoreParts, SimFlight, Tuning};
 use crate::config::profiles::{self, Profile};
 use crate::config::styles;
 use crate::drone::LinkKind;
@@ -17,6 +16,7 @@ use crate::record::photo_queue::PhotoQueue;
 use crate::record::photos::{self, PhotoStore};
 use crate::record::sinks::{RecordPlan, RecordingSink};
 use crate::record::writer;
+use crate::setup::{core_with, sim_core, CoreParts, SimFlight, Tuning};
 use crate::sim::faults::FaultPlan;
 use crate::sim::scene::Scene;
 use crate::vision::Detector;
@@ -29,7 +29,7 @@ pub fn parse_start(text: &str) -> Result<Pose, Failure> {
         .map(|p| p.trim().parse::<f64>())
         .collect::<Result<_, _>>()
         .map_err(|_| {
-            Failure::Input(format!(
+            Failure::input(format!(
                 "--start {text:?}: give four numbers X,Y,Z,YAW_DEG, such as 0.5,-3,1.5,10"
             ))
         })?;
@@ -40,7 +40,7 @@ pub fn parse_start(text: &str) -> Result<Pose, Failure> {
             z: *z,
             yaw_deg: *yaw,
         }),
-        _ => Err(Failure::Input(format!(
+        _ => Err(Failure::input(format!(
             "--start {text:?}: give four finite numbers X,Y,Z,YAW_DEG"
         ))),
     }
@@ -67,7 +67,7 @@ fn setup(args: &FlyArgs, realtime: bool) -> Result<Setup, Failure> {
     let profile = profiles::load(&name)?;
     let style = styles::load(args.style.as_deref().unwrap_or(&profile.style))?;
     let dir = args.photos.clone().unwrap_or_else(photos::default_dir);
-    let store = PhotoStore::open(&dir).map_err(|e| Failure::Input(e.to_string()))?;
+    let store = PhotoStore::open(&dir).map_err(|e| Failure::of(FailureKind::Input, e))?;
     let chosen = choose_vision(&args.vision, Some(&profile.vision))?;
     let parts = CoreParts {
         style,
@@ -89,7 +89,7 @@ fn setup(args: &FlyArgs, realtime: bool) -> Result<Setup, Failure> {
 /// The simulated flight: the one place `fly` loads a scene.
 fn sim_flight(args: &FlyArgs, s: &Setup) -> Result<SimFlight, Failure> {
     if let Some(f) = args.inject.iter().find(|f| f.kind.mavlink_only()) {
-        return Err(Failure::Input(format!(
+        return Err(Failure::input(format!(
             "--inject {f}: the simulator has no flight modes for a pilot to switch; give it to `skyframe emulate --protocol mavlink-px4 --inject {f}` and fly --link mavlink"
         )));
     }
@@ -97,7 +97,7 @@ fn sim_flight(args: &FlyArgs, s: &Setup) -> Result<SimFlight, Failure> {
     let start = args.start.as_deref().map(parse_start).transpose()?;
     if let Some(p) = start {
         if !scene.volume.contains([p.x, p.y, p.z]) {
-            return Err(Failure::Input(format!(
+            return Err(Failure::input(format!(
                 "--start {},{},{} is outside the scene's flight volume {:?} to {:?}",
                 p.x, p.y, p.z, scene.volume.min, scene.volume.max
             )));
@@ -149,13 +149,13 @@ fn connect_core(args: &FlyArgs, s: Setup) -> Result<Built, Failure> {
     let kind = link_kind(args, &s.profile);
     if kind == LinkKind::Sim {
         if args.addr.is_some() {
-            return Err(Failure::Input(
-                "--addr is for a drone's link (--link ardrone); the simulator has none".into(),
+            return Err(Failure::input(
+                "--addr is for a drone's link (--link ardrone); the simulator has none",
             ));
         }
         let flight = sim_flight(args, &s)?;
         let label = flight.label();
-        let core = sim_core(&flight).map_err(Failure::Input)?;
+        let core = sim_core(&flight)?;
         return Ok(Built {
             core,
             store: s.store,
@@ -169,19 +169,19 @@ fn connect_core(args: &FlyArgs, s: Setup) -> Result<Built, Failure> {
         (args.start.is_some(), "--start"),
     ] {
         if given {
-            return Err(Failure::Input(format!(
+            return Err(Failure::input(format!(
                 "{flag} is for the simulator; a drone on --link {} flies from where it is",
                 kind.name()
             )));
         }
     }
     if s.parts.detector == Detector::Truth {
-        return Err(Failure::Input(
-            "--detector truth needs the simulator's geometry; a drone's link has only video".into(),
+        return Err(Failure::input(
+            "--detector truth needs the simulator's geometry; a drone's link has only video",
         ));
     }
     if let Some(f) = args.inject.iter().find(|f| f.kind.on_drone()) {
-        return Err(Failure::Input(format!(
+        return Err(Failure::input(format!(
             "--inject {f} happens on the drone's side: give it to `skyframe emulate --inject`, or fly the simulator"
         )));
     }
@@ -196,7 +196,12 @@ fn connect_core(args: &FlyArgs, s: Setup) -> Result<Built, Failure> {
         s.profile.rates,
         s.profile.link.signing_key.clone(),
     )
-    .map_err(|e| Failure::Runtime(format!("--link {} --addr {addr}: {e}", kind.name())))?;
+    .with_runtime(|| {
+        format!(
+            "--link {} --addr {addr}: cannot connect to the drone",
+            kind.name()
+        )
+    })?;
     let label = FlightLabel {
         scene: link.describe(),
         detector: s.parts.detector.name().into(),
@@ -204,8 +209,7 @@ fn connect_core(args: &FlyArgs, s: Setup) -> Result<Built, Failure> {
     };
     let mut parts = s.parts;
     parts.realtime = true;
-    let core = core_with(&parts, link, s.profile.camera, s.profile.rates, None, None)
-        .map_err(Failure::Input)?;
+    let core = core_with(&parts, link, s.profile.camera, s.profile.rates, None, None)?;
     Ok(Built {
         core,
         store: s.store,
@@ -236,14 +240,14 @@ fn record_plan(
     repeatable: bool,
 ) -> Result<RecordPlan, Failure> {
     if !(args.record_every.is_finite() && (0.0..=60.0).contains(&args.record_every)) {
-        return Err(Failure::Input(format!(
+        return Err(Failure::input(format!(
             "--record-every {} is out of range; use 0 (every frame) to 60 seconds",
             args.record_every
         )));
     }
     if let Some(name) = &args.record {
         if name.contains(['/', '\\']) || name.starts_with('.') {
-            return Err(Failure::Input(format!(
+            return Err(Failure::input(format!(
                 "--record {name:?}: give a plain name; --record-dir says where recordings go"
             )));
         }
@@ -268,7 +272,7 @@ fn record_plan(
 
 fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
     if !(args.max_time.is_finite() && args.max_time > 0.0 && args.max_time <= 3600.0) {
-        return Err(Failure::Input(format!(
+        return Err(Failure::input(format!(
             "--max-time {} is out of range; use 1 to 3600 seconds",
             args.max_time
         )));
@@ -280,8 +284,8 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
         label,
         ..
     } = build_core(args, setup(args, false)?)?;
-    let mut photos = PhotoQueue::start(store, repeatable)
-        .map_err(|e| Failure::Runtime(format!("the photo writer did not start: {e}")))?;
+    let mut photos =
+        PhotoQueue::start(store, repeatable).runtime("the photo writer did not start")?;
     let opts = HeadlessOptions {
         max_time: args.max_time,
         trace: args.trace.clone(),
@@ -293,7 +297,7 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
             let plan = record_plan(args, &core, &label, repeatable)?;
             let sink = RecordingSink::new(Some(plan), &mut core);
             if let Some(why) = sink.failed_to_start() {
-                return Err(Failure::Input(why.to_string()));
+                return Err(Failure::input(why.to_string()));
             }
             Some(sink)
         }
@@ -305,8 +309,7 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
         &opts,
         label,
         recording.as_mut().map(|r| r as &mut dyn FlightSink),
-    )
-    .map_err(|e| Failure::Runtime(format!("headless flight: {e}")))?;
+    )?;
     let recorded = recording.and_then(|rec| {
         if let Some(why) = &rec.ended().stopped {
             let _ = writeln!(std::io::stderr(), "skyframe: warning: {why}");
@@ -330,7 +333,7 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
     let mut r = r;
     r.recording = recorded.map(|d| d.display().to_string());
     let text = if args.json {
-        serde_json::to_string(&r).map_err(|e| Failure::Runtime(e.to_string()))?
+        super::to_json(&r)?
     } else {
         let e = |s: &Option<crate::compose::ScoreReport>| {
             s.as_ref()

@@ -1,7 +1,7 @@
 //! `skyframe completions SHELL` and `skyframe man`: the command line as clap knows it,
 //! written for a shell's completion and for `man`.
 
-use super::Failure;
+use super::{Context, Failure, FailureKind};
 use crate::cli::{Cli, CompletionShell};
 use clap::CommandFactory;
 
@@ -22,7 +22,12 @@ pub fn completions(shell: CompletionShell) -> Result<String, Failure> {
 /// sub-command with its synopsis and options (its own headings as sub-sections), so
 /// that one page holds the whole command line.
 pub fn man() -> Result<String, Failure> {
-    let failed = |e: std::io::Error| Failure::Runtime(format!("cannot write the manual page: {e}"));
+    let failed = |e: std::io::Error| {
+        Failure::of(
+            FailureKind::Runtime,
+            anyhow::Error::new(e).context("cannot write the manual page"),
+        )
+    };
     let cmd = Cli::command();
     let page = clap_mangen::Man::new(cmd.clone());
     let mut out = Vec::new();
@@ -73,6 +78,6 @@ fn roff_text(s: &str) -> String {
 }
 
 fn text(bytes: Vec<u8>) -> Result<String, Failure> {
-    let s = String::from_utf8(bytes).map_err(|e| Failure::Runtime(e.to_string()))?;
+    let s = String::from_utf8(bytes).runtime("the generated text is not UTF-8")?;
     Ok(s.trim_end().to_string())
 }

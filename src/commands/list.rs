@@ -3,7 +3,7 @@
 //! for scripts.
 
 use super::table::{Align, Table};
-use super::Failure;
+use super::{Context, Failure, FailureKind};
 use crate::cli::{ListArgs, ListWhat};
 use crate::config::styles::{self, StyleSource};
 use crate::config::ConfigError;
@@ -27,7 +27,7 @@ pub fn run(args: &ListArgs) -> Result<String, Failure> {
         ListWhat::Paths => list_paths(),
     };
     if args.json {
-        serde_json::to_string_pretty(&value).map_err(|e| Failure::Runtime(e.to_string()))
+        serde_json::to_string_pretty(&value).runtime("cannot write the list as JSON")
     } else {
         Ok(text)
     }
@@ -129,7 +129,8 @@ fn list_styles() -> (String, Value) {
 /// The photo folder's photos, newest first; a broken sidecar is a warning on stderr.
 fn list_photos() -> Result<(String, Value), Failure> {
     let dir = crate::record::photos::default_dir();
-    let cat = crate::record::catalogue::list(&dir).map_err(|e| Failure::Runtime(e.to_string()))?;
+    let cat =
+        crate::record::catalogue::list(&dir).map_err(|e| Failure::of(FailureKind::Runtime, e))?;
     for (side, why) in &cat.broken {
         // stderr may be closed (`2>&-`): a failed write must not panic.
         let _ = writeln!(
@@ -163,7 +164,7 @@ fn list_photos() -> Result<(String, Value), Failure> {
             p.photo.display().to_string(),
         ]);
     }
-    let value = serde_json::to_value(&cat.photos).map_err(|e| Failure::Runtime(e.to_string()))?;
+    let value = serde_json::to_value(&cat.photos).runtime("cannot write the photos as JSON")?;
     let text = if cat.photos.is_empty() {
         format!("no photos in {} yet", dir.display())
     } else {

@@ -8,7 +8,7 @@
 //! renamed `skyframe.log.1` (one older log is kept) and a new one begun, under a lock
 //! that all processes share, so that two processes never both rotate.
 
-use super::Failure;
+use super::{Context, Failure};
 use crate::cli::LogLevel;
 use std::fs::{File, OpenOptions};
 use std::io::Write;
@@ -133,9 +133,8 @@ impl Write for RotatingFile {
 pub fn init(level: LogLevel, dir: Option<&Path>, command: &str) -> Result<PathBuf, Failure> {
     let dir = match dir {
         Some(d) => d.to_path_buf(),
-        None => crate::config::paths::state_dir().ok_or_else(|| {
-            Failure::Runtime("this platform has no state folder for the log".into())
-        })?,
+        None => crate::config::paths::state_dir()
+            .ok_or_else(|| Failure::runtime("this platform has no state folder for the log"))?,
     };
     let path = dir.join("skyframe.log");
     let prefix = format!("pid {} {command}: ", std::process::id());
@@ -156,11 +155,11 @@ pub fn init(level: LogLevel, dir: Option<&Path>, command: &str) -> Result<PathBu
             *GUARD.lock().unwrap_or_else(|e| e.into_inner()) = Some(guard);
             Ok(())
         })
-        .map_err(|e| {
-            Failure::Runtime(format!(
-                "cannot write the log {}: {e}; check that the folder is writable",
+        .with_runtime(|| {
+            format!(
+                "cannot write the log {}; check that the folder is writable",
                 path.display()
-            ))
+            )
         })?;
     let _ = PATH.set(path.clone());
     tracing::info!(

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod emulate;
+pub mod failure;
 pub mod fly;
 pub mod help;
 pub mod list;
@@ -11,43 +12,14 @@ pub mod plot;
 pub mod replay;
 pub mod score;
 pub mod score_video;
-pub mod setup;
 pub mod station;
 pub mod table;
 
-/// Why a command failed, and so which exit code it ends with.
-#[derive(Debug, thiserror::Error)]
-pub enum Failure {
-    /// Bad input from the user (a file, a value): exit code 2.
-    #[error("{0}")]
-    Input(String),
-    /// Something failed while running: exit code 1.
-    #[error("{0}")]
-    Runtime(String),
-    /// Something failed while running, the room's error kept as the source: exit code 1.
-    #[error(transparent)]
-    Cause(Box<dyn std::error::Error + Send + Sync>),
-}
+pub use failure::{Context, Failure, FailureKind};
 
-impl Failure {
-    /// The process exit code for this failure.
-    pub fn exit_code(&self) -> i32 {
-        match self {
-            Failure::Input(_) => 2,
-            Failure::Runtime(_) | Failure::Cause(_) => 1,
-        }
-    }
-
-    /// A runtime failure that keeps its cause.
-    pub fn cause(e: impl std::error::Error + Send + Sync + 'static) -> Failure {
-        Failure::Cause(Box::new(e))
-    }
-}
-
-impl From<crate::config::ConfigError> for Failure {
-    fn from(e: crate::config::ConfigError) -> Self {
-        Failure::Input(e.to_string())
-    }
+/// `v` as one line of JSON, for a command's `--json`.
+pub fn to_json(v: &impl serde::Serialize) -> Result<String, Failure> {
+    serde_json::to_string(v).runtime("cannot write the report as JSON")
 }
 
 /// Formats an optional term: four decimals, or `null`.

@@ -23,13 +23,12 @@ pub fn run(args: &OracleArgs) -> Result<String, Failure> {
     let r = oracle::search(&scene, &style);
     let pose = r.pose.to_array();
     if args.json {
-        serde_json::to_string(&Report {
+        super::to_json(&Report {
             scene: &scene.name,
             style: &style.name,
             e_best: r.e_best,
             pose,
         })
-        .map_err(|e| Failure::Runtime(e.to_string()))
     } else {
         let s = r.score;
         Ok(format!(

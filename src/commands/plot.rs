@@ -1,6 +1,6 @@
 //! `skyframe plot TRACE.jsonl --out FILE.png|FILE.svg`: a `fly --trace` file drawn.
 
-use super::Failure;
+use super::{Failure, FailureKind};
 use crate::cli::PlotArgs;
 use crate::flight::trace::{Trace, TraceError};
 use crate::plot::{self, FlightFigure, Format, PlotError};
@@ -8,14 +8,14 @@ use crate::plot::{self, FlightFigure, Format, PlotError};
 /// Draws the trace and says where the figure went.
 pub fn run(args: &PlotArgs) -> Result<String, Failure> {
     if Format::of(&args.out).is_none() {
-        return Err(Failure::Input(format!(
+        return Err(Failure::input(format!(
             "--out {}: name the figure FILE.png or FILE.svg",
             args.out.display()
         )));
     }
     let trace = Trace::read(&args.trace).map_err(|e| match e {
         TraceError::Io { .. } | TraceError::Line { .. } | TraceError::Empty { .. } => {
-            Failure::Input(e.to_string())
+            Failure::of(FailureKind::Input, e)
         }
     })?;
     let name = args.trace.file_name().map_or_else(
@@ -28,10 +28,12 @@ pub fn run(args: &PlotArgs) -> Result<String, Failure> {
         format!("{name} (an older trace: no terms, tau or events)")
     };
     plot::render(&FlightFigure::new(&trace, title), &args.out).map_err(|e| match e {
-        PlotError::Format(_) => Failure::Input(e.to_string()),
-        PlotError::Font(_) | PlotError::Draw { .. } | PlotError::Write { .. } => {
-            Failure::Runtime(e.to_string())
-        }
+        PlotError::Format(_) => Failure::of(FailureKind::Input, e),
+        PlotError::Font(_)
+        | PlotError::Draw { .. }
+        | PlotError::Write { .. }
+        | PlotError::NoSteps
+        | PlotError::NoSearch => Failure::of(FailureKind::Runtime, e),
     })?;
     let ticks = trace.lines.len();
     let note = if trace.has_terms() {

@@ -2,14 +2,14 @@
 //! scorer, beside what the flight recorded.
 
 use super::score::pipeline_config;
-use super::Failure;
+use super::{Failure, FailureKind};
 use crate::cli::ReplayArgs;
 use crate::record::{reader, replay};
 use std::io::IsTerminal;
 
 fn screen(args: &ReplayArgs, rec: &reader::Recording) -> Result<String, Failure> {
     if !(args.speed.is_finite() && (0.0625..=16.0).contains(&args.speed)) {
-        return Err(Failure::Input(format!(
+        return Err(Failure::input(format!(
             "--speed {} is out of range; use 0.0625 to 16",
             args.speed
         )));
@@ -17,11 +17,9 @@ fn screen(args: &ReplayArgs, rec: &reader::Recording) -> Result<String, Failure>
     let theme = crate::config::themes::load(&args.theme, crate::config::themes::no_color_env())?;
     let vision = pipeline_config(&args.vision)?;
     if !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal() {
-        return Err(Failure::Input(
-            "the replay screen needs a terminal; for scripts use `skyframe replay RECORDING --headless --json`".into(),
-        ));
+        return Err(Failure::input("the replay screen needs a terminal; for scripts use `skyframe replay RECORDING --headless --json`"));
     }
-    crate::vision::use_single_threaded_opencv().map_err(|e| Failure::Runtime(e.to_string()))?;
+    crate::vision::use_single_threaded_opencv()?;
     let (picker, modes) = super::station::preview_modes(args.preview, theme.monochrome);
     let painter = crate::ui::preview::Painter {
         picker,
@@ -39,7 +37,7 @@ fn screen(args: &ReplayArgs, rec: &reader::Recording) -> Result<String, Failure>
         painter,
         first,
     )
-    .map_err(Failure::cause)?;
+    .map_err(|e| Failure::of(FailureKind::Runtime, e))?;
     Ok("skyframe: replay ended".into())
 }
 
@@ -47,21 +45,21 @@ fn screen(args: &ReplayArgs, rec: &reader::Recording) -> Result<String, Failure>
 /// skipped is one warning on stderr, and each frame that could not be replayed another.
 pub fn run(args: &ReplayArgs) -> Result<String, Failure> {
     let rec = reader::open_named(&args.recording, &crate::record::writer::default_dir())
-        .map_err(|e| Failure::Input(e.to_string()))?;
+        .map_err(|e| Failure::of(FailureKind::Input, e))?;
     if let Some(w) = &rec.warning {
         eprintln!("skyframe: warning: {w}");
     }
     if !args.headless {
         return screen(args, &rec);
     }
-    crate::vision::use_single_threaded_opencv().map_err(|e| Failure::Runtime(e.to_string()))?;
+    crate::vision::use_single_threaded_opencv()?;
     let r = replay::run(&rec, pipeline_config(&args.vision)?)
-        .map_err(|e| Failure::Runtime(e.to_string()))?;
+        .map_err(|e| Failure::of(FailureKind::Runtime, e))?;
     for frame in &r.dropped_frames {
         eprintln!("skyframe: warning: frame not replayed: {frame}");
     }
     if args.json {
-        return serde_json::to_string(&r).map_err(|e| Failure::Runtime(e.to_string()));
+        return super::to_json(&r);
     }
     let e = r.e.map_or("no frames".to_string(), |s| {
         format!("E {:.3} to {:.3}, mean {:.3}", s.min, s.max, s.mean)

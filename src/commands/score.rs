@@ -1,6 +1,6 @@
 //! `skyframe score`: the score of photos (detected with OpenCV) or of a layout file.
 
-use super::{score_video, term, Failure};
+use super::{score_video, term, to_json, Context, Failure, FailureKind};
 use crate::cli::{ScoreArgs, VisionArgs};
 use crate::compose::{score, Layout, ScoreReport, Style};
 use crate::config::profiles::VisionSettings;
@@ -8,20 +8,9 @@ use crate::config::styles;
 use crate::config::{paths, settings::DetectorChoice};
 use crate::record::photos::PhotoStore;
 use crate::vision::video_file::is_video;
-use crate::vision::{
-    annotate, image_file, Detector, FaceDetectorKind, Pipeline, PipelineConfig, VisionError,
-};
+use crate::vision::{annotate, image_file, Detector, FaceDetectorKind, Pipeline, PipelineConfig};
 use opencv::imgcodecs;
 use std::path::Path;
-
-impl From<VisionError> for Failure {
-    fn from(e: VisionError) -> Self {
-        match e {
-            VisionError::OpenCv(e) => Failure::Runtime(format!("OpenCV failed: {e}")),
-            other => Failure::Input(other.to_string()),
-        }
-    }
-}
 
 /// The detector a command runs with, why (when `auto` chose), and the pipeline's settings.
 #[derive(Debug, Clone)]
@@ -85,10 +74,9 @@ pub fn choose_vision(v: &VisionArgs, profile: Option<&VisionSettings>) -> Result
 pub fn pipeline_config(v: &VisionArgs) -> Result<PipelineConfig, Failure> {
     let chosen = choose_vision(v, None)?;
     if chosen.detector == Detector::Truth {
-        return Err(Failure::Input(
+        return Err(Failure::input(
             "--detector truth needs the simulator's geometry: only `fly` on the simulator has it; \
-             use yunet, haar or auto"
-                .into(),
+             use yunet, haar or auto",
         ));
     }
     Ok(chosen.pipeline)
@@ -100,7 +88,7 @@ fn pipeline_config_of(v: &VisionArgs) -> Result<PipelineConfig, Failure> {
         cfg.cascade = c.clone();
     }
     if !(v.detect_scale.is_finite() && v.detect_scale > 0.0 && v.detect_scale <= 1.0) {
-        return Err(Failure::Input(format!(
+        return Err(Failure::input(format!(
             "--detect-scale {} is out of range; use a factor greater than 0 and at most 1",
             v.detect_scale
         )));
@@ -124,12 +112,12 @@ pub fn run(args: &ScoreArgs) -> Result<String, Failure> {
 fn score_layout(path: &Path, style: &Style, json: bool) -> Result<String, Failure> {
     let shown = path.display();
     let text = crate::config::input_file::read_text(path, crate::config::input_file::DATA_MAX)
-        .map_err(|e| Failure::Input(format!("{shown}: cannot read the layout file: {e}")))?;
-    let layout = Layout::from_json(&text).map_err(|e| {
-        Failure::Input(format!(
-            "{shown}: {e}. A layout is {{\"width\", \"height\", \"subjects\": [...], \"lines\": [...]}} \
+        .with_input(|| format!("{shown}: cannot read the layout file; give a JSON layout file"))?;
+    let layout = Layout::from_json(&text).with_input(|| {
+        format!(
+            "{shown}: not a layout; a layout is {{\"width\", \"height\", \"subjects\": [...], \"lines\": [...]}} \
              (see `skyframe score --help`)"
-        ))
+        )
     })?;
     let report = ScoreReport::new(&layout, &style.name, score(&layout, style));
     if json {
@@ -150,12 +138,12 @@ enum Scored {
 fn score_images(args: &ScoreArgs, style: &Style) -> Result<String, Failure> {
     let videos = args.images.iter().filter(|p| is_video(p)).count();
     if args.annotate.is_some() && (args.images.len() != 1 || videos > 0) {
-        return Err(Failure::Input(
-            "--annotate writes one picture: give exactly one IMAGE (not a video) with it".into(),
+        return Err(Failure::input(
+            "--annotate writes one picture: give exactly one IMAGE (not a video) with it",
         ));
     }
     if videos > 0 && !(1..=1000).contains(&args.best) {
-        return Err(Failure::Input(format!(
+        return Err(Failure::input(format!(
             "--best {} is out of range; keep 1 to 1000 frames",
             args.best
         )));
@@ -165,7 +153,7 @@ fn score_images(args: &ScoreArgs, style: &Style) -> Result<String, Failure> {
             .photos
             .clone()
             .unwrap_or_else(crate::record::photos::default_dir);
-        Some(PhotoStore::open(&dir).map_err(|e| Failure::Input(e.to_string()))?)
+        Some(PhotoStore::open(&dir).map_err(|e| Failure::of(FailureKind::Input, e))?)
     } else {
         None
     };
@@ -192,7 +180,7 @@ fn score_images(args: &ScoreArgs, style: &Style) -> Result<String, Failure> {
                 annotate::annotate(&frame, &layout.subjects, &layout.lines, &s, &style.name)?;
             let written = imgcodecs::imwrite_def(out.as_os_str(), &drawn).unwrap_or(false);
             if !written {
-                return Err(Failure::Input(format!(
+                return Err(Failure::input(format!(
                     "{}: cannot write the annotated copy; give a writable path ending in .png or .jpg",
                     out.display()
                 )));
@@ -223,10 +211,6 @@ fn image_table(r: &ScoreReport, style: &Style) -> String {
         }
     }
     t
-}
-
-fn to_json(v: &impl serde::Serialize) -> Result<String, Failure> {
-    serde_json::to_string(v).map_err(|e| Failure::Runtime(e.to_string()))
 }
 
 /// The readable breakdown: one term a line, with the weight it carries in this style.

@@ -2,7 +2,7 @@
 //! file; the `--best N` best-composed frames (at least a second apart) kept as photos
 //! with sidecars.
 
-use super::Failure;
+use super::{Context, Failure};
 use crate::compose::{score, ScoreReport, Style};
 use crate::record::exif::PhotoExif;
 use crate::record::photos::PhotoStore;
@@ -145,7 +145,7 @@ pub fn run(
     }
     progress.done();
     if reports.is_empty() {
-        return Err(Failure::Input(format!(
+        return Err(Failure::input(format!(
             "{shown}: no frame could be read; is it a video OpenCV's videoio opens (MP4, MOV, AVI, MKV)?"
         )));
     }
@@ -186,7 +186,7 @@ pub fn run(
                 let image = mat::from_mat(&frame)?;
                 let written = store
                     .save(&image, index as u64, &sidecar, &exif)
-                    .map_err(|e| Failure::Runtime(e.to_string()))?;
+                    .with_runtime(|| format!("{shown}: cannot save frame {index} as a photo"))?;
                 photos[slot] = written.display().to_string();
             }
             None => {

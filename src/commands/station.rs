@@ -2,7 +2,7 @@
 //! table and the preview settings, asks the terminal what graphics it can show, starts
 //! the flight core on its own thread and hands over to the UI.
 
-use super::Failure;
+use super::{Context, Failure, FailureKind};
 use crate::cli::FlyArgs;
 use crate::compose::Style;
 use crate::config::profiles::Profile;
@@ -46,15 +46,14 @@ pub fn run(
     let theme = themes::load(&args.theme, themes::no_color_env())?;
     let keys = KeyMap::from_settings(&profile.keys)?;
     if !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal() {
-        return Err(Failure::Input(
+        return Err(Failure::input(
             "the ground station needs a terminal on stdin and stdout; for scripts use \
-             `skyframe fly --headless --auto`"
-                .into(),
+             `skyframe fly --headless --auto`",
         ));
     }
     let choice = args.preview.unwrap_or(profile.preview.mode);
     let (picker, modes) = preview_modes(choice, theme.monochrome);
-    crate::vision::use_single_threaded_opencv().map_err(|e| Failure::Runtime(e.to_string()))?;
+    crate::vision::use_single_threaded_opencv()?;
     let painter = Painter {
         picker,
         colors: theme.overlay,
@@ -69,8 +68,7 @@ pub fn run(
     let mut core = core;
     let recording = RecordingSink::new(Some(plan), &mut core);
     let photos_dir = photos.dir().to_path_buf();
-    let photos = PhotoQueue::start(photos, false)
-        .map_err(|e| Failure::Runtime(format!("the photo writer did not start: {e}")))?;
+    let photos = PhotoQueue::start(photos, false).runtime("the photo writer did not start")?;
     let live = LiveFlight::spawn_with(
         core,
         Some(Box::new(photos)),
@@ -92,7 +90,7 @@ pub fn run(
         heartbeat,
         styles,
     };
-    let ending = ui::run(setup).map_err(Failure::cause)?;
+    let ending = ui::run(setup).map_err(|e| Failure::of(FailureKind::Runtime, e))?;
     let kept = photos_kept(snapshots.borrow().photos, &photos_dir);
     match ending {
         Ending::Quit => Ok((format!("skyframe: landed, bye; {kept}"), 0)),

@@ -455,7 +455,7 @@ impl ProfileFile {
         if let Some(k) = &self.link.signing_key {
             // The value is a secret: the error never repeats it.
             let key = crate::drone::SigningKey::from_hex(k)
-                .map_err(|why| c.err("link.signing_key", "(not shown)", &why))?;
+                .map_err(|why| c.err("link.signing_key", "(not shown)", &why.to_string()))?;
             if p.link.protocol != LinkKind::Mavlink {
                 return Err(c.err(
                     "link.signing_key",

@@ -22,6 +22,6 @@ pub use frame_math::{body_axes, body_velocity, heading_deg, world_velocity, G};
 pub use image::{Draw, Frame, Image, Pixels};
 pub use link_kind::LinkKind;
 pub use pose::Pose;
-pub use signing_key::SigningKey;
+pub use signing_key::{SigningKey, SigningKeyError};
 pub use stick::{Axis, Sign, Stick};
 pub use telemetry::{FlightState, GeoFix, LinkHealth, Telemetry};

@@ -4,6 +4,7 @@
 
 use super::capture::PhotoSink;
 use super::drive::Driver;
+use super::headless_error::HeadlessError;
 use super::sink::FlightSink;
 use super::trace::TraceLine;
 use super::{Event, FlightCore, Intent, Mode, Phase, Snapshot};
@@ -129,7 +130,7 @@ pub fn run(
     photos: Option<&mut dyn PhotoSink>,
     opts: &HeadlessOptions,
     label: FlightLabel,
-) -> std::io::Result<FlightReport> {
+) -> Result<FlightReport, HeadlessError> {
     run_recorded(core, photos, opts, label, None)
 }
 
@@ -232,16 +233,16 @@ impl FlightSink for Summary {
 }
 
 /// Waits for a real drone's first telemetry (the simulator is there at once).
-fn wait_for_link(core: &mut FlightCore, dt: f64) -> std::io::Result<()> {
+fn wait_for_link(core: &mut FlightCore, dt: f64) -> Result<(), HeadlessError> {
     let hello_by = core.now() + HELLO_S;
     while !core.link_mut().ready() {
         if core.now() > hello_by {
-            return Err(std::io::Error::other(format!(
-                "no telemetry from {} within {HELLO_S:.0} s: is the drone (or `skyframe emulate`) there?",
-                core.link_mut().describe()
-            )));
+            return Err(HeadlessError::NoTelemetry {
+                link: core.link_mut().describe(),
+                seconds: HELLO_S,
+            });
         }
-        core.link_mut().advance(dt).map_err(std::io::Error::other)?;
+        core.link_mut().advance(dt)?;
     }
     Ok(())
 }
@@ -271,10 +272,11 @@ pub fn run_recorded(
     opts: &HeadlessOptions,
     label: FlightLabel,
     rec: Option<&mut dyn FlightSink>,
-) -> std::io::Result<FlightReport> {
+) -> Result<FlightReport, HeadlessError> {
     let dt = 1.0 / TICK_HZ;
     wait_for_link(core, dt)?;
-    let mut summary = Summary::new(core.search().tau, opts.trace.as_ref())?;
+    let mut summary = Summary::new(core.search().tau, opts.trace.as_ref())
+        .map_err(|e| HeadlessError::trace(opts.trace.as_ref(), e))?;
     let mut sinks: Vec<&mut dyn FlightSink> = Vec::new();
     if let Some(r) = rec {
         sinks.push(r);
@@ -295,7 +297,7 @@ pub fn run_recorded(
     // When auto was asked for (once): refused, the mission lands.
     let mut auto_asked: Option<f64> = None;
     let last = loop {
-        let snap = driver.step(dt).map_err(std::io::Error::other)?;
+        let snap = driver.step(dt)?;
         let now = snap.t;
         match snap.mode {
             Mode::Manual if snap.auto_started.is_none() && auto_asked.is_none() => {
@@ -372,7 +374,9 @@ pub fn run_recorded(
     };
     drop(driver);
     summary.take_events(&last);
-    summary.close()?;
+    summary
+        .close()
+        .map_err(|e| HeadlessError::trace(opts.trace.as_ref(), e))?;
     let best = last
         .best
         .as_ref()

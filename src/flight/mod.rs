@@ -10,7 +10,7 @@
 //!
 //! Imports: drone, compose, config, vision, finder, link.
 //! Never record, sim or ui: photos and recordings are sinks, and cores are put together
-//! at the edge (`commands::setup`).
+//! at the edge (`setup`).
 
 pub mod battery_drain;
 pub mod capture;
@@ -20,6 +20,7 @@ pub mod drive;
 pub mod events;
 pub mod failsafes;
 pub mod headless;
+pub mod headless_error;
 pub mod intent;
 pub mod live;
 pub mod mode;

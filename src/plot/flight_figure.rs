@@ -2,7 +2,7 @@
 //! with the tau line, then the four sticks (and the tilt, where there is one); both
 //! marked where the search converged and where each photo was taken.
 
-use super::canvas::Figure;
+use super::canvas::{DrawError, Figure};
 use super::series::{self, Chart, Panel};
 use crate::flight::trace::{Trace, TraceLine};
 use plotters::coord::Shift;
@@ -45,7 +45,7 @@ impl<'a> FlightFigure<'a> {
         chart: &mut Chart<'c, DB>,
         span: (f64, f64),
         y: (f64, f64),
-    ) -> Result<(), String> {
+    ) -> Result<(), DrawError> {
         let inside = |ts: Vec<f64>| -> Vec<f64> {
             ts.into_iter()
                 .filter(|t| (span.0..=span.1).contains(t))
@@ -61,7 +61,7 @@ impl<'a> FlightFigure<'a> {
         &self,
         area: &DrawingArea<DB, Shift>,
         lines: &[&TraceLine],
-    ) -> Result<(), String> {
+    ) -> Result<(), DrawError> {
         let span = Self::span(lines);
         let mut chart = series::panel(
             area,
@@ -97,7 +97,7 @@ impl<'a> FlightFigure<'a> {
         &self,
         area: &DrawingArea<DB, Shift>,
         lines: &[&TraceLine],
-    ) -> Result<(), String> {
+    ) -> Result<(), DrawError> {
         let span = Self::span(lines);
         let biggest = lines
             .iter()
@@ -141,7 +141,7 @@ impl Figure for FlightFigure<'_> {
         (1200, 860)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
         let lines = self.shown();
         let (top, bottom) = root.split_vertically(470);
         self.score_panel(&top, &lines)?;

@@ -11,6 +11,6 @@ pub mod flight_figure;
 pub mod paper_figure;
 pub mod series;
 
-pub use canvas::{render, Figure, Format, PlotError};
+pub use canvas::{render, DrawError, Figure, FontError, Format, PlotError};
 pub use flight_figure::FlightFigure;
 pub use paper_figure::PaperFigure;

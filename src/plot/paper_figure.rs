@@ -3,7 +3,7 @@
 //! `paper`, a plan for the servo): E as in Fig. 6(d), with tau and the photos marked, and
 //! the yaw stick x_y as in Fig. 5.
 
-use super::canvas::Figure;
+use super::canvas::{DrawError, Figure, PlotError};
 use super::series::{self, failed, text, Panel};
 use crate::flight::trace::Trace;
 use crate::flight::{EventKind, Phase};
@@ -36,10 +36,8 @@ impl PaperFigure {
     /// The steps of `trace`'s auto view finding: a new step wherever the strategy's
     /// iteration count changes, and wherever a search (re)starts. A trace without steps
     /// (written before they were recorded) or without auto view finding is refused.
-    pub fn of(trace: &Trace, title: impl Into<String>) -> Result<PaperFigure, String> {
-        let tau = trace
-            .tau()
-            .ok_or("the trace has no steps: it was written by an older skyframe")?;
+    pub fn of(trace: &Trace, title: impl Into<String>) -> Result<PaperFigure, PlotError> {
+        let tau = trace.tau().ok_or(PlotError::NoSteps)?;
         let mut steps: Vec<Step> = vec![];
         let mut photos = vec![];
         let mut last: Option<u32> = None;
@@ -61,7 +59,7 @@ impl PaperFigure {
             }
         }
         if steps.is_empty() {
-            return Err("the trace has no auto view finding".into());
+            return Err(PlotError::NoSearch);
         }
         Ok(PaperFigure {
             steps,
@@ -82,7 +80,7 @@ impl PaperFigure {
         chart: &mut series::Chart<'a, DB>,
         value: fn(&Step) -> f64,
         colour: RGBColor,
-    ) -> Result<(), String> {
+    ) -> Result<(), DrawError> {
         if self.steps.len() > DOTS_UP_TO {
             return Ok(());
         }
@@ -101,7 +99,7 @@ impl Figure for PaperFigure {
         (1200, 460)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
         let titled = root.titled(&self.title, text(20)).map_err(failed)?;
         let (left, right) = titled.split_horizontally(600);
         let n = self.steps.len() as f64;
@@ -197,6 +195,6 @@ mod tests {
         old.tau = None;
         old.step = None;
         let e = PaperFigure::of(&Trace { lines: vec![old] }, "t").unwrap_err();
-        assert!(e.contains("older skyframe"), "{e}");
+        assert!(e.to_string().contains("older skyframe"), "{e}");
     }
 }

@@ -1,7 +1,7 @@
 //! What both figures share: the colours, lines with gaps where a value is missing, the
 //! tau line and the marks for convergence and capture.
 
-use super::canvas::FAMILY;
+use super::canvas::{DrawError, FAMILY};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
@@ -48,7 +48,7 @@ pub struct Panel<'t> {
 pub fn panel<'a, DB: DrawingBackend + 'a>(
     area: &'a DrawingArea<DB, plotters::coord::Shift>,
     p: &Panel,
-) -> Result<Chart<'a, DB>, String> {
+) -> Result<Chart<'a, DB>, DrawError> {
     let mut builder = ChartBuilder::on(area);
     if let Some((caption, size)) = p.caption {
         builder.caption(caption, text(size));
@@ -81,8 +81,8 @@ pub fn panel<'a, DB: DrawingBackend + 'a>(
 }
 
 /// Any error as the text a figure reports.
-pub fn failed(e: impl std::fmt::Display) -> String {
-    e.to_string()
+pub fn failed(e: impl std::fmt::Display) -> DrawError {
+    DrawError(e.to_string())
 }
 
 /// The runs of consecutive points that have a value: a line is drawn through each run
@@ -112,7 +112,7 @@ pub fn line<'a, DB: DrawingBackend + 'a>(
     colour: RGBColor,
     width: u32,
     label: &str,
-) -> Result<(), String> {
+) -> Result<(), DrawError> {
     let style = colour.stroke_width(width);
     for (i, run) in runs.into_iter().enumerate() {
         let drawn = chart
@@ -132,7 +132,7 @@ pub fn tau_line<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     tau: f64,
     x: (f64, f64),
-) -> Result<(), String> {
+) -> Result<(), DrawError> {
     let style = TAU.stroke_width(1);
     chart
         .draw_series(DashedLineSeries::new(
@@ -154,7 +154,7 @@ pub fn marks<'a, DB: DrawingBackend + 'a>(
     y: (f64, f64),
     colour: RGBColor,
     label: &str,
-) -> Result<(), String> {
+) -> Result<(), DrawError> {
     if xs.is_empty() {
         return Ok(());
     }
@@ -174,7 +174,7 @@ pub fn marks<'a, DB: DrawingBackend + 'a>(
 pub fn legend<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     at: SeriesLabelPosition,
-) -> Result<(), String> {
+) -> Result<(), DrawError> {
     chart
         .configure_series_labels()
         .position(at)

@@ -29,12 +29,26 @@ pub struct PhotoEntry {
 }
 
 /// A folder's photos, newest first, and the sidecars that could not be read.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 pub struct Catalogue {
     /// The photos, newest first.
     pub photos: Vec<PhotoEntry>,
     /// Sidecars that could not be read, with why.
-    pub broken: Vec<(PathBuf, String)>,
+    pub broken: Vec<(PathBuf, SidecarError)>,
+}
+
+/// Why a photo's sidecar could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum SidecarError {
+    /// The file could not be read.
+    #[error("{0}")]
+    Read(#[from] std::io::Error),
+    /// The file is not JSON.
+    #[error("not JSON: {0}")]
+    NotJson(#[source] serde_json::Error),
+    /// Its `score` is not one skyframe writes.
+    #[error("its score is not a skyframe score: {0}")]
+    NotAScore(#[source] serde_json::Error),
 }
 
 /// Why a folder could not be listed.
@@ -81,17 +95,15 @@ pub fn list(dir: &Path) -> Result<Catalogue, CatalogueError> {
     }
     cat.photos
         .sort_by(|a, b| (&b.time, &b.photo).cmp(&(&a.time, &a.photo)));
-    cat.broken.sort();
+    cat.broken.sort_by(|a, b| a.0.cmp(&b.0));
     Ok(cat)
 }
 
-fn read_entry(photo: &Path, side: &Path) -> Result<PhotoEntry, String> {
-    let text = crate::config::input_file::read_text(side, crate::config::input_file::CONFIG_MAX)
-        .map_err(|e| e.to_string())?;
-    let v: Value = serde_json::from_str(&text).map_err(|e| format!("not JSON: {e}"))?;
+fn read_entry(photo: &Path, side: &Path) -> Result<PhotoEntry, SidecarError> {
+    let text = crate::config::input_file::read_text(side, crate::config::input_file::CONFIG_MAX)?;
+    let v: Value = serde_json::from_str(&text).map_err(SidecarError::NotJson)?;
     let score = &v["score"];
-    let terms: Score = serde_json::from_value(score.clone())
-        .map_err(|e| format!("its score is not a skyframe score: {e}"))?;
+    let terms: Score = serde_json::from_value(score.clone()).map_err(SidecarError::NotAScore)?;
     let text_of = |k: &str| v[k].as_str().map(str::to_string);
     let name_time = photo
         .file_stem()
@@ -167,7 +179,11 @@ mod tests {
         assert_eq!(flight.strategy.as_deref(), Some("servo"));
         assert_eq!(flight.detector.as_deref(), Some("yunet"));
         assert_eq!(cat.broken.len(), 1);
-        assert!(cat.broken[0].1.starts_with("not JSON"), "{:?}", cat.broken);
+        assert!(
+            cat.broken[0].1.to_string().starts_with("not JSON"),
+            "{:?}",
+            cat.broken
+        );
     }
 
     #[test]

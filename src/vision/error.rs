@@ -55,7 +55,28 @@ pub enum VisionError {
     /// OpenCV itself failed.
     #[error("OpenCV: {0}")]
     OpenCv(#[from] opencv::Error),
-    /// The thread vision runs on could not be started.
+    /// The vision worker stopped or failed, as said.
     #[error("vision worker: {0}")]
     Worker(String),
+    /// One of vision's threads could not be started.
+    #[error(
+        "cannot start vision's {thread} thread; the system is out of threads or memory: \
+         close other programs and start again"
+    )]
+    Spawn {
+        /// Which thread.
+        thread: &'static str,
+        /// Why the system refused it.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A face pass on one of vision's own threads failed.
+    #[error("the face pass on vision's {thread} thread failed")]
+    Thread {
+        /// Which thread.
+        thread: &'static str,
+        /// What failed on it.
+        #[source]
+        source: Box<VisionError>,
+    },
 }

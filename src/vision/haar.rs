@@ -23,12 +23,11 @@ use super::{PipelineConfig, VisionError};
 use crate::compose::Rect;
 use opencv::core::Mat;
 use opencv::prelude::*;
-use std::path::PathBuf;
 use std::sync::mpsc::{self, Receiver, Sender};
 use std::thread::JoinHandle;
 
 /// Faces a full pass found, each with whether it had its second look (the eye check).
-type Found = Result<Vec<(Rect, bool)>, String>;
+type Found = Result<Vec<(Rect, bool)>, VisionError>;
 
 /// A face the worker found on an older frame, and not found again around where it was on
 /// the current one, still becomes a track when it had the eye check and its frame is at
@@ -102,12 +101,15 @@ impl Background {
                             empty += 1;
                         }
                     }
-                    if res_tx.send(found.map_err(|e| e.to_string())).is_err() {
+                    if res_tx.send(found).is_err() {
                         break;
                     }
                 }
             })
-            .map_err(|e| VisionError::Worker(format!("cannot start the detection thread: {e}")))?;
+            .map_err(|source| VisionError::Spawn {
+                thread: "detection",
+                source,
+            })?;
         Ok(Background {
             requests: Some(req_tx),
             results: res_rx,
@@ -253,9 +255,9 @@ impl HaarFaces {
                     if let Ok(found) = bg.results.try_recv() {
                         bg.busy = false;
                         self.background_calls += 1;
-                        let found = found.map_err(|why| VisionError::Image {
-                            path: PathBuf::from("<vision worker>"),
-                            why,
+                        let found = found.map_err(|e| VisionError::Thread {
+                            thread: "detection",
+                            source: Box::new(e),
                         })?;
                         if !std::mem::take(&mut bg.stale) {
                             age = frame - bg.asked_at;

@@ -47,7 +47,7 @@ pub struct Answer {
 /// The side-on looks' thread.
 pub struct SideLooks {
     requests: Option<Sender<Ask>>,
-    results: Receiver<Result<Option<Rect>, String>>,
+    results: Receiver<Result<Option<Rect>, VisionError>>,
     /// Looks out, oldest first (the thread answers in order), with the `reset`
     /// generation each was asked in.
     out: VecDeque<(Purpose, u64, u64)>,
@@ -69,16 +69,15 @@ impl SideLooks {
             .spawn(move || {
                 lower_priority();
                 for ask in req_rx {
-                    let found = detector
-                        .profile_around(&ask.gray, ask.face)
-                        .map_err(|e| e.to_string());
+                    let found = detector.profile_around(&ask.gray, ask.face);
                     if res_tx.send(found).is_err() {
                         break;
                     }
                 }
             })
-            .map_err(|e| {
-                VisionError::Worker(format!("cannot start the side-on looks' thread: {e}"))
+            .map_err(|source| VisionError::Spawn {
+                thread: "side-on looks",
+                source,
             })?;
         Ok(SideLooks {
             requests: Some(req_tx),
@@ -133,8 +132,9 @@ impl SideLooks {
                 break;
             };
             self.calls += 1;
-            let found = found.map_err(|why| {
-                VisionError::Worker(format!("the side-on looks' thread failed: {why}"))
+            let found = found.map_err(|e| VisionError::Thread {
+                thread: "side-on looks",
+                source: Box::new(e),
             })?;
             if generation == self.generation {
                 answers.push(Answer {

@@ -287,7 +287,10 @@ fn spawn(
                 }
             }
         })
-        .map_err(|e| VisionError::Worker(e.to_string()))?;
+        .map_err(|source| VisionError::Spawn {
+            thread: "worker",
+            source,
+        })?;
     match ready_rx.recv() {
         Ok(Ok(())) => Ok((jobs_tx, out_rx, ended_rx)),
         Ok(Err(e)) => Err(e),

@@ -1,5 +1,8 @@
 //! Putting a flight core together: from a profile's settings and a link, and on the
 //! built-in simulator from a scene (the only place a scene is loaded for a flight).
+//!
+//! Part of the edge: `commands` and `bench` both put cores together here, and this
+//! imports neither of them.
 
 use crate::compose::Style;
 use crate::config::settings::{
@@ -9,6 +12,7 @@ use crate::drone::Pose;
 use crate::finder::CameraModel;
 use crate::flight::capture::PhotoSink;
 use crate::flight::headless::{self, FlightLabel, FlightReport, HeadlessOptions};
+use crate::flight::headless_error;
 use crate::flight::{CoreConfig, FlightCore};
 use crate::record::photo_queue::PhotoQueue;
 use crate::record::photos::PhotoStore;
@@ -18,6 +22,32 @@ use crate::sim::scene::Scene;
 use crate::vision::worker::{VisionWorker, WorkerSpec};
 use crate::vision::{Detector, FaceDetectorKind, MakeSource, PipelineConfig};
 use std::time::Duration;
+
+/// Why a flight core could not be put together, or a headless flight flown.
+#[derive(Debug, thiserror::Error)]
+pub enum SetupError {
+    /// The simulator could not start on the scene.
+    #[error("the simulator cannot start on scene `{scene}`")]
+    Sim {
+        /// The scene's name.
+        scene: String,
+        /// What the simulator said.
+        #[source]
+        source: crate::link::LinkError,
+    },
+    /// `--detector truth` on a link with no simulator behind it.
+    #[error("--detector truth needs the simulator's geometry; a drone's link has only video")]
+    TruthNeedsSim,
+    /// The vision worker did not start (its cascade, its model, its thread).
+    #[error(transparent)]
+    Vision(#[from] crate::vision::VisionError),
+    /// The thread that writes photos did not start.
+    #[error("the photo writer did not start")]
+    PhotoWriter(#[source] std::io::Error),
+    /// The headless flight stopped before its mission ended.
+    #[error(transparent)]
+    Headless(#[from] headless_error::HeadlessError),
+}
 
 /// On the wall clock a tick waits this long for vision, then goes on (the answer is
 /// taken on a later tick): the command stream never waits on OpenCV.
@@ -111,8 +141,11 @@ pub fn sim_options(f: &SimFlight) -> SimOptions {
 }
 
 /// A flight core on a fresh simulator.
-pub fn sim_core(f: &SimFlight) -> Result<FlightCore, String> {
-    let link = SimLink::new(f.scene.clone(), sim_options(f)).map_err(|e| e.to_string())?;
+pub fn sim_core(f: &SimFlight) -> Result<FlightCore, SetupError> {
+    let link = SimLink::new(f.scene.clone(), sim_options(f)).map_err(|source| SetupError::Sim {
+        scene: f.scene.name.clone(),
+        source,
+    })?;
     let truth = link.truth_source();
     core_on(f, Box::new(link), truth)
 }
@@ -123,7 +156,7 @@ pub fn core_on(
     f: &SimFlight,
     link: Box<dyn crate::link::Link>,
     truth: MakeSource,
-) -> Result<FlightCore, String> {
+) -> Result<FlightCore, SetupError> {
     let airframe = sim_options(f).airframe;
     let cam = f.scene.camera;
     let rates = crate::config::profiles::Rates {
@@ -185,7 +218,7 @@ pub fn core_with(
     rates: crate::config::profiles::Rates,
     volume: Option<([f64; 3], [f64; 3])>,
     truth: Option<MakeSource>,
-) -> Result<FlightCore, String> {
+) -> Result<FlightCore, SetupError> {
     let mut vcfg = f.vision.clone();
     // Repeatable runs: full face passes in line, never on a racing worker thread.
     vcfg.background = f.realtime;
@@ -197,15 +230,11 @@ pub fn core_with(
         Detector::Yunet => FaceDetectorKind::Yunet,
         Detector::Haar | Detector::Truth => FaceDetectorKind::Haar,
     };
-    let source =
-        match (f.detector, truth) {
-            (Detector::Truth, Some(truth)) => truth,
-            (Detector::Truth, None) => return Err(
-                "--detector truth needs the simulator's geometry; a drone's link has only video"
-                    .into(),
-            ),
-            _ => vcfg.clone().maker(),
-        };
+    let source = match (f.detector, truth) {
+        (Detector::Truth, Some(truth)) => truth,
+        (Detector::Truth, None) => return Err(SetupError::TruthNeedsSim),
+        _ => vcfg.clone().maker(),
+    };
     let vision = VisionWorker::start(WorkerSpec {
         source,
         detector: f.detector,
@@ -216,8 +245,7 @@ pub fn core_with(
         } else {
             REPEATABLE_VISION_WAIT
         },
-    })
-    .map_err(|e| e.to_string())?;
+    })?;
     let cfg = CoreConfig {
         style: f.style.clone(),
         strategy: f.strategy,
@@ -255,12 +283,12 @@ pub fn fly(
     f: &SimFlight,
     photos: Option<PhotoStore>,
     opts: &HeadlessOptions,
-) -> Result<FlightReport, String> {
+) -> Result<FlightReport, SetupError> {
     let mut core = sim_core(f)?;
     let mut photos = photos
         .map(|store| PhotoQueue::start(store, !f.realtime))
         .transpose()
-        .map_err(|e| format!("the photo writer did not start: {e}"))?;
+        .map_err(SetupError::PhotoWriter)?;
     let photos = photos.as_mut().map(|p| p as &mut dyn PhotoSink);
-    headless::run(&mut core, photos, opts, f.label()).map_err(|e| e.to_string())
+    Ok(headless::run(&mut core, photos, opts, f.label())?)
 }
