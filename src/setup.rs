@@ -42,7 +42,10 @@ pub enum SetupError {
     #[error(transparent)]
     Vision(#[from] crate::vision::VisionError),
     /// The thread that writes photos did not start.
-    #[error("the photo writer did not start")]
+    #[error(
+        "the photo writer's thread did not start; the system is out of threads or memory: \
+         close other programs and start again"
+    )]
     PhotoWriter(#[source] std::io::Error),
     /// The headless flight stopped before its mission ended.
     #[error(transparent)]

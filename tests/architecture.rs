@@ -192,6 +192,83 @@ fn bench_does_not_import_commands_and_setup_imports_neither() {
     }
 }
 
+/// The error type of every `Result<T, E>` written in `code` (`E` as written).
+fn result_errors(code: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = code;
+    while let Some(i) = rest.find("Result<") {
+        let after = &rest[i + "Result<".len()..];
+        // The arguments up to the `>` that closes this `Result<`, split at the top-level
+        // commas.
+        let (mut depth, mut args, mut arg) = (0usize, Vec::new(), String::new());
+        for c in after.chars() {
+            match c {
+                '<' | '(' | '[' => depth += 1,
+                '>' | ')' | ']' if depth == 0 => break,
+                '>' | ')' | ']' => depth -= 1,
+                ',' if depth == 0 => {
+                    args.push(std::mem::take(&mut arg));
+                    continue;
+                }
+                _ => {}
+            }
+            arg.push(c);
+        }
+        args.push(arg);
+        if args.len() == 2 {
+            out.push(args[1].split_whitespace().collect::<Vec<_>>().join(" "));
+        }
+        rest = after;
+    }
+    out
+}
+
+/// Each library source's code before its unit tests (`#[cfg(test)]`), comments cut.
+fn library_code() -> Vec<(PathBuf, String)> {
+    let mut files = Vec::new();
+    sources(&src(), &mut files);
+    files
+        .into_iter()
+        .map(|f| {
+            let text = fs::read_to_string(&f).unwrap();
+            let code: Vec<&str> = text
+                .lines()
+                .take_while(|l| l.trim() != "#[cfg(test)]")
+                .map(|l| l.split("//").next().unwrap())
+                .collect();
+            (f, code.join("\n"))
+        })
+        .collect()
+}
+
+#[test]
+fn errors_are_types_that_keep_their_cause_not_strings() {
+    let mut found = Vec::new();
+    for (f, code) in library_code() {
+        let shown = f.strip_prefix(src()).unwrap().display().to_string();
+        for e in result_errors(&code) {
+            if e == "String" || e == "&str" || e == "&'static str" {
+                found.push(format!("{shown}: a Result<_, {e}>"));
+            }
+        }
+        for cut in ["map_err(|e| e.to_string())", "map_err(|x| x.to_string())"] {
+            if code.contains(cut) {
+                found.push(format!("{shown}: {cut} drops the cause"));
+            }
+        }
+    }
+    assert!(found.is_empty(), "\n{}", found.join("\n"));
+    // The reader sees through nesting and line breaks.
+    assert_eq!(
+        result_errors("fn f() -> Result<(Vec<u8>, Option<i32>),\n String> {}"),
+        vec!["String".to_string()]
+    );
+    assert_eq!(
+        result_errors("-> Result<HashMap<String, u8>, ConfigError>; std::io::Result<()>"),
+        vec!["ConfigError".to_string()]
+    );
+}
+
 #[test]
 fn the_rooms_import_each_other_without_cycles() {
     let (edges, _) = graph();

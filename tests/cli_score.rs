@@ -146,7 +146,10 @@ fn bad_layouts_exit_2_naming_the_file_and_the_fix_over_the_parsers_words() {
             "zero-width.json",
             "field `width` is 0: sizes must be greater than 0",
         ),
-        ("infinite-height.json", "number out of range at line 1 column 31"),
+        (
+            "infinite-height.json",
+            "number out of range at line 1 column 31",
+        ),
         ("unknown-field.json", "unknown field `wieght`"),
         (
             "negative-weight.json",

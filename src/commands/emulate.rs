@@ -93,6 +93,8 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
     match worker.join() {
         Ok(Ok(())) => Ok("skyframe: emulator stopped".into()),
         Ok(Err(e)) => Err(Failure::of(FailureKind::Runtime, e)),
-        Err(_) => Err(Failure::runtime("the emulator thread panicked")),
+        Err(_) => Err(Failure::runtime(
+            "the emulator thread panicked; its message is in the log",
+        )),
     }
 }

@@ -198,7 +198,8 @@ fn connect_core(args: &FlyArgs, s: Setup) -> Result<Built, Failure> {
     )
     .with_runtime(|| {
         format!(
-            "--link {} --addr {addr}: cannot connect to the drone",
+            "--link {} --addr {addr}: cannot connect to the drone; check the address, \
+             and that the drone (or `skyframe emulate`) is there",
             kind.name()
         )
     })?;
@@ -285,7 +286,7 @@ fn headless_run(args: &FlyArgs) -> Result<(String, i32), Failure> {
         ..
     } = build_core(args, setup(args, false)?)?;
     let mut photos =
-        PhotoQueue::start(store, repeatable).runtime("the photo writer did not start")?;
+        PhotoQueue::start(store, repeatable).map_err(crate::setup::SetupError::PhotoWriter)?;
     let opts = HeadlessOptions {
         max_time: args.max_time,
         trace: args.trace.clone(),

@@ -186,7 +186,12 @@ pub fn run(
                 let image = mat::from_mat(&frame)?;
                 let written = store
                     .save(&image, index as u64, &sidecar, &exif)
-                    .with_runtime(|| format!("{shown}: cannot save frame {index} as a photo"))?;
+                    .with_runtime(|| {
+                        format!(
+                            "{shown}: cannot save frame {index} as a photo; check that the photos \
+                             folder (--photos) can be written and has room"
+                        )
+                    })?;
                 photos[slot] = written.display().to_string();
             }
             None => {

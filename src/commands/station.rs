@@ -2,7 +2,7 @@
 //! table and the preview settings, asks the terminal what graphics it can show, starts
 //! the flight core on its own thread and hands over to the UI.
 
-use super::{Context, Failure, FailureKind};
+use super::{Failure, FailureKind};
 use crate::cli::FlyArgs;
 use crate::compose::Style;
 use crate::config::profiles::Profile;
@@ -68,7 +68,7 @@ pub fn run(
     let mut core = core;
     let recording = RecordingSink::new(Some(plan), &mut core);
     let photos_dir = photos.dir().to_path_buf();
-    let photos = PhotoQueue::start(photos, false).runtime("the photo writer did not start")?;
+    let photos = PhotoQueue::start(photos, false).map_err(crate::setup::SetupError::PhotoWriter)?;
     let live = LiveFlight::spawn_with(
         core,
         Some(Box::new(photos)),
