@@ -110,7 +110,7 @@ pub trait Context<T> {
 
 impl<T, E: Into<anyhow::Error>> Context<T> for Result<T, E> {
     fn input(self, what: impl Display + Send + Sync + 'static) -> Result<T, Failure> {
-        self.map_err(|e| Failure::of(FailureKind::Input, e.into().context(what)))
+        self.with_input(|| what)
     }
 
     fn with_input<D: Display + Send + Sync + 'static>(
@@ -121,7 +121,7 @@ impl<T, E: Into<anyhow::Error>> Context<T> for Result<T, E> {
     }
 
     fn runtime(self, what: impl Display + Send + Sync + 'static) -> Result<T, Failure> {
-        self.map_err(|e| Failure::of(FailureKind::Runtime, e.into().context(what)))
+        self.with_runtime(|| what)
     }
 
     fn with_runtime<D: Display + Send + Sync + 'static>(

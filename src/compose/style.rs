@@ -137,27 +137,29 @@ struct BuiltinRow {
     size_peaks: [f64; 3],
 }
 
+/// single-thirds, the first built-in style (and the default).
+const SINGLE_THIRDS: BuiltinRow = BuiltinRow {
+    name: "single-thirds",
+    description: "one subject near a third point",
+    weights: (1.0, 0.0, 0.5),
+    thirds: (0.7, 0.3),
+    target: Target::Thirds,
+    circles: false,
+    size_peaks: SIZE_PEAKS,
+};
+
 /// The built-in styles: the four of `composition.md`, then `paper-strict`, which is
 /// single-thirds with the region-size peaks Xiong et al. 2017 print (0.8, not Liu et
 /// al.'s 0.82), for reproducing the paper's experiments.
 const BUILTIN_ROWS: [BuiltinRow; 5] = [
-    BuiltinRow {
-        name: "single-thirds",
-        description: "one subject near a third point",
-        weights: (1.0, 0.0, 0.5),
-        thirds: (0.7, 0.3),
-        target: Target::Thirds,
-        circles: false,
-        size_peaks: SIZE_PEAKS,
-    },
+    SINGLE_THIRDS,
     BuiltinRow {
         name: "single-center",
         description: "one subject at the centre",
         weights: (1.0, 1.0, 0.5),
         thirds: (0.0, 1.0),
         target: Target::Centre,
-        circles: false,
-        size_peaks: SIZE_PEAKS,
+        ..SINGLE_THIRDS
     },
     BuiltinRow {
         name: "group",
@@ -165,8 +167,7 @@ const BUILTIN_ROWS: [BuiltinRow; 5] = [
         weights: (0.5, 1.0, 0.5),
         thirds: (0.0, 1.0),
         target: Target::Centre,
-        circles: false,
-        size_peaks: SIZE_PEAKS,
+        ..SINGLE_THIRDS
     },
     BuiltinRow {
         name: "validation",
@@ -175,16 +176,13 @@ const BUILTIN_ROWS: [BuiltinRow; 5] = [
         thirds: (0.0, 0.0),
         target: Target::Centre,
         circles: true,
-        size_peaks: SIZE_PEAKS,
+        ..SINGLE_THIRDS
     },
     BuiltinRow {
         name: "paper-strict",
         description: "single-thirds with the paper's printed size peaks",
-        weights: (1.0, 0.0, 0.5),
-        thirds: (0.7, 0.3),
-        target: Target::Thirds,
-        circles: false,
         size_peaks: PAPER_SIZE_PEAKS,
+        ..SINGLE_THIRDS
     },
 ];
 
