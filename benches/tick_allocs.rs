@@ -11,7 +11,7 @@
 mod allocs;
 
 use allocs::{counted, portrait_truth};
-use skyframe::commands::setup;
+use skyframe::setup;
 use skyframe::flight::drive::Driver;
 use skyframe::flight::{Intent, Mode, Snapshot};
 use std::hint::black_box;

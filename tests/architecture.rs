@@ -1,10 +1,12 @@
 //! The house keeps its shape: each room's `mod.rs` says which rooms it may import
 //! (`//! Imports: a, b.` or `//! Imports: none.`), and this test reads every `crate::`
 //! path in the room's sources and fails on one its `mod.rs` does not allow, and on any
-//! cycle between rooms. The edge (`cli`, `commands`, `bench`, `main.rs`) may import
-//! anything; no room imports the edge. Inside the flight core's rooms (`flight`,
-//! `finder`) no file is over `MAX_FILE_LINES` and no function over `MAX_FN_LINES`, and
-//! nothing outside `flight` holds the core mutably (a sink gets a narrow context).
+//! cycle between rooms. The edge (`cli`, `commands`, `bench`, `setup`, `main.rs`) may
+//! import any room; no room imports the edge, and within the edge `bench` does not import
+//! `commands` (which runs it): what both need (`setup`) is a part of the edge of its own.
+//! Inside the flight core's rooms (`flight`, `finder`) no file is over `MAX_FILE_LINES`
+//! and no function over `MAX_FN_LINES`, and nothing outside `flight` holds the core
+//! mutably (a sink gets a narrow context).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
@@ -14,7 +16,7 @@ const ROOMS: [&str; 13] = [
     "assets", "compose", "config", "drone", "finder", "flight", "link", "plot", "proto", "record",
     "sim", "ui", "vision",
 ];
-const EDGE: [&str; 3] = ["cli", "commands", "bench"];
+const EDGE: [&str; 4] = ["cli", "commands", "bench", "setup"];
 
 fn src() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
@@ -151,6 +153,123 @@ fn no_room_imports_the_edge() {
             assert!(!to.contains(e), "src/{room} imports the edge `{e}`");
         }
     }
+}
+
+/// Every room or edge part a part of the edge names as `crate::x`, with the file and
+/// line (`part` is a folder, `src/part/`, or a file, `src/part.rs`).
+fn edge_imports(part: &str) -> Vec<(String, String)> {
+    let mut files = Vec::new();
+    let dir = src().join(part);
+    if dir.is_dir() {
+        sources(&dir, &mut files);
+    } else {
+        files.push(src().join(format!("{part}.rs")));
+    }
+    let mut out = Vec::new();
+    for f in files {
+        let text = fs::read_to_string(&f).unwrap();
+        for (to, line) in imports(&text) {
+            let at = format!("{}:{line}", f.strip_prefix(src()).unwrap().display());
+            out.push((to, at));
+        }
+    }
+    out
+}
+
+#[test]
+fn bench_does_not_import_commands_and_setup_imports_neither() {
+    // `commands bench` runs the benchmarks, so commands imports bench; never the other
+    // way round.
+    for (from, never) in [
+        ("bench", ["commands"].as_slice()),
+        ("setup", ["commands", "bench", "cli"].as_slice()),
+    ] {
+        let found = edge_imports(from);
+        assert!(!found.is_empty(), "src/{from} imports no room at all?");
+        let bad: Vec<String> = found
+            .iter()
+            .filter(|(to, _)| never.contains(&to.as_str()))
+            .map(|(to, at)| format!("{at} imports `{to}`"))
+            .collect();
+        assert!(bad.is_empty(), "\n{}", bad.join("\n"));
+    }
+}
+
+/// The error type of every `Result<T, E>` written in `code` (`E` as written).
+fn result_errors(code: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = code;
+    while let Some(i) = rest.find("Result<") {
+        let after = &rest[i + "Result<".len()..];
+        // The arguments up to the `>` that closes this `Result<`, split at the top-level
+        // commas.
+        let (mut depth, mut args, mut arg) = (0usize, Vec::new(), String::new());
+        for c in after.chars() {
+            match c {
+                '<' | '(' | '[' => depth += 1,
+                '>' | ')' | ']' if depth == 0 => break,
+                '>' | ')' | ']' => depth -= 1,
+                ',' if depth == 0 => {
+                    args.push(std::mem::take(&mut arg));
+                    continue;
+                }
+                _ => {}
+            }
+            arg.push(c);
+        }
+        args.push(arg);
+        if args.len() == 2 {
+            out.push(args[1].split_whitespace().collect::<Vec<_>>().join(" "));
+        }
+        rest = after;
+    }
+    out
+}
+
+/// Each library source's code before its unit tests (`#[cfg(test)]`), comments cut.
+fn library_code() -> Vec<(PathBuf, String)> {
+    let mut files = Vec::new();
+    sources(&src(), &mut files);
+    files
+        .into_iter()
+        .map(|f| {
+            let text = fs::read_to_string(&f).unwrap();
+            let code: Vec<&str> = text
+                .lines()
+                .take_while(|l| l.trim() != "#[cfg(test)]")
+                .map(|l| l.split("//").next().unwrap())
+                .collect();
+            (f, code.join("\n"))
+        })
+        .collect()
+}
+
+#[test]
+fn errors_are_types_that_keep_their_cause_not_strings() {
+    let mut found = Vec::new();
+    for (f, code) in library_code() {
+        let shown = f.strip_prefix(src()).unwrap().display().to_string();
+        for e in result_errors(&code) {
+            if e == "String" || e == "&str" || e == "&'static str" {
+                found.push(format!("{shown}: a Result<_, {e}>"));
+            }
+        }
+        for cut in ["map_err(|e| e.to_string())", "map_err(|x| x.to_string())"] {
+            if code.contains(cut) {
+                found.push(format!("{shown}: {cut} drops the cause"));
+            }
+        }
+    }
+    assert!(found.is_empty(), "\n{}", found.join("\n"));
+    // The reader sees through nesting and line breaks.
+    assert_eq!(
+        result_errors("fn f() -> Result<(Vec<u8>, Option<i32>),\n String> {}"),
+        vec!["String".to_string()]
+    );
+    assert_eq!(
+        result_errors("-> Result<HashMap<String, u8>, ConfigError>; std::io::Result<()>"),
+        vec!["ConfigError".to_string()]
+    );
 }
 
 #[test]

@@ -7,7 +7,7 @@
 mod allocs;
 
 use allocs::{counted, portrait_truth};
-use skyframe::commands::setup;
+use skyframe::setup;
 
 #[test]
 fn publishing_does_not_copy_the_events_and_reading_the_snapshot_allocates_nothing() {

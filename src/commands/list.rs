@@ -3,7 +3,7 @@
 //! for scripts.
 
 use super::table::{Align, Table};
-use super::Failure;
+use super::{Context, Failure, FailureKind};
 use crate::cli::{ListArgs, ListWhat};
 use crate::config::styles::{self, StyleSource};
 use crate::config::ConfigError;
@@ -28,7 +28,7 @@ pub fn run(args: &ListArgs) -> Result<String, Failure> {
         ListWhat::Paths => list_paths(),
     };
     if args.json {
-        serde_json::to_string_pretty(&value).map_err(|e| Failure::Runtime(e.to_string()))
+        serde_json::to_string_pretty(&value).runtime("cannot write the list as JSON")
     } else {
         Ok(text)
     }
@@ -130,7 +130,8 @@ fn list_styles() -> (String, Value) {
 /// The photo folder's photos, newest first; a broken sidecar is a warning on stderr.
 fn list_photos() -> Result<(String, Value), Failure> {
     let dir = crate::record::photos::default_dir();
-    let cat = crate::record::catalogue::list(&dir).map_err(|e| Failure::Runtime(e.to_string()))?;
+    let cat =
+        crate::record::catalogue::list(&dir).map_err(|e| Failure::of(FailureKind::Runtime, e))?;
     for (side, why) in &cat.broken {
         // stderr may be closed (`2>&-`): a failed write must not panic.
         let _ = writeln!(
@@ -164,7 +165,7 @@ fn list_photos() -> Result<(String, Value), Failure> {
             p.photo.display().to_string(),
         ]);
     }
-    let value = serde_json::to_value(&cat.photos).map_err(|e| Failure::Runtime(e.to_string()))?;
+    let value = serde_json::to_value(&cat.photos).runtime("cannot write the photos as JSON")?;
     let text = if cat.photos.is_empty() {
         format!("no photos in {} yet", dir.display())
     } else {
@@ -177,7 +178,8 @@ fn list_photos() -> Result<(String, Value), Failure> {
 /// stderr, and one with lines skipped says so in its row.
 fn list_recordings() -> Result<(String, Value), Failure> {
     let dir = crate::record::writer::default_dir();
-    let shelf = crate::record::shelf::list(&dir).map_err(|e| Failure::Runtime(e.to_string()))?;
+    let shelf =
+        crate::record::shelf::list(&dir).map_err(|e| Failure::of(FailureKind::Runtime, e))?;
     for (path, why) in &shelf.unreadable {
         let _ = writeln!(
             std::io::stderr(),
@@ -215,7 +217,7 @@ fn list_recordings() -> Result<(String, Value), Failure> {
         ]);
     }
     let value =
-        serde_json::to_value(&shelf.recordings).map_err(|e| Failure::Runtime(e.to_string()))?;
+        serde_json::to_value(&shelf.recordings).runtime("cannot write the recordings as JSON")?;
     let text = if shelf.recordings.is_empty() {
         format!(
             "no recordings in {} yet (r records in flight; fly --record)",

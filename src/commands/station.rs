@@ -2,7 +2,7 @@
 //! table and the preview settings, asks the terminal what graphics it can show, starts
 //! the flight core on its own thread and hands over to the UI.
 
-use super::Failure;
+use super::{Failure, FailureKind};
 use crate::cli::FlyArgs;
 use crate::compose::Style;
 use crate::config::profiles::Profile;
@@ -47,15 +47,14 @@ pub fn run(
     let theme = themes::load(&args.theme, themes::no_color_env())?;
     let keys = KeyMap::from_settings(&profile.keys)?;
     if !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal() {
-        return Err(Failure::Input(
+        return Err(Failure::input(
             "the ground station needs a terminal on stdin and stdout; for scripts use \
-             `skyframe fly --headless --auto`"
-                .into(),
+             `skyframe fly --headless --auto`",
         ));
     }
     let choice = args.preview.unwrap_or(profile.preview.mode);
     let (painter, modes) = preview_modes(choice, theme.monochrome, theme.overlay);
-    crate::vision::use_single_threaded_opencv().map_err(|e| Failure::Runtime(e.to_string()))?;
+    crate::vision::use_single_threaded_opencv()?;
     // The styles keys 1 to 4 choose, with the user's files over the shipped ones: read
     // now, so a bad file is said before take-off and the flight core reads no file.
     let styles = Style::BUILTIN
@@ -66,8 +65,7 @@ pub fn run(
     let mut core = core;
     let recording = RecordingSink::new(Some(plan), &mut SinkContext::of(&mut core));
     let photos_dir = photos.dir().to_path_buf();
-    let photos = PhotoQueue::start(photos, false)
-        .map_err(|e| Failure::Runtime(format!("the photo writer did not start: {e}")))?;
+    let photos = PhotoQueue::start(photos, false).map_err(crate::setup::SetupError::PhotoWriter)?;
     let live = LiveFlight::spawn_with(
         core,
         Some(Box::new(photos)),
@@ -90,7 +88,7 @@ pub fn run(
         styles,
         photos_dir: photos_dir.clone(),
     };
-    let ending = ui::run(setup).map_err(Failure::cause)?;
+    let ending = ui::run(setup).map_err(|e| Failure::of(FailureKind::Runtime, e))?;
     let kept = photos_kept(snapshots.borrow().photos, &photos_dir);
     match ending {
         Ending::Quit => Ok((format!("skyframe: landed, bye; {kept}"), 0)),

@@ -7,6 +7,7 @@ mod summary;
 
 use super::capture::PhotoSink;
 use super::drive::Driver;
+use super::headless_error::HeadlessError;
 use super::sink::FlightSink;
 use super::{FlightCore, Intent, Mode, Phase, Snapshot};
 use crate::compose::{Layout, Score, ScoreReport};
@@ -131,21 +132,21 @@ pub fn run(
     photos: Option<&mut dyn PhotoSink>,
     opts: &HeadlessOptions,
     label: FlightLabel,
-) -> std::io::Result<FlightReport> {
+) -> Result<FlightReport, HeadlessError> {
     run_recorded(core, photos, opts, label, None)
 }
 
 /// Waits for a real drone's first telemetry (the simulator is there at once).
-fn wait_for_link(core: &mut FlightCore, dt: f64) -> std::io::Result<()> {
+fn wait_for_link(core: &mut FlightCore, dt: f64) -> Result<(), HeadlessError> {
     let hello_by = core.now() + HELLO_S;
     while !core.link_mut().ready() {
         if core.now() > hello_by {
-            return Err(std::io::Error::other(format!(
-                "no telemetry from {} within {HELLO_S:.0} s: is the drone (or `skyframe emulate`) there?",
-                core.link_mut().describe()
-            )));
+            return Err(HeadlessError::NoTelemetry {
+                link: core.link_mut().describe(),
+                seconds: HELLO_S,
+            });
         }
-        core.link_mut().advance(dt).map_err(std::io::Error::other)?;
+        core.link_mut().advance(dt)?;
     }
     Ok(())
 }
@@ -158,11 +159,12 @@ pub fn run_recorded(
     opts: &HeadlessOptions,
     label: FlightLabel,
     rec: Option<&mut dyn FlightSink>,
-) -> std::io::Result<FlightReport> {
+) -> Result<FlightReport, HeadlessError> {
     let dt = 1.0 / TICK_HZ;
     wait_for_link(core, dt)?;
     let reader = core.event_log().reader();
-    let mut summary = Summary::new(core.search().tau, opts.trace.as_ref(), reader)?;
+    let mut summary = Summary::new(core.search().tau, opts.trace.as_ref(), reader)
+        .map_err(|e| HeadlessError::trace(opts.trace.as_ref(), e))?;
     let mut sinks: Vec<&mut dyn FlightSink> = Vec::new();
     if let Some(r) = rec {
         sinks.push(r);
@@ -175,7 +177,7 @@ pub fn run_recorded(
     driver.give(Intent::TakeOff);
     let mut mission = Mission::new(opts, &mut driver);
     let last = loop {
-        let snap = driver.step(dt).map_err(std::io::Error::other)?;
+        let snap = driver.step(dt)?;
         if mission.after(&mut driver, &snap) {
             break snap;
         }
@@ -188,7 +190,9 @@ pub fn run_recorded(
     };
     drop(driver);
     summary.take_events();
-    summary.close()?;
+    summary
+        .close()
+        .map_err(|e| HeadlessError::trace(opts.trace.as_ref(), e))?;
     Ok(flight_report(&last, label, mission, summary))
 }
 

@@ -3,7 +3,7 @@
 //! `benches/tick_allocs.rs`, each including it with `#[path]` (a global allocator is one
 //! per binary, so no other test includes it).
 
-use skyframe::commands::setup::SimFlight;
+use skyframe::setup::SimFlight;
 use skyframe::compose::Style;
 use skyframe::config::settings::StrategyKind;
 use skyframe::sim::scene::Scene;
