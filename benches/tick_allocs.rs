@@ -11,9 +11,9 @@
 mod allocs;
 
 use allocs::{counted, portrait_truth};
-use skyframe::setup;
 use skyframe::flight::drive::Driver;
 use skyframe::flight::{Intent, Mode, Snapshot};
+use skyframe::setup;
 use std::hint::black_box;
 
 /// Allocations per call of `f`, over `n` calls.

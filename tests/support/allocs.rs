@@ -3,9 +3,9 @@
 //! `benches/tick_allocs.rs`, each including it with `#[path]` (a global allocator is one
 //! per binary, so no other test includes it).
 
-use skyframe::setup::SimFlight;
 use skyframe::compose::Style;
 use skyframe::config::settings::StrategyKind;
+use skyframe::setup::SimFlight;
 use skyframe::sim::scene::Scene;
 use skyframe::vision::{Detector, PipelineConfig};
 use std::alloc::{GlobalAlloc, Layout, System};
