@@ -217,3 +217,30 @@ fn a_headless_flight_whose_drone_never_speaks_exits_1_saying_so() {
         "{lines:#?}"
     );
 }
+
+#[test]
+fn a_serial_mavlink_address_is_refused_with_the_bridge_to_use() {
+    // This build has no serial transport: it says so, and how to reach a radio instead.
+    let home = tempfile::tempdir().unwrap();
+    let out = skyframe_in(
+        home.path(),
+        &[
+            "fly",
+            "--headless",
+            "--auto",
+            "--link",
+            "mavlink",
+            "--addr",
+            "serial:/dev/ttyUSB0:57600",
+        ],
+    );
+    assert_ne!(out.status.code(), Some(0));
+    let text = stderr_lines(&out).join("\n");
+    assert!(
+        text.contains("serial:/dev/ttyUSB0:57600: this build opens no serial port")
+            && text.contains("mavlink-routerd -e 127.0.0.1:14550 /dev/ttyUSB0:57600")
+            && text.contains("--addr udpin:127.0.0.1:14550"),
+        "{text}"
+    );
+    assert!(!text.contains("Protocol unsupported"), "{text}");
+}

@@ -89,26 +89,44 @@ impl Review {
         if self.image().is_some() {
             return;
         }
-        let path = entry.photo.clone();
-        match read(&path) {
+        match read(&entry.photo) {
             Ok(px) => {
                 self.image = Some((self.selected, px));
                 self.problem = None;
             }
             Err(why) => {
                 self.image = None;
-                self.problem = Some(format!("{}: {why}", path.display()));
+                self.problem = Some(why.to_string());
             }
         }
     }
 }
 
-fn read(path: &Path) -> Result<Pixels, String> {
+/// Why the selected photo could not be shown.
+#[derive(Debug, thiserror::Error)]
+pub enum PhotoError {
+    /// Its file could not be read.
+    #[error("{}: {source}", path.display())]
+    Read {
+        /// The photo.
+        path: PathBuf,
+        /// What the file system said.
+        source: std::io::Error,
+    },
+    /// It is not an image OpenCV decodes.
+    #[error(transparent)]
+    Decode(#[from] crate::vision::VisionError),
+}
+
+fn read(path: &Path) -> Result<Pixels, PhotoError> {
     use crate::config::input_file;
-    let bytes = input_file::read(path, input_file::IMAGE_MAX).map_err(|e| e.to_string())?;
-    let mat = crate::vision::image_file::decode(path, &bytes).map_err(|e| e.to_string())?;
-    let image = crate::vision::mat::from_mat(&mat).map_err(|e| e.to_string())?;
-    Ok(image.into())
+    let bytes =
+        input_file::read(path, input_file::IMAGE_MAX).map_err(|source| PhotoError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    let mat = crate::vision::image_file::decode(path, &bytes)?;
+    Ok(crate::vision::mat::from_mat(&mat)?.into())
 }
 
 #[cfg(test)]

@@ -1,7 +1,8 @@
 //! The MAVLink link. `--addr 127.0.0.1` (or any host) listens on UDP 14550 of the
 //! matching local interface, as a ground station does, locks onto the first vehicle it
 //! hears (`peer`) and answers only it; a connection string (`udpin:0.0.0.0:14550`,
-//! `udpout:HOST:PORT`, `tcpout:HOST:PORT`, `serial:PORT:BAUD`) is used as given. Video
+//! `udpout:HOST:PORT`, `tcpout:HOST:PORT`, `tcpin:HOST:PORT`) is used as given; `serial:` is
+//! refused with how to bridge a radio to UDP (the crate's serial transport is not built). Video
 //! is H.264 over RTP on UDP 5600. Receiving, the heartbeat and setpoint stream,
 //! commands with their acknowledgements, and the video are tasks on the links'
 //! runtime, ended when the link is dropped.
@@ -133,6 +134,17 @@ fn header() -> MavHeader {
     }
 }
 
+/// Why `serial:` is refused: the `mavlink` crate is built without its serial transport,
+/// so a telemetry radio is reached through a bridge to UDP.
+fn serial_refused(addr: &str) -> String {
+    format!(
+        "MAVLink {addr}: this build opens no serial port; bridge the radio to UDP (for \
+         example `mavlink-routerd -e 127.0.0.1:14550 /dev/ttyUSB0:57600`, or `mavproxy.py \
+         --master=/dev/ttyUSB0 --baudrate 57600 --out=udp:127.0.0.1:14550`) and give \
+         --addr udpin:127.0.0.1:14550"
+    )
+}
+
 /// The socket (or connection string) `addr` names, and how to show it.
 enum Endpoint {
     Udp(UdpSocket, UdpMode, SocketAddr),
@@ -144,9 +156,8 @@ fn endpoint(addr: &str) -> Result<Endpoint, LinkError> {
     let (mode, rest) = match addr.split_once(':') {
         Some(("udpin", r)) => (UdpMode::Udpin, r.to_string()),
         Some(("udpout", r)) => (UdpMode::Udpout, r.to_string()),
-        Some((scheme, _))
-            if ["tcpin", "tcpout", "serial", "udpbcast", "file"].contains(&scheme) =>
-        {
+        Some(("serial", _)) => return Err(LinkError::Setup(serial_refused(addr))),
+        Some((scheme, _)) if ["tcpin", "tcpout", "udpbcast", "file"].contains(&scheme) => {
             return Ok(Endpoint::Other);
         }
         // A host or host:port: listen for it on the ground station port.

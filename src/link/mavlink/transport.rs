@@ -2,7 +2,7 @@
 //! the `mavlink` crate's, whose `udpin` mode answers whoever sent last: every datagram
 //! is read whole into frames (each checksum checked by the crate's reader) together
 //! with the address it came from, so that the peer lock can tell the vehicle from
-//! strangers, and frames go only to the vehicle's address. TCP and serial carry one
+//! strangers, and frames go only to the vehicle's address. TCP carries one
 //! peer by construction and keep the crate's connection.
 
 use crate::proto::mavlink::common::MavMessage;
@@ -16,7 +16,7 @@ use tokio::net::UdpSocket;
 
 /// Frames read from one datagram at most; the rest of it is dropped.
 const MAX_FRAMES: usize = 64;
-/// The address the frames of a TCP or serial link are said to come from.
+/// The address the frames of a TCP link are said to come from.
 pub const STREAM_PEER: SocketAddr =
     SocketAddr::new(std::net::IpAddr::V4(std::net::Ipv4Addr::UNSPECIFIED), 0);
 
@@ -72,7 +72,7 @@ pub enum Transport {
         /// The station's sequence number.
         sequence: AtomicU8,
     },
-    /// The crate's connection (TCP, serial).
+    /// The crate's connection (TCP).
     Stream(Arc<mavlink::AsyncConnection<MavMessage>>),
 }
 
