@@ -31,7 +31,7 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 /// The camera resolution every clip is also run at.
-pub const HD: (i32, i32) = (1280, 720);
+pub(crate) const HD: (i32, i32) = (1280, 720);
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -360,7 +360,7 @@ fn cell(o: &Outcome, max_time: f64) -> String {
 
 /// The seconds to the first photo of `a` and `b` on the experiments where both took
 /// one, in experiment order.
-pub fn both_captured(r: &PaperReport, a: StrategyKind, b: StrategyKind) -> Vec<(f64, f64)> {
+pub(crate) fn both_captured(r: &PaperReport, a: StrategyKind, b: StrategyKind) -> Vec<(f64, f64)> {
     let first = |exp: &str, k: StrategyKind| {
         r.rows
             .iter()

@@ -21,10 +21,10 @@ use std::time::Instant;
 
 /// Labelled faces at least this tall (px) count toward recall: the set holds faces from
 /// 20 px up (`small_faces.jpg`), the size of a person 7 m away at 1280x720 and 80 degrees.
-pub const MIN_FACE_PX: f64 = 20.0;
+pub(crate) const MIN_FACE_PX: f64 = 20.0;
 
 /// The labels file a photo folder must hold.
-pub const LABELS: &str = "faces.toml";
+pub(crate) const LABELS: &str = "faces.toml";
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -103,7 +103,7 @@ pub fn rect(b: &[f64; 4]) -> Rect {
 }
 
 /// The first of the labelled boxes without a finite position and a positive size.
-pub fn bad_box(lists: [&Vec<[f64; 4]>; 3]) -> Option<&[f64; 4]> {
+pub(crate) fn bad_box(lists: [&Vec<[f64; 4]>; 3]) -> Option<&[f64; 4]> {
     lists
         .into_iter()
         .flatten()

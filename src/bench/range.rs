@@ -24,11 +24,11 @@ use serde::Serialize;
 
 /// Frames each view is searched for: one second at 30 frames a second, as a searching
 /// flight sees a person come into view.
-pub const FRAMES: usize = 30;
+pub(crate) const FRAMES: usize = 30;
 /// The recall a distance needs to be within range.
-pub const RECALL: f64 = 0.9;
+pub(crate) const RECALL: f64 = 0.9;
 /// The distances measured, m.
-pub const DISTANCES: [f64; 12] = [
+pub(crate) const DISTANCES: [f64; 12] = [
     3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0,
 ];
 

@@ -24,7 +24,7 @@ use std::time::Instant;
 const CAMERA_FRAME: std::time::Duration = std::time::Duration::from_nanos(33_333_333);
 
 /// Faces at least this tall (full resolution) count toward recall.
-pub const MIN_FACE_PX: f64 = 40.0;
+pub(crate) const MIN_FACE_PX: f64 = 40.0;
 
 /// Per-frame latency percentiles, milliseconds.
 #[derive(Debug, Clone, Serialize)]
@@ -89,7 +89,7 @@ pub struct VisionReport {
 }
 
 /// The `p` quantile (0 to 1) of sorted values, nearest rank; 0 for none.
-pub fn percentile(sorted: &[f64], p: f64) -> f64 {
+pub(crate) fn percentile(sorted: &[f64], p: f64) -> f64 {
     if sorted.is_empty() {
         return 0.0;
     }
@@ -98,7 +98,7 @@ pub fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 /// Counts (found, true, false) for one frame.
-pub fn match_faces(truth: &[Rect], seen: &[Rect]) -> (usize, usize, usize) {
+pub(crate) fn match_faces(truth: &[Rect], seen: &[Rect]) -> (usize, usize, usize) {
     let counted: Vec<&Rect> = truth.iter().filter(|t| t.h >= MIN_FACE_PX).collect();
     let found = counted
         .iter()

@@ -24,7 +24,7 @@ use crate::vision::Detector;
 use std::io::Write;
 
 /// Parses `X,Y,Z,YAW_DEG`.
-pub fn parse_start(text: &str) -> Result<Pose, Failure> {
+pub(crate) fn parse_start(text: &str) -> Result<Pose, Failure> {
     let v: Vec<f64> = text
         .split(',')
         .map(|p| p.trim().parse::<f64>())

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 /// The largest the log grows before it is rotated.
-pub const MAX_BYTES: u64 = 8 * 1024 * 1024;
+pub(crate) const MAX_BYTES: u64 = 8 * 1024 * 1024;
 
 static PATH: OnceLock<PathBuf> = OnceLock::new();
 /// Keeps the log's writer thread for the life of the process; `flush` drops it.
@@ -28,7 +28,7 @@ static GUARD: std::sync::Mutex<Option<tracing_appender::non_blocking::WorkerGuar
 /// A log file shared by every process that appends to it: each line begins with the
 /// writer's `prefix`, and past `max` bytes it is rotated, once, by whichever process
 /// gets there first.
-pub struct RotatingFile {
+pub(crate) struct RotatingFile {
     path: PathBuf,
     file: File,
     max: u64,

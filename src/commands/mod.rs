@@ -18,7 +18,7 @@ pub mod table;
 pub use failure::{Context, Failure, FailureKind};
 
 /// `v` as one line of JSON, for a command's `--json`.
-pub fn to_json(v: &impl serde::Serialize) -> Result<String, Failure> {
+pub(crate) fn to_json(v: &impl serde::Serialize) -> Result<String, Failure> {
     serde_json::to_string(v).runtime("cannot write the report as JSON")
 }
 

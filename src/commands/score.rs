@@ -14,7 +14,7 @@ use std::path::Path;
 
 /// The detector a command runs with, why (when `auto` chose), and the pipeline's settings.
 #[derive(Debug, Clone)]
-pub struct Chosen {
+pub(crate) struct Chosen {
     /// The detector.
     pub detector: Detector,
     /// What `auto` chose and why, for the event log.
@@ -26,7 +26,10 @@ pub struct Chosen {
 /// The detector and vision settings the command line asks for, over a profile's: the
 /// model is `--model`, else the profile's, else the data folder's; `auto` takes YuNet when
 /// that file is there, else Haar.
-pub fn choose_vision(v: &VisionArgs, profile: Option<&VisionSettings>) -> Result<Chosen, Failure> {
+pub(crate) fn choose_vision(
+    v: &VisionArgs,
+    profile: Option<&VisionSettings>,
+) -> Result<Chosen, Failure> {
     let mut cfg = pipeline_config_of(v)?;
     let model = v
         .model
@@ -71,7 +74,7 @@ pub fn choose_vision(v: &VisionArgs, profile: Option<&VisionSettings>) -> Result
 
 /// The vision configuration the command line asks for, on pixels (not `--detector truth`,
 /// which only a simulated flight has).
-pub fn pipeline_config(v: &VisionArgs) -> Result<PipelineConfig, Failure> {
+pub(crate) fn pipeline_config(v: &VisionArgs) -> Result<PipelineConfig, Failure> {
     let chosen = choose_vision(v, None)?;
     if chosen.detector == Detector::Truth {
         return Err(Failure::input(

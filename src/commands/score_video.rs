@@ -13,7 +13,7 @@ use std::io::{IsTerminal, Write};
 use std::path::Path;
 
 /// Kept frames are at least this far apart, seconds.
-pub const MIN_GAP_S: f64 = 1.0;
+pub(crate) const MIN_GAP_S: f64 = 1.0;
 
 /// One kept frame.
 #[derive(Debug, Clone, Serialize)]
@@ -100,7 +100,7 @@ impl Progress {
 
 /// The frames to keep: best E first, each at least `gap` frames from every one kept
 /// before it, at most `n`, and only frames with a subject to compose (E above 0).
-pub fn pick_best(scores: &[f64], n: usize, gap: u64) -> Vec<usize> {
+pub(crate) fn pick_best(scores: &[f64], n: usize, gap: u64) -> Vec<usize> {
     let mut order: Vec<usize> = (0..scores.len()).filter(|&i| scores[i] > 0.0).collect();
     order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(a.cmp(&b)));
     let mut kept: Vec<usize> = Vec::with_capacity(n);

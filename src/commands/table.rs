@@ -3,7 +3,7 @@
 
 /// How a column's cells line up.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Align {
+pub(crate) enum Align {
     /// Text, flush left.
     Left,
     /// Numbers, flush right.
@@ -12,7 +12,7 @@ pub enum Align {
 
 /// A table being built: a header row, then rows of the same number of cells.
 #[derive(Debug, Clone)]
-pub struct Table {
+pub(crate) struct Table {
     columns: Vec<(String, Align)>,
     rows: Vec<Vec<String>>,
 }

@@ -4,13 +4,13 @@ use super::geometry::{Point, Rect, Segment};
 use super::style::{Style, POWER_POINTS};
 
 /// The Gaussian falloff g(d, s) = exp(-d^2 / (2 s^2)).
-pub fn gauss(d: f64, s: f64) -> f64 {
+pub(crate) fn gauss(d: f64, s: f64) -> f64 {
     (-(d * d) / (2.0 * s * s)).exp()
 }
 
 /// A subject reduced to what the terms need, in normalised coordinates.
 #[derive(Debug, Clone, Copy)]
-pub struct Mass {
+pub(crate) struct Mass {
     /// Clipped box area as a fraction of the image.
     pub area: f64,
     /// area x weight.
@@ -104,7 +104,7 @@ pub fn e_rs(masses: &[Mass], style: &Style) -> f64 {
 }
 
 /// The weighted mean of the terms that are defined and have weight > 0.
-pub fn weighted_mean(terms: &[(f64, Option<f64>)]) -> Option<f64> {
+pub(crate) fn weighted_mean(terms: &[(f64, Option<f64>)]) -> Option<f64> {
     let (num, den) = terms
         .iter()
         .filter(|(w, _)| *w > 0.0)

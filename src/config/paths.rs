@@ -46,7 +46,7 @@ pub fn installed_model() -> PathBuf {
 pub const MODEL_FILE: &str = "face_detection_yunet_2023mar.onnx";
 
 /// The user's folder of style files: `<config>/styles`.
-pub fn user_styles_dir() -> Option<PathBuf> {
+pub(crate) fn user_styles_dir() -> Option<PathBuf> {
     user_config_dir().map(|d| d.join("styles"))
 }
 

@@ -15,7 +15,7 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 
 /// The profiles shipped in `profiles/`, compiled in.
-pub const SHIPPED: [(&str, &str); 5] = [
+pub(crate) const SHIPPED: [(&str, &str); 5] = [
     ("sim", include_str!("../../profiles/sim.toml")),
     ("ardrone", include_str!("../../profiles/ardrone.toml")),
     ("tello", include_str!("../../profiles/tello.toml")),

@@ -19,7 +19,7 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// The style files shipped in `profiles/styles/`, compiled in.
-pub const SHIPPED: [(&str, &str); 5] = [
+pub(crate) const SHIPPED: [(&str, &str); 5] = [
     (
         "single-thirds",
         include_str!("../../profiles/styles/single-thirds.toml"),
@@ -302,7 +302,7 @@ fn entry(kind: &Kind, name: &str) -> Result<StyleEntry, ConfigError> {
 
 /// Loads the style `arg` names: a built-in or user style by name, or a file by path,
 /// with the user's folder at `user_dir`.
-pub fn load_in(arg: &str, user_dir: Option<&Path>) -> Result<Style, ConfigError> {
+pub(crate) fn load_in(arg: &str, user_dir: Option<&Path>) -> Result<Style, ConfigError> {
     layers::resolve(&kind(user_dir), arg)
 }
 
@@ -312,7 +312,7 @@ pub fn load(arg: &str) -> Result<Style, ConfigError> {
 }
 
 /// Every style that `--style NAME` can reach, in the folder `user_dir`.
-pub fn list_in(user_dir: Option<&Path>) -> Vec<Result<StyleEntry, ConfigError>> {
+pub(crate) fn list_in(user_dir: Option<&Path>) -> Vec<Result<StyleEntry, ConfigError>> {
     let kind = kind(user_dir);
     kind.names().iter().map(|n| entry(&kind, n)).collect()
 }

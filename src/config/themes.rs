@@ -11,7 +11,7 @@ use ratatui::style::Color;
 use serde::Deserialize;
 
 /// The themes shipped in `themes/`, compiled in.
-pub const SHIPPED: [(&str, &str); 4] = [
+pub(crate) const SHIPPED: [(&str, &str); 4] = [
     ("dark", include_str!("../../themes/dark.toml")),
     ("light", include_str!("../../themes/light.toml")),
     ("sunlight", include_str!("../../themes/sunlight.toml")),

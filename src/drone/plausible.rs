@@ -8,13 +8,13 @@ use super::Telemetry;
 /// Largest horizontal speed believed, m/s (racing quads aside, camera drones stay under 25).
 pub const MAX_SPEED_M_S: f64 = 40.0;
 /// Largest climb or descent rate believed, m/s (a free fall from 100 m reaches 44).
-pub const MAX_CLIMB_M_S: f64 = 50.0;
+pub(crate) const MAX_CLIMB_M_S: f64 = 50.0;
 /// Altitude above the take-off point believed, m.
-pub const ALTITUDE_M: (f64, f64) = (-100.0, 1000.0);
+pub(crate) const ALTITUDE_M: (f64, f64) = (-100.0, 1000.0);
 /// Roll and pitch believed, degrees (a flip goes all the way round).
-pub const MAX_TILT_DEG: f64 = 180.0;
+pub(crate) const MAX_TILT_DEG: f64 = 180.0;
 /// Distance from the local origin believed, m.
-pub const MAX_POSITION_M: f64 = 10_000.0;
+pub(crate) const MAX_POSITION_M: f64 = 10_000.0;
 
 /// Why a sample is not believed: the quantity, the value and the range, in words.
 pub fn implausible(t: &Telemetry) -> Option<String> {

@@ -6,11 +6,11 @@ use super::{wrap_deg, View};
 use crate::drone::{body_axes, Pose, Stick};
 
 /// Within these of the target an axis counts as there: z m, lateral m, yaw deg, forward m.
-pub const TOLERANCE: [f64; 4] = [0.05, 0.08, 1.5, 0.08];
+pub(crate) const TOLERANCE: [f64; 4] = [0.05, 0.08, 1.5, 0.08];
 /// Seconds the drone must stay within tolerance and slow before the pose is reached.
-pub const SETTLE_S: f64 = 0.25;
+pub(crate) const SETTLE_S: f64 = 0.25;
 /// Slower than this (m/s) counts as stopped.
-pub const STOPPED: f64 = 0.08;
+pub(crate) const STOPPED: f64 = 0.08;
 
 /// Pose errors in the body frame: dz, dlateral, dyaw, dforward.
 pub fn errors(target: Pose, pose: Pose) -> [f64; 4] {
@@ -26,7 +26,7 @@ pub fn errors(target: Pose, pose: Pose) -> [f64; 4] {
 
 /// The stick that closes the body-frame errors `e` (dz, dlat, dyaw, dfwd), with velocity
 /// feedback on the horizontal axes; axes not in `active` are held at hover.
-pub fn stick_for(e: [f64; 4], view: &View, active: [bool; 4]) -> Stick {
+pub(crate) fn stick_for(e: [f64; 4], view: &View, active: [bool; 4]) -> Stick {
     let (fwd, right) = body_axes(view.pose.yaw_deg);
     let v_fwd = view.velocity[0] * fwd[0] + view.velocity[1] * fwd[1];
     let v_right = view.velocity[0] * right[0] + view.velocity[1] * right[1];
@@ -55,16 +55,16 @@ pub fn stick_for(e: [f64; 4], view: &View, active: [bool; 4]) -> Stick {
 }
 
 /// A move that ends faster than this along its axis, m/s, is braked.
-pub const BRAKE_FROM: f64 = 0.15;
+pub(crate) const BRAKE_FROM: f64 = 0.15;
 /// Horizontal speeds (m/s) under this end a brake.
-pub const BRAKE_ABOVE: f64 = 0.04;
+pub(crate) const BRAKE_ABOVE: f64 = 0.04;
 /// Stick per unit of speed (as a fraction of the top speed) when braking.
 const BRAKE_GAIN: f64 = 2.0;
 
 /// Braking at the end of a move: a stick-free drone only slows by drag (a second or
 /// more), a braked one in a fraction of that, so a view that is reached is also held.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Brake {
+pub(crate) struct Brake {
     /// Lateral, forward: a move along the axis has ended and the drone still drifts.
     engaged: [bool; 2],
 }

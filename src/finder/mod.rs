@@ -162,7 +162,7 @@ pub fn make(kind: StrategyKind, params: SearchParams) -> Box<dyn Strategy> {
 }
 
 /// Degrees wrapped into (-180, 180].
-pub fn wrap_deg(a: f64) -> f64 {
+pub(crate) fn wrap_deg(a: f64) -> f64 {
     let w = a.rem_euclid(360.0);
     if w > 180.0 {
         w - 360.0

@@ -8,7 +8,7 @@
 
 /// What the optimiser is doing, for display.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Operation {
+pub(crate) enum Operation {
     /// Evaluating the starting vertices.
     Initial,
     /// Trying the reflected point.
@@ -42,7 +42,7 @@ impl Operation {
 
 /// A bounded Nelder-Mead minimiser over `N` dimensions.
 #[derive(Debug, Clone)]
-pub struct NelderMead<const N: usize> {
+pub(crate) struct NelderMead<const N: usize> {
     lower: [f64; N],
     upper: [f64; N],
     f_tol: f64,
@@ -286,7 +286,9 @@ impl<const N: usize> NelderMead<N> {
         self.op = Operation::Shrink;
     }
 
-    /// Runs the whole search on a function that can be called directly.
+    /// Runs the whole search on a function that can be called directly (the tests'
+    /// way; the flight asks and tells one point at a time).
+    #[cfg(test)]
     pub fn minimize(
         mut self,
         mut f: impl FnMut(&[f64; N]) -> f64,

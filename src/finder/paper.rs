@@ -24,19 +24,19 @@ use crate::config::settings::{SearchParams, StrategyKind};
 use crate::drone::{Axis, Pose, Stick};
 
 /// Seconds one step's stick is held (D2).
-pub const STEP_S: f64 = 0.5;
+pub(crate) const STEP_S: f64 = 0.5;
 /// While E rises the next step is this fraction of the last (D3).
-pub const SHRINK_ON_RISE: f64 = 0.7;
+pub(crate) const SHRINK_ON_RISE: f64 = 0.7;
 /// When E does not rise the next step goes the other way, this fraction of the last (D3).
-pub const SHRINK_ON_FALL: f64 = 0.5;
+pub(crate) const SHRINK_ON_FALL: f64 = 0.5;
 /// An axis is done once its step is smaller than this (D4).
-pub const SMALLEST_STEP: f64 = 0.03;
+pub(crate) const SMALLEST_STEP: f64 = 0.03;
 /// E counts as risen when it gained more than this (D5).
-pub const RISE: f64 = 0.002;
+pub(crate) const RISE: f64 = 0.002;
 /// Most seconds to wait for the drone to stop after a step (D2).
-pub const SETTLE_MAX_S: f64 = 1.5;
+pub(crate) const SETTLE_MAX_S: f64 = 1.5;
 /// The axes in the order they are searched, one at a time (D1).
-pub const ORDER: [Axis; 4] = [Axis::Yaw, Axis::Throttle, Axis::Pitch, Axis::Roll];
+pub(crate) const ORDER: [Axis; 4] = [Axis::Yaw, Axis::Throttle, Axis::Pitch, Axis::Roll];
 
 /// What the drone is doing.
 #[derive(Debug, Clone)]

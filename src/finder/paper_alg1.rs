@@ -23,9 +23,9 @@ use crate::config::settings::{SearchParams, StrategyKind};
 use crate::drone::Stick;
 
 /// A term counts as changed when it moved by more than this since the last frame.
-pub const CHANGED: f64 = 1e-4;
+pub(crate) const CHANGED: f64 = 1e-4;
 /// Line 7's starting stick magnitude.
-pub const START: f64 = 0.25;
+pub(crate) const START: f64 = 0.25;
 
 /// What Algorithm 1 measures on one frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,7 +131,7 @@ impl Measure {
 }
 
 /// Which of the three terms the style scores: (E_RT, E_VB, E_RS).
-pub fn scored_terms(style: &Style, score: &Score) -> [bool; 3] {
+pub(crate) fn scored_terms(style: &Style, score: &Score) -> [bool; 3] {
     [
         style.weights.rt > 0.0 && score.e_rt.is_some(),
         style.weights.vb > 0.0 && score.e_vb.is_some(),

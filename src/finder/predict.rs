@@ -14,15 +14,15 @@ use crate::compose::{score, Layout, Point, Rect, Segment, Subject};
 /// Assumed height of the face box the cascade finds, m.
 pub const FACE_BOX_M: f64 = 0.20;
 /// Assumed height of a subject with no face, m.
-pub const OBJECT_M: f64 = 0.9;
+pub(crate) const OBJECT_M: f64 = 0.9;
 /// Closest the plan may bring the drone to a subject, m.
-pub const MIN_DISTANCE_M: f64 = 1.2;
+pub(crate) const MIN_DISTANCE_M: f64 = 1.2;
 /// Cost per unit of move: dz m, dlateral m, dyaw deg, dforward m.
-pub const MOVE_COST: [f64; 4] = [0.004, 0.03, 0.0004, 0.006];
+pub(crate) const MOVE_COST: [f64; 4] = [0.004, 0.03, 0.0004, 0.006];
 
 /// A move in the body frame: dz (m, up), dlateral (m, right), dyaw (deg, clockwise),
 /// dforward (m).
-pub type Move = [f64; 4];
+pub(crate) type Move = [f64; 4];
 
 /// The distance of a subject, m, from its size in the image.
 pub fn distance(s: &Subject, cam: &CameraModel) -> f64 {
@@ -74,7 +74,7 @@ impl Projector {
 
 /// The layout predicted after `mv`; `None` if a subject would come too close or leave
 /// the frame.
-pub fn predict(layout: &Layout, cam: &CameraModel, mv: Move) -> Option<Layout> {
+pub(crate) fn predict(layout: &Layout, cam: &CameraModel, mv: Move) -> Option<Layout> {
     let p = Projector::new(*cam, mv);
     let mut subjects = Vec::with_capacity(layout.subjects.len());
     for s in &layout.subjects {
@@ -136,7 +136,7 @@ pub fn predict(layout: &Layout, cam: &CameraModel, mv: Move) -> Option<Layout> {
 
 /// Smallest turn, degrees, worth a look at the mirrored view: a subject this close to
 /// the centre is framed the same from either side.
-pub const MIN_MIRROR_TURN_DEG: f64 = 8.0;
+pub(crate) const MIN_MIRROR_TURN_DEG: f64 = 8.0;
 
 /// The turn, degrees clockwise, that puts a lone subject's anchor as far on the other
 /// side of the frame's centre as it is now: the mirrored composition (a subject on the
@@ -145,7 +145,7 @@ pub const MIN_MIRROR_TURN_DEG: f64 = 8.0;
 ///
 /// The plan cannot score that view: what the turn brings into the frame (a building's
 /// edge, say) is not in the layout, so only flying there and looking tells.
-pub fn mirror_turn(
+pub(crate) fn mirror_turn(
     layout: &Layout,
     style: &crate::compose::Style,
     cam: &CameraModel,

@@ -24,27 +24,27 @@ use crate::config::settings::{SearchParams, StrategyKind};
 use crate::drone::Pose;
 
 /// Planned moves smaller than these are not flown: dz m, dlateral m, dyaw deg, dforward m.
-pub const DEADBAND: [f64; 4] = [0.05, 0.08, 1.2, 0.10];
+pub(crate) const DEADBAND: [f64; 4] = [0.05, 0.08, 1.2, 0.10];
 /// A planned turn this small (degrees) still counts as holding the view.
-pub const FOLLOW_TURN_DEG: f64 = 4.0;
+pub(crate) const FOLLOW_TURN_DEG: f64 = 4.0;
 /// Slower than this (m/s), with nothing planned, the drone holds the view: drag stops
 /// such a drift within a tenth of a metre.
-pub const HOLDING_SPEED: f64 = 0.15;
+pub(crate) const HOLDING_SPEED: f64 = 0.15;
 /// Seconds the plan must stay inside the dead band with the drone holding the view.
-pub const SETTLE_S: f64 = 0.3;
+pub(crate) const SETTLE_S: f64 = 0.3;
 /// Most seconds of servoing before it moves on to the refinement regardless.
-pub const MAX_SERVO_S: f64 = 12.0;
+pub(crate) const MAX_SERVO_S: f64 = 12.0;
 /// A full grid plan every this many plans (pattern search from the last plan between).
 const COARSE_EVERY: u32 = 10;
 /// A plan that gains less predicted E than this over staying put is not flown (0.008
 /// chattered on landscape with the cascade: 6 sign changes; 0.012 cost E elsewhere).
-pub const MIN_GAIN: f64 = 0.010;
+pub(crate) const MIN_GAIN: f64 = 0.010;
 /// Frames over which the usual number of subjects is remembered.
 const COUNT_MEMORY: usize = 15;
 /// Frames of E kept to judge the view by.
 const RECENT: usize = 5;
 /// Servoing this long without settling: take a run of frames above tau as converged.
-pub const BUFFETED_AFTER_S: f64 = 5.0;
+pub(crate) const BUFFETED_AFTER_S: f64 = 5.0;
 
 enum Stage {
     Servoing,
@@ -69,16 +69,16 @@ struct Probe {
 
 /// Settled above tau but under this, the servo looks at the mirrored view once before it
 /// captures (see `predict::mirror_turn`).
-pub const PROBE_BELOW: f64 = 0.98;
+pub(crate) const PROBE_BELOW: f64 = 0.98;
 /// Most seconds the look at the mirrored view may take.
-pub const MAX_PROBE_S: f64 = 4.0;
+pub(crate) const MAX_PROBE_S: f64 = 4.0;
 
 /// Settled this much below the best E seen, the servo flies back to where that was.
-pub const RETURN_MARGIN: f64 = 0.01;
+pub(crate) const RETURN_MARGIN: f64 = 0.01;
 /// Most seconds the refinement may take.
-pub const MAX_REFINE_S: f64 = 10.0;
+pub(crate) const MAX_REFINE_S: f64 = 10.0;
 /// Most seconds spent flying back to the best view.
-pub const MAX_RETURN_S: f64 = 4.0;
+pub(crate) const MAX_RETURN_S: f64 = 4.0;
 
 /// The servo strategy.
 pub struct Servo {

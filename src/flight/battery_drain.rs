@@ -5,9 +5,9 @@
 use std::collections::VecDeque;
 
 /// Seconds of readings the rate is fitted over.
-pub const DRAIN_WINDOW_S: f64 = 60.0;
+pub(crate) const DRAIN_WINDOW_S: f64 = 60.0;
 /// Seconds of readings needed before an estimate is given.
-pub const DRAIN_MIN_SPAN_S: f64 = 10.0;
+pub(crate) const DRAIN_MIN_SPAN_S: f64 = 10.0;
 /// A rate of drain below this, percent a second, gives no estimate (a battery that is
 /// not draining, or noise).
 const MIN_RATE_PCT_S: f64 = 1e-4;

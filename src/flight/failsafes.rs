@@ -8,7 +8,7 @@ use crate::drone::LinkHealth;
 
 /// How the battery stands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BatteryLevel {
+pub(crate) enum BatteryLevel {
     /// Above the warning.
     Good,
     /// At or below the warning.
@@ -23,7 +23,7 @@ const RECOVER_PCT: f64 = 5.0;
 
 /// What changed in the battery's standing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BatteryChange {
+pub(crate) enum BatteryChange {
     /// It fell to the warning.
     BecameLow,
     /// It fell to the landing threshold.
@@ -37,7 +37,7 @@ pub enum BatteryChange {
 /// `failsafe.battery_confirm_s`: one bad reading (a sagging cell under a climb, a
 /// corrupted or forged packet) neither lands the drone nor clears a warning.
 #[derive(Debug, Clone, Copy)]
-pub struct BatteryWatch {
+pub(crate) struct BatteryWatch {
     level: BatteryLevel,
     /// Since when the readings have been at or below the warning, the landing
     /// threshold, and `RECOVER_PCT` above the warning (link seconds).
@@ -100,7 +100,7 @@ impl BatteryWatch {
 
 /// What a failsafe asks of the core.
 #[derive(Debug, Clone, PartialEq)]
-pub enum FailsafeAction {
+pub(crate) enum FailsafeAction {
     /// Tell the operator.
     Say(EventKind, String),
     /// In auto: leave it, saying why, and hover now.
@@ -115,7 +115,7 @@ pub enum FailsafeAction {
 
 /// The link, battery and vision watches of one flight.
 #[derive(Debug, Clone)]
-pub struct Failsafes {
+pub(crate) struct Failsafes {
     settings: FailsafeSettings,
     link_lost: bool,
     battery: BatteryWatch,

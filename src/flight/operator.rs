@@ -52,7 +52,7 @@ impl Heartbeat {
 
 /// What the watch saw change.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum OperatorChange {
+pub(crate) enum OperatorChange {
     /// No beat for longer than the timeout (the silence so far, s).
     Lapsed(f64),
     /// Beats again after a lapse.
@@ -61,7 +61,7 @@ pub enum OperatorChange {
 
 /// The driver's side: reports a lapse once, and a resumption once.
 #[derive(Debug)]
-pub struct OperatorWatch {
+pub(crate) struct OperatorWatch {
     heart: Heartbeat,
     timeout: Duration,
     lapsed: bool,

@@ -90,7 +90,7 @@ impl Step {
 }
 
 /// The phases, the best view, the burst and the strategy of auto view finding.
-pub struct ViewFinder {
+pub(crate) struct ViewFinder {
     kind: StrategyKind,
     search: SearchParams,
     strategy: Box<dyn Strategy>,

@@ -14,7 +14,7 @@ pub const SILENT_AFTER_S: f64 = 1.0;
 /// The wall clock of a real link: `advance(dt)` waits until `dt` more has passed since
 /// the last goal, so the flight core's ticks keep pace with real time.
 #[derive(Debug, Clone)]
-pub struct WallClock {
+pub(crate) struct WallClock {
     start: Instant,
     goal: f64,
 }
@@ -46,13 +46,13 @@ impl WallClock {
 }
 
 /// Seconds of packets the loss figure is taken over.
-pub const LOSS_WINDOW_S: f64 = 5.0;
+pub(crate) const LOSS_WINDOW_S: f64 = 5.0;
 /// The loss window is kept in buckets this long.
 const LOSS_BUCKET: Duration = Duration::from_millis(250);
 
 /// Counters behind `LinkHealth`, shared by a link's tasks.
 #[derive(Debug)]
-pub struct Health {
+pub(crate) struct Health {
     opened: Instant,
     /// Packets that parsed.
     pub good: u64,
@@ -88,7 +88,7 @@ impl Default for Health {
 }
 
 /// A handle on shared health counters.
-pub type SharedHealth = Arc<Mutex<Health>>;
+pub(crate) type SharedHealth = Arc<Mutex<Health>>;
 
 impl Health {
     /// A packet parsed.
@@ -184,14 +184,6 @@ impl Health {
             .as_secs_f64()
     }
 
-    /// Seconds since the last video frame (or since the link opened).
-    pub fn video_silent_s(&self) -> f64 {
-        self.last_frame
-            .unwrap_or(self.opened)
-            .elapsed()
-            .as_secs_f64()
-    }
-
     /// The health as telemetry reports it.
     pub fn snapshot(&self) -> LinkHealth {
         let now = Instant::now();
@@ -263,7 +255,7 @@ pub fn resolve(addr: &str, default_port: u16) -> Result<SocketAddr, AddressError
 
 /// The local address to bind when talking to `peer`: loopback for a loopback peer (a
 /// test, an emulator on this machine), any interface otherwise.
-pub fn local_for(peer: &SocketAddr, port: u16) -> SocketAddr {
+pub(crate) fn local_for(peer: &SocketAddr, port: u16) -> SocketAddr {
     let ip = if peer.ip().is_loopback() {
         IpAddr::V4(Ipv4Addr::LOCALHOST)
     } else {
@@ -355,7 +347,7 @@ impl Wake {
 
 /// The next datagram from `peer`'s host into `buf`: its length. A failed read is counted
 /// bad and waited out a little; one from another host is counted foreign and skipped.
-pub async fn recv_from_host(
+pub(crate) async fn recv_from_host(
     sock: &tokio::net::UdpSocket,
     buf: &mut [u8],
     peer: &SocketAddr,
@@ -377,7 +369,7 @@ pub async fn recv_from_host(
 
 /// Stores `stick` as the one to send, and wakes the sender when it changed: a new
 /// stick (a key pressed, a hover after it) leaves at once, not at the next resend.
-pub fn set_stick(slot: &mut crate::drone::Stick, stick: crate::drone::Stick, wake: &Wake) {
+pub(crate) fn set_stick(slot: &mut crate::drone::Stick, stick: crate::drone::Stick, wake: &Wake) {
     let was = *slot;
     *slot = stick.clamped(1.0);
     if *slot != was {

@@ -91,7 +91,7 @@ pub trait DroneProtocol: Send + 'static {
 
 /// What a network link's tasks are started with: the runtime's tasks, the health
 /// counters, the sender's wake-up and the link's start.
-pub struct Kit {
+pub(crate) struct Kit {
     /// The link's tasks (sockets are made tokio sockets through it).
     pub tasks: LinkTasks,
     /// The link's health counters.

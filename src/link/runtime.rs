@@ -30,7 +30,7 @@ pub fn runtime() -> std::io::Result<&'static Runtime> {
 /// One link's tasks: spawned on the shared runtime, all cancelled together when this is
 /// dropped (the link's sockets close as their tasks end).
 #[derive(Debug)]
-pub struct LinkTasks {
+pub(crate) struct LinkTasks {
     handle: Handle,
     cancel: CancellationToken,
 }
@@ -64,11 +64,6 @@ impl LinkTasks {
     pub fn block_on<T>(&self, setup: impl Future<Output = T>) -> T {
         self.handle.block_on(setup)
     }
-
-    /// Whether the link has been dropped.
-    pub fn cancelled(&self) -> bool {
-        self.cancel.is_cancelled()
-    }
 }
 
 impl Drop for LinkTasks {
@@ -78,7 +73,10 @@ impl Drop for LinkTasks {
 }
 
 /// Makes a tokio socket of a bound std one (the runtime must be running, as it is).
-pub fn udp(tasks: &LinkTasks, sock: std::net::UdpSocket) -> std::io::Result<tokio::net::UdpSocket> {
+pub(crate) fn udp(
+    tasks: &LinkTasks,
+    sock: std::net::UdpSocket,
+) -> std::io::Result<tokio::net::UdpSocket> {
     sock.set_nonblocking(true)?;
     let _inside = tasks.handle.enter();
     tokio::net::UdpSocket::from_std(sock)

@@ -27,7 +27,7 @@ fn codec(e: impl std::fmt::Display) -> VideoError {
 }
 
 /// Annex-B H.264 in, BGR images out.
-pub struct H264Decoder {
+pub(crate) struct H264Decoder {
     dec: Decoder,
     rgb: Vec<u8>,
 }
@@ -69,13 +69,13 @@ impl H264Decoder {
 const QUEUED_UNITS: usize = 16;
 
 /// A link's newest decoded frame, shared by its decoder and the `Link` methods.
-pub type SharedSlot = Arc<Mutex<FrameSlot>>;
+pub(crate) type SharedSlot = Arc<Mutex<FrameSlot>>;
 
 /// Starts a decoder on the link's blocking pool: access units sent to the returned
 /// channel are decoded in order, each picture (stamped with the time since `started`)
 /// becomes the slot's newest frame, and `health` counts frames and units that would not
 /// decode. It ends when the sender is dropped, that is when the link's tasks end.
-pub fn start_decoder(
+pub(crate) fn start_decoder(
     tasks: &LinkTasks,
     health: SharedHealth,
     started: Instant,
@@ -104,7 +104,7 @@ pub fn start_decoder(
 
 /// The newest decoded frame of a link, numbered from 1 as they come.
 #[derive(Debug, Default)]
-pub struct FrameSlot {
+pub(crate) struct FrameSlot {
     frame: Option<crate::drone::Frame>,
     count: u64,
 }

@@ -8,21 +8,21 @@ use plotters::prelude::*;
 /// E.
 pub const E: RGBColor = RGBColor(20, 20, 20);
 /// E_RT and the throttle.
-pub const FIRST: RGBColor = RGBColor(31, 119, 180);
+pub(crate) const FIRST: RGBColor = RGBColor(31, 119, 180);
 /// E_VB and the roll.
-pub const SECOND: RGBColor = RGBColor(44, 160, 44);
+pub(crate) const SECOND: RGBColor = RGBColor(44, 160, 44);
 /// E_RS and the yaw (x_y).
-pub const THIRD: RGBColor = RGBColor(255, 127, 14);
+pub(crate) const THIRD: RGBColor = RGBColor(255, 127, 14);
 /// The pitch.
-pub const FOURTH: RGBColor = RGBColor(148, 103, 189);
+pub(crate) const FOURTH: RGBColor = RGBColor(148, 103, 189);
 /// The tilt.
-pub const FIFTH: RGBColor = RGBColor(140, 86, 75);
+pub(crate) const FIFTH: RGBColor = RGBColor(140, 86, 75);
 /// tau.
 pub const TAU: RGBColor = RGBColor(214, 39, 40);
 /// Convergence marks.
-pub const CONVERGED: RGBColor = RGBColor(23, 190, 207);
+pub(crate) const CONVERGED: RGBColor = RGBColor(23, 190, 207);
 /// Capture marks.
-pub const CAPTURED: RGBColor = RGBColor(214, 39, 40);
+pub(crate) const CAPTURED: RGBColor = RGBColor(214, 39, 40);
 
 /// A chart of f64 against f64.
 pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
@@ -128,7 +128,7 @@ pub fn line<'a, DB: DrawingBackend + 'a>(
 }
 
 /// The tau line across the chart, dashed.
-pub fn tau_line<'a, DB: DrawingBackend + 'a>(
+pub(crate) fn tau_line<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     tau: f64,
     x: (f64, f64),

@@ -13,7 +13,7 @@ pub const GCS_PORT: u16 = 14550;
 /// The port video arrives on.
 pub const VIDEO_PORT: u16 = 5600;
 /// Velocity and yaw rate only: positions, accelerations and yaw ignored (0x05C7).
-pub const VELOCITY_YAW_RATE: u16 = 0x05C7;
+pub(crate) const VELOCITY_YAW_RATE: u16 = 0x05C7;
 /// `MAV_CMD_COMPONENT_ARM_DISARM` param2 that disarms even in the air.
 pub const FORCE_DISARM: f32 = 21196.0;
 

@@ -3,14 +3,14 @@
 //! packet. The packetizer serves the emulator; the depacketizer the link.
 
 /// The dynamic payload type used for H.264.
-pub const PAYLOAD_TYPE: u8 = 96;
+pub(crate) const PAYLOAD_TYPE: u8 = 96;
 /// Largest RTP payload sent (fits a 1500-byte MTU with IP and UDP headers).
-pub const MAX_PAYLOAD: usize = 1400;
+pub(crate) const MAX_PAYLOAD: usize = 1400;
 const FU_A: u8 = 28;
 const STAP_A: u8 = 24;
 
 /// Splits Annex-B bytes into NAL units (start codes removed).
-pub fn nal_units(annexb: &[u8]) -> Vec<&[u8]> {
+pub(crate) fn nal_units(annexb: &[u8]) -> Vec<&[u8]> {
     let mut starts = Vec::new();
     let mut i = 0;
     while i + 3 <= annexb.len() {

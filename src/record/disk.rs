@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 const IDLE_EVERY: Duration = Duration::from_millis(500);
 
 /// What a writer thread does.
-pub trait DiskWork: Send + 'static {
+pub(crate) trait DiskWork: Send + 'static {
     /// What it is handed.
     type Job: Send + 'static;
     /// Does one job.
@@ -28,7 +28,7 @@ pub trait DiskWork: Send + 'static {
 type Busy = Arc<parking_lot::Mutex<Option<Instant>>>;
 
 /// A writer thread and the sending end of its queue.
-pub struct Writer<J> {
+pub(crate) struct Writer<J> {
     jobs: Option<SyncSender<J>>,
     busy: Busy,
     ended: Receiver<()>,

@@ -24,7 +24,7 @@ pub struct PhotoExif {
 }
 
 /// `YYYY:MM:DD HH:MM:SS`, EXIF's own date format, in UTC.
-pub fn exif_date(ms: i64) -> String {
+pub(crate) fn exif_date(ms: i64) -> String {
     let (days, ms) = (ms.div_euclid(86_400_000), ms.rem_euclid(86_400_000));
     let (y, m, d) = crate::drone::clock::civil(days);
     let s = ms / 1000;
@@ -93,7 +93,7 @@ pub fn metadata(e: &PhotoExif) -> Metadata {
 }
 
 /// Writes `e` into the JPEG in `jpeg`.
-pub fn embed(jpeg: &mut Vec<u8>, e: &PhotoExif) -> std::io::Result<()> {
+pub(crate) fn embed(jpeg: &mut Vec<u8>, e: &PhotoExif) -> std::io::Result<()> {
     metadata(e).write_to_vec(jpeg, FileExtension::JPEG)
 }
 

@@ -8,15 +8,15 @@ use crate::flight::{Event, Mode, Phase};
 use serde::{Deserialize, Serialize};
 
 /// The `format` value of `recording.json`.
-pub const FORMAT: &str = "skyframe-recording";
+pub(crate) const FORMAT: &str = "skyframe-recording";
 /// The version this build writes, and the newest it reads fully.
-pub const VERSION: u32 = 1;
+pub(crate) const VERSION: u32 = 1;
 /// The header file.
 pub const HEADER_FILE: &str = "recording.json";
 /// The line file.
 pub const LINES_FILE: &str = "events.jsonl";
 /// The frames folder.
-pub const FRAMES_DIR: &str = "frames";
+pub(crate) const FRAMES_DIR: &str = "frames";
 
 /// `recording.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

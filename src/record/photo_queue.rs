@@ -13,7 +13,7 @@ use std::sync::mpsc::{self, Receiver, Sender};
 use std::time::{Duration, Instant};
 
 /// How often a held photo is tried again.
-pub const RETRY_EVERY: Duration = Duration::from_secs(2);
+pub(crate) const RETRY_EVERY: Duration = Duration::from_secs(2);
 /// Photos waiting for the writer at most; more are refused (and the core says so).
 const QUEUE: usize = 8;
 /// A repeatable run waits this long for one photo's outcome before it goes on.

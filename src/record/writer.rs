@@ -16,15 +16,15 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// Below this much free space a recording does not start, or stops.
-pub const MIN_FREE_BYTES: u64 = 200 << 20;
+pub(crate) const MIN_FREE_BYTES: u64 = 200 << 20;
 /// JPEG quality of recorded frames (photos are kept at 93).
-pub const JPEG_QUALITY: i32 = 80;
+pub(crate) const JPEG_QUALITY: i32 = 80;
 /// Data is made durable at least this often.
-pub const SYNC_EVERY: Duration = Duration::from_secs(1);
+pub(crate) const SYNC_EVERY: Duration = Duration::from_secs(1);
 
 /// Why a recording could not start or go on.
 #[derive(Debug, thiserror::Error)]
-pub enum RecordError {
+pub(crate) enum RecordError {
     /// A file or folder failed.
     #[error("recording {}: {source}", path.display())]
     Io {
@@ -48,7 +48,7 @@ pub enum RecordError {
 
 /// Free bytes on the file system of `dir`, for an unprivileged writer (None if it
 /// cannot be told).
-pub fn free_bytes(dir: &Path) -> Option<u64> {
+pub(crate) fn free_bytes(dir: &Path) -> Option<u64> {
     use std::os::unix::ffi::OsStrExt;
     let path = std::ffi::CString::new(dir.as_os_str().as_bytes()).ok()?;
     // SAFETY: `path` is a NUL-terminated string and `st` a zeroed statvfs that the call
@@ -68,7 +68,7 @@ pub fn default_dir() -> PathBuf {
 }
 
 /// A recording being written.
-pub struct Recorder {
+pub(crate) struct Recorder {
     dir: PathBuf,
     lines: BufWriter<File>,
     last_sync: Instant,
@@ -216,7 +216,7 @@ impl Recorder {
 }
 
 /// What a recording's writer thread is handed.
-pub enum RecJob {
+pub(crate) enum RecJob {
     /// Start the recording in this folder, with this header.
     Create(PathBuf, Box<Header>),
     /// Lines to append.
@@ -229,7 +229,7 @@ pub enum RecJob {
 
 /// How a recording stands, as its writer thread tells it.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct RecState {
+pub(crate) struct RecState {
     /// The folder, once made.
     pub dir: Option<PathBuf>,
     /// Frames written.
@@ -241,10 +241,10 @@ pub struct RecState {
 }
 
 /// The shared view of a recording's state.
-pub type SharedRecState = std::sync::Arc<parking_lot::Mutex<RecState>>;
+pub(crate) type SharedRecState = std::sync::Arc<parking_lot::Mutex<RecState>>;
 
 /// A recording on its writer thread.
-pub struct RecordingWork {
+pub(crate) struct RecordingWork {
     rec: Option<Recorder>,
     state: SharedRecState,
 }
@@ -334,7 +334,7 @@ fn jpeg(image: &Image) -> std::io::Result<Vec<u8>> {
 }
 
 /// Writes to a temporary name, fsyncs, renames: the file is whole or absent.
-pub fn write_durably(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+pub(crate) fn write_durably(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

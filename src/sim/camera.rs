@@ -12,12 +12,12 @@ pub type V3 = Vector3<f64>;
 pub type V2 = Vector2<f64>;
 
 /// A ground vector at height `z`.
-pub fn lift(v: V2, z: f64) -> V3 {
+pub(crate) fn lift(v: V2, z: f64) -> V3 {
     V3::new(v.x, v.y, z)
 }
 
 /// Nothing nearer than this (m) in front of the lens is drawn.
-pub const NEAR: f64 = 0.05;
+pub(crate) const NEAR: f64 = 0.05;
 
 /// A camera in the world.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -30,13 +30,13 @@ pub enum FaultKind {
 }
 
 /// How hard a `push` shoves the drone sideways, m/s.
-pub const PUSH_M_S: f64 = 1.0;
+pub(crate) const PUSH_M_S: f64 = 1.0;
 
 /// Battery drain while a `battery-drain` fault is active, percent per second.
-pub const BATTERY_DRAIN_PCT_S: f64 = 10.0;
+pub(crate) const BATTERY_DRAIN_PCT_S: f64 = 10.0;
 /// The drill drains the battery no lower than this, percent: it drills the failsafes,
 /// not a drone falling out of the sky.
-pub const BATTERY_DRAIN_FLOOR_PCT: f64 = 5.0;
+pub(crate) const BATTERY_DRAIN_FLOOR_PCT: f64 = 5.0;
 
 impl FaultKind {
     /// Every fault, with its name and default duration (s; infinite: until the end).

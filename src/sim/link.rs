@@ -26,7 +26,7 @@ use std::time::{Duration, Instant};
 /// frames a second, 7 steps of 1/210 s), so every frame interval holds one frame: a step
 /// that does not divide it would take two frames in some intervals and none in others,
 /// and the one dropped would make 30 fps effectively 20.
-pub const PHYSICS_DT: f64 = 0.005;
+pub(crate) const PHYSICS_DT: f64 = 0.005;
 
 /// How the simulator runs.
 #[derive(Debug, Clone)]

@@ -40,7 +40,7 @@ pub fn evaluate(scene: &Scene, world: &World, style: &Style, pose: Pose) -> Scor
 /// Grid poses evaluated at most: a volume larger than the built-in scenes' (the
 /// largest takes 128,000) gets a coarser grid, so the oracle's cost is bounded whatever
 /// the volume (a scene's volume is bounded too: `scene` checks it).
-pub const GRID_BUDGET: usize = 200_000;
+pub(crate) const GRID_BUDGET: usize = 200_000;
 /// Pattern-search evaluations at most from each of the best grid points.
 const REFINE_BUDGET: usize = 4_000;
 /// Headings tried at each grid point.

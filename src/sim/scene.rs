@@ -95,7 +95,7 @@ pub struct SceneSubject {
 }
 
 /// How fast a subject turns, degrees a second.
-pub const TURN_RATE_DEG_S: f64 = 90.0;
+pub(crate) const TURN_RATE_DEG_S: f64 = 90.0;
 
 fn default_facing() -> f64 {
     180.0
@@ -192,7 +192,7 @@ pub struct Scene {
 }
 
 /// The face textures a person may wear.
-pub const FACES: [&str; 2] = ["astronaut", "hopper"];
+pub(crate) const FACES: [&str; 2] = ["astronaut", "hopper"];
 
 struct Check<'a> {
     file: &'a str,
@@ -223,7 +223,7 @@ impl Check<'_> {
 }
 
 /// The largest extent of a scene's flight volume on each axis (x, y, z), m.
-pub const MAX_EXTENT_M: [f64; 3] = [200.0, 200.0, 120.0];
+pub(crate) const MAX_EXTENT_M: [f64; 3] = [200.0, 200.0, 120.0];
 
 impl Scene {
     /// Parses and checks a scene; `file` names it in errors.

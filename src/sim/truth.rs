@@ -11,10 +11,10 @@ use crate::drone::Frame;
 use crate::vision::{Detector, SubjectSource, VisionError};
 
 /// A face is visible when the person faces within this angle of the camera, degrees.
-pub const MAX_FACE_ANGLE_DEG: f64 = 60.0;
+pub(crate) const MAX_FACE_ANGLE_DEG: f64 = 60.0;
 /// Beyond `MAX_FACE_ANGLE_DEG` and up to this angle the face is seen side-on, degrees;
 /// beyond it only the back of the head shows.
-pub const MAX_PROFILE_ANGLE_DEG: f64 = 120.0;
+pub(crate) const MAX_PROFILE_ANGLE_DEG: f64 = 120.0;
 
 fn bbox(points: &[(f64, f64)]) -> Rect {
     let (mut x0, mut y0, mut x1, mut y1) = (
@@ -138,7 +138,7 @@ pub fn subjects(cam: &Camera, world: &World) -> Vec<Subject> {
 }
 
 /// Clips a segment to the image (Liang-Barsky); `None` if nothing is inside.
-pub fn clip_segment(a: (f64, f64), b: (f64, f64), w: f64, h: f64) -> Option<Segment> {
+pub(crate) fn clip_segment(a: (f64, f64), b: (f64, f64), w: f64, h: f64) -> Option<Segment> {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let (mut t0, mut t1) = (0.0f64, 1.0f64);
     for (p, q) in [(-dx, a.0), (dx, w - a.0), (-dy, a.1), (dy, h - a.1)] {

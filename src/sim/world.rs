@@ -98,18 +98,18 @@ pub struct World {
 
 /// Half the width of a person across the arms, m (2.6 face boxes across, as
 /// `vision::body` estimates).
-pub const PERSON_HALF_WIDTH: f64 = 0.26;
+pub(crate) const PERSON_HALF_WIDTH: f64 = 0.26;
 /// Half a person's depth, m.
-pub const PERSON_HALF_DEPTH: f64 = 0.13;
+pub(crate) const PERSON_HALF_DEPTH: f64 = 0.13;
 
 /// Height of the face box the cascade finds, m (so a face 4 m away at 1280x720 and 80
 /// degrees is about 38 px).
 pub const FACE_BOX_M: f64 = 0.20;
 /// The face quad, in face boxes: 1.4 wide, 1.7 tall, the face box 0.2 from the left and
 /// 0.45 from the top.
-pub const FACE_QUAD: (f64, f64, f64, f64) = (1.4, 1.7, 0.2, 0.45);
+pub(crate) const FACE_QUAD: (f64, f64, f64, f64) = (1.4, 1.7, 0.2, 0.45);
 /// The face box within the face quad, as fractions (s0, t0, s1, t1).
-pub const FACE_BOX: (f64, f64, f64, f64) = (
+pub(crate) const FACE_BOX: (f64, f64, f64, f64) = (
     FACE_QUAD.2 / FACE_QUAD.0,
     FACE_QUAD.3 / FACE_QUAD.1,
     (FACE_QUAD.2 + 1.0) / FACE_QUAD.0,
@@ -118,13 +118,13 @@ pub const FACE_BOX: (f64, f64, f64, f64) = (
 
 /// Face textures after the portraits: the profile facing the quad's +s edge (the right
 /// side of a head), then its mirror (the left side).
-pub const PROFILE_RIGHT: usize = 2;
+pub(crate) const PROFILE_RIGHT: usize = 2;
 /// The mirrored profile, for the left side of a head.
-pub const PROFILE_LEFT: usize = 3;
+pub(crate) const PROFILE_LEFT: usize = 3;
 
 /// The profile face box within a side quad, as fractions (s0, t0, s1, t1): on the right
 /// side (`mirrored` false) the face looks toward s = 1, on the left toward s = 0.
-pub fn profile_box(mirrored: bool) -> (f64, f64, f64, f64) {
+pub(crate) fn profile_box(mirrored: bool) -> (f64, f64, f64, f64) {
     let [cx, cy, cw, ch] = PROFILE.crop;
     let [fx, fy, fw, fh] = PROFILE.face;
     let (s0, s1) = ((fx - cx) / cw, (fx + fw - cx) / cw);
@@ -137,7 +137,7 @@ pub fn profile_box(mirrored: bool) -> (f64, f64, f64, f64) {
 }
 
 /// The face box of a portrait's crop for the face quad, in source-image pixels.
-pub fn face_crop(face: [f64; 4]) -> Rect {
+pub(crate) fn face_crop(face: [f64; 4]) -> Rect {
     let [x, y, w, h] = face;
     Rect::new(
         x - FACE_QUAD.2 * w,

@@ -13,7 +13,7 @@ use std::collections::VecDeque;
 use std::path::PathBuf;
 
 /// Seconds of E the chart keeps.
-pub const HISTORY_S: f64 = 60.0;
+pub(crate) const HISTORY_S: f64 = 60.0;
 
 /// A question the operator must answer with `y`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

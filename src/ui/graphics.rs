@@ -19,7 +19,7 @@ use std::io::Write;
 use std::time::{Duration, Instant};
 
 /// The cell size used when the terminal tells neither its cell nor its window size.
-pub const DEFAULT_CELL: (u16, u16) = (10, 20);
+pub(crate) const DEFAULT_CELL: (u16, u16) = (10, 20);
 
 /// What the terminal answered.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -37,14 +37,14 @@ pub struct Answers {
 }
 
 /// Asks for the largest sixel graphic (XTSMGRAPHICS: item 2, read, no value).
-pub const SIXEL_MAX_QUERY: &str = "\x1b[?2;1;0S";
+pub(crate) const SIXEL_MAX_QUERY: &str = "\x1b[?2;1;0S";
 
 /// The status report request that ends ratatui-image's query (every terminal answers it).
 const STATUS_QUERY: &str = "\x1b[5n";
 
 /// The question to send: ratatui-image's, with XTSMGRAPHICS just before its closing status
 /// request, outside tmux (tmux 3.3a has no sixel, and would not pass the answer through).
-pub fn question(base: &str, in_tmux: bool) -> String {
+pub(crate) fn question(base: &str, in_tmux: bool) -> String {
     match base.rfind(STATUS_QUERY) {
         Some(at) if !in_tmux => format!("{}{SIXEL_MAX_QUERY}{}", &base[..at], &base[at..]),
         _ => base.to_string(),
@@ -53,7 +53,7 @@ pub fn question(base: &str, in_tmux: bool) -> String {
 
 /// The XTSMGRAPHICS answer in `bytes`, `CSI ? 2 ; 0 ; W ; H S` (status 0, success), if
 /// one is there; an error status, or a zero size, counts as no answer.
-pub fn sixel_max_in(bytes: &[u8]) -> Option<(u32, u32)> {
+pub(crate) fn sixel_max_in(bytes: &[u8]) -> Option<(u32, u32)> {
     let text = String::from_utf8_lossy(bytes);
     text.match_indices("\x1b[?2;").find_map(|(at, head)| {
         let rest = &text[at + head.len()..];
@@ -90,7 +90,7 @@ impl Hints {
 }
 
 /// The window's size: (columns, rows, width px, height px), as TIOCGWINSZ reports it.
-pub type Window = (u16, u16, u16, u16);
+pub(crate) type Window = (u16, u16, u16, u16);
 
 /// The protocol and cell size to draw with.
 pub fn decide(a: Answers, hints: Hints, window: Option<Window>) -> (ProtocolType, FontSize) {
@@ -111,7 +111,7 @@ pub fn decide(a: Answers, hints: Hints, window: Option<Window>) -> (ProtocolType
 }
 
 /// Reads the answers to the query in `bytes` (what the terminal sent back).
-pub fn parse_answers(bytes: &[u8]) -> (Answers, bool) {
+pub(crate) fn parse_answers(bytes: &[u8]) -> (Answers, bool) {
     let mut parser = Parser::new();
     let mut a = Answers {
         answered: !bytes.is_empty(),

@@ -21,7 +21,7 @@ use std::sync::mpsc::Sender;
 
 /// One thing the UI loop must react to.
 #[derive(Debug, Clone, PartialEq)]
-pub enum UiEvent {
+pub(crate) enum UiEvent {
     /// A key press.
     Key(KeyEvent),
     /// The terminal's input ended (EOF, or an error such as EIO after a hangup).
@@ -36,7 +36,7 @@ pub enum UiEvent {
 
 /// Starts the key reader on a duplicate of stdin. It ends after reporting `InputEnded`,
 /// or when the receiver is gone.
-pub fn spawn_keys(tx: Sender<UiEvent>) -> std::io::Result<()> {
+pub(crate) fn spawn_keys(tx: Sender<UiEvent>) -> std::io::Result<()> {
     let fd = std::io::stdin().as_fd().try_clone_to_owned()?;
     let mut tty = std::fs::File::from(fd);
     std::thread::Builder::new()
@@ -66,7 +66,10 @@ pub fn spawn_keys(tx: Sender<UiEvent>) -> std::io::Result<()> {
 
 /// Starts the signal watcher. With a flight, SIGHUP tells its core the operator is lost
 /// and SIGTERM/SIGINT tell it to land and end, before the UI loop hears of either.
-pub fn spawn_signals(tx: Sender<UiEvent>, flight: Option<FlightHandle>) -> std::io::Result<()> {
+pub(crate) fn spawn_signals(
+    tx: Sender<UiEvent>,
+    flight: Option<FlightHandle>,
+) -> std::io::Result<()> {
     let mut signals = signal_hook::iterator::Signals::new([SIGHUP, SIGTERM, SIGINT, SIGWINCH])?;
     std::thread::Builder::new()
         .name("ui-signals".into())

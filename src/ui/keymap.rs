@@ -44,7 +44,7 @@ pub enum Action {
 
 /// What a key asks of the replay screen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ReplayAction {
+pub(crate) enum ReplayAction {
     /// Play or pause.
     PlayPause,
     /// One frame on (pauses).
@@ -199,7 +199,7 @@ const DEFAULTS: &[(&str, &str, Action, &[&str])] = &[
 /// Parses a key name: a single character (case matters: `A` is Shift+a), `Space`, `Esc`,
 /// `Enter`, `Tab`, `Backspace`, `Up`, `Down`, `Left`, `Right`, `F1`..`F12`, with an
 /// optional `ctrl-` prefix.
-pub fn parse_key(text: &str) -> Option<Key> {
+pub(crate) fn parse_key(text: &str) -> Option<Key> {
     let (ctrl, rest) = match text.strip_prefix("ctrl-") {
         Some(r) => (true, r),
         None => (false, text),
@@ -234,7 +234,7 @@ pub fn parse_key(text: &str) -> Option<Key> {
 }
 
 /// How a key is written in the help and the footer.
-pub fn key_name(k: Key) -> String {
+pub(crate) fn key_name(k: Key) -> String {
     let base = match k.code {
         KeyCode::Char(' ') => "Space".to_string(),
         KeyCode::Char(c) => c.to_string(),
@@ -392,7 +392,7 @@ impl<A: Copy + PartialEq> KeyMap<A> {
 }
 
 /// Whether an action matters in a mode (the footer shows only those).
-pub fn relevant(action: Action, mode: Mode) -> bool {
+pub(crate) fn relevant(action: Action, mode: Mode) -> bool {
     match action {
         Action::Help | Action::Quit | Action::Record => true,
         Action::Arm => matches!(mode, Mode::Disarmed | Mode::Armed),

@@ -40,7 +40,7 @@ use std::time::{Duration, Instant};
 use styles::Palette;
 
 /// Shortest time between two redraws.
-pub const FRAME_INTERVAL: Duration = Duration::from_millis(33);
+pub(crate) const FRAME_INTERVAL: Duration = Duration::from_millis(33);
 
 /// Everything the ground station is started with.
 pub struct UiSetup {

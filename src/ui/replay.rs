@@ -39,7 +39,7 @@ struct Tick {
 type Point = (f64, f64);
 
 /// A recording laid out for playing.
-pub struct Timeline {
+pub(crate) struct Timeline {
     frames: Vec<(f64, u64, PathBuf)>,
     recorded: HashMap<u64, Score>,
     ticks: Vec<Tick>,

@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 static ACTIVE: AtomicBool = AtomicBool::new(false);
 
 /// Holds the terminal in raw mode on the alternate screen until dropped.
-pub struct TerminalGuard(());
+pub(crate) struct TerminalGuard(());
 
 impl TerminalGuard {
     /// Enters raw mode and the alternate screen, and hides the cursor.
@@ -37,7 +37,7 @@ impl Drop for TerminalGuard {
 /// Lets go of ratatui's `Terminal`. On a terminal that has gone away (`dead`) it is
 /// forgotten, not dropped: its drop `eprintln!`s when it cannot show the cursor, and
 /// that panics on a hung-up stderr.
-pub fn release<B: ratatui::backend::Backend>(term: ratatui::Terminal<B>, dead: bool) {
+pub(crate) fn release<B: ratatui::backend::Backend>(term: ratatui::Terminal<B>, dead: bool) {
     if dead {
         std::mem::forget(term);
     } else {

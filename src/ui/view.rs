@@ -13,9 +13,9 @@ use ratatui::widgets::{Paragraph, Wrap};
 use ratatui::Frame;
 
 /// The smallest terminal the screen is laid out for.
-pub const MIN_WIDTH: u16 = 80;
+pub(crate) const MIN_WIDTH: u16 = 80;
 /// The smallest terminal the screen is laid out for.
-pub const MIN_HEIGHT: u16 = 24;
+pub(crate) const MIN_HEIGHT: u16 = 24;
 /// From this size on, every panel is shown in full.
 const FULL: (u16, u16) = (120, 36);
 

@@ -15,14 +15,14 @@ use super::face::Face;
 use crate::compose::{Point, Rect, Subject};
 
 /// Body width in face widths.
-pub const WIDTH_FACES: f64 = 2.6;
+pub(crate) const WIDTH_FACES: f64 = 2.6;
 /// How far the body box starts above the face box, in face heights.
-pub const ABOVE_FACES: f64 = 0.35;
+pub(crate) const ABOVE_FACES: f64 = 0.35;
 /// Body height in face heights.
-pub const HEIGHT_FACES: f64 = 8.5;
+pub(crate) const HEIGHT_FACES: f64 = 8.5;
 
 /// The unclipped body box of a face.
-pub fn body_box(face: Rect) -> Rect {
+pub(crate) fn body_box(face: Rect) -> Rect {
     let w = face.w * WIDTH_FACES;
     let c = face.center();
     Rect::new(

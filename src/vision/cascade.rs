@@ -6,7 +6,7 @@ use opencv::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// The file name of the paper's cascade, as Debian's `opencv-data` ships it.
-pub const FRONTAL_FACE: &str = "haarcascade_frontalface_default.xml";
+pub(crate) const FRONTAL_FACE: &str = "haarcascade_frontalface_default.xml";
 
 /// Folders where OpenCV distributions put their cascades, most likely first.
 const FOLDERS: [&str; 4] = [
@@ -18,7 +18,7 @@ const FOLDERS: [&str; 4] = [
 
 /// The default cascade path: the first of the usual folders that holds it, else the
 /// Debian path (so that the error names where it should be).
-pub fn default_path() -> PathBuf {
+pub(crate) fn default_path() -> PathBuf {
     FOLDERS
         .iter()
         .map(|d| Path::new(d).join(FRONTAL_FACE))
@@ -28,7 +28,7 @@ pub fn default_path() -> PathBuf {
 
 /// Where the companion cascades (profile, eyes) of the frontal cascade at `frontal`
 /// are looked for: its own folder when it holds them, else the usual folders.
-pub fn companion_folder(frontal: &Path) -> PathBuf {
+pub(crate) fn companion_folder(frontal: &Path) -> PathBuf {
     let own = frontal.parent().map(Path::to_path_buf).unwrap_or_default();
     if own.join(super::faces::PROFILE_FACE).is_file() {
         return own;

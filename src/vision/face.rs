@@ -13,7 +13,7 @@ pub struct Landmarks {
 }
 
 /// A head turned by at least this much (`Face::turn`) is side-on.
-pub const SIDE_ON: f64 = 0.5;
+pub(crate) const SIDE_ON: f64 = 0.5;
 
 /// One face.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -62,13 +62,13 @@ impl Default for FaceParams {
 /// Side-on faces shorter than this (full resolution) are not looked for in a full pass:
 /// the profile cascade does not find them on the simulator's renders (beyond about 4 m
 /// at 1280x720 and 80 degrees), and the smallest windows cost the most.
-pub const PROFILE_MIN_PX: f64 = 48.0;
+pub(crate) const PROFILE_MIN_PX: f64 = 48.0;
 
 /// OpenCV's profile-face cascade, as `opencv-data` ships it.
-pub const PROFILE_FACE: &str = "haarcascade_profileface.xml";
+pub(crate) const PROFILE_FACE: &str = "haarcascade_profileface.xml";
 
 /// The cascades with their parameters, and a count of how often they ran.
-pub struct FaceDetector {
+pub(crate) struct FaceDetector {
     classifier: CascadeClassifier,
     profile: Option<CascadeClassifier>,
     eyes: Option<EyeCheck>,
@@ -333,7 +333,7 @@ impl FaceDetector {
 
 /// How far `detect_around` looks around a face.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Around {
+pub(crate) enum Around {
     /// A followed face, which CamShift has moved on this very frame: within half a face
     /// of it, at 0.8x to 1.25x its size (three frames cannot change a face's size by
     /// a fifth at the speeds a search flies). The cascade's cost is mostly its smallest
@@ -426,7 +426,7 @@ fn run_cascade(
 
 /// A detection on a face already followed: they overlap (IoU above 0.2), or the
 /// detection's centre lies inside the followed face.
-pub fn on_face(found: &Rect, followed: &Rect) -> bool {
+pub(crate) fn on_face(found: &Rect, followed: &Rect) -> bool {
     let c = found.center();
     found.iou(followed) > 0.2
         || (c.x > followed.x
@@ -444,7 +444,7 @@ fn same_face(a: &Rect, b: &Rect) -> bool {
 
 /// A face smaller than this share of another's height, lying on that person's body
 /// below their face, is taken for a badge or a fold of cloth, not for a second person.
-pub const ON_BODY_SHARE: f64 = 0.6;
+pub(crate) const ON_BODY_SHARE: f64 = 0.6;
 
 /// Drops faces that cannot be faces where they are: a much smaller face (under
 /// `ON_BODY_SHARE` of the other's height) whose centre lies inside another face's body
@@ -474,7 +474,7 @@ pub fn plausible(faces: Vec<Rect>) -> Vec<Rect> {
 
 /// Merges detections that overlap (IoU above 0.3, or one mostly inside the other) into
 /// their mean box, so that one face is one subject.
-pub fn merge_overlapping(mut faces: Vec<Rect>) -> Vec<Rect> {
+pub(crate) fn merge_overlapping(mut faces: Vec<Rect>) -> Vec<Rect> {
     faces.sort_by(|a, b| b.area().total_cmp(&a.area()));
     let mut groups: Vec<Vec<Rect>> = Vec::new();
     for f in faces {

@@ -20,7 +20,7 @@ use opencv::prelude::*;
 use std::path::Path;
 
 /// OpenCV's upper-body cascade, as `opencv-data` ships it.
-pub const UPPER_BODY: &str = "haarcascade_upperbody.xml";
+pub(crate) const UPPER_BODY: &str = "haarcascade_upperbody.xml";
 
 // The tuned constants of this cascade pass (alike in form to `verify`'s, each its own).
 /// The upper-body pass runs on the frame scaled by this.
@@ -33,7 +33,7 @@ const FACE_PX: f64 = 40.0;
 const FACE_NEIGHBOURS: i32 = 2;
 
 /// The upper-body cascade and a frontal cascade of its own.
-pub struct FarFinder {
+pub(crate) struct FarFinder {
     body: CascadeClassifier,
     face: CascadeClassifier,
 }

@@ -131,7 +131,7 @@ impl Drop for Background {
 }
 
 /// The Haar faces of a stream.
-pub struct HaarFaces {
+pub(crate) struct HaarFaces {
     detector: FaceDetector,
     background: Option<Background>,
     /// With `background` on: the side-on looks, off the frames' thread.

@@ -7,12 +7,12 @@ use opencv::prelude::*;
 use std::path::Path;
 
 /// The largest side skyframe accepts, in pixels.
-pub const MAX_SIDE: u32 = 16_384;
+pub(crate) const MAX_SIDE: u32 = 16_384;
 /// The most pixels skyframe accepts in one image.
-pub const MAX_PIXELS: u64 = 64_000_000;
+pub(crate) const MAX_PIXELS: u64 = 64_000_000;
 
 /// Width and height from a PNG or JPEG header, without decoding the image.
-pub fn sniff_size(bytes: &[u8]) -> Option<(u32, u32)> {
+pub(crate) fn sniff_size(bytes: &[u8]) -> Option<(u32, u32)> {
     if bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.len() >= 24 && &bytes[12..16] == b"IHDR" {
         let w = u32::from_be_bytes(bytes[16..20].try_into().ok()?);
         let h = u32::from_be_bytes(bytes[20..24].try_into().ok()?);

@@ -246,7 +246,10 @@ pub fn merge(pieces: Vec<Segment>, diag: f64, p: &LineParams) -> Vec<Segment> {
 /// Drops the lines that lie wholly inside a subject's box (both ends, with 5 % of slack):
 /// those are the subject's own outline (a body's edges), not prominent lines of the
 /// scene. A horizon passing behind a person reaches out of the box and stays.
-pub fn outside_subjects(lines: Vec<Segment>, subjects: &[crate::compose::Subject]) -> Vec<Segment> {
+pub(crate) fn outside_subjects(
+    lines: Vec<Segment>,
+    subjects: &[crate::compose::Subject],
+) -> Vec<Segment> {
     let inside = |b: &crate::compose::Rect, x: f64, y: f64| {
         let (gx, gy) = (0.05 * b.w, 0.05 * b.h);
         x >= b.x - gx && x <= b.x + b.w + gx && y >= b.y - gy && y <= b.y + b.h + gy

@@ -8,7 +8,7 @@ use opencv::prelude::*;
 
 /// The part of `r` inside `frame`, in whole pixels and at least 1x1; `None` when none
 /// of it is inside.
-pub fn roi_in(frame: &Mat, r: Rect) -> Option<CvRect> {
+pub(crate) fn roi_in(frame: &Mat, r: Rect) -> Option<CvRect> {
     let c = r.clip(frame.cols() as f64, frame.rows() as f64)?;
     Some(CvRect::new(
         c.x as i32,

@@ -21,7 +21,7 @@ const MAX_OUT: usize = 2;
 
 /// What a look is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Purpose {
+pub(crate) enum Purpose {
     /// The track with this id, missed by the frontal cascade.
     Track(u64),
     /// A face a full pass found on an older frame, to be seen again before it is followed.
@@ -35,7 +35,7 @@ struct Ask {
 
 /// A look's answer: what it was for, the frame it was asked on, and the face it found.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Answer {
+pub(crate) struct Answer {
     /// What the look was for.
     pub purpose: Purpose,
     /// The frame the look ran on.
@@ -45,7 +45,7 @@ pub struct Answer {
 }
 
 /// The side-on looks' thread.
-pub struct SideLooks {
+pub(crate) struct SideLooks {
     requests: Option<Sender<Ask>>,
     results: Receiver<Result<Option<Rect>, VisionError>>,
     /// Looks out, oldest first (the thread answers in order), with the `reset`

@@ -14,7 +14,7 @@ use opencv::prelude::*;
 use opencv::video;
 
 /// One followed face.
-pub struct Track {
+pub(crate) struct Track {
     /// Stable identity while the track lives.
     pub id: u64,
     /// The face box, full-resolution pixels.

@@ -23,14 +23,14 @@ use opencv::prelude::*;
 use std::path::Path;
 
 /// OpenCV's eye cascade, as `opencv-data` ships it.
-pub const EYE: &str = "haarcascade_eye.xml";
+pub(crate) const EYE: &str = "haarcascade_eye.xml";
 /// OpenCV's cascade for eyes behind glasses.
-pub const EYE_GLASSES: &str = "haarcascade_eye_tree_eyeglasses.xml";
+pub(crate) const EYE_GLASSES: &str = "haarcascade_eye_tree_eyeglasses.xml";
 
 /// The eye band is scaled to this height before the eye cascades look at it.
 const BAND_PX: f64 = 90.0;
 /// The share of skin-toned pixels the middle of a colour face needs.
-pub const SKIN_SHARE: f64 = 0.4;
+pub(crate) const SKIN_SHARE: f64 = 0.4;
 /// Channel differences under this (0-255) make a patch grey, with no colour to test.
 const GREY_SPREAD: f64 = 8.0;
 /// The eye cascades' pyramid step and neighbour count (the measured plateau).
@@ -42,7 +42,7 @@ const GREY_NEIGHBOURS: i32 = 8;
 const MIN_EYE_PX: i32 = 12;
 
 /// Both eye cascades.
-pub struct EyeCheck {
+pub(crate) struct EyeCheck {
     eye: CascadeClassifier,
     glasses: CascadeClassifier,
 }
@@ -119,7 +119,7 @@ fn middle(frame: &Mat, face: Rect) -> Option<CvRect> {
 
 /// The share of skin-toned pixels in the middle of `face` in the BGR frame; `None` when
 /// that patch is grey (or outside the frame), with no colour to judge.
-pub fn skin_share(bgr: &Mat, face: Rect) -> Result<Option<f64>, VisionError> {
+pub(crate) fn skin_share(bgr: &Mat, face: Rect) -> Result<Option<f64>, VisionError> {
     let Some(roi) = middle(bgr, face) else {
         return Ok(None);
     };

@@ -8,7 +8,7 @@ use opencv::videoio::{self, VideoCapture};
 use std::path::{Path, PathBuf};
 
 /// File endings taken for videos (any case); everything else is read as a photo.
-pub const VIDEO_ENDINGS: [&str; 9] = [
+pub(crate) const VIDEO_ENDINGS: [&str; 9] = [
     "mp4", "mov", "avi", "mkv", "m4v", "webm", "mpg", "mpeg", "ts",
 ];
 

@@ -16,7 +16,7 @@ use std::time::Duration;
 /// Faults injected into the worker (tests and `--inject`): called on the worker's thread
 /// before each frame taken after take-off, with the seconds from the take-off to the
 /// frame; it may stall or panic.
-pub type FaultHook = Arc<dyn Fn(f64) + Send + Sync>;
+pub(crate) type FaultHook = Arc<dyn Fn(f64) + Send + Sync>;
 
 /// How a worker is made (kept, to make another when one fails).
 #[derive(Clone)]

@@ -21,7 +21,7 @@ use tokio::net::{TcpStream, UdpSocket};
 use tokio::sync::mpsc;
 
 /// The drone's usual address.
-pub const DEFAULT_HOST: &str = "192.168.1.1";
+pub(crate) const DEFAULT_HOST: &str = "192.168.1.1";
 /// How often the current command is resent.
 const RESEND: Duration = Duration::from_millis(30);
 /// How long navdata may be silent before the wake-up packet is sent again.

@@ -30,7 +30,7 @@ use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 
 /// The usual connection: listen on UDP 14550 on every interface.
-pub const DEFAULT_ADDR: &str = "udpin:0.0.0.0:14550";
+pub(crate) const DEFAULT_ADDR: &str = "udpin:0.0.0.0:14550";
 /// How often velocity setpoints are sent (at least 5 Hz; ArduCopter stops after 3 s).
 const SETPOINT_EVERY: Duration = Duration::from_millis(100);
 /// How often the ground station's own heartbeat goes out.

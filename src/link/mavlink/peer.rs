@@ -11,9 +11,9 @@ use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 
 /// Heartbeats from a new address before it is taken for the vehicle.
-pub const RELOCK_HEARTBEATS: u32 = 3;
+pub(crate) const RELOCK_HEARTBEATS: u32 = 3;
 /// How long the locked address must have been silent before a new one is taken.
-pub const RELOCK_SILENT: Duration = Duration::from_secs(2);
+pub(crate) const RELOCK_SILENT: Duration = Duration::from_secs(2);
 /// Strangers are told at most this often.
 const STRANGERS_TOLD_EVERY: Duration = Duration::from_secs(10);
 

@@ -17,12 +17,12 @@ use tokio::net::UdpSocket;
 /// Frames read from one datagram at most; the rest of it is dropped.
 const MAX_FRAMES: usize = 64;
 /// The address the frames of a TCP link are said to come from.
-pub const STREAM_PEER: SocketAddr =
+pub(crate) const STREAM_PEER: SocketAddr =
     SocketAddr::new(std::net::IpAddr::V4(std::net::Ipv4Addr::UNSPECIFIED), 0);
 
 /// What one read gave: the sender's address, the frames whose checksums held, and
 /// whether (or how often) bytes in it were not frames.
-pub struct Datagram {
+pub(crate) struct Datagram {
     /// Where it came from.
     pub from: SocketAddr,
     /// The whole frames in it.
@@ -54,7 +54,7 @@ pub fn frames_of(bytes: &[u8]) -> (Vec<MAVLinkMessageRaw>, usize) {
 }
 
 /// The bytes of a raw frame as they go on the wire.
-pub fn bytes_of(raw: &MAVLinkMessageRaw) -> &[u8] {
+pub(crate) fn bytes_of(raw: &MAVLinkMessageRaw) -> &[u8] {
     match raw {
         MAVLinkMessageRaw::V1(m) => m.raw_bytes(),
         MAVLinkMessageRaw::V2(m) => m.raw_bytes(),
@@ -62,7 +62,7 @@ pub fn bytes_of(raw: &MAVLinkMessageRaw) -> &[u8] {
 }
 
 /// The link's end of the connection.
-pub enum Transport {
+pub(crate) enum Transport {
     /// A UDP socket of our own; `fixed` is the `udpout:` destination, if one was given.
     Udp {
         /// The socket.

@@ -62,7 +62,7 @@ pub enum Heard {
 
 /// A vehicle's text as it may be shown: up to the first NUL, control characters (a
 /// terminal escape among them) replaced, so nothing it sends can drive the terminal.
-pub fn printable(bytes: &[u8]) -> String {
+pub(crate) fn printable(bytes: &[u8]) -> String {
     let end = bytes.iter().position(|b| *b == 0).unwrap_or(bytes.len());
     String::from_utf8_lossy(&bytes[..end])
         .chars()

@@ -25,7 +25,7 @@ use tokio::net::UdpSocket;
 use tokio::sync::mpsc;
 
 /// The drone's usual address.
-pub const DEFAULT_HOST: &str = "192.168.10.1";
+pub(crate) const DEFAULT_HOST: &str = "192.168.10.1";
 /// How often `rc` is sent while flying.
 const RC_EVERY: Duration = Duration::from_millis(50);
 /// A query this often when nothing else was sent (the Tello lands after 15 s of silence).

@@ -5,21 +5,21 @@
 use crate::drone::Stick;
 
 /// The bits the SDK advises setting in every `AT*REF` (18, 20, 22, 24 and 28).
-pub const REF_BASE: u32 = 0x1154_0000;
+pub(crate) const REF_BASE: u32 = 0x1154_0000;
 /// `AT*REF` bit 9: take off (1) or land (0).
 pub const REF_TAKEOFF_BIT: u32 = 1 << 9;
 /// `AT*REF` bit 8: the emergency toggle.
 pub const REF_EMERGENCY_BIT: u32 = 1 << 8;
 /// The largest datagram the drone reads.
-pub const MAX_DATAGRAM: usize = 1024;
+pub(crate) const MAX_DATAGRAM: usize = 1024;
 
 /// A float as the AT protocol sends it: its bits as a signed 32-bit integer.
-pub fn float_arg(v: f32) -> i32 {
+pub(crate) fn float_arg(v: f32) -> i32 {
     v.to_bits() as i32
 }
 
 /// The float an AT integer argument carries.
-pub fn arg_float(v: i32) -> f32 {
+pub(crate) fn arg_float(v: i32) -> f32 {
     f32::from_bits(v as u32)
 }
 

@@ -4,13 +4,13 @@
 //! option (tag 0) carries the flight state, battery, attitude, altitude and velocity.
 
 /// The packet header.
-pub const HEADER: u32 = 0x5566_7788;
+pub(crate) const HEADER: u32 = 0x5566_7788;
 /// The demo option's tag.
-pub const TAG_DEMO: u16 = 0;
+pub(crate) const TAG_DEMO: u16 = 0;
 /// The checksum option's tag.
-pub const TAG_CHECKSUM: u16 = 0xFFFF;
+pub(crate) const TAG_CHECKSUM: u16 = 0xFFFF;
 /// The demo option's size, header included.
-pub const DEMO_SIZE: u16 = 148;
+pub(crate) const DEMO_SIZE: u16 = 148;
 /// The shortest demo option this reads: its tag and size, then the nine fields used
 /// (state, battery, three angles, altitude, three speeds).
 const DEMO_MIN: u16 = 4 + 9 * 4;

@@ -4,11 +4,11 @@
 //! always skip `header size` bytes.
 
 /// The signature.
-pub const SIGNATURE: &[u8; 4] = b"PaVE";
+pub(crate) const SIGNATURE: &[u8; 4] = b"PaVE";
 /// Codec 4: H.264.
 pub const CODEC_H264: u8 = 4;
 /// The largest payload accepted (a 1280x720 I-frame is far smaller).
-pub const MAX_PAYLOAD: u32 = 4 << 20;
+pub(crate) const MAX_PAYLOAD: u32 = 4 << 20;
 
 /// A PaVE header's fields.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,7 +35,7 @@ pub struct Header {
 
 /// Why the stream could not be read.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub enum PaveError {
+pub(crate) enum PaveError {
     /// A header field that cannot be right.
     #[error("bad PaVE header: {0}")]
     Header(&'static str),

@@ -12,14 +12,14 @@ use nalgebra::Vector2;
 use std::time::Instant;
 
 /// Frames a second every emulator sends.
-pub const FPS: f64 = 30.0;
+pub(crate) const FPS: f64 = 30.0;
 /// A key frame (with SPS and PPS) this often, frames: a receiver that joins late or lost
 /// packets is never more than a second from a picture.
-pub const KEY_EVERY: u64 = 30;
+pub(crate) const KEY_EVERY: u64 = 30;
 
 /// The drone's motion as it reports it of itself: forward and right speed, m/s, and
 /// its heading in (-180, 180] degrees (the simulator's is in [0, 360)).
-pub fn body_motion(t: &Telemetry) -> (f64, f64, f64) {
+pub(crate) fn body_motion(t: &Telemetry) -> (f64, f64, f64) {
     let body = body_velocity(Vector2::new(t.velocity[0], t.velocity[1]), t.yaw_deg);
     let yaw = if t.yaw_deg > 180.0 {
         t.yaw_deg - 360.0

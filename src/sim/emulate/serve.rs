@@ -123,11 +123,11 @@ pub fn bind_udp(at: SocketAddr, what: &'static str) -> Result<UdpSocket, Emulato
 }
 
 /// How long a socket thread waits for a datagram before it looks at `stop` again.
-pub const READ_TIMEOUT: Duration = Duration::from_millis(100);
+pub(crate) const READ_TIMEOUT: Duration = Duration::from_millis(100);
 
 /// Runs the drone at `FPS` on the wall clock until `stop`: applies the commands that
 /// came, steps, and hands each encoded frame (and every tick) to `tick`.
-pub fn run_loop(
+pub(crate) fn run_loop(
     drone: &mut Drone,
     commands: &mpsc::Receiver<Command>,
     stop: &AtomicBool,

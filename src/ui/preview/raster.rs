@@ -57,7 +57,7 @@ pub fn fit(frame_w: u32, frame_h: u32, max_w: u32, max_h: u32, pixel_aspect: f64
 }
 
 /// The frame box-filtered to `w x h` (BGR in, RGB out).
-pub fn downscale(img: &Image, w: u32, h: u32) -> Rgb {
+pub(crate) fn downscale(img: &Image, w: u32, h: u32) -> Rgb {
     let (sw, sh) = (img.width as usize, img.height as usize);
     let mut data = vec![0u8; (w * h * 3) as usize];
     if sw == 0 || sh == 0 || img.bgr.len() < sw * sh * 3 {

@@ -59,7 +59,7 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
 /// it (its last part has a dot: `a/b/photo.jpg`) is shortened to the file's name; a
 /// folder (`/home/op/Pictures/skyframe/`) is kept whole (the log file keeps the whole
 /// line).
-pub fn fit_detail(detail: &str, room: usize) -> String {
+pub(crate) fn fit_detail(detail: &str, room: usize) -> String {
     if detail.chars().count() <= room {
         return detail.to_string();
     }

@@ -28,7 +28,7 @@ pub fn panel<'a>(title: &'a str, p: &Palette) -> Block<'a> {
 }
 
 /// A bar for a value in [-1, 1], centred on zero, `width` cells wide.
-pub fn signed_bar(v: f64, width: usize) -> String {
+pub(crate) fn signed_bar(v: f64, width: usize) -> String {
     let half = width / 2;
     let n = ((v.clamp(-1.0, 1.0).abs() * half as f64).round() as usize).min(half);
     let mut s: Vec<char> = vec!['·'; width];

@@ -12,7 +12,7 @@ use ratatui::widgets::{Axis, Chart, Dataset, GraphType, Paragraph};
 use ratatui::Frame;
 
 /// Draws the gauges; `compact` leaves out E_point and E_line.
-pub fn gauges(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) {
+pub(crate) fn gauges(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) {
     let s = &app.snap.score;
     let inner_w = area.width.saturating_sub(2) as usize;
     let bar_w = inner_w.saturating_sub(14).max(4);

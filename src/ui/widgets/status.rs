@@ -150,7 +150,7 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette) {
 }
 
 /// What the vehicle itself reports it is doing (its telemetry), beside our mode.
-pub fn vehicle_state(state: Option<FlightState>) -> &'static str {
+pub(crate) fn vehicle_state(state: Option<FlightState>) -> &'static str {
     match state {
         None => "no telemetry",
         Some(FlightState::Landed) => "on the ground",

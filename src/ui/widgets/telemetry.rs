@@ -99,7 +99,7 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) {
 }
 
 /// A flight time left, as the panel writes it: minutes from two minutes up, else seconds.
-pub fn time_left(s: f64) -> String {
+pub(crate) fn time_left(s: f64) -> String {
     if s >= 120.0 {
         format!("{:.0} min", s / 60.0)
     } else {

@@ -100,7 +100,7 @@ struct Followed {
 }
 
 /// YuNet's faces of a stream.
-pub struct YunetFaces {
+pub(crate) struct YunetFaces {
     /// The networks of the global pass, the tiles and the windows around followed faces.
     nets: [YunetNet; 3],
     params: YunetParams,

@@ -31,7 +31,7 @@ const HEADS: [&str; 4] = ["cls", "obj", "bbox", "kps"];
 
 /// One face the network found, in the pixels of the image it was given.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Detection {
+pub(crate) struct Detection {
     /// The face box.
     pub rect: Rect,
     /// sqrt(cls x obj), 0 to 1.
@@ -58,7 +58,7 @@ impl Detection {
 }
 
 /// The loaded network.
-pub struct YunetNet {
+pub(crate) struct YunetNet {
     net: Net,
     names: Vector<String>,
     /// Forward passes so far.
@@ -231,7 +231,7 @@ fn decode(
 /// Greedy non-maximum suppression: the best first, and none overlapping a kept one by
 /// more than `iou`, or lying mostly (60 %) inside it or around it (a part of a face seen
 /// by one pass, the whole by another).
-pub fn suppress(mut found: Vec<Detection>, iou: f64) -> Vec<Detection> {
+pub(crate) fn suppress(mut found: Vec<Detection>, iou: f64) -> Vec<Detection> {
     found.sort_by(|a, b| b.score.total_cmp(&a.score));
     let mut kept: Vec<Detection> = Vec::with_capacity(found.len().min(16));
     for d in found {

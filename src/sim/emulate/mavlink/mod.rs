@@ -283,7 +283,7 @@ pub const HOME: crate::drone::GeoFix = crate::drone::GeoFix {
 
 /// The fix of a point (east, north, up) m from `HOME`, on a sphere of the WGS 84
 /// equatorial radius (metres of error over a flight volume's few tens of metres).
-pub fn geo_of(p: [f64; 3]) -> crate::drone::GeoFix {
+pub(crate) fn geo_of(p: [f64; 3]) -> crate::drone::GeoFix {
     const R: f64 = 6_378_137.0;
     let lat = HOME.lat_deg + (p[1] / R).to_degrees();
     let lon = HOME.lon_deg + (p[0] / (R * HOME.lat_deg.to_radians().cos())).to_degrees();

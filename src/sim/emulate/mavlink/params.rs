@@ -10,7 +10,7 @@ use crate::proto::mavlink::Autopilot;
 
 /// One parameter.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Param {
+pub(crate) struct Param {
     /// Its name (at most 16 characters).
     pub name: &'static str,
     /// Its value.
@@ -53,14 +53,14 @@ const ARDUPILOT: [Param; 5] = [
 
 /// A vehicle's parameters.
 #[derive(Debug, Clone)]
-pub struct Params {
+pub(crate) struct Params {
     fw: Autopilot,
     list: Vec<Param>,
 }
 
 /// Why a PARAM_SET was not taken.
 #[derive(Debug, Clone, PartialEq)]
-pub enum SetError {
+pub(crate) enum SetError {
     /// No parameter has that name (the firmware stays silent).
     Unknown,
     /// The value is not a number, or does not fit the type.
@@ -146,7 +146,7 @@ impl Params {
 }
 
 /// The name in a PARAM_* message's `param_id`: up to the first NUL.
-pub fn name_of(id: &[u8]) -> String {
+pub(crate) fn name_of(id: &[u8]) -> String {
     let end = id.iter().position(|b| *b == 0).unwrap_or(id.len());
     String::from_utf8_lossy(&id[..end]).into_owned()
 }

@@ -30,11 +30,11 @@ const DEFAULTS: [(u32, f64); 9] = [
 ];
 
 /// The fastest a stream may be set to, s (the simulator's frame period).
-pub const FASTEST_S: f64 = 1.0 / 30.0;
+pub(crate) const FASTEST_S: f64 = 1.0 / 30.0;
 
 /// What SET_MESSAGE_INTERVAL did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum IntervalResult {
+pub(crate) enum IntervalResult {
     /// Set.
     Accepted,
     /// Not a message this vehicle can stream.
@@ -50,7 +50,7 @@ struct Stream {
 
 /// The stream table.
 #[derive(Debug, Clone)]
-pub struct Streams {
+pub(crate) struct Streams {
     list: Vec<Stream>,
 }
 
