@@ -160,6 +160,8 @@ pub fn experiments() -> anyhow::Result<Vec<Experiment>> {
                 same_start: false,
             },
         },
+        // The experiments are rows of data: the two group stagings differ in their scene
+        // and start, not in code.
         Experiment {
             name: "two people, a third at the left edge",
             slug: "group-staged",

@@ -32,6 +32,8 @@ struct LabelFile {
     photo: Vec<Labelled>,
 }
 
+// The face lists are `bench/footage.rs`'s labels too: each file keeps its own struct,
+// since a shared one through `#[serde(flatten)]` would lose `deny_unknown_fields`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Labelled {

@@ -322,6 +322,7 @@ pub fn table(r: &SearchReport) -> String {
             row.max_sign_changes
         ));
     }
+    // The summary's table: its own columns, formatted as the rows' above are.
     out.push_str("\nstrategy    mount   captured  median time_s  median final/oracle\n");
     for s in &r.summary {
         out.push_str(&format!(

@@ -230,31 +230,17 @@ pub fn table(what: &str, r: &ScoreReport, style: &Style) -> String {
         r.lines.len(),
         r.style
     ));
-    out.push_str(&format!("  E        {}\n", term(Some(s.e))));
-    out.push_str(&format!(
-        "  E_RT     {:<7}  weight {:.2}\n",
-        term(s.e_rt),
-        w.rt
-    ));
-    out.push_str(&format!(
-        "    E_point  {:<7}  lambda {:.2}\n",
-        term(s.e_point),
-        t.point
-    ));
-    out.push_str(&format!(
-        "    E_line   {:<7}  lambda {:.2}\n",
-        term(s.e_line),
-        t.line
-    ));
-    out.push_str(&format!(
-        "  E_VB     {:<7}  weight {:.2}\n",
-        term(s.e_vb),
-        w.vb
-    ));
-    out.push_str(&format!(
-        "  E_RS     {:<7}  weight {:.2}",
-        term(s.e_rs),
-        w.rs
-    ));
+    out.push_str(&format!("  E        {}", term(Some(s.e))));
+    // Each term, indented under what it is part of, with what it carries in the style.
+    let rows = [
+        ("  E_RT   ", s.e_rt, "weight", w.rt),
+        ("    E_point", s.e_point, "lambda", t.point),
+        ("    E_line ", s.e_line, "lambda", t.line),
+        ("  E_VB   ", s.e_vb, "weight", w.vb),
+        ("  E_RS   ", s.e_rs, "weight", w.rs),
+    ];
+    for (name, value, carries, by) in rows {
+        out.push_str(&format!("\n{name}  {:<7}  {carries} {by:.2}", term(value)));
+    }
     out
 }

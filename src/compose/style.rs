@@ -150,7 +150,7 @@ const SINGLE_THIRDS: BuiltinRow = BuiltinRow {
 
 /// The built-in styles: the four of `composition.md`, then `paper-strict`, which is
 /// single-thirds with the region-size peaks Xiong et al. 2017 print (0.8, not Liu et
-/// al.'s 0.82), for reproducing the paper's experiments.
+/// al.'s 0.82), for reproducing the paper's experiments. Rows of data, alike by nature.
 const BUILTIN_ROWS: [BuiltinRow; 5] = [
     SINGLE_THIRDS,
     BuiltinRow {

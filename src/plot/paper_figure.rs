@@ -106,34 +106,58 @@ impl Figure for PaperFigure {
         let x = (0.0, n.max(2.0) + 0.5);
         let photos: Vec<f64> = self.photos.iter().map(|&p| p as f64).collect();
 
-        let mut e = series::panel(
-            &left,
-            &Panel {
-                caption: Some(("E against the step (Fig. 6(d))", 16)),
-                x: ("step", x),
-                y: ("E", (0.0, 1.05)),
-                whole_x: true,
-            },
-        )?;
-        let points = self
-            .steps
-            .iter()
-            .enumerate()
-            .map(|(i, s)| ((i + 1) as f64, Some(s.e)));
-        series::line(&mut e, series::runs(points), series::E, 2, "E")?;
-        self.dots(&mut e, |s| s.e, series::E)?;
-        series::tau_line(&mut e, self.tau, x)?;
-        series::marks(&mut e, &photos, (0.0, 1.05), series::CAPTURED, "photo")?;
-        series::legend(&mut e, SeriesLabelPosition::LowerRight)?;
-
+        let e = StepSeries {
+            caption: "E against the step (Fig. 6(d))",
+            name: "E",
+            range: (0.0, 1.05),
+            value: |s| s.e,
+            colour: series::E,
+            tau: true,
+            legend: SeriesLabelPosition::LowerRight,
+        };
+        self.step_panel(&left, e, x, &photos)?;
         let biggest = self.steps.iter().fold(0.0f64, |m, s| m.max(s.x_y.abs()));
         let top = (biggest * 1.15).clamp(0.01, 1.05);
-        let mut y = series::panel(
-            &right,
+        let x_y = StepSeries {
+            caption: "x_y (yaw stick) against the step (Fig. 5)",
+            name: "x_y",
+            range: (-top, top),
+            value: |s| s.x_y,
+            colour: series::THIRD,
+            tau: false,
+            legend: SeriesLabelPosition::UpperRight,
+        };
+        self.step_panel(&right, x_y, x, &photos)
+    }
+}
+
+/// One panel of the figure: a value of each step against the step.
+struct StepSeries {
+    caption: &'static str,
+    name: &'static str,
+    range: (f64, f64),
+    value: fn(&Step) -> f64,
+    colour: RGBColor,
+    /// Draw the tau line.
+    tau: bool,
+    legend: SeriesLabelPosition,
+}
+
+impl PaperFigure {
+    /// Draws `what` on `area`: its line, a dot a step, the photos marked, and tau.
+    fn step_panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        what: StepSeries,
+        x: (f64, f64),
+        photos: &[f64],
+    ) -> Result<(), DrawError> {
+        let mut chart = series::panel(
+            area,
             &Panel {
-                caption: Some(("x_y (yaw stick) against the step (Fig. 5)", 16)),
+                caption: Some((what.caption, 16)),
                 x: ("step", x),
-                y: ("x_y", (-top, top)),
+                y: (what.name, what.range),
                 whole_x: true,
             },
         )?;
@@ -141,11 +165,14 @@ impl Figure for PaperFigure {
             .steps
             .iter()
             .enumerate()
-            .map(|(i, s)| ((i + 1) as f64, Some(s.x_y)));
-        series::line(&mut y, series::runs(points), series::THIRD, 2, "x_y")?;
-        self.dots(&mut y, |s| s.x_y, series::THIRD)?;
-        series::marks(&mut y, &photos, (-top, top), series::CAPTURED, "photo")?;
-        series::legend(&mut y, SeriesLabelPosition::UpperRight)
+            .map(|(i, s)| ((i + 1) as f64, Some((what.value)(s))));
+        series::line(&mut chart, series::runs(points), what.colour, 2, what.name)?;
+        self.dots(&mut chart, what.value, what.colour)?;
+        if what.tau {
+            series::tau_line(&mut chart, self.tau, x)?;
+        }
+        series::marks(&mut chart, photos, what.range, series::CAPTURED, "photo")?;
+        series::legend(&mut chart, what.legend)
     }
 }
 

@@ -93,6 +93,7 @@ fn list(f: &mut Frame, area: Rect, review: &Review, p: &Palette) {
     f.render_widget(Paragraph::new(lines).block(panel(&title, p)), area);
 }
 
+// Its parameters are `draw`'s: the panels take the same frame, state and palette.
 fn photo(
     f: &mut Frame,
     area: Rect,
