@@ -207,69 +207,98 @@ fn screen_pixels(fbdir: &std::path::Path) -> (usize, usize, Vec<u32>) {
     (w, h, px)
 }
 
-#[test]
-fn a_sixel_preview_wider_than_xterms_largest_sixel_is_drawn_within_it() {
-    // 260 columns of DejaVu Sans Mono at 9 pt are 8 px each: the preview panel is about
-    // 1100 px wide, beyond xterm's maxGraphicSize (1000x1000), which drops a larger image
-    // without a word. Kept within the size xterm tells (XTSMGRAPHICS), it shows.
+/// A number after `key` in `line` (`width: 8`).
+fn number_after(line: &str, key: &str) -> usize {
+    line.split(key)
+        .nth(1)
+        .and_then(|r| r.split(|c: char| !c.is_ascii_digit()).next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no {key} in {line}"))
+}
+
+/// Runs the station in a real xterm as `-ti vt340` with 9-pt DejaVu Sans Mono, `cols` x
+/// `rows`, and reads Xvfb's screen until the preview panel's cells 2..18 across and 3..8
+/// down (inside the picture at every size) are mostly not the terminal's background, or
+/// 30 s pass. Returns the share of them that is background, and the graphics log line.
+fn sixel_background_share(cols: usize, rows: usize) -> (f64, String) {
     let home = tempfile::tempdir().unwrap();
     let fb = tempfile::tempdir().unwrap();
     let args = ["-ti", "vt340", "-fa", "DejaVu Sans Mono", "-fs", "9"];
     let _x = Xterm::start(
         home.path(),
         &args,
-        "260x70+0+0",
-        "2200x1200x24",
+        &format!("{cols}x{rows}+0+0"),
+        "2600x1300x24",
         Some(fb.path()),
     );
     support::pty::wait_for_log(home.path(), "preview protocol", 30.0);
     let log = support::pty::log_text(home.path());
-    let line = log
+    let answers = log
         .lines()
         .find(|l| l.contains("the terminal's graphics"))
-        .unwrap();
-    assert!(line.contains("sixel_max: Some((1000, 1000))"), "{line}");
+        .unwrap()
+        .to_string();
     let chosen = log
         .lines()
         .find(|l| l.contains("preview protocol"))
         .unwrap();
-    let cell_w: usize = chosen
-        .split("width: ")
-        .nth(1)
-        .and_then(|r| r.split(|c: char| !c.is_ascii_digit()).next())
-        .and_then(|n| n.parse().ok())
-        .unwrap_or_else(|| panic!("no cell width in {chosen}"));
-    // A region inside the preview panel, left of where a 1000-px image ends, below its
-    // title: cells 2..60 across, 3..20 down.
-    let cell_h = 15;
-    let region = |w: usize, px: &[u32]| -> Vec<u32> {
-        (3 * cell_h..20 * cell_h)
-            .flat_map(|y| (2 * cell_w..60 * cell_w).map(move |x| px[y * w + x]))
-            .collect()
-    };
+    assert!(chosen.contains("protocol=Sixel"), "{chosen}");
+    let (cell_w, cell_h) = (
+        number_after(chosen, "width: "),
+        number_after(chosen, "height: "),
+    );
     let until = Instant::now() + Duration::from_secs(30);
-    let mut background_share = 1.0;
+    let mut share = 1.0;
     while Instant::now() < until {
         std::thread::sleep(Duration::from_millis(500));
         let (w, h, px) = screen_pixels(fb.path());
-        assert!(w >= 260 * cell_w && h >= 70 * cell_h, "screen {w}x{h}");
+        assert!(w >= cols * cell_w && h >= rows * cell_h, "screen {w}x{h}");
         // The terminal's background: the commonest colour in its window.
         let mut counts = std::collections::HashMap::new();
-        for y in (0..70 * cell_h).step_by(3) {
-            for x in (0..260 * cell_w).step_by(3) {
+        for y in (0..rows * cell_h).step_by(3) {
+            for x in (0..cols * cell_w).step_by(3) {
                 *counts.entry(px[y * w + x]).or_insert(0usize) += 1;
             }
         }
         let bg = counts.into_iter().max_by_key(|(_, n)| *n).unwrap().0;
-        let r = region(w, &px);
-        background_share = r.iter().filter(|p| **p == bg).count() as f64 / r.len() as f64;
-        if background_share < 0.2 {
+        let region: Vec<u32> = (3 * cell_h..8 * cell_h)
+            .flat_map(|y| (2 * cell_w..18 * cell_w).map(move |x| (x, y)))
+            .map(|(x, y)| px[y * w + x])
+            .collect();
+        share = region.iter().filter(|p| **p == bg).count() as f64 / region.len() as f64;
+        if share < 0.2 {
             break;
         }
     }
+    (share, answers)
+}
+
+#[test]
+fn a_sixel_preview_wider_than_xterms_largest_sixel_is_drawn_within_it() {
+    // 260 columns of DejaVu Sans Mono at 9 pt are 8 px each: the preview panel is about
+    // 1100 px wide, beyond xterm's maxGraphicSize (1000x1000), which drops a larger image
+    // without a word. Kept within the size xterm tells (XTSMGRAPHICS), it shows.
+    let (share, answers) = sixel_background_share(260, 70);
     assert!(
-        background_share < 0.2,
-        "the preview panel stayed blank: {:.0} % of it is the background",
-        background_share * 100.0
+        answers.contains("sixel_max: Some((1000, 1000))"),
+        "{answers}"
     );
+    assert!(
+        share < 0.2,
+        "the preview panel stayed blank: {:.0} % of it is the background",
+        share * 100.0
+    );
+}
+
+#[test]
+fn the_sixel_preview_is_drawn_at_80x24_200x55_and_300x80() {
+    // The compact screen, a panel just under xterm's limit, and one far over it.
+    for (cols, rows) in [(80, 24), (200, 55), (300, 80)] {
+        let (share, _) = sixel_background_share(cols, rows);
+        assert!(
+            share < 0.2,
+            "{cols}x{rows}: the preview panel stayed blank: {:.0} % of it is the background",
+            share * 100.0
+        );
+    }
 }
