@@ -226,6 +226,19 @@ fn mavlink_missions_over_loopback_with_ardupilot_and_px4_modes() {
         assert!(support::exif::text(&e, Tag::Model)
             .unwrap()
             .starts_with("mavlink"));
+        // The vehicle's own mode and its receiver's fix, as the sidecar keeps them.
+        let side: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(photo.with_extension("json")).unwrap())
+                .unwrap();
+        let vehicle = &side["telemetry"]["vehicle"];
+        let mode = if protocol == "mavlink-px4" {
+            "OFFBOARD"
+        } else {
+            "GUIDED"
+        };
+        assert_eq!(vehicle["mode"], mode, "{protocol}: {vehicle}");
+        assert_eq!(vehicle["fix"], "fix3d", "{protocol}: {vehicle}");
+        assert_eq!(vehicle["satellites"], 14, "{protocol}: {vehicle}");
         assert_eq!(emu.stop(), Some(0));
     }
 }

@@ -263,3 +263,28 @@ fn the_photo_review_lists_the_photos_and_shows_the_selected_one() {
         insta::assert_snapshot!(format!("photo_review_{w}x{h}"), text);
     }
 }
+
+#[test]
+fn a_mavlink_vehicle_s_mode_fix_and_position_show_in_the_telemetry_panel() {
+    use skyframe::drone::{GeoFix, GpsFix, ModeName, VehicleReport};
+    let mut snap = snapshot(Phase::Searching);
+    let t = snap.telemetry.as_mut().unwrap();
+    t.gps = Some(GeoFix {
+        lat_deg: 47.397742,
+        lon_deg: 8.545594,
+        alt_m: 489.5,
+    });
+    t.vehicle = Some(VehicleReport {
+        mode: Some(ModeName::new("OFFBOARD")),
+        fix: Some(GpsFix::Fix3d),
+        satellites: Some(14),
+    });
+    snap.link = "mavlink:udpin:0.0.0.0:14550".into();
+    let app = app_with(snap);
+    let text = screen(&app, 160, 48);
+    assert!(
+        text.contains("vehicle   OFFBOARD · 3D fix, 14 sats · 47.39774N 8.54559E"),
+        "{text}"
+    );
+    insta::assert_snapshot!("telemetry_mavlink_160x48", text);
+}

@@ -15,6 +15,7 @@ mod pose;
 mod signing_key;
 mod stick;
 mod telemetry;
+mod vehicle_report;
 
 pub use camera::{CameraSpec, Mount};
 pub use fence::{Cut, Fence, StickRates, FLOOR_M, TARGET_MARGIN_M};
@@ -25,3 +26,4 @@ pub use pose::Pose;
 pub use signing_key::{SigningKey, SigningKeyError};
 pub use stick::{Axis, Sign, Stick};
 pub use telemetry::{FlightState, GeoFix, LinkHealth, Telemetry};
+pub use vehicle_report::{GpsFix, ModeName, VehicleReport};

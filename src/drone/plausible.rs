@@ -62,6 +62,7 @@ mod tests {
             battery: 80.0,
             position: Some([3.0, 4.0, 1.5]),
             gps: None,
+            vehicle: None,
             health: LinkHealth::default(),
         }
     }

@@ -63,6 +63,9 @@ pub struct Telemetry {
     /// A satellite position fix, where the vehicle has one (MAVLink GLOBAL_POSITION_INT).
     #[serde(default)]
     pub gps: Option<GeoFix>,
+    /// The vehicle's own flight mode and satellite fix, where it reports them (MAVLink).
+    #[serde(default)]
+    pub vehicle: Option<crate::drone::VehicleReport>,
     /// Link health.
     pub health: LinkHealth,
 }

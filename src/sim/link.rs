@@ -149,6 +149,7 @@ impl SimLink {
             battery: s.battery,
             position: Some(pos),
             gps: None,
+            vehicle: None,
             health: LinkHealth {
                 rtt_ms: None,
                 loss: 0.0,

@@ -67,10 +67,11 @@ fn draw_full(
         f.1.width() as f64 / f.1.height().max(1) as f64
     });
     let want = (cols[0].width.saturating_sub(2) as f64 / aspect / 2.0).ceil() as u16 + 2;
-    let preview_h = want.clamp(10, area.height.saturating_sub(14));
+    let telemetry_h = widgets::telemetry::full_height(app);
+    let preview_h = want.clamp(10, area.height.saturating_sub(6 + telemetry_h));
     let left = Layout::vertical([
         Constraint::Length(preview_h),
-        Constraint::Length(8),
+        Constraint::Length(telemetry_h),
         Constraint::Min(4),
     ])
     .split(cols[0]);

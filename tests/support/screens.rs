@@ -68,6 +68,7 @@ fn telemetry(state: FlightState, altitude: f64) -> Telemetry {
         battery: 76.0,
         position: Some([0.5, -2.5, altitude]),
         gps: None,
+        vehicle: None,
         health: LinkHealth {
             rtt_ms: Some(18.0),
             loss: 0.004,

@@ -162,6 +162,7 @@ fn telemetry_of(nav: &Navdata, d: &navdata::Demo, t: f64, health: &Health) -> Te
         battery: d.battery as f64,
         position: None,
         gps: None,
+        vehicle: None,
         health: health.snapshot(),
     }
 }

@@ -1,9 +1,9 @@
 //! What the ground station knows of a MAVLink vehicle, from the messages it sends.
 //! Values that are not finite are dropped: a vehicle's NaN never becomes a pose.
 
-use crate::drone::{FlightState, GeoFix, LinkHealth, Telemetry};
+use crate::drone::{FlightState, GeoFix, GpsFix, LinkHealth, ModeName, Telemetry, VehicleReport};
 use crate::proto::mavlink::common::{
-    MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult, MavSeverity, MavType,
+    GpsFixType, MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult, MavSeverity, MavType,
 };
 use crate::proto::mavlink::Autopilot;
 
@@ -40,6 +40,8 @@ pub struct Vehicle {
     pub position: Option<[f64; 3]>,
     /// The satellite fix, when the vehicle reports one.
     pub gps: Option<GeoFix>,
+    /// The receiver's fix type and the satellites it sees (GPS_RAW_INT; 255: unknown).
+    pub gps_quality: Option<(GpsFix, Option<u8>)>,
     /// Command acknowledgements not yet taken.
     pub acks: Vec<(MavCmd, MavResult)>,
 }
@@ -161,6 +163,10 @@ impl Vehicle {
                     alt_m: g.alt as f64 / 1000.0,
                 });
             }
+            MavMessage::GPS_RAW_INT(g) => {
+                let sats = (g.satellites_visible != u8::MAX).then_some(g.satellites_visible);
+                self.gps_quality = Some((fix_of(g.fix_type), sats));
+            }
             MavMessage::LOCAL_POSITION_NED(l) => {
                 self.position = finite([l.y as f64, l.x as f64, -l.z as f64]).or(self.position);
             }
@@ -193,8 +199,30 @@ impl Vehicle {
             battery: self.battery.unwrap_or(100.0),
             position: self.position,
             gps: self.gps,
+            vehicle: Some(VehicleReport {
+                mode: self
+                    .autopilot
+                    .map(|ap| ModeName::new(&ap.mode_name(self.custom_mode))),
+                fix: self.gps_quality.map(|q| q.0),
+                satellites: self.gps_quality.and_then(|q| q.1),
+            }),
             health,
         })
+    }
+}
+
+/// MAVLink's fix type in the station's words.
+fn fix_of(t: GpsFixType) -> GpsFix {
+    match t {
+        GpsFixType::GPS_FIX_TYPE_NO_GPS => GpsFix::NoGps,
+        GpsFixType::GPS_FIX_TYPE_NO_FIX => GpsFix::NoFix,
+        GpsFixType::GPS_FIX_TYPE_2D_FIX => GpsFix::Fix2d,
+        GpsFixType::GPS_FIX_TYPE_3D_FIX => GpsFix::Fix3d,
+        GpsFixType::GPS_FIX_TYPE_DGPS => GpsFix::Dgps,
+        GpsFixType::GPS_FIX_TYPE_RTK_FLOAT => GpsFix::RtkFloat,
+        GpsFixType::GPS_FIX_TYPE_RTK_FIXED => GpsFix::RtkFixed,
+        GpsFixType::GPS_FIX_TYPE_STATIC => GpsFix::Static,
+        GpsFixType::GPS_FIX_TYPE_PPP => GpsFix::Ppp,
     }
 }
 
@@ -242,6 +270,45 @@ mod tests {
             }),
         );
         assert_eq!(v.battery, Some(40.0), "BATTERY_STATUS is the one read");
+    }
+
+    #[test]
+    fn the_vehicles_mode_and_its_receivers_fix_and_satellites_are_reported() {
+        use crate::proto::mavlink::common::{MavAutopilot, GPS_RAW_INT_DATA};
+        let mut v = Vehicle::default();
+        let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+            mavtype: MavType::MAV_TYPE_QUADROTOR,
+            autopilot: MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA,
+            custom_mode: 4,
+            ..Default::default()
+        });
+        v.hear((1, 1), hb);
+        let report = |v: &Vehicle| {
+            v.telemetry(0.0, FlightState::Flying, LinkHealth::default())
+                .unwrap()
+                .vehicle
+                .unwrap()
+        };
+        assert_eq!(report(&v).mode.unwrap().as_str(), "GUIDED");
+        assert_eq!((report(&v).fix, report(&v).satellites), (None, None));
+        let gps = |fix_type, satellites_visible| {
+            MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
+                fix_type,
+                satellites_visible,
+                ..Default::default()
+            })
+        };
+        v.hear((1, 1), gps(GpsFixType::GPS_FIX_TYPE_RTK_FIXED, 21));
+        assert_eq!(
+            (report(&v).fix, report(&v).satellites),
+            (Some(GpsFix::RtkFixed), Some(21))
+        );
+        // 255 satellites is MAVLink's "unknown".
+        v.hear((1, 1), gps(GpsFixType::GPS_FIX_TYPE_NO_FIX, u8::MAX));
+        assert_eq!(
+            (report(&v).fix, report(&v).satellites),
+            (Some(GpsFix::NoFix), None)
+        );
     }
 
     #[test]

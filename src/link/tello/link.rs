@@ -330,6 +330,7 @@ async fn states(
             battery: st.bat,
             position: None,
             gps: None,
+            vehicle: None,
             health: h.snapshot(),
         });
     }

@@ -92,10 +92,50 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) {
                     Line::from(vec![label("from home "), val(home)]),
                     Line::from(vec![label("link      "), link]),
                 ]
+                .into_iter()
+                .chain(vehicle_line(t).map(|v| Line::from(vec![label("vehicle   "), val(v)])))
+                .collect()
             }
         }
     };
     f.render_widget(Paragraph::new(lines).block(panel("Telemetry", p)), area);
+}
+
+/// What the vehicle says of itself, where it does (MAVLink): its own flight mode, its
+/// satellite fix and count, and its position.
+pub(crate) fn vehicle_line(t: &crate::drone::Telemetry) -> Option<String> {
+    let v = t.vehicle?;
+    let mut parts = Vec::new();
+    if let Some(m) = v.mode {
+        parts.push(m.as_str().to_string());
+    }
+    match (v.fix, v.satellites) {
+        (Some(fix), Some(n)) => parts.push(format!("{}, {n} sats", fix.name())),
+        (Some(fix), None) => parts.push(fix.name().to_string()),
+        (None, _) => {}
+    }
+    if let Some(g) = t.gps {
+        let (ns, ew) = (
+            if g.lat_deg >= 0.0 { 'N' } else { 'S' },
+            if g.lon_deg >= 0.0 { 'E' } else { 'W' },
+        );
+        parts.push(format!(
+            "{:.5}{ns} {:.5}{ew}",
+            g.lat_deg.abs(),
+            g.lon_deg.abs()
+        ));
+    }
+    (!parts.is_empty()).then(|| parts.join(" · "))
+}
+
+/// The panel's height in the full layout: one row more for the vehicle's own report.
+pub(crate) fn full_height(app: &App) -> u16 {
+    let has_vehicle = app.snap.telemetry.as_ref().and_then(vehicle_line).is_some();
+    if has_vehicle {
+        9
+    } else {
+        8
+    }
 }
 
 /// A flight time left, as the panel writes it: minutes from two minutes up, else seconds.
@@ -109,7 +149,44 @@ pub(crate) fn time_left(s: f64) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::time_left;
+    use super::{time_left, vehicle_line};
+    use crate::drone::{GeoFix, GpsFix, ModeName, Telemetry, VehicleReport};
+
+    #[test]
+    fn the_vehicle_line_gives_its_mode_fix_satellites_and_position() {
+        let mut t = Telemetry {
+            gps: Some(GeoFix {
+                lat_deg: 47.397742,
+                lon_deg: -8.545594,
+                alt_m: 488.0,
+            }),
+            vehicle: Some(VehicleReport {
+                mode: Some(ModeName::new("OFFBOARD")),
+                fix: Some(GpsFix::Fix3d),
+                satellites: Some(14),
+            }),
+            t: 3.0,
+            state: crate::drone::FlightState::Flying,
+            altitude: 1.5,
+            roll_deg: 0.0,
+            pitch_deg: 0.0,
+            yaw_deg: 10.0,
+            velocity: [0.0; 3],
+            battery: 90.0,
+            position: None,
+            health: Default::default(),
+        };
+        assert_eq!(
+            vehicle_line(&t).as_deref(),
+            Some("OFFBOARD · 3D fix, 14 sats · 47.39774N 8.54559W")
+        );
+        t.vehicle = None;
+        assert_eq!(
+            vehicle_line(&t),
+            None,
+            "a Tello or the simulator says nothing"
+        );
+    }
 
     #[test]
     fn time_left_is_in_minutes_from_two_minutes_up() {

@@ -95,6 +95,7 @@ fn idle_telemetry() -> Telemetry {
         battery: 100.0,
         position: Some([0.0; 3]),
         gps: None,
+        vehicle: None,
         health: Default::default(),
     }
 }

@@ -6,6 +6,7 @@
 pub mod id {
     pub const HEARTBEAT: u32 = 0;
     pub const SYS_STATUS: u32 = 1;
+    pub const GPS_RAW_INT: u32 = 24;
     pub const ATTITUDE: u32 = 30;
     pub const LOCAL_POSITION_NED: u32 = 32;
     pub const GLOBAL_POSITION_INT: u32 = 33;
@@ -17,13 +18,14 @@ pub mod id {
 }
 
 /// The default streams: (message id, interval in seconds).
-const DEFAULTS: [(u32, f64); 9] = [
+const DEFAULTS: [(u32, f64); 10] = [
     (id::HEARTBEAT, 1.0),
     (id::SYS_STATUS, 1.0),
     (id::BATTERY_STATUS, 1.0),
     (id::ATTITUDE, 0.1),
     (id::LOCAL_POSITION_NED, 0.1),
     (id::GLOBAL_POSITION_INT, 0.1),
+    (id::GPS_RAW_INT, 0.2),
     (id::VFR_HUD, 0.25),
     (id::EXTENDED_SYS_STATE, 0.5),
     (id::HOME_POSITION, 2.0),

@@ -90,6 +90,22 @@ impl Controller {
                     hdg: (tel.yaw_deg.rem_euclid(360.0) * 100.0) as u16,
                 })
             }
+            id::GPS_RAW_INT => {
+                // The simulated receiver: a steady 3D fix on 14 satellites.
+                let fix = geo_of(p);
+                MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
+                    time_usec: ms as u64 * 1000,
+                    lat: (fix.lat_deg * 1e7).round() as i32,
+                    lon: (fix.lon_deg * 1e7).round() as i32,
+                    alt: (fix.alt_m * 1000.0).round() as i32,
+                    eph: 80,
+                    epv: 120,
+                    vel: (v[0].hypot(v[1]) * 100.0) as u16,
+                    cog: u16::MAX,
+                    fix_type: GpsFixType::GPS_FIX_TYPE_3D_FIX,
+                    satellites_visible: 14,
+                })
+            }
             id::VFR_HUD => {
                 let ground = v[0].hypot(v[1]);
                 MavMessage::VFR_HUD(VFR_HUD_DATA {
