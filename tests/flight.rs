@@ -950,3 +950,83 @@ fn the_flight_time_left_follows_the_battery_drain_in_the_air() {
         "{left:.0} s left, want about {want:.0} s"
     );
 }
+
+/// The advice of the newest Snapshot.
+fn advice(core: &FlightCore) -> Option<skyframe::flight::Advice> {
+    core.subscribe().borrow().advice.as_deref().cloned()
+}
+
+#[test]
+fn coaching_never_flies_and_an_operator_who_follows_it_comes_to_hold_here_at_a_better_view() {
+    use skyframe::flight::Advice;
+    let (mut core, sent) = spied_core("portrait", Limits::default());
+    core.handle(Intent::Arm);
+    core.handle(Intent::TakeOff);
+    for _ in 0..600 {
+        tick(&mut core);
+        if core.mode() == Mode::Manual && core.subscribe().borrow().layout.is_some() {
+            break;
+        }
+    }
+    assert_eq!(core.mode(), Mode::Manual);
+    assert!(advice(&core).is_none(), "no advice until coaching is on");
+    core.handle(Intent::Coach(true));
+    assert!(core
+        .events()
+        .iter()
+        .any(|e| e.detail.starts_with("coaching on")));
+    let before = sent.lock().unwrap().len();
+    let start_pose = core.subscribe().borrow().pose;
+    for _ in 0..90 {
+        tick(&mut core);
+    }
+    // Three seconds of coaching: advice on screen, and not one stick but hover sent.
+    let Some(Advice::Move { now, predicted, .. }) = advice(&core) else {
+        panic!("the portrait's start is worth a move: {:?}", advice(&core));
+    };
+    assert!(predicted > now, "{now} -> {predicted}");
+    assert!(sent.lock().unwrap()[before..].iter().all(|s| s.is_hover()));
+    let pose = core.subscribe().borrow().pose;
+    assert!(
+        (pose.yaw_deg - start_pose.yaw_deg).abs() < 1.0,
+        "coaching turned the drone: {start_pose:?} -> {pose:?}"
+    );
+    let start_e = now;
+    // The operator follows the advice with small presses on the axis it names, the
+    // largest move first, and stops pressing once told to hold.
+    let mut held = None;
+    for _ in 0..900 {
+        match advice(&core) {
+            Some(Advice::Move { mv, .. }) => {
+                let scaled = [mv[0] / 0.5, mv[1] / 0.5, mv[2] / 20.0, mv[3] / 0.5];
+                let axis = (0..4)
+                    .max_by(|a, b| scaled[*a].abs().total_cmp(&scaled[*b].abs()))
+                    .unwrap();
+                let push = (scaled[axis] * 0.4).clamp(-0.4, 0.4);
+                let mut stick = Stick::HOVER;
+                match axis {
+                    0 => stick.throttle = push,
+                    1 => stick.roll = push,
+                    2 => stick.yaw = push,
+                    _ => stick.pitch = push,
+                }
+                core.handle(Intent::Manual(stick));
+            }
+            Some(Advice::Hold { now }) => {
+                held = Some(now);
+                break;
+            }
+            other => panic!("the subject stays in view: {other:?}"),
+        }
+        for _ in 0..3 {
+            tick(&mut core);
+        }
+    }
+    let held = held.expect("following the advice comes to \"hold here\"");
+    eprintln!("coached from E {start_e:.3} to {held:.3}");
+    assert!(held >= start_e + 0.05 && held > 0.9, "{start_e} -> {held}");
+    assert_eq!(core.mode(), Mode::Manual, "coaching never starts auto");
+    core.handle(Intent::Coach(false));
+    tick(&mut core);
+    assert!(advice(&core).is_none());
+}

@@ -649,3 +649,40 @@ fn the_photo_review_lists_this_flight_s_and_earlier_photos_and_the_drone_still_a
     assert_eq!(s.wait_exit(10), Some(0), "{}", s.screen());
     s.assert_restored();
 }
+
+#[test]
+fn coaching_on_a_key_draws_the_advice_on_the_preview_and_the_map_over_a_real_flight() {
+    let home = tempfile::tempdir().unwrap();
+    let mut s = Station::start(&["--preview", "ascii"], home.path(), 160, 48);
+    take_off(&mut s);
+    s.wait_for("map · N↑", 5);
+    s.keys("h");
+    s.wait_for("coaching on", 5);
+    // The portrait's subject is in view after the take-off: a move or "hold here".
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    loop {
+        let screen = s.screen();
+        let advised = screen.contains("coach: ") && screen.contains("→ E ");
+        if advised && screen.contains('◎') || screen.contains("● hold here · E ") {
+            break;
+        }
+        assert!(std::time::Instant::now() < until, "no advice:\n{screen}");
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    assert!(
+        s.screen().contains("MANUAL"),
+        "coaching never leaves manual"
+    );
+    s.keys("h");
+    s.wait_for("coaching off", 5);
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(5);
+    while s.screen().contains("coach: ") || s.screen().contains("hold here") {
+        assert!(std::time::Instant::now() < until, "{}", s.screen());
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    s.keys("L");
+    s.wait_for("on the ground", 30);
+    s.keys("Q");
+    assert_eq!(s.wait_exit(10), Some(0), "{}", s.screen());
+    s.assert_restored();
+}

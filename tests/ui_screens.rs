@@ -11,7 +11,7 @@ use skyframe::config::themes;
 use skyframe::flight::{Phase, Snapshot};
 use skyframe::ui::app::{App, Dialog};
 use skyframe::ui::keymap::KeyMap;
-use skyframe::ui::preview::{Painter, PreviewMode, Rendered, Request};
+use skyframe::ui::preview::{Painter, PreviewMode, Rendered};
 use skyframe::ui::styles::Palette;
 use skyframe::ui::view;
 use support::screens::snapshot;
@@ -33,6 +33,10 @@ fn app_with(snap: Snapshot) -> App {
         s.ticks = i;
         s.frame = Some((i, snap.frame.as_ref().unwrap().1.clone()));
         s.score.e = (i as f64 / 40.0).min(0.96);
+        // Flown from home, with a turn, to where the snapshot is.
+        let k = i as f64 / 39.0;
+        s.pose.x = 0.5 * k - 1.2 * (k * std::f64::consts::PI).sin();
+        s.pose.y = -3.0 + 0.5 * k;
         app.on_snapshot(s);
     }
     app.on_snapshot(snap);
@@ -54,16 +58,8 @@ fn screen(app: &App, w: u16, h: u16) -> String {
     let mut area = None;
     term.draw(|f| area = view::draw(f, app, None, &palette))
         .unwrap();
-    let rendered: Option<Rendered> = area.and_then(|a| {
-        painter().render(&Request {
-            frame: app.snap.frame.clone()?,
-            layout: app.snap.layout.clone(),
-            centred: false,
-            mode: app.preview,
-            cols: a.width,
-            rows: a.height,
-        })
-    });
+    let rendered: Option<Rendered> =
+        area.and_then(|a| painter().render(&app.preview_request(a.width, a.height)?));
     term.draw(|f| {
         view::draw(f, app, rendered.as_ref(), &palette);
     })
@@ -233,17 +229,8 @@ fn the_photo_review_lists_the_photos_and_shows_the_selected_one() {
         let mut area = None;
         term.draw(|f| area = view::draw(f, &app, None, &palette))
             .unwrap();
-        let r = app.review.as_ref().unwrap();
-        let rendered = area.and_then(|a| {
-            painter().render(&Request {
-                frame: (r.frame_key(), r.image()?.clone()),
-                layout: None,
-                centred: false,
-                mode: app.preview,
-                cols: a.width,
-                rows: a.height,
-            })
-        });
+        let rendered =
+            area.and_then(|a| painter().render(&app.preview_request(a.width, a.height)?));
         assert!(rendered.is_some(), "the selected photo is drawn");
         term.draw(|f| {
             view::draw(f, &app, rendered.as_ref(), &palette);
@@ -287,4 +274,125 @@ fn a_mavlink_vehicle_s_mode_fix_and_position_show_in_the_telemetry_panel() {
         "{text}"
     );
     insta::assert_snapshot!("telemetry_mavlink_160x48", text);
+}
+
+#[test]
+fn the_map_shows_the_drone_home_path_fence_subjects_and_best_view_and_goes_first() {
+    let app = app_with(snapshot(Phase::Searching));
+    let text = screen(&app, 160, 48);
+    let map_line = text
+        .lines()
+        .find(|l| l.contains("map · N↑"))
+        .expect("a map panel");
+    assert!(
+        map_line.contains("m/cell") && map_line.contains("home 0.7 m"),
+        "{map_line}"
+    );
+    // The nearest edge of the fence is the box's east side, 6 m east of home.
+    assert!(map_line.contains("fence 5.5 m"), "{map_line}");
+    for mark in ["◆", "H", "●", "★"] {
+        assert!(text.contains(mark), "{mark} missing:\n{text}");
+    }
+    // The path is drawn in braille dots.
+    assert!(text.chars().any(|c| ('\u{2801}'..='\u{28ff}').contains(&c)));
+    insta::assert_snapshot!("map_searching_160x48", text);
+    // At the full layout's smallest size the map still fits; below it, it goes first.
+    assert!(screen(&app, 120, 40).contains("map · N↑"));
+    let compact = screen(&app, 100, 30);
+    assert!(
+        !compact.contains("map · N↑") && compact.contains("Search"),
+        "{compact}"
+    );
+}
+
+/// The coach's own advice for the fixture's view.
+fn advice_for(layout: &skyframe::compose::Layout) -> skyframe::flight::Advice {
+    let style = skyframe::compose::Style::builtin("single-thirds").unwrap();
+    let view = skyframe::finder::View {
+        t: 42.0,
+        dt: 1.0 / 30.0,
+        layout: Some(layout),
+        score: skyframe::compose::score(layout, &style),
+        style: &style,
+        pose: skyframe::drone::Pose::new(0.5, -2.5, 1.5, 12.0),
+        velocity: [0.0; 3],
+        camera: skyframe::finder::CameraModel::new(1280.0, 720.0, 70.0),
+        top_speed: 2.0,
+        max_climb: 1.0,
+        max_yaw_rate: 90.0,
+        fence: support::screens::fence(),
+    };
+    skyframe::finder::coach::Coach::new().advise(&view)
+}
+
+fn coached(
+    advice: Option<skyframe::flight::Advice>,
+    layout: Option<skyframe::compose::Layout>,
+) -> App {
+    let mut snap = snapshot(Phase::Manual);
+    if let Some(l) = layout {
+        snap.score = skyframe::compose::score(
+            &l,
+            &skyframe::compose::Style::builtin("single-thirds").unwrap(),
+        );
+        snap.layout = Some(l);
+    }
+    snap.coaching = true;
+    snap.advice = advice.map(std::sync::Arc::new);
+    let mut app = app_with(snap);
+    app.preview = PreviewMode::Ascii;
+    app
+}
+
+#[test]
+fn coaching_draws_the_advised_move_on_the_preview_and_the_map() {
+    use skyframe::flight::Advice;
+    // The fixture's person moved to the middle of the frame: off the thirds.
+    let mut centred = support::screens::layout();
+    let s = &mut centred.subjects[0];
+    let dx = 640.0 - s.anchor.unwrap().x;
+    s.bbox.x += dx;
+    s.face.as_mut().unwrap().x += dx;
+    s.anchor.as_mut().unwrap().x += dx;
+    let advice = advice_for(&centred);
+    let Advice::Move { predicted, .. } = &advice else {
+        panic!("the fixture's view is worth a move: {advice:?}");
+    };
+    let app = coached(Some(advice.clone()), Some(centred));
+    for (w, h, words) in [
+        (80, 24, format!("→E {predicted:.3}")),
+        (160, 48, format!("→ E {predicted:.3}")),
+    ] {
+        let text = screen(&app, w, h);
+        assert!(
+            text.contains("coach") && text.contains(&words),
+            "{w}x{h}:\n{text}"
+        );
+        insta::assert_snapshot!(format!("coaching_move_{w}x{h}"), text);
+    }
+    // On the map, the target of the move; in the ASCII preview, the arrow's marks.
+    let text = screen(&app, 160, 48);
+    assert!(text.contains("◎"), "{text}");
+    let plain = screen(&coached(None, app.snap.layout.clone()), 160, 48);
+    let marks = |t: &str| t.matches('X').count();
+    assert!(
+        marks(&text) > marks(&plain) + 3,
+        "the arrow is drawn on the frame"
+    );
+}
+
+#[test]
+fn coaching_says_hold_here_at_the_best_view_and_when_there_is_no_subject() {
+    use skyframe::flight::Advice;
+    let hold = screen(&coached(Some(Advice::Hold { now: 0.987 }), None), 160, 48);
+    assert!(hold.contains("● hold here · E 0.987"), "{hold}");
+    insta::assert_snapshot!("coaching_hold_160x48", hold);
+    let none = screen(&coached(Some(Advice::NoSubject), None), 80, 24);
+    assert!(none.contains("coach: no subject in view"), "{none}");
+    insta::assert_snapshot!("coaching_no_subject_80x24", none);
+    // Coaching on, but not flying by hand (auto): says so.
+    let mut snap = snapshot(Phase::Searching);
+    snap.coaching = true;
+    let auto = screen(&app_with(snap), 160, 48);
+    assert!(auto.contains("coach: fly by hand to be coached"), "{auto}");
 }

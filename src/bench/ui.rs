@@ -150,14 +150,7 @@ fn painter(p: &Palette) -> Painter {
 }
 
 fn request(app: &App, area: ratatui::layout::Rect) -> Option<Request> {
-    Some(Request {
-        frame: app.snap.frame.clone()?,
-        layout: app.snap.layout.clone(),
-        centred: false,
-        mode: app.preview,
-        cols: area.width,
-        rows: area.height,
-    })
+    app.preview_request(area.width, area.height)
 }
 
 /// Draw time per screen at 200x60 with a halfblocks preview made beforehand.

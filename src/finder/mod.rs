@@ -7,6 +7,7 @@
 //! Imports: drone, compose, config, vision.
 //! Never flight or link: it proposes sticks and targets, the core decides.
 
+pub mod coach;
 pub mod fly_to;
 pub mod nelder_mead;
 pub mod paper;

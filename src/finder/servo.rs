@@ -163,7 +163,7 @@ impl Servo {
 
 /// How far one plan may move from `view`'s pose: altitude kept inside the geofence, with
 /// its margin.
-fn plan_limits(view: &View) -> MoveLimits {
+pub(crate) fn plan_limits(view: &View) -> MoveLimits {
     let m = crate::drone::TARGET_MARGIN_M;
     MoveLimits::at(view, (view.fence.lo[2] + m, view.fence.hi[2] - m))
 }

@@ -30,6 +30,9 @@ pub enum Intent {
     Abort,
     /// Save a photo of the current frame now.
     Capture,
+    /// Coaching on or off: while flying by hand, the view finder's advice is published
+    /// (it never moves the drone).
+    Coach(bool),
     /// Cut the motors (the UI has already asked the operator to confirm).
     Emergency,
     /// Start recording (the live flight's recorder takes it; the core ignores it).
@@ -56,6 +59,7 @@ impl std::fmt::Debug for Intent {
             Intent::Manual(s) => write!(f, "Manual({s:?})"),
             Intent::Abort => f.write_str("Abort"),
             Intent::Capture => f.write_str("Capture"),
+            Intent::Coach(on) => write!(f, "Coach({on})"),
             Intent::Emergency => f.write_str("Emergency"),
             Intent::StartRecording => f.write_str("StartRecording"),
             Intent::StopRecording => f.write_str("StopRecording"),

@@ -36,6 +36,7 @@ pub mod viewfinder;
 
 pub use self::core::{CoreConfig, FlightCore};
 
+pub use crate::finder::coach::Advice;
 pub use events::{Event, EventKind};
 pub use intent::Intent;
 pub use mode::{Mode, Phase};

@@ -6,8 +6,10 @@ use crate::compose::{Layout, Score, Target};
 use crate::config::settings::StrategyKind;
 use crate::drone::Pose;
 use crate::drone::{Pixels, Stick, Telemetry};
+use crate::finder::coach::Advice;
 use crate::finder::StrategyDisplay;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// The flight core's state after one tick.
 #[derive(Debug, Clone, Default)]
@@ -86,6 +88,15 @@ pub struct Snapshot {
     pub auto_queued: bool,
     /// Where the active style wants its subjects (the preview's target mark).
     pub target: Target,
+    /// Where the drone may fly (none on a replay).
+    pub fence: Option<crate::drone::Fence>,
+    /// The newest frame's subjects on the ground, (east, north) m, placed along their
+    /// bearing at the distance their size gives.
+    pub placed: Arc<[[f64; 2]]>,
+    /// Whether coaching is on.
+    pub coaching: bool,
+    /// The view finder's advice, while coaching is on and the operator flies by hand.
+    pub advice: Option<Arc<Advice>>,
 }
 
 impl Snapshot {

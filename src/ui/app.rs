@@ -3,11 +3,11 @@
 //! nowhere else; nothing here flies.
 
 use super::keymap::{Action, KeyMap};
-use super::preview::PreviewMode;
+use super::preview::{PreviewMode, Request};
 use super::review::Review;
-use crate::compose::Style;
+use crate::compose::{Style, Target};
 use crate::drone::Stick;
-use crate::flight::{Intent, Mode, Snapshot};
+use crate::flight::{Advice, Intent, Mode, Snapshot};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -60,6 +60,8 @@ pub struct App {
     pub review: Option<Review>,
     /// The folder the review lists (the flight's photo folder).
     pub photos_dir: PathBuf,
+    /// The path flown, for the map.
+    pub track: super::track::Track,
     /// When the station started (`YYYYMMDD-HHMMSS.mmm`, UTC): photos from then on are
     /// this flight's.
     pub started: String,
@@ -89,6 +91,7 @@ impl App {
                 .collect(),
             review: None,
             photos_dir: PathBuf::new(),
+            track: Default::default(),
             started: crate::drone::clock::stamp(crate::drone::clock::now_ms()),
         }
     }
@@ -110,6 +113,9 @@ impl App {
             {
                 self.history.pop_front();
             }
+        }
+        if snap.mode.airborne() {
+            self.track.push(&snap.pose);
         }
         self.snap = snap;
         if self.quit_after_landing && !self.snap.mode.airborne() {
@@ -218,6 +224,7 @@ impl App {
                 };
                 Vec::new()
             }
+            Action::Coach => vec![Intent::Coach(!self.snap.coaching)],
             Action::Emergency => {
                 if mode.airborne() || mode == Mode::Armed {
                     self.dialog = Some(Dialog::Emergency);
@@ -236,6 +243,30 @@ impl App {
                 Vec::new()
             }
         }
+    }
+
+    /// What the preview should draw in `cols x rows` cells: the open review's photo,
+    /// else the newest frame with its overlay and, while coaching, the advised move.
+    pub fn preview_request(&self, cols: u16, rows: u16) -> Option<Request> {
+        let (frame, layout, advised) = match &self.review {
+            Some(r) => ((r.frame_key(), r.image()?.clone()), None, None),
+            None => {
+                let advised = match self.snap.advice.as_deref() {
+                    Some(Advice::Move { layout, .. }) => Some(layout.clone()),
+                    _ => None,
+                };
+                (self.snap.frame.clone()?, self.snap.layout.clone(), advised)
+            }
+        };
+        Some(Request {
+            frame,
+            layout,
+            centred: self.snap.target == Target::Centre,
+            advised,
+            mode: self.preview,
+            cols,
+            rows,
+        })
     }
 
     fn cycle_preview(&mut self) {

@@ -36,6 +36,8 @@ pub enum Action {
     Preview,
     /// Open or close the photo review.
     Photos,
+    /// Coaching on or off: the view finder's advice while flying by hand.
+    Coach,
     /// Cut the motors (asks first).
     Emergency,
     /// Quit (asks first while flying; lands first).
@@ -182,6 +184,7 @@ const DEFAULTS: &[(&str, &str, Action, &[&str])] = &[
     ("record", "start / stop recording", Action::Record, &["r"]),
     ("preview", "next preview mode", Action::Preview, &["p"]),
     ("photos", "photo review (j/k move)", Action::Photos, &["v"]),
+    ("coach", "coaching by hand on/off", Action::Coach, &["h"]),
     (
         "emergency",
         "EMERGENCY stop (asks y)",
@@ -402,6 +405,7 @@ pub(crate) fn relevant(action: Action, mode: Mode) -> bool {
         Action::Abort => matches!(mode, Mode::Auto | Mode::Manual | Mode::TakingOff),
         Action::Stick(..) => matches!(mode, Mode::Manual | Mode::Auto),
         Action::Photos => mode == Mode::Disarmed,
+        Action::Coach => mode == Mode::Manual,
         Action::Style(_) | Action::Strategy | Action::Preview => false,
     }
 }

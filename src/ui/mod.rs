@@ -20,10 +20,11 @@ pub mod replay;
 pub mod review;
 pub mod styles;
 pub mod terminal;
+pub mod track;
 pub mod view;
 pub mod widgets;
 
-use crate::compose::{Style, Target};
+use crate::compose::Style;
 use crate::flight::events::EventReader;
 use crate::flight::live::LiveFlight;
 use crate::flight::operator::Heartbeat;
@@ -31,7 +32,7 @@ use crate::flight::{Event, Intent, Snapshot};
 use app::App;
 use input::UiEvent;
 use keymap::KeyMap;
-use preview::{Encoder, Painter, PreviewMode, Request};
+use preview::{Encoder, Painter, PreviewMode};
 use ratatui::backend::CrosstermBackend;
 use ratatui::Terminal;
 use std::sync::mpsc::{self, RecvTimeoutError};
@@ -199,30 +200,22 @@ pub fn run(setup: UiSetup) -> Result<Ending, UiError> {
         if let Some(review) = &mut app.review {
             review.load();
         }
-        // The review's photo, while the review is open; else the newest video frame.
-        let shown = match &app.review {
-            Some(r) => r.image().map(|px| (r.frame_key(), px.clone())),
-            None => app.snap.frame.clone(),
-        };
-        let layout = app
-            .review
-            .is_none()
-            .then(|| app.snap.layout.clone())
-            .flatten();
-        if let (Some(area), Some(frame)) = (preview_area, shown) {
-            let key = (frame.0, app.preview, area.width, area.height);
-            let resized = last_requested.is_some_and(|k| (k.1, k.2, k.3) != (key.1, key.2, key.3));
-            if (now >= next_preview || resized) && last_requested != Some(key) {
-                encoder.request(Request {
-                    frame,
-                    layout,
-                    centred: app.snap.target == Target::Centre,
-                    mode: app.preview,
-                    cols: area.width,
-                    rows: area.height,
-                });
-                last_requested = Some(key);
-                next_preview = now + preview_period;
+        if let Some(area) = preview_area {
+            let key = app.snap.frame.as_ref().map(|f| f.0);
+            let key = match &app.review {
+                Some(r) => r.image().map(|_| r.frame_key()),
+                None => key,
+            };
+            let key = key.map(|k| (k, app.preview, area.width, area.height));
+            let resized = last_requested
+                .zip(key)
+                .is_some_and(|(k, n)| (k.1, k.2, k.3) != (n.1, n.2, n.3));
+            if key.is_some() && (now >= next_preview || resized) && last_requested != key {
+                if let Some(req) = app.preview_request(area.width, area.height) {
+                    encoder.request(req);
+                    last_requested = key;
+                    next_preview = now + preview_period;
+                }
             }
         }
         if dirty && now >= last_draw + FRAME_INTERVAL {

@@ -328,6 +328,7 @@ pub fn run(
                     frame: (tl.frames[i].1, s.image.clone()),
                     layout: Some(s.layout.clone()),
                     centred: tl.style.target == crate::compose::Target::Centre,
+                    advised: None,
                     mode: app.preview,
                     cols: a.width,
                     rows: a.height,

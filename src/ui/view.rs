@@ -1,5 +1,6 @@
 //! The main screen's layout. Wide terminals get every panel; at 80x24 the panels
-//! collapse (the chart goes first, then the search's detail and the long telemetry);
+//! collapse (the map goes first, then the chart, the search's detail and the long
+//! telemetry);
 //! below the minimum a message says how big the terminal must be, and the keys keep
 //! working.
 
@@ -18,6 +19,12 @@ pub(crate) const MIN_WIDTH: u16 = 80;
 pub(crate) const MIN_HEIGHT: u16 = 24;
 /// From this size on, every panel is shown in full.
 const FULL: (u16, u16) = (120, 36);
+/// The E chart's fewest rows in the full layout.
+const MIN_CHART: u16 = 6;
+/// The map's fewest rows: below this it is dropped, before any other panel.
+const MIN_MAP: u16 = 8;
+/// The map's most rows.
+const MAX_MAP: u16 = 20;
 
 /// Draws everything; returns the preview's inner area (None when not shown).
 pub fn draw(f: &mut Frame, app: &App, rendered: Option<&Rendered>, p: &Palette) -> Option<Rect> {
@@ -75,9 +82,16 @@ fn draw_full(
         Constraint::Min(4),
     ])
     .split(cols[0]);
+    // The map takes what the chart can spare; below MIN_MAP rows it is left out.
+    let map_h = cols[1]
+        .height
+        .saturating_sub(8 + 10 + MIN_CHART)
+        .min(MAX_MAP);
+    let map_h = if map_h >= MIN_MAP { map_h } else { 0 };
     let right = Layout::vertical([
         Constraint::Length(8),
-        Constraint::Min(6),
+        Constraint::Min(MIN_CHART),
+        Constraint::Length(map_h),
         Constraint::Length(10),
     ])
     .split(cols[1]);
@@ -86,7 +100,10 @@ fn draw_full(
     widgets::log::draw(f, left[2], app, p);
     widgets::scores::gauges(f, right[0], app, p, false);
     widgets::scores::chart(f, right[1], app, p);
-    widgets::search::draw(f, right[2], app, p, false);
+    if map_h > 0 {
+        widgets::map::draw(f, right[2], app, p);
+    }
+    widgets::search::draw(f, right[3], app, p, false);
     inner
 }
 

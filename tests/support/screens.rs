@@ -106,7 +106,7 @@ pub fn snapshot(phase: Phase) -> Snapshot {
     let mut display = StrategyDisplay {
         operation: "servoing".into(),
         iteration: 12,
-        best: Some((0.91, skyframe::drone::Pose::new(0.4, -2.6, 1.5, 10.0))),
+        best: Some((0.91, skyframe::drone::Pose::new(-0.6, -1.4, 1.5, 10.0))),
         plan: Some(([0.1, -0.3, 4.0, 0.5], 0.96)),
         ..StrategyDisplay::default()
     };
@@ -198,6 +198,23 @@ pub fn snapshot(phase: Phase) -> Snapshot {
         battery_left_s: airborne.then_some(610.0),
         auto_queued: false,
         target: skyframe::compose::Target::Thirds,
+        fence: Some(fence()),
+        placed: if with_layout {
+            Arc::from([[1.4, 3.1]])
+        } else {
+            Arc::from([])
+        },
+        best: airborne.then(|| skyframe::flight::viewfinder::BestView {
+            score: sc,
+            layout: self::layout(),
+            pose: skyframe::drone::Pose::new(-0.6, -1.4, 1.5, 10.0),
+        }),
         ..Snapshot::default()
     }
+}
+
+/// The flight volume of the fixture's flights: a box around the scene, 30 m from home.
+pub fn fence() -> skyframe::drone::Fence {
+    skyframe::drone::Fence::new(Some(([-6.0, -8.0, 0.3], [6.0, 5.0, 3.0])), 3.0, 30.0)
+        .homed([0.0, -3.0])
 }

@@ -135,14 +135,22 @@ impl FlightCore {
         }
     }
 
-    pub(super) fn auto_stick(&mut self, dt: f64, fresh: bool, changed: bool) -> Stick {
-        let (search_layout, search_score) = self.sight.search_view();
-        let view = View {
+    /// What a strategy (or the coach) sees of this tick: `layout` and its `score`, in
+    /// `style` (the core's own: passed in, so that the view borrows only it and the
+    /// layout).
+    pub(super) fn view<'a>(
+        &self,
+        style: &'a Style,
+        dt: f64,
+        layout: Option<&'a Layout>,
+        score: Score,
+    ) -> View<'a> {
+        View {
             t: self.link.now(),
             dt,
-            layout: search_layout.filter(|_| fresh),
-            score: search_score,
-            style: &self.style,
+            layout,
+            score,
+            style,
             pose: self.pose,
             velocity: self.telemetry.map_or([0.0; 3], |t| t.velocity),
             camera: self.cfg.camera,
@@ -150,7 +158,17 @@ impl FlightCore {
             max_climb: self.cfg.max_climb,
             max_yaw_rate: self.cfg.max_yaw_rate,
             fence: self.status.fence(),
-        };
+        }
+    }
+
+    pub(super) fn auto_stick(&mut self, dt: f64, fresh: bool, changed: bool) -> Stick {
+        let (search_layout, search_score) = self.sight.search_view();
+        let view = self.view(
+            &self.style,
+            dt,
+            search_layout.filter(|_| fresh),
+            search_score,
+        );
         let seen = Seen {
             subjects: self.sight.subjects(),
             changed,

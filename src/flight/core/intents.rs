@@ -66,10 +66,28 @@ impl FlightCore {
                 Ok(())
             }
             Intent::Capture => self.capture("capture key"),
+            Intent::Coach(on) => {
+                self.set_coaching(on);
+                Ok(())
+            }
             Intent::Emergency => self.cut_motors(),
         };
         if let Err(refusal) = done {
             self.refuse(refusal);
+        }
+    }
+
+    /// Coaching on or off: said once a change.
+    fn set_coaching(&mut self, on: bool) {
+        if self.guide.set_coaching(on) {
+            self.event(
+                EventKind::Setting,
+                if on {
+                    "coaching on: the view finder's advice is drawn while you fly; the sticks stay yours"
+                } else {
+                    "coaching off"
+                },
+            );
         }
     }
 

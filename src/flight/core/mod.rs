@@ -7,6 +7,7 @@
 
 mod config;
 mod finding;
+mod guide;
 mod intents;
 mod photos;
 mod publish;
@@ -20,6 +21,7 @@ pub use config::CoreConfig;
 pub use photos::DISK_STALL_S;
 pub use refusal::Refusal;
 
+use guide::Guide;
 use photos::{Photos, Stall};
 use sight::Sight;
 use status::FlightStatus;
@@ -74,6 +76,8 @@ pub struct FlightCore {
     drain: super::battery_drain::BatteryDrain,
     /// What the core has made of the vehicle's reports.
     vehicle: vehicle::VehicleWatch,
+    /// The map's subjects and the coaching.
+    guide: Guide,
 }
 
 impl FlightCore {
@@ -106,6 +110,7 @@ impl FlightCore {
             failsafes: Failsafes::new(cfg.failsafe),
             drain: Default::default(),
             vehicle: Default::default(),
+            guide: Guide::default(),
             cfg,
         };
         core.publish();
@@ -254,6 +259,7 @@ impl FlightCore {
                 format!("{count} subject(s) in view"),
             );
         }
+        self.guide_on(dt, fresh);
         let stick = match self.status.mode() {
             Mode::Auto => self.auto_stick(dt, fresh, counted.changed),
             Mode::Manual => match self.manual {
@@ -267,6 +273,19 @@ impl FlightCore {
         };
         self.fly(stick);
         self.publish();
+    }
+
+    /// Places the new frame's subjects on the map and, while the operator flies by hand
+    /// with coaching on, asks the coach. It never touches the stick.
+    fn guide_on(&mut self, dt: f64, fresh: bool) {
+        let by_hand = self.status.mode() == Mode::Manual;
+        if !by_hand {
+            self.guide.not_by_hand();
+        }
+        if fresh {
+            let view = self.view(&self.style, dt, self.sight.layout(), self.sight.score());
+            self.guide.on_frame(&view, by_hand);
+        }
     }
 
     /// Takes what the link has noted since the last tick.

@@ -72,6 +72,10 @@ impl FlightCore {
             battery_left_s: self.drain.seconds_left(self.cfg.failsafe.battery_land_pct),
             auto_queued: self.status.auto_queued(),
             target: self.style.target,
+            fence: Some(self.status.fence()),
+            placed: self.guide.placed(),
+            coaching: self.guide.coaching(),
+            advice: self.guide.advice(),
         };
         self.snapshot.send_replace(Arc::new(snap));
     }

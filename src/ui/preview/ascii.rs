@@ -2,7 +2,6 @@
 //! terminals (and operators) with no colour or graphics.
 
 use super::raster::{self, Mark};
-use crate::compose::Layout;
 use crate::drone::Image;
 use ratatui::text::Line;
 
@@ -21,16 +20,10 @@ fn mark_char(m: Mark) -> char {
 }
 
 /// The frame as at most `cols x rows` characters (cells are about twice as tall as wide).
-pub fn lines(
-    img: &Image,
-    layout: Option<&Layout>,
-    cols: u16,
-    rows: u16,
-    centred: bool,
-) -> Vec<Line<'static>> {
+pub fn lines(img: &Image, over: raster::Overlay, cols: u16, rows: u16) -> Vec<Line<'static>> {
     let (w, h) = raster::fit(img.width, img.height, cols as u32, rows as u32, 2.0);
     let rgb = raster::downscale(img, w, h);
-    let marks = raster::marks(layout, img.width, img.height, w, h, centred);
+    let marks = raster::marks(over, img.width, img.height, w, h);
     (0..h as usize)
         .map(|y| {
             let row: String = (0..w as usize)
@@ -58,7 +51,7 @@ mod tests {
     fn a_bright_frame_is_dense_and_the_grid_shows() {
         let mut img = Image::new(160, 90);
         img.bgr.iter_mut().for_each(|b| *b = 255);
-        let l = lines(&img, None, 40, 12, false);
+        let l = lines(&img, raster::Overlay::default(), 40, 12);
         assert_eq!(l.len(), 11);
         let text: String = l.iter().map(|l| l.to_string()).collect();
         assert!(text.contains('@'));

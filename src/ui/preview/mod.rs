@@ -51,6 +51,8 @@ pub struct Request {
     pub layout: Option<Layout>,
     /// The style centres its subject.
     pub centred: bool,
+    /// Coaching: where the subjects would sit after the advised move.
+    pub advised: Option<Layout>,
     /// The mode.
     pub mode: PreviewMode,
     /// The area, in cells.
@@ -139,13 +141,15 @@ impl Painter {
         if req.cols == 0 || req.rows == 0 || req.mode == PreviewMode::Off {
             return None;
         }
-        let layout = req.layout.as_ref();
+        let over = raster::Overlay {
+            layout: req.layout.as_ref(),
+            advised: req.advised.as_ref(),
+            centred: req.centred,
+        };
         let mut kept_within = None;
         let content = match req.mode {
             PreviewMode::Off => return None,
-            PreviewMode::Ascii => {
-                Content::Text(ascii::lines(img, layout, req.cols, req.rows, req.centred))
-            }
+            PreviewMode::Ascii => Content::Text(ascii::lines(img, over, req.cols, req.rows)),
             PreviewMode::Halfblocks => {
                 let (w, h) = raster::fit(
                     img.width,
@@ -156,8 +160,7 @@ impl Painter {
                 );
                 let rows = h.div_ceil(2);
                 let mut rgb = raster::downscale(img, w, h);
-                raster::marks(layout, img.width, img.height, w, h, req.centred)
-                    .paint(&mut rgb, |m| self.color(m));
+                raster::marks(over, img.width, img.height, w, h).paint(&mut rgb, |m| self.color(m));
                 rgb.data.resize((w * rows * 2 * 3) as usize, 0);
                 let image = RgbImage::from_raw(w, rows * 2, rgb.data)?;
                 let size = Size::new(w as u16, rows as u16);
@@ -179,7 +182,7 @@ impl Painter {
                 let mut rgb = raster::downscale(img, w, h);
                 // Lines two pixels thick: the grid on a 1280-px frame shrunk to 600 px
                 // would otherwise flicker in and out.
-                let thin = raster::marks(layout, img.width, img.height, w, h, req.centred);
+                let thin = raster::marks(over, img.width, img.height, w, h);
                 let mut thick = thin.clone();
                 for (i, m) in thin.marks.iter().enumerate() {
                     if let Some(m) = m {
@@ -302,6 +305,7 @@ mod tests {
             frame: (7, img.into()),
             layout: None,
             centred: false,
+            advised: None,
             mode,
             cols: 40,
             rows: 12,

@@ -122,15 +122,20 @@ pub fn target(layout: &Layout, centred: bool) -> Option<(f64, f64)> {
     })
 }
 
-/// Draws the overlay of `layout` (in frame pixels) as marks over a `w x h` picture.
-pub fn marks(
-    layout: Option<&Layout>,
-    frame_w: u32,
-    frame_h: u32,
-    w: u32,
-    h: u32,
-    centred: bool,
-) -> Marks {
+/// What the overlay draws, in frame pixels.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Overlay<'a> {
+    /// The newest observation's geometry.
+    pub layout: Option<&'a Layout>,
+    /// Coaching: where the subjects would sit after the advised move.
+    pub advised: Option<&'a Layout>,
+    /// The style centres its subject.
+    pub centred: bool,
+}
+
+/// Draws `over` (in frame pixels) as marks over a `w x h` picture.
+pub fn marks(over: Overlay, frame_w: u32, frame_h: u32, w: u32, h: u32) -> Marks {
+    let (layout, centred) = (over.layout, over.centred);
     let mut m = Marks {
         width: w,
         height: h,
@@ -172,10 +177,38 @@ pub fn marks(
     if let Some((x, y)) = target(layout, centred) {
         m.cross((x * kx) as i64, (y * ky) as i64, 2, Mark::Target);
     }
+    if let Some(after) = over.advised {
+        m.advice(layout, after, kx, ky);
+    }
     m
 }
 
 impl Marks {
+    /// Coaching: an arrow from each subject's anchor to where the advised move would put
+    /// it, and its face box there.
+    fn advice(&mut self, now: &Layout, after: &Layout, kx: f64, ky: f64) {
+        for (s, a) in now.subjects.iter().zip(&after.subjects) {
+            let (p, q) = (s.anchor_or_center(), a.anchor_or_center());
+            let (x0, y0, x1, y1) = (p.x * kx, p.y * ky, q.x * kx, q.y * ky);
+            self.segment(x0 as i64, y0 as i64, x1 as i64, y1 as i64, Mark::Target);
+            let len = (x1 - x0).hypot(y1 - y0);
+            if len >= 3.0 {
+                let head = (len * 0.3).clamp(2.0, 6.0);
+                let back = (y0 - y1).atan2(x0 - x1);
+                for turn in [-0.5_f64, 0.5] {
+                    let (hx, hy) = (
+                        x1 + head * (back + turn).cos(),
+                        y1 + head * (back + turn).sin(),
+                    );
+                    self.segment(x1 as i64, y1 as i64, hx as i64, hy as i64, Mark::Target);
+                }
+            }
+            if let Some(f) = &a.face {
+                self.rect(f, kx, ky, Mark::Target);
+            }
+        }
+    }
+
     fn set(&mut self, x: i64, y: i64, mark: Mark) {
         if x >= 0 && y >= 0 && (x as u32) < self.width && (y as u32) < self.height {
             self.marks[(y as u32 * self.width + x as u32) as usize] = Some(mark);
@@ -275,7 +308,11 @@ mod tests {
         };
         assert_eq!(target(&layout, false), Some((600.0, 200.0)));
         assert_eq!(target(&layout, true), Some((450.0, 300.0)));
-        let m = marks(Some(&layout), 900, 600, 90, 60, false);
+        let over = Overlay {
+            layout: Some(&layout),
+            ..Overlay::default()
+        };
+        let m = marks(over, 900, 600, 90, 60);
         // The grid at a third, the body box's top edge, the target cross.
         assert_eq!(m.marks[20 * 90 + 5], Some(Mark::Grid));
         assert_eq!(m.marks[10 * 90 + 70], Some(Mark::Body));

@@ -4,6 +4,7 @@ pub mod dialog;
 pub mod footer;
 pub mod help;
 pub mod log;
+pub mod map;
 pub mod preview;
 pub mod review;
 pub mod scores;

@@ -27,7 +27,12 @@ pub fn draw(
         app.preview.name(),
         frame_no.map_or(String::new(), |n| format!(" · frame {n}"))
     );
-    let block = panel(&title, p);
+    let mut block = panel(&title, p);
+    if app.review.is_none() {
+        if let Some(advice) = super::map::advice_line(&app.snap, p, area.width) {
+            block = block.title_bottom(advice);
+        }
+    }
     let inner = block.inner(area);
     f.render_widget(block, area);
     let usable = rendered.filter(|r| r.mode == app.preview && app.preview != PreviewMode::Off);
