@@ -392,6 +392,10 @@ pub struct EmulateArgs {
     /// take only messages signed with it
     #[arg(long, value_name = "FILE")]
     pub signing_key_file: Option<std::path::PathBuf>,
+    /// MAVLink only: a vehicle with no gimbal (by default a gimbal manager on the
+    /// autopilot drives a gimbal device, component 154, as MAVLink's gimbal protocol v2)
+    #[arg(long)]
+    pub no_gimbal: bool,
 }
 
 /// `skyframe fly`.

@@ -91,3 +91,17 @@ fn the_ardrone_emulator_tells_when_at_commands_arrive() {
     let _ = child.kill();
     let _ = child.wait();
 }
+
+#[test]
+fn no_gimbal_is_refused_for_a_drone_that_has_no_gimbal_to_leave_out() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .args(["emulate", "--protocol", "tello", "--no-gimbal"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--no-gimbal: only the MAVLink emulators have a gimbal; use --protocol mavlink or mavlink-px4"),
+        "{err}"
+    );
+}

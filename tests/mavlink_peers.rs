@@ -14,8 +14,20 @@ use support::process::{peer, venv_python, Emulator};
 /// Runs `script PORT FIRMWARE EXTRA..` against `protocol`'s emulator sending to PORT
 /// (its video to PORT + 1, where nobody listens); the script's JSON.
 fn fly_peer(script: &str, protocol: &str, firmware: &str, port: u16, extra: &[&str]) -> Value {
+    fly_peer_on(&[], script, protocol, firmware, port, extra)
+}
+
+/// `fly_peer` against an emulator started with `emulator_extra` as well.
+fn fly_peer_on(
+    emulator_extra: &[&str],
+    script: &str,
+    protocol: &str,
+    firmware: &str,
+    port: u16,
+    extra: &[&str],
+) -> Value {
     let (gcs, video) = (port.to_string(), (port + 1).to_string());
-    let emu = Emulator::start_with(&[
+    let mut args = vec![
         "--protocol",
         protocol,
         "--scene",
@@ -24,7 +36,9 @@ fn fly_peer(script: &str, protocol: &str, firmware: &str, port: u16, extra: &[&s
         &gcs,
         "--video-port",
         &video,
-    ]);
+    ];
+    args.extend_from_slice(emulator_extra);
+    let emu = Emulator::start_with(&args);
     let out = Command::new(venv_python())
         .arg(peer(script))
         .args([gcs.as_str(), firmware])
@@ -248,4 +262,63 @@ fn a_signing_vehicle_ignores_a_foreign_peer_and_takes_pymavlink_with_the_key() {
     }
     assert_eq!(owner["armed"], true, "{owner}");
     assert_eq!(owner["guided"], true, "{owner}");
+}
+
+const GIMBAL_STEPS: [&str; 7] = [
+    "gimbal_list",
+    "manager_and_device",
+    "take_control",
+    "set_once",
+    "set_stream",
+    "release_control",
+    "autopilot",
+];
+
+fn mavsdk_gimbal_against(protocol: &str, firmware: &str, port: u16) {
+    let r = fly_peer("mavsdk_gimbal.py", protocol, firmware, port, &[]);
+    let done = steps(&r);
+    for s in GIMBAL_STEPS {
+        assert!(done.iter().any(|d| d == s), "{s} not run: {r:#}");
+    }
+}
+
+#[test]
+fn mavsdk_s_gimbal_plugin_finds_takes_points_and_reads_back_the_px4_emulator_s_gimbal() {
+    mavsdk_gimbal_against("mavlink-px4", "px4", 14710);
+}
+
+#[test]
+fn mavsdk_s_gimbal_plugin_finds_takes_points_and_reads_back_the_ardupilot_emulator_s_gimbal() {
+    mavsdk_gimbal_against("mavlink", "ardupilot", 14720);
+}
+
+#[test]
+fn a_foreign_pymavlink_station_cannot_take_release_or_point_a_gimbal_another_holds() {
+    let r = fly_peer("pymavlink_gimbal.py", "mavlink-px4", "px4", 14730, &[]);
+    let done = steps(&r);
+    for s in [
+        "foreign_take_denied",
+        "foreign_release_denied",
+        "foreign_point_denied",
+        "the_gimbal_did_not_move",
+        "foreign_takes_a_free_gimbal",
+    ] {
+        assert!(done.iter().any(|d| d == s), "{s} not run: {r:#}");
+    }
+}
+
+#[test]
+fn an_emulator_started_with_no_gimbal_has_none_to_find() {
+    let r = fly_peer_on(
+        &["--no-gimbal"],
+        "pymavlink_gimbal.py",
+        "mavlink-px4",
+        "px4",
+        14740,
+        &["none"],
+    );
+    let done = steps(&r);
+    for s in ["no_manager_information", "no_gimbal_heartbeat"] {
+        assert!(done.iter().any(|d| d == s), "{s} not run: {r:#}");
+    }
 }

@@ -58,6 +58,11 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
             )
         }
     };
+    if args.no_gimbal && !mavlink {
+        return Err(Failure::input(
+            "--no-gimbal: only the MAVLink emulators have a gimbal; use --protocol mavlink or mavlink-px4",
+        ));
+    }
     let (peers_tx, peers_rx) = std::sync::mpsc::channel();
     let opts = EmulatorOptions {
         peers: PeerNotice::to(peers_tx),
@@ -66,6 +71,8 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
         gcs_port: args.gcs_port,
         video_port: args.video_port,
         signing_key,
+        gimbal_rate_deg_s: (!args.no_gimbal)
+            .then_some(crate::sim::emulate::mavlink::gimbal::DEFAULT_RATE_DEG_S),
         ..EmulatorOptions::loopback(scene, args.seed)
     };
     let (tx, rx) = std::sync::mpsc::channel();

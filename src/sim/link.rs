@@ -161,6 +161,14 @@ impl SimLink {
         }
     }
 
+    /// Points the camera `tilt_deg` below the horizon from now on (a gimbal's pitch,
+    /// sign turned), within a gimbal's reach: 30 degrees up to straight down.
+    pub fn set_camera_tilt(&mut self, tilt_deg: f64) {
+        if tilt_deg.is_finite() {
+            self.scene.camera.tilt_deg = tilt_deg.clamp(-30.0, 90.0);
+        }
+    }
+
     fn take_picture(&mut self) {
         let s = &self.dynamics.state;
         let cam = Camera::mounted(
@@ -293,5 +301,34 @@ impl Link for SimLink {
 
     fn now(&self) -> f64 {
         self.t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The portrait's face, as the camera sees it at `tilt_deg`: its centre's row.
+    fn face_row(sim: &mut SimLink, tilt_deg: f64) -> f64 {
+        sim.set_camera_tilt(tilt_deg);
+        sim.take_picture();
+        let (_, truth) = sim.pending.take().unwrap();
+        let face = truth.subjects[0].face.expect("the face in view");
+        face.y + face.h / 2.0
+    }
+
+    #[test]
+    fn a_gimbal_tilted_down_brings_the_subject_up_the_frame_and_the_range_is_kept() {
+        let scene = Scene::builtin("portrait").unwrap().unwrap();
+        let mut sim = SimLink::new(scene, SimOptions::default()).unwrap();
+        sim.takeoff().unwrap();
+        sim.advance(5.0).unwrap();
+        let level = face_row(&mut sim, 0.0);
+        let down = face_row(&mut sim, 10.0);
+        assert!(down < level - 50.0, "{level} -> {down}");
+        sim.set_camera_tilt(200.0);
+        assert_eq!(sim.scene.camera.tilt_deg, 90.0);
+        sim.set_camera_tilt(f64::NAN);
+        assert_eq!(sim.scene.camera.tilt_deg, 90.0, "a NaN changes nothing");
     }
 }

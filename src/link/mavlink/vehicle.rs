@@ -3,7 +3,8 @@
 
 use crate::drone::{FlightState, GeoFix, GpsFix, LinkHealth, ModeName, Telemetry, VehicleReport};
 use crate::proto::mavlink::common::{
-    GpsFixType, MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult, MavSeverity, MavType,
+    GpsFixType, MavAutopilot, MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult,
+    MavSeverity, MavType,
 };
 use crate::proto::mavlink::Autopilot;
 
@@ -97,7 +98,11 @@ impl Vehicle {
         }
         match msg {
             MavMessage::HEARTBEAT(hb) => {
-                if hb.mavtype == MavType::MAV_TYPE_GCS {
+                // A ground station, or a component that is no autopilot (a gimbal or a
+                // camera says MAV_AUTOPILOT_INVALID): never the vehicle to lock onto.
+                if hb.mavtype == MavType::MAV_TYPE_GCS
+                    || hb.autopilot == MavAutopilot::MAV_AUTOPILOT_INVALID
+                {
                     return Heard::Other;
                 }
                 self.target = Some(from);
@@ -241,6 +246,31 @@ mod tests {
         });
         assert_eq!(v.hear((1, 1), hb), Heard::Telemetry);
         v
+    }
+
+    #[test]
+    fn a_gimbal_or_camera_heard_first_is_not_taken_for_the_vehicle() {
+        use crate::proto::mavlink::common::MavAutopilot;
+        let mut v = Vehicle::default();
+        for (compid, mavtype) in [
+            (154, MavType::MAV_TYPE_GIMBAL),
+            (100, MavType::MAV_TYPE_CAMERA),
+        ] {
+            let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+                mavtype,
+                autopilot: MavAutopilot::MAV_AUTOPILOT_INVALID,
+                ..Default::default()
+            });
+            assert_eq!(v.hear((1, compid), hb), Heard::Other);
+            assert_eq!(v.target, None);
+        }
+        let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+            mavtype: MavType::MAV_TYPE_QUADROTOR,
+            autopilot: MavAutopilot::MAV_AUTOPILOT_PX4,
+            ..Default::default()
+        });
+        v.hear((1, 1), hb);
+        assert_eq!(v.target, Some((1, 1)));
     }
 
     #[test]

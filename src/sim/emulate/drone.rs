@@ -126,6 +126,12 @@ impl Drone {
         }
     }
 
+    /// Points the stabilised camera `tilt_deg` below the horizon (a gimbal's pitch,
+    /// sign turned): the next frame is rendered so.
+    pub fn tilt_camera(&mut self, tilt_deg: f64) {
+        self.sim.set_camera_tilt(tilt_deg);
+    }
+
     /// Starts a take-off (from the ground).
     pub fn takeoff(&mut self) -> bool {
         self.fed();

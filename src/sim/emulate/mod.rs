@@ -128,6 +128,9 @@ pub struct EmulatorOptions {
     /// Told when a ground station first speaks, and whenever one speaks from another
     /// address.
     pub peers: PeerNotice,
+    /// A MAVLink emulator's gimbal: how fast it turns, degrees a second (`None`: no
+    /// gimbal, `--no-gimbal`).
+    pub gimbal_rate_deg_s: Option<f64>,
 }
 
 /// Tells whoever listens (`skyframe emulate` prints it) the address a ground station
@@ -173,6 +176,7 @@ impl EmulatorOptions {
             video_port: crate::proto::mavlink::VIDEO_PORT,
             signing_key: None,
             peers: PeerNotice::default(),
+            gimbal_rate_deg_s: Some(mavlink::gimbal::DEFAULT_RATE_DEG_S),
         }
     }
 }

@@ -7,11 +7,13 @@
 //! Video goes as H.264 over RTP to UDP 5600.
 
 mod controller;
+pub mod gimbal;
 mod modes;
 mod params;
 mod streams;
 
 pub use controller::{Controller, Limits, Out};
+pub use gimbal::Gimbal;
 pub use modes::Mode;
 
 use super::drone::{Drone, EncodedFrame};
@@ -31,6 +33,9 @@ use std::time::{Duration, Instant};
 
 type Conn = Arc<mavlink::Connection<MavMessage>>;
 
+/// Who sent a message: (system, component).
+type Sender = (u8, u8);
+
 /// How often the stream thread looks for telemetry that is due.
 const STREAM_POLL: Duration = Duration::from_millis(5);
 
@@ -43,22 +48,41 @@ struct Shared {
     signer: Option<Arc<Signer>>,
     /// Messages dropped for their signature.
     rejected: u64,
+    /// The gimbal manager and its device (none with `--no-gimbal`).
+    gimbal: Option<Gimbal>,
 }
 
 /// Sends `m` as the autopilot, signed when signing is on.
 fn send(conn: &Conn, signer: Option<&Signer>, m: &MavMessage) {
+    send_as(conn, signer, 1, m);
+}
+
+/// Sends `m` as component `component` of the vehicle (the autopilot is 1, the gimbal
+/// device 154), signed when signing is on.
+fn send_as(conn: &Conn, signer: Option<&Signer>, component: u8, m: &MavMessage) {
     let _ = match signer {
-        Some(sg) => sg.sign_then((1, 1), m, |raw| conn.send_raw(raw)),
-        None => conn.send(&header(), m),
+        Some(sg) => sg.sign_then((1, component), m, |raw| conn.send_raw(raw)),
+        None => conn.send(
+            &MavHeader {
+                component_id: component,
+                ..header()
+            },
+            m,
+        ),
     };
 }
 
 /// The next message the ground station sent that passes the signature check, if
 /// signing is on; a dropped one is counted. `None` on a read timeout.
-fn next_message(conn: &Conn, shared: &Mutex<Shared>) -> Option<MavMessage> {
+fn next_message(conn: &Conn, shared: &Mutex<Shared>) -> Option<(Sender, MavMessage)> {
     let signer = shared.lock().signer.clone();
     let Some(signer) = signer else {
-        return conn.recv().ok().map(|(_, m)| m);
+        return conn.recv().ok().map(|(h, m)| {
+            (
+                (u8::try_from(h.system_id).unwrap_or(u8::MAX), h.component_id),
+                m,
+            )
+        });
     };
     let raw = conn.recv_raw().ok()?;
     if signer.check(&raw) != Verdict::Good {
@@ -72,7 +96,7 @@ fn next_message(conn: &Conn, shared: &Mutex<Shared>) -> Option<MavMessage> {
         }
         return None;
     }
-    parse(&raw).map(|(_, m)| m)
+    parse(&raw)
 }
 
 fn header() -> MavHeader {
@@ -105,7 +129,7 @@ fn idle_telemetry() -> Telemetry {
 /// (breaks once the drone has stopped listening).
 fn receive(
     conn: &Conn,
-    msg: &MavMessage,
+    (sender, msg): (Sender, &MavMessage),
     shared: &Mutex<Shared>,
     now: f64,
     sink: &CommandSink,
@@ -118,6 +142,20 @@ fn receive(
             "MAVLink signing set up by the ground station"
         );
         shared.lock().signer = key.map(|k| Arc::new(Signer::new(&k, 0)));
+        return ControlFlow::Continue(());
+    }
+    let answered = {
+        let mut s = shared.lock();
+        let signer = s.signer.clone();
+        s.gimbal
+            .as_mut()
+            .and_then(|g| g.handle(sender, msg, now))
+            .map(|outs| (outs, signer))
+    };
+    if let Some((outs, signer)) = answered {
+        for (component, m) in outs {
+            send_as(conn, signer.as_deref(), component, &m);
+        }
         return ControlFlow::Continue(());
     }
     let (outs, signer) = {
@@ -144,11 +182,19 @@ fn stream(conn: &Conn, shared: &Mutex<Shared>, now: f64) {
     let (due, signer) = {
         let mut s = shared.lock();
         let tel = s.tel;
-        let due = s.ctl.stream(now, &tel);
+        let mut due: Vec<(u8, MavMessage)> = s
+            .ctl
+            .stream(now, &tel)
+            .into_iter()
+            .map(|m| (1, m))
+            .collect();
+        if let Some(g) = s.gimbal.as_mut() {
+            due.extend(g.stream(now));
+        }
         (if s.silent { Vec::new() } else { due }, s.signer.clone())
     };
-    for m in due {
-        send(conn, signer.as_deref(), &m);
+    for (component, m) in due {
+        send_as(conn, signer.as_deref(), component, &m);
     }
 }
 
@@ -161,6 +207,8 @@ pub struct Vehicle {
     video: UdpSocket,
     video_to: SocketAddr,
     rtp: Packetizer,
+    /// When the gimbal last turned.
+    last_tick: Instant,
 }
 
 // The trait's items, as every emulator writes them: only their values are its own.
@@ -193,6 +241,9 @@ impl Emulator for Vehicle {
                 .as_ref()
                 .map(|k| Arc::new(Signer::new(k, 0))),
             rejected: 0,
+            gimbal: opts
+                .gimbal_rate_deg_s
+                .map(|rate| Gimbal::new(-opts.scene.camera.tilt_deg, rate)),
         }));
         let started = Instant::now();
         let (c, s, peers) = (conn.clone(), shared.clone(), opts.peers.clone());
@@ -202,7 +253,13 @@ impl Emulator for Vehicle {
             };
             // The socket is connected to the ground station's port: only it is heard.
             peers.heard(gcs);
-            receive(&c, &msg, &s, started.elapsed().as_secs_f64(), &sink)
+            receive(
+                &c,
+                (msg.0, &msg.1),
+                &s,
+                started.elapsed().as_secs_f64(),
+                &sink,
+            )
         });
         let (c, s) = (conn.clone(), shared.clone());
         threads.repeat(move || {
@@ -217,6 +274,7 @@ impl Emulator for Vehicle {
             video: UdpSocket::bind(SocketAddr::new(opts.bind, 0))?,
             video_to: SocketAddr::new(opts.bind, opts.video_port),
             rtp: Packetizer::new(0x5eed_0001),
+            last_tick: Instant::now(),
         })
     }
 
@@ -232,6 +290,13 @@ impl Emulator for Vehicle {
             let mut s = self.shared.lock();
             s.tel = tel;
             s.silent = silent;
+            let dt = self.last_tick.elapsed().as_secs_f64();
+            self.last_tick = Instant::now();
+            if let Some(g) = s.gimbal.as_mut() {
+                g.step(dt);
+                // The stabilised camera looks where the gimbal points.
+                drone.tilt_camera(-g.pitch_deg());
+            }
             let mut outs = s.ctl.tick(self.started.elapsed().as_secs_f64(), &tel);
             if pilot {
                 outs.extend(s.ctl.pilot_hold());

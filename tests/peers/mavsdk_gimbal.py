@@ -1,0 +1,96 @@
+"""MAVSDK's Gimbal plugin, as a ground station, against a skyframe MAVLink emulator.
+
+Run by tests/mavlink_peers.rs from the venv that scripts/setup makes.
+    python mavsdk_gimbal.py PORT FIRMWARE
+It listens on 127.0.0.1:PORT, waits for the autopilot, waits for MAVSDK to discover a
+gimbal (gimbal protocol v2: the manager's information, the device's attitude), takes
+primary control, sets pitch and yaw once (a command) and then as a stream (messages),
+reads the attitude back, and releases control. It prints one JSON object with every
+step and what MAVSDK said; exit status 0 when every step passed.
+"""
+
+import json
+import sys
+import time
+
+import mavsdk
+from mavsdk import Configuration, ComponentType, Mavsdk
+from mavsdk.plugins.gimbal import ControlMode, Gimbal, GimbalMode, SendMode
+
+PORT = int(sys.argv[1])
+log_lines = []
+
+
+def on_log(level, message, file, line):
+    log_lines.append(message)
+    return True
+
+
+mavsdk.log_subscribe(on_log)
+steps = []
+
+
+def step(name, ok, detail):
+    steps.append({"step": name, "ok": bool(ok), "detail": detail})
+    return ok
+
+
+def wait_for(what, timeout_s):
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        value = what()
+        if value:
+            return value
+        time.sleep(0.1)
+    return what()
+
+
+def attitude_near(gimbal, gid, pitch, yaw):
+    a = gimbal.get_attitude(gid).euler_angle_forward
+    return abs(a.pitch_deg - pitch) <= 1.0 and abs(a.yaw_deg - yaw) <= 1.0
+
+
+def main():
+    sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
+    result = sdk.add_any_connection(f"udpin://127.0.0.1:{PORT}")
+    step("connect", result == mavsdk.ConnectionResult.SUCCESS, str(result))
+    system = sdk.first_autopilot(15.0)
+    if not step("autopilot", system is not None, "found" if system else "none in 15 s"):
+        return
+    gimbal = Gimbal(system)
+    found = wait_for(lambda: gimbal.gimbal_list().gimbals, 15)
+    if not step("gimbal_list", found, str([str(g) for g in gimbal.gimbal_list().gimbals])):
+        return
+    item = found[0]
+    gid = item.gimbal_id
+    step("manager_and_device", item.gimbal_manager_component_id == 1,
+         f"manager {item.gimbal_manager_component_id} device {item.gimbal_device_id} "
+         f"model {item.model_name!r}")
+    try:
+        gimbal.take_control(gid, ControlMode.PRIMARY)
+        status = wait_for(lambda: gimbal.get_control_status(gid).control_mode == ControlMode.PRIMARY
+                          and gimbal.get_control_status(gid), 5)
+        step("take_control", status, str(gimbal.get_control_status(gid)))
+    except Exception as e:
+        step("take_control", False, str(e))
+        return
+    for name, (pitch, yaw), mode in [("set_once", (-45.0, 20.0), SendMode.ONCE),
+                                     ("set_stream", (-15.0, -10.0), SendMode.STREAM)]:
+        try:
+            gimbal.set_angles(gid, 0.0, pitch, yaw, GimbalMode.YAW_FOLLOW, mode)
+            ok = wait_for(lambda: attitude_near(gimbal, gid, pitch, yaw), 5)
+            a = gimbal.get_attitude(gid).euler_angle_forward
+            step(name, ok, f"asked {pitch} {yaw}, read {a.pitch_deg:.2f} {a.yaw_deg:.2f}")
+        except Exception as e:
+            step(name, False, str(e))
+    try:
+        gimbal.release_control(gid)
+        released = wait_for(lambda: gimbal.get_control_status(gid).control_mode == ControlMode.NONE, 5)
+        step("release_control", released, str(gimbal.get_control_status(gid)))
+    except Exception as e:
+        step("release_control", False, str(e))
+
+
+main()
+print(json.dumps({"steps": steps, "log": log_lines[-40:]}, indent=1))
+sys.exit(0 if steps and all(s["ok"] for s in steps) else 1)
