@@ -239,6 +239,25 @@ fn mavlink_missions_over_loopback_with_ardupilot_and_px4_modes() {
         assert_eq!(vehicle["mode"], mode, "{protocol}: {vehicle}");
         assert_eq!(vehicle["fix"], "fix3d", "{protocol}: {vehicle}");
         assert_eq!(vehicle["satellites"], 14, "{protocol}: {vehicle}");
+        // Its gimbal, found from the device's heartbeat and the manager's information:
+        // its range, and its pitch where the scene's camera looks (8 degrees down).
+        let gimbal = &vehicle["gimbal"];
+        assert_eq!(
+            gimbal["pitch_min_deg"].as_f64().map(f64::round),
+            Some(-90.0),
+            "{protocol}: {vehicle}"
+        );
+        assert_eq!(
+            gimbal["pitch_max_deg"].as_f64().map(f64::round),
+            Some(30.0),
+            "{protocol}: {vehicle}"
+        );
+        let pitch = gimbal["pitch_deg"].as_f64().expect("the gimbal's attitude");
+        assert!((pitch + 8.0).abs() < 0.5, "{protocol}: {vehicle}");
+        assert_eq!(
+            gimbal["controlled"], false,
+            "{protocol}: nobody took it: {vehicle}"
+        );
         assert_eq!(emu.stop(), Some(0));
     }
 }

@@ -265,12 +265,21 @@ fn a_mavlink_vehicle_s_mode_fix_and_position_show_in_the_telemetry_panel() {
         mode: Some(ModeName::new("OFFBOARD")),
         fix: Some(GpsFix::Fix3d),
         satellites: Some(14),
+        gimbal: Some(skyframe::drone::GimbalReport {
+            pitch_deg: Some(-12.0),
+            yaw_deg: Some(0.0),
+            pitch_min_deg: -90.0,
+            pitch_max_deg: 30.0,
+            ours: true,
+            controlled: true,
+        }),
+        camera: None,
     });
     snap.link = "mavlink:udpin:0.0.0.0:14550".into();
     let app = app_with(snap);
     let text = screen(&app, 160, 48);
     assert!(
-        text.contains("vehicle   OFFBOARD · 3D fix, 14 sats · 47.39774N 8.54559E"),
+        text.contains("vehicle   OFFBOARD · 3D fix, 14 sats · 47.39774N 8.54559E · gimbal -12° of -90..+30° ours"),
         "{text}"
     );
     insta::assert_snapshot!("telemetry_mavlink_160x48", text);

@@ -26,4 +26,4 @@ pub use pose::Pose;
 pub use signing_key::{SigningKey, SigningKeyError};
 pub use stick::{Axis, Sign, Stick};
 pub use telemetry::{FlightState, GeoFix, LinkHealth, Telemetry};
-pub use vehicle_report::{GpsFix, ModeName, VehicleReport};
+pub use vehicle_report::{GimbalReport, GpsFix, ModeName, VehicleReport};

@@ -13,6 +13,29 @@ pub struct VehicleReport {
     pub fix: Option<GpsFix>,
     /// Satellites it sees.
     pub satellites: Option<u8>,
+    /// Its gimbal, where it has one (MAVLink gimbal protocol v2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gimbal: Option<GimbalReport>,
+    /// Its camera's component id, where a camera has been heard.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub camera: Option<u8>,
+}
+
+/// A vehicle's gimbal as the station knows it.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct GimbalReport {
+    /// Pitch now, degrees, positive up (none until its attitude is heard).
+    pub pitch_deg: Option<f64>,
+    /// Yaw now in the vehicle's frame, degrees, positive right.
+    pub yaw_deg: Option<f64>,
+    /// Its lowest pitch, degrees.
+    pub pitch_min_deg: f64,
+    /// Its highest pitch, degrees.
+    pub pitch_max_deg: f64,
+    /// Whether the station holds its primary control.
+    pub ours: bool,
+    /// Whether anybody holds it.
+    pub controlled: bool,
 }
 
 /// A satellite receiver's fix, as MAVLink's GPS_FIX_TYPE names them.
@@ -126,6 +149,7 @@ mod tests {
             mode: Some(ModeName::new("GUIDED")),
             fix: Some(GpsFix::RtkFixed),
             satellites: Some(17),
+            ..Default::default()
         };
         let json = serde_json::to_string(&r).unwrap();
         assert_eq!(

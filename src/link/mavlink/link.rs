@@ -9,6 +9,7 @@
 
 use super::inbound::Inbound;
 use super::transport::Transport;
+use super::vehicle::STATION;
 use crate::config::profiles::Rates;
 use crate::drone::{FlightState, LinkHealth, Telemetry};
 use crate::link::net::{bind_udp, local_for, resolve, Health, SharedHealth, Wake};
@@ -128,8 +129,8 @@ pub type MavlinkLink = NetLink<Mavlink>;
 
 fn header() -> MavHeader {
     MavHeader {
-        system_id: 255,
-        component_id: 190,
+        system_id: STATION.0 as u32,
+        component_id: STATION.1,
         sequence: 0,
     }
 }
@@ -341,6 +342,7 @@ async fn stream(conn: Conn, shared: Arc<Mutex<Shared>>, rates: Rates, wake: Wake
                 mavlink_version: 3,
             });
             send(&conn, &shared, &hb).await;
+            ask_for_the_gimbal_manager(&conn, &shared).await;
         }
         let (target, stick, streaming) = {
             let mut s = shared.lock();
@@ -374,6 +376,26 @@ async fn stream(conn: Conn, shared: Arc<Mutex<Shared>>, rates: Rates, wake: Wake
             send(&conn, &shared, &sp).await;
         }
         wake.sleep(SETPOINT_EVERY).await;
+    }
+}
+
+/// Once a gimbal device is heard, asks the autopilot (a few times, once a heartbeat)
+/// for its gimbal manager's information: the gimbal's range, and that it is there.
+async fn ask_for_the_gimbal_manager(conn: &Conn, shared: &Mutex<Shared>) {
+    let target = {
+        let mut s = shared.lock();
+        let due = s.inbound.vehicle.components.manager_request_due();
+        s.inbound.vehicle.target.filter(|_| due)
+    };
+    if let Some((sys, comp)) = target {
+        let ask = MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+            command: MavCmd::MAV_CMD_REQUEST_MESSAGE,
+            param1: <GIMBAL_MANAGER_INFORMATION_DATA as mavlink::MessageData>::ID as f32,
+            target_system: sys,
+            target_component: comp,
+            ..Default::default()
+        });
+        send(conn, shared, &ask).await;
     }
 }
 

@@ -4,6 +4,7 @@
 //! Only its own vehicle is believed: `peer` locks onto it, `transport` keeps the UDP
 //! socket so that frames go to it alone.
 
+pub mod components;
 pub mod inbound;
 pub mod link;
 pub mod peer;

@@ -1,6 +1,7 @@
 //! What the ground station knows of a MAVLink vehicle, from the messages it sends.
 //! Values that are not finite are dropped: a vehicle's NaN never becomes a pose.
 
+use super::components::Components;
 use crate::drone::{FlightState, GeoFix, GpsFix, LinkHealth, ModeName, Telemetry, VehicleReport};
 use crate::proto::mavlink::common::{
     GpsFixType, MavAutopilot, MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult,
@@ -45,7 +46,12 @@ pub struct Vehicle {
     pub gps_quality: Option<(GpsFix, Option<u8>)>,
     /// Command acknowledgements not yet taken.
     pub acks: Vec<(MavCmd, MavResult)>,
+    /// Its gimbal and camera, where it has them.
+    pub components: Components,
 }
+
+/// The station's own system and component ids on the link.
+pub const STATION: (u8, u8) = (255, 190);
 
 /// STATUSTEXTs kept until taken; more are dropped.
 const MAX_TEXTS: usize = 32;
@@ -87,6 +93,7 @@ impl Vehicle {
             // Another component of our system (a camera, a gimbal): its words are kept,
             // but it is not the autopilot, whose state this is.
             Some(t) if t.1 != from.1 => {
+                self.components.hear_component(from.1, &msg);
                 if let MavMessage::STATUSTEXT(t) = msg {
                     if self.texts.len() < MAX_TEXTS {
                         self.texts.push((t.severity, printable(&t.text[..])));
@@ -103,6 +110,11 @@ impl Vehicle {
                 if hb.mavtype == MavType::MAV_TYPE_GCS
                     || hb.autopilot == MavAutopilot::MAV_AUTOPILOT_INVALID
                 {
+                    // Heard before the autopilot: a component of the system to come.
+                    if hb.mavtype != MavType::MAV_TYPE_GCS {
+                        self.components
+                            .hear_component(from.1, &MavMessage::HEARTBEAT(hb));
+                    }
                     return Heard::Other;
                 }
                 self.target = Some(from);
@@ -176,6 +188,10 @@ impl Vehicle {
                 self.position = finite([l.y as f64, l.x as f64, -l.z as f64]).or(self.position);
             }
             MavMessage::EXTENDED_SYS_STATE(e) => self.landed = Some(e.landed_state),
+            MavMessage::GIMBAL_MANAGER_INFORMATION(_) | MavMessage::GIMBAL_MANAGER_STATUS(_) => {
+                self.components.hear_manager(&msg);
+                return Heard::Other;
+            }
             MavMessage::COMMAND_ACK(a) => {
                 self.acks.push((a.command, a.result));
                 return Heard::Other;
@@ -210,6 +226,8 @@ impl Vehicle {
                     .map(|ap| ModeName::new(&ap.mode_name(self.custom_mode))),
                 fix: self.gps_quality.map(|q| q.0),
                 satellites: self.gps_quality.and_then(|q| q.1),
+                gimbal: self.components.gimbal(STATION),
+                camera: self.components.camera,
             }),
             health,
         })

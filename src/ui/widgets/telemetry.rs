@@ -125,6 +125,23 @@ pub(crate) fn vehicle_line(t: &crate::drone::Telemetry) -> Option<String> {
             g.lon_deg.abs()
         ));
     }
+    if let Some(g) = v.gimbal {
+        let at = g
+            .pitch_deg
+            .map_or("pitch ?".to_string(), |p| format!("{p:+.0}°"));
+        let whose = match (g.ours, g.controlled) {
+            (true, _) => " ours",
+            (false, true) => " held by another station",
+            (false, false) => "",
+        };
+        parts.push(format!(
+            "gimbal {at} of {:+.0}..{:+.0}°{whose}",
+            g.pitch_min_deg, g.pitch_max_deg
+        ));
+    }
+    if v.camera.is_some() {
+        parts.push("camera".to_string());
+    }
     (!parts.is_empty()).then(|| parts.join(" · "))
 }
 
@@ -164,6 +181,7 @@ mod tests {
                 mode: Some(ModeName::new("OFFBOARD")),
                 fix: Some(GpsFix::Fix3d),
                 satellites: Some(14),
+                ..Default::default()
             }),
             t: 3.0,
             state: crate::drone::FlightState::Flying,
@@ -179,6 +197,20 @@ mod tests {
         assert_eq!(
             vehicle_line(&t).as_deref(),
             Some("OFFBOARD · 3D fix, 14 sats · 47.39774N 8.54559W")
+        );
+        let report = t.vehicle.as_mut().unwrap();
+        report.gimbal = Some(crate::drone::GimbalReport {
+            pitch_deg: Some(-30.4),
+            yaw_deg: Some(0.0),
+            pitch_min_deg: -90.0,
+            pitch_max_deg: 30.0,
+            ours: false,
+            controlled: true,
+        });
+        report.camera = Some(100);
+        assert_eq!(
+            vehicle_line(&t).as_deref(),
+            Some("OFFBOARD · 3D fix, 14 sats · 47.39774N 8.54559W · gimbal -30° of -90..+30° held by another station · camera")
         );
         t.vehicle = None;
         assert_eq!(
