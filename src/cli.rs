@@ -392,6 +392,10 @@ pub struct EmulateArgs {
     /// take only messages signed with it
     #[arg(long, value_name = "FILE")]
     pub signing_key_file: Option<std::path::PathBuf>,
+    /// MAVLink only: a vehicle without a camera of its own (no camera component, no
+    /// stills over MAVLink FTP), as most hobby vehicles
+    #[arg(long)]
+    pub no_camera: bool,
 }
 
 /// `skyframe fly`.

@@ -33,6 +33,11 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
             "--inject {f}: only a MAVLink vehicle has flight modes a pilot can switch; use --protocol mavlink or mavlink-px4"
         )));
     }
+    if args.no_camera && !mavlink {
+        return Err(Failure::input(
+            "--no-camera: only a MAVLink vehicle has a camera component to leave out; use --protocol mavlink or mavlink-px4",
+        ));
+    }
     let signing_key = match &args.signing_key_file {
         None => None,
         Some(_) if !mavlink => {
@@ -66,6 +71,7 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
         gcs_port: args.gcs_port,
         video_port: args.video_port,
         signing_key,
+        mavlink_camera: !args.no_camera,
         ..EmulatorOptions::loopback(scene, args.seed)
     };
     let (tx, rx) = std::sync::mpsc::channel();

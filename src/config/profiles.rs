@@ -86,6 +86,9 @@ pub struct Rates {
     pub yaw_rate_deg_s: f64,
 }
 
+/// The largest still a profile or scene may give, pixels a side.
+pub const STILL_MAX_PX: u32 = 8192;
+
 /// A resolved profile.
 #[derive(Debug, Clone)]
 pub struct Profile {
@@ -179,6 +182,8 @@ struct CameraFile {
     hfov_deg: Option<f64>,
     tilt_deg: Option<f64>,
     mount: Option<String>,
+    still_width: Option<u32>,
+    still_height: Option<u32>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -313,6 +318,8 @@ fn defaults() -> Profile {
             hfov_deg: 80.0,
             tilt_deg: 8.0,
             mount: crate::drone::Mount::Gimbal,
+            still_width: 4000,
+            still_height: 2250,
         },
         limits: Limits::default(),
         rates: Rates {
@@ -473,8 +480,20 @@ impl ProfileFile {
                 }
             }
         }
+        for (key, v) in [
+            ("camera.still_width", cam.still_width),
+            ("camera.still_height", cam.still_height),
+        ] {
+            if let Some(v) = v {
+                if !(16..=STILL_MAX_PX).contains(&v) {
+                    return Err(c.err(key, v, "a whole number of pixels from 16 to 8192"));
+                }
+            }
+        }
         p.camera.width = cam.width.unwrap_or(p.camera.width);
         p.camera.height = cam.height.unwrap_or(p.camera.height);
+        p.camera.still_width = cam.still_width.unwrap_or(p.camera.still_width);
+        p.camera.still_height = cam.still_height.unwrap_or(p.camera.still_height);
         c.num(
             "camera.hfov_deg",
             cam.hfov_deg,

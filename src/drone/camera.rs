@@ -52,6 +52,20 @@ pub struct CameraSpec {
     /// Stabilised, or fixed to the airframe.
     #[serde(default)]
     pub mount: Mount,
+    /// The width of the camera's own stills, pixels, where the vehicle has a MAVLink
+    /// camera (the video above is its preview).
+    #[serde(default = "default_still_width")]
+    pub still_width: u32,
+    /// The height of its stills, pixels.
+    #[serde(default = "default_still_height")]
+    pub still_height: u32,
+}
+
+fn default_still_width() -> u32 {
+    4000
+}
+fn default_still_height() -> u32 {
+    2250
 }
 
 fn default_width() -> u32 {
@@ -75,6 +89,8 @@ impl Default for CameraSpec {
             hfov_deg: default_hfov(),
             tilt_deg: default_tilt(),
             mount: Mount::Gimbal,
+            still_width: default_still_width(),
+            still_height: default_still_height(),
         }
     }
 }

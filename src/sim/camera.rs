@@ -82,6 +82,20 @@ impl Camera {
         }
     }
 
+    /// The same camera at another resolution: the same lens position, axes and
+    /// horizontal field of view (a still camera beside the video's).
+    pub fn resized(&self, width: u32, height: u32) -> Camera {
+        let (w, h) = (width.max(1), height.max(1));
+        Camera {
+            width: w,
+            height: h,
+            focal: self.focal * w as f64 / self.width.max(1) as f64,
+            cx: w as f64 / 2.0,
+            cy: h as f64 / 2.0,
+            ..*self
+        }
+    }
+
     /// A world point in camera coordinates: (right, up, forward), metres.
     pub fn to_camera(&self, p: V3) -> V3 {
         let d = p - self.pos;
@@ -162,6 +176,18 @@ mod tests {
             (v - (360.0 - f * 10f64.to_radians().tan())).abs() < 1.0,
             "{v}"
         );
+    }
+
+    #[test]
+    fn a_resized_camera_sees_the_same_point_at_the_same_fraction_of_the_image() {
+        let c = cam(20.0, 8.0);
+        let big = c.resized(4000, 2250);
+        let p = V3::new(1.3, 6.0, 1.1);
+        let (u, v, d) = c.project(p).unwrap();
+        let (bu, bv, bd) = big.project(p).unwrap();
+        assert!((u / 1280.0 - bu / 4000.0).abs() < 1e-9, "{u} {bu}");
+        assert!((v / 720.0 - bv / 2250.0).abs() < 1e-9, "{v} {bv}");
+        assert!((d - bd).abs() < 1e-12);
     }
 
     #[test]

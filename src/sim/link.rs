@@ -78,6 +78,29 @@ pub struct SimLink {
     took_off_at: Option<f64>,
     last_telemetry: Option<Telemetry>,
     silent_since: Option<f64>,
+    /// The camera and the world of the newest picture, for a still of the same instant.
+    last_view: Option<(Camera, Arc<World>)>,
+}
+
+/// A still of one instant, ready to be drawn (on another thread: it owns what it needs).
+pub struct Still {
+    cam: Camera,
+    world: Arc<World>,
+    renderer: Arc<Renderer>,
+}
+
+impl Still {
+    /// Width and height of the still, px.
+    pub fn size(&self) -> (u32, u32) {
+        (self.cam.width, self.cam.height)
+    }
+
+    /// Draws it.
+    pub fn draw(&self) -> Image {
+        let mut image = Image::new(self.cam.width, self.cam.height);
+        self.renderer.render(&self.cam, &self.world, &mut image);
+        image
+    }
 }
 
 impl SimLink {
@@ -103,6 +126,7 @@ impl SimLink {
             took_off_at: None,
             last_telemetry: None,
             silent_since: None,
+            last_view: None,
             opts,
         })
     }
@@ -161,6 +185,17 @@ impl SimLink {
         }
     }
 
+    /// A still at `width` x `height` px from the pose and the instant of the newest
+    /// picture, the camera's field of view kept (`None` before the first picture).
+    pub fn still(&self, width: u32, height: u32) -> Option<Still> {
+        let (cam, world) = self.last_view.as_ref()?;
+        Some(Still {
+            cam: cam.resized(width, height),
+            world: world.clone(),
+            renderer: self.renderer.clone(),
+        })
+    }
+
     fn take_picture(&mut self) {
         let s = &self.dynamics.state;
         let cam = Camera::mounted(
@@ -179,6 +214,7 @@ impl SimLink {
         // The pixels are drawn when something first looks at them (the cascade, a photo,
         // a recording, the preview, an emulator's encoder); the scene at this instant is
         // kept for it. The renderer paints every pixel into a fresh buffer.
+        self.last_view = Some((cam, world.clone()));
         let renderer = self.renderer.clone();
         let (w, h) = (cam.width, cam.height);
         let draw = move || {

@@ -239,6 +239,21 @@ impl Scene {
         c.range("camera.width", cam.width as f64, 64.0, 4096.0, " pixels")?;
         c.range("camera.height", cam.height as f64, 48.0, 4096.0, " pixels")?;
         c.range("camera.hfov_deg", cam.hfov_deg, 20.0, 150.0, " degrees")?;
+        let max = crate::config::profiles::STILL_MAX_PX as f64;
+        c.range(
+            "camera.still_width",
+            cam.still_width as f64,
+            64.0,
+            max,
+            " pixels",
+        )?;
+        c.range(
+            "camera.still_height",
+            cam.still_height as f64,
+            48.0,
+            max,
+            " pixels",
+        )?;
         c.range("camera.tilt_deg", cam.tilt_deg, -45.0, 45.0, " degrees")?;
         for (i, axis) in ["x", "y", "z"].iter().enumerate() {
             c.range(

@@ -8,11 +8,17 @@ use super::peer::{Admit, PeerLock, PeerNote, Sender};
 use super::signing::SigningState;
 use super::vehicle::{Heard, Vehicle};
 use crate::link::LinkNote;
-use crate::proto::mavlink::common::{MavMessage, MavType};
+use crate::proto::mavlink::common::{MavAutopilot, MavMessage, MavType, HEARTBEAT_DATA};
 use crate::proto::mavlink_signing::{parse, SigningKey};
 use mavlink::MAVLinkMessageRaw;
 use std::net::SocketAddr;
 use std::time::Instant;
+
+/// Whether a heartbeat is a vehicle's autopilot's: not a ground station's, and not
+/// another component's (a camera, a gimbal) that names no autopilot.
+pub fn is_autopilot(hb: &HEARTBEAT_DATA) -> bool {
+    hb.mavtype != MavType::MAV_TYPE_GCS && hb.autopilot != MavAutopilot::MAV_AUTOPILOT_INVALID
+}
 
 /// What one datagram held, for the link's health counters.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -85,8 +91,9 @@ impl Inbound {
         let Some((ids, msg)) = parse(raw) else {
             return Some(Heard::Malformed);
         };
-        let heartbeat =
-            matches!(&msg, MavMessage::HEARTBEAT(hb) if hb.mavtype != MavType::MAV_TYPE_GCS);
+        // Only an autopilot's heartbeat locks: not a ground station's, nor that of a
+        // camera or gimbal beside the autopilot (MAV_AUTOPILOT_INVALID).
+        let heartbeat = matches!(&msg, MavMessage::HEARTBEAT(hb) if is_autopilot(hb));
         // A frame that would fail the signature check never counts toward a lock; the
         // check is made once (its replay guard remembers what it saw).
         let verdict = self.signing.verdict(raw);
@@ -140,14 +147,49 @@ mod tests {
     use mavlink::{MAVLinkV2MessageRaw, MavHeader};
 
     fn bytes(msg: &MavMessage) -> Vec<u8> {
+        bytes_of(1, msg)
+    }
+
+    fn bytes_of(component: u8, msg: &MavMessage) -> Vec<u8> {
         let mut raw = MAVLinkV2MessageRaw::new();
         let h = MavHeader {
             system_id: 1,
-            component_id: 1,
+            component_id: component,
             sequence: 0,
         };
         raw.serialize_message(h, msg);
         raw.raw_bytes().to_vec()
+    }
+
+    #[test]
+    fn a_camera_heard_before_its_autopilot_is_not_taken_for_the_vehicle() {
+        let vehicle: SocketAddr = "127.0.0.1:40000".parse().unwrap();
+        let now = Instant::now();
+        let mut inb = Inbound::new(None);
+        let camera = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+            mavtype: MavType::MAV_TYPE_CAMERA,
+            autopilot: MavAutopilot::MAV_AUTOPILOT_INVALID,
+            ..Default::default()
+        });
+        let (f, j) = frames_of(&bytes_of(100, &camera));
+        inb.take(vehicle, &f, j, now);
+        assert!(inb.peer.vehicle().is_none(), "locked onto the camera");
+        let autopilot = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+            mavtype: MavType::MAV_TYPE_QUADROTOR,
+            autopilot: MavAutopilot::MAV_AUTOPILOT_PX4,
+            ..Default::default()
+        });
+        let (f, j) = frames_of(&bytes(&autopilot));
+        inb.take(vehicle, &f, j, now);
+        assert_eq!(inb.peer.vehicle().map(|v| v.component), Some(1));
+        // The camera's heartbeats from then on are its own, not the autopilot's.
+        let (f, j) = frames_of(&bytes_of(100, &camera));
+        let c = inb.take(vehicle, &f, j, now);
+        assert_eq!((c.other, c.foreign, c.telemetry), (1, 0, 0), "{c:?}");
+        assert_eq!(
+            inb.vehicle.autopilot,
+            Some(crate::proto::mavlink::Autopilot::Px4)
+        );
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use crate::drone::{FlightState, GeoFix, GpsFix, LinkHealth, ModeName, Telemetry, VehicleReport};
 use crate::proto::mavlink::common::{
-    GpsFixType, MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult, MavSeverity, MavType,
+    GpsFixType, MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult, MavSeverity,
 };
 use crate::proto::mavlink::Autopilot;
 
@@ -97,7 +97,7 @@ impl Vehicle {
         }
         match msg {
             MavMessage::HEARTBEAT(hb) => {
-                if hb.mavtype == MavType::MAV_TYPE_GCS {
+                if !super::inbound::is_autopilot(&hb) {
                     return Heard::Other;
                 }
                 self.target = Some(from);
@@ -230,7 +230,7 @@ fn fix_of(t: GpsFixType) -> GpsFix {
 mod tests {
     use super::*;
     use crate::proto::mavlink::common::{
-        ATTITUDE_DATA, GLOBAL_POSITION_INT_DATA, HEARTBEAT_DATA, SYS_STATUS_DATA,
+        MavType, ATTITUDE_DATA, GLOBAL_POSITION_INT_DATA, HEARTBEAT_DATA, SYS_STATUS_DATA,
     };
 
     fn heard() -> Vehicle {

@@ -20,4 +20,7 @@ pub const CAMERA: crate::drone::CameraSpec = crate::drone::CameraSpec {
     hfov_deg: 92.0,
     tilt_deg: 8.0,
     mount: crate::drone::Mount::Body,
+    // No MAVLink camera to take them on the link: its stills are frames of the same camera.
+    still_width: 1280,
+    still_height: 720,
 };

@@ -21,6 +21,9 @@ pub const CAMERA: crate::drone::CameraSpec = crate::drone::CameraSpec {
     hfov_deg: 70.0,
     tilt_deg: 8.0,
     mount: crate::drone::Mount::Body,
+    // No MAVLink camera to take them on the link: its photos are 5 MP.
+    still_width: 2592,
+    still_height: 1936,
 };
 
 /// The `rc` command for a stick: roll (right), pitch (forward), throttle (up), yaw

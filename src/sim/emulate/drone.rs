@@ -96,6 +96,12 @@ impl Drone {
         })
     }
 
+    /// A still at `width` x `height` px of the newest frame's instant and pose, to be
+    /// drawn on another thread (`None` before the first frame).
+    pub fn still(&self, width: u32, height: u32) -> Option<crate::sim::link::Still> {
+        self.sim.still(width, height)
+    }
+
     /// Milliseconds since start.
     pub fn ms(&self) -> u32 {
         self.started.elapsed().as_millis() as u32

@@ -125,6 +125,9 @@ pub struct EmulatorOptions {
     /// A MAVLink emulator's signing key at start (`None`: unsigned until a ground
     /// station sends SETUP_SIGNING).
     pub signing_key: Option<crate::proto::mavlink_signing::SigningKey>,
+    /// Whether a MAVLink emulator carries a MAVLink camera (component 100) beside its
+    /// autopilot (`--no-camera`: none, as most hobby vehicles).
+    pub mavlink_camera: bool,
     /// Told when a ground station first speaks, and whenever one speaks from another
     /// address.
     pub peers: PeerNotice,
@@ -172,6 +175,7 @@ impl EmulatorOptions {
             gcs_port: crate::proto::mavlink::GCS_PORT,
             video_port: crate::proto::mavlink::VIDEO_PORT,
             signing_key: None,
+            mavlink_camera: true,
             peers: PeerNotice::default(),
         }
     }

@@ -4,8 +4,11 @@
 //! parameter protocol, commands answered with COMMAND_ACK, OFFBOARD and GUIDED rules,
 //! and MAVLink 2 signing (a key at start, or set by SETUP_SIGNING: then only messages
 //! signed with it are taken, the rest dropped and counted, and all it sends is signed).
-//! Video goes as H.264 over RTP to UDP 5600.
+//! Video goes as H.264 over RTP to UDP 5600. Beside the autopilot (component 1) a
+//! camera (component 100, `camera`) takes stills at its own resolution and serves them
+//! over MAVLink FTP, unless started without one.
 
+pub mod camera;
 mod controller;
 mod modes;
 mod params;
@@ -20,13 +23,14 @@ use super::{CommandSink, EmulatorError, EmulatorOptions};
 use crate::drone::{CameraSpec, FlightState, Telemetry};
 use crate::proto::mavlink::common::MavMessage;
 use crate::proto::mavlink::Autopilot;
+use crate::proto::mavlink_camera::CAMERA_COMPONENT;
 use crate::proto::mavlink_signing::{key_from_setup, parse, Signer, Verdict};
 use crate::proto::rtp::Packetizer;
 use mavlink::{Connectable, MavConnection, MavHeader, UdpConfig, UdpMode};
 use parking_lot::Mutex;
 use std::net::{SocketAddr, UdpSocket};
 use std::ops::ControlFlow;
-use std::sync::Arc;
+use std::sync::{mpsc, Arc};
 use std::time::{Duration, Instant};
 
 type Conn = Arc<mavlink::Connection<MavMessage>>;
@@ -34,9 +38,11 @@ type Conn = Arc<mavlink::Connection<MavMessage>>;
 /// How often the stream thread looks for telemetry that is due.
 const STREAM_POLL: Duration = Duration::from_millis(5);
 
-/// What the three threads share.
+/// What the threads share.
 struct Shared {
     ctl: Controller,
+    /// The camera component, unless the vehicle has none.
+    camera: Option<camera::Camera>,
     tel: Telemetry,
     silent: bool,
     /// Signing, once a key is set (at start, or by SETUP_SIGNING).
@@ -45,20 +51,32 @@ struct Shared {
     rejected: u64,
 }
 
+/// The autopilot's component id.
+const AUTOPILOT: u8 = 1;
+
 /// Sends `m` as the autopilot, signed when signing is on.
 fn send(conn: &Conn, signer: Option<&Signer>, m: &MavMessage) {
+    send_as(conn, signer, AUTOPILOT, m)
+}
+
+/// Sends `m` as `component` of the vehicle, signed when signing is on.
+fn send_as(conn: &Conn, signer: Option<&Signer>, component: u8, m: &MavMessage) {
     let _ = match signer {
-        Some(sg) => sg.sign_then((1, 1), m, |raw| conn.send_raw(raw)),
-        None => conn.send(&header(), m),
+        Some(sg) => sg.sign_then((1, component), m, |raw| conn.send_raw(raw)),
+        None => conn.send(&header(component), m),
     };
 }
 
 /// The next message the ground station sent that passes the signature check, if
-/// signing is on; a dropped one is counted. `None` on a read timeout.
-fn next_message(conn: &Conn, shared: &Mutex<Shared>) -> Option<MavMessage> {
+/// signing is on, with its sender (system, component); a dropped one is counted.
+/// `None` on a read timeout.
+fn next_message(conn: &Conn, shared: &Mutex<Shared>) -> Option<((u8, u8), MavMessage)> {
     let signer = shared.lock().signer.clone();
     let Some(signer) = signer else {
-        return conn.recv().ok().map(|(_, m)| m);
+        return conn
+            .recv()
+            .ok()
+            .map(|(h, m)| ((h.system_id as u8, h.component_id), m));
     };
     let raw = conn.recv_raw().ok()?;
     if signer.check(&raw) != Verdict::Good {
@@ -72,13 +90,13 @@ fn next_message(conn: &Conn, shared: &Mutex<Shared>) -> Option<MavMessage> {
         }
         return None;
     }
-    parse(&raw).map(|(_, m)| m)
+    parse(&raw)
 }
 
-fn header() -> MavHeader {
+fn header(component: u8) -> MavHeader {
     MavHeader {
         system_id: 1,
-        component_id: 1,
+        component_id: component,
         sequence: 0,
     }
 }
@@ -105,7 +123,7 @@ fn idle_telemetry() -> Telemetry {
 /// (breaks once the drone has stopped listening).
 fn receive(
     conn: &Conn,
-    msg: &MavMessage,
+    (from, msg): (&(u8, u8), &MavMessage),
     shared: &Mutex<Shared>,
     now: f64,
     sink: &CommandSink,
@@ -118,6 +136,23 @@ fn receive(
             "MAVLink signing set up by the ground station"
         );
         shared.lock().signer = key.map(|k| Arc::new(Signer::new(&k, 0)));
+        return ControlFlow::Continue(());
+    }
+    if camera::Camera::addressed(msg) {
+        // The camera's, if there is one; nobody else answers for it.
+        let (answers, signer) = {
+            let mut s = shared.lock();
+            let ms = (now * 1000.0) as u32;
+            let answers = s
+                .camera
+                .as_mut()
+                .map(|c| c.handle(msg, *from, ms, now))
+                .unwrap_or_default();
+            (answers, s.signer.clone())
+        };
+        for m in answers {
+            send_as(conn, signer.as_deref(), CAMERA_COMPONENT, &m);
+        }
         return ControlFlow::Continue(());
     }
     let (outs, signer) = {
@@ -139,16 +174,25 @@ fn receive(
     ControlFlow::Continue(())
 }
 
-/// Sends the telemetry that is due (none while the link is silent).
+/// Sends the telemetry that is due, the autopilot's first and then the camera's
+/// heartbeat (none while the link is silent).
 fn stream(conn: &Conn, shared: &Mutex<Shared>, now: f64) {
-    let (due, signer) = {
+    let (due, camera, signer) = {
         let mut s = shared.lock();
         let tel = s.tel;
         let due = s.ctl.stream(now, &tel);
-        (if s.silent { Vec::new() } else { due }, s.signer.clone())
+        let camera = s.camera.as_mut().and_then(|c| c.heartbeat(now));
+        if s.silent {
+            (Vec::new(), None, s.signer.clone())
+        } else {
+            (due, camera, s.signer.clone())
+        }
     };
     for m in due {
         send(conn, signer.as_deref(), &m);
+    }
+    if let Some(m) = camera {
+        send_as(conn, signer.as_deref(), CAMERA_COMPONENT, &m);
     }
 }
 
@@ -161,6 +205,15 @@ pub struct Vehicle {
     video: UdpSocket,
     video_to: SocketAddr,
     rtp: Packetizer,
+    /// Where stills go to be developed.
+    darkroom: mpsc::Sender<Shot>,
+}
+
+/// A still ordered: what to draw, and the vehicle as it was.
+struct Shot {
+    order: camera::Order,
+    still: Option<crate::sim::link::Still>,
+    taken: camera::Taken,
 }
 
 // The trait's items, as every emulator writes them: only their values are its own.
@@ -186,6 +239,9 @@ impl Emulator for Vehicle {
         };
         let shared = Arc::new(Mutex::new(Shared {
             ctl: Controller::new(autopilot, limits, HOME),
+            camera: opts
+                .mavlink_camera
+                .then(|| camera::Camera::new(opts.scene.camera)),
             tel: idle_telemetry(),
             silent: false,
             signer: opts
@@ -197,12 +253,26 @@ impl Emulator for Vehicle {
         let started = Instant::now();
         let (c, s, peers) = (conn.clone(), shared.clone(), opts.peers.clone());
         threads.repeat(move || {
-            let Some(msg) = next_message(&c, &s) else {
+            let Some((from, msg)) = next_message(&c, &s) else {
                 return ControlFlow::Continue(());
             };
             // The socket is connected to the ground station's port: only it is heard.
             peers.heard(gcs);
-            receive(&c, &msg, &s, started.elapsed().as_secs_f64(), &sink)
+            receive(
+                &c,
+                (&from, &msg),
+                &s,
+                started.elapsed().as_secs_f64(),
+                &sink,
+            )
+        });
+        let (tx, rx) = mpsc::channel::<Shot>();
+        let (c, s) = (conn.clone(), shared.clone());
+        threads.repeat(move || {
+            if let Ok(shot) = rx.recv_timeout(super::serve::READ_TIMEOUT) {
+                develop(&c, &s, shot);
+            }
+            ControlFlow::Continue(())
         });
         let (c, s) = (conn.clone(), shared.clone());
         threads.repeat(move || {
@@ -217,6 +287,7 @@ impl Emulator for Vehicle {
             video: UdpSocket::bind(SocketAddr::new(opts.bind, 0))?,
             video_to: SocketAddr::new(opts.bind, opts.video_port),
             rtp: Packetizer::new(0x5eed_0001),
+            darkroom: tx,
         })
     }
 
@@ -228,16 +299,22 @@ impl Emulator for Vehicle {
         let tel = drone.telemetry();
         let silent = drone.silent();
         let pilot = drone.pilot_hold_due();
-        let (outs, signer) = {
+        let (outs, signer, orders) = {
             let mut s = self.shared.lock();
             s.tel = tel;
             s.silent = silent;
+            let orders = s
+                .camera
+                .as_mut()
+                .map(|c| c.take_orders())
+                .unwrap_or_default();
             let mut outs = s.ctl.tick(self.started.elapsed().as_secs_f64(), &tel);
             if pilot {
                 outs.extend(s.ctl.pilot_hold());
             }
-            (outs, s.signer.clone())
+            (outs, s.signer.clone(), orders)
         };
+        self.shoot(drone, tel, orders);
         for o in outs {
             match o {
                 Out::Send(m) if !silent => send(&self.conn, signer.as_deref(), &m),
@@ -252,6 +329,50 @@ impl Emulator for Vehicle {
             }
         }
         Ok(())
+    }
+}
+
+impl Vehicle {
+    /// Hands each capture ordered to the darkroom with the newest frame's view at the
+    /// camera's resolution, and the vehicle as it is now.
+    fn shoot(&self, drone: &Drone, tel: Telemetry, orders: Vec<camera::Order>) {
+        let size = self.shared.lock().camera.as_ref().map(|c| c.still_size());
+        let Some((w, h)) = size else { return };
+        for order in orders {
+            let taken = camera::Taken {
+                time_boot_ms: self.started.elapsed().as_millis() as u32,
+                time_utc_us: std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map_or(0, |d| d.as_micros() as u64),
+                tel,
+            };
+            let still = drone.still(w, h);
+            let _ = self.darkroom.send(Shot {
+                order,
+                still,
+                taken,
+            });
+        }
+    }
+}
+
+/// Draws and encodes one still, files it with the camera and says
+/// CAMERA_IMAGE_CAPTURED.
+fn develop(conn: &Conn, shared: &Mutex<Shared>, shot: Shot) {
+    let jpeg = match &shot.still {
+        Some(still) => camera::still::develop(still),
+        None => Err("no frame drawn yet to take a still of".into()),
+    };
+    let (told, signer, silent) = {
+        let mut s = shared.lock();
+        let told = s
+            .camera
+            .as_mut()
+            .map(|c| c.developed(shot.order, &shot.taken, jpeg));
+        (told, s.signer.clone(), s.silent)
+    };
+    if let Some(m) = told.filter(|_| !silent) {
+        send_as(conn, signer.as_deref(), CAMERA_COMPONENT, &m);
     }
 }
 
