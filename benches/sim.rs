@@ -1,6 +1,8 @@
 //! Criterion benchmarks of the simulator: rendering one 1280x720 frame of each built-in
-//! scene, the oracle, and one simulated second of a headless flight (30 rendered frames,
-//! each through the vision pipeline in line, as headless runs do).
+//! scene, the MAVLink camera's 4000x2250 still of the portrait scene (drawn, and drawn
+//! and encoded as the emulator's camera does), the oracle, and one simulated second of
+//! a headless flight (30 rendered frames, each through the vision pipeline in line, as
+//! headless runs do).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use skyframe::compose::Style;
@@ -27,6 +29,22 @@ fn render(c: &mut Criterion) {
             b.iter(|| r.render(&cam, &world, black_box(&mut img)))
         });
     }
+    g.finish();
+}
+
+fn still(c: &mut Criterion) {
+    use skyframe::sim::emulate::mavlink::camera::still::develop;
+    let mut g = c.benchmark_group("still-4000x2250");
+    g.sample_size(10);
+    let scene = Scene::builtin("portrait").unwrap().unwrap();
+    let mut link = SimLink::new(scene, SimOptions::default()).unwrap();
+    link.takeoff().unwrap();
+    link.advance(3.0).unwrap();
+    let still = link.still(4000, 2250).unwrap();
+    g.bench_function("render", |b| b.iter(|| black_box(still.draw())));
+    g.bench_function("render-and-jpeg", |b| {
+        b.iter(|| black_box(develop(&still).unwrap()))
+    });
     g.finish();
 }
 
@@ -70,5 +88,5 @@ fn oracle_and_headless(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, render, oracle_and_headless);
+criterion_group!(benches, render, still, oracle_and_headless);
 criterion_main!(benches);

@@ -654,6 +654,10 @@ fn the_emulator_refuses_mavlink_only_faults_and_keys_it_cannot_use_and_names_the
             "--signing-key-file: only MAVLink signs",
         ),
         (
+            vec!["--protocol", "tello", "--no-camera"],
+            "--no-camera: only a MAVLink vehicle has a camera component to leave out",
+        ),
+        (
             vec!["--protocol", "mavlink", "--signing-key-file", bad],
             "not a signing key: use 64 hexadecimal digits (0-9, a-f)",
         ),

@@ -361,7 +361,7 @@ impl Vehicle {
 fn develop(conn: &Conn, shared: &Mutex<Shared>, shot: Shot) {
     let jpeg = match &shot.still {
         Some(still) => camera::still::develop(still),
-        None => Err("no frame drawn yet to take a still of".into()),
+        None => Err(camera::still::StillError::NoFrame),
     };
     let (told, signer, silent) = {
         let mut s = shared.lock();

@@ -249,7 +249,7 @@ impl Camera {
         &mut self,
         order: Order,
         taken: &Taken,
-        jpeg: Result<Vec<u8>, String>,
+        jpeg: Result<Vec<u8>, still::StillError>,
     ) -> MavMessage {
         self.developing = self.developing.saturating_sub(1);
         let name = Camera::file_name(order.index);

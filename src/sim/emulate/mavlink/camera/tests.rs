@@ -128,7 +128,11 @@ fn camera_information_by_request_message_and_by_the_old_command() {
         // Each acknowledges its own command, then the same message.
         assert_eq!(result_of(&old), MavResult::MAV_RESULT_ACCEPTED);
         // (Compared as text: the unknown card speeds are NaN.)
-        assert_eq!(format!("{:?}", &old[1..]), format!("{:?}", &new[1..]), "{cmd:?}");
+        assert_eq!(
+            format!("{:?}", &old[1..]),
+            format!("{:?}", &new[1..]),
+            "{cmd:?}"
+        );
         assert_eq!(new.len(), 2, "{new:?}");
     }
 }
@@ -229,7 +233,8 @@ fn a_body_mounted_camera_tilts_with_the_body_and_a_failed_still_is_told_as_faile
     let mut cam = Camera::new(spec);
     capture(&mut cam, 0.0);
     let order = cam.take_orders()[0];
-    let MavMessage::CAMERA_IMAGE_CAPTURED(c) = cam.developed(order, &taken(), Err("x".into()))
+    let MavMessage::CAMERA_IMAGE_CAPTURED(c) =
+        cam.developed(order, &taken(), Err(still::StillError::NoFrame))
     else {
         panic!()
     };
