@@ -8,8 +8,7 @@
 mod support;
 
 use serde_json::Value;
-use std::process::Command;
-use support::process::{peer, venv_python, Emulator};
+use support::process::{run_peer, Emulator};
 
 /// Runs `mavsdk_camera.py PORT MODE DIR PHOTOS` against `protocol`'s emulator started
 /// with `extra`; the script's JSON and the folder the stills went to.
@@ -34,30 +33,13 @@ fn camera_peer(
     args.extend_from_slice(extra);
     let emu = Emulator::start_with(&args);
     let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(venv_python())
-        .arg(peer("mavsdk_camera.py"))
-        .args([gcs.as_str(), mode, dir.path().to_str().unwrap()])
-        .arg(photos.to_string())
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let report: Value = serde_json::from_str(&stdout).unwrap_or_else(|e| {
-        panic!(
-            "mavsdk_camera.py printed no JSON ({e}): {stdout}\n{}",
-            String::from_utf8_lossy(&out.stderr)
-        )
-    });
-    let failed: Vec<&Value> = report["steps"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|s| s["ok"] != true)
-        .collect();
-    assert!(
-        out.status.success() && failed.is_empty(),
-        "mavsdk_camera.py against {protocol}: failed steps {failed:?}\n{report:#}"
+    let photos = photos.to_string();
+    let report = run_peer(
+        "mavsdk_camera.py",
+        &[&gcs, mode, dir.path().to_str().unwrap(), &photos],
+        emu,
+        protocol,
     );
-    assert_eq!(emu.stop(), Some(0));
     (report, dir)
 }
 

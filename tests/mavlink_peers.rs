@@ -9,7 +9,7 @@ mod support;
 
 use serde_json::Value;
 use std::process::Command;
-use support::process::{peer, venv_python, Emulator};
+use support::process::{peer, run_peer, venv_python, Emulator};
 
 /// Runs `script PORT FIRMWARE EXTRA..` against `protocol`'s emulator sending to PORT
 /// (its video to PORT + 1, where nobody listens); the script's JSON.
@@ -25,31 +25,9 @@ fn fly_peer(script: &str, protocol: &str, firmware: &str, port: u16, extra: &[&s
         "--video-port",
         &video,
     ]);
-    let out = Command::new(venv_python())
-        .arg(peer(script))
-        .args([gcs.as_str(), firmware])
-        .args(extra)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let report: Value = serde_json::from_str(&stdout).unwrap_or_else(|e| {
-        panic!(
-            "{script} printed no JSON ({e}): {stdout}\n{}",
-            String::from_utf8_lossy(&out.stderr)
-        )
-    });
-    let failed: Vec<&Value> = report["steps"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|s| s["ok"] != true)
-        .collect();
-    assert!(
-        out.status.success() && failed.is_empty(),
-        "{script} against {protocol}: failed steps {failed:?}\n{report:#}"
-    );
-    assert_eq!(emu.stop(), Some(0));
-    report
+    let mut args = vec![gcs.as_str(), firmware];
+    args.extend_from_slice(extra);
+    run_peer(script, &args, emu, protocol)
 }
 
 fn steps(r: &Value) -> Vec<String> {

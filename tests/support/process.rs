@@ -84,3 +84,33 @@ pub fn peer(name: &str) -> PathBuf {
         .join("tests/peers")
         .join(name)
 }
+
+/// Runs the peer `script` from the venv with `args`, then stops `emu`: the JSON object
+/// the script printed, once every one of its steps passed and the emulator stopped
+/// cleanly (`against` names the emulator in a failure).
+pub fn run_peer(script: &str, args: &[&str], emu: Emulator, against: &str) -> serde_json::Value {
+    let out = Command::new(venv_python())
+        .arg(peer(script))
+        .args(args)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap_or_else(|e| {
+        panic!(
+            "{script} printed no JSON ({e}): {stdout}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    let failed: Vec<&serde_json::Value> = report["steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["ok"] != true)
+        .collect();
+    assert!(
+        out.status.success() && failed.is_empty(),
+        "{script} against {against}: failed steps {failed:?}\n{report:#}"
+    );
+    assert_eq!(emu.stop(), Some(0));
+    report
+}

@@ -36,14 +36,14 @@ const KEEP_CAPTURED: usize = 64;
 /// The emulated card's size, MiB.
 const CARD_MIB: f32 = 32_768.0;
 
-/// A capture to take: its index, and the vehicle as it was when the order came.
+/// A capture to take.
 #[derive(Debug, Clone, Copy)]
 pub struct Order {
     /// The image's index (from 0).
     pub index: i32,
 }
 
-/// Where and how the camera was when a still was taken.
+/// When a still was taken, and the vehicle then.
 #[derive(Debug, Clone, Copy)]
 pub struct Taken {
     /// Milliseconds since the emulator started.
@@ -177,6 +177,7 @@ impl Camera {
     }
 
     fn command(&mut self, c: Cmd, ms: u32) -> Vec<MavMessage> {
+        tracing::debug!(command = ?c.command, p1 = c.p[0], p2 = c.p[1], "camera command");
         #[allow(deprecated)]
         let (wanted, index) = match c.command {
             MavCmd::MAV_CMD_REQUEST_MESSAGE => (c.p[0], c.p[1]),
@@ -239,7 +240,7 @@ impl Camera {
         std::mem::take(&mut self.orders)
     }
 
-    /// The name of image `index` on the FTP server, and its URL.
+    /// The name of image `index` in the FTP server's `/DCIM`.
     pub fn file_name(index: i32) -> String {
         format!("IMG_{:04}.jpg", index.max(0))
     }

@@ -22,19 +22,7 @@ fn tel() -> Telemetry {
 }
 
 fn long(command: MavCmd, p: [f32; 7]) -> MavMessage {
-    MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-        param1: p[0],
-        param2: p[1],
-        param3: p[2],
-        param4: p[3],
-        param5: p[4],
-        param6: p[5],
-        param7: p[6],
-        command,
-        target_system: 1,
-        target_component: CAMERA_COMPONENT,
-        confirmation: 0,
-    })
+    crate::proto::mavlink::command_long(command, p, (1, CAMERA_COMPONENT), 0)
 }
 
 fn result_of(out: &[MavMessage]) -> MavResult {
