@@ -19,19 +19,8 @@ fn camera_peer(
     photos: u32,
     extra: &[&str],
 ) -> (Value, tempfile::TempDir) {
-    let (gcs, video) = (port.to_string(), (port + 1).to_string());
-    let mut args = vec![
-        "--protocol",
-        protocol,
-        "--scene",
-        "portrait",
-        "--gcs-port",
-        &gcs,
-        "--video-port",
-        &video,
-    ];
-    args.extend_from_slice(extra);
-    let emu = Emulator::start_with(&args);
+    let emu = Emulator::mavlink_on(protocol, port, extra);
+    let gcs = port.to_string();
     let dir = tempfile::tempdir().unwrap();
     let photos = photos.to_string();
     let report = run_peer(

@@ -14,17 +14,8 @@ use support::process::{peer, run_peer, venv_python, Emulator};
 /// Runs `script PORT FIRMWARE EXTRA..` against `protocol`'s emulator sending to PORT
 /// (its video to PORT + 1, where nobody listens); the script's JSON.
 fn fly_peer(script: &str, protocol: &str, firmware: &str, port: u16, extra: &[&str]) -> Value {
-    let (gcs, video) = (port.to_string(), (port + 1).to_string());
-    let emu = Emulator::start_with(&[
-        "--protocol",
-        protocol,
-        "--scene",
-        "portrait",
-        "--gcs-port",
-        &gcs,
-        "--video-port",
-        &video,
-    ]);
+    let emu = Emulator::mavlink_on(protocol, port, &[]);
+    let gcs = port.to_string();
     let mut args = vec![gcs.as_str(), firmware];
     args.extend_from_slice(extra);
     run_peer(script, &args, emu, protocol)

@@ -20,6 +20,24 @@ impl Emulator {
         Emulator::spawn(args, None)
     }
 
+    /// A MAVLink emulator of `protocol` in the portrait scene, sending to `port` (its
+    /// video to `port` + 1, where nobody listens), started with `extra` besides.
+    pub fn mavlink_on(protocol: &str, port: u16, extra: &[&str]) -> Emulator {
+        let (gcs, video) = (port.to_string(), (port + 1).to_string());
+        let mut args = vec![
+            "--protocol",
+            protocol,
+            "--scene",
+            "portrait",
+            "--gcs-port",
+            &gcs,
+            "--video-port",
+            &video,
+        ];
+        args.extend_from_slice(extra);
+        Emulator::start_with(&args)
+    }
+
     /// `start_with`, its HOME and XDG folders (and so its log) in `home`.
     pub fn start_in(home: &std::path::Path, args: &[&str]) -> Emulator {
         Emulator::spawn(args, Some(home))
