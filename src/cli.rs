@@ -396,6 +396,10 @@ pub struct EmulateArgs {
     /// autopilot drives a gimbal device, component 154, as MAVLink's gimbal protocol v2)
     #[arg(long)]
     pub no_gimbal: bool,
+    /// MAVLink only: a vehicle without a camera of its own (no camera component, no
+    /// stills over MAVLink FTP), as most hobby vehicles
+    #[arg(long)]
+    pub no_camera: bool,
 }
 
 /// `skyframe fly`.

@@ -33,6 +33,11 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
             "--inject {f}: only a MAVLink vehicle has flight modes a pilot can switch; use --protocol mavlink or mavlink-px4"
         )));
     }
+    if args.no_camera && !mavlink {
+        return Err(Failure::input(
+            "--no-camera: only a MAVLink vehicle has a camera component to leave out; use --protocol mavlink or mavlink-px4",
+        ));
+    }
     let signing_key = match &args.signing_key_file {
         None => None,
         Some(_) if !mavlink => {
@@ -73,6 +78,7 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
         signing_key,
         gimbal_rate_deg_s: (!args.no_gimbal)
             .then_some(crate::sim::emulate::mavlink::gimbal::DEFAULT_RATE_DEG_S),
+        mavlink_camera: !args.no_camera,
         ..EmulatorOptions::loopback(scene, args.seed)
     };
     let (tx, rx) = std::sync::mpsc::channel();

@@ -20,6 +20,24 @@ impl Emulator {
         Emulator::spawn(args, None)
     }
 
+    /// A MAVLink emulator of `protocol` in the portrait scene, sending to `port` (its
+    /// video to `port` + 1, where nobody listens), started with `extra` besides.
+    pub fn mavlink_on(protocol: &str, port: u16, extra: &[&str]) -> Emulator {
+        let (gcs, video) = (port.to_string(), (port + 1).to_string());
+        let mut args = vec![
+            "--protocol",
+            protocol,
+            "--scene",
+            "portrait",
+            "--gcs-port",
+            &gcs,
+            "--video-port",
+            &video,
+        ];
+        args.extend_from_slice(extra);
+        Emulator::start_with(&args)
+    }
+
     /// `start_with`, its HOME and XDG folders (and so its log) in `home`.
     pub fn start_in(home: &std::path::Path, args: &[&str]) -> Emulator {
         Emulator::spawn(args, Some(home))
@@ -83,4 +101,34 @@ pub fn peer(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("tests/peers")
         .join(name)
+}
+
+/// Runs the peer `script` from the venv with `args`, then stops `emu`: the JSON object
+/// the script printed, once every one of its steps passed and the emulator stopped
+/// cleanly (`against` names the emulator in a failure).
+pub fn run_peer(script: &str, args: &[&str], emu: Emulator, against: &str) -> serde_json::Value {
+    let out = Command::new(venv_python())
+        .arg(peer(script))
+        .args(args)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap_or_else(|e| {
+        panic!(
+            "{script} printed no JSON ({e}): {stdout}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    let failed: Vec<&serde_json::Value> = report["steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["ok"] != true)
+        .collect();
+    assert!(
+        out.status.success() && failed.is_empty(),
+        "{script} against {against}: failed steps {failed:?}\n{report:#}"
+    );
+    assert_eq!(emu.stop(), Some(0));
+    report
 }

@@ -4,8 +4,7 @@
 use super::components::Components;
 use crate::drone::{FlightState, GeoFix, GpsFix, LinkHealth, ModeName, Telemetry, VehicleReport};
 use crate::proto::mavlink::common::{
-    GpsFixType, MavAutopilot, MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult,
-    MavSeverity, MavType,
+    GpsFixType, MavCmd, MavLandedState, MavMessage, MavModeFlag, MavResult, MavSeverity, MavType,
 };
 use crate::proto::mavlink::Autopilot;
 
@@ -107,9 +106,7 @@ impl Vehicle {
             MavMessage::HEARTBEAT(hb) => {
                 // A ground station, or a component that is no autopilot (a gimbal or a
                 // camera says MAV_AUTOPILOT_INVALID): never the vehicle to lock onto.
-                if hb.mavtype == MavType::MAV_TYPE_GCS
-                    || hb.autopilot == MavAutopilot::MAV_AUTOPILOT_INVALID
-                {
+                if !super::inbound::is_autopilot(&hb) {
                     // Heard before the autopilot: a component of the system to come.
                     if hb.mavtype != MavType::MAV_TYPE_GCS {
                         self.components
@@ -253,7 +250,7 @@ fn fix_of(t: GpsFixType) -> GpsFix {
 mod tests {
     use super::*;
     use crate::proto::mavlink::common::{
-        ATTITUDE_DATA, GLOBAL_POSITION_INT_DATA, HEARTBEAT_DATA, SYS_STATUS_DATA,
+        MavType, ATTITUDE_DATA, GLOBAL_POSITION_INT_DATA, HEARTBEAT_DATA, SYS_STATUS_DATA,
     };
 
     fn heard() -> Vehicle {
