@@ -512,3 +512,59 @@ fn nothing_outside_flight_holds_the_core_mutably() {
             .starts_with("let s")
     );
 }
+
+/// What sets up a terminal screen: the signal watcher, the key thread, the terminal
+/// guard and the preview's encoder.
+const SCREEN_SET_UP: [&str; 4] = [
+    "spawn_signals",
+    "spawn_keys",
+    "TerminalGuard::enter",
+    "Encoder::spawn",
+];
+
+/// How many times `code` calls `name` (`name(`, not its definition `fn name(`).
+fn calls(code: &str, name: &str) -> usize {
+    let call = format!("{name}(");
+    code.match_indices(&call)
+        .filter(|(at, _)| {
+            let before = code[..*at].trim_end();
+            let word_before = code[..*at]
+                .chars()
+                .next_back()
+                .is_some_and(|c| c.is_alphanumeric() || c == '_');
+            !word_before && !before.ends_with("fn")
+        })
+        .count()
+}
+
+#[test]
+fn only_the_runner_sets_up_a_screen_in_ui() {
+    // The live ground station and the replay share one runner: a second copy of the
+    // terminal's set-up in `src/ui` is the duplication coming back.
+    let ui = src().join("ui");
+    let mut callers: BTreeMap<&str, Vec<String>> = BTreeMap::new();
+    for (f, code) in library_code() {
+        if !f.starts_with(&ui) {
+            continue;
+        }
+        let code = code_only(&code);
+        for name in SCREEN_SET_UP {
+            if calls(&code, name) > 0 {
+                let shown = f.strip_prefix(src()).unwrap().display().to_string();
+                callers.entry(name).or_default().push(shown);
+            }
+        }
+    }
+    for name in SCREEN_SET_UP {
+        assert_eq!(
+            callers.get(name).map(Vec::as_slice),
+            Some(["ui/runner.rs".to_string()].as_slice()),
+            "`{name}` is called from {:?}, not from ui/runner.rs alone",
+            callers.get(name)
+        );
+    }
+    // A definition is not a call; a call through a path is; a longer name is not.
+    let text = "pub fn spawn_keys(tx: T) {}\nfn a() { input::spawn_keys(tx); x.respawn_keys(); }";
+    assert_eq!(calls(text, "spawn_keys"), 1);
+    assert_eq!(calls("let e = Encoder::spawn(p);", "Encoder::spawn"), 1);
+}

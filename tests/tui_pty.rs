@@ -649,3 +649,86 @@ fn the_photo_review_lists_this_flight_s_and_earlier_photos_and_the_drone_still_a
     assert_eq!(s.wait_exit(10), Some(0), "{}", s.screen());
     s.assert_restored();
 }
+
+/// The rows of the ASCII preview's picture on screen: the lines of the Preview panel made
+/// of the picture's characters only (not a word such as "drawing…").
+fn preview_rows(screen: &str) -> usize {
+    let mut lines = screen
+        .lines()
+        .skip_while(|l| !l.contains("Preview · ascii"));
+    lines.next();
+    lines
+        .map_while(|l| l.strip_prefix('│'))
+        .map(|l| l.split('│').next().unwrap_or("").trim_end())
+        .filter(|row| !row.is_empty() && row.chars().all(|c| " .:-=+*#%@O~xX".contains(c)))
+        .count()
+}
+
+#[test]
+fn the_replay_screen_answers_a_resize_and_a_sighup_restores_the_terminal() {
+    let home = tempfile::tempdir().unwrap();
+    let sample = format!(
+        "{}/recordings/portrait-single-thirds",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut s = Station::start(
+        &["replay", &sample, "--preview", "ascii"],
+        home.path(),
+        120,
+        36,
+    );
+    s.wait_for("replay:portrait", 20);
+    // Paused, nothing on screen changes by itself: what follows is the resize's doing.
+    s.keys(" ");
+    s.wait_for("⏸ 1.00x", 5);
+    let wait_rows = |s: &Station, more_than: usize| -> usize {
+        let until = std::time::Instant::now() + std::time::Duration::from_secs(5);
+        loop {
+            let rows = preview_rows(&s.screen());
+            if rows > more_than {
+                return rows;
+            }
+            assert!(
+                std::time::Instant::now() < until,
+                "the preview has {rows} rows, not more than {more_than}:\n{}",
+                s.screen()
+            );
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+    };
+    let small = wait_rows(&s, 0);
+    s.resize(70, 20);
+    s.wait_for("Terminal too small", 5);
+    s.wait_for("70x20", 1);
+    // Bigger than at the start: the preview is asked for again, for the bigger panel,
+    // and fills it (the first one, drawn again, would keep its rows).
+    s.resize(160, 48);
+    let big = wait_rows(&s, small);
+    assert!(s.screen().contains("⏸ 1.00x"), "{}", s.screen());
+    eprintln!("preview rows: {small} at 120x36, {big} at 160x48");
+    // The terminal hangs up: the replay ends quietly, and the terminal is as it was.
+    s.signal("HUP");
+    assert_eq!(s.wait_exit(10), Some(0));
+    s.assert_restored();
+}
+
+#[test]
+fn closing_the_terminal_ends_the_replay_quietly() {
+    let home = tempfile::tempdir().unwrap();
+    let sample = format!(
+        "{}/recordings/portrait-single-thirds",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut s = Station::start(
+        &["replay", &sample, "--preview", "ascii"],
+        home.path(),
+        120,
+        36,
+    );
+    s.wait_for("replay:portrait", 20);
+    // Every copy of the master closed: SIGHUP, and the key thread's reads end.
+    s.hang_up();
+    assert_eq!(s.wait_exit(10), Some(0));
+    let log = support::pty::log_text(home.path());
+    assert!(log.contains("the screen ends"), "{log}");
+}

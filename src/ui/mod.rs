@@ -1,12 +1,13 @@
 //! The terminal ground station (ratatui + crossterm): a view of the flight core's
 //! Snapshots that sends Intents and nothing else. Nothing that flies lives here.
 //!
-//! One loop takes one channel of keys and signals (`input.rs`, each read on its own
-//! thread), looks at the snapshots and finished previews, beats the operator heartbeat,
-//! and redraws at most every 33 ms and only when something changed. The preview is
-//! scaled and encoded on its own thread. The terminal is restored on quit, error,
-//! panic, SIGTERM and SIGHUP. A hangup (SIGHUP, or the terminal's input ending) tells
-//! the flight core the operator is lost; so does a heartbeat that stops.
+//! One runner (`runner.rs`), shared by the live screen (`live.rs`) and the replay
+//! (`replay/`), takes one channel of keys and signals (`input.rs`, each read on its own
+//! thread), lets its screen take a turn (the live one looks at the snapshots and beats
+//! the operator heartbeat), and redraws at most every 33 ms and only when something
+//! changed. The preview is scaled and encoded on its own thread. The terminal is restored
+//! on quit, error, panic, SIGTERM and SIGHUP. A hangup (SIGHUP, or the terminal's input
+//! ending) tells the flight core the operator is lost; so does a heartbeat that stops.
 //!
 //! Imports: drone, compose, config, vision, flight, record.
 
@@ -15,28 +16,24 @@ pub mod decode;
 pub mod graphics;
 pub mod input;
 pub mod keymap;
+mod live;
 pub mod preview;
 pub mod replay;
 pub mod review;
+mod runner;
 pub mod styles;
 pub mod terminal;
 pub mod view;
 pub mod widgets;
 
-use crate::compose::{Style, Target};
-use crate::flight::events::EventReader;
+use crate::compose::Style;
 use crate::flight::live::LiveFlight;
 use crate::flight::operator::Heartbeat;
-use crate::flight::{Event, Intent, Snapshot};
 use app::App;
-use input::UiEvent;
 use keymap::KeyMap;
-use preview::{Encoder, Painter, PreviewMode, Request};
-use ratatui::backend::CrosstermBackend;
-use ratatui::Terminal;
-use std::sync::mpsc::{self, RecvTimeoutError};
-use std::sync::Arc;
-use std::time::{Duration, Instant};
+use live::LiveScreen;
+use preview::{Painter, PreviewMode};
+use std::time::Duration;
 use styles::Palette;
 
 /// Shortest time between two redraws.
@@ -117,169 +114,20 @@ pub fn run(setup: UiSetup) -> Result<Ending, UiError> {
         styles,
         photos_dir,
     } = setup;
-    let (tx, events) = mpsc::channel();
-    input::spawn_signals(tx.clone(), Some(live.handle())).map_err(UiError::Signals)?;
-    let mut snapshots = live.snapshots();
-    let mut log = live.events();
-    let shared = Arc::clone(&snapshots.borrow_and_update());
-    let first = on_screen(&shared, Vec::new(), &mut log);
-    let mut app = App::new(keys, first, preview_modes);
-    app.press_stick = press_stick;
-    app.styles = styles;
-    app.photos_dir = photos_dir;
-    app.theme = palette.theme.name.clone();
-    let encoder = Encoder::spawn(painter);
-    let guard = terminal::TerminalGuard::enter().map_err(UiError::Terminal)?;
-    input::spawn_keys(tx).map_err(UiError::Keys)?;
-    let mut term =
-        Terminal::new(CrosstermBackend::new(std::io::stdout())).map_err(UiError::Terminal)?;
+    let theme = palette.theme.name.clone();
     let preview_period = Duration::from_secs_f64(1.0 / preview_rate_hz.clamp(0.5, 30.0));
-    let mut rendered = None;
-    let mut preview_area: Option<ratatui::layout::Rect> = None;
-    let mut last_requested: Option<(u64, preview::PreviewMode, u16, u16)> = None;
-    let mut next_preview = Instant::now();
-    let mut last_draw = Instant::now() - FRAME_INTERVAL;
-    let mut dirty = true;
-    let mut terminated = false;
-    let ending = 'ui: loop {
-        heartbeat.beat();
-        // Wake for the next draw when something waits to be drawn, else at the frame
-        // rate anyway to look at the snapshots.
-        let wait = if dirty {
-            (last_draw + FRAME_INTERVAL).saturating_duration_since(Instant::now())
-        } else {
-            FRAME_INTERVAL
-        };
-        let mut next = match events.recv_timeout(wait.max(Duration::from_millis(1))) {
-            Ok(ev) => Some(ev),
-            Err(RecvTimeoutError::Timeout) => None,
-            Err(RecvTimeoutError::Disconnected) => break 'ui Ending::OperatorLost,
-        };
-        while let Some(ev) = next {
-            match ev {
-                UiEvent::Key(k) => {
-                    for intent in app.on_key(&k) {
-                        live.send(intent);
-                    }
-                    dirty = true;
-                }
-                UiEvent::Resize => {
-                    dirty = true;
-                    rendered = None;
-                    let _ = term.autoresize();
-                }
-                UiEvent::InputEnded(_) | UiEvent::HangUp => break 'ui Ending::OperatorLost,
-                UiEvent::Terminate(name) => {
-                    // The signal watcher has told the core already.
-                    if !terminated {
-                        terminated = true;
-                        app.dialog = None;
-                        if app.snap.mode.airborne() {
-                            app.quit_after_landing = true;
-                            app.notice = Some(format!("{name}: landing, then quitting"));
-                        } else {
-                            app.quit = true;
-                        }
-                        dirty = true;
-                    }
-                }
-            }
-            next = events.try_recv().ok();
-        }
-        if snapshots.has_changed().unwrap_or(false) {
-            let shared = Arc::clone(&snapshots.borrow_and_update());
-            let kept = std::mem::take(&mut app.snap.events);
-            dirty |= app.on_snapshot(on_screen(&shared, kept, &mut log));
-        }
-        if let Some(r) = encoder.take() {
-            rendered = Some(r);
-            dirty = true;
-        }
-        let now = Instant::now();
-        if let Some(review) = &mut app.review {
-            review.load();
-        }
-        // The review's photo, while the review is open; else the newest video frame.
-        let shown = match &app.review {
-            Some(r) => r.image().map(|px| (r.frame_key(), px.clone())),
-            None => app.snap.frame.clone(),
-        };
-        let layout = app
-            .review
-            .is_none()
-            .then(|| app.snap.layout.clone())
-            .flatten();
-        if let (Some(area), Some(frame)) = (preview_area, shown) {
-            let key = (frame.0, app.preview, area.width, area.height);
-            let resized = last_requested.is_some_and(|k| (k.1, k.2, k.3) != (key.1, key.2, key.3));
-            if (now >= next_preview || resized) && last_requested != Some(key) {
-                encoder.request(Request {
-                    frame,
-                    layout,
-                    centred: app.snap.target == Target::Centre,
-                    mode: app.preview,
-                    cols: area.width,
-                    rows: area.height,
-                });
-                last_requested = Some(key);
-                next_preview = now + preview_period;
-            }
-        }
-        if dirty && now >= last_draw + FRAME_INTERVAL {
-            let mut area = None;
-            let drawn = term.draw(|f| {
-                area = view::draw(f, &app, rendered.as_ref(), &palette);
-            });
-            if let Err(e) = drawn {
-                tracing::warn!("cannot draw on the terminal: {e}");
-                break Ending::OperatorLost;
-            }
-            preview_area = area;
-            last_draw = now;
-            dirty = false;
-        }
-        if app.quit {
-            break if terminated {
-                Ending::Terminated
-            } else {
-                Ending::Quit
-            };
-        }
-        if app.quit_after_landing {
-            // The flight thread ends once landed, or gives up on a silent link.
-            live.request_stop();
-        }
-        if !live.running() {
-            if app.quit_after_landing || terminated {
-                break if terminated {
-                    Ending::Terminated
-                } else {
-                    Ending::Quit
-                };
-            }
-            drop(guard);
-            return Err(UiError::CoreStopped);
-        }
-    };
-    tracing::info!(?ending, "the screen ends");
-    if ending == Ending::OperatorLost {
-        // The terminal is gone: nothing more to draw. The core hovers, then lands.
-        live.send(Intent::OperatorLost);
-    }
-    terminal::release(term, ending == Ending::OperatorLost);
-    drop(guard);
-    if !live.finish() {
+    let handle = live.handle();
+    let mut screen = LiveScreen::new(live, palette, heartbeat, preview_period, |first| {
+        let mut app = App::new(keys, first, preview_modes);
+        app.press_stick = press_stick;
+        app.styles = styles;
+        app.photos_dir = photos_dir;
+        app.theme = theme;
+        app
+    });
+    let ending = runner::run(&mut screen, painter, Some(handle))?;
+    if !screen.into_flight().finish() {
         return Ok(Ending::GaveUp);
     }
     Ok(ending)
-}
-
-/// The Snapshot the screen shows: the flight core's shared one, with the events the
-/// screen has read from the event log's stream (`kept`, then the new ones).
-fn on_screen(shared: &Snapshot, mut kept: Vec<Event>, events: &mut EventReader) -> Snapshot {
-    kept.extend(events.read());
-    Snapshot {
-        events: kept,
-        ..shared.clone()
-    }
 }
