@@ -6,7 +6,9 @@
 //! `commands` (which runs it): what both need (`setup`) is a part of the edge of its own.
 //! Inside the flight core's rooms (`flight`, `finder`) no file is over `MAX_FILE_LINES`
 //! and no function over `MAX_FN_LINES`, and nothing outside `flight` holds the core
-//! mutably (a sink gets a narrow context).
+//! mutably (a sink gets a narrow context). In `ui`, only the runner the live station
+//! and the replay share sets up a screen (signals, keys, the terminal guard, the
+//! encoder).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;

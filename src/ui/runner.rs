@@ -46,8 +46,32 @@ pub(crate) trait Screen {
     fn lost(&mut self) -> Self::Ending;
 }
 
-/// What the last preview request was for: (frame, mode, cols, rows).
+/// What a preview request is for: (frame, mode, cols, rows).
 type PreviewKey = (u64, PreviewMode, u16, u16);
+
+/// When to ask for a preview: when its frame, mode or size changed, a new frame no
+/// sooner than a period after the last request, a new mode or size at once.
+#[derive(Debug, Default)]
+struct PreviewPace {
+    last: Option<PreviewKey>,
+    next: Option<Instant>,
+}
+
+impl PreviewPace {
+    /// Whether to ask for `key` now; if so, it is taken as asked for.
+    fn ask(&mut self, key: PreviewKey, now: Instant, period: Duration) -> bool {
+        let resized = self
+            .last
+            .is_some_and(|k| (k.1, k.2, k.3) != (key.1, key.2, key.3));
+        let due = self.next.is_none_or(|at| now >= at);
+        if (due || resized) && self.last != Some(key) {
+            self.last = Some(key);
+            self.next = Some(now + period);
+            return true;
+        }
+        false
+    }
+}
 
 /// The terminal, the inputs and the encoder of one screen, and the loop's own state.
 struct Runner {
@@ -56,8 +80,7 @@ struct Runner {
     encoder: Encoder,
     rendered: Option<Rendered>,
     preview_area: Option<Rect>,
-    last_requested: Option<PreviewKey>,
-    next_preview: Instant,
+    pace: PreviewPace,
     last_draw: Instant,
     dirty: bool,
 }
@@ -91,8 +114,7 @@ pub(crate) fn run<S: Screen>(
         encoder,
         rendered: None,
         preview_area: None,
-        last_requested: None,
-        next_preview: now,
+        pace: PreviewPace::default(),
         last_draw: now - FRAME_INTERVAL,
         dirty: true,
     };
@@ -172,9 +194,8 @@ impl Runner {
         Ok(())
     }
 
-    /// Asks the encoder for the screen's preview when its frame, mode or panel changed:
-    /// a new frame no sooner than the screen's period after the last, a new mode or size
-    /// at once.
+    /// Asks the encoder for the screen's preview in the panel drawn last, at the pace of
+    /// `PreviewPace`.
     fn ask_for_preview<S: Screen>(&mut self, screen: &S, now: Instant) {
         let Some(area) = self.preview_area else {
             return;
@@ -183,16 +204,52 @@ impl Runner {
             return;
         };
         let key = (req.frame.0, req.mode, area.width, area.height);
-        let resized = self
-            .last_requested
-            .is_some_and(|k| (k.1, k.2, k.3) != (key.1, key.2, key.3));
-        if (now >= self.next_preview || resized) && self.last_requested != Some(key) {
+        if self.pace.ask(key, now, screen.preview_period()) {
             self.encoder.request(req);
-            self.last_requested = Some(key);
-            self.next_preview = now + screen.preview_period();
         }
     }
 }
 
 /// The terminal went away (SIGHUP, its input ended, the key channel closed).
 struct TerminalGone;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_preview_is_asked_for_once_a_frame_at_the_pace_and_at_once_for_a_new_size() {
+        let mut pace = PreviewPace::default();
+        let (t0, period) = (Instant::now(), Duration::from_millis(100));
+        let at = |ms: u64| t0 + Duration::from_millis(ms);
+        let ascii = PreviewMode::Ascii;
+        assert!(pace.ask((1, ascii, 80, 20), at(0), period), "the first");
+        assert!(
+            !pace.ask((1, ascii, 80, 20), at(200), period),
+            "the same again"
+        );
+        assert!(
+            !pace.ask((2, ascii, 80, 20), at(50), period),
+            "a new frame too soon"
+        );
+        assert!(
+            pace.ask((2, ascii, 80, 20), at(100), period),
+            "a new frame on time"
+        );
+        // A resize, or another mode, is asked for at once, and starts the period again.
+        assert!(pace.ask((2, ascii, 100, 30), at(110), period), "a new size");
+        let halfblocks = PreviewMode::Halfblocks;
+        assert!(
+            pace.ask((2, halfblocks, 100, 30), at(120), period),
+            "a new mode"
+        );
+        assert!(!pace.ask((3, halfblocks, 100, 30), at(180), period));
+        assert!(pace.ask((3, halfblocks, 100, 30), at(220), period));
+        // With no period (the replay), every new frame goes at once, each only once.
+        let mut pace = PreviewPace::default();
+        for frame in 1..5 {
+            assert!(pace.ask((frame, ascii, 80, 20), at(0), Duration::ZERO));
+            assert!(!pace.ask((frame, ascii, 80, 20), at(0), Duration::ZERO));
+        }
+    }
+}

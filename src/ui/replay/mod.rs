@@ -84,32 +84,7 @@ pub fn run(
     painter: Painter,
     preview: PreviewMode,
 ) -> Result<(), UiError> {
-    let tl = Timeline::of(rec);
-    if tl.frames.is_empty() {
-        return Err(UiError::NoFrames(rec.dir.clone()));
-    }
-    let vision = start_vision(vision)?;
-    let keys = KeyMap::replay();
-    let mut app = App::new(KeyMap::default(), tl.snapshot(0, None, &[]), vec![preview]);
-    app.replay_footer = Some(keys.footer());
-    let mut screen = ReplayScreen {
-        tl,
-        vision,
-        keys,
-        app,
-        palette,
-        i: 0,
-        playing: true,
-        speed: speed.clamp(0.0625, 16.0),
-        seen: None,
-        today: HashMap::new(),
-        failed: None,
-        failures: Vec::new(),
-        asked_for: None,
-        clock: Instant::now(),
-        shown: None,
-        quit: false,
-    };
+    let mut screen = ReplayScreen::new(rec, speed, vision, palette, preview)?;
     runner::run(&mut screen, painter, None)
 }
 
@@ -146,6 +121,43 @@ struct ReplayScreen {
 }
 
 impl ReplayScreen {
+    /// The screen of `rec`, playing from its first frame at `speed`, its frames seen by
+    /// a vision worker on `vision`.
+    fn new(
+        rec: &Recording,
+        speed: f64,
+        vision: PipelineConfig,
+        palette: Palette,
+        preview: PreviewMode,
+    ) -> Result<ReplayScreen, UiError> {
+        let tl = Timeline::of(rec);
+        if tl.frames.is_empty() {
+            return Err(UiError::NoFrames(rec.dir.clone()));
+        }
+        let vision = start_vision(vision)?;
+        let keys = KeyMap::replay();
+        let mut app = App::new(KeyMap::default(), tl.snapshot(0, None, &[]), vec![preview]);
+        app.replay_footer = Some(keys.footer());
+        Ok(ReplayScreen {
+            tl,
+            vision,
+            keys,
+            app,
+            palette,
+            i: 0,
+            playing: true,
+            speed: speed.clamp(0.0625, 16.0),
+            seen: None,
+            today: HashMap::new(),
+            failed: None,
+            failures: Vec::new(),
+            asked_for: None,
+            clock: Instant::now(),
+            shown: None,
+            quit: false,
+        })
+    }
+
     /// Today's view of the frame shown, once vision has seen it.
     fn current(&self) -> Option<&Seen> {
         self.seen.as_ref().filter(|s| s.index == self.i)
@@ -341,3 +353,6 @@ impl Screen for ReplayScreen {
 
     fn lost(&mut self) {}
 }
+
+#[cfg(test)]
+mod tests;
