@@ -75,7 +75,7 @@ fn start_vision(mut cfg: PipelineConfig) -> Result<VisionWorker, VisionError> {
     })
 }
 
-/// Plays `rec` on the terminal until Q.
+/// Plays `rec` on the terminal until Q, SIGTERM or SIGINT, or the terminal goes away.
 pub fn run(
     rec: &Recording,
     speed: f64,
