@@ -27,11 +27,12 @@ use std::time::{Duration, Instant};
 pub(crate) trait Screen {
     /// How the screen ended.
     type Ending: std::fmt::Debug;
-    /// A key press.
+    /// A key press (after this turn's `tick`).
     fn key(&mut self, key: &KeyEvent) -> bool;
     /// SIGTERM or SIGINT (its name).
     fn terminate(&mut self, signal: &'static str) -> bool;
-    /// One turn of the screen's own state, once every turn of the loop.
+    /// One turn of the screen's own state, once every turn of the loop, before the keys
+    /// and signals that came during the wait.
     fn tick(&mut self) -> bool;
     /// The preview the screen would show in a panel of `cols` x `rows` cells, if any.
     fn preview(&self, cols: u16, rows: u16) -> Option<Request>;
@@ -140,7 +141,6 @@ impl Runner {
             if self.take_events(screen).is_err() {
                 return Exit::Lost;
             }
-            self.dirty |= screen.tick();
             if let Some(r) = self.encoder.take() {
                 self.rendered = Some(r);
                 self.dirty = true;
@@ -164,8 +164,10 @@ impl Runner {
     }
 
     /// Waits for the next key or signal, until the next draw is due when something waits
-    /// to be drawn, else one frame interval; then takes every one that came. `Err`: the
-    /// terminal went away.
+    /// to be drawn, else one frame interval; lets the screen take its turn; then takes
+    /// every key and signal that came. The turn comes first so that a key acts on what
+    /// the screen knows now (the newest snapshot), not on what it knew before the wait.
+    /// `Err`: the terminal went away.
     fn take_events<S: Screen>(&mut self, screen: &mut S) -> Result<(), TerminalGone> {
         let wait = if self.dirty {
             (self.last_draw + FRAME_INTERVAL).saturating_duration_since(Instant::now())
@@ -177,6 +179,7 @@ impl Runner {
             Err(RecvTimeoutError::Timeout) => None,
             Err(RecvTimeoutError::Disconnected) => return Err(TerminalGone),
         };
+        self.dirty |= screen.tick();
         while let Some(ev) = next {
             match ev {
                 UiEvent::Key(k) => self.dirty |= screen.key(&k),

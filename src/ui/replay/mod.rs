@@ -311,8 +311,7 @@ impl Screen for ReplayScreen {
             ReplayAction::Slower => self.speed = (self.speed / 2.0).max(0.0625),
         }
         self.clock = Instant::now();
-        // What changed on screen is for the turn to see (`refresh`).
-        false
+        self.refresh()
     }
 
     fn terminate(&mut self, _signal: &'static str) -> bool {

@@ -23,9 +23,10 @@ fn until_seen(s: &mut ReplayScreen) {
 #[test]
 fn the_replay_changes_its_screen_only_when_what_it_shows_changes() {
     let mut s = screen();
-    // Paused before the first turn: only keys and vision's answers change the screen.
-    assert!(!s.key(&KeyEvent::from(KeyCode::Char(' '))));
     assert!(s.tick(), "the first turn sets the screen up");
+    assert!(s.app.notice.as_deref().is_some_and(|n| n.starts_with("▶")));
+    // Paused: only keys and vision's answers change the screen.
+    assert!(s.key(&KeyEvent::from(KeyCode::Char(' '))), "the pause");
     assert!(s.app.notice.as_deref().is_some_and(|n| n.starts_with("⏸")));
     until_seen(&mut s);
     for _ in 0..20 {
@@ -41,8 +42,7 @@ fn the_replay_changes_its_screen_only_when_what_it_shows_changes() {
     assert!(req.layout.is_some());
     assert_eq!((req.cols, req.rows, req.mode), (80, 20, PreviewMode::Ascii));
     // A step is a change; so is vision's answer for the new frame; then nothing again.
-    s.key(&KeyEvent::from(KeyCode::Right));
-    assert!(s.tick(), "the step");
+    assert!(s.key(&KeyEvent::from(KeyCode::Right)), "the step");
     assert_eq!(s.i, 1);
     assert!(s.preview(80, 20).is_none(), "frame 1 is not seen yet");
     until_seen(&mut s);
