@@ -28,7 +28,7 @@ pub(crate) struct LiveScreen {
     heartbeat: Heartbeat,
     preview_period: Duration,
     snapshots: watch::Receiver<Arc<Snapshot>>,
-    log: EventReader,
+    feed: EventFeed,
     terminated: bool,
 }
 
@@ -42,9 +42,13 @@ impl LiveScreen {
         make_app: impl FnOnce(Snapshot) -> App,
     ) -> LiveScreen {
         let mut snapshots = live.snapshots();
-        let mut log = live.events();
+        let mut feed = EventFeed {
+            log: live.events(),
+            ahead: Vec::new(),
+            taken: 0,
+        };
         let shared = Arc::clone(&snapshots.borrow_and_update());
-        let app = make_app(on_screen(&shared, Vec::new(), &mut log));
+        let app = make_app(feed.onto(&shared, Vec::new()));
         LiveScreen {
             live,
             app,
@@ -52,7 +56,7 @@ impl LiveScreen {
             heartbeat,
             preview_period,
             snapshots,
-            log,
+            feed,
             terminated: false,
         }
     }
@@ -105,9 +109,7 @@ impl Screen for LiveScreen {
         if self.snapshots.has_changed().unwrap_or(false) {
             let shared = Arc::clone(&self.snapshots.borrow_and_update());
             let kept = std::mem::take(&mut self.app.snap.events);
-            changed = self
-                .app
-                .on_snapshot(on_screen(&shared, kept, &mut self.log));
+            changed = self.app.on_snapshot(self.feed.onto(&shared, kept));
         }
         if let Some(review) = &mut self.app.review {
             review.load();
@@ -169,12 +171,30 @@ impl Screen for LiveScreen {
     }
 }
 
-/// The Snapshot the screen shows: the flight core's shared one, with the events the
-/// screen has read from the event log's stream (`kept`, then the new ones).
-fn on_screen(shared: &Snapshot, mut kept: Vec<Event>, events: &mut EventReader) -> Snapshot {
-    kept.extend(events.read());
-    Snapshot {
-        events: kept,
-        ..shared.clone()
+/// The event log's stream, as far as the snapshots have come.
+struct EventFeed {
+    log: EventReader,
+    /// Read from the log, not yet counted by a snapshot.
+    ahead: Vec<Event>,
+    /// Events handed on so far.
+    taken: usize,
+}
+
+impl EventFeed {
+    /// The Snapshot the screen shows: the flight core's shared one, with the events the
+    /// screen has read from the event log's stream (`kept`, then the new ones) up to the
+    /// ones the snapshot counts. An event logged after the snapshot waits for the next,
+    /// so that the screen never shows an event beside the state from before it (`landed`
+    /// beside LANDING, where Q would still ask to land first).
+    fn onto(&mut self, shared: &Snapshot, mut kept: Vec<Event>) -> Snapshot {
+        self.ahead.extend(self.log.read());
+        let due = shared.events_total.saturating_sub(self.taken);
+        let due = due.min(self.ahead.len());
+        kept.extend(self.ahead.drain(..due));
+        self.taken += due;
+        Snapshot {
+            events: kept,
+            ..shared.clone()
+        }
     }
 }
