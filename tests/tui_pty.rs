@@ -664,19 +664,19 @@ fn preview_rows(screen: &str) -> usize {
         .count()
 }
 
-#[test]
-fn the_replay_screen_answers_a_resize_and_a_sighup_restores_the_terminal() {
-    let home = tempfile::tempdir().unwrap();
+/// The replay screen on the sample portrait recording, at 120x36 with the ASCII preview.
+fn replay_sample(home: &std::path::Path) -> Station {
     let sample = format!(
         "{}/recordings/portrait-single-thirds",
         env!("CARGO_MANIFEST_DIR")
     );
-    let mut s = Station::start(
-        &["replay", &sample, "--preview", "ascii"],
-        home.path(),
-        120,
-        36,
-    );
+    Station::start(&["replay", &sample, "--preview", "ascii"], home, 120, 36)
+}
+
+#[test]
+fn the_replay_screen_answers_a_resize_and_a_sighup_restores_the_terminal() {
+    let home = tempfile::tempdir().unwrap();
+    let mut s = replay_sample(home.path());
     s.wait_for("replay:portrait", 20);
     // Paused, nothing on screen changes by itself: what follows is the resize's doing.
     s.keys(" ");
@@ -715,16 +715,7 @@ fn the_replay_screen_answers_a_resize_and_a_sighup_restores_the_terminal() {
 #[test]
 fn closing_the_terminal_ends_the_replay_quietly() {
     let home = tempfile::tempdir().unwrap();
-    let sample = format!(
-        "{}/recordings/portrait-single-thirds",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let mut s = Station::start(
-        &["replay", &sample, "--preview", "ascii"],
-        home.path(),
-        120,
-        36,
-    );
+    let mut s = replay_sample(home.path());
     s.wait_for("replay:portrait", 20);
     // Every copy of the master closed: SIGHUP, and the key thread's reads end.
     s.hang_up();
