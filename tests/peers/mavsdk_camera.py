@@ -20,6 +20,7 @@ import threading
 import time
 
 import mavsdk
+from peer_steps import step, steps, wait_for
 from mavsdk import Configuration, ComponentType, Mavsdk
 from mavsdk.plugins.camera import Camera, CameraError
 from mavsdk.plugins.ftp import Ftp, FtpError, FtpResult
@@ -30,23 +31,9 @@ OUT_DIR = sys.argv[3]
 PHOTOS = int(sys.argv[4])
 CAMERA_COMPONENT = 100
 
-steps = []
 report = {"steps": steps, "captures": [], "downloads": [], "listing": []}
 
 
-def step(name, ok, detail):
-    steps.append({"step": name, "ok": bool(ok), "detail": detail})
-    return ok
-
-
-def wait_for(what, timeout_s):
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        value = what()
-        if value:
-            return value
-        time.sleep(0.05)
-    return what()
 
 
 def remote_path(url):
@@ -106,7 +93,7 @@ def with_camera(system):
         except CameraError as e:
             step(f"take_photo_{i}", False, str(e))
             return
-        got = wait_for(lambda: [c for c in list(captures) if c[1].index == i], 10)
+        got = wait_for(lambda: [c for c in list(captures) if c[1].index == i], 10, 0.05)
         if not step(f"capture_info_{i}", got, "none in 10 s" if not got else "received"):
             return
         at, c = got[0]

@@ -16,6 +16,7 @@ import sys
 import time
 
 import mavsdk
+from peer_steps import step, steps, wait_for
 from mavsdk import Configuration, ComponentType, Mavsdk
 from mavsdk.plugins.action import Action
 from mavsdk.plugins.param import Param
@@ -36,22 +37,8 @@ def on_log(level, message, file, line):
 
 mavsdk.log_subscribe(on_log)
 
-steps = []
 
 
-def step(name, ok, detail):
-    steps.append({"step": name, "ok": bool(ok), "detail": detail})
-    return ok
-
-
-def wait_for(what, timeout_s):
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        value = what()
-        if value:
-            return value
-        time.sleep(0.1)
-    return what()
 
 
 def main():

@@ -238,6 +238,7 @@ impl Gimbal {
     }
 
     fn manager_information(&self, now: f64) -> MavMessage {
+        let [pitch_min, pitch_max, yaw_min, yaw_max] = range_rad();
         MavMessage::GIMBAL_MANAGER_INFORMATION(GIMBAL_MANAGER_INFORMATION_DATA {
             time_boot_ms: ms(now),
             cap_flags: GimbalManagerCapFlags::GIMBAL_MANAGER_CAP_FLAGS_HAS_PITCH_AXIS
@@ -246,10 +247,10 @@ impl Gimbal {
                 | GimbalManagerCapFlags::GIMBAL_MANAGER_CAP_FLAGS_HAS_YAW_FOLLOW,
             roll_min: 0.0,
             roll_max: 0.0,
-            pitch_min: (PITCH_DEG.0 as f32).to_radians(),
-            pitch_max: (PITCH_DEG.1 as f32).to_radians(),
-            yaw_min: (YAW_DEG.0 as f32).to_radians(),
-            yaw_max: (YAW_DEG.1 as f32).to_radians(),
+            pitch_min,
+            pitch_max,
+            yaw_min,
+            yaw_max,
             gimbal_device_id: DEVICE,
         })
     }
@@ -290,6 +291,11 @@ fn addressed(component: u8) -> bool {
     component == MANAGER || component == 0
 }
 
+/// Pitch min and max, yaw min and max, radians, as the information messages give them.
+fn range_rad() -> [f32; 4] {
+    [PITCH_DEG.0, PITCH_DEG.1, YAW_DEG.0, YAW_DEG.1].map(|d| (d as f32).to_radians())
+}
+
 fn finite(v: f32) -> Option<f64> {
     v.is_finite().then_some(v as f64)
 }
@@ -314,6 +320,7 @@ fn heartbeat() -> MavMessage {
 }
 
 fn device_information(now: f64) -> MavMessage {
+    let [pitch_min, pitch_max, yaw_min, yaw_max] = range_rad();
     MavMessage::GIMBAL_DEVICE_INFORMATION(GIMBAL_DEVICE_INFORMATION_DATA {
         uid: 0x5eed_9154,
         time_boot_ms: ms(now),
@@ -321,10 +328,10 @@ fn device_information(now: f64) -> MavMessage {
         hardware_version: 1,
         roll_min: 0.0,
         roll_max: 0.0,
-        pitch_min: (PITCH_DEG.0 as f32).to_radians(),
-        pitch_max: (PITCH_DEG.1 as f32).to_radians(),
-        yaw_min: (YAW_DEG.0 as f32).to_radians(),
-        yaw_max: (YAW_DEG.1 as f32).to_radians(),
+        pitch_min,
+        pitch_max,
+        yaw_min,
+        yaw_max,
         cap_flags: GimbalDeviceCapFlagsU16::GIMBAL_DEVICE_CAP_FLAGS_HAS_PITCH_AXIS
             | GimbalDeviceCapFlagsU16::GIMBAL_DEVICE_CAP_FLAGS_HAS_PITCH_LOCK
             | GimbalDeviceCapFlagsU16::GIMBAL_DEVICE_CAP_FLAGS_HAS_YAW_AXIS
