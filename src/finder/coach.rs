@@ -80,15 +80,20 @@ impl Coach {
                 0.0
             }
         });
-        let predicted = predict::predict(layout, &view.camera, mv);
-        match predicted {
-            Some(after) if value - stay >= MIN_GAIN && mv != [0.0; 4] => Advice::Move {
-                mv,
-                now: view.score.e,
-                predicted: crate::compose::score(&after, view.style).e,
-                layout: after,
-                target: view.pose.moved(mv[0], mv[1], mv[2], mv[3]),
-            },
+        // The move as it would be flown (dead band and fence): advised only while it
+        // still predicts a better view than staying.
+        let after = predict::predict(layout, &view.camera, mv)
+            .map(|l| (crate::compose::score(&l, view.style).e, l));
+        match after {
+            Some((e, after)) if value - stay >= MIN_GAIN && e > stay && mv != [0.0; 4] => {
+                Advice::Move {
+                    mv,
+                    now: view.score.e,
+                    predicted: e,
+                    layout: after,
+                    target: view.pose.moved(mv[0], mv[1], mv[2], mv[3]),
+                }
+            }
             _ => Advice::Hold { now: view.score.e },
         }
     }
