@@ -19,9 +19,7 @@ import sys
 import threading
 import time
 
-import mavsdk
-from peer_steps import step, steps, wait_for
-from mavsdk import Configuration, ComponentType, Mavsdk
+from peer_steps import connect_to_autopilot, step, steps, wait_for
 from mavsdk.plugins.camera import Camera, CameraError
 from mavsdk.plugins.ftp import Ftp, FtpError, FtpResult
 
@@ -147,11 +145,8 @@ def without_camera(system):
 
 def main():
     os.makedirs(OUT_DIR, exist_ok=True)
-    sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
-    result = sdk.add_any_connection(f"udpin://127.0.0.1:{PORT}")
-    step("connect", result == mavsdk.ConnectionResult.SUCCESS, str(result))
-    system = sdk.first_autopilot(15.0)
-    if not step("autopilot", system is not None, "found" if system else "none in 15 s"):
+    sdk, system = connect_to_autopilot(PORT)
+    if system is None:
         return
     if MODE == "camera":
         with_camera(system)

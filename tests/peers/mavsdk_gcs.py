@@ -16,8 +16,7 @@ import sys
 import time
 
 import mavsdk
-from peer_steps import step, steps, wait_for
-from mavsdk import Configuration, ComponentType, Mavsdk
+from peer_steps import connect_to_autopilot, step, steps, wait_for
 from mavsdk.plugins.action import Action
 from mavsdk.plugins.param import Param
 from mavsdk.plugins.telemetry import Telemetry, LandedState, FlightMode
@@ -42,12 +41,9 @@ mavsdk.log_subscribe(on_log)
 
 
 def main():
-    sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
     started = time.monotonic()
-    result = sdk.add_any_connection(f"udpin://127.0.0.1:{PORT}")
-    step("connect", result == mavsdk.ConnectionResult.SUCCESS, str(result))
-    system = sdk.first_autopilot(15.0)
-    if not step("autopilot", system is not None, "found" if system else "none in 15 s"):
+    sdk, system = connect_to_autopilot(PORT)
+    if system is None:
         return
     telemetry = Telemetry(system)
     action = Action(system)

@@ -14,8 +14,7 @@ import sys
 import time
 
 import mavsdk
-from peer_steps import step, steps, wait_for
-from mavsdk import Configuration, ComponentType, Mavsdk
+from peer_steps import connect_to_autopilot, step, steps, wait_for
 from mavsdk.plugins.gimbal import ControlMode, Gimbal, GimbalMode, SendMode
 
 PORT = int(sys.argv[1])
@@ -38,11 +37,8 @@ def attitude_near(gimbal, gid, pitch, yaw):
 
 
 def main():
-    sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
-    result = sdk.add_any_connection(f"udpin://127.0.0.1:{PORT}")
-    step("connect", result == mavsdk.ConnectionResult.SUCCESS, str(result))
-    system = sdk.first_autopilot(15.0)
-    if not step("autopilot", system is not None, "found" if system else "none in 15 s"):
+    sdk, system = connect_to_autopilot(PORT)
+    if system is None:
         return
     gimbal = Gimbal(system)
     found = wait_for(lambda: gimbal.gimbal_list().gimbals, 15)

@@ -22,3 +22,18 @@ def wait_for(what, timeout_s, every_s=0.1):
             return value
         time.sleep(every_s)
     return what()
+
+
+def connect_to_autopilot(port):
+    """MAVSDK as a ground station listening on 127.0.0.1:`port`, and the first autopilot
+    it hears within 15 s (None if none), each noted as a step. The Mavsdk object is
+    returned too: the connection lives as long as it does."""
+    import mavsdk
+    from mavsdk import Configuration, ComponentType, Mavsdk
+
+    sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
+    result = sdk.add_any_connection(f"udpin://127.0.0.1:{port}")
+    step("connect", result == mavsdk.ConnectionResult.SUCCESS, str(result))
+    system = sdk.first_autopilot(15.0)
+    step("autopilot", system is not None, "found" if system else "none in 15 s")
+    return sdk, system

@@ -180,65 +180,51 @@ pub fn advice_line<'a>(s: &Snapshot, p: &Palette, width: u16) -> Option<Line<'a>
     Some(Line::from(spans))
 }
 
+/// The move's axes as the coaching tells them, in the order it tells them: the index in
+/// the move, the arrow and word for plus and for minus, and whether it is the turn.
+const AXES: [(usize, (&str, &str), (&str, &str), bool); 4] = [
+    (2, ("↻", "right"), ("↺", "left"), true),
+    (0, ("↑", "up"), ("↓", "down"), false),
+    (1, ("→", "right"), ("←", "left"), false),
+    (3, ("⇡", "forward"), ("⇣", "back"), false),
+];
+
+/// Each axis that moves: its arrow, its word, how far and whether it is the turn.
+fn moving_axes(
+    mv: &[f64; 4],
+) -> impl Iterator<Item = (&'static str, &'static str, f64, bool)> + '_ {
+    AXES.iter()
+        .filter(|a| mv[a.0] != 0.0)
+        .map(|&(i, plus, minus, turn)| {
+            let (arrow, word) = if mv[i] > 0.0 { plus } else { minus };
+            (arrow, word, mv[i].abs(), turn)
+        })
+}
+
 /// The advised move in arrows and words, one per axis that moves.
 fn move_words(mv: &[f64; 4]) -> Vec<String> {
-    let [dz, lat, yaw, fwd] = *mv;
-    let mut w = Vec::new();
-    if yaw != 0.0 {
-        let (arrow, side) = if yaw > 0.0 {
-            ("↻", "right")
-        } else {
-            ("↺", "left")
-        };
-        w.push(format!("{arrow} yaw {side} {:.0}°", yaw.abs()));
-    }
-    if dz != 0.0 {
-        let (arrow, way) = if dz > 0.0 {
-            ("↑", "up")
-        } else {
-            ("↓", "down")
-        };
-        w.push(format!("{arrow} {way} {:.2} m", dz.abs()));
-    }
-    if lat != 0.0 {
-        let (arrow, side) = if lat > 0.0 {
-            ("→", "right")
-        } else {
-            ("←", "left")
-        };
-        w.push(format!("{arrow} {side} {:.2} m", lat.abs()));
-    }
-    if fwd != 0.0 {
-        let (arrow, way) = if fwd > 0.0 {
-            ("⇡", "forward")
-        } else {
-            ("⇣", "back")
-        };
-        w.push(format!("{arrow} {way} {:.2} m", fwd.abs()));
-    }
-    w
+    moving_axes(mv)
+        .map(|(arrow, word, v, turn)| {
+            if turn {
+                format!("{arrow} yaw {word} {v:.0}°")
+            } else {
+                format!("{arrow} {word} {v:.2} m")
+            }
+        })
+        .collect()
 }
 
 /// The advised move in arrows and figures alone.
 fn short_words(mv: &[f64; 4]) -> Vec<String> {
-    let [dz, lat, yaw, fwd] = *mv;
-    let mut w = Vec::new();
-    let arrow = |v: f64, plus: &str, minus: &str| {
-        if v > 0.0 {
-            plus.to_string()
-        } else {
-            minus.to_string()
-        }
-    };
-    if yaw != 0.0 {
-        w.push(format!("{}{:.0}°", arrow(yaw, "↻", "↺"), yaw.abs()));
-    }
-    for (v, plus, minus) in [(dz, "↑", "↓"), (lat, "→", "←"), (fwd, "⇡", "⇣")] {
-        if v != 0.0 {
-            w.push(format!("{}{:.2}m", arrow(v, plus, minus), v.abs()));
-        }
-    }
-    w
+    moving_axes(mv)
+        .map(|(arrow, _, v, turn)| {
+            if turn {
+                format!("{arrow}{v:.0}°")
+            } else {
+                format!("{arrow}{v:.2}m")
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]
