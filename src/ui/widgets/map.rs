@@ -180,25 +180,55 @@ pub fn advice_line<'a>(s: &Snapshot, p: &Palette, width: u16) -> Option<Line<'a>
     Some(Line::from(spans))
 }
 
-/// The move's axes as the coaching tells them, in the order it tells them: the index in
-/// the move, the arrow and word for plus and for minus, and whether it is the turn.
-const AXES: [(usize, (&str, &str), (&str, &str), bool); 4] = [
-    (2, ("↻", "right"), ("↺", "left"), true),
-    (0, ("↑", "up"), ("↓", "down"), false),
-    (1, ("→", "right"), ("←", "left"), false),
-    (3, ("⇡", "forward"), ("⇣", "back"), false),
+/// One axis of a move as the coaching tells it.
+struct Axis {
+    /// Its index in the move.
+    index: usize,
+    /// Arrow and word for a positive move.
+    plus: (&'static str, &'static str),
+    /// Arrow and word for a negative move.
+    minus: (&'static str, &'static str),
+    /// The turn (degrees), not a distance (metres).
+    turn: bool,
+}
+
+/// The axes in the order the coaching tells them.
+const AXES: [Axis; 4] = [
+    Axis {
+        index: 2,
+        plus: ("↻", "right"),
+        minus: ("↺", "left"),
+        turn: true,
+    },
+    Axis {
+        index: 0,
+        plus: ("↑", "up"),
+        minus: ("↓", "down"),
+        turn: false,
+    },
+    Axis {
+        index: 1,
+        plus: ("→", "right"),
+        minus: ("←", "left"),
+        turn: false,
+    },
+    Axis {
+        index: 3,
+        plus: ("⇡", "forward"),
+        minus: ("⇣", "back"),
+        turn: false,
+    },
 ];
 
 /// Each axis that moves: its arrow, its word, how far and whether it is the turn.
 fn moving_axes(
     mv: &[f64; 4],
 ) -> impl Iterator<Item = (&'static str, &'static str, f64, bool)> + '_ {
-    AXES.iter()
-        .filter(|a| mv[a.0] != 0.0)
-        .map(|&(i, plus, minus, turn)| {
-            let (arrow, word) = if mv[i] > 0.0 { plus } else { minus };
-            (arrow, word, mv[i].abs(), turn)
-        })
+    AXES.iter().filter(|a| mv[a.index] != 0.0).map(|a| {
+        let v = mv[a.index];
+        let (arrow, word) = if v > 0.0 { a.plus } else { a.minus };
+        (arrow, word, v.abs(), a.turn)
+    })
 }
 
 /// The advised move in arrows and words, one per axis that moves.
