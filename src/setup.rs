@@ -197,6 +197,24 @@ pub struct CoreParts {
 }
 
 impl SimFlight {
+    /// A repeatable flight of `strategy` on `scene` in `style` with `detector`: seed 1,
+    /// the scene's own start, default vision, the simulator's clock, the default
+    /// profile and no faults (set the rest with struct update syntax).
+    pub fn new(scene: Scene, style: Style, strategy: StrategyKind, detector: Detector) -> Self {
+        SimFlight {
+            scene,
+            style,
+            strategy,
+            detector,
+            seed: 1,
+            start: None,
+            vision: PipelineConfig::default(),
+            realtime: false,
+            tuning: Tuning::default(),
+            faults: FaultPlan::default(),
+        }
+    }
+
     /// The parts of its core.
     pub fn parts(&self) -> CoreParts {
         CoreParts {

@@ -11,7 +11,6 @@ use skyframe::record::photos::PhotoStore;
 use skyframe::setup::{self, SimFlight};
 use skyframe::sim::scene::Scene;
 use skyframe::vision::Detector;
-use skyframe::vision::PipelineConfig;
 
 #[test]
 fn the_paper_as_described_reproduces_the_single_subject_and_validation_runs_and_the_servo_beats_it()
@@ -151,17 +150,10 @@ fn flights_in_parallel_give_the_reports_a_serial_run_gives() {
     ];
     let fly = |i: usize, (scene, strategy): &(&str, StrategyKind), tag: &str| {
         let scene = Scene::builtin(scene).unwrap().unwrap();
+        let style = Style::builtin(search::style_for(&scene.name)).unwrap();
         let f = SimFlight {
-            style: Style::builtin(search::style_for(&scene.name)).unwrap(),
-            scene,
-            strategy: *strategy,
-            detector: Detector::Truth,
             seed: 2,
-            start: None,
-            vision: PipelineConfig::default(),
-            realtime: false,
-            tuning: Default::default(),
-            faults: Default::default(),
+            ..SimFlight::new(scene, style, *strategy, Detector::Truth)
         };
         let store = PhotoStore::open(&dir.path().join(format!("{tag}{i}"))).unwrap();
         let opts = HeadlessOptions {

@@ -146,18 +146,12 @@ fn a_headless_flight_keeps_the_trace_errors_cause_as_its_source() {
     let scene = skyframe::sim::scene::Scene::builtin("portrait")
         .unwrap()
         .unwrap();
-    let f = SimFlight {
+    let f = SimFlight::new(
         scene,
-        style: skyframe::compose::Style::builtin("single-thirds").unwrap(),
-        strategy: skyframe::config::settings::StrategyKind::Servo,
-        detector: skyframe::vision::Detector::Truth,
-        seed: 1,
-        start: None,
-        vision: skyframe::vision::PipelineConfig::default(),
-        realtime: false,
-        tuning: Default::default(),
-        faults: Default::default(),
-    };
+        skyframe::compose::Style::builtin("single-thirds").unwrap(),
+        skyframe::config::settings::StrategyKind::Servo,
+        skyframe::vision::Detector::Truth,
+    );
     let opts = HeadlessOptions {
         max_time: 5.0,
         trace: Some(trace.clone()),

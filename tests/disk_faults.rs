@@ -20,7 +20,6 @@ use skyframe::record::photos::PhotoStore;
 use skyframe::sim::emulate::{Command, Protocol};
 use skyframe::sim::scene::Scene;
 use skyframe::vision::Detector;
-use skyframe::vision::PipelineConfig;
 use std::path::{Path, PathBuf};
 use std::process::Command as Run;
 use std::time::{Duration, Instant};
@@ -389,19 +388,16 @@ fn a_photo_held_for_room_is_saved_once_the_card_has_room_again() {
 fn capture_on_a_full_card(policy: SaveFailure, photos: &Path) -> (Mode, Vec<String>) {
     use skyframe::setup::{sim_core, SimFlight, Tuning};
     let flight = SimFlight {
-        scene: Scene::builtin("portrait").unwrap().unwrap(),
-        style: Style::builtin("single-thirds").unwrap(),
-        strategy: StrategyKind::Servo,
-        detector: Detector::Truth,
-        seed: 1,
-        start: None,
-        vision: PipelineConfig::default(),
-        realtime: false,
         tuning: Tuning {
             on_save_failure: policy,
             ..Tuning::default()
         },
-        faults: Default::default(),
+        ..SimFlight::new(
+            Scene::builtin("portrait").unwrap().unwrap(),
+            Style::builtin("single-thirds").unwrap(),
+            StrategyKind::Servo,
+            Detector::Truth,
+        )
     };
     let mut core = sim_core(&flight).unwrap();
     let mut queue = PhotoQueue::start(PhotoStore::open(photos).unwrap(), true).unwrap();

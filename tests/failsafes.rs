@@ -14,7 +14,6 @@ use skyframe::flight::{EventKind, FlightCore, Intent, Mode};
 use skyframe::link::tello::link::TelloLink;
 use skyframe::setup::{self, core_with, CoreParts, SimFlight, Tuning};
 use skyframe::sim::emulate::Protocol;
-use skyframe::sim::faults::FaultPlan;
 use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::Scene;
 use skyframe::vision::Detector;
@@ -388,18 +387,12 @@ fn sticks_pushed_against_the_fence_are_cut_on_the_simulator() {
         max_distance_m: 1.5,
         max_altitude_m: 2.4,
     };
-    let mut f = SimFlight {
-        scene: Scene::builtin("portrait").unwrap().unwrap(),
-        style: Style::builtin("single-thirds").unwrap(),
-        strategy: StrategyKind::Servo,
-        detector: Detector::Truth,
-        seed: 1,
-        start: None,
-        vision: PipelineConfig::default(),
-        realtime: false,
-        tuning: Tuning::default(),
-        faults: FaultPlan::default(),
-    };
+    let mut f = SimFlight::new(
+        Scene::builtin("portrait").unwrap().unwrap(),
+        Style::builtin("single-thirds").unwrap(),
+        StrategyKind::Servo,
+        Detector::Truth,
+    );
     f.tuning.fence = fence;
     let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
     let truth = sim.truth_source();

@@ -17,7 +17,6 @@ use skyframe::setup::{self, sim_core, SimFlight};
 use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::{Scene, Wind};
 use skyframe::vision::Detector;
-use skyframe::vision::PipelineConfig;
 use support::spy::{Sent, Spy};
 
 fn scene(name: &str) -> Scene {
@@ -25,18 +24,7 @@ fn scene(name: &str) -> Scene {
 }
 
 fn flight(scene: Scene, style: &str, strategy: StrategyKind, detector: Detector) -> SimFlight {
-    SimFlight {
-        scene,
-        style: Style::builtin(style).unwrap(),
-        strategy,
-        detector,
-        seed: 1,
-        start: None,
-        vision: PipelineConfig::default(),
-        realtime: false,
-        tuning: Default::default(),
-        faults: Default::default(),
-    }
+    SimFlight::new(scene, Style::builtin(style).unwrap(), strategy, detector)
 }
 
 fn fly(f: &SimFlight, max_time: f64, photos: &std::path::Path) -> FlightReport {

@@ -12,21 +12,14 @@ use skyframe::setup::{self, SimFlight};
 use skyframe::sim::link::SimLink;
 use skyframe::sim::scene::Scene;
 use skyframe::vision::Detector;
-use skyframe::vision::PipelineConfig;
 
 fn core() -> FlightCore {
-    let f = SimFlight {
-        scene: Scene::builtin("portrait").unwrap().unwrap(),
-        style: Style::builtin("single-thirds").unwrap(),
-        strategy: StrategyKind::Servo,
-        detector: Detector::Truth,
-        seed: 1,
-        start: None,
-        vision: PipelineConfig::default(),
-        realtime: false,
-        tuning: Default::default(),
-        faults: Default::default(),
-    };
+    let f = SimFlight::new(
+        Scene::builtin("portrait").unwrap().unwrap(),
+        Style::builtin("single-thirds").unwrap(),
+        StrategyKind::Servo,
+        Detector::Truth,
+    );
     let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
     let truth = sim.truth_source();
     setup::core_on(&f, Box::new(sim), truth).unwrap()

@@ -95,90 +95,117 @@ fn a_recorded_flight_replays_to_the_same_frames_and_scores() {
     assert!(r["best"]["score"]["E"].as_f64().unwrap() > 0.95);
 }
 
+/// Runs killed at once: separate processes with folders of their own, so two at a time
+/// test the same thing in about half the wall time (each still has a core of its own on
+/// a two-core machine, so each flight reaches its capture as soon as it would alone).
+const KILLED_AT_ONCE: usize = 2;
+
 #[test]
 fn sigkill_at_random_moments_never_leaves_half_a_line_or_frame() {
     let tmp = tempfile::tempdir().unwrap();
-    let rec = tmp.path().join("recs");
     let mut rng = 0x9e37_79b9_7f4a_7c15u64;
-    for i in 0..20 {
-        rng ^= rng << 13;
-        rng ^= rng >> 7;
-        rng ^= rng << 17;
-        let wait_ms = 400 + rng % 8000;
-        let name = format!("k{i}");
-        let mut child = Command::new(env!("CARGO_BIN_EXE_skyframe"))
-            .args([
-                "fly",
-                "--headless",
-                "--auto",
-                "--record",
-                &name,
-                "--record-dir",
-                rec.to_str().unwrap(),
-                "--record-every",
-                "0",
-                "--photos",
-                tmp.path().join("photos").to_str().unwrap(),
-            ])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        std::thread::sleep(Duration::from_millis(wait_ms));
-        let _ = child.kill(); // SIGKILL
-        let _ = child.wait();
-        let dir = rec.join(&name);
-        if !dir.join("recording.json").exists() {
-            // Killed before the recording began: nothing to replay, nothing half-made.
-            assert!(
-                !dir.join("events.jsonl").exists()
-                    || std::fs::read(dir.join("events.jsonl")).unwrap().is_empty()
-            );
-            continue;
-        }
-        let (r, _) = replay_json(&dir);
-        // Every frame the replay names is a whole JPEG (it decoded, or it would not count).
-        let listed = std::fs::read_to_string(dir.join("events.jsonl")).unwrap();
-        let whole: Vec<&str> = listed
-            .split_inclusive('\n')
-            .filter(|l| l.ends_with('\n'))
-            .collect();
-        let frame_lines = whole
-            .iter()
-            .filter(|l| l.contains("\"type\":\"frame\""))
-            .count();
-        assert_eq!(
-            r["frames"].as_u64().unwrap() as usize,
-            frame_lines,
-            "run {i} after {wait_ms} ms"
-        );
-        for l in &whole {
-            serde_json::from_str::<serde_json::Value>(l)
-                .unwrap_or_else(|e| panic!("run {i}: half a line {l:?}: {e}"));
-        }
-        for f in std::fs::read_dir(dir.join("frames")).unwrap() {
-            let name = f.unwrap().file_name().to_string_lossy().into_owned();
-            if name.ends_with(".jpg") {
-                let bytes = std::fs::read(dir.join("frames").join(&name)).unwrap();
-                assert!(bytes.ends_with(&[0xff, 0xd9]), "run {i}: {name} is cut off");
+    let waits: Vec<u64> = (0..20)
+        .map(|_| {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            400 + rng % 8000
+        })
+        .collect();
+    let runs: Vec<usize> = (0..waits.len()).collect();
+    for batch in runs.chunks(KILLED_AT_ONCE) {
+        std::thread::scope(|s| {
+            for &i in batch {
+                let (tmp, wait_ms) = (tmp.path(), waits[i]);
+                s.spawn(move || killed_run(tmp, i, wait_ms));
             }
-        }
-        photos_are_whole(&tmp.path().join("photos"), i);
+        });
     }
-    // Some runs lived long enough to capture: the check above was about real photos.
-    let photos = files(&tmp.path().join("photos"), ".jpg");
-    assert!(!photos.is_empty(), "no run captured a photo");
-    // A crash's temporary files are swept when the store next opens.
-    let out = Command::new(env!("CARGO_BIN_EXE_skyframe"))
-        .args(["fly", "--headless", "--auto", "--photos"])
-        .arg(tmp.path().join("photos"))
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0));
-    assert_eq!(
-        files(&tmp.path().join("photos"), ".part"),
-        Vec::<String>::new()
+    // Some runs lived long enough to capture: the checks were about real photos.
+    let photo_dirs: Vec<_> = runs
+        .iter()
+        .map(|i| tmp.path().join(format!("photos{i}")))
+        .collect();
+    assert!(
+        photo_dirs.iter().any(|d| !files(d, ".jpg").is_empty()),
+        "no run captured a photo"
     );
+    // A crash's temporary files are swept when the store next opens.
+    for dir in photo_dirs.iter().filter(|d| !files(d, ".part").is_empty()) {
+        let out = Command::new(env!("CARGO_BIN_EXE_skyframe"))
+            .args(["fly", "--headless", "--auto", "--photos"])
+            .arg(dir)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        assert_eq!(files(dir, ".part"), Vec::<String>::new());
+    }
+}
+
+/// Run `i`: a recording, capturing flight killed with SIGKILL after `wait_ms`, then its
+/// recording replayed and its photos checked.
+fn killed_run(tmp: &Path, i: usize, wait_ms: u64) {
+    let rec = tmp.join("recs");
+    let photos = tmp.join(format!("photos{i}"));
+    let name = format!("k{i}");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .args([
+            "fly",
+            "--headless",
+            "--auto",
+            "--record",
+            &name,
+            "--record-dir",
+            rec.to_str().unwrap(),
+            "--record-every",
+            "0",
+            "--photos",
+            photos.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(wait_ms));
+    let _ = child.kill(); // SIGKILL
+    let _ = child.wait();
+    let dir = rec.join(&name);
+    if !dir.join("recording.json").exists() {
+        // Killed before the recording began: nothing to replay, nothing half-made.
+        assert!(
+            !dir.join("events.jsonl").exists()
+                || std::fs::read(dir.join("events.jsonl")).unwrap().is_empty()
+        );
+        return;
+    }
+    let (r, _) = replay_json(&dir);
+    // Every frame the replay names is a whole JPEG (it decoded, or it would not count).
+    let listed = std::fs::read_to_string(dir.join("events.jsonl")).unwrap();
+    let whole: Vec<&str> = listed
+        .split_inclusive('\n')
+        .filter(|l| l.ends_with('\n'))
+        .collect();
+    let frame_lines = whole
+        .iter()
+        .filter(|l| l.contains("\"type\":\"frame\""))
+        .count();
+    assert_eq!(
+        r["frames"].as_u64().unwrap() as usize,
+        frame_lines,
+        "run {i} after {wait_ms} ms"
+    );
+    for l in &whole {
+        serde_json::from_str::<serde_json::Value>(l)
+            .unwrap_or_else(|e| panic!("run {i}: half a line {l:?}: {e}"));
+    }
+    for f in std::fs::read_dir(dir.join("frames")).unwrap() {
+        let name = f.unwrap().file_name().to_string_lossy().into_owned();
+        if name.ends_with(".jpg") {
+            let bytes = std::fs::read(dir.join("frames").join(&name)).unwrap();
+            assert!(bytes.ends_with(&[0xff, 0xd9]), "run {i}: {name} is cut off");
+        }
+    }
+    photos_are_whole(&photos, i);
 }
 
 /// The names in `dir` ending with `suffix`.

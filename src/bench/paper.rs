@@ -15,7 +15,6 @@ use crate::setup::{self, SimFlight};
 use crate::sim::faults::{Fault, FaultPlan};
 use crate::sim::scene::Scene;
 use crate::vision::Detector;
-use crate::vision::PipelineConfig;
 use anyhow::Context;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -218,16 +217,9 @@ pub fn fly(
         .map(|f| f.parse::<Fault>())
         .collect::<Result<Vec<_>, _>>()?;
     let flight = SimFlight {
-        scene: e.scene.clone(),
-        style: style_of(e)?,
-        strategy,
-        detector,
-        seed: 1,
         start: Some(e.start),
-        vision: PipelineConfig::default(),
-        realtime: false,
-        tuning: Default::default(),
         faults: FaultPlan(faults),
+        ..SimFlight::new(e.scene.clone(), style_of(e)?, strategy, detector)
     };
     let store = PhotoStore::open(photos)?;
     Ok(setup::fly(

@@ -8,7 +8,7 @@ use crate::flight::headless::TICK_HZ;
 use crate::flight::live::LiveFlight;
 use crate::flight::{Intent, Mode, Phase, Snapshot};
 use crate::link::{Link, LinkError};
-use crate::setup::{core_on, sim_core, sim_options, SimFlight, Tuning};
+use crate::setup::{core_on, sim_core, sim_options, SimFlight};
 use crate::sim::scene::Scene;
 use crate::ui::app::App;
 use crate::ui::keymap::KeyMap;
@@ -84,18 +84,12 @@ impl Write for Counter {
 }
 
 fn flight() -> anyhow::Result<SimFlight> {
-    Ok(SimFlight {
-        scene: Scene::builtin("portrait").expect("built in")?,
-        style: crate::compose::Style::builtin("single-thirds").expect("built in"),
-        strategy: crate::config::settings::StrategyKind::Servo,
-        detector: Detector::Haar,
-        seed: 1,
-        start: None,
-        vision: crate::vision::PipelineConfig::default(),
-        realtime: false,
-        tuning: Tuning::default(),
-        faults: Default::default(),
-    })
+    Ok(SimFlight::new(
+        Scene::builtin("portrait").expect("built in")?,
+        crate::compose::Style::builtin("single-thirds").expect("built in"),
+        crate::config::settings::StrategyKind::Servo,
+        Detector::Haar,
+    ))
 }
 
 /// Flies the portrait scene headless for `seconds` and keeps every tick's snapshot.

@@ -7,7 +7,7 @@ use skyframe::compose::Style;
 use skyframe::config::settings::StrategyKind;
 use skyframe::setup::SimFlight;
 use skyframe::sim::scene::Scene;
-use skyframe::vision::{Detector, PipelineConfig};
+use skyframe::vision::Detector;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -44,16 +44,10 @@ pub fn counted(f: impl FnOnce()) -> u64 {
 
 /// The portrait scene with the truth detector (no OpenCV on the counted thread).
 pub fn portrait_truth() -> SimFlight {
-    SimFlight {
-        scene: Scene::builtin("portrait").unwrap().unwrap(),
-        style: Style::builtin("single-thirds").unwrap(),
-        strategy: StrategyKind::Servo,
-        detector: Detector::Truth,
-        seed: 1,
-        start: None,
-        vision: PipelineConfig::default(),
-        realtime: false,
-        tuning: Default::default(),
-        faults: Default::default(),
-    }
+    SimFlight::new(
+        Scene::builtin("portrait").unwrap().unwrap(),
+        Style::builtin("single-thirds").unwrap(),
+        StrategyKind::Servo,
+        Detector::Truth,
+    )
 }
