@@ -70,6 +70,7 @@ fn setup(args: &FlyArgs, realtime: bool) -> Result<Setup, Failure> {
     let dir = args.photos.clone().unwrap_or_else(photos::default_dir);
     let store = PhotoStore::open(&dir).map_err(|e| Failure::of(FailureKind::Input, e))?;
     let chosen = choose_vision(&args.vision, Some(&profile.vision))?;
+    let store = store.scoring_stills_with(chosen.pipeline.clone());
     let parts = CoreParts {
         style,
         strategy: args.strategy.unwrap_or(profile.strategy),

@@ -2,8 +2,8 @@
 //! driver hands each to the photo sink (the photo queue is one) and tells the core what
 //! became of it. The core never writes a file, nor waits on the disk.
 
-use crate::compose::{Layout, Score, ScoreReport};
-use crate::drone::{Frame, Telemetry};
+use crate::compose::{Layout, Score, ScoreReport, Style};
+use crate::drone::{Frame, Still, StillFailure, Telemetry};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -38,6 +38,46 @@ pub struct Capture {
     pub link_time_s: f64,
     /// Wall time of the capture, ms since the Unix epoch.
     pub taken_ms: i64,
+    /// The ticket of the still the vehicle's camera was asked for with it (None: no
+    /// camera, or it could not be asked).
+    pub still: Option<u32>,
+}
+
+/// A still from the vehicle's camera, come for the photo whose `Capture::still` is
+/// `ticket`, to be kept beside it.
+#[derive(Debug, Clone)]
+pub struct StillShot {
+    /// The ticket of the capture it belongs to.
+    pub ticket: u32,
+    /// The still.
+    pub still: Still,
+    /// The style its score is given in (the capture's).
+    pub style: Style,
+}
+
+/// A still kept beside its photo: the file, its size and its own score.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StillSaved {
+    /// The still's path (`NAME.still.jpg` beside `NAME.jpg`).
+    pub path: PathBuf,
+    /// Its bytes.
+    pub bytes: u64,
+    /// The camera's index of the image.
+    pub image_index: i32,
+    /// Its own E, from the still run through the same vision (None where vision found
+    /// no score: it could not be decoded or analysed; the sidecar says why).
+    pub e: Option<f64>,
+    /// The frame photo's E, for comparison.
+    pub frame_e: f64,
+}
+
+/// What became of a still handed to the photo sink.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StillKept {
+    /// Its ticket.
+    pub ticket: u32,
+    /// Kept, or why not.
+    pub outcome: Result<StillSaved, StillFailure>,
 }
 
 /// What became of a photo handed to the photo sink.
@@ -87,4 +127,13 @@ pub trait PhotoSink: Send {
     /// The flight is over: waits at most `wait` for the photos still held to get a last
     /// try; what became of them.
     fn close(&mut self, wait: Duration) -> Vec<Kept>;
+    /// Takes a still from the vehicle's camera to keep beside its photo; a sink that
+    /// keeps none hands it back with why.
+    fn submit_still(&mut self, shot: StillShot) -> Result<(), (Box<StillShot>, String)> {
+        Err((Box::new(shot), "this photo sink keeps no stills".into()))
+    }
+    /// What became of stills since the last call (after `close`, of all of them).
+    fn still_outcomes(&mut self) -> Vec<StillKept> {
+        Vec::new()
+    }
 }

@@ -74,6 +74,7 @@ impl<'a> Driver<'a> {
                 None => self.core.photo_refused("no photo folder: nothing captured"),
             }
         }
+        self.deliver_stills();
         if let Some(sink) = self.photos.as_deref_mut() {
             for kept in sink.outcomes() {
                 self.core.photo_outcome(kept);
@@ -82,6 +83,38 @@ impl<'a> Driver<'a> {
             self.core.photo_disk_stalled(&sink.folder(), busy);
         }
         self.core.events().len() != before
+    }
+
+    /// Hands the camera's stills come to the photo sink, and tells the core what became
+    /// of earlier ones.
+    fn deliver_stills(&mut self) {
+        for shot in self.core.take_still_shots() {
+            let ticket = shot.ticket;
+            let refused = match self.photos.as_deref_mut() {
+                Some(sink) => sink.submit_still(shot).err().map(|(_, why)| why),
+                None => Some("no photo folder".to_string()),
+            };
+            if let Some(why) = refused {
+                self.core.still_refused(ticket, &why);
+            }
+        }
+        if let Some(sink) = self.photos.as_deref_mut() {
+            for kept in sink.still_outcomes() {
+                self.core.still_outcome(kept);
+            }
+        }
+    }
+
+    /// The flight is over with stills still coming: waits for them (their link fails
+    /// each within `STILL_BUDGET_S` of its trigger), then hands them to the photo sink.
+    fn wait_for_stills(&mut self) {
+        let until = std::time::Instant::now()
+            + Duration::from_secs_f64(crate::link::STILL_BUDGET_S + 1.0);
+        while self.core.stills_pending() && std::time::Instant::now() < until {
+            std::thread::sleep(Duration::from_millis(20));
+            self.core.take_link_stills();
+        }
+        self.deliver_stills();
     }
 
     /// Lets `dt` seconds pass on the link, then ticks (`tick`); a link that could not
@@ -113,9 +146,13 @@ impl<'a> Driver<'a> {
     /// The flight is over: the photo sink gets `PHOTOS_CLOSE_WAIT` to give the photos it
     /// still holds a last try, and the sinks close what they hold.
     pub fn finish(&mut self) {
+        self.wait_for_stills();
         if let Some(sink) = self.photos.as_deref_mut() {
             for kept in sink.close(PHOTOS_CLOSE_WAIT) {
                 self.core.photo_outcome(kept);
+            }
+            for kept in sink.still_outcomes() {
+                self.core.still_outcome(kept);
             }
         }
         self.core.publish();

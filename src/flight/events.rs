@@ -23,6 +23,8 @@ pub enum EventKind {
     Converged,
     /// A photo was saved.
     Captured,
+    /// The vehicle's camera's still was kept beside its photo.
+    Still,
     /// The view changed after capture: searching again.
     SearchRestarted,
     /// The operator took the sticks.

@@ -17,7 +17,7 @@ pub mod runtime;
 pub mod tello;
 pub mod video;
 
-use crate::drone::{Frame, LinkKind, Stick, Telemetry};
+use crate::drone::{Frame, LinkKind, StillResult, Stick, Telemetry};
 
 /// The drone's usual address for a kind of link.
 pub fn default_addr(kind: LinkKind) -> &'static str {
@@ -115,4 +115,18 @@ pub trait Link: Send {
     fn take_note(&mut self) -> Option<LinkNote> {
         None
     }
+    /// Asks the vehicle's own camera for a still, without waiting: its ticket, `None`
+    /// where the link has no camera (nothing to trigger), or why it cannot now. The
+    /// still (or why it failed) comes later from `take_still`, within
+    /// `STILL_BUDGET_S`.
+    fn trigger_still(&mut self) -> Result<Option<u32>, LinkError> {
+        Ok(None)
+    }
+    /// The oldest still triggered that has come (or failed) and was not yet taken.
+    fn take_still(&mut self) -> Option<StillResult> {
+        None
+    }
 }
+
+/// Seconds from a still's trigger to its bytes downloaded, beyond which it has failed.
+pub const STILL_BUDGET_S: f64 = 10.0;

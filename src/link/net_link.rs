@@ -4,7 +4,7 @@
 //! protocol's (`DroneProtocol`): its name, how it takes a take-off, landing or motor
 //! cut, its telemetry, and when its drone counts as heard.
 
-use crate::drone::{Frame, LinkHealth, Stick, Telemetry};
+use crate::drone::{Frame, LinkHealth, StillResult, Stick, Telemetry};
 use crate::link::net::{set_stick, Health, SharedHealth, Wake, WallClock};
 use crate::link::runtime::LinkTasks;
 use crate::link::video::{start_decoder, SharedSlot};
@@ -87,6 +87,14 @@ pub trait DroneProtocol: Send + 'static {
     fn telemetry(s: &mut Shared<Self::State>, now: f64, health: LinkHealth) -> Option<Telemetry>;
     /// Whether the drone has been heard from.
     fn heard(s: &Self::State) -> bool;
+    /// Hands a still's trigger to the link's tasks: its ticket, `None` without a camera.
+    fn trigger_still(&self, _s: &mut Shared<Self::State>) -> Result<Option<u32>, LinkError> {
+        Ok(None)
+    }
+    /// The oldest still that came (or failed) and was not taken.
+    fn take_still(_s: &mut Shared<Self::State>) -> Option<StillResult> {
+        None
+    }
 }
 
 /// What a network link's tasks are started with: the runtime's tasks, the health
@@ -217,5 +225,13 @@ impl<P: DroneProtocol> Link for NetLink<P> {
 
     fn take_note(&mut self) -> Option<LinkNote> {
         self.shared.lock().notes.pop_front()
+    }
+
+    fn trigger_still(&mut self) -> Result<Option<u32>, LinkError> {
+        self.protocol.trigger_still(&mut self.shared.lock())
+    }
+
+    fn take_still(&mut self) -> Option<StillResult> {
+        P::take_still(&mut self.shared.lock())
     }
 }

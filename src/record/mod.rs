@@ -15,4 +15,5 @@ pub mod reader;
 pub mod replay;
 pub mod shelf;
 pub mod sinks;
+pub mod stills;
 pub mod writer;

@@ -7,7 +7,9 @@
 
 use super::disk::{DiskWork, Writer};
 use super::photos::PhotoStore;
-use crate::flight::capture::{Capture, Kept, Outcome, PhotoSink};
+use super::stills::{StillFor, StillVision};
+use crate::drone::StillFailure;
+use crate::flight::capture::{Capture, Kept, Outcome, PhotoSink, StillKept, StillShot};
 use std::path::PathBuf;
 use std::sync::mpsc::{self, Receiver, Sender};
 use std::time::{Duration, Instant};
@@ -19,10 +21,18 @@ const QUEUE: usize = 8;
 /// A repeatable run waits this long for one photo's outcome before it goes on.
 const REPEATABLE_WAIT: Duration = Duration::from_secs(10);
 
-/// Photos kept by a writer thread.
+/// Stills waiting for the writer at most.
+const STILL_QUEUE: usize = 4;
+/// How long a still waits for its photo to be saved before it is given up.
+const STILL_WAITS_FOR_PHOTO: Duration = Duration::from_secs(60);
+
+/// Photos kept by a writer thread, and the camera's stills beside them by another (a
+/// still's vision takes a while, and is not the photo disk being slow).
 pub struct PhotoQueue {
     writer: Writer<Capture>,
     outcomes: Receiver<Kept>,
+    stills: Writer<StillShot>,
+    still_outcomes: Receiver<StillKept>,
     /// Outcomes a repeatable submit waited for, not yet taken.
     waited: Vec<Kept>,
     dir: PathBuf,
@@ -35,12 +45,85 @@ struct PhotoWork {
     held: Vec<(Capture, u32, String)>,
     out: Sender<Kept>,
     next_retry: Instant,
+    /// Photos saved that a still was asked for with, to the still writer.
+    saved_for_stills: Sender<(u32, StillFor)>,
+}
+
+/// The still writer's work: the photos stills belong to, and stills waiting for theirs.
+struct StillWork {
+    vision: StillVision,
+    photos: Receiver<(u32, StillFor)>,
+    known: Vec<(u32, StillFor)>,
+    waiting: Vec<(StillShot, Instant)>,
+    out: Sender<StillKept>,
+}
+
+impl StillWork {
+    /// Keeps every still waiting whose photo is now saved; with `last`, says of the
+    /// others that their photo never was (and of any that waited too long, always).
+    fn settle(&mut self, last: bool) {
+        self.known.extend(self.photos.try_iter());
+        for (shot, since) in std::mem::take(&mut self.waiting) {
+            let photo = self.known.iter().position(|k| k.0 == shot.ticket);
+            let outcome = match photo {
+                Some(i) => {
+                    let (_, photo) = self.known.remove(i);
+                    super::stills::keep(&mut self.vision, &photo, &shot)
+                        .map_err(|e| StillFailure(e.to_string()))
+                }
+                None if last || since.elapsed() > STILL_WAITS_FOR_PHOTO => Err(StillFailure(
+                    "the frame photo it belongs to was not saved".into(),
+                )),
+                None => {
+                    self.waiting.push((shot, since));
+                    continue;
+                }
+            };
+            if let Err(e) = &outcome {
+                tracing::warn!(ticket = shot.ticket, "still not kept: {e}");
+            }
+            let _ = self.out.send(StillKept {
+                ticket: shot.ticket,
+                outcome,
+            });
+        }
+    }
+}
+
+impl DiskWork for StillWork {
+    type Job = StillShot;
+
+    fn take(&mut self, shot: StillShot) {
+        self.waiting.push((shot, Instant::now()));
+        self.settle(false);
+    }
+
+    fn idle(&mut self) {
+        if !self.waiting.is_empty() {
+            self.settle(false);
+        }
+    }
+
+    fn finish(&mut self) {
+        self.settle(true);
+    }
 }
 
 impl PhotoWork {
     fn attempt(&mut self, capture: Capture, tries: u32) {
         match self.store.keep(&capture) {
             Ok(path) => {
+                if let Some(ticket) = capture.still {
+                    let photo = StillFor {
+                        photo: path.clone(),
+                        frame_e: capture.score.e,
+                        frame_size: (
+                            capture.frame.image.width(),
+                            capture.frame.image.height(),
+                        ),
+                    };
+                    let _ = self.saved_for_stills.send((ticket, photo));
+                }
                 let _ = self.out.send(Kept {
                     capture,
                     outcome: Outcome::Saved { path, tries },
@@ -97,15 +180,27 @@ impl PhotoQueue {
     pub fn start(store: PhotoStore, repeatable: bool) -> std::io::Result<PhotoQueue> {
         let dir = store.dir().to_path_buf();
         let (out, outcomes) = mpsc::channel();
+        let (saved_for_stills, photos) = mpsc::channel();
+        let (still_out, still_outcomes) = mpsc::channel();
+        let stills = StillWork {
+            vision: StillVision::new(store.still_vision().cloned()),
+            photos,
+            known: Vec::new(),
+            waiting: Vec::new(),
+            out: still_out,
+        };
         let work = PhotoWork {
             store,
             held: Vec::new(),
             out,
             next_retry: Instant::now() + RETRY_EVERY,
+            saved_for_stills,
         };
         Ok(PhotoQueue {
             writer: Writer::spawn("photos", QUEUE, work)?,
             outcomes,
+            stills: Writer::spawn("stills", STILL_QUEUE, stills)?,
+            still_outcomes,
             waited: Vec::new(),
             dir,
             repeatable,
@@ -157,7 +252,22 @@ impl PhotoSink for PhotoQueue {
     }
 
     fn close(&mut self, wait: Duration) -> Vec<Kept> {
+        let start = Instant::now();
         self.writer.close(wait);
+        self.stills.close(wait.saturating_sub(start.elapsed()));
         self.outcomes()
+    }
+
+    fn submit_still(&mut self, shot: StillShot) -> Result<(), (Box<StillShot>, String)> {
+        self.stills.offer(shot).map_err(|s| {
+            (
+                Box::new(s),
+                format!("{STILL_QUEUE} stills are already waiting to be kept"),
+            )
+        })
+    }
+
+    fn still_outcomes(&mut self) -> Vec<StillKept> {
+        self.still_outcomes.try_iter().collect()
     }
 }

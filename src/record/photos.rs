@@ -47,6 +47,8 @@ pub enum PhotoError {
 #[derive(Debug, Clone)]
 pub struct PhotoStore {
     dir: PathBuf,
+    /// The vision the camera's stills are scored with (the flight's frames').
+    still_vision: Option<crate::vision::PipelineConfig>,
 }
 
 /// The default folder: the platform's pictures folder under `skyframe/`, else the data
@@ -78,7 +80,19 @@ impl PhotoStore {
         sweep_partial(dir);
         Ok(PhotoStore {
             dir: dir.to_path_buf(),
+            still_vision: None,
         })
+    }
+
+    /// The store, scoring the camera's stills with `cfg` (the vision the frames use).
+    pub fn scoring_stills_with(mut self, cfg: crate::vision::PipelineConfig) -> PhotoStore {
+        self.still_vision = Some(cfg);
+        self
+    }
+
+    /// The vision stills are scored with, if any.
+    pub fn still_vision(&self) -> Option<&crate::vision::PipelineConfig> {
+        self.still_vision.as_ref()
     }
 
     /// The folder.

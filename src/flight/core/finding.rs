@@ -34,6 +34,7 @@ impl FlightCore {
         score: Score,
         why: &'static str,
     ) {
+        let still = self.trigger_still();
         self.photos.took(Capture {
             report: ScoreReport::new(&layout, &self.style.name, score),
             frame,
@@ -49,6 +50,7 @@ impl FlightCore {
             flight_time_s: self.status.since_take_off(self.link.now()),
             link_time_s: self.link.now(),
             taken_ms: crate::drone::clock::now_ms(),
+            still,
         });
     }
 

@@ -15,6 +15,7 @@ mod refusal;
 mod safety;
 mod sight;
 mod status;
+mod stills;
 mod vehicle;
 
 pub use config::CoreConfig;
@@ -78,6 +79,8 @@ pub struct FlightCore {
     vehicle: vehicle::VehicleWatch,
     /// The map's subjects and the coaching.
     guide: Guide,
+    /// The vehicle's camera's stills asked for and come.
+    stills: stills::Stills,
 }
 
 impl FlightCore {
@@ -111,6 +114,7 @@ impl FlightCore {
             drain: Default::default(),
             vehicle: Default::default(),
             guide: Guide::default(),
+            stills: Default::default(),
             cfg,
         };
         core.publish();
@@ -246,6 +250,7 @@ impl FlightCore {
         let actions = self.failsafes.operator(now);
         self.apply(actions);
         self.take_link_notes();
+        self.take_stills();
         if let Some(t) = self.link.telemetry() {
             self.take_telemetry(t, dt);
         }

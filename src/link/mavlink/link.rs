@@ -49,12 +49,12 @@ const STREAM_BEFORE_OFFBOARD: Duration = Duration::from_millis(1300);
 /// How long an accepted OFFBOARD may take to show in the vehicle's heartbeat (1 Hz).
 const OFFBOARD_CONFIRM: Duration = Duration::from_millis(2500);
 
-type Conn = Arc<Transport>;
+pub(super) type Conn = Arc<Transport>;
 
 /// The MAVLink vehicle's own part of what the link's tasks and the link share.
 pub struct State {
     /// Who the vehicle is, its signature, and what it said.
-    inbound: Inbound,
+    pub(super) inbound: Inbound,
     want: FlightState,
     /// Whether the vehicle is in the mode that flies our setpoints because we asked.
     in_control: bool,
@@ -67,9 +67,11 @@ pub struct State {
     /// Whether the take-off job has ended (so the vehicle in the air is flying, in our
     /// hands or its own).
     takeoff_done: bool,
+    /// The camera task's side: its mailbox, its triggers, the stills come.
+    pub(super) camera: super::camera::CameraState,
 }
 
-type Shared = crate::link::net_link::Shared<State>;
+pub(super) type Shared = crate::link::net_link::Shared<State>;
 
 /// Where the vehicle was heard (None before it was).
 fn vehicle_addr(shared: &Mutex<Shared>) -> Option<SocketAddr> {
@@ -77,7 +79,7 @@ fn vehicle_addr(shared: &Mutex<Shared>) -> Option<SocketAddr> {
 }
 
 /// Sends `msg` to the vehicle, signed once signing is on.
-async fn send(conn: &Conn, shared: &Mutex<Shared>, msg: &MavMessage) -> bool {
+pub(super) async fn send(conn: &Conn, shared: &Mutex<Shared>, msg: &MavMessage) -> bool {
     let order = shared.lock().send_order.clone();
     let _turn = order.lock().await;
     let (raw, to) = {
@@ -245,6 +247,7 @@ impl MavlinkLink {
             takeoff_done: false,
             stream_since: None,
             send_order: Default::default(),
+            camera: Default::default(),
         });
         if signing.is_none() {
             shared.note(LinkNote::Warning(UNSIGNED_WARNING.into()));
@@ -259,8 +262,10 @@ impl MavlinkLink {
             rates,
             kit.wake.clone(),
         ));
+        let conn_for_camera = conn.clone();
         tasks.spawn(commands(conn, queue, shared.clone(), health.clone()));
         tasks.spawn(video_in(video_sock, units, health));
+        super::camera::spawn(tasks, conn_for_camera, shared.clone());
         Ok(kit.link(Mavlink { name, jobs }, shared))
     }
 }
@@ -289,6 +294,8 @@ async fn receive(conn: Conn, shared: Arc<Mutex<Shared>>, health: SharedHealth) {
         }
         take_texts(&mut s);
         watch_control(&mut s);
+        let mail = std::mem::take(&mut s.inbound.vehicle.camera_mail);
+        s.camera.post(mail);
     }
 }
 
@@ -738,5 +745,16 @@ impl DroneProtocol for Mavlink {
 
     fn heard(s: &State) -> bool {
         s.inbound.vehicle.target.is_some()
+    }
+
+    fn trigger_still(&self, s: &mut Shared) -> Result<Option<u32>, LinkError> {
+        if s.inbound.vehicle.components.camera.is_none() {
+            return Ok(None);
+        }
+        s.camera.trigger().map(Some)
+    }
+
+    fn take_still(s: &mut Shared) -> Option<crate::drone::StillResult> {
+        s.camera.results.pop_front()
     }
 }

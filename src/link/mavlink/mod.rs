@@ -4,7 +4,9 @@
 //! Only its own vehicle is believed: `peer` locks onto it, `transport` keeps the UDP
 //! socket so that frames go to it alone.
 
+pub mod camera;
 pub mod components;
+pub mod ftp_client;
 pub mod inbound;
 pub mod link;
 pub mod peer;

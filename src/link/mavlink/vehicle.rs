@@ -47,7 +47,13 @@ pub struct Vehicle {
     pub acks: Vec<(MavCmd, MavResult)>,
     /// Its gimbal and camera, where it has them.
     pub components: Components,
+    /// The camera's answers (acknowledgements, captures, FTP replies) not yet handed to
+    /// the camera task.
+    pub camera_mail: Vec<MavMessage>,
 }
+
+/// Camera messages kept until handed on; more are dropped.
+const MAX_CAMERA_MAIL: usize = 4096;
 
 /// The station's own system and component ids on the link.
 pub const STATION: (u8, u8) = (255, 190);
@@ -93,6 +99,19 @@ impl Vehicle {
             // but it is not the autopilot, whose state this is.
             Some(t) if t.1 != from.1 => {
                 self.components.hear_component(from.1, &msg);
+                let for_camera = matches!(
+                    msg,
+                    MavMessage::COMMAND_ACK(_)
+                        | MavMessage::CAMERA_IMAGE_CAPTURED(_)
+                        | MavMessage::FILE_TRANSFER_PROTOCOL(_)
+                );
+                if for_camera
+                    && self.components.camera == Some(from.1)
+                    && self.camera_mail.len() < MAX_CAMERA_MAIL
+                {
+                    self.camera_mail.push(msg);
+                    return Heard::Other;
+                }
                 if let MavMessage::STATUSTEXT(t) = msg {
                     if self.texts.len() < MAX_TEXTS {
                         self.texts.push((t.severity, printable(&t.text[..])));
