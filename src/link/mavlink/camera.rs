@@ -464,3 +464,186 @@ async fn run(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::proto::mavlink_ftp::{FtpError, Opcode};
+
+    const CAM: (u8, u8) = (1, 100);
+
+    fn ack(result: MavResult) -> MavMessage {
+        MavMessage::COMMAND_ACK(COMMAND_ACK_DATA {
+            command: MavCmd::MAV_CMD_IMAGE_START_CAPTURE,
+            result,
+        })
+    }
+
+    fn captured(index: i32, ok: bool, url: &str) -> MavMessage {
+        MavMessage::CAMERA_IMAGE_CAPTURED(CAMERA_IMAGE_CAPTURED_DATA {
+            image_index: index,
+            time_utc: 1_800_000_000_000_000,
+            capture_result: if ok {
+                MavBool::MAV_BOOL_TRUE
+            } else {
+                MavBool::MAV_BOOL_FALSE
+            },
+            file_url: url.into(),
+            ..Default::default()
+        })
+    }
+
+    fn reply(p: Packet) -> MavMessage {
+        ftp((STATION.0, STATION.1), &p)
+    }
+
+    fn sent_ftp(outs: &[Out]) -> Vec<(u8, Packet)> {
+        outs.iter()
+            .filter_map(|o| match o {
+                Out::Send(MavMessage::FILE_TRANSFER_PROTOCOL(f)) => {
+                    Some((f.target_component, Packet::parse(&f.payload).unwrap()))
+                }
+                _ => None,
+            })
+            .collect()
+    }
+
+    fn done(outs: &[Out]) -> Option<&StillResult> {
+        outs.iter().find_map(|o| match o {
+            Out::Done(r) => Some(r),
+            _ => None,
+        })
+    }
+
+    fn sequence_of(outs: &[Out]) -> Option<f32> {
+        outs.iter().find_map(|o| match o {
+            Out::Send(MavMessage::COMMAND_LONG(c))
+                if c.command == MavCmd::MAV_CMD_IMAGE_START_CAPTURE =>
+            {
+                assert_eq!((c.target_system, c.target_component), CAM);
+                assert_eq!((c.param2, c.param3), (0.0, 1.0), "one image");
+                Some(c.param4)
+            }
+            _ => None,
+        })
+    }
+
+    #[test]
+    fn a_still_is_commanded_captured_and_downloaded() {
+        let mut c = CameraClient::default();
+        let outs = c.trigger(7, CAM, 0.0);
+        assert_eq!(sequence_of(&outs), Some(1.0));
+        assert!(c.on_message(CAM, &ack(MavResult::MAV_RESULT_ACCEPTED), 0.1).is_empty());
+        let outs = c.on_message(CAM, &captured(3, true, "mftp://[;comp=100]/DCIM/a.jpg"), 0.5);
+        let [(comp, open)] = &sent_ftp(&outs)[..] else {
+            panic!("{outs:?}")
+        };
+        assert_eq!((*comp, open.op(), open.path()), (100, Some(Opcode::OpenFileRo), Some("/DCIM/a.jpg")));
+        let mut opened = open.ack(5u32.to_le_bytes().to_vec(), 0);
+        opened.session = 1;
+        let outs = c.on_message(CAM, &reply(opened), 0.6);
+        let [(_, burst)] = &sent_ftp(&outs)[..] else {
+            panic!("{outs:?}")
+        };
+        let mut data = burst.ack(b"hello".to_vec(), 0);
+        data.burst_complete = true;
+        let outs = c.on_message(CAM, &reply(data), 0.7);
+        let [(_, close)] = &sent_ftp(&outs)[..] else {
+            panic!("{outs:?}")
+        };
+        assert_eq!(close.op(), Some(Opcode::TerminateSession));
+        let outs = c.on_message(CAM, &reply(close.ack(vec![], 0)), 0.8);
+        let r = done(&outs).unwrap();
+        let still = r.outcome.as_ref().unwrap();
+        assert_eq!((r.ticket, still.image_index, &still.jpeg[..]), (7, 3, &b"hello"[..]));
+        assert!(!c.busy());
+    }
+
+    #[test]
+    fn an_unanswered_command_is_sent_again_with_the_same_sequence_then_fails() {
+        let mut c = CameraClient::default();
+        let first = sequence_of(&c.trigger(1, CAM, 0.0));
+        let again = sequence_of(&c.on_tick(CAM, 1.6));
+        assert_eq!(first, again, "the same capture, not a second one");
+        assert_eq!(sequence_of(&c.on_tick(CAM, 3.2)), first);
+        let outs = c.on_tick(CAM, 4.8);
+        let why = done(&outs).unwrap().outcome.clone().unwrap_err();
+        assert!(why.0.contains("no COMMAND_ACK from the camera after 3 tries"), "{why}");
+    }
+
+    #[test]
+    fn a_refusal_a_failed_capture_and_a_bad_url_are_failures_with_the_reason() {
+        let mut c = CameraClient::default();
+        c.trigger(1, CAM, 0.0);
+        let outs = c.on_message(CAM, &ack(MavResult::MAV_RESULT_TEMPORARILY_REJECTED), 0.1);
+        let why = done(&outs).unwrap().outcome.clone().unwrap_err();
+        assert!(why.0.contains("TEMPORARILY_REJECTED"), "{why}");
+        c.trigger(2, CAM, 1.0);
+        let outs = c.on_message(CAM, &captured(0, false, ""), 1.1);
+        let why = done(&outs).unwrap().outcome.clone().unwrap_err();
+        assert!(why.0.contains("failed the capture of image 0"), "{why}");
+        c.trigger(3, CAM, 2.0);
+        let outs = c.on_message(CAM, &captured(1, true, "http://x/a.jpg"), 2.1);
+        let why = done(&outs).unwrap().outcome.clone().unwrap_err();
+        assert!(why.0.contains("no mftp:// URL"), "{why}");
+    }
+
+    #[test]
+    fn an_image_index_seen_before_is_not_taken_for_the_new_still() {
+        let mut c = CameraClient::default();
+        // Someone else's capture, heard while idle.
+        assert!(c.on_message(CAM, &captured(5, true, "mftp:///DCIM/5.jpg"), 0.0).is_empty());
+        c.trigger(1, CAM, 1.0);
+        assert!(c.on_message(CAM, &captured(5, true, "mftp:///DCIM/5.jpg"), 1.1).is_empty());
+        let outs = c.on_message(CAM, &captured(6, true, "mftp:///DCIM/6.jpg"), 1.2);
+        let [(comp, open)] = &sent_ftp(&outs)[..] else {
+            panic!("{outs:?}")
+        };
+        // No component in the URL: the camera's own.
+        assert_eq!((*comp, open.path()), (100, Some("/DCIM/6.jpg")));
+    }
+
+    #[test]
+    fn a_download_nak_and_a_silent_camera_fail_within_the_budget_and_the_next_still_begins() {
+        let mut c = CameraClient::default();
+        c.trigger(1, CAM, 0.0);
+        let outs = c.trigger(2, CAM, 0.0);
+        assert_eq!(sequence_of(&outs), None, "one still at a time");
+        let outs = c.on_message(CAM, &captured(0, true, "mftp:///DCIM/0.jpg"), 0.2);
+        let [(_, open)] = &sent_ftp(&outs)[..] else {
+            panic!()
+        };
+        let outs = c.on_message(CAM, &reply(open.nak(FtpError::FileNotFound)), 0.3);
+        let r = done(&outs).unwrap();
+        assert_eq!(r.ticket, 1);
+        let why = r.outcome.clone().unwrap_err();
+        assert!(why.0.contains("FileNotFound") && why.0.contains("/DCIM/0.jpg"), "{why}");
+        // The second begins at once, and its camera then says nothing more.
+        assert_eq!(sequence_of(&outs), Some(2.0));
+        c.on_message(CAM, &ack(MavResult::MAV_RESULT_ACCEPTED), 0.4);
+        let mut t = 0.4;
+        let why = loop {
+            t += 0.02;
+            if let Some(r) = done(&c.on_tick(CAM, t)) {
+                assert_eq!(r.ticket, 2);
+                break r.outcome.clone().unwrap_err();
+            }
+            assert!(t < STILL_BUDGET_S + 1.0);
+        };
+        assert!(t > STILL_BUDGET_S && why.0.contains("CAMERA_IMAGE_CAPTURED"), "{t} {why}");
+    }
+
+    #[test]
+    fn ftp_replies_for_another_system_are_not_ours() {
+        let mut c = CameraClient::default();
+        c.trigger(1, CAM, 0.0);
+        let outs = c.on_message(CAM, &captured(0, true, "mftp:///DCIM/0.jpg"), 0.2);
+        let [(_, open)] = &sent_ftp(&outs)[..] else {
+            panic!()
+        };
+        let other = ftp((42, 1), &open.ack(5u32.to_le_bytes().to_vec(), 0));
+        assert!(c.on_message(CAM, &other, 0.3).is_empty());
+        let outs = c.on_message(CAM, &reply(open.ack(5u32.to_le_bytes().to_vec(), 0)), 0.3);
+        assert_eq!(sent_ftp(&outs)[0].1.op(), Some(Opcode::BurstReadFile));
+    }
+}

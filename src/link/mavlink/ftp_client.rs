@@ -52,6 +52,9 @@ pub struct Download {
     pending: Option<(Packet, u32)>,
     /// Replies that answered nothing in flight (duplicates, strangers), dropped.
     pub dropped: u32,
+    /// Whether the request in flight brought new bytes (a burst cut short by a loss
+    /// that did is no failed try).
+    progress: bool,
 }
 
 /// Why a NAK failed a request, in words.
@@ -83,6 +86,7 @@ impl Download {
             have: Vec::new(),
             pending: None,
             dropped: 0,
+            progress: false,
         }
     }
 
@@ -121,6 +125,7 @@ impl Download {
         };
         self.seq = self.seq.wrapping_add(1);
         self.pending = Some((p.clone(), 1));
+        self.progress = false;
         Step::Send(p)
     }
 
@@ -202,7 +207,9 @@ impl Download {
                     return self.fail(why);
                 }
                 let fresh = self.store(reply.offset, &reply.data);
-                if !fresh {
+                if fresh {
+                    self.progress = true;
+                } else {
                     self.dropped += 1;
                 }
                 let burst = req.opcode == Opcode::BurstReadFile.byte();
@@ -245,11 +252,12 @@ impl Download {
             return self.fail(why);
         }
         if self.phase == Phase::Reading && req.opcode == Opcode::BurstReadFile.byte() {
-            // A burst cut off: ask again from what is still missing, a new request.
-            let left = tries;
+            // A burst cut off: ask again from what is still missing, a new request (a
+            // try lost only when the burst brought nothing).
+            let tried = if self.progress { 0 } else { tries };
             let step = self.next_read();
             if let Some((_, t)) = self.pending.as_mut() {
-                *t = left + 1;
+                *t = tried + 1;
             }
             return step;
         }
@@ -404,8 +412,8 @@ mod tests {
                     let replies = server.handle(&p.encode(), 0.0);
                     let mut next = Step::Wait;
                     for r in replies {
+                        n += 1;
                         for r in wire(n, r) {
-                            n += 1;
                             let s = d.on_reply(&Packet::parse(&r.encode()).unwrap());
                             if s != Step::Wait {
                                 next = s;
@@ -501,7 +509,7 @@ mod tests {
         for r in s.handle(&open.encode(), 0.0) {
             step = d.on_reply(&r);
         }
-        let Step::Send(burst) = step else {
+        let Step::Send(burst) = step.clone() else {
             panic!("{step:?}")
         };
         // The server forgot every session (it restarted) before the burst came.
