@@ -253,3 +253,56 @@ fn a_camera_that_never_answers_fails_its_still_with_the_reason_and_holds_nothing
     assert_eq!(files(dir.path()), [format!("{stem}.jpg"), format!("{stem}.json")]);
     assert_eq!(emu.stop(), Some(0));
 }
+
+#[test]
+fn the_station_triggers_a_mavsdk_camera_server_and_downloads_its_still_from_mavsdk_s_ftp_server() {
+    let _f = one_flight();
+    let (station_port, vehicle_port) = (14770, 14771);
+    let served = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/photos/biden.jpg");
+    let peer = std::process::Command::new(support::process::venv_python())
+        .current_dir(support::process::peer(""))
+        .arg(support::process::peer("mavsdk_camera_server.py"))
+        .args([&station_port.to_string(), &vehicle_port.to_string()])
+        .arg(&served)
+        .arg("60")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(800));
+    let emu = emulator("mavlink-px4", vehicle_port, &["--no-camera"]);
+    let (r, _dir) = station(station_port);
+    let out = peer.wait_with_output().unwrap();
+    let report: Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "the MAVSDK camera printed no JSON ({e}): {}",
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    assert!(
+        report["steps"].as_array().unwrap().iter().all(|s| s["ok"] == true),
+        "{report:#}"
+    );
+    // MAVSDK's CameraServer took one photo, at the station's command.
+    let photos = report["photos"].as_array().unwrap();
+    assert_eq!(photos.len(), 1, "{report:#}");
+    let photo = the_photo(&r);
+    let (w, h) = {
+        use opencv::prelude::*;
+        let m = opencv::imgcodecs::imread_def(served.to_str().unwrap()).unwrap();
+        (m.cols(), m.rows())
+    };
+    let s = check_still(&photo, (w, h));
+    // The file MAVSDK's FtpServer served, byte for byte, under the index its capture gave.
+    let stem = photo.file_stem().unwrap().to_string_lossy().into_owned();
+    let still = photo.with_file_name(format!("{stem}.still.jpg"));
+    assert_eq!(std::fs::read(&still).unwrap(), std::fs::read(&served).unwrap());
+    assert_eq!(s["image_index"], photos[0]["index"], "{s}");
+    assert_eq!(s["file_url"], "mftp://[;comp=100]/still.jpg");
+    // Its own score: the face in it, scored by the station's vision.
+    assert!(s["score"]["E"].as_f64().is_some(), "{s}");
+    let ev = events(&r);
+    assert!(ev.iter().any(|e| e.1 == "still"), "{ev:?}");
+    assert!(!ev.iter().any(|e| e.1 == "error"), "{ev:?}");
+    assert_eq!(emu.stop(), Some(0));
+}
