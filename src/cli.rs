@@ -283,6 +283,16 @@ pub enum BenchWhat {
         #[arg(long, value_name = "SECS", default_value_t = 60.0)]
         seconds: f64,
     },
+    /// The vehicle camera's still: trigger to still on disk through the MAVLink emulator
+    /// over MAVLink FTP, and the still's E against the frame's on every built-in scene.
+    Still {
+        /// Print one JSON object instead of tables.
+        #[arg(long)]
+        json: bool,
+        /// Captures to time.
+        #[arg(long, value_name = "N", default_value_t = 12)]
+        captures: usize,
+    },
     /// The ground station: draw time, bytes to the terminal, abort latency.
     Ui {
         /// Print one JSON object instead of a table.

@@ -6,6 +6,7 @@ pub mod photos;
 pub mod range;
 pub mod search;
 pub mod sequence;
+pub mod still;
 pub mod ui;
 pub mod video;
 pub mod vision;

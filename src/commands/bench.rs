@@ -2,7 +2,7 @@
 
 use super::score::choose_vision;
 use super::{to_json, Context, Failure, FailureKind};
-use crate::bench::{footage, paper, photos, search, ui, video, vision};
+use crate::bench::{footage, paper, photos, search, still, ui, video, vision};
 use crate::cli::{BenchWhat, VisionArgs};
 use crate::vision::Detector;
 use crate::vision::PipelineConfig;
@@ -74,6 +74,21 @@ pub fn run(what: &BenchWhat) -> Result<String, Failure> {
                 to_json(&report)
             } else {
                 Ok(video::table(&report))
+            }
+        }
+        BenchWhat::Still { json, captures } => {
+            if !(1..=1000).contains(captures) {
+                return Err(Failure::input(format!(
+                    "--captures {captures} is out of range; use 1 to 1000"
+                )));
+            }
+            crate::vision::use_single_threaded_opencv()?;
+            let report =
+                still::run(*captures).runtime("`skyframe bench still` could not finish")?;
+            if *json {
+                to_json(&report)
+            } else {
+                Ok(still::table(&report))
             }
         }
         BenchWhat::Ui { json, seconds } => {
