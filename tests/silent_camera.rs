@@ -6,7 +6,7 @@
 
 use skyframe::compose::Style;
 use skyframe::config::settings::StrategyKind;
-use skyframe::drone::{Frame, StillResult, Stick, Telemetry};
+use skyframe::drone::{Frame, Stick, StillResult, Telemetry};
 use skyframe::flight::drive::Driver;
 use skyframe::flight::{EventKind, Intent, Mode};
 use skyframe::link::{Link, LinkError};
@@ -116,7 +116,11 @@ fn a_camera_that_never_answers_holds_up_neither_the_next_search_nor_the_abort_no
     assert_eq!(driver.core().mode(), Mode::Manual);
     assert!(driver.core().last_stick().is_hover());
     driver.give(Intent::Land);
-    assert_eq!(driver.core().mode(), Mode::Landing, "the landing starts in the same call");
+    assert_eq!(
+        driver.core().mode(),
+        Mode::Landing,
+        "the landing starts in the same call"
+    );
     let mut landed = false;
     for _ in 0..(20 * 30) {
         driver.step(1.0 / 30.0).unwrap();

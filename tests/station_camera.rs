@@ -103,11 +103,23 @@ fn check_still(photo: &Path, size: (i32, i32)) -> Value {
     assert_eq!(s["file"], format!("{stem}.still.jpg"), "{s}");
     let bytes = std::fs::metadata(&still).unwrap().len();
     assert_eq!(s["bytes"].as_u64(), Some(bytes), "{s}");
-    assert_eq!((s["width"].as_i64(), s["height"].as_i64()), (Some(size.0 as i64), Some(size.1 as i64)));
+    assert_eq!(
+        (s["width"].as_i64(), s["height"].as_i64()),
+        (Some(size.0 as i64), Some(size.1 as i64))
+    );
     assert!(s["image_index"].as_i64().is_some(), "{s}");
-    assert!(s["time_utc_us"].as_u64().unwrap() > 1_700_000_000_000_000, "{s}");
-    assert!(s["file_url"].as_str().unwrap().starts_with("mftp://"), "{s}");
-    assert_eq!(s["frame_E"], side["score"]["E"], "the frame's own E beside it");
+    assert!(
+        s["time_utc_us"].as_u64().unwrap() > 1_700_000_000_000_000,
+        "{s}"
+    );
+    assert!(
+        s["file_url"].as_str().unwrap().starts_with("mftp://"),
+        "{s}"
+    );
+    assert_eq!(
+        s["frame_E"], side["score"]["E"],
+        "the frame's own E beside it"
+    );
     let img = opencv::imgcodecs::imread_def(still.to_str().unwrap()).unwrap();
     use opencv::prelude::*;
     assert_eq!((img.cols(), img.rows()), size);
@@ -130,17 +142,30 @@ fn the_station_keeps_the_frame_and_the_camera_s_still_with_px4_and_ardupilot() {
         // Scored by the same vision as the frames: a subject in it, E near the frame's.
         let e = s["score"]["E"].as_f64().expect("the still's own score");
         let frame_e = s["frame_E"].as_f64().unwrap();
-        assert!((e - frame_e).abs() < 0.05, "{protocol}: still {e} frame {frame_e}");
-        assert!(!s["score"]["subjects"].as_array().unwrap().is_empty(), "{s}");
+        assert!(
+            (e - frame_e).abs() < 0.05,
+            "{protocol}: still {e} frame {frame_e}"
+        );
+        assert!(
+            !s["score"]["subjects"].as_array().unwrap().is_empty(),
+            "{s}"
+        );
         let ev = events(&r);
-        let still_event = ev.iter().find(|e| e.1 == "still").expect("the still's event");
+        let still_event = ev
+            .iter()
+            .find(|e| e.1 == "still")
+            .expect("the still's event");
         assert!(still_event.2.contains(".still.jpg"), "{still_event:?}");
         assert!(!ev.iter().any(|e| e.1 == "error"), "{protocol}: {ev:?}");
         // The frame photo, its sidecar and the still; nothing else.
         let stem = photo.file_stem().unwrap().to_string_lossy().into_owned();
         assert_eq!(
             files(dir.path()),
-            [format!("{stem}.jpg"), format!("{stem}.json"), format!("{stem}.still.jpg")]
+            [
+                format!("{stem}.jpg"),
+                format!("{stem}.json"),
+                format!("{stem}.still.jpg")
+            ]
         );
         assert_eq!(emu.stop(), Some(0));
     }
@@ -154,7 +179,10 @@ fn without_a_camera_only_the_frame_is_kept_and_no_still_is_spoken_of() {
     let (r, dir) = station(port);
     let photo = the_photo(&r);
     let stem = photo.file_stem().unwrap().to_string_lossy().into_owned();
-    assert_eq!(files(dir.path()), [format!("{stem}.jpg"), format!("{stem}.json")]);
+    assert_eq!(
+        files(dir.path()),
+        [format!("{stem}.jpg"), format!("{stem}.json")]
+    );
     assert!(sidecar(&photo).get("still").is_none());
     let ev = events(&r);
     assert!(
@@ -245,12 +273,17 @@ fn a_camera_that_never_answers_fails_its_still_with_the_reason_and_holds_nothing
         .find(|e| e.1 == "error" && e.2.contains("camera still"))
         .unwrap_or_else(|| panic!("no still failure in {ev:?}"));
     assert!(
-        failed.2.contains("no COMMAND_ACK from the camera after 3 tries")
+        failed
+            .2
+            .contains("no COMMAND_ACK from the camera after 3 tries")
             && failed.2.contains("the frame photo is kept"),
         "{failed:?}"
     );
     let stem = photo.file_stem().unwrap().to_string_lossy().into_owned();
-    assert_eq!(files(dir.path()), [format!("{stem}.jpg"), format!("{stem}.json")]);
+    assert_eq!(
+        files(dir.path()),
+        [format!("{stem}.jpg"), format!("{stem}.json")]
+    );
     assert_eq!(emu.stop(), Some(0));
 }
 
@@ -280,7 +313,11 @@ fn the_station_triggers_a_mavsdk_camera_server_and_downloads_its_still_from_mavs
         )
     });
     assert!(
-        report["steps"].as_array().unwrap().iter().all(|s| s["ok"] == true),
+        report["steps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|s| s["ok"] == true),
         "{report:#}"
     );
     // MAVSDK's CameraServer took one photo, at the station's command.
@@ -296,7 +333,10 @@ fn the_station_triggers_a_mavsdk_camera_server_and_downloads_its_still_from_mavs
     // The file MAVSDK's FtpServer served, byte for byte, under the index its capture gave.
     let stem = photo.file_stem().unwrap().to_string_lossy().into_owned();
     let still = photo.with_file_name(format!("{stem}.still.jpg"));
-    assert_eq!(std::fs::read(&still).unwrap(), std::fs::read(&served).unwrap());
+    assert_eq!(
+        std::fs::read(&still).unwrap(),
+        std::fs::read(&served).unwrap()
+    );
     assert_eq!(s["image_index"], photos[0]["index"], "{s}");
     assert_eq!(s["file_url"], "mftp://[;comp=100]/still.jpg");
     // Its own score: the face in it, scored by the station's vision.

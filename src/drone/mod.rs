@@ -13,8 +13,8 @@ mod link_kind;
 pub mod plausible;
 mod pose;
 mod signing_key;
-mod still;
 mod stick;
+mod still;
 mod telemetry;
 mod vehicle_report;
 

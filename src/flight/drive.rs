@@ -108,8 +108,8 @@ impl<'a> Driver<'a> {
     /// The flight is over with stills still coming: waits for them (their link fails
     /// each within `STILL_BUDGET_S` of its trigger), then hands them to the photo sink.
     fn wait_for_stills(&mut self) {
-        let until = std::time::Instant::now()
-            + Duration::from_secs_f64(crate::link::STILL_BUDGET_S + 1.0);
+        let until =
+            std::time::Instant::now() + Duration::from_secs_f64(crate::link::STILL_BUDGET_S + 1.0);
         while self.core.stills_pending() && std::time::Instant::now() < until {
             std::thread::sleep(Duration::from_millis(20));
             self.core.take_link_stills();

@@ -17,7 +17,7 @@ pub mod runtime;
 pub mod tello;
 pub mod video;
 
-use crate::drone::{Frame, LinkKind, StillResult, Stick, Telemetry};
+use crate::drone::{Frame, LinkKind, Stick, StillResult, Telemetry};
 
 /// The drone's usual address for a kind of link.
 pub fn default_addr(kind: LinkKind) -> &'static str {

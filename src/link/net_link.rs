@@ -4,7 +4,7 @@
 //! protocol's (`DroneProtocol`): its name, how it takes a take-off, landing or motor
 //! cut, its telemetry, and when its drone counts as heard.
 
-use crate::drone::{Frame, LinkHealth, StillResult, Stick, Telemetry};
+use crate::drone::{Frame, LinkHealth, Stick, StillResult, Telemetry};
 use crate::link::net::{set_stick, Health, SharedHealth, Wake, WallClock};
 use crate::link::runtime::LinkTasks;
 use crate::link::video::{start_decoder, SharedSlot};

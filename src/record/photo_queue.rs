@@ -117,10 +117,7 @@ impl PhotoWork {
                     let photo = StillFor {
                         photo: path.clone(),
                         frame_e: capture.score.e,
-                        frame_size: (
-                            capture.frame.image.width(),
-                            capture.frame.image.height(),
-                        ),
+                        frame_size: (capture.frame.image.width(), capture.frame.image.height()),
                     };
                     let _ = self.saved_for_stills.send((ticket, photo));
                 }

@@ -36,8 +36,10 @@ const QUEUED: usize = 4;
 /// How often the task looks at its timeouts.
 const TICK: Duration = Duration::from_millis(20);
 
-/// What the client wants done.
+/// What the client wants done. (A handful a still, moved once each: their size does
+/// not matter, and unboxed they read as the messages they are.)
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)]
 pub enum Out {
     /// Send this message.
     Send(MavMessage),
@@ -153,7 +155,12 @@ impl CameraClient {
     }
 
     /// Ends the still in hand with `outcome`, and begins the next.
-    fn finish(&mut self, camera: (u8, u8), outcome: Result<Still, StillFailure>, now: f64) -> Vec<Out> {
+    fn finish(
+        &mut self,
+        camera: (u8, u8),
+        outcome: Result<Still, StillFailure>,
+        now: f64,
+    ) -> Vec<Out> {
         let Some(job) = self.job.take() else {
             return vec![];
         };
@@ -201,7 +208,11 @@ impl CameraClient {
                 *accepted = true;
                 vec![]
             }
-            other => self.fail(camera, format!("the camera refused the capture: {other:?}"), now),
+            other => self.fail(
+                camera,
+                format!("the camera refused the capture: {other:?}"),
+                now,
+            ),
         }
     }
 
@@ -239,7 +250,9 @@ impl CameraClient {
         }
         let url = crate::link::mavlink::vehicle::printable(&c.file_url[..]);
         let Some(file) = FileUrl::parse(&url) else {
-            let why = format!("image {index}: the camera's file URL {url:?} is no mftp:// URL to download");
+            let why = format!(
+                "image {index}: the camera's file URL {url:?} is no mftp:// URL to download"
+            );
             return self.fail(camera, why, now);
         };
         let to = (camera.0, file.component.unwrap_or(camera.1));
@@ -320,7 +333,9 @@ impl CameraClient {
         };
         if now - job.asked > STILL_BUDGET_S {
             let waiting = match &job.phase {
-                Phase::Commanding { accepted: false, .. } => "the camera's COMMAND_ACK".into(),
+                Phase::Commanding {
+                    accepted: false, ..
+                } => "the camera's COMMAND_ACK".into(),
                 Phase::Commanding { .. } => "CAMERA_IMAGE_CAPTURED".into(),
                 Phase::Downloading { download, url, .. } => format!(
                     "{url} over FTP ({} of {} bytes)",
@@ -399,7 +414,11 @@ fn camera_of(s: &Shared) -> Option<(u8, u8)> {
 
 /// Starts the camera task on the link's runtime: its mailbox and trigger queue go into
 /// the shared state.
-pub(super) fn spawn(tasks: &crate::link::runtime::LinkTasks, conn: Conn, shared: Arc<Mutex<Shared>>) {
+pub(super) fn spawn(
+    tasks: &crate::link::runtime::LinkTasks,
+    conn: Conn,
+    shared: Arc<Mutex<Shared>>,
+) {
     let (mail_tx, mail) = mpsc::channel(MAIL);
     let (orders_tx, orders) = mpsc::unbounded_channel();
     {
@@ -424,7 +443,7 @@ async fn run(
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     enum Event {
         Order(u32),
-        Mail(MavMessage),
+        Mail(Box<MavMessage>),
         Tick,
     }
     loop {
@@ -434,7 +453,7 @@ async fn run(
                 None => return,
             },
             m = mail.recv() => match m {
-                Some(m) => Event::Mail(m),
+                Some(m) => Event::Mail(Box::new(m)),
                 None => return,
             },
             _ = tick.tick(), if client.busy() => Event::Tick,
@@ -455,7 +474,12 @@ async fn run(
                 }
                 Out::Done(r) => {
                     match &r.outcome {
-                        Ok(s) => tracing::info!(ticket = r.ticket, index = s.image_index, bytes = s.jpeg.len(), "still downloaded"),
+                        Ok(s) => tracing::info!(
+                            ticket = r.ticket,
+                            index = s.image_index,
+                            bytes = s.jpeg.len(),
+                            "still downloaded"
+                        ),
                         Err(e) => tracing::warn!(ticket = r.ticket, "still failed: {e}"),
                     }
                     shared.lock().camera.results.push_back(r);
@@ -533,12 +557,21 @@ mod tests {
         let mut c = CameraClient::default();
         let outs = c.trigger(7, CAM, 0.0);
         assert_eq!(sequence_of(&outs), Some(1.0));
-        assert!(c.on_message(CAM, &ack(MavResult::MAV_RESULT_ACCEPTED), 0.1).is_empty());
-        let outs = c.on_message(CAM, &captured(3, true, "mftp://[;comp=100]/DCIM/a.jpg"), 0.5);
+        assert!(c
+            .on_message(CAM, &ack(MavResult::MAV_RESULT_ACCEPTED), 0.1)
+            .is_empty());
+        let outs = c.on_message(
+            CAM,
+            &captured(3, true, "mftp://[;comp=100]/DCIM/a.jpg"),
+            0.5,
+        );
         let [(comp, open)] = &sent_ftp(&outs)[..] else {
             panic!("{outs:?}")
         };
-        assert_eq!((*comp, open.op(), open.path()), (100, Some(Opcode::OpenFileRo), Some("/DCIM/a.jpg")));
+        assert_eq!(
+            (*comp, open.op(), open.path()),
+            (100, Some(Opcode::OpenFileRo), Some("/DCIM/a.jpg"))
+        );
         let mut opened = open.ack(5u32.to_le_bytes().to_vec(), 0);
         opened.session = 1;
         let outs = c.on_message(CAM, &reply(opened), 0.6);
@@ -555,7 +588,10 @@ mod tests {
         let outs = c.on_message(CAM, &reply(close.ack(vec![], 0)), 0.8);
         let r = done(&outs).unwrap();
         let still = r.outcome.as_ref().unwrap();
-        assert_eq!((r.ticket, still.image_index, &still.jpeg[..]), (7, 3, &b"hello"[..]));
+        assert_eq!(
+            (r.ticket, still.image_index, &still.jpeg[..]),
+            (7, 3, &b"hello"[..])
+        );
         assert!(!c.busy());
     }
 
@@ -568,7 +604,11 @@ mod tests {
         assert_eq!(sequence_of(&c.on_tick(CAM, 3.2)), first);
         let outs = c.on_tick(CAM, 4.8);
         let why = done(&outs).unwrap().outcome.clone().unwrap_err();
-        assert!(why.0.contains("no COMMAND_ACK from the camera after 3 tries"), "{why}");
+        assert!(
+            why.0
+                .contains("no COMMAND_ACK from the camera after 3 tries"),
+            "{why}"
+        );
     }
 
     #[test]
@@ -592,9 +632,13 @@ mod tests {
     fn an_image_index_seen_before_is_not_taken_for_the_new_still() {
         let mut c = CameraClient::default();
         // Someone else's capture, heard while idle.
-        assert!(c.on_message(CAM, &captured(5, true, "mftp:///DCIM/5.jpg"), 0.0).is_empty());
+        assert!(c
+            .on_message(CAM, &captured(5, true, "mftp:///DCIM/5.jpg"), 0.0)
+            .is_empty());
         c.trigger(1, CAM, 1.0);
-        assert!(c.on_message(CAM, &captured(5, true, "mftp:///DCIM/5.jpg"), 1.1).is_empty());
+        assert!(c
+            .on_message(CAM, &captured(5, true, "mftp:///DCIM/5.jpg"), 1.1)
+            .is_empty());
         let outs = c.on_message(CAM, &captured(6, true, "mftp:///DCIM/6.jpg"), 1.2);
         let [(comp, open)] = &sent_ftp(&outs)[..] else {
             panic!("{outs:?}")
@@ -617,7 +661,10 @@ mod tests {
         let r = done(&outs).unwrap();
         assert_eq!(r.ticket, 1);
         let why = r.outcome.clone().unwrap_err();
-        assert!(why.0.contains("FileNotFound") && why.0.contains("/DCIM/0.jpg"), "{why}");
+        assert!(
+            why.0.contains("FileNotFound") && why.0.contains("/DCIM/0.jpg"),
+            "{why}"
+        );
         // The second begins at once, and its camera then says nothing more.
         assert_eq!(sequence_of(&outs), Some(2.0));
         c.on_message(CAM, &ack(MavResult::MAV_RESULT_ACCEPTED), 0.4);
@@ -630,7 +677,10 @@ mod tests {
             }
             assert!(t < STILL_BUDGET_S + 1.0);
         };
-        assert!(t > STILL_BUDGET_S && why.0.contains("CAMERA_IMAGE_CAPTURED"), "{t} {why}");
+        assert!(
+            t > STILL_BUDGET_S && why.0.contains("CAMERA_IMAGE_CAPTURED"),
+            "{t} {why}"
+        );
     }
 
     #[test]

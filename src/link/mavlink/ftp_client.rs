@@ -600,6 +600,9 @@ mod tests {
         let Step::Failed(why) = d.on_reply(&burst.nak(FtpError::Fail)) else {
             panic!()
         };
-        assert!(why.contains("BurstReadFile") && why.contains("Fail"), "{why}");
+        assert!(
+            why.contains("BurstReadFile") && why.contains("Fail"),
+            "{why}"
+        );
     }
 }
