@@ -8,7 +8,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use mavlink::MavlinkVersion;
+use mavlink::{Message, MavlinkVersion};
 use skyframe::link::mavlink::camera::{CameraClient, Out};
 use skyframe::link::mavlink::ftp_client::{Download, Step};
 use skyframe::link::STILL_BUDGET_S;

@@ -112,7 +112,7 @@ impl<'a> Driver<'a> {
             std::time::Instant::now() + Duration::from_secs_f64(crate::link::STILL_BUDGET_S + 1.0);
         while self.core.stills_pending() && std::time::Instant::now() < until {
             std::thread::sleep(Duration::from_millis(20));
-            self.core.take_link_stills();
+            self.core.take_stills();
         }
         self.deliver_stills();
     }

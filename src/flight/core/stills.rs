@@ -36,8 +36,9 @@ impl FlightCore {
         }
     }
 
-    /// Takes the stills the link has come (or failed) since the last tick.
-    pub(super) fn take_stills(&mut self) {
+    /// Takes the stills the link has come (or failed) since the last call (each tick;
+    /// and the driver, waiting for them once the flight is over).
+    pub fn take_stills(&mut self) {
         while let Some(r) = self.link.take_still() {
             let Some(at) = self.stills.pending.iter().position(|p| p.0 == r.ticket) else {
                 continue;
@@ -97,10 +98,3 @@ impl FlightCore {
     }
 }
 
-impl FlightCore {
-    /// Takes the stills the link has come, between ticks (the flight is over and its
-    /// driver waits for them).
-    pub fn take_link_stills(&mut self) {
-        self.take_stills();
-    }
-}
