@@ -14,6 +14,7 @@ pub mod plausible;
 mod pose;
 mod signing_key;
 mod stick;
+mod still;
 mod telemetry;
 mod vehicle_report;
 
@@ -25,5 +26,6 @@ pub use link_kind::LinkKind;
 pub use pose::Pose;
 pub use signing_key::{SigningKey, SigningKeyError};
 pub use stick::{Axis, Sign, Stick};
+pub use still::{Still, StillFailure, StillResult};
 pub use telemetry::{FlightState, GeoFix, LinkHealth, Telemetry};
 pub use vehicle_report::{GimbalReport, GpsFix, ModeName, VehicleReport};
