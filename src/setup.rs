@@ -99,6 +99,8 @@ pub struct Tuning {
     pub fence: FenceLimits,
     /// What happens when a photo cannot be saved.
     pub on_save_failure: SaveFailure,
+    /// The camera's pitch gimbal (the simulator flies one when it says so).
+    pub gimbal: crate::config::settings::GimbalSettings,
     /// The profile's name.
     pub profile: String,
 }
@@ -112,6 +114,7 @@ impl Default for Tuning {
             failsafe: FailsafeSettings::default(),
             fence: FenceLimits::default(),
             on_save_failure: SaveFailure::default(),
+            gimbal: Default::default(),
             profile: crate::config::profiles::DEFAULT.to_string(),
         }
     }
@@ -127,6 +130,7 @@ impl Tuning {
             failsafe: p.failsafe,
             fence: p.fence,
             on_save_failure: p.on_save_failure,
+            gimbal: p.gimbal,
             profile: p.name.clone(),
         }
     }
@@ -139,6 +143,7 @@ pub fn sim_options(f: &SimFlight) -> SimOptions {
         realtime: f.realtime,
         start: f.start,
         faults: f.faults.split().0,
+        gimbal_rate_deg_s: f.tuning.gimbal.sim_rate(),
         ..SimOptions::default()
     }
 }

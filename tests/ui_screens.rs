@@ -272,6 +272,7 @@ fn a_mavlink_vehicle_s_mode_fix_and_position_show_in_the_telemetry_panel() {
             pitch_max_deg: 30.0,
             ours: true,
             controlled: true,
+            attitude_age_s: Some(0.1),
         }),
         camera: None,
     });

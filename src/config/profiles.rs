@@ -8,7 +8,7 @@ use super::error::ConfigError;
 use super::layers::{self, Bottom, Kind, Layered};
 use super::paths::user_config_dir;
 use crate::config::settings::{
-    FailsafeSettings, FenceLimits, Limits, PreviewChoice, SaveFailure, SearchParams, StrategyKind,
+    FailsafeSettings, FenceLimits, GimbalSettings, Limits, PreviewChoice, SaveFailure, SearchParams, StrategyKind,
 };
 use crate::drone::{LinkKind, Mount};
 use serde::Deserialize;
@@ -122,6 +122,8 @@ pub struct Profile {
     pub on_save_failure: SaveFailure,
     /// Vision settings.
     pub vision: VisionSettings,
+    /// The camera's pitch gimbal.
+    pub gimbal: GimbalSettings,
 }
 
 /// What a profile says of vision.
@@ -158,6 +160,15 @@ pub struct ProfileFile {
     vision: VisionFile,
     #[serde(default)]
     capture: CaptureFile,
+    #[serde(default)]
+    gimbal: GimbalFile,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GimbalFile {
+    rate_deg_s: Option<f64>,
+    simulated: Option<toml::Value>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -346,6 +357,7 @@ fn defaults() -> Profile {
             detector: crate::config::settings::DetectorChoice::Auto,
             model: None,
         },
+        gimbal: GimbalSettings::default(),
     }
 }
 
@@ -600,6 +612,24 @@ impl ProfileFile {
                 ));
             }
             q.intervals = [iv[0], iv[1], iv[2], iv[3]];
+        }
+        let g = &self.gimbal;
+        c.num(
+            "gimbal.rate_deg_s",
+            g.rate_deg_s,
+            1.0,
+            720.0,
+            false,
+            &mut p.gimbal.rate_deg_s,
+        )?;
+        if let Some(v) = &g.simulated {
+            p.gimbal.simulated = v.as_bool().ok_or_else(|| {
+                c.err(
+                    "gimbal.simulated",
+                    v,
+                    "true (the simulator flies a pitch gimbal the station points) or false",
+                )
+            })?;
         }
         if let Some(d) = &f.detilt {
             q.detilt = d.as_bool().ok_or_else(|| {

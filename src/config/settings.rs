@@ -172,6 +172,32 @@ impl SaveFailure {
     }
 }
 
+/// The profile's `[gimbal]`: the camera's pitch gimbal, where the station points one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GimbalSettings {
+    /// How fast the gimbal turns, degrees/s: the simulator's gimbal and the emulators'.
+    pub rate_deg_s: f64,
+    /// Whether the built-in simulator flies a pitch gimbal the station points (off: the
+    /// camera keeps the scene's fixed tilt).
+    pub simulated: bool,
+}
+
+impl Default for GimbalSettings {
+    fn default() -> Self {
+        GimbalSettings {
+            rate_deg_s: crate::drone::GIMBAL_RATE_DEG_S,
+            simulated: false,
+        }
+    }
+}
+
+impl GimbalSettings {
+    /// The simulator's gimbal rate, where it flies one.
+    pub fn sim_rate(&self) -> Option<f64> {
+        self.simulated.then_some(self.rate_deg_s)
+    }
+}
+
 /// The profile's geofence limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FenceLimits {

@@ -26,4 +26,7 @@ pub use pose::Pose;
 pub use signing_key::{SigningKey, SigningKeyError};
 pub use stick::{Axis, Sign, Stick};
 pub use telemetry::{FlightState, GeoFix, LinkHealth, Telemetry};
-pub use vehicle_report::{GimbalReport, GpsFix, ModeName, VehicleReport};
+pub use vehicle_report::{
+    GimbalReport, GpsFix, ModeName, VehicleReport, GIMBAL_PITCH_RANGE_DEG, GIMBAL_RATE_DEG_S,
+    GIMBAL_SILENT_AFTER_S,
+};

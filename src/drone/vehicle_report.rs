@@ -21,6 +21,23 @@ pub struct VehicleReport {
     pub camera: Option<u8>,
 }
 
+/// How fast a simulated gimbal turns unless the profile says otherwise, degrees/s.
+pub const GIMBAL_RATE_DEG_S: f64 = 60.0;
+/// A simulated gimbal's pitch range, degrees (positive up): straight down to 30 degrees
+/// up, as most camera gimbals.
+pub const GIMBAL_PITCH_RANGE_DEG: (f64, f64) = (-90.0, 30.0);
+/// A gimbal whose attitude has not been heard for this long, s, is not answering.
+pub const GIMBAL_SILENT_AFTER_S: f64 = 1.0;
+
+impl GimbalReport {
+    /// `pitch_deg` within the reported range (`None` if it is not a number).
+    pub fn clamp(&self, pitch_deg: f64) -> Option<f64> {
+        pitch_deg
+            .is_finite()
+            .then(|| pitch_deg.clamp(self.pitch_min_deg, self.pitch_max_deg))
+    }
+}
+
 /// A vehicle's gimbal as the station knows it.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct GimbalReport {
@@ -36,6 +53,10 @@ pub struct GimbalReport {
     pub ours: bool,
     /// Whether anybody holds it.
     pub controlled: bool,
+    /// Seconds since its attitude was last heard (none before it was): a gimbal that
+    /// stops reporting is taken as not answering.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub attitude_age_s: Option<f64>,
 }
 
 /// A satellite receiver's fix, as MAVLink's GPS_FIX_TYPE names them.

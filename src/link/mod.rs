@@ -115,4 +115,14 @@ pub trait Link: Send {
     fn take_note(&mut self) -> Option<LinkNote> {
         None
     }
+    /// Points the camera's gimbal at `pitch_deg` (degrees, positive up, clamped to the
+    /// range its telemetry reports: `Telemetry::vehicle`'s gimbal). The flight core calls
+    /// it every tick it wants the gimbal pointed; a link that streams the angle to the
+    /// vehicle stops once the calls stop. A link without a gimbal refuses.
+    fn point_gimbal(&mut self, pitch_deg: f64) -> Result<(), LinkError> {
+        let _ = pitch_deg;
+        Err(LinkError::Refused(
+            "this drone has no gimbal the station can point".into(),
+        ))
+    }
 }

@@ -27,6 +27,9 @@ pub enum FaultKind {
     /// The pilot on the vehicle's own radio flips its mode switch to Hold (PX4) or
     /// LOITER (ArduCopter), once. MAVLink emulators only.
     PilotHold,
+    /// The gimbal stops answering: its device sends no attitude (nor heartbeat) and no
+    /// longer turns. The simulator's gimbal and the MAVLink emulators'.
+    GimbalSilence,
 }
 
 /// How hard a `push` shoves the drone sideways, m/s.
@@ -40,13 +43,14 @@ pub(crate) const BATTERY_DRAIN_FLOOR_PCT: f64 = 5.0;
 
 impl FaultKind {
     /// Every fault, with its name and default duration (s; infinite: until the end).
-    pub const ALL: [(FaultKind, &'static str, f64); 6] = [
+    pub const ALL: [(FaultKind, &'static str, f64); 7] = [
         (FaultKind::LinkSilence, "link-silence", 3.0),
         (FaultKind::BatteryDrain, "battery-drain", f64::INFINITY),
         (FaultKind::VisionStall, "vision-stall", 3.0),
         (FaultKind::VisionPanic, "vision-panic", 0.0),
         (FaultKind::Push, "push", 0.0),
         (FaultKind::PilotHold, "pilot-hold", 0.0),
+        (FaultKind::GimbalSilence, "gimbal-silence", f64::INFINITY),
     ];
 
     /// Its name on the command line.
@@ -66,6 +70,7 @@ impl FaultKind {
                 | FaultKind::BatteryDrain
                 | FaultKind::Push
                 | FaultKind::PilotHold
+                | FaultKind::GimbalSilence
         )
     }
 

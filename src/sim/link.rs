@@ -10,6 +10,7 @@ use crate::drone::{
 use crate::link::{Link, LinkError};
 use crate::sim::camera::Camera;
 use crate::sim::dynamics::Dynamics;
+use crate::sim::gimbal::{GimbalAxis, PITCH_RANGE_DEG};
 use crate::sim::faults::{
     FaultKind, FaultPlan, BATTERY_DRAIN_FLOOR_PCT, BATTERY_DRAIN_PCT_S, PUSH_M_S,
 };
@@ -43,6 +44,10 @@ pub struct SimOptions {
     pub airframe: Airframe,
     /// Injected faults (link silence, battery drain).
     pub faults: FaultPlan,
+    /// A pitch gimbal the station points, turning at this rate, degrees/s (`None`: the
+    /// camera keeps the scene's tilt, as before gimbals; the emulators drive the tilt
+    /// with their own gimbal through `set_camera_tilt`).
+    pub gimbal_rate_deg_s: Option<f64>,
 }
 
 impl Default for SimOptions {
@@ -54,6 +59,7 @@ impl Default for SimOptions {
             start: None,
             airframe: Airframe::default(),
             faults: FaultPlan::default(),
+            gimbal_rate_deg_s: None,
         }
     }
 }
@@ -80,6 +86,9 @@ pub struct SimLink {
     silent_since: Option<f64>,
     /// The camera and the world of the newest picture, for a still of the same instant.
     last_view: Option<(Camera, Arc<World>)>,
+    /// The station's gimbal, where the options give one, and when its attitude was last
+    /// reported (simulated seconds).
+    gimbal: Option<(GimbalAxis, f64)>,
 }
 
 /// A still of one instant, ready to be drawn (on another thread: it owns what it needs).
@@ -109,7 +118,11 @@ impl SimLink {
         let start = opts.start.unwrap_or(scene.start);
         let dynamics = Dynamics::new(start, scene.wind, opts.airframe, opts.seed);
         let renderer = Arc::new(Renderer::new().map_err(|e| LinkError::Setup(e.to_string()))?);
+        let gimbal = opts
+            .gimbal_rate_deg_s
+            .map(|rate| (GimbalAxis::new(-scene.camera.tilt_deg, rate, PITCH_RANGE_DEG), 0.0));
         Ok(SimLink {
+            gimbal,
             noise: Rng::new(opts.seed.wrapping_mul(0x2545_f491_4f6c_dd1d)),
             scene,
             dynamics,
@@ -173,7 +186,7 @@ impl SimLink {
             battery: s.battery,
             position: Some(pos),
             gps: None,
-            vehicle: None,
+            vehicle: self.gimbal_report(),
             health: LinkHealth {
                 rtt_ms: None,
                 loss: 0.0,
@@ -183,6 +196,44 @@ impl SimLink {
                 foreign: 0,
             },
         }
+    }
+
+    /// Whether an injected `gimbal-silence` has the gimbal dead now: it neither reports
+    /// nor turns.
+    pub fn gimbal_silent(&self) -> bool {
+        self.opts
+            .faults
+            .active(FaultKind::GimbalSilence, self.since_takeoff())
+    }
+
+    /// The gimbal as its telemetry reports it (none without one).
+    fn gimbal_report(&self) -> Option<crate::drone::VehicleReport> {
+        let (g, heard_at) = self.gimbal?;
+        Some(crate::drone::VehicleReport {
+            gimbal: Some(crate::drone::GimbalReport {
+                pitch_deg: Some(g.at()),
+                yaw_deg: Some(0.0),
+                pitch_min_deg: g.range().0,
+                pitch_max_deg: g.range().1,
+                ours: true,
+                controlled: true,
+                attitude_age_s: Some((self.t - heard_at).max(0.0)),
+            }),
+            ..Default::default()
+        })
+    }
+
+    /// Turns the gimbal for one physics step, and points the camera where it is.
+    fn step_gimbal(&mut self) {
+        let silent = self.gimbal_silent();
+        let Some((g, heard_at)) = self.gimbal.as_mut() else {
+            return;
+        };
+        if !silent {
+            g.step(self.dt);
+            *heard_at = self.t;
+        }
+        self.scene.camera.tilt_deg = -g.at();
     }
 
     /// Points the camera `tilt_deg` below the horizon from now on (a gimbal's pitch,
@@ -322,6 +373,7 @@ impl Link for SimLink {
                 }
             }
             self.dynamics.step(self.dt);
+            self.step_gimbal();
             self.steps += 1;
             self.t = self.steps as f64 * self.dt;
         }
@@ -337,6 +389,22 @@ impl Link for SimLink {
 
     fn now(&self) -> f64 {
         self.t
+    }
+
+    fn point_gimbal(&mut self, pitch_deg: f64) -> Result<(), LinkError> {
+        if self.gimbal_silent() {
+            // A dead gimbal takes nothing: the station notices its silence.
+            return Ok(());
+        }
+        match self.gimbal.as_mut() {
+            Some((g, _)) => {
+                g.point(pitch_deg);
+                Ok(())
+            }
+            None => Err(LinkError::Refused(
+                "the simulator has no gimbal here (profile gimbal.simulated = false)".into(),
+            )),
+        }
     }
 }
 

@@ -10,6 +10,7 @@ pub mod camera;
 pub mod dynamics;
 pub mod emulate;
 pub mod faults;
+pub mod gimbal;
 pub mod link;
 pub mod oracle;
 pub mod render;

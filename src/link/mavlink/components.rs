@@ -6,6 +6,7 @@
 use crate::drone::GimbalReport;
 use crate::proto::mavlink::common::{MavMessage, MavType};
 use nalgebra::{Quaternion, UnitQuaternion};
+use std::time::Instant;
 
 /// Times the station asks the autopilot for its gimbal manager's information before it
 /// takes it that there is none (as MAVSDK does).
@@ -24,6 +25,8 @@ pub struct Components {
     pub gimbal_primary: Option<(u8, u8)>,
     /// A camera's component id, from its heartbeat.
     pub camera: Option<u8>,
+    /// When the device's attitude was last heard.
+    pub gimbal_heard_at: Option<Instant>,
     asks: u8,
 }
 
@@ -44,6 +47,7 @@ impl Components {
                     if q.norm() > 0.5 {
                         let (_, pitch, yaw) = UnitQuaternion::from_quaternion(q).euler_angles();
                         self.gimbal_attitude = Some((pitch.to_degrees(), yaw.to_degrees()));
+                        self.gimbal_heard_at = Some(Instant::now());
                     }
                 }
             }
@@ -95,6 +99,7 @@ impl Components {
             pitch_max_deg: max,
             ours: self.gimbal_primary == Some(station),
             controlled: self.gimbal_primary.is_some(),
+            attitude_age_s: self.gimbal_heard_at.map(|t| t.elapsed().as_secs_f64()),
         })
     }
 }
@@ -158,6 +163,7 @@ mod tests {
             (-90.0, 30.0)
         );
         assert!(g.ours && g.controlled);
+        assert!(g.attitude_age_s.is_some_and(|a| a < 1.0), "just heard");
         assert!(!c.gimbal((250, 1)).unwrap().ours);
     }
 

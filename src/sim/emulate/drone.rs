@@ -168,6 +168,11 @@ impl Drone {
             .is_some_and(|t| self.faults.of(FaultKind::PilotHold).any(|f| f.fire(t)))
     }
 
+    /// Whether an injected `gimbal-silence` has the gimbal's device dead now.
+    pub fn gimbal_silent(&self) -> bool {
+        self.sim.gimbal_silent()
+    }
+
     /// Whether an injected `link-silence` keeps this drone from sending telemetry and
     /// video now (commands still reach it).
     pub fn silent(&self) -> bool {

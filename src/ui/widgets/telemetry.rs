@@ -206,6 +206,7 @@ mod tests {
             pitch_max_deg: 30.0,
             ours: false,
             controlled: true,
+            attitude_age_s: Some(0.1),
         });
         report.camera = Some(100);
         assert_eq!(

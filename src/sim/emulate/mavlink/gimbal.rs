@@ -17,18 +17,19 @@
 //!   range; the device turns toward them at its rate (a profile key), never jumps.
 
 use crate::proto::mavlink::common::*;
+use crate::sim::gimbal::{GimbalAxis, PITCH_RANGE_DEG};
 use nalgebra::UnitQuaternion;
 
 /// The gimbal device's component id (MAV_COMP_ID_GIMBAL).
 pub const DEVICE: u8 = 154;
 /// The gimbal manager's component: the autopilot's.
 pub const MANAGER: u8 = 1;
-/// Pitch range, degrees (positive up).
-pub const PITCH_DEG: (f64, f64) = (-90.0, 30.0);
+/// Pitch range, degrees (positive up): the simulated gimbal's.
+pub const PITCH_DEG: (f64, f64) = PITCH_RANGE_DEG;
 /// Yaw range in the vehicle's frame, degrees.
 pub const YAW_DEG: (f64, f64) = (-180.0, 180.0);
 /// How fast the emulated gimbal turns, degrees a second, unless told otherwise.
-pub const DEFAULT_RATE_DEG_S: f64 = 60.0;
+pub const DEFAULT_RATE_DEG_S: f64 = crate::sim::gimbal::DEFAULT_RATE_DEG_S;
 /// Seconds between two device attitude reports (10 Hz).
 const ATTITUDE_EVERY_S: f64 = 0.1;
 /// Seconds between two manager status reports (5 Hz).
@@ -45,10 +46,8 @@ pub type FromComponent = (u8, MavMessage);
 /// The gimbal: where it points, where it is asked to point, and who controls it.
 #[derive(Debug, Clone)]
 pub struct Gimbal {
-    pitch: f64,
-    yaw: f64,
-    target: (f64, f64),
-    rate_deg_s: f64,
+    pitch: GimbalAxis,
+    yaw: GimbalAxis,
     primary: Option<Address>,
     next: [f64; 3],
 }
@@ -57,12 +56,9 @@ impl Gimbal {
     /// A gimbal at `pitch_deg` (positive up), turning at most `rate_deg_s`, under nobody's
     /// control.
     pub fn new(pitch_deg: f64, rate_deg_s: f64) -> Gimbal {
-        let pitch = pitch_deg.clamp(PITCH_DEG.0, PITCH_DEG.1);
         Gimbal {
-            pitch,
-            yaw: 0.0,
-            target: (pitch, 0.0),
-            rate_deg_s: rate_deg_s.max(1.0),
+            pitch: GimbalAxis::new(pitch_deg, rate_deg_s, PITCH_DEG),
+            yaw: GimbalAxis::new(0.0, rate_deg_s, YAW_DEG),
             primary: None,
             next: [0.0; 3],
         }
@@ -70,12 +66,12 @@ impl Gimbal {
 
     /// Pitch now, degrees, positive up.
     pub fn pitch_deg(&self) -> f64 {
-        self.pitch
+        self.pitch.at()
     }
 
     /// Yaw now in the vehicle's frame, degrees, positive right.
     pub fn yaw_deg(&self) -> f64 {
-        self.yaw
+        self.yaw.at()
     }
 
     /// Who holds primary control.
@@ -85,10 +81,8 @@ impl Gimbal {
 
     /// Turns toward the target for `dt` seconds at the gimbal's rate.
     pub fn step(&mut self, dt: f64) {
-        let most = self.rate_deg_s * dt.max(0.0);
-        let toward = |now: f64, to: f64| now + (to - now).clamp(-most, most);
-        self.pitch = toward(self.pitch, self.target.0);
-        self.yaw = toward(self.yaw, self.target.1);
+        self.pitch.step(dt);
+        self.yaw.step(dt);
     }
 
     /// Takes one message from `from`: the answers if it was the gimbal's, `None` if it is
@@ -166,10 +160,10 @@ impl Gimbal {
 
     fn point(&mut self, pitch_deg: Option<f64>, yaw_deg: Option<f64>) {
         if let Some(p) = pitch_deg {
-            self.target.0 = p.clamp(PITCH_DEG.0, PITCH_DEG.1);
+            self.pitch.point(p);
         }
         if let Some(y) = yaw_deg {
-            self.target.1 = y.clamp(YAW_DEG.0, YAW_DEG.1);
+            self.yaw.point(y);
         }
     }
 
@@ -270,7 +264,7 @@ impl Gimbal {
 
     fn attitude(&self, now: f64) -> MavMessage {
         let q =
-            UnitQuaternion::from_euler_angles(0.0, self.pitch.to_radians(), self.yaw.to_radians());
+            UnitQuaternion::from_euler_angles(0.0, self.pitch_deg().to_radians(), self.yaw_deg().to_radians());
         let q = q.cast::<f32>();
         MavMessage::GIMBAL_DEVICE_ATTITUDE_STATUS(GIMBAL_DEVICE_ATTITUDE_STATUS_DATA {
             time_boot_ms: ms(now),

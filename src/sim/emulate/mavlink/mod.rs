@@ -54,6 +54,8 @@ struct Shared {
     rejected: u64,
     /// The gimbal manager and its device (none with `--no-gimbal`).
     gimbal: Option<Gimbal>,
+    /// An injected `gimbal-silence`: the device neither reports nor turns.
+    gimbal_silent: bool,
 }
 
 /// The autopilot's component id.
@@ -208,8 +210,13 @@ fn stream(conn: &Conn, shared: &Mutex<Shared>, now: f64) {
             .into_iter()
             .map(|m| (AUTOPILOT, m))
             .collect();
+        let device_dead = s.gimbal_silent;
         if let Some(g) = s.gimbal.as_mut() {
-            due.extend(g.stream(now));
+            due.extend(
+                g.stream(now)
+                    .into_iter()
+                    .filter(|(by, _)| !(device_dead && *by == gimbal::DEVICE)),
+            );
         }
         let camera = s.camera.as_mut().and_then(|c| c.heartbeat(now));
         if s.silent {
@@ -284,6 +291,7 @@ impl Emulator for Vehicle {
             gimbal: opts
                 .gimbal_rate_deg_s
                 .map(|rate| Gimbal::new(-opts.scene.camera.tilt_deg, rate)),
+            gimbal_silent: false,
         }));
         let started = Instant::now();
         let (c, s, peers) = (conn.clone(), shared.clone(), opts.peers.clone());
@@ -339,10 +347,14 @@ impl Emulator for Vehicle {
             let mut s = self.shared.lock();
             s.tel = tel;
             s.silent = silent;
+            s.gimbal_silent = drone.gimbal_silent();
             let dt = self.last_tick.elapsed().as_secs_f64();
             self.last_tick = Instant::now();
+            let turning = !s.gimbal_silent;
             if let Some(g) = s.gimbal.as_mut() {
-                g.step(dt);
+                if turning {
+                    g.step(dt);
+                }
                 // The stabilised camera looks where the gimbal points: its video, its
                 // stills and what it says of them.
                 let tilt = -g.pitch_deg();
