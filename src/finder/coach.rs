@@ -145,6 +145,7 @@ mod tests {
             max_climb: 1.0,
             max_yaw_rate: 90.0,
             fence,
+            gimbal: None,
         };
         Coach::new().advise(&view)
     }

@@ -196,6 +196,7 @@ mod tests {
             max_climb: 0.7,
             max_yaw_rate: 90.0,
             fence: Fence::new(None, 10.0, 30.0),
+            gimbal: None,
         }
     }
 

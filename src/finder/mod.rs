@@ -71,6 +71,27 @@ pub struct View<'a> {
     pub max_yaw_rate: f64,
     /// Where the drone may fly: no strategy proposes a pose outside it.
     pub fence: crate::drone::Fence,
+    /// The camera's pitch gimbal, where the station may point one and it answers (`None`:
+    /// a body-mounted or fixed camera, or a gimbal that stopped answering: throttle only).
+    pub gimbal: Option<GimbalView>,
+}
+
+/// A pitch gimbal as a strategy sees it: where it points and how far it goes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GimbalView {
+    /// Pitch now, degrees, positive up (as reported by the gimbal).
+    pub pitch_deg: f64,
+    /// Its lowest and highest pitch, degrees.
+    pub range_deg: (f64, f64),
+    /// The pitch last asked of it, degrees (`None` before the first).
+    pub commanded_deg: Option<f64>,
+}
+
+impl GimbalView {
+    /// `pitch_deg` within the range.
+    pub fn clamp(&self, pitch_deg: f64) -> f64 {
+        pitch_deg.clamp(self.range_deg.0, self.range_deg.1)
+    }
 }
 
 impl View<'_> {
@@ -99,6 +120,9 @@ pub struct Decision {
     pub stick: Stick,
     /// The search is done: capture here.
     pub converged: bool,
+    /// Where to point the gimbal, degrees, positive up (`None`: leave it where it is).
+    /// Only a strategy that was given a gimbal in its `View` sets it.
+    pub gimbal_pitch_deg: Option<f64>,
 }
 
 impl Decision {
@@ -106,11 +130,13 @@ impl Decision {
     pub const HOVER: Decision = Decision {
         stick: Stick::HOVER,
         converged: false,
+        gimbal_pitch_deg: None,
     };
     /// Hover here: converged.
     pub const DONE: Decision = Decision {
         stick: Stick::HOVER,
         converged: true,
+        gimbal_pitch_deg: None,
     };
 
     /// Fly `stick`, still searching.
@@ -118,6 +144,15 @@ impl Decision {
         Decision {
             stick,
             converged: false,
+            gimbal_pitch_deg: None,
+        }
+    }
+
+    /// This decision, pointing the gimbal at `pitch_deg` too.
+    pub fn pointing(self, pitch_deg: Option<f64>) -> Decision {
+        Decision {
+            gimbal_pitch_deg: pitch_deg,
+            ..self
         }
     }
 }

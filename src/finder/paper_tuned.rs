@@ -68,6 +68,7 @@ impl Strategy for PaperTuned {
             return Decision {
                 stick: self.stick,
                 converged: false,
+                gimbal_pitch_deg: None,
             };
         };
         let Some(m) = Measure::of(layout, view.style) else {
@@ -124,6 +125,7 @@ impl Strategy for PaperTuned {
         Decision {
             stick: self.stick,
             converged,
+            gimbal_pitch_deg: None,
         }
     }
 

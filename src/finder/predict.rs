@@ -19,6 +19,10 @@ pub(crate) const OBJECT_M: f64 = 0.9;
 pub(crate) const MIN_DISTANCE_M: f64 = 1.2;
 /// Cost per unit of move: dz m, dlateral m, dyaw deg, dforward m.
 pub(crate) const MOVE_COST: [f64; 4] = [0.004, 0.03, 0.0004, 0.006];
+/// Cost per degree of gimbal turn: a tenth of a metre of climb moves a subject 3 m away
+/// by about 1.9 degrees and costs 0.0004; the same by tilt costs half that, so of two
+/// equal views the plan takes the tilt (it is quicker and moves nothing).
+pub(crate) const TILT_COST: f64 = 0.0001;
 
 /// A move in the body frame: dz (m, up), dlateral (m, right), dyaw (deg, clockwise),
 /// dforward (m).
@@ -37,26 +41,52 @@ struct Projector {
     mv: Move,
     cos: f64,
     sin: f64,
+    /// With a gimbal: the cosine and sine of the camera's pitch before and after.
+    pitch: Option<[(f64, f64); 2]>,
 }
 
 impl Projector {
-    fn new(cam: CameraModel, mv: Move) -> Projector {
+    fn new(cam: CameraModel, mv: Move, tilt: Option<Tilt>) -> Projector {
         let a = mv[2].to_radians();
+        let cos_sin = |deg: f64| {
+            let r = deg.to_radians();
+            (r.cos(), r.sin())
+        };
         Projector {
             cam,
             mv,
             cos: a.cos(),
             sin: a.sin(),
+            pitch: tilt.map(|t| [cos_sin(t.from_deg), cos_sin(t.from_deg + t.by_deg)]),
         }
     }
 
     /// Moves an image point at depth `d`; `None` if it would end up behind the camera.
+    /// With a gimbal the point is first turned level (the camera's pitch before), moved,
+    /// and turned into the camera's pitch after: a pitch up by `a` moves a subject near
+    /// the centre down the frame by about `focal * tan(a)`.
     fn point(&self, u: f64, v: f64, d: f64) -> Option<(f64, f64)> {
         let (cx, cy, f) = (self.cam.width / 2.0, self.cam.height / 2.0, self.cam.focal);
-        let x = (u - cx) * d / f - self.mv[1];
-        let y = -(v - cy) * d / f - self.mv[0];
-        let z = d - self.mv[3];
+        let (x, y, z) = match self.pitch {
+            None => (
+                (u - cx) * d / f - self.mv[1],
+                -(v - cy) * d / f - self.mv[0],
+                d - self.mv[3],
+            ),
+            Some([(c0, s0), _]) => {
+                let (yc, zc) = (-(v - cy) * d / f, d);
+                (
+                    (u - cx) * d / f - self.mv[1],
+                    yc * c0 + zc * s0 - self.mv[0],
+                    -yc * s0 + zc * c0 - self.mv[3],
+                )
+            }
+        };
         let (x, z) = (x * self.cos - z * self.sin, x * self.sin + z * self.cos);
+        let (y, z) = match self.pitch {
+            None => (y, z),
+            Some([_, (c1, s1)]) => (y * c1 - z * s1, y * s1 + z * c1),
+        };
         (z > 0.3).then(|| (cx + f * x / z, cy - f * y / z))
     }
 
@@ -72,10 +102,31 @@ impl Projector {
     }
 }
 
+/// A turn of the camera's gimbal with a move: where it points before, and by how much it
+/// turns, degrees (positive up).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tilt {
+    /// The camera's pitch before the move, degrees, positive up.
+    pub from_deg: f64,
+    /// The turn, degrees, positive up.
+    pub by_deg: f64,
+}
+
 /// The layout predicted after `mv`; `None` if a subject would come too close or leave
 /// the frame.
 pub(crate) fn predict(layout: &Layout, cam: &CameraModel, mv: Move) -> Option<Layout> {
-    let p = Projector::new(*cam, mv);
+    predict_tilted(layout, cam, mv, None)
+}
+
+/// The layout predicted after `mv` with the gimbal turned by `tilt` (`None`: a camera
+/// without a gimbal, taken as level).
+pub(crate) fn predict_tilted(
+    layout: &Layout,
+    cam: &CameraModel,
+    mv: Move,
+    tilt: Option<Tilt>,
+) -> Option<Layout> {
+    let p = Projector::new(*cam, mv, tilt);
     let mut subjects = Vec::with_capacity(layout.subjects.len());
     for s in &layout.subjects {
         let d = distance(s, cam);
@@ -198,10 +249,22 @@ impl MoveLimits {
 
 /// Predicted E of a move, less its cost (`f64::NEG_INFINITY` if it cannot be flown).
 pub fn value(layout: &Layout, style: &crate::compose::Style, cam: &CameraModel, mv: Move) -> f64 {
-    match predict(layout, cam, mv) {
+    value_tilted(layout, style, cam, mv, None)
+}
+
+/// Predicted E of a move with a turn of the gimbal, less the cost of both.
+pub fn value_tilted(
+    layout: &Layout,
+    style: &crate::compose::Style,
+    cam: &CameraModel,
+    mv: Move,
+    tilt: Option<Tilt>,
+) -> f64 {
+    match predict_tilted(layout, cam, mv, tilt) {
         Some(l) => {
             let cost: f64 = (0..4).map(|i| MOVE_COST[i] * mv[i].abs()).sum();
-            score(&l, style).e - cost
+            let turn = tilt.map_or(0.0, |t| TILT_COST * t.by_deg.abs());
+            score(&l, style).e - cost - turn
         }
         None => f64::NEG_INFINITY,
     }
@@ -217,40 +280,101 @@ pub fn plan(
     warm: Option<Move>,
     coarse: bool,
 ) -> (Move, f64) {
-    let eval = |m: Move| value(layout, style, cam, limits.clamp(m));
-    let mut best = ([0.0; 4], eval([0.0; 4]));
-    if let Some(w) = warm {
-        let w = limits.clamp(w);
-        let e = eval(w);
-        if e > best.1 {
-            best = (w, e);
+    let (mv, _, e) = plan_tilted(layout, style, cam, limits, warm.map(|w| (w, 0.0)), coarse, None);
+    (mv, e)
+}
+
+/// A gimbal as the plan may turn it: its pitch now and its range, degrees.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TiltRange {
+    /// Pitch now, degrees, positive up.
+    pub at_deg: f64,
+    /// Lowest and highest pitch, degrees.
+    pub range_deg: (f64, f64),
+}
+
+impl TiltRange {
+    fn clamp(&self, by: f64) -> f64 {
+        by.clamp(
+            (self.range_deg.0 - self.at_deg).min(0.0),
+            (self.range_deg.1 - self.at_deg).max(0.0),
+        )
+    }
+}
+
+/// The best move with the gimbal's turn (degrees, 0 without a gimbal), and its value.
+/// With a gimbal the coarse grid places the subjects vertically by tilt, at the height
+/// the drone holds, and the pattern search tries the tilt before the climb: the height
+/// changes only where the tilt cannot reach (or where climbing is worth its higher cost).
+/// Without one it is the four-axis plan exactly.
+pub fn plan_tilted(
+    layout: &Layout,
+    style: &crate::compose::Style,
+    cam: &CameraModel,
+    limits: MoveLimits,
+    warm: Option<(Move, f64)>,
+    coarse: bool,
+    gimbal: Option<TiltRange>,
+) -> (Move, f64, f64) {
+    let clamp = |m: Move, by: f64| (limits.clamp(m), gimbal.map_or(0.0, |g| g.clamp(by)));
+    let eval = |m: Move, by: f64| {
+        let (m, by) = clamp(m, by);
+        let tilt = gimbal.map(|g| Tilt {
+            from_deg: g.at_deg,
+            by_deg: by,
+        });
+        value_tilted(layout, style, cam, m, tilt)
+    };
+    let mut best = ([0.0; 4], 0.0, eval([0.0; 4], 0.0));
+    if let Some((w, by)) = warm {
+        let (w, by) = clamp(w, by);
+        let e = eval(w, by);
+        if e > best.2 {
+            best = (w, by, e);
         }
     }
     if coarse {
         for iz in -5..=5 {
             for iy in -7..=7 {
                 for ifw in -4..=4 {
-                    let m = limits.clamp([0.2 * iz as f64, 0.0, 5.0 * iy as f64, 0.5 * ifw as f64]);
-                    let e = eval(m);
-                    if e > best.1 {
-                        best = (m, e);
+                    // With a gimbal the grid's vertical axis is the tilt, 3 degrees a
+                    // step, at the height the drone holds.
+                    let (dz, by) = match gimbal {
+                        None => (0.2 * iz as f64, 0.0),
+                        Some(_) => (0.0, 3.0 * iz as f64),
+                    };
+                    let (m, by) = clamp([dz, 0.0, 5.0 * iy as f64, 0.5 * ifw as f64], by);
+                    let e = eval(m, by);
+                    if e > best.2 {
+                        best = (m, by, e);
                     }
                 }
             }
         }
     }
     let mut step = [0.1, 0.25, 2.5, 0.25];
+    let mut tilt_step = 1.5;
     for _ in 0..5 {
         loop {
             let mut improved = false;
+            if gimbal.is_some() {
+                for sign in [-1.0, 1.0] {
+                    let (m, by) = clamp(best.0, best.1 + sign * tilt_step);
+                    let e = eval(m, by);
+                    if e > best.2 + 1e-9 {
+                        best = (m, by, e);
+                        improved = true;
+                    }
+                }
+            }
             for axis in 0..4 {
                 for sign in [-1.0, 1.0] {
                     let mut m = best.0;
                     m[axis] += sign * step[axis];
-                    let m = limits.clamp(m);
-                    let e = eval(m);
-                    if e > best.1 + 1e-9 {
-                        best = (m, e);
+                    let (m, by) = clamp(m, best.1);
+                    let e = eval(m, by);
+                    if e > best.2 + 1e-9 {
+                        best = (m, by, e);
                         improved = true;
                     }
                 }
@@ -260,6 +384,7 @@ pub fn plan(
             }
         }
         step = step.map(|s| s / 2.0);
+        tilt_step /= 2.0;
     }
     best
 }

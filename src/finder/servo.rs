@@ -25,6 +25,12 @@ use crate::drone::Pose;
 
 /// Planned moves smaller than these are not flown: dz m, dlateral m, dyaw deg, dforward m.
 pub(crate) const DEADBAND: [f64; 4] = [0.05, 0.08, 1.2, 0.10];
+/// A planned gimbal turn smaller than this, degrees, is not made.
+pub(crate) const TILT_DEADBAND_DEG: f64 = 0.5;
+/// A gimbal this close to the pitch asked of it, degrees, has arrived: only then is the
+/// next turn planned from what it sees (a frame taken on the way would plan the turn
+/// again).
+pub(crate) const TILT_ARRIVED_DEG: f64 = 1.0;
 /// A planned turn this small (degrees) still counts as holding the view.
 pub(crate) const FOLLOW_TURN_DEG: f64 = 4.0;
 /// Slower than this (m/s), with nothing planned, the drone holds the view: drag stops
@@ -96,6 +102,12 @@ pub struct Servo {
     mirror: Option<f64>,
     brake: Brake,
     refine_time: f64,
+    /// The gimbal's planned turn, degrees (0 without a gimbal).
+    tilt_plan: f64,
+    /// The pitch the servo asked of the gimbal, degrees.
+    tilt_target: Option<f64>,
+    /// The gimbal's pitch at the best view seen.
+    best_tilt: Option<f64>,
 }
 
 impl Servo {
@@ -116,6 +128,9 @@ impl Servo {
             mirror: None,
             brake: Brake::default(),
             refine_time: 0.0,
+            tilt_plan: 0.0,
+            tilt_target: None,
+            best_tilt: None,
         }
     }
 
@@ -179,6 +194,21 @@ impl Strategy for Servo {
 
     fn step(&mut self, view: &View) -> Decision {
         self.remember(view);
+        let before = self.tilt_target;
+        let d = self.stage_step(view);
+        // The gimbal is pointed when the servo changes its mind, and only where there is
+        // one that answers.
+        let changed = self.tilt_target != before && view.gimbal.is_some();
+        d.pointing(self.tilt_target.filter(|_| changed))
+    }
+
+    fn display(&self) -> StrategyDisplay {
+        self.show()
+    }
+}
+
+impl Servo {
+    fn stage_step(&mut self, view: &View) -> Decision {
         match &mut self.stage {
             Stage::Servoing => self.servo(view),
             Stage::Probing(probe) => {
@@ -200,7 +230,7 @@ impl Strategy for Servo {
         }
     }
 
-    fn display(&self) -> StrategyDisplay {
+    fn show(&self) -> StrategyDisplay {
         match &self.stage {
             Stage::Refining(s) => {
                 let mut d = s.display();

@@ -69,6 +69,9 @@ pub struct Step {
     pub events: Vec<(EventKind, String)>,
     /// A photo to take, after the events.
     pub shot: Option<Shot>,
+    /// Where the strategy wants the gimbal pointed, degrees, positive up (`None`: where
+    /// it was last asked to).
+    pub gimbal_pitch_deg: Option<f64>,
 }
 
 impl Step {
@@ -208,7 +211,10 @@ impl ViewFinder {
                     return Step::hover()
                         .say(EventKind::Converged, format!("E {:.3}", view.score.e));
                 }
-                Step::fly(d.stick)
+                Step {
+                    gimbal_pitch_deg: d.gimbal_pitch_deg,
+                    ..Step::fly(d.stick)
+                }
             }
             Phase::Converged => self.burst_step(view, seen),
             Phase::Holding => {
@@ -316,6 +322,7 @@ mod tests {
             max_climb: 0.7,
             max_yaw_rate: 90.0,
             fence: Fence::new(None, 10.0, 30.0),
+            gimbal: None,
         };
         let mut vf = ViewFinder::new(StrategyKind::Servo, SearchParams::default());
         vf.phase = Phase::Converged;

@@ -39,6 +39,7 @@ fn view<'a>(layout: &'a Layout, e: f64, style: &'a Style, pose: Pose) -> View<'a
         max_climb: 0.7,
         max_yaw_rate: 90.0,
         fence: Fence::new(None, 10.0, 30.0),
+        gimbal: None,
     }
 }
 

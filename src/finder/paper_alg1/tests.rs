@@ -42,6 +42,7 @@ fn view<'a>(layout: Option<&'a Layout>, sc: Score, style: &'a Style) -> View<'a>
         max_climb: 0.7,
         max_yaw_rate: 90.0,
         fence: Fence::new(None, 10.0, 30.0),
+        gimbal: None,
     }
 }
 

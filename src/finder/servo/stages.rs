@@ -4,12 +4,12 @@
 use super::{
     plan_limits, Probe, Servo, Stage, BUFFETED_AFTER_S, COARSE_EVERY, COUNT_MEMORY, DEADBAND,
     FOLLOW_TURN_DEG, HOLDING_SPEED, MAX_PROBE_S, MAX_REFINE_S, MAX_SERVO_S, MIN_GAIN, RECENT,
-    RETURN_MARGIN, SETTLE_S,
+    RETURN_MARGIN, SETTLE_S, TILT_ARRIVED_DEG, TILT_DEADBAND_DEG,
 };
 use crate::compose::Layout;
 use crate::drone::{Pose, Stick};
 use crate::finder::fly_to::{stick_for, FlyTo, TOLERANCE};
-use crate::finder::predict::{self, Move};
+use crate::finder::predict::{self, Move, Tilt, TiltRange};
 use crate::finder::{wrap_deg, Decision, View};
 
 impl Servo {
@@ -31,6 +31,7 @@ impl Servo {
             let e = self.recent.iter().sum::<f64>() / RECENT as f64;
             if self.best.is_none_or(|(b, _)| e > b) {
                 self.best = Some((e, view.pose));
+                self.best_tilt = view.gimbal.map(|g| g.pitch_deg);
             }
         }
     }
@@ -45,6 +46,9 @@ impl Servo {
         let mv = self.plan.map(|p| p.0).unwrap_or([0.0; 4]);
         let active = [0, 1, 2, 3].map(|i| mv[i].abs() > DEADBAND[i]);
         self.track_settling(mv, active, view);
+        if self.tilting(view) {
+            self.settled_for = 0.0;
+        }
         // Buffeted by wind the drone may never hold still, yet pass through views
         // above tau again and again: a run of such frames is good enough.
         let steady_above = self.recent.len() == RECENT
@@ -61,16 +65,17 @@ impl Servo {
                 .best
                 .filter(|(b, _)| *b > e + RETURN_MARGIN && *b >= self.params.tau);
             if let Some((_, pose)) = better.filter(|_| !self.returned) {
-                // The view was better on the way: go back there and take it.
+                // The view was better on the way: go back there and take it, the gimbal
+                // pointed as it was.
+                if view.gimbal.is_some() {
+                    self.tilt_target = self.best_tilt.or(self.tilt_target);
+                }
                 self.stage = Stage::Returning(FlyTo::new(pose, false), 0.0, None);
                 return Decision::HOVER;
             }
             return self.finish(view, e);
         }
-        Decision {
-            stick: self.brake.apply(stick_for(mv, view, active), view, active),
-            converged: false,
-        }
+        Decision::fly(self.brake.apply(stick_for(mv, view, active), view, active))
     }
 
     /// Plans afresh from a new frame's `layout` (or holds still when a subject is missed
@@ -86,22 +91,64 @@ impl Servo {
             // A subject missed for a frame (a detector flicker): do not plan
             // a big move on a view that is not really there; hold still.
             self.plan = None;
+            self.tilt_plan = 0.0;
         } else {
             let limits = plan_limits(view);
             let coarse = self.plans.is_multiple_of(COARSE_EVERY);
-            let warm = self.plan.map(|p| p.0);
-            let (mv, value) = predict::plan(layout, view.style, &view.camera, limits, warm, coarse);
-            let stay = predict::value(layout, view.style, &view.camera, [0.0; 4]);
+            let warm = self.plan.map(|p| (p.0, self.tilt_plan));
+            let gimbal = view.gimbal.map(|g| TiltRange {
+                at_deg: g.pitch_deg,
+                range_deg: g.range_deg,
+            });
+            let (mv, by, value) =
+                predict::plan_tilted(layout, view.style, &view.camera, limits, warm, coarse, gimbal);
+            let stay = predict::value_tilted(
+                layout,
+                view.style,
+                &view.camera,
+                [0.0; 4],
+                gimbal.map(|g| Tilt {
+                    from_deg: g.at_deg,
+                    by_deg: 0.0,
+                }),
+            );
             // A flat optimum under noisy detections: not worth flying.
-            let mv = if value - stay < MIN_GAIN {
-                [0.0; 4]
+            let (mv, by) = if value - stay < MIN_GAIN {
+                ([0.0; 4], 0.0)
             } else {
-                view.move_inside(mv)
+                (view.move_inside(mv), by)
             };
             self.plan = Some((mv, value));
+            self.tilt_plan = by;
             self.plans += 1;
+            self.point(view);
         }
         self.mirror = predict::mirror_turn(layout, view.style, &view.camera);
+    }
+
+    /// Turns the gimbal by the planned turn, once it has arrived where it was last asked
+    /// to point (the frame it planned from was then taken where it points).
+    fn point(&mut self, view: &View) {
+        let Some(g) = view.gimbal else {
+            return;
+        };
+        let arrived = self
+            .tilt_target
+            .is_none_or(|t| (t - g.pitch_deg).abs() <= TILT_ARRIVED_DEG);
+        if arrived && self.tilt_plan.abs() > TILT_DEADBAND_DEG {
+            self.tilt_target = Some(g.clamp(g.pitch_deg + self.tilt_plan));
+        }
+    }
+
+    /// Whether the gimbal is turning, or a turn is planned: the view is not held yet.
+    fn tilting(&self, view: &View) -> bool {
+        let Some(g) = view.gimbal else {
+            return false;
+        };
+        let on_the_way = self
+            .tilt_target
+            .is_some_and(|t| (t - g.pitch_deg).abs() > TILT_ARRIVED_DEG);
+        on_the_way || self.tilt_plan.abs() > TILT_DEADBAND_DEG
     }
 
     /// Counts the time the drone has held the view: nothing planned beyond the dead band

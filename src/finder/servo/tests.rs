@@ -70,6 +70,7 @@ fn fly(world: &World) -> (Vec<f64>, f64) {
             max_climb: 0.7,
             max_yaw_rate: 90.0,
             fence: Fence::new(None, 10.0, 30.0),
+            gimbal: None,
         };
         let d = servo.step(&view);
         if d.converged {

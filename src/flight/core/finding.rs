@@ -158,6 +158,7 @@ impl FlightCore {
             max_climb: self.cfg.max_climb,
             max_yaw_rate: self.cfg.max_yaw_rate,
             fence: self.status.fence(),
+            gimbal: self.gimbal.view(),
         }
     }
 
@@ -200,6 +201,9 @@ impl FlightCore {
                 }
             };
             self.finder.held_at(e);
+        }
+        if let Some(pitch) = step.gimbal_pitch_deg {
+            self.gimbal.ask(pitch);
         }
         step.stick
     }

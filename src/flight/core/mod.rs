@@ -7,6 +7,7 @@
 
 mod config;
 mod finding;
+mod gimbal;
 mod guide;
 mod intents;
 mod photos;
@@ -78,6 +79,8 @@ pub struct FlightCore {
     vehicle: vehicle::VehicleWatch,
     /// The map's subjects and the coaching.
     guide: Guide,
+    /// The camera's gimbal, where the vehicle has one the station points.
+    gimbal: gimbal::GimbalWatch,
 }
 
 impl FlightCore {
@@ -111,6 +114,7 @@ impl FlightCore {
             drain: Default::default(),
             vehicle: Default::default(),
             guide: Guide::default(),
+            gimbal: Default::default(),
             cfg,
         };
         core.publish();
@@ -249,6 +253,7 @@ impl FlightCore {
         if let Some(t) = self.link.telemetry() {
             self.take_telemetry(t, dt);
         }
+        self.watch_gimbal();
         let fresh = self.see();
         let actions = self.failsafes.vision(now, self.status.mode() == Mode::Auto);
         self.apply(actions);
@@ -272,6 +277,7 @@ impl FlightCore {
             _ => Stick::HOVER,
         };
         self.fly(stick);
+        self.point_gimbal();
         self.publish();
     }
 
