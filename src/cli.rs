@@ -221,6 +221,10 @@ pub struct OracleArgs {
     /// Print one JSON object instead of a sentence.
     #[arg(long)]
     pub json: bool,
+    /// With a pitch gimbal (-90 to +30 degrees): the tilt is a fifth axis of the search,
+    /// as the servo flies it on a vehicle with a gimbal.
+    #[arg(long)]
+    pub gimbal: bool,
 }
 
 /// `skyframe bench`.

@@ -38,6 +38,8 @@ pub struct Row {
     pub detector: String,
     /// The camera's mount.
     pub mount: String,
+    /// Whether the simulator flew a pitch gimbal the servo tilts.
+    pub gimbal: bool,
     /// Seed.
     pub seed: u64,
     /// Whether it captured.
@@ -63,6 +65,8 @@ pub struct Summary {
     pub strategy: String,
     /// The camera's mount.
     pub mount: String,
+    /// Whether the simulator flew a pitch gimbal the servo tilts.
+    pub gimbal: bool,
     /// Flights that captured.
     pub captured: usize,
     /// Flights.
@@ -134,6 +138,22 @@ pub fn fly(
     max_time: f64,
     photos: &PhotoStore,
 ) -> anyhow::Result<headless::FlightReport> {
+    fly_with(scene, strategy, detector, seed, max_time, photos, false)
+}
+
+/// One headless flight, on a simulator with a pitch gimbal (the profile's default rate,
+/// the emulators' model) when `gimbal`.
+pub fn fly_with(
+    scene: &Scene,
+    strategy: StrategyKind,
+    detector: Detector,
+    seed: u64,
+    max_time: f64,
+    photos: &PhotoStore,
+    gimbal: bool,
+) -> anyhow::Result<headless::FlightReport> {
+    let mut tuning = crate::setup::Tuning::default();
+    tuning.gimbal.simulated = gimbal;
     let style_name = style_for(&scene.name);
     let style = Style::builtin(style_name).context("unknown style")?;
     let flight = SimFlight {
@@ -145,7 +165,7 @@ pub fn fly(
         start: None,
         vision: PipelineConfig::default(),
         realtime: false,
-        tuning: Default::default(),
+        tuning,
         faults: Default::default(),
     };
     Ok(setup::fly(
@@ -165,34 +185,42 @@ struct Job {
     scene: Scene,
     strategy: StrategyKind,
     mount: Mount,
+    gimbal: bool,
     detector: Detector,
     oracle_e: f64,
 }
 
-/// Each strategy with the mount it is flown with.
-type Runs = Vec<(StrategyKind, Mount)>;
+/// Each strategy with the mount it is flown with, and whether the simulator has a
+/// pitch gimbal.
+type Runs = Vec<(StrategyKind, Mount, bool)>;
 
 /// The flights, in the order the report lists them.
 fn jobs(detectors: &[Detector]) -> anyhow::Result<(Vec<Job>, Runs)> {
     let runs = StrategyKind::ALL
         .into_iter()
-        .map(|k| (k, Mount::Gimbal))
-        .chain([(StrategyKind::Servo, Mount::Body)]);
-    let runs: Vec<(StrategyKind, Mount)> = runs.collect();
+        .map(|k| (k, Mount::Gimbal, false))
+        .chain([
+            (StrategyKind::Servo, Mount::Body, false),
+            (StrategyKind::Servo, Mount::Gimbal, true),
+        ]);
+    let runs: Runs = runs.collect();
     let mut jobs = Vec::new();
     for (name, _) in BUILTIN {
         let mut scene = Scene::builtin(name).context("missing scene")??;
         let style = Style::builtin(style_for(name)).context("unknown style")?;
         let oracle_e = oracle::search(&scene, &style).e_best;
-        for &(strategy, mount) in &runs {
+        let oracle_tilted =
+            oracle::search_tilted(&scene, &style, crate::drone::GIMBAL_PITCH_RANGE_DEG).e_best;
+        for &(strategy, mount, gimbal) in &runs {
             scene.camera.mount = mount;
             for &detector in detectors {
                 jobs.push(Job {
                     scene: scene.clone(),
                     strategy,
                     mount,
+                    gimbal,
                     detector,
-                    oracle_e,
+                    oracle_e: if gimbal { oracle_tilted } else { oracle_e },
                 });
             }
         }
@@ -218,13 +246,22 @@ fn expected_cost(job: &Job) -> u32 {
 
 fn row(job: &Job, photos: &std::path::Path, max_time: f64) -> anyhow::Result<Row> {
     let store = PhotoStore::open(photos)?;
-    let r = fly(&job.scene, job.strategy, job.detector, 1, max_time, &store)?;
+    let r = fly_with(
+        &job.scene,
+        job.strategy,
+        job.detector,
+        1,
+        max_time,
+        &store,
+        job.gimbal,
+    )?;
     Ok(Row {
         scene: r.scene,
         style: r.style,
         strategy: r.strategy,
         detector: r.detector,
         mount: job.mount.name().into(),
+        gimbal: job.gimbal,
         seed: 1,
         captured: r.captured,
         time_to_capture_s: r.time_to_capture_s,
@@ -264,14 +301,15 @@ pub fn run(
     let rows = rows?;
     let summary = runs
         .iter()
-        .map(|(k, m)| {
+        .map(|(k, m, g)| {
             let mine: Vec<&Row> = rows
                 .iter()
-                .filter(|r| r.strategy == k.name() && r.mount == m.name())
+                .filter(|r| r.strategy == k.name() && r.mount == m.name() && r.gimbal == *g)
                 .collect();
             Summary {
                 strategy: k.name().into(),
                 mount: m.name().into(),
+                gimbal: *g,
                 captured: mine.iter().filter(|r| r.captured).count(),
                 runs: mine.len(),
                 median_time_to_capture_s: median(
@@ -287,6 +325,15 @@ pub fn run(
         })
         .collect();
     Ok(SearchReport { rows, summary })
+}
+
+/// The mount as the tables write it: `tilt` for a gimbal the servo tilts.
+fn mount_label(mount: &str, gimbal: bool) -> &str {
+    if gimbal {
+        "tilt"
+    } else {
+        mount
+    }
 }
 
 /// The report as tables.
@@ -312,7 +359,7 @@ pub fn table(r: &SearchReport) -> String {
             row.style,
             row.strategy,
             row.detector,
-            row.mount,
+            mount_label(&row.mount, row.gimbal),
             if row.captured { "yes" } else { "no" },
             row.time_to_capture_s
                 .map_or("-".into(), |t| format!("{t:.1}")),
@@ -328,7 +375,7 @@ pub fn table(r: &SearchReport) -> String {
         out.push_str(&format!(
             "{:<11} {:<6} {:>4}/{:<4} {:>13} {:>20.3}\n",
             s.strategy,
-            s.mount,
+            mount_label(&s.mount, s.gimbal),
             s.captured,
             s.runs,
             s.median_time_to_capture_s

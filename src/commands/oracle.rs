@@ -14,13 +14,23 @@ struct Report<'a> {
     #[serde(rename = "E_best")]
     e_best: f64,
     pose: [f64; 4],
+    /// The gimbal's pitch at the best view, with `--gimbal`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gimbal_pitch_deg: Option<f64>,
 }
 
 /// Runs the oracle and returns what to print.
 pub fn run(args: &OracleArgs) -> Result<String, Failure> {
     let scene = Scene::load(&args.scene)?;
     let style = styles::load(&args.style)?;
-    let r = oracle::search(&scene, &style);
+    let r = if args.gimbal {
+        oracle::search_tilted(&scene, &style, crate::drone::GIMBAL_PITCH_RANGE_DEG)
+    } else {
+        oracle::search(&scene, &style)
+    };
+    let tilt = r
+        .gimbal_pitch_deg
+        .map_or(String::new(), |p| format!(", gimbal pitch {p:+.1} deg"));
     let pose = r.pose.to_array();
     if args.json {
         super::to_json(&Report {
@@ -28,11 +38,12 @@ pub fn run(args: &OracleArgs) -> Result<String, Failure> {
             style: &style.name,
             e_best: r.e_best,
             pose,
+            gimbal_pitch_deg: r.gimbal_pitch_deg,
         })
     } else {
         let s = r.score;
         Ok(format!(
-            "scene {}, style {}: best E {:.4} at x {:.2} m, y {:.2} m, z {:.2} m, yaw {:.1} deg\n  \
+            "scene {}, style {}: best E {:.4} at x {:.2} m, y {:.2} m, z {:.2} m, yaw {:.1} deg{}\n  \
              E_RT {}  E_point {}  E_line {}  E_VB {}  E_RS {}  ({} poses evaluated)",
             scene.name,
             style.name,
@@ -41,6 +52,7 @@ pub fn run(args: &OracleArgs) -> Result<String, Failure> {
             pose[1],
             pose[2],
             pose[3],
+            tilt,
             term(s.e_rt),
             term(s.e_point),
             term(s.e_line),

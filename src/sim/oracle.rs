@@ -23,6 +23,9 @@ pub struct OracleResult {
     pub score: Score,
     /// Poses evaluated.
     pub evaluations: usize,
+    /// With a gimbal: its pitch at the best view, degrees, positive up.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gimbal_pitch_deg: Option<f64>,
 }
 
 /// Scores the view from `pose` on geometry: truth subjects and lines.
@@ -53,6 +56,25 @@ fn steps(lo: f64, hi: f64, step: f64) -> Vec<f64> {
 
 /// Searches the scene's volume for the best-scoring pose under `style`.
 pub fn search(scene: &Scene, style: &Style) -> OracleResult {
+    search_with(scene, style, None)
+}
+
+/// The oracle with a pitch gimbal whose range is `range_deg` (positive up): the
+/// pattern search turns the tilt as a fifth axis, from the scene's tilt, 4 degrees a
+/// step at first. Never below the oracle without the gimbal (it starts from the same
+/// grid).
+pub fn search_tilted(scene: &Scene, style: &Style, range_deg: (f64, f64)) -> OracleResult {
+    search_with(scene, style, Some(range_deg))
+}
+
+/// The scene with its camera tilted `tilt_deg` below the horizon.
+fn tilted(scene: &Scene, tilt_deg: f64) -> Scene {
+    let mut s = scene.clone();
+    s.camera.tilt_deg = tilt_deg;
+    s
+}
+
+fn search_with(scene: &Scene, style: &Style, gimbal: Option<(f64, f64)>) -> OracleResult {
     let world = World::at(scene, 0.0);
     let v = scene.volume;
     let targets: Vec<[f64; 2]> = scene.subjects.iter().map(|s| [s.x, s.y]).collect();
@@ -105,8 +127,17 @@ pub fn search(scene: &Scene, style: &Style) -> OracleResult {
     grid.sort_by(|a, b| b.0.total_cmp(&a.0));
     grid.truncate(6);
     let mut best = grid.first().copied().unwrap_or((0.0, scene.start));
+    let mut best_tilt = scene.camera.tilt_deg;
+    // The tilt below the horizon a gimbal may take: the pitch range, sign turned.
+    let tilt_range = gimbal.map(|(lo, hi)| (-hi, -lo));
+    let tilted_eval = |p: Pose, tilt: f64| {
+        evaluations.set(evaluations.get() + 1);
+        evaluate(&tilted(scene, tilt), &world, style, p).e
+    };
     for (mut e, mut p) in grid {
         let mut step = [0.25, 0.25, 0.125, 2.0];
+        let mut tilt = scene.camera.tilt_deg;
+        let mut tilt_step = 4.0;
         let refine_until = evaluations.get() + REFINE_BUDGET;
         while step[0] > 0.005 && evaluations.get() < refine_until {
             let mut improved = false;
@@ -122,19 +153,34 @@ pub fn search(scene: &Scene, style: &Style) -> OracleResult {
                     if !v.contains([q.x, q.y, q.z]) {
                         continue;
                     }
-                    let eq = eval(q);
+                    let eq = match tilt_range {
+                        Some(_) => tilted_eval(q, tilt),
+                        None => eval(q),
+                    };
                     if eq > e {
                         (e, p) = (eq, q);
                         improved = true;
                     }
                 }
             }
+            if let Some((lo, hi)) = tilt_range {
+                for sign in [-1.0, 1.0] {
+                    let t = (tilt + sign * tilt_step).clamp(lo, hi);
+                    let et = tilted_eval(p, t);
+                    if et > e {
+                        (e, tilt) = (et, t);
+                        improved = true;
+                    }
+                }
+            }
             if !improved {
                 step = step.map(|s| s / 2.0);
+                tilt_step /= 2.0;
             }
         }
         if e > best.0 {
             best = (e, p);
+            best_tilt = tilt;
         }
     }
     let mut pose = best.1;
@@ -142,8 +188,9 @@ pub fn search(scene: &Scene, style: &Style) -> OracleResult {
     OracleResult {
         e_best: best.0,
         pose,
-        score: evaluate(scene, &world, style, pose),
+        score: evaluate(&tilted(scene, best_tilt), &world, style, pose),
         evaluations: evaluations.get(),
+        gimbal_pitch_deg: gimbal.map(|_| -best_tilt),
     }
 }
 
@@ -181,6 +228,19 @@ mod tests {
             e.contains("volume.max[0]") && e.contains("up to 200 m"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn the_oracle_with_a_gimbal_is_never_below_the_oracle_without() {
+        let style = Style::builtin("single-thirds").unwrap();
+        let s = scene("portrait");
+        let fixed = search(&s, &style);
+        let tilted = search_tilted(&s, &style, crate::drone::GIMBAL_PITCH_RANGE_DEG);
+        assert!(fixed.gimbal_pitch_deg.is_none());
+        let pitch = tilted.gimbal_pitch_deg.unwrap();
+        assert!((-90.0..=30.0).contains(&pitch), "{pitch}");
+        assert!(tilted.e_best >= fixed.e_best, "{} vs {}", tilted.e_best, fixed.e_best);
+        assert!((tilted.score.e - tilted.e_best).abs() < 1e-9, "scored as found");
     }
 
     fn scene(name: &str) -> Scene {
