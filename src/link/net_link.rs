@@ -87,6 +87,14 @@ pub trait DroneProtocol: Send + 'static {
     fn telemetry(s: &mut Shared<Self::State>, now: f64, health: LinkHealth) -> Option<Telemetry>;
     /// Whether the drone has been heard from.
     fn heard(s: &Self::State) -> bool;
+    /// Points the vehicle's gimbal at `pitch_deg` (degrees, positive up); a drone
+    /// without one refuses.
+    fn point_gimbal(s: &mut Shared<Self::State>, pitch_deg: f64) -> Result<(), LinkError> {
+        let _ = (s, pitch_deg);
+        Err(LinkError::Refused(
+            "this drone has no gimbal the station can point".into(),
+        ))
+    }
 }
 
 /// What a network link's tasks are started with: the runtime's tasks, the health
@@ -217,5 +225,9 @@ impl<P: DroneProtocol> Link for NetLink<P> {
 
     fn take_note(&mut self) -> Option<LinkNote> {
         self.shared.lock().notes.pop_front()
+    }
+
+    fn point_gimbal(&mut self, pitch_deg: f64) -> Result<(), LinkError> {
+        P::point_gimbal(&mut self.shared.lock(), pitch_deg)
     }
 }

@@ -67,6 +67,8 @@ pub struct State {
     /// Whether the take-off job has ended (so the vehicle in the air is flying, in our
     /// hands or its own).
     takeoff_done: bool,
+    /// Pointing the vehicle's gimbal.
+    gimbal: super::gimbal_control::GimbalControl,
 }
 
 type Shared = crate::link::net_link::Shared<State>;
@@ -245,6 +247,7 @@ impl MavlinkLink {
             takeoff_done: false,
             stream_since: None,
             send_order: Default::default(),
+            gimbal: Default::default(),
         });
         if signing.is_none() {
             shared.note(LinkNote::Warning(UNSIGNED_WARNING.into()));
@@ -344,6 +347,7 @@ async fn stream(conn: Conn, shared: Arc<Mutex<Shared>>, rates: Rates, wake: Wake
             send(&conn, &shared, &hb).await;
             ask_for_the_gimbal_manager(&conn, &shared).await;
         }
+        point_the_gimbal(&conn, &shared).await;
         let (target, stick, streaming) = {
             let mut s = shared.lock();
             // While armed, and from the start of a take-off (PX4 wants the stream
@@ -396,6 +400,35 @@ async fn ask_for_the_gimbal_manager(conn: &Conn, shared: &Mutex<Shared>) {
             ..Default::default()
         });
         send(conn, shared, &ask).await;
+    }
+}
+
+/// Sends what pointing the gimbal needs now (`gimbal_control`).
+async fn point_the_gimbal(conn: &Conn, shared: &Mutex<Shared>) {
+    use super::gimbal_control::Said;
+    let msg = {
+        let mut s = shared.lock();
+        let Some(target) = s.inbound.vehicle.target else {
+            return;
+        };
+        let report = s.inbound.vehicle.components.gimbal(STATION);
+        let (msg, said) = s.gimbal.due(target, STATION, report, Instant::now());
+        match said {
+            Some(Said::Started(p)) => {
+                tracing::info!("gimbal: streaming GIMBAL_MANAGER_SET_PITCHYAW, pitch {p:.1}")
+            }
+            Some(Said::Stopped) => tracing::info!(
+                "gimbal: stopped streaming GIMBAL_MANAGER_SET_PITCHYAW (the flight core no longer points it)"
+            ),
+            None => {}
+        }
+        msg
+    };
+    if let Some(m) = msg {
+        if matches!(m, MavMessage::COMMAND_LONG(_)) {
+            tracing::info!("gimbal: MAV_CMD_DO_GIMBAL_MANAGER_CONFIGURE for the station");
+        }
+        send(conn, shared, &m).await;
     }
 }
 
@@ -738,5 +771,13 @@ impl DroneProtocol for Mavlink {
 
     fn heard(s: &State) -> bool {
         s.inbound.vehicle.target.is_some()
+    }
+
+    fn point_gimbal(s: &mut Shared, pitch_deg: f64) -> Result<(), LinkError> {
+        let report = s.inbound.vehicle.components.gimbal(STATION);
+        s.gimbal
+            .point(pitch_deg, report, Instant::now())
+            .map(|_| ())
+            .map_err(LinkError::Refused)
     }
 }

@@ -5,6 +5,7 @@
 //! socket so that frames go to it alone.
 
 pub mod components;
+pub mod gimbal_control;
 pub mod inbound;
 pub mod link;
 pub mod peer;
