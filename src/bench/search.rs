@@ -40,6 +40,11 @@ pub struct Row {
     pub mount: String,
     /// Whether the simulator flew a pitch gimbal the servo tilts.
     pub gimbal: bool,
+    /// Whether the flight starts off the best view's height (a scene whose best view
+    /// needs a vertical move: `-low` and `-high`).
+    pub vertical: bool,
+    /// Height changed from the start of the search to the capture, m.
+    pub climb_m: f64,
     /// Seed.
     pub seed: u64,
     /// Whether it captured.
@@ -77,6 +82,29 @@ pub struct Summary {
     pub median_final_over_oracle: f64,
 }
 
+/// The servo with the gimbal against the servo by throttle alone, on one set of scenes.
+#[derive(Debug, Clone, Serialize)]
+pub struct TiltSummary {
+    /// The scenes: `vertical` (started off the best view's height) or `rest`.
+    pub scenes: String,
+    /// Flights of each.
+    pub runs: usize,
+    /// Median time to capture by throttle alone, s.
+    pub throttle_s: Option<f64>,
+    /// Median time to capture with the gimbal, s.
+    pub tilt_s: Option<f64>,
+    /// Their ratio (the target: at most 0.7 on the vertical scenes, at most 1 on the rest).
+    pub ratio: Option<f64>,
+    /// Median |height change| to capture by throttle alone, m.
+    pub throttle_climb_m: f64,
+    /// Median |height change| to capture with the gimbal, m.
+    pub tilt_climb_m: f64,
+    /// The lowest final E / oracle E (the oracle with the tilt) with the gimbal.
+    pub tilt_min_final_over_oracle: f64,
+    /// Flights with the gimbal that captured.
+    pub tilt_captured: usize,
+}
+
 /// The report.
 #[derive(Debug, Clone, Serialize)]
 pub struct SearchReport {
@@ -84,6 +112,41 @@ pub struct SearchReport {
     pub rows: Vec<Row>,
     /// Per strategy.
     pub summary: Vec<Summary>,
+    /// The servo with the gimbal against the servo by throttle alone.
+    pub tilt: Vec<TiltSummary>,
+}
+
+/// The servo's rows with the camera stabilised (no body mount), by throttle alone and
+/// with the gimbal, on the `vertical` scenes or the rest.
+fn tilt_summary(rows: &[Row], vertical: bool) -> TiltSummary {
+    let servo = |gimbal: bool| -> Vec<&Row> {
+        rows.iter()
+            .filter(|r| {
+                r.strategy == StrategyKind::Servo.name()
+                    && r.mount == Mount::Gimbal.name()
+                    && r.gimbal == gimbal
+                    && r.vertical == vertical
+            })
+            .collect()
+    };
+    let (throttle, tilt) = (servo(false), servo(true));
+    let time = |v: &[&Row]| median(v.iter().filter_map(|r| r.time_to_capture_s).collect());
+    let climb = |v: &[&Row]| median(v.iter().map(|r| r.climb_m.abs()).collect()).unwrap_or(0.0);
+    let (throttle_s, tilt_s) = (time(&throttle), time(&tilt));
+    TiltSummary {
+        scenes: if vertical { "vertical" } else { "rest" }.into(),
+        runs: tilt.len(),
+        throttle_s,
+        tilt_s,
+        ratio: throttle_s.zip(tilt_s).map(|(a, b)| b / a.max(1e-9)),
+        throttle_climb_m: climb(&throttle),
+        tilt_climb_m: climb(&tilt),
+        tilt_min_final_over_oracle: tilt
+            .iter()
+            .map(|r| r.final_e / r.oracle_e.max(1e-9))
+            .fold(f64::INFINITY, f64::min),
+        tilt_captured: tilt.iter().filter(|r| r.captured).count(),
+    }
 }
 
 /// Runs `f` on every item of `work`, `at_once` at a time, and returns the results in
@@ -138,13 +201,16 @@ pub fn fly(
     max_time: f64,
     photos: &PhotoStore,
 ) -> anyhow::Result<headless::FlightReport> {
-    fly_with(scene, strategy, detector, seed, max_time, photos, false)
+    let style = style_for(&scene.name);
+    fly_with(scene, style, strategy, detector, seed, max_time, photos, false)
 }
 
 /// One headless flight, on a simulator with a pitch gimbal (the profile's default rate,
 /// the emulators' model) when `gimbal`.
+#[allow(clippy::too_many_arguments)]
 pub fn fly_with(
     scene: &Scene,
+    style_name: &str,
     strategy: StrategyKind,
     detector: Detector,
     seed: u64,
@@ -154,7 +220,6 @@ pub fn fly_with(
 ) -> anyhow::Result<headless::FlightReport> {
     let mut tuning = crate::setup::Tuning::default();
     tuning.gimbal.simulated = gimbal;
-    let style_name = style_for(&scene.name);
     let style = Style::builtin(style_name).context("unknown style")?;
     let flight = SimFlight {
         scene: scene.clone(),
@@ -186,8 +251,23 @@ struct Job {
     strategy: StrategyKind,
     mount: Mount,
     gimbal: bool,
+    vertical: bool,
+    style: &'static str,
     detector: Detector,
     oracle_e: f64,
+}
+
+/// How far the `-low` and `-high` variants start below and above the scene's start, m.
+const VERTICAL_OFFSETS: [(&str, f64); 2] = [("low", -0.6), ("high", 0.9)];
+
+/// The scene started `dz` off its own start height (kept inside its volume), named
+/// `NAME-WHICH`.
+fn started_off(scene: &Scene, which: &str, dz: f64) -> Scene {
+    let mut s = scene.clone();
+    let v = s.volume;
+    s.start.z = (s.start.z + dz).clamp(v.min[2] + 0.3, v.max[2] - 0.3);
+    s.name = format!("{}-{which}", scene.name);
+    s
 }
 
 /// Each strategy with the mount it is flown with, and whether the simulator has a
@@ -219,9 +299,31 @@ fn jobs(detectors: &[Detector]) -> anyhow::Result<(Vec<Job>, Runs)> {
                     strategy,
                     mount,
                     gimbal,
+                    vertical: false,
+                    style: style_for(name),
                     detector,
                     oracle_e: if gimbal { oracle_tilted } else { oracle_e },
                 });
+            }
+        }
+        // Started too low or too high: the best view needs a vertical move. Flown by the
+        // servo by throttle alone and with the gimbal.
+        scene.camera.mount = Mount::Gimbal;
+        for (which, dz) in VERTICAL_OFFSETS {
+            let off = started_off(&scene, which, dz);
+            for gimbal in [false, true] {
+                for &detector in detectors {
+                    jobs.push(Job {
+                        scene: off.clone(),
+                        strategy: StrategyKind::Servo,
+                        mount: Mount::Gimbal,
+                        gimbal,
+                        vertical: true,
+                        style: style_for(name),
+                        detector,
+                        oracle_e: if gimbal { oracle_tilted } else { oracle_e },
+                    });
+                }
             }
         }
     }
@@ -248,6 +350,7 @@ fn row(job: &Job, photos: &std::path::Path, max_time: f64) -> anyhow::Result<Row
     let store = PhotoStore::open(photos)?;
     let r = fly_with(
         &job.scene,
+        job.style,
         job.strategy,
         job.detector,
         1,
@@ -262,6 +365,8 @@ fn row(job: &Job, photos: &std::path::Path, max_time: f64) -> anyhow::Result<Row
         detector: r.detector,
         mount: job.mount.name().into(),
         gimbal: job.gimbal,
+        vertical: job.vertical,
+        climb_m: r.end[2] - r.start[2],
         seed: 1,
         captured: r.captured,
         time_to_capture_s: r.time_to_capture_s,
@@ -304,7 +409,9 @@ pub fn run(
         .map(|(k, m, g)| {
             let mine: Vec<&Row> = rows
                 .iter()
-                .filter(|r| r.strategy == k.name() && r.mount == m.name() && r.gimbal == *g)
+                .filter(|r| {
+                    !r.vertical && r.strategy == k.name() && r.mount == m.name() && r.gimbal == *g
+                })
                 .collect();
             Summary {
                 strategy: k.name().into(),
@@ -324,7 +431,12 @@ pub fn run(
             }
         })
         .collect();
-    Ok(SearchReport { rows, summary })
+    let tilt = vec![tilt_summary(&rows, true), tilt_summary(&rows, false)];
+    Ok(SearchReport {
+        rows,
+        summary,
+        tilt,
+    })
 }
 
 /// The mount as the tables write it: `tilt` for a gimbal the servo tilts.
@@ -381,6 +493,26 @@ pub fn table(r: &SearchReport) -> String {
             s.median_time_to_capture_s
                 .map_or("-".into(), |t| format!("{t:.1}")),
             s.median_final_over_oracle
+        ));
+    }
+    out.push_str(
+        "\nservo with the gimbal (tilt) against by throttle alone (the camera stabilised)\n\
+         scenes    runs  throttle_s  tilt_s  ratio  climb_m throttle/tilt  tilt captured  tilt min final/oracle\n",
+    );
+    let secs = |t: Option<f64>| t.map_or("-".into(), |t| format!("{t:.2}"));
+    for t in &r.tilt {
+        out.push_str(&format!(
+            "{:<9} {:>4} {:>11} {:>7} {:>6} {:>8.2}/{:<11.2} {:>7}/{:<5} {:>22.3}\n",
+            t.scenes,
+            t.runs,
+            secs(t.throttle_s),
+            secs(t.tilt_s),
+            t.ratio.map_or("-".into(), |x| format!("{x:.2}")),
+            t.throttle_climb_m,
+            t.tilt_climb_m,
+            t.tilt_captured,
+            t.runs,
+            t.tilt_min_final_over_oracle
         ));
     }
     out.trim_end().to_string()

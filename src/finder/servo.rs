@@ -31,6 +31,10 @@ pub(crate) const TILT_DEADBAND_DEG: f64 = 0.5;
 /// next turn planned from what it sees (a frame taken on the way would plan the turn
 /// again).
 pub(crate) const TILT_ARRIVED_DEG: f64 = 1.0;
+/// Seconds the gimbal must have held still where it was asked to point before the next
+/// turn is planned: the observation in hand is of a frame taken a tick or two earlier,
+/// and one taken while it still turned would plan the turn again (it ping-ponged).
+pub(crate) const TILT_SETTLE_S: f64 = 0.1;
 /// A planned turn this small (degrees) still counts as holding the view.
 pub(crate) const FOLLOW_TURN_DEG: f64 = 4.0;
 /// Slower than this (m/s), with nothing planned, the drone holds the view: drag stops
@@ -108,6 +112,8 @@ pub struct Servo {
     tilt_target: Option<f64>,
     /// The gimbal's pitch at the best view seen.
     best_tilt: Option<f64>,
+    /// Seconds the gimbal has held still where it was asked to point.
+    tilt_still_for: f64,
 }
 
 impl Servo {
@@ -131,6 +137,7 @@ impl Servo {
             tilt_plan: 0.0,
             tilt_target: None,
             best_tilt: None,
+            tilt_still_for: 0.0,
         }
     }
 
@@ -194,6 +201,7 @@ impl Strategy for Servo {
 
     fn step(&mut self, view: &View) -> Decision {
         self.remember(view);
+        self.watch_tilt(view);
         let before = self.tilt_target;
         let d = self.stage_step(view);
         // The gimbal is pointed when the servo changes its mind, and only where there is

@@ -4,7 +4,7 @@
 use super::{
     plan_limits, Probe, Servo, Stage, BUFFETED_AFTER_S, COARSE_EVERY, COUNT_MEMORY, DEADBAND,
     FOLLOW_TURN_DEG, HOLDING_SPEED, MAX_PROBE_S, MAX_REFINE_S, MAX_SERVO_S, MIN_GAIN, RECENT,
-    RETURN_MARGIN, SETTLE_S, TILT_ARRIVED_DEG, TILT_DEADBAND_DEG,
+    RETURN_MARGIN, SETTLE_S, TILT_ARRIVED_DEG, TILT_DEADBAND_DEG, TILT_SETTLE_S,
 };
 use crate::compose::Layout;
 use crate::drone::{Pose, Stick};
@@ -119,6 +119,9 @@ impl Servo {
                 (view.move_inside(mv), by)
             };
             self.plan = Some((mv, value));
+            if std::env::var_os("SKYFRAME_DEBUG_TILT").is_some() {
+                eprintln!("t {:.2} pitch {:?} target {:?} plan {:?} by {:.2} value {:.4} stay {:.4} e {:.4}", view.t, view.gimbal.map(|g| g.pitch_deg), self.tilt_target, mv, by, value, stay, view.score.e);
+            }
             self.tilt_plan = by;
             self.plans += 1;
             self.point(view);
@@ -132,11 +135,24 @@ impl Servo {
         let Some(g) = view.gimbal else {
             return;
         };
+        if self.tilt_still_for >= TILT_SETTLE_S && self.tilt_plan.abs() > TILT_DEADBAND_DEG {
+            self.tilt_target = Some(g.clamp(g.pitch_deg + self.tilt_plan));
+        }
+    }
+
+    /// Counts the time the gimbal has held still where it was asked to point.
+    pub(super) fn watch_tilt(&mut self, view: &View) {
+        let Some(g) = view.gimbal else {
+            self.tilt_still_for = 0.0;
+            return;
+        };
         let arrived = self
             .tilt_target
             .is_none_or(|t| (t - g.pitch_deg).abs() <= TILT_ARRIVED_DEG);
-        if arrived && self.tilt_plan.abs() > TILT_DEADBAND_DEG {
-            self.tilt_target = Some(g.clamp(g.pitch_deg + self.tilt_plan));
+        if arrived {
+            self.tilt_still_for += view.dt;
+        } else {
+            self.tilt_still_for = 0.0;
         }
     }
 

@@ -158,7 +158,7 @@ impl FlightCore {
             max_climb: self.cfg.max_climb,
             max_yaw_rate: self.cfg.max_yaw_rate,
             fence: self.status.fence(),
-            gimbal: self.gimbal.view(),
+            gimbal: self.gimbal.view(self.sight.frame().map(|f| f.t)),
         }
     }
 

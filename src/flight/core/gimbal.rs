@@ -28,12 +28,24 @@ pub(super) struct GimbalWatch {
     answered: bool,
     /// The pitch asked of it, degrees.
     commanded: Option<f64>,
+    /// The reported pitch over the last `HISTORY_S`: (link time, degrees).
+    history: std::collections::VecDeque<(f64, f64)>,
 }
 
+/// Seconds of reported pitch kept, to tell where the gimbal pointed when a frame was
+/// taken (vision answers a few frames late).
+const HISTORY_S: f64 = 2.0;
+
 impl GimbalWatch {
-    /// Takes this tick's report of the gimbal (the telemetry's); a line for the event
-    /// log when the gimbal stops or starts answering.
-    pub fn update(&mut self, report: Option<GimbalReport>) -> Option<String> {
+    /// Takes this tick's report of the gimbal (the telemetry's) at link time `now`; a
+    /// line for the event log when the gimbal stops or starts answering.
+    pub fn update(&mut self, report: Option<GimbalReport>, now: f64) -> Option<String> {
+        if let Some(p) = report.and_then(|g| g.pitch_deg) {
+            self.history.push_back((now, p));
+            while self.history.front().is_some_and(|(t, _)| *t < now - HISTORY_S) {
+                self.history.pop_front();
+            }
+        }
         let Some(g) = report else {
             // No gimbal (or none found yet): nothing to say unless one was in use.
             let was = self.usable.take();
@@ -80,11 +92,20 @@ impl GimbalWatch {
         said
     }
 
-    /// The gimbal as a strategy sees it, while it answers.
-    pub fn view(&self) -> Option<GimbalView> {
+    /// The gimbal as a strategy sees it, while it answers: its pitch when the frame of
+    /// link time `frame_t` was taken (the newest report without one).
+    pub fn view(&self, frame_t: Option<f64>) -> Option<GimbalView> {
         let g = self.usable?;
+        let now = g.pitch_deg?;
+        let then = frame_t.and_then(|t| {
+            self.history
+                .iter()
+                .rev()
+                .find(|(at, _)| *at <= t + 1e-9)
+                .map(|(_, p)| *p)
+        });
         Some(GimbalView {
-            pitch_deg: g.pitch_deg?,
+            pitch_deg: then.unwrap_or(now),
             range_deg: (g.pitch_min_deg, g.pitch_max_deg),
             commanded_deg: self.commanded,
         })
@@ -124,7 +145,7 @@ impl super::FlightCore {
     /// stops or starts answering.
     pub(super) fn watch_gimbal(&mut self) {
         let report = self.telemetry.and_then(|t| t.vehicle).and_then(|v| v.gimbal);
-        if let Some(said) = self.gimbal.update(report) {
+        if let Some(said) = self.gimbal.update(report, self.link.now()) {
             self.event(EventKind::Warning, said);
         }
     }
@@ -142,7 +163,7 @@ impl super::FlightCore {
     /// Tilts the gimbal by hand by `step_deg` (positive up) from where it was asked to
     /// point (or where it points); false when there is no gimbal that answers.
     pub(super) fn tilt_by_hand(&mut self, step_deg: f64) -> bool {
-        let Some(view) = self.gimbal.view() else {
+        let Some(view) = self.gimbal.view(None) else {
             return false;
         };
         let from = view.commanded_deg.unwrap_or(view.pitch_deg);
@@ -180,17 +201,26 @@ mod tests {
     #[test]
     fn a_silent_gimbal_is_left_alone_with_one_event_and_taken_back_when_it_answers() {
         let mut w = GimbalWatch::default();
-        assert_eq!(w.update(Some(gimbal(0.1))), None);
-        assert_eq!(w.view().unwrap().pitch_deg, -10.0);
+        assert_eq!(w.update(Some(gimbal(0.1)), 0.0), None);
+        assert_eq!(w.view(None).unwrap().pitch_deg, -10.0);
+        // Where it pointed when a frame was taken, not where it points now.
+        let moved = GimbalReport {
+            pitch_deg: Some(-14.0),
+            ..gimbal(0.1)
+        };
+        w.update(Some(moved), 0.5);
+        assert_eq!(w.view(Some(0.2)).unwrap().pitch_deg, -10.0);
+        assert_eq!(w.view(Some(0.5)).unwrap().pitch_deg, -14.0);
+        assert_eq!(w.view(None).unwrap().pitch_deg, -14.0);
         assert_eq!(w.ask(-120.0), Some(-90.0), "clamped to the range");
         assert_eq!(w.ask(f64::NAN), None, "not a number: nothing asked");
         assert_eq!(w.holding(), Some(-90.0));
-        let said = w.update(Some(gimbal(1.5))).unwrap();
+        let said = w.update(Some(gimbal(1.5)), 0.0).unwrap();
         assert!(said.contains("stopped answering") && said.contains("throttle only"));
-        assert_eq!(w.view(), None);
+        assert_eq!(w.view(None), None);
         assert_eq!((w.holding(), w.ask(0.0)), (None, None), "no more commands");
-        assert_eq!(w.update(Some(gimbal(2.5))), None, "said once");
-        let back = w.update(Some(gimbal(0.0))).unwrap();
+        assert_eq!(w.update(Some(gimbal(2.5)), 0.0), None, "said once");
+        let back = w.update(Some(gimbal(0.0)), 0.0).unwrap();
         assert!(back.contains("answers again"), "{back}");
         assert_eq!(w.holding(), Some(-90.0));
     }
@@ -202,21 +232,21 @@ mod tests {
             ours: false,
             ..gimbal(0.1)
         };
-        let said = w.update(Some(theirs)).unwrap();
+        let said = w.update(Some(theirs), 0.0).unwrap();
         assert!(said.contains("another station"), "{said}");
-        assert_eq!((w.view(), w.ask(-20.0)), (None, None));
+        assert_eq!((w.view(None), w.ask(-20.0)), (None, None));
         // Nobody's: anyone may point it (the link then takes control).
         let free = GimbalReport {
             ours: false,
             controlled: false,
             ..gimbal(0.1)
         };
-        assert!(w.update(Some(free)).is_some());
+        assert!(w.update(Some(free), 0.0).is_some());
         assert_eq!(w.ask(-20.0), Some(-20.0));
         // No gimbal reported at all (a body-mounted camera): nothing said, nothing asked.
         let mut none = GimbalWatch::default();
-        assert_eq!(none.update(None), None);
-        assert_eq!(none.update(None), None);
+        assert_eq!(none.update(None, 0.0), None);
+        assert_eq!(none.update(None, 0.0), None);
         assert_eq!(none.ask(0.0), None);
     }
 }
