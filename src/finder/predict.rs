@@ -304,8 +304,10 @@ impl TiltRange {
 
 /// The best move with the gimbal's turn (degrees, 0 without a gimbal), and its value.
 /// With a gimbal the coarse grid places the subjects vertically by tilt, at the height
-/// the drone holds, and the pattern search tries the tilt before the climb: the height
-/// changes only where the tilt cannot reach (or where climbing is worth its higher cost).
+/// the drone holds (climbing only where the tilt cannot reach), and the pattern search
+/// tries the tilt before the climb, which costs more: the height changes only where the
+/// tilt cannot reach, or where the view from another height is better (a group's faces
+/// line up from their own height, which no tilt gives).
 /// Without one it is the four-axis plan exactly.
 pub fn plan_tilted(
     layout: &Layout,
@@ -338,10 +340,15 @@ pub fn plan_tilted(
             for iy in -7..=7 {
                 for ifw in -4..=4 {
                     // With a gimbal the grid's vertical axis is the tilt, 3 degrees a
-                    // step, at the height the drone holds.
+                    // step, at the height the drone holds; the height where the tilt
+                    // cannot reach that far.
                     let (dz, by) = match gimbal {
                         None => (0.2 * iz as f64, 0.0),
-                        Some(_) => (0.0, 3.0 * iz as f64),
+                        Some(g) => {
+                            let by = 3.0 * iz as f64;
+                            let reached = (g.clamp(by) - by).abs() < 1e-9;
+                            (if reached { 0.0 } else { 0.2 * iz as f64 }, by)
+                        }
                     };
                     let (m, by) = clamp([dz, 0.0, 5.0 * iy as f64, 0.5 * ifw as f64], by);
                     let e = eval(m, by);
@@ -513,5 +520,92 @@ mod tests {
             let a = s.anchor.unwrap();
             assert!((0.0..=1280.0).contains(&a.x), "{mv:?}: {a:?}");
         }
+    }
+
+    #[test]
+    fn a_tilt_moves_subjects_vertically_by_focal_tan_and_is_undone_by_the_opposite_tilt() {
+        let l = Layout {
+            width: 1280.0,
+            height: 720.0,
+            subjects: vec![person_at(640.0, 360.0, 60.0)],
+            lines: vec![Segment::new(100.0, 500.0, 1100.0, 500.0)],
+        };
+        let c = cam();
+        let up = Tilt {
+            from_deg: 0.0,
+            by_deg: 10.0,
+        };
+        let after = predict_tilted(&l, &c, [0.0; 4], Some(up)).unwrap();
+        let a = after.subjects[0].anchor.unwrap();
+        let was = l.subjects[0].anchor_or_center();
+        // A pitch up moves what is in view down the frame, by focal * tan near the centre
+        // (and the same whatever its depth: a far line moves as much).
+        let want = c.focal * (((was.y - 360.0) / c.focal).atan() + 10f64.to_radians()).tan() + 360.0;
+        assert!((a.y - want).abs() < 0.5, "{} vs {want}", a.y);
+        assert!((a.x - was.x).abs() < 1e-6, "a tilt is vertical only");
+        assert!(after.lines[0].y1 > 500.0 + c.focal * 0.1, "{:?}", after.lines[0]);
+        // From the tilted camera, tilting back restores the view.
+        let back = Tilt {
+            from_deg: 10.0,
+            by_deg: -10.0,
+        };
+        let again = predict_tilted(&after, &c, [0.0; 4], Some(back)).unwrap();
+        let b = again.subjects[0].anchor.unwrap();
+        assert!((b.y - was.y).abs() < 0.5 && (b.x - was.x).abs() < 0.5, "{b:?} vs {was:?}");
+        // No tilt: exactly the four-axis prediction.
+        let level = Tilt {
+            from_deg: 0.0,
+            by_deg: 0.0,
+        };
+        let same = predict_tilted(&l, &c, [0.2, 0.1, 5.0, 0.3], Some(level)).unwrap();
+        let plain = predict(&l, &c, [0.2, 0.1, 5.0, 0.3]).unwrap();
+        let (p, q) = (same.subjects[0].anchor.unwrap(), plain.subjects[0].anchor.unwrap());
+        assert!((p.x - q.x).abs() < 1e-9 && (p.y - q.y).abs() < 1e-9);
+    }
+
+    #[test]
+    fn with_a_gimbal_the_plan_places_the_subject_by_tilt_and_climbs_only_past_its_range() {
+        // A face low in the frame: single-thirds wants it on the upper third.
+        let l = Layout {
+            width: 1280.0,
+            height: 720.0,
+            subjects: vec![person_at(853.0, 480.0, 50.0)],
+            lines: vec![],
+        };
+        let style = Style::builtin("single-thirds").unwrap();
+        let c = cam();
+        let (fixed, _) = plan(&l, &style, &c, limits(), None, true);
+        assert!(fixed[0] < -0.2, "without a gimbal it descends: {fixed:?}");
+        let free = TiltRange {
+            at_deg: -8.0,
+            range_deg: (-90.0, 30.0),
+        };
+        let (mv, by, e) = plan_tilted(&l, &style, &c, limits(), None, true, Some(free));
+        assert!(
+            mv[0].abs() < fixed[0].abs() / 2.0,
+            "the tilt does most of it: {mv:?} against {fixed:?}"
+        );
+        assert!(by < -3.0, "it tilts down: {by}");
+        assert!(e > 0.95, "{e}");
+        let after = predict_tilted(
+            &l,
+            &c,
+            mv,
+            Some(Tilt {
+                from_deg: -8.0,
+                by_deg: by,
+            }),
+        )
+        .unwrap();
+        let (y, was) = (after.subjects[0].face.unwrap().y, l.subjects[0].face.unwrap().y);
+        assert!(y < was - 10.0, "the face is raised up the frame: {was} -> {y}");
+        // At the lower end of its range already: the tilt cannot reach, so it descends.
+        let stuck = TiltRange {
+            at_deg: -8.0,
+            range_deg: (-8.0, 30.0),
+        };
+        let (mv, by, _) = plan_tilted(&l, &style, &c, limits(), None, true, Some(stuck));
+        assert!(by.abs() < 1.0, "no more than a nudge of the tilt: {by}");
+        assert!(mv[0] < -0.2, "throttle where the tilt cannot reach: {mv:?}");
     }
 }

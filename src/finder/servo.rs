@@ -34,7 +34,7 @@ pub(crate) const TILT_ARRIVED_DEG: f64 = 1.0;
 /// Seconds the gimbal must have held still where it was asked to point before the next
 /// turn is planned: the observation in hand is of a frame taken a tick or two earlier,
 /// and one taken while it still turned would plan the turn again (it ping-ponged).
-pub(crate) const TILT_SETTLE_S: f64 = 0.1;
+pub(crate) const TILT_SETTLE_S: f64 = 0.05;
 /// A planned turn this small (degrees) still counts as holding the view.
 pub(crate) const FOLLOW_TURN_DEG: f64 = 4.0;
 /// Slower than this (m/s), with nothing planned, the drone holds the view: drag stops

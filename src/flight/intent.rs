@@ -26,6 +26,9 @@ pub enum Intent {
     SetStrategy(StrategyKind),
     /// A manual stick (held for a short while, then hover).
     Manual(Stick),
+    /// Tilt the camera's gimbal by hand by this many degrees (positive up) and hold it
+    /// there: manual input, as a stick is.
+    Tilt(f64),
     /// Abort to manual: hover now, leave auto.
     Abort,
     /// Save a photo of the current frame now.
@@ -57,6 +60,7 @@ impl std::fmt::Debug for Intent {
             Intent::SetStyle(s) => write!(f, "SetStyle({:?})", s.name),
             Intent::SetStrategy(k) => write!(f, "SetStrategy({k:?})"),
             Intent::Manual(s) => write!(f, "Manual({s:?})"),
+            Intent::Tilt(d) => write!(f, "Tilt({d:+.1})"),
             Intent::Abort => f.write_str("Abort"),
             Intent::Capture => f.write_str("Capture"),
             Intent::Coach(on) => write!(f, "Coach({on})"),

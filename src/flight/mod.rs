@@ -40,4 +40,4 @@ pub use crate::finder::coach::Advice;
 pub use events::{Event, EventKind};
 pub use intent::Intent;
 pub use mode::{Mode, Phase};
-pub use snapshot::Snapshot;
+pub use snapshot::{Snapshot, TiltShown};

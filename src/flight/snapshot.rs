@@ -97,6 +97,19 @@ pub struct Snapshot {
     pub coaching: bool,
     /// The view finder's advice, while coaching is on and the operator flies by hand.
     pub advice: Option<Arc<Advice>>,
+    /// The camera's gimbal tilt, where the vehicle reports a gimbal.
+    pub tilt: Option<TiltShown>,
+}
+
+/// The gimbal's tilt as the Search panel shows it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TiltShown {
+    /// The pitch last asked of it, degrees, positive up.
+    pub asked_deg: Option<f64>,
+    /// The pitch it reports, degrees, positive up.
+    pub pitch_deg: Option<f64>,
+    /// Whether it answers (else the servo places the view by throttle only).
+    pub answering: bool,
 }
 
 impl Snapshot {

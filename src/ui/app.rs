@@ -12,6 +12,9 @@ use crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
 use std::collections::VecDeque;
 use std::path::PathBuf;
 
+/// How far one press of a tilt key turns the gimbal, degrees.
+pub const TILT_PRESS_DEG: f64 = 5.0;
+
 /// Seconds of E the chart keeps.
 pub(crate) const HISTORY_S: f64 = 60.0;
 
@@ -205,6 +208,7 @@ impl App {
             Action::Stick(axis, sign) => vec![Intent::Manual(
                 Stick::HOVER.with(axis, self.press_stick * sign.value()),
             )],
+            Action::Tilt(sign) => vec![Intent::Tilt(TILT_PRESS_DEG * sign.value())],
             Action::Capture => vec![Intent::Capture],
             Action::Record => {
                 if self.snap.recording.is_some() {

@@ -28,6 +28,8 @@ pub enum Action {
     Abort,
     /// A manual press on one axis, one way.
     Stick(Axis, Sign),
+    /// Tilt the camera's gimbal by hand, up (`Plus`) or down.
+    Tilt(Sign),
     /// Save a photo now.
     Capture,
     /// Start or stop recording.
@@ -179,6 +181,18 @@ const DEFAULTS: &[(&str, &str, Action, &[&str])] = &[
         "yaw right",
         Action::Stick(Axis::Yaw, Sign::Plus),
         &["Right"],
+    ),
+    (
+        "tilt_up",
+        "tilt the gimbal up 5°",
+        Action::Tilt(Sign::Plus),
+        &["]"],
+    ),
+    (
+        "tilt_down",
+        "tilt the gimbal down 5°",
+        Action::Tilt(Sign::Minus),
+        &["["],
     ),
     ("capture", "capture a photo now", Action::Capture, &["c"]),
     ("record", "start / stop recording", Action::Record, &["r"]),
@@ -406,7 +420,8 @@ pub(crate) fn relevant(action: Action, mode: Mode) -> bool {
         Action::Stick(..) => matches!(mode, Mode::Manual | Mode::Auto),
         Action::Photos => mode == Mode::Disarmed,
         Action::Coach => mode == Mode::Manual,
-        Action::Style(_) | Action::Strategy | Action::Preview => false,
+        // The tilt keys are in the help, not the footer: most drones have no gimbal.
+        Action::Style(_) | Action::Strategy | Action::Preview | Action::Tilt(_) => false,
     }
 }
 

@@ -129,3 +129,87 @@ fn an_excellent_view_is_captured_without_a_look() {
     assert!(furthest < 3.0, "turned {furthest} degrees");
     assert!(e >= PROBE_BELOW, "E {e}");
 }
+
+/// A subject seen by a camera on a pitch gimbal at `pitch` degrees (positive up), from
+/// a drone at height `z`: its face sinks down the frame as the camera or the drone rises.
+fn gimballed_layout(cam: &CameraModel, pitch: f64, z: f64) -> Layout {
+    // The face 3 m ahead, 1 m above the camera at z = 0.
+    let (d, up) = (3.0, 1.0 - z);
+    let angle = (up / d).atan() - pitch.to_radians();
+    let v = H / 2.0 - cam.focal * angle.tan();
+    let face = cam.focal * 0.2 / d;
+    let u = W * 2.0 / 3.0;
+    let face_box = Rect::new(u - face / 2.0, v - face / 2.0, face, face);
+    Layout {
+        width: W,
+        height: H,
+        subjects: vec![crate::vision::body::person_from_face(face_box, W, H).unwrap()],
+        lines: vec![],
+    }
+}
+
+/// Flies the servo on a gimballed camera (when `gimbal`) that turns at 60 degrees a
+/// second; the height and pitch it ends at, and the throttle it used.
+fn fly_gimballed(gimbal: bool) -> (f64, f64, f64, bool) {
+    let style = Style::builtin("single-thirds").unwrap();
+    let cam = CameraModel::new(W, H, 80.0);
+    let mut servo = Servo::new(SearchParams::default());
+    let (mut z, mut pitch, mut target) = (0.0, 0.0, None::<f64>);
+    let mut throttle = 0.0;
+    for tick in 0..30 * 20 {
+        let layout = gimballed_layout(&cam, pitch, z);
+        let sc = score(&layout, &style);
+        let view = View {
+            t: tick as f64 / 30.0,
+            dt: 1.0 / 30.0,
+            layout: Some(&layout),
+            score: sc,
+            style: &style,
+            pose: Pose {
+                z: 1.5 + z,
+                ..Pose::default()
+            },
+            velocity: [0.0; 3],
+            camera: cam,
+            top_speed: 2.0,
+            max_climb: 0.7,
+            max_yaw_rate: 90.0,
+            fence: Fence::new(None, 10.0, 30.0),
+            gimbal: gimbal.then_some(crate::finder::GimbalView {
+                pitch_deg: pitch,
+                range_deg: (-90.0, 30.0),
+                commanded_deg: target,
+            }),
+        };
+        let d = servo.step(&view);
+        if !gimbal {
+            assert_eq!(d.gimbal_pitch_deg, None, "no gimbal: never pointed");
+        }
+        if d.converged {
+            return (z, pitch, throttle, true);
+        }
+        if let Some(p) = d.gimbal_pitch_deg {
+            assert!((-90.0..=30.0).contains(&p), "clamped: {p}");
+            target = Some(p);
+        }
+        if let Some(t) = target {
+            pitch += (t - pitch).clamp(-2.0, 2.0);
+        }
+        z += d.stick.throttle * 0.7 / 30.0;
+        throttle += d.stick.throttle.abs() / 30.0;
+    }
+    (z, pitch, throttle, false)
+}
+
+#[test]
+fn with_a_gimbal_the_servo_places_the_subject_by_tilt_not_throttle() {
+    let (z, pitch, throttle, done) = fly_gimballed(false);
+    assert!(done, "throttle alone converges");
+    assert!(z > 0.3 && pitch == 0.0, "it climbed {z} m");
+    assert!(throttle > 0.3, "{throttle}");
+    let (zt, pitch_t, throttle_t, done_t) = fly_gimballed(true);
+    assert!(done_t, "with the gimbal it converges");
+    assert!(pitch_t > 4.0, "it tilted up: {pitch_t}");
+    assert!(zt.abs() < 0.05, "it held its height: {zt}");
+    assert!(throttle_t < 0.2 * throttle, "throttle {throttle_t} against {throttle}");
+}

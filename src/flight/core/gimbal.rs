@@ -5,8 +5,10 @@
 //! the servo places the view by throttle only until it answers again.
 
 use crate::drone::{GimbalReport, GIMBAL_SILENT_AFTER_S};
+use super::Refusal;
 use crate::finder::GimbalView;
 use crate::flight::events::EventKind;
+use crate::flight::snapshot::TiltShown;
 
 /// Why a gimbal the vehicle has is not used.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -129,14 +131,14 @@ impl GimbalWatch {
         self.commanded = None;
     }
 
-    /// The pitch last asked for, whether or not it answers (for the screen).
-    pub fn commanded(&self) -> Option<f64> {
-        self.commanded
-    }
-
-    /// The reported pitch now, where a gimbal is reported.
-    pub fn reported(&self) -> Option<f64> {
-        self.usable.and_then(|g| g.pitch_deg)
+    /// The tilt for the screen, where the vehicle reports a gimbal.
+    pub fn shown(&self) -> Option<TiltShown> {
+        let present = self.usable.is_some() || self.out.is_some();
+        present.then(|| TiltShown {
+            asked_deg: self.commanded,
+            pitch_deg: self.usable.and_then(|g| g.pitch_deg),
+            answering: self.usable.is_some(),
+        })
     }
 }
 
@@ -161,24 +163,27 @@ impl super::FlightCore {
     }
 
     /// Tilts the gimbal by hand by `step_deg` (positive up) from where it was asked to
-    /// point (or where it points); false when there is no gimbal that answers.
-    pub(super) fn tilt_by_hand(&mut self, step_deg: f64) -> bool {
+    /// point (or where it points), clamped to its range: manual input, so auto is left
+    /// as for a stick.
+    pub(super) fn tilt_by_hand(&mut self, step_deg: f64) -> Result<(), Refusal> {
         let Some(view) = self.gimbal.view(None) else {
-            return false;
+            return Err(Refusal::NoGimbal);
         };
+        if !step_deg.is_finite() {
+            return Err(Refusal::NoGimbal);
+        }
+        self.leave_auto("manual tilt");
         let from = view.commanded_deg.unwrap_or(view.pitch_deg);
-        self.gimbal.ask(from + step_deg).is_some()
+        // One press moves the tilt at most a tenth of the range.
+        let most = (view.range_deg.1 - view.range_deg.0) / 10.0;
+        self.gimbal.ask(from + step_deg.clamp(-most, most));
+        Ok(())
     }
 
     /// The link would not point the gimbal: said once, and nothing more is asked.
     fn gimbal_refused(&mut self, why: &str) {
         self.gimbal.forget();
         self.event(EventKind::Error, format!("gimbal not pointed: {why}"));
-    }
-
-    /// The gimbal's pitch, asked and reported, for the screen.
-    pub(super) fn gimbal_pitch(&self) -> (Option<f64>, Option<f64>) {
-        (self.gimbal.commanded(), self.gimbal.reported())
     }
 }
 

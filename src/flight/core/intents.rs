@@ -29,6 +29,7 @@ impl FlightCore {
                 | Intent::StopAuto
                 | Intent::Land
                 | Intent::Manual(_)
+                | Intent::Tilt(_)
                 | Intent::Emergency
                 | Intent::OperatorLost
         );
@@ -57,6 +58,7 @@ impl FlightCore {
                 Ok(())
             }
             Intent::Manual(stick) => self.manual_stick(stick),
+            Intent::Tilt(step) => self.tilt_by_hand(step),
             Intent::SetStyle(style) => {
                 self.set_style(style);
                 Ok(())

@@ -76,6 +76,7 @@ impl FlightCore {
             placed: self.guide.placed(),
             coaching: self.guide.coaching(),
             advice: self.guide.advice(),
+            tilt: self.gimbal.shown(),
         };
         self.snapshot.send_replace(Arc::new(snap));
     }

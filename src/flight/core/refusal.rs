@@ -77,6 +77,9 @@ pub enum Refusal {
     /// A capture before any frame came.
     #[error("no frame yet: nothing captured")]
     NoFrame,
+    /// A tilt by hand with no gimbal that answers.
+    #[error("no gimbal to tilt: this camera is fixed, or its gimbal does not answer")]
+    NoGimbal,
 }
 
 /// How long the drone has been silent, in words.

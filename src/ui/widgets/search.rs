@@ -44,6 +44,9 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) {
         }
         lines.push(Line::from(spans));
     }
+    if let Some(t) = s.tilt {
+        lines.push(tilt_line(t, p));
+    }
     if let Some((e, pose)) = d.best {
         lines.push(Line::from(vec![
             Span::styled("best ", p.dim()),
@@ -96,4 +99,21 @@ pub fn draw(f: &mut Frame, area: Rect, app: &App, p: &Palette, compact: bool) {
         }
     }
     f.render_widget(Paragraph::new(lines).block(panel("Search", p)), area);
+}
+
+/// The gimbal's tilt: asked and reported, or that it does not answer.
+fn tilt_line(t: crate::flight::TiltShown, p: &Palette) -> Line<'static> {
+    let deg = |d: Option<f64>| d.map_or("-".to_string(), |d| format!("{d:+.1}°"));
+    let mut spans = vec![
+        Span::styled("tilt ", p.dim()),
+        Span::styled(format!("asked {} ", deg(t.asked_deg)), p.text()),
+        Span::styled(format!("at {}", deg(t.pitch_deg)), p.accent()),
+    ];
+    if !t.answering {
+        spans.push(Span::styled(
+            "  gimbal not answering: throttle only",
+            p.warn(),
+        ));
+    }
+    Line::from(spans)
 }
