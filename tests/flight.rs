@@ -1030,3 +1030,129 @@ fn coaching_never_flies_and_an_operator_who_follows_it_comes_to_hold_here_at_a_b
     tick(&mut core);
     assert!(advice(&core).is_none());
 }
+
+/// The portrait started 0.6 m below its own start: its best view needs a vertical move.
+fn portrait_low(gimbal: bool) -> SimFlight {
+    let mut f = flight(
+        scene("portrait"),
+        "single-thirds",
+        StrategyKind::Servo,
+        Detector::Truth,
+    );
+    let mut start = f.scene.start;
+    start.z -= 0.6;
+    f.start = Some(start);
+    f.tuning.gimbal.simulated = gimbal;
+    f
+}
+
+/// A core on `f`'s simulator, with the sticks and gimbal pitches it sends.
+fn pointing_core(f: &SimFlight) -> (FlightCore, Sent, support::spy::Pointed) {
+    let sim = SimLink::new(f.scene.clone(), setup::sim_options(f)).unwrap();
+    let truth = sim.truth_source();
+    let (spy, sent, pointed) = Spy::pointing(Box::new(sim));
+    (
+        setup::core_on(f, Box::new(spy), truth).unwrap(),
+        sent,
+        pointed,
+    )
+}
+
+/// Flies `core` until the search converges (at most 60 s), and two seconds on: the
+/// height change from the start of the search to convergence, and the throttle flown
+/// (stick seconds).
+fn search_to_capture(core: &mut FlightCore, sent: &Sent) -> (f64, f64) {
+    core.handle(Intent::Arm);
+    core.handle(Intent::TakeOff);
+    let mut from: Option<(f64, usize)> = None;
+    for _ in 0..30 * 60 {
+        tick(core);
+        if core.mode() == Mode::Manual && from.is_none() {
+            core.handle(Intent::StartAuto);
+            from = Some((core.pose().z, sent.lock().unwrap().len()));
+        }
+        if core.events().iter().any(|e| e.kind == EventKind::Converged) {
+            let (z0, i0) = from.unwrap();
+            let throttle: f64 = sent.lock().unwrap()[i0..]
+                .iter()
+                .map(|s| s.throttle.abs() / 30.0)
+                .sum();
+            let climb = core.pose().z - z0;
+            for _ in 0..60 {
+                tick(core);
+            }
+            return (climb, throttle);
+        }
+    }
+    panic!("no capture: {:?}", core.events());
+}
+
+#[test]
+fn with_the_simulator_s_gimbal_the_servo_reaches_a_view_above_it_by_tilt_with_less_throttle() {
+    let (mut fixed, sent, pointed) = pointing_core(&portrait_low(false));
+    let (climb, throttle) = search_to_capture(&mut fixed, &sent);
+    assert!(pointed.lock().unwrap().is_empty(), "no gimbal: never pointed");
+    let (mut tilted, sent_t, pointed_t) = pointing_core(&portrait_low(true));
+    let (climb_t, throttle_t) = search_to_capture(&mut tilted, &sent_t);
+    let pitches = pointed_t.lock().unwrap().clone();
+    assert!(!pitches.is_empty(), "the gimbal was pointed");
+    assert!(
+        pitches.iter().all(|(_, p)| (-90.0..=30.0).contains(p)),
+        "every tilt within the range"
+    );
+    // The scene's camera looks 8 degrees down; started low, the servo tilts it up.
+    let last = pitches.last().unwrap().1;
+    assert!(last > -8.0 + 2.0, "tilted up: {last}");
+    assert!(
+        climb_t.abs() < climb.abs() / 2.0,
+        "height change {climb_t:.2} m with the gimbal against {climb:.2} m"
+    );
+    assert!(
+        throttle_t < throttle / 2.0,
+        "throttle {throttle_t:.2} against {throttle:.2}"
+    );
+}
+
+#[test]
+fn a_gimbal_that_goes_silent_is_said_in_the_log_and_never_pointed_again() {
+    let mut f = portrait_low(true);
+    f.faults = skyframe::sim::faults::FaultPlan(vec!["gimbal-silence@1.5".parse().unwrap()]);
+    let (mut core, sent, pointed) = pointing_core(&f);
+    let (_, _) = search_to_capture(&mut core, &sent);
+    let said = core
+        .events()
+        .iter()
+        .find(|e| e.kind == EventKind::Warning && e.detail.contains("gimbal stopped answering"))
+        .unwrap_or_else(|| panic!("no event: {:#?}", core.events()))
+        .clone();
+    assert!(said.detail.contains("throttle only"), "{}", said.detail);
+    // Silent from 1.5 s after take-off, mid-search, said within a second and a bit of
+    // that (its last attitude ages past 1 s); not one tilt asked for after it, and the
+    // search ends by throttle.
+    let took_off = core
+        .events()
+        .iter()
+        .find(|e| e.kind == EventKind::Takeoff)
+        .unwrap()
+        .t;
+    assert!(said.t - took_off < 1.5 + 1.3, "{} after take-off", said.t - took_off);
+    let converged = core
+        .events()
+        .iter()
+        .find(|e| e.kind == EventKind::Converged)
+        .unwrap()
+        .t;
+    assert!(said.t < converged, "said mid-search: {} vs {converged}", said.t);
+    assert!(
+        pointed.lock().unwrap().iter().any(|(t, _)| *t < said.t),
+        "it tilted before"
+    );
+    let late: Vec<_> = pointed
+        .lock()
+        .unwrap()
+        .iter()
+        .filter(|(t, _)| *t > said.t)
+        .copied()
+        .collect();
+    assert!(late.is_empty(), "pointed after it fell silent: {late:?}");
+}

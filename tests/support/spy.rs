@@ -7,22 +7,35 @@ use std::sync::{Arc, Mutex};
 /// Every stick sent, in order.
 pub type Sent = Arc<Mutex<Vec<Stick>>>;
 
-/// Wraps a link and notes each `send`.
+/// Every gimbal pitch the core asked for: (link time, degrees).
+pub type Pointed = Arc<Mutex<Vec<(f64, f64)>>>;
+
+/// Wraps a link and notes each `send` and `point_gimbal`.
 pub struct Spy {
     inner: Box<dyn Link>,
     sent: Sent,
+    pointed: Pointed,
 }
 
 impl Spy {
     /// A spy on `inner`, and the list it fills.
     pub fn on(inner: Box<dyn Link>) -> (Spy, Sent) {
-        let sent = Sent::default();
+        let (spy, sent, _) = Spy::pointing(inner);
+        (spy, sent)
+    }
+
+    /// A spy on `inner`, with the sticks and the gimbal pitches it notes.
+    #[allow(dead_code)]
+    pub fn pointing(inner: Box<dyn Link>) -> (Spy, Sent, Pointed) {
+        let (sent, pointed) = (Sent::default(), Pointed::default());
         (
             Spy {
                 inner,
                 sent: sent.clone(),
+                pointed: pointed.clone(),
             },
             sent,
+            pointed,
         )
     }
 }
@@ -61,5 +74,10 @@ impl Link for Spy {
     }
     fn take_note(&mut self) -> Option<skyframe::link::LinkNote> {
         self.inner.take_note()
+    }
+    fn point_gimbal(&mut self, pitch_deg: f64) -> Result<(), LinkError> {
+        let t = self.inner.now();
+        self.pointed.lock().unwrap().push((t, pitch_deg));
+        self.inner.point_gimbal(pitch_deg)
     }
 }
