@@ -240,7 +240,8 @@ fn mavlink_missions_over_loopback_with_ardupilot_and_px4_modes() {
         assert_eq!(vehicle["fix"], "fix3d", "{protocol}: {vehicle}");
         assert_eq!(vehicle["satellites"], 14, "{protocol}: {vehicle}");
         // Its gimbal, found from the device's heartbeat and the manager's information:
-        // its range, and its pitch where the scene's camera looks (8 degrees down).
+        // its range; the station took its control, and the servo tilted it away from
+        // where the scene's camera looked (8 degrees down).
         let gimbal = &vehicle["gimbal"];
         assert_eq!(
             gimbal["pitch_min_deg"].as_f64().map(f64::round),
@@ -253,10 +254,14 @@ fn mavlink_missions_over_loopback_with_ardupilot_and_px4_modes() {
             "{protocol}: {vehicle}"
         );
         let pitch = gimbal["pitch_deg"].as_f64().expect("the gimbal's attitude");
-        assert!((pitch + 8.0).abs() < 0.5, "{protocol}: {vehicle}");
+        assert!(
+            (pitch + 8.0).abs() > 0.5 && (-90.0..=30.0).contains(&pitch),
+            "{protocol}: the gimbal followed the station: {vehicle}"
+        );
         assert_eq!(
-            gimbal["controlled"], false,
-            "{protocol}: nobody took it: {vehicle}"
+            (&gimbal["controlled"], &gimbal["ours"]),
+            (&serde_json::json!(true), &serde_json::json!(true)),
+            "{protocol}: the station holds it: {vehicle}"
         );
         assert_eq!(emu.stop(), Some(0));
     }
@@ -412,6 +417,96 @@ fn malformed_navdata_and_video_are_counted_and_dropped_never_a_crash() {
     // Silence is reported: no more packets, and within a second it shows.
     std::thread::sleep(Duration::from_millis(1100));
     assert!(link.telemetry().unwrap().health.since_telemetry_s > 1.0);
+}
+
+/// A headless mission over MAVLink against `emu`'s arguments, with the station's log:
+/// its JSON and the log's text.
+fn mavlink_mission_logged(emu_args: &[&str], max_time: &str) -> (serde_json::Value, String) {
+    let emu = Emulator::start_with(emu_args);
+    let home = tempfile::tempdir().unwrap();
+    let photos = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .args(["fly", "--headless", "--auto", "--json", "--link", "mavlink"])
+        .args(["--addr", "127.0.0.1", "--max-time", max_time, "--photos"])
+        .arg(photos.path())
+        .envs(support::pty::station_env(home.path()))
+        .output()
+        .unwrap();
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stderr)));
+    assert_eq!(emu.stop(), Some(0));
+    (r, support::pty::log_text(home.path()))
+}
+
+#[test]
+fn the_station_tilts_the_emulator_s_gimbal_and_flies_throttle_only_without_one() {
+    let _p = ports();
+    // With the gimbal: control taken for the station, then the pitch streamed.
+    let (r, log) = mavlink_mission_logged(&["--protocol", "mavlink-px4"], "40");
+    assert_eq!(r["captured"], true, "{r:#}");
+    let configure = log
+        .find("gimbal: MAV_CMD_DO_GIMBAL_MANAGER_CONFIGURE for the station")
+        .unwrap_or_else(|| panic!("control never asked for:\n{log}"));
+    let streamed = log
+        .find("gimbal: streaming GIMBAL_MANAGER_SET_PITCHYAW")
+        .unwrap_or_else(|| panic!("no pitch streamed:\n{log}"));
+    assert!(configure < streamed, "control first, then the pitch");
+    // Without one (--no-gimbal): no gimbal reported, none commanded, the search flown
+    // and captured by the sticks alone.
+    let (r, log) = mavlink_mission_logged(&["--protocol", "mavlink-px4", "--no-gimbal"], "40");
+    assert_eq!(r["captured"], true, "{r:#}");
+    let photo = std::path::PathBuf::from(r["photo"].as_str().unwrap());
+    let side: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(photo.with_extension("json")).unwrap_or_default())
+            .unwrap_or_default();
+    assert!(side["telemetry"]["vehicle"]["gimbal"].is_null(), "{side}");
+    assert!(!log.contains("GIMBAL_MANAGER"), "a gimbal command without a gimbal:\n{log}");
+}
+
+#[test]
+fn a_gimbal_that_falls_silent_mid_search_is_said_and_the_station_stops_commanding_it() {
+    let _p = ports();
+    // The landscape scene: a search of several seconds; the gimbal's device dies 6 s
+    // after take-off (PX4's take-off alone takes 4 to 5 s).
+    let (r, log) = mavlink_mission_logged(
+        &[
+            "--protocol",
+            "mavlink-px4",
+            "--scene",
+            "landscape",
+            "--inject",
+            "gimbal-silence@6",
+        ],
+        "30",
+    );
+    let events = r["events"].as_array().unwrap();
+    let said = events
+        .iter()
+        .find(|e| {
+            e["kind"] == "warning"
+                && e["detail"]
+                    .as_str()
+                    .unwrap()
+                    .contains("gimbal stopped answering")
+        })
+        .unwrap_or_else(|| panic!("no event: {events:#?}"));
+    assert!(said["detail"].as_str().unwrap().contains("throttle only"));
+    // What the vehicle received: after the event, no gimbal command at all.
+    let after = log
+        .split_once("gimbal stopped answering")
+        .unwrap_or_else(|| panic!("not in the log:\n{log}"))
+        .1;
+    assert!(
+        !after.contains("gimbal: streaming GIMBAL_MANAGER_SET_PITCHYAW")
+            && !after.contains("MAV_CMD_DO_GIMBAL_MANAGER_CONFIGURE"),
+        "the station commanded the silent gimbal:\n{after}"
+    );
+    if log.contains("gimbal: streaming GIMBAL_MANAGER_SET_PITCHYAW") {
+        assert!(
+            after.contains("gimbal: stopped streaming"),
+            "the stream did not stop:\n{after}"
+        );
+    }
 }
 
 #[test]

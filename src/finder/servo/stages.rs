@@ -119,9 +119,6 @@ impl Servo {
                 (view.move_inside(mv), by)
             };
             self.plan = Some((mv, value));
-            if std::env::var_os("SKYFRAME_DEBUG_TILT").is_some() {
-                eprintln!("t {:.2} pitch {:?} target {:?} plan {:?} by {:.2} value {:.4} stay {:.4} e {:.4}", view.t, view.gimbal.map(|g| g.pitch_deg), self.tilt_target, mv, by, value, stay, view.score.e);
-            }
             self.tilt_plan = by;
             self.plans += 1;
             self.point(view);
