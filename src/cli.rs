@@ -400,6 +400,10 @@ pub struct EmulateArgs {
     /// autopilot drives a gimbal device, component 154, as MAVLink's gimbal protocol v2)
     #[arg(long)]
     pub no_gimbal: bool,
+    /// MAVLink only: the profile whose `[gimbal] rate_deg_s` the emulated gimbal turns
+    /// at, a name or a file [default: the shipped profile's, 60 degrees a second]
+    #[arg(long, value_name = "NAME|FILE")]
+    pub profile: Option<String>,
     /// MAVLink only: a vehicle without a camera of its own (no camera component, no
     /// stills over MAVLink FTP), as most hobby vehicles
     #[arg(long)]

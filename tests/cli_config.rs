@@ -92,7 +92,7 @@ fn bad_profiles_name_the_file_the_key_and_the_fix() {
                 "`keys.bindings.capture` = \"w\" is not allowed; use a key that `pitch_forward` does not already use",
             ),
             ("bad-preview.toml", "`preview.mode` = \"vga\" is not allowed; use auto, sixel"),
-            ("unknown-section.toml", ":1:2: unknown field `gimbal`"),
+            ("unknown-section.toml", ":1:2: unknown field `propellers`"),
             (
                 "unknown-protocol.toml",
                 "`link.protocol` = \"pigeon\" is not allowed; use sim, ardrone, tello, mavlink",
@@ -128,6 +128,14 @@ fn bad_profiles_name_the_file_the_key_and_the_fix() {
             (
                 "detilt-not-a-bool.toml",
                 "`search.detilt` = \"yes\" is not allowed; use true (undo a body-mounted camera's tilt before scoring) or false",
+            ),
+            (
+                "gimbal-rate-zero.toml",
+                "`gimbal.rate_deg_s` = 0 is not allowed; use a number from 1 to 720",
+            ),
+            (
+                "gimbal-simulated-not-a-bool.toml",
+                "`gimbal.simulated` = \"on\" is not allowed; use true (the simulator flies a pitch gimbal the station points) or false",
             ),
         ],
     );

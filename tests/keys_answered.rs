@@ -216,3 +216,64 @@ fn a_capture_with_no_photo_folder_says_so_and_nothing_is_counted() {
     assert!(last.detail.contains("no photo folder"), "{last:?}");
     assert_eq!(snap.photos, 0);
 }
+
+#[test]
+fn the_tilt_keys_turn_the_gimbal_by_hand_leave_auto_and_say_why_without_one() {
+    // No gimbal (the simulator's default camera keeps its tilt): said, nothing moves.
+    let mut fixed = core();
+    fixed.handle(Intent::Arm);
+    fixed.handle(Intent::TakeOff);
+    while fixed.mode() == Mode::TakingOff {
+        tick(&mut fixed);
+    }
+    assert!(answer(&mut fixed, Intent::Tilt(5.0))
+        .1
+        .contains("no gimbal to tilt"));
+    // With the simulator's gimbal: a press in auto is manual input, as a stick is.
+    let mut f = SimFlight {
+        scene: Scene::builtin("portrait").unwrap().unwrap(),
+        style: Style::builtin("single-thirds").unwrap(),
+        strategy: StrategyKind::Servo,
+        detector: Detector::Truth,
+        seed: 1,
+        start: None,
+        vision: PipelineConfig::default(),
+        realtime: false,
+        tuning: Default::default(),
+        faults: Default::default(),
+    };
+    f.tuning.gimbal.simulated = true;
+    let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
+    let truth = sim.truth_source();
+    let mut core = setup::core_on(&f, Box::new(sim), truth).unwrap();
+    let snap = core.subscribe();
+    core.handle(Intent::Arm);
+    core.handle(Intent::TakeOff);
+    while core.mode() != Mode::Manual {
+        tick(&mut core);
+    }
+    core.handle(Intent::StartAuto);
+    for _ in 0..10 {
+        tick(&mut core);
+    }
+    assert_eq!(core.mode(), Mode::Auto);
+    let asked_before = snap.borrow().tilt.and_then(|t| t.asked_deg);
+    let from = asked_before.or(snap.borrow().tilt.and_then(|t| t.pitch_deg)).unwrap();
+    core.handle(Intent::Tilt(-5.0));
+    assert_eq!(core.mode(), Mode::Manual, "a tilt by hand leaves auto");
+    for _ in 0..30 {
+        tick(&mut core);
+    }
+    let t = snap.borrow().tilt.expect("the tilt is shown");
+    assert!(t.answering);
+    let asked = t.asked_deg.unwrap();
+    assert!((asked - (from - 5.0)).abs() < 1e-9, "{asked} from {from}");
+    let pitch = t.pitch_deg.unwrap();
+    assert!((pitch - asked).abs() < 0.5, "the gimbal got there: {pitch}");
+    // Far past its end: clamped to the range, a press at a time.
+    for _ in 0..40 {
+        core.handle(Intent::Tilt(-5.0));
+    }
+    tick(&mut core);
+    assert_eq!(snap.borrow().tilt.unwrap().asked_deg, Some(-90.0));
+}

@@ -772,6 +772,10 @@ fn the_emulator_refuses_mavlink_only_faults_and_keys_it_cannot_use_and_names_the
             "--no-camera: only a MAVLink vehicle has a camera component to leave out",
         ),
         (
+            vec!["--protocol", "ardrone", "--profile", "sim"],
+            "--profile: only the MAVLink emulators have a gimbal whose rate it sets",
+        ),
+        (
             vec!["--protocol", "mavlink", "--signing-key-file", bad],
             "not a signing key: use 64 hexadecimal digits (0-9, a-f)",
         ),

@@ -287,6 +287,32 @@ fn a_mavlink_vehicle_s_mode_fix_and_position_show_in_the_telemetry_panel() {
 }
 
 #[test]
+fn the_search_panel_shows_the_tilt_asked_and_reported_and_a_gimbal_that_does_not_answer() {
+    use skyframe::flight::TiltShown;
+    let mut snap = snapshot(Phase::Searching);
+    snap.tilt = Some(TiltShown {
+        asked_deg: Some(-14.0),
+        pitch_deg: Some(-12.5),
+        answering: true,
+    });
+    let text = screen(&app_with(snap.clone()), 160, 48);
+    assert!(text.contains("tilt asked -14.0° at -12.5°"), "{text}");
+    insta::assert_snapshot!("search_tilt_160x48", text);
+    snap.tilt = Some(TiltShown {
+        asked_deg: Some(-14.0),
+        pitch_deg: None,
+        answering: false,
+    });
+    let text = screen(&app_with(snap.clone()), 80, 24);
+    assert!(text.contains("tilt asked -14.0° at -"), "{text}");
+    let wide = screen(&app_with(snap), 160, 48);
+    assert!(
+        wide.contains("gimbal not answering: throttle only"),
+        "{wide}"
+    );
+}
+
+#[test]
 fn the_map_shows_the_drone_home_path_fence_subjects_and_best_view_and_goes_first() {
     let app = app_with(snapshot(Phase::Searching));
     let text = screen(&app, 160, 48);
@@ -331,6 +357,7 @@ fn advice_for(layout: &skyframe::compose::Layout) -> skyframe::flight::Advice {
         max_climb: 1.0,
         max_yaw_rate: 90.0,
         fence: support::screens::fence(),
+        gimbal: None,
     };
     skyframe::finder::coach::Coach::new().advise(&view)
 }

@@ -68,6 +68,15 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
             "--no-gimbal: only the MAVLink emulators have a gimbal; use --protocol mavlink or mavlink-px4",
         ));
     }
+    if args.profile.is_some() && !mavlink {
+        return Err(Failure::input(
+            "--profile: only the MAVLink emulators have a gimbal whose rate it sets; use --protocol mavlink or mavlink-px4",
+        ));
+    }
+    let gimbal_rate = match &args.profile {
+        Some(p) => crate::config::profiles::load(p)?.gimbal.rate_deg_s,
+        None => crate::config::settings::GimbalSettings::default().rate_deg_s,
+    };
     let (peers_tx, peers_rx) = std::sync::mpsc::channel();
     let opts = EmulatorOptions {
         peers: PeerNotice::to(peers_tx),
@@ -76,8 +85,7 @@ pub fn run(args: &EmulateArgs) -> Result<String, Failure> {
         gcs_port: args.gcs_port,
         video_port: args.video_port,
         signing_key,
-        gimbal_rate_deg_s: (!args.no_gimbal)
-            .then_some(crate::sim::emulate::mavlink::gimbal::DEFAULT_RATE_DEG_S),
+        gimbal_rate_deg_s: (!args.no_gimbal).then_some(gimbal_rate),
         mavlink_camera: !args.no_camera,
         ..EmulatorOptions::loopback(scene, args.seed)
     };

@@ -371,6 +371,8 @@ mod tests {
             (Mode::Auto, code(KeyCode::Esc), vec![Intent::Abort]),
             (air, key('c'), vec![Intent::Capture]),
             (air, key('r'), vec![Intent::StartRecording]),
+            (air, key(']'), vec![Intent::Tilt(TILT_PRESS_DEG)]),
+            (Mode::Auto, key('['), vec![Intent::Tilt(-TILT_PRESS_DEG)]),
         ];
         for (mode, ev, want) in cases {
             assert_eq!(app(mode).on_key(&ev), want, "{mode:?} {ev:?}");

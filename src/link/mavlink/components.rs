@@ -63,7 +63,9 @@ impl Components {
                     i.pitch_min.to_degrees() as f64,
                     i.pitch_max.to_degrees() as f64,
                 );
-                if lo.is_finite() && hi.is_finite() && lo < hi {
+                // A pitch range is within a half turn either way; anything else is not
+                // believed (and would overflow the angles sent back).
+                if lo.is_finite() && hi.is_finite() && lo < hi && lo >= -180.0 && hi <= 180.0 {
                     self.gimbal_range = Some((lo, hi));
                 }
                 true
