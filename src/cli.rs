@@ -382,8 +382,9 @@ pub struct EmulateArgs {
     pub seed: u64,
     /// Inject a fault to drill the ground station's failsafes: link-silence@SECS[+DUR]
     /// (telemetry and video stop), battery-drain@SECS[+DUR] (10 % a second, down to 5 %), push@SECS
-    /// (a 1 m/s shove to the right) or, MAVLink only, pilot-hold@SECS (its pilot switches
-    /// it to Hold), seconds after take-off. Repeatable.
+    /// (a 1 m/s shove to the right), gimbal-silence@SECS[+DUR] (the gimbal's device stops
+    /// reporting and turning) or, MAVLink only, pilot-hold@SECS (its pilot switches it to
+    /// Hold), seconds after take-off. Repeatable.
     #[arg(long, value_name = "FAULT")]
     pub inject: Vec<crate::sim::faults::Fault>,
     /// MAVLink only: the ground station's UDP port to send to
@@ -485,9 +486,10 @@ pub struct FlyArgs {
     #[arg(long, value_name = "FILE", requires = "headless")]
     pub trace: Option<PathBuf>,
     /// Inject a fault to drill the failsafes, seconds after take-off: vision-stall@SECS[+DUR]
-    /// or vision-panic@SECS on any link; link-silence@SECS[+DUR], battery-drain@SECS or
-    /// push@SECS (a 1 m/s shove to the right) on the simulator (for a drone emulator,
-    /// give them to `skyframe emulate`). Repeatable.
+    /// or vision-panic@SECS on any link; link-silence@SECS[+DUR], battery-drain@SECS,
+    /// push@SECS (a 1 m/s shove to the right) or gimbal-silence@SECS (the simulator's
+    /// gimbal, with the profile's gimbal.simulated) on the simulator (for a drone
+    /// emulator, give them to `skyframe emulate`). Repeatable.
     #[arg(long, value_name = "FAULT")]
     pub inject: Vec<crate::sim::faults::Fault>,
     #[command(flatten)]

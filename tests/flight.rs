@@ -1091,7 +1091,10 @@ fn search_to_capture(core: &mut FlightCore, sent: &Sent) -> (f64, f64) {
 fn with_the_simulator_s_gimbal_the_servo_reaches_a_view_above_it_by_tilt_with_less_throttle() {
     let (mut fixed, sent, pointed) = pointing_core(&portrait_low(false));
     let (climb, throttle) = search_to_capture(&mut fixed, &sent);
-    assert!(pointed.lock().unwrap().is_empty(), "no gimbal: never pointed");
+    assert!(
+        pointed.lock().unwrap().is_empty(),
+        "no gimbal: never pointed"
+    );
     let (mut tilted, sent_t, pointed_t) = pointing_core(&portrait_low(true));
     let (climb_t, throttle_t) = search_to_capture(&mut tilted, &sent_t);
     let pitches = pointed_t.lock().unwrap().clone();
@@ -1135,14 +1138,22 @@ fn a_gimbal_that_goes_silent_is_said_in_the_log_and_never_pointed_again() {
         .find(|e| e.kind == EventKind::Takeoff)
         .unwrap()
         .t;
-    assert!(said.t - took_off < 1.5 + 1.3, "{} after take-off", said.t - took_off);
+    assert!(
+        said.t - took_off < 1.5 + 1.3,
+        "{} after take-off",
+        said.t - took_off
+    );
     let converged = core
         .events()
         .iter()
         .find(|e| e.kind == EventKind::Converged)
         .unwrap()
         .t;
-    assert!(said.t < converged, "said mid-search: {} vs {converged}", said.t);
+    assert!(
+        said.t < converged,
+        "said mid-search: {} vs {converged}",
+        said.t
+    );
     assert!(
         pointed.lock().unwrap().iter().any(|(t, _)| *t < said.t),
         "it tilted before"

@@ -258,7 +258,9 @@ fn the_tilt_keys_turn_the_gimbal_by_hand_leave_auto_and_say_why_without_one() {
     }
     assert_eq!(core.mode(), Mode::Auto);
     let asked_before = snap.borrow().tilt.and_then(|t| t.asked_deg);
-    let from = asked_before.or(snap.borrow().tilt.and_then(|t| t.pitch_deg)).unwrap();
+    let from = asked_before
+        .or(snap.borrow().tilt.and_then(|t| t.pitch_deg))
+        .unwrap();
     core.handle(Intent::Tilt(-5.0));
     assert_eq!(core.mode(), Mode::Manual, "a tilt by hand leaves auto");
     for _ in 0..30 {

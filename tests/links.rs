@@ -456,11 +456,15 @@ fn the_station_tilts_the_emulator_s_gimbal_and_flies_throttle_only_without_one()
     let (r, log) = mavlink_mission_logged(&["--protocol", "mavlink-px4", "--no-gimbal"], "40");
     assert_eq!(r["captured"], true, "{r:#}");
     let photo = std::path::PathBuf::from(r["photo"].as_str().unwrap());
-    let side: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(photo.with_extension("json")).unwrap_or_default())
-            .unwrap_or_default();
+    let side: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(photo.with_extension("json")).unwrap_or_default(),
+    )
+    .unwrap_or_default();
     assert!(side["telemetry"]["vehicle"]["gimbal"].is_null(), "{side}");
-    assert!(!log.contains("GIMBAL_MANAGER"), "a gimbal command without a gimbal:\n{log}");
+    assert!(
+        !log.contains("GIMBAL_MANAGER"),
+        "a gimbal command without a gimbal:\n{log}"
+    );
 }
 
 #[test]

@@ -202,7 +202,9 @@ pub fn fly(
     photos: &PhotoStore,
 ) -> anyhow::Result<headless::FlightReport> {
     let style = style_for(&scene.name);
-    fly_with(scene, style, strategy, detector, seed, max_time, photos, false)
+    fly_with(
+        scene, style, strategy, detector, seed, max_time, photos, false,
+    )
 }
 
 /// One headless flight, on a simulator with a pitch gimbal (the profile's default rate,

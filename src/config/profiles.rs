@@ -8,7 +8,8 @@ use super::error::ConfigError;
 use super::layers::{self, Bottom, Kind, Layered};
 use super::paths::user_config_dir;
 use crate::config::settings::{
-    FailsafeSettings, FenceLimits, GimbalSettings, Limits, PreviewChoice, SaveFailure, SearchParams, StrategyKind,
+    FailsafeSettings, FenceLimits, GimbalSettings, Limits, PreviewChoice, SaveFailure,
+    SearchParams, StrategyKind,
 };
 use crate::drone::{LinkKind, Mount};
 use serde::Deserialize;

@@ -280,7 +280,15 @@ pub fn plan(
     warm: Option<Move>,
     coarse: bool,
 ) -> (Move, f64) {
-    let (mv, _, e) = plan_tilted(layout, style, cam, limits, warm.map(|w| (w, 0.0)), coarse, None);
+    let (mv, _, e) = plan_tilted(
+        layout,
+        style,
+        cam,
+        limits,
+        warm.map(|w| (w, 0.0)),
+        coarse,
+        None,
+    );
     (mv, e)
 }
 
@@ -540,10 +548,15 @@ mod tests {
         let was = l.subjects[0].anchor_or_center();
         // A pitch up moves what is in view down the frame, by focal * tan near the centre
         // (and the same whatever its depth: a far line moves as much).
-        let want = c.focal * (((was.y - 360.0) / c.focal).atan() + 10f64.to_radians()).tan() + 360.0;
+        let want =
+            c.focal * (((was.y - 360.0) / c.focal).atan() + 10f64.to_radians()).tan() + 360.0;
         assert!((a.y - want).abs() < 0.5, "{} vs {want}", a.y);
         assert!((a.x - was.x).abs() < 1e-6, "a tilt is vertical only");
-        assert!(after.lines[0].y1 > 500.0 + c.focal * 0.1, "{:?}", after.lines[0]);
+        assert!(
+            after.lines[0].y1 > 500.0 + c.focal * 0.1,
+            "{:?}",
+            after.lines[0]
+        );
         // From the tilted camera, tilting back restores the view.
         let back = Tilt {
             from_deg: 10.0,
@@ -551,7 +564,10 @@ mod tests {
         };
         let again = predict_tilted(&after, &c, [0.0; 4], Some(back)).unwrap();
         let b = again.subjects[0].anchor.unwrap();
-        assert!((b.y - was.y).abs() < 0.5 && (b.x - was.x).abs() < 0.5, "{b:?} vs {was:?}");
+        assert!(
+            (b.y - was.y).abs() < 0.5 && (b.x - was.x).abs() < 0.5,
+            "{b:?} vs {was:?}"
+        );
         // No tilt: exactly the four-axis prediction.
         let level = Tilt {
             from_deg: 0.0,
@@ -559,7 +575,10 @@ mod tests {
         };
         let same = predict_tilted(&l, &c, [0.2, 0.1, 5.0, 0.3], Some(level)).unwrap();
         let plain = predict(&l, &c, [0.2, 0.1, 5.0, 0.3]).unwrap();
-        let (p, q) = (same.subjects[0].anchor.unwrap(), plain.subjects[0].anchor.unwrap());
+        let (p, q) = (
+            same.subjects[0].anchor.unwrap(),
+            plain.subjects[0].anchor.unwrap(),
+        );
         assert!((p.x - q.x).abs() < 1e-9 && (p.y - q.y).abs() < 1e-9);
     }
 
@@ -597,8 +616,14 @@ mod tests {
             }),
         )
         .unwrap();
-        let (y, was) = (after.subjects[0].face.unwrap().y, l.subjects[0].face.unwrap().y);
-        assert!(y < was - 10.0, "the face is raised up the frame: {was} -> {y}");
+        let (y, was) = (
+            after.subjects[0].face.unwrap().y,
+            l.subjects[0].face.unwrap().y,
+        );
+        assert!(
+            y < was - 10.0,
+            "the face is raised up the frame: {was} -> {y}"
+        );
         // At the lower end of its range already: the tilt cannot reach, so it descends.
         let stuck = TiltRange {
             at_deg: -8.0,

@@ -10,10 +10,10 @@ use crate::drone::{
 use crate::link::{Link, LinkError};
 use crate::sim::camera::Camera;
 use crate::sim::dynamics::Dynamics;
-use crate::sim::gimbal::{GimbalAxis, PITCH_RANGE_DEG};
 use crate::sim::faults::{
     FaultKind, FaultPlan, BATTERY_DRAIN_FLOOR_PCT, BATTERY_DRAIN_PCT_S, PUSH_M_S,
 };
+use crate::sim::gimbal::{GimbalAxis, PITCH_RANGE_DEG};
 use crate::sim::render::Renderer;
 use crate::sim::rng::Rng;
 use crate::sim::scene::Scene;
@@ -118,9 +118,12 @@ impl SimLink {
         let start = opts.start.unwrap_or(scene.start);
         let dynamics = Dynamics::new(start, scene.wind, opts.airframe, opts.seed);
         let renderer = Arc::new(Renderer::new().map_err(|e| LinkError::Setup(e.to_string()))?);
-        let gimbal = opts
-            .gimbal_rate_deg_s
-            .map(|rate| (GimbalAxis::new(-scene.camera.tilt_deg, rate, PITCH_RANGE_DEG), 0.0));
+        let gimbal = opts.gimbal_rate_deg_s.map(|rate| {
+            (
+                GimbalAxis::new(-scene.camera.tilt_deg, rate, PITCH_RANGE_DEG),
+                0.0,
+            )
+        });
         Ok(SimLink {
             gimbal,
             noise: Rng::new(opts.seed.wrapping_mul(0x2545_f491_4f6c_dd1d)),

@@ -239,8 +239,16 @@ mod tests {
         assert!(fixed.gimbal_pitch_deg.is_none());
         let pitch = tilted.gimbal_pitch_deg.unwrap();
         assert!((-90.0..=30.0).contains(&pitch), "{pitch}");
-        assert!(tilted.e_best >= fixed.e_best, "{} vs {}", tilted.e_best, fixed.e_best);
-        assert!((tilted.score.e - tilted.e_best).abs() < 1e-9, "scored as found");
+        assert!(
+            tilted.e_best >= fixed.e_best,
+            "{} vs {}",
+            tilted.e_best,
+            fixed.e_best
+        );
+        assert!(
+            (tilted.score.e - tilted.e_best).abs() < 1e-9,
+            "scored as found"
+        );
     }
 
     fn scene(name: &str) -> Scene {

@@ -100,8 +100,15 @@ impl Servo {
                 at_deg: g.pitch_deg,
                 range_deg: g.range_deg,
             });
-            let (mv, by, value) =
-                predict::plan_tilted(layout, view.style, &view.camera, limits, warm, coarse, gimbal);
+            let (mv, by, value) = predict::plan_tilted(
+                layout,
+                view.style,
+                &view.camera,
+                limits,
+                warm,
+                coarse,
+                gimbal,
+            );
             let stay = predict::value_tilted(
                 layout,
                 view.style,

@@ -211,5 +211,8 @@ fn with_a_gimbal_the_servo_places_the_subject_by_tilt_not_throttle() {
     assert!(done_t, "with the gimbal it converges");
     assert!(pitch_t > 4.0, "it tilted up: {pitch_t}");
     assert!(zt.abs() < 0.05, "it held its height: {zt}");
-    assert!(throttle_t < 0.2 * throttle, "throttle {throttle_t} against {throttle}");
+    assert!(
+        throttle_t < 0.2 * throttle,
+        "throttle {throttle_t} against {throttle}"
+    );
 }

@@ -4,8 +4,8 @@
 //! pointing every tick. A gimbal that stops answering is left alone, with an event:
 //! the servo places the view by throttle only until it answers again.
 
-use crate::drone::{GimbalReport, GIMBAL_SILENT_AFTER_S};
 use super::Refusal;
+use crate::drone::{GimbalReport, GIMBAL_SILENT_AFTER_S};
 use crate::finder::GimbalView;
 use crate::flight::events::EventKind;
 use crate::flight::snapshot::TiltShown;
@@ -44,7 +44,11 @@ impl GimbalWatch {
     pub fn update(&mut self, report: Option<GimbalReport>, now: f64) -> Option<String> {
         if let Some(p) = report.and_then(|g| g.pitch_deg) {
             self.history.push_back((now, p));
-            while self.history.front().is_some_and(|(t, _)| *t < now - HISTORY_S) {
+            while self
+                .history
+                .front()
+                .is_some_and(|(t, _)| *t < now - HISTORY_S)
+            {
                 self.history.pop_front();
             }
         }
@@ -146,7 +150,10 @@ impl super::FlightCore {
     /// Reads the gimbal's report from this tick's telemetry, and logs it when the gimbal
     /// stops or starts answering.
     pub(super) fn watch_gimbal(&mut self) {
-        let report = self.telemetry.and_then(|t| t.vehicle).and_then(|v| v.gimbal);
+        let report = self
+            .telemetry
+            .and_then(|t| t.vehicle)
+            .and_then(|v| v.gimbal);
         if let Some(said) = self.gimbal.update(report, self.link.now()) {
             self.event(EventKind::Warning, said);
         }

@@ -49,7 +49,9 @@ impl GimbalControl {
         gimbal: Option<GimbalReport>,
         now: Instant,
     ) -> Result<f64, String> {
-        let g = gimbal.ok_or("no gimbal manager has answered: the vehicle has no gimbal the station can point")?;
+        let g = gimbal.ok_or(
+            "no gimbal manager has answered: the vehicle has no gimbal the station can point",
+        )?;
         let pitch = g
             .clamp(pitch_deg)
             .ok_or_else(|| format!("gimbal pitch {pitch_deg} is not a number"))?;
@@ -73,7 +75,9 @@ impl GimbalControl {
         let (msg, on) = match (held, gimbal) {
             (Some(pitch), Some(g)) if g.ours => (self.pitch_due(target, pitch, now), true),
             // Nobody holds it: ask for it (someone else holding it: leave it be).
-            (Some(_), Some(g)) if !g.controlled => (self.configure_due(target, station, now), false),
+            (Some(_), Some(g)) if !g.controlled => {
+                (self.configure_due(target, station, now), false)
+            }
             _ => (None, false),
         };
         let said = match (self.streaming, on) {
@@ -174,9 +178,12 @@ mod tests {
         }
         // Not again within the second.
         let soon = t0 + Duration::from_millis(200);
-        assert!(c.due(VEHICLE, STATION, gimbal(false, false), soon).0.is_none());
+        assert!(c
+            .due(VEHICLE, STATION, gimbal(false, false), soon)
+            .0
+            .is_none());
         // Ours now: the pitch streams, and the log hears of it once.
-        c.point(-200.0, gimbal(true, true), soon);
+        assert_eq!(c.point(-200.0, gimbal(true, true), soon), Ok(-90.0));
         let (m, said) = c.due(VEHICLE, STATION, gimbal(true, true), soon);
         assert_eq!(said, Some(Said::Started(-90.0)));
         match m {
@@ -187,9 +194,15 @@ mod tests {
             other => panic!("{other:?}"),
         }
         let next = soon + Duration::from_millis(50);
-        assert!(c.due(VEHICLE, STATION, gimbal(true, true), next).0.is_none());
+        assert!(c
+            .due(VEHICLE, STATION, gimbal(true, true), next)
+            .0
+            .is_none());
         let later = soon + Duration::from_millis(120);
-        assert!(c.due(VEHICLE, STATION, gimbal(true, true), later).0.is_some());
+        assert!(c
+            .due(VEHICLE, STATION, gimbal(true, true), later)
+            .0
+            .is_some());
     }
 
     #[test]
@@ -206,7 +219,10 @@ mod tests {
         for i in 0..30 {
             let t = t0 + Duration::from_millis(100 * i);
             c.point(-20.0, gimbal(false, true), t).unwrap();
-            assert_eq!(c.due(VEHICLE, STATION, gimbal(false, true), t), (None, None));
+            assert_eq!(
+                c.due(VEHICLE, STATION, gimbal(false, true), t),
+                (None, None)
+            );
         }
         // Control asked for five times at most.
         let mut c = GimbalControl::default();

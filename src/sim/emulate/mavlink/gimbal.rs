@@ -263,8 +263,11 @@ impl Gimbal {
     }
 
     fn attitude(&self, now: f64) -> MavMessage {
-        let q =
-            UnitQuaternion::from_euler_angles(0.0, self.pitch_deg().to_radians(), self.yaw_deg().to_radians());
+        let q = UnitQuaternion::from_euler_angles(
+            0.0,
+            self.pitch_deg().to_radians(),
+            self.yaw_deg().to_radians(),
+        );
         let q = q.cast::<f32>();
         MavMessage::GIMBAL_DEVICE_ATTITUDE_STATUS(GIMBAL_DEVICE_ATTITUDE_STATUS_DATA {
             time_boot_ms: ms(now),
