@@ -15,7 +15,12 @@ use skyframe::vision::Detector;
 use skyframe::vision::PipelineConfig;
 
 fn core() -> FlightCore {
-    let f = SimFlight {
+    core_of(&portrait())
+}
+
+/// The portrait, flown by the servo on the geometry.
+fn portrait() -> SimFlight {
+    SimFlight {
         scene: Scene::builtin("portrait").unwrap().unwrap(),
         style: Style::builtin("single-thirds").unwrap(),
         strategy: StrategyKind::Servo,
@@ -26,10 +31,14 @@ fn core() -> FlightCore {
         realtime: false,
         tuning: Default::default(),
         faults: Default::default(),
-    };
-    let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
+    }
+}
+
+/// A core on `f`'s simulator.
+fn core_of(f: &SimFlight) -> FlightCore {
+    let sim = SimLink::new(f.scene.clone(), setup::sim_options(f)).unwrap();
     let truth = sim.truth_source();
-    setup::core_on(&f, Box::new(sim), truth).unwrap()
+    setup::core_on(f, Box::new(sim), truth).unwrap()
 }
 
 fn tick(core: &mut FlightCore) {
@@ -230,22 +239,9 @@ fn the_tilt_keys_turn_the_gimbal_by_hand_leave_auto_and_say_why_without_one() {
         .1
         .contains("no gimbal to tilt"));
     // With the simulator's gimbal: a press in auto is manual input, as a stick is.
-    let mut f = SimFlight {
-        scene: Scene::builtin("portrait").unwrap().unwrap(),
-        style: Style::builtin("single-thirds").unwrap(),
-        strategy: StrategyKind::Servo,
-        detector: Detector::Truth,
-        seed: 1,
-        start: None,
-        vision: PipelineConfig::default(),
-        realtime: false,
-        tuning: Default::default(),
-        faults: Default::default(),
-    };
+    let mut f = portrait();
     f.tuning.gimbal.simulated = true;
-    let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
-    let truth = sim.truth_source();
-    let mut core = setup::core_on(&f, Box::new(sim), truth).unwrap();
+    let mut core = core_of(&f);
     let snap = core.subscribe();
     core.handle(Intent::Arm);
     core.handle(Intent::TakeOff);

@@ -2,7 +2,7 @@
 //! Algorithm 1 with the text's step rules), `paper-alg1` (Algorithm 1 alone, as printed),
 //! `paper-tuned` (skyframe's first reading of it), `simplex` (Nelder-Mead over pose
 //! offsets, flown one axis at a time) and `servo` (ours, the default). A strategy maps the newest observation, score and telemetry to
-//! a Stick; the flight core clamps and sends it. `nelder_mead` is a generic optimiser.
+//! a Stick (and, the servo, with a gimbal, a tilt); the flight core clamps and sends it. `nelder_mead` is a generic optimiser.
 //!
 //! Imports: drone, compose, config, vision.
 //! Never flight or link: it proposes sticks and targets, the core decides.

@@ -15,6 +15,11 @@
 //! view (the subject on the other third), which the plan cannot score since the turn
 //! brings in what is now beyond the frame; then it converges if the averaged E is above
 //! tau, and otherwise runs a short simplex with small intervals.
+//!
+//! Where the camera is on a pitch gimbal that answers (`View::gimbal`), the tilt is a
+//! fifth axis: the plan places the subjects vertically by tilt first (`plan_tilted`),
+//! the servo points the gimbal once it has arrived where it was last asked to, and the
+//! view counts as held only once the gimbal has. Without one it is the four-axis servo.
 
 use super::fly_to::{Brake, FlyTo};
 use super::predict::{Move, MoveLimits};
@@ -32,8 +37,9 @@ pub(crate) const TILT_DEADBAND_DEG: f64 = 0.5;
 /// again).
 pub(crate) const TILT_ARRIVED_DEG: f64 = 1.0;
 /// Seconds the gimbal must have held still where it was asked to point before the next
-/// turn is planned: the observation in hand is of a frame taken a tick or two earlier,
-/// and one taken while it still turned would plan the turn again (it ping-ponged).
+/// turn is planned. The pitch the servo sees is the one its frame was taken at (the core
+/// keeps the reports; vision answers a few frames late), sampled once a tick: the wait
+/// keeps a frame taken mid-turn from planning the turn again (it ping-ponged).
 pub(crate) const TILT_SETTLE_S: f64 = 0.05;
 /// A planned turn this small (degrees) still counts as holding the view.
 pub(crate) const FOLLOW_TURN_DEG: f64 = 4.0;

@@ -31,6 +31,17 @@ pub struct GimbalControl {
     streaming: bool,
 }
 
+/// Why a pitch was not taken.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum PointError {
+    /// No gimbal manager has answered.
+    #[error("no gimbal manager has answered: the vehicle has no gimbal the station can point")]
+    NoGimbal,
+    /// The pitch is not a number.
+    #[error("gimbal pitch {0} is not a number")]
+    NotANumber(f64),
+}
+
 /// What the control says of itself, for the log.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Said {
@@ -48,13 +59,11 @@ impl GimbalControl {
         pitch_deg: f64,
         gimbal: Option<GimbalReport>,
         now: Instant,
-    ) -> Result<f64, String> {
-        let g = gimbal.ok_or(
-            "no gimbal manager has answered: the vehicle has no gimbal the station can point",
-        )?;
+    ) -> Result<f64, PointError> {
+        let g = gimbal.ok_or(PointError::NoGimbal)?;
         let pitch = g
             .clamp(pitch_deg)
-            .ok_or_else(|| format!("gimbal pitch {pitch_deg} is not a number"))?;
+            .ok_or(PointError::NotANumber(pitch_deg))?;
         self.wanted = Some((pitch, now));
         Ok(pitch)
     }
@@ -236,6 +245,7 @@ mod tests {
         assert_eq!(asked, CONFIGURE_TRIES as usize);
         // No gimbal: refused, with why.
         let e = GimbalControl::default().point(0.0, None, t0).unwrap_err();
-        assert!(e.contains("no gimbal"), "{e}");
+        assert_eq!(e, PointError::NoGimbal);
+        assert!(e.to_string().contains("no gimbal"), "{e}");
     }
 }

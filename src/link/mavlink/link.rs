@@ -778,6 +778,6 @@ impl DroneProtocol for Mavlink {
         s.gimbal
             .point(pitch_deg, report, Instant::now())
             .map(|_| ())
-            .map_err(LinkError::Refused)
+            .map_err(|e| LinkError::Refused(e.to_string()))
     }
 }

@@ -1,0 +1,154 @@
+//! The plan: the move with the best predicted E, over the four axes of the drone and,
+//! with a gimbal, its tilt.
+
+use super::{value_tilted, Move, MoveLimits, Tilt};
+use crate::compose::Layout;
+use crate::finder::CameraModel;
+
+/// The best move: a coarse grid over height, heading and distance (when `coarse`), the
+/// `warm` start, then a pattern search on all four axes with halving steps.
+pub fn plan(
+    layout: &Layout,
+    style: &crate::compose::Style,
+    cam: &CameraModel,
+    limits: MoveLimits,
+    warm: Option<Move>,
+    coarse: bool,
+) -> (Move, f64) {
+    let (mv, _, e) = plan_tilted(
+        layout,
+        style,
+        cam,
+        limits,
+        warm.map(|w| (w, 0.0)),
+        coarse,
+        None,
+    );
+    (mv, e)
+}
+
+/// A gimbal as the plan may turn it: its pitch now and its range, degrees.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TiltRange {
+    /// Pitch now, degrees, positive up.
+    pub at_deg: f64,
+    /// Lowest and highest pitch, degrees.
+    pub range_deg: (f64, f64),
+}
+
+impl TiltRange {
+    fn clamp(&self, by: f64) -> f64 {
+        by.clamp(
+            (self.range_deg.0 - self.at_deg).min(0.0),
+            (self.range_deg.1 - self.at_deg).max(0.0),
+        )
+    }
+}
+
+/// The best move with the gimbal's turn (degrees, 0 without a gimbal), and its value.
+/// With a gimbal the coarse grid places the subjects vertically by tilt, at the height
+/// the drone holds (climbing only where the tilt cannot reach), and the pattern search
+/// tries the tilt before the climb, which costs more: the height changes only where the
+/// tilt cannot reach, or where the view from another height is better (a group's faces
+/// line up from their own height, which no tilt gives).
+/// Without one it is the four-axis plan exactly.
+pub fn plan_tilted(
+    layout: &Layout,
+    style: &crate::compose::Style,
+    cam: &CameraModel,
+    limits: MoveLimits,
+    warm: Option<(Move, f64)>,
+    coarse: bool,
+    gimbal: Option<TiltRange>,
+) -> (Move, f64, f64) {
+    let clamp = |m: Move, by: f64| (limits.clamp(m), gimbal.map_or(0.0, |g| g.clamp(by)));
+    let eval = |m: Move, by: f64| {
+        let (m, by) = clamp(m, by);
+        let tilt = gimbal.map(|g| Tilt {
+            from_deg: g.at_deg,
+            by_deg: by,
+        });
+        value_tilted(layout, style, cam, m, tilt)
+    };
+    let mut best = ([0.0; 4], 0.0, eval([0.0; 4], 0.0));
+    if let Some((w, by)) = warm {
+        let (w, by) = clamp(w, by);
+        let e = eval(w, by);
+        if e > best.2 {
+            best = (w, by, e);
+        }
+    }
+    if coarse {
+        let grid = coarse_grid(&eval, &clamp, gimbal);
+        if grid.2 > best.2 {
+            best = grid;
+        }
+    }
+    let mut step = [0.1, 0.25, 2.5, 0.25];
+    let mut tilt_step = 1.5;
+    for _ in 0..5 {
+        loop {
+            let mut improved = false;
+            if gimbal.is_some() {
+                for sign in [-1.0, 1.0] {
+                    let (m, by) = clamp(best.0, best.1 + sign * tilt_step);
+                    let e = eval(m, by);
+                    if e > best.2 + 1e-9 {
+                        best = (m, by, e);
+                        improved = true;
+                    }
+                }
+            }
+            for axis in 0..4 {
+                for sign in [-1.0, 1.0] {
+                    let mut m = best.0;
+                    m[axis] += sign * step[axis];
+                    let (m, by) = clamp(m, best.1);
+                    let e = eval(m, by);
+                    if e > best.2 + 1e-9 {
+                        best = (m, by, e);
+                        improved = true;
+                    }
+                }
+            }
+            if !improved {
+                break;
+            }
+        }
+        step = step.map(|s| s / 2.0);
+        tilt_step /= 2.0;
+    }
+    best
+}
+
+/// The coarse grid's best: height (or, with a gimbal, tilt), heading and distance.
+fn coarse_grid(
+    eval: &impl Fn(Move, f64) -> f64,
+    clamp: &impl Fn(Move, f64) -> (Move, f64),
+    gimbal: Option<TiltRange>,
+) -> (Move, f64, f64) {
+    let mut best = ([0.0; 4], 0.0, f64::NEG_INFINITY);
+    for iz in -5..=5 {
+        for iy in -7..=7 {
+            for ifw in -4..=4 {
+                // With a gimbal the grid's vertical axis is the tilt, 3 degrees a step,
+                // at the height the drone holds; the height where the tilt cannot reach
+                // that far.
+                let (dz, by) = match gimbal {
+                    None => (0.2 * iz as f64, 0.0),
+                    Some(g) => {
+                        let by = 3.0 * iz as f64;
+                        let reached = (g.clamp(by) - by).abs() < 1e-9;
+                        (if reached { 0.0 } else { 0.2 * iz as f64 }, by)
+                    }
+                };
+                let (m, by) = clamp([dz, 0.0, 5.0 * iy as f64, 0.5 * ifw as f64], by);
+                let e = eval(m, by);
+                if e > best.2 {
+                    best = (m, by, e);
+                }
+            }
+        }
+    }
+    best
+}
