@@ -221,6 +221,10 @@ pub struct OracleArgs {
     /// Print one JSON object instead of a sentence.
     #[arg(long)]
     pub json: bool,
+    /// With a pitch gimbal (-90 to +30 degrees): the tilt is a fifth axis of the search,
+    /// as the servo flies it on a vehicle with a gimbal.
+    #[arg(long)]
+    pub gimbal: bool,
 }
 
 /// `skyframe bench`.
@@ -388,8 +392,9 @@ pub struct EmulateArgs {
     pub seed: u64,
     /// Inject a fault to drill the ground station's failsafes: link-silence@SECS[+DUR]
     /// (telemetry and video stop), battery-drain@SECS[+DUR] (10 % a second, down to 5 %), push@SECS
-    /// (a 1 m/s shove to the right) or, MAVLink only, pilot-hold@SECS (its pilot switches
-    /// it to Hold), seconds after take-off. Repeatable.
+    /// (a 1 m/s shove to the right), gimbal-silence@SECS[+DUR] (the gimbal's device stops
+    /// reporting and turning) or, MAVLink only, pilot-hold@SECS (its pilot switches it to
+    /// Hold), seconds after take-off. Repeatable.
     #[arg(long, value_name = "FAULT")]
     pub inject: Vec<crate::sim::faults::Fault>,
     /// MAVLink only: the ground station's UDP port to send to
@@ -406,6 +411,10 @@ pub struct EmulateArgs {
     /// autopilot drives a gimbal device, component 154, as MAVLink's gimbal protocol v2)
     #[arg(long)]
     pub no_gimbal: bool,
+    /// MAVLink only: the profile whose `[gimbal] rate_deg_s` the emulated gimbal turns
+    /// at, a name or a file [default: the shipped profile's, 60 degrees a second]
+    #[arg(long, value_name = "NAME|FILE")]
+    pub profile: Option<String>,
     /// MAVLink only: a vehicle without a camera of its own (no camera component, no
     /// stills over MAVLink FTP), as most hobby vehicles
     #[arg(long)]
@@ -487,9 +496,10 @@ pub struct FlyArgs {
     #[arg(long, value_name = "FILE", requires = "headless")]
     pub trace: Option<PathBuf>,
     /// Inject a fault to drill the failsafes, seconds after take-off: vision-stall@SECS[+DUR]
-    /// or vision-panic@SECS on any link; link-silence@SECS[+DUR], battery-drain@SECS or
-    /// push@SECS (a 1 m/s shove to the right) on the simulator (for a drone emulator,
-    /// give them to `skyframe emulate`). Repeatable.
+    /// or vision-panic@SECS on any link; link-silence@SECS[+DUR], battery-drain@SECS,
+    /// push@SECS (a 1 m/s shove to the right) or gimbal-silence@SECS (the simulator's
+    /// gimbal, with the profile's gimbal.simulated) on the simulator (for a drone
+    /// emulator, give them to `skyframe emulate`). Repeatable.
     #[arg(long, value_name = "FAULT")]
     pub inject: Vec<crate::sim::faults::Fault>,
     #[command(flatten)]

@@ -38,6 +38,13 @@ pub struct Row {
     pub detector: String,
     /// The camera's mount.
     pub mount: String,
+    /// Whether the simulator flew a pitch gimbal the servo tilts.
+    pub gimbal: bool,
+    /// Whether the flight starts off the best view's height (a scene whose best view
+    /// needs a vertical move: `-low` and `-high`).
+    pub vertical: bool,
+    /// Height changed from the start of the search to the capture, m.
+    pub climb_m: f64,
     /// Seed.
     pub seed: u64,
     /// Whether it captured.
@@ -63,6 +70,8 @@ pub struct Summary {
     pub strategy: String,
     /// The camera's mount.
     pub mount: String,
+    /// Whether the simulator flew a pitch gimbal the servo tilts.
+    pub gimbal: bool,
     /// Flights that captured.
     pub captured: usize,
     /// Flights.
@@ -73,6 +82,29 @@ pub struct Summary {
     pub median_final_over_oracle: f64,
 }
 
+/// The servo with the gimbal against the servo by throttle alone, on one set of scenes.
+#[derive(Debug, Clone, Serialize)]
+pub struct TiltSummary {
+    /// The scenes: `vertical` (started off the best view's height) or `rest`.
+    pub scenes: String,
+    /// Flights of each.
+    pub runs: usize,
+    /// Median time to capture by throttle alone, s.
+    pub throttle_s: Option<f64>,
+    /// Median time to capture with the gimbal, s.
+    pub tilt_s: Option<f64>,
+    /// Their ratio (the target: at most 0.7 on the vertical scenes, at most 1 on the rest).
+    pub ratio: Option<f64>,
+    /// Median |height change| to capture by throttle alone, m.
+    pub throttle_climb_m: f64,
+    /// Median |height change| to capture with the gimbal, m.
+    pub tilt_climb_m: f64,
+    /// The lowest final E / oracle E (the oracle with the tilt) with the gimbal.
+    pub tilt_min_final_over_oracle: f64,
+    /// Flights with the gimbal that captured.
+    pub tilt_captured: usize,
+}
+
 /// The report.
 #[derive(Debug, Clone, Serialize)]
 pub struct SearchReport {
@@ -80,6 +112,41 @@ pub struct SearchReport {
     pub rows: Vec<Row>,
     /// Per strategy.
     pub summary: Vec<Summary>,
+    /// The servo with the gimbal against the servo by throttle alone.
+    pub tilt: Vec<TiltSummary>,
+}
+
+/// The servo's rows with the camera stabilised (no body mount), by throttle alone and
+/// with the gimbal, on the `vertical` scenes or the rest.
+fn tilt_summary(rows: &[Row], vertical: bool) -> TiltSummary {
+    let servo = |gimbal: bool| -> Vec<&Row> {
+        rows.iter()
+            .filter(|r| {
+                r.strategy == StrategyKind::Servo.name()
+                    && r.mount == Mount::Gimbal.name()
+                    && r.gimbal == gimbal
+                    && r.vertical == vertical
+            })
+            .collect()
+    };
+    let (throttle, tilt) = (servo(false), servo(true));
+    let time = |v: &[&Row]| median(v.iter().filter_map(|r| r.time_to_capture_s).collect());
+    let climb = |v: &[&Row]| median(v.iter().map(|r| r.climb_m.abs()).collect()).unwrap_or(0.0);
+    let (throttle_s, tilt_s) = (time(&throttle), time(&tilt));
+    TiltSummary {
+        scenes: if vertical { "vertical" } else { "rest" }.into(),
+        runs: tilt.len(),
+        throttle_s,
+        tilt_s,
+        ratio: throttle_s.zip(tilt_s).map(|(a, b)| b / a.max(1e-9)),
+        throttle_climb_m: climb(&throttle),
+        tilt_climb_m: climb(&tilt),
+        tilt_min_final_over_oracle: tilt
+            .iter()
+            .map(|r| r.final_e / r.oracle_e.max(1e-9))
+            .fold(f64::INFINITY, f64::min),
+        tilt_captured: tilt.iter().filter(|r| r.captured).count(),
+    }
 }
 
 /// Runs `f` on every item of `work`, `at_once` at a time, and returns the results in
@@ -134,7 +201,27 @@ pub fn fly(
     max_time: f64,
     photos: &PhotoStore,
 ) -> anyhow::Result<headless::FlightReport> {
-    let style_name = style_for(&scene.name);
+    let style = style_for(&scene.name);
+    fly_with(
+        scene, style, strategy, detector, seed, max_time, photos, false,
+    )
+}
+
+/// One headless flight, on a simulator with a pitch gimbal (the profile's default rate,
+/// the emulators' model) when `gimbal`.
+#[allow(clippy::too_many_arguments)]
+pub fn fly_with(
+    scene: &Scene,
+    style_name: &str,
+    strategy: StrategyKind,
+    detector: Detector,
+    seed: u64,
+    max_time: f64,
+    photos: &PhotoStore,
+    gimbal: bool,
+) -> anyhow::Result<headless::FlightReport> {
+    let mut tuning = crate::setup::Tuning::default();
+    tuning.gimbal.simulated = gimbal;
     let style = Style::builtin(style_name).context("unknown style")?;
     let flight = SimFlight {
         scene: scene.clone(),
@@ -145,7 +232,7 @@ pub fn fly(
         start: None,
         vision: PipelineConfig::default(),
         realtime: false,
-        tuning: Default::default(),
+        tuning,
         faults: Default::default(),
     };
     Ok(setup::fly(
@@ -165,35 +252,80 @@ struct Job {
     scene: Scene,
     strategy: StrategyKind,
     mount: Mount,
+    gimbal: bool,
+    vertical: bool,
+    style: &'static str,
     detector: Detector,
     oracle_e: f64,
 }
 
-/// Each strategy with the mount it is flown with.
-type Runs = Vec<(StrategyKind, Mount)>;
+/// How far the `-low` and `-high` variants start below and above the scene's start, m.
+const VERTICAL_OFFSETS: [(&str, f64); 2] = [("low", -0.6), ("high", 0.9)];
+
+/// The scene started `dz` off its own start height (kept inside its volume), named
+/// `NAME-WHICH`.
+fn started_off(scene: &Scene, which: &str, dz: f64) -> Scene {
+    let mut s = scene.clone();
+    let v = s.volume;
+    s.start.z = (s.start.z + dz).clamp(v.min[2] + 0.3, v.max[2] - 0.3);
+    s.name = format!("{}-{which}", scene.name);
+    s
+}
+
+/// Each strategy with the mount it is flown with, and whether the simulator has a
+/// pitch gimbal.
+type Runs = Vec<(StrategyKind, Mount, bool)>;
 
 /// The flights, in the order the report lists them.
 fn jobs(detectors: &[Detector]) -> anyhow::Result<(Vec<Job>, Runs)> {
     let runs = StrategyKind::ALL
         .into_iter()
-        .map(|k| (k, Mount::Gimbal))
-        .chain([(StrategyKind::Servo, Mount::Body)]);
-    let runs: Vec<(StrategyKind, Mount)> = runs.collect();
+        .map(|k| (k, Mount::Gimbal, false))
+        .chain([
+            (StrategyKind::Servo, Mount::Body, false),
+            (StrategyKind::Servo, Mount::Gimbal, true),
+        ]);
+    let runs: Runs = runs.collect();
     let mut jobs = Vec::new();
     for (name, _) in BUILTIN {
         let mut scene = Scene::builtin(name).context("missing scene")??;
         let style = Style::builtin(style_for(name)).context("unknown style")?;
         let oracle_e = oracle::search(&scene, &style).e_best;
-        for &(strategy, mount) in &runs {
+        let oracle_tilted =
+            oracle::search_tilted(&scene, &style, crate::drone::GIMBAL_PITCH_RANGE_DEG).e_best;
+        for &(strategy, mount, gimbal) in &runs {
             scene.camera.mount = mount;
             for &detector in detectors {
                 jobs.push(Job {
                     scene: scene.clone(),
                     strategy,
                     mount,
+                    gimbal,
+                    vertical: false,
+                    style: style_for(name),
                     detector,
-                    oracle_e,
+                    oracle_e: if gimbal { oracle_tilted } else { oracle_e },
                 });
+            }
+        }
+        // Started too low or too high: the best view needs a vertical move. Flown by the
+        // servo by throttle alone and with the gimbal.
+        scene.camera.mount = Mount::Gimbal;
+        for (which, dz) in VERTICAL_OFFSETS {
+            let off = started_off(&scene, which, dz);
+            for gimbal in [false, true] {
+                for &detector in detectors {
+                    jobs.push(Job {
+                        scene: off.clone(),
+                        strategy: StrategyKind::Servo,
+                        mount: Mount::Gimbal,
+                        gimbal,
+                        vertical: true,
+                        style: style_for(name),
+                        detector,
+                        oracle_e: if gimbal { oracle_tilted } else { oracle_e },
+                    });
+                }
             }
         }
     }
@@ -218,13 +350,25 @@ fn expected_cost(job: &Job) -> u32 {
 
 fn row(job: &Job, photos: &std::path::Path, max_time: f64) -> anyhow::Result<Row> {
     let store = PhotoStore::open(photos)?;
-    let r = fly(&job.scene, job.strategy, job.detector, 1, max_time, &store)?;
+    let r = fly_with(
+        &job.scene,
+        job.style,
+        job.strategy,
+        job.detector,
+        1,
+        max_time,
+        &store,
+        job.gimbal,
+    )?;
     Ok(Row {
         scene: r.scene,
         style: r.style,
         strategy: r.strategy,
         detector: r.detector,
         mount: job.mount.name().into(),
+        gimbal: job.gimbal,
+        vertical: job.vertical,
+        climb_m: r.end[2] - r.start[2],
         seed: 1,
         captured: r.captured,
         time_to_capture_s: r.time_to_capture_s,
@@ -264,14 +408,17 @@ pub fn run(
     let rows = rows?;
     let summary = runs
         .iter()
-        .map(|(k, m)| {
+        .map(|(k, m, g)| {
             let mine: Vec<&Row> = rows
                 .iter()
-                .filter(|r| r.strategy == k.name() && r.mount == m.name())
+                .filter(|r| {
+                    !r.vertical && r.strategy == k.name() && r.mount == m.name() && r.gimbal == *g
+                })
                 .collect();
             Summary {
                 strategy: k.name().into(),
                 mount: m.name().into(),
+                gimbal: *g,
                 captured: mine.iter().filter(|r| r.captured).count(),
                 runs: mine.len(),
                 median_time_to_capture_s: median(
@@ -286,7 +433,21 @@ pub fn run(
             }
         })
         .collect();
-    Ok(SearchReport { rows, summary })
+    let tilt = vec![tilt_summary(&rows, true), tilt_summary(&rows, false)];
+    Ok(SearchReport {
+        rows,
+        summary,
+        tilt,
+    })
+}
+
+/// The mount as the tables write it: `tilt` for a gimbal the servo tilts.
+fn mount_label(mount: &str, gimbal: bool) -> &str {
+    if gimbal {
+        "tilt"
+    } else {
+        mount
+    }
 }
 
 /// The report as tables.
@@ -312,7 +473,7 @@ pub fn table(r: &SearchReport) -> String {
             row.style,
             row.strategy,
             row.detector,
-            row.mount,
+            mount_label(&row.mount, row.gimbal),
             if row.captured { "yes" } else { "no" },
             row.time_to_capture_s
                 .map_or("-".into(), |t| format!("{t:.1}")),
@@ -328,12 +489,32 @@ pub fn table(r: &SearchReport) -> String {
         out.push_str(&format!(
             "{:<11} {:<6} {:>4}/{:<4} {:>13} {:>20.3}\n",
             s.strategy,
-            s.mount,
+            mount_label(&s.mount, s.gimbal),
             s.captured,
             s.runs,
             s.median_time_to_capture_s
                 .map_or("-".into(), |t| format!("{t:.1}")),
             s.median_final_over_oracle
+        ));
+    }
+    out.push_str(
+        "\nservo with the gimbal (tilt) against by throttle alone (the camera stabilised)\n\
+         scenes    runs  throttle_s  tilt_s  ratio  climb_m throttle/tilt  tilt captured  tilt min final/oracle\n",
+    );
+    let secs = |t: Option<f64>| t.map_or("-".into(), |t| format!("{t:.2}"));
+    for t in &r.tilt {
+        out.push_str(&format!(
+            "{:<9} {:>4} {:>11} {:>7} {:>6} {:>8.2}/{:<11.2} {:>7}/{:<5} {:>22.3}\n",
+            t.scenes,
+            t.runs,
+            secs(t.throttle_s),
+            secs(t.tilt_s),
+            t.ratio.map_or("-".into(), |x| format!("{x:.2}")),
+            t.throttle_climb_m,
+            t.tilt_climb_m,
+            t.tilt_captured,
+            t.runs,
+            t.tilt_min_final_over_oracle
         ));
     }
     out.trim_end().to_string()

@@ -8,6 +8,10 @@
 //! (dz, dlateral, dyaw, dforward) with the highest predicted E, less a small cost per
 //! metre and degree so that of equal views the nearest wins.
 
+mod plan;
+
+pub use plan::{plan, plan_tilted, TiltRange};
+
 use super::{CameraModel, View};
 use crate::compose::{score, Layout, Point, Rect, Segment, Subject};
 
@@ -19,6 +23,10 @@ pub(crate) const OBJECT_M: f64 = 0.9;
 pub(crate) const MIN_DISTANCE_M: f64 = 1.2;
 /// Cost per unit of move: dz m, dlateral m, dyaw deg, dforward m.
 pub(crate) const MOVE_COST: [f64; 4] = [0.004, 0.03, 0.0004, 0.006];
+/// Cost per degree of gimbal turn: a tenth of a metre of climb moves a subject 3 m away
+/// by about 1.9 degrees and costs 0.0004; the same by tilt costs half that, so of two
+/// equal views the plan takes the tilt (it is quicker and moves nothing).
+pub(crate) const TILT_COST: f64 = 0.0001;
 
 /// A move in the body frame: dz (m, up), dlateral (m, right), dyaw (deg, clockwise),
 /// dforward (m).
@@ -37,26 +45,52 @@ struct Projector {
     mv: Move,
     cos: f64,
     sin: f64,
+    /// With a gimbal: the cosine and sine of the camera's pitch before and after.
+    pitch: Option<[(f64, f64); 2]>,
 }
 
 impl Projector {
-    fn new(cam: CameraModel, mv: Move) -> Projector {
+    fn new(cam: CameraModel, mv: Move, tilt: Option<Tilt>) -> Projector {
         let a = mv[2].to_radians();
+        let cos_sin = |deg: f64| {
+            let r = deg.to_radians();
+            (r.cos(), r.sin())
+        };
         Projector {
             cam,
             mv,
             cos: a.cos(),
             sin: a.sin(),
+            pitch: tilt.map(|t| [cos_sin(t.from_deg), cos_sin(t.from_deg + t.by_deg)]),
         }
     }
 
     /// Moves an image point at depth `d`; `None` if it would end up behind the camera.
+    /// With a gimbal the point is first turned level (the camera's pitch before), moved,
+    /// and turned into the camera's pitch after: a pitch up by `a` moves a subject near
+    /// the centre down the frame by about `focal * tan(a)`.
     fn point(&self, u: f64, v: f64, d: f64) -> Option<(f64, f64)> {
         let (cx, cy, f) = (self.cam.width / 2.0, self.cam.height / 2.0, self.cam.focal);
-        let x = (u - cx) * d / f - self.mv[1];
-        let y = -(v - cy) * d / f - self.mv[0];
-        let z = d - self.mv[3];
+        let (x, y, z) = match self.pitch {
+            None => (
+                (u - cx) * d / f - self.mv[1],
+                -(v - cy) * d / f - self.mv[0],
+                d - self.mv[3],
+            ),
+            Some([(c0, s0), _]) => {
+                let (yc, zc) = (-(v - cy) * d / f, d);
+                (
+                    (u - cx) * d / f - self.mv[1],
+                    yc * c0 + zc * s0 - self.mv[0],
+                    -yc * s0 + zc * c0 - self.mv[3],
+                )
+            }
+        };
         let (x, z) = (x * self.cos - z * self.sin, x * self.sin + z * self.cos);
+        let (y, z) = match self.pitch {
+            None => (y, z),
+            Some([_, (c1, s1)]) => (y * c1 - z * s1, y * s1 + z * c1),
+        };
         (z > 0.3).then(|| (cx + f * x / z, cy - f * y / z))
     }
 
@@ -72,10 +106,31 @@ impl Projector {
     }
 }
 
+/// A turn of the camera's gimbal with a move: where it points before, and by how much it
+/// turns, degrees (positive up).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tilt {
+    /// The camera's pitch before the move, degrees, positive up.
+    pub from_deg: f64,
+    /// The turn, degrees, positive up.
+    pub by_deg: f64,
+}
+
 /// The layout predicted after `mv`; `None` if a subject would come too close or leave
 /// the frame.
 pub(crate) fn predict(layout: &Layout, cam: &CameraModel, mv: Move) -> Option<Layout> {
-    let p = Projector::new(*cam, mv);
+    predict_tilted(layout, cam, mv, None)
+}
+
+/// The layout predicted after `mv` with the gimbal turned by `tilt` (`None`: a camera
+/// without a gimbal, taken as level).
+pub(crate) fn predict_tilted(
+    layout: &Layout,
+    cam: &CameraModel,
+    mv: Move,
+    tilt: Option<Tilt>,
+) -> Option<Layout> {
+    let p = Projector::new(*cam, mv, tilt);
     let mut subjects = Vec::with_capacity(layout.subjects.len());
     for s in &layout.subjects {
         let d = distance(s, cam);
@@ -198,195 +253,26 @@ impl MoveLimits {
 
 /// Predicted E of a move, less its cost (`f64::NEG_INFINITY` if it cannot be flown).
 pub fn value(layout: &Layout, style: &crate::compose::Style, cam: &CameraModel, mv: Move) -> f64 {
-    match predict(layout, cam, mv) {
+    value_tilted(layout, style, cam, mv, None)
+}
+
+/// Predicted E of a move with a turn of the gimbal, less the cost of both.
+pub fn value_tilted(
+    layout: &Layout,
+    style: &crate::compose::Style,
+    cam: &CameraModel,
+    mv: Move,
+    tilt: Option<Tilt>,
+) -> f64 {
+    match predict_tilted(layout, cam, mv, tilt) {
         Some(l) => {
             let cost: f64 = (0..4).map(|i| MOVE_COST[i] * mv[i].abs()).sum();
-            score(&l, style).e - cost
+            let turn = tilt.map_or(0.0, |t| TILT_COST * t.by_deg.abs());
+            score(&l, style).e - cost - turn
         }
         None => f64::NEG_INFINITY,
     }
 }
 
-/// The best move: a coarse grid over height, heading and distance (when `coarse`), the
-/// `warm` start, then a pattern search on all four axes with halving steps.
-pub fn plan(
-    layout: &Layout,
-    style: &crate::compose::Style,
-    cam: &CameraModel,
-    limits: MoveLimits,
-    warm: Option<Move>,
-    coarse: bool,
-) -> (Move, f64) {
-    let eval = |m: Move| value(layout, style, cam, limits.clamp(m));
-    let mut best = ([0.0; 4], eval([0.0; 4]));
-    if let Some(w) = warm {
-        let w = limits.clamp(w);
-        let e = eval(w);
-        if e > best.1 {
-            best = (w, e);
-        }
-    }
-    if coarse {
-        for iz in -5..=5 {
-            for iy in -7..=7 {
-                for ifw in -4..=4 {
-                    let m = limits.clamp([0.2 * iz as f64, 0.0, 5.0 * iy as f64, 0.5 * ifw as f64]);
-                    let e = eval(m);
-                    if e > best.1 {
-                        best = (m, e);
-                    }
-                }
-            }
-        }
-    }
-    let mut step = [0.1, 0.25, 2.5, 0.25];
-    for _ in 0..5 {
-        loop {
-            let mut improved = false;
-            for axis in 0..4 {
-                for sign in [-1.0, 1.0] {
-                    let mut m = best.0;
-                    m[axis] += sign * step[axis];
-                    let m = limits.clamp(m);
-                    let e = eval(m);
-                    if e > best.1 + 1e-9 {
-                        best = (m, e);
-                        improved = true;
-                    }
-                }
-            }
-            if !improved {
-                break;
-            }
-        }
-        step = step.map(|s| s / 2.0);
-    }
-    best
-}
-
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::compose::Style;
-
-    fn cam() -> CameraModel {
-        CameraModel::new(1280.0, 720.0, 80.0)
-    }
-
-    /// A plan's limits well inside a flight volume.
-    fn limits() -> MoveLimits {
-        MoveLimits {
-            dz: (-1.0, 1.5),
-            lateral: 1.5,
-            yaw: 35.0,
-            forward: 2.0,
-        }
-    }
-
-    fn person_at(u: f64, v: f64, face_px: f64) -> Subject {
-        let face = Rect::new(u - face_px / 2.0, v - face_px / 2.0, face_px, face_px);
-        crate::vision::body::person_from_face(face, 1280.0, 720.0).unwrap()
-    }
-
-    #[test]
-    fn turning_right_moves_subjects_left_and_closing_in_grows_them() {
-        let l = Layout {
-            width: 1280.0,
-            height: 720.0,
-            subjects: vec![person_at(640.0, 300.0, 60.0)],
-            lines: vec![],
-        };
-        let turned = predict(&l, &cam(), [0.0, 0.0, 10.0, 0.0]).unwrap();
-        let a = turned.subjects[0].anchor.unwrap();
-        let want = 640.0 - cam().focal * 10f64.to_radians().tan();
-        assert!((a.x - want).abs() < 1.0, "{} vs {want}", a.x);
-        let d = distance(&l.subjects[0], &cam());
-        let closer = predict(&l, &cam(), [0.0, 0.0, 0.0, d / 2.0]).unwrap();
-        let f = closer.subjects[0].face.unwrap();
-        assert!((f.h - 120.0).abs() < 0.5, "{f:?}");
-        assert!(
-            predict(&l, &cam(), [0.0, 0.0, 0.0, d]).is_none(),
-            "too close"
-        );
-        let up = predict(&l, &cam(), [0.3, 0.0, 0.0, 0.0]).unwrap();
-        assert!(
-            up.subjects[0].anchor.unwrap().y > 300.0,
-            "climbing lowers the subject in the frame"
-        );
-    }
-
-    #[test]
-    fn the_mirror_turn_puts_a_lone_subject_on_the_other_third() {
-        let thirds = Style::builtin("single-thirds").unwrap();
-        let on_right_third = Layout {
-            width: 1280.0,
-            height: 720.0,
-            subjects: vec![person_at(1280.0 * 2.0 / 3.0, 240.0, 50.0)],
-            lines: vec![],
-        };
-        let turn = mirror_turn(&on_right_third, &thirds, &cam()).unwrap();
-        let want = 2.0 * (1280.0 / 6.0 / cam().focal).atan().to_degrees();
-        assert!(
-            (turn - want).abs() < 1e-9 && turn > 30.0,
-            "{turn} vs {want}"
-        );
-        let after = predict(&on_right_third, &cam(), [0.0, 0.0, turn, 0.0]).unwrap();
-        let x = after.subjects[0].anchor.unwrap().x;
-        assert!((x - 1280.0 / 3.0).abs() < 1.0, "{x}");
-        // Nothing to mirror: a centred subject, two subjects, or a style without points.
-        let centred = Layout {
-            subjects: vec![person_at(660.0, 240.0, 50.0)],
-            ..on_right_third.clone()
-        };
-        assert_eq!(mirror_turn(&centred, &thirds, &cam()), None);
-        let two = Layout {
-            subjects: vec![person_at(853.0, 240.0, 50.0), person_at(400.0, 240.0, 50.0)],
-            ..on_right_third.clone()
-        };
-        assert_eq!(mirror_turn(&two, &thirds, &cam()), None);
-        let group = Style::builtin("group").unwrap();
-        assert_eq!(mirror_turn(&on_right_third, &group, &cam()), None);
-    }
-
-    #[test]
-    fn the_plan_puts_a_lone_face_on_a_power_point() {
-        let l = Layout {
-            width: 1280.0,
-            height: 720.0,
-            subjects: vec![person_at(640.0, 300.0, 50.0)],
-            lines: vec![],
-        };
-        let style = Style::builtin("single-thirds").unwrap();
-        let (mv, e) = plan(&l, &style, &cam(), limits(), None, true);
-        let after = predict(&l, &cam(), mv).unwrap();
-        let s = score(&after, &style);
-        assert!(s.e > 0.97 && e > 0.96, "{s:?} after {mv:?}");
-        assert!(s.e > score(&l, &style).e);
-    }
-
-    #[test]
-    fn no_plan_takes_a_subject_out_of_the_frame() {
-        // Two people framed and a third just found at the left edge.
-        let l = Layout {
-            width: 1280.0,
-            height: 720.0,
-            subjects: vec![
-                person_at(20.0, 260.0, 50.0),
-                person_at(560.0, 270.0, 45.0),
-                person_at(740.0, 280.0, 42.0),
-            ],
-            lines: vec![],
-        };
-        // Turning right would push the third out (and the scorer would drop them).
-        assert!(predict(&l, &cam(), [0.0, 0.0, 5.0, 0.0]).is_none());
-        assert!(predict(&l, &cam(), [0.0, 0.0, -5.0, 0.0]).is_some());
-        let style = Style::builtin("group").unwrap();
-        let (mv, _) = plan(&l, &style, &cam(), limits(), None, true);
-        let after = predict(&l, &cam(), mv).unwrap();
-        assert_eq!(after.subjects.len(), 3);
-        for s in &after.subjects {
-            let a = s.anchor.unwrap();
-            assert!((0.0..=1280.0).contains(&a.x), "{mv:?}: {a:?}");
-        }
-    }
-}
+mod tests;

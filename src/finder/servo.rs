@@ -15,6 +15,11 @@
 //! view (the subject on the other third), which the plan cannot score since the turn
 //! brings in what is now beyond the frame; then it converges if the averaged E is above
 //! tau, and otherwise runs a short simplex with small intervals.
+//!
+//! Where the camera is on a pitch gimbal that answers (`View::gimbal`), the tilt is a
+//! fifth axis: the plan places the subjects vertically by tilt first (`plan_tilted`),
+//! the servo points the gimbal once it has arrived where it was last asked to, and the
+//! view counts as held only once the gimbal has. Without one it is the four-axis servo.
 
 use super::fly_to::{Brake, FlyTo};
 use super::predict::{Move, MoveLimits};
@@ -25,6 +30,17 @@ use crate::drone::Pose;
 
 /// Planned moves smaller than these are not flown: dz m, dlateral m, dyaw deg, dforward m.
 pub(crate) const DEADBAND: [f64; 4] = [0.05, 0.08, 1.2, 0.10];
+/// A planned gimbal turn smaller than this, degrees, is not made.
+pub(crate) const TILT_DEADBAND_DEG: f64 = 0.5;
+/// A gimbal this close to the pitch asked of it, degrees, has arrived: only then is the
+/// next turn planned from what it sees (a frame taken on the way would plan the turn
+/// again).
+pub(crate) const TILT_ARRIVED_DEG: f64 = 1.0;
+/// Seconds the gimbal must have held still where it was asked to point before the next
+/// turn is planned. The pitch the servo sees is the one its frame was taken at (the core
+/// keeps the reports; vision answers a few frames late), sampled once a tick: the wait
+/// keeps a frame taken mid-turn from planning the turn again (it ping-ponged).
+pub(crate) const TILT_SETTLE_S: f64 = 0.05;
 /// A planned turn this small (degrees) still counts as holding the view.
 pub(crate) const FOLLOW_TURN_DEG: f64 = 4.0;
 /// Slower than this (m/s), with nothing planned, the drone holds the view: drag stops
@@ -96,6 +112,14 @@ pub struct Servo {
     mirror: Option<f64>,
     brake: Brake,
     refine_time: f64,
+    /// The gimbal's planned turn, degrees (0 without a gimbal).
+    tilt_plan: f64,
+    /// The pitch the servo asked of the gimbal, degrees.
+    tilt_target: Option<f64>,
+    /// The gimbal's pitch at the best view seen.
+    best_tilt: Option<f64>,
+    /// Seconds the gimbal has held still where it was asked to point.
+    tilt_still_for: f64,
 }
 
 impl Servo {
@@ -116,6 +140,10 @@ impl Servo {
             mirror: None,
             brake: Brake::default(),
             refine_time: 0.0,
+            tilt_plan: 0.0,
+            tilt_target: None,
+            best_tilt: None,
+            tilt_still_for: 0.0,
         }
     }
 
@@ -179,6 +207,22 @@ impl Strategy for Servo {
 
     fn step(&mut self, view: &View) -> Decision {
         self.remember(view);
+        self.watch_tilt(view);
+        let before = self.tilt_target;
+        let d = self.stage_step(view);
+        // The gimbal is pointed when the servo changes its mind, and only where there is
+        // one that answers.
+        let changed = self.tilt_target != before && view.gimbal.is_some();
+        d.pointing(self.tilt_target.filter(|_| changed))
+    }
+
+    fn display(&self) -> StrategyDisplay {
+        self.show()
+    }
+}
+
+impl Servo {
+    fn stage_step(&mut self, view: &View) -> Decision {
         match &mut self.stage {
             Stage::Servoing => self.servo(view),
             Stage::Probing(probe) => {
@@ -200,7 +244,7 @@ impl Strategy for Servo {
         }
     }
 
-    fn display(&self) -> StrategyDisplay {
+    fn show(&self) -> StrategyDisplay {
         match &self.stage {
             Stage::Refining(s) => {
                 let mut d = s.display();

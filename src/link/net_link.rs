@@ -95,6 +95,14 @@ pub trait DroneProtocol: Send + 'static {
     fn take_still(_s: &mut Shared<Self::State>) -> Option<StillResult> {
         None
     }
+    /// Points the vehicle's gimbal at `pitch_deg` (degrees, positive up); a drone
+    /// without one refuses.
+    fn point_gimbal(s: &mut Shared<Self::State>, pitch_deg: f64) -> Result<(), LinkError> {
+        let _ = (s, pitch_deg);
+        Err(LinkError::Refused(
+            "this drone has no gimbal the station can point".into(),
+        ))
+    }
 }
 
 /// What a network link's tasks are started with: the runtime's tasks, the health
@@ -233,5 +241,9 @@ impl<P: DroneProtocol> Link for NetLink<P> {
 
     fn take_still(&mut self) -> Option<StillResult> {
         P::take_still(&mut self.shared.lock())
+    }
+
+    fn point_gimbal(&mut self, pitch_deg: f64) -> Result<(), LinkError> {
+        P::point_gimbal(&mut self.shared.lock(), pitch_deg)
     }
 }

@@ -12,6 +12,9 @@ use crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
 use std::collections::VecDeque;
 use std::path::PathBuf;
 
+/// How far one press of a tilt key turns the gimbal, degrees.
+pub const TILT_PRESS_DEG: f64 = 5.0;
+
 /// Seconds of E the chart keeps.
 pub(crate) const HISTORY_S: f64 = 60.0;
 
@@ -205,6 +208,7 @@ impl App {
             Action::Stick(axis, sign) => vec![Intent::Manual(
                 Stick::HOVER.with(axis, self.press_stick * sign.value()),
             )],
+            Action::Tilt(sign) => vec![Intent::Tilt(TILT_PRESS_DEG * sign.value())],
             Action::Capture => vec![Intent::Capture],
             Action::Record => {
                 if self.snap.recording.is_some() {
@@ -367,6 +371,8 @@ mod tests {
             (Mode::Auto, code(KeyCode::Esc), vec![Intent::Abort]),
             (air, key('c'), vec![Intent::Capture]),
             (air, key('r'), vec![Intent::StartRecording]),
+            (air, key(']'), vec![Intent::Tilt(TILT_PRESS_DEG)]),
+            (Mode::Auto, key('['), vec![Intent::Tilt(-TILT_PRESS_DEG)]),
         ];
         for (mode, ev, want) in cases {
             assert_eq!(app(mode).on_key(&ev), want, "{mode:?} {ev:?}");

@@ -7,6 +7,7 @@
 
 mod config;
 mod finding;
+mod gimbal;
 mod guide;
 mod intents;
 mod photos;
@@ -81,6 +82,8 @@ pub struct FlightCore {
     guide: Guide,
     /// The vehicle's camera's stills asked for and come.
     stills: stills::Stills,
+    /// The camera's gimbal, where the vehicle has one the station points.
+    gimbal: gimbal::GimbalWatch,
 }
 
 impl FlightCore {
@@ -115,6 +118,7 @@ impl FlightCore {
             vehicle: Default::default(),
             guide: Guide::default(),
             stills: Default::default(),
+            gimbal: Default::default(),
             cfg,
         };
         core.publish();
@@ -254,6 +258,7 @@ impl FlightCore {
         if let Some(t) = self.link.telemetry() {
             self.take_telemetry(t, dt);
         }
+        self.watch_gimbal();
         let fresh = self.see();
         let actions = self.failsafes.vision(now, self.status.mode() == Mode::Auto);
         self.apply(actions);
@@ -277,6 +282,7 @@ impl FlightCore {
             _ => Stick::HOVER,
         };
         self.fly(stick);
+        self.point_gimbal();
         self.publish();
     }
 

@@ -69,6 +69,8 @@ pub struct State {
     takeoff_done: bool,
     /// The camera task's side: its mailbox, its triggers, the stills come.
     pub(super) camera: super::camera::CameraState,
+    /// Pointing the vehicle's gimbal.
+    gimbal: super::gimbal_control::GimbalControl,
 }
 
 pub(super) type Shared = crate::link::net_link::Shared<State>;
@@ -248,6 +250,7 @@ impl MavlinkLink {
             stream_since: None,
             send_order: Default::default(),
             camera: Default::default(),
+            gimbal: Default::default(),
         });
         if signing.is_none() {
             shared.note(LinkNote::Warning(UNSIGNED_WARNING.into()));
@@ -351,6 +354,7 @@ async fn stream(conn: Conn, shared: Arc<Mutex<Shared>>, rates: Rates, wake: Wake
             send(&conn, &shared, &hb).await;
             ask_for_the_gimbal_manager(&conn, &shared).await;
         }
+        point_the_gimbal(&conn, &shared).await;
         let (target, stick, streaming) = {
             let mut s = shared.lock();
             // While armed, and from the start of a take-off (PX4 wants the stream
@@ -403,6 +407,35 @@ async fn ask_for_the_gimbal_manager(conn: &Conn, shared: &Mutex<Shared>) {
             ..Default::default()
         });
         send(conn, shared, &ask).await;
+    }
+}
+
+/// Sends what pointing the gimbal needs now (`gimbal_control`).
+async fn point_the_gimbal(conn: &Conn, shared: &Mutex<Shared>) {
+    use super::gimbal_control::Said;
+    let msg = {
+        let mut s = shared.lock();
+        let Some(target) = s.inbound.vehicle.target else {
+            return;
+        };
+        let report = s.inbound.vehicle.components.gimbal(STATION);
+        let (msg, said) = s.gimbal.due(target, STATION, report, Instant::now());
+        match said {
+            Some(Said::Started(p)) => {
+                tracing::info!("gimbal: streaming GIMBAL_MANAGER_SET_PITCHYAW, pitch {p:.1}")
+            }
+            Some(Said::Stopped) => tracing::info!(
+                "gimbal: stopped streaming GIMBAL_MANAGER_SET_PITCHYAW (the flight core no longer points it)"
+            ),
+            None => {}
+        }
+        msg
+    };
+    if let Some(m) = msg {
+        if matches!(m, MavMessage::COMMAND_LONG(_)) {
+            tracing::info!("gimbal: MAV_CMD_DO_GIMBAL_MANAGER_CONFIGURE for the station");
+        }
+        send(conn, shared, &m).await;
     }
 }
 
@@ -756,5 +789,13 @@ impl DroneProtocol for Mavlink {
 
     fn take_still(s: &mut Shared) -> Option<crate::drone::StillResult> {
         s.camera.results.pop_front()
+    }
+
+    fn point_gimbal(s: &mut Shared, pitch_deg: f64) -> Result<(), LinkError> {
+        let report = s.inbound.vehicle.components.gimbal(STATION);
+        s.gimbal
+            .point(pitch_deg, report, Instant::now())
+            .map(|_| ())
+            .map_err(|e| LinkError::Refused(e.to_string()))
     }
 }

@@ -7,6 +7,7 @@
 pub mod camera;
 pub mod components;
 pub mod ftp_client;
+pub mod gimbal_control;
 pub mod inbound;
 pub mod link;
 pub mod peer;
