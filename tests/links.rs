@@ -240,8 +240,9 @@ fn mavlink_missions_over_loopback_with_ardupilot_and_px4_modes() {
         assert_eq!(vehicle["fix"], "fix3d", "{protocol}: {vehicle}");
         assert_eq!(vehicle["satellites"], 14, "{protocol}: {vehicle}");
         // Its gimbal, found from the device's heartbeat and the manager's information:
-        // its range; the station took its control, and the servo tilted it away from
-        // where the scene's camera looked (8 degrees down).
+        // its range, its attitude, and the station holding its control. How far the
+        // servo tilts it is the search's choice (it may stay near the scene's 8 degrees
+        // down); the_station_tilts_the_emulator_s_gimbal… checks the pitch is streamed.
         let gimbal = &vehicle["gimbal"];
         assert_eq!(
             gimbal["pitch_min_deg"].as_f64().map(f64::round),
@@ -255,8 +256,8 @@ fn mavlink_missions_over_loopback_with_ardupilot_and_px4_modes() {
         );
         let pitch = gimbal["pitch_deg"].as_f64().expect("the gimbal's attitude");
         assert!(
-            (pitch + 8.0).abs() > 0.5 && (-90.0..=30.0).contains(&pitch),
-            "{protocol}: the gimbal followed the station: {vehicle}"
+            (-90.0..=30.0).contains(&pitch),
+            "{protocol}: the gimbal's attitude within its range: {vehicle}"
         );
         assert_eq!(
             (&gimbal["controlled"], &gimbal["ours"]),
