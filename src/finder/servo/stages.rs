@@ -298,6 +298,11 @@ impl Probe {
         }
         if self.seen.len() >= RECENT {
             let seen = self.seen.iter().sum::<f64>() / self.seen.len() as f64;
+            tracing::debug!(
+                "mirrored view: E seen {seen:.3}, planned {:.3}, against {:.3} here",
+                self.planned,
+                self.e_here
+            );
             if seen.max(self.planned) > self.e_here + RETURN_MARGIN {
                 return Look::Better;
             }

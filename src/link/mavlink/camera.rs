@@ -310,6 +310,13 @@ impl CameraClient {
                 vec![Out::Send(ftp(*to, &p))]
             }
             Step::Done(jpeg) => {
+                tracing::debug!(
+                    "FTP download of {url}: {} bytes, {} requests ({} after a timeout), {} replies dropped",
+                    jpeg.len(),
+                    download.requests,
+                    download.timeouts,
+                    download.dropped
+                );
                 let still = Still {
                     image_index: *index,
                     time_utc_us: *time_utc_us,

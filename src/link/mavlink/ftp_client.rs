@@ -52,6 +52,9 @@ pub struct Download {
     pending: Option<(Packet, u32)>,
     /// Replies that answered nothing in flight (duplicates, strangers), dropped.
     pub dropped: u32,
+    /// Requests sent (each try counts), and how many of them followed a timeout.
+    pub requests: u32,
+    pub timeouts: u32,
     /// Whether the request in flight brought new bytes (a burst cut short by a loss
     /// that did is no failed try).
     progress: bool,
@@ -86,6 +89,8 @@ impl Download {
             have: Vec::new(),
             pending: None,
             dropped: 0,
+            requests: 0,
+            timeouts: 0,
             progress: false,
         }
     }
@@ -124,6 +129,7 @@ impl Download {
             data,
         };
         self.seq = self.seq.wrapping_add(1);
+        self.requests += 1;
         self.pending = Some((p.clone(), 1));
         self.progress = false;
         Step::Send(p)
@@ -231,6 +237,7 @@ impl Download {
 
     /// The request in flight went unanswered: sent again, or the download given up.
     pub fn on_timeout(&mut self) -> Step {
+        self.timeouts += 1;
         let Some((req, tries)) = self.pending.clone() else {
             return match self.phase {
                 Phase::Reading => self.next_read(),
@@ -262,6 +269,7 @@ impl Download {
             return step;
         }
         self.pending = Some((req.clone(), tries + 1));
+        self.requests += 1;
         Step::Send(req)
     }
 
