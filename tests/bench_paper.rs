@@ -200,19 +200,27 @@ fn bench_search_on_the_truth_rows_alone_runs_in_seconds_and_bench_paper_refuses_
     let rows = r["rows"].as_array().unwrap();
     // Six scenes x (five strategies with a stabilised camera + the servo with a body
     // mount + the servo tilting the simulator's gimbal), then each scene started low and
-    // high, flown by the servo by throttle alone and with the gimbal.
-    assert_eq!(rows.len(), 6 * 7 + 6 * 2 * 2);
+    // high, off its own start and off the oracle's best pose, flown by the servo by
+    // throttle alone and with the gimbal.
+    assert_eq!(rows.len(), 6 * 7 + 6 * 2 * 2 * 2);
     assert!(rows.iter().all(|row| row["detector"] == "truth"));
     let servo: Vec<_> = rows
         .iter()
         .filter(|row| row["strategy"] == "servo")
         .collect();
-    assert_eq!(servo.len(), 6 * 3 + 6 * 2 * 2);
+    assert_eq!(servo.len(), 6 * 3 + 6 * 2 * 2 * 2);
     assert!(servo.iter().all(|row| row["captured"] == true), "{servo:?}");
     let vertical = rows.iter().filter(|row| row["vertical"] == true).count();
-    assert_eq!(vertical, 24);
+    assert_eq!(vertical, 48);
+    let from_best = rows.iter().filter(|row| row["from_best"] == true).count();
+    assert_eq!(from_best, 24);
     let tilt = r["tilt"].as_array().unwrap();
-    assert_eq!(tilt.len(), 2, "the vertical scenes and the rest");
+    let sets: Vec<_> = tilt.iter().map(|t| t["scenes"].as_str().unwrap()).collect();
+    assert_eq!(
+        sets,
+        ["vertical", "vertical, from the best view", "rest"],
+        "the vertical scenes (off the start, off the best view) and the rest"
+    );
     assert!(
         tilt.iter().all(|t| t["tilt_captured"] == t["runs"]),
         "{tilt:?}"

@@ -1155,3 +1155,36 @@ fn a_gimbal_that_goes_silent_is_said_in_the_log_and_never_pointed_again() {
         .collect();
     assert!(late.is_empty(), "pointed after it fell silent: {late:?}");
 }
+
+#[test]
+fn with_a_climb_to_come_the_gimbal_frames_the_view_from_where_the_drone_is() {
+    // Two friends, the drone 0.6 m under the best view: the servo's plan climbs and
+    // turns the camera down for the height it climbs to. Turned down at once, from
+    // down here, it took both faces out of the top of the frame and lost them; pointed
+    // for the view from here while the climb is to come, it keeps them and captures.
+    let mut f = flight(
+        scene("two-friends"),
+        "group",
+        StrategyKind::Servo,
+        Detector::Truth,
+    );
+    let style = Style::builtin("group").unwrap();
+    let mut start = skyframe::sim::oracle::search(&f.scene, &style).pose;
+    start.z -= 0.6;
+    f.start = Some(start);
+    f.tuning.gimbal.simulated = true;
+    let (mut core, sent, pointed) = pointing_core(&f);
+    let (climb, _) = search_to_capture(&mut core, &sent);
+    assert!(
+        !pointed.lock().unwrap().is_empty(),
+        "the gimbal was pointed"
+    );
+    let lost: Vec<_> = core
+        .events()
+        .iter()
+        .filter(|e| e.kind == EventKind::SubjectLost)
+        .map(|e| e.detail.clone())
+        .collect();
+    assert!(lost.is_empty(), "subjects lost: {lost:?}");
+    assert!(climb > 0.1, "climbed {climb:.2} m");
+}

@@ -5,7 +5,7 @@
 
 use crate::compose::Style;
 use crate::config::settings::StrategyKind;
-use crate::drone::Mount;
+use crate::drone::{Mount, Pose};
 use crate::flight::headless::{self, HeadlessOptions};
 use crate::record::photos::PhotoStore;
 use crate::setup::{self, SimFlight};
@@ -41,8 +41,11 @@ pub struct Row {
     /// Whether the simulator flew a pitch gimbal the servo tilts.
     pub gimbal: bool,
     /// Whether the flight starts off the best view's height (a scene whose best view
-    /// needs a vertical move: `-low` and `-high`).
+    /// needs a vertical move: `-low` and `-high`, and `-best-low` and `-best-high`).
     pub vertical: bool,
+    /// Whether it starts at the oracle's best pose moved up or down, so that the
+    /// vertical move is the only one the view needs (`-best-low`, `-best-high`).
+    pub from_best: bool,
     /// Height changed from the start of the search to the capture, m.
     pub climb_m: f64,
     /// Seed.
@@ -85,7 +88,8 @@ pub struct Summary {
 /// The servo with the gimbal against the servo by throttle alone, on one set of scenes.
 #[derive(Debug, Clone, Serialize)]
 pub struct TiltSummary {
-    /// The scenes: `vertical` (started off the best view's height) or `rest`.
+    /// The scenes: `vertical` (started off the scene's start height), `vertical, from
+    /// the best view` (the best pose, moved up or down) or `rest`.
     pub scenes: String,
     /// Flights of each.
     pub runs: usize,
@@ -117,8 +121,8 @@ pub struct SearchReport {
 }
 
 /// The servo's rows with the camera stabilised (no body mount), by throttle alone and
-/// with the gimbal, on the `vertical` scenes or the rest.
-fn tilt_summary(rows: &[Row], vertical: bool) -> TiltSummary {
+/// with the gimbal, on the `vertical` scenes (those `from_best` or not) or the rest.
+fn tilt_summary(rows: &[Row], vertical: bool, from_best: bool) -> TiltSummary {
     let servo = |gimbal: bool| -> Vec<&Row> {
         rows.iter()
             .filter(|r| {
@@ -126,6 +130,7 @@ fn tilt_summary(rows: &[Row], vertical: bool) -> TiltSummary {
                     && r.mount == Mount::Gimbal.name()
                     && r.gimbal == gimbal
                     && r.vertical == vertical
+                    && r.from_best == from_best
             })
             .collect()
     };
@@ -134,7 +139,12 @@ fn tilt_summary(rows: &[Row], vertical: bool) -> TiltSummary {
     let climb = |v: &[&Row]| median(v.iter().map(|r| r.climb_m.abs()).collect()).unwrap_or(0.0);
     let (throttle_s, tilt_s) = (time(&throttle), time(&tilt));
     TiltSummary {
-        scenes: if vertical { "vertical" } else { "rest" }.into(),
+        scenes: match (vertical, from_best) {
+            (false, _) => "rest",
+            (true, false) => "vertical",
+            (true, true) => "vertical, from the best view",
+        }
+        .into(),
         runs: tilt.len(),
         throttle_s,
         tilt_s,
@@ -254,12 +264,14 @@ struct Job {
     mount: Mount,
     gimbal: bool,
     vertical: bool,
+    from_best: bool,
     style: &'static str,
     detector: Detector,
     oracle_e: f64,
 }
 
-/// How far the `-low` and `-high` variants start below and above the scene's start, m.
+/// How far the `-low` and `-high` variants start below and above the scene's start,
+/// and the `-best-low` and `-best-high` ones below and above the oracle's best pose, m.
 const VERTICAL_OFFSETS: [(&str, f64); 2] = [("low", -0.6), ("high", 0.9)];
 
 /// The scene started `dz` off its own start height (kept inside its volume), named
@@ -269,6 +281,19 @@ fn started_off(scene: &Scene, which: &str, dz: f64) -> Scene {
     let v = s.volume;
     s.start.z = (s.start.z + dz).clamp(v.min[2] + 0.3, v.max[2] - 0.3);
     s.name = format!("{}-{which}", scene.name);
+    s
+}
+
+/// The scene started at `best` (the oracle's pose) moved `dz` up or down (kept inside
+/// its volume), named `NAME-best-WHICH`: a view whose only move to its best is vertical.
+fn started_off_best(scene: &Scene, best: Pose, which: &str, dz: f64) -> Scene {
+    let mut s = scene.clone();
+    let v = s.volume;
+    s.start = Pose {
+        z: (best.z + dz).clamp(v.min[2] + 0.3, v.max[2] - 0.3),
+        ..best
+    };
+    s.name = format!("{}-best-{which}", scene.name);
     s
 }
 
@@ -290,7 +315,8 @@ fn jobs(detectors: &[Detector]) -> anyhow::Result<(Vec<Job>, Runs)> {
     for (name, _) in BUILTIN {
         let mut scene = Scene::builtin(name).context("missing scene")??;
         let style = Style::builtin(style_for(name)).context("unknown style")?;
-        let oracle_e = oracle::search(&scene, &style).e_best;
+        let best = oracle::search(&scene, &style);
+        let oracle_e = best.e_best;
         let oracle_tilted =
             oracle::search_tilted(&scene, &style, crate::drone::GIMBAL_PITCH_RANGE_DEG).e_best;
         for &(strategy, mount, gimbal) in &runs {
@@ -302,17 +328,24 @@ fn jobs(detectors: &[Detector]) -> anyhow::Result<(Vec<Job>, Runs)> {
                     mount,
                     gimbal,
                     vertical: false,
+                    from_best: false,
                     style: style_for(name),
                     detector,
                     oracle_e: if gimbal { oracle_tilted } else { oracle_e },
                 });
             }
         }
-        // Started too low or too high: the best view needs a vertical move. Flown by the
-        // servo by throttle alone and with the gimbal.
+        // Started too low or too high: the best view needs a vertical move (from the
+        // scene's start, with the moves it needs besides; from the best pose, alone).
+        // Flown by the servo by throttle alone and with the gimbal.
         scene.camera.mount = Mount::Gimbal;
-        for (which, dz) in VERTICAL_OFFSETS {
-            let off = started_off(&scene, which, dz);
+        let offsets = VERTICAL_OFFSETS.iter().flat_map(|&(which, dz)| {
+            [
+                (false, started_off(&scene, which, dz)),
+                (true, started_off_best(&scene, best.pose, which, dz)),
+            ]
+        });
+        for (from_best, off) in offsets.collect::<Vec<_>>() {
             for gimbal in [false, true] {
                 for &detector in detectors {
                     jobs.push(Job {
@@ -321,6 +354,7 @@ fn jobs(detectors: &[Detector]) -> anyhow::Result<(Vec<Job>, Runs)> {
                         mount: Mount::Gimbal,
                         gimbal,
                         vertical: true,
+                        from_best,
                         style: style_for(name),
                         detector,
                         oracle_e: if gimbal { oracle_tilted } else { oracle_e },
@@ -368,6 +402,7 @@ fn row(job: &Job, photos: &std::path::Path, max_time: f64) -> anyhow::Result<Row
         mount: job.mount.name().into(),
         gimbal: job.gimbal,
         vertical: job.vertical,
+        from_best: job.from_best,
         climb_m: r.end[2] - r.start[2],
         seed: 1,
         captured: r.captured,
@@ -433,7 +468,11 @@ pub fn run(
             }
         })
         .collect();
-    let tilt = vec![tilt_summary(&rows, true), tilt_summary(&rows, false)];
+    let tilt = vec![
+        tilt_summary(&rows, true, false),
+        tilt_summary(&rows, true, true),
+        tilt_summary(&rows, false, false),
+    ];
     Ok(SearchReport {
         rows,
         summary,
@@ -499,12 +538,12 @@ pub fn table(r: &SearchReport) -> String {
     }
     out.push_str(
         "\nservo with the gimbal (tilt) against by throttle alone (the camera stabilised)\n\
-         scenes    runs  throttle_s  tilt_s  ratio  climb_m throttle/tilt  tilt captured  tilt min final/oracle\n",
+         scenes                        runs  throttle_s  tilt_s  ratio  climb_m throttle/tilt  tilt captured  tilt min final/oracle\n",
     );
     let secs = |t: Option<f64>| t.map_or("-".into(), |t| format!("{t:.2}"));
     for t in &r.tilt {
         out.push_str(&format!(
-            "{:<9} {:>4} {:>11} {:>7} {:>6} {:>8.2}/{:<11.2} {:>7}/{:<5} {:>22.3}\n",
+            "{:<29} {:>4} {:>11} {:>7} {:>6} {:>8.2}/{:<11.2} {:>7}/{:<5} {:>22.3}\n",
             t.scenes,
             t.runs,
             secs(t.throttle_s),

@@ -10,7 +10,7 @@
 
 mod plan;
 
-pub use plan::{plan, plan_tilted, TiltRange};
+pub use plan::{plan, plan_tilted, tilt_from_here, TiltRange};
 
 use super::{CameraModel, View};
 use crate::compose::{score, Layout, Point, Rect, Segment, Subject};

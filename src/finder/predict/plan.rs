@@ -45,6 +45,33 @@ impl TiltRange {
     }
 }
 
+/// The turn (degrees, the gimbal's range kept) that places the subjects best from where
+/// the drone is now, with no move. A plan's own turn is for the pose it flies to: while
+/// a climb or a descent is still to come, pointing it at once would frame the view from
+/// a height the drone is not at yet, and can take the subjects out of the frame.
+pub fn tilt_from_here(
+    layout: &Layout,
+    style: &crate::compose::Style,
+    cam: &CameraModel,
+    gimbal: TiltRange,
+) -> f64 {
+    let eval = |by: f64| {
+        let by = gimbal.clamp(by);
+        let tilt = Tilt {
+            from_deg: gimbal.at_deg,
+            by_deg: by,
+        };
+        (by, value_tilted(layout, style, cam, [0.0; 4], Some(tilt)))
+    };
+    let better = |a: (f64, f64), b: (f64, f64)| if b.1 > a.1 { b } else { a };
+    // Degree steps across a half field of view either way, then tenths around the best.
+    let coarse = (-30..=30).map(|d| eval(d as f64)).fold(eval(0.0), better);
+    (-10..=10)
+        .map(|k| eval(coarse.0 + k as f64 * 0.1))
+        .fold(coarse, better)
+        .0
+}
+
 /// The best move with the gimbal's turn (degrees, 0 without a gimbal), and its value.
 /// With a gimbal the coarse grid places the subjects vertically by tilt, at the height
 /// the drone holds (climbing only where the tilt cannot reach), and the pattern search

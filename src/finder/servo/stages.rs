@@ -125,6 +125,14 @@ impl Servo {
             } else {
                 (view.move_inside(mv), by)
             };
+            // The plan's turn is for the height it climbs to: until the drone is
+            // about there, the gimbal frames the view from where it is.
+            let by = match gimbal {
+                Some(g) if mv[0].abs() > CLIMB_AHEAD_M => {
+                    predict::tilt_from_here(layout, view.style, &view.camera, g)
+                }
+                _ => by,
+            };
             self.plan = Some((mv, value));
             self.tilt_plan = by;
             self.plans += 1;
@@ -258,6 +266,10 @@ impl Servo {
         d
     }
 }
+
+/// A planned climb (or descent) longer than this, m, is still to come: the gimbal is
+/// pointed for the view from here, not for the plan's height.
+const CLIMB_AHEAD_M: f64 = 0.1;
 
 /// What a step of the look at the mirrored view found.
 pub(super) enum Look {
