@@ -19,7 +19,11 @@
 //! Where the camera is on a pitch gimbal that answers (`View::gimbal`), the tilt is a
 //! fifth axis: the plan places the subjects vertically by tilt first (`plan_tilted`),
 //! the servo points the gimbal once it has arrived where it was last asked to, and the
-//! view counts as held only once the gimbal has. Without one it is the four-axis servo.
+//! view counts as held only once the gimbal has. While the plan's climb or descent is
+//! still to come, the gimbal is pointed for the best view from where the drone is
+//! (`tilt_from_here`), not the plan's turn for the height it goes to, which would take
+//! the subjects out of the frame before the drone got there. Without a gimbal it is the
+//! four-axis servo.
 
 use super::fly_to::{Brake, FlyTo};
 use super::predict::{Move, MoveLimits};
