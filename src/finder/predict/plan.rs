@@ -64,7 +64,7 @@ pub fn tilt_from_here(
         (by, value_tilted(layout, style, cam, [0.0; 4], Some(tilt)))
     };
     let better = |a: (f64, f64), b: (f64, f64)| if b.1 > a.1 { b } else { a };
-    // Degree steps across a half field of view either way, then tenths around the best.
+    // Degree steps up to 30 degrees either way, then tenths around the best.
     let coarse = (-30..=30).map(|d| eval(d as f64)).fold(eval(0.0), better);
     (-10..=10)
         .map(|k| eval(coarse.0 + k as f64 * 0.1))

@@ -225,3 +225,50 @@ fn with_a_gimbal_the_plan_places_the_subject_by_tilt_and_climbs_only_past_its_ra
     assert!(by.abs() < 1.0, "no more than a nudge of the tilt: {by}");
     assert!(mv[0] < -0.2, "throttle where the tilt cannot reach: {mv:?}");
 }
+
+#[test]
+fn the_turn_from_here_is_the_best_turn_without_a_move_and_keeps_the_subject_in_frame() {
+    // A face high in the frame (seen from under the best view): the best turn from here
+    // raises the camera, and no turn in the range places it better without a move.
+    let l = Layout {
+        width: 1280.0,
+        height: 720.0,
+        subjects: vec![person_at(853.0, 60.0, 50.0)],
+        lines: vec![],
+    };
+    let style = Style::builtin("single-thirds").unwrap();
+    let c = cam();
+    let g = TiltRange {
+        at_deg: -8.0,
+        range_deg: (-90.0, 30.0),
+    };
+    let by = tilt_from_here(&l, &style, &c, g);
+    let value = |by_deg: f64| {
+        let tilt = Tilt {
+            from_deg: -8.0,
+            by_deg,
+        };
+        value_tilted(&l, &style, &c, [0.0; 4], Some(tilt))
+    };
+    assert!(by > 3.0, "it turns up: {by}");
+    for other in (-30..=30).map(|d| d as f64) {
+        assert!(value(by) >= value(other) - 1e-9, "{by} against {other}");
+    }
+    let after = predict_tilted(
+        &l,
+        &c,
+        [0.0; 4],
+        Some(Tilt {
+            from_deg: -8.0,
+            by_deg: by,
+        }),
+    );
+    let face = after.expect("in frame").subjects[0].face.unwrap();
+    assert!(face.y > 60.0, "lowered into the frame: {face:?}");
+    // Against the end of its range it turns no further than the range.
+    let top = TiltRange {
+        at_deg: -8.0,
+        range_deg: (-90.0, -6.0),
+    };
+    assert!(tilt_from_here(&l, &style, &c, top) <= 2.0 + 1e-9);
+}

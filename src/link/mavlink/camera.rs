@@ -311,7 +311,7 @@ impl CameraClient {
             }
             Step::Done(jpeg) => {
                 tracing::debug!(
-                    "FTP download of {url}: {} bytes, {} requests ({} after a timeout), {} replies dropped",
+                    "FTP download of {url}: {} bytes, {} requests, {} timeouts, {} replies dropped",
                     jpeg.len(),
                     download.requests,
                     download.timeouts,

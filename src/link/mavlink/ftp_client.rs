@@ -52,8 +52,9 @@ pub struct Download {
     pending: Option<(Packet, u32)>,
     /// Replies that answered nothing in flight (duplicates, strangers), dropped.
     pub dropped: u32,
-    /// Requests sent (each try counts), and how many of them followed a timeout.
+    /// Requests sent, each try counted.
     pub requests: u32,
+    /// Times a request in flight went unanswered for the wait.
     pub timeouts: u32,
     /// Whether the request in flight brought new bytes (a burst cut short by a loss
     /// that did is no failed try).
@@ -588,6 +589,8 @@ mod tests {
             }
         }
         assert_eq!(sends, TRIES);
+        // What the debug log counts: every try a request, every wait run out a timeout.
+        assert_eq!((d.requests, d.timeouts), (TRIES, TRIES));
     }
 
     #[test]
