@@ -518,9 +518,11 @@ fn a_gimbal_that_falls_silent_mid_search_is_said_and_the_station_stops_commandin
 fn a_pilot_taking_the_vehicle_back_mid_search_ends_auto_and_the_station_does_not_fight() {
     let _p = ports();
     for protocol in ["mavlink-px4", "mavlink"] {
-        // The landscape scene: a search of several seconds, so the pilot's switch to
-        // Hold, 7 s after take-off, comes during it (PX4's take-off alone, with its
-        // climb and the setpoints streamed before OFFBOARD, takes 4 to 5 s).
+        // The pilot's switch to Hold comes 7 s after take-off (PX4's take-off alone,
+        // with its climb and the setpoints streamed before OFFBOARD, takes 4 to 5 s).
+        // The station flies the simplex, whose search takes a minute: the switch comes
+        // during it however fast the take-off was (the servo's landscape search, some
+        // 5 s, could end before it).
         let emu = Emulator::start_with(&[
             "--protocol",
             protocol,
@@ -535,6 +537,7 @@ fn a_pilot_taking_the_vehicle_back_mid_search_ends_auto_and_the_station_does_not
             .args(["fly", "--headless", "--auto", "--json", "--link", "mavlink"])
             .args(["--addr", "127.0.0.1", "--max-time", "30", "--photos"])
             .arg(photos.path())
+            .args(["--strategy", "simplex"])
             .envs(support::pty::station_env(home.path()))
             .output()
             .unwrap();
