@@ -174,23 +174,41 @@ fn a_tilt_moves_subjects_vertically_by_focal_tan_and_is_undone_by_the_opposite_t
     assert!((p.x - q.x).abs() < 1e-9 && (p.y - q.y).abs() < 1e-9);
 }
 
+/// One person, the face 50 px wide centred at (`u`, `v`), and no lines.
+fn one_person_at(u: f64, v: f64) -> Layout {
+    Layout {
+        width: 1280.0,
+        height: 720.0,
+        subjects: vec![person_at(u, v, 50.0)],
+        lines: vec![],
+    }
+}
+
+/// A gimbal at the scene cameras' -8 degrees, turning between `range_deg`.
+fn gimbal_at_minus_8(range_deg: (f64, f64)) -> TiltRange {
+    TiltRange {
+        at_deg: -8.0,
+        range_deg,
+    }
+}
+
+/// A turn by `by_deg` from -8 degrees.
+fn from_minus_8(by_deg: f64) -> Option<Tilt> {
+    Some(Tilt {
+        from_deg: -8.0,
+        by_deg,
+    })
+}
+
 #[test]
 fn with_a_gimbal_the_plan_places_the_subject_by_tilt_and_climbs_only_past_its_range() {
     // A face low in the frame: single-thirds wants it on the upper third.
-    let l = Layout {
-        width: 1280.0,
-        height: 720.0,
-        subjects: vec![person_at(853.0, 480.0, 50.0)],
-        lines: vec![],
-    };
+    let l = one_person_at(853.0, 480.0);
     let style = Style::builtin("single-thirds").unwrap();
     let c = cam();
     let (fixed, _) = plan(&l, &style, &c, limits(), None, true);
     assert!(fixed[0] < -0.2, "without a gimbal it descends: {fixed:?}");
-    let free = TiltRange {
-        at_deg: -8.0,
-        range_deg: (-90.0, 30.0),
-    };
+    let free = gimbal_at_minus_8((-90.0, 30.0));
     let (mv, by, e) = plan_tilted(&l, &style, &c, limits(), None, true, Some(free));
     assert!(
         mv[0].abs() < fixed[0].abs() / 2.0,
@@ -198,16 +216,7 @@ fn with_a_gimbal_the_plan_places_the_subject_by_tilt_and_climbs_only_past_its_ra
     );
     assert!(by < -3.0, "it tilts down: {by}");
     assert!(e > 0.95, "{e}");
-    let after = predict_tilted(
-        &l,
-        &c,
-        mv,
-        Some(Tilt {
-            from_deg: -8.0,
-            by_deg: by,
-        }),
-    )
-    .unwrap();
+    let after = predict_tilted(&l, &c, mv, from_minus_8(by)).unwrap();
     let (y, was) = (
         after.subjects[0].face.unwrap().y,
         l.subjects[0].face.unwrap().y,
@@ -217,10 +226,7 @@ fn with_a_gimbal_the_plan_places_the_subject_by_tilt_and_climbs_only_past_its_ra
         "the face is raised up the frame: {was} -> {y}"
     );
     // At the lower end of its range already: the tilt cannot reach, so it descends.
-    let stuck = TiltRange {
-        at_deg: -8.0,
-        range_deg: (-8.0, 30.0),
-    };
+    let stuck = gimbal_at_minus_8((-8.0, 30.0));
     let (mv, by, _) = plan_tilted(&l, &style, &c, limits(), None, true, Some(stuck));
     assert!(by.abs() < 1.0, "no more than a nudge of the tilt: {by}");
     assert!(mv[0] < -0.2, "throttle where the tilt cannot reach: {mv:?}");
@@ -230,45 +236,19 @@ fn with_a_gimbal_the_plan_places_the_subject_by_tilt_and_climbs_only_past_its_ra
 fn the_turn_from_here_is_the_best_turn_without_a_move_and_keeps_the_subject_in_frame() {
     // A face high in the frame (seen from under the best view): the best turn from here
     // raises the camera, and no turn in the range places it better without a move.
-    let l = Layout {
-        width: 1280.0,
-        height: 720.0,
-        subjects: vec![person_at(853.0, 60.0, 50.0)],
-        lines: vec![],
-    };
+    let l = one_person_at(853.0, 60.0);
     let style = Style::builtin("single-thirds").unwrap();
     let c = cam();
-    let g = TiltRange {
-        at_deg: -8.0,
-        range_deg: (-90.0, 30.0),
-    };
-    let by = tilt_from_here(&l, &style, &c, g);
-    let value = |by_deg: f64| {
-        let tilt = Tilt {
-            from_deg: -8.0,
-            by_deg,
-        };
-        value_tilted(&l, &style, &c, [0.0; 4], Some(tilt))
-    };
+    let by = tilt_from_here(&l, &style, &c, gimbal_at_minus_8((-90.0, 30.0)));
+    let value = |by_deg: f64| value_tilted(&l, &style, &c, [0.0; 4], from_minus_8(by_deg));
     assert!(by > 3.0, "it turns up: {by}");
     for other in (-30..=30).map(|d| d as f64) {
         assert!(value(by) >= value(other) - 1e-9, "{by} against {other}");
     }
-    let after = predict_tilted(
-        &l,
-        &c,
-        [0.0; 4],
-        Some(Tilt {
-            from_deg: -8.0,
-            by_deg: by,
-        }),
-    );
+    let after = predict_tilted(&l, &c, [0.0; 4], from_minus_8(by));
     let face = after.expect("in frame").subjects[0].face.unwrap();
     assert!(face.y > 60.0, "lowered into the frame: {face:?}");
     // Against the end of its range it turns no further than the range.
-    let top = TiltRange {
-        at_deg: -8.0,
-        range_deg: (-90.0, -6.0),
-    };
+    let top = gimbal_at_minus_8((-90.0, -6.0));
     assert!(tilt_from_here(&l, &style, &c, top) <= 2.0 + 1e-9);
 }
