@@ -21,6 +21,16 @@ fn person_at(u: f64, v: f64, face_px: f64) -> Subject {
     crate::vision::body::person_from_face(face, 1280.0, 720.0).unwrap()
 }
 
+/// One person, the face 50 px wide centred at (`u`, `v`), and no lines.
+fn one_person_at(u: f64, v: f64) -> Layout {
+    Layout {
+        width: 1280.0,
+        height: 720.0,
+        subjects: vec![person_at(u, v, 50.0)],
+        lines: vec![],
+    }
+}
+
 #[test]
 fn turning_right_moves_subjects_left_and_closing_in_grows_them() {
     let l = Layout {
@@ -83,12 +93,7 @@ fn the_mirror_turn_puts_a_lone_subject_on_the_other_third() {
 
 #[test]
 fn the_plan_puts_a_lone_face_on_a_power_point() {
-    let l = Layout {
-        width: 1280.0,
-        height: 720.0,
-        subjects: vec![person_at(640.0, 300.0, 50.0)],
-        lines: vec![],
-    };
+    let l = one_person_at(640.0, 300.0);
     let style = Style::builtin("single-thirds").unwrap();
     let (mv, e) = plan(&l, &style, &cam(), limits(), None, true);
     let after = predict(&l, &cam(), mv).unwrap();
@@ -172,16 +177,6 @@ fn a_tilt_moves_subjects_vertically_by_focal_tan_and_is_undone_by_the_opposite_t
         plain.subjects[0].anchor.unwrap(),
     );
     assert!((p.x - q.x).abs() < 1e-9 && (p.y - q.y).abs() < 1e-9);
-}
-
-/// One person, the face 50 px wide centred at (`u`, `v`), and no lines.
-fn one_person_at(u: f64, v: f64) -> Layout {
-    Layout {
-        width: 1280.0,
-        height: 720.0,
-        subjects: vec![person_at(u, v, 50.0)],
-        lines: vec![],
-    }
 }
 
 /// A gimbal at the scene cameras' -8 degrees, turning between `range_deg`.
