@@ -34,6 +34,10 @@ use crate::drone::Pose;
 
 /// Planned moves smaller than these are not flown: dz m, dlateral m, dyaw deg, dforward m.
 pub(crate) const DEADBAND: [f64; 4] = [0.05, 0.08, 1.2, 0.10];
+/// An axis being flown stops once its move is under this share of its dead band: a
+/// move that hovers about the dead band does not start and stop (and brake) frame by
+/// frame.
+pub(crate) const RELEASE: f64 = 0.6;
 /// A planned gimbal turn smaller than this, degrees, is not made.
 pub(crate) const TILT_DEADBAND_DEG: f64 = 0.5;
 /// A gimbal this close to the pitch asked of it, degrees, has arrived: only then is the
@@ -90,6 +94,11 @@ struct Probe {
 /// Settled above tau but under this, the servo looks at the mirrored view once before it
 /// captures (see `predict::mirror_turn`).
 pub(crate) const PROBE_BELOW: f64 = 0.98;
+/// The mirrored view is taken when it looks (or is planned) this much better than the
+/// view settled on: smaller than `RETURN_MARGIN`, since the look sees the other side
+/// before the servo has worked on it (0.01 turned the landscape's better side down with
+/// the cascade, 0.980 seen there against 0.973 here).
+pub(crate) const LOOK_MARGIN: f64 = 0.005;
 /// Most seconds the look at the mirrored view may take.
 pub(crate) const MAX_PROBE_S: f64 = 4.0;
 
@@ -115,6 +124,9 @@ pub struct Servo {
     probed: bool,
     mirror: Option<f64>,
     brake: Brake,
+    /// The axes flown on the last step: each goes on until its move falls under
+    /// `RELEASE` of its dead band.
+    active: [bool; 4],
     refine_time: f64,
     /// The gimbal's planned turn, degrees (0 without a gimbal).
     tilt_plan: f64,
@@ -143,6 +155,7 @@ impl Servo {
             probed: false,
             mirror: None,
             brake: Brake::default(),
+            active: [false; 4],
             refine_time: 0.0,
             tilt_plan: 0.0,
             tilt_target: None,

@@ -1,6 +1,10 @@
 //! A small software renderer: sky, textured ground with a horizon, flat-shaded boxes,
 //! textured faces and ring boards, drawn far to near (painter's order) into a BGR frame.
 //!
+//! A small face is drawn from a mip chain of its portrait, several samples a pixel, as a
+//! camera's pixel averages what falls on it: not an aliased scatter of the portrait's
+//! texels.
+//!
 //! The camera is level in roll, so every image row of ground lies at one distance: the
 //! ground is drawn row by row with a texture mip level and a haze factor per row, and
 //! the texture coordinate advancing by a constant step per pixel.
@@ -38,7 +42,8 @@ const SUN: [f64; 3] = [0.35, -0.55, 0.76];
 /// Holds the textures; draws worlds through cameras.
 pub struct Renderer {
     ground: Vec<Texture>,
-    faces: Vec<FaceTexture>,
+    /// Each face's mip chain: the crop, then halved until it is a few texels.
+    faces: Vec<Vec<FaceTexture>>,
 }
 
 fn ground_texture(seed: u64) -> Vec<Texture> {
@@ -97,7 +102,7 @@ fn ground_texture(seed: u64) -> Vec<Texture> {
     levels
 }
 
-fn face_textures() -> Result<Vec<FaceTexture>, VisionError> {
+fn face_textures() -> Result<Vec<Vec<FaceTexture>>, VisionError> {
     let mut faces = PORTRAITS
         .iter()
         .map(|p| {
@@ -111,7 +116,20 @@ fn face_textures() -> Result<Vec<FaceTexture>, VisionError> {
     let profile = profile_texture()?;
     let mirrored = profile.mirrored();
     faces.extend([profile, mirrored]);
-    Ok(faces)
+    Ok(faces.into_iter().map(mip_chain).collect())
+}
+
+/// The texture, then each half of the one before, down to 4 texels on its short side.
+fn mip_chain(full: FaceTexture) -> Vec<FaceTexture> {
+    let mut chain = vec![full];
+    loop {
+        let last = chain.last().expect("the chain starts with the crop");
+        if last.width.min(last.height) < 8 {
+            return chain;
+        }
+        let half = last.halved();
+        chain.push(half);
+    }
 }
 
 fn texture(img: &Mat, c: Rect) -> Result<FaceTexture, VisionError> {
@@ -141,6 +159,26 @@ fn profile_texture() -> Result<FaceTexture, VisionError> {
 const SKIN_TINT: [f64; 3] = [0.72, 0.88, 1.15];
 
 impl FaceTexture {
+    /// Half the size, each texel the mean of the 2x2 it covers (an odd last row or
+    /// column is dropped).
+    fn halved(&self) -> FaceTexture {
+        let (width, height) = (self.width / 2, self.height / 2);
+        let mut bgr = Vec::with_capacity(width * height * 3);
+        let at = |x: usize, y: usize, c: usize| self.bgr[(y * self.width + x) * 3 + c] as u32;
+        for y in 0..height {
+            for x in 0..width {
+                for c in 0..3 {
+                    let sum = at(2 * x, 2 * y, c)
+                        + at(2 * x + 1, 2 * y, c)
+                        + at(2 * x, 2 * y + 1, c)
+                        + at(2 * x + 1, 2 * y + 1, c);
+                    bgr.push(((sum + 2) / 4) as u8);
+                }
+            }
+        }
+        FaceTexture { width, height, bgr }
+    }
+
     /// The texture flipped left to right.
     fn mirrored(&self) -> FaceTexture {
         let mut bgr = Vec::with_capacity(self.bgr.len());
@@ -320,25 +358,46 @@ impl Renderer {
                 });
             }
             Material::Face(_) | Material::Rings(_) => {
+                let (level, n_axis) = self.sampling(cam, q.material, &corners);
                 let n = q.normal();
                 let origin_rel = q.origin - cam.pos;
                 let num = origin_rel.dot(&n);
                 let (eu, ev) = (q.edge_u, q.edge_v);
                 let (uu, vv) = (eu.norm_squared(), ev.norm_squared());
+                let samples = (n_axis * n_axis) as u32;
                 scan(&poly, w, h, |y, x0, x1| {
                     let row = &mut img.bgr[y * row_bytes..(y + 1) * row_bytes];
                     for x in x0..=x1 {
-                        let r = cam.ray(x as f64 + 0.5, y as f64 + 0.5);
-                        let den = r.dot(&n);
-                        if den.abs() < 1e-12 {
+                        let (mut sum, mut inside) = ([0u32; 3], 0u32);
+                        for i in 0..n_axis {
+                            for j in 0..n_axis {
+                                let (dx, dy) = (
+                                    (i as f64 + 0.5) / n_axis as f64,
+                                    (j as f64 + 0.5) / n_axis as f64,
+                                );
+                                let r = cam.ray(x as f64 + dx, y as f64 + dy);
+                                let den = r.dot(&n);
+                                if den.abs() < 1e-12 {
+                                    continue;
+                                }
+                                let rel = r * (num / den) - origin_rel;
+                                let (s, t) = (rel.dot(&eu) / uu, rel.dot(&ev) / vv);
+                                if let Some(c) = self.texel(q.material, level, s, t) {
+                                    for k in 0..3 {
+                                        sum[k] += c[k] as u32;
+                                    }
+                                    inside += 1;
+                                }
+                            }
+                        }
+                        if inside == 0 {
                             continue;
                         }
-                        let k = num / den;
-                        let rel = r * k - origin_rel;
-                        let s = rel.dot(&eu) / uu;
-                        let t = rel.dot(&ev) / vv;
-                        if let Some(c) = self.texel(q.material, s, t) {
-                            row[x * 3..x * 3 + 3].copy_from_slice(&c);
+                        // The samples that missed the surface see what is behind it.
+                        let px = &mut row[x * 3..x * 3 + 3];
+                        for k in 0..3 {
+                            let behind = px[k] as u32 * (samples - inside);
+                            px[k] = ((sum[k] + behind + samples / 2) / samples) as u8;
                         }
                     }
                 });
@@ -346,7 +405,36 @@ impl Renderer {
         }
     }
 
-    fn texel(&self, m: Material, s: f64, t: f64) -> Option<[u8; 3]> {
+    /// How a textured quad is sampled (corners in camera coordinates): the mip level,
+    /// and the samples per pixel along each axis. A face whose crop packs more than a
+    /// texel into a pixel is drawn from the finest level whose texels are still no
+    /// larger than a pixel, 2x2 samples a pixel: with the level's own 2x2 averages that
+    /// is the mean of what falls on the pixel, as a camera's pixel takes it, not one
+    /// texel picked from it. Ring boards, and a face cut by the near plane, are sampled
+    /// once a pixel from the full texture.
+    fn sampling(&self, cam: &Camera, m: Material, corners: &[V3; 4]) -> (usize, usize) {
+        let Material::Face(i) = m else {
+            return (0, 1);
+        };
+        if corners.iter().any(|c| c[2] <= NEAR) {
+            return (0, 1);
+        }
+        let chain = self.face_chain(i);
+        let [o, u, _, v] = corners.map(|c| cam.pixel(c));
+        let along = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1).max(1e-9);
+        // Texels a pixel, along the edge that packs the most.
+        let ratio = (chain[0].width as f64 / along(o, u)).max(chain[0].height as f64 / along(o, v));
+        if ratio <= 1.0 {
+            return (0, 1);
+        }
+        ((ratio.log2().floor() as usize).min(chain.len() - 1), 2)
+    }
+
+    fn face_chain(&self, i: usize) -> &[FaceTexture] {
+        &self.faces[i.min(self.faces.len() - 1)]
+    }
+
+    fn texel(&self, m: Material, level: usize, s: f64, t: f64) -> Option<[u8; 3]> {
         if !(0.0..=1.0).contains(&s) || !(0.0..=1.0).contains(&t) {
             return None;
         }
@@ -356,7 +444,8 @@ impl Renderer {
                 if ds * ds + dt * dt > 0.25 {
                     return None;
                 }
-                let f = &self.faces[i.min(self.faces.len() - 1)];
+                let chain = self.face_chain(i);
+                let f = &chain[level.min(chain.len() - 1)];
                 let x = ((s * f.width as f64) as usize).min(f.width - 1);
                 let y = ((t * f.height as f64) as usize).min(f.height - 1);
                 let o = (y * f.width + x) * 3;

@@ -3,8 +3,8 @@
 
 use super::{
     plan_limits, Probe, Servo, Stage, BUFFETED_AFTER_S, COARSE_EVERY, COUNT_MEMORY, DEADBAND,
-    FOLLOW_TURN_DEG, HOLDING_SPEED, MAX_PROBE_S, MAX_REFINE_S, MAX_SERVO_S, MIN_GAIN, RECENT,
-    RETURN_MARGIN, SETTLE_S, TILT_ARRIVED_DEG, TILT_DEADBAND_DEG, TILT_SETTLE_S,
+    FOLLOW_TURN_DEG, HOLDING_SPEED, LOOK_MARGIN, MAX_PROBE_S, MAX_REFINE_S, MAX_SERVO_S, MIN_GAIN,
+    RECENT, RELEASE, RETURN_MARGIN, SETTLE_S, TILT_ARRIVED_DEG, TILT_DEADBAND_DEG, TILT_SETTLE_S,
 };
 use crate::compose::Layout;
 use crate::drone::{Pose, Stick};
@@ -44,7 +44,8 @@ impl Servo {
             self.replan(layout, view);
         }
         let mv = self.plan.map(|p| p.0).unwrap_or([0.0; 4]);
-        let active = [0, 1, 2, 3].map(|i| mv[i].abs() > DEADBAND[i]);
+        let active = axes_flown(mv, self.active);
+        self.active = active;
         self.track_settling(mv, active, view);
         if self.tilting(view) {
             self.settled_for = 0.0;
@@ -267,6 +268,15 @@ impl Servo {
     }
 }
 
+/// The axes of `mv` to fly, given those flown on the last step (`was`): an axis starts
+/// beyond its dead band and, once flown, stops only under `RELEASE` of it.
+pub(super) fn axes_flown(mv: Move, was: [bool; 4]) -> [bool; 4] {
+    [0, 1, 2, 3].map(|i| {
+        let band = if was[i] { RELEASE } else { 1.0 } * DEADBAND[i];
+        mv[i].abs() > band
+    })
+}
+
 /// A planned climb (or descent) longer than this, m, is still to come: the gimbal is
 /// pointed for the view from here, not for the plan's height.
 const CLIMB_AHEAD_M: f64 = 0.1;
@@ -315,7 +325,7 @@ impl Probe {
                 self.planned,
                 self.e_here
             );
-            if seen.max(self.planned) > self.e_here + RETURN_MARGIN {
+            if seen.max(self.planned) > self.e_here + LOOK_MARGIN {
                 return Look::Better;
             }
         }

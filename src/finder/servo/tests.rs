@@ -216,3 +216,19 @@ fn with_a_gimbal_the_servo_places_the_subject_by_tilt_not_throttle() {
         "throttle {throttle_t} against {throttle}"
     );
 }
+
+#[test]
+fn a_move_about_the_dead_band_is_flown_on_until_it_is_well_inside() {
+    use super::stages::axes_flown;
+    // 0.08 m forward, inside the pitch axis's 0.10 m dead band: not started.
+    assert_eq!(axes_flown([0.0, 0.0, 0.0, 0.08], [false; 4]), [false; 4]);
+    // Beyond it: started; 0.08 m then keeps it going, so the drone is not braked and
+    // started again as the plan's noise takes the move across the band.
+    let flying = axes_flown([0.0, 0.0, 0.0, 0.3], [false; 4]);
+    assert_eq!(flying, [false, false, false, true]);
+    assert_eq!(axes_flown([0.0, 0.0, 0.0, -0.08], flying), flying);
+    // Well inside the band, 0.05 m: stopped.
+    assert_eq!(axes_flown([0.0, 0.0, 0.0, 0.05], flying), [false; 4]);
+    // Each axis has its own band: a 1.0 degree turn is inside the yaw's.
+    assert_eq!(axes_flown([0.0, 0.0, 1.0, 0.0], [false; 4]), [false; 4]);
+}
