@@ -1188,3 +1188,88 @@ fn with_a_climb_to_come_the_gimbal_frames_the_view_from_where_the_drone_is() {
     assert!(lost.is_empty(), "subjects lost: {lost:?}");
     assert!(climb > 0.1, "climbed {climb:.2} m");
 }
+
+#[test]
+fn a_trace_of_a_flight_with_the_gimbal_carries_its_tilt_and_plot_draws_it() {
+    // From under the portrait's best view the servo turns the camera up: the trace
+    // (`fly --trace`) records where the gimbal points, and `skyframe plot` draws it.
+    let dir = tempfile::tempdir().unwrap();
+    let mut f = flight(
+        scene("portrait"),
+        "single-thirds",
+        StrategyKind::Servo,
+        Detector::Truth,
+    );
+    let style = Style::builtin("single-thirds").unwrap();
+    let mut start = skyframe::sim::oracle::search(&f.scene, &style).pose;
+    start.z -= 0.6;
+    f.start = Some(start);
+    f.tuning.gimbal.simulated = true;
+    let trace = dir.path().join("t.jsonl");
+    let store = PhotoStore::open(dir.path()).unwrap();
+    let opts = HeadlessOptions {
+        max_time: 40.0,
+        trace: Some(trace.clone()),
+        captures: 1,
+        look_while_landing: false,
+    };
+    let r = setup::fly(&f, Some(store), &opts).unwrap();
+    assert!(r.captured, "{}", r.phase);
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let tilts: Vec<f64> = text
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .filter_map(|v| v["tilt"].as_f64())
+        .collect();
+    assert!(!tilts.is_empty(), "no tilt in the trace");
+    let (lo, hi) = tilts
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), t| (a.min(*t), b.max(*t)));
+    assert!(
+        hi - lo > 1.0,
+        "the gimbal held at {lo:.1} to {hi:.1} degrees"
+    );
+    let svg = dir.path().join("t.svg");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_skyframe"))
+        .arg("plot")
+        .arg(&trace)
+        .arg("--out")
+        .arg(&svg)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let drawn: String = std::fs::read_to_string(&svg)
+        .unwrap()
+        .split_whitespace()
+        .collect();
+    assert!(drawn.contains(">tilt(deg/90)<"), "no tilt drawn");
+}
+
+#[test]
+fn a_subject_lost_with_the_camera_tilted_away_is_found_again_and_taken() {
+    // On the landscape with the cascade, the servo's gimbal turned up from -8 to +27
+    // degrees and the walker left the bottom of the frame. The lost-subject search flew
+    // back with the camera still at +27 and found nobody; it now points the gimbal where
+    // the walker was seen.
+    let dir = tempfile::tempdir().unwrap();
+    let mut f = flight(
+        scene("landscape"),
+        "single-thirds",
+        StrategyKind::Servo,
+        Detector::Haar,
+    );
+    f.tuning.gimbal.simulated = true;
+    let r = fly(&f, 40.0, dir.path());
+    let kinds: Vec<_> = r.events.iter().map(|e| e.kind).collect();
+    let lost = kinds.iter().position(|k| *k == EventKind::SubjectLost);
+    assert!(
+        lost.is_some(),
+        "the flight this test is about loses the walker: {kinds:?}"
+    );
+    assert!(r.captured, "{}: {kinds:?}", r.phase);
+    assert!(final_e(&r) >= 0.95, "final E {}", final_e(&r));
+}

@@ -614,3 +614,29 @@ fn a_walker_stands_still_from_walk_until() {
     assert_eq!(s.position_at(4.0), s.position_at(30.0));
     assert_eq!(s.position_at(30.0), [s.x + 2.0, s.y]);
 }
+
+/// The frame and the vehicle camera's 4000x2250 still of each built-in scene's best
+/// view, the still taken the station's way (JPEG, decoded, scaled down with area
+/// averaging): the cascade (and YuNet, where its model is installed) sees the same
+/// subjects in both, and scores them alike. Faces drawn one texel a pixel failed this on
+/// the group (0.956 against 0.809: the frame's aliased faces hid a person).
+#[test]
+fn the_frame_and_the_still_of_the_best_view_score_alike() {
+    let rows = skyframe::bench::still::agreement().unwrap();
+    assert!(rows.len() >= 6, "{} rows", rows.len());
+    for r in &rows {
+        assert_eq!(
+            r.subjects.0, r.subjects.1,
+            "{} / {}: subjects in the frame and the still",
+            r.scene, r.detector
+        );
+        assert!(
+            r.diff <= 0.02,
+            "{} / {}: frame E {:.3}, still E {:.3}",
+            r.scene,
+            r.detector,
+            r.frame_e,
+            r.still_e
+        );
+    }
+}

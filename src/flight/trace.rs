@@ -25,7 +25,8 @@ pub struct TraceLine {
     pub pose: [f64; 4],
     /// The stick sent.
     pub stick: Stick,
-    /// The gimbal's tilt command, where the vehicle has a tilt axis.
+    /// The gimbal's pitch, degrees, positive up: as it reports it, else as last asked;
+    /// absent where the vehicle has no tilt axis.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tilt: Option<f64>,
     /// E.
@@ -63,7 +64,7 @@ impl TraceLine {
             phase: snap.phase,
             pose: snap.pose.to_array(),
             stick: snap.stick,
-            tilt: None,
+            tilt: snap.tilt.and_then(|g| g.pitch_deg.or(g.asked_deg)),
             e: snap.score.e,
             e_rt: terms.and_then(|s| s.e_rt),
             e_vb: terms.and_then(|s| s.e_vb),

@@ -1,6 +1,6 @@
 //! The view finder: the search's phases (scanning, searching, converged, holding, lost),
 //! the best view of the search, the burst at the converged pose, the return to where a
-//! lost subject was best seen, and the strategy. The flight core feeds it each tick's
+//! lost subject was best seen (the gimbal pointed as it was there), and the strategy. The flight core feeds it each tick's
 //! observation, flies the stick it returns (after the fence and the clamp), logs its
 //! events and carries out the captures it asks for.
 
@@ -30,6 +30,8 @@ pub struct BestView {
     pub layout: Layout,
     /// Where the drone was.
     pub pose: Pose,
+    /// Where the gimbal pointed, degrees, positive up (`None`: no gimbal in use).
+    pub tilt_deg: Option<f64>,
 }
 
 /// What the core saw this tick, beside the strategy's `View`.
@@ -185,6 +187,7 @@ impl ViewFinder {
                     score: view.score,
                     layout: layout.clone(),
                     pose: view.pose,
+                    tilt_deg: view.gimbal.map(|g| g.pitch_deg),
                 });
             }
         }
@@ -200,7 +203,11 @@ impl ViewFinder {
             Phase::Searching if seen.no_subject_for > LOST_AFTER_S => {
                 self.phase = Phase::Lost;
                 self.lost = self.best.as_ref().map(|b| FlyTo::new(b.pose, false));
-                Step::hover().say(EventKind::SubjectLost, "the subject left the view")
+                Step {
+                    gimbal_pitch_deg: self.best_tilt(),
+                    ..Step::hover()
+                }
+                .say(EventKind::SubjectLost, "the subject left the view")
             }
             Phase::Searching => {
                 let d = self.strategy.step(view);
@@ -245,7 +252,12 @@ impl ViewFinder {
                         self.lost = None;
                         self.phase = Phase::Scanning;
                     }
-                    Step::fly(stick)
+                    // A camera the search turned to the sky or the ground finds
+                    // nobody on the way back: it points where the subject was seen.
+                    Step {
+                        gimbal_pitch_deg: self.best_tilt(),
+                        ..Step::fly(stick)
+                    }
                 }
                 None => {
                     self.phase = Phase::Scanning;
@@ -254,6 +266,11 @@ impl ViewFinder {
             },
             Phase::Idle | Phase::Manual => Step::hover(),
         }
+    }
+
+    /// Where the gimbal pointed at the best view of the search.
+    fn best_tilt(&self) -> Option<f64> {
+        self.best.as_ref().and_then(|b| b.tilt_deg)
     }
 
     /// A short burst at the converged pose: keep the best-scoring level frame of the next
@@ -363,5 +380,76 @@ mod tests {
             other => panic!("no level photo: {other:?}"),
         }
         assert_eq!(vf.phase(), Phase::Holding);
+    }
+
+    /// A view with the gimbal at `pitch_deg`, the drone `x` m east.
+    fn gimbal_view<'a>(layout: &'a Layout, style: &'a Style, pitch_deg: f64, x: f64) -> View<'a> {
+        View {
+            t: 0.0,
+            dt: 1.0 / 30.0,
+            layout: Some(layout),
+            score: score(layout, style),
+            style,
+            pose: Pose {
+                x,
+                ..Pose::default()
+            },
+            velocity: [0.0; 3],
+            camera: CameraModel::new(1280.0, 720.0, 80.0),
+            top_speed: 2.0,
+            max_climb: 0.7,
+            max_yaw_rate: 90.0,
+            fence: Fence::new(None, 10.0, 30.0),
+            gimbal: Some(crate::finder::GimbalView {
+                pitch_deg,
+                range_deg: (-90.0, 30.0),
+                commanded_deg: None,
+            }),
+        }
+    }
+
+    #[test]
+    fn a_lost_subject_is_looked_for_with_the_gimbal_where_it_was_seen() {
+        let style = Style::builtin("single-thirds").unwrap();
+        let layout = Layout {
+            width: 1280.0,
+            height: 720.0,
+            subjects: vec![Subject::boxed(Rect::new(380.0, 180.0, 100.0, 300.0))],
+            lines: vec![],
+        };
+        let empty = Layout {
+            subjects: vec![],
+            ..layout.clone()
+        };
+        let seen = |subjects, no_subject_for| Seen {
+            subjects,
+            changed: false,
+            no_subject_for,
+            frame: None,
+            shown: None,
+            level: true,
+        };
+        let mut vf = ViewFinder::new(StrategyKind::Servo, SearchParams::default());
+        vf.start(1);
+        // Seen with the camera 8 degrees down; then the search turns it to +27 and the
+        // subject leaves the frame.
+        vf.step(&gimbal_view(&layout, &style, -8.0, 0.0), seen(1, 0.0));
+        let lost = vf.step(
+            &gimbal_view(&empty, &style, 27.0, 1.0),
+            seen(0, LOST_AFTER_S + 0.1),
+        );
+        assert_eq!(vf.phase(), Phase::Lost);
+        assert!(lost
+            .events
+            .iter()
+            .any(|(k, _)| *k == EventKind::SubjectLost));
+        assert_eq!(lost.gimbal_pitch_deg, Some(-8.0), "pointed back when lost");
+        // On the way back to where the subject was, it stays pointed there.
+        let back = vf.step(
+            &gimbal_view(&empty, &style, 20.0, 0.8),
+            seen(0, LOST_AFTER_S + 0.2),
+        );
+        assert_eq!(vf.phase(), Phase::Lost);
+        assert_eq!(back.gimbal_pitch_deg, Some(-8.0));
     }
 }

@@ -103,7 +103,13 @@ impl<'a> FlightFigure<'a> {
             .iter()
             .flat_map(|l| {
                 let s = l.stick;
-                [s.throttle, s.roll, s.yaw, s.pitch, l.tilt.unwrap_or(0.0)]
+                [
+                    s.throttle,
+                    s.roll,
+                    s.yaw,
+                    s.pitch,
+                    tilt_share(l).unwrap_or(0.0),
+                ]
             })
             .fold(0.0f64, |m, v| m.max(v.abs()));
         // The sticks' own scale, so that a search's small commands are seen.
@@ -123,7 +129,7 @@ impl<'a> FlightFigure<'a> {
             ("roll x_r", |l| Some(l.stick.roll), series::SECOND),
             ("yaw x_y", |l| Some(l.stick.yaw), series::THIRD),
             ("pitch x_p", |l| Some(l.stick.pitch), series::FOURTH),
-            ("tilt", |l| l.tilt, series::FIFTH),
+            ("tilt (deg / 90)", tilt_share, series::FIFTH),
         ];
         for (name, get, colour) in axes {
             let runs = series::runs(lines.iter().map(|l| (l.t, get(l))));
@@ -149,6 +155,11 @@ impl Figure for FlightFigure<'_> {
     }
 }
 
+/// The gimbal's pitch on the sticks' scale: degrees over 90 (straight down is -1).
+fn tilt_share(l: &TraceLine) -> Option<f64> {
+    l.tilt.map(|deg| deg / 90.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -172,7 +183,7 @@ mod tests {
     #[test]
     fn the_tilt_is_drawn_where_the_trace_has_one_and_an_unscored_term_is_not() {
         let dir = tempfile::tempdir().unwrap();
-        for (tilt, shown) in [(Some(-0.3), true), (None, false)] {
+        for (tilt, shown) in [(Some(-27.0), true), (None, false)] {
             let out = dir.path().join("f.svg");
             render(&FlightFigure::new(&trace(tilt), "t"), &out).unwrap();
             // The labels, with the white space plotters puts around them taken out.
@@ -180,7 +191,7 @@ mod tests {
                 .unwrap()
                 .split_whitespace()
                 .collect();
-            assert_eq!(svg.contains(">tilt<"), shown, "tilt {tilt:?}");
+            assert_eq!(svg.contains(">tilt(deg/90)<"), shown, "tilt {tilt:?}");
             assert!(svg.contains(">E_RT<") && !svg.contains(">E_VB<"));
         }
     }

@@ -208,6 +208,7 @@ pub fn snapshot(phase: Phase) -> Snapshot {
             score: sc,
             layout: self::layout(),
             pose: skyframe::drone::Pose::new(-0.6, -1.4, 1.5, 10.0),
+            tilt_deg: None,
         }),
         ..Snapshot::default()
     }
