@@ -1,8 +1,8 @@
 //! The view finder: the search's phases (scanning, searching, converged, holding, lost),
 //! the best view of the search, the burst at the converged pose, the return to where a
-//! lost subject was best seen (the gimbal pointed as it was there), and the strategy. The flight core feeds it each tick's
-//! observation, flies the stick it returns (after the fence and the clamp), logs its
-//! events and carries out the captures it asks for.
+//! lost subject was best seen (the gimbal pointed as it was there), and the strategy.
+//! The flight core feeds it each tick's observation, flies the stick it returns (after
+//! the fence and the clamp), logs its events and carries out the captures it asks for.
 
 use super::events::EventKind;
 use super::mode::Phase;

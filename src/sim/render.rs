@@ -471,7 +471,30 @@ impl Renderer {
 
 #[cfg(test)]
 mod tests {
-    use super::{fixed_point, FRACTION_BITS};
+    use super::{fixed_point, mip_chain, FaceTexture, FRACTION_BITS};
+
+    #[test]
+    fn a_face_s_mip_chain_halves_to_the_means_of_its_2x2_texels() {
+        // A 20x16 checker of black and white texels: every level down is mid grey (the
+        // rounded mean of two blacks and two whites), and the chain stops once the short
+        // side is under 8 texels.
+        let (width, height) = (20, 16);
+        let bgr = (0..width * height)
+            .flat_map(|i| {
+                let v = if (i % width + i / width) % 2 == 0 {
+                    0
+                } else {
+                    255
+                };
+                [v; 3]
+            })
+            .collect();
+        let chain = mip_chain(FaceTexture { width, height, bgr });
+        let sizes: Vec<_> = chain.iter().map(|t| (t.width, t.height)).collect();
+        assert_eq!(sizes, [(20, 16), (10, 8), (5, 4)]);
+        assert!(chain[1].bgr.iter().all(|&v| v == 128), "{:?}", chain[1].bgr);
+        assert!(chain[2].bgr.iter().all(|&v| v == 128));
+    }
 
     #[test]
     fn the_ground_loops_fixed_point_steps_land_on_the_float_texels() {
