@@ -316,31 +316,22 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_burst_keeps_only_level_frames_however_well_a_tilted_one_scores() {
-        let style = Style::builtin("single-thirds").unwrap();
-        let layout = Layout {
+    /// One subject, about the left third.
+    fn one_subject() -> Layout {
+        Layout {
             width: 1280.0,
             height: 720.0,
             subjects: vec![Subject::boxed(Rect::new(380.0, 180.0, 100.0, 300.0))],
             lines: vec![],
-        };
+        }
+    }
+
+    #[test]
+    fn the_burst_keeps_only_level_frames_however_well_a_tilted_one_scores() {
+        let style = Style::builtin("single-thirds").unwrap();
+        let layout = one_subject();
         let good = score(&layout, &style);
-        let view = |score: Score| View {
-            t: 0.0,
-            dt: 1.0 / 30.0,
-            layout: Some(&layout),
-            score,
-            style: &style,
-            pose: Pose::default(),
-            velocity: [0.0; 3],
-            camera: CameraModel::new(1280.0, 720.0, 80.0),
-            top_speed: 2.0,
-            max_climb: 0.7,
-            max_yaw_rate: 90.0,
-            fence: Fence::new(None, 10.0, 30.0),
-            gimbal: None,
-        };
+        let view = |score: Score| view_of(&layout, &style, score, 0.0, None);
         let mut vf = ViewFinder::new(StrategyKind::Servo, SearchParams::default());
         vf.phase = Phase::Converged;
         let tilted_frame = frame(1);
@@ -382,13 +373,19 @@ mod tests {
         assert_eq!(vf.phase(), Phase::Holding);
     }
 
-    /// A view with the gimbal at `pitch_deg`, the drone `x` m east.
-    fn gimbal_view<'a>(layout: &'a Layout, style: &'a Style, pitch_deg: f64, x: f64) -> View<'a> {
+    /// A view of `layout` scored `score`, the drone `x` m east, through `gimbal`.
+    fn view_of<'a>(
+        layout: &'a Layout,
+        style: &'a Style,
+        score: Score,
+        x: f64,
+        gimbal: Option<crate::finder::GimbalView>,
+    ) -> View<'a> {
         View {
             t: 0.0,
             dt: 1.0 / 30.0,
             layout: Some(layout),
-            score: score(layout, style),
+            score,
             style,
             pose: Pose {
                 x,
@@ -400,23 +397,24 @@ mod tests {
             max_climb: 0.7,
             max_yaw_rate: 90.0,
             fence: Fence::new(None, 10.0, 30.0),
-            gimbal: Some(crate::finder::GimbalView {
-                pitch_deg,
-                range_deg: (-90.0, 30.0),
-                commanded_deg: None,
-            }),
+            gimbal,
         }
+    }
+
+    /// A view with the gimbal at `pitch_deg`, the drone `x` m east.
+    fn gimbal_view<'a>(layout: &'a Layout, style: &'a Style, pitch_deg: f64, x: f64) -> View<'a> {
+        let gimbal = crate::finder::GimbalView {
+            pitch_deg,
+            range_deg: (-90.0, 30.0),
+            commanded_deg: None,
+        };
+        view_of(layout, style, score(layout, style), x, Some(gimbal))
     }
 
     #[test]
     fn a_lost_subject_is_looked_for_with_the_gimbal_where_it_was_seen() {
         let style = Style::builtin("single-thirds").unwrap();
-        let layout = Layout {
-            width: 1280.0,
-            height: 720.0,
-            subjects: vec![Subject::boxed(Rect::new(380.0, 180.0, 100.0, 300.0))],
-            lines: vec![],
-        };
+        let layout = one_subject();
         let empty = Layout {
             subjects: vec![],
             ..layout.clone()
