@@ -1156,23 +1156,24 @@ fn a_gimbal_that_goes_silent_is_said_in_the_log_and_never_pointed_again() {
     assert!(late.is_empty(), "pointed after it fell silent: {late:?}");
 }
 
+/// The servo with the geometry on the simulator's gimbal, started 0.6 m under the
+/// oracle's best view of `name` in `style`.
+fn under_the_best_view_with_a_gimbal(name: &str, style: &str) -> SimFlight {
+    let mut f = flight(scene(name), style, StrategyKind::Servo, Detector::Truth);
+    let mut start = skyframe::sim::oracle::search(&f.scene, &f.style).pose;
+    start.z -= 0.6;
+    f.start = Some(start);
+    f.tuning.gimbal.simulated = true;
+    f
+}
+
 #[test]
 fn with_a_climb_to_come_the_gimbal_frames_the_view_from_where_the_drone_is() {
     // Two friends, the drone 0.6 m under the best view: the servo's plan climbs and
     // turns the camera down for the height it climbs to. Turned down at once, from
     // down here, it took both faces out of the top of the frame and lost them; pointed
     // for the view from here while the climb is to come, it keeps them and captures.
-    let mut f = flight(
-        scene("two-friends"),
-        "group",
-        StrategyKind::Servo,
-        Detector::Truth,
-    );
-    let style = Style::builtin("group").unwrap();
-    let mut start = skyframe::sim::oracle::search(&f.scene, &style).pose;
-    start.z -= 0.6;
-    f.start = Some(start);
-    f.tuning.gimbal.simulated = true;
+    let f = under_the_best_view_with_a_gimbal("two-friends", "group");
     let (mut core, sent, pointed) = pointing_core(&f);
     let (climb, _) = search_to_capture(&mut core, &sent);
     assert!(
@@ -1194,17 +1195,7 @@ fn a_trace_of_a_flight_with_the_gimbal_carries_its_tilt_and_plot_draws_it() {
     // From under the portrait's best view the servo turns the camera up: the trace
     // (`fly --trace`) records where the gimbal points, and `skyframe plot` draws it.
     let dir = tempfile::tempdir().unwrap();
-    let mut f = flight(
-        scene("portrait"),
-        "single-thirds",
-        StrategyKind::Servo,
-        Detector::Truth,
-    );
-    let style = Style::builtin("single-thirds").unwrap();
-    let mut start = skyframe::sim::oracle::search(&f.scene, &style).pose;
-    start.z -= 0.6;
-    f.start = Some(start);
-    f.tuning.gimbal.simulated = true;
+    let f = under_the_best_view_with_a_gimbal("portrait", "single-thirds");
     let trace = dir.path().join("t.jsonl");
     let store = PhotoStore::open(dir.path()).unwrap();
     let opts = HeadlessOptions {
@@ -1215,11 +1206,11 @@ fn a_trace_of_a_flight_with_the_gimbal_carries_its_tilt_and_plot_draws_it() {
     };
     let r = setup::fly(&f, Some(store), &opts).unwrap();
     assert!(r.captured, "{}", r.phase);
-    let text = std::fs::read_to_string(&trace).unwrap();
-    let tilts: Vec<f64> = text
-        .lines()
-        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
-        .filter_map(|v| v["tilt"].as_f64())
+    let tilts: Vec<f64> = skyframe::flight::trace::Trace::read(&trace)
+        .unwrap()
+        .lines
+        .iter()
+        .filter_map(|l| l.tilt)
         .collect();
     assert!(!tilts.is_empty(), "no tilt in the trace");
     let (lo, hi) = tilts
@@ -1230,13 +1221,12 @@ fn a_trace_of_a_flight_with_the_gimbal_carries_its_tilt_and_plot_draws_it() {
         "the gimbal held at {lo:.1} to {hi:.1} degrees"
     );
     let svg = dir.path().join("t.svg");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_skyframe"))
-        .arg("plot")
-        .arg(&trace)
-        .arg("--out")
-        .arg(&svg)
-        .output()
-        .unwrap();
+    let out = support::cli::skyframe(&[
+        "plot",
+        trace.to_str().unwrap(),
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
     assert!(
         out.status.success(),
         "{}",

@@ -444,8 +444,8 @@ impl Renderer {
                 if ds * ds + dt * dt > 0.25 {
                     return None;
                 }
-                let chain = self.face_chain(i);
-                let f = &chain[level.min(chain.len() - 1)];
+                // `sampling` picked the level within this face's chain.
+                let f = &self.face_chain(i)[level];
                 let x = ((s * f.width as f64) as usize).min(f.width - 1);
                 let y = ((t * f.height as f64) as usize).min(f.height - 1);
                 let o = (y * f.width + x) * 3;
