@@ -371,6 +371,35 @@ fn the_cascade_finds_the_rendered_face_at_2_3_and_4_m_and_not_from_behind() {
     }
 }
 
+/// A head shows one face: seen from 45 degrees off its front, the frontal one and not
+/// the profile on the side of the head beside it; seen side-on, the profile.
+#[test]
+fn a_head_shows_its_profile_only_from_well_off_its_front() {
+    let world = World::at(&portrait(), 0.0);
+    let p = world.people[0];
+    let head = |deg: f64| {
+        // The subject faces south (-y); `deg` east of that, 3 m away at head height.
+        let (s, c) = deg.to_radians().sin_cos();
+        skyframe::sim::camera::V3::new(3.0 * s, -3.0 * c, 1.5)
+    };
+    // side_quads[0] is the subject's right, on the west when facing south.
+    for deg in [0.0, 30.0, 45.0, 55.0] {
+        assert!(p.face_quad.seen_from(head(deg)), "front at {deg}");
+        assert!(!p.side_quads[1].seen_from(head(deg)), "left side at {deg}");
+        assert!(
+            !p.side_quads[0].seen_from(head(-deg)),
+            "right side at -{deg}"
+        );
+    }
+    for deg in [65.0, 90.0, 110.0] {
+        assert!(p.side_quads[1].seen_from(head(deg)), "left side at {deg}");
+        assert!(
+            p.side_quads[0].seen_from(head(-deg)),
+            "right side at -{deg}"
+        );
+    }
+}
+
 #[test]
 fn the_oracle_beats_the_start_and_stays_in_the_volume() {
     for (name, style) in [

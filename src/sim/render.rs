@@ -276,7 +276,7 @@ impl Renderer {
         let mut order: Vec<(f64, &Quad)> = world
             .quads
             .iter()
-            .filter(|q| q.two_sided || q.normal().dot(&(cam.pos - q.center())) > 0.0)
+            .filter(|q| q.seen_from(cam.pos))
             .map(|q| ((q.center() - cam.pos).norm_squared(), q))
             .collect();
         order.sort_by(|a, b| b.0.total_cmp(&a.0));

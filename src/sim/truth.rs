@@ -4,14 +4,13 @@
 
 use super::camera::{lift, Camera, V2, V3};
 use super::world::{
-    profile_box, PersonPose, Quad, World, FACE_BOX, PERSON_HALF_DEPTH, PERSON_HALF_WIDTH,
+    faces_within, profile_box, PersonPose, Quad, World, FACE_BOX, MAX_FACE_ANGLE_DEG,
+    PERSON_HALF_DEPTH, PERSON_HALF_WIDTH,
 };
 use crate::compose::{Layout, Point, Rect, Segment, Subject};
 use crate::drone::Frame;
 use crate::vision::{Detector, SubjectSource, VisionError};
 
-/// A face is visible when the person faces within this angle of the camera, degrees.
-pub(crate) const MAX_FACE_ANGLE_DEG: f64 = 60.0;
 /// Beyond `MAX_FACE_ANGLE_DEG` and up to this angle the face is seen side-on, degrees;
 /// beyond it only the back of the head shows.
 pub(crate) const MAX_PROFILE_ANGLE_DEG: f64 = 120.0;
@@ -39,9 +38,7 @@ fn project_all(cam: &Camera, pts: &[V3]) -> Option<Vec<(f64, f64)>> {
 }
 
 fn facing_camera(cam: &Camera, at: V2, facing: V2, max_deg: f64) -> bool {
-    let to = cam.pos.xy() - at;
-    let len = to.norm();
-    len > 1e-9 && facing.dot(&to) / len >= max_deg.to_radians().cos()
+    faces_within(cam.pos.xy(), at, facing, max_deg)
 }
 
 /// The face quad the camera sees of a person, with its face box: the front when they

@@ -32,6 +32,22 @@ pub struct Quad {
     pub material: Material,
     /// Drawn from both sides (boards), or only from the side its normal faces.
     pub two_sided: bool,
+    /// A side of a head showing a profile: where the person stands and the way they face.
+    /// It shows only from more than `MAX_FACE_ANGLE_DEG` off that way: nearer the front a
+    /// head shows one face, the frontal one (a box would show the front and a profile
+    /// side by side, two faces on one head).
+    pub profile_of: Option<(V2, V2)>,
+}
+
+/// A face is seen frontal when the person faces within this angle of the camera, and
+/// side-on beyond it, degrees.
+pub(crate) const MAX_FACE_ANGLE_DEG: f64 = 60.0;
+
+/// Whether a person at `at` facing `facing` faces within `max_deg` of `eye`.
+pub(crate) fn faces_within(eye: V2, at: V2, facing: V2, max_deg: f64) -> bool {
+    let to = eye - at;
+    let len = to.norm();
+    len > 1e-9 && facing.dot(&to) / len >= max_deg.to_radians().cos()
 }
 
 impl Quad {
@@ -53,6 +69,16 @@ impl Quad {
     /// The centre.
     pub fn center(&self) -> V3 {
         self.origin + (self.edge_u + self.edge_v) * 0.5
+    }
+
+    /// Whether a camera at `eye` sees it: from the side its normal faces (either, if
+    /// two-sided), and a profile only from well off the front of its head.
+    pub fn seen_from(&self, eye: V3) -> bool {
+        let facing_side = self.two_sided || self.normal().dot(&(eye - self.center())) > 0.0;
+        facing_side
+            && self
+                .profile_of
+                .is_none_or(|(at, facing)| !faces_within(eye.xy(), at, facing, MAX_FACE_ANGLE_DEG))
     }
 }
 
@@ -168,6 +194,7 @@ fn side_quads(at: V2, right: V2, fwd: V2, h: f64) -> [Quad; 2] {
             edge_v: down,
             material: Material::Face(PROFILE_RIGHT),
             two_sided: false,
+            profile_of: Some((at, fwd)),
         },
         Quad {
             origin: lift(at - right * side + fwd * nose, h),
@@ -175,6 +202,7 @@ fn side_quads(at: V2, right: V2, fwd: V2, h: f64) -> [Quad; 2] {
             edge_v: down,
             material: Material::Face(PROFILE_LEFT),
             two_sided: false,
+            profile_of: Some((at, fwd)),
         },
     ]
 }
@@ -217,6 +245,7 @@ fn oriented_box(
             edge_v,
             material: flat,
             two_sided: false,
+            profile_of: None,
         });
     }
 }
@@ -264,6 +293,7 @@ impl World {
                         edge_v: V3::new(0.0, 0.0, -qh),
                         material: Material::Face(face_idx),
                         two_sided: false,
+                        profile_of: None,
                     };
                     w.quads.push(face_quad);
                     let side_quads = side_quads(at, right, fwd, h);
@@ -286,6 +316,7 @@ impl World {
                         edge_v: V3::new(0.0, 0.0, -side),
                         material: Material::Rings(4),
                         two_sided: true,
+                        profile_of: None,
                     });
                     oriented_box(
                         &mut w.quads,
