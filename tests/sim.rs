@@ -400,6 +400,77 @@ fn a_head_shows_its_profile_only_from_well_off_its_front() {
     }
 }
 
+/// The portrait's face followed by `pipeline` while the gimbal turns at its full rate,
+/// 60 degrees a second (2 a frame), down 8 degrees to up 8 and back, seven times, seen
+/// from `dist` m on the bearing the servo flies it to (45 degrees off the subject's
+/// front): for each frame after the first ten, the faces seen and how far the first is
+/// off the face, px, against the face's height.
+fn followed_through_a_gimbal_sweep(pipeline: &mut Pipeline, dist: f64) -> Vec<(usize, f64, f64)> {
+    let mut scene = portrait();
+    let k = dist / 2.0_f64.hypot(2.0);
+    let pose = Pose {
+        x: 2.0 * k,
+        y: -2.0 * k,
+        z: 1.47,
+        yaw_deg: 297.8,
+    };
+    let r = Renderer::new().unwrap();
+    let world = World::at(&scene, 0.0);
+    let mut out = Vec::new();
+    for i in 0..120 {
+        let k = (i + 6) % 16;
+        let down = if i < 10 {
+            8.0
+        } else if k <= 8 {
+            8.0 - 2.0 * k as f64
+        } else {
+            -8.0 + 2.0 * (k - 8) as f64
+        };
+        scene.camera.tilt_deg = down;
+        let cam = Camera::new(&scene.camera, pose);
+        let mut img = Image::new(cam.width, cam.height);
+        r.render(&cam, &world, &mut img);
+        let t = truth::subjects(&cam, &world)[0]
+            .face
+            .expect("the face in view");
+        let seen = pipeline
+            .process(&skyframe::vision::mat::to_mat(&img).unwrap())
+            .unwrap();
+        let faces: Vec<_> = seen.subjects.iter().filter_map(|s| s.face).collect();
+        if i >= 10 {
+            let off = faces.first().map_or(f64::INFINITY, |f| {
+                let (a, b) = (f.center(), t.center());
+                (a.x - b.x).abs().max((a.y - b.y).abs())
+            });
+            out.push((faces.len(), off, t.h));
+        }
+    }
+    out
+}
+
+/// The cascade's track stays on the face through the sweep (the picture moves some 27 px
+/// a frame), one face throughout. Followed by the skin-coloured blob alone (CamShift),
+/// it stayed on the neck below a face moving up the frame, up to 164 px off, on 47 of
+/// these 110 frames.
+#[test]
+fn a_face_followed_while_the_gimbal_turns_at_full_rate_stays_on_it() {
+    let mut pipeline = Pipeline::new(PipelineConfig {
+        background: false,
+        ..PipelineConfig::default()
+    })
+    .unwrap();
+    for (i, (n, off, h)) in followed_through_a_gimbal_sweep(&mut pipeline, 2.83)
+        .into_iter()
+        .enumerate()
+    {
+        assert_eq!(n, 1, "frame {i}: {n} faces");
+        assert!(
+            off <= 0.25 * h,
+            "frame {i}: {off:.0} px off a {h:.0} px face"
+        );
+    }
+}
+
 #[test]
 fn the_oracle_beats_the_start_and_stays_in_the_volume() {
     for (name, style) in [

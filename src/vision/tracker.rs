@@ -1,10 +1,19 @@
-//! Following one face between detections with CamShift (the paper's tracker).
+//! Following one face between detections: its picture first, CamShift (the paper's
+//! tracker) where the picture is not found.
 //!
-//! A track keeps the hue histogram of its face (saturated, not too dark pixels only) and
-//! each frame runs CamShift on the histogram's back-projection in a window around the
-//! last position, on the down-scaled HSV frame. CamShift moves the box's centre; the
-//! size stays the detector's, since CamShift's own size wanders onto neck and hands,
-//! and the blob's offset from the face (measured at each detection) is kept.
+//! A track keeps the face as the detector last saw it, twice: its brightness (the V of
+//! HSV) as a template, and the hue histogram of its skin (saturated, not too dark pixels
+//! only). Each frame, on the down-scaled HSV frame, the template is looked for within a
+//! face's width around the last position (normalised correlation); where it matches
+//! well the face is there. Otherwise CamShift runs on the histogram's back-projection
+//! in a window around the last position, and moves the box's centre, keeping the blob's
+//! offset from the face measured at the last detection. The size stays the detector's,
+//! since CamShift's own size wanders onto neck and hands.
+//!
+//! The template is there for fast motion: a gimbal turning at 60 degrees a second moves
+//! the picture some 27 px a frame, and the skin blob, which takes in the neck below the
+//! face, lags a face moving up the frame by a whole face and more (measured on rendered
+//! frames, `docs/vision.md`).
 
 use super::VisionError;
 use crate::compose::Rect;
@@ -26,7 +35,14 @@ pub(crate) struct Track {
     /// Blob centre minus face centre at the last confirmation, full-resolution pixels.
     offset: (f64, f64),
     hist: Mat,
+    /// The face's brightness at the last confirmation, on the down-scaled frame.
+    template: Mat,
 }
+
+/// A template match at least this good (normalised correlation, of 1) places the face.
+const MATCH_MIN: f64 = 0.7;
+/// The template is looked for this many face sizes around the last position.
+const MATCH_REACH: f64 = 1.0;
 
 const HUE_BINS: i32 = 16;
 
@@ -98,6 +114,7 @@ impl Track {
             confirmations: 0,
             offset: (0.0, 0.0),
             hist: Mat::default(),
+            template: Mat::default(),
         };
         t.confirm(face, hsv_small, scale)?;
         Ok(t)
@@ -111,6 +128,7 @@ impl Track {
         self.missed = 0;
         self.confirmations += 1;
         self.hist = hue_histogram(hsv_small, face, scale)?;
+        self.template = brightness(hsv_small, face, scale)?;
         let c = face.center();
         self.offset = match self.blob_center(hsv_small, scale)? {
             Some((bx, by)) => (bx - c.x, by - c.y),
@@ -119,13 +137,18 @@ impl Track {
         Ok(())
     }
 
-    /// One CamShift step on the new frame. Returns false when nothing of the face's
-    /// colours is left near it (the caller should re-detect).
+    /// Follows the face onto the new frame: where its template matches, else by one
+    /// CamShift step. Returns false when neither finds it (the caller should re-detect).
     pub fn follow(&mut self, hsv_small: &Mat, scale: f64) -> Result<bool, VisionError> {
-        let Some((bx, by)) = self.blob_center(hsv_small, scale)? else {
-            return Ok(false);
+        let (cx, cy) = match self.matched_center(hsv_small, scale)? {
+            Some(c) => c,
+            None => {
+                let Some((bx, by)) = self.blob_center(hsv_small, scale)? else {
+                    return Ok(false);
+                };
+                (bx - self.offset.0, by - self.offset.1)
+            }
         };
-        let (cx, cy) = (bx - self.offset.0, by - self.offset.1);
         self.face = Rect::new(
             cx - self.face.w / 2.0,
             cy - self.face.h / 2.0,
@@ -133,6 +156,51 @@ impl Track {
             self.face.h,
         );
         Ok(true)
+    }
+
+    /// Where the face's template matches best within `MATCH_REACH` of the face, if it
+    /// matches well enough: the face's centre, full-resolution pixels. (A face beside it
+    /// is out of reach: two faces side by side are more than a face apart.)
+    fn matched_center(
+        &self,
+        hsv_small: &Mat,
+        scale: f64,
+    ) -> Result<Option<(f64, f64)>, VisionError> {
+        if self.template.empty() {
+            return Ok(None);
+        }
+        let (w, h) = (hsv_small.cols(), hsv_small.rows());
+        let Some(roi) = window(self.face, scale, MATCH_REACH, w, h) else {
+            return Ok(None);
+        };
+        let (tw, th) = (self.template.cols(), self.template.rows());
+        if roi.width < tw || roi.height < th {
+            return Ok(None);
+        }
+        let area = value_channel(&Mat::roi(hsv_small, roi)?)?;
+        let mut scores = Mat::default();
+        imgproc::match_template_def(
+            &area,
+            &self.template,
+            &mut scores,
+            imgproc::TM_CCOEFF_NORMED,
+        )?;
+        let (mut best, mut at) = (0.0, core::Point::default());
+        core::min_max_loc(
+            &scores,
+            None,
+            Some(&mut best),
+            None,
+            Some(&mut at),
+            &core::no_array(),
+        )?;
+        if !best.is_finite() || best < MATCH_MIN {
+            return Ok(None);
+        }
+        Ok(Some((
+            (roi.x as f64 + at.x as f64 + tw as f64 / 2.0) / scale,
+            (roi.y as f64 + at.y as f64 + th as f64 / 2.0) / scale,
+        )))
     }
 
     /// CamShift from the current face window on the histogram's back-projection; the
@@ -181,5 +249,21 @@ impl Track {
             (c.x as f64 + roi.x as f64) / scale,
             (c.y as f64 + roi.y as f64) / scale,
         )))
+    }
+}
+
+/// The V channel (brightness) of an HSV image.
+fn value_channel(hsv: &impl core::ToInputArray) -> Result<Mat, VisionError> {
+    let mut v = Mat::default();
+    core::extract_channel(hsv, &mut v, 2)?;
+    Ok(v)
+}
+
+/// The face's brightness on the down-scaled frame, as a template (empty when the face is
+/// under 4 px there or off the frame).
+fn brightness(hsv_small: &Mat, face: Rect, scale: f64) -> Result<Mat, VisionError> {
+    match window(face, scale, 0.0, hsv_small.cols(), hsv_small.rows()) {
+        Some(roi) if roi.width >= 4 && roi.height >= 4 => value_channel(&Mat::roi(hsv_small, roi)?),
+        _ => Ok(Mat::default()),
     }
 }

@@ -134,6 +134,10 @@ impl Servo {
                 }
                 _ => by,
             };
+            tracing::trace!(
+                "plan from {n} subject(s), faces {:?} px: move {mv:.2?}, tilt {by:+.1}, E {value:.3} (here {stay:.3})",
+                layout.subjects.iter().filter_map(|s| s.face.map(|f| f.h.round())).collect::<Vec<_>>()
+            );
             self.plan = Some((mv, value));
             self.tilt_plan = by;
             self.plans += 1;
