@@ -450,8 +450,8 @@ fn followed_through_a_gimbal_sweep(pipeline: &mut Pipeline, dist: f64) -> Vec<(u
 
 /// The cascade's track stays on the face through the sweep (the picture moves some 27 px
 /// a frame), one face throughout. Followed by the skin-coloured blob alone (CamShift),
-/// it stayed on the neck below a face moving up the frame, up to 164 px off, on 47 of
-/// these 110 frames.
+/// it stayed on the neck below a face moving up the frame: more than half a face off on
+/// 47 of these 110 frames, 164 px at worst.
 #[test]
 fn a_face_followed_while_the_gimbal_turns_at_full_rate_stays_on_it() {
     let mut pipeline = Pipeline::new(PipelineConfig {
