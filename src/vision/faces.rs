@@ -334,7 +334,7 @@ impl FaceDetector {
 /// How far `detect_around` looks around a face.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Around {
-    /// A followed face, which CamShift has moved on this very frame: within half a face
+    /// A followed face, which its track has moved on this very frame: within half a face
     /// of it, at 0.8x to 1.25x its size (three frames cannot change a face's size by
     /// a fifth at the speeds a search flies). The cascade's cost is mostly its smallest
     /// windows, so this costs about a third of `Found`.

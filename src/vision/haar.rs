@@ -1,8 +1,8 @@
 //! The Haar pipeline's faces, frame by frame: the cascades (`faces.rs`, `far.rs`) and
-//! CamShift tracks (`tracker.rs`), scheduled so that no frame waits for a full pass.
+//! tracks (`tracker.rs`), scheduled so that no frame waits for a full pass.
 //!
 //! Per frame:
-//! - every track takes one CamShift step (cheap: a window around each face);
+//! - every track follows its face one step (cheap: a window around each face);
 //! - every `local_every` frames a track is re-detected in a small window around it
 //!   (tracks are staggered so they do not all pay on the same frame); a track whose
 //!   re-detections fail `lost_after` times in a row is dropped; a frontal miss looks
@@ -359,7 +359,7 @@ impl HaarFaces {
     }
 
     /// Applies the side-on looks answered since the last frame: a followed face seen
-    /// side-on has its misses forgiven (its box stays where CamShift has it now); a full
+    /// side-on has its misses forgiven (its box stays where the track has it now); a full
     /// pass's face seen side-on becomes a track.
     fn take_side_answers(&mut self, hsv: &Mat, ts: f64) -> Result<(), VisionError> {
         let Some(side) = &mut self.side else {

@@ -2,7 +2,7 @@
 //!
 //! Where subjects come from is one trait (`source.rs`): the pixel pipeline, with its
 //! faces from the Haar cascades (`haar.rs`, the paper's detector: `faces.rs`, `far.rs`,
-//! CamShift `tracker.rs`) or from the learned YuNet detector on OpenCV DNN (`yunet/`),
+//! tracks in `tracker.rs`) or from the learned YuNet detector on OpenCV DNN (`yunet/`),
 //! or the simulator's truth, which the simulator hands over at set-up. Each face becomes
 //! a subject whose box is the body estimated from the face (`body.rs`); prominent lines
 //! come from Canny and probabilistic Hough, merged (`lines.rs`); the paper's concentric

@@ -10,7 +10,7 @@ pub struct StageTimings {
     pub convert_ms: f64,
     /// Face detection (full-frame and windowed) on this frame.
     pub faces_ms: f64,
-    /// CamShift tracking.
+    /// Following the tracked faces (template, then CamShift).
     pub track_ms: f64,
     /// Edges, Hough and merging.
     pub lines_ms: f64,

@@ -25,7 +25,8 @@ use std::time::Instant;
 /// Which detector finds the pipeline's faces.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FaceDetectorKind {
-    /// The Haar cascades, with CamShift tracks between detections.
+    /// The Haar cascades, with tracks between detections (the face's picture, then
+    /// CamShift).
     Haar,
     /// The learned YuNet detector.
     Yunet,
