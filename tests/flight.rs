@@ -1195,28 +1195,38 @@ fn with_a_climb_to_come_the_gimbal_frames_the_view_from_where_the_drone_is() {
     assert!(climb > 0.1, "climbed {climb:.2} m");
 }
 
-#[test]
-fn a_trace_of_a_flight_with_the_gimbal_carries_its_tilt_and_plot_draws_it() {
-    // From under the portrait's best view the servo turns the camera up: the trace
-    // (`fly --trace`) records where the gimbal points, and `skyframe plot` draws it.
-    let dir = tempfile::tempdir().unwrap();
-    let f = under_the_best_view_with_a_gimbal("portrait", "single-thirds");
-    let trace = dir.path().join("t.jsonl");
-    let store = PhotoStore::open(dir.path()).unwrap();
+/// `f` flown headless for at most 40 s, its photos and its trace (`fly --trace`) in
+/// `dir`: the report, the trace's lines and the trace file.
+fn fly_traced(
+    f: &SimFlight,
+    dir: &std::path::Path,
+) -> (
+    FlightReport,
+    Vec<skyframe::flight::trace::TraceLine>,
+    std::path::PathBuf,
+) {
+    let trace = dir.join("t.jsonl");
+    let store = PhotoStore::open(dir).unwrap();
     let opts = HeadlessOptions {
         max_time: 40.0,
         trace: Some(trace.clone()),
         captures: 1,
         look_while_landing: false,
     };
-    let r = setup::fly(&f, Some(store), &opts).unwrap();
+    let r = setup::fly(f, Some(store), &opts).unwrap();
+    let lines = skyframe::flight::trace::Trace::read(&trace).unwrap().lines;
+    (r, lines, trace)
+}
+
+#[test]
+fn a_trace_of_a_flight_with_the_gimbal_carries_its_tilt_and_plot_draws_it() {
+    // From under the portrait's best view the servo turns the camera up: the trace
+    // (`fly --trace`) records where the gimbal points, and `skyframe plot` draws it.
+    let dir = tempfile::tempdir().unwrap();
+    let f = under_the_best_view_with_a_gimbal("portrait", "single-thirds");
+    let (r, lines, trace) = fly_traced(&f, dir.path());
     assert!(r.captured, "{}", r.phase);
-    let tilts: Vec<f64> = skyframe::flight::trace::Trace::read(&trace)
-        .unwrap()
-        .lines
-        .iter()
-        .filter_map(|l| l.tilt)
-        .collect();
+    let tilts: Vec<f64> = lines.iter().filter_map(|l| l.tilt).collect();
     assert!(!tilts.is_empty(), "no tilt in the trace");
     let (lo, hi) = tilts
         .iter()
@@ -1262,21 +1272,12 @@ fn a_subject_lost_with_the_camera_tilted_away_is_found_again_and_taken() {
     start.z += 0.9;
     f.start = Some(start);
     f.tuning.gimbal.simulated = true;
-    let trace = dir.path().join("t.jsonl");
-    let store = PhotoStore::open(dir.path()).unwrap();
-    let opts = HeadlessOptions {
-        max_time: 40.0,
-        trace: Some(trace.clone()),
-        captures: 1,
-        look_while_landing: false,
-    };
-    let r = setup::fly(&f, Some(store), &opts).unwrap();
+    let (r, lines, _) = fly_traced(&f, dir.path());
     let kinds: Vec<_> = r.events.iter().map(|e| e.kind).collect();
     assert!(
         kinds.contains(&EventKind::SubjectLost),
         "the flight this test is about loses the walker: {kinds:?}"
     );
-    let lines = skyframe::flight::trace::Trace::read(&trace).unwrap().lines;
     let lost_at = lines
         .iter()
         .position(|l| l.phase == Phase::Lost)
