@@ -15,6 +15,15 @@ use skyframe::sim::{oracle, truth};
 use skyframe::vision::{Pipeline, PipelineConfig};
 use std::process::Command;
 
+/// The Haar pipeline, its passes in line (a repeatable sequence of frames).
+fn cascade() -> Pipeline {
+    Pipeline::new(PipelineConfig {
+        background: false,
+        ..PipelineConfig::default()
+    })
+    .unwrap()
+}
+
 fn portrait() -> Scene {
     Scene::builtin("portrait").unwrap().unwrap()
 }
@@ -194,11 +203,7 @@ fn render(scene: &Scene, pose: Pose) -> (Image, Vec<skyframe::compose::Subject>)
 /// side-on face is too few pixels for it.
 #[test]
 fn a_head_turned_side_on_shows_a_profile_the_profile_cascade_finds() {
-    let mut pipeline = Pipeline::new(PipelineConfig {
-        background: false,
-        ..PipelineConfig::default()
-    })
-    .unwrap();
+    let mut pipeline = cascade();
     let mut scene = portrait();
     for facing in [90.0, 270.0] {
         scene.subjects[0].facing_deg = facing;
@@ -264,11 +269,7 @@ fn the_staged_groups_third_person_is_found_once_the_drone_has_drifted_west() {
         "/profiles/scenes/paper/fig6-group-staged.toml"
     );
     let scene = Scene::parse(path, &std::fs::read_to_string(path).unwrap()).unwrap();
-    let mut pipeline = Pipeline::new(PipelineConfig {
-        background: false,
-        ..PipelineConfig::default()
-    })
-    .unwrap();
+    let mut pipeline = cascade();
     // From the start (and the drift of the take-off, some 0.1 m) the middle of the face
     // is beyond the frame's left edge: neither detector finds them.
     for west in [0.0, 0.1] {
@@ -310,11 +311,7 @@ fn a_subject_turns_the_short_way_at_90_degrees_a_second() {
 
 #[test]
 fn the_cascade_finds_the_rendered_face_at_2_3_and_4_m_and_not_from_behind() {
-    let mut pipeline = Pipeline::new(PipelineConfig {
-        background: false,
-        ..PipelineConfig::default()
-    })
-    .unwrap();
+    let mut pipeline = cascade();
     let mut scene = portrait();
     for face in ["astronaut", "hopper"] {
         scene.subjects[0].face = Some(face.into());
@@ -454,11 +451,7 @@ fn followed_through_a_gimbal_sweep(pipeline: &mut Pipeline, dist: f64) -> Vec<(u
 /// 47 of these 110 frames, 164 px at worst.
 #[test]
 fn a_face_followed_while_the_gimbal_turns_at_full_rate_stays_on_it() {
-    let mut pipeline = Pipeline::new(PipelineConfig {
-        background: false,
-        ..PipelineConfig::default()
-    })
-    .unwrap();
+    let mut pipeline = cascade();
     for (i, (n, off, h)) in followed_through_a_gimbal_sweep(&mut pipeline, 2.83)
         .into_iter()
         .enumerate()
