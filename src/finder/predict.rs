@@ -28,6 +28,9 @@ pub(crate) const MOVE_COST: [f64; 4] = [0.004, 0.03, 0.0004, 0.006];
 /// equal views the plan takes the tilt (it is quicker and moves nothing).
 pub(crate) const TILT_COST: f64 = 0.0001;
 
+/// How much longer than a subject's box (in width and in height) a line on it may be.
+const LINE_ON_SUBJECT: f64 = 1.5;
+
 /// A move in the body frame: dz (m, up), dlateral (m, right), dyaw (deg, clockwise),
 /// dforward (m).
 pub(crate) type Move = [f64; 4];
@@ -158,16 +161,26 @@ pub(crate) fn predict_tilted(
         });
     }
     // A line on a subject (an edge of a body) is as far as the subject; any other line
-    // is taken as far away (the horizon, a distant building).
+    // is taken as far away (the horizon, a distant building). A line is on a subject
+    // when its middle is on the subject's box and it is no longer than the box is wide
+    // and tall, with a margin (the edge found may run on a little past the box): the
+    // horizon behind a group crosses a body's box too, and moving it with that body
+    // would hide every climb that puts the faces and the horizon on their thirds
+    // together.
     let depth_of = |l: &Segment| {
         let (mx, my) = ((l.x1 + l.x2) / 2.0, (l.y1 + l.y2) / 2.0);
+        let (span_x, span_y) = ((l.x2 - l.x1).abs(), (l.y2 - l.y1).abs());
         layout
             .subjects
             .iter()
             .find(|s| {
                 let b = s.bbox;
                 let (gx, gy) = (0.1 * b.w, 0.1 * b.h);
-                mx >= b.x - gx && mx <= b.x + b.w + gx && my >= b.y - gy && my <= b.y + b.h + gy
+                let middle_on = mx >= b.x - gx
+                    && mx <= b.x + b.w + gx
+                    && my >= b.y - gy
+                    && my <= b.y + b.h + gy;
+                middle_on && span_x <= LINE_ON_SUBJECT * b.w && span_y <= LINE_ON_SUBJECT * b.h
             })
             .map_or(1000.0, |s| distance(s, cam))
     };

@@ -74,10 +74,10 @@ pub fn tilt_from_here(
 
 /// The best move with the gimbal's turn (degrees, 0 without a gimbal), and its value.
 /// With a gimbal the coarse grid places the subjects vertically by tilt, at the height
-/// the drone holds (climbing only where the tilt cannot reach), and the pattern search
-/// tries the tilt before the climb, which costs more: the height changes only where the
-/// tilt cannot reach, or where the view from another height is better (a group's faces
-/// line up from their own height, which no tilt gives).
+/// the drone holds (climbing only where the tilt cannot reach), and by height with the
+/// camera held where it points, taken only where it promises clearly more (a group's
+/// faces and the horizon on their thirds together, which no tilt from here gives). The
+/// pattern search then tries the tilt before the climb, which costs more.
 /// Without one it is the four-axis plan exactly.
 pub fn plan_tilted(
     layout: &Layout,
@@ -105,18 +105,42 @@ pub fn plan_tilted(
             best = (w, by, e);
         }
     }
+    let mut by_height = None;
     if coarse {
         let grid = coarse_grid(&eval, &clamp, gimbal);
-        if grid.2 > best.2 {
-            best = grid;
+        if grid.by_tilt.2 > best.2 {
+            best = grid.by_tilt;
         }
+        by_height = grid.by_height;
     }
+    // Some views only a climb gives (the horizon on its third with a group's faces on
+    // theirs), which no tilt from here reaches. The climb is taken only where it is
+    // clearly better, since the tilt gets there some ten times sooner.
+    if let Some(climb) = by_height.filter(|h| h.2 > best.2 + CLIMB_OVER_TILT) {
+        best = climb;
+    }
+    pattern_search(best, &eval, &clamp, gimbal.is_some())
+}
+
+/// How much more E the best climb must promise than the best tilt for the plan to take
+/// it.
+const CLIMB_OVER_TILT: f64 = 0.04;
+
+/// A pattern search from `start` on the four axes (and the tilt, when `tilted`), with
+/// halving steps: the best move found, its turn and its value.
+fn pattern_search(
+    start: (Move, f64, f64),
+    eval: &impl Fn(Move, f64) -> f64,
+    clamp: &impl Fn(Move, f64) -> (Move, f64),
+    tilted: bool,
+) -> (Move, f64, f64) {
+    let mut best = start;
     let mut step = [0.1, 0.25, 2.5, 0.25];
     let mut tilt_step = 1.5;
     for _ in 0..5 {
         loop {
             let mut improved = false;
-            if gimbal.is_some() {
+            if tilted {
                 for sign in [-1.0, 1.0] {
                     let (m, by) = clamp(best.0, best.1 + sign * tilt_step);
                     let e = eval(m, by);
@@ -148,34 +172,51 @@ pub fn plan_tilted(
     best
 }
 
-/// The coarse grid's best: height (or, with a gimbal, tilt), heading and distance.
+/// The coarse grid's best moves: by the tilt (or, without a gimbal, the height), and
+/// with a gimbal by the height, the camera held where it points.
+struct Grid {
+    by_tilt: (Move, f64, f64),
+    by_height: Option<(Move, f64, f64)>,
+}
+
+/// The coarse grid over height (or, with a gimbal, tilt), heading and distance.
 fn coarse_grid(
     eval: &impl Fn(Move, f64) -> f64,
     clamp: &impl Fn(Move, f64) -> (Move, f64),
     gimbal: Option<TiltRange>,
-) -> (Move, f64, f64) {
-    let mut best = ([0.0; 4], 0.0, f64::NEG_INFINITY);
-    for iz in -5..=5 {
-        for iy in -7..=7 {
-            for ifw in -4..=4 {
-                // With a gimbal the grid's vertical axis is the tilt, 3 degrees a step,
-                // at the height the drone holds; the height where the tilt cannot reach
-                // that far.
-                let (dz, by) = match gimbal {
-                    None => (0.2 * iz as f64, 0.0),
-                    Some(g) => {
-                        let by = 3.0 * iz as f64;
-                        let reached = (g.clamp(by) - by).abs() < 1e-9;
-                        (if reached { 0.0 } else { 0.2 * iz as f64 }, by)
+) -> Grid {
+    let grid = |verticals: &mut dyn Iterator<Item = (f64, f64)>| {
+        let mut best = ([0.0; 4], 0.0, f64::NEG_INFINITY);
+        for (dz, by) in verticals {
+            for iy in -7..=7 {
+                for ifw in -4..=4 {
+                    let (m, by) = clamp([dz, 0.0, 5.0 * iy as f64, 0.5 * ifw as f64], by);
+                    let e = eval(m, by);
+                    if e > best.2 {
+                        best = (m, by, e);
                     }
-                };
-                let (m, by) = clamp([dz, 0.0, 5.0 * iy as f64, 0.5 * ifw as f64], by);
-                let e = eval(m, by);
-                if e > best.2 {
-                    best = (m, by, e);
                 }
             }
         }
+        best
+    };
+    let heights = || (-5..=5).map(|iz| (0.2 * iz as f64, 0.0));
+    let Some(g) = gimbal else {
+        return Grid {
+            by_tilt: grid(&mut heights()),
+            by_height: None,
+        };
+    };
+    // With a gimbal the grid's vertical axis is the tilt, 3 degrees a step up to 30
+    // either way, at the height the drone holds (the height where the tilt cannot
+    // reach that far, 0.2 m for each 6 degrees).
+    let by_tilt = grid(&mut (-5..=5).map(|it| {
+        let by = 3.0 * it as f64;
+        let reached = (g.clamp(by) - by).abs() < 1e-9;
+        (if reached { 0.0 } else { 0.2 * it as f64 }, by)
+    }));
+    Grid {
+        by_tilt,
+        by_height: Some(grid(&mut heights())),
     }
-    best
 }

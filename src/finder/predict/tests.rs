@@ -247,3 +247,66 @@ fn the_turn_from_here_is_the_best_turn_without_a_move_and_keeps_the_subject_in_f
     let top = gimbal_at_minus_8((-90.0, -6.0));
     assert!(tilt_from_here(&l, &style, &c, top) <= 2.0 + 1e-9);
 }
+
+/// Three faces 37 px tall seen from 0.6 m under a group's best view, high in the frame,
+/// and the horizon across the frame on the upper third, behind the middle body.
+fn group_from_below() -> Layout {
+    Layout {
+        width: 1280.0,
+        height: 720.0,
+        subjects: vec![
+            person_at(482.0, 122.0, 37.0),
+            person_at(634.0, 134.0, 37.0),
+            person_at(786.0, 136.0, 40.0),
+        ],
+        lines: vec![Segment::new(0.0, 253.0, 1280.0, 253.0)],
+    }
+}
+
+#[test]
+fn a_horizon_behind_a_body_stays_put_on_a_climb_and_a_line_on_the_body_moves_with_it() {
+    let mut l = group_from_below();
+    let middle = l.subjects[1].bbox;
+    assert!(
+        middle.y < 253.0 && middle.y + middle.h > 253.0,
+        "the horizon's middle lies on the body's box: {middle:?}"
+    );
+    // An edge of the body: both ends on its box.
+    let (x, y0) = (middle.x + 5.0, middle.y + 40.0);
+    l.lines.push(Segment::new(x, y0, x, y0 + 100.0));
+    let up = predict(&l, &cam(), [0.4, 0.0, 0.0, 0.0]).unwrap();
+    let horizon = up.lines[0];
+    assert!(
+        (horizon.y1 - 253.0).abs() < 0.5 && (horizon.y2 - 253.0).abs() < 0.5,
+        "the horizon is far: a climb leaves it where it was: {horizon:?}"
+    );
+    let edge = up.lines[1];
+    let face_down = up.subjects[1].anchor.unwrap().y - l.subjects[1].anchor_or_center().y;
+    assert!(face_down > 20.0, "a climb lowers the face: {face_down}");
+    assert!(
+        (edge.y1 - y0 - face_down).abs() < 2.0,
+        "the body's edge moves with the body: {edge:?}, the face by {face_down}"
+    );
+}
+
+#[test]
+fn from_under_a_group_with_the_horizon_on_its_third_the_plan_climbs_rather_than_tilts() {
+    // A tilt up would lower the faces onto their third and take the horizon off its
+    // own; only a climb lowers the faces alone.
+    let l = group_from_below();
+    let style = Style::builtin("group").unwrap();
+    let c = cam();
+    let (mv, by, e) = plan_tilted(
+        &l,
+        &style,
+        &c,
+        limits(),
+        None,
+        true,
+        Some(gimbal_at_minus_8((-90.0, 30.0))),
+    );
+    assert!(mv[0] > 0.4, "it climbs: {mv:?}, tilt {by}");
+    assert!(by < 4.0, "no tilt up to do the climb's work: {by}");
+    let here = value_tilted(&l, &style, &c, [0.0; 4], from_minus_8(0.0));
+    assert!(e > 0.98 && e > here + 0.08, "E {e} against {here} here");
+}

@@ -242,6 +242,16 @@ impl Servo {
         if arrived {
             return match then {
                 Some(e) => self.conclude(e),
+                None if self.view_gone() => {
+                    // Back where the view was, and it is not there any more (the
+                    // subject walked on): servo on from here, and do not return again.
+                    self.returned = true;
+                    self.settled_for = 0.0;
+                    self.servo_time = 0.0;
+                    self.plan = None;
+                    self.stage = Stage::Servoing;
+                    Decision::HOVER
+                }
                 None => {
                     self.stage = Stage::Done;
                     Decision::DONE
@@ -258,6 +268,14 @@ impl Servo {
             return Decision::HOVER;
         }
         Decision::fly(stick)
+    }
+
+    /// Whether the last few frames score under tau, where the view flown back to
+    /// scored above it.
+    fn view_gone(&self) -> bool {
+        let full = self.recent.len() == RECENT;
+        let e = self.recent.iter().sum::<f64>() / RECENT as f64;
+        full && e < self.params.tau
     }
 
     /// A step of the refinement, which the simplex decided as `d`.

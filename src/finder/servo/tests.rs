@@ -232,3 +232,64 @@ fn a_move_about_the_dead_band_is_flown_on_until_it_is_well_inside() {
     // Each axis has its own band: a 1.0 degree turn is inside the yaw's.
     assert_eq!(axes_flown([0.0, 0.0, 1.0, 0.0], [false; 4]), [false; 4]);
 }
+
+/// A servo flown back to its best view (E 0.99, at the pose it is now at), where the
+/// subject now stands at `subject_x`: whether it takes the photo, and the E there.
+fn arrives_back_and_captures(subject_x: f64) -> (bool, f64) {
+    let style = Style::builtin("single-thirds").unwrap();
+    let cam = CameraModel::new(W, H, 80.0);
+    let mut subject = Subject::boxed(Rect::new(subject_x - 128.0, 210.0, 256.0, 360.0));
+    subject.anchor = Some(Point::new(subject_x, H / 3.0));
+    let layout = Layout {
+        width: W,
+        height: H,
+        subjects: vec![subject],
+        lines: vec![],
+    };
+    let sc = score(&layout, &style);
+    let pose = Pose {
+        z: 1.5,
+        ..Pose::default()
+    };
+    let mut servo = Servo::new(SearchParams::default());
+    servo.best = Some((0.99, pose));
+    servo.stage = Stage::Returning(FlyTo::new(pose, false), 0.0, None);
+    for tick in 0..30 * 3 {
+        let view = View {
+            t: tick as f64 / 30.0,
+            dt: 1.0 / 30.0,
+            layout: Some(&layout),
+            score: sc,
+            style: &style,
+            pose,
+            velocity: [0.0; 3],
+            camera: cam,
+            top_speed: 2.0,
+            max_climb: 0.7,
+            max_yaw_rate: 90.0,
+            fence: Fence::new(None, 10.0, 30.0),
+            gimbal: None,
+        };
+        let d = servo.step(&view);
+        if d.converged {
+            return (true, sc.e);
+        }
+        if matches!(servo.stage, Stage::Servoing) {
+            assert!(servo.returned, "it does not fly back there again");
+            return (false, sc.e);
+        }
+    }
+    panic!("neither captured nor servoing on after 3 s back at the view");
+}
+
+#[test]
+fn back_at_a_view_the_subject_has_walked_out_of_it_servos_on_instead_of_capturing() {
+    // The subject still on the right third: the view is there, take it.
+    let (taken, e) = arrives_back_and_captures(W * 2.0 / 3.0);
+    assert!(e >= SearchParams::default().tau, "E {e}");
+    assert!(taken, "the view is still there (E {e}): captured");
+    // The subject walked on to the frame's edge: no photo of that.
+    let (taken, e) = arrives_back_and_captures(W - 150.0);
+    assert!(e < SearchParams::default().tau, "E {e}");
+    assert!(!taken, "the view is gone (E {e}): servo on from here");
+}
