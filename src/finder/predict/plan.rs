@@ -207,9 +207,9 @@ fn coarse_grid(
             by_height: None,
         };
     };
-    // With a gimbal the grid's vertical axis is the tilt, 3 degrees a step up to 30
+    // With a gimbal the grid's vertical axis is the tilt, 3 degrees a step up to 15
     // either way, at the height the drone holds (the height where the tilt cannot
-    // reach that far, 0.2 m for each 6 degrees).
+    // reach that far, 0.2 m for each 3 degrees).
     let by_tilt = grid(&mut (-5..=5).map(|it| {
         let by = 3.0 * it as f64;
         let reached = (g.clamp(by) - by).abs() < 1e-9;
