@@ -369,7 +369,8 @@ fn the_cascade_finds_the_rendered_face_at_2_3_and_4_m_and_not_from_behind() {
 }
 
 /// A head shows one face: seen from 45 degrees off its front, the frontal one and not
-/// the profile on the side of the head beside it; seen side-on, the profile.
+/// the profile on the side of the head beside it; from more than 60 degrees off, the
+/// profile and not the frontal one.
 #[test]
 fn a_head_shows_its_profile_only_from_well_off_its_front() {
     let world = World::at(&portrait(), 0.0);
@@ -388,7 +389,9 @@ fn a_head_shows_its_profile_only_from_well_off_its_front() {
             "right side at -{deg}"
         );
     }
-    for deg in [65.0, 90.0, 110.0] {
+    for deg in [65.0, 80.0, 90.0, 110.0] {
+        assert!(!p.face_quad.seen_from(head(deg)), "no front at {deg}");
+        assert!(!p.face_quad.seen_from(head(-deg)), "no front at -{deg}");
         assert!(p.side_quads[1].seen_from(head(deg)), "left side at {deg}");
         assert!(
             p.side_quads[0].seen_from(head(-deg)),

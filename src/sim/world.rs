@@ -32,11 +32,21 @@ pub struct Quad {
     pub material: Material,
     /// Drawn from both sides (boards), or only from the side its normal faces.
     pub two_sided: bool,
-    /// A side of a head showing a profile: where the person stands and the way they face.
-    /// It shows only from more than `MAX_FACE_ANGLE_DEG` off that way: nearer the front a
-    /// head shows one face, the frontal one (a box would show the front and a profile
-    /// side by side, two faces on one head).
-    pub profile_of: Option<(V2, V2)>,
+    /// A part of a head that shows a face, with where the person stands and the way
+    /// they face: the frontal face shows only within `MAX_FACE_ANGLE_DEG` of the way
+    /// they face, a profile on a side of the head only beyond it. A head shows one face
+    /// from anywhere (a box would show the front and a profile side by side, two faces
+    /// on one head).
+    pub head: Option<(HeadView, V2, V2)>,
+}
+
+/// Which face of a head a quad shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HeadView {
+    /// The frontal face.
+    Front,
+    /// A profile, on a side of the head.
+    Side,
 }
 
 /// A face is seen frontal when the person faces within this angle of the camera, and
@@ -72,13 +82,15 @@ impl Quad {
     }
 
     /// Whether a camera at `eye` sees it: from the side its normal faces (either, if
-    /// two-sided), and a profile only from well off the front of its head.
+    /// two-sided), a head's frontal face only from near its front, and a profile only
+    /// from well off it.
     pub fn seen_from(&self, eye: V3) -> bool {
         let facing_side = self.two_sided || self.normal().dot(&(eye - self.center())) > 0.0;
         facing_side
-            && self
-                .profile_of
-                .is_none_or(|(at, facing)| !faces_within(eye.xy(), at, facing, MAX_FACE_ANGLE_DEG))
+            && self.head.is_none_or(|(view, at, facing)| {
+                let frontal = faces_within(eye.xy(), at, facing, MAX_FACE_ANGLE_DEG);
+                frontal == (view == HeadView::Front)
+            })
     }
 }
 
@@ -194,7 +206,7 @@ fn side_quads(at: V2, right: V2, fwd: V2, h: f64) -> [Quad; 2] {
             edge_v: down,
             material: Material::Face(PROFILE_RIGHT),
             two_sided: false,
-            profile_of: Some((at, fwd)),
+            head: Some((HeadView::Side, at, fwd)),
         },
         Quad {
             origin: lift(at - right * side + fwd * nose, h),
@@ -202,7 +214,7 @@ fn side_quads(at: V2, right: V2, fwd: V2, h: f64) -> [Quad; 2] {
             edge_v: down,
             material: Material::Face(PROFILE_LEFT),
             two_sided: false,
-            profile_of: Some((at, fwd)),
+            head: Some((HeadView::Side, at, fwd)),
         },
     ]
 }
@@ -245,7 +257,7 @@ fn oriented_box(
             edge_v,
             material: flat,
             two_sided: false,
-            profile_of: None,
+            head: None,
         });
     }
 }
@@ -293,7 +305,7 @@ impl World {
                         edge_v: V3::new(0.0, 0.0, -qh),
                         material: Material::Face(face_idx),
                         two_sided: false,
-                        profile_of: None,
+                        head: Some((HeadView::Front, at, fwd)),
                     };
                     w.quads.push(face_quad);
                     let side_quads = side_quads(at, right, fwd, h);
@@ -316,7 +328,7 @@ impl World {
                         edge_v: V3::new(0.0, 0.0, -side),
                         material: Material::Rings(4),
                         two_sided: true,
-                        profile_of: None,
+                        head: None,
                     });
                     oriented_box(
                         &mut w.quads,
