@@ -384,17 +384,30 @@ fn coached(
 #[test]
 fn coaching_draws_the_advised_move_on_the_preview_and_the_map() {
     use skyframe::flight::Advice;
-    // The fixture's person moved to the middle of the frame: off the thirds.
+    // The fixture's person moved to the middle of the frame and seen from farther, at
+    // 0.7 of the size: off the thirds, and worth closing in on.
     let mut centred = support::screens::layout();
     let s = &mut centred.subjects[0];
-    let dx = 640.0 - s.anchor.unwrap().x;
+    let (ax, ay) = (640.0, s.anchor.unwrap().y);
+    let shrink = |r: &mut skyframe::compose::Rect| {
+        *r = skyframe::compose::Rect::new(
+            ax + 0.7 * (r.x - ax),
+            ay + 0.7 * (r.y - ay),
+            0.7 * r.w,
+            0.7 * r.h,
+        );
+    };
+    let dx = ax - s.anchor.unwrap().x;
     s.bbox.x += dx;
     s.face.as_mut().unwrap().x += dx;
-    s.anchor.as_mut().unwrap().x += dx;
+    shrink(&mut s.bbox);
+    shrink(s.face.as_mut().unwrap());
+    s.anchor = Some(skyframe::compose::Point::new(ax, ay));
     let advice = advice_for(&centred);
-    let Advice::Move { predicted, .. } = &advice else {
+    let Advice::Move { predicted, mv, .. } = &advice else {
         panic!("the fixture's view is worth a move: {advice:?}");
     };
+    assert!(mv[3] > 0.1, "it closes in: {mv:?}");
     let app = coached(Some(advice.clone()), Some(centred));
     for (w, h, words) in [
         (80, 24, format!("→E {predicted:.3}")),
