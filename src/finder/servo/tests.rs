@@ -43,6 +43,26 @@ impl World {
     }
 }
 
+/// The view at tick `tick` (30 a second) of a drone holding still at `pose`, seeing
+/// `layout` scored in `style`, with the test camera and no gimbal.
+fn view_of<'a>(tick: usize, layout: &'a Layout, style: &'a Style, pose: Pose) -> View<'a> {
+    View {
+        t: tick as f64 / 30.0,
+        dt: 1.0 / 30.0,
+        layout: Some(layout),
+        score: score(layout, style),
+        style,
+        pose,
+        velocity: [0.0; 3],
+        camera: CameraModel::new(W, H, 80.0),
+        top_speed: 2.0,
+        max_climb: 0.7,
+        max_yaw_rate: 90.0,
+        fence: Fence::new(None, 10.0, 30.0),
+        gimbal: None,
+    }
+}
+
 /// Flies the servo in `world` from heading 0 until it converges: the headings flown
 /// and the E at the end.
 fn fly(world: &World) -> (Vec<f64>, f64) {
@@ -53,28 +73,14 @@ fn fly(world: &World) -> (Vec<f64>, f64) {
     let mut headings = Vec::new();
     for tick in 0..30 * 40 {
         let layout = world.layout(&cam, yaw);
-        let sc = score(&layout, &style);
-        let view = View {
-            t: tick as f64 / 30.0,
-            dt: 1.0 / 30.0,
-            layout: Some(&layout),
-            score: sc,
-            style: &style,
-            pose: Pose {
-                yaw_deg: yaw,
-                ..Pose::default()
-            },
-            velocity: [0.0; 3],
-            camera: cam,
-            top_speed: 2.0,
-            max_climb: 0.7,
-            max_yaw_rate: 90.0,
-            fence: Fence::new(None, 10.0, 30.0),
-            gimbal: None,
+        let pose = Pose {
+            yaw_deg: yaw,
+            ..Pose::default()
         };
+        let view = view_of(tick, &layout, &style, pose);
         let d = servo.step(&view);
         if d.converged {
-            return (headings, sc.e);
+            return (headings, view.score.e);
         }
         yaw += d.stick.yaw * 90.0 / 30.0;
         headings.push(yaw);
@@ -158,28 +164,17 @@ fn fly_gimballed(gimbal: bool) -> (f64, f64, f64, bool) {
     let mut throttle = 0.0;
     for tick in 0..30 * 20 {
         let layout = gimballed_layout(&cam, pitch, z);
-        let sc = score(&layout, &style);
+        let pose = Pose {
+            z: 1.5 + z,
+            ..Pose::default()
+        };
         let view = View {
-            t: tick as f64 / 30.0,
-            dt: 1.0 / 30.0,
-            layout: Some(&layout),
-            score: sc,
-            style: &style,
-            pose: Pose {
-                z: 1.5 + z,
-                ..Pose::default()
-            },
-            velocity: [0.0; 3],
-            camera: cam,
-            top_speed: 2.0,
-            max_climb: 0.7,
-            max_yaw_rate: 90.0,
-            fence: Fence::new(None, 10.0, 30.0),
             gimbal: gimbal.then_some(crate::finder::GimbalView {
                 pitch_deg: pitch,
                 range_deg: (-90.0, 30.0),
                 commanded_deg: target,
             }),
+            ..view_of(tick, &layout, &style, pose)
         };
         let d = servo.step(&view);
         if !gimbal {
@@ -237,7 +232,6 @@ fn a_move_about_the_dead_band_is_flown_on_until_it_is_well_inside() {
 /// subject now stands at `subject_x`: whether it takes the photo, and the E there.
 fn arrives_back_and_captures(subject_x: f64) -> (bool, f64) {
     let style = Style::builtin("single-thirds").unwrap();
-    let cam = CameraModel::new(W, H, 80.0);
     let mut subject = Subject::boxed(Rect::new(subject_x - 128.0, 210.0, 256.0, 360.0));
     subject.anchor = Some(Point::new(subject_x, H / 3.0));
     let layout = Layout {
@@ -246,7 +240,7 @@ fn arrives_back_and_captures(subject_x: f64) -> (bool, f64) {
         subjects: vec![subject],
         lines: vec![],
     };
-    let sc = score(&layout, &style);
+    let e = score(&layout, &style).e;
     let pose = Pose {
         z: 1.5,
         ..Pose::default()
@@ -255,28 +249,13 @@ fn arrives_back_and_captures(subject_x: f64) -> (bool, f64) {
     servo.best = Some((0.99, pose));
     servo.stage = Stage::Returning(FlyTo::new(pose, false), 0.0, None);
     for tick in 0..30 * 3 {
-        let view = View {
-            t: tick as f64 / 30.0,
-            dt: 1.0 / 30.0,
-            layout: Some(&layout),
-            score: sc,
-            style: &style,
-            pose,
-            velocity: [0.0; 3],
-            camera: cam,
-            top_speed: 2.0,
-            max_climb: 0.7,
-            max_yaw_rate: 90.0,
-            fence: Fence::new(None, 10.0, 30.0),
-            gimbal: None,
-        };
-        let d = servo.step(&view);
+        let d = servo.step(&view_of(tick, &layout, &style, pose));
         if d.converged {
-            return (true, sc.e);
+            return (true, e);
         }
         if matches!(servo.stage, Stage::Servoing) {
             assert!(servo.returned, "it does not fly back there again");
-            return (false, sc.e);
+            return (false, e);
         }
     }
     panic!("neither captured nor servoing on after 3 s back at the view");
