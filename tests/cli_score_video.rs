@@ -168,13 +168,13 @@ fn bench_vision_times_the_pipeline_on_a_video() {
         assert!(r["labels"].is_null(), "no labels asked for");
         // YuNet runs in line: it sees the portraits on (nearly) every frame. Haar's full
         // passes run on a thread that has the time the frames leave, so how soon it
-        // first finds them depends on the machine's load: at 1280x720 a pass costs a few
-        // hundred ms of a core, and on a busy machine (a CI run, load 10) the 4 s clip
-        // ends before one is back fresh enough to follow (0 frames with a subject, where
-        // 14 to 23 alone). At the clip's own size it must find them and keep them.
+        // first finds them depends on the machine's load: alone it has them on 14 to 23
+        // frames at the clip's own size, and on a machine at load 6 the 4 s clip can end
+        // before one pass is back (0 frames, at either size). What it finds in line is
+        // `vision::the_cascade_finds_the_two_portraits_of_a_panning_clip_and_keeps_them`.
         let least = match r["detector"].as_str().unwrap() {
             "yunet" => [Some(30), Some(30)],
-            _ => [Some(15), None],
+            _ => [None, None],
         };
         for (run, least) in [&r["native"], &r["hd"]].into_iter().zip(least) {
             assert!(run["fps"].as_f64().unwrap() > 0.0);
@@ -182,6 +182,8 @@ fn bench_vision_times_the_pipeline_on_a_video() {
                 run["latency_ms"]["p99"].as_f64().unwrap()
                     >= run["latency_ms"]["median"].as_f64().unwrap()
             );
+            // Never more people than the two portraits.
+            assert!(run["mean_subjects"].as_f64().unwrap() <= 2.0, "{r}");
             if let Some(least) = least {
                 assert!(
                     run["frames_with_subjects"].as_u64().unwrap() >= least,

@@ -364,20 +364,25 @@ fn pushes_against_the_fence(core: &mut FlightCore, fence: FenceLimits) {
         "{high:.2} m high, ceiling at {}",
         fence.max_altitude_m
     );
-    // Back toward home is never cut.
-    let before = core.pose();
+    // Back toward home is never cut: the drone closes half a metre on home. How soon
+    // depends on the link (the Tello emulator's clock lags on a loaded machine), so it
+    // is given up to 6 s, pushed a quarter second at a time, and the nearest it came
+    // is what counts (full stick would carry it past home and out the other side).
+    let d = |p: skyframe::drone::Pose| (p.x - home[0]).hypot(p.y - home[1]);
     let back = Stick {
         pitch: -1.0,
         ..Stick::HOVER
     };
-    push(core, back, 1.5, home);
-    let after = core.pose();
-    let d = |p: skyframe::drone::Pose| (p.x - home[0]).hypot(p.y - home[1]);
+    let start = d(core.pose());
+    let mut nearest = start;
+    let until = core.now() + 6.0;
+    while core.now() < until && nearest >= start - 0.5 {
+        push(core, back, 0.25, home);
+        nearest = nearest.min(d(core.pose()));
+    }
     assert!(
-        d(after) < d(before) - 0.5,
-        "{:.2} -> {:.2}",
-        d(before),
-        d(after)
+        nearest < start - 0.5,
+        "{start:.2} m from home, never nearer than {nearest:.2} m"
     );
 }
 
@@ -414,6 +419,58 @@ fn tello_sticks_pushed_against_the_fence_are_cut() {
     let (mut core, _) = tello_core("", fence);
     take_off(&mut core);
     pushes_against_the_fence(&mut core, fence);
+    core.handle(Intent::Land);
+    tick_until(&mut core, 10.0, |c| c.mode() == Mode::Armed);
+}
+
+#[test]
+fn a_station_loop_running_late_still_stops_the_tello_at_the_fence() {
+    // A loaded laptop: the station's loop ticks four times a second instead of thirty,
+    // and each tick is told the nominal 1/30 s, as the live loop tells it. The Tello
+    // reports no position, so the station reckons it from the velocity: over the tick's
+    // nominal time it would believe the drone a seventh as far as it is, and the drone
+    // holds each stick until the next comes.
+    let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
+    let emu = tello("");
+    let fence = FenceLimits {
+        max_distance_m: 1.5,
+        max_altitude_m: 2.4,
+    };
+    let (mut core, _) = tello_core("", fence);
+    take_off(&mut core);
+    let truth = |emu: &InProcess| emu.frames.lock().last().map(|f| f.pose).unwrap();
+    let home = truth(&emu);
+    let believed_home = core.pose();
+    let forward = Stick {
+        pitch: 1.0,
+        ..Stick::HOVER
+    };
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(8);
+    let mut far = 0.0f64;
+    while std::time::Instant::now() < until {
+        core.handle(Intent::Manual(forward));
+        core.tick(1.0 / 30.0);
+        std::thread::sleep(std::time::Duration::from_millis(250));
+        let p = truth(&emu);
+        far = far.max((p.x - home.x).hypot(p.y - home.y));
+    }
+    assert!(
+        far <= fence.max_distance_m + 0.3,
+        "the drone went {far:.2} m from take-off, fence at {}",
+        fence.max_distance_m
+    );
+    assert!(far >= 1.0, "it did fly toward the fence: {far:.2} m");
+    // What the operator is shown is where the drone is.
+    let (p, b) = (truth(&emu), core.pose());
+    let (real, believed) = (
+        (p.x - home.x).hypot(p.y - home.y),
+        (b.x - believed_home.x).hypot(b.y - believed_home.y),
+    );
+    assert!(
+        (real - believed).abs() < 0.35,
+        "{real:.2} m from take-off, the station believes {believed:.2} m"
+    );
+    assert!(has(&core, EventKind::Geofence), "{:?}", core.events());
     core.handle(Intent::Land);
     tick_until(&mut core, 10.0, |c| c.mode() == Mode::Armed);
 }

@@ -365,7 +365,9 @@ fn side_on_looks_around_real_close_faces_never_run_on_the_frames_thread() {
     let (with, (in_line, threaded)) = megamind(PipelineConfig::default(), 120);
     assert_eq!(in_line, 0, "side-on looks on the frames' thread");
     assert!(threaded > 0, "no side-on look ran at all");
-    assert!(with >= 80, "a subject on {with} of 120 frames");
+    // A subject on 105 of 120 frames alone, 75 to 94 at load 6: the looks wait for
+    // their thread. Half the frames is the floor that says the faces are followed.
+    assert!(with >= 60, "a subject on {with} of 120 frames");
     // Repeatable runs (background off) keep them in line, as before.
     let cfg = PipelineConfig {
         background: false,
@@ -377,4 +379,35 @@ fn side_on_looks_around_real_close_faces_never_run_on_the_frames_thread() {
         "{in_line} in line, {threaded} threaded"
     );
     assert!(with >= 40, "a subject on {with} of 60 frames");
+}
+
+#[test]
+fn the_cascade_finds_the_two_portraits_of_a_panning_clip_and_keeps_them() {
+    // The same clip `bench vision` times, run in line (background off) so that what is
+    // found does not hang on the machine's load: every face pass is the clip's own.
+    use skyframe::vision::video_file::VideoFile;
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/video/pan_two_portraits.avi");
+    let mut video = VideoFile::open(&path).unwrap();
+    let cfg = PipelineConfig {
+        background: false,
+        ..PipelineConfig::default()
+    };
+    let mut p = Pipeline::new(cfg).unwrap();
+    let (mut with, mut most, mut first) = (0, 0, None);
+    let mut i = 0;
+    while let Some(frame) = video.next_frame().unwrap() {
+        let n = p.process(&frame).unwrap().subjects.len();
+        if n > 0 {
+            with += 1;
+            first.get_or_insert(i);
+        }
+        most = most.max(n);
+        i += 1;
+    }
+    assert_eq!(i, 40);
+    let first = first.expect("the portraits were never found");
+    assert!(first <= 1, "first found on frame {first}");
+    assert!(with >= 38, "a subject on {with} of 40 frames");
+    assert!(most <= 2, "{most} subjects where there are two portraits");
 }

@@ -156,6 +156,11 @@ impl SimLink {
         })
     }
 
+    /// Where the simulated drone really is (not what its sensors report).
+    pub fn true_pose(&self) -> Pose {
+        self.dynamics.pose()
+    }
+
     /// Seconds since the last take-off command, if there was one.
     pub fn since_takeoff(&self) -> Option<f64> {
         self.took_off_at.map(|at| self.t - at)

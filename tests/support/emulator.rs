@@ -2,7 +2,7 @@
 //! core on the wall clock until something happens.
 
 use skyframe::flight::{FlightCore, Intent, Mode};
-use skyframe::sim::emulate::{CommandLog, EmulatorError, EmulatorOptions, Protocol};
+use skyframe::sim::emulate::{CommandLog, EmulatorError, EmulatorOptions, FrameLog, Protocol};
 use skyframe::sim::faults::FaultPlan;
 use skyframe::sim::scene::Scene;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -15,6 +15,9 @@ use std::time::{Duration, Instant};
 pub struct InProcess {
     /// Every command read, with when.
     pub log: CommandLog,
+    /// Every frame sent, with where the drone really was.
+    #[allow(dead_code)]
+    pub frames: FrameLog,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<Result<(), EmulatorError>>>,
 }
@@ -37,6 +40,8 @@ impl InProcess {
         let mut opts = EmulatorOptions::loopback(scene, 2);
         opts.faults = plan(faults);
         opts.command_log = Some(log.clone());
+        let frames: FrameLog = Arc::default();
+        opts.frame_log = Some(frames.clone());
         // The last test's sockets may take a moment to close.
         let until = Instant::now() + Duration::from_secs(5);
         loop {
@@ -47,6 +52,7 @@ impl InProcess {
             if rx.recv().is_ok() {
                 return InProcess {
                     log,
+                    frames,
                     stop,
                     thread: Some(thread),
                 };

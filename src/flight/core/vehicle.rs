@@ -38,6 +38,8 @@ pub(super) struct VehicleWatch {
     jumped: Option<([f64; 3], f64)>,
     /// The highest altitude since the motors were cut, m.
     pub(super) fall_from_m: f64,
+    /// When the pose was last moved on by the reported velocity (the link's clock).
+    reckoned_at: Option<f64>,
 }
 
 /// Whether the mode already agrees with the reported state.
@@ -161,22 +163,30 @@ impl FlightCore {
         None
     }
 
+    /// Takes the pose from the reported position or, without one (a Tello, an
+    /// AR.Drone), moves it on by the reported velocity over the time since the last
+    /// sample on the link's clock. The tick's nominal `dt` is not that time when the
+    /// station's loop runs late (a loaded laptop): a pose moved on by it falls behind
+    /// the drone, and the fence lets the drone fly past the limit it believes is ahead.
     pub(super) fn update_pose(&mut self, t: &Telemetry, dt: f64) {
-        let position = t
-            .position
-            .and_then(|p| self.believed_position(p, self.link.now()));
+        let now = self.link.now();
+        let step = self.vehicle.reckoned_at.map_or(dt, |at| {
+            (now - at).clamp(0.0, self.cfg.failsafe.link_lost_s)
+        });
+        self.vehicle.reckoned_at = Some(now);
+        let position = t.position.and_then(|p| self.believed_position(p, now));
         match position {
             Some(p) => self.pose = Pose::new(p[0], p[1], p[2], t.yaw_deg),
             None => {
-                self.pose.x += t.velocity[0] * dt;
-                self.pose.y += t.velocity[1] * dt;
+                self.pose.x += t.velocity[0] * step;
+                self.pose.y += t.velocity[1] * step;
                 self.pose.z = t.altitude;
                 self.pose.yaw_deg = t.yaw_deg;
             }
         }
         // Path from speed, not from differences of noisy positions.
         let v = t.velocity;
-        self.path_m += (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() * dt;
+        self.path_m += (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() * step;
     }
 
     /// Follows the vehicle's reported flight state, once confirmed.

@@ -179,6 +179,11 @@ impl Drone {
         self.sim.downlink_silent()
     }
 
+    /// Where the drone really is.
+    pub fn true_pose(&self) -> crate::drone::Pose {
+        self.sim.true_pose()
+    }
+
     /// Noisy telemetry, as the real drone's sensors would give it.
     pub fn telemetry(&mut self) -> Telemetry {
         self.sim.sensed()

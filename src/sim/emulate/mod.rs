@@ -221,6 +221,9 @@ pub struct FrameStamp {
     pub sent: Instant,
     /// A key frame.
     pub key: bool,
+    /// Where the drone really was when it was taken (for tests of what the station
+    /// believes against where the drone went).
+    pub pose: crate::drone::Pose,
 }
 
 /// A shared list of frame stamps.

@@ -143,6 +143,7 @@ pub(crate) fn run_loop(
         }
         let frame = drone.step(dt)?;
         let stamp = frame.as_ref().map(|f| (f.index, f.taken, f.key));
+        let pose = drone.true_pose();
         tick(drone, frame)?;
         if let (Some(log), Some((index, taken, key))) = (log, stamp) {
             log.lock().push(FrameStamp {
@@ -150,6 +151,7 @@ pub(crate) fn run_loop(
                 taken,
                 sent: Instant::now(),
                 key,
+                pose,
             });
         }
         next += period;
