@@ -247,6 +247,14 @@ fn no_fence() -> FenceLimits {
     FenceLimits::default()
 }
 
+/// A fence the drone reaches within seconds: 1.5 m from take-off, 2.4 m high.
+fn tight_fence() -> FenceLimits {
+    FenceLimits {
+        max_distance_m: 1.5,
+        max_altitude_m: 2.4,
+    }
+}
+
 #[test]
 fn tello_link_silence_hovers_and_after_it_the_operator_resumes() {
     let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
@@ -388,10 +396,7 @@ fn pushes_against_the_fence(core: &mut FlightCore, fence: FenceLimits) {
 
 #[test]
 fn sticks_pushed_against_the_fence_are_cut_on_the_simulator() {
-    let fence = FenceLimits {
-        max_distance_m: 1.5,
-        max_altitude_m: 2.4,
-    };
+    let fence = tight_fence();
     let mut f = SimFlight::new(
         Scene::builtin("portrait").unwrap().unwrap(),
         Style::builtin("single-thirds").unwrap(),
@@ -412,10 +417,7 @@ fn sticks_pushed_against_the_fence_are_cut_on_the_simulator() {
 fn tello_sticks_pushed_against_the_fence_are_cut() {
     let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
     let _emu = tello("");
-    let fence = FenceLimits {
-        max_distance_m: 1.5,
-        max_altitude_m: 2.4,
-    };
+    let fence = tight_fence();
     let (mut core, _) = tello_core("", fence);
     take_off(&mut core);
     pushes_against_the_fence(&mut core, fence);
@@ -432,10 +434,7 @@ fn a_station_loop_running_late_still_stops_the_tello_at_the_fence() {
     // holds each stick until the next comes.
     let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
     let emu = tello("");
-    let fence = FenceLimits {
-        max_distance_m: 1.5,
-        max_altitude_m: 2.4,
-    };
+    let fence = tight_fence();
     let (mut core, _) = tello_core("", fence);
     take_off(&mut core);
     let truth = |emu: &InProcess| emu.frames.lock().last().map(|f| f.pose).unwrap();
