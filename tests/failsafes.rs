@@ -218,7 +218,18 @@ fn tello(faults: &str) -> InProcess {
 
 /// A flight core on the Tello link, with station-side `faults` and the fence `fence`.
 fn tello_core(faults: &str, fence: FenceLimits) -> (FlightCore, Sent) {
-    let p = profiles::load("tello").unwrap();
+    let link = TelloLink::connect("127.0.0.1").unwrap();
+    core_over("tello", Box::new(link), faults, fence)
+}
+
+/// A flight core on `link`, flown with the shipped profile `profile`.
+fn core_over(
+    profile: &str,
+    link: Box<dyn skyframe::link::Link>,
+    faults: &str,
+    fence: FenceLimits,
+) -> (FlightCore, Sent) {
+    let p = profiles::load(profile).unwrap();
     let mut tuning = Tuning::of(&p);
     tuning.fence = fence;
     let parts = CoreParts {
@@ -230,7 +241,7 @@ fn tello_core(faults: &str, fence: FenceLimits) -> (FlightCore, Sent) {
         realtime: true,
         faults: plan(faults),
     };
-    let (spy, sent) = Spy::on(Box::new(TelloLink::connect("127.0.0.1").unwrap()));
+    let (spy, sent) = Spy::on(link);
     let core = core_with(&parts, Box::new(spy), p.camera, p.rates, None, None).unwrap();
     (core, sent)
 }
@@ -427,18 +438,34 @@ fn tello_sticks_pushed_against_the_fence_are_cut() {
 
 #[test]
 fn a_station_loop_running_late_still_stops_the_tello_at_the_fence() {
-    // A loaded laptop: the station's loop ticks four times a second instead of thirty,
-    // and each tick is told the nominal 1/30 s, as the live loop tells it. The Tello
-    // reports no position, so the station reckons it from the velocity: over the tick's
-    // nominal time it would believe the drone a seventh as far as it is, and the drone
-    // holds each stick until the next comes.
     let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
     let emu = tello("");
+    let (core, _) = tello_core("", tight_fence());
+    late_loop_against_the_fence(core, &emu);
+}
+
+#[test]
+fn a_station_loop_running_late_still_stops_the_ardrone_at_the_fence() {
+    let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
+    let emu = InProcess::start(Protocol::Ardrone, "");
+    let link = skyframe::link::ardrone::link::ArdroneLink::connect("127.0.0.1").unwrap();
+    let (core, _) = core_over("ardrone", Box::new(link), "", tight_fence());
+    late_loop_against_the_fence(core, &emu);
+}
+
+/// Pushes forward against the tight fence with the station's loop running late, on a
+/// drone that reports no position (its emulator `emu`), and checks where the drone
+/// really went and what the station believed.
+fn late_loop_against_the_fence(mut core: FlightCore, emu: &InProcess) {
+    // A loaded laptop: the station's loop ticks four times a second instead of thirty,
+    // and each tick is told the nominal 1/30 s, as the live loop tells it. The station
+    // reckons the pose from the velocity: over the tick's nominal time it would believe
+    // the drone a seventh as far as it is, and the drone holds each stick until the
+    // next comes.
     let fence = tight_fence();
-    let (mut core, _) = tello_core("", fence);
     take_off(&mut core);
     let truth = |emu: &InProcess| emu.frames.lock().last().map(|f| f.pose).unwrap();
-    let home = truth(&emu);
+    let home = truth(emu);
     let believed_home = core.pose();
     let forward = Stick {
         pitch: 1.0,
@@ -450,7 +477,7 @@ fn a_station_loop_running_late_still_stops_the_tello_at_the_fence() {
         core.handle(Intent::Manual(forward));
         core.tick(1.0 / 30.0);
         std::thread::sleep(std::time::Duration::from_millis(250));
-        let p = truth(&emu);
+        let p = truth(emu);
         far = far.max((p.x - home.x).hypot(p.y - home.y));
     }
     assert!(
@@ -460,7 +487,7 @@ fn a_station_loop_running_late_still_stops_the_tello_at_the_fence() {
     );
     assert!(far >= 1.0, "it did fly toward the fence: {far:.2} m");
     // What the operator is shown is where the drone is.
-    let (p, b) = (truth(&emu), core.pose());
+    let (p, b) = (truth(emu), core.pose());
     let (real, believed) = (
         (p.x - home.x).hypot(p.y - home.y),
         (b.x - believed_home.x).hypot(b.y - believed_home.y),
