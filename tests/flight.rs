@@ -1292,3 +1292,49 @@ fn a_subject_lost_with_the_camera_tilted_away_is_found_again_and_taken() {
     assert!(r.captured, "{}: {kinds:?}", r.phase);
     assert!(final_e(&r) >= 0.95, "final E {}", final_e(&r));
 }
+
+/// Seconds of the link's clock from the start of the search to convergence on the
+/// portrait, the station's loop ticking every `every` seconds and each tick told the
+/// nominal 1/30 s (as the live loop tells it, however late it runs).
+fn converged_after(every: f64) -> f64 {
+    let f = flight(
+        scene("portrait"),
+        "single-thirds",
+        StrategyKind::Servo,
+        Detector::Truth,
+    );
+    let sim = SimLink::new(f.scene.clone(), setup::sim_options(&f)).unwrap();
+    let truth = sim.truth_source();
+    let mut core = setup::core_on(&f, Box::new(sim), truth).unwrap();
+    core.handle(Intent::Arm);
+    core.handle(Intent::TakeOff);
+    while core.mode() != Mode::Manual {
+        assert!(core.now() < 15.0, "never flying: {:?}", core.events());
+        tick(&mut core);
+    }
+    core.handle(Intent::StartAuto);
+    let t0 = core.now();
+    while !core.events().iter().any(|e| e.kind == EventKind::Converged) {
+        assert!(
+            core.now() < t0 + 60.0,
+            "never converged: {:?}",
+            core.events()
+        );
+        core.link_mut().advance(every).unwrap();
+        core.tick(1.0 / 30.0);
+    }
+    core.now() - t0
+}
+
+#[test]
+fn a_station_loop_running_late_times_the_search_by_the_clock() {
+    // The search's timers (how long the drone has settled, how long a look lasts) go
+    // by the time that passed on the link's clock. Counted in nominal ticks, a loop at
+    // 4 Hz took 4.0 s where one on time takes 1.9 s; by the clock it takes 2.25 s.
+    let on_time = converged_after(1.0 / 30.0);
+    let late = converged_after(0.25);
+    assert!(
+        late <= on_time + 0.8,
+        "converged after {late:.2} s at 4 Hz, {on_time:.2} s at 30 Hz"
+    );
+}

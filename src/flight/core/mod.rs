@@ -17,6 +17,7 @@ mod safety;
 mod sight;
 mod status;
 mod stills;
+mod tick_clock;
 mod vehicle;
 
 pub use config::CoreConfig;
@@ -84,6 +85,8 @@ pub struct FlightCore {
     stills: stills::Stills,
     /// The camera's gimbal, where the vehicle has one the station points.
     gimbal: gimbal::GimbalWatch,
+    /// When the last tick was, on the link's clock.
+    clock: tick_clock::TickClock,
 }
 
 impl FlightCore {
@@ -119,6 +122,7 @@ impl FlightCore {
             guide: Guide::default(),
             stills: Default::default(),
             gimbal: Default::default(),
+            clock: Default::default(),
             cfg,
         };
         core.publish();
@@ -247,10 +251,13 @@ impl FlightCore {
         }
     }
 
-    /// One control tick of `dt` seconds.
+    /// One control tick, `dt` seconds after the last one as the caller means it. The
+    /// core goes by the time its link's clock says passed (`TickClock`): a loop that
+    /// runs late moves the search's timers on by the time that really passed.
     pub fn tick(&mut self, dt: f64) {
         self.ticks += 1;
         let now = self.link.now();
+        let dt = self.clock.elapsed(now, dt);
         let actions = self.failsafes.operator(now);
         self.apply(actions);
         self.take_link_notes();
