@@ -218,18 +218,7 @@ fn tello(faults: &str) -> InProcess {
 
 /// A flight core on the Tello link, with station-side `faults` and the fence `fence`.
 fn tello_core(faults: &str, fence: FenceLimits) -> (FlightCore, Sent) {
-    let link = TelloLink::connect("127.0.0.1").unwrap();
-    core_over("tello", Box::new(link), faults, fence)
-}
-
-/// A flight core on `link`, flown with the shipped profile `profile`.
-fn core_over(
-    profile: &str,
-    link: Box<dyn skyframe::link::Link>,
-    faults: &str,
-    fence: FenceLimits,
-) -> (FlightCore, Sent) {
-    let p = profiles::load(profile).unwrap();
+    let p = profiles::load("tello").unwrap();
     let mut tuning = Tuning::of(&p);
     tuning.fence = fence;
     let parts = CoreParts {
@@ -241,7 +230,7 @@ fn core_over(
         realtime: true,
         faults: plan(faults),
     };
-    let (spy, sent) = Spy::on(link);
+    let (spy, sent) = Spy::on(Box::new(TelloLink::connect("127.0.0.1").unwrap()));
     let core = core_with(&parts, Box::new(spy), p.camera, p.rates, None, None).unwrap();
     (core, sent)
 }
@@ -438,22 +427,15 @@ fn tello_sticks_pushed_against_the_fence_are_cut() {
 
 #[test]
 fn a_station_loop_running_late_still_stops_the_tello_at_the_fence() {
-    let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
-    let emu = tello("");
-    let (core, _) = tello_core("", tight_fence());
-    late_loop_against_the_fence(core, &emu);
-}
-
-/// Pushes forward against the tight fence with the station's loop running late, on a
-/// drone that reports no position (its emulator `emu`), and checks where the drone
-/// really went and what the station believed.
-fn late_loop_against_the_fence(mut core: FlightCore, emu: &InProcess) {
     // A loaded laptop: the station's loop ticks four times a second instead of thirty,
-    // and each tick is told the nominal 1/30 s, as the live loop tells it. The station
-    // reckons the pose from the velocity: over the tick's nominal time it would believe
-    // the drone a seventh as far as it is, and the drone holds each stick until the
-    // next comes.
+    // and each tick is told the nominal 1/30 s, as the live loop tells it. The Tello
+    // reports no position, so the station reckons it from the velocity: over the
+    // tick's nominal time it would believe the drone a seventh as far as it is, and
+    // the drone holds each stick until the next comes.
+    let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
+    let emu = &tello("");
     let fence = tight_fence();
+    let (mut core, _) = tello_core("", fence);
     take_off(&mut core);
     let truth = |emu: &InProcess| emu.frames.lock().last().map(|f| f.pose).unwrap();
     let home = truth(emu);

@@ -165,9 +165,10 @@ impl FlightCore {
 
     /// Takes the pose from the reported position or, without one (a Tello, an
     /// AR.Drone), moves it on by the reported velocity over the time since the last
-    /// sample on the link's clock. The tick's nominal `dt` is not that time when the
-    /// station's loop runs late (a loaded laptop): a pose moved on by it falls behind
-    /// the drone, and the fence lets the drone fly past the limit it believes is ahead.
+    /// sample was taken, on the link's clock (`dt` only for the first): a tick may
+    /// bring no sample, and a late loop's ticks are longer than their nominal 1/30 s.
+    /// A pose moved on by less falls behind the drone, and the fence lets the drone fly
+    /// past the limit it believes is still ahead.
     pub(super) fn update_pose(&mut self, t: &Telemetry, dt: f64) {
         let now = self.link.now();
         let step = self.vehicle.reckoned_at.map_or(dt, |at| {
