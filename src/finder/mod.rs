@@ -94,6 +94,33 @@ impl GimbalView {
     }
 }
 
+/// A view for the strategies' unit tests: `layout` (`None`: no new frame this tick)
+/// scored `score`, in `style`, at rest at `pose` at the flight's start, one tick of
+/// 1/30 s, a 1280x720 camera of 80 degrees, no gimbal and a wide fence.
+#[cfg(test)]
+pub(crate) fn test_view<'a>(
+    layout: Option<&'a Layout>,
+    score: Score,
+    style: &'a Style,
+    pose: Pose,
+) -> View<'a> {
+    View {
+        t: 0.0,
+        dt: 1.0 / 30.0,
+        layout,
+        score,
+        style,
+        pose,
+        velocity: [0.0; 3],
+        camera: CameraModel::new(1280.0, 720.0, 80.0),
+        top_speed: 2.0,
+        max_climb: 0.7,
+        max_yaw_rate: 90.0,
+        fence: crate::drone::Fence::new(None, 10.0, 30.0),
+        gimbal: None,
+    }
+}
+
 impl View<'_> {
     /// A pose moved inside the geofence, with a margin (heading unchanged).
     pub fn inside(&self, p: Pose) -> Pose {

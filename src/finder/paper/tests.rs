@@ -2,13 +2,10 @@
 
 use super::*;
 use crate::compose::{score, Layout};
-use crate::drone::Fence;
 use crate::finder::paper_alg1::tests::one;
-use crate::finder::CameraModel;
 
 const W: f64 = 1280.0;
 const H: f64 = 720.0;
-const DT: f64 = 1.0 / 30.0;
 
 /// Where the tests hover: 1.5 m up, inside the fence.
 fn home() -> Pose {
@@ -26,21 +23,7 @@ fn style(name: &str) -> Style {
 fn view<'a>(layout: &'a Layout, e: f64, style: &'a Style, pose: Pose) -> View<'a> {
     let mut sc = score(layout, style);
     sc.e = e;
-    View {
-        t: 0.0,
-        dt: DT,
-        layout: Some(layout),
-        score: sc,
-        style,
-        pose,
-        velocity: [0.0; 3],
-        camera: CameraModel::new(W, H, 80.0),
-        top_speed: 2.0,
-        max_climb: 0.7,
-        max_yaw_rate: 90.0,
-        fence: Fence::new(None, 10.0, 30.0),
-        gimbal: None,
-    }
+    crate::finder::test_view(Some(layout), sc, style, pose)
 }
 
 /// Ticks at `e` until a step's stick comes (or `limit` ticks pass): that stick.

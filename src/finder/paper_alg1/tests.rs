@@ -2,8 +2,7 @@
 
 use super::*;
 use crate::compose::{score, Rect, Subject};
-use crate::drone::{Fence, Pose};
-use crate::finder::CameraModel;
+use crate::drone::Pose;
 
 const W: f64 = 1280.0;
 const H: f64 = 720.0;
@@ -29,21 +28,7 @@ fn style(name: &str) -> Style {
 
 /// A view of `layout` (`None`: no new frame this tick) scoring `sc`.
 fn view<'a>(layout: Option<&'a Layout>, sc: Score, style: &'a Style) -> View<'a> {
-    View {
-        t: 0.0,
-        dt: 1.0 / 30.0,
-        layout,
-        score: sc,
-        style,
-        pose: Pose::default(),
-        velocity: [0.0; 3],
-        camera: CameraModel::new(W, H, 80.0),
-        top_speed: 2.0,
-        max_climb: 0.7,
-        max_yaw_rate: 90.0,
-        fence: Fence::new(None, 10.0, 30.0),
-        gimbal: None,
-    }
+    crate::finder::test_view(layout, sc, style, Pose::default())
 }
 
 fn step(p: &mut PaperAlg1, layout: &Layout, sc: Score, style: &Style) -> Decision {

@@ -2,7 +2,6 @@
 
 use super::*;
 use crate::compose::{score, Layout, Point, Rect, Segment, Style, Subject};
-use crate::drone::Fence;
 use crate::finder::CameraModel;
 
 const W: f64 = 1280.0;
@@ -48,18 +47,7 @@ impl World {
 fn view_of<'a>(tick: usize, layout: &'a Layout, style: &'a Style, pose: Pose) -> View<'a> {
     View {
         t: tick as f64 / 30.0,
-        dt: 1.0 / 30.0,
-        layout: Some(layout),
-        score: score(layout, style),
-        style,
-        pose,
-        velocity: [0.0; 3],
-        camera: CameraModel::new(W, H, 80.0),
-        top_speed: 2.0,
-        max_climb: 0.7,
-        max_yaw_rate: 90.0,
-        fence: Fence::new(None, 10.0, 30.0),
-        gimbal: None,
+        ..crate::finder::test_view(Some(layout), score(layout, style), style, pose)
     }
 }
 
