@@ -1195,6 +1195,44 @@ fn with_a_climb_to_come_the_gimbal_frames_the_view_from_where_the_drone_is() {
     assert!(climb > 0.1, "climbed {climb:.2} m");
 }
 
+#[test]
+fn over_the_landscape_best_view_the_servo_flies_back_by_the_view_not_the_pose() {
+    // 0.9 m over the landscape's best view, against the flight volume's north edge:
+    // the plan's approach loses E, and the servo flies back to the best view it saw.
+    // The position there is noisy and the drone never held the pose within tolerance,
+    // so it gave the return up after 4 s and flew the same plan again: the photo came
+    // after 17.6 s at 0.961 of the oracle with the gimbal, after 22.6 s at 0.873
+    // without. It is now back as soon as the frames score as that view did.
+    for gimbal in [false, true] {
+        let dir = tempfile::tempdir().unwrap();
+        let mut f = flight(
+            scene("landscape"),
+            "single-thirds",
+            StrategyKind::Servo,
+            Detector::Truth,
+        );
+        let mut start = skyframe::sim::oracle::search(&f.scene, &f.style).pose;
+        start.z += 0.9;
+        f.start = Some(start);
+        f.tuning.gimbal.simulated = gimbal;
+        let best = skyframe::sim::oracle::search_tilted(
+            &f.scene,
+            &f.style,
+            skyframe::drone::GIMBAL_PITCH_RANGE_DEG,
+        )
+        .e_best;
+        let r = fly(&f, 40.0, dir.path());
+        assert!(r.captured, "gimbal {gimbal}: {}", r.phase);
+        let t = r.time_to_capture_s.unwrap();
+        assert!(t < 8.0, "gimbal {gimbal}: the photo after {t:.1} s");
+        let e = final_e(&r);
+        assert!(
+            e >= 0.965 * best,
+            "gimbal {gimbal}: final E {e:.3} against the oracle's {best:.3}"
+        );
+    }
+}
+
 /// `f` flown headless for at most 40 s, its photos and its trace (`fly --trace`) in
 /// `dir`: the report, the trace's lines and the trace file.
 fn fly_traced(

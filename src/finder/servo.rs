@@ -10,8 +10,9 @@
 //! the planned move shrinks, so the loop closes through the camera and needs no position
 //! sensor. Small planned moves are dead-banded, so the sticks settle instead of
 //! chattering; the end of a fast move is braked. When the plan is still and the drone
-//! holds the view (slower than `HOLDING_SPEED`), it flies back to the best view seen if that was better by more than 0.01
-//! (and above tau); else, at a view short of excellent, it looks once at the mirrored
+//! holds the view (slower than `HOLDING_SPEED`), it flies back to the best view seen if
+//! that was better by more than 0.01 (and above tau), and is back once the frames score
+//! within `BACK_MARGIN` of it, at the pose or not; else, at a view short of excellent, it looks once at the mirrored
 //! view (the subject on the other third), which the plan cannot score since the turn
 //! brings in what is now beyond the frame; then it converges if the averaged E is above
 //! tau, and otherwise runs a short simplex with small intervals.
@@ -104,6 +105,9 @@ pub(crate) const MAX_PROBE_S: f64 = 4.0;
 
 /// Settled this much below the best E seen, the servo flies back to where that was.
 pub(crate) const RETURN_MARGIN: f64 = 0.01;
+/// Flying back to the best view seen, the view is back once the last few frames score
+/// within this of it.
+pub(crate) const BACK_MARGIN: f64 = 0.003;
 /// Most seconds the refinement may take.
 pub(crate) const MAX_REFINE_S: f64 = 10.0;
 /// Most seconds spent flying back to the best view.
@@ -248,9 +252,12 @@ impl Servo {
             }
             Stage::Returning(fly, spent, then) => {
                 let then = *then;
-                let (stick, arrived) = fly.step(view);
+                let (stick, at_pose) = fly.step(view);
                 *spent += view.dt;
                 let over = *spent > MAX_RETURN_S;
+                // Back at the best view is back where its E is: in gusts and with a
+                // noisy position the pose itself may never hold within tolerance.
+                let arrived = at_pose || (then.is_none() && self.view_back(view));
                 self.return_step(stick, arrived, over, then)
             }
             Stage::Refining(simplex) => {

@@ -2,9 +2,10 @@
 //! view, the flight back to a view, and the refinement.
 
 use super::{
-    plan_limits, Probe, Servo, Stage, BUFFETED_AFTER_S, COARSE_EVERY, COUNT_MEMORY, DEADBAND,
-    FOLLOW_TURN_DEG, HOLDING_SPEED, LOOK_MARGIN, MAX_PROBE_S, MAX_REFINE_S, MAX_SERVO_S, MIN_GAIN,
-    RECENT, RELEASE, RETURN_MARGIN, SETTLE_S, TILT_ARRIVED_DEG, TILT_DEADBAND_DEG, TILT_SETTLE_S,
+    plan_limits, Probe, Servo, Stage, BACK_MARGIN, BUFFETED_AFTER_S, COARSE_EVERY, COUNT_MEMORY,
+    DEADBAND, FOLLOW_TURN_DEG, HOLDING_SPEED, LOOK_MARGIN, MAX_PROBE_S, MAX_REFINE_S, MAX_SERVO_S,
+    MIN_GAIN, RECENT, RELEASE, RETURN_MARGIN, SETTLE_S, TILT_ARRIVED_DEG, TILT_DEADBAND_DEG,
+    TILT_SETTLE_S,
 };
 use crate::compose::Layout;
 use crate::drone::{Pose, Stick};
@@ -268,6 +269,18 @@ impl Servo {
             return Decision::HOVER;
         }
         Decision::fly(stick)
+    }
+
+    /// Whether the best view seen is back in `view`: every usual subject in it, and the
+    /// last few frames scoring within `BACK_MARGIN` of that view.
+    pub(super) fn view_back(&self, view: &View) -> bool {
+        let usual = self.counts.iter().copied().max().unwrap_or(0);
+        let all_there = view
+            .layout
+            .is_some_and(|l| l.subjects.len() >= usual.max(1));
+        let full = self.recent.len() == RECENT;
+        let e = self.recent.iter().sum::<f64>() / RECENT as f64;
+        all_there && full && self.best.is_some_and(|(b, _)| e >= b - BACK_MARGIN)
     }
 
     /// Whether the last few frames score under tau, where the view flown back to

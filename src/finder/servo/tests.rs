@@ -260,3 +260,56 @@ fn back_at_a_view_the_subject_has_walked_out_of_it_servos_on_instead_of_capturin
     assert!(e < SearchParams::default().tau, "E {e}");
     assert!(!taken, "the view is gone (E {e}): servo on from here");
 }
+
+/// A servo flying back to its best view seen, at a pose 0.4 m ahead and scoring
+/// `best_over_here` more than the view it sees now, held where it is by a drone that
+/// does not get there (a gust, a noisy position), having seen `usual` subjects where it
+/// now sees one: the seconds until it captures, or None if it gave the return up.
+fn returning_short_of_the_pose(best_over_here: f64, usual: usize) -> Option<f64> {
+    let style = Style::builtin("single-thirds").unwrap();
+    let x = W * 2.0 / 3.0;
+    let mut subject = Subject::boxed(Rect::new(x - 128.0, 210.0, 256.0, 360.0));
+    subject.anchor = Some(Point::new(x, H / 3.0));
+    let layout = Layout {
+        width: W,
+        height: H,
+        subjects: vec![subject],
+        lines: vec![],
+    };
+    let e = score(&layout, &style).e;
+    assert!(e >= SearchParams::default().tau, "E {e}");
+    let here = Pose {
+        z: 1.5,
+        ..Pose::default()
+    };
+    let there = Pose { y: 0.4, ..here };
+    let mut servo = Servo::new(SearchParams::default());
+    servo.best = Some((e + best_over_here, there));
+    servo.counts = vec![usual];
+    servo.stage = Stage::Returning(FlyTo::new(there, false), 0.0, None);
+    for tick in 0..30 * 6 {
+        let d = servo.step(&view_of(tick, &layout, &style, here));
+        if d.converged {
+            return Some(tick as f64 / 30.0);
+        }
+        if matches!(servo.stage, Stage::Servoing) {
+            return None;
+        }
+    }
+    panic!("neither captured nor servoing on after 6 s");
+}
+
+#[test]
+fn flying_back_to_the_best_view_it_is_back_once_the_view_is_even_short_of_the_pose() {
+    // The frames score as the best view did: it is back, whatever the pose says.
+    let t = returning_short_of_the_pose(0.0, 1).expect("captured");
+    assert!(t < 0.5, "captured after {t:.2} s");
+    // Within the margin: back as well.
+    assert!(returning_short_of_the_pose(BACK_MARGIN * 0.5, 1).is_some());
+    // The best view scored 0.02 more: not back; once the return's time is up it servos
+    // on from here.
+    assert_eq!(returning_short_of_the_pose(0.02, 1), None);
+    // A subject of two missed (a detector's flicker): the E of the one left is not the
+    // view's, however high.
+    assert_eq!(returning_short_of_the_pose(0.0, 2), None);
+}
