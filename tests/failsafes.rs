@@ -218,7 +218,19 @@ fn tello(faults: &str) -> InProcess {
 
 /// A flight core on the Tello link, with station-side `faults` and the fence `fence`.
 fn tello_core(faults: &str, fence: FenceLimits) -> (FlightCore, Sent) {
-    let p = profiles::load("tello").unwrap();
+    let link = TelloLink::connect("127.0.0.1").unwrap();
+    core_over("tello", Box::new(link), faults, fence)
+}
+
+/// A flight core on `link`, flown with the shipped profile `profile`, station-side
+/// `faults` and the fence `fence`.
+fn core_over(
+    profile: &str,
+    link: Box<dyn skyframe::link::Link>,
+    faults: &str,
+    fence: FenceLimits,
+) -> (FlightCore, Sent) {
+    let p = profiles::load(profile).unwrap();
     let mut tuning = Tuning::of(&p);
     tuning.fence = fence;
     let parts = CoreParts {
@@ -230,7 +242,7 @@ fn tello_core(faults: &str, fence: FenceLimits) -> (FlightCore, Sent) {
         realtime: true,
         faults: plan(faults),
     };
-    let (spy, sent) = Spy::on(Box::new(TelloLink::connect("127.0.0.1").unwrap()));
+    let (spy, sent) = Spy::on(link);
     let core = core_with(&parts, Box::new(spy), p.camera, p.rates, None, None).unwrap();
     (core, sent)
 }
@@ -427,15 +439,31 @@ fn tello_sticks_pushed_against_the_fence_are_cut() {
 
 #[test]
 fn a_station_loop_running_late_still_stops_the_tello_at_the_fence() {
+    let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
+    let emu = tello("");
+    let (core, _) = tello_core("", tight_fence());
+    late_loop_against_the_fence(core, &emu);
+}
+
+#[test]
+fn a_station_loop_running_late_still_stops_the_ardrone_at_the_fence() {
+    let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
+    let emu = InProcess::start(Protocol::Ardrone, "");
+    let link = skyframe::link::ardrone::link::ArdroneLink::connect("127.0.0.1").unwrap();
+    let (core, _) = core_over("ardrone", Box::new(link), "", tight_fence());
+    late_loop_against_the_fence(core, &emu);
+}
+
+/// Pushes forward against the tight fence with the station's loop running late, on a
+/// drone that reports no position (its emulator `emu`), and checks where the drone
+/// really went and what the station believed.
+fn late_loop_against_the_fence(mut core: FlightCore, emu: &InProcess) {
     // A loaded laptop: the station's loop ticks four times a second instead of thirty,
-    // and each tick is told the nominal 1/30 s, as the live loop tells it. The Tello
+    // and each tick is told the nominal 1/30 s, as the live loop tells it. The drone
     // reports no position, so the station reckons it from the velocity: over the
     // tick's nominal time it would believe the drone a seventh as far as it is, and
     // the drone holds each stick until the next comes.
-    let _p = PORTS.lock().unwrap_or_else(|e| e.into_inner());
-    let emu = &tello("");
     let fence = tight_fence();
-    let (mut core, _) = tello_core("", fence);
     take_off(&mut core);
     let truth = |emu: &InProcess| emu.frames.lock().last().map(|f| f.pose).unwrap();
     let home = truth(emu);
@@ -460,9 +488,8 @@ fn a_station_loop_running_late_still_stops_the_tello_at_the_fence() {
     );
     assert!(far >= 0.5, "it did fly toward the fence: {far:.2} m");
     // The operator is never shown the drone nearer home than it is (alone: 1.48 m
-    // believed, 1.49 m real). Further is possible on a loaded machine, where the
-    // emulator's own clock falls behind the wall's and the drone covers less ground
-    // than its reported speed says.
+    // believed, 1.49 m real). Further is possible: the reckoning integrates a noisy
+    // reported speed.
     let (p, b) = (truth(emu), core.pose());
     let (real, believed) = (
         (p.x - home.x).hypot(p.y - home.y),

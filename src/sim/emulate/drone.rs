@@ -102,6 +102,13 @@ impl Drone {
         self.sim.still(width, height)
     }
 
+    /// Seconds of flight the physics has stepped.
+    #[cfg(test)]
+    pub(crate) fn flown_s(&self) -> f64 {
+        use crate::link::Link;
+        self.sim.now()
+    }
+
     /// Milliseconds since start.
     pub fn ms(&self) -> u32 {
         self.started.elapsed().as_millis() as u32

@@ -125,8 +125,16 @@ pub fn bind_udp(at: SocketAddr, what: &'static str) -> Result<UdpSocket, Emulato
 /// How long a socket thread waits for a datagram before it looks at `stop` again.
 pub(crate) const READ_TIMEOUT: Duration = Duration::from_millis(100);
 
+/// Most seconds of physics one tick of the loop steps: a loop stalled longer than this
+/// (a machine suspended) does not send the drone flying through the stall's length at
+/// once.
+const MAX_TICK_S: f64 = 1.0;
+
 /// Runs the drone at `FPS` on the wall clock until `stop`: applies the commands that
-/// came, steps, and hands each encoded frame (and every tick) to `tick`.
+/// came, steps, and hands each encoded frame (and every tick) to `tick`. Each tick steps
+/// the physics by the wall time since the last, so a starved loop sends fewer frames,
+/// as a real drone's link does, while the drone flies on in time with the wall (stepping
+/// a nominal 1/30 s a tick, its clock and its flight fell behind under load).
 pub(crate) fn run_loop(
     drone: &mut Drone,
     commands: &mpsc::Receiver<Command>,
@@ -134,14 +142,17 @@ pub(crate) fn run_loop(
     log: Option<&FrameLog>,
     mut tick: impl FnMut(&mut Drone, Option<EncodedFrame>) -> Result<(), EmulatorError>,
 ) -> Result<(), EmulatorError> {
-    let dt = 1.0 / FPS;
-    let period = Duration::from_secs_f64(dt);
+    let period = Duration::from_secs_f64(1.0 / FPS);
     let mut next = Instant::now();
+    let mut last = Instant::now();
     while !stop.load(Ordering::SeqCst) {
         for c in commands.try_iter() {
             drone.apply(c);
         }
-        let frame = drone.step(dt)?;
+        let now = Instant::now();
+        let elapsed = now.duration_since(last).as_secs_f64().min(MAX_TICK_S);
+        last = now;
+        let frame = drone.step(elapsed)?;
         let stamp = frame.as_ref().map(|f| (f.index, f.taken, f.key));
         let pose = drone.true_pose();
         tick(drone, frame)?;
@@ -158,9 +169,46 @@ pub(crate) fn run_loop(
         let now = Instant::now();
         if next > now {
             std::thread::sleep(next - now);
-        } else if now - next > Duration::from_secs(1) {
+        } else {
+            // Late: the next tick steps the time it missed; none is made up twice.
             next = now;
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::faults::FaultPlan;
+    use crate::sim::scene::Scene;
+
+    #[test]
+    fn a_starved_loop_still_flies_the_drone_in_time_with_the_wall() {
+        // Each tick takes 100 ms, as on a machine too loaded to run the loop at 30 Hz:
+        // the physics still steps the second that passed (stepping 1/30 s a tick, it
+        // stepped a third of it, and the drone flew a third as far as the wall says).
+        let scene = Scene::builtin("portrait").unwrap().unwrap();
+        let mut drone = Drone::new(scene, None, 1, 1.0, FaultPlan::default()).unwrap();
+        let (_tx, rx) = mpsc::channel();
+        let stop = AtomicBool::new(false);
+        let start = Instant::now();
+        let mut ticks = 0;
+        run_loop(&mut drone, &rx, &stop, None, |_, _| {
+            std::thread::sleep(Duration::from_millis(100));
+            ticks += 1;
+            if start.elapsed() >= Duration::from_secs(1) {
+                stop.store(true, Ordering::SeqCst);
+            }
+            Ok(())
+        })
+        .unwrap();
+        let wall = start.elapsed().as_secs_f64();
+        let flown = drone.flown_s();
+        assert!(ticks <= 11, "{ticks} ticks of 100 ms in {wall:.2} s");
+        assert!(
+            flown >= wall - 0.25 && flown <= wall + 0.05,
+            "{flown:.2} s flown in {wall:.2} s of wall time"
+        );
+    }
 }
