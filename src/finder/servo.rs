@@ -12,10 +12,11 @@
 //! chattering; the end of a fast move is braked. When the plan is still and the drone
 //! holds the view (slower than `HOLDING_SPEED`), it flies back to the best view seen if
 //! that was better by more than 0.01 (and above tau), and is back once the frames score
-//! within `BACK_MARGIN` of it, at the pose or not; else, at a view short of excellent, it looks once at the mirrored
-//! view (the subject on the other third), which the plan cannot score since the turn
-//! brings in what is now beyond the frame; then it converges if the averaged E is above
-//! tau, and otherwise runs a short simplex with small intervals.
+//! within `BACK_MARGIN` of it, at the pose or not; else, at a view short of excellent,
+//! it looks once at the mirrored view (the subject on the other third), which the plan
+//! cannot score since the turn brings in what is now beyond the frame; then it
+//! converges if the averaged E is above tau, and otherwise runs a short simplex with
+//! small intervals.
 //!
 //! Where the camera is on a pitch gimbal that answers (`View::gimbal`), the tilt is a
 //! fifth axis: the plan places the subjects vertically by tilt first (`plan_tilted`),

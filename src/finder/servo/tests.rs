@@ -216,18 +216,24 @@ fn a_move_about_the_dead_band_is_flown_on_until_it_is_well_inside() {
     assert_eq!(axes_flown([0.0, 0.0, 1.0, 0.0], [false; 4]), [false; 4]);
 }
 
-/// A servo flown back to its best view (E 0.99, at the pose it is now at), where the
-/// subject now stands at `subject_x`: whether it takes the photo, and the E there.
-fn arrives_back_and_captures(subject_x: f64) -> (bool, f64) {
-    let style = Style::builtin("single-thirds").unwrap();
-    let mut subject = Subject::boxed(Rect::new(subject_x - 128.0, 210.0, 256.0, 360.0));
-    subject.anchor = Some(Point::new(subject_x, H / 3.0));
-    let layout = Layout {
+/// A frame with one subject, its body a region-size peak and its face on the upper
+/// third row at `x` px.
+fn one_subject_at(x: f64) -> Layout {
+    let mut subject = Subject::boxed(Rect::new(x - 128.0, 210.0, 256.0, 360.0));
+    subject.anchor = Some(Point::new(x, H / 3.0));
+    Layout {
         width: W,
         height: H,
         subjects: vec![subject],
         lines: vec![],
-    };
+    }
+}
+
+/// A servo flown back to its best view (E 0.99, at the pose it is now at), where the
+/// subject now stands at `subject_x`: whether it takes the photo, and the E there.
+fn arrives_back_and_captures(subject_x: f64) -> (bool, f64) {
+    let style = Style::builtin("single-thirds").unwrap();
+    let layout = one_subject_at(subject_x);
     let e = score(&layout, &style).e;
     let pose = Pose {
         z: 1.5,
@@ -267,15 +273,7 @@ fn back_at_a_view_the_subject_has_walked_out_of_it_servos_on_instead_of_capturin
 /// now sees one: the seconds until it captures, or None if it gave the return up.
 fn returning_short_of_the_pose(best_over_here: f64, usual: usize) -> Option<f64> {
     let style = Style::builtin("single-thirds").unwrap();
-    let x = W * 2.0 / 3.0;
-    let mut subject = Subject::boxed(Rect::new(x - 128.0, 210.0, 256.0, 360.0));
-    subject.anchor = Some(Point::new(x, H / 3.0));
-    let layout = Layout {
-        width: W,
-        height: H,
-        subjects: vec![subject],
-        lines: vec![],
-    };
+    let layout = one_subject_at(W * 2.0 / 3.0);
     let e = score(&layout, &style).e;
     assert!(e >= SearchParams::default().tau, "E {e}");
     let here = Pose {
