@@ -1164,11 +1164,23 @@ fn a_gimbal_that_goes_silent_is_said_in_the_log_and_never_pointed_again() {
 /// The servo with the geometry on the simulator's gimbal, started 0.6 m under the
 /// oracle's best view of `name` in `style`.
 fn under_the_best_view_with_a_gimbal(name: &str, style: &str) -> SimFlight {
-    let mut f = flight(scene(name), style, StrategyKind::Servo, Detector::Truth);
+    off_the_best_view(name, style, Detector::Truth, -0.6, true)
+}
+
+/// The servo with `detector`, started `dz` m over the oracle's best view of `name` in
+/// `style`, on the simulator's gimbal or not.
+fn off_the_best_view(
+    name: &str,
+    style: &str,
+    detector: Detector,
+    dz: f64,
+    gimbal: bool,
+) -> SimFlight {
+    let mut f = flight(scene(name), style, StrategyKind::Servo, detector);
     let mut start = skyframe::sim::oracle::search(&f.scene, &f.style).pose;
-    start.z -= 0.6;
+    start.z += dz;
     f.start = Some(start);
-    f.tuning.gimbal.simulated = true;
+    f.tuning.gimbal.simulated = gimbal;
     f
 }
 
@@ -1205,16 +1217,7 @@ fn over_the_landscape_best_view_the_servo_flies_back_by_the_view_not_the_pose() 
     // without. It is now back as soon as the frames score as that view did.
     for gimbal in [false, true] {
         let dir = tempfile::tempdir().unwrap();
-        let mut f = flight(
-            scene("landscape"),
-            "single-thirds",
-            StrategyKind::Servo,
-            Detector::Truth,
-        );
-        let mut start = skyframe::sim::oracle::search(&f.scene, &f.style).pose;
-        start.z += 0.9;
-        f.start = Some(start);
-        f.tuning.gimbal.simulated = gimbal;
+        let f = off_the_best_view("landscape", "single-thirds", Detector::Truth, 0.9, gimbal);
         let best = skyframe::sim::oracle::search_tilted(
             &f.scene,
             &f.style,
@@ -1300,16 +1303,7 @@ fn a_subject_lost_with_the_camera_tilted_away_is_found_again_and_taken() {
     // once flew back with the camera turned up 27 degrees and found nobody), scans, finds
     // the walker and takes the photo.
     let dir = tempfile::tempdir().unwrap();
-    let mut f = flight(
-        scene("walker"),
-        "single-thirds",
-        StrategyKind::Servo,
-        Detector::Haar,
-    );
-    let mut start = skyframe::sim::oracle::search(&f.scene, &f.style).pose;
-    start.z += 0.9;
-    f.start = Some(start);
-    f.tuning.gimbal.simulated = true;
+    let f = off_the_best_view("walker", "single-thirds", Detector::Haar, 0.9, true);
     let (r, lines, _) = fly_traced(&f, dir.path());
     let kinds: Vec<_> = r.events.iter().map(|e| e.kind).collect();
     assert!(
