@@ -28,8 +28,7 @@ impl Servo {
         if self.recent.len() > RECENT {
             self.recent.remove(0);
         }
-        if self.recent.len() == RECENT {
-            let e = self.recent.iter().sum::<f64>() / RECENT as f64;
+        if let Some(e) = self.recent_mean() {
             if self.best.is_none_or(|(b, _)| e > b) {
                 self.best = Some((e, view.pose));
                 self.best_tilt = view.gimbal.map(|g| g.pitch_deg);
@@ -278,17 +277,19 @@ impl Servo {
         let all_there = view
             .layout
             .is_some_and(|l| l.subjects.len() >= usual.max(1));
-        let full = self.recent.len() == RECENT;
-        let e = self.recent.iter().sum::<f64>() / RECENT as f64;
-        all_there && full && self.best.is_some_and(|(b, _)| e >= b - BACK_MARGIN)
+        let e = self.recent_mean();
+        all_there && e.is_some_and(|e| self.best.is_some_and(|(b, _)| e >= b - BACK_MARGIN))
     }
 
     /// Whether the last few frames score under tau, where the view flown back to
     /// scored above it.
     fn view_gone(&self) -> bool {
-        let full = self.recent.len() == RECENT;
-        let e = self.recent.iter().sum::<f64>() / RECENT as f64;
-        full && e < self.params.tau
+        self.recent_mean().is_some_and(|e| e < self.params.tau)
+    }
+
+    /// The mean E of the last `RECENT` frames, once there are that many.
+    fn recent_mean(&self) -> Option<f64> {
+        (self.recent.len() == RECENT).then(|| self.recent.iter().sum::<f64>() / RECENT as f64)
     }
 
     /// A step of the refinement, which the simplex decided as `d`.
